@@ -1,0 +1,85 @@
+"""Input validation shared by every stage.
+
+Every error names the parameter, its unit and the limit broken, e.g.
+``"speed must be > 0 m/s, got -3.0"``. Nothing is clipped or guessed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _fmt_unit(unit: str) -> str:
+    return f" {unit}" if unit else ""
+
+
+def _in_unit(unit: str) -> str:
+    return f" in {unit}" if unit else ""
+
+
+def finite(name: str, value, unit: str = "") -> np.ndarray | float:
+    """Reject NaN and infinities in a scalar or array; return it unchanged."""
+    arr = np.asarray(value)
+    if not np.issubdtype(arr.dtype, np.number):
+        raise ValueError(f"{name} must be a number{_in_unit(unit)}, got {value!r}")
+    if not np.all(np.isfinite(arr)):
+        if arr.ndim == 0:
+            raise ValueError(f"{name} must be a finite value{_in_unit(unit)}, got {value!r}")
+        bad = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])
+        raise ValueError(
+            f"{name} must be finite{_in_unit(unit)}; element {bad} is {arr.ravel()[bad]!r}"
+        )
+    return value
+
+
+def positive(name: str, value, unit: str = "") -> float:
+    """A finite scalar > 0, returned as float."""
+    finite(name, value, unit)
+    v = float(value)
+    if not v > 0:
+        raise ValueError(f"{name} must be > 0{_fmt_unit(unit)}, got {value!r}")
+    return v
+
+
+def non_negative(name: str, value, unit: str = "") -> float:
+    """A finite scalar >= 0, returned as float."""
+    finite(name, value, unit)
+    v = float(value)
+    if not v >= 0:
+        raise ValueError(f"{name} must be >= 0{_fmt_unit(unit)}, got {value!r}")
+    return v
+
+
+def in_range(
+    name: str,
+    value,
+    low: float,
+    high: float,
+    unit: str = "",
+    *,
+    low_inclusive: bool = True,
+    high_inclusive: bool = True,
+) -> float:
+    """A finite scalar in [low, high] (bounds optionally open), returned as float."""
+    finite(name, value, unit)
+    v = float(value)
+    ok_low = v >= low if low_inclusive else v > low
+    ok_high = v <= high if high_inclusive else v < high
+    if not (ok_low and ok_high):
+        lb = "[" if low_inclusive else "("
+        hb = "]" if high_inclusive else ")"
+        raise ValueError(
+            f"{name} must be in {lb}{low:g}, {high:g}{hb}{_fmt_unit(unit)}, got {value!r}"
+        )
+    return v
+
+
+def positive_array(name: str, value, unit: str = "") -> np.ndarray:
+    """A finite float array with every element > 0."""
+    arr = np.asarray(finite(name, value, unit), dtype=float)
+    if np.any(arr <= 0):
+        bad = int(np.flatnonzero(arr.ravel() <= 0)[0])
+        raise ValueError(
+            f"{name} must be > 0{_fmt_unit(unit)}; element {bad} is {arr.ravel()[bad]!r}"
+        )
+    return arr

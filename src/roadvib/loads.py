@@ -1,0 +1,212 @@
+"""Moving axle loads: the data type that flows from generation to propagation.
+
+A :class:`MovingLoads` holds, for each axle of one vehicle pass, its position along the road
+and its total tyre--road contact force (static + dynamic, pressing down positive) on a common
+uniform time grid. Vehicle models produce it (:meth:`roadvib.vehicles.VehicleModel.axle_loads`);
+propagators consume it (``propagator.response(loads, receivers)``).
+
+:func:`hann_taper` is the paper's Hanning-window smoothing of the start and end of a load
+history (D'Apuzzo et al., §2.3 and Fig. 3): a load that appears suddenly at the edge of a
+finite model sends a spurious pulse to every receiver; ramping it in removes the pulse.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from roadvib import _checks
+
+__all__ = ["MovingLoads", "hann_taper"]
+
+
+@dataclass(frozen=True, eq=False)
+class MovingLoads:
+    """Axle positions and contact forces of one vehicle pass.
+
+    Parameters
+    ----------
+    time : ndarray, shape (n_time,)
+        Uniform, increasing time grid [s].
+    position : ndarray, shape (n_axles, n_time)
+        Position of each axle along the road axis x [m] (direction of travel).
+    force : ndarray, shape (n_axles, n_time)
+        Total contact force of each axle on the road, static + dynamic [N], pressing down
+        positive.
+    static_force : ndarray, shape (n_axles,)
+        Static axle load [N] (the force on a perfectly flat road).
+    speed : float
+        Vehicle speed [m/s].
+    track_offset : float
+        Lateral position y of the wheel path [m] (default 0: the path is the x axis).
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    force: np.ndarray
+    static_force: np.ndarray
+    speed: float
+    track_offset: float = 0.0
+    metadata: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        time = np.asarray(self.time, dtype=float)
+        position = np.atleast_2d(np.asarray(self.position, dtype=float))
+        force = np.atleast_2d(np.asarray(self.force, dtype=float))
+        static = np.atleast_1d(np.asarray(self.static_force, dtype=float))
+        _checks.finite("time", time, "s")
+        _checks.finite("position", position, "m")
+        _checks.finite("force", force, "N")
+        _checks.finite("static_force", static, "N")
+        _checks.positive("speed", self.speed, "m/s")
+        _checks.finite("track_offset", self.track_offset, "m")
+        if time.ndim != 1 or time.size < 2:
+            raise ValueError(f"time must be a 1-D array of >= 2 samples, got shape {time.shape}")
+        steps = np.diff(time)
+        if np.any(steps <= 0):
+            raise ValueError("time must be strictly increasing [s]")
+        if not np.allclose(steps, steps[0], rtol=1e-6, atol=0):
+            raise ValueError("time must be uniformly spaced [s]")
+        n_axles = static.size
+        expected = (n_axles, time.size)
+        if position.shape != expected or force.shape != expected:
+            raise ValueError(
+                f"position and force must have shape (n_axles, n_time) = {expected}, "
+                f"got {position.shape} and {force.shape}"
+            )
+        for name, arr in (
+            ("time", time),
+            ("position", position),
+            ("force", force),
+            ("static_force", static),
+        ):
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "speed", float(self.speed))
+        object.__setattr__(self, "track_offset", float(self.track_offset))
+
+    # -- derived quantities -------------------------------------------------------------
+    @property
+    def n_axles(self) -> int:
+        """Number of axles."""
+        return self.static_force.size
+
+    @property
+    def n_time(self) -> int:
+        """Number of time samples."""
+        return self.time.size
+
+    @property
+    def dt(self) -> float:
+        """Time step [s]."""
+        return float(self.time[1] - self.time[0])
+
+    @property
+    def sampling_rate(self) -> float:
+        """Sampling rate [Hz]."""
+        return 1.0 / self.dt
+
+    @property
+    def dynamic_force(self) -> np.ndarray:
+        """Dynamic part of the contact force, ``force - static_force`` [N]."""
+        return self.force - self.static_force[:, None]
+
+    @property
+    def peak_dynamic_force(self) -> np.ndarray:
+        """Largest absolute dynamic force of each axle [N], shape (n_axles,)."""
+        return np.max(np.abs(self.dynamic_force), axis=1)
+
+    # -- constructors -------------------------------------------------------------------
+    @classmethod
+    def constant(
+        cls,
+        static_force,
+        speed: float,
+        duration: float,
+        sampling_rate: float,
+        *,
+        axle_offsets=None,
+        start_position: float = 0.0,
+        track_offset: float = 0.0,
+    ) -> MovingLoads:
+        """Constant axle loads moving at constant speed.
+
+        Parameters
+        ----------
+        static_force : float or array_like, shape (n_axles,)
+            Axle loads [N], pressing down positive.
+        speed : float
+            Vehicle speed [m/s].
+        duration : float
+            Length of the record [s].
+        sampling_rate : float
+            Sampling rate of the record [Hz].
+        axle_offsets : array_like, shape (n_axles,), optional
+            Distance of each axle behind the front axle [m] (front axle 0). Default: all 0.
+        start_position : float
+            Position of the front axle at t = 0 [m].
+        track_offset : float
+            Lateral position y of the wheel path [m].
+        """
+        static = np.atleast_1d(np.asarray(_checks.finite("static_force", static_force, "N")))
+        speed = _checks.positive("speed", speed, "m/s")
+        duration = _checks.positive("duration", duration, "s")
+        sampling_rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
+        offsets = np.zeros(static.size) if axle_offsets is None else np.asarray(axle_offsets)
+        offsets = np.asarray(_checks.finite("axle_offsets", offsets, "m"), dtype=float)
+        if offsets.shape != static.shape:
+            raise ValueError(
+                f"axle_offsets must have one entry per axle ({static.size}), got {offsets.size}"
+            )
+        n_time = round(duration * sampling_rate) + 1
+        time = np.arange(n_time) / sampling_rate
+        position = start_position + speed * time[None, :] - offsets[:, None]
+        force = np.repeat(static[:, None].astype(float), n_time, axis=1)
+        return cls(time, position, force, static, speed, track_offset)
+
+    def with_force(self, force) -> MovingLoads:
+        """A copy with another force history of the same shape [N]."""
+        return replace(self, force=np.asarray(force, dtype=float))
+
+
+def hann_taper(loads: MovingLoads, ramp_time: float) -> MovingLoads:
+    """Ramp the contact forces in and out with the halves of a Hann window.
+
+    The paper's smoothing (§2.3, Fig. 3): the force history of each axle is multiplied by
+    ``w(t) = sin²(π (t - t0) / (2 T))`` over the first ``T = ramp_time`` seconds, by 1 in the
+    middle and by the mirror image over the last ``T`` seconds, so the load grows from zero
+    instead of appearing as a step. The taper acts on the total force (static + dynamic),
+    because it is the sudden appearance of the static load that causes the spurious pulse.
+
+    Parameters
+    ----------
+    loads : MovingLoads
+        The load history to smooth.
+    ramp_time : float
+        Duration of each ramp [s]; at most half the record length.
+
+    Returns
+    -------
+    MovingLoads
+        A new object with tapered ``force``; positions, speed and ``static_force``
+        (the nominal axle loads) are unchanged.
+    """
+    ramp_time = _checks.positive("ramp_time", ramp_time, "s")
+    duration = loads.time[-1] - loads.time[0]
+    if 2 * ramp_time > duration * (1 + 1e-12):
+        raise ValueError(
+            f"ramp_time must be <= half the record length ({duration / 2:g} s), got {ramp_time:g}"
+        )
+    window = hann_ramp_window(loads.time - loads.time[0], duration, ramp_time)
+    return replace(loads, force=loads.force * window[None, :])
+
+
+def hann_ramp_window(t: np.ndarray, duration: float, ramp_time: float) -> np.ndarray:
+    """Window that rises as half a Hann window over ``ramp_time``, stays 1, and falls again.
+
+    ``t`` runs from 0 to ``duration`` [s]; the result is 0 at both ends and 1 in the middle.
+    """
+    rise = np.clip(t / ramp_time, 0.0, 1.0)
+    fall = np.clip((duration - t) / ramp_time, 0.0, 1.0)
+    return np.sin(0.5 * np.pi * np.minimum(rise, fall)) ** 2

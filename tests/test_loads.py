@@ -1,0 +1,47 @@
+"""MovingLoads container and the paper's Hann taper."""
+
+import numpy as np
+import pytest
+
+from roadvib.loads import MovingLoads, hann_taper
+
+
+def test_constant_loads_positions_move_at_speed():
+    loads = MovingLoads.constant([40e3, 80e3], 8.0, 2.0, 100.0, axle_offsets=[0.0, 6.0])
+    assert loads.n_axles == 2
+    assert loads.n_time == 201
+    np.testing.assert_allclose(np.diff(loads.position, axis=1), 8.0 / 100.0)
+    np.testing.assert_allclose(loads.position[0] - loads.position[1], 6.0)
+    np.testing.assert_allclose(loads.dynamic_force, 0.0)
+
+
+def test_hann_taper_ramps_from_zero_and_keeps_middle():
+    loads = MovingLoads.constant(1000.0, 10.0, 4.0, 100.0)
+    tapered = hann_taper(loads, 1.0)
+    f = tapered.force[0]
+    assert f[0] == 0.0 and f[-1] == 0.0
+    np.testing.assert_allclose(f[100:301], 1000.0)  # untouched between the ramps
+    # half-way up the ramp a Hann window is at one half
+    np.testing.assert_allclose(f[50], 500.0, rtol=1e-12)
+    assert np.all(np.diff(f[:101]) >= 0)  # monotone rise
+    np.testing.assert_array_equal(tapered.static_force, loads.static_force)
+
+
+def test_hann_taper_rejects_ramp_longer_than_half_record():
+    loads = MovingLoads.constant(1000.0, 10.0, 1.0, 100.0)
+    with pytest.raises(ValueError, match="ramp_time must be <= half"):
+        hann_taper(loads, 0.6)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"speed": -3.0}, r"speed must be > 0 m/s, got -3.0"),
+        ({"speed": float("nan")}, r"speed must be a finite value in m/s, got nan"),
+    ],
+)
+def test_bad_input_names_parameter_and_unit(kwargs, message):
+    args = {"static_force": 1e3, "speed": 8.0, "duration": 1.0, "sampling_rate": 100.0}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message):
+        MovingLoads.constant(**args)

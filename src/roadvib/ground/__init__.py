@@ -8,6 +8,7 @@ Every propagator offers the same two calls (``DESIGN.md``):
   :class:`roadvib.loads.MovingLoads`.
 """
 
+from roadvib.ground.material import Layer, Material, rayleigh_velocity_ratio
 from roadvib.ground.motion import GroundMotion
 
-__all__ = ["GroundMotion"]
+__all__ = ["GroundMotion", "Layer", "Material", "rayleigh_velocity_ratio"]

@@ -1,0 +1,776 @@
+"""Linear vehicle models and the dynamic axle loads they press into the road.
+
+The vehicle is rigid bodies, springs and dashpots (the paper's §2.1): a sprung body with
+bounce (and pitch, for more than one axle) on suspensions, each axle an unsprung point mass on
+a tyre spring. The road is rigid (the paper neglects vehicle–pavement coupling, since the
+pavement is far stiffer and heavier than the vehicle) and is followed at a point under each
+tyre.
+
+Degrees of freedom, all vertical, up positive, measured from static equilibrium:
+``q = [body bounce z_b, body pitch θ (nose up), axle hops z_1 ... z_n]``. A body point at
+longitudinal coordinate ``a`` ahead of the centre of gravity moves by ``z_b + a θ``.
+
+Tyres are springs with hysteretic damping ``k (1 + i n sgn ω)`` (the paper's "tyre hysteretic
+factor" n), time convention e^{+iωt}, so the contact force has a real time signal. The
+frequency-domain method uses it exactly; the time-domain method replaces it by the
+equivalent viscous dashpot ``c = n k / ω_hop`` that dissipates the same energy per cycle at
+the axle's wheel-hop frequency ``ω_hop = sqrt((k_tyre + k_suspension) / m_axle)``, where tyre
+damping matters most.
+
+Contact forces are total (static + dynamic), pressing down positive.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import tomllib
+import warnings
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+from scipy import fft, integrate
+from scipy import signal as sps
+
+from roadvib import _checks
+from roadvib.loads import MovingLoads
+from roadvib.profiles import Profile
+
+__all__ = [
+    "GRAVITY",
+    "Axle",
+    "HalfCar",
+    "Modes",
+    "QuarterCar",
+    "RigidBodyVehicle",
+    "VehicleModel",
+]
+
+logger = logging.getLogger(__name__)
+
+#: Standard gravity [m/s²].
+GRAVITY = 9.80665
+
+#: Residual amplitude of the slowest free vibration allowed at the edges of a computed pass
+#: (relative to its initial amplitude); sets the flat lead-in and lead-out.
+SETTLING_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class Axle:
+    """One axle (one wheel track of a half vehicle) with its suspension and tyre.
+
+    Parameters
+    ----------
+    position : float
+        Distance behind the front axle [m] (front axle 0).
+    mass : float
+        Unsprung mass: axle, wheel, brake [kg].
+    suspension_stiffness : float
+        Suspension spring [N/m].
+    suspension_damping : float
+        Suspension dashpot [N s/m], >= 0.
+    tyre_stiffness : float
+        Tyre vertical stiffness [N/m].
+    tyre_loss_factor : float
+        Tyre hysteretic loss factor n [-]: complex stiffness k (1 + i n sgn ω).
+    """
+
+    position: float
+    mass: float
+    suspension_stiffness: float
+    suspension_damping: float
+    tyre_stiffness: float
+    tyre_loss_factor: float = 0.0
+
+    def __post_init__(self):
+        _checks.non_negative("axle position", self.position, "m")
+        _checks.positive("axle mass", self.mass, "kg")
+        _checks.positive("suspension_stiffness", self.suspension_stiffness, "N/m")
+        _checks.non_negative("suspension_damping", self.suspension_damping, "N s/m")
+        _checks.positive("tyre_stiffness", self.tyre_stiffness, "N/m")
+        _checks.in_range("tyre_loss_factor", self.tyre_loss_factor, 0.0, 1.0, "-")
+
+    @property
+    def wheel_hop_omega(self) -> float:
+        """Wheel-hop angular frequency with the body held fixed, sqrt((k_t + k_s)/m) [rad/s]."""
+        return math.sqrt((self.tyre_stiffness + self.suspension_stiffness) / self.mass)
+
+    @property
+    def equivalent_tyre_damping(self) -> float:
+        """Viscous tyre damping n k_t / ω_hop used by the time-domain method [N s/m]."""
+        return self.tyre_loss_factor * self.tyre_stiffness / self.wheel_hop_omega
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Natural modes of a vehicle (tyres as springs with their equivalent viscous damping).
+
+    Attributes
+    ----------
+    frequency : ndarray
+        Undamped natural frequency |λ|/2π of each under-damped mode [Hz], ascending.
+    damping_ratio : ndarray
+        Damping ratio -Re(λ)/|λ| [-].
+    shapes : ndarray, shape (n_dof, n_modes)
+        Complex mode shapes, normalised to unit largest component.
+    dof_names : tuple of str
+        Names of the degrees of freedom (rows of ``shapes``).
+    energy_fraction : ndarray, shape (n_dof, n_modes)
+        Share of each DOF in the mode's kinetic energy |φ_i|² M_ii / Σ [-]; it names the
+        dominant motion without comparing metres with radians.
+    """
+
+    frequency: np.ndarray
+    damping_ratio: np.ndarray
+    shapes: np.ndarray
+    dof_names: tuple[str, ...]
+    energy_fraction: np.ndarray
+
+    def __str__(self) -> str:
+        rows = [f"{'mode':>4}  {'f [Hz]':>8}  {'zeta [-]':>8}  dominant dof"]
+        for i, (f, z) in enumerate(zip(self.frequency, self.damping_ratio, strict=True)):
+            dof = self.dof_names[int(np.argmax(self.energy_fraction[:, i]))]
+            rows.append(f"{i + 1:>4}  {f:8.3f}  {z:8.3f}  {dof}")
+        return "\n".join(rows)
+
+
+class VehicleModel:
+    """Linear multi-body vehicle on point-contact tyres.
+
+    Subclasses define the body: its masses and how each axle's suspension attaches to it
+    (:meth:`_body`). Everything else — matrices, static loads, transfer functions, axle-load
+    histories — is shared, so a quarter car, a half car and a multi-axle truck are the same
+    assembly.
+    """
+
+    name: str = "vehicle"
+    axles: tuple[Axle, ...]
+
+    # -- body definition (subclasses) -----------------------------------------------------
+    def _body(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+        """Body inertia (n_body,), attachment matrix E (n_axles, n_body), gravity load
+        (n_body,) [N] and DOF names. Body point above axle j moves by ``E[j] @ q_body``."""
+        raise NotImplementedError
+
+    # -- assembly -------------------------------------------------------------------------
+    @property
+    def n_axles(self) -> int:
+        """Number of axles."""
+        return len(self.axles)
+
+    @property
+    def axle_positions(self) -> np.ndarray:
+        """Distance of each axle behind the front axle [m]."""
+        return np.array([a.position for a in self.axles])
+
+    @property
+    def dof_names(self) -> tuple[str, ...]:
+        """Names of the degrees of freedom, in matrix order."""
+        return self._body()[3] + tuple(f"axle {j + 1} hop" for j in range(self.n_axles))
+
+    def _matrices(self, tyre_damping: bool = True):
+        """Mass, damping, stiffness (tyres real) and tyre vectors."""
+        inertia, attach, _, _ = self._body()
+        n_body, n_ax = inertia.size, self.n_axles
+        # suspension j stretches by d_j = G[j] @ q, G = [E, -I]
+        G = np.hstack([attach, -np.eye(n_ax)])
+        ks = np.array([a.suspension_stiffness for a in self.axles])
+        cs = np.array([a.suspension_damping for a in self.axles])
+        kt = np.array([a.tyre_stiffness for a in self.axles])
+        ct = np.array([a.equivalent_tyre_damping for a in self.axles])
+        M = np.diag(np.concatenate([inertia, [a.mass for a in self.axles]]))
+        K = G.T @ (ks[:, None] * G)
+        C = G.T @ (cs[:, None] * G)
+        axle_dofs = n_body + np.arange(n_ax)
+        K[axle_dofs, axle_dofs] += kt
+        if tyre_damping:
+            C[axle_dofs, axle_dofs] += ct
+        return M, C, K, kt, ct, axle_dofs
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        """Mass matrix M [kg, kg m²]."""
+        return self._matrices()[0]
+
+    @property
+    def stiffness_matrix(self) -> np.ndarray:
+        """Stiffness matrix K with real tyre springs [N/m, N m/rad]."""
+        return self._matrices()[2]
+
+    @property
+    def damping_matrix(self) -> np.ndarray:
+        """Viscous damping matrix C of the suspensions [N s/m] (tyre hysteresis excluded)."""
+        return self._matrices(tyre_damping=False)[1]
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of body and axles [kg]."""
+        _, _, gravity, _ = self._body()
+        return float(gravity.sum() / GRAVITY + sum(a.mass for a in self.axles))
+
+    @property
+    def static_loads(self) -> np.ndarray:
+        """Static contact force of each axle [N], from the equilibrium K q = weight.
+
+        Statically indeterminate vehicles (three or more axles on one rigid body) share the
+        weight according to their spring stiffnesses, as the real vehicle does.
+        """
+        _, _, K, kt, _, axle_dofs = self._matrices()
+        _, _, gravity, _ = self._body()
+        weight = np.concatenate([-gravity, -GRAVITY * np.array([a.mass for a in self.axles])])
+        q = np.linalg.solve(K, weight)
+        return -kt * q[axle_dofs]
+
+    def modes(self) -> Modes:
+        """Natural frequencies [Hz], damping ratios [-] and shapes of the under-damped modes.
+
+        From the eigenvalues of the first-order system with suspension dashpots and the
+        tyres' equivalent viscous damping (see module docstring).
+        """
+        lam, vec = self._eigen()
+        keep = lam.imag > 1e-9
+        lam, vec = lam[keep], vec[:, keep]
+        order = np.argsort(np.abs(lam))
+        lam, vec = lam[order], vec[:, order]
+        mass = np.diag(self.mass_matrix)
+        shapes = vec[: mass.size]
+        shapes = shapes / shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])]
+        energy = np.abs(shapes) ** 2 * mass[:, None]
+        return Modes(
+            frequency=np.abs(lam) / (2 * np.pi),
+            damping_ratio=-lam.real / np.abs(lam),
+            shapes=shapes,
+            dof_names=self.dof_names,
+            energy_fraction=energy / energy.sum(axis=0),
+        )
+
+    def _state_space(self):
+        """A, B (inputs: road elevation then road vertical velocity under each axle)."""
+        M, C, K, kt, ct, axle_dofs = self._matrices()
+        n = M.shape[0]
+        Minv = np.linalg.inv(M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+        Bf = np.zeros((n, 2 * self.n_axles))
+        Bf[axle_dofs, np.arange(self.n_axles)] = kt
+        Bf[axle_dofs, self.n_axles + np.arange(self.n_axles)] = ct
+        B = np.vstack([np.zeros((n, 2 * self.n_axles)), Minv @ Bf])
+        return A, B
+
+    def _eigen(self):
+        A, _ = self._state_space()
+        return np.linalg.eig(A)
+
+    def settling_time(self, tolerance: float = SETTLING_TOLERANCE) -> float:
+        """Time for the slowest free vibration to decay by ``tolerance`` [s].
+
+        ``ln(1/tolerance) / min(-Re λ)`` over the system's eigenvalues λ. This is the flat
+        lead-in and lead-out that a computed pass carries on each side (see
+        :meth:`axle_loads`).
+        """
+        lam, _ = self._eigen()
+        decay = float(np.min(-lam.real))
+        if decay <= 0:
+            raise ValueError(
+                "the vehicle has an undamped mode (no suspension damping and no tyre loss "
+                "factor): its free vibration never settles; give suspension_damping > 0 N s/m"
+            )
+        return math.log(1.0 / tolerance) / decay
+
+    # -- frequency domain -------------------------------------------------------------------
+    def load_transfer(self, frequency, speed: float) -> np.ndarray:
+        """Dynamic contact force per unit harmonic profile elevation [N/m].
+
+        Parameters
+        ----------
+        frequency : array_like, shape (n_frequency,)
+            Frequencies [Hz] (negative allowed: the result is Hermitian in frequency).
+        speed : float
+            Vehicle speed [m/s].
+
+        Returns
+        -------
+        ndarray, complex, shape (n_axles, n_frequency)
+            Contact force of each axle for a profile z(x) = e^{i 2π x f / v}, phase referred to
+            the profile under the FRONT axle: axle j, a distance L_j behind, meets the same
+            elevation L_j / v later, so the wheelbase delay e^{-iω L_j / v} (the paper's
+            "wheel base filtering") is included. Tyre damping is hysteretic,
+            k (1 + i n sgn ω). Convention e^{+iωt}.
+        """
+        speed = _checks.positive("speed", speed, "m/s")
+        f = np.atleast_1d(np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float))
+        omega = 2 * np.pi * f
+        M, C, K, kt, _, axle_dofs = self._matrices(tyre_damping=False)
+        n_loss = np.array([a.tyre_loss_factor for a in self.axles])
+        # complex tyre stiffness (n_f, n_axles)
+        kt_c = kt[None, :] * (1.0 + 1j * n_loss[None, :] * np.sign(omega)[:, None])
+        D = K[None] - omega[:, None, None] ** 2 * M[None] + 1j * omega[:, None, None] * C[None]
+        D = D.astype(complex)
+        D[:, axle_dofs, axle_dofs] += kt_c - kt[None, :]
+        delay = np.exp(-1j * omega[:, None] * self.axle_positions[None, :] / speed)
+        rhs = np.zeros((f.size, M.shape[0]), dtype=complex)
+        rhs[:, axle_dofs] = kt_c * delay
+        q = np.linalg.solve(D, rhs[..., None])[..., 0]
+        force = kt_c * (delay - q[:, axle_dofs])
+        return force.T
+
+    # -- axle-load histories ----------------------------------------------------------------
+    def axle_loads(
+        self,
+        profile: Profile,
+        speed: float,
+        method: str = "frequency",
+        *,
+        sampling_rate: float | None = None,
+        contact: str = "bilateral",
+        settling_tolerance: float = SETTLING_TOLERANCE,
+    ) -> MovingLoads:
+        """Axle positions and total contact forces for one pass over ``profile``.
+
+        Parameters
+        ----------
+        profile : Profile
+            Road elevation [m]. Beyond its ends the road continues flat at the end values.
+        speed : float
+            Constant vehicle speed [m/s].
+        method : {'frequency', 'time'}
+            'frequency' (the paper's): the elevation under the front axle is Fourier
+            transformed, multiplied by :meth:`load_transfer` and transformed back.
+            'time': state-space integration (scipy), tyre hysteresis replaced by the
+            equivalent viscous damping; needed for tyre lift-off.
+        sampling_rate : float, optional
+            Sampling rate of the result [Hz]; default ``speed / profile.dx`` (one sample per
+            profile point).
+        contact : {'bilateral', 'unilateral'}
+            'unilateral' (time method only) lets a wheel lift off: the contact force never
+            goes below zero.
+        settling_tolerance : float
+            Relative amplitude to which free vibration must have decayed at the edges [-].
+
+        Returns
+        -------
+        MovingLoads
+            Time t = 0 when the front axle is a settling distance ``d = speed *
+            settling_time`` before the profile's start; the record ends when the last axle is
+            ``d`` past the profile's end, so forces are static (to ``settling_tolerance``) at
+            both ends.
+
+        Notes
+        -----
+        Padding rule of the frequency method (no wrap-around, no start-up transient): the
+        periodic signal under the front axle is ``[flat z0: 2d + L] [profile] [flat z1: L + d]
+        [cosine z1 -> z0: d] [flat z0 up to a fast FFT length]``, with L the wheelbase
+        (front-to-last-axle distance) and d the settling distance. Every axle then meets at
+        least ``d`` of flat road between the (smooth) wrap-around junction and the returned
+        window, and the window closes before the junction reaches any axle.
+        """
+        if not isinstance(profile, Profile):
+            raise TypeError(f"profile must be a Profile, got {type(profile).__name__}")
+        speed = _checks.positive("speed", speed, "m/s")
+        if method not in ("frequency", "time"):
+            raise ValueError(f"method must be 'frequency' or 'time', got {method!r}")
+        if contact not in ("bilateral", "unilateral"):
+            raise ValueError(f"contact must be 'bilateral' or 'unilateral', got {contact!r}")
+        if contact == "unilateral" and method != "time":
+            raise ValueError("contact='unilateral' needs method='time' (it is nonlinear)")
+        if sampling_rate is None:
+            sampling_rate = speed / profile.dx
+        sampling_rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
+        tol = _checks.in_range(
+            "settling_tolerance", settling_tolerance, 0.0, 0.1, "-", low_inclusive=False
+        )
+        dt = 1.0 / sampling_rate
+        settle = speed * self.settling_time(tol)  # settling distance d [m]
+        wheelbase = float(self.axle_positions.max())
+        # returned window, in front-axle position
+        front_start = profile.start - settle
+        front_end = profile.end + wheelbase + settle
+        n_out = math.floor((front_end - front_start) / (speed * dt) + 1e-9) + 1
+        time = dt * np.arange(n_out)
+        front = front_start + speed * time
+        position = front[None, :] - self.axle_positions[:, None]
+        static = self.static_loads
+        if method == "frequency":
+            dynamic = self._dynamic_loads_frequency(profile, speed, dt, settle, wheelbase, n_out)
+        else:
+            dynamic = self._dynamic_loads_time(profile, speed, time, position, contact, static)
+        force = static[:, None] + dynamic
+        if method == "frequency" and np.any(force < 0):
+            j, k = np.unravel_index(np.argmin(force), force.shape)
+            warnings.warn(
+                f"axle {j + 1} contact force goes negative ({force[j, k]:.4g} N at "
+                f"t = {time[k]:.3f} s): the wheel would lift off and the linear model is "
+                "invalid there; use method='time', contact='unilateral'",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        return MovingLoads(
+            time=time,
+            position=position,
+            force=force,
+            static_force=static,
+            speed=speed,
+            metadata={"vehicle": self.name, "method": method, "contact": contact},
+        )
+
+    def _dynamic_loads_frequency(self, profile, speed, dt, settle, wheelbase, n_out):
+        step = speed * dt  # front-axle travel per sample [m]
+        z0, z1 = float(profile.z[0]), float(profile.z[-1])
+        lead = 2 * settle + wheelbase  # flat before the profile
+        core_end = profile.end + wheelbase + settle  # end of the returned window
+        n_core = math.ceil((core_end - (profile.start - lead)) / step) + 1
+        n_ramp = math.ceil(settle / step)
+        n_total = fft.next_fast_len(n_core + n_ramp + 1, real=True)
+        X = profile.start - lead + step * np.arange(n_total)
+        z = profile.elevation(X)
+        # smooth return to z0 after the window, then flat z0 up to the FFT length
+        s = np.clip((X - core_end) / (n_ramp * step), 0.0, 1.0)
+        z = np.where(X > core_end, z1 + (z0 - z1) * np.sin(0.5 * np.pi * s) ** 2, z)
+        spectrum = fft.rfft(z - z0)  # constant offsets carry no force (H(0) = 0)
+        frequency = fft.rfftfreq(n_total, dt)
+        transfer = self.load_transfer(frequency, speed)
+        if n_total % 2 == 0:
+            # the Nyquist bin of a real signal must be real: keep the real part of H there
+            transfer[:, -1] = transfer[:, -1].real
+        forces = fft.irfft(transfer * spectrum[None, :], n=n_total, axis=-1)
+        first = round((lead - settle) / step)  # front axle at profile.start - settle
+        return forces[:, first : first + n_out]
+
+    def _dynamic_loads_time(self, profile, speed, time, position, contact, static):
+        A, B = self._state_space()
+        M, _, _, kt, ct, axle_dofs = self._matrices()
+        n_ax = self.n_axles
+        z_road = profile.elevation(position)  # (n_axles, n_time)
+        slope = np.interp(position, profile.x, profile.slope())
+        zdot_road = speed * slope
+        u = np.vstack([z_road, zdot_road]).T
+        n = M.shape[0]
+        # start in static equilibrium on the flat lead-in: rigid lift by the road elevation
+        x0 = np.zeros(2 * n)
+        x0[:n] = float(profile.z[0])
+        x0[np.flatnonzero([name == "body pitch" for name in self.dof_names])] = 0.0
+        Cout = np.zeros((n_ax, 2 * n))
+        Cout[np.arange(n_ax), axle_dofs] = -kt
+        Cout[np.arange(n_ax), n + axle_dofs] = -ct
+        Dout = np.hstack([np.diag(kt), np.diag(ct)])
+        system = sps.StateSpace(A, B, Cout, Dout)
+        _, dynamic, _ = sps.lsim(system, u, time, X0=x0, interp=True)
+        dynamic = np.atleast_2d(dynamic.T) if dynamic.ndim > 1 else dynamic[None, :]
+        if contact == "bilateral" or np.all(static[:, None] + dynamic >= 0):
+            return dynamic
+        logger.info("wheel lift-off: integrating the unilateral-contact model")
+        return self._dynamic_loads_unilateral(A, B, Cout, Dout, u, time, x0, static, axle_dofs)
+
+    def _dynamic_loads_unilateral(self, A, B, Cout, Dout, u, time, x0, static, axle_dofs):
+        M = self.mass_matrix
+        n = M.shape[0]
+        inv_mass = 1.0 / np.diag(M)[axle_dofs]
+        dt = time[1] - time[0]
+
+        def inputs(t):
+            k = min(max((t - time[0]) / dt, 0.0), time.size - 1.000001)
+            i = int(k)
+            w = k - i
+            return (1 - w) * u[i] + w * u[i + 1]
+
+        def rhs(t, x):
+            ui = inputs(t)
+            linear = Cout @ x + Dout @ ui
+            lost = np.minimum(static + linear, 0.0)  # the tyre cannot pull the wheel down
+            dx = A @ x + B @ ui
+            dx[n + axle_dofs] -= lost * inv_mass
+            return dx
+
+        sol = integrate.solve_ivp(
+            rhs, (time[0], time[-1]), x0, t_eval=time, max_step=2 * dt, rtol=1e-8, atol=1e-10
+        )
+        if not sol.success:  # pragma: no cover - solver failure is reported, not hidden
+            raise RuntimeError(f"unilateral-contact integration failed: {sol.message}")
+        linear = Cout @ sol.y + Dout @ u.T
+        return np.maximum(static[:, None] + linear, 0.0) - static[:, None]
+
+
+class QuarterCar(VehicleModel):
+    """Quarter car: a quarter of the body on one suspension, one wheel on one tyre (2 DOF).
+
+    Parameters
+    ----------
+    sprung_mass : float
+        Body mass carried by this wheel [kg].
+    unsprung_mass : float
+        Wheel and axle share [kg].
+    suspension_stiffness : float
+        [N/m].
+    suspension_damping : float
+        [N s/m].
+    tyre_stiffness : float
+        [N/m].
+    tyre_loss_factor : float
+        Hysteretic factor n of the tyre [-].
+    name : str
+        Label used in reports.
+    """
+
+    def __init__(
+        self,
+        sprung_mass: float,
+        unsprung_mass: float,
+        suspension_stiffness: float,
+        suspension_damping: float,
+        tyre_stiffness: float,
+        tyre_loss_factor: float = 0.0,
+        name: str = "quarter car",
+    ):
+        self.sprung_mass = _checks.positive("sprung_mass", sprung_mass, "kg")
+        self.axles = (
+            Axle(
+                0.0,
+                unsprung_mass,
+                suspension_stiffness,
+                suspension_damping,
+                tyre_stiffness,
+                tyre_loss_factor,
+            ),
+        )
+        self.name = name
+
+    def _body(self):
+        return (
+            np.array([self.sprung_mass]),
+            np.ones((1, 1)),
+            np.array([self.sprung_mass * GRAVITY]),
+            ("body bounce",),
+        )
+
+    def __repr__(self) -> str:
+        return f"QuarterCar(sprung_mass={self.sprung_mass}, axle={self.axles[0]})"
+
+
+class RigidBodyVehicle(VehicleModel):
+    """A rigid body in bounce and pitch on any number (>= 2) of axles.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass M [kg].
+    pitch_inertia : float
+        Pitch moment of inertia J about the centre of gravity [kg m²].
+    centre_of_gravity : float
+        Distance of the body's centre of gravity behind the front axle [m].
+    axles : sequence of Axle
+        The axles, front first (``position`` = distance behind the front axle, the first 0).
+    name : str
+        Label used in reports.
+    """
+
+    def __init__(
+        self,
+        body_mass: float,
+        pitch_inertia: float,
+        centre_of_gravity: float,
+        axles,
+        name: str = "rigid-body vehicle",
+    ):
+        self.body_mass = _checks.positive("body_mass", body_mass, "kg")
+        self.pitch_inertia = _checks.positive("pitch_inertia", pitch_inertia, "kg m2")
+        axles = tuple(axles)
+        if len(axles) < 2:
+            raise ValueError(f"a rigid-body vehicle needs >= 2 axles, got {len(axles)}")
+        if any(not isinstance(a, Axle) for a in axles):
+            raise TypeError("axles must be Axle objects")
+        positions = [a.position for a in axles]
+        if positions[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(positions)):
+            raise ValueError(
+                "axle positions [m] must start at 0 (front axle) and increase rearwards, "
+                f"got {positions}"
+            )
+        self.centre_of_gravity = _checks.in_range(
+            "centre_of_gravity", centre_of_gravity, 0.0, positions[-1], "m"
+        )
+        self.axles = axles
+        self.name = name
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance from the front to the last axle [m]."""
+        return self.axles[-1].position
+
+    def _body(self):
+        lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
+        attach = np.column_stack([np.ones(self.n_axles), lever])
+        return (
+            np.array([self.body_mass, self.pitch_inertia]),
+            attach,
+            np.array([self.body_mass * GRAVITY, 0.0]),
+            ("body bounce", "body pitch"),
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(body_mass={self.body_mass}, "
+            f"pitch_inertia={self.pitch_inertia}, centre_of_gravity={self.centre_of_gravity}, "
+            f"axles={self.axles!r}, name={self.name!r})"
+        )
+
+
+class HalfCar(RigidBodyVehicle):
+    """Half car (4 DOF: bounce, pitch, front and rear axle hop) — the paper's Fig. 1b.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass M of the half vehicle [kg].
+    pitch_inertia : float
+        Pitch inertia J of the half vehicle about its centre of gravity [kg m²].
+    wheelbase : float
+        Distance between the axles [m].
+    centre_of_gravity : float
+        Distance of the centre of gravity behind the front axle [m].
+    front, rear : Axle
+        The two axles; their ``position`` is set from ``wheelbase`` (0 and wheelbase).
+    name : str
+        Label used in reports.
+
+    Notes
+    -----
+    With ``J = M a b`` (a, b the distances from the CG to the front and rear axle) the body
+    acts as two independent point masses M b/L and M a/L over the axles, and each axle behaves
+    as a quarter car (tested in ``tests/validation``).
+    """
+
+    def __init__(
+        self,
+        body_mass: float,
+        pitch_inertia: float,
+        wheelbase: float,
+        centre_of_gravity: float,
+        front: Axle,
+        rear: Axle,
+        name: str = "half car",
+    ):
+        wheelbase = _checks.positive("wheelbase", wheelbase, "m")
+        axles = (_at(front, 0.0), _at(rear, wheelbase))
+        super().__init__(body_mass, pitch_inertia, centre_of_gravity, axles, name)
+
+    @classmethod
+    def heavy_vehicle(cls, centre_of_gravity: float = 4.0) -> HalfCar:
+        """The paper's heavy vehicle (Table 2, half-vehicle values).
+
+        The paper gives no centre of gravity. The default, 4.0 m behind the front axle
+        (wheelbase 6 m), makes the rear static load about twice the front one (89.8 kN vs
+        45.1 kN), as the rear tyre stiffness, twice the front one, suggests (tyre stiffness
+        scales with the number of tyres and so with the design load). Data:
+        ``roadvib/data/paper_table2_heavy_vehicle.toml``.
+
+        Parameters
+        ----------
+        centre_of_gravity : float
+            Distance of the centre of gravity behind the front axle [m].
+        """
+        table = _load_table("paper_table2_heavy_vehicle.toml")
+        loss = table["tyre_loss_factor"]
+        front = Axle(
+            0.0,
+            table["front_axle_mass"],
+            table["front_suspension_stiffness"],
+            table["front_suspension_damping"],
+            table["front_tyre_stiffness"],
+            loss,
+        )
+        rear = Axle(
+            0.0,
+            table["rear_axle_mass"],
+            table["rear_suspension_stiffness"],
+            table["rear_suspension_damping"],
+            table["rear_tyre_stiffness"],
+            loss,
+        )
+        return cls(
+            table["body_mass"],
+            table["pitch_inertia"],
+            table["wheelbase"],
+            centre_of_gravity,
+            front,
+            rear,
+            name="heavy vehicle (paper Table 2)",
+        )
+
+    @classmethod
+    def city_bus(cls) -> HalfCar:
+        """A two-axle 12 m city bus, laden, one side (stated assumptions, not a type test).
+
+        Assumed: 18.5 t gross (7.0 t front, 11.5 t rear axle), so one side carries 9.25 t;
+        wheelbase 5.9 m; half-axle unsprung masses 350 kg (front) and 650 kg (rear, driven,
+        twin tyres); air suspension tuned to about 1.2 Hz body bounce with 20 % damping;
+        tyres 0.9 MN/m (single) and 1.8 MN/m (twin); tyre loss factor 0.04 (as the paper's
+        truck); pitch radius of gyration 2.5 m. Centre of gravity from the axle loads.
+        """
+        body_front, body_rear = 3500.0 - 350.0, 5750.0 - 650.0  # sprung share per axle [kg]
+        body = body_front + body_rear
+        wheelbase = 5.9
+        omega = 2 * np.pi * 1.2
+
+        def suspension(mass):
+            k = mass * omega**2
+            return k, 2 * 0.20 * math.sqrt(k * mass)
+
+        kf, cf = suspension(body_front)
+        kr, cr = suspension(body_rear)
+        return cls(
+            body,
+            body * 2.5**2,
+            wheelbase,
+            wheelbase * body_rear / body,
+            Axle(0.0, 350.0, kf, cf, 0.9e6, 0.04),
+            Axle(0.0, 650.0, kr, cr, 1.8e6, 0.04),
+            name="city bus (assumed values)",
+        )
+
+    @classmethod
+    def passenger_car(cls) -> HalfCar:
+        """A 1.3 t passenger car, one side (stated assumptions, typical values).
+
+        Assumed: 650 kg per side, 58 % on the front axle; unsprung 35 kg (front) and 30 kg
+        (rear) per wheel; wheelbase 2.6 m; body bounce about 1.3 Hz front and 1.5 Hz rear
+        with 30 % damping; tyres 200 kN/m with loss factor 0.04; pitch radius of gyration
+        1.2 m.
+        """
+        wheelbase = 2.6
+        front_share, rear_share = 0.58 * 650.0 - 35.0, 0.42 * 650.0 - 30.0
+        body = front_share + rear_share
+
+        def suspension(mass, f):
+            k = mass * (2 * np.pi * f) ** 2
+            return k, 2 * 0.30 * math.sqrt(k * mass)
+
+        kf, cf = suspension(front_share, 1.3)
+        kr, cr = suspension(rear_share, 1.5)
+        return cls(
+            body,
+            body * 1.2**2,
+            wheelbase,
+            wheelbase * rear_share / body,
+            Axle(0.0, 35.0, kf, cf, 200e3, 0.04),
+            Axle(0.0, 30.0, kr, cr, 200e3, 0.04),
+            name="passenger car (assumed values)",
+        )
+
+
+def _at(axle: Axle, position: float) -> Axle:
+    if not isinstance(axle, Axle):
+        raise TypeError(f"expected an Axle, got {type(axle).__name__}")
+    return Axle(
+        position,
+        axle.mass,
+        axle.suspension_stiffness,
+        axle.suspension_damping,
+        axle.tyre_stiffness,
+        axle.tyre_loss_factor,
+    )
+
+
+def _load_table(name: str) -> dict:
+    with resources.files("roadvib.data").joinpath(name).open("rb") as fh:
+        return tomllib.load(fh)

@@ -27,7 +27,7 @@ def finite(name: str, value, unit: str = "") -> np.ndarray | float:
             raise ValueError(f"{name} must be a finite value{_in_unit(unit)}, got {value!r}")
         bad = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])
         raise ValueError(
-            f"{name} must be finite{_in_unit(unit)}; element {bad} is {arr.ravel()[bad]!r}"
+            f"{name} must be finite{_in_unit(unit)}; element {bad} is {arr.ravel()[bad].item()!r}"
         )
     return value
 
@@ -80,6 +80,6 @@ def positive_array(name: str, value, unit: str = "") -> np.ndarray:
     if np.any(arr <= 0):
         bad = int(np.flatnonzero(arr.ravel() <= 0)[0])
         raise ValueError(
-            f"{name} must be > 0{_fmt_unit(unit)}; element {bad} is {arr.ravel()[bad]!r}"
+            f"{name} must be > 0{_fmt_unit(unit)}; element {bad} is {arr.ravel()[bad].item()!r}"
         )
     return arr

@@ -257,8 +257,8 @@ def _check_height(name: str, value: float) -> float:
 def _trapezoid(
     height: float, length: float, ramp_length: float, position: float, dx: float, shape: str
 ) -> Profile:
-    x = _feature_grid(position, length, dx)
-    s = x - position
+    s = _feature_grid(0.0, length, dx)
+    x = position + s
     if ramp_length > 0:
         up = _ramp(s / ramp_length, shape)
         down = _ramp((length - s) / ramp_length, shape)

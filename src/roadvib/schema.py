@@ -1,0 +1,230 @@
+"""A small declarative schema for scenario files: types, units, defaults, key paths.
+
+Validation walks the data once, collects every problem with its key path
+(``ground.layers[1].density: must be > 0 kg/m3, got -1800``), suggests the nearest known key
+for an unknown one, and returns the data with every default filled in. It holds no physics:
+physical limits beyond simple signs are left to the library constructors, whose errors the
+scenario layer attaches to the same key paths.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = ["REQUIRED", "ArrayOf", "Field", "Section", "Variant", "validate"]
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+#: Marker for a field without default.
+REQUIRED: Any = _Required()
+
+
+@dataclass(frozen=True)
+class Field:
+    """One scalar (or list of scalars) entry.
+
+    Parameters
+    ----------
+    kind : {'float', 'int', 'str', 'bool', 'floats', 'strs', 'float_or_floats'}
+        Expected TOML type; ints are accepted where floats are expected.
+    unit : str
+        Unit shown in messages and in the template ('' for none).
+    default : object
+        Value filled in when the key is absent; :data:`REQUIRED` for none.
+    minimum, maximum : float, optional
+        Bounds; ``exclusive_minimum`` makes the lower bound strict.
+    choices : tuple, optional
+        Allowed values (strings).
+    help : str
+        One-line description used in the commented template.
+    """
+
+    kind: str
+    unit: str = ""
+    default: Any = REQUIRED
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_minimum: bool = False
+    choices: tuple | None = None
+    help: str = ""
+
+    def check(self, value, path: str, errors: list[str]):
+        unit = f" {self.unit}" if self.unit else ""
+        if self.kind in ("floats", "strs", "float_or_floats"):
+            if self.kind == "float_or_floats" and not isinstance(value, list):
+                return Field("float", **self._bounds()).check(value, path, errors)
+            if not isinstance(value, list) or not value:
+                errors.append(f"{path}: must be a non-empty list, got {value!r}")
+                return None
+            item = Field("str" if self.kind == "strs" else "float", **self._bounds())
+            out = [item.check(v, f"{path}[{i}]", errors) for i, v in enumerate(value)]
+            return out
+        if self.kind == "float":
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                errors.append(f"{path}: must be a number{unit}, got {value!r}")
+                return None
+            value = float(value)
+            if not math.isfinite(value):
+                errors.append(f"{path}: must be finite{unit}, got {value!r}")
+                return None
+        elif self.kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int):
+                errors.append(f"{path}: must be an integer, got {value!r}")
+                return None
+        elif self.kind == "str":
+            if not isinstance(value, str):
+                errors.append(f"{path}: must be a string, got {value!r}")
+                return None
+        elif self.kind == "bool":
+            if not isinstance(value, bool):
+                errors.append(f"{path}: must be true or false, got {value!r}")
+                return None
+        if self.choices is not None and value not in self.choices:
+            hint = _suggest(str(value), [str(c) for c in self.choices])
+            errors.append(
+                f"{path}: must be one of {', '.join(map(repr, self.choices))}, got {value!r}{hint}"
+            )
+            return None
+        if self.minimum is not None:
+            bad = value <= self.minimum if self.exclusive_minimum else value < self.minimum
+            if bad:
+                op = ">" if self.exclusive_minimum else ">="
+                errors.append(f"{path}: must be {op} {self.minimum:g}{unit}, got {value!r}")
+                return None
+        if self.maximum is not None and value > self.maximum:
+            errors.append(f"{path}: must be <= {self.maximum:g}{unit}, got {value!r}")
+            return None
+        return value
+
+    def _bounds(self) -> dict:
+        return {
+            "unit": self.unit,
+            "minimum": self.minimum,
+            "maximum": self.maximum,
+            "exclusive_minimum": self.exclusive_minimum,
+            "choices": self.choices,
+        }
+
+
+@dataclass(frozen=True)
+class Section:
+    """A TOML table with known keys."""
+
+    fields: Mapping[str, Any]
+    required: bool = False
+    help: str = ""
+
+
+@dataclass(frozen=True)
+class ArrayOf:
+    """A TOML array of tables, each validated by ``item`` (a Section or Variant)."""
+
+    item: Any
+    min_items: int = 0
+    default: Any = field(default_factory=list)
+    help: str = ""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A table whose keys depend on a discriminating key (``type`` or ``preset``)."""
+
+    key: str
+    variants: Mapping[str, Section]
+    default: str | None = None
+    help: str = ""
+
+
+def _suggest(name: str, known) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def validate(data: Mapping, spec: Section, path: str = "") -> tuple[dict, list[str]]:
+    """Validate ``data`` against ``spec``; return (data with defaults, list of errors)."""
+    errors: list[str] = []
+    resolved = _validate_section(data, spec, path, errors)
+    return resolved, errors
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _validate_value(value, spec, path, errors):
+    if isinstance(spec, Field):
+        return spec.check(value, path, errors)
+    if isinstance(spec, Section):
+        if not isinstance(value, Mapping):
+            errors.append(f"{path}: must be a table, got {value!r}")
+            return None
+        return _validate_section(value, spec, path, errors)
+    if isinstance(spec, Variant):
+        if not isinstance(value, Mapping):
+            errors.append(f"{path}: must be a table, got {value!r}")
+            return None
+        kind = value.get(spec.key, spec.default)
+        if kind is None:
+            errors.append(f"{_join(path, spec.key)}: missing; one of {sorted(spec.variants)}")
+            return None
+        if kind not in spec.variants:
+            hint = _suggest(str(kind), spec.variants)
+            errors.append(
+                f"{_join(path, spec.key)}: unknown {spec.key} {kind!r}{hint}; "
+                f"known: {', '.join(sorted(spec.variants))}"
+            )
+            return None
+        body = {k: v for k, v in value.items() if k != spec.key}
+        out = _validate_section(body, spec.variants[kind], path, errors)
+        return {spec.key: kind, **out}
+    if isinstance(spec, ArrayOf):
+        if not isinstance(value, list):
+            errors.append(f"{path}: must be an array of tables ([[{path}]]), got {value!r}")
+            return None
+        if len(value) < spec.min_items:
+            errors.append(f"{path}: needs at least {spec.min_items} entr(y/ies), got {len(value)}")
+        return [_validate_value(v, spec.item, f"{path}[{i}]", errors) for i, v in enumerate(value)]
+    raise TypeError(f"bad schema node at {path}: {spec!r}")  # pragma: no cover
+
+
+def _validate_section(data: Mapping, spec: Section, path: str, errors: list[str]) -> dict:
+    out: dict = {}
+    for key in data:
+        if key not in spec.fields:
+            errors.append(f"{_join(path, key)}: unknown key{_suggest(key, spec.fields)}")
+    for key, sub in spec.fields.items():
+        sub_path = _join(path, key)
+        if key in data:
+            out[key] = _validate_value(data[key], sub, sub_path, errors)
+            continue
+        default = _default_of(sub)
+        if default is REQUIRED:
+            errors.append(f"{sub_path}: missing (required)")
+        elif default is not None:
+            out[key] = default() if isinstance(default, Callable) else default
+    return out
+
+
+def _default_of(spec):
+    if isinstance(spec, Field):
+        return spec.default
+    if isinstance(spec, Section):
+        if spec.required:
+            return REQUIRED
+        # an absent optional table is validated as empty, so its own defaults appear
+        return lambda: _validate_section({}, spec, "", [])
+    if isinstance(spec, ArrayOf):
+        return REQUIRED if spec.min_items > 0 else (lambda: list(spec.default))
+    if isinstance(spec, Variant):
+        if spec.default is None:
+            return REQUIRED
+        return lambda: _validate_value({}, spec, "", [])
+    return REQUIRED  # pragma: no cover

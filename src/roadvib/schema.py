@@ -58,6 +58,7 @@ class Field:
 
     def check(self, value, path: str, errors: list[str]):
         unit = f" {self.unit}" if self.unit else ""
+        raw = value
         if self.kind in ("floats", "strs", "float_or_floats"):
             if self.kind == "float_or_floats" and not isinstance(value, list):
                 return Field("float", **self._bounds()).check(value, path, errors)
@@ -97,10 +98,10 @@ class Field:
             bad = value <= self.minimum if self.exclusive_minimum else value < self.minimum
             if bad:
                 op = ">" if self.exclusive_minimum else ">="
-                errors.append(f"{path}: must be {op} {self.minimum:g}{unit}, got {value!r}")
+                errors.append(f"{path}: must be {op} {self.minimum:g}{unit}, got {raw!r}")
                 return None
         if self.maximum is not None and value > self.maximum:
-            errors.append(f"{path}: must be <= {self.maximum:g}{unit}, got {value!r}")
+            errors.append(f"{path}: must be <= {self.maximum:g}{unit}, got {raw!r}")
             return None
         return value
 

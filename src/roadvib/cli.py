@@ -1,0 +1,171 @@
+"""The ``roadvib`` command: thin subcommands over the scenario layer; no physics here.
+
+Exit codes: 0 success, 2 invalid scenario or usage, 1 runtime failure. Messages go to
+stderr; results and tables to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from importlib import resources
+from pathlib import Path
+
+from roadvib import __version__
+
+__all__ = ["main"]
+
+logger = logging.getLogger("roadvib")
+
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises instead of exiting, so ``main`` returns the exit code."""
+
+    def error(self, message):
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="roadvib",
+        description="Predict road-traffic-induced ground-borne vibration from a scenario file.",
+    )
+    parser.add_argument("--version", action="version", version=f"roadvib {__version__}")
+    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bars or tables")
+    parser.add_argument(
+        "--log-level",
+        default="WARNING",
+        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
+        help="logging level (default WARNING)",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("init", help="write a commented scenario template")
+    p.add_argument("file", nargs="?", default="scenario.toml", type=Path)
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+
+    p = sub.add_parser("check", help="validate a scenario and print it resolved")
+    p.add_argument("file", type=Path)
+
+    p = sub.add_parser("run", help="run a scenario; results, figures and report in DIR")
+    p.add_argument("file", type=Path)
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
+    p.add_argument("--force", action="store_true", help="replace an existing DIR")
+
+    p = sub.add_parser("compare", help="run scenarios and put them side by side in DIR")
+    p.add_argument("files", type=Path, nargs="+")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
+    p.add_argument("--force", action="store_true", help="replace an existing DIR")
+
+    p = sub.add_parser("report", help="rebuild report.html from the results saved in DIR")
+    p.add_argument("directory", type=Path)
+    return parser
+
+
+def _cmd_init(args) -> int:
+    if args.file.exists() and not args.force:
+        print(f"roadvib: {args.file} exists; use --force to overwrite", file=sys.stderr)
+        return EXIT_USAGE
+    template = resources.files("roadvib.data").joinpath("template.toml").read_text()
+    args.file.write_text(template)
+    if not args.quiet:
+        print(f"wrote {args.file}; edit it, then: roadvib check {args.file}")
+    return EXIT_OK
+
+
+def _cmd_check(args) -> int:
+    from roadvib import scenario
+
+    sc = scenario.load(args.file)
+    print(sc.resolved_toml(), end="")
+    return EXIT_OK
+
+
+def _cmd_run(args) -> int:
+    from roadvib import runner
+
+    sc = _load(args.file)
+    results = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
+    if not args.quiet:
+        print(runner.summary_table(results))
+        print(f"report: {args.output / 'report.html'}")
+    return EXIT_OK
+
+
+def _cmd_compare(args) -> int:
+    from roadvib import runner
+
+    scenarios = [_load(f) for f in args.files]
+    results = runner.run_to_directory(scenarios, args.output, force=args.force, quiet=args.quiet)
+    if not args.quiet:
+        print(runner.comparison_table(results))
+        print(f"report: {args.output / 'report.html'}")
+    return EXIT_OK
+
+
+def _cmd_report(args) -> int:
+    from roadvib import report
+
+    path = report.rebuild(args.directory)
+    if not args.quiet:
+        print(f"report: {path}")
+    return EXIT_OK
+
+
+def _load(path: Path):
+    from roadvib import scenario
+
+    return scenario.load(path)
+
+
+COMMANDS = {
+    "init": _cmd_init,
+    "check": _cmd_check,
+    "run": _cmd_run,
+    "compare": _cmd_compare,
+    "report": _cmd_report,
+}
+
+
+def main(argv=None) -> int:
+    """Run ``roadvib`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    from roadvib.scenario import ScenarioError
+
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        print(exc, file=sys.stderr)
+        print("try 'roadvib --help'", file=sys.stderr)
+        return EXIT_USAGE
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0)
+    logging.basicConfig(
+        level=getattr(logging, args.log_level), format="%(levelname)s %(name)s: %(message)s"
+    )
+    try:
+        return COMMANDS[args.command](args)
+    except ScenarioError as exc:
+        print(f"roadvib: invalid scenario: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except FileExistsError as exc:
+        print(f"roadvib: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("roadvib: interrupted; no results were written", file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as exc:  # a runtime failure: say what, exit 1, leave no half results
+        logger.debug("run failed", exc_info=True)
+        print(f"roadvib: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,854 @@
+"""Reception metrics: what a vibration standard measures from a receiver's motion.
+
+Every function works on a :class:`roadvib.ground.GroundMotion` (the sampling rate is taken
+from its time grid and the quantity -- displacement, velocity or acceleration -- is chosen by
+name) or on a plain array with a ``sampling_rate`` [Hz]. Time is always the **last axis**, so
+``(n_channels, n_time)`` arrays are processed in one vectorised call.
+
+Contents (methods and references are stated in each docstring and in ``docs/reception.md``):
+
+- peaks and averages: :func:`ppv`, :func:`peak_vector_sum`, :func:`rms`, :func:`running_rms`
+  (ISO 2631-1:1997 eq. 3 exponential averaging, 1 s "slow"), :func:`mtvv`;
+- spectra: :func:`amplitude_spectrum`, :func:`psd` (Welch), :func:`transfer_function` (H1
+  estimator with coherence);
+- 1/3-octave bands (IEC 61260-1 base-10): :func:`third_octave_bands`;
+- frequency weightings (ISO 8041 / ISO 2631-1 Annex A / ISO 2631-2 / BS 6472-1):
+  :func:`weighting_response`, :func:`apply_weighting`, :func:`vdv`, :func:`estimated_vdv`;
+- :func:`dominant_frequency` at the peak (DIN 4150-3 needs it to pick its limit).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+import scipy.signal
+
+from roadvib import _checks
+from roadvib.ground.motion import GroundMotion
+
+__all__ = [
+    "BAND_RATIO",
+    "VELOCITY_REFERENCE_DB",
+    "VELOCITY_REFERENCE_VDB",
+    "WEIGHTINGS",
+    "SpectrumEstimate",
+    "ThirdOctaveBands",
+    "TransferEstimate",
+    "WeightingParameters",
+    "amplitude_spectrum",
+    "apply_weighting",
+    "band_filter_gain",
+    "dominant_frequency",
+    "estimated_vdv",
+    "mtvv",
+    "peak_vector_sum",
+    "ppv",
+    "psd",
+    "rms",
+    "running_rms",
+    "third_octave_bands",
+    "transfer_function",
+    "vdv",
+    "velocity_level",
+    "weighting_response",
+]
+
+logger = logging.getLogger(__name__)
+
+#: IEC 61260-1 base-10 octave ratio G = 10^(3/10).
+BAND_RATIO = 10.0 ** (3.0 / 10.0)
+#: Reference velocity for velocity levels in dB (ISO 1683) [m/s].
+VELOCITY_REFERENCE_DB = 1e-9
+#: Reference velocity for VdB (FTA, 1 micro-inch/s) [m/s].
+VELOCITY_REFERENCE_VDB = 2.54e-8
+
+_QUANTITIES = ("displacement", "velocity", "acceleration")
+_QUANTITY_UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s²"}
+# Nominal 1/3-octave labels in one decade (IEC 61260-1 Annex E), for n mod 10 = 0 .. 9.
+_NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+
+
+# --------------------------------------------------------------------------------------------
+# input handling
+# --------------------------------------------------------------------------------------------
+
+
+def _signal(data, sampling_rate, quantity: str, *, need_rate: bool = True):
+    """Return (array with time on the last axis, sampling rate [Hz] or None, unit)."""
+    if quantity not in _QUANTITIES:
+        raise ValueError(f"quantity must be one of {_QUANTITIES}, got {quantity!r}")
+    unit = _QUANTITY_UNITS[quantity]
+    if isinstance(data, GroundMotion):
+        if sampling_rate is not None:
+            raise ValueError(
+                "sampling_rate must be None for a GroundMotion (it is taken from its time "
+                f"grid, {data.sampling_rate:g} Hz), got {sampling_rate!r}"
+            )
+        x = np.asarray(getattr(data, quantity), dtype=float)
+        rate = data.sampling_rate
+    else:
+        x = np.asarray(_checks.finite(quantity, data, unit), dtype=float)
+        if sampling_rate is None and need_rate:
+            raise ValueError("sampling_rate [Hz] is required for an array input")
+        rate = None
+        if sampling_rate is not None:
+            rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
+    if x.ndim == 0 or x.shape[-1] < 2:
+        raise ValueError(
+            f"{quantity} must have >= 2 samples along its last (time) axis, got shape {x.shape}"
+        )
+    return x, rate, unit
+
+
+# --------------------------------------------------------------------------------------------
+# peaks and averages
+# --------------------------------------------------------------------------------------------
+
+
+def ppv(data, *, quantity: str = "velocity") -> np.ndarray:
+    """Peak particle velocity (peak of the absolute value) of each channel.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Particle velocity [m/s] (or the ``quantity`` of a GroundMotion).
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        max |x(t)| per channel [m/s].
+    """
+    x, _, _ = _signal(data, None, quantity, need_rate=False)
+    return np.max(np.abs(x), axis=-1)
+
+
+def peak_vector_sum(components, *, component_axis: int = 0) -> np.ndarray:
+    """Peak of the vector sum of orthogonal components, max_t sqrt(Σ_i v_i(t)²).
+
+    Parameters
+    ----------
+    components : array_like, shape (..., n_time)
+        Stacked velocity components [m/s] (e.g. (3, n_channels, n_time) for x, y, z);
+        time is the last axis.
+    component_axis : int
+        Axis that holds the components (default 0). Must not be the time axis.
+
+    Returns
+    -------
+    ndarray
+        Peak vector sum per channel [m/s] (the component axis removed).
+    """
+    x = np.asarray(_checks.finite("components", components, "m/s"), dtype=float)
+    if x.ndim < 2:
+        raise ValueError(
+            f"components must have a component axis and a time axis, got shape {x.shape}"
+        )
+    axis = component_axis % x.ndim
+    if axis == x.ndim - 1:
+        raise ValueError("component_axis must not be the last (time) axis")
+    magnitude = np.sqrt(np.sum(x**2, axis=axis))
+    return np.max(magnitude, axis=-1)
+
+
+def rms(data, *, quantity: str = "velocity") -> np.ndarray:
+    """Root mean square over the whole record of each channel [unit of the input].
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Signal [m/s] (or [m/s²], [m] as ``quantity`` says for a GroundMotion).
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+    """
+    x, _, _ = _signal(data, None, quantity, need_rate=False)
+    return np.sqrt(np.mean(x**2, axis=-1))
+
+
+def running_rms(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    time_constant: float = 1.0,
+    quantity: str = "velocity",
+) -> np.ndarray:
+    """Exponentially averaged running RMS (ISO 2631-1:1997 eq. 3, "slow" for τ = 1 s).
+
+    a(t0) = [ (1/τ) ∫_{-∞}^{t0} a²(t) exp((t - t0)/τ) dt ]^(1/2), the time constant used by
+    ISO 2631-2:2003 and UNI 9614:2017 for buildings (τ = 1 s).
+
+    Implemented as a one-pole IIR on the squared signal with :func:`scipy.signal.lfilter`:
+    y[n] = α y[n-1] + (1 - α) x[n]², α = exp(-Δt/τ) (the exact response of the averager to
+    a sample-and-hold input; unit gain at DC). The average starts from zero at the first
+    sample, so the first few τ are a build-up, as in a sound level meter switched on.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Signal (usually weighted acceleration [m/s²]).
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    time_constant : float
+        Averaging time constant τ [s] (default 1 s, "slow").
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+
+    Returns
+    -------
+    ndarray, shape (..., n_time)
+        Running RMS [unit of the input].
+    """
+    x, rate, _ = _signal(data, sampling_rate, quantity)
+    tau = _checks.positive("time_constant", time_constant, "s")
+    alpha = np.exp(-1.0 / (rate * tau))
+    mean_square = scipy.signal.lfilter([1.0 - alpha], [1.0, -alpha], x**2, axis=-1)
+    return np.sqrt(np.maximum(mean_square, 0.0))
+
+
+def mtvv(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    time_constant: float = 1.0,
+    quantity: str = "velocity",
+) -> np.ndarray:
+    """Maximum transient vibration value: the maximum over time of :func:`running_rms`.
+
+    Parameters are those of :func:`running_rms`. Returns one value per channel [unit of
+    the input].
+    """
+    return np.max(
+        running_rms(data, sampling_rate, time_constant=time_constant, quantity=quantity),
+        axis=-1,
+    )
+
+
+def velocity_level(velocity, *, reference: float = VELOCITY_REFERENCE_DB) -> np.ndarray:
+    """Velocity level 20 log10(v / v_ref) [dB].
+
+    Parameters
+    ----------
+    velocity : array_like
+        RMS velocity [m/s], > 0.
+    reference : float
+        Reference velocity [m/s]: 1e-9 m/s (ISO 1683, default) or
+        :data:`VELOCITY_REFERENCE_VDB` = 2.54e-8 m/s for VdB (FTA).
+    """
+    v = _checks.positive_array("velocity", velocity, "m/s")
+    ref = _checks.positive("reference", reference, "m/s")
+    return 20.0 * np.log10(v / ref)
+
+
+# --------------------------------------------------------------------------------------------
+# spectra
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class SpectrumEstimate:
+    """A one-sided spectrum.
+
+    Parameters
+    ----------
+    frequency : ndarray, shape (n_frequency,)
+        Frequencies [Hz].
+    value : ndarray, shape (..., n_frequency)
+        Amplitude [unit] (:func:`amplitude_spectrum`) or power spectral density [unit²/Hz]
+        (:func:`psd`).
+    unit : str
+        Unit of ``value``.
+    """
+
+    frequency: np.ndarray
+    value: np.ndarray
+    unit: str
+
+
+def amplitude_spectrum(
+    data, sampling_rate: float | None = None, *, quantity: str = "velocity"
+) -> SpectrumEstimate:
+    """One-sided amplitude spectrum of the whole record (rectangular window).
+
+    A sine of amplitude A on a frequency bin gives A at that bin. The amplitudes are
+    a_0 = |X_0|/N, a_k = 2|X_k|/N for 0 < k < N/2 and a_{N/2} = |X_{N/2}|/N (even N), with
+    X = rfft(x), so Parseval reads mean(x²) = a_0² + Σ a_k²/2 + a_{N/2}².
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Signal [m/s] (or as ``quantity`` says).
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+    """
+    x, rate, unit = _signal(data, sampling_rate, quantity)
+    n = x.shape[-1]
+    spectrum = np.abs(scipy.fft.rfft(x, axis=-1)) / n
+    spectrum[..., 1 : (n + 1) // 2] *= 2.0
+    return SpectrumEstimate(scipy.fft.rfftfreq(n, 1.0 / rate), spectrum, unit)
+
+
+def psd(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    segment_length: float | None = None,
+    window: str = "hann",
+    quantity: str = "velocity",
+) -> SpectrumEstimate:
+    """Power spectral density by Welch's method (:func:`scipy.signal.welch`).
+
+    One-sided density, 50 % overlap, no detrending, so ∫ PSD df equals the mean square of the
+    signal (exactly for ``window="boxcar"`` and one segment; on average otherwise).
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Signal [m/s] (or as ``quantity`` says).
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    segment_length : float, optional
+        Welch segment duration [s]; default the whole record (one segment).
+    window : str
+        Window name for :func:`scipy.signal.get_window` (default "hann").
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+    """
+    x, rate, unit = _signal(data, sampling_rate, quantity)
+    nperseg = _segment_samples(segment_length, rate, x.shape[-1])
+    frequency, density = scipy.signal.welch(
+        x, fs=rate, window=window, nperseg=nperseg, detrend=False, scaling="density", axis=-1
+    )
+    return SpectrumEstimate(frequency, density, f"({unit})²/Hz")
+
+
+def _segment_samples(segment_length, rate, n_time) -> int:
+    if segment_length is None:
+        return n_time
+    duration = _checks.positive("segment_length", segment_length, "s")
+    nperseg = round(duration * rate)
+    if not 2 <= nperseg <= n_time:
+        raise ValueError(
+            f"segment_length must be between 2 samples and the record length "
+            f"({n_time / rate:g} s), got {segment_length!r} s"
+        )
+    return nperseg
+
+
+@dataclass(frozen=True, eq=False)
+class TransferEstimate:
+    """An estimated frequency response function between a force and a response.
+
+    Parameters
+    ----------
+    frequency : ndarray, shape (n_frequency,)
+        Frequencies [Hz].
+    frf : ndarray, complex, shape (..., n_frequency)
+        H1 estimate S_fy / S_ff [unit of response / N].
+    coherence : ndarray, shape (..., n_frequency)
+        Ordinary coherence |S_fy|² / (S_ff S_yy), in [0, 1].
+    """
+
+    frequency: np.ndarray
+    frf: np.ndarray
+    coherence: np.ndarray
+
+
+def transfer_function(
+    force,
+    response,
+    sampling_rate: float,
+    *,
+    segment_length: float,
+    window: str = "hann",
+) -> TransferEstimate:
+    """H1 estimate of the FRF from a force to a response, with coherence.
+
+    H1(f) = S_fy(f) / S_ff(f), where S_fy = E[F* Y] is the cross spectral density
+    (:func:`scipy.signal.csd`) and S_ff the force auto spectrum (:func:`scipy.signal.welch`),
+    both by Welch averaging with 50 % overlap. H1 is unbiased for noise on the response.
+    The convention is e^{+iωt} (numpy's), as everywhere in roadvib.
+
+    Parameters
+    ----------
+    force : array_like, shape (..., n_time)
+        Input force [N].
+    response : array_like, shape (..., n_time)
+        Response (displacement [m], velocity [m/s] or acceleration [m/s²]); broadcast with
+        ``force``.
+    sampling_rate : float
+        Sampling rate [Hz].
+    segment_length : float
+        Welch segment duration [s]; several segments are needed for a meaningful coherence.
+    window : str
+        Window name (default "hann").
+    """
+    rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
+    f = np.asarray(_checks.finite("force", force, "N"), dtype=float)
+    y = np.asarray(_checks.finite("response", response), dtype=float)
+    if f.ndim == 0 or y.ndim == 0 or f.shape[-1] != y.shape[-1]:
+        raise ValueError(
+            f"force and response must share the time axis length, got shapes {f.shape} and "
+            f"{y.shape}"
+        )
+    nperseg = _segment_samples(segment_length, rate, f.shape[-1])
+    options = {"fs": rate, "window": window, "nperseg": nperseg, "detrend": False, "axis": -1}
+    frequency, s_ff = scipy.signal.welch(f, **options)
+    _, s_yy = scipy.signal.welch(y, **options)
+    _, s_fy = scipy.signal.csd(f, y, **options)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frf = s_fy / s_ff
+        coherence = np.abs(s_fy) ** 2 / (s_ff * s_yy)
+    return TransferEstimate(frequency, frf, np.clip(np.nan_to_num(coherence), 0.0, 1.0))
+
+
+# --------------------------------------------------------------------------------------------
+# 1/3-octave bands
+# --------------------------------------------------------------------------------------------
+
+
+def _band_numbers(low: float, high: float) -> np.ndarray:
+    low = _checks.positive("low", low, "Hz")
+    high = _checks.positive("high", high, "Hz")
+    n_low = int(np.round(10.0 * np.log10(low)))
+    n_high = int(np.round(10.0 * np.log10(high)))
+    if n_high < n_low:
+        raise ValueError(f"high must be >= low [Hz], got low={low!r}, high={high!r}")
+    return np.arange(n_low, n_high + 1)
+
+
+def _nominal(numbers: np.ndarray) -> np.ndarray:
+    decade, index = np.divmod(numbers, 10)
+    return np.array([_NOMINAL_DECADE[i] for i in index]) * 10.0**decade
+
+
+def band_filter_gain(frequency, mid_frequency, *, order: int = 3) -> np.ndarray:
+    """Power gain |H(f)|² of the 1/3-octave band filter centred on ``mid_frequency``.
+
+    The magnitude of an analogue Butterworth band-pass of the given order (IEC 61260-1
+    Annex: the reference design for class 1), evaluated in the frequency domain:
+
+        |H(f)|² = 1 / (1 + [Q_r (f/f_m - f_m/f)]^(2·order)),  Q_r = 1 / (G^(1/6) - G^(-1/6)),
+
+    which is -3 dB at the band edges f_m G^(±1/6), G = 10^(3/10).
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequencies [Hz], >= 0 (the gain at 0 Hz is 0).
+    mid_frequency : array_like
+        Exact mid-band frequencies [Hz], broadcast with ``frequency``.
+    order : int
+        Butterworth order (default 3).
+    """
+    f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
+    fm = _checks.positive_array("mid_frequency", mid_frequency, "Hz")
+    qr = 1.0 / (BAND_RATIO ** (1 / 6) - BAND_RATIO ** (-1 / 6))
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        x = qr * (f / fm - fm / f)
+        gain = 1.0 / (1.0 + x ** (2 * order))
+    return np.where(f > 0, gain, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class ThirdOctaveBands:
+    """RMS values in IEC 61260-1 base-10 1/3-octave bands.
+
+    Parameters
+    ----------
+    nominal_frequency : ndarray, shape (n_bands,)
+        Nominal mid-band labels (1, 1.25, 1.6, 2, ...) [Hz].
+    mid_frequency : ndarray, shape (n_bands,)
+        Exact mid-band frequencies 10^(n/10) [Hz].
+    rms : ndarray, shape (..., n_bands)
+        RMS of the signal in each band over the record [unit].
+    unit : str
+        Unit of ``rms`` ("m/s" for velocity).
+    """
+
+    nominal_frequency: np.ndarray
+    mid_frequency: np.ndarray
+    rms: np.ndarray
+    unit: str
+
+    @property
+    def lower_edge(self) -> np.ndarray:
+        """Lower band edges f_m G^(-1/6) [Hz]."""
+        return self.mid_frequency * BAND_RATIO ** (-1 / 6)
+
+    @property
+    def upper_edge(self) -> np.ndarray:
+        """Upper band edges f_m G^(1/6) [Hz]."""
+        return self.mid_frequency * BAND_RATIO ** (1 / 6)
+
+    def _require_velocity(self):
+        if self.unit != "m/s":
+            raise ValueError(f"velocity levels need band velocities in m/s, got {self.unit}")
+
+    @property
+    def level_db(self) -> np.ndarray:
+        """Band velocity level [dB re 1e-9 m/s] (ISO 1683); -inf for an empty band."""
+        self._require_velocity()
+        with np.errstate(divide="ignore"):
+            return 20.0 * np.log10(self.rms / VELOCITY_REFERENCE_DB)
+
+    @property
+    def level_vdb(self) -> np.ndarray:
+        """Band velocity level [VdB re 1 µin/s = 2.54e-8 m/s] (FTA); -inf for an empty band."""
+        self._require_velocity()
+        with np.errstate(divide="ignore"):
+            return 20.0 * np.log10(self.rms / VELOCITY_REFERENCE_VDB)
+
+
+def third_octave_bands(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    low: float = 1.0,
+    high: float = 100.0,
+    quantity: str = "velocity",
+) -> ThirdOctaveBands:
+    """RMS in each 1/3-octave band (IEC 61260-1, base 10) from ``low`` to ``high``.
+
+    Method: frequency-domain band integration. The record's one-sided power spectrum
+    P_k (rfft, rectangular window, Σ P_k = mean square) is weighted with each band's class-1
+    reference filter gain :func:`band_filter_gain` (Butterworth order 3) and summed:
+
+        rms_b = sqrt( Σ_k P_k |H_b(f_k)|² ).
+
+    This is what a bank of analogue order-3 Butterworth band filters followed by a
+    whole-record RMS would read, without filter start-up transients or warping. A sine on a
+    band's mid frequency reads A/√2 in its band; its neighbours are attenuated by ≈ 18 dB.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Signal, usually velocity [m/s].
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    low, high : float
+        Lowest and highest nominal mid-band frequencies [Hz] (default 1 and 100 Hz). The
+        highest band's upper edge must lie below the Nyquist frequency.
+    quantity : {"velocity", "acceleration", "displacement"}
+        Which field of a GroundMotion to use (default velocity).
+    """
+    x, rate, unit = _signal(data, sampling_rate, quantity)
+    numbers = _band_numbers(low, high)
+    mid = 10.0 ** (numbers / 10.0)
+    nyquist = rate / 2.0
+    if mid[-1] * BAND_RATIO ** (1 / 6) >= nyquist:
+        raise ValueError(
+            f"high must have its band's upper edge below the Nyquist frequency "
+            f"{nyquist:g} Hz, got high={high!r} Hz (edge {mid[-1] * BAND_RATIO ** (1 / 6):g} Hz)"
+        )
+    n = x.shape[-1]
+    duration = n / rate
+    lowest_width = mid[0] * (BAND_RATIO ** (1 / 6) - BAND_RATIO ** (-1 / 6))
+    if 1.0 / duration > lowest_width / 4.0:
+        logger.warning(
+            "record of %.3g s gives a frequency resolution of %.3g Hz, coarse for the %.3g Hz "
+            "band (width %.3g Hz): its level is unreliable",
+            duration,
+            1.0 / duration,
+            mid[0],
+            lowest_width,
+        )
+    spectrum = scipy.fft.rfft(x, axis=-1)
+    power = (spectrum.real**2 + spectrum.imag**2) / n**2
+    power[..., 1 : (n + 1) // 2] *= 2.0
+    frequency = scipy.fft.rfftfreq(n, 1.0 / rate)
+    # Each band sums the bins within a factor of 10 of its mid frequency: outside, its
+    # order-3 gain is below 1e-10 (-98 dB), so the dropped energy is negligible.
+    band_ms = np.empty((*x.shape[:-1], mid.size))
+    for index, fm in enumerate(mid):  # a loop over bands; each band is one vectorised dot
+        lo, hi = np.searchsorted(frequency, [fm / 10.0, fm * 10.0])
+        gain = band_filter_gain(frequency[lo:hi], fm)
+        band_ms[..., index] = power[..., lo:hi] @ gain
+    return ThirdOctaveBands(_nominal(numbers), mid, np.sqrt(band_ms), unit)
+
+
+# --------------------------------------------------------------------------------------------
+# frequency weightings
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class WeightingParameters:
+    """Parameters of an ISO 8041 / ISO 2631-1 Annex A frequency weighting.
+
+    H(s) = K · Hh(s) · Hl(s) · Ht(s) · Hs(s), s = i 2π f, with
+
+    - band limiting, 2nd-order Butterworth (Q = 1/√2):
+      Hh = s² / (s² + ω1 s/Q + ω1²), Hl = ω2² / (s² + ω2 s/Q + ω2²);
+    - acceleration-velocity transition: Ht = (1 + s/ω3) / (1 + s/(Q4 ω4) + s²/ω4²);
+    - upward step (optional): Hs = (ω5/ω6)² (1 + s/(Q5 ω5) + s²/ω5²) / (1 + s/(Q6 ω6) + s²/ω6²),
+      which rises from (f5/f6)² at low frequency to 1 at high frequency.
+
+    Parameters
+    ----------
+    name : str
+        Weighting name ("Wm", ...).
+    f1, f2 : float
+        High-pass and low-pass corner frequencies [Hz].
+    f3, f4 : float
+        Transition frequencies [Hz].
+    q4 : float
+        Transition quality factor [-].
+    f5, f6 : float or None
+        Upward-step frequencies [Hz] (None: no step).
+    q5, q6 : float or None
+        Upward-step quality factors [-].
+    gain : float
+        Overall gain K [-].
+    source : str
+        Citation.
+    """
+
+    name: str
+    f1: float
+    f2: float
+    f3: float
+    f4: float
+    q4: float
+    f5: float | None = None
+    q5: float | None = None
+    f6: float | None = None
+    q6: float | None = None
+    gain: float = 1.0
+    source: str = ""
+
+
+#: Weightings by name. Parameters from ISO 8041 / ISO 2631-1:1997 Table A.2 and
+#: ISO 2631-2:2003, as recalled (see docs/reception.md; the computed magnitudes agree with the
+#: tabulated ones to the tables' 3 digits, which is the check we could make).
+WEIGHTINGS: dict[str, WeightingParameters] = {
+    "Wk": WeightingParameters(
+        name="Wk", f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63,
+        f5=2.37, q5=0.91, f6=3.35, q6=0.91, gain=1.0,
+        source="ISO 2631-1:1997 Table A.2 / ISO 8041 (vertical, whole body)",
+    ),
+    "Wd": WeightingParameters(
+        name="Wd", f1=0.4, f2=100.0, f3=2.0, f4=2.0, q4=0.63,
+        source="ISO 2631-1:1997 Table A.2 / BS 6472-1:2008 (horizontal, whole body)",
+    ),
+    "Wm": WeightingParameters(
+        name="Wm", f1=0.7943, f2=100.0, f3=5.684, f4=5.684, q4=0.5,
+        source="ISO 2631-2:2003 / ISO 8041 (buildings, any direction)",
+    ),
+    "Wb": WeightingParameters(
+        name="Wb", f1=0.4, f2=100.0, f3=16.0, f4=16.0, q4=0.55,
+        f5=2.5, q5=0.9, f6=4.0, q6=0.95, gain=1.024,
+        source="BS 6841:1987 / BS 6472-1:2008 / ISO 8041 (vertical, buildings)",
+    ),
+}  # fmt: skip
+
+
+def _weighting(weighting) -> WeightingParameters:
+    if isinstance(weighting, WeightingParameters):
+        return weighting
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"weighting must be one of {sorted(WEIGHTINGS)}, got {weighting!r}")
+    return WEIGHTINGS[weighting]
+
+
+def weighting_response(weighting, frequency) -> np.ndarray:
+    """Complex frequency response H(i 2π f) of a frequency weighting.
+
+    Parameters
+    ----------
+    weighting : str or WeightingParameters
+        "Wb", "Wd", "Wk", "Wm" or custom parameters.
+    frequency : array_like
+        Frequencies [Hz] (>= 0).
+
+    Returns
+    -------
+    ndarray, complex
+        H at each frequency [-] (applied to acceleration [m/s²] it gives weighted
+        acceleration [m/s²]); convention e^{+iωt}.
+    """
+    p = _weighting(weighting)
+    f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
+    s = 2j * np.pi * f
+    w1, w2, w3, w4 = (2 * np.pi * p.f1, 2 * np.pi * p.f2, 2 * np.pi * p.f3, 2 * np.pi * p.f4)
+    q = 1.0 / np.sqrt(2.0)
+    h = s**2 / (s**2 + w1 * s / q + w1**2)
+    h = h * w2**2 / (s**2 + w2 * s / q + w2**2)
+    h = h * (1.0 + s / w3) / (1.0 + s / (p.q4 * w4) + (s / w4) ** 2)
+    if p.f5 is not None:
+        w5, w6 = 2 * np.pi * p.f5, 2 * np.pi * p.f6
+        h = h * (w5 / w6) ** 2 * (1.0 + s / (p.q5 * w5) + (s / w5) ** 2)
+        h = h / (1.0 + s / (p.q6 * w6) + (s / w6) ** 2)
+    return p.gain * h
+
+
+def apply_weighting(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    weighting="Wm",
+    quantity: str = "acceleration",
+) -> np.ndarray:
+    """Frequency-weighted time signal.
+
+    Method: FFT-domain multiplication by the exact analogue response
+    :func:`weighting_response` on the DFT grid, after zero-padding the record by ten decay
+    times of the slowest pole (so the circular convolution does not wrap the filter's tail
+    onto the start). The magnitude and phase are exact at every bin up to Nyquist: there is
+    no bilinear frequency warping (a bilinear IIR at 1 kHz would be ~1 % low near 100 Hz and
+    worse above). The result is the response of the analogue weighting filter, starting at
+    rest before the first sample.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Acceleration [m/s²] (or the ``quantity`` of a GroundMotion).
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    weighting : str or WeightingParameters
+        "Wm" (default, ISO 2631-2 buildings), "Wb", "Wd", "Wk", or custom parameters.
+    quantity : {"acceleration", "velocity", "displacement"}
+        Which field of a GroundMotion to use (default acceleration).
+
+    Returns
+    -------
+    ndarray, shape (..., n_time)
+        Weighted signal [unit of the input].
+    """
+    p = _weighting(weighting)
+    x, rate, _ = _signal(data, sampling_rate, quantity)
+    n = x.shape[-1]
+    slowest = min(p.f1, p.f3, p.f4, *(f for f in (p.f5, p.f6) if f is not None))
+    pad = int(np.ceil(10.0 * rate / (2 * np.pi * slowest * 0.5)))
+    n_fft = scipy.fft.next_fast_len(n + pad, real=True)
+    spectrum = scipy.fft.rfft(x, n=n_fft, axis=-1)
+    spectrum *= weighting_response(p, scipy.fft.rfftfreq(n_fft, 1.0 / rate))
+    return scipy.fft.irfft(spectrum, n=n_fft, axis=-1)[..., :n]
+
+
+def vdv(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    weighting=None,
+    quantity: str = "acceleration",
+) -> np.ndarray:
+    """Vibration dose value VDV = (∫ a_w(t)⁴ dt)^(1/4) [m/s^1.75] (BS 6472-1, ISO 2631-1).
+
+    The integral is the rectangle rule Σ a⁴ Δt over the record.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Acceleration [m/s²]; already weighted unless ``weighting`` is given.
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    weighting : str, WeightingParameters or None
+        Weighting to apply first (e.g. "Wb" for BS 6472-1 vertical); None: use as given.
+    quantity : str
+        Which field of a GroundMotion to use (default acceleration).
+    """
+    x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
+    return (np.sum(x**4, axis=-1) / rate) ** 0.25
+
+
+def estimated_vdv(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    weighting=None,
+    quantity: str = "acceleration",
+) -> np.ndarray:
+    """Estimated VDV, eVDV = 1.4 · a_rms · T^(1/4) [m/s^1.75] (BS 6472-1), T the record [s].
+
+    Parameters are those of :func:`vdv`. The estimate suits signals with a low crest factor
+    (< 6); for shocks use :func:`vdv`.
+    """
+    x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
+    duration = x.shape[-1] / rate
+    return 1.4 * np.sqrt(np.mean(x**2, axis=-1)) * duration**0.25
+
+
+def _weighted(data, sampling_rate, weighting, quantity):
+    x, rate, unit = _signal(data, sampling_rate, quantity)
+    if weighting is not None:
+        x = apply_weighting(x, rate, weighting=weighting, quantity=quantity)
+    return x, rate, unit
+
+
+# --------------------------------------------------------------------------------------------
+# dominant frequency
+# --------------------------------------------------------------------------------------------
+
+
+def dominant_frequency(
+    data,
+    sampling_rate: float | None = None,
+    *,
+    method: str = "zero_crossing",
+    quantity: str = "velocity",
+) -> np.ndarray:
+    """Frequency of the motion at its peak, per channel [Hz] (DIN 4150-3 picks its limit by it).
+
+    Methods
+    -------
+    ``"zero_crossing"`` (default, DIN 4150-3 practice): the half-cycle that contains the
+    absolute peak is bounded by the zero crossings before and after it (located by linear
+    interpolation between samples); f = 1 / (2 · half-cycle duration).
+
+    ``"spectral"``: the frequency of the largest amplitude-spectrum bin above 0 Hz (whole
+    record, rectangular window; resolution 1/T).
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Velocity [m/s] (or as ``quantity`` says).
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    method : {"zero_crossing", "spectral"}
+    quantity : str
+        Which field of a GroundMotion to use (default velocity).
+
+    Raises
+    ------
+    ValueError
+        If the peak half-cycle is not bounded by zero crossings within the record.
+    """
+    x, rate, _ = _signal(data, sampling_rate, quantity)
+    if method == "spectral":
+        spectrum = amplitude_spectrum(x, rate)
+        index = 1 + np.argmax(spectrum.value[..., 1:], axis=-1)
+        return spectrum.frequency[index]
+    if method != "zero_crossing":
+        raise ValueError(f"method must be 'zero_crossing' or 'spectral', got {method!r}")
+    shape = x.shape[:-1]
+    flat = x.reshape(-1, x.shape[-1])
+    result = np.empty(flat.shape[0])
+    for channel, trace in enumerate(flat):  # a loop over channels; each is vectorised
+        result[channel] = _zero_crossing_frequency(trace, rate, channel)
+    return result.reshape(shape)
+
+
+def _zero_crossing_frequency(trace: np.ndarray, rate: float, channel: int) -> float:
+    peak = int(np.argmax(np.abs(trace)))
+    sign = np.sign(trace[peak])
+    if sign == 0:
+        raise ValueError(f"channel {channel} is identically zero: no dominant frequency")
+    same = sign * trace > 0
+    before = np.flatnonzero(~same[:peak])
+    after = np.flatnonzero(~same[peak:])
+    if before.size == 0 or after.size == 0:
+        raise ValueError(
+            f"channel {channel}: the peak half-cycle at t = {peak / rate:g} s is not bounded "
+            "by zero crossings inside the record; use method='spectral'"
+        )
+    i0 = before[-1]  # last sample at or across zero before the peak
+    i1 = peak + after[0]  # first sample at or across zero after the peak
+    t0 = (i0 + trace[i0] / (trace[i0] - trace[i0 + 1])) / rate
+    t1 = (i1 - 1 + trace[i1 - 1] / (trace[i1 - 1] - trace[i1])) / rate
+    return 1.0 / (2.0 * (t1 - t0))

@@ -1,0 +1,573 @@
+"""Assessments of reception metrics against published vibration guideline values.
+
+Each standard is **data** -- a table of guideline values with its edition and citation, stored
+as TOML in ``roadvib/data/standards/`` -- plus one function that applies it and returns an
+:class:`Assessment`. Every function takes ``table=``: a mapping with the same layout or a path
+to a TOML file, so a user can supply a table checked against the standard's text.
+
+The shipped tables were compiled from memory (``status`` key in each file): verify them
+against the standards before relying on a verdict. See ``docs/reception.md``.
+
+Values at the API are SI (m/s, m/s², m/s^1.75); the FTA criteria are levels in VdB. Tables
+store the unit in the key name (``ppv_mm_s``, ``limits_mm_s2``).
+
+Standards: DIN 4150-3 and UNI 9916 (structural damage, short-term), BS 7385-2 (cosmetic
+damage, transient), UNI 9614:2017 / ISO 2631-2:2003 (human response in buildings),
+BS 6472-1:2008 (VDV), FTA (ground-borne vibration impact).
+"""
+
+from __future__ import annotations
+
+import logging
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from roadvib import _checks, metrics
+
+__all__ = [
+    "Assessment",
+    "bs6472_1",
+    "bs7385_2",
+    "din4150_3",
+    "format_table",
+    "fta",
+    "fta_velocity_level",
+    "load_table",
+    "uni9614",
+    "uni9614_event_maximum",
+    "uni9916",
+]
+
+logger = logging.getLogger(__name__)
+
+_SHIPPED = {
+    "din4150_3": "din4150_3.toml",
+    "uni9916": "uni9916.toml",
+    "bs7385_2": "bs7385_2.toml",
+    "uni9614": "uni9614.toml",
+    "bs6472_1": "bs6472_1.toml",
+    "fta": "fta.toml",
+}
+_COLUMNS = ("standard", "quantity", "value", "limit", "ratio", "verdict", "explanation")
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """The result of comparing one value with one guideline value.
+
+    Parameters
+    ----------
+    standard : str
+        Standard, e.g. "DIN 4150-3".
+    quantity : str
+        What was assessed, e.g. "PPV foundation, line 2".
+    value : float
+        Assessed value [unit].
+    limit : float
+        Guideline value it is compared with [unit].
+    unit : str
+        Unit of ``value`` and ``limit`` ("m/s", "m/s²", "m/s^1.75", "VdB").
+    ratio : float
+        value / limit [-] (for VdB levels: the linear ratio of velocities,
+        10^((value - limit)/20)).
+    verdict : str
+        "pass" or "exceeds", or the comment band for BS 6472-1.
+    explanation : str
+        One line: which table row, which interpolation, which caveat ("unverified table"
+        when the table's ``status`` asks for verification).
+    edition : str
+        Edition and table of the standard the limit came from.
+    """
+
+    standard: str
+    quantity: str
+    value: float
+    limit: float
+    unit: str
+    ratio: float
+    verdict: str
+    explanation: str
+    edition: str = ""
+
+    def as_row(self) -> tuple[str, ...]:
+        """The assessment as table cells (standard, quantity, value, limit, ratio, ...)."""
+        return (
+            self.standard,
+            self.quantity,
+            f"{self.value:.4g} {self.unit}",
+            f"{self.limit:.4g} {self.unit}",
+            f"{self.ratio:.3f}",
+            self.verdict,
+            self.explanation,
+        )
+
+    def __str__(self) -> str:
+        return " | ".join(self.as_row())
+
+
+def format_table(assessments: Sequence[Assessment]) -> str:
+    """Format assessments as an aligned plain-text table with a header row."""
+    rows = [_COLUMNS, *(a.as_row() for a in assessments)]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(_COLUMNS))]
+    lines = [" | ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)) for row in rows]
+    lines.insert(1, "-+-".join("-" * w for w in widths))
+    return "\n".join(line.rstrip() for line in lines)
+
+
+# --------------------------------------------------------------------------------------------
+# tables
+# --------------------------------------------------------------------------------------------
+
+
+def load_table(source) -> dict:
+    """Load a guideline table.
+
+    Parameters
+    ----------
+    source : str, Path or Mapping
+        A shipped table name ("din4150_3", "uni9916", "bs7385_2", "uni9614", "bs6472_1",
+        "fta"), a path to a TOML file with the same layout, or an already-parsed mapping.
+
+    Returns
+    -------
+    dict
+        The table. It must carry ``standard`` and ``citation`` keys.
+    """
+    if isinstance(source, Mapping):
+        table = dict(source)
+    elif isinstance(source, str) and source in _SHIPPED:
+        resource = resources.files("roadvib") / "data" / "standards" / _SHIPPED[source]
+        table = tomllib.loads(resource.read_text(encoding="utf-8"))
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ValueError(
+                f"table must be a shipped name {sorted(_SHIPPED)}, a TOML file or a mapping, "
+                f"got {source!r}"
+            )
+        with path.open("rb") as handle:
+            table = tomllib.load(handle)
+    for key in ("standard", "citation"):
+        if key not in table:
+            raise ValueError(f"table {source!r} lacks the required key '{key}'")
+    if "verify" in str(table.get("status", "")):
+        logger.info("%s table: %s", table["standard"], table["status"])
+    return table
+
+
+def _key(table: Mapping, *path: str):
+    node = table
+    for depth, key in enumerate(path):
+        if not isinstance(node, Mapping) or key not in node:
+            where = ".".join(path[: depth + 1])
+            options = sorted(node) if isinstance(node, Mapping) else []
+            raise ValueError(
+                f"{table.get('standard', 'table')}: no entry '{where}'"
+                + (f" (available: {options})" if options else "")
+            )
+        node = node[key]
+    return node
+
+
+def _choice(name: str, value, options: Mapping, what: str) -> str:
+    key = str(value)
+    if key not in options:
+        raise ValueError(f"{name} must be one of {sorted(options)} ({what}), got {value!r}")
+    return key
+
+
+def _caveat(table: Mapping) -> str:
+    return "; unverified table" if "verify" in str(table.get("status", "")) else ""
+
+
+def _verdict(value: float, limit: float) -> str:
+    return "pass" if value <= limit else "exceeds"
+
+
+def _corner_value(frequency: float, corners_hz, values, table: Mapping, where: str):
+    """Linear interpolation between corner points; hold above the last; error below."""
+    corners = np.asarray(corners_hz, dtype=float)
+    values = np.asarray(values, dtype=float)
+    if corners.shape != values.shape or corners.ndim != 1 or np.any(np.diff(corners) <= 0):
+        raise ValueError(
+            f"{table['standard']}: {where} needs increasing corner frequencies [Hz] and as "
+            f"many values, got {corners.tolist()} and {values.tolist()}"
+        )
+    if frequency > corners[-1]:
+        return float(values[-1]), f"above {corners[-1]:g} Hz the {corners[-1]:g} Hz value holds"
+    hit = np.flatnonzero(np.isclose(corners, frequency, rtol=1e-12, atol=0.0))
+    if hit.size:
+        return float(values[hit[0]]), f"table value at {corners[hit[0]]:g} Hz"
+    upper = int(np.searchsorted(corners, frequency))
+    lo, hi = corners[upper - 1], corners[upper]
+    return (
+        float(np.interp(frequency, corners, values)),
+        f"linear between {lo:g} Hz ({values[upper - 1]:g}) and {hi:g} Hz ({values[upper]:g})",
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# DIN 4150-3 and UNI 9916
+# --------------------------------------------------------------------------------------------
+
+_DIN_LOCATIONS = ("foundation", "top_floor_horizontal", "floor_vertical")
+
+
+def _structural(table, default, ppv, frequency, line, location) -> Assessment:
+    table = load_table(default if table is None else table)
+    value = _checks.non_negative("ppv", ppv, "m/s")
+    lines = _key(table, "lines")
+    line_key = _choice("line", line, lines, f"building line of {table['standard']}")
+    if location not in _DIN_LOCATIONS:
+        raise ValueError(f"location must be one of {_DIN_LOCATIONS}, got {location!r}")
+    if location == "foundation":
+        if frequency is None:
+            raise ValueError("frequency [Hz] is required for location='foundation'")
+        f = _checks.positive("frequency", frequency, "Hz")
+        corners = _key(table, "lines", line_key, "foundation_frequency_hz")
+        if f < corners[0]:
+            raise ValueError(
+                f"frequency must be >= {corners[0]:g} Hz for {table['standard']} "
+                f"(the table starts there), got {frequency!r}"
+            )
+        limit_mm_s, how = _corner_value(
+            f, corners, _key(table, "lines", line_key, "foundation_ppv_mm_s"), table, "foundation"
+        )
+        quantity = f"PPV foundation at {f:g} Hz, line {line_key}"
+    else:
+        limit_mm_s = float(_key(table, "lines", line_key, f"{location}_ppv_mm_s"))
+        how = "frequency independent"
+        quantity = f"PPV {location.replace('_', ' ')}, line {line_key}"
+    limit = limit_mm_s / 1000.0
+    verdict = _verdict(value, limit)
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity=quantity,
+        value=value,
+        limit=limit,
+        unit="m/s",
+        ratio=value / limit,
+        verdict=verdict,
+        explanation=f"{limit_mm_s:g} mm/s ({how}){_caveat(table)}",
+    )
+
+
+def din4150_3(
+    ppv: float,
+    *,
+    line,
+    location: str = "foundation",
+    frequency: float | None = None,
+    table=None,
+) -> Assessment:
+    """Assess a PPV against DIN 4150-3 short-term guideline values (structural damage).
+
+    Parameters
+    ----------
+    ppv : float
+        Peak particle velocity of the assessed component [m/s].
+    line : int or str
+        Building line 1 (commercial, industrial), 2 (dwellings) or 3 (sensitive).
+    location : {"foundation", "top_floor_horizontal", "floor_vertical"}
+        "foundation" (any component, frequency dependent), "top_floor_horizontal" (highest
+        floor, horizontal), "floor_vertical" (floor slabs, vertical).
+    frequency : float, optional
+        Dominant frequency at the peak [Hz] (:func:`roadvib.metrics.dominant_frequency`);
+        required at the foundation. Between corner points (1, 10, 50, 100 Hz) the value is
+        interpolated linearly; above 100 Hz the 100 Hz value holds; below 1 Hz -> ValueError.
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/din4150_3.toml``.
+    """
+    return _structural(table, "din4150_3", ppv, frequency, line, location)
+
+
+def uni9916(
+    ppv: float,
+    *,
+    line,
+    location: str = "foundation",
+    frequency: float | None = None,
+    table=None,
+) -> Assessment:
+    """Assess a PPV against UNI 9916 guideline values (same procedure as :func:`din4150_3`).
+
+    Parameters are those of :func:`din4150_3`; the table is ``data/standards/uni9916.toml``.
+    """
+    return _structural(table, "uni9916", ppv, frequency, line, location)
+
+
+# --------------------------------------------------------------------------------------------
+# BS 7385-2
+# --------------------------------------------------------------------------------------------
+
+
+def bs7385_2(ppv: float, *, frequency: float, building: str, table=None) -> Assessment:
+    """Assess a transient PPV against BS 7385-2 cosmetic-damage guide values.
+
+    Parameters
+    ----------
+    ppv : float
+        Peak component particle velocity at the base of the building [m/s].
+    frequency : float
+        Dominant frequency at the peak [Hz].
+    building : {"reinforced_framed", "unreinforced_light"}
+        Building type (Table 1 line 1 or 2).
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/bs7385_2.toml``.
+
+    Notes
+    -----
+    Between corner points the guide value is interpolated linearly in frequency. Below
+    ``displacement_below_hz`` (4 Hz) the displacement limit (0.6 mm zero-to-peak) applies,
+    converted to a velocity limit 2π f d for a sinusoid at ``frequency``.
+    """
+    table = load_table("bs7385_2" if table is None else table)
+    value = _checks.non_negative("ppv", ppv, "m/s")
+    f = _checks.positive("frequency", frequency, "Hz")
+    types = _key(table, "building_types")
+    kind = _choice("building", building, types, f"building type of {table['standard']}")
+    row = types[kind]
+    below = row.get("displacement_below_hz")
+    if below is not None and f < below:
+        displacement_mm = float(_key(table, "building_types", kind, "displacement_mm"))
+        limit_mm_s = 2 * np.pi * f * displacement_mm
+        how = f"{displacement_mm:g} mm displacement below {below:g} Hz, as 2π f d"
+    else:
+        corners = _key(table, "building_types", kind, "frequency_hz")
+        values = _key(table, "building_types", kind, "ppv_mm_s")
+        if f < corners[0]:
+            limit_mm_s, how = float(values[0]), f"below {corners[0]:g} Hz: value held (verify)"
+        else:
+            limit_mm_s, how = _corner_value(f, corners, values, table, kind)
+    limit = limit_mm_s / 1000.0
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity=f"PPV at {f:g} Hz, {kind.replace('_', ' ')}",
+        value=value,
+        limit=limit,
+        unit="m/s",
+        ratio=value / limit,
+        verdict=_verdict(value, limit),
+        explanation=f"{limit_mm_s:.4g} mm/s ({how}){_caveat(table)}",
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# UNI 9614:2017 / ISO 2631-2:2003
+# --------------------------------------------------------------------------------------------
+
+
+def uni9614_event_maximum(data, sampling_rate: float | None = None) -> np.ndarray:
+    """Per-event measurand of ISO 2631-2 / UNI 9614: max of the Wm-weighted 1 s running RMS.
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Unweighted acceleration of one event per channel [m/s²].
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+
+    Returns
+    -------
+    ndarray
+        a_w,max per channel [m/s²].
+    """
+    weighted = metrics.apply_weighting(data, sampling_rate, weighting="Wm")
+    rate = data.sampling_rate if sampling_rate is None else sampling_rate
+    return metrics.mtvv(weighted, rate, time_constant=1.0)
+
+
+def uni9614(
+    event_maxima,
+    *,
+    building_use: str,
+    period: str = "day",
+    residual: float = 0.0,
+    statistic: str = "percentile",
+    table=None,
+) -> Assessment:
+    """Assess vibration in a building against UNI 9614:2017 (method of ISO 2631-2:2003).
+
+    The immission value is the 95th percentile of the per-event maxima a_w,max of the
+    Wm-weighted 1 s running RMS acceleration (:func:`uni9614_event_maximum`); the source
+    value is V_sor = sqrt(V_imm² - V_res²) with the residual (background) value V_res.
+
+    Parameters
+    ----------
+    event_maxima : array_like
+        a_w,max of each event [m/s²] (one value per vehicle pass).
+    building_use : str
+        Key of the table's ``uses`` ("dwellings", "workplaces", "hospitals", "schools").
+    period : str
+        "day", "night", "holiday_day"; a use without periods has an "any" entry.
+    residual : float
+        Residual vibration V_res [m/s²] (default 0: no background subtracted).
+    statistic : {"percentile", "normal"}
+        "percentile": empirical 95th percentile (:func:`numpy.percentile`, linear);
+        "normal": mean + 1.8 standard deviations (the estimator UNI 9614:2017 gives, from
+        memory; verify).
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/uni9614.toml``.
+    """
+    table = load_table("uni9614" if table is None else table)
+    events = np.atleast_1d(
+        np.asarray(_checks.finite("event_maxima", event_maxima, "m/s²"), dtype=float)
+    )
+    if events.ndim != 1 or events.size == 0 or np.any(events < 0):
+        raise ValueError(
+            f"event_maxima must be a non-empty 1-D array of values >= 0 m/s², got {events!r}"
+        )
+    background = _checks.non_negative("residual", residual, "m/s²")
+    uses = _key(table, "uses")
+    use = _choice("building_use", building_use, uses, f"building use of {table['standard']}")
+    limits = _key(table, "uses", use, "limits_mm_s2")
+    key = period if period in limits else "any" if "any" in limits else None
+    if key is None:
+        raise ValueError(
+            f"period must be one of {sorted(limits)} for building_use={use!r}, got {period!r}"
+        )
+    minimum = int(table.get("minimum_events", 1))
+    if events.size < minimum:
+        logger.warning(
+            "%s asks for at least %d events, got %d", table["standard"], minimum, events.size
+        )
+    if statistic == "percentile":
+        immission = float(np.percentile(events, 95.0))
+        how = "95th percentile"
+    elif statistic == "normal":
+        immission = float(np.mean(events) + 1.8 * np.std(events, ddof=1 if events.size > 1 else 0))
+        how = "mean + 1.8 σ"
+    else:
+        raise ValueError(f"statistic must be 'percentile' or 'normal', got {statistic!r}")
+    if background > immission:
+        raise ValueError(
+            f"residual must be <= the immission value {immission:g} m/s², got {residual!r}"
+        )
+    source = float(np.sqrt(immission**2 - background**2))
+    limit_mm_s2 = float(limits[key])
+    limit = limit_mm_s2 / 1000.0
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity=f"V_sor, {use}, {key}",
+        value=source,
+        limit=limit,
+        unit="m/s²",
+        ratio=source / limit,
+        verdict=_verdict(source, limit),
+        explanation=(
+            f"{limit_mm_s2:g} mm/s²; {how} of {events.size} event maxima"
+            f"{', residual removed' if background else ''}{_caveat(table)}"
+        ),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# BS 6472-1
+# --------------------------------------------------------------------------------------------
+
+
+def bs6472_1(vdv: float, *, period: str, table=None) -> Assessment:
+    """Place a VDV in the BS 6472-1:2008 bands of probability of adverse comment.
+
+    Parameters
+    ----------
+    vdv : float
+        Vibration dose value over the period, Wb (vertical) or Wd (horizontal) weighted
+        [m/s^1.75] (:func:`roadvib.metrics.vdv`).
+    period : {"day", "night"}
+        16 h day or 8 h night.
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/bs6472_1.toml``.
+
+    Returns
+    -------
+    Assessment
+        ``verdict`` is the comment band; ``limit`` is the lower edge of "adverse comment
+        possible" (0.4 day, 0.2 night) so ``ratio`` > 1 means comment is possible or worse.
+        A value on an edge belongs to the lower band.
+    """
+    table = load_table("bs6472_1" if table is None else table)
+    value = _checks.non_negative("vdv", vdv, "m/s^1.75")
+    periods = _key(table, "periods")
+    key = _choice("period", period, periods, f"assessment period of {table['standard']}")
+    edges = np.asarray(_key(table, "periods", key, "band_edges_m_s1_75"), dtype=float)
+    names = list(_key(table, "band_names"))
+    if edges.size < 2 or len(names) != edges.size + 1 or np.any(np.diff(edges) <= 0):
+        raise ValueError(
+            f"{table['standard']}: band_names needs one more entry than the increasing "
+            f"band_edges_m_s1_75 of periods.{key}"
+        )
+    band = int(np.searchsorted(edges, value, side="left"))
+    limit = float(edges[1])
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity=f"VDV, {key}",
+        value=value,
+        limit=limit,
+        unit="m/s^1.75",
+        ratio=value / limit,
+        verdict=names[band],
+        explanation=(f"band edges {', '.join(f'{e:g}' for e in edges)} m/s^1.75{_caveat(table)}"),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# FTA
+# --------------------------------------------------------------------------------------------
+
+
+def fta_velocity_level(data, sampling_rate: float | None = None) -> np.ndarray:
+    """Vibration velocity level for FTA: max of the 1 s running RMS velocity [VdB re 1 µin/s].
+
+    Parameters
+    ----------
+    data : GroundMotion or array_like, shape (..., n_time)
+        Particle velocity [m/s].
+    sampling_rate : float, optional
+        Sampling rate [Hz] (array input only).
+    """
+    peak_rms = metrics.mtvv(data, sampling_rate, time_constant=1.0)
+    return metrics.velocity_level(peak_rms, reference=metrics.VELOCITY_REFERENCE_VDB)
+
+
+def fta(level_vdb: float, *, land_use: str, event_frequency: str, table=None) -> Assessment:
+    """Assess a ground-borne vibration level against the FTA impact criteria.
+
+    Parameters
+    ----------
+    level_vdb : float
+        Vibration velocity level [VdB re 1 µin/s] (:func:`fta_velocity_level`).
+    land_use : {"vibration_sensitive", "residential", "institutional"}
+        FTA land-use category 1, 2 or 3.
+    event_frequency : {"frequent", "infrequent"}
+        Frequent: more than 70 events per day; infrequent: fewer than 30.
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/fta.toml``.
+    """
+    table = load_table("fta" if table is None else table)
+    value = float(_checks.finite("level_vdb", level_vdb, "VdB"))
+    uses = _key(table, "land_uses")
+    use = _choice("land_use", land_use, uses, f"land-use category of {table['standard']}")
+    limits = _key(table, "land_uses", use, "limits_vdb")
+    key = _choice("event_frequency", event_frequency, limits, "events per day class")
+    limit = float(limits[key])
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity=f"Lv, {use.replace('_', ' ')}, {key} events",
+        value=value,
+        limit=limit,
+        unit="VdB",
+        ratio=float(10.0 ** ((value - limit) / 20.0)),
+        verdict=_verdict(value, limit),
+        explanation=f"{limit:g} VdB re 1 µin/s{_caveat(table)}",
+    )

@@ -700,9 +700,12 @@ def apply_weighting(
     :func:`weighting_response` on the DFT grid, after zero-padding the record by ten decay
     times of the slowest pole (so the circular convolution does not wrap the filter's tail
     onto the start). The magnitude and phase are exact at every bin up to Nyquist: there is
-    no bilinear frequency warping (a bilinear IIR at 1 kHz would be ~1 % low near 100 Hz and
-    worse above). The result is the response of the analogue weighting filter, starting at
-    rest before the first sample.
+    no bilinear frequency warping (a bilinear IIR maps f to (fs/π) tan(π f/fs), which moves
+    the 100 Hz corner by 3 % at 1 kHz and much more near Nyquist). The result is the
+    response of the analogue weighting filter, starting at rest before the first sample,
+    band-limited to Nyquist: because H(fs/2) is not zero, an abrupt event (an impulse, the
+    record's end) gets a small precursor decaying as 1/n samples (for Wb at 1 kHz, 2e-3 of
+    the peak one sample before it, 5e-5 a hundred samples before).
 
     Parameters
     ----------

@@ -1,0 +1,192 @@
+"""Each standard: a value just below and just above a tabulated limit, and interpolation.
+
+The tabulated numbers here are written from facts.md (the same source as the shipped tables,
+so these tests check the procedure -- lookup, interpolation, units, verdict -- not the
+numbers themselves, which must be verified against the standards' texts).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from roadvib import metrics, standards
+
+MM = 1e-3  # mm/s -> m/s, mm/s² -> m/s²
+JUST = 1e-6  # relative step either side of a limit
+
+
+def _below_above(assess, limit):
+    below, above = assess(limit * (1 - JUST)), assess(limit * (1 + JUST))
+    assert below.verdict == "pass" and above.verdict == "exceeds"
+    assert below.limit == pytest.approx(limit, rel=1e-12)
+    assert above.ratio == pytest.approx(1 + JUST, rel=1e-9)
+    return below
+
+
+@pytest.mark.parametrize("function", [standards.din4150_3, standards.uni9916])
+@pytest.mark.parametrize(
+    ("line", "frequency", "limit_mm_s"),
+    [
+        (1, 5.0, 20.0),  # flat 1-10 Hz
+        (2, 10.0, 5.0),  # corner point
+        # between corners, linear: 5 + (15 - 5)(30 - 10)/(50 - 10) = 10 mm/s
+        (2, 30.0, 10.0),
+        # 8 + (10 - 8)(75 - 50)/(100 - 50) = 9 mm/s
+        (3, 75.0, 9.0),
+        (3, 250.0, 10.0),  # above 100 Hz the 100 Hz value holds
+    ],
+)
+def test_structural_foundation(function, line, frequency, limit_mm_s):
+    row = _below_above(lambda v: function(v, line=line, frequency=frequency), limit_mm_s * MM)
+    assert row.unit == "m/s" and "unverified" in row.explanation
+
+
+@pytest.mark.parametrize(
+    ("location", "line", "limit_mm_s"),
+    [
+        ("top_floor_horizontal", 1, 40.0),
+        ("top_floor_horizontal", 3, 8.0),
+        ("floor_vertical", 2, 20.0),
+    ],
+)
+def test_din4150_3_other_locations(location, line, limit_mm_s):
+    _below_above(lambda v: standards.din4150_3(v, line=line, location=location), limit_mm_s * MM)
+
+
+@pytest.mark.parametrize(
+    ("building", "frequency", "limit_mm_s"),
+    [
+        ("reinforced_framed", 10.0, 50.0),
+        ("unreinforced_light", 4.0, 15.0),
+        # 20 + (50 - 20)(20 - 15)/(40 - 15) = 26 mm/s
+        ("unreinforced_light", 20.0, 26.0),
+        ("unreinforced_light", 60.0, 50.0),
+        # below 4 Hz: 0.6 mm displacement, 2π f d = 2π · 2 · 0.6 = 7.540 mm/s
+        ("unreinforced_light", 2.0, 2 * math.pi * 2.0 * 0.6),
+    ],
+)
+def test_bs7385_2(building, frequency, limit_mm_s):
+    _below_above(
+        lambda v: standards.bs7385_2(v, frequency=frequency, building=building), limit_mm_s * MM
+    )
+
+
+@pytest.mark.parametrize(
+    ("use", "period", "limit_mm_s2"),
+    [("dwellings", "day", 7.2), ("dwellings", "night", 3.6), ("dwellings", "holiday_day", 5.4),
+     ("workplaces", "day", 14.0), ("hospitals", "night", 2.0), ("schools", "day", 5.4)],
+)  # fmt: skip
+def test_uni9614_limits(use, period, limit_mm_s2):
+    # 20 identical events: every percentile equals the event value
+    _below_above(
+        lambda v: standards.uni9614(np.full(20, v), building_use=use, period=period),
+        limit_mm_s2 * MM,
+    )
+
+
+def test_uni9614_percentile_residual_and_normal_statistic():
+    events = np.arange(1.0, 21.0) * MM  # 1 .. 20 mm/s²
+    # numpy's linear 95th percentile of 1..20: position 0.95 · 19 = 18.05 -> 19.05
+    row = standards.uni9614(events, building_use="workplaces")
+    assert row.value == pytest.approx(19.05 * MM, rel=1e-12) and row.verdict == "exceeds"
+    # V_sor = sqrt(V_imm² - V_res²): 5 and 3 -> 4
+    row = standards.uni9614(np.full(20, 5 * MM), building_use="dwellings", residual=3 * MM)
+    assert row.value == pytest.approx(4 * MM, rel=1e-12)
+    # mean + 1.8 σ (sample σ): mean 10.5, σ = sqrt(35) -> 10.5 + 1.8 · 5.9161
+    row = standards.uni9614(events, building_use="workplaces", statistic="normal")
+    assert row.value == pytest.approx((10.5 + 1.8 * math.sqrt(35.0)) * MM, rel=1e-12)
+
+
+def test_uni9614_event_maximum_of_a_steady_sine():
+    # a steady 8 Hz sine: MTVV of the Wm-weighted signal -> |Wm(8)| A/√2 within the
+    # running-RMS ripple at 16 Hz (1/(2√(1+(2π 16)²)) ≈ 0.5 %) plus the build-up (e^-15)
+    fs, amplitude = 500.0, 0.01
+    t = np.arange(round(15 * fs)) / fs
+    a = amplitude * np.sin(2 * np.pi * 8.0 * t)
+    expected = abs(metrics.weighting_response("Wm", 8.0)) * amplitude / math.sqrt(2)
+    assert standards.uni9614_event_maximum(a, fs) == pytest.approx(expected, rel=0.006)
+
+
+@pytest.mark.parametrize(
+    ("vdv", "period", "band"),
+    [
+        (0.19, "day", "adverse comment not expected"),
+        (0.21, "day", "low probability of adverse comment"),
+        (0.40, "day", "low probability of adverse comment"),  # an edge: the lower band
+        (0.41, "day", "adverse comment possible"),
+        (0.81, "day", "adverse comment probable"),
+        (1.7, "day", "adverse comment probable (above the table's range)"),
+        (0.19, "night", "low probability of adverse comment"),
+        (0.21, "night", "adverse comment possible"),
+        (0.41, "night", "adverse comment probable"),
+    ],
+)
+def test_bs6472_1_bands(vdv, period, band):
+    row = standards.bs6472_1(vdv, period=period)
+    assert row.verdict == band
+    assert row.limit == {"day": 0.4, "night": 0.2}[period] and row.unit == "m/s^1.75"
+
+
+@pytest.mark.parametrize(
+    ("use", "events", "limit"),
+    [("residential", "frequent", 72.0), ("residential", "infrequent", 80.0),
+     ("institutional", "frequent", 75.0), ("institutional", "infrequent", 83.0),
+     ("vibration_sensitive", "frequent", 65.0)],
+)  # fmt: skip
+def test_fta(use, events, limit):
+    below = standards.fta(limit - 0.01, land_use=use, event_frequency=events)
+    above = standards.fta(limit + 0.01, land_use=use, event_frequency=events)
+    assert below.verdict == "pass" and above.verdict == "exceeds" and below.limit == limit
+    # ratio is the velocity ratio: 10^(0.01/20)
+    assert above.ratio == pytest.approx(10 ** (0.01 / 20), rel=1e-12)
+
+
+def test_fta_velocity_level_of_a_sine():
+    # 1 s running RMS of a steady sine -> A/√2; Lv = 20 log10(A/√2 / 2.54e-8)
+    fs, amplitude = 500.0, 1e-4
+    t = np.arange(round(12 * fs)) / fs
+    v = amplitude * np.sin(2 * np.pi * 25.0 * t)
+    expected = 20 * math.log10(amplitude / math.sqrt(2) / 2.54e-8)  # 68.89 VdB
+    # ripple at 50 Hz: ±1/(2·2π·50) ≈ 0.16 % -> 0.014 dB
+    assert standards.fta_velocity_level(v, fs) == pytest.approx(expected, abs=0.02)
+
+
+def test_user_table_replaces_the_shipped_one(tmp_path):
+    shipped = standards.load_table("din4150_3")
+    corrected = dict(shipped)
+    corrected["lines"] = {**shipped["lines"], "2": {**shipped["lines"]["2"]}}
+    corrected["lines"]["2"]["foundation_ppv_mm_s"] = [6.0, 6.0, 16.0, 21.0]
+    corrected["status"] = "checked against the text"
+    row = standards.din4150_3(5.5 * MM, line=2, frequency=5.0, table=corrected)
+    assert row.limit == pytest.approx(6 * MM) and row.verdict == "pass"
+    assert "unverified" not in row.explanation
+    # the same from a TOML file
+    path = tmp_path / "fta.toml"
+    path.write_text(
+        'standard = "FTA"\ncitation = "test"\n'
+        "[land_uses.residential]\nlimits_vdb = { frequent = 70.0, infrequent = 78.0 }\n",
+        encoding="utf-8",
+    )
+    row = standards.fta(71.0, land_use="residential", event_frequency="frequent", table=path)
+    assert row.limit == 70.0 and row.verdict == "exceeds"
+
+
+def test_shipped_tables_carry_source_and_caveat():
+    for name in ("din4150_3", "uni9916", "bs7385_2", "uni9614", "bs6472_1", "fta"):
+        table = standards.load_table(name)
+        assert table["citation"] and table["edition"]
+        assert "from memory" in table["status"]
+
+
+def test_assessment_rows_and_table():
+    rows = [
+        standards.din4150_3(4e-3, line=2, frequency=30.0),
+        standards.bs6472_1(0.5, period="day"),
+    ]
+    text = standards.format_table(rows)
+    lines = text.splitlines()
+    assert lines[0].startswith("standard") and len(lines) == 4
+    assert "DIN 4150-3" in lines[2] and "adverse comment possible" in lines[3]
+    assert str(rows[0]) == " | ".join(rows[0].as_row())
+    assert rows[0].ratio == pytest.approx(0.4)

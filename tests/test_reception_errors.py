@@ -116,3 +116,18 @@ def test_metrics_errors(call, message):
 def test_standards_errors(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_groundmotion_takes_its_own_sampling_rate():
+    from roadvib.ground import GroundMotion
+
+    t = np.arange(2000) / FS
+    v = np.sin(2 * np.pi * 10 * t)[None, :] * 1e-3
+    motion = GroundMotion(t, [[0.0, 5.0]], v * 0, v, v * 0)
+    with pytest.raises(ValueError, match=r"sampling_rate must be None for a GroundMotion"):
+        metrics.running_rms(motion, FS)
+    # same numbers from the GroundMotion and from the array with its rate
+    np.testing.assert_allclose(
+        metrics.third_octave_bands(motion).rms, metrics.third_octave_bands(v, FS).rms
+    )
+    np.testing.assert_allclose(metrics.mtvv(motion), metrics.mtvv(v, FS))

@@ -623,9 +623,9 @@ class WeightingParameters:
     source: str = ""
 
 
-#: Weightings by name. Parameters from ISO 8041 / ISO 2631-1:1997 Table A.2 and
-#: ISO 2631-2:2003, as recalled (see docs/reception.md; the computed magnitudes agree with the
-#: tabulated ones to the tables' 3 digits, which is the check we could make).
+#: Weightings by name. Parameters of ISO 8041 / ISO 2631-1:1997 Table A.2 / ISO 2631-2:2003;
+#: cross-checked against a vendor's reproduction of the ISO 8041 table and against tabulated
+#: magnitudes (tests/validation/test_weightings.py, docs/reception.md).
 WEIGHTINGS: dict[str, WeightingParameters] = {
     "Wk": WeightingParameters(
         name="Wk", f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63,

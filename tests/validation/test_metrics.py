@@ -137,19 +137,23 @@ def test_h1_transfer_function_of_a_known_filter():
 
 # --- 1/3-octave bands ------------------------------------------------------------------------
 
-# IEC 61260-1:2014 class-1 acceptance limits on the relative attenuation ΔA [dB] (from
-# memory, verify), at octave-normalised frequencies G^x, mapped to 1/3-octave filters by
-# Ω = 1 + (G^(1/6) - 1)/(G^(1/2) - 1) (G^x - 1) above the mid frequency (reciprocal below).
+# IEC 61260 class-1 acceptance limits on the relative attenuation ΔA [dB] at octave-normalised
+# frequencies G^x, mapped to 1/3-octave filters by Ω = 1 + (G^(1/6) - 1)/(G^(1/2) - 1)(G^x - 1)
+# above the mid frequency (reciprocal below). Two sources that differ slightly: our
+# recollection of IEC 61260-1:2014 (ΔA in [-0.4, +0.4 / 0.5 / 0.7 / 1.4] in the pass band,
+# [+1.2, +5.3] at the edges, >= 16.6 / 40.5 / 60 / 70 dB beyond) and the class-1 limit lines
+# of a public implementation (ASCEE, IEC 61260:1995 values: [-0.3, +0.3 / 0.4 / 0.6 / 1.3],
+# [+2, +5], >= 17.5 / 42 / 61 / 70 dB). We test against the stricter of the two.
 G = 10**0.3
 IEC_CLASS1 = [  # (x, min ΔA, max ΔA)
-    (0.0, -0.4, 0.4),
-    (1 / 8, -0.4, 0.5),
-    (1 / 4, -0.4, 0.7),
-    (3 / 8, -0.4, 1.4),
-    (1 / 2, 1.2, 5.3),
-    (1.0, 16.6, np.inf),
-    (2.0, 40.5, np.inf),
-    (3.0, 60.0, np.inf),
+    (0.0, -0.3, 0.3),
+    (1 / 8, -0.3, 0.4),
+    (1 / 4, -0.3, 0.6),
+    (3 / 8, -0.3, 1.3),
+    (1 / 2, 2.0, 5.0),
+    (1.0, 17.5, np.inf),
+    (2.0, 42.0, np.inf),
+    (3.0, 61.0, np.inf),
     (4.0, 70.0, np.inf),
 ]
 

@@ -49,6 +49,19 @@ WD_ISO2631_1 = {
 }
 
 
+# |W| at the ISO 8041 reference frequency 100 rad/s (15.915 Hz), as an instrument vendor
+# publishes them (zetlab.com, "frequency weighting functions"), 4 significant digits. This is
+# the only tabulated check of Wb we found.
+AT_100_RAD_S = {"Wb": 0.8126, "Wd": 0.1261}
+
+
+def test_weighting_at_the_reference_frequency():
+    for name, value in AT_100_RAD_S.items():
+        got = abs(metrics.weighting_response(name, 100 / (2 * np.pi)))
+        # half a unit in the 4th significant digit
+        assert abs(got - value) <= 0.5 * 10 ** (np.floor(np.log10(value)) - 3), name
+
+
 def _half_unit_last_place(value):
     # half a unit in the 3rd significant digit (0.060 is given to the 3rd decimal)
     return 0.5 * 10 ** (np.floor(np.log10(value)) - 2) if value >= 0.1 else 0.0005

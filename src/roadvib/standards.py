@@ -549,7 +549,8 @@ def fta(level_vdb: float, *, land_use: str, event_frequency: str, table=None) ->
     land_use : {"vibration_sensitive", "residential", "institutional"}
         FTA land-use category 1, 2 or 3.
     event_frequency : {"frequent", "infrequent"}
-        Frequent: more than 70 events per day; infrequent: fewer than 30.
+        Frequent: more than 70 events per day; infrequent: fewer than 70 (2006 manual) or
+        fewer than 30 (2018 manual, which adds "occasional", 30-70; not in the shipped table).
     table : str, Path or Mapping, optional
         Replacement table with the layout of ``data/standards/fta.toml``.
     """

@@ -116,7 +116,7 @@ def test_uni9614_event_maximum_of_a_steady_sine():
         (0.40, "day", "low probability of adverse comment"),  # an edge: the lower band
         (0.41, "day", "adverse comment possible"),
         (0.81, "day", "adverse comment probable"),
-        (1.7, "day", "adverse comment probable (above the table's range)"),
+        (1.7, "day", "adverse comment very likely (above the table's ranges)"),
         (0.19, "night", "low probability of adverse comment"),
         (0.21, "night", "adverse comment possible"),
         (0.41, "night", "adverse comment probable"),

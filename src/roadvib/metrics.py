@@ -87,7 +87,7 @@ def _signal(data, sampling_rate, quantity: str, *, need_rate: bool = True):
                 "sampling_rate must be None for a GroundMotion (it is taken from its time "
                 f"grid, {data.sampling_rate:g} Hz), got {sampling_rate!r}"
             )
-        x = np.asarray(getattr(data, quantity), dtype=float)
+        x = np.asarray(_checks.finite(quantity, getattr(data, quantity), unit), dtype=float)
         rate = data.sampling_rate
     else:
         x = np.asarray(_checks.finite(quantity, data, unit), dtype=float)
@@ -769,8 +769,8 @@ def estimated_vdv(
 ) -> np.ndarray:
     """Estimated VDV, eVDV = 1.4 · a_rms · T^(1/4) [m/s^1.75] (BS 6472-1), T the record [s].
 
-    Parameters are those of :func:`vdv`. The estimate suits signals with a low crest factor
-    (< 6); for shocks use :func:`vdv`.
+    Parameters are those of :func:`vdv`. The estimate suits steady signals of low crest
+    factor (BS 6472-1 states the condition); for shocks and transients use :func:`vdv`.
     """
     x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
     duration = x.shape[-1] / rate

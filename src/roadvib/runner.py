@@ -1,0 +1,412 @@
+"""Run scenarios end to end and save the results: the glue behind ``roadvib run``/``compare``.
+
+For each road variant × vehicle × speed of a scenario: axle loads (generation), ground motion
+at the receivers (propagation), metrics and assessments (reception). Results go to a folder
+that appears complete or not at all: everything is written to a temporary folder beside the
+destination and renamed into place at the end.
+
+Result files (schema ``roadvib-results/1``, documented in ``docs/results.md``):
+
+- ``results.json``: per case and receiver PPV, dominant frequency, 1/3-octave levels,
+  weighted values and assessments;
+- ``data.npz``: the time histories the report is drawn from (loads, ground motion);
+- ``time_histories.csv`` (or ``.npz``): receiver motion in a tidy long table;
+- ``scenario-N.resolved.toml``: each scenario with every default filled in;
+- ``figures/*.png|svg`` and ``report.html``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from roadvib import __version__, metrics, standards
+from roadvib.ground import GroundMotion
+from roadvib.loads import MovingLoads, hann_taper
+
+__all__ = [
+    "RESULTS_SCHEMA",
+    "CaseResult",
+    "comparison_table",
+    "run_scenario",
+    "run_to_directory",
+    "summary_table",
+]
+
+logger = logging.getLogger(__name__)
+
+RESULTS_SCHEMA = "roadvib-results/1"
+#: Lateral distances of the PPV-against-distance line [m].
+DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
+#: Band in which the paper compares the humps (building floors resonate there) [Hz].
+BUILDING_BAND = (5.0, 30.0)
+
+
+@dataclass(eq=False)
+class CaseResult:
+    """One road variant, vehicle and speed of one scenario, with its motion and metrics."""
+
+    scenario: str
+    road: str
+    vehicle: str
+    speed: float
+    loads: MovingLoads
+    motion: GroundMotion
+    receiver_names: list
+    distance_line: GroundMotion | None = None
+    metrics: dict = field(default_factory=dict)
+    assessments: list = field(default_factory=list)  # per receiver: list of Assessment
+
+    @property
+    def label(self) -> str:
+        parts = [self.scenario, self.road, self.vehicle]
+        return " · ".join(p for p in parts if p and p != "road")
+
+
+def _progress(iterable, total: int, description: str, quiet: bool):
+    """A tqdm bar on a terminal, nothing otherwise."""
+    if quiet or not sys.stderr.isatty():
+        return iterable
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return iterable
+    return tqdm(iterable, total=total, desc=description, unit="case", file=sys.stderr)
+
+
+def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
+    """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
+    high = min(100.0, frequency_max)
+    bands = metrics.third_octave_bands(motion, low=1.0, high=high)
+    building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
+        bands.nominal_frequency <= BUILDING_BAND[1]
+    )
+    return {
+        "ppv_m_s": metrics.ppv(motion),
+        "peak_displacement_m": metrics.ppv(motion, quantity="displacement"),
+        "dominant_frequency_hz": metrics.dominant_frequency(motion),
+        "band_nominal_hz": bands.nominal_frequency,
+        "band_velocity_m_s": bands.rms,
+        "band_level_db": bands.level_db,
+        "building_band_velocity_m_s": np.sqrt(np.sum(bands.rms[:, building] ** 2, axis=-1)),
+        "wm_event_maximum_m_s2": standards.uni9614_event_maximum(motion),
+        "vdv_wb_m_s175": metrics.vdv(motion, weighting="Wb"),
+        "fta_level_vdb": standards.fta_velocity_level(motion),
+    }
+
+
+_FTA_LAND_USE = {
+    "dwellings": "residential",
+    "hospitals": "vibration_sensitive",
+    "schools": "institutional",
+    "workplaces": "institutional",
+}
+
+
+def assess(values: dict, k: int, assessment: dict) -> list:
+    """Assessments of receiver ``k`` by the standards the scenario names."""
+    ppv = float(values["ppv_m_s"][k])
+    freq = float(values["dominant_frequency_hz"][k])
+    line = assessment["building_line"]
+    use = assessment["building_use"]
+    period = assessment["period"]
+    n_events = assessment["events_per_period"]
+    out = []
+    for name in assessment["standards"]:
+        if name == "din4150_3":
+            out.append(standards.din4150_3(ppv, line=line, frequency=freq))
+        elif name == "uni9916":
+            out.append(standards.uni9916(ppv, line=line, frequency=freq))
+        elif name == "bs7385_2":
+            building = "reinforced_framed" if line == 1 else "unreinforced_light"
+            out.append(standards.bs7385_2(ppv, frequency=freq, building=building))
+        elif name in ("uni9614", "iso2631_2"):
+            # every pass of the period is taken as this pass: the 95th percentile of equal
+            # event maxima is that maximum
+            events = np.full(n_events, float(values["wm_event_maximum_m_s2"][k]))
+            out.append(standards.uni9614(events, building_use=use, period=period))
+        elif name == "bs6472_1":
+            # VDV adds as the fourth root of the sum of fourth powers over the passes
+            total = float(values["vdv_wb_m_s175"][k]) * n_events**0.25
+            out.append(standards.bs6472_1(total, period=period))
+        elif name == "fta":
+            daily = n_events if period == "day" else n_events * 3
+            out.append(
+                standards.fta(
+                    float(values["fta_level_vdb"][k]),
+                    land_use=_FTA_LAND_USE.get(use, "residential"),
+                    event_frequency="frequent" if daily >= 70 else "infrequent",
+                )
+            )
+    return out
+
+
+def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
+    """Run every road variant × vehicle × speed of a scenario."""
+    analysis = sc.data["analysis"]
+    cases = [(road, run) for road in sc.roads for run in sc.runs]
+    results = []
+    for road_name, run in _progress(cases, len(cases), sc.title, quiet):
+        profile = sc.roads[road_name]
+        loads = run.vehicle.axle_loads(
+            profile,
+            run.speed,
+            method=analysis["vehicle_method"],
+            sampling_rate=analysis["sampling_rate"],
+        )
+        if analysis["taper_ramp_time"] > 0:
+            loads = hann_taper(loads, analysis["taper_ramp_time"])
+        motion = sc.propagator.response(loads, sc.receivers)
+        x_line = float(sc.receivers[0, 0])
+        line_points = np.column_stack([np.full(len(DISTANCE_LINE), x_line), DISTANCE_LINE])
+        line = sc.propagator.response(loads, line_points)
+        case = CaseResult(
+            scenario=sc.title,
+            road=road_name,
+            vehicle=run.vehicle.name,
+            speed=run.speed,
+            loads=loads,
+            motion=motion,
+            receiver_names=list(sc.receiver_names),
+            distance_line=line,
+        )
+        case.metrics = receiver_metrics(motion, analysis["frequency_max"])
+        case.assessments = [
+            assess(case.metrics, k, sc.data["assessment"]) for k in range(motion.n_receivers)
+        ]
+        results.append(case)
+    return results
+
+
+# -- saving ----------------------------------------------------------------------------------
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def results_document(scenarios, all_cases) -> dict:
+    """The ``results.json`` document (schema ``roadvib-results/1``)."""
+    doc = {"schema": RESULTS_SCHEMA, "roadvib_version": __version__, "scenarios": []}
+    for index, (sc, cases) in enumerate(zip(scenarios, all_cases, strict=True)):
+        entry = {
+            "index": index,
+            "title": sc.title,
+            "source": str(sc.source) if sc.source else None,
+            "ground_method": sc.data["ground"]["method"],
+            "resolved_scenario": f"scenario-{index}.resolved.toml",
+            "cases": [],
+        }
+        for case in cases:
+            m = case.metrics
+            receivers = []
+            for k, name in enumerate(case.receiver_names):
+                x, y = case.motion.receivers[k]
+                receivers.append(
+                    {
+                        "name": name,
+                        "x_m": float(x),
+                        "y_m": float(y),
+                        "ppv_m_s": float(m["ppv_m_s"][k]),
+                        "ppv_mm_s": float(m["ppv_m_s"][k]) * 1e3,
+                        "peak_displacement_m": float(m["peak_displacement_m"][k]),
+                        "dominant_frequency_hz": float(m["dominant_frequency_hz"][k]),
+                        "band_nominal_hz": _jsonable(m["band_nominal_hz"]),
+                        "band_velocity_m_s": _jsonable(m["band_velocity_m_s"][k]),
+                        "band_level_db_re_1e-9_m_s": _jsonable(m["band_level_db"][k]),
+                        "building_band_velocity_m_s": float(m["building_band_velocity_m_s"][k]),
+                        "wm_event_maximum_m_s2": float(m["wm_event_maximum_m_s2"][k]),
+                        "vdv_wb_m_s175": float(m["vdv_wb_m_s175"][k]),
+                        "fta_level_vdb": float(m["fta_level_vdb"][k]),
+                        "assessments": [
+                            {
+                                "standard": a.standard,
+                                "edition": a.edition,
+                                "quantity": a.quantity,
+                                "value": a.value,
+                                "limit": a.limit,
+                                "unit": a.unit,
+                                "ratio": a.ratio,
+                                "verdict": a.verdict,
+                                "explanation": a.explanation,
+                            }
+                            for a in case.assessments[k]
+                        ],
+                    }
+                )
+            line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
+            entry["cases"].append(
+                {
+                    "road": case.road,
+                    "vehicle": case.vehicle,
+                    "speed_m_s": case.speed,
+                    "static_axle_load_n": _jsonable(case.loads.static_force),
+                    "peak_dynamic_axle_load_n": _jsonable(case.loads.peak_dynamic_force),
+                    "receivers": receivers,
+                    "ppv_against_distance": {
+                        "distance_m": list(DISTANCE_LINE),
+                        "ppv_m_s": _jsonable(line_ppv),
+                    },
+                }
+            )
+        doc["scenarios"].append(entry)
+    return doc
+
+
+def _save_arrays(path: Path, all_cases) -> None:
+    np.savez_compressed(path, **_arrays_of(all_cases))
+
+
+def _save_time_histories(folder: Path, fmt: str, all_cases) -> None:
+    if fmt == "none":
+        return
+    if fmt == "npz":
+        _save_arrays(folder / "time_histories.npz", all_cases)
+        return
+    with open(folder / "time_histories.csv", "w") as fh:
+        fh.write(
+            "scenario,road,vehicle,speed_m_s,receiver,time_s,displacement_m,"
+            "velocity_m_s,acceleration_m_s2\n"
+        )
+        for s, cases in enumerate(all_cases):
+            for case in cases:
+                m = case.motion
+                for k, name in enumerate(case.receiver_names):
+                    prefix = f"{s},{case.road},{case.vehicle},{case.speed:g},{name}"
+                    block = np.column_stack(
+                        [m.time, m.displacement[k], m.velocity[k], m.acceleration[k]]
+                    )
+                    lines = [prefix + "," + ",".join(f"{v:.7g}" for v in row) for row in block]
+                    fh.write("\n".join(lines) + "\n")
+
+
+def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: bool = True):
+    """Run scenarios and write every result file into ``output``, atomically.
+
+    Raises
+    ------
+    FileExistsError
+        If ``output`` exists and ``force`` is false.
+    """
+    from roadvib import report
+
+    output = Path(output)
+    if output.exists() and not force:
+        raise FileExistsError(f"{output} exists; choose another folder or use --force")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
+    staging = Path(tempfile.mkdtemp(prefix=f".{output.name}.", dir=output.parent))
+    try:
+        for i, sc in enumerate(scenarios):
+            (staging / f"scenario-{i}.resolved.toml").write_text(sc.resolved_toml())
+        doc = results_document(scenarios, all_cases)
+        (staging / "results.json").write_text(json.dumps(doc, indent=1))
+        _save_arrays(staging / "data.npz", all_cases)
+        fmt = scenarios[0].data["outputs"]["time_histories"]
+        _save_time_histories(staging, fmt, all_cases)
+        formats = sorted({f for sc in scenarios for f in sc.data["outputs"]["figures"]})
+        report.write(staging, doc, _arrays_of(all_cases), formats=formats)
+        if output.exists():
+            trash = Path(tempfile.mkdtemp(prefix=f".{output.name}.old.", dir=output.parent))
+            os.replace(output, trash / output.name)
+            os.replace(staging, output)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            os.replace(staging, output)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return doc
+
+
+def _arrays_of(all_cases) -> dict:
+    """The time histories of every case, keyed ``s{scenario}_c{case}_{name}`` (data.npz)."""
+    out = {}
+    for s, cases in enumerate(all_cases):
+        for c, case in enumerate(cases):
+            key = f"s{s}_c{c}"
+            out[f"{key}_load_time"] = case.loads.time
+            out[f"{key}_load_position"] = case.loads.position
+            out[f"{key}_load_force"] = case.loads.force
+            out[f"{key}_time"] = case.motion.time
+            out[f"{key}_displacement"] = case.motion.displacement
+            out[f"{key}_velocity"] = case.motion.velocity
+            out[f"{key}_acceleration"] = case.motion.acceleration
+    return out
+
+
+# -- tables for the terminal ------------------------------------------------------------------
+def _case_rows(doc):
+    for sc in doc["scenarios"]:
+        for case in sc["cases"]:
+            yield sc, case
+
+
+def summary_table(doc) -> str:
+    """PPV, dominant frequency and verdicts per case and receiver, as plain text."""
+    rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment")]
+    for sc, case in _case_rows(doc):
+        label = " · ".join(
+            p
+            for p in (sc["title"], case["road"], f"{case['vehicle']} {case['speed_m_s']:g} m/s")
+            if p and p != "road"
+        )
+        for rec in case["receivers"]:
+            verdicts = "; ".join(
+                f"{a['standard']}: {a['verdict']} ({a['ratio']:.2f})" for a in rec["assessments"]
+            )
+            rows.append(
+                (
+                    label,
+                    rec["name"],
+                    f"{rec['ppv_mm_s']:.3f}",
+                    f"{rec['dominant_frequency_hz']:.1f}",
+                    verdicts,
+                )
+            )
+    return _format(rows)
+
+
+def comparison_table(doc) -> str:
+    """PPV per receiver for each case side by side, and the 5–30 Hz band level difference
+    of each case relative to the first [dB]."""
+    cases = list(_case_rows(doc))
+    if not cases:
+        return "(no cases)"
+    names = [r["name"] for r in cases[0][1]["receivers"]]
+    header = [
+        "case",
+        *[f"PPV {n} [mm/s]" for n in names],
+        *[f"5-30 Hz {n} [dB re first]" for n in names],
+    ]
+    rows = [tuple(header)]
+    reference = cases[0][1]["receivers"]
+    for sc, case in cases:
+        label = case["road"] if len(doc["scenarios"]) == 1 else f"{sc['title']} · {case['road']}"
+        ppvs = [f"{r['ppv_mm_s']:.3f}" for r in case["receivers"]]
+        diffs = []
+        for r, ref in zip(case["receivers"], reference, strict=False):
+            a, b = r["building_band_velocity_m_s"], ref["building_band_velocity_m_s"]
+            diffs.append(f"{20 * math.log10(a / b):+.1f}" if a > 0 and b > 0 else "n/a")
+        rows.append((label, *ppvs, *diffs))
+    return _format(rows)
+
+
+def _format(rows) -> str:
+    widths = [max(len(str(r[i])) for r in rows) for i in range(len(rows[0]))]
+    lines = [
+        "  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
+    ]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -59,6 +59,7 @@ class CaseResult:
     road: str
     vehicle: str
     speed: float
+    profile: object  # roadvib.profiles.Profile
     loads: MovingLoads
     motion: GroundMotion
     receiver_names: list
@@ -174,6 +175,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             road=road_name,
             vehicle=run.vehicle.name,
             speed=run.speed,
+            profile=profile,
             loads=loads,
             motion=motion,
             receiver_names=list(sc.receiver_names),
@@ -336,6 +338,8 @@ def _arrays_of(all_cases) -> dict:
     for s, cases in enumerate(all_cases):
         for c, case in enumerate(cases):
             key = f"s{s}_c{c}"
+            out[f"{key}_profile_x"] = case.profile.x
+            out[f"{key}_profile_z"] = case.profile.z
             out[f"{key}_load_time"] = case.loads.time
             out[f"{key}_load_position"] = case.loads.position
             out[f"{key}_load_force"] = case.loads.force

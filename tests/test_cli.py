@@ -1,0 +1,133 @@
+"""The roadvib command, called through main([...]) as a user would type it."""
+
+import json
+import shutil
+import tomllib
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from roadvib import __version__
+from roadvib.cli import main
+
+from .test_scenario import base
+
+
+def small(tmp_path: Path, name="s.toml", **edits) -> Path:
+    data = base()
+    data["analysis"] = {"sampling_rate": 200.0, "frequency_max": 50.0}
+    data["outputs"] = {"figures": ["png"]}
+    for key, value in edits.items():
+        data[key] = value
+    path = tmp_path / name
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+def test_version_and_usage(capsys):
+    assert main(["--version"]) == 0
+    assert __version__ in capsys.readouterr().out
+    assert main(["frobnicate"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+    assert main([]) == 2
+
+
+def test_init_writes_a_valid_template(tmp_path, capsys):
+    target = tmp_path / "site.toml"
+    assert main(["init", str(target)]) == 0
+    text = target.read_text()
+    assert "schema_version = 1" in text and "[m]" in text  # commented, with units
+    assert main(["init", str(target)]) == 2  # refuses to overwrite
+    assert "exists" in capsys.readouterr().err
+    assert main(["check", str(target)]) == 0
+    resolved = tomllib.loads(capsys.readouterr().out)
+    assert resolved["analysis"]["sampling_rate"] == 500.0
+
+
+def test_check_reports_problems_on_stderr(tmp_path, capsys):
+    path = small(tmp_path)
+    text = path.read_text().replace("density = 1800.0", "density = -1800")
+    path.write_text(text + "\n[analysis2]\n")
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "ground.halfspace.density: must be > 0 kg/m3, got -1800" in err
+    assert "analysis2: unknown key (did you mean 'analysis'?)" in err
+
+
+def test_round_trip_init_check_run_report(tmp_path, capsys):
+    scenario_file = small(tmp_path)
+    out = tmp_path / "results"
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out)]) == 0
+    for name in (
+        "results.json",
+        "data.npz",
+        "time_histories.csv",
+        "report.html",
+        "scenario-0.resolved.toml",
+        "figures/velocity.png",
+    ):
+        assert (out / name).is_file(), name
+    doc = json.loads((out / "results.json").read_text())
+    receiver = doc["scenarios"][0]["cases"][0]["receivers"][0]
+    assert receiver["ppv_m_s"] > 0
+    assert receiver["assessments"][0]["standard"].startswith("DIN 4150-3")
+    assert tomllib.loads((out / "scenario-0.resolved.toml").read_text())["roadvib_version"]
+    # an existing result folder is not overwritten without --force
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out)]) == 2
+    # the report rebuilds from the saved results alone
+    (out / "report.html").unlink()
+    shutil.rmtree(out / "figures")
+    assert main(["--quiet", "report", str(out)]) == 0
+    assert (out / "report.html").stat().st_size > 10_000
+    assert (out / "figures" / "spectra.png").is_file()
+
+
+def test_compare_prints_side_by_side_table(tmp_path, capsys):
+    a = small(tmp_path, "a.toml", title="low hump")
+    data = tomllib.loads(a.read_text())
+    data["title"] = "high hump"
+    data["road"]["features"][0]["height"] = 0.08
+    b = tmp_path / "b.toml"
+    b.write_text(tomli_w.dumps(data))
+    assert main(["compare", str(a), str(b), "-o", str(tmp_path / "cmp")]) == 0
+    out = capsys.readouterr().out
+    assert "low hump" in out and "high hump" in out and "5-30 Hz" in out
+    assert (tmp_path / "cmp" / "report.html").is_file()
+
+
+def test_interrupted_run_leaves_no_result_folder(tmp_path, monkeypatch, capsys):
+    from roadvib import report
+
+    def explode(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(report, "write", explode)  # interrupt while results are written
+    out = tmp_path / "results"
+    assert main(["--quiet", "run", str(small(tmp_path)), "-o", str(out)]) == 1
+    assert "interrupted" in capsys.readouterr().err
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]  # no staging folder left behind
+
+
+def test_runtime_failure_exit_code_and_old_results_kept(tmp_path, monkeypatch, capsys):
+    from roadvib import runner
+
+    scenario_file = small(tmp_path)
+    out = tmp_path / "results"
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out)]) == 0
+    before = (out / "results.json").read_text()
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("solver diverged")
+
+    monkeypatch.setattr(runner, "receiver_metrics", fail)
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out), "--force"]) == 1
+    assert "solver diverged" in capsys.readouterr().err
+    assert (out / "results.json").read_text() == before
+
+
+@pytest.mark.parametrize("name", ["paper_case_study.toml", "site_assessment.toml"])
+def test_examples_check(name, capsys):
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    assert main(["check", str(examples / name)]) == 0

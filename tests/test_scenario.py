@@ -1,0 +1,208 @@
+"""Scenario files: validation error paths, defaults, resolved output."""
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from roadvib import scenario
+from roadvib.scenario import ScenarioError
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def base() -> dict:
+    """A small valid scenario as a dict (far field: cheap to build)."""
+    return {
+        "schema_version": 1,
+        "title": "test",
+        "road": {
+            "length": 20.0,
+            "dx": 0.02,
+            "features": [
+                {"type": "sinusoidal_hump", "height": 0.05, "length": 3.0, "position": 8.0}
+            ],
+        },
+        "vehicles": [{"model": "heavy_vehicle", "speed": 8.0}],
+        "ground": {
+            "method": "half_space",
+            "halfspace": {
+                "youngs_modulus": 7e7,
+                "poisson_ratio": 0.4,
+                "density": 1800.0,
+                "loss_factor": 0.05,
+            },
+        },
+        "receivers": [{"name": "r1", "x": 9.5, "y": 5.0}],
+    }
+
+
+def problems(data) -> list[str]:
+    with pytest.raises(ScenarioError) as info:
+        scenario.from_dict(data)
+    return info.value.problems
+
+
+def test_valid_scenario_builds_and_fills_defaults():
+    sc = scenario.from_dict(base())
+    assert list(sc.roads) == ["road"]
+    assert sc.runs[0].speed == 8.0
+    assert sc.data["analysis"]["sampling_rate"] == 500.0
+    assert sc.data["road"]["base"] == {"type": "flat"}
+    assert sc.data["assessment"]["standards"] == ["din4150_3"]
+
+
+def test_resolved_toml_round_trips_with_version():
+    sc = scenario.from_dict(base())
+    text = sc.resolved_toml()
+    data = tomllib.loads(text)
+    assert data.pop("roadvib_version")
+    assert data == sc.data
+    assert scenario.from_dict(data).data == sc.data
+
+
+def test_key_path_and_unit_in_message():
+    data = base()
+    data["ground"]["method"] = "layered"
+    data["ground"]["layers"] = [
+        {"thickness": 0.1, "youngs_modulus": 5e9, "poisson_ratio": 0.35, "density": 2400.0},
+        {"thickness": 0.3, "youngs_modulus": 3e8, "poisson_ratio": 0.35, "density": -1800},
+    ]
+    assert problems(data) == ["ground.layers[1].density: must be > 0 kg/m3, got -1800"]
+
+
+def test_every_problem_reported_at_once_with_suggestions():
+    data = base()
+    data["vehicles"][0]["sped"] = 9.0
+    data["road"]["lenght"] = 30.0
+    data["receivers"][0]["y"] = "far"
+    data["analysis"] = {"sampling_rate": 0}
+    found = problems(data)
+    assert "vehicles[0].sped: unknown key (did you mean 'speed'?)" in found
+    assert "road.lenght: unknown key (did you mean 'length'?)" in found
+    assert "receivers[0].y: must be a number m, got 'far'" in found
+    assert "analysis.sampling_rate: must be > 0 Hz, got 0" in found
+    assert len(found) == 4
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (lambda d: d.pop("receivers"), "receivers: missing (required)"),
+        (lambda d: d["road"].pop("length"), "road.length: missing (required)"),
+        (lambda d: d.update(schema_version=2), "schema_version: must be 1, got 2"),
+        (
+            lambda d: d["road"]["features"][0].update(type="sinus_hump"),
+            "road.features[0].type: unknown type 'sinus_hump'",
+        ),
+        (lambda d: d["vehicles"][0].update(model="lorry"), "vehicles[0].model: unknown model"),
+        (lambda d: d["ground"].update(method="bem"), "ground.method: must be one of"),
+        (
+            lambda d: d["vehicles"][0].update(speed=[8.0, -1.0]),
+            "vehicles[0].speed[1]: must be > 0 m/s",
+        ),
+        (lambda d: d.update(vehicles=[]), "vehicles: needs at least 1"),
+        (lambda d: d["road"].update(features={"type": "step"}), "road.features: must be an array"),
+        (
+            lambda d: d["ground"]["halfspace"].update(shear_wave_velocity=100.0),
+            "ground.halfspace: give either youngs_modulus",
+        ),
+        (
+            lambda d: d["ground"]["halfspace"].pop("poisson_ratio"),
+            "ground.halfspace.poisson_ratio: missing",
+        ),
+        (
+            lambda d: d["ground"]["halfspace"].update(poisson_ratio=0.5),
+            "ground.halfspace.poisson_ratio: must be <= 0.4999",
+        ),
+        (
+            lambda d: d["receivers"].append({"name": "r1", "x": 0.0, "y": 3.0}),
+            "receivers[1].name: duplicate receiver name 'r1'",
+        ),
+        (
+            lambda d: d["ground"].update(
+                layers=[
+                    {
+                        "thickness": 0.1,
+                        "youngs_modulus": 5e9,
+                        "poisson_ratio": 0.3,
+                        "density": 2400.0,
+                    }
+                ]
+            ),
+            "ground.layers: method 'half_space' models a homogeneous half-space",
+        ),
+        (
+            lambda d: d.update(assessment={"standards": ["din"]}),
+            "assessment.standards[0]: must be one of",
+        ),
+        (
+            lambda d: d["road"].update(base={"type": "iso8608", "road_class": "C"}),
+            "road.base.seed: missing (required)",
+        ),
+        (
+            lambda d: d["road"].update(base={"type": "iso8608", "seed": 1}),
+            "road.base: give exactly one of road_class",
+        ),
+    ],
+)
+def test_validation_error_paths(edit, expected):
+    data = base()
+    edit(data)
+    found = problems(data)
+    assert any(p.startswith(expected) for p in found), found
+
+
+def test_library_errors_carry_the_key_path():
+    data = base()
+    data["road"]["features"] = [
+        {
+            "type": "trapezoidal_hump",
+            "height": 0.07,
+            "length": 3.6,
+            "ramp_length": 2.0,
+            "position": 5.0,
+        },
+        {"type": "sinusoidal_hump", "height": 0.05, "length": 3.0, "position": 19.0},
+    ]
+    found = problems(data)
+    assert found[0] == ("road.features[0]: ramp_length must be in [0, 1.8] m, got 2.0")
+    assert found[1].startswith("road.features[1]: feature spans x = [19, 22] m, outside")
+
+
+def test_csv_profile_relative_to_scenario(tmp_path):
+    (tmp_path / "road.csv").write_text("x,z\n" + "\n".join(f"{i * 0.05},0" for i in range(401)))
+    data = base()
+    data["road"]["base"] = {"type": "csv", "path": "road.csv"}
+    text = tmp_path / "s.toml"
+    import tomli_w
+
+    text.write_text(tomli_w.dumps(data))
+    sc = scenario.load(text)
+    assert sc.roads["road"].dx == pytest.approx(0.02)
+    data["road"]["base"]["path"] = "missing.csv"
+    text.write_text(tomli_w.dumps(data))
+    with pytest.raises(ScenarioError, match=r"road\.base\.path: cannot read profile file"):
+        scenario.load(text)
+
+
+def test_not_toml_and_missing_file(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("schema_version = = 1\n")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        scenario.load(bad)
+    with pytest.raises(ScenarioError, match="cannot read scenario"):
+        scenario.load(tmp_path / "nope.toml")
+
+
+@pytest.mark.parametrize("name", ["paper_case_study.toml", "site_assessment.toml"])
+def test_examples_validate(name):
+    sc = scenario.load(EXAMPLES / name)
+    assert sc.runs and sc.roads
+
+
+def test_paper_case_study_has_both_humps():
+    sc = scenario.load(EXAMPLES / "paper_case_study.toml")
+    assert list(sc.roads) == ["trapezoidal", "sinusoidal"]
+    for profile in sc.roads.values():
+        assert profile.z.max() == pytest.approx(0.07)

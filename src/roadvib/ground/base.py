@@ -1,0 +1,58 @@
+"""The propagator interface: one point-load Green's function, moving loads for free.
+
+Every ground model implements :meth:`Propagator.green_zz`; :meth:`Propagator.response`
+turns it into time histories at receivers for moving axle loads by superposition of fixed
+point loads (:func:`roadvib.ground.moving.moving_load_response`). So a finite element model
+that can give the point-load FRF gets moving loads without any further code.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import numpy as np
+
+__all__ = ["Propagator"]
+
+
+class Propagator(abc.ABC):
+    """Base class of the ground models (far field, half-space, layered, FEM)."""
+
+    @abc.abstractmethod
+    def green_zz(self, distance, frequency) -> np.ndarray:
+        """Vertical surface displacement per unit vertical surface point force [m/N].
+
+        Parameters
+        ----------
+        distance : array_like
+            Horizontal distance from the load [m], > 0.
+        frequency : array_like
+            Frequency [Hz]; broadcast against ``distance`` with numpy rules.
+
+        Returns
+        -------
+        ndarray of complex
+            Complex FRF, time convention e^{+iωt}, positive in the direction of the force.
+        """
+
+    def response(self, loads, receivers, **options):
+        """Vertical ground motion at receivers caused by moving axle loads.
+
+        Parameters
+        ----------
+        loads : roadvib.loads.MovingLoads
+            Axle positions [m] and contact forces [N] (pressing down positive).
+        receivers : array_like, shape (n, 2)
+            Surface receiver positions (x, y) [m].
+        **options
+            Passed on to :func:`roadvib.ground.moving.moving_load_response`.
+
+        Returns
+        -------
+        GroundMotion
+            Displacement [m], velocity [m/s], acceleration [m/s²], **up positive**: a
+            downward load pushes the ground down, so its static settlement is negative.
+        """
+        from roadvib.ground.moving import moving_load_response
+
+        return moving_load_response(self, loads, receivers, **options)

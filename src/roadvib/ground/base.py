@@ -35,6 +35,14 @@ class Propagator(abc.ABC):
             Complex FRF, time convention e^{+iωt}, positive in the direction of the force.
         """
 
+    @property
+    def slowest_wave_velocity(self) -> float | None:
+        """Slowest significant wave velocity [m/s], used for spacing and padding rules.
+
+        ``None`` when unknown; then ``response`` needs ``path_spacing`` and ``pad_time``.
+        """
+        return None
+
     def response(self, loads, receivers, **options):
         """Vertical ground motion at receivers caused by moving axle loads.
 

@@ -165,6 +165,11 @@ class FarField(Propagator):
     def __repr__(self):
         return f"FarField({self.material!r})"
 
+    @property
+    def slowest_wave_velocity(self) -> float:
+        """Rayleigh-wave velocity of the material [m/s]."""
+        return self.material.rayleigh_velocity
+
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Far-field vertical displacement per unit vertical point force [m/N].
 
@@ -215,6 +220,11 @@ class HalfSpace(Propagator):
 
     def __repr__(self):
         return f"HalfSpace({self.material!r})"
+
+    @property
+    def slowest_wave_velocity(self) -> float:
+        """Rayleigh-wave velocity of the material [m/s]."""
+        return self.material.rayleigh_velocity
 
     # -- quadrature ---------------------------------------------------------------------
     def _truncation(self, x_hi):

@@ -1,0 +1,291 @@
+"""Moving axle loads by superposition of fixed point loads (any propagator with green_zz).
+
+The wheel path (y = ``loads.track_offset``) is divided into fixed points x_j spaced Δx
+apart. At each time step the force of each axle is shared between the two path points on
+either side of it by linear shape functions (weights 1-ξ and ξ), so the resultant force
+and its position are exact at every instant and each point carries a force only while an
+axle is near it. Each point's force history is zero-padded, transformed (rfft),
+multiplied by ``green_zz(distance, f)`` from the point to each receiver, summed over the
+points and transformed back: exact in the frequency domain for the discretised load,
+quasi-static part (the static axle load moving) included.
+
+Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 3)`` with λ_min the
+shortest wavelength (slowest wave velocity / ``max_frequency``) and d_min the smallest
+receiver--path distance; the error falls as Δx² (tested).
+
+No wrap-around: the record is padded by ``pad_time`` (default: twice the travel time of the
+slowest wave over the largest distance, at least 0.5 s) and the pad is removed. Frequencies
+above ``max_frequency`` are not propagated (a half-cosine roll-off over its last 10 %).
+Green's functions are evaluated once per frequency on a distance grid (spacing at most
+1/12 of the shortest wavelength and 1/12 of the distance) and interpolated by cubic
+splines to the point--receiver distances (``exact_distances=True`` skips this and uses each
+unique distance; receivers symmetric about the path share their distances).
+
+Sign: :class:`GroundMotion` is **up positive**; ``green_zz`` is positive along the (downward)
+force, so a downward load gives negative displacement (settlement).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import warnings
+
+import numpy as np
+from scipy import fft as sp_fft
+from scipy.interpolate import CubicSpline
+
+from roadvib import _checks
+from roadvib.ground.motion import GroundMotion
+
+__all__ = ["frf_versus_distance", "moving_load_response"]
+
+log = logging.getLogger(__name__)
+
+
+def _slowest_velocity(propagator):
+    return getattr(propagator, "slowest_wave_velocity", None)
+
+
+def _distance_grid(d_min, d_max, shortest_wavelength):
+    """Grid on [d_min, d_max], step <= d/12 and <= λ_min/12 [m]."""
+    step_far = shortest_wavelength / 12.0
+    pts = [d_min]
+    d = d_min
+    while d < d_max:
+        d = d + min(d / 12.0, step_far)
+        pts.append(d)
+        if d / 12.0 >= step_far:
+            break
+    if pts[-1] < d_max:
+        n = int(math.ceil((d_max - pts[-1]) / step_far))
+        pts.extend(np.linspace(pts[-1], d_max, n + 1)[1:])
+    return np.asarray(pts)
+
+
+def moving_load_response(
+    propagator,
+    loads,
+    receivers,
+    *,
+    max_frequency: float = 100.0,
+    path_spacing: float | None = None,
+    points_per_wavelength: float = 10.0,
+    pad_time: float | None = None,
+    taper_time: float | None = None,
+    exact_distances: bool = False,
+    points_per_group: int = 256,
+) -> GroundMotion:
+    """Vertical ground motion at receivers caused by moving axle loads.
+
+    Parameters
+    ----------
+    propagator : Propagator
+        Any object with ``green_zz(distance, frequency)`` [m/N].
+    loads : roadvib.loads.MovingLoads
+        Axle positions along x [m] and contact forces [N] (pressing down positive).
+    receivers : array_like, shape (n, 2)
+        Receiver positions (x, y) on the surface [m]; none on the wheel path.
+    max_frequency : float
+        Highest frequency propagated [Hz] (at most the Nyquist frequency of the loads).
+    path_spacing : float, optional
+        Spacing Δx of the fixed path points [m]. Default from the spacing rule (needs
+        ``propagator.slowest_wave_velocity``).
+    points_per_wavelength : float
+        Path points per shortest wavelength in the default spacing rule [-].
+    pad_time : float, optional
+        Zero padding appended to the record against wrap-around [s].
+    taper_time : float, optional
+        If given, ramp the contact forces in and out with half Hann windows of this
+        length [s] (:func:`roadvib.loads.hann_taper`).
+    exact_distances : bool
+        Evaluate ``green_zz`` at every unique point--receiver distance instead of
+        interpolating from a distance grid.
+    points_per_group : int
+        Path points transformed at once (memory: points_per_group × n_fft floats).
+
+    Returns
+    -------
+    GroundMotion
+        Displacement [m], velocity [m/s], acceleration [m/s²] of shape
+        (n_receivers, n_time), **up positive** (a downward load gives negative
+        displacement).
+    """
+    from roadvib.loads import MovingLoads, hann_taper
+
+    if not isinstance(loads, MovingLoads):
+        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
+    rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
+    if rec.ndim != 2 or rec.shape[1] != 2:
+        raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
+    f_max = _checks.positive("max_frequency", max_frequency, "Hz")
+    nyquist = 0.5 * loads.sampling_rate
+    if f_max > nyquist * (1 + 1e-12):
+        raise ValueError(
+            f"max_frequency must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
+            f"got {f_max:g} Hz; sample the loads faster or lower max_frequency"
+        )
+    if taper_time is not None:
+        loads = hann_taper(loads, taper_time)
+
+    lateral = np.abs(rec[:, 1] - loads.track_offset)
+    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
+    dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
+    d_near = np.hypot(lateral, dx_near)
+    if np.any(d_near < 1e-3):
+        i = int(np.argmin(d_near))
+        raise ValueError(
+            f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
+            f"(distance {d_near[i]:.3g} m < 0.001 m): the point-load Green's function is "
+            "singular there; move it off the wheel path"
+        )
+    d_min = float(d_near.min())
+
+    c_slow = _slowest_velocity(propagator)
+    if c_slow is not None and loads.speed > 0.5 * c_slow:
+        warnings.warn(
+            f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
+            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects",
+            stacklevel=2,
+        )
+    if path_spacing is None:
+        if c_slow is None:
+            raise ValueError(
+                "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
+            )
+        lam = c_slow / f_max
+        dx = min(lam / points_per_wavelength, d_min / 3.0)
+    else:
+        dx = _checks.positive("path_spacing", path_spacing, "m")
+        if c_slow is not None and dx > c_slow / f_max / 4.0:
+            warnings.warn(
+                f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
+                f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
+                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency",
+                stacklevel=2,
+            )
+        if dx > d_min / 2.0:
+            warnings.warn(
+                f"path_spacing {dx:g} m is more than half the smallest receiver distance "
+                f"({d_min:g} m): use path_spacing <= {d_min / 3.0:.3g} m",
+                stacklevel=2,
+            )
+
+    # path points covering every axle position
+    x0 = x_lo - dx
+    n_points = int(math.ceil((x_hi - x0) / dx)) + 2
+    path_x = x0 + dx * np.arange(n_points)
+
+    # time grid and padding
+    n_time, dt = loads.n_time, loads.dt
+    d_far = float(
+        np.max(
+            np.hypot(
+                lateral, np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
+            )
+        )
+    )
+    if pad_time is None:
+        pad_time = max(2.0 * d_far / c_slow, 0.5) if c_slow is not None else 1.0
+    pad_time = _checks.non_negative("pad_time", pad_time, "s")
+    n_fft = sp_fft.next_fast_len(n_time + int(math.ceil(pad_time / dt)), real=True)
+    freq = np.fft.rfftfreq(n_fft, dt)
+    n_keep = int(np.searchsorted(freq, f_max, side="right"))
+    f_keep = freq[:n_keep]
+    roll = np.ones(n_keep)
+    band = f_keep > 0.9 * f_max
+    roll[band] = 0.5 * (1 + np.cos(np.pi * (f_keep[band] - 0.9 * f_max) / (0.1 * f_max)))
+
+    # check the load spectrum above max_frequency
+    spec = np.abs(np.fft.rfft(loads.dynamic_force, n=n_fft, axis=1)) ** 2
+    total = spec[:, 1:].sum()
+    if total > 0:
+        above = spec[:, n_keep:].sum() / total
+        if above > 1e-3:
+            warnings.warn(
+                f"{100 * above:.2g} % of the dynamic force energy lies above max_frequency "
+                f"= {f_max:g} Hz and is not propagated; raise max_frequency",
+                stacklevel=2,
+            )
+
+    # distribute axle forces onto path points (linear shape functions)
+    xi = (loads.position - x0) / dx
+    j = np.floor(xi).astype(int)
+    w = xi - j
+    t_idx = np.broadcast_to(np.arange(n_time), j.shape)
+    rows = np.concatenate([j.ravel(), (j + 1).ravel()])
+    cols = np.concatenate([t_idx.ravel(), t_idx.ravel()])
+    vals = np.concatenate([(loads.force * (1 - w)).ravel(), (loads.force * w).ravel()])
+    order = np.argsort(rows, kind="stable")
+    rows, cols, vals = rows[order], cols[order], vals[order]
+    bounds = np.searchsorted(rows, np.arange(0, n_points + points_per_group, points_per_group))
+
+    # Green's functions of all point--receiver distances
+    dist = np.hypot(path_x[:, None] - rec[None, :, 0], lateral[None, :])  # (n_points, n_rec)
+    uniq, inverse = np.unique(np.round(dist, 9), return_inverse=True)
+    inverse = inverse.reshape(dist.shape)
+    if exact_distances or c_slow is None:
+        green = propagator.green_zz(uniq[:, None], f_keep[None, :])
+    else:
+        grid = _distance_grid(float(uniq[0]), float(uniq[-1]), c_slow / f_max)
+        if grid.size >= uniq.size:
+            green = propagator.green_zz(uniq[:, None], f_keep[None, :])
+        else:
+            g_grid = propagator.green_zz(grid[:, None], f_keep[None, :])
+            green = CubicSpline(grid, g_grid, axis=0)(uniq)
+    green = green * roll[None, :]
+    log.debug(
+        "moving load: %d path points (dx = %.3g m), %d distances, %d frequencies",
+        n_points,
+        dx,
+        uniq.size,
+        n_keep,
+    )
+
+    u_hat = np.zeros((rec.shape[0], n_keep), dtype=complex)
+    for g0 in range(0, n_points, points_per_group):
+        g1 = min(g0 + points_per_group, n_points)
+        lo, hi = bounds[g0 // points_per_group], bounds[g0 // points_per_group + 1]
+        q = np.zeros((g1 - g0, n_time))
+        np.add.at(q, (rows[lo:hi] - g0, cols[lo:hi]), vals[lo:hi])
+        q_hat = np.fft.rfft(q, n=n_fft, axis=1)[:, :n_keep]  # (n_group, n_keep)
+        g = green[inverse[g0:g1]]  # (n_group, n_rec, n_keep)
+        u_hat += np.einsum("pf,prf->rf", q_hat, g)
+
+    omega = 2 * np.pi * f_keep
+    full = np.zeros((rec.shape[0], freq.size), dtype=complex)
+
+    def back(spectrum):
+        full[:, :n_keep] = spectrum
+        return -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
+
+    disp = back(u_hat)
+    vel = back(1j * omega * u_hat)
+    acc = back(-(omega**2) * u_hat)
+    meta = {
+        "propagator": repr(propagator),
+        "path_spacing": dx,
+        "max_frequency": f_max,
+        "pad_time": pad_time,
+        "n_path_points": n_points,
+    }
+    return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+
+
+def frf_versus_distance(propagator, frequency, distances) -> np.ndarray:
+    """Modulus of the vertical velocity FRF |iω green_zz| against distance [m/s/N].
+
+    The paper's Figure 2 view (12 Hz FRF of a point load against distance).
+
+    Parameters
+    ----------
+    propagator : Propagator
+        Any object with ``green_zz``.
+    frequency : float
+        Frequency [Hz], > 0.
+    distances : array_like
+        Distances from the load [m], > 0.
+    """
+    f = _checks.positive("frequency", frequency, "Hz")
+    d = _checks.positive_array("distances", distances, "m")
+    return 2 * np.pi * f * np.abs(propagator.green_zz(d, f))

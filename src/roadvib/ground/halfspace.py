@@ -243,7 +243,7 @@ class HalfSpace(Propagator):
         levels = int(np.clip(np.ceil(np.log2(0.25 / max(0.2 * offset, 1e-6))), 3, 18))
         grade = 0.25 * 0.5 ** np.arange(0, levels)
         special_pts = [math.sqrt(self._kappa2), 1.0, self._sigma]
-        breaks = [np.linspace(0.0, s_max, int(math.ceil(s_max / h)) + 1), special_pts]
+        breaks = [np.linspace(0.0, s_max, math.ceil(s_max / h) + 1), special_pts]
         for c in special_pts[:2]:
             breaks.append(c + grade)
             breaks.append(c - grade)

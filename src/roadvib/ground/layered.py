@@ -30,16 +30,17 @@ decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where
 (surface-wave modes) lie just below the axis thanks to damping:
 
 - [0, 1.6 ω/c_s,min]: the band holding every pole; 10-point Gauss--Legendre panels no wider
-  than max(η, 2e-3) ω/c_s,min (the pole width) and 2 J0 periods at the largest distance;
+  than max(η, 2e-3) ω/(2 c_s,min) (about the pole half-width) and 2 J0 periods at the
+  largest distance;
 - up to k_t = 1.6 ω_max/c_s,min: smooth kernel, panels of 2 J0 periods;
 - [k_t, k_end], k_end = max(k_t + 18/h_1, 20 ω_max/c_s1, 2 k_t): the smooth decaying
   tail, sampled at 48 Chebyshev points in log k per frequency, interpolated (barycentric)
   onto fine panels that resolve J0 and integrated there (one matrix for all frequencies).
 
-The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6 term. Damping is required
-(loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency), otherwise the poles sit on
-the integration path. The scheme is checked against a run with ``refine=3`` and against the
-half-space in ``tests/validation``.
+The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6
+term. Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
+otherwise the poles sit on the integration path. The scheme is checked against a run with
+``refine=3`` and against the half-space in ``tests/validation``.
 """
 
 from __future__ import annotations
@@ -173,7 +174,7 @@ class LayeredHalfSpace(Propagator):
         self.layers = tuple(layers)
         self.halfspace = halfspace
         self.refine = _checks.in_range("refine", refine, 1.0, 64.0, "-")
-        self.materials = tuple(layer.material for layer in layers) + (halfspace,)
+        self.materials = (*tuple(layer.material for layer in layers), halfspace)
         _, _, _, self._c_inf, self._c2, self._c4 = _elastic_pole(self.materials[0].poisson_ratio)
         self._cs_min = min(m.shear_wave_velocity for m in self.materials)
         self._h_top = layers[0].thickness if layers else 1.0
@@ -266,7 +267,7 @@ class LayeredHalfSpace(Propagator):
         out = np.zeros((f.size, r.size), dtype=complex)
 
         # region C: common Chebyshev interpolation of the interface term on [k_t, k_end]
-        n_fine = int(math.ceil((k_end - k_t) / min(h_j0, h_thick)))
+        n_fine = math.ceil((k_end - k_t) / min(h_j0, h_thick))
         kf, wf = _panels(np.array([k_t]), np.array([k_end]), n_fine)
         kf, wf = kf[0], wf[0]
         j = np.arange(_N_CHEB)

@@ -58,7 +58,7 @@ def _distance_grid(d_min, d_max, shortest_wavelength):
         if d / 12.0 >= step_far:
             break
     if pts[-1] < d_max:
-        n = int(math.ceil((d_max - pts[-1]) / step_far))
+        n = math.ceil((d_max - pts[-1]) / step_far)
         pts.extend(np.linspace(pts[-1], d_max, n + 1)[1:])
     return np.asarray(pts)
 
@@ -173,7 +173,7 @@ def moving_load_response(
 
     # path points covering every axle position
     x0 = x_lo - dx
-    n_points = int(math.ceil((x_hi - x0) / dx)) + 2
+    n_points = math.ceil((x_hi - x0) / dx) + 2
     path_x = x0 + dx * np.arange(n_points)
 
     # time grid and padding
@@ -188,7 +188,7 @@ def moving_load_response(
     if pad_time is None:
         pad_time = max(2.0 * d_far / c_slow, 0.5) if c_slow is not None else 1.0
     pad_time = _checks.non_negative("pad_time", pad_time, "s")
-    n_fft = sp_fft.next_fast_len(n_time + int(math.ceil(pad_time / dt)), real=True)
+    n_fft = sp_fft.next_fast_len(n_time + math.ceil(pad_time / dt), real=True)
     freq = np.fft.rfftfreq(n_fft, dt)
     n_keep = int(np.searchsorted(freq, f_max, side="right"))
     f_keep = freq[:n_keep]

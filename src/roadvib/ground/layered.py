@@ -241,6 +241,61 @@ class LayeredHalfSpace(Propagator):
         total = self._c_inf / x + c2 * ex + c4 * (1.0 + x) * ex / 3.0
         return -ks0 / (2 * np.pi * m.shear_modulus * phi) * total
 
+    # -- dispersion ---------------------------------------------------------------------
+    def _elastic_det(self, omega, k):
+        ones = [np.ones_like(omega, dtype=complex) for _ in self.materials]
+        K = _surface_stiffness(self.layers, self.halfspace, omega, ones, k)
+        return (K[0] * K[3] - K[1] * K[2]).real
+
+    def rayleigh_dispersion(self, frequency, n_grid: int = 400) -> np.ndarray:
+        """Fundamental-mode Rayleigh phase velocity of the elastic (undamped) profile [m/s].
+
+        The slowest root c of det K(ω/c) = 0, the surface stiffness of the undamped layered
+        medium (real for c below the half-space shear velocity): a scan over ``n_grid``
+        velocities between 0.8 min c_R and the half-space c_s, vectorised over frequency,
+        then vectorised bisection. Sign changes that are poles of the determinant (layer
+        resonances) are skipped. NaN where no root exists below the half-space c_s.
+
+        Parameters
+        ----------
+        frequency : array_like
+            Frequencies [Hz], > 0.
+        n_grid : int
+            Number of trial velocities of the scan [-].
+        """
+        f = _checks.positive_array("frequency", frequency, "Hz")
+        shape = f.shape
+        omega = 2 * np.pi * f.ravel()
+        c_lo = 0.8 * min(m.rayleigh_velocity for m in self.materials)
+        c_hi = self.halfspace.shear_wave_velocity * (1 - 1e-9)
+        c = np.linspace(c_lo, c_hi, n_grid)
+        det = self._elastic_det(omega[:, None], omega[:, None] / c[None, :])
+        change = np.signbit(det[:, 1:]) != np.signbit(det[:, :-1])
+        out = np.full(omega.size, np.nan)
+        for i in range(omega.size):  # a few candidate brackets per frequency
+            for j in np.flatnonzero(change[i]):
+                a, b = c[j], c[j + 1]
+                da = det[i, j]
+                for _ in range(60):
+                    mid = 0.5 * (a + b)
+                    dm = self._elastic_det(omega[i], omega[i] / mid)
+                    if np.signbit(dm) == np.signbit(da):
+                        a, da = mid, dm
+                    else:
+                        b = mid
+                # a root has |det| -> 0; a pole has |det| growing as the bracket shrinks
+                end = min(abs(det[i, j]), abs(det[i, j + 1]))
+                if abs(self._elastic_det(omega[i], omega[i] / (0.5 * (a + b)))) < end:
+                    out[i] = 0.5 * (a + b)
+                    break
+        if np.any(np.isnan(out)):
+            log.warning(
+                "no fundamental Rayleigh mode below the half-space shear velocity at "
+                "%d frequencies",
+                int(np.isnan(out).sum()),
+            )
+        return out.reshape(shape)
+
     # -- integration --------------------------------------------------------------------
     def _interface_part(self, r, f):
         """(1/2π) ∫ (L - L1) J0(kr) dk for 1-D r (n_r,) and 1-D f (n_f,) > 0."""

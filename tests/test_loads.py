@@ -45,3 +45,18 @@ def test_bad_input_names_parameter_and_unit(kwargs, message):
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):
         MovingLoads.constant(**args)
+
+
+def test_crop_keeps_the_stretch_with_every_axle_inside():
+    from roadvib.loads import crop
+
+    loads = MovingLoads.constant(
+        [40e3, 80e3], 10.0, 10.0, 100.0, axle_offsets=[0.0, 6.0], start_position=-20.0
+    )
+    part = crop(loads, 0.0, 30.0)
+    assert part.position.min() >= 0.0 and part.position.max() <= 30.0
+    # front axle from 6 m (rear at 0) to 30 m: 24 m at 10 m/s = 2.4 s
+    assert part.time[-1] == pytest.approx(2.4, abs=0.011)
+    assert part.time[0] == 0.0
+    with pytest.raises(ValueError, match="no part of the pass"):
+        crop(loads, 100.0, 101.0)

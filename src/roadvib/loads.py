@@ -18,7 +18,7 @@ import numpy as np
 
 from roadvib import _checks
 
-__all__ = ["MovingLoads", "hann_taper"]
+__all__ = ["MovingLoads", "crop", "hann_taper"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,3 +210,43 @@ def hann_ramp_window(t: np.ndarray, duration: float, ramp_time: float) -> np.nda
     rise = np.clip(t / ramp_time, 0.0, 1.0)
     fall = np.clip((duration - t) / ramp_time, 0.0, 1.0)
     return np.sin(0.5 * np.pi * np.minimum(rise, fall)) ** 2
+
+
+def crop(loads: MovingLoads, x_start: float, x_end: float) -> MovingLoads:
+    """The part of a pass during which every axle is inside [x_start, x_end] [m].
+
+    Propagation cost grows with the length of the loaded path, and a vehicle pass computed
+    with full settling carries long stretches of nearly static load far from any receiver.
+    Crop to the stretch that matters and ramp the ends in with :func:`hann_taper`, as the
+    paper does for its finite model (§2.3): the load then appears smoothly, far away.
+
+    Parameters
+    ----------
+    loads : MovingLoads
+        The pass.
+    x_start, x_end : float
+        Stretch of road to keep [m], x_start < x_end.
+
+    Raises
+    ------
+    ValueError
+        If fewer than two samples have every axle inside the stretch.
+    """
+    x_start = float(_checks.finite("x_start", x_start, "m"))
+    x_end = float(_checks.finite("x_end", x_end, "m"))
+    if not x_end > x_start:
+        raise ValueError(f"x_end must be > x_start = {x_start:g} m, got {x_end:g}")
+    inside = np.all((loads.position >= x_start) & (loads.position <= x_end), axis=0)
+    keep = np.flatnonzero(inside)
+    if keep.size < 2:
+        raise ValueError(
+            f"no part of the pass has every axle in [{x_start:g}, {x_end:g}] m "
+            f"(axles span [{loads.position.min():g}, {loads.position.max():g}] m)"
+        )
+    window = slice(int(keep[0]), int(keep[-1]) + 1)
+    return replace(
+        loads,
+        time=loads.time[window] - loads.time[window.start],
+        position=loads.position[:, window],
+        force=loads.force[:, window],
+    )

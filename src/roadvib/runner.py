@@ -31,7 +31,7 @@ import numpy as np
 
 from roadvib import __version__, metrics, standards
 from roadvib.ground import GroundMotion
-from roadvib.loads import MovingLoads, hann_taper
+from roadvib.loads import MovingLoads, crop, hann_taper
 
 __all__ = [
     "RESULTS_SCHEMA",
@@ -46,7 +46,9 @@ logger = logging.getLogger(__name__)
 
 RESULTS_SCHEMA = "roadvib-results/1"
 #: Lateral distances of the PPV-against-distance line [m].
-DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
+DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
+#: Share of dynamic force outside the modelled stretch above which a run warns [-].
+CROP_WARNING = 0.1
 #: Band in which the paper compares the humps (building floors resonate there) [Hz].
 BUILDING_BAND = (5.0, 30.0)
 
@@ -151,10 +153,42 @@ def assess(values: dict, k: int, assessment: dict) -> list:
     return out
 
 
+def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: dict):
+    """The stretch of the pass that is propagated, with Hann-ramped ends.
+
+    The loaded path runs ``approach_length`` beyond the receivers on each side (scenario
+    ``analysis``); the outer half of it at each end is a Hann ramp, so the loads appear and
+    vanish smoothly far from the receivers (paper §2.3). A user ramp
+    (``taper_ramp_time``) replaces the automatic one.
+    """
+    approach = analysis["approach_length"]
+    x_lo = float(receivers[:, 0].min()) - approach
+    x_hi = float(receivers[:, 0].max()) + approach
+    cropped = crop(loads, x_lo, x_hi)
+    inside = np.all((loads.position >= x_lo) & (loads.position <= x_hi), axis=0)
+    dynamic = np.abs(loads.dynamic_force)
+    lost = float(np.max(dynamic[:, ~inside], initial=0.0))
+    if lost > CROP_WARNING * float(dynamic.max(initial=0.0)):
+        logger.warning(
+            "%.0f %% of the peak dynamic axle load lies outside the modelled stretch "
+            "[%g, %g] m: raise analysis.approach_length",
+            100 * lost / dynamic.max(),
+            x_lo,
+            x_hi,
+        )
+    ramp = analysis["taper_ramp_time"] or 0.5 * approach / loads.speed
+    ramp = min(ramp, 0.5 * (cropped.time[-1] - cropped.time[0]))
+    return hann_taper(cropped, ramp)
+
+
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario."""
     analysis = sc.data["analysis"]
     cases = [(road, run) for road in sc.roads for run in sc.runs]
+    x_line = float(sc.receivers[0, 0])
+    line_points = np.column_stack([np.full(len(DISTANCE_LINE), x_line), DISTANCE_LINE])
+    points = np.vstack([sc.receivers, line_points])
+    n_rec = sc.receivers.shape[0]
     results = []
     for road_name, run in _progress(cases, len(cases), sc.title, quiet):
         profile = sc.roads[road_name]
@@ -164,29 +198,35 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             method=analysis["vehicle_method"],
             sampling_rate=analysis["sampling_rate"],
         )
-        if analysis["taper_ramp_time"] > 0:
-            loads = hann_taper(loads, analysis["taper_ramp_time"])
-        motion = sc.propagator.response(loads, sc.receivers)
-        x_line = float(sc.receivers[0, 0])
-        line_points = np.column_stack([np.full(len(DISTANCE_LINE), x_line), DISTANCE_LINE])
-        line = sc.propagator.response(loads, line_points)
+        propagated = loads_for_propagation(loads, sc.receivers, analysis)
+        # receivers and the distance line in one call: they share the Green's functions
+        motion = sc.propagator.response(propagated, points, max_frequency=analysis["frequency_max"])
         case = CaseResult(
             scenario=sc.title,
             road=road_name,
             vehicle=run.vehicle.name,
             speed=run.speed,
             profile=profile,
-            loads=loads,
-            motion=motion,
+            loads=propagated,
+            motion=_subset(motion, slice(0, n_rec)),
             receiver_names=list(sc.receiver_names),
-            distance_line=line,
+            distance_line=_subset(motion, slice(n_rec, None)),
         )
-        case.metrics = receiver_metrics(motion, analysis["frequency_max"])
-        case.assessments = [
-            assess(case.metrics, k, sc.data["assessment"]) for k in range(motion.n_receivers)
-        ]
+        case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
+        case.assessments = [assess(case.metrics, k, sc.data["assessment"]) for k in range(n_rec)]
         results.append(case)
     return results
+
+
+def _subset(motion: GroundMotion, rows: slice) -> GroundMotion:
+    return GroundMotion(
+        motion.time,
+        motion.receivers[rows],
+        motion.displacement[rows],
+        motion.velocity[rows],
+        motion.acceleration[rows],
+        dict(motion.metadata),
+    )
 
 
 # -- saving ----------------------------------------------------------------------------------

@@ -229,7 +229,7 @@ class HalfSpace(Propagator):
     # -- quadrature ---------------------------------------------------------------------
     def _truncation(self, x_hi):
         """Truncation point S of the s integral for x <= x_hi."""
-        return self.refine * float(np.clip(10.0 / max(x_hi, 1.0) ** 0.4, 3.0, 10.0))
+        return self.refine * float(np.clip(10.0 / max(x_hi, 1.0) ** 0.4, 5.0, 10.0))
 
     def _nodes(self, x_hi, offset):
         """Gauss--Legendre nodes and weights in s for x <= x_hi.

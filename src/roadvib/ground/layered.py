@@ -34,8 +34,9 @@ decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where
   largest distance;
 - up to k_t = 1.6 ω_max/c_s,min: smooth kernel, panels of 2 J0 periods;
 - [k_t, k_end], k_end = max(k_t + 18/h_1, 20 ω_max/c_s1, 2 k_t): the smooth decaying
-  tail, sampled at 48 Chebyshev points in log k per frequency, interpolated (barycentric)
-  onto fine panels that resolve J0 and integrated there (one matrix for all frequencies).
+  tail, cut into pieces no longer than an octave and 2/h_1, each sampled at 12 Chebyshev
+  points per frequency, interpolated (barycentric) onto fine panels that resolve J0 and
+  integrated there (one moment matrix for all frequencies).
 
 The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6
 term. Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
@@ -63,7 +64,8 @@ log = logging.getLogger(__name__)
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 _S_POLES = 1.6  # poles lie below 1.6 ω / c_s,min
-_N_CHEB = 48
+_N_CHEB = 12
+_QUASI_STATIC_RATIO = 500.0
 
 
 def _panels(lo, hi, n):
@@ -177,7 +179,9 @@ class LayeredHalfSpace(Propagator):
         self.materials = (*tuple(layer.material for layer in layers), halfspace)
         _, _, _, self._c_inf, self._c2, self._c4 = _elastic_pole(self.materials[0].poisson_ratio)
         self._cs_min = min(m.shear_wave_velocity for m in self.materials)
+        self._cs_max = max(m.shear_wave_velocity for m in self.materials)
         self._h_top = layers[0].thickness if layers else 1.0
+        self._h_top_inv = 1.0 / self._h_top
 
     def __repr__(self):
         return f"LayeredHalfSpace({list(self.layers)!r}, {self.halfspace!r})"
@@ -188,8 +192,18 @@ class LayeredHalfSpace(Propagator):
         return 0.9 * min(m.rayleigh_velocity for m in self.materials)
 
     # -- kernel -------------------------------------------------------------------------
+    _static_phi = None  # set while evaluating the static limit (elastic + 1 % damping)
+
     def _phis(self, frequency):
+        if self._static_phi is not None:
+            full = np.full(np.shape(frequency), self._static_phi, dtype=complex)
+            return [full for _ in self.materials]
         return [np.asarray(m.complex_factor(frequency), dtype=complex) for m in self.materials]
+
+    def _eta(self, frequency):
+        if self._static_phi is not None:
+            return np.full(np.shape(frequency), self._static_phi.imag)
+        return np.min([m.loss_factor_at(frequency) for m in self.materials], axis=0)
 
     def kernel(self, wavenumber, frequency) -> np.ndarray:
         """Vertical surface flexibility times k, L(k, ω) [m/N · rad/m · m²]... per unit force.
@@ -208,21 +222,39 @@ class LayeredHalfSpace(Propagator):
         k, f = np.broadcast_arrays(k, f)
         return self._kernel(k, f)
 
+    def _quasi_static_frequency(self, k, f):
+        """Frequency used for the wave vectors at (k, f) [Hz].
+
+        For k >> ω/c_s the P and S wave vectors become parallel and the 2x2 inverses lose
+        about 4 log10(k c_s/ω) digits. There the kernel is quasi-static, L(k, ω) =
+        L(k, 0)(1 + O((ω/k c_s)²)), so ω is raised to k c_s,max / 500: a relative change
+        below (c_s,max / (500 c_s,min))², while keeping ~12 digits. Damping still uses
+        the true frequency.
+        """
+        return np.maximum(f, k * self._cs_max / (2 * np.pi * _QUASI_STATIC_RATIO))
+
     def _kernel(self, k, f):
-        omega = 2 * np.pi * f
+        f_waves = self._quasi_static_frequency(k, f)
+        omega = 2 * np.pi * f_waves
         K = _surface_stiffness(self.layers, self.halfspace, omega, self._phis(f), k)
         det = K[0] * K[3] - K[1] * K[2]
         return k * K[0] / det
 
-    def _asymptote(self, k, f):
+    def _remainder(self, k, f):
+        """Kernel minus its large-k asymptote, both at the quasi-static frequency."""
+        f_waves = self._quasi_static_frequency(k, f)
+        return self._kernel(k, f) - self._asymptote(k, f, f_waves)
+
+    def _asymptote(self, k, f, f_waves=None):
         """Large-k expansion of the top material's half-space kernel, regularised at k = 0.
 
         ``-(1/G1*) [c∞ + c2 s/(s²+1)^{3/2} + c4 s/(s²+1)^{5/2}]``, s = k c_s1/ω; its Hankel
         transform is :meth:`_asymptote_green`.
         """
         m = self.materials[0]
-        phi = np.asarray(m.complex_factor(f), dtype=complex)
-        s = k * m.shear_wave_velocity / (2 * np.pi * f)
+        phi = self._phis(f)[0]
+        f_waves = f if f_waves is None else f_waves
+        s = k * m.shear_wave_velocity / (2 * np.pi * f_waves)
         c2 = self._c2 / phi
         c4 = self._c4 / phi**2 + 1.5 * c2
         one = s * s + 1.0
@@ -232,7 +264,7 @@ class LayeredHalfSpace(Propagator):
     def _asymptote_green(self, r, f):
         """(1/2π) ∫ asymptote · J0(kr) dk in closed form, for f > 0."""
         m = self.materials[0]
-        phi = np.asarray(m.complex_factor(f), dtype=complex)
+        phi = self._phis(f)[0]
         ks0 = 2 * np.pi * f / m.shear_wave_velocity
         x = ks0 * r
         c2 = self._c2 / phi
@@ -303,7 +335,7 @@ class LayeredHalfSpace(Propagator):
         r_max = float(r.max())
         omega = 2 * np.pi * f
         k_ref = omega / self._cs_min
-        eta = np.min([m.loss_factor_at(f) for m in self.materials], axis=0)
+        eta = self._eta(f)
         if np.any(eta < 2e-3):
             warnings.warn(
                 f"loss factor {eta.min():.3g} < 0.002 at {f[np.argmin(eta)]:g} Hz: the "
@@ -321,24 +353,31 @@ class LayeredHalfSpace(Propagator):
         k_end = max(k_t + 18.0 / self._h_top, 20.0 * s_scale, 2.0 * k_t) * ref
         out = np.zeros((f.size, r.size), dtype=complex)
 
-        # region C: common Chebyshev interpolation of the interface term on [k_t, k_end]
-        n_fine = math.ceil((k_end - k_t) / min(h_j0, h_thick))
-        kf, wf = _panels(np.array([k_t]), np.array([k_end]), n_fine)
-        kf, wf = kf[0], wf[0]
+        # region C: smooth tail on [k_t, k_end], split into sub-intervals no longer than an
+        # octave and 2/h_1; on each the kernel is sampled at Chebyshev points and
+        # interpolated (barycentric) onto fine Gauss panels that resolve J0
+        edges = [k_t]
+        while edges[-1] < k_end:
+            edges.append(min(2.0 * edges[-1], edges[-1] + 2.0 * self._h_top_inv, k_end))
         j = np.arange(_N_CHEB)
-        cheb_t = np.cos(np.pi * (j + 0.5) / _N_CHEB)  # Chebyshev points in (-1, 1)
-        # Chebyshev points in u = log k (power-law and exponential decay both smooth)
-        u_t, u_end = math.log(k_t), math.log(k_end)
-        kc = np.exp(0.5 * (u_t + u_end) + 0.5 * (u_end - u_t) * cheb_t)
-        # barycentric weights of Chebyshev points of the first kind
+        cheb_t = np.cos(np.pi * (j + 0.5) / _N_CHEB)
         bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / _N_CHEB)
-        tf = (2 * np.log(kf) - u_t - u_end) / (u_end - u_t)
-        diff = tf[:, None] - cheb_t[None, :]
-        diff[diff == 0] = 1e-300
-        basis = bw[None, :] / diff
-        basis /= basis.sum(axis=1, keepdims=True)  # (n_fine, n_cheb)
-        moment = basis.T @ (wf[:, None] * special.j0(kf[:, None] * r[None, :]))
-        rem_c = self._kernel(kc[None, :], f[:, None]) - self._asymptote(kc[None, :], f[:, None])
+        k_coarse, moments = [], []
+        h_fine = min(h_j0, h_thick)
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            n_fine = max(1, math.ceil((hi - lo) / h_fine))
+            kf, wf = _panels(np.array([lo]), np.array([hi]), n_fine)
+            kf, wf = kf[0], wf[0]
+            tf = (2 * kf - lo - hi) / (hi - lo)
+            diff = tf[:, None] - cheb_t[None, :]
+            diff[diff == 0] = 1e-300
+            basis = bw[None, :] / diff
+            basis /= basis.sum(axis=1, keepdims=True)  # (n_fine, n_cheb)
+            k_coarse.append(0.5 * (lo + hi) + 0.5 * (hi - lo) * cheb_t)
+            moments.append(basis.T @ (wf[:, None] * special.j0(kf[:, None] * r[None, :])))
+        kc = np.concatenate(k_coarse)
+        moment = np.concatenate(moments, axis=0)
+        rem_c = self._remainder(kc[None, :], f[:, None])
         out += rem_c @ moment
 
         # regions A and B per frequency, in groups with equal panel counts
@@ -363,7 +402,7 @@ class LayeredHalfSpace(Propagator):
             kk = np.concatenate([ka, kb], axis=1)
             ww = np.concatenate([wa, wb], axis=1)
             ff = f[idx][:, None]
-            rem = (self._kernel(kk, ff) - self._asymptote(kk, ff)) * ww
+            rem = self._remainder(kk, ff) * ww
             j0 = special.j0(kk[:, :, None] * r[None, None, :])
             out[idx] += np.einsum("fk,fkr->fr", rem, j0)
             start = stop
@@ -377,8 +416,9 @@ class LayeredHalfSpace(Propagator):
         distance : array_like
             Distance from the load [m], > 0.
         frequency : array_like
-            Frequency [Hz], broadcast against ``distance``. At f = 0 the real part at a
-            frequency with ωr/c_s,min = 0.01 is returned (the static limit to ~1e-4).
+            Frequency [Hz], broadcast against ``distance``. At f = 0 the static limit of
+            the elastic profile: the real part at ω r_max/c_s,min = 0.01 with 1 % damping
+            (within ~1e-3 of the static value).
 
         Returns
         -------
@@ -395,12 +435,25 @@ class LayeredHalfSpace(Propagator):
         r, f = np.broadcast_arrays(r, f)
         shape = r.shape
         r_flat, f_flat = r.ravel(), np.abs(f.ravel())
+        out = np.empty(r_flat.size, dtype=complex)
         static = f_flat == 0
-        f_static = 0.01 * self._cs_min / (2 * np.pi * float(r_flat.max()))
-        f_eval = np.where(static, f_static, f_flat)
-        ur, r_inv = np.unique(r_flat, return_inverse=True)
-        uf, f_inv = np.unique(f_eval, return_inverse=True)
-        out = self._interface_part(ur, uf)[f_inv, r_inv] + self._asymptote_green(r_flat, f_eval)
-        out = np.where(static, out.real, out)
+        if np.any(static):
+            # static limit: elastic moduli with 1 % damping (keeps the poles off the
+            # axis; changes the static value by O(1e-4)), real part at k_s r_max = 0.01
+            rs = r_flat[static]
+            f_s = 0.01 * self._cs_min / (2 * np.pi * float(rs.max()))
+            self._static_phi = 1.0 + 0.01j
+            try:
+                ur, r_inv = np.unique(rs, return_inverse=True)
+                part = self._interface_part(ur, np.array([f_s]))[0, r_inv]
+                out[static] = (part + self._asymptote_green(rs, f_s)).real
+            finally:
+                self._static_phi = None
+        dyn = ~static
+        if np.any(dyn):
+            ur, r_inv = np.unique(r_flat[dyn], return_inverse=True)
+            uf, f_inv = np.unique(f_flat[dyn], return_inverse=True)
+            part = self._interface_part(ur, uf)[f_inv, r_inv]
+            out[dyn] = part + self._asymptote_green(r_flat[dyn], f_flat[dyn])
         out = np.where(f.ravel() < 0, np.conj(out), out)
         return out.reshape(shape)

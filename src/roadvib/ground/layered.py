@@ -46,6 +46,7 @@ otherwise the poles sit on the integration path. The scheme is checked against a
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import warnings
@@ -364,7 +365,7 @@ class LayeredHalfSpace(Propagator):
         bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / _N_CHEB)
         k_coarse, moments = [], []
         h_fine = min(h_j0, h_thick)
-        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        for lo, hi in itertools.pairwise(edges):
             n_fine = max(1, math.ceil((hi - lo) / h_fine))
             kf, wf = _panels(np.array([lo]), np.array([hi]), n_fine)
             kf, wf = kf[0], wf[0]

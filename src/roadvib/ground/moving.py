@@ -9,9 +9,10 @@ multiplied by ``green_zz(distance, f)`` from the point to each receiver, summed 
 points and transformed back: exact in the frequency domain for the discretised load,
 quasi-static part (the static axle load moving) included.
 
-Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 3)`` with λ_min the
+Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 10)`` with λ_min the
 shortest wavelength (slowest wave velocity / ``max_frequency``) and d_min the smallest
-receiver--path distance; the error falls as Δx² (tested).
+receiver--path distance. Linear shape functions make the error O(Δx²) (tested): near the
+closest approach the static bowl is off by about (Δx/d)²/8, 0.13 % for Δx = d/10.
 
 No wrap-around: the record is padded by ``pad_time`` (default: twice the travel time of the
 slowest wave over the largest distance, at least 0.5 s) and the pad is removed. Frequencies
@@ -154,7 +155,7 @@ def moving_load_response(
                 "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
             )
         lam = c_slow / f_max
-        dx = min(lam / points_per_wavelength, d_min / 3.0)
+        dx = min(lam / points_per_wavelength, d_min / 10.0)
     else:
         dx = _checks.positive("path_spacing", path_spacing, "m")
         if c_slow is not None and dx > c_slow / f_max / 4.0:
@@ -164,10 +165,11 @@ def moving_load_response(
                 f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency",
                 stacklevel=2,
             )
-        if dx > d_min / 2.0:
+        if dx > d_min / 4.0:
             warnings.warn(
-                f"path_spacing {dx:g} m is more than half the smallest receiver distance "
-                f"({d_min:g} m): use path_spacing <= {d_min / 3.0:.3g} m",
+                f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
+                f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
+                f"path_spacing <= {d_min / 10.0:.3g} m",
                 stacklevel=2,
             )
 

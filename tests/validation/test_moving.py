@@ -1,0 +1,178 @@
+"""Moving-load response: quasi-static limit, superposition, symmetry, convergence."""
+
+import math
+
+import numpy as np
+import pytest
+
+from roadvib.ground import (
+    FarField,
+    HalfSpace,
+    Layer,
+    LayeredHalfSpace,
+    Material,
+    Propagator,
+    frf_versus_distance,
+    moving_load_response,
+)
+from roadvib.loads import MovingLoads
+
+SOIL = Material.from_velocities(150.0, 300.0, 1900.0, loss_factor=0.01)
+
+
+def boussinesq(m, r):
+    return (1 - m.poisson_ratio) / (2 * np.pi * m.shear_modulus * r)
+
+
+class StaticBoussinesq(Propagator):
+    """A frequency-independent Green's function: any propagator must work."""
+
+    def __init__(self, material):
+        self.material = material
+
+    def green_zz(self, distance, frequency):
+        d, f = np.broadcast_arrays(np.asarray(distance, float), np.asarray(frequency, float))
+        return boussinesq(self.material, d) + 0j * f
+
+    @property
+    def slowest_wave_velocity(self):
+        return self.material.rayleigh_velocity
+
+
+def bowl(m, loads, receiver):
+    """Up-positive static settlement under the moving axles: Boussinesq superposition."""
+    dx = loads.position - receiver[0]
+    dy = loads.track_offset - receiver[1]
+    return -(loads.force * boussinesq(m, np.hypot(dx, dy))).sum(axis=0)
+
+
+def test_any_propagator_gives_instantaneous_superposition():
+    loads = MovingLoads.constant(
+        [60e3, 90e3], 10.0, 3.0, 500.0, axle_offsets=[0, 4.0], start_position=-15.0
+    )
+    rec = np.array([[0.0, 4.0]])
+    gm = StaticBoussinesq(SOIL).response(loads, rec, max_frequency=100.0)
+    ref = bowl(SOIL, loads, rec[0])
+    mid = slice(100, -100)  # away from the ends, where the loads appear / vanish
+    # frequency-independent G: exact apart from the path discretisation (Δx = d/10:
+    # 0.13 %) and the roll-off of the top 10 % of the band: 0.5 % of the peak
+    assert np.abs(gm.displacement[0, mid] - ref[mid]).max() < 5e-3 * np.abs(ref).max()
+
+
+def test_slow_load_gives_static_settlement_bowl():
+    # Kelvin-Voigt damping: causal, exact static limit (a hysteretic loss factor η adds
+    # a non-causal Hilbert-transform part of relative size η to a slowly moving load)
+    soil = Material.from_velocities(150.0, 300.0, 1900.0, retardation_time=2e-4)
+    loads = MovingLoads.constant([100e3], 0.5, 8.0, 50.0, start_position=-2.0)
+    rec = np.array([[0.0, 3.0]])
+    gm = HalfSpace(soil).response(loads, rec, max_frequency=10.0, taper_time=1.0)
+    ref = bowl(soil, loads, rec[0])
+    window = (gm.time > 2.0) & (gm.time < 6.0)
+    # speed / c_R = 0.004: the dynamic change is O(v/c_R); path points at d/10 give
+    # (1/10)²/8 = 0.13 %; 0.5 %
+    np.testing.assert_allclose(gm.displacement[0, window], ref[window], rtol=5e-3)
+    assert gm.displacement[0, window].max() < 0  # downward load: settlement, up positive
+
+
+@pytest.mark.parametrize("propagator", [FarField(SOIL), HalfSpace(SOIL)])
+def test_two_axles_superpose_linearly(propagator):
+    both = MovingLoads.constant(
+        [50e3, 80e3], 12.0, 2.0, 400.0, axle_offsets=[0, 3.5], start_position=-12.0
+    )
+    force = both.force.copy()
+    force[1] += 5e3 * np.sin(2 * np.pi * 8.0 * both.time)  # a dynamic part as well
+    both = both.with_force(force)
+    only_front = both.with_force(force * np.array([[1.0], [0.0]]))
+    only_rear = both.with_force(force * np.array([[0.0], [1.0]]))
+    rec = np.array([[0.0, 5.0], [3.0, -8.0]])
+    opts = {"max_frequency": 80.0}
+    a = propagator.response(both, rec, **opts)
+    b = propagator.response(only_front, rec, **opts)
+    c = propagator.response(only_rear, rec, **opts)
+    # same path grid, linear operator: rounding only
+    scale = np.abs(a.velocity).max()
+    assert np.abs(a.velocity - b.velocity - c.velocity).max() < 1e-10 * scale
+
+
+def test_symmetric_receivers_have_identical_records():
+    loads = MovingLoads.constant([100e3], 8.0, 2.0, 400.0, start_position=-8.0, track_offset=1.5)
+    rec = np.array([[2.0, 1.5 + 6.0], [2.0, 1.5 - 6.0]])
+    gm = HalfSpace(SOIL).response(loads, rec, max_frequency=60.0)
+    np.testing.assert_allclose(gm.displacement[0], gm.displacement[1], rtol=0, atol=1e-18)
+    np.testing.assert_allclose(
+        gm.acceleration[0],
+        gm.acceleration[1],
+        rtol=1e-12,
+        atol=1e-12 * np.abs(gm.acceleration).max(),
+    )
+
+
+def test_velocity_is_derivative_of_displacement():
+    loads = MovingLoads.constant([100e3], 10.0, 2.0, 2000.0, start_position=-10.0)
+    loads = loads.with_force(loads.force * (1 + 0.1 * np.sin(2 * np.pi * 5 * loads.time)))
+    gm = HalfSpace(SOIL).response(loads, np.array([[0.0, 4.0]]), max_frequency=60.0, taper_time=0.3)
+    numeric = np.gradient(gm.displacement[0], gm.dt)
+    mid = slice(400, -400)
+    # central differences at 2 kHz for content below 60 Hz: error < (2π 60/2000)²/6
+    # = 0.6 %; 2 % of the peak velocity
+    err = np.abs(numeric[mid] - gm.velocity[0, mid]).max()
+    assert err < 2e-2 * np.abs(gm.velocity[0]).max()
+
+
+def test_path_spacing_converges_quadratically():
+    loads = MovingLoads.constant([100e3], 10.0, 1.5, 400.0, start_position=-7.5)
+    loads = loads.with_force(loads.force * (1 + 0.2 * np.sin(2 * np.pi * 12 * loads.time)))
+    rec = np.array([[0.0, 3.0]])
+    prop = HalfSpace(SOIL)
+
+    def run(dx):
+        return prop.response(
+            loads, rec, max_frequency=40.0, path_spacing=dx, exact_distances=True, pad_time=0.5
+        ).velocity[0]
+
+    ref = run(0.0125)
+    spacings = np.array([0.4, 0.2, 0.1])
+    errors = np.array([np.abs(run(dx) - ref).max() for dx in spacings])
+    order = np.polyfit(np.log(spacings), np.log(errors), 1)[0]
+    # linear shape functions: second order (fitted 1.7-2.5 allowing for the reference's
+    # own error and the pre-asymptotic coarse end)
+    assert 1.7 < order < 2.5
+    assert errors[-1] < 1e-2 * np.abs(ref).max()
+
+
+def test_layered_response_equals_halfspace_for_identical_layers():
+    loads = MovingLoads.constant([100e3], 8.0, 1.5, 200.0, start_position=-6.0)
+    rec = np.array([[0.0, 4.0]])
+    a = HalfSpace(SOIL).response(loads, rec, max_frequency=40.0)
+    lay = LayeredHalfSpace([Layer(1.0, SOIL)], SOIL)
+    b = lay.response(loads, rec, max_frequency=40.0, path_spacing=a.metadata["path_spacing"])
+    # same path grid and distance grid; Green's functions agree to ~1e-4 (2 schemes)
+    scale = np.abs(a.velocity).max()
+    assert np.abs(a.velocity - b.velocity).max() < 1e-3 * scale
+
+
+def test_distance_interpolation_is_accurate():
+    loads = MovingLoads.constant([100e3], 10.0, 1.5, 400.0, start_position=-7.5)
+    rec = np.array([[0.0, 3.0], [1.0, 12.0]])
+    prop = HalfSpace(SOIL)
+    a = prop.response(loads, rec, max_frequency=80.0)
+    b = prop.response(loads, rec, max_frequency=80.0, exact_distances=True)
+    # cubic splines at 12 points per shortest wavelength and d/12: 1e-3 of the peak
+    assert np.abs(a.velocity - b.velocity).max() < 1e-3 * np.abs(b.velocity).max()
+
+
+def test_frf_versus_distance_is_velocity_modulus():
+    prop = HalfSpace(SOIL)
+    d = np.array([2.0, 8.0, 32.0])
+    v = frf_versus_distance(prop, 12.0, d)
+    np.testing.assert_allclose(v, 2 * math.pi * 12.0 * np.abs(prop.green_zz(d, 12.0)))
+    assert np.all(np.diff(v) < 0)  # decays with distance
+
+
+def test_moving_load_response_function_matches_method():
+    loads = MovingLoads.constant([100e3], 10.0, 1.0, 200.0, start_position=-5.0)
+    rec = np.array([[0.0, 5.0]])
+    prop = FarField(SOIL)
+    a = prop.response(loads, rec, max_frequency=50.0)
+    b = moving_load_response(prop, loads, rec, max_frequency=50.0)
+    np.testing.assert_array_equal(a.displacement, b.displacement)

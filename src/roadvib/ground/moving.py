@@ -198,15 +198,16 @@ def moving_load_response(
     band = f_keep > 0.9 * f_max
     roll[band] = 0.5 * (1 + np.cos(np.pi * (f_keep[band] - 0.9 * f_max) / (0.1 * f_max)))
 
-    # check the load spectrum above max_frequency
-    spec = np.abs(np.fft.rfft(loads.dynamic_force, n=n_fft, axis=1)) ** 2
-    total = spec[:, 1:].sum()
+    # check the spectrum of the contact forces (as padded) above max_frequency
+    spec = np.abs(np.fft.rfft(loads.force, n=n_fft, axis=1)) ** 2
+    total = spec.sum()
     if total > 0:
         above = spec[:, n_keep:].sum() / total
         if above > 1e-3:
             warnings.warn(
-                f"{100 * above:.2g} % of the dynamic force energy lies above max_frequency "
-                f"= {f_max:g} Hz and is not propagated; raise max_frequency",
+                f"{100 * above:.2g} % of the contact-force energy lies above max_frequency "
+                f"= {f_max:g} Hz and is not propagated; raise max_frequency, or use "
+                "taper_time if the loads start or stop abruptly",
                 stacklevel=2,
             )
 

@@ -1,0 +1,131 @@
+"""Bad input to the propagators: clear errors and warnings that say what to change."""
+
+import numpy as np
+import pytest
+
+from roadvib.ground import (
+    FarField,
+    HalfSpace,
+    Layer,
+    LayeredHalfSpace,
+    Material,
+    frf_versus_distance,
+)
+from roadvib.loads import MovingLoads
+
+SOIL = Material.from_velocities(150.0, 300.0, 1900.0, loss_factor=0.05)
+
+
+@pytest.mark.parametrize("nu", [0.5, 0.6, -1.0, -2.0])
+def test_poisson_ratio_out_of_range(nu):
+    with pytest.raises(ValueError, match=r"poisson_ratio must be in \(-1, 0.5\)"):
+        Material(1e8, nu, 2000.0)
+
+
+def test_velocities_implying_bad_poisson_ratio():
+    with pytest.raises(ValueError, match="compression_wave_velocity must be >"):
+        Material.from_velocities(200.0, 220.0, 2000.0)
+
+
+@pytest.mark.parametrize(
+    ("cs", "cp", "rho", "name"),
+    [
+        (-100.0, 300.0, 2000.0, "shear_wave_velocity"),
+        (100.0, 0.0, 2000.0, "compression_wave_velocity"),
+        (100.0, 300.0, -1.0, "density"),
+    ],
+)
+def test_non_positive_velocity_or_density(cs, cp, rho, name):
+    with pytest.raises(ValueError, match=f"{name} must be > 0"):
+        Material.from_velocities(cs, cp, rho)
+
+
+def test_negative_thickness():
+    with pytest.raises(ValueError, match="thickness must be > 0 m"):
+        Layer(-0.2, SOIL)
+
+
+def test_layers_must_be_layers():
+    with pytest.raises(TypeError, match=r"layers\[0\] must be a Layer"):
+        LayeredHalfSpace([SOIL], SOIL)
+    with pytest.raises(TypeError, match="halfspace must be a Material"):
+        LayeredHalfSpace([], "soil")
+
+
+@pytest.mark.parametrize("prop", [FarField(SOIL), HalfSpace(SOIL)])
+def test_zero_distance_is_an_error(prop):
+    with pytest.raises(ValueError, match="distance must be > 0 m"):
+        prop.green_zz(np.array([1.0, 0.0]), 10.0)
+
+
+def test_layered_zero_distance_and_nan():
+    lay = LayeredHalfSpace([Layer(1.0, SOIL)], SOIL)
+    with pytest.raises(ValueError, match="distance must be > 0 m"):
+        lay.green_zz(0.0, 10.0)
+    with pytest.raises(ValueError, match="frequency must be finite"):
+        lay.green_zz(np.array([1.0, 2.0]), np.array([10.0, np.nan]))
+
+
+def test_undamped_layered_warns():
+    elastic = Material.from_velocities(150.0, 300.0, 1900.0)
+    lay = LayeredHalfSpace([Layer(1.0, elastic)], elastic)
+    with pytest.warns(UserWarning, match="loss_factor >= 0.002"):
+        lay.green_zz(5.0, 10.0)
+
+
+def loads():
+    return MovingLoads.constant([100e3], 10.0, 1.0, 200.0, start_position=-5.0)
+
+
+def test_receiver_on_load_path():
+    with pytest.raises(ValueError, match="on the load path"):
+        HalfSpace(SOIL).response(loads(), np.array([[5.0, 3.0], [0.0, 0.0]]))
+
+
+def test_receivers_shape():
+    with pytest.raises(ValueError, match=r"receivers must have shape \(n, 2\)"):
+        HalfSpace(SOIL).response(loads(), np.array([[1.0, 2.0, 3.0]]))
+
+
+def test_max_frequency_above_nyquist():
+    with pytest.raises(ValueError, match="max_frequency must be <= the Nyquist frequency"):
+        HalfSpace(SOIL).response(loads(), np.array([[0.0, 5.0]]), max_frequency=150.0)
+
+
+def test_coarse_path_spacing_warns():
+    with pytest.warns(UserWarning, match="path_spacing .* shortest wavelength"):
+        FarField(SOIL).response(
+            loads(), np.array([[0.0, 5.0]]), max_frequency=50.0, path_spacing=1.0
+        )
+
+
+def test_near_critical_speed_warns():
+    fast = MovingLoads.constant([100e3], 100.0, 0.5, 200.0, start_position=-25.0)
+    with pytest.warns(UserWarning, match="near-critical speed"):
+        FarField(SOIL).response(fast, np.array([[0.0, 5.0]]), max_frequency=50.0, taper_time=0.1)
+
+
+def test_abrupt_load_warns_and_taper_cures_it():
+    rec = np.array([[0.0, 5.0]])
+    with pytest.warns(UserWarning, match="use taper_time"):
+        FarField(SOIL).response(loads(), rec, max_frequency=10.0)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FarField(SOIL).response(loads(), rec, max_frequency=10.0, taper_time=0.4)
+
+
+def test_propagator_without_velocity_needs_spacing():
+    class Bare(HalfSpace):
+        slowest_wave_velocity = None
+
+    with pytest.raises(ValueError, match="path_spacing"):
+        Bare(SOIL).response(loads(), np.array([[0.0, 5.0]]), max_frequency=20.0)
+
+
+def test_frf_versus_distance_bad_input():
+    with pytest.raises(ValueError, match="distances must be > 0 m"):
+        frf_versus_distance(HalfSpace(SOIL), 12.0, [1.0, -2.0])
+    with pytest.raises(ValueError, match="frequency must be > 0 Hz"):
+        frf_versus_distance(HalfSpace(SOIL), 0.0, [1.0])

@@ -178,3 +178,17 @@ def test_step_response_matches_pekeris():
     # after the Rayleigh arrival exactly static (1e-3: smoothing tail and truncation)
     after = (tau > 1.2) & (tau < 5.0)
     assert np.abs(w[after] - static).max() < 1e-3 * static
+
+
+def test_x_grid_interpolation_matches_direct_quadrature():
+    m = soil(200.0, eta=0.03)
+    r = np.geomspace(1.0, 30.0, 40)[:, None]
+    f = np.linspace(1.0, 100.0, 80)[None, :]
+    fast = HalfSpace(m).green_zz(r, f)  # 3200 pairs, one damping factor: x-grid spline
+    direct = HalfSpace(m)
+    direct._interpolate_above = 10**9
+    ref = direct.green_zz(r, f)
+    scale = boussinesq(m.poisson_ratio, m.shear_modulus, r)
+    # the spline acts on the numerically integrated part only: 1e-4 relative + 1e-8 floor
+    assert np.all(np.abs(fast - ref) <= 1e-4 * np.abs(ref) + 1e-8 * scale)
+    assert np.any(fast != ref)  # the spline path was taken

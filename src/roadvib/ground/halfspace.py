@@ -56,6 +56,7 @@ import math
 
 import numpy as np
 from scipy import special
+from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.ground.base import Propagator
@@ -67,6 +68,7 @@ log = logging.getLogger(__name__)
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 _PERIODS_PER_PANEL = 2.0  # J0 periods per 10-point panel
+_X_STEP = 0.3  # grid step in x = ωr/c_s for interpolating the numerical part
 
 
 # --------------------------------------------------------------------------------------
@@ -209,6 +211,8 @@ class HalfSpace(Propagator):
         to build a converged reference.
     """
 
+    _interpolate_above = 2000  # pairs (r, f) above which the x-grid interpolation is used
+
     def __init__(self, material: Material, *, refine: float = 1.0):
         if not isinstance(material, Material):
             raise TypeError(f"material must be a Material, got {type(material).__name__}")
@@ -294,6 +298,34 @@ class HalfSpace(Propagator):
     def _integral(self, x, phi):
         """I(x; φ) for 1-D arrays x > 0, φ (same length)."""
         out = self._closed_form(x, phi)
+        phis = np.unique(phi)
+        grid = np.unique(
+            np.concatenate(
+                [
+                    np.geomspace(max(float(x.min()), 1e-6), 1.0, 40),
+                    np.arange(1.0, float(x.max()) + 2 * _X_STEP, _X_STEP),
+                ]
+            )
+        )
+        cost_grid = np.maximum(grid, 10.0).sum()
+        cost_direct = np.maximum(x, 10.0).sum()  # quadrature nodes grow like x
+        if phis.size == 1 and x.size > self._interpolate_above and cost_grid < cost_direct / 2:
+            # one damping factor (hysteretic or none): I depends on x alone, and the
+            # numerically integrated part is smooth in x (periods >= 2π/S, amplitude
+            # falling like s^-5): cubic spline from a grid of step 0.3
+            on_grid = self._numerical_part(grid, np.full(grid.size, phis[0]))
+            spline = CubicSpline(np.log(grid[:40]), on_grid[:40])
+            out += np.where(
+                x < 1.0,
+                spline(np.log(np.clip(x, grid[0], 1.0))),
+                CubicSpline(grid[39:], on_grid[39:])(np.maximum(x, 1.0)),
+            )
+            return out
+        return out + self._numerical_part(x, phi)
+
+    def _numerical_part(self, x, phi):
+        """∫0^∞ remainder(s) J0(sx) ds for 1-D arrays x > 0, φ."""
+        out = np.zeros(x.size, dtype=complex)
         bins = np.maximum(np.ceil(np.log2(np.maximum(x, 1e-300))), 0).astype(int)
         for b in np.unique(bins):
             sel = np.flatnonzero(bins == b)

@@ -125,3 +125,13 @@ def test_dispersion_matches_kernel_peak():
     peak = k[np.argmax(np.abs(lay.kernel(k, f)))]
     # the lightly damped kernel peaks at the slowest mode: 0.5 % (pole width ~ eta/2)
     assert 2 * np.pi * f / peak == pytest.approx(c, rel=5e-3)
+
+
+def test_no_layers_is_halfspace():
+    lay = LayeredHalfSpace([], SOIL)
+    r = np.array([[1.5], [12.0]])
+    f = np.array([[2.0, 40.0]])
+    # different integration schemes for the same integral: 1e-4
+    np.testing.assert_allclose(lay.green_zz(r, f), HalfSpace(SOIL).green_zz(r, f), rtol=1e-4)
+    c = lay.rayleigh_dispersion(np.array([5.0, 50.0]))
+    np.testing.assert_allclose(c, rayleigh_speed(150.0, 300.0), rtol=1e-9)

@@ -346,7 +346,7 @@ class LayeredHalfSpace(Propagator):
             )
         eta = np.maximum(eta, 2e-3)
         h_j0 = 4 * np.pi / r_max / ref
-        h_thick = 1.0 / max(layer.thickness for layer in self.layers) / ref
+        h_thick = 1.0 / max((layer.thickness for layer in self.layers), default=1.0) / ref
         k_c = _S_POLES * k_ref
         k_t = float(k_c.max())
         # interface term ~ exp(-2 k h_1); top-material expansion error ~ s^-6 (s = k c_s1/ω)

@@ -135,3 +135,67 @@ def test_no_layers_is_halfspace():
     np.testing.assert_allclose(lay.green_zz(r, f), HalfSpace(SOIL).green_zz(r, f), rtol=1e-4)
     c = lay.rayleigh_dispersion(np.array([5.0, 50.0]))
     np.testing.assert_allclose(c, rayleigh_speed(150.0, 300.0), rtol=1e-9)
+
+
+def _modes(material, omega, phi, k):
+    """Plane P-SV waves e^{-ikx + mz} (z down): list of (m, displacement, stress).
+
+    Displacements from the potentials, checked against Navier's equations; stresses
+    from Hooke's law, tau_xz = G(u_x,z + u_z,x), sigma_zz = lambda div u + 2G u_z,z.
+    """
+    G = material.shear_modulus * phi
+    lam = material.lame_lambda * phi
+    rho = material.density
+    nu_p = np.sqrt(k**2 - rho * omega**2 / (lam + 2 * G) + 0j)
+    nu_s = np.sqrt(k**2 - rho * omega**2 / G + 0j)
+    modes = []
+    for m, a in (
+        (-nu_p, (-1j * k, -nu_p)),  # P down: grad of e^{-ikx - nu_p z}
+        (-nu_s, (nu_s, -1j * k)),  # S down: curl of e^{-ikx - nu_s z}
+        (nu_p, (-1j * k, nu_p)),  # P up
+        (nu_s, (-nu_s, -1j * k)),  # S up
+    ):
+        ax, az = a
+        # Navier: both components vanish for a valid wave
+        nx = -(lam + 2 * G) * k**2 * ax + G * m**2 * ax - 1j * k * m * (lam + G) * az
+        nz = -G * k**2 * az + (lam + 2 * G) * m**2 * az - 1j * k * m * (lam + G) * ax
+        nx, nz = nx + rho * omega**2 * ax, nz + rho * omega**2 * az
+        assert abs(nx) + abs(nz) < 1e-9 * (abs(G) * k**2 * (abs(ax) + abs(az)))
+        tau = G * (m * ax - 1j * k * az)
+        sigma = -1j * k * lam * ax + (lam + 2 * G) * m * az
+        modes.append((m, np.array([ax, az]), np.array([tau, sigma])))
+    return modes
+
+
+def layer_over_halfspace_kernel(top, h, bottom, k, f):
+    """k u_z(0) for a unit downward surface stress, by one global 6x6 solve."""
+    omega = 2 * np.pi * f
+    lm = _modes(top, omega, top.complex_factor(f), k)
+    hm = _modes(bottom, omega, bottom.complex_factor(f), k)[:2]  # radiation: down only
+    A = np.zeros((6, 6), dtype=complex)
+    rhs = np.zeros(6, dtype=complex)
+    # layer modes: down-going referred to z = 0, up-going to z = h (bounded factors)
+    for j, (m, disp, stress) in enumerate(lm):
+        at0 = 1.0 if j < 2 else np.exp(-m * h)
+        at_h = np.exp(m * h) if j < 2 else 1.0
+        A[0:2, j] = stress * at0  # surface: tau = 0, sigma = -1 (downward load)
+        A[2:4, j] = disp * at_h  # interface: displacement continuity
+        A[4:6, j] = stress * at_h  # interface: stress continuity
+    for j, (_, disp, stress) in enumerate(hm):
+        A[2:4, 4 + j] = -disp
+        A[4:6, 4 + j] = -stress
+    rhs[1] = -1.0
+    c = np.linalg.solve(A, rhs)
+    uz = sum(c[j] * lm[j][1][1] * (1.0 if j < 2 else np.exp(-lm[j][0] * h)) for j in range(4))
+    return k * uz
+
+
+@pytest.mark.parametrize("f", [5.0, 40.0])
+def test_recursion_matches_global_solve(f):
+    top = Material.from_velocities(100.0, 200.0, 1800.0, loss_factor=0.03)
+    bottom = Material.from_velocities(300.0, 600.0, 2000.0, loss_factor=0.03)
+    lay = LayeredHalfSpace([Layer(2.0, top)], bottom)
+    k = np.geomspace(0.05, 3.0, 15) * 2 * np.pi * f / 100.0
+    ref = np.array([layer_over_halfspace_kernel(top, 2.0, bottom, kk, f) for kk in k])
+    # two exact formulations of the same boundary-value problem: rounding only
+    np.testing.assert_allclose(lay.kernel(k, f), ref, rtol=1e-8)

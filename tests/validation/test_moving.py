@@ -176,3 +176,21 @@ def test_moving_load_response_function_matches_method():
     a = prop.response(loads, rec, max_frequency=50.0)
     b = moving_load_response(prop, loads, rec, max_frequency=50.0)
     np.testing.assert_array_equal(a.displacement, b.displacement)
+
+
+def test_hann_taper_removes_start_pulse():
+    # paper Fig. 3: a constant load switched on at t = 0 sends a pulse to the receiver
+    loads = MovingLoads.constant([100e3], 8.0, 3.0, 500.0, start_position=-12.0)
+    rec = np.array([[0.0, 9.0]])
+    prop = HalfSpace(Material.from_velocities(150.0, 300.0, 1900.0, loss_factor=0.05))
+    raw = prop.response(loads, rec, max_frequency=100.0)
+    smooth = prop.response(loads, rec, max_frequency=100.0, taper_time=0.75)
+    early = raw.time < 0.4  # the switch-on pulse arrives after 15 m / c_R = 0.11 s
+    pulse_raw = np.abs(raw.velocity[0, early]).max()
+    pulse_smooth = np.abs(smooth.velocity[0, early]).max()
+    # the ramp removes the switch-on pulse (measured: > 20x smaller); the pass-by peak
+    # itself (t = 1.5 s) is untouched by the taper to 1 %
+    assert pulse_smooth < 0.05 * pulse_raw
+    late = (raw.time > 1.0) & (raw.time < 2.0)
+    peak_raw = np.abs(raw.displacement[0, late]).max()
+    assert np.abs(smooth.displacement[0, late]).max() == pytest.approx(peak_raw, rel=1e-2)

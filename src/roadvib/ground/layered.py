@@ -49,13 +49,12 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-import warnings
 
 import numpy as np
 from scipy import special
 
 from roadvib import _checks
-from roadvib.ground.base import Propagator
+from roadvib.ground.base import Propagator, warn_user
 from roadvib.ground.halfspace import _elastic_pole
 from roadvib.ground.material import Layer, Material
 
@@ -338,11 +337,10 @@ class LayeredHalfSpace(Propagator):
         k_ref = omega / self._cs_min
         eta = self._eta(f)
         if np.any(eta < 2e-3):
-            warnings.warn(
+            warn_user(
                 f"loss factor {eta.min():.3g} < 0.002 at {f[np.argmin(eta)]:g} Hz: the "
                 "wavenumber integration along the real axis needs damping; accuracy will be "
-                "poor. Give every material loss_factor >= 0.002 (or retardation_time)",
-                stacklevel=3,
+                "poor. Give every material loss_factor >= 0.002 (or retardation_time)"
             )
         eta = np.maximum(eta, 2e-3)
         h_j0 = 4 * np.pi / r_max / ref

@@ -30,13 +30,13 @@ from __future__ import annotations
 
 import logging
 import math
-import warnings
 
 import numpy as np
 from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
+from roadvib.ground.base import warn_user
 from roadvib.ground.motion import GroundMotion
 
 __all__ = ["frf_versus_distance", "moving_load_response"]
@@ -144,10 +144,9 @@ def moving_load_response(
 
     c_slow = _slowest_velocity(propagator)
     if c_slow is not None and loads.speed > 0.5 * c_slow:
-        warnings.warn(
+        warn_user(
             f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
-            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects",
-            stacklevel=2,
+            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
         )
     if path_spacing is None:
         if c_slow is None:
@@ -159,18 +158,16 @@ def moving_load_response(
     else:
         dx = _checks.positive("path_spacing", path_spacing, "m")
         if c_slow is not None and dx > c_slow / f_max / 4.0:
-            warnings.warn(
+            warn_user(
                 f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
                 f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
-                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency",
-                stacklevel=2,
+                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency"
             )
         if dx > d_min / 4.0:
-            warnings.warn(
+            warn_user(
                 f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
                 f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
-                f"path_spacing <= {d_min / 10.0:.3g} m",
-                stacklevel=2,
+                f"path_spacing <= {d_min / 10.0:.3g} m"
             )
 
     # path points covering every axle position
@@ -204,11 +201,10 @@ def moving_load_response(
     if total > 0:
         above = spec[:, n_keep:].sum() / total
         if above > 1e-3:
-            warnings.warn(
+            warn_user(
                 f"{100 * above:.2g} % of the contact-force energy lies above max_frequency "
                 f"= {f_max:g} Hz and is not propagated; raise max_frequency, or use "
-                "taper_time if the loads start or stop abruptly",
-                stacklevel=2,
+                "taper_time if the loads start or stop abruptly"
             )
 
     # distribute axle forces onto path points (linear shape functions)

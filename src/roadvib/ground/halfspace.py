@@ -35,16 +35,27 @@ analytically and their Hankel transforms added back in closed form:
 5. the 1/s³ term c3 s/(s² + 1)²                          ->  c3 x K1(x) / 2;
 6. the 1/s⁴ term c4 s/(s² + 1)^{5/2}                    ->  c4 (1 + x) e^{-x} / 3.
 
-The remainder is bounded, smooth apart from square-root branch points, and decays like
-s^-5, so truncating at s = S leaves an error below ~|c5|/(4S⁴) (and much less once J0
-oscillates over the tail: S is shortened as x grows). The remainder is integrated along the
-real axis by 10-point Gauss--Legendre panels no wider than one J0 period (2π/x), with
-panel ends on the branch points and the pole and geometric grading (factor 2, down to
-1e-5) towards the branch points, where the integrand has an integrable square-root kink
-(exactly on the axis without damping). The pairs (r, f) are grouped by x into octave bins,
-one set of nodes per bin: a loop over ~10 bins, everything else vectorised. Truncation
-and panel sizes are checked in ``tests/validation`` against a much finer and longer
-integration and against closed forms (Boussinesq, Pekeris, the Rayleigh far field).
+The coefficients A (residue), c∞, c2 are analytic; c4 comes from a Richardson
+extrapolation of the kernel's large-s expansion (done once per material). The remainder is
+bounded, smooth apart from square-root branch points, and decays like s^-5: it is
+integrated along the real axis up to S = clip(10 x^-0.4, 5, 10) by 10-point
+Gauss--Legendre panels no wider than two J0 periods (4π/x) and 0.25, with panel ends on
+the branch points and the pole and geometric grading (factor 2) towards the branch points
+down to a fifth of their distance from the axis (1e-6 without damping), where the
+integrand has an integrable square-root kink. Beyond S the remainder is taken as its value
+at S, whose J0 integral is closed form (``itj0y0``): this removes the leading truncation
+error, leaving O(S^-6/x). The pairs (r, f) are grouped by x into octave bins, one set of
+nodes per bin: a loop over ~10 bins, everything else vectorised. With a single damping
+factor for every pair (hysteretic or no damping) I depends on x only; when it is cheaper,
+the numerically integrated part is evaluated on an x grid (step 0.3, logarithmic below 1)
+and interpolated by cubic splines (error < 1e-4 of it, tested).
+
+Accuracy (tested against ``refine=4``, i.e. 4x narrower panels and 4x longer truncation,
+and against closed forms: Boussinesq, Pekeris, the Rayleigh far field): relative error
+below 3e-4 for 1--100 Hz, 1--100 m, c_s 50--1000 m/s, η 0.01--0.1, wherever |G| exceeds
+1e-4 of the static value at that distance; elsewhere (strong material attenuation) an
+absolute floor of ~1e-7 of the static value, the cancellation limit of a real-axis
+integral.
 
 At f = 0 the static Boussinesq value (1-ν)/(2πGr) is returned; G(-f) = conj G(f).
 """
@@ -260,7 +271,7 @@ class HalfSpace(Propagator):
         return nodes.ravel(), weights.ravel()
 
     def _remainder(self, s, phi):
-        """g minus its five analytically integrated pieces, shape (n_phi, n_s)."""
+        """g minus its six analytically integrated pieces, shape (n_phi, n_s)."""
         phi = phi[:, None]
         A = self._A0 / np.sqrt(phi)
         sR2 = self._sigma**2 / phi
@@ -303,7 +314,7 @@ class HalfSpace(Propagator):
             np.concatenate(
                 [
                     np.geomspace(max(float(x.min()), 1e-6), 1.0, 40),
-                    np.arange(1.0, float(x.max()) + 2 * _X_STEP, _X_STEP),
+                    np.arange(1.0, max(float(x.max()), 2.0) + 2 * _X_STEP, _X_STEP),
                 ]
             )
         )

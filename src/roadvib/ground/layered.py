@@ -206,9 +206,11 @@ class LayeredHalfSpace(Propagator):
         return np.min([m.loss_factor_at(frequency) for m in self.materials], axis=0)
 
     def kernel(self, wavenumber, frequency) -> np.ndarray:
-        """Vertical surface flexibility times k, L(k, ω) [m/N · rad/m · m²]... per unit force.
+        """Wavenumber kernel L(k, ω) = k × vertical surface flexibility [m²/N].
 
-        ``green_zz(r) = (1/2π) ∫ L(k) J0(kr) dk``.
+        ``green_zz(r) = (1/2π) ∫0^∞ L(k) J0(kr) dk``; the flexibility is the vertical surface
+        displacement per unit vertical surface stress amplitude of wavenumber k (e^{+iωt},
+        positive along the load). For a half-space it is ``-k_s² ν_p / (G* F)``.
 
         Parameters
         ----------

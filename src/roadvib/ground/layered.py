@@ -287,8 +287,9 @@ class LayeredHalfSpace(Propagator):
         The slowest root c of det K(ω/c) = 0, the surface stiffness of the undamped layered
         medium (real for c below the half-space shear velocity): a scan over ``n_grid``
         velocities between 0.8 min c_R and the half-space c_s, vectorised over frequency,
-        then vectorised bisection. Sign changes that are poles of the determinant (layer
-        resonances) are skipped. NaN where no root exists below the half-space c_s.
+        then bisection vectorised over frequency. Sign changes that are poles of the
+        determinant (layer resonances) are skipped. NaN where no root exists below the
+        half-space c_s (the fundamental mode is leaky there).
 
         Parameters
         ----------
@@ -306,22 +307,29 @@ class LayeredHalfSpace(Propagator):
         det = self._elastic_det(omega[:, None], omega[:, None] / c[None, :])
         change = np.signbit(det[:, 1:]) != np.signbit(det[:, :-1])
         out = np.full(omega.size, np.nan)
-        for i in range(omega.size):  # a few candidate brackets per frequency
-            for j in np.flatnonzero(change[i]):
-                a, b = c[j], c[j + 1]
-                da = det[i, j]
-                for _ in range(60):
-                    mid = 0.5 * (a + b)
-                    dm = self._elastic_det(omega[i], omega[i] / mid)
-                    if np.signbit(dm) == np.signbit(da):
-                        a, da = mid, dm
-                    else:
-                        b = mid
-                # a root has |det| -> 0; a pole has |det| growing as the bracket shrinks
-                end = min(abs(det[i, j]), abs(det[i, j + 1]))
-                if abs(self._elastic_det(omega[i], omega[i] / (0.5 * (a + b)))) < end:
-                    out[i] = 0.5 * (a + b)
-                    break
+        # candidate brackets, slowest first; all frequencies bisected together
+        todo = np.flatnonzero(change.any(axis=1))
+        nth = np.zeros(omega.size, dtype=int)
+        while todo.size:
+            first = np.array([np.flatnonzero(change[i])[nth[i]] for i in todo])
+            a, b = c[first], c[first + 1]
+            da = det[todo, first]
+            w = omega[todo]
+            for _ in range(60):
+                mid = 0.5 * (a + b)
+                dm = self._elastic_det(w, w / mid)
+                same = np.signbit(dm) == np.signbit(da)
+                a = np.where(same, mid, a)
+                da = np.where(same, dm, da)
+                b = np.where(same, b, mid)
+            root = 0.5 * (a + b)
+            # a root has |det| -> 0; a pole of det (layer resonance) grows as it shrinks
+            end = np.minimum(np.abs(det[todo, first]), np.abs(det[todo, first + 1]))
+            ok = np.abs(self._elastic_det(w, w / root)) < end
+            out[todo[ok]] = root[ok]
+            nth[todo] += 1
+            left = todo[~ok]
+            todo = left[nth[left] < change[left].sum(axis=1)]
         if np.any(np.isnan(out)):
             log.warning(
                 "no fundamental Rayleigh mode below the half-space shear velocity at "

@@ -14,8 +14,13 @@ D and T are the 2x2 displacement and stress vectors of the waves and
 ``E = diag(exp(-ν_p h), exp(-ν_s h))``: down-going waves are referred to the top of the
 layer and up-going ones to its bottom, so only decaying exponentials appear (no overflow,
 unlike Thomson--Haskell products). All 2x2 products and inverses are written out
-elementwise, so the recursion is vectorised over every (frequency, wavenumber) pair.
-Damping enters through the complex moduli of :meth:`Material.complex_factor`.
+elementwise, so the recursion is vectorised over every (frequency, wavenumber) pair
+(faster than ``np.linalg.solve`` on stacks of 2x2 matrices, same result). Damping enters
+through the complex moduli of :meth:`Material.complex_factor`. For k >> ω/c_s the P and S
+wave vectors become parallel and the inverses lose ~4 log10(k c_s/ω) digits; there the
+wave vectors are built at the raised frequency k c_s,max/500, where the kernel is
+quasi-static to (c_s,max/(500 c_s,min))² (:meth:`LayeredHalfSpace._quasi_static_frequency`).
+The recursion is checked against a direct 6x6 boundary-value solve in the tests.
 
 Wavenumber integration (why it converges)
 -----------------------------------------
@@ -40,8 +45,11 @@ decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where
 
 The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6
 term. Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
-otherwise the poles sit on the integration path. The scheme is checked against a run with
-``refine=3`` and against the half-space in ``tests/validation``.
+otherwise the poles sit on the integration path (a warning says so). Checked against
+``refine=3`` (3x narrower panels, 3x longer tail) and, with identical layers, against
+:class:`~roadvib.ground.halfspace.HalfSpace`: relative error below 2e-4 for 1--100 Hz,
+1--100 m, η 0.01--0.1 wherever |G| exceeds 1e-4 of the static value at that distance, an
+absolute floor of ~1e-7 of it elsewhere.
 """
 
 from __future__ import annotations

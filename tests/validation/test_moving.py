@@ -194,3 +194,16 @@ def test_hann_taper_removes_start_pulse():
     late = (raw.time > 1.0) & (raw.time < 2.0)
     peak_raw = np.abs(raw.displacement[0, late]).max()
     assert np.abs(smooth.displacement[0, late]).max() == pytest.approx(peak_raw, rel=1e-2)
+
+
+def test_default_padding_prevents_wrap_around():
+    loads = MovingLoads.constant([100e3], 10.0, 2.0, 400.0, start_position=-10.0)
+    loads = loads.with_force(loads.force * (1 + 0.2 * np.sin(2 * np.pi * 6 * loads.time)))
+    rec = np.array([[0.0, 5.0], [0.0, 20.0]])
+    prop = HalfSpace(SOIL)
+    a = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3)
+    b = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3, pad_time=6.0)
+    # a much longer pad changes nothing: the default one already holds the decay
+    assert np.abs(a.velocity - b.velocity).max() < 1e-3 * np.abs(b.velocity).max()
+    c = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3, pad_time=0.0)
+    assert np.abs(c.velocity - b.velocity).max() > 1e-2 * np.abs(b.velocity).max()

@@ -35,16 +35,27 @@ analytically and their Hankel transforms added back in closed form:
 5. the 1/s³ term c3 s/(s² + 1)²                          ->  c3 x K1(x) / 2;
 6. the 1/s⁴ term c4 s/(s² + 1)^{5/2}                    ->  c4 (1 + x) e^{-x} / 3.
 
-The remainder is bounded, smooth apart from square-root branch points, and decays like
-s^-5, so truncating at s = S leaves an error below ~|c5|/(4S⁴) (and much less once J0
-oscillates over the tail: S is shortened as x grows). The remainder is integrated along the
-real axis by 10-point Gauss--Legendre panels no wider than one J0 period (2π/x), with
-panel ends on the branch points and the pole and geometric grading (factor 2, down to
-1e-5) towards the branch points, where the integrand has an integrable square-root kink
-(exactly on the axis without damping). The pairs (r, f) are grouped by x into octave bins,
-one set of nodes per bin: a loop over ~10 bins, everything else vectorised. Truncation
-and panel sizes are checked in ``tests/validation`` against a much finer and longer
-integration and against closed forms (Boussinesq, Pekeris, the Rayleigh far field).
+The coefficients A (residue), c∞, c2 are analytic; c4 comes from a Richardson
+extrapolation of the kernel's large-s expansion (done once per material). The remainder is
+bounded, smooth apart from square-root branch points, and decays like s^-5: it is
+integrated along the real axis up to S = clip(10 x^-0.4, 5, 10) by 10-point
+Gauss--Legendre panels no wider than two J0 periods (4π/x) and 0.25, with panel ends on
+the branch points and the pole and geometric grading (factor 2) towards the branch points
+down to a fifth of their distance from the axis (1e-6 without damping), where the
+integrand has an integrable square-root kink. Beyond S the remainder is taken as its value
+at S, whose J0 integral is closed form (``itj0y0``): this removes the leading truncation
+error, leaving O(S^-6/x). The pairs (r, f) are grouped by x into octave bins, one set of
+nodes per bin: a loop over ~10 bins, everything else vectorised. With a single damping
+factor for every pair (hysteretic or no damping) I depends on x only; when it is cheaper,
+the numerically integrated part is evaluated on an x grid (step 0.3, logarithmic below 1)
+and interpolated by cubic splines (error < 1e-4 of it, tested).
+
+Accuracy (tested against ``refine=4``, i.e. 4x narrower panels and 4x longer truncation,
+and against closed forms: Boussinesq, Pekeris, the Rayleigh far field): relative error
+below 3e-4 for 1--100 Hz, 1--100 m, c_s 50--1000 m/s, η 0.01--0.1, wherever |G| exceeds
+1e-4 of the static value at that distance; elsewhere (strong material attenuation) an
+absolute floor of ~1e-7 of the static value, the cancellation limit of a real-axis
+integral.
 
 At f = 0 the static Boussinesq value (1-ν)/(2πGr) is returned; G(-f) = conj G(f).
 """
@@ -56,6 +67,7 @@ import math
 
 import numpy as np
 from scipy import special
+from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.ground.base import Propagator
@@ -67,6 +79,7 @@ log = logging.getLogger(__name__)
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 _PERIODS_PER_PANEL = 2.0  # J0 periods per 10-point panel
+_X_STEP = 0.3  # grid step in x = ωr/c_s for interpolating the numerical part
 
 
 # --------------------------------------------------------------------------------------
@@ -209,6 +222,8 @@ class HalfSpace(Propagator):
         to build a converged reference.
     """
 
+    _interpolate_above = 2000  # pairs (r, f) above which the x-grid interpolation is used
+
     def __init__(self, material: Material, *, refine: float = 1.0):
         if not isinstance(material, Material):
             raise TypeError(f"material must be a Material, got {type(material).__name__}")
@@ -229,7 +244,7 @@ class HalfSpace(Propagator):
     # -- quadrature ---------------------------------------------------------------------
     def _truncation(self, x_hi):
         """Truncation point S of the s integral for x <= x_hi."""
-        return self.refine * float(np.clip(10.0 / max(x_hi, 1.0) ** 0.4, 3.0, 10.0))
+        return self.refine * float(np.clip(10.0 / max(x_hi, 1.0) ** 0.4, 5.0, 10.0))
 
     def _nodes(self, x_hi, offset):
         """Gauss--Legendre nodes and weights in s for x <= x_hi.
@@ -256,7 +271,7 @@ class HalfSpace(Propagator):
         return nodes.ravel(), weights.ravel()
 
     def _remainder(self, s, phi):
-        """g minus its five analytically integrated pieces, shape (n_phi, n_s)."""
+        """g minus its six analytically integrated pieces, shape (n_phi, n_s)."""
         phi = phi[:, None]
         A = self._A0 / np.sqrt(phi)
         sR2 = self._sigma**2 / phi
@@ -294,6 +309,34 @@ class HalfSpace(Propagator):
     def _integral(self, x, phi):
         """I(x; φ) for 1-D arrays x > 0, φ (same length)."""
         out = self._closed_form(x, phi)
+        phis = np.unique(phi)
+        grid = np.unique(
+            np.concatenate(
+                [
+                    np.geomspace(max(float(x.min()), 1e-6), 1.0, 40),
+                    np.arange(1.0, max(float(x.max()), 2.0) + 2 * _X_STEP, _X_STEP),
+                ]
+            )
+        )
+        cost_grid = np.maximum(grid, 10.0).sum()
+        cost_direct = np.maximum(x, 10.0).sum()  # quadrature nodes grow like x
+        if phis.size == 1 and x.size > self._interpolate_above and cost_grid < cost_direct / 2:
+            # one damping factor (hysteretic or none): I depends on x alone, and the
+            # numerically integrated part is smooth in x (periods >= 2π/S, amplitude
+            # falling like s^-5): cubic spline from a grid of step 0.3
+            on_grid = self._numerical_part(grid, np.full(grid.size, phis[0]))
+            spline = CubicSpline(np.log(grid[:40]), on_grid[:40])
+            out += np.where(
+                x < 1.0,
+                spline(np.log(np.clip(x, grid[0], 1.0))),
+                CubicSpline(grid[39:], on_grid[39:])(np.maximum(x, 1.0)),
+            )
+            return out
+        return out + self._numerical_part(x, phi)
+
+    def _numerical_part(self, x, phi):
+        """∫0^∞ remainder(s) J0(sx) ds for 1-D arrays x > 0, φ."""
+        out = np.zeros(x.size, dtype=complex)
         bins = np.maximum(np.ceil(np.log2(np.maximum(x, 1e-300))), 0).astype(int)
         for b in np.unique(bins):
             sel = np.flatnonzero(bins == b)

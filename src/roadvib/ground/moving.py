@@ -9,9 +9,10 @@ multiplied by ``green_zz(distance, f)`` from the point to each receiver, summed 
 points and transformed back: exact in the frequency domain for the discretised load,
 quasi-static part (the static axle load moving) included.
 
-Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 3)`` with λ_min the
+Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 10)`` with λ_min the
 shortest wavelength (slowest wave velocity / ``max_frequency``) and d_min the smallest
-receiver--path distance; the error falls as Δx² (tested).
+receiver--path distance. Linear shape functions make the error O(Δx²) (tested): near the
+closest approach the static bowl is off by about (Δx/d)²/8, 0.13 % for Δx = d/10.
 
 No wrap-around: the record is padded by ``pad_time`` (default: twice the travel time of the
 slowest wave over the largest distance, at least 0.5 s) and the pad is removed. Frequencies
@@ -29,13 +30,13 @@ from __future__ import annotations
 
 import logging
 import math
-import warnings
 
 import numpy as np
 from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
+from roadvib.ground.base import warn_user
 from roadvib.ground.motion import GroundMotion
 
 __all__ = ["frf_versus_distance", "moving_load_response"]
@@ -143,10 +144,9 @@ def moving_load_response(
 
     c_slow = _slowest_velocity(propagator)
     if c_slow is not None and loads.speed > 0.5 * c_slow:
-        warnings.warn(
+        warn_user(
             f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
-            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects",
-            stacklevel=2,
+            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
         )
     if path_spacing is None:
         if c_slow is None:
@@ -154,21 +154,20 @@ def moving_load_response(
                 "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
             )
         lam = c_slow / f_max
-        dx = min(lam / points_per_wavelength, d_min / 3.0)
+        dx = min(lam / points_per_wavelength, d_min / 10.0)
     else:
         dx = _checks.positive("path_spacing", path_spacing, "m")
         if c_slow is not None and dx > c_slow / f_max / 4.0:
-            warnings.warn(
+            warn_user(
                 f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
                 f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
-                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency",
-                stacklevel=2,
+                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency"
             )
-        if dx > d_min / 2.0:
-            warnings.warn(
-                f"path_spacing {dx:g} m is more than half the smallest receiver distance "
-                f"({d_min:g} m): use path_spacing <= {d_min / 3.0:.3g} m",
-                stacklevel=2,
+        if dx > d_min / 4.0:
+            warn_user(
+                f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
+                f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
+                f"path_spacing <= {d_min / 10.0:.3g} m"
             )
 
     # path points covering every axle position
@@ -196,16 +195,16 @@ def moving_load_response(
     band = f_keep > 0.9 * f_max
     roll[band] = 0.5 * (1 + np.cos(np.pi * (f_keep[band] - 0.9 * f_max) / (0.1 * f_max)))
 
-    # check the load spectrum above max_frequency
-    spec = np.abs(np.fft.rfft(loads.dynamic_force, n=n_fft, axis=1)) ** 2
-    total = spec[:, 1:].sum()
+    # check the spectrum of the contact forces (as padded) above max_frequency
+    spec = np.abs(np.fft.rfft(loads.force, n=n_fft, axis=1)) ** 2
+    total = spec.sum()
     if total > 0:
         above = spec[:, n_keep:].sum() / total
         if above > 1e-3:
-            warnings.warn(
-                f"{100 * above:.2g} % of the dynamic force energy lies above max_frequency "
-                f"= {f_max:g} Hz and is not propagated; raise max_frequency",
-                stacklevel=2,
+            warn_user(
+                f"{100 * above:.2g} % of the contact-force energy lies above max_frequency "
+                f"= {f_max:g} Hz and is not propagated; raise max_frequency, or use "
+                "taper_time if the loads start or stop abruptly"
             )
 
     # distribute axle forces onto path points (linear shape functions)

@@ -16,8 +16,9 @@ $(VENV)/.installed: pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
+# The paper's case study: trapezoidal vs sinusoidal hump, results and report in out/.
 demo: $(VENV)/.installed
-	$(PY) -m roadvib.demo --output out
+	$(VENV)/bin/roadvib compare examples/paper_case_study.toml -o out/paper_case_study --force
 
 test: $(VENV)/.installed lint
 	$(PY) -m pytest

@@ -36,7 +36,9 @@ from roadvib.loads import MovingLoads, crop, hann_taper
 __all__ = [
     "RESULTS_SCHEMA",
     "CaseResult",
+    "band_table",
     "comparison_table",
+    "generation_table",
     "run_scenario",
     "run_to_directory",
     "summary_table",
@@ -62,10 +64,11 @@ class CaseResult:
     vehicle: str
     speed: float
     profile: object  # roadvib.profiles.Profile
-    loads: MovingLoads
+    loads: MovingLoads  # the whole pass, as the vehicle model computed it
     motion: GroundMotion
     receiver_names: list
     distance_line: GroundMotion | None = None
+    propagated_loads: MovingLoads | None = None  # cropped and ramped (loads_for_propagation)
     metrics: dict = field(default_factory=dict)
     assessments: list = field(default_factory=list)  # per receiver: list of Assessment
 
@@ -86,10 +89,34 @@ def _progress(iterable, total: int, description: str, quiet: bool):
     return tqdm(iterable, total=total, desc=description, unit="case", file=sys.stderr)
 
 
+#: Zero padding for band analysis: a transient's spectrum is sampled finely enough for the
+#: 1 Hz band (resolution below a quarter of its 0.23 Hz width) [s].
+BAND_PADDED_DURATION = 20.0
+
+
+def band_levels(motion: GroundMotion, high: float) -> metrics.ThirdOctaveBands:
+    """1/3-octave RMS velocity over the record, 1 Hz to ``high``.
+
+    A pass-by is a transient that has died out at both ends of the record, so zero padding
+    samples its spectrum more finely without adding energy; the band mean squares are
+    rescaled to the record's own duration.
+    """
+    n = motion.time.size
+    n_padded = max(n, round(BAND_PADDED_DURATION * motion.sampling_rate))
+    padded = np.zeros((motion.n_receivers, n_padded))
+    padded[:, :n] = motion.velocity
+    bands = metrics.third_octave_bands(padded, motion.sampling_rate, low=1.0, high=high)
+    return metrics.ThirdOctaveBands(
+        bands.nominal_frequency,
+        bands.mid_frequency,
+        bands.rms * np.sqrt(n_padded / n),
+        bands.unit,
+    )
+
+
 def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
     """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
-    high = min(100.0, frequency_max)
-    bands = metrics.third_octave_bands(motion, low=1.0, high=high)
+    bands = band_levels(motion, min(100.0, frequency_max))
     building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
         bands.nominal_frequency <= BUILDING_BAND[1]
     )
@@ -207,7 +234,8 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             vehicle=run.vehicle.name,
             speed=run.speed,
             profile=profile,
-            loads=propagated,
+            loads=loads,
+            propagated_loads=propagated,
             motion=_subset(motion, slice(0, n_rec)),
             receiver_names=list(sc.receiver_names),
             distance_line=_subset(motion, slice(n_rec, None)),
@@ -310,6 +338,22 @@ def _save_arrays(path: Path, all_cases) -> None:
     np.savez_compressed(path, **_arrays_of(all_cases))
 
 
+def _save_axle_loads(path: Path, all_cases) -> None:
+    """Axle positions [m] and contact forces [N] of every case, as a tidy table."""
+    with open(path, "w") as fh:
+        fh.write("scenario,road,vehicle,speed_m_s,axle,time_s,position_m,force_n\n")
+        for s, cases in enumerate(all_cases):
+            for case in cases:
+                loads = case.loads
+                for j in range(loads.n_axles):
+                    prefix = f"{s},{case.road},{case.vehicle},{case.speed:g},{j + 1}"
+                    block = np.column_stack([loads.time, loads.position[j], loads.force[j]])
+                    fh.write(
+                        "\n".join(prefix + "," + ",".join(f"{v:.7g}" for v in row) for row in block)
+                        + "\n"
+                    )
+
+
 def _save_time_histories(folder: Path, fmt: str, all_cases) -> None:
     if fmt == "none":
         return
@@ -355,6 +399,7 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
         doc = results_document(scenarios, all_cases)
         (staging / "results.json").write_text(json.dumps(doc, indent=1))
         _save_arrays(staging / "data.npz", all_cases)
+        _save_axle_loads(staging / "axle_loads.csv", all_cases)
         fmt = scenarios[0].data["outputs"]["time_histories"]
         _save_time_histories(staging, fmt, all_cases)
         formats = sorted({f for sc in scenarios for f in sc.data["outputs"]["figures"]})
@@ -395,6 +440,44 @@ def _case_rows(doc):
     for sc in doc["scenarios"]:
         for case in sc["cases"]:
             yield sc, case
+
+
+def _case_label(sc, case) -> str:
+    parts = (sc["title"], case["road"], f"{case['vehicle']} {case['speed_m_s']:g} m/s")
+    return " · ".join(p for p in parts if p and p != "road")
+
+
+def generation_table(doc) -> str:
+    """Static and peak dynamic axle loads per case [kN]."""
+    rows = [("case", "static axle loads [kN]", "peak dynamic axle loads [kN]")]
+    for sc, case in _case_rows(doc):
+        rows.append(
+            (
+                _case_label(sc, case),
+                " / ".join(f"{v / 1e3:.1f}" for v in case["static_axle_load_n"]),
+                " / ".join(f"{v / 1e3:.1f}" for v in case["peak_dynamic_axle_load_n"]),
+            )
+        )
+    return _format(rows)
+
+
+def band_table(doc) -> str:
+    """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per band, a column per case and
+    receiver."""
+    columns = []
+    for sc, case in _case_rows(doc):
+        label = case["road"] if case["road"] != "road" else sc["title"]
+        for rec in case["receivers"]:
+            columns.append((f"{label} {rec['name']}", rec))
+    if not columns:
+        return "(no cases)"
+    bands = columns[0][1]["band_nominal_hz"]
+    rows = [("band [Hz]", *[name for name, _ in columns])]
+    for i, f in enumerate(bands):
+        rows.append(
+            (f"{f:g}", *[f"{rec['band_level_db_re_1e-9_m_s'][i]:.1f}" for _, rec in columns])
+        )
+    return _format(rows)
 
 
 def summary_table(doc) -> str:

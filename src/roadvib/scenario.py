@@ -273,6 +273,9 @@ ANALYSIS = Section(
         "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0),
         "frequency_max": _pos("Hz", "highest frequency analysed", 100.0),
         "taper_ramp_time": _nonneg("s", "Hann ramp at the start and end of loads (0: none)", 0.0),
+        "approach_length": _pos(
+            "m", "loaded road modelled beyond the receivers on each side (Hann-ramped ends)", 40.0
+        ),
     }
 )
 

@@ -207,3 +207,28 @@ def test_default_padding_prevents_wrap_around():
     assert np.abs(a.velocity - b.velocity).max() < 1e-3 * np.abs(b.velocity).max()
     c = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3, pad_time=0.0)
     assert np.abs(c.velocity - b.velocity).max() > 1e-2 * np.abs(b.velocity).max()
+
+
+def test_path_discretisation_leaves_no_tone_in_band():
+    # A constant load passing at 8 m/s, 3 m away: its true (quasi-static) velocity spectrum
+    # falls like exp(-2π f d / v), below 1e-8 of its peak by 40 Hz. Fixed path points at
+    # spacing Δx modulate it at v/Δx; the default spacing puts that above max_frequency.
+    from roadvib.loads import hann_taper
+
+    soil = Material(7e7, 0.4, 1800.0, loss_factor=0.05)
+    loads = hann_taper(MovingLoads.constant(90e3, 8.0, 8.0, 500.0, start_position=-32.0), 1.5)
+    receiver = np.array([[0.0, 3.0]])
+
+    def high_band_share(**options):
+        v = HalfSpace(soil).response(loads, receiver, max_frequency=100.0, **options).velocity[0]
+        spectrum = np.abs(np.fft.rfft(v))
+        f = np.fft.rfftfreq(v.size, loads.dt)
+        return spectrum[f > 40.0].max() / spectrum.max()
+
+    # Exact distances and fine spacing give a floor of ~2e-4 (Green's-function accuracy);
+    # the distance-grid splines raise it to ~1e-3 (-60 dB): allow 2e-3.
+    assert high_band_share() < 2e-3
+    # λ_min/10 alone (0.11 m here: v/Δx = 72 Hz) puts a tone in the band
+    assert high_band_share(path_spacing=0.111) > 0.5
+    # a spacing not commensurate with the time step (v Δt = 0.016 m) beats against it
+    assert high_band_share(path_spacing=0.07) > 1e-2

@@ -9,10 +9,21 @@ multiplied by ``green_zz(distance, f)`` from the point to each receiver, summed 
 points and transformed back: exact in the frequency domain for the discretised load,
 quasi-static part (the static axle load moving) included.
 
-Spacing rule: ``Δx = min(λ_min / points_per_wavelength, d_min / 10)`` with λ_min the
-shortest wavelength (slowest wave velocity / ``max_frequency``) and d_min the smallest
-receiver--path distance. Linear shape functions make the error O(Δx²) (tested): near the
-closest approach the static bowl is off by about (Δx/d)²/8, 0.13 % for Δx = d/10.
+Spacing rule: Δx = m v Δt, a whole number m >= 1 of the distances v Δt the vehicle travels
+per time step, on a grid aligned with the front axle's track, with m as large as allowed by
+``Δx <= min(λ_min / points_per_wavelength, d_min / 10)`` (λ_min the shortest wavelength,
+slowest wave velocity / ``max_frequency``; d_min the smallest receiver--path distance) and
+by ``v / Δx >= f_max + 3 v / d_min``. Linear shape functions make the error O(Δx²)
+(tested): near the closest approach the static bowl is off by about (Δx/d)²/8, 0.13 % for
+Δx = d/10. The two other conditions keep the discretised path out of the band. A load
+moving over fixed points is seen modulated at the point-passing frequency v/Δx, which
+shifts copies of the quasi-static response (bandwidth ≈ 3 v/d_min) by multiples of v/Δx:
+they must land above ``max_frequency``. And a spacing that is not commensurate with the
+time step makes the shape-function weights beat against the sampling, a second modulation
+inside the band: measured for a 90 kN load at 8 m/s, 3 m away, sampled at 500 Hz, a
+spacing of 0.07 m left a spurious 60–80 Hz tone at 2e-2 of the spectral peak, 0.064 m
+(m = 4) left 1e-3 (tested). When v Δt itself is too coarse a warning asks for a higher
+sampling rate, since finer points cannot add information between samples.
 
 No wrap-around: the record is padded by ``pad_time`` (default: twice the travel time of the
 slowest wave over the largest distance, at least 0.5 s) and the pad is removed. Frequencies
@@ -148,13 +159,24 @@ def moving_load_response(
             f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
             f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
         )
+    dt = loads.dt
+    step = loads.speed * dt  # travel per time step [m]
+    aligned = path_spacing is None
     if path_spacing is None:
         if c_slow is None:
             raise ValueError(
                 "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
             )
-        lam = c_slow / f_max
-        dx = min(lam / points_per_wavelength, d_min / 10.0)
+        limit = min(c_slow / f_max / points_per_wavelength, d_min / 10.0)
+        if step > limit:
+            warn_user(
+                f"the vehicle moves {step:.3g} m per time step, more than the path resolution "
+                f"{limit:.3g} m needs (shortest wavelength and receiver distance): sample the "
+                f"loads at >= {loads.speed / limit:.4g} Hz"
+            )
+        m_resolution = math.floor(limit / step * (1 + 1e-9))
+        m_alias = math.floor(loads.sampling_rate / (f_max + 3.0 * loads.speed / d_min) * (1 + 1e-9))
+        dx = step * max(1, min(m_resolution, m_alias))
     else:
         dx = _checks.positive("path_spacing", path_spacing, "m")
         if c_slow is not None and dx > c_slow / f_max / 4.0:
@@ -170,13 +192,15 @@ def moving_load_response(
                 f"path_spacing <= {d_min / 10.0:.3g} m"
             )
 
-    # path points covering every axle position
+    # path points covering every axle position; by default on the front axle's track
     x0 = x_lo - dx
+    if aligned:
+        x0 = float(loads.position[0, 0]) - dx * math.ceil((loads.position[0, 0] - x0) / dx)
     n_points = math.ceil((x_hi - x0) / dx) + 2
     path_x = x0 + dx * np.arange(n_points)
 
     # time grid and padding
-    n_time, dt = loads.n_time, loads.dt
+    n_time = loads.n_time
     d_far = float(
         np.max(
             np.hypot(

@@ -1,0 +1,448 @@
+"""Axisymmetric finite-element propagator: vertical point load on layered ground.
+
+The paper's §2.2 propagation sub-model: a finite-element model with no special boundary
+conditions, the outgoing waves dying out in a damping zone around the physical domain (same
+material, damping growing quadratically away from the source, coarser mesh), response by
+direct integration in time. The point-load Green's function ``green_zz`` comes from one
+impulse response: a smooth Gaussian force pulse on the axis, the surface vertical displacement
+recorded, Fourier transformed (e^{+iωt}) and divided by the pulse's transform.
+
+See ``docs/fem.md`` for the formulation, mesh and damping-zone rules and the validation.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from scipy.interpolate import CubicSpline
+
+from roadvib import _checks
+from roadvib.fem import integrate
+from roadvib.fem.assembly import AxisymmetricSystem, assemble
+from roadvib.fem.mesh import AxisymmetricMesh, build_mesh
+from roadvib.ground.material import Material
+
+__all__ = ["AxisymmetricFEM", "ImpulseResponse", "rayleigh_coefficients"]
+
+logger = logging.getLogger(__name__)
+
+#: relative level of the Gaussian pulse's spectrum at fmax
+PULSE_LEVEL_AT_FMAX = 1e-1
+
+
+def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[float, float]:
+    """Rayleigh (α, β) giving damping ratio η/2 at f1 and f2 [Hz].
+
+    ζ(ω) = α/(2ω) + βω/2 equals η/2 at ω1 = 2πf1 and ω2 = 2πf2, and is a little lower
+    between them (by the factor 2 sqrt(ω1ω2)/(ω1+ω2) at their geometric mean).
+
+    Returns
+    -------
+    alpha : float
+        Mass-proportional coefficient [1/s].
+    beta : float
+        Stiffness-proportional coefficient [s].
+    """
+    w1, w2 = 2 * math.pi * f1, 2 * math.pi * f2
+    return loss_factor * w1 * w2 / (w1 + w2), loss_factor / (w1 + w2)
+
+
+@dataclass(frozen=True)
+class ImpulseResponse:
+    """Surface vertical displacement caused by the force pulse on the axis.
+
+    Attributes
+    ----------
+    time : ndarray, shape (nt,)
+        Sample times [s].
+    force : ndarray, shape (nt,)
+        Vertical force on the axis, positive down [N].
+    distance : ndarray, shape (nd,)
+        Surface distances from the axis [m].
+    displacement : ndarray, shape (nt, nd)
+        Vertical displacement, positive down (along the force) [m].
+    """
+
+    time: np.ndarray
+    force: np.ndarray
+    distance: np.ndarray
+    displacement: np.ndarray
+
+
+class AxisymmetricFEM:
+    """Axisymmetric FE model of layered ground under a vertical point load on the axis.
+
+    Parameters
+    ----------
+    layers : sequence of Layer
+        Horizontal layers from the surface down (pavement courses, soil strata); may be empty.
+    halfspace : Material
+        The deep layer, modelled as a thick layer down to the bottom damping zone.
+    fmax : float
+        Highest frequency asked [Hz]; sets the element size and the pulse.
+    radius : float
+        Radius of the physical (undamped) domain [m]; ``green_zz`` answers up to it.
+    depth : float, optional
+        Depth of the physical domain [m]; default max(total layer thickness + 1 element,
+        radius / 2).
+    elements_per_wavelength : float
+        Elements per shortest Rayleigh wavelength c_R/fmax [-]. Default 10 (convergence
+        study in ``docs/fem.md``: λ/4 gives errors of tens of percent, λ/8 a few percent).
+    frequency_min : float, optional
+        Lowest frequency of interest [Hz]; sets the damping zone's thickness. Default fmax/4.
+    damping_zone : bool
+        True: damping zone on the outer side and bottom. False: plain fixed boundary at the
+        edge of the physical domain (for comparison only).
+    zone_wavelengths : float
+        Zone thickness in longest shear wavelengths c_s/frequency_min of the deep layer [-].
+    zone_attenuation : float
+        Target amplitude ratio of a shear wave crossing the zone and back [-]; sets the
+        maximum mass-proportional coefficient α_max = 3 c_s ln(1/A) / L.
+    damping_band : (float, float), optional
+        Frequencies [Hz] at which a hysteretic loss factor η is matched by Rayleigh damping
+        (ζ = η/2); default (frequency_min, fmax). Kelvin--Voigt materials map exactly to
+        β = retardation_time.
+    integrator : {"central_difference", "newmark"}
+        Time integration scheme (see :mod:`roadvib.fem.integrate`).
+    courant : float
+        Fraction of the stable step used by the explicit scheme [-], in (0, 1].
+    time_step : float, optional
+        Imposed step [s]; refused above the stable step of the explicit scheme.
+    duration : float, optional
+        Simulated time [s]; default: pulse + twice the Rayleigh travel time to the edge.
+    """
+
+    def __init__(
+        self,
+        layers,
+        halfspace: Material,
+        fmax: float,
+        *,
+        radius: float = 30.0,
+        depth: float | None = None,
+        elements_per_wavelength: float = 10.0,
+        frequency_min: float | None = None,
+        damping_zone: bool = True,
+        zone_wavelengths: float = 1.0,
+        zone_attenuation: float = 1e-2,
+        damping_band: tuple[float, float] | None = None,
+        integrator: str = "central_difference",
+        courant: float = 0.9,
+        time_step: float | None = None,
+        duration: float | None = None,
+    ):
+        if not isinstance(halfspace, Material):
+            raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
+        self.layers = tuple(layers)
+        self.halfspace = halfspace
+        self.fmax = _checks.positive("fmax", fmax, "Hz")
+        self.radius = _checks.positive("radius", radius, "m")
+        total = sum(layer.thickness for layer in self.layers)
+        slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
+        h = slowest / (elements_per_wavelength * self.fmax)
+        self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
+        self.depth = _checks.positive("depth", self.depth, "m")
+        self.elements_per_wavelength = _checks.positive(
+            "elements_per_wavelength", elements_per_wavelength, "-"
+        )
+        if self.elements_per_wavelength < 6:
+            warnings.warn(
+                f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
+                "lumped mass then carry dispersion errors of tens of percent at fmax",
+                stacklevel=2,
+            )
+        fmin = self.fmax / 4 if frequency_min is None else frequency_min
+        self.frequency_min = _checks.in_range(
+            "frequency_min", fmin, 0.0, self.fmax, "Hz", low_inclusive=False
+        )
+        self.damping_zone = bool(damping_zone)
+        self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
+        self.zone_attenuation = _checks.in_range(
+            "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
+        )
+        band = (self.frequency_min, self.fmax) if damping_band is None else damping_band
+        self.damping_band = (
+            _checks.positive("damping_band[0]", band[0], "Hz"),
+            _checks.positive("damping_band[1]", band[1], "Hz"),
+        )
+        if integrator not in ("central_difference", "newmark"):
+            raise ValueError(
+                f"integrator must be 'central_difference' or 'newmark', got {integrator!r}"
+            )
+        self.integrator = integrator
+        self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
+        self._time_step = None if time_step is None else _checks.positive("time_step", time_step, "s")
+        self._duration = None if duration is None else _checks.positive("duration", duration, "s")
+        self.zone_thickness = (
+            self.zone_wavelengths * halfspace.shear_wave_velocity / self.frequency_min
+            if self.damping_zone
+            else 0.0
+        )
+        self.mesh: AxisymmetricMesh = build_mesh(
+            self.layers,
+            halfspace,
+            fmax=self.fmax,
+            radius=self.radius,
+            depth=self.depth,
+            elements_per_wavelength=self.elements_per_wavelength,
+            zone_thickness=self.zone_thickness,
+        )
+        self.timings: dict[str, float] = {}
+        self._system: AxisymmetricSystem | None = None
+        self._run: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._spectra: dict[float, np.ndarray] = {}
+        self._omega_max: float | None = None
+
+    # -- damping ------------------------------------------------------------------------
+    def element_damping(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rayleigh coefficients per element: α [1/s] and β [s].
+
+        Material damping everywhere (Kelvin--Voigt: β = D; hysteretic η: Rayleigh fit over
+        ``damping_band``) plus, in the zone, α_max d² with d the normalised depth into it.
+        """
+        mesh = self.mesh
+        mat_alpha = np.zeros(len(mesh.materials))
+        mat_beta = np.zeros(len(mesh.materials))
+        for k, mat in enumerate(mesh.materials):
+            if mat.damping_kind == "kelvin_voigt":
+                mat_beta[k] = mat.retardation_time
+            elif mat.damping_kind == "hysteretic":
+                mat_alpha[k], mat_beta[k] = rayleigh_coefficients(
+                    mat.loss_factor, *self.damping_band
+                )
+        alpha = mat_alpha[mesh.element_material]
+        beta = mat_beta[mesh.element_material]
+        if self.damping_zone:
+            cs = np.array([m.shear_wave_velocity for m in mesh.materials])[mesh.element_material]
+            alpha_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
+            alpha = alpha + alpha_max * mesh.element_zone_depth**2
+        return alpha, beta
+
+    # -- system -------------------------------------------------------------------------
+    @property
+    def system(self) -> AxisymmetricSystem:
+        """Assembled matrices (built on first use)."""
+        if self._system is None:
+            t0 = time.perf_counter()
+            alpha, beta = self.element_damping()
+            self._system = assemble(self.mesh, alpha, beta)
+            self._beta_max = float(beta.max())
+            self.timings["assembly"] = time.perf_counter() - t0
+            logger.info(
+                "assembled %d nodes, %d elements, %d free dofs in %.2f s",
+                self.mesh.n_nodes,
+                self.mesh.n_elements,
+                self._system.free.size,
+                self.timings["assembly"],
+            )
+        return self._system
+
+    @property
+    def stable_time_step(self) -> float:
+        """Stable step of the explicit scheme [s] (Lanczos estimate of ω_max)."""
+        if self._omega_max is None:
+            t0 = time.perf_counter()
+            self._omega_max = integrate.max_frequency(self.system.stiffness, self.system.mass)
+            self.timings["stable_step"] = time.perf_counter() - t0
+        return integrate.stable_time_step(self._omega_max, self._beta_max)
+
+    @property
+    def time_step(self) -> float:
+        """Step used [s]: imposed, or ``courant`` x stable (explicit), or 1/(20 fmax)
+        (Newmark, accuracy-limited) capped by the explicit stable step."""
+        if self._time_step is not None:
+            if self.integrator == "central_difference" and self._time_step > self.stable_time_step:
+                raise ValueError(
+                    f"time_step must be <= the stable step {self.stable_time_step:.6g} s of "
+                    f"the explicit scheme, got {self._time_step!r} s"
+                )
+            return self._time_step
+        if self.integrator == "central_difference":
+            return self.courant * self.stable_time_step
+        return 1.0 / (20.0 * self.fmax)
+
+    @property
+    def pulse_width(self) -> float:
+        """Standard deviation σ [s] of the Gaussian force pulse."""
+        return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * self.fmax)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]."""
+        if self._duration is not None:
+            return self._duration
+        slowest = min(m.rayleigh_velocity for m in self.mesh.materials)
+        return 10.0 * self.pulse_width + 2.0 * (self.radius + self.zone_thickness) / slowest
+
+    def pulse(self, t) -> np.ndarray:
+        """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
+        s = self.pulse_width
+        return np.exp(-0.5 * ((np.asarray(t) - 5.0 * s) / s) ** 2)
+
+    def pulse_spectrum(self, frequency) -> np.ndarray:
+        """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
+        s = self.pulse_width
+        w = 2 * np.pi * np.asarray(frequency, dtype=float)
+        return s * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * s) ** 2 - 1j * w * 5.0 * s)
+
+    # -- time integration (cached) ------------------------------------------------------
+    def _load_vector(self) -> np.ndarray:
+        system = self.system
+        f = np.zeros(system.free.size)
+        axis_node = system.surface_uz[0]
+        if system.surface_r[0] != 0.0:  # pragma: no cover - the mesh always starts at r = 0
+            raise RuntimeError("no surface node on the axis")
+        f[axis_node] = -1.0  # force P down (z up) at the axis node: total force, 2π included
+        return f
+
+    def _integrate(self):
+        if self._run is None:
+            system = self.system
+            dt = self.time_step
+            n_steps = int(math.ceil(self.duration / dt)) + 1
+            t = np.arange(n_steps) * dt
+            force = self.pulse(t)
+            step = (
+                integrate.central_difference
+                if self.integrator == "central_difference"
+                else integrate.newmark
+            )
+            t0 = time.perf_counter()
+            uz = step(
+                system.stiffness,
+                system.mass,
+                system.damping_mass,
+                system.damping_stiffness,
+                self._load_vector(),
+                force,
+                dt,
+                n_steps,
+                system.surface_uz,
+            )
+            self.timings["integration"] = time.perf_counter() - t0
+            self.timings["n_steps"] = n_steps
+            logger.info(
+                "%s: %d steps of %.3g s in %.2f s",
+                self.integrator,
+                n_steps,
+                dt,
+                self.timings["integration"],
+            )
+            self._run = (t, force, -uz)  # positive down, along the force
+        return self._run
+
+    def impulse_response(self, distances) -> ImpulseResponse:
+        """Time histories of the surface vertical displacement caused by the pulse.
+
+        Parameters
+        ----------
+        distances : array_like
+            Surface distances from the load [m], in [0, radius].
+
+        Returns
+        -------
+        ImpulseResponse
+            Displacement positive along the force, interpolated between surface nodes by
+            cubic splines in r.
+        """
+        d = np.atleast_1d(np.asarray(_checks.finite("distances", distances, "m"), dtype=float))
+        self._check_distance(d)
+        t, force, uz = self._integrate()
+        r = self.system.surface_r
+        inside = r <= self.radius + 1e-9 * self.radius
+        spline = CubicSpline(r[inside], uz[:, inside], axis=1)
+        return ImpulseResponse(time=t, force=force, distance=d, displacement=spline(d))
+
+    def _check_distance(self, d):
+        if np.any(d < 0) or np.any(d > self.radius * (1 + 1e-12)):
+            bad = d[(d < 0) | (d > self.radius * (1 + 1e-12))].ravel()[0]
+            raise ValueError(
+                f"distance must be in [0, {self.radius:g}] m (the physical domain), got {bad!r}"
+            )
+
+    # -- frequency domain ---------------------------------------------------------------
+    def _spectrum(self, frequencies: np.ndarray) -> np.ndarray:
+        """Surface Green's function at the surface nodes, shape (n_surface, nf) [m/N]."""
+        missing = [f for f in frequencies if f not in self._spectra]
+        if missing:
+            t, force, uz = self._integrate()
+            dt = t[1] - t[0]
+            f = np.asarray(missing)
+            kernel = np.exp(-2j * np.pi * f[:, None] * t[None, :]) * dt
+            spectra = (kernel @ uz) / self.pulse_spectrum(f)[:, None]
+            for k, fk in enumerate(missing):
+                self._spectra[fk] = spectra[k]
+        return np.stack([self._spectra[f] for f in frequencies], axis=1)
+
+    def green_zz(self, distance, frequency) -> np.ndarray:
+        """Vertical surface displacement per unit vertical point force [m/N].
+
+        Parameters
+        ----------
+        distance : array_like
+            Surface distance from the load [m], in (0, radius].
+        frequency : array_like
+            Frequency [Hz], |f| <= fmax; broadcast against ``distance``. Negative frequencies
+            give the complex conjugate (real time signals).
+
+        Returns
+        -------
+        ndarray of complex
+            G_zz, convention e^{+iωt}, positive along the force.
+        """
+        d, f = np.broadcast_arrays(
+            np.asarray(_checks.finite("distance", distance, "m"), dtype=float),
+            np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float),
+        )
+        self._check_distance(d)
+        if np.any(d == 0):
+            raise ValueError("distance must be > 0 m: the point-load response is singular there")
+        fa = np.abs(f)
+        if np.any(fa > self.fmax * (1 + 1e-12)):
+            raise ValueError(
+                f"frequency must be <= fmax = {self.fmax:g} Hz (mesh and pulse limit), "
+                f"got {fa.max()!r} Hz"
+            )
+        if np.any((fa > 0) & (fa < self.frequency_min)):
+            warnings.warn(
+                f"frequencies below frequency_min = {self.frequency_min:g} Hz: the damping "
+                "zone is thinner than their wavelength and reflections may bias the result",
+                stacklevel=2,
+            )
+        if not self.damping_zone:
+            warnings.warn(
+                "fixed boundary without damping zone: green_zz includes boundary reflections",
+                stacklevel=2,
+            )
+        out = np.empty(d.shape, dtype=complex)
+        if d.size == 0:
+            return out
+        uf, inverse = np.unique(fa.ravel(), return_inverse=True)
+        r = self.system.surface_r
+        inside = r <= self.radius * (1 + 1e-12)
+        spec = self._spectrum(uf)[inside]
+        spline = CubicSpline(r[inside], spec, axis=0)
+        flat_d = d.ravel()
+        flat = np.empty(flat_d.size, dtype=complex)
+        for k in range(uf.size):
+            sel = inverse == k
+            flat[sel] = spline(flat_d[sel])[:, k]
+        flat = np.where(f.ravel() < 0, np.conj(flat), flat)
+        out[...] = flat.reshape(d.shape)
+        return out
+
+    def static_green_zz(self, distance) -> np.ndarray:
+        """Static vertical surface displacement per unit force [m/N] (sparse direct solve
+        of K u = f on the whole mesh, clamped at its outer edge)."""
+        d = np.asarray(_checks.finite("distance", distance, "m"), dtype=float)
+        self._check_distance(d)
+        system = self.system
+        u = spla.spsolve(system.stiffness.tocsc(), self._load_vector())
+        spline = CubicSpline(system.surface_r, -u[system.surface_uz])
+        return spline(d)

@@ -1,0 +1,156 @@
+"""Direct time integration of M ü + C u̇ + K u = f(t).
+
+Two integrators:
+
+- :func:`central_difference` -- explicit, lumped (diagonal) mass. The diagonal,
+  mass-proportional damping α M of the damping zone is taken at the centred velocity
+  (u_{n+1} - u_{n-1}) / 2Δt, which keeps the update diagonal and leaves the undamped stable
+  step 2/ω_max untouched. Stiffness-proportional damping β K (material damping in the
+  physical domain) is taken at the lagged velocity (u_n - u_{n-1}) / Δt, which keeps the
+  scheme explicit; its stable step is Δt ≤ (2/ω_max)(sqrt(1 + ξ²) - ξ), ξ = β_max ω_max / 2.
+  This is why the damping zone uses mass-proportional damping only: a large β there would
+  shrink the step by the factor above.
+- :func:`newmark` -- average acceleration (γ = 1/2, β_N = 1/4), unconditionally stable, one
+  sparse LU factorisation of M + Δt/2 C + Δt²/4 K, one solve per step.
+
+Only sparse mat-vecs and vector operations happen inside the time loop.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from roadvib import _checks
+
+__all__ = ["central_difference", "max_frequency", "newmark", "stable_time_step"]
+
+logger = logging.getLogger(__name__)
+
+
+def max_frequency(stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-6) -> float:
+    """Largest circular eigenfrequency ω_max [rad/s] of K φ = ω² M φ, M diagonal.
+
+    Lanczos (``scipy.sparse.linalg.eigsh``) on the symmetric D^-1/2 K D^-1/2.
+    """
+    d = 1.0 / np.sqrt(mass)
+    A = sp.diags(d) @ stiffness @ sp.diags(d)
+    lam = spla.eigsh(A, k=1, which="LA", tol=tol, return_eigenvectors=False, ncv=40)[0]
+    return math.sqrt(float(lam))
+
+
+def stable_time_step(omega_max: float, beta_max: float = 0.0) -> float:
+    """Stable step [s] of the central-difference scheme above.
+
+    Parameters
+    ----------
+    omega_max : float
+        Largest eigenfrequency [rad/s].
+    beta_max : float
+        Largest stiffness-proportional damping coefficient [s] (lagged velocity).
+    """
+    omega_max = _checks.positive("omega_max", omega_max, "rad/s")
+    xi = 0.5 * _checks.non_negative("beta_max", beta_max, "s") * omega_max
+    return 2.0 / omega_max * (math.sqrt(1.0 + xi * xi) - xi)
+
+
+def central_difference(
+    stiffness,
+    mass,
+    damping_mass,
+    damping_stiffness,
+    load_vector,
+    load_history,
+    time_step,
+    n_steps,
+    record,
+):
+    """Explicit central differences from rest; returns recorded dofs at every step.
+
+    Parameters
+    ----------
+    stiffness : sparse matrix
+        K [N/m] on the free dofs.
+    mass, damping_mass : ndarray
+        Diagonal M [kg] and α M [N s/m].
+    damping_stiffness : sparse matrix or None
+        β K [N s/m], taken at the lagged velocity.
+    load_vector : ndarray
+        Spatial load pattern (nodal forces per unit of ``load_history``) [-].
+    load_history : ndarray
+        Load amplitude at t_n = n Δt, length ``n_steps`` [N].
+    time_step : float
+        Δt [s]; the caller checks it against the stable step.
+    n_steps : int
+        Number of steps.
+    record : ndarray of int
+        Dofs whose displacement is stored.
+
+    Returns
+    -------
+    ndarray, shape (n_steps, len(record))
+        Displacement at the recorded dofs [m], at t_n = n Δt.
+    """
+    dt = float(time_step)
+    lhs = mass / dt**2 + damping_mass / (2 * dt)
+    inv_lhs = 1.0 / lhs
+    two_m = 2.0 * mass / dt**2
+    old_coef = mass / dt**2 - damping_mass / (2 * dt)
+    u_old = np.zeros_like(mass)
+    u = np.zeros_like(mass)
+    out = np.empty((n_steps, record.size))
+    K = stiffness.tocsr()
+    Kb = None if damping_stiffness is None else damping_stiffness.tocsr() / dt
+    for n in range(n_steps):
+        out[n] = u[record]
+        f = load_history[n] * load_vector - K @ u
+        if Kb is not None:
+            f -= Kb @ (u - u_old)
+        u_new = (f + two_m * u - old_coef * u_old) * inv_lhs
+        u_old, u = u, u_new
+    if not np.all(np.isfinite(out[-1])):
+        raise FloatingPointError("central-difference integration diverged (unstable step)")
+    return out
+
+
+def newmark(
+    stiffness,
+    mass,
+    damping_mass,
+    damping_stiffness,
+    load_vector,
+    load_history,
+    time_step,
+    n_steps,
+    record,
+):
+    """Newmark average acceleration from rest; same arguments and return as
+    :func:`central_difference` (β K is taken implicitly here)."""
+    dt = float(time_step)
+    M = sp.diags(mass)
+    C = sp.diags(damping_mass)
+    if damping_stiffness is not None:
+        C = C + damping_stiffness
+    K = stiffness.tocsc()
+    A = (M + 0.5 * dt * C + 0.25 * dt**2 * K).tocsc()
+    lu = spla.splu(A)
+    C = C.tocsr()
+    u = np.zeros_like(mass)
+    v = np.zeros_like(mass)
+    a = np.zeros_like(mass)
+    out = np.empty((n_steps, record.size))
+    for n in range(n_steps):
+        out[n] = u[record]
+        if n + 1 == n_steps:
+            break
+        f = load_history[n + 1] * load_vector
+        u_pred = u + dt * v + 0.25 * dt**2 * a
+        v_pred = v + 0.5 * dt * a
+        a = lu.solve(f - C @ v_pred - K @ u_pred)
+        u = u_pred + 0.25 * dt**2 * a
+        v = v_pred + 0.5 * dt * a
+    return out

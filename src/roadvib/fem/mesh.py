@@ -1,0 +1,222 @@
+"""Structured, graded (r, z) meshes for the axisymmetric ground model with a damping zone.
+
+The physical domain is the box ``0 <= r <= radius``, ``-depth <= z <= 0`` (z up, surface at
+z = 0). Around it, on the outer side and at the bottom, lies the *damping zone* of the paper's
+§2.2 (D'Apuzzo 2000): the same material as the adjoining medium, mass-proportional Rayleigh
+damping growing quadratically from zero at the zone's inner edge, elements growing
+geometrically. Nodes lie on every layer interface.
+
+Mesh rule (see ``docs/fem.md``): element size ``h = c_R / (n * fmax)`` with ``n`` elements per
+shortest (Rayleigh) wavelength, taken per layer in z and from the slowest material in r.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadvib import _checks
+from roadvib.ground.material import Layer, Material
+
+__all__ = ["AxisymmetricMesh", "build_mesh", "graded_coordinates", "uniform_coordinates"]
+
+
+def uniform_coordinates(start: float, stop: float, max_size: float) -> np.ndarray:
+    """Nodes from ``start`` to ``stop`` [m] at equal spacing no larger than ``max_size`` [m]."""
+    n = max(1, math.ceil((stop - start) / max_size - 1e-9))
+    return np.linspace(start, stop, n + 1)
+
+
+def graded_coordinates(
+    start: float, thickness: float, first_size: float, growth: float, max_size: float
+) -> np.ndarray:
+    """Nodes from ``start`` over ``thickness`` [m], sizes growing geometrically.
+
+    The first element is ``first_size`` [m]; each next one ``growth`` times larger, capped at
+    ``max_size`` [m]. The last node lands exactly on ``start + thickness`` (sizes are scaled
+    by the small factor needed).
+    """
+    sizes = []
+    total = 0.0
+    size = first_size
+    while total < thickness * (1 - 1e-9):
+        size = min(size * growth, max_size)
+        sizes.append(size)
+        total += size
+    sizes = np.asarray(sizes) * (thickness / total)
+    return start + np.concatenate([[0.0], np.cumsum(sizes)])
+
+
+@dataclass(frozen=True)
+class AxisymmetricMesh:
+    """Tensor-product (r, z) mesh of bilinear quadrilaterals.
+
+    Attributes
+    ----------
+    r_nodes : ndarray
+        Radial node coordinates [m], increasing from 0.
+    z_nodes : ndarray
+        Vertical node coordinates [m], increasing, last one 0 (the surface).
+    radius : float
+        Outer radius of the physical domain [m] (start of the side damping zone).
+    depth : float
+        Depth of the physical domain [m] (start of the bottom damping zone).
+    zone_thickness : float
+        Thickness of the damping zone [m]; 0 for a plain fixed boundary.
+    materials : tuple of Material
+        Distinct materials, indexed by ``element_material``.
+    element_material : ndarray of int
+        Material index of each element (order of ``skfem_mesh().t``).
+    element_zone_depth : ndarray
+        Normalised distance of each element centre into the damping zone, in [0, 1] [-].
+    """
+
+    r_nodes: np.ndarray
+    z_nodes: np.ndarray
+    radius: float
+    depth: float
+    zone_thickness: float
+    materials: tuple
+    element_material: np.ndarray
+    element_zone_depth: np.ndarray
+
+    def skfem_mesh(self):
+        """The scikit-fem ``MeshQuad`` (x = r, y = z)."""
+        from skfem import MeshQuad
+
+        return MeshQuad.init_tensor(self.r_nodes, self.z_nodes)
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return self.r_nodes.size * self.z_nodes.size
+
+    @property
+    def n_elements(self) -> int:
+        """Number of elements."""
+        return (self.r_nodes.size - 1) * (self.z_nodes.size - 1)
+
+
+def _layer_stack(layers, halfspace, depth):
+    """Interfaces (z, top down) and materials of the stack cut at -depth."""
+    tops = [0.0]
+    mats = []
+    for layer in layers:
+        if not isinstance(layer, Layer):
+            raise TypeError(f"layers must hold Layer objects, got {type(layer).__name__}")
+        mats.append(layer.material)
+        tops.append(tops[-1] - layer.thickness)
+    if -tops[-1] >= depth:
+        raise ValueError(
+            f"depth must be > total layer thickness {-tops[-1]:g} m so that the deep layer "
+            f"(halfspace) reaches the damping zone, got {depth!r} m"
+        )
+    mats.append(halfspace)
+    tops.append(-depth)
+    return tops, mats
+
+
+def build_mesh(
+    layers,
+    halfspace: Material,
+    *,
+    fmax: float,
+    radius: float,
+    depth: float,
+    elements_per_wavelength: float,
+    zone_thickness: float,
+    zone_growth: float = 1.08,
+    zone_min_elements_per_wavelength: float = 4.0,
+    min_elements_per_layer: int = 2,
+) -> AxisymmetricMesh:
+    """Build the graded mesh of the layered ground and its damping zone.
+
+    Parameters
+    ----------
+    layers : sequence of Layer
+        Layers from the surface down (pavement, then soil); may be empty.
+    halfspace : Material
+        Deep layer, modelled down to ``depth`` and through the bottom zone.
+    fmax : float
+        Highest frequency to resolve [Hz].
+    radius, depth : float
+        Size of the physical domain [m].
+    elements_per_wavelength : float
+        Elements per Rayleigh wavelength c_R / fmax in the physical domain [-].
+    zone_thickness : float
+        Damping-zone thickness [m] on the outer side and at the bottom; 0 for none.
+    zone_growth : float
+        Ratio of consecutive element sizes in the zone [-].
+    zone_min_elements_per_wavelength : float
+        Cap on the zone's coarsening: elements per c_R / fmax never fewer than this [-].
+    min_elements_per_layer : int
+        Elements across each layer at least (thin pavement courses) [-].
+    """
+    fmax = _checks.positive("fmax", fmax, "Hz")
+    radius = _checks.positive("radius", radius, "m")
+    depth = _checks.positive("depth", depth, "m")
+    n = _checks.positive("elements_per_wavelength", elements_per_wavelength, "-")
+    zone = _checks.non_negative("zone_thickness", zone_thickness, "m")
+    _checks.in_range("zone_growth", zone_growth, 1.0, 2.0, "-")
+    tops, mats = _layer_stack(layers, halfspace, depth)
+
+    def size(mat: Material) -> float:
+        return mat.rayleigh_velocity / (n * fmax)
+
+    # r: uniform in the physical domain from the slowest material, graded in the zone
+    h_r = min(size(m) for m in mats)
+    r = uniform_coordinates(0.0, radius, h_r)
+    if zone > 0:
+        h_cap = min(m.rayleigh_velocity for m in mats) / (zone_min_elements_per_wavelength * fmax)
+        rz = graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
+        r = np.concatenate([r, rz[1:]])
+
+    # z: each layer its own size, nodes on every interface, built from the bottom up
+    z_parts = []
+    for k in range(len(mats)):
+        top, bottom = tops[k], tops[k + 1]
+        n_el = max(min_elements_per_layer, math.ceil((top - bottom) / size(mats[k]) - 1e-9))
+        z_parts.append(np.linspace(bottom, top, n_el + 1))
+    z = np.unique(np.concatenate(z_parts))
+    if zone > 0:
+        h_deep = size(halfspace)
+        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * fmax)
+        zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, h_deep))
+        z = np.concatenate([-depth - zz[::-1], z[1:]])
+
+    # element data, in scikit-fem's element order
+    mesh = _skfem(r, z)
+    centre = mesh.p[:, mesh.t].mean(axis=1)
+    distinct = []
+    for m in mats:
+        if m not in distinct:
+            distinct.append(m)
+    index_of_layer = np.array([distinct.index(m) for m in mats])
+    # layer k occupies tops[k+1] < z < tops[k]; the zone below -depth belongs to the halfspace
+    bounds = np.asarray(tops[1:-1])  # interior interfaces, decreasing
+    layer_idx = np.searchsorted(-bounds, -centre[1], side="right")
+    element_material = index_of_layer[layer_idx]
+    if zone > 0:
+        dr = np.clip(centre[0] - radius, 0.0, None)
+        dz = np.clip(-depth - centre[1], 0.0, None)
+        zone_depth = np.clip(np.hypot(dr, dz) / zone, 0.0, 1.0)
+    else:
+        zone_depth = np.zeros(centre.shape[1])
+    return AxisymmetricMesh(
+        r_nodes=r,
+        z_nodes=z,
+        radius=radius,
+        depth=depth,
+        zone_thickness=zone,
+        materials=tuple(distinct),
+        element_material=element_material,
+        element_zone_depth=zone_depth,
+    )
+
+
+def _skfem(r, z):
+    from skfem import MeshQuad
+
+    return MeshQuad.init_tensor(r, z)

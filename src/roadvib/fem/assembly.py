@@ -67,7 +67,7 @@ def _forms():
         grad = u.grad  # grad[i, j] = ∂u_i/∂x_j
         err = grad[0, 0]
         ezz = grad[1, 1]
-        ett = u.value[0] / r
+        ett = u[0] / r
         erz = 0.5 * (grad[0, 1] + grad[1, 0])
         return err, ezz, ett, erz
 
@@ -83,7 +83,7 @@ def _forms():
 
     @BilinearForm
     def mass(u, v, w):
-        return 2.0 * math.pi * w.rho * (u.value[0] * v.value[0] + u.value[1] * v.value[1]) * w.x[0]
+        return 2.0 * math.pi * w.rho * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
 
     return stiffness, mass
 

@@ -92,7 +92,7 @@ class AxisymmetricFEM:
         Depth of the physical domain [m]; default max(total layer thickness + 1 element,
         radius / 2).
     elements_per_wavelength : float
-        Elements per shortest Rayleigh wavelength c_R/fmax [-]. Default 10 (convergence
+        Elements per shortest Rayleigh wavelength c_R/fmax [-]. Default 12 (convergence
         study in ``docs/fem.md``: λ/4 gives errors of tens of percent, λ/8 a few percent).
     frequency_min : float, optional
         Lowest frequency of interest [Hz]; sets the damping zone's thickness. Default fmax/4.
@@ -126,7 +126,7 @@ class AxisymmetricFEM:
         *,
         radius: float = 30.0,
         depth: float | None = None,
-        elements_per_wavelength: float = 10.0,
+        elements_per_wavelength: float = 12.0,
         frequency_min: float | None = None,
         damping_zone: bool = True,
         zone_wavelengths: float = 1.0,
@@ -177,7 +177,9 @@ class AxisymmetricFEM:
             )
         self.integrator = integrator
         self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
-        self._time_step = None if time_step is None else _checks.positive("time_step", time_step, "s")
+        self._time_step = (
+            None if time_step is None else _checks.positive("time_step", time_step, "s")
+        )
         self._duration = None if duration is None else _checks.positive("duration", duration, "s")
         self.zone_thickness = (
             self.zone_wavelengths * halfspace.shear_wave_velocity / self.frequency_min
@@ -255,7 +257,7 @@ class AxisymmetricFEM:
     @property
     def time_step(self) -> float:
         """Step used [s]: imposed, or ``courant`` x stable (explicit), or 1/(20 fmax)
-        (Newmark, accuracy-limited) capped by the explicit stable step."""
+        (Newmark: 1/(40 fmax), accuracy-limited: period error (ωΔt)²/12 < 0.3 %)."""
         if self._time_step is not None:
             if self.integrator == "central_difference" and self._time_step > self.stable_time_step:
                 raise ValueError(
@@ -265,7 +267,7 @@ class AxisymmetricFEM:
             return self._time_step
         if self.integrator == "central_difference":
             return self.courant * self.stable_time_step
-        return 1.0 / (20.0 * self.fmax)
+        return 1.0 / (40.0 * self.fmax)
 
     @property
     def pulse_width(self) -> float:
@@ -305,7 +307,7 @@ class AxisymmetricFEM:
         if self._run is None:
             system = self.system
             dt = self.time_step
-            n_steps = int(math.ceil(self.duration / dt)) + 1
+            n_steps = math.ceil(self.duration / dt) + 1
             t = np.arange(n_steps) * dt
             force = self.pulse(t)
             step = (
@@ -354,10 +356,26 @@ class AxisymmetricFEM:
         d = np.atleast_1d(np.asarray(_checks.finite("distances", distances, "m"), dtype=float))
         self._check_distance(d)
         t, force, uz = self._integrate()
-        r = self.system.surface_r
-        inside = r <= self.radius + 1e-9 * self.radius
+        r, inside = self._spline_nodes(d)
         spline = CubicSpline(r[inside], uz[:, inside], axis=1)
         return ImpulseResponse(time=t, force=force, distance=d, displacement=spline(d))
+
+    def _spline_nodes(self, d):
+        """Surface node radii and the mask of those used for interpolation in r.
+
+        The axis node carries the point load (its value is mesh-dependent, the exact field
+        is singular there), so splines run over the nodes 0 < r <= radius only.
+        """
+        r = self.system.surface_r
+        inside = (r > 0) & (r <= self.radius * (1 + 1e-12))
+        h = r[1]
+        if np.any(np.asarray(d) < 2 * h):
+            warnings.warn(
+                f"distances below 2 elements ({2 * h:.3g} m) from the load: the point-load "
+                "near field is not resolved there",
+                stacklevel=3,
+            )
+        return r, inside
 
     def _check_distance(self, d):
         if np.any(d < 0) or np.any(d > self.radius * (1 + 1e-12)):
@@ -371,7 +389,7 @@ class AxisymmetricFEM:
         """Surface Green's function at the surface nodes, shape (n_surface, nf) [m/N]."""
         missing = [f for f in frequencies if f not in self._spectra]
         if missing:
-            t, force, uz = self._integrate()
+            t, _, uz = self._integrate()
             dt = t[1] - t[0]
             f = np.asarray(missing)
             kernel = np.exp(-2j * np.pi * f[:, None] * t[None, :]) * dt
@@ -424,8 +442,7 @@ class AxisymmetricFEM:
         if d.size == 0:
             return out
         uf, inverse = np.unique(fa.ravel(), return_inverse=True)
-        r = self.system.surface_r
-        inside = r <= self.radius * (1 + 1e-12)
+        r, inside = self._spline_nodes(d)
         spec = self._spectrum(uf)[inside]
         spline = CubicSpline(r[inside], spec, axis=0)
         flat_d = d.ravel()
@@ -444,5 +461,6 @@ class AxisymmetricFEM:
         self._check_distance(d)
         system = self.system
         u = spla.spsolve(system.stiffness.tocsc(), self._load_vector())
-        spline = CubicSpline(system.surface_r, -u[system.surface_uz])
+        r, inside = self._spline_nodes(d)
+        spline = CubicSpline(r[inside], -u[system.surface_uz][inside])
         return spline(d)

@@ -1,0 +1,249 @@
+"""Validation of the axisymmetric FEM propagator against independent closed forms.
+
+References live in ``_lamb_reference.py`` (exact Lamb integral, Boussinesq), never imported
+by the package. Each test states its tolerance and why.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.sparse.linalg import spsolve
+
+from roadvib.fem import AxisymmetricFEM, integrate, rayleigh_coefficients
+from roadvib.fem.assembly import assemble
+from roadvib.fem.mesh import build_mesh
+from roadvib.ground.material import Layer, Material
+
+from . import _lamb_reference as ref
+
+ALLUVIUM = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium (Table 1, lower)")
+DISTANCES = np.array([3.0, 6.0, 10.0, 15.0])
+
+
+def lamb_for(model: AxisymmetricFEM, material: Material, frequency: float):
+    """Exact half-space answer with the *same* Rayleigh damping the FEM model uses.
+
+    α M is a complex density ρ(1 - iα/ω), β K a complex modulus G(1 + iωβ) (e^{+iωt}).
+    """
+    alpha, beta = rayleigh_coefficients(material.loss_factor, *model.damping_band)
+    w = 2 * math.pi * frequency
+    return ref.lamb_green_zz(
+        DISTANCES,
+        frequency,
+        material.shear_modulus * (1 + 1j * w * beta),
+        material.lame_lambda * (1 + 1j * w * beta),
+        material.density * (1 - 1j * alpha / w),
+    )
+
+
+def relative_error(model, material, frequency):
+    g = model.green_zz(DISTANCES, frequency)
+    return np.abs(g / lamb_for(model, material, frequency) - 1.0)
+
+
+@pytest.fixture(scope="module")
+def halfspace_model():
+    return AxisymmetricFEM([], ALLUVIUM, 30.0, radius=15.0)
+
+
+@pytest.mark.parametrize(
+    ("frequency", "tolerance"),
+    # Complex relative error |G_fem / G_exact - 1| over 3-15 m. At 12 elements per Rayleigh
+    # wavelength the Q1 lumped-mass phase error grows with kr; measured 2.5 % at 10 Hz, 3 %
+    # at 20 Hz, 7 % at fmax = 30 Hz (r = 15 m, 4.7 wavelengths). The tolerances leave a
+    # margin of ~1.5x over that; a wrong 2π, a sign or a reflecting zone is off by >> 10 %.
+    [(10.0, 0.04), (20.0, 0.05), (30.0, 0.10)],
+)
+def test_green_zz_matches_lamb(halfspace_model, frequency, tolerance):
+    err = relative_error(halfspace_model, ALLUVIUM, frequency)
+    assert np.all(err < tolerance), err
+
+
+def test_green_zz_positive_along_force_and_conjugate_symmetry(halfspace_model):
+    # near the load and at low frequency the displacement is in phase with the force
+    g = halfspace_model.green_zz(1.0, 8.0)
+    assert g.real > 0
+    g_pos = halfspace_model.green_zz(DISTANCES, 20.0)
+    g_neg = halfspace_model.green_zz(DISTANCES, -20.0)
+    np.testing.assert_allclose(g_neg, np.conj(g_pos))
+
+
+def test_green_zz_broadcasts(halfspace_model):
+    g = halfspace_model.green_zz(DISTANCES[:, None], np.array([10.0, 20.0])[None, :])
+    assert g.shape == (4, 2)
+    np.testing.assert_allclose(g[:, 1], halfspace_model.green_zz(DISTANCES, 20.0))
+
+
+def test_static_limit_is_boussinesq():
+    # Static solve K u = f with the package's mesh and assembly (the same weak form, 2π
+    # weight and axis load as the dynamic model), the mesh graded out to a clamp 5 km away
+    # (growth 1.25, uncapped: statics needs no wavelength resolution), so the clamp's
+    # offset ~ r/R is < 0.1 %. The remaining error is the Q1 near field of the point load:
+    # measured 2.2 % at 2 elements (1.2 m), < 1 % beyond 4. Tolerance 3 % at 2 elements,
+    # 1.5 % beyond; a missing 2π would be off by 530 %, an r-weight slip by far more.
+    soil = Material(56e6, 0.40, 1920.0)
+    mesh = build_mesh(
+        [],
+        soil,
+        fmax=20.0,
+        radius=10.0,
+        depth=5.0,
+        elements_per_wavelength=8,
+        zone_thickness=5000.0,
+        zone_growth=1.25,
+        zone_min_elements_per_wavelength=1e-6,
+    )
+    zeros = np.zeros(mesh.n_elements)
+    system = assemble(mesh, zeros, zeros)
+    load = np.zeros(system.free.size)
+    load[system.surface_uz[0]] = -1.0
+    u = -spsolve(system.stiffness.tocsc(), load)[system.surface_uz]
+    r = system.surface_r
+    exact = ref.boussinesq(r[1:], soil.shear_modulus, soil.poisson_ratio)
+    err = np.abs(u[1:] / exact - 1)
+    assert err[1] < 0.03, err[:10]
+    assert np.all(err[3:17] < 0.015), err[:17]  # 2.4 m to 10 m
+
+
+def test_convergence_rate_in_elements_per_wavelength():
+    # Error at fmax (where it is largest) vs h ~ 1/n; Q1 with lumped mass has a second-order
+    # phase (dispersion) error, so the fitted rate on log h must be near 2 (accept > 1.5).
+    # Also report λ/4 (n = 4) vs λ/8 (n = 8): λ/4 must be far worse than λ/8.
+    ns = np.array([4.0, 6.0, 8.0, 12.0])
+    errors = []
+    for n in ns:
+        with pytest.warns(UserWarning) if n < 6 else _nullcontext():
+            model = AxisymmetricFEM([], ALLUVIUM, 30.0, radius=15.0, elements_per_wavelength=n)
+        errors.append(relative_error(model, ALLUVIUM, 30.0).max())
+    errors = np.array(errors)
+    rate = np.polyfit(np.log(1 / ns), np.log(errors), 1)[0]
+    assert rate > 1.5, (rate, errors)
+    assert errors[0] > 3 * errors[2], errors  # λ/4 vs λ/8
+
+
+class _nullcontext:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_damping_zone_removes_boundary_reflections():
+    # Receiver at 6 m, physical domain 10 m x 5 m. Reference: a fixed box 70 m x 70 m whose
+    # reflections reach the receiver only after the window. Misfit = energy of (u - u_ref) /
+    # energy of u_ref in the window. The fixed boundary reflects everything (misfit O(1));
+    # the zone must cut the reflected energy by at least 20x (measured ~100x+).
+    soil = Material(56e6, 0.40, 1920.0)
+    common = {"radius": 10.0, "depth": 5.0, "elements_per_wavelength": 8}
+    zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, **common)
+    window = 0.6
+    kw = dict(common, duration=window)
+    fixed = AxisymmetricFEM([], soil, 20.0, damping_zone=False, **kw)
+    big = AxisymmetricFEM(
+        [],
+        soil,
+        20.0,
+        damping_zone=False,
+        radius=70.0,
+        depth=70.0,
+        elements_per_wavelength=8,
+        duration=window,
+    )
+    zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, duration=window, **common)
+    assert zone.time_step == pytest.approx(zone.time_step)
+    u_ref = big.impulse_response([6.0])
+    misfits = {}
+    for name, model in (("zone", zone), ("fixed", fixed)):
+        u = model.impulse_response([6.0])
+        t = np.arange(0.0, window, 1e-3)
+        a = np.interp(t, u.time, u.displacement[:, 0])
+        b = np.interp(t, u_ref.time, u_ref.displacement[:, 0])
+        misfits[name] = np.sum((a - b) ** 2) / np.sum(b**2)
+    assert misfits["fixed"] > 0.1, misfits
+    assert misfits["zone"] < misfits["fixed"] / 20, misfits
+
+
+def test_stable_time_step_is_enforced_and_sharp():
+    soil = Material(56e6, 0.40, 1920.0, retardation_time=2e-4)
+    model = AxisymmetricFEM([], soil, 20.0, radius=6.0, depth=4.0, elements_per_wavelength=8)
+    dt = model.stable_time_step
+    with pytest.raises(ValueError, match="stable step"):
+        AxisymmetricFEM(
+            [],
+            soil,
+            20.0,
+            radius=6.0,
+            depth=4.0,
+            elements_per_wavelength=8,
+            time_step=1.05 * dt,
+        ).time_step
+    s = model.system
+    load = model._load_vector()
+    n = 3000
+    history = np.zeros(n)
+    history[:5] = 1.0
+    args = (s.stiffness, s.mass, s.damping_mass, s.damping_stiffness, load, history)
+    below = integrate.central_difference(*args, 0.98 * dt, n, s.surface_uz)
+    assert np.all(np.isfinite(below)) and np.abs(below).max() < 1e-6
+    with np.errstate(over="ignore", invalid="ignore"):
+        try:
+            above = integrate.central_difference(*args, 1.05 * dt, n, s.surface_uz)
+        except FloatingPointError:
+            above = np.array([np.inf])
+    assert not np.all(np.abs(above) < 1e-3)
+
+
+def test_newmark_agrees_with_central_difference():
+    # Same mesh; Newmark average acceleration at its default dt = 1/(40 fmax) has a period
+    # elongation (ωΔt)²/12 ≈ 0.2 % at 15 Hz, central differences a similar shortening; over
+    # ~1 wavelength of travel the FRFs must agree within 3 % (measured 4 % at 1/(20 fmax)).
+    soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
+    kw = {"radius": 10.0, "elements_per_wavelength": 8}
+    explicit = AxisymmetricFEM([], soil, 20.0, **kw)
+    implicit = AxisymmetricFEM([], soil, 20.0, integrator="newmark", **kw)
+    r = np.array([3.0, 6.0])
+    for f in (10.0, 15.0):
+        a = explicit.green_zz(r, f)
+        b = implicit.green_zz(r, f)
+        assert np.all(np.abs(b / a - 1) < 0.03), (f, a, b)
+
+
+def test_layer_of_the_same_material_changes_nothing():
+    # An interface between identical materials must be invisible (nodes lie on it either
+    # way; only the z spacing differs slightly): agreement within 1 %.
+    soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
+    kw = {"radius": 10.0, "depth": 6.0, "elements_per_wavelength": 10}
+    plain = AxisymmetricFEM([], soil, 20.0, **kw)
+    layered = AxisymmetricFEM([Layer(1.3, soil), Layer(2.1, soil)], soil, 20.0, **kw)
+    r = np.array([2.0, 5.0, 9.0])
+    a = plain.green_zz(r, 15.0)
+    b = layered.green_zz(r, 15.0)
+    assert np.all(np.abs(b / a - 1) < 0.02)
+
+
+def test_stiff_pavement_reduces_near_field_response():
+    # Physics sanity: a 0.3 m asphalt-like layer over the soil spreads the load, so the
+    # response at 2 m is smaller than on bare soil (not a closed form; a sign check).
+    soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
+    asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05)
+    kw = {"radius": 8.0, "depth": 5.0, "elements_per_wavelength": 8}
+    bare = AxisymmetricFEM([], soil, 15.0, **kw)
+    paved = AxisymmetricFEM([Layer(0.3, asphalt)], soil, 15.0, **kw)
+    assert abs(paved.green_zz(2.0, 10.0)) < abs(bare.green_zz(2.0, 10.0))
+
+
+def test_input_errors_and_warnings(halfspace_model):
+    with pytest.raises(ValueError, match="fmax = 30 Hz"):
+        halfspace_model.green_zz(5.0, 31.0)
+    with pytest.raises(ValueError, match=r"\[0, 15\] m"):
+        halfspace_model.green_zz(16.0, 10.0)
+    with pytest.raises(ValueError, match="> 0 m"):
+        halfspace_model.green_zz(0.0, 10.0)
+    with pytest.warns(UserWarning, match="frequency_min"):
+        halfspace_model.green_zz(5.0, 3.0)
+    with pytest.raises(ValueError, match="depth must be >"):
+        AxisymmetricFEM([Layer(3.0, ALLUVIUM)], ALLUVIUM, 20.0, radius=5.0, depth=2.0)

@@ -17,10 +17,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from roadvib.fem.watts import WATTS_LOSS_FACTOR, table1_soils, watts_frf  # noqa: E402
+from roadvib.fem.watts import WATTS_LOSS_FACTOR, table1_soils, watts_frf
 
 
 def main(argv=None) -> int:

@@ -19,7 +19,8 @@ def test_watts_12hz_quick(tmp_path, monkeypatch):
     except SystemExit as exc:
         assert exc.code == 0
     assert (tmp_path / "watts_12hz.png").stat().st_size > 0
-    rows = list(csv.reader(open(tmp_path / "watts_12hz.csv")))
+    with open(tmp_path / "watts_12hz.csv") as fh:
+        rows = list(csv.reader(fh))
     assert [r[:2] for r in rows[1:]] == [["alluvium", "lower"], ["alluvium", "upper"]]
     frf = np.array([[float(v) for v in r[4:]] for r in rows[1:]])
     # the FRF decays with distance (geometric + material damping) and the stiffer (upper)

@@ -247,3 +247,26 @@ def test_input_errors_and_warnings(halfspace_model):
         halfspace_model.green_zz(5.0, 3.0)
     with pytest.raises(ValueError, match="depth must be >"):
         AxisymmetricFEM([Layer(3.0, ALLUVIUM)], ALLUVIUM, 20.0, radius=5.0, depth=2.0)
+
+
+@pytest.mark.slow
+def test_watts_table1_curves_match_lamb():
+    # The twelve Table 1 half-spaces at 12 Hz, 2-30 m, against the exact Lamb integral with
+    # the same Rayleigh damping. Measured max error 3.1 % (peat to chalk); tolerance 5 %.
+    from roadvib.fem.watts import table1_soils, watts_frf
+
+    d = np.array([2.0, 6.0, 15.0, 30.0])
+    result = watts_frf(d)
+    w = 2 * math.pi * 12.0
+    for case, frf in zip(result.cases, result.velocity_frf, strict=True):
+        m = case.material
+        alpha, beta = rayleigh_coefficients(m.loss_factor, 12.0, 12.0)
+        g = ref.lamb_green_zz(
+            d,
+            12.0,
+            m.shear_modulus * (1 + 1j * w * beta),
+            m.lame_lambda * (1 + 1j * w * beta),
+            m.density * (1 - 1j * alpha / w),
+        )
+        np.testing.assert_allclose(frf, w * np.abs(g), rtol=0.05, err_msg=m.name)
+    assert len(table1_soils()) == 12

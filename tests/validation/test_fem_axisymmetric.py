@@ -154,7 +154,6 @@ def test_damping_zone_removes_boundary_reflections():
         duration=window,
     )
     zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, duration=window, **common)
-    assert zone.time_step == pytest.approx(zone.time_step)
     u_ref = big.impulse_response([6.0])
     misfits = {}
     for name, model in (("zone", zone), ("fixed", fixed)):
@@ -197,19 +196,44 @@ def test_stable_time_step_is_enforced_and_sharp():
     assert not np.all(np.abs(above) < 1e-3)
 
 
-def test_newmark_agrees_with_central_difference():
-    # Same mesh; Newmark average acceleration at its default dt = 1/(40 fmax) has a period
-    # elongation (ωΔt)²/12 ≈ 0.2 % at 15 Hz, central differences a similar shortening; over
-    # ~1 wavelength of travel the FRFs must agree within 3 % (measured 4 % at 1/(20 fmax)).
+def test_newmark_and_central_difference_both_match_lamb():
+    # Coarse mesh (8 elements per wavelength at fmax = 20 Hz) so that the test is quick; at
+    # that resolution both schemes carry a few percent of dispersion error (measured:
+    # explicit <= 5.5 %, Newmark at 1/(80 fmax) with averaged mass <= 6.4 % at 3-6 m).
+    # Tolerance 8 %; the integrators must also really differ (they are distinct schemes).
     soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
     kw = {"radius": 10.0, "elements_per_wavelength": 8}
-    explicit = AxisymmetricFEM([], soil, 20.0, **kw)
-    implicit = AxisymmetricFEM([], soil, 20.0, integrator="newmark", **kw)
     r = np.array([3.0, 6.0])
+    explicit = AxisymmetricFEM([], soil, 20.0, integrator="central_difference", **kw)
+    implicit = AxisymmetricFEM([], soil, 20.0, integrator="newmark", **kw)
+    assert implicit.time_step == pytest.approx(1 / (80 * 20.0))
     for f in (10.0, 15.0):
+        alpha, beta = rayleigh_coefficients(soil.loss_factor, *explicit.damping_band)
+        w = 2 * math.pi * f
+        exact = ref.lamb_green_zz(
+            r,
+            f,
+            soil.shear_modulus * (1 + 1j * w * beta),
+            soil.lame_lambda * (1 + 1j * w * beta),
+            soil.density * (1 - 1j * alpha / w),
+        )
         a = explicit.green_zz(r, f)
         b = implicit.green_zz(r, f)
-        assert np.all(np.abs(b / a - 1) < 0.03), (f, a, b)
+        assert np.all(np.abs(a / exact - 1) < 0.08), (f, a / exact)
+        assert np.all(np.abs(b / exact - 1) < 0.08), (f, b / exact)
+        assert np.all(a != b)
+
+
+def test_auto_integrator_picks_newmark_for_damped_stiff_thin_layers():
+    # A damped 0.1 m asphalt course: β ω_max ≫ 1 collapses the explicit step (factor
+    # sqrt(1 + ξ²) - ξ), so "auto" must switch to Newmark; on bare soil it stays explicit.
+    soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
+    asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05)
+    kw = {"radius": 6.0, "depth": 4.0, "elements_per_wavelength": 8}
+    paved = AxisymmetricFEM([Layer(0.1, asphalt)], soil, 15.0, **kw)
+    bare = AxisymmetricFEM([], soil, 15.0, **kw)
+    assert paved.integrator == "newmark"
+    assert bare.integrator == "central_difference"
 
 
 def test_layer_of_the_same_material_changes_nothing():

@@ -40,6 +40,8 @@ class AxisymmetricSystem:
         Lumped (diagonal) mass [kg].
     damping_mass : ndarray
         Diagonal mass-proportional damping α M_e summed per element [N s/m].
+    consistent_mass : scipy.sparse.csr_matrix
+        Consistent mass [kg] (used, averaged with the lumped one, by the Newmark scheme).
     free : ndarray of int
         Global dofs kept (u_r = 0 on the axis, u = 0 on the outer boundary removed).
     surface_uz : ndarray of int
@@ -54,6 +56,7 @@ class AxisymmetricSystem:
     damping_stiffness: sp.csr_matrix | None
     mass: np.ndarray
     damping_mass: np.ndarray
+    consistent_mass: sp.csr_matrix
     free: np.ndarray
     surface_uz: np.ndarray
     surface_r: np.ndarray
@@ -164,6 +167,7 @@ def assemble(
         damping_stiffness=Kb,
         mass=mass[free],
         damping_mass=damping_mass[free],
+        consistent_mass=M.tocsr()[free][:, free].tocsr(),
         free=free,
         surface_uz=position[surface_dofs[ok]],
         surface_r=x[0, surface[ok]],

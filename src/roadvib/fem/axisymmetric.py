@@ -19,6 +19,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.interpolate import CubicSpline
 
@@ -34,6 +35,10 @@ logger = logging.getLogger(__name__)
 
 #: relative level of the Gaussian pulse's spectrum at fmax
 PULSE_LEVEL_AT_FMAX = 1e-1
+#: Newmark time steps per period of fmax (accuracy-limited, see ``time_step``)
+NEWMARK_STEPS_PER_PERIOD_FMAX = 80.0
+#: measured cost of one Newmark step (sparse LU solve) over one explicit step (mat-vec)
+NEWMARK_COST_RATIO = 15.0
 
 
 def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[float, float]:
@@ -108,8 +113,10 @@ class AxisymmetricFEM:
         Frequencies [Hz] at which a hysteretic loss factor η is matched by Rayleigh damping
         (ζ = η/2); default (frequency_min, fmax). Kelvin--Voigt materials map exactly to
         β = retardation_time.
-    integrator : {"central_difference", "newmark"}
-        Time integration scheme (see :mod:`roadvib.fem.integrate`).
+    integrator : {"auto", "central_difference", "newmark"}
+        Time integration scheme (see :mod:`roadvib.fem.integrate`). ``"auto"`` takes the
+        explicit scheme unless its stable step is so small (thin stiff damped pavement
+        courses) that Newmark's fewer, ~15x dearer steps cost less.
     courant : float
         Fraction of the stable step used by the explicit scheme [-], in (0, 1].
     time_step : float, optional
@@ -132,7 +139,7 @@ class AxisymmetricFEM:
         zone_wavelengths: float = 1.0,
         zone_attenuation: float = 1e-2,
         damping_band: tuple[float, float] | None = None,
-        integrator: str = "central_difference",
+        integrator: str = "auto",
         courant: float = 0.9,
         time_step: float | None = None,
         duration: float | None = None,
@@ -171,11 +178,11 @@ class AxisymmetricFEM:
             _checks.positive("damping_band[0]", band[0], "Hz"),
             _checks.positive("damping_band[1]", band[1], "Hz"),
         )
-        if integrator not in ("central_difference", "newmark"):
+        if integrator not in ("auto", "central_difference", "newmark"):
             raise ValueError(
-                f"integrator must be 'central_difference' or 'newmark', got {integrator!r}"
+                f"integrator must be 'auto', 'central_difference' or 'newmark', got {integrator!r}"
             )
-        self.integrator = integrator
+        self._integrator = integrator
         self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self._time_step = (
             None if time_step is None else _checks.positive("time_step", time_step, "s")
@@ -200,6 +207,23 @@ class AxisymmetricFEM:
         self._run: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._spectra: dict[float, np.ndarray] = {}
         self._omega_max: float | None = None
+
+    @property
+    def integrator(self) -> str:
+        """The scheme used: ``"central_difference"`` or ``"newmark"``."""
+        if self._integrator != "auto":
+            return self._integrator
+        explicit = self.courant * self.stable_time_step
+        implicit = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.fmax)
+        if explicit * NEWMARK_COST_RATIO < implicit:
+            logger.info(
+                "explicit step %.3g s is %.0fx below Newmark's %.3g s: using Newmark",
+                explicit,
+                implicit / explicit,
+                implicit,
+            )
+            return "newmark"
+        return "central_difference"
 
     # -- damping ------------------------------------------------------------------------
     def element_damping(self) -> tuple[np.ndarray, np.ndarray]:
@@ -257,7 +281,8 @@ class AxisymmetricFEM:
     @property
     def time_step(self) -> float:
         """Step used [s]: imposed, or ``courant`` x stable (explicit), or 1/(20 fmax)
-        (Newmark: 1/(40 fmax), accuracy-limited: period error (ωΔt)²/12 < 0.3 %)."""
+        (Newmark: 1/(80 fmax), accuracy-limited: period error (ωΔt)²/12 = 0.05 % at fmax,
+        a phase error of 0.03 rad per 10 wavelengths travelled)."""
         if self._time_step is not None:
             if self.integrator == "central_difference" and self._time_step > self.stable_time_step:
                 raise ValueError(
@@ -267,7 +292,7 @@ class AxisymmetricFEM:
             return self._time_step
         if self.integrator == "central_difference":
             return self.courant * self.stable_time_step
-        return 1.0 / (40.0 * self.fmax)
+        return 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.fmax)
 
     @property
     def pulse_width(self) -> float:
@@ -315,10 +340,16 @@ class AxisymmetricFEM:
                 if self.integrator == "central_difference"
                 else integrate.newmark
             )
+            # the recorded signal needs only f <= ~2 fmax (pulse level 1e-4 there): keep
+            # samples at most 1/(10 fmax) apart
+            every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
+            mass = system.mass
+            if self.integrator == "newmark":
+                mass = 0.5 * (sp.diags(system.mass) + system.consistent_mass)
             t0 = time.perf_counter()
             uz = step(
                 system.stiffness,
-                system.mass,
+                mass,
                 system.damping_mass,
                 system.damping_stiffness,
                 self._load_vector(),
@@ -326,7 +357,10 @@ class AxisymmetricFEM:
                 dt,
                 n_steps,
                 system.surface_uz,
+                every,
             )
+            t = t[::every]
+            force = force[::every]
             self.timings["integration"] = time.perf_counter() - t0
             self.timings["n_steps"] = n_steps
             logger.info(

@@ -11,7 +11,10 @@ Two integrators:
   This is why the damping zone uses mass-proportional damping only: a large β there would
   shrink the step by the factor above.
 - :func:`newmark` -- average acceleration (γ = 1/2, β_N = 1/4), unconditionally stable, one
-  sparse LU factorisation of M + Δt/2 C + Δt²/4 K, one solve per step.
+  sparse LU factorisation of M + Δt/2 C + Δt²/4 K, one solve per step. Its period error
+  lags, like the lumped-mass spatial error of Q1, so the two add up; with the *averaged*
+  mass (M_lumped + M_consistent)/2 the Q1 spatial dispersion error is fourth order
+  (Marfurt 1984) and the scheme is accurate at Δt = 1/(40 fmax).
 
 Only sparse mat-vecs and vector operations happen inside the time loop.
 """
@@ -32,14 +35,14 @@ __all__ = ["central_difference", "max_frequency", "newmark", "stable_time_step"]
 logger = logging.getLogger(__name__)
 
 
-def max_frequency(stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-6) -> float:
+def max_frequency(stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-4) -> float:
     """Largest circular eigenfrequency ω_max [rad/s] of K φ = ω² M φ, M diagonal.
 
     Lanczos (``scipy.sparse.linalg.eigsh``) on the symmetric D^-1/2 K D^-1/2.
     """
     d = 1.0 / np.sqrt(mass)
     A = sp.diags(d) @ stiffness @ sp.diags(d)
-    lam = spla.eigsh(A, k=1, which="LA", tol=tol, return_eigenvectors=False, ncv=40)[0]
+    lam = spla.eigsh(A, k=1, which="LA", tol=tol, return_eigenvectors=False, ncv=20)[0]
     return math.sqrt(float(lam))
 
 
@@ -68,8 +71,9 @@ def central_difference(
     time_step,
     n_steps,
     record,
+    record_every=1,
 ):
-    """Explicit central differences from rest; returns recorded dofs at every step.
+    """Explicit central differences from rest; returns recorded dofs every few steps.
 
     Parameters
     ----------
@@ -89,11 +93,13 @@ def central_difference(
         Number of steps.
     record : ndarray of int
         Dofs whose displacement is stored.
+    record_every : int
+        Store every this many steps (n = 0, k, 2k, ...).
 
     Returns
     -------
-    ndarray, shape (n_steps, len(record))
-        Displacement at the recorded dofs [m], at t_n = n Δt.
+    ndarray, shape ((n_steps - 1) // record_every + 1, len(record))
+        Displacement at the recorded dofs [m], at t = n Δt for the stored n.
     """
     dt = float(time_step)
     lhs = mass / dt**2 + damping_mass / (2 * dt)
@@ -102,11 +108,12 @@ def central_difference(
     old_coef = mass / dt**2 - damping_mass / (2 * dt)
     u_old = np.zeros_like(mass)
     u = np.zeros_like(mass)
-    out = np.empty((n_steps, record.size))
+    out = np.empty(((n_steps - 1) // record_every + 1, record.size))
     K = stiffness.tocsr()
     Kb = None if damping_stiffness is None else damping_stiffness.tocsr() / dt
     for n in range(n_steps):
-        out[n] = u[record]
+        if n % record_every == 0:
+            out[n // record_every] = u[record]
         f = load_history[n] * load_vector - K @ u
         if Kb is not None:
             f -= Kb @ (u - u_old)
@@ -127,24 +134,27 @@ def newmark(
     time_step,
     n_steps,
     record,
+    record_every=1,
 ):
     """Newmark average acceleration from rest; same arguments and return as
-    :func:`central_difference` (β K is taken implicitly here)."""
+    :func:`central_difference`, except that ``mass`` may be a sparse matrix (β K is taken
+    implicitly here)."""
     dt = float(time_step)
-    M = sp.diags(mass)
+    M = mass if sp.issparse(mass) else sp.diags(mass)
     C = sp.diags(damping_mass)
     if damping_stiffness is not None:
         C = C + damping_stiffness
     K = stiffness.tocsc()
     A = (M + 0.5 * dt * C + 0.25 * dt**2 * K).tocsc()
-    lu = spla.splu(A)
+    lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A")
     C = C.tocsr()
-    u = np.zeros_like(mass)
-    v = np.zeros_like(mass)
-    a = np.zeros_like(mass)
-    out = np.empty((n_steps, record.size))
+    u = np.zeros(K.shape[0])
+    v = np.zeros_like(u)
+    a = np.zeros_like(u)
+    out = np.empty(((n_steps - 1) // record_every + 1, record.size))
     for n in range(n_steps):
-        out[n] = u[record]
+        if n % record_every == 0:
+            out[n // record_every] = u[record]
         if n + 1 == n_steps:
             break
         f = load_history[n + 1] * load_vector

@@ -1,0 +1,106 @@
+"""Benchmark: axisymmetric FEM propagator, fmax = 30 Hz, alluvium, 30 m radius.
+
+Prints mesh size, assembly time, stable step and number of steps, integration time for the
+explicit (central difference) and implicit (Newmark) schemes, memory, and the accuracy of
+green_zz against the exact Lamb integral. A second case adds a pavement (thin stiff layers),
+where the explicit step collapses and Newmark wins.
+
+    python benchmarks/bench_fem_axisymmetric.py
+"""
+
+from __future__ import annotations
+
+import math
+import resource
+import sys
+import time
+import tracemalloc
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients
+from roadvib.ground.material import Layer, Material
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
+import _lamb_reference as ref  # noqa: E402
+
+ALLUVIUM = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium (Table 1, lower)")
+DISTANCES = np.array([3.0, 10.0, 20.0, 30.0])
+FREQUENCIES = (10.0, 20.0, 30.0)
+
+
+def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    model = AxisymmetricFEM(layers, soil, fmax, radius=radius, integrator=integrator)
+    model.system  # assemble
+    t_asm = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dt_stable = model.stable_time_step
+    t_eig = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    model.green_zz(DISTANCES[:, None], np.array(FREQUENCIES)[None, :])
+    t_total = time.perf_counter() - t0
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    mesh = model.mesh
+    print(f"--- {label}, {integrator}")
+    print(
+        f"mesh: {mesh.n_nodes} nodes, {mesh.n_elements} elements, "
+        f"{model.system.free.size} free dofs; physical {radius:g} m x {model.depth:g} m, "
+        f"zone {model.zone_thickness:.1f} m"
+    )
+    print(f"assembly: {t_asm:.2f} s; stable-step Lanczos: {t_eig:.2f} s")
+    print(
+        f"dt stable {dt_stable:.3e} s, dt used {model.time_step:.3e} s, "
+        f"{model.timings['n_steps']} steps over {model.duration:.2f} s"
+    )
+    print(
+        f"time integration: {model.timings['integration']:.2f} s "
+        f"({1e6 * model.timings['integration'] / model.timings['n_steps']:.0f} us/step); "
+        f"green_zz total incl. DFT: {t_total:.2f} s"
+    )
+    print(f"peak traced memory: {peak / 2**20:.1f} MiB")
+    return model
+
+
+def accuracy(model, soil):
+    print("accuracy vs exact Lamb (|G_fem/G_exact - 1| at r = 3, 10, 20, 30 m):")
+    for f in FREQUENCIES:
+        alpha, beta = rayleigh_coefficients(soil.loss_factor, *model.damping_band)
+        w = 2 * math.pi * f
+        exact = ref.lamb_green_zz(
+            DISTANCES,
+            f,
+            soil.shear_modulus * (1 + 1j * w * beta),
+            soil.lame_lambda * (1 + 1j * w * beta),
+            soil.density * (1 - 1j * alpha / w),
+        )
+        err = np.abs(model.green_zz(DISTANCES, f) / exact - 1)
+        print(f"  {f:4.0f} Hz: " + "  ".join(f"{e:6.2%}" for e in err))
+
+
+def main() -> int:
+    warnings.simplefilter("ignore")
+    for integrator in ("central_difference", "newmark"):
+        model = run("alluvium half-space, fmax 30 Hz", [], ALLUVIUM, integrator)
+        accuracy(model, ALLUVIUM)
+    asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05, name="asphalt")
+    base = Material(300e6, 0.35, 2100.0, loss_factor=0.05, name="granular base")
+    pavement = [Layer(0.15, asphalt), Layer(0.3, base)]
+    for integrator in ("central_difference", "newmark"):
+        run(
+            "pavement 0.15 m asphalt + 0.3 m base on alluvium, fmax 30 Hz",
+            pavement,
+            ALLUVIUM,
+            integrator,
+        )
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"process max RSS: {rss:.0f} MiB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -24,7 +24,7 @@ from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients
 from roadvib.ground.material import Layer, Material
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
-import _lamb_reference as ref  # noqa: E402
+import _lamb_reference as ref
 
 ALLUVIUM = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium (Table 1, lower)")
 DISTANCES = np.array([3.0, 10.0, 20.0, 30.0])

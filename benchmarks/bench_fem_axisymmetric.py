@@ -35,7 +35,7 @@ def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
     tracemalloc.start()
     t0 = time.perf_counter()
     model = AxisymmetricFEM(layers, soil, fmax, radius=radius, integrator=integrator)
-    model.system  # assemble
+    _ = model.system  # assemble
     t_asm = time.perf_counter() - t0
     t0 = time.perf_counter()
     dt_stable = model.stable_time_step
@@ -46,7 +46,7 @@ def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     mesh = model.mesh
-    print(f"--- {label}, {integrator}")
+    print(f"--- {label}, {model.integrator}")
     print(
         f"mesh: {mesh.n_nodes} nodes, {mesh.n_elements} elements, "
         f"{model.system.free.size} free dofs; physical {radius:g} m x {model.depth:g} m, "
@@ -84,9 +84,14 @@ def accuracy(model, soil):
 
 def main() -> int:
     warnings.simplefilter("ignore")
+    per_step = {}
     for integrator in ("central_difference", "newmark"):
         model = run("alluvium half-space, fmax 30 Hz", [], ALLUVIUM, integrator)
         accuracy(model, ALLUVIUM)
+        per_step[integrator] = model.timings["integration"] / model.timings["n_steps"]
+    print(
+        f"Newmark/explicit cost per step: {per_step['newmark'] / per_step['central_difference']:.1f}"
+    )
     asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05, name="asphalt")
     base = Material(300e6, 0.35, 2100.0, loss_factor=0.05, name="granular base")
     pavement = [Layer(0.15, asphalt), Layer(0.3, base)]

@@ -95,13 +95,17 @@ def main() -> int:
     asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05, name="asphalt")
     base = Material(300e6, 0.35, 2100.0, loss_factor=0.05, name="granular base")
     pavement = [Layer(0.15, asphalt), Layer(0.3, base)]
-    for integrator in ("central_difference", "newmark"):
-        run(
-            "pavement 0.15 m asphalt + 0.3 m base on alluvium, fmax 30 Hz",
-            pavement,
-            ALLUVIUM,
-            integrator,
-        )
+    model = run(
+        "pavement 0.15 m asphalt + 0.3 m base on alluvium, fmax 30 Hz",
+        pavement,
+        ALLUVIUM,
+        "auto",
+    )
+    explicit_steps = math.ceil(model.duration / (model.courant * model.stable_time_step))
+    print(
+        f"auto chose {model.integrator}; the explicit scheme would need {explicit_steps} steps "
+        f"(~{explicit_steps * per_step['central_difference']:.0f} s at the measured cost per step)"
+    )
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"process max RSS: {rss:.0f} MiB")
     return 0

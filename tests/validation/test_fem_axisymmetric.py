@@ -199,7 +199,7 @@ def test_stable_time_step_is_enforced_and_sharp():
 def test_newmark_and_central_difference_both_match_lamb():
     # Coarse mesh (8 elements per wavelength at fmax = 20 Hz) so that the test is quick; at
     # that resolution both schemes carry a few percent of dispersion error (measured:
-    # explicit <= 5.5 %, Newmark at 1/(80 fmax) with averaged mass <= 6.4 % at 3-6 m).
+    # explicit <= 5.5 %, Newmark at 1/(80 fmax) <= 6 % at 3-6 m).
     # Tolerance 8 %; the integrators must also really differ (they are distinct schemes).
     soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
     kw = {"radius": 10.0, "elements_per_wavelength": 8}

@@ -19,7 +19,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.interpolate import CubicSpline
 
@@ -343,9 +342,9 @@ class AxisymmetricFEM:
             # the recorded signal needs only f <= ~2 fmax (pulse level 1e-4 there): keep
             # samples at most 1/(10 fmax) apart
             every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
+            # lumped mass for both schemes: measured more accurate than the consistent or
+            # the averaged mass for Rayleigh waves on Q1 (docs/fem.md)
             mass = system.mass
-            if self.integrator == "newmark":
-                mass = 0.5 * (sp.diags(system.mass) + system.consistent_mass)
             t0 = time.perf_counter()
             uz = step(
                 system.stiffness,

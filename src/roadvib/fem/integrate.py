@@ -12,9 +12,8 @@ Two integrators:
   shrink the step by the factor above.
 - :func:`newmark` -- average acceleration (γ = 1/2, β_N = 1/4), unconditionally stable, one
   sparse LU factorisation of M + Δt/2 C + Δt²/4 K, one solve per step. Its period error
-  lags, like the lumped-mass spatial error of Q1, so the two add up; with the *averaged*
-  mass (M_lumped + M_consistent)/2 the Q1 spatial dispersion error is fourth order
-  (Marfurt 1984) and the scheme is accurate at Δt = 1/(40 fmax).
+  lags, like the lumped-mass Q1 spatial error, so the two add up, whereas the explicit
+  scheme's leading period error partly cancels it (measured in ``docs/fem.md``).
 
 Only sparse mat-vecs and vector operations happen inside the time loop.
 """

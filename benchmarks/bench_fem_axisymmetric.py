@@ -89,9 +89,8 @@ def main() -> int:
         model = run("alluvium half-space, fmax 30 Hz", [], ALLUVIUM, integrator)
         accuracy(model, ALLUVIUM)
         per_step[integrator] = model.timings["integration"] / model.timings["n_steps"]
-    print(
-        f"Newmark/explicit cost per step: {per_step['newmark'] / per_step['central_difference']:.1f}"
-    )
+    ratio = per_step["newmark"] / per_step["central_difference"]
+    print(f"Newmark/explicit cost per step: {ratio:.1f}")
     asphalt = Material(5e9, 0.35, 2300.0, loss_factor=0.05, name="asphalt")
     base = Material(300e6, 0.35, 2100.0, loss_factor=0.05, name="granular base")
     pavement = [Layer(0.15, asphalt), Layer(0.3, base)]

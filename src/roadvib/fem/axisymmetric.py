@@ -37,7 +37,7 @@ PULSE_LEVEL_AT_FMAX = 1e-1
 #: Newmark time steps per period of fmax (accuracy-limited, see ``time_step``)
 NEWMARK_STEPS_PER_PERIOD_FMAX = 80.0
 #: measured cost of one Newmark step (sparse LU solve) over one explicit step (mat-vec)
-NEWMARK_COST_RATIO = 15.0
+NEWMARK_COST_RATIO = 10.0
 
 
 def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[float, float]:
@@ -115,7 +115,7 @@ class AxisymmetricFEM:
     integrator : {"auto", "central_difference", "newmark"}
         Time integration scheme (see :mod:`roadvib.fem.integrate`). ``"auto"`` takes the
         explicit scheme unless its stable step is so small (thin stiff damped pavement
-        courses) that Newmark's fewer, ~15x dearer steps cost less.
+        courses) that Newmark's fewer, ~10x dearer steps cost less.
     courant : float
         Fraction of the stable step used by the explicit scheme [-], in (0, 1].
     time_step : float, optional

@@ -27,3 +27,13 @@ def test_watts_12hz_quick(tmp_path, monkeypatch):
     # case responds less than the softer one at 2 m
     assert np.all(frf[:, -1] < frf[:, 0] / 3)
     assert frf[1, 0] < frf[0, 0]
+
+
+def test_fem_validation_figures_quick(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["fem_validation.py", "--quick", "--output", str(tmp_path)])
+    try:
+        runpy.run_path(str(EXAMPLES / "fem_validation.py"), run_name="__main__")
+    except SystemExit as exc:
+        assert exc.code == 0
+    for name in ("fem_vs_lamb.png", "fem_convergence.png", "fem_zone_vs_fixed.png"):
+        assert (tmp_path / name).stat().st_size > 0

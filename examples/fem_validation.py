@@ -19,14 +19,14 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients  # noqa: E402
-from roadvib.ground.material import Material  # noqa: E402
+from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients
+from roadvib.ground.material import Material
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
-import _lamb_reference as ref  # noqa: E402
+import _lamb_reference as ref
 
 SOIL = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium")
 

@@ -294,3 +294,24 @@ def test_watts_table1_curves_match_lamb():
         )
         np.testing.assert_allclose(frf, w * np.abs(g), rtol=0.05, err_msg=m.name)
     assert len(table1_soils()) == 12
+
+
+def test_kelvin_voigt_material_matches_lamb():
+    # Kelvin-Voigt retardation time D maps exactly to β = D (lagged-velocity βK in the
+    # explicit scheme); the reference uses the complex moduli G(1 + iωD). D = 5e-4 s gives
+    # η = 0.03-0.06 at 10-20 Hz. Measured ≤ 3.1 % at 12 elements per wavelength (fmax 25 Hz);
+    # tolerance 5 %.
+    soil = Material(56e6, 0.40, 1920.0, retardation_time=5e-4)
+    model = AxisymmetricFEM([], soil, 25.0, radius=12.0)
+    r = np.array([3.0, 6.0, 12.0])
+    for f in (10.0, 20.0):
+        w = 2 * math.pi * f
+        exact = ref.lamb_green_zz(
+            r,
+            f,
+            soil.shear_modulus * (1 + 1j * w * 5e-4),
+            soil.lame_lambda * (1 + 1j * w * 5e-4),
+            soil.density,
+        )
+        err = np.abs(model.green_zz(r, f) / exact - 1)
+        assert np.all(err < 0.05), (f, err)

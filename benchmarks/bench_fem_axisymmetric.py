@@ -63,6 +63,17 @@ def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
         f"green_zz total incl. DFT: {t_total:.2f} s"
     )
     print(f"peak traced memory: {peak / 2**20:.1f} MiB")
+    d = np.linspace(1.0, radius, 400)[:, None]
+    f = np.linspace(1.0, fmax, 250)[None, :]
+    t0 = time.perf_counter()
+    model.green_zz(d, f)
+    t_dft = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    model.green_zz(d, f)
+    print(
+        f"green_zz on 400 distances x 250 frequencies: {t_dft:.2f} s first (DFT), "
+        f"{time.perf_counter() - t0:.3f} s cached"
+    )
     return model
 
 

@@ -315,3 +315,20 @@ def test_kelvin_voigt_material_matches_lamb():
         )
         err = np.abs(model.green_zz(r, f) / exact - 1)
         assert np.all(err < 0.05), (f, err)
+
+
+def test_green_zz_interpolates_the_nodal_spectra(halfspace_model):
+    # At surface nodes the spline must return the nodal values exactly (to rounding), and
+    # mixed (distance, frequency) pairs must equal the per-frequency calls.
+    model = halfspace_model
+    r = model.system.surface_r[3:12]
+    f = np.array([10.0, 12.5, 20.0])
+    nodal = model._spectrum(f)[3:12]
+    np.testing.assert_allclose(model.green_zz(r[:, None], f[None, :]), nodal, rtol=1e-10)
+    rng = np.random.default_rng(1)
+    d = rng.uniform(1.0, 15.0, 50)
+    ff = rng.choice(f, 50)
+    mixed = model.green_zz(d, ff)
+    for fk in f:
+        sel = ff == fk
+        np.testing.assert_allclose(mixed[sel], model.green_zz(d[sel], fk), rtol=1e-12)

@@ -478,11 +478,16 @@ class AxisymmetricFEM:
         r, inside = self._spline_nodes(d)
         spec = self._spectrum(uf)[inside]
         spline = CubicSpline(r[inside], spec, axis=0)
+        # evaluate piece k of the spline of column j at every (distance, frequency) pair at
+        # once: O(pairs) work and memory, whatever the number of distinct frequencies
         flat_d = d.ravel()
-        flat = np.empty(flat_d.size, dtype=complex)
-        for k in range(uf.size):
-            sel = inverse == k
-            flat[sel] = spline(flat_d[sel])[:, k]
+        knots = spline.x
+        piece = np.clip(np.searchsorted(knots, flat_d, side="right") - 1, 0, knots.size - 2)
+        dx = flat_d - knots[piece]
+        c = spline.c  # (4, n_pieces, n_frequencies), highest power first
+        flat = c[0, piece, inverse]
+        for order in (1, 2, 3):
+            flat = flat * dx + c[order, piece, inverse]
         flat = np.where(f.ravel() < 0, np.conj(flat), flat)
         out[...] = flat.reshape(d.shape)
         return out

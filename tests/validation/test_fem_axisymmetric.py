@@ -269,6 +269,10 @@ def test_input_errors_and_warnings(halfspace_model):
         halfspace_model.green_zz(0.0, 10.0)
     with pytest.warns(UserWarning, match="frequency_min"):
         halfspace_model.green_zz(5.0, 3.0)
+    with pytest.warns(UserWarning, match="thinner than"):
+        AxisymmetricFEM([], ALLUVIUM, 20.0, radius=5.0, zone_wavelengths=0.5)
+    with pytest.raises(ValueError, match="elements_per_wavelength must be > 0"):
+        AxisymmetricFEM([], ALLUVIUM, 20.0, elements_per_wavelength=-1)
     with pytest.raises(ValueError, match="depth must be >"):
         AxisymmetricFEM([Layer(3.0, ALLUVIUM)], ALLUVIUM, 20.0, radius=5.0, depth=2.0)
 

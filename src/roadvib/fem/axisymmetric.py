@@ -149,14 +149,14 @@ class AxisymmetricFEM:
         self.halfspace = halfspace
         self.fmax = _checks.positive("fmax", fmax, "Hz")
         self.radius = _checks.positive("radius", radius, "m")
-        total = sum(layer.thickness for layer in self.layers)
-        slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
-        h = slowest / (elements_per_wavelength * self.fmax)
-        self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
-        self.depth = _checks.positive("depth", self.depth, "m")
         self.elements_per_wavelength = _checks.positive(
             "elements_per_wavelength", elements_per_wavelength, "-"
         )
+        total = sum(layer.thickness for layer in self.layers)
+        slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
+        h = slowest / (self.elements_per_wavelength * self.fmax)
+        self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
+        self.depth = _checks.positive("depth", self.depth, "m")
         if self.elements_per_wavelength < 6:
             warnings.warn(
                 f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
@@ -169,6 +169,12 @@ class AxisymmetricFEM:
         )
         self.damping_zone = bool(damping_zone)
         self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
+        if self.damping_zone and self.zone_wavelengths < 1:
+            warnings.warn(
+                f"zone_wavelengths={zone_wavelengths:g} < 1: the damping zone is thinner than "
+                "the longest wavelength and reflects (measured misfit 23 % at 0.5, 4.6 % at 1)",
+                stacklevel=2,
+            )
         self.zone_attenuation = _checks.in_range(
             "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
         )

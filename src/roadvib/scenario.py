@@ -583,7 +583,8 @@ def _build_material(spec: dict, path: str, errors: list[str]):
     )
 
 
-def _build_propagator(ground: dict, analysis: dict, errors: list[str]):
+def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[str]):
+    """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer."""
     from roadvib import ground as gr
 
     halfspace = _build_material(ground["halfspace"], "ground.halfspace", errors)
@@ -618,6 +619,17 @@ def _build_propagator(ground: dict, analysis: dict, errors: list[str]):
     )
 
 
+def _reach(data: dict) -> float:
+    """Largest distance [m] between a receiver (or the PPV-against-distance line) and a
+    point of the loaded stretch that the runner propagates (receivers ± approach_length)."""
+    from roadvib.runner import DISTANCE_LINE
+
+    xs = [r["x"] for r in data["receivers"]]
+    ys = [abs(r["y"]) for r in data["receivers"]] + [max(DISTANCE_LINE)]
+    span = max(xs) - min(xs) + 2 * data["analysis"]["approach_length"]
+    return float(np.hypot(span, max(ys)) + 1.0)
+
+
 def _build_receivers(receivers: list, errors: list[str]):
     names = [r["name"] for r in receivers]
     seen = set()
@@ -648,7 +660,9 @@ def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
     roads = _build_roads(resolved["road"], base_dir, errors)
     runs = _build_runs(resolved["vehicles"], errors)
     receivers, names = _build_receivers(resolved["receivers"], errors)
-    propagator = _build_propagator(resolved["ground"], resolved["analysis"], errors)
+    propagator = _build_propagator(
+        resolved["ground"], resolved["analysis"], _reach(resolved), errors
+    )
     if errors:
         raise ScenarioError(errors, label)
     return Scenario(resolved, source, roads, runs, propagator, receivers, names)

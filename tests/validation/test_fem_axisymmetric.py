@@ -336,3 +336,25 @@ def test_green_zz_interpolates_the_nodal_spectra(halfspace_model):
     for fk in f:
         sel = ff == fk
         np.testing.assert_allclose(mixed[sel], model.green_zz(d[sel], fk), rtol=1e-12)
+
+
+def test_fem_moving_load_response_matches_halfspace():
+    # The FEM model is a Propagator: response() superposes its green_zz along the path.
+    # Reference: the exact HalfSpace through the same superposition. Tolerance 15 %
+    # (energy misfit of velocity): the FE Green's function is off by up to ~6 % at fmax,
+    # and the damping zone, tuned down to 1 Hz, still reflects a little of the
+    # quasi-static (0-3 Hz) band that dominates a passing load's motion (measured 8 % at
+    # 4 m, 12 % at 8 m; the PPV within 6 %).
+    from roadvib.ground import HalfSpace, Material
+    from roadvib.loads import MovingLoads, hann_taper
+
+    soil = Material(7e7, 0.4, 1800.0, loss_factor=0.05)
+    fem = AxisymmetricFEM([], soil, fmax=20.0, radius=25.0, frequency_min=1.0)
+    loads = hann_taper(MovingLoads.constant(90e3, 8.0, 4.0, 100.0, start_position=-16.0), 1.0)
+    receivers = np.array([[0.0, 4.0], [0.0, 8.0]])
+    got = fem.response(loads, receivers, max_frequency=20.0).velocity
+    want = HalfSpace(soil).response(loads, receivers, max_frequency=20.0).velocity
+    for k in range(2):
+        misfit = np.sqrt(np.sum((got[k] - want[k]) ** 2) / np.sum(want[k] ** 2))
+        assert misfit < 0.15
+        assert np.abs(got[k]).max() / np.abs(want[k]).max() == pytest.approx(1.0, abs=0.1)

@@ -26,6 +26,7 @@ from roadvib import _checks
 from roadvib.fem import integrate
 from roadvib.fem.assembly import AxisymmetricSystem, assemble
 from roadvib.fem.mesh import AxisymmetricMesh, build_mesh
+from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material
 
 __all__ = ["AxisymmetricFEM", "ImpulseResponse", "rayleigh_coefficients"]
@@ -79,8 +80,12 @@ class ImpulseResponse:
     displacement: np.ndarray
 
 
-class AxisymmetricFEM:
+class AxisymmetricFEM(Propagator):
     """Axisymmetric FE model of layered ground under a vertical point load on the axis.
+
+    A :class:`roadvib.ground.Propagator`: ``response(loads, receivers)`` superposes this
+    model's ``green_zz`` along the wheel path (valid for horizontally layered ground), so
+    every receiver--path distance must lie within ``radius``.
 
     Parameters
     ----------
@@ -212,6 +217,12 @@ class AxisymmetricFEM:
         self._run: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._spectra: dict[float, np.ndarray] = {}
         self._omega_max: float | None = None
+
+    @property
+    def slowest_wave_velocity(self) -> float:
+        """Slowest Rayleigh velocity of the model's materials [m/s] (spacing and padding)."""
+        materials = [self.halfspace, *(layer.material for layer in self.layers)]
+        return min(m.rayleigh_velocity for m in materials)
 
     @property
     def integrator(self) -> str:

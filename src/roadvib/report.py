@@ -65,6 +65,17 @@ def _figure_loads(plt, doc, arrays):
         position = arrays[f"{key}_load_position"]
         for j, ax in enumerate(axes[: force.shape[0]]):
             ax.plot(position[j], (force[j] - force[j, 0]) / 1e3, label=label)
+    # show the stretch where anything happens, not the whole settling lead-in and lead-out
+    spans = []
+    for key, _, _ in _cases(doc):
+        force = arrays[f"{key}_load_force"]
+        dynamic = np.abs(force - force[:, :1])
+        active = dynamic > 1e-3 * dynamic.max(initial=0.0)
+        if active.any():
+            spans.append(arrays[f"{key}_load_position"][active])
+    if spans:
+        every = np.concatenate(spans)
+        axes[1].set_xlim(every.min() - 5.0, every.max() + 5.0)
     axes[0].set_ylabel("front axle, dynamic [kN]")
     axes[1].set_ylabel("rear axle, dynamic [kN]")
     axes[1].set_xlabel("axle position x [m]")
@@ -193,6 +204,15 @@ def _esc(value) -> str:
     return html.escape(str(value))
 
 
+_DISPLAY_UNITS = {"m/s": ("mm/s", 1e3), "m/s²": ("mm/s²", 1e3)}
+
+
+def _display(value: float, unit: str) -> str:
+    """A value in the unit engineers read (mm/s rather than m/s)."""
+    shown, scale = _DISPLAY_UNITS.get(unit, (unit, 1.0))
+    return f"{value * scale:.4g} {_esc(shown)}"
+
+
 def _verdict_class(verdict: str) -> str:
     return "pass" if verdict == "pass" else "exceeds" if verdict == "exceeds" else ""
 
@@ -254,8 +274,8 @@ def render_html(doc, inline_png: dict) -> str:
                 parts.append(
                     f"<tr><td>{_esc(label)}</td><td>{_esc(rec['name'])}</td>"
                     f"<td>{_esc(a['standard'])}</td><td>{_esc(a['quantity'])}</td>"
-                    f'<td class="num">{a["value"]:.4g} {_esc(a["unit"])}</td>'
-                    f'<td class="num">{a["limit"]:.4g} {_esc(a["unit"])}</td>'
+                    f'<td class="num">{_display(a["value"], a["unit"])}</td>'
+                    f'<td class="num">{_display(a["limit"], a["unit"])}</td>'
                     f'<td class="num">{a["ratio"]:.3f}</td>'
                     f'<td class="{_verdict_class(a["verdict"])}">{_esc(a["verdict"])}</td>'
                     f"<td>{_esc(a['explanation'])}</td></tr>"

@@ -60,3 +60,14 @@ def test_crop_keeps_the_stretch_with_every_axle_inside():
     assert part.time[0] == 0.0
     with pytest.raises(ValueError, match="no part of the pass"):
         crop(loads, 100.0, 101.0)
+
+
+def test_window_crops_and_ramps_the_ends():
+    from roadvib.loads import window
+
+    loads = MovingLoads.constant(50e3, 10.0, 12.0, 100.0, start_position=-60.0)
+    part = window(loads, -20.0, 20.0, ramp_length=10.0)
+    assert part.position.min() >= -20.0 and part.position.max() <= 20.0
+    assert part.force[0, 0] == 0.0 and part.force[0, -1] == 0.0  # ramped in and out
+    mid = np.abs(part.position[0]) < 9.9
+    np.testing.assert_allclose(part.force[0, mid], 50e3)  # full load between the ramps

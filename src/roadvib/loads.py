@@ -12,13 +12,19 @@ finite model sends a spurious pulse to every receiver; ramping it in removes the
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from roadvib import _checks
 
-__all__ = ["MovingLoads", "crop", "hann_taper"]
+logger = logging.getLogger(__name__)
+
+#: Share of the peak dynamic force outside a window above which :func:`window` warns [-].
+WINDOW_LOSS_WARNING = 0.1
+
+__all__ = ["MovingLoads", "crop", "hann_taper", "window"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,3 +256,47 @@ def crop(loads: MovingLoads, x_start: float, x_end: float) -> MovingLoads:
         position=loads.position[:, window],
         force=loads.force[:, window],
     )
+
+
+def window(
+    loads: MovingLoads, x_start: float, x_end: float, ramp_length: float | None = None
+) -> MovingLoads:
+    """The stretch of a pass to propagate: cropped to [x_start, x_end], ends Hann-ramped.
+
+    A computed pass carries long flat lead-in and lead-out stretches (the vehicle's free
+    vibration must settle); propagating them costs time and adds little, since the load is
+    far from the receivers there. This keeps the part with every axle inside
+    [x_start, x_end] (:func:`crop`) and ramps the loads in and out over ``ramp_length`` at
+    each end (:func:`hann_taper`), so they appear and vanish smoothly far away.
+
+    Parameters
+    ----------
+    loads : MovingLoads
+        The pass.
+    x_start, x_end : float
+        Stretch of road to keep [m].
+    ramp_length : float, optional
+        Distance travelled during each ramp [m]; default a quarter of the stretch.
+
+    Warns (log)
+    -----------
+    When more than 10 % of the peak dynamic force falls outside the stretch.
+    """
+    cropped = crop(loads, x_start, x_end)
+    inside = np.all((loads.position >= x_start) & (loads.position <= x_end), axis=0)
+    dynamic = np.abs(loads.dynamic_force)
+    lost = float(np.max(dynamic[:, ~inside], initial=0.0))
+    peak = float(dynamic.max(initial=0.0))
+    if lost > WINDOW_LOSS_WARNING * peak:
+        logger.warning(
+            "%.0f %% of the peak dynamic axle load lies outside the propagated stretch "
+            "[%g, %g] m: widen it",
+            100 * lost / peak,
+            x_start,
+            x_end,
+        )
+    if ramp_length is None:
+        ramp_length = 0.25 * (x_end - x_start)
+    ramp_length = _checks.positive("ramp_length", ramp_length, "m")
+    duration = cropped.time[-1] - cropped.time[0]
+    return hann_taper(cropped, min(ramp_length / loads.speed, 0.5 * duration))

@@ -31,7 +31,7 @@ import numpy as np
 
 from roadvib import __version__, metrics, standards
 from roadvib.ground import GroundMotion
-from roadvib.loads import MovingLoads, crop, hann_taper
+from roadvib.loads import MovingLoads, window
 
 __all__ = [
     "RESULTS_SCHEMA",
@@ -49,8 +49,6 @@ logger = logging.getLogger(__name__)
 RESULTS_SCHEMA = "roadvib-results/1"
 #: Lateral distances of the PPV-against-distance line [m].
 DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
-#: Share of dynamic force outside the modelled stretch above which a run warns [-].
-CROP_WARNING = 0.1
 #: Band in which the paper compares the humps (building floors resonate there) [Hz].
 BUILDING_BAND = (5.0, 30.0)
 
@@ -181,31 +179,18 @@ def assess(values: dict, k: int, assessment: dict) -> list:
 
 
 def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: dict):
-    """The stretch of the pass that is propagated, with Hann-ramped ends.
+    """The stretch of the pass that is propagated (:func:`roadvib.loads.window`).
 
     The loaded path runs ``approach_length`` beyond the receivers on each side (scenario
     ``analysis``); the outer half of it at each end is a Hann ramp, so the loads appear and
     vanish smoothly far from the receivers (paper §2.3). A user ramp
-    (``taper_ramp_time``) replaces the automatic one.
+    (``taper_ramp_time`` [s]) replaces the automatic one.
     """
     approach = analysis["approach_length"]
     x_lo = float(receivers[:, 0].min()) - approach
     x_hi = float(receivers[:, 0].max()) + approach
-    cropped = crop(loads, x_lo, x_hi)
-    inside = np.all((loads.position >= x_lo) & (loads.position <= x_hi), axis=0)
-    dynamic = np.abs(loads.dynamic_force)
-    lost = float(np.max(dynamic[:, ~inside], initial=0.0))
-    if lost > CROP_WARNING * float(dynamic.max(initial=0.0)):
-        logger.warning(
-            "%.0f %% of the peak dynamic axle load lies outside the modelled stretch "
-            "[%g, %g] m: raise analysis.approach_length",
-            100 * lost / dynamic.max(),
-            x_lo,
-            x_hi,
-        )
-    ramp = analysis["taper_ramp_time"] or 0.5 * approach / loads.speed
-    ramp = min(ramp, 0.5 * (cropped.time[-1] - cropped.time[0]))
-    return hann_taper(cropped, ramp)
+    ramp = analysis["taper_ramp_time"] * loads.speed or 0.5 * approach
+    return window(loads, x_lo, x_hi, ramp)
 
 
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:

@@ -39,14 +39,13 @@ def _pyplot():
 
 
 def _cases(doc):
+    """(array key, short label, case) for every case of the document."""
+    from roadvib.runner import case_labels
+
+    labels = iter(case_labels(doc))
     for s, sc in enumerate(doc["scenarios"]):
         for c, case in enumerate(sc["cases"]):
-            label = case["road"] if case["road"] != "road" else sc["title"]
-            if len(doc["scenarios"]) > 1 and case["road"] != "road":
-                label = f"{sc['title']} · {case['road']}"
-            if len({(k["vehicle"], k["speed_m_s"]) for k in sc["cases"]}) > 1:
-                label += f" · {case['vehicle']} {case['speed_m_s']:g} m/s"
-            yield f"s{s}_c{c}", label, case
+            yield f"s{s}_c{c}", next(labels), case
 
 
 def _figure_road(plt, doc, arrays):

@@ -427,18 +427,29 @@ def _case_rows(doc):
             yield sc, case
 
 
-def _case_label(sc, case) -> str:
-    parts = (sc["title"], case["road"], f"{case['vehicle']} {case['speed_m_s']:g} m/s")
-    return " · ".join(p for p in parts if p and p != "road")
+def case_labels(doc) -> list[str]:
+    """Short labels of the cases of a results document, in order: only what tells them
+    apart (scenario title, road variant, vehicle, speed)."""
+    rows = list(_case_rows(doc))
+    keys = [
+        (sc["title"], case["road"], case["vehicle"], f"{case['speed_m_s']:g} m/s")
+        for sc, case in rows
+    ]
+    varying = [len({k[i] for k in keys}) > 1 for i in range(4)]
+    labels = []
+    for key in keys:
+        parts = [part for part, vary in zip(key, varying, strict=True) if vary]
+        labels.append(" · ".join(parts) if parts else key[0])
+    return labels
 
 
 def generation_table(doc) -> str:
     """Static and peak dynamic axle loads per case [kN]."""
     rows = [("case", "static axle loads [kN]", "peak dynamic axle loads [kN]")]
-    for sc, case in _case_rows(doc):
+    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
         rows.append(
             (
-                _case_label(sc, case),
+                label,
                 " / ".join(f"{v / 1e3:.1f}" for v in case["static_axle_load_n"]),
                 " / ".join(f"{v / 1e3:.1f}" for v in case["peak_dynamic_axle_load_n"]),
             )
@@ -450,8 +461,7 @@ def band_table(doc) -> str:
     """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per band, a column per case and
     receiver."""
     columns = []
-    for sc, case in _case_rows(doc):
-        label = case["road"] if case["road"] != "road" else sc["title"]
+    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
         for rec in case["receivers"]:
             columns.append((f"{label} {rec['name']}", rec))
     if not columns:
@@ -468,12 +478,7 @@ def band_table(doc) -> str:
 def summary_table(doc) -> str:
     """PPV, dominant frequency and verdicts per case and receiver, as plain text."""
     rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment")]
-    for sc, case in _case_rows(doc):
-        label = " · ".join(
-            p
-            for p in (sc["title"], case["road"], f"{case['vehicle']} {case['speed_m_s']:g} m/s")
-            if p and p != "road"
-        )
+    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
         for rec in case["receivers"]:
             verdicts = "; ".join(
                 f"{a['standard']}: {a['verdict']} ({a['ratio']:.2f})" for a in rec["assessments"]
@@ -504,8 +509,7 @@ def comparison_table(doc) -> str:
     ]
     rows = [tuple(header)]
     reference = cases[0][1]["receivers"]
-    for sc, case in cases:
-        label = case["road"] if len(doc["scenarios"]) == 1 else f"{sc['title']} · {case['road']}"
+    for label, (_, case) in zip(case_labels(doc), cases, strict=True):
         ppvs = [f"{r['ppv_mm_s']:.3f}" for r in case["receivers"]]
         diffs = []
         for r, ref in zip(case["receivers"], reference, strict=False):

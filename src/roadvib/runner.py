@@ -76,15 +76,43 @@ class CaseResult:
         return " · ".join(p for p in parts if p and p != "road")
 
 
+def _showing_progress(quiet: bool) -> bool:
+    return not quiet and sys.stderr.isatty()
+
+
 def _progress(iterable, total: int, description: str, quiet: bool):
-    """A tqdm bar on a terminal, nothing otherwise."""
-    if quiet or not sys.stderr.isatty():
+    """A tqdm bar over cases on a terminal, nothing otherwise."""
+    if not _showing_progress(quiet):
         return iterable
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        return iterable
+    from tqdm import tqdm
+
     return tqdm(iterable, total=total, desc=description, unit="case", file=sys.stderr)
+
+
+class _PropagationBar:
+    """A tqdm bar over the Green's-function blocks of one case (``progress(done, total)``)."""
+
+    def __init__(self, label: str, quiet: bool):
+        self.label = label
+        self.enabled = _showing_progress(quiet)
+        self.bar = None
+
+    def __call__(self, done: int, total: int):
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(
+                total=total,
+                desc=f"  propagation {self.label}",
+                leave=False,
+                unit="block",
+                file=sys.stderr,
+            )
+        self.bar.update(done - self.bar.n)
+        if done == total:
+            self.bar.close()
 
 
 #: Zero padding for band analysis: a transient's spectrum is sampled finely enough for the

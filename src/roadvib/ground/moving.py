@@ -39,6 +39,7 @@ force, so a downward load gives negative displacement (settlement).
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 
@@ -75,6 +76,22 @@ def _distance_grid(d_min, d_max, shortest_wavelength):
     return np.asarray(pts)
 
 
+#: Frequency blocks of the Green's-function evaluation (progress reporting granularity).
+GREEN_BLOCKS = 20
+
+
+def _green_in_blocks(propagator, distances, frequencies, progress):
+    """green_zz on distances × frequencies, in frequency blocks so progress can be shown."""
+    if progress is None:
+        return propagator.green_zz(distances[:, None], frequencies[None, :])
+    edges = np.linspace(0, frequencies.size, min(GREEN_BLOCKS, frequencies.size) + 1).astype(int)
+    out = np.empty((distances.size, frequencies.size), dtype=complex)
+    for i, (a, b) in enumerate(itertools.pairwise(edges)):
+        out[:, a:b] = propagator.green_zz(distances[:, None], frequencies[None, a:b])
+        progress(i + 1, edges.size - 1)
+    return out
+
+
 def moving_load_response(
     propagator,
     loads,
@@ -87,6 +104,7 @@ def moving_load_response(
     taper_time: float | None = None,
     exact_distances: bool = False,
     points_per_group: int = 256,
+    progress=None,
 ) -> GroundMotion:
     """Vertical ground motion at receivers caused by moving axle loads.
 
@@ -115,6 +133,9 @@ def moving_load_response(
         interpolating from a distance grid.
     points_per_group : int
         Path points transformed at once (memory: points_per_group × n_fft floats).
+    progress : callable, optional
+        Called as ``progress(done, total)`` while the Green's functions are evaluated
+        (frequency blocks; the expensive part), e.g. to drive a progress bar.
 
     Returns
     -------
@@ -248,13 +269,13 @@ def moving_load_response(
     uniq, inverse = np.unique(np.round(dist, 9), return_inverse=True)
     inverse = inverse.reshape(dist.shape)
     if exact_distances or c_slow is None:
-        green = propagator.green_zz(uniq[:, None], f_keep[None, :])
+        green = _green_in_blocks(propagator, uniq, f_keep, progress)
     else:
         grid = _distance_grid(float(uniq[0]), float(uniq[-1]), c_slow / f_max)
         if grid.size >= uniq.size:
-            green = propagator.green_zz(uniq[:, None], f_keep[None, :])
+            green = _green_in_blocks(propagator, uniq, f_keep, progress)
         else:
-            g_grid = propagator.green_zz(grid[:, None], f_keep[None, :])
+            g_grid = _green_in_blocks(propagator, grid, f_keep, progress)
             green = CubicSpline(grid, g_grid, axis=0)(uniq)
     green = green * roll[None, :]
     log.debug(

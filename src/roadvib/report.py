@@ -85,12 +85,17 @@ def _receiver_names(doc):
     return [r["name"] for r in doc["scenarios"][0]["cases"][0]["receivers"]]
 
 
-def _figure_velocity(plt, doc, arrays):
+def _receiver_axes(plt, doc):
+    """One stacked panel per receiver, sharing the x axis."""
     names = _receiver_names(doc)
     fig, axes = plt.subplots(
         len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False
     )
-    axes = axes[:, 0]
+    return names, fig, axes[:, 0]
+
+
+def _figure_velocity(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
     for key, label, _ in _cases(doc):
         t = arrays[f"{key}_time"]
         v = arrays[f"{key}_velocity"]
@@ -103,11 +108,7 @@ def _figure_velocity(plt, doc, arrays):
 
 
 def _figure_spectra(plt, doc, arrays):
-    names = _receiver_names(doc)
-    fig, axes = plt.subplots(
-        len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False
-    )
-    axes = axes[:, 0]
+    names, fig, axes = _receiver_axes(plt, doc)
     for key, label, _ in _cases(doc):
         t = arrays[f"{key}_time"]
         v = arrays[f"{key}_velocity"]
@@ -126,11 +127,7 @@ def _figure_spectra(plt, doc, arrays):
 
 
 def _figure_bands(plt, doc, arrays):
-    names = _receiver_names(doc)
-    fig, axes = plt.subplots(
-        len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False
-    )
-    axes = axes[:, 0]
+    names, fig, axes = _receiver_axes(plt, doc)
     for _, label, case in _cases(doc):
         for k, ax in enumerate(axes):
             rec = case["receivers"][k]

@@ -710,14 +710,8 @@ class HalfCar(RigidBodyVehicle):
         body_front, body_rear = 3500.0 - 350.0, 5750.0 - 650.0  # sprung share per axle [kg]
         body = body_front + body_rear
         wheelbase = 5.9
-        omega = 2 * np.pi * 1.2
-
-        def suspension(mass):
-            k = mass * omega**2
-            return k, 2 * 0.20 * math.sqrt(k * mass)
-
-        kf, cf = suspension(body_front)
-        kr, cr = suspension(body_rear)
+        kf, cf = _tuned_suspension(body_front, 1.2, 0.20)
+        kr, cr = _tuned_suspension(body_rear, 1.2, 0.20)
         return cls(
             body,
             body * 2.5**2,
@@ -740,13 +734,8 @@ class HalfCar(RigidBodyVehicle):
         wheelbase = 2.6
         front_share, rear_share = 0.58 * 650.0 - 35.0, 0.42 * 650.0 - 30.0
         body = front_share + rear_share
-
-        def suspension(mass, f):
-            k = mass * (2 * np.pi * f) ** 2
-            return k, 2 * 0.30 * math.sqrt(k * mass)
-
-        kf, cf = suspension(front_share, 1.3)
-        kr, cr = suspension(rear_share, 1.5)
+        kf, cf = _tuned_suspension(front_share, 1.3, 0.30)
+        kr, cr = _tuned_suspension(rear_share, 1.5, 0.30)
         return cls(
             body,
             body * 1.2**2,
@@ -756,6 +745,13 @@ class HalfCar(RigidBodyVehicle):
             Axle(0.0, 30.0, kr, cr, 200e3, 0.04),
             name="passenger car (assumed values)",
         )
+
+
+def _tuned_suspension(mass: float, frequency: float, damping_ratio: float):
+    """Spring [N/m] and dashpot [N s/m] giving a sprung ``mass`` [kg] the body-bounce
+    ``frequency`` [Hz] and ``damping_ratio`` [-] (on a rigid tyre)."""
+    stiffness = mass * (2 * np.pi * frequency) ** 2
+    return stiffness, 2 * damping_ratio * math.sqrt(stiffness * mass)
 
 
 def _at(axle: Axle, position: float) -> Axle:

@@ -66,6 +66,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="rebuild report.html from the results saved in DIR")
     p.add_argument("directory", type=Path)
+
+    _add_sweep_parser(sub)
     return parser
 
 
@@ -129,6 +131,61 @@ def _cmd_report(args) -> int:
     return EXIT_OK
 
 
+def _add_sweep_parser(sub) -> None:
+    p = sub.add_parser(
+        "sweep", help="run a parameter study on Dask; cases.csv and report.html in DIR"
+    )
+    p.add_argument("file", type=Path, metavar="SWEEP.toml")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="existing Dask scheduler, e.g. tcp://host:8786"
+    )
+    where.add_argument(
+        "--workers", type=int, metavar="N", help="local cluster workers (default: one per core)"
+    )
+    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+
+
+def _cmd_sweep(args) -> int:
+    from roadvib import sweep
+
+    if args.workers is not None and args.workers < 1:
+        print(f"roadvib: --workers must be >= 1, got {args.workers}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        study = sweep.load(args.file)
+        summary = sweep.run_sweep(
+            study,
+            args.output,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            serial=args.serial,
+            quiet=args.quiet,
+        )
+    except sweep.SweepError as exc:
+        print(f"roadvib: invalid sweep: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(
+            f"roadvib: interrupted; finished cases are kept in {args.output / 'cases'}: "
+            "run the same command again to resume",
+            file=sys.stderr,
+        )
+        return EXIT_FAILURE
+    if not args.quiet:
+        print(
+            f"{summary.n_cases} cases: {summary.computed} run ({summary.executor}), "
+            f"{summary.cached} finished before, {summary.failed} failed; "
+            f"{summary.elapsed_s:.1f} s"
+        )
+        print(f"table: {args.output / 'cases.csv'}\nreport: {args.output / 'report.html'}")
+    if summary.failed:
+        print(f"roadvib: {summary.failed} case(s) failed; see the error column", file=sys.stderr)
+        return EXIT_FAILURE
+    return EXIT_OK
+
+
 def _load(path: Path):
     from roadvib import scenario
 
@@ -141,6 +198,7 @@ COMMANDS = {
     "run": _cmd_run,
     "compare": _cmd_compare,
     "report": _cmd_report,
+    "sweep": _cmd_sweep,
 }
 
 

@@ -1,0 +1,350 @@
+"""The sensitivity and uncertainty report of a parameter study (``DIR/report.html``).
+
+One self-contained HTML file like :mod:`roadvib.report`: figures inline as base64 PNG, no
+scripts, no network. Drawn from the tidy table of :func:`roadvib.sweep.case_rows`:
+
+- PPV against each parameter (one panel per parameter, one colour per receiver series);
+- over Monte Carlo samples, the 5th/50th/95th percentiles of PPV at each grid point and of the
+  1/3-octave band levels;
+- for a one-at-a-time design, a tornado chart: the PPV change from the baseline when each
+  parameter (group) takes its first and its last level, sorted by swing.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+
+import numpy as np
+
+from roadvib import __version__
+from roadvib.report import _CSS, _pyplot
+
+__all__ = ["PERCENTILES", "percentile_table", "render", "tornado_table"]
+
+#: Percentiles of the uncertainty bands [%].
+PERCENTILES = (5.0, 50.0, 95.0)
+
+
+def _esc(value) -> str:
+    return html.escape(str(value))
+
+
+def _series(rows) -> list[tuple]:
+    keys = []
+    for r in rows:
+        if r.get("status") == "ok":
+            key = (r["road"], r["vehicle"], r["speed_m_s"], r["receiver"])
+            if key not in keys:
+                keys.append(key)
+    return keys
+
+
+def _series_label(key, keys) -> str:
+    parts = [key[3]]
+    if len({k[0] for k in keys}) > 1:
+        parts.append(key[0])
+    if len({(k[1], k[2]) for k in keys}) > 1:
+        parts.append(f"{key[1]} {key[2]:g} m/s")
+    return " · ".join(parts)
+
+
+def _ok(rows, key):
+    return [
+        r
+        for r in rows
+        if r.get("status") == "ok"
+        and (r["road"], r["vehicle"], r["speed_m_s"], r["receiver"]) == key
+    ]
+
+
+def _png(plt, fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.tight_layout()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def _numeric(values) -> bool:
+    return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+
+
+def _figure_ppv_parameters(plt, sweep, rows, keys):
+    params = sweep.parameters[:9]
+    ncol = min(3, len(params))
+    nrow = -(-len(params) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.2 * nrow), squeeze=False)
+    oat = sweep.design["type"] == "one_at_a_time"
+    for ax, p in zip(axes.flat, params, strict=False):
+        for key in keys:
+            subset = [r for r in _ok(rows, key) if not oat or r["varied"] in ("", p.group)]
+            xs = [r[p.path] for r in subset]
+            ys = [r["ppv_mm_s"] for r in subset]
+            if not _numeric(xs):
+                labels = list(dict.fromkeys(xs))
+                ax.set_xticks(range(len(labels)), labels, rotation=60, ha="right", fontsize=7)
+                xs = [labels.index(x) for x in xs]
+            ax.plot(xs, ys, "o", ms=3.5, alpha=0.7, label=_series_label(key, keys))
+        ax.set_xlabel(p.name)
+        ax.set_ylabel("PPV [mm/s]")
+        ax.grid(True, alpha=0.3)
+    for ax in list(axes.flat)[len(params) :]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle("PPV against each parameter", fontsize=11)
+    return _png(plt, fig)
+
+
+def _grid_labels(sweep) -> dict:
+    """Grid point -> label from its listed/ranged levels."""
+    labels = {}
+    levelled = [p for p in sweep.parameters if not p.sampled]
+    for c in sweep.cases:
+        if c.grid_point not in labels:
+            text = ", ".join(f"{p.name}={_short(c.values[p.path])}" for p in levelled)
+            labels[c.grid_point] = text or "all samples"
+    return labels
+
+
+def _short(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def percentile_table(sweep, rows) -> list[tuple]:
+    """Rows (grid point label, series label, n, p5, p50, p95) of PPV [mm/s] over samples."""
+    keys = _series(rows)
+    labels = _grid_labels(sweep)
+    out = []
+    for g, label in labels.items():
+        for key in keys:
+            ppv = [r["ppv_mm_s"] for r in _ok(rows, key) if r["grid_point"] == g]
+            if ppv:
+                p = np.percentile(ppv, PERCENTILES)
+                out.append((label, _series_label(key, keys), len(ppv), *map(float, p)))
+    return out
+
+
+def _figure_percentiles(plt, sweep, rows, keys):
+    labels = _grid_labels(sweep)
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 7))
+    width = 0.8 / max(len(keys), 1)
+    for j, key in enumerate(keys):
+        series = _ok(rows, key)
+        xs, p5, p50, p95 = [], [], [], []
+        for g in labels:
+            ppv = [r["ppv_mm_s"] for r in series if r["grid_point"] == g]
+            if ppv:
+                lo, mid, hi = np.percentile(ppv, PERCENTILES)
+                xs.append(list(labels).index(g) + (j - (len(keys) - 1) / 2) * width)
+                p5.append(lo)
+                p50.append(mid)
+                p95.append(hi)
+        p50 = np.array(p50)
+        ax0.errorbar(
+            xs,
+            p50,
+            yerr=[p50 - np.array(p5), np.array(p95) - p50],
+            fmt="o",
+            capsize=3,
+            label=_series_label(key, keys),
+        )
+        bands = sorted({k for r in series for k in r if k.startswith("band_")}, key=_band_hz)
+        if bands:
+            f = np.array([_band_hz(b) for b in bands])
+            levels = np.array([[r[b] for b in bands] for r in series])
+            lo, mid, hi = np.percentile(levels, PERCENTILES, axis=0)
+            (line,) = ax1.semilogx(f, mid, marker="o", ms=3, label=_series_label(key, keys))
+            ax1.fill_between(f, lo, hi, color=line.get_color(), alpha=0.2)
+    ax0.set_xticks(range(len(labels)), list(labels.values()), rotation=20, ha="right", fontsize=7)
+    ax0.set_ylabel("PPV [mm/s]: median, 5–95 %")
+    ax0.legend(fontsize=7)
+    ax1.set_xlabel("1/3-octave band nominal frequency [Hz]")
+    ax1.set_ylabel("L_v [dB re 1e-9 m/s]: median, 5–95 %")
+    ax1.legend(fontsize=7)
+    for ax in (ax0, ax1):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(f"Percentile bands over {sweep.n_samples} samples", fontsize=11)
+    return _png(plt, fig)
+
+
+def _band_hz(column: str) -> float:
+    return float(column[len("band_") : -len("hz_db")])
+
+
+def tornado_table(sweep, rows) -> list[tuple]:
+    """One-at-a-time sensitivities: (series label, group, first level, last level, baseline
+    PPV, PPV at first level, PPV at last level) [mm/s], largest swing first per series."""
+    keys = _series(rows)
+    lead = {}
+    for p in sweep.parameters:
+        lead.setdefault(p.group, p.path)
+    out = []
+    for key in keys:
+        series = _ok(rows, key)
+        base = [r["ppv_mm_s"] for r in series if r["varied"] == ""]
+        if not base:
+            continue
+        entries = []
+        for group in dict.fromkeys(r["varied"] for r in series if r["varied"]):
+            members = [r for r in series if r["varied"] == group]
+            members.sort(key=lambda r: r["case"])
+            first, last = members[0], members[-1]
+            entries.append(
+                (
+                    _series_label(key, keys),
+                    group,
+                    _short(first[lead[group]]),
+                    _short(last[lead[group]]),
+                    base[0],
+                    first["ppv_mm_s"],
+                    last["ppv_mm_s"],
+                )
+            )
+        entries.sort(key=lambda e: -abs(e[6] - e[5]))
+        out += entries
+    return out
+
+
+def _figure_tornado(plt, sweep, rows, keys):
+    table = tornado_table(sweep, rows)
+    shown = keys[:3]
+    fig, axes = plt.subplots(
+        len(shown),
+        1,
+        figsize=(8, 0.5 + 0.45 * len(sweep.parameters) * len(shown) + 1.2),
+        squeeze=False,
+    )
+    names = {p.group: p.name for p in sweep.parameters}
+    for ax, key in zip(axes[:, 0], shown, strict=True):
+        label = _series_label(key, keys)
+        entries = [e for e in table if e[0] == label][::-1]
+        if not entries:
+            continue
+        base = entries[0][4]
+        y = np.arange(len(entries))
+        low = np.array([e[5] - base for e in entries])
+        high = np.array([e[6] - base for e in entries])
+        ax.barh(y, low, left=base, color="#4c72b0", label="first level")
+        ax.barh(y, high, left=base, color="#dd8452", alpha=0.8, label="last level")
+        ax.axvline(base, color="k", lw=1)
+        ax.set_yticks(y, [f"{names.get(e[1], e[1])}: {e[2]} … {e[3]}" for e in entries], fontsize=8)
+        ax.set_xlabel(f"PPV at {label} [mm/s] (baseline {base:.3g})")
+        ax.grid(True, axis="x", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("One-at-a-time sensitivities (tornado)", fontsize=11)
+    return _png(plt, fig)
+
+
+def _table(header, rows, numeric=()) -> str:
+    out = ["<table><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in header) + "</tr>"]
+    for row in rows:
+        cells = []
+        for i, v in enumerate(row):
+            text = f"{v:.4g}" if isinstance(v, float) else v
+            cls = ' class="num"' if i in numeric else ""
+            cells.append(f"<td{cls}>{_esc(text)}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    return "\n".join(out) + "</table>"
+
+
+def _describe(p) -> str:
+    if p.sampled:
+        d = p.distribution
+        return ", ".join(f"{k}={_short(v)}" for k, v in d.items() if v is not None)
+    levels = [_short(v) for v in p.levels]
+    if len(levels) > 8:
+        levels = [*levels[:3], "…", *levels[-3:]]
+    return f"{len(p.levels)} levels: " + ", ".join(levels)
+
+
+def render(sweep, rows) -> str:
+    """The report as HTML text."""
+    plt = _pyplot()
+    keys = _series(rows)
+    statuses = {}
+    for r in rows:
+        statuses.setdefault(r["case"], r["status"])
+    n_ok = sum(1 for s in statuses.values() if s == "ok")
+    figures = []
+    if keys:
+        figures.append(
+            ("PPV against each parameter", _figure_ppv_parameters(plt, sweep, rows, keys))
+        )
+        if sweep.n_samples > 1:
+            figures.append(("Percentile bands", _figure_percentiles(plt, sweep, rows, keys)))
+        if sweep.design["type"] == "one_at_a_time":
+            figures.append(("Tornado chart", _figure_tornado(plt, sweep, rows, keys)))
+    design = sweep.design
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>{_esc(sweep.title)}</title><style>{_CSS}</style></head><body>",
+        f"<h1>{_esc(sweep.title)}</h1>",
+        f"<p class='note'>roadvib {_esc(__version__)} parameter study: {len(sweep.cases)} cases, "
+        f"{n_ok} finished, {len(sweep.cases) - n_ok} failed; design {_esc(design['type'])}"
+        + (
+            f", {design['samples']} samples by {_esc(design['sampling'])} (seed {design['seed']})"
+            if design.get("samples")
+            else ""
+        )
+        + ". Table: cases.csv.</p>",
+        "<h2>Parameters</h2>",
+        _table(
+            ("key path", "label", "group", "base value", "levels or distribution"),
+            [
+                (p.path, p.name, p.group, _short(sweep.base_values.get(p.path)), _describe(p))
+                for p in sweep.parameters
+            ],
+        ),
+    ]
+    if sweep.n_samples > 1 and keys:
+        parts += [
+            "<h2>PPV percentiles over the samples [mm/s]</h2>",
+            _table(
+                ("grid point", "receiver", "samples", "5 %", "50 %", "95 %"),
+                percentile_table(sweep, rows),
+                numeric=(2, 3, 4, 5),
+            ),
+        ]
+    if design["type"] == "one_at_a_time" and keys:
+        parts += [
+            "<h2>One-at-a-time sensitivities [mm/s]</h2>",
+            _table(
+                (
+                    "receiver",
+                    "varied",
+                    "first level",
+                    "last level",
+                    "baseline PPV",
+                    "PPV first",
+                    "PPV last",
+                ),
+                tornado_table(sweep, rows),
+                numeric=(4, 5, 6),
+            ),
+        ]
+    for title, png in figures:
+        data = base64.b64encode(png).decode("ascii")
+        parts.append(
+            f"<h2>{_esc(title)}</h2><figure><img alt='{_esc(title)}' "
+            f"src='data:image/png;base64,{data}'></figure>"
+        )
+    failed = [r for r in rows if r["status"] != "ok"]
+    if failed:
+        parts += [
+            "<h2>Failed cases</h2>",
+            _table(
+                ("case", "parameters", "error"),
+                [
+                    (
+                        r["case"],
+                        ", ".join(f"{p.path}={_short(r.get(p.path))}" for p in sweep.parameters),
+                        r.get("error") or r["status"],
+                    )
+                    for r in failed
+                ],
+            ),
+        ]
+    parts.append("</body></html>")
+    return "\n".join(parts)

@@ -639,10 +639,13 @@ def from_dict(data: Mapping, source: Path | None = None) -> Sweep:
     groups = _groups(params, errors)
     design = resolved["design"]
     sampled = [p for p in params if p.sampled]
-    if sampled:
+    if design["type"] == "one_at_a_time":
+        if design.get("samples") is not None:
+            errors.append("design.samples: a one-at-a-time design draws no samples")
+    elif sampled:
         if design.get("seed") is None:
             errors.append("design.seed: missing (required with sampled parameters)")
-        if design.get("samples") is None and design["type"] == "factorial":
+        if design.get("samples") is None:
             errors.append("design.samples: missing (required with sampled parameters)")
     elif design.get("samples") is not None:
         errors.append("design.samples: given, but no parameter has a distribution")
@@ -949,6 +952,11 @@ def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> st
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = own_client = None
+    # the scheduler and nannies log every start and stop at INFO: keep them to warnings
+    quiet_loggers = [logging.getLogger(n) for n in ("distributed", "tornado")]
+    levels = [lg.level for lg in quiet_loggers]
+    for lg in quiet_loggers:
+        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
     try:
         if client is not None:
             executor = f"client {client.scheduler.address}"
@@ -958,7 +966,7 @@ def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> st
         else:
             n = workers or os.cpu_count() or 1
             cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
             client = own_client = Client(cluster)
             executor = f"local cluster ({n} workers)"
@@ -989,6 +997,8 @@ def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> st
             own_client.close()
         if cluster is not None:
             cluster.close()
+        for lg, level in zip(quiet_loggers, levels, strict=True):
+            lg.setLevel(level)
     return executor
 
 
@@ -1015,8 +1025,8 @@ def _slug(text: str) -> str:
 
 
 def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
-    """The tidy table: one row per case × road variant × vehicle and speed × receiver (one
-    row for a failed or missing case), with the parameter values, metrics, 1/3-octave band
+    """The tidy table: one row per case × run (road variant × vehicle × speed, numbered
+    ``run`` within the case) × receiver (one row for a failed or missing case), with the parameter values, metrics, 1/3-octave band
     levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and verdicts ``<standard>_verdict``/``_ratio``.
     """
     rows = []
@@ -1039,10 +1049,11 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
             "elapsed_s": record.get("elapsed_s"),
             "warnings": " | ".join(record.get("warnings", [])),
         }
-        for sc_case in record["document"]["scenarios"][0]["cases"]:
+        for run, sc_case in enumerate(record["document"]["scenarios"][0]["cases"]):
             for rec in sc_case["receivers"]:
                 row = {
                     **head,
+                    "run": run,
                     "road": sc_case["road"],
                     "vehicle": sc_case["vehicle"],
                     "speed_m_s": sc_case["speed_m_s"],

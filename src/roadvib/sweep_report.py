@@ -31,32 +31,29 @@ def _esc(value) -> str:
     return html.escape(str(value))
 
 
+def _key(row) -> tuple:
+    return (row["run"], row["receiver"])
+
+
 def _series(rows) -> list[tuple]:
+    """Series of a study: (run within a case, receiver), in order of appearance."""
     keys = []
     for r in rows:
-        if r.get("status") == "ok":
-            key = (r["road"], r["vehicle"], r["speed_m_s"], r["receiver"])
-            if key not in keys:
-                keys.append(key)
+        if r.get("status") == "ok" and _key(r) not in keys:
+            keys.append(_key(r))
     return keys
 
 
-def _series_label(key, keys) -> str:
-    parts = [key[3]]
-    if len({k[0] for k in keys}) > 1:
-        parts.append(key[0])
-    if len({(k[1], k[2]) for k in keys}) > 1:
-        parts.append(f"{key[1]} {key[2]:g} m/s")
+def _series_label(key, keys, rows=None) -> str:
+    parts = [str(key[1])]
+    if len({k[0] for k in keys}) > 1 and rows:
+        first = next(r for r in rows if r.get("status") == "ok" and _key(r) == key)
+        parts.append(" ".join(p for p in (first["road"], first["vehicle"]) if p != "road"))
     return " · ".join(parts)
 
 
 def _ok(rows, key):
-    return [
-        r
-        for r in rows
-        if r.get("status") == "ok"
-        and (r["road"], r["vehicle"], r["speed_m_s"], r["receiver"]) == key
-    ]
+    return [r for r in rows if r.get("status") == "ok" and _key(r) == key]
 
 
 def _png(plt, fig) -> bytes:
@@ -86,7 +83,8 @@ def _figure_ppv_parameters(plt, sweep, rows, keys):
                 labels = list(dict.fromkeys(xs))
                 ax.set_xticks(range(len(labels)), labels, rotation=60, ha="right", fontsize=7)
                 xs = [labels.index(x) for x in xs]
-            ax.plot(xs, ys, "o", ms=3.5, alpha=0.7, label=_series_label(key, keys))
+            ax.plot(xs, ys, "o", ms=3.5, alpha=0.7, label=_series_label(key, keys, rows))
+        _log_if_wide(ax, p, subset_all=[r for r in rows if r.get("status") == "ok"])
         ax.set_xlabel(p.name)
         ax.set_ylabel("PPV [mm/s]")
         ax.grid(True, alpha=0.3)
@@ -95,6 +93,16 @@ def _figure_ppv_parameters(plt, sweep, rows, keys):
     axes.flat[0].legend(fontsize=7)
     fig.suptitle("PPV against each parameter", fontsize=11)
     return _png(plt, fig)
+
+
+def _log_if_wide(ax, p, subset_all) -> None:
+    """Log axes where the values span more than 1.5 decades (soils from peat to chalk)."""
+    ppv = [r["ppv_mm_s"] for r in subset_all]
+    if ppv and min(ppv) > 0 and max(ppv) / min(ppv) > 30:
+        ax.set_yscale("log")
+    xs = [r[p.path] for r in subset_all]
+    if _numeric(xs) and xs and min(xs) > 0 and max(xs) / min(xs) > 30:
+        ax.set_xscale("log")
 
 
 def _grid_labels(sweep) -> dict:
@@ -122,7 +130,7 @@ def percentile_table(sweep, rows) -> list[tuple]:
             ppv = [r["ppv_mm_s"] for r in _ok(rows, key) if r["grid_point"] == g]
             if ppv:
                 p = np.percentile(ppv, PERCENTILES)
-                out.append((label, _series_label(key, keys), len(ppv), *map(float, p)))
+                out.append((label, _series_label(key, keys, rows), len(ppv), *map(float, p)))
     return out
 
 
@@ -148,14 +156,14 @@ def _figure_percentiles(plt, sweep, rows, keys):
             yerr=[p50 - np.array(p5), np.array(p95) - p50],
             fmt="o",
             capsize=3,
-            label=_series_label(key, keys),
+            label=_series_label(key, keys, rows),
         )
         bands = sorted({k for r in series for k in r if k.startswith("band_")}, key=_band_hz)
         if bands:
             f = np.array([_band_hz(b) for b in bands])
             levels = np.array([[r[b] for b in bands] for r in series])
             lo, mid, hi = np.percentile(levels, PERCENTILES, axis=0)
-            (line,) = ax1.semilogx(f, mid, marker="o", ms=3, label=_series_label(key, keys))
+            (line,) = ax1.semilogx(f, mid, marker="o", ms=3, label=_series_label(key, keys, rows))
             ax1.fill_between(f, lo, hi, color=line.get_color(), alpha=0.2)
     ax0.set_xticks(range(len(labels)), list(labels.values()), rotation=20, ha="right", fontsize=7)
     ax0.set_ylabel("PPV [mm/s]: median, 5–95 %")
@@ -193,7 +201,7 @@ def tornado_table(sweep, rows) -> list[tuple]:
             first, last = members[0], members[-1]
             entries.append(
                 (
-                    _series_label(key, keys),
+                    _series_label(key, keys, rows),
                     group,
                     _short(first[lead[group]]),
                     _short(last[lead[group]]),
@@ -216,9 +224,12 @@ def _figure_tornado(plt, sweep, rows, keys):
         figsize=(8, 0.5 + 0.45 * len(sweep.parameters) * len(shown) + 1.2),
         squeeze=False,
     )
-    names = {p.group: p.name for p in sweep.parameters}
+    names = {}
+    for p in sweep.parameters:
+        # a lone parameter is named by its label; a group of several by the group's name
+        names[p.group] = p.group if p.group in names else p.name
     for ax, key in zip(axes[:, 0], shown, strict=True):
-        label = _series_label(key, keys)
+        label = _series_label(key, keys, rows)
         entries = [e for e in table if e[0] == label][::-1]
         if not entries:
             continue

@@ -1025,9 +1025,13 @@ def _slug(text: str) -> str:
 
 
 def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
-    """The tidy table: one row per case × run (road variant × vehicle × speed, numbered
-    ``run`` within the case) × receiver (one row for a failed or missing case), with the parameter values, metrics, 1/3-octave band
-    levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and verdicts ``<standard>_verdict``/``_ratio``.
+    """The tidy table: one row per case × run × receiver.
+
+    A run is one road variant × vehicle × speed of the case's scenario (``run`` numbers them
+    within the case); a failed or missing case has one row with its ``error``. Columns: the
+    case's indices and id, the parameter values (by key path), the receiver metrics in SI,
+    1/3-octave band levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and the verdicts
+    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit).
     """
     rows = []
     for c in sweep.cases:

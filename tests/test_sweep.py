@@ -1,0 +1,585 @@
+"""Parameter studies: sweep files, sampling, the case cache, Dask, the table and the report."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import math
+import os
+import signal
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from roadvib import cli, runner, scenario, sweep
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+#: A tiny scenario: half-space, 40 Hz, a short road; about 0.05 s a case.
+BASE = {
+    "schema_version": 1,
+    "title": "tiny",
+    "road": {
+        "length": 50.0,
+        "dx": 0.02,
+        "features": [{"type": "sinusoidal_hump", "height": 0.06, "length": 3.6, "position": 23.2}],
+    },
+    "vehicles": [{"model": "heavy_vehicle", "speed": 8.0}],
+    "ground": {
+        "method": "half_space",
+        "halfspace": {
+            "youngs_modulus": 7.0e7,
+            "poisson_ratio": 0.4,
+            "density": 1800.0,
+            "loss_factor": 0.05,
+        },
+    },
+    "receivers": [{"name": "4 m", "x": 25.0, "y": 4.0}, {"name": "8 m", "x": 25.0, "y": 8.0}],
+    "analysis": {"sampling_rate": 160.0, "frequency_max": 40.0, "approach_length": 20.0},
+    "assessment": {"standards": ["din4150_3", "uni9614", "bs6472_1"]},
+    "outputs": {"time_histories": "none", "figures": ["png"]},
+}
+
+
+def make_sweep(parameters, design=None, base=None) -> dict:
+    return {
+        "schema_version": 1,
+        "title": "test sweep",
+        "base": copy.deepcopy(base or BASE),
+        "design": design or {},
+        "parameters": parameters,
+    }
+
+
+GRID = [
+    {"path": "vehicles[0].speed", "values": [6.0, 9.0, 12.0]},
+    {"path": "road.features[0].height", "values": [0.04, 0.08]},
+]
+
+
+def read_csv(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# -- generating cases -------------------------------------------------------------------------
+def test_factorial_grid_crosses_levels_and_zips_groups():
+    params = [
+        {"path": "vehicles[0].speed", "values": [6.0, 9.0, 12.0]},
+        {"path": "ground.halfspace.youngs_modulus", "group": "soil", "values": [5.6e7, 8.4e7]},
+        {"path": "ground.halfspace.density", "group": "soil", "values": [1920.0, 1300.0]},
+    ]
+    sw = sweep.from_dict(make_sweep(params))
+    assert len(sw.cases) == 3 * 2
+    pairs = {
+        (c.values["ground.halfspace.youngs_modulus"], c.values["ground.halfspace.density"])
+        for c in sw.cases
+    }
+    assert pairs == {(5.6e7, 1920.0), (8.4e7, 1300.0)}  # zipped, not crossed
+    # the value reaches the resolved scenario that will run
+    for c in sw.cases:
+        assert c.data["vehicles"][0]["speed"] == c.values["vehicles[0].speed"]
+        assert c.data["ground"]["halfspace"]["density"] == c.values["ground.halfspace.density"]
+    assert len({c.case_id for c in sw.cases}) == 6
+
+
+def test_ranges_linear_step_log_and_integer():
+    params = [
+        {"path": "vehicles[0].speed", "range": {"start": 5.0, "stop": 7.0, "step": 0.5}},
+        {
+            "path": "road.features[0].height",
+            "range": {"start": 0.01, "stop": 0.1, "num": 3, "scale": "log"},
+        },
+    ]
+    sw = sweep.from_dict(make_sweep(params))
+    speeds, heights = (p.levels for p in sw.parameters)
+    assert speeds == [5.0, 5.5, 6.0, 6.5, 7.0]
+    np.testing.assert_allclose(heights, [0.01, math.sqrt(0.001), 0.1])
+    base = copy.deepcopy(BASE)
+    base["road"]["base"] = {"type": "iso8608", "road_class": "C", "seed": 1}
+    sw = sweep.from_dict(
+        make_sweep(
+            [{"path": "road.base.seed", "range": {"start": 3, "stop": 9, "step": 3}}], base=base
+        )
+    )
+    assert sw.parameters[0].levels == [3, 6, 9]
+    assert all(isinstance(v, int) for v in sw.parameters[0].levels)
+
+
+def sampled_sweep(seed, sampling="latin_hypercube", samples=16):
+    params = [
+        {
+            "path": "road.features[0].height",
+            "distribution": {"type": "uniform", "low": 0.01, "high": 0.41},
+        },
+        {"path": "vehicles[0].speed", "distribution": {"type": "normal", "mean": 8.0, "std": 1.5}},
+        {
+            "path": "ground.halfspace.youngs_modulus",
+            "distribution": {
+                "type": "lognormal",
+                "median": 7e7,
+                "sigma": 0.3,
+                "low": 5e7,
+                "high": 1e8,
+            },
+        },
+    ]
+    return sweep.from_dict(
+        make_sweep(params, {"samples": samples, "sampling": sampling, "seed": seed})
+    )
+
+
+def test_same_seed_same_cases_other_seed_other_cases():
+    a, b, c = sampled_sweep(7), sampled_sweep(7), sampled_sweep(8)
+    assert [x.values for x in a.cases] == [x.values for x in b.cases]
+    assert [x.case_id for x in a.cases] == [x.case_id for x in b.cases]
+    assert [x.values for x in a.cases] != [x.values for x in c.cases]
+
+
+def test_latin_hypercube_hits_each_stratum_once():
+    n = 16
+    sw = sampled_sweep(3, "latin_hypercube", n)
+    heights = np.array([c.values["road.features[0].height"] for c in sw.cases])
+    speeds = np.array([c.values["vehicles[0].speed"] for c in sw.cases])
+    moduli = np.array([c.values["ground.halfspace.youngs_modulus"] for c in sw.cases])
+    # uniform on [0.01, 0.41) m: strata of width 0.4/n
+    assert sorted(np.floor((heights - 0.01) / 0.4 * n).astype(int)) == list(range(n))
+    # normal: equal-probability strata
+    assert sorted(np.floor(stats.norm.cdf(speeds, 8.0, 1.5) * n).astype(int)) == list(range(n))
+    # truncated lognormal: strata of the truncated law's probability
+    z = lambda v: stats.norm.cdf((np.log(v) - math.log(7e7)) / 0.3)  # noqa: E731
+    u = (z(moduli) - z(5e7)) / (z(1e8) - z(5e7))
+    assert sorted(np.floor(u * n).astype(int)) == list(range(n))
+    assert moduli.min() >= 5e7 and moduli.max() <= 1e8
+
+
+def test_monte_carlo_is_not_stratified_but_bounded():
+    sw = sampled_sweep(3, "monte_carlo", 16)
+    heights = np.array([c.values["road.features[0].height"] for c in sw.cases])
+    # 16 independent draws fill all 16 strata with probability 16!/16^16 ~ 1e-6
+    assert len(set(np.floor((heights - 0.01) / 0.4 * 16).astype(int))) < 16
+    assert heights.min() >= 0.01 and heights.max() <= 0.41
+
+
+def test_integer_seed_sampling_gives_distinct_roads():
+    base = copy.deepcopy(BASE)
+    base["road"]["base"] = {"type": "iso8608", "road_class": "C", "seed": 1}
+    data = make_sweep(
+        [{"path": "road.base.seed", "distribution": {"type": "integers", "low": 0, "high": 9}}],
+        {"samples": 50, "seed": 1},
+        base=base,
+    )
+    sw = sweep.from_dict(data)
+    seeds = [c.values["road.base.seed"] for c in sw.cases]
+    assert all(isinstance(s, int) and 0 <= s <= 9 for s in seeds)
+    assert set(seeds) == set(range(10))  # 50 draws from 10 values hit all (p ~ 0.995)
+    # equal seeds make equal scenarios: one case id each
+    assert len({c.case_id for c in sw.cases}) == len(set(seeds))
+
+
+def test_one_at_a_time_plan():
+    params = [
+        {"path": "vehicles[0].speed", "values": [6.0, 10.0]},
+        {"path": "road.features[0].height", "values": [0.04, 0.06, 0.08]},
+        {
+            "path": "ground.halfspace.loss_factor",
+            "distribution": {"type": "uniform", "low": 0.02, "high": 0.1},
+        },
+    ]
+    sw = sweep.from_dict(make_sweep(params, {"type": "one_at_a_time"}))
+    assert len(sw.cases) == 1 + 2 + 3 + 2
+    baseline = sw.cases[0]
+    assert baseline.varied == "" and baseline.values["vehicles[0].speed"] == 8.0
+    for c in sw.cases[1:]:
+        changed = {k for k, v in c.values.items() if v != baseline.values[k]}
+        assert changed <= {c.varied}
+    loss = [
+        c.values["ground.halfspace.loss_factor"]
+        for c in sw.cases
+        if c.varied == "ground.halfspace.loss_factor"
+    ]
+    assert loss == [0.02, 0.1]
+
+
+def test_case_id_depends_on_roadvib_version(monkeypatch):
+    data = scenario.from_dict(BASE).data
+    first = sweep.case_id(data)
+    assert sweep.case_id(copy.deepcopy(data)) == first
+    monkeypatch.setattr(sweep, "__version__", "99.0")
+    assert sweep.case_id(data) != first
+
+
+# -- validation -------------------------------------------------------------------------------
+def _mutate(fn):
+    data = make_sweep(copy.deepcopy(GRID))
+    fn(data)
+    return data
+
+
+INVALID = [
+    (lambda d: d.update(schema_version=2), "schema_version: must be 1, got 2"),
+    (lambda d: d.pop("base"), "base: missing (required)"),
+    (lambda d: d.update(base=3), "base: must be a table (inline scenario) or a scenario file"),
+    (lambda d: d.update(base="no/such/file.toml"), "base: cannot read scenario"),
+    (
+        lambda d: d["base"]["ground"]["halfspace"].update(density=-1.0),
+        "base: ground.halfspace.density: must be > 0 kg/m3, got -1.0",
+    ),
+    (lambda d: d.update(parameters=[]), "parameters: needs at least 1"),
+    (
+        lambda d: d["parameters"][0].update(path="vehicles[0].sped"),
+        "parameters[0].path: vehicles[0].sped: unknown key (did you mean 'speed'?)",
+    ),
+    (
+        lambda d: d["parameters"][0].update(path="vehicles[3].speed"),
+        "parameters[0].path: vehicles[3] does not exist in the base scenario (it has 1)",
+    ),
+    (
+        lambda d: d["parameters"][0].update(path="vehicles..speed"),
+        "parameters[0].path: malformed key path",
+    ),
+    (
+        lambda d: d["parameters"][0].update(path="ground.halfspace"),
+        "parameters[0].path: ground.halfspace is a table",
+    ),
+    (
+        lambda d: d["parameters"][0].update(path="vehicles.speed"),
+        "parameters[0].path: vehicles is an array",
+    ),
+    (
+        lambda d: d["parameters"][1].update(path="vehicles[0].speed"),
+        "parameters[1].path: 'vehicles[0].speed' is already varied by parameters[0]",
+    ),
+    (
+        lambda d: d["parameters"][0].update(range={"start": 1.0, "stop": 2.0, "num": 3}),
+        "parameters[0]: give exactly one of values, range and distribution, got values, range",
+    ),
+    (
+        lambda d: d["parameters"][0].pop("values"),
+        "parameters[0]: give exactly one of values, range and distribution, got none",
+    ),
+    (lambda d: d["parameters"][0].update(values=[]), "parameters[0].values: must be a non-empty"),
+    (
+        lambda d: d["parameters"][0].update(values=[1.0, "a"]),
+        "parameters[0].values: mixes number and str values",
+    ),
+    (
+        lambda d: (
+            d["parameters"][0].update(values=None, range={"start": 1.0, "stop": 2.0})
+            or d["parameters"][0].pop("values")
+        ),
+        "parameters[0].range: give exactly one of num and step",
+    ),
+    (
+        lambda d: d["parameters"][0].update(pathh="x"),
+        "parameters[0].pathh: unknown key (did you mean 'path'?)",
+    ),
+    (
+        lambda d: (
+            d["parameters"].__setitem__(
+                1, {"path": "road.features[0].height", "group": "g", "values": [0.05]}
+            )
+            or d["parameters"][0].update(group="g")
+        ),
+        "group 'g' needs 3 values",
+    ),
+    (
+        lambda d: (
+            d["parameters"][0].pop("values")
+            and d["parameters"][0].update(distribution={"type": "uniform", "low": 5.0, "high": 9.0})
+        ),
+        "design.seed: missing (required with sampled parameters)",
+    ),
+    (
+        lambda d: (
+            (d["parameters"][0].pop("values")
+            and d["parameters"][0].update(distribution={"type": "uniform", "low": 5.0}))
+            or d.update(design={"samples": 2, "seed": 1})
+        ),
+        "parameters[0].distribution: a uniform distribution needs low and high",
+    ),
+    (
+        lambda d: (
+            d["parameters"][0].pop("values")
+            and d["parameters"][0].update(distribution={"type": "gaussian"})
+        ),
+        "parameters[0].distribution.type: unknown type 'gaussian'",
+    ),
+    (lambda d: d.update(design={"sampels": 3}), "design.sampels: unknown key (did you mean"),
+    (lambda d: d.update(design={"samples": 3}), "design.samples: given, but no parameter"),
+    (
+        lambda d: d["parameters"][0].update(values=[6.0, -1.0]),
+        "case 2 (vehicles[0].speed = -1.0, road.features[0].height = 0.04): vehicles[0].speed: "
+        "must be > 0 m/s, got -1.0",
+    ),
+    (
+        lambda d: d["parameters"][0].update(values=["fast"]),
+        "case 0 (vehicles[0].speed = 'fast', road.features[0].height = 0.04): vehicles[0].speed: "
+        "must be a number m/s",
+    ),
+]
+
+
+@pytest.mark.parametrize(("mutate", "message"), INVALID)
+def test_sweep_file_errors_name_their_key_path(mutate, message):
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.from_dict(_mutate(mutate))
+    assert any(message in p for p in info.value.problems), info.value.problems
+
+
+def test_invalid_sweep_file_exits_2(tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text(
+        'schema_version = 1\nbase = "missing.toml"\n[[parameters]]\npath = "x"\nvalues = [1]\n'
+    )
+    assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "invalid sweep" in err and "base: cannot read scenario" in err
+    path.write_text("schema_version = 1\n[[parameters]\n")
+    assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out")]) == 2
+    assert "not valid TOML" in capsys.readouterr().err
+
+
+# -- running ----------------------------------------------------------------------------------
+def metric_rows(rows):
+    return {
+        (int(r["case"]), r["receiver"]): (
+            float(r["ppv_m_s"]),
+            float(r["vdv_wb_m_s175"]),
+            float(r["band_10hz_db"]),
+        )
+        for r in rows
+        if r["status"] == "ok"
+    }
+
+
+def test_local_cluster_gives_the_serial_numbers(tmp_path):
+    sw = sweep.from_dict(make_sweep(GRID))
+    serial = sweep.run_sweep(sw, tmp_path / "serial", serial=True)
+    cluster = sweep.run_sweep(sw, tmp_path / "cluster", workers=2)
+    assert serial.executor == "serial" and cluster.executor == "local cluster (2 workers)"
+    assert serial.computed == cluster.computed == len(sw.cases) == 6
+    # the cluster really ran the cases elsewhere
+    assert {r["worker_pid"] for r in cluster.records.values()}.isdisjoint({os.getpid()})
+    a = metric_rows(read_csv(tmp_path / "serial" / "cases.csv"))
+    b = metric_rows(read_csv(tmp_path / "cluster" / "cases.csv"))
+    assert len(a) == 6 * 2 and a.keys() == b.keys()
+    for key in a:
+        np.testing.assert_allclose(b[key], a[key], rtol=1e-12, err_msg=str(key))
+    # and those are the numbers of the library run directly on the case's scenario
+    case = sw.cases[4]
+    direct = runner.run_scenario(scenario.from_dict(case.data))[0].metrics["ppv_m_s"]
+    np.testing.assert_allclose([a[(4, "4 m")][0], a[(4, "8 m")][0]], direct, rtol=1e-12)
+    # PPV grows with speed and hump height here: the grid is not all the same case
+    assert a[(5, "4 m")][0] > a[(0, "4 m")][0]
+
+
+def test_killed_worker_is_retried_and_every_case_completes(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    params = [
+        {"path": "vehicles[0].speed", "range": {"start": 6.0, "stop": 10.5, "step": 0.5}},
+        {"path": "road.features[0].height", "values": [0.05, 0.07]},
+    ]
+    sw = sweep.from_dict(make_sweep(params))
+    assert len(sw.cases) == 20
+    killed = {}
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        pids = client.run(os.getpid)
+
+        def kill_one(case, record):
+            if not killed:
+                victim = next(iter(pids.values()))
+                killed["pid"] = victim
+                killed["done_before"] = len(list((tmp_path / "out" / "cases").glob("*.json")))
+                os.kill(victim, signal.SIGKILL)
+
+        summary = sweep.run_sweep(sw, tmp_path / "out", client=client, on_case=kill_one)
+        assert killed["pid"] not in client.run(os.getpid).values()
+    assert killed["done_before"] < len(sw.cases) - 2  # it died with work left to do
+    assert summary.failed == 0 and summary.computed == 20
+    rows = read_csv(tmp_path / "out" / "cases.csv")
+    assert sorted({int(r["case"]) for r in rows if r["status"] == "ok"}) == list(range(20))
+    assert len(list((tmp_path / "out" / "cases").glob("*.json"))) == 20
+
+
+class _Stop(KeyboardInterrupt):
+    pass
+
+
+def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
+    sw = sweep.from_dict(make_sweep(GRID))
+    calls = []
+    real = runner.run_scenario
+    monkeypatch.setattr(runner, "run_scenario", lambda sc, **kw: calls.append(1) or real(sc))
+
+    def interrupt_after_two(case, record):
+        if len(calls) == 2:
+            raise _Stop
+
+    with pytest.raises(_Stop):
+        sweep.run_sweep(sw, tmp_path / "out", serial=True, on_case=interrupt_after_two)
+    assert len(calls) == 2
+    assert len(list((tmp_path / "out" / "cases").glob("*.json"))) == 2
+    calls.clear()
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert len(calls) == 4 and summary.computed == 4 and summary.cached == 2
+    calls.clear()
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert calls == [] and summary.computed == 0 and summary.cached == 6
+    assert len(metric_rows(read_csv(tmp_path / "out" / "cases.csv"))) == 12
+    # a changed base scenario is a new case: only the changed ones run
+    changed = make_sweep(GRID)
+    changed["base"]["receivers"][1]["y"] = 9.0
+    summary = sweep.run_sweep(sweep.from_dict(changed), tmp_path / "out", serial=True)
+    assert len(calls) == 6 and summary.cached == 0
+
+
+def test_failing_case_is_recorded_and_the_others_go_on(tmp_path, monkeypatch):
+    real = runner.run_scenario
+
+    def fragile(sc, **kw):
+        if sc.runs[0].speed == 9.0:
+            raise ValueError("speed 9 m/s is cursed")
+        return real(sc)
+
+    monkeypatch.setattr(runner, "run_scenario", fragile)
+    sw = sweep.from_dict(make_sweep(GRID))
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert summary.failed == 2
+    rows = read_csv(tmp_path / "out" / "cases.csv")
+    failed = [r for r in rows if r["status"] == "failed"]
+    assert {r["vehicles[0].speed"] for r in failed} == {"9.0"}
+    assert all(r["error"] == "ValueError: speed 9 m/s is cursed" for r in failed)
+    assert len(metric_rows(rows)) == 4 * 2
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "Failed cases" in html and "cursed" in html
+    # failures are not cached: a re-run retries them only
+    monkeypatch.setattr(runner, "run_scenario", real)
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert summary.computed == 2 and summary.cached == 4 and summary.failed == 0
+
+
+def test_without_dask_it_runs_serially_with_a_warning(tmp_path, monkeypatch, caplog):
+    monkeypatch.setattr(sweep, "_dask_available", lambda: False)
+    sw = sweep.from_dict(make_sweep(GRID[:1]))
+    summary = sweep.run_sweep(sw, tmp_path / "out")
+    assert summary.executor == "serial" and summary.computed == 3
+    assert "dask.distributed is not installed" in caplog.text
+
+
+def test_table_report_and_parquet(tmp_path):
+    data = make_sweep(
+        [
+            {"path": "vehicles[0].speed", "values": [6.0, 10.0]},
+            {
+                "path": "road.features[0].height",
+                "distribution": {"type": "uniform", "low": 0.04, "high": 0.08},
+            },
+        ],
+        {"samples": 4, "seed": 2},
+    )
+    sw = sweep.from_dict(data)
+    sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    rows = read_csv(tmp_path / "out" / "cases.csv")
+    assert len(rows) == 2 * 4 * 2
+    row = rows[0]
+    for column in (
+        "vehicles[0].speed",
+        "road.features[0].height",
+        "ppv_m_s",
+        "ppv_mm_s",
+        "band_12.5hz_db",
+        "wm_event_maximum_m_s2",
+        "vdv_wb_m_s175",
+        "din_4150_3_verdict",
+        "din_4150_3_ratio",
+        "uni_9614_verdict",
+        "case_id",
+    ):
+        assert column in row
+    assert float(row["ppv_mm_s"]) == pytest.approx(1e3 * float(row["ppv_m_s"]))
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 2  # PPV against parameters, percentiles
+    assert "<script" not in html and "<h2>Percentile bands</h2>" in html
+    assert "PPV percentiles over the samples" in html
+    pq = pytest.importorskip("pyarrow.parquet")
+    table = pq.read_table(tmp_path / "out" / "cases.parquet")
+    assert table.num_rows == len(rows)
+    np.testing.assert_allclose(
+        table.column("ppv_m_s").to_pylist(), [float(r["ppv_m_s"]) for r in rows], rtol=1e-15
+    )
+    resolved = tomllib.loads((tmp_path / "out" / "sweep.resolved.toml").read_text())
+    assert resolved["base"]["analysis"]["taper_ramp_time"] == 0.0  # defaults filled in
+
+
+def test_one_at_a_time_report_has_a_tornado(tmp_path):
+    params = [
+        {"path": "vehicles[0].speed", "values": [6.0, 10.0]},
+        {"path": "road.features[0].height", "values": [0.03, 0.09]},
+    ]
+    sw = sweep.from_dict(make_sweep(params, {"type": "one_at_a_time"}))
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    from roadvib import sweep_report
+
+    table = sweep_report.tornado_table(sw, summary.rows)
+    assert next(e[1] for e in table if e[0] == "4 m") in {p["path"] for p in params}
+    for _, _, _, _, base, first, last in table:
+        assert first < base < last  # PPV rises with speed and hump height
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "Tornado chart" in html and html.count("data:image/png;base64,") == 2
+
+
+def test_cli_sweep_runs_and_resumes(tmp_path, capsys):
+    base = tmp_path / "base.toml"
+    import tomli_w
+
+    base.write_text(tomli_w.dumps(BASE))
+    path = tmp_path / "s.toml"
+    path.write_text(
+        'schema_version = 1\nbase = "base.toml"\n'
+        '[[parameters]]\npath = "vehicles[0].speed"\nvalues = [7.0, 9.0]\n'
+    )
+    out = tmp_path / "out"
+    assert cli.main(["sweep", str(path), "-o", str(out), "--serial"]) == 0
+    assert "2 cases: 2 run (serial), 0 finished before, 0 failed" in capsys.readouterr().out
+    assert cli.main(["sweep", str(path), "-o", str(out), "--workers", "2"]) == 0
+    assert "0 run" in capsys.readouterr().out and (out / "report.html").exists()
+    assert cli.main(["sweep", str(path), "-o", str(out), "--workers", "0"]) == 2
+
+
+def test_example_sweeps_validate():
+    counts = {
+        "sweep_table1_soils.toml": 12,
+        "sweep_hump_tornado.toml": 14,
+        "sweep_iso8608_monte_carlo.toml": 64,
+    }
+    for name, n in counts.items():
+        sw = sweep.load(EXAMPLES / name)
+        assert len(sw.cases) == n, name
+    soils = sweep.load(EXAMPLES / "sweep_table1_soils.toml")
+    with open(EXAMPLES.parent / "src" / "roadvib" / "data" / "paper_table1_soils.csv") as fh:
+        table = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    for case, row in zip(soils.cases, table, strict=True):
+        hs = case.data["ground"]["halfspace"]
+        assert hs["youngs_modulus"] == float(row["youngs_modulus_mpa"]) * 1e6
+        assert hs["density"] == float(row["density_kg_m3"])
+        assert hs["poisson_ratio"] == float(row["poisson_ratio"])
+        assert hs["name"] == f"{row['soil']} ({row['limit']})"
+
+
+def test_monte_carlo_example_at_reduced_size(tmp_path):
+    data = tomllib.loads((EXAMPLES / "sweep_iso8608_monte_carlo.toml").read_text())
+    data["design"]["samples"] = 3
+    sw = sweep.from_dict(data, EXAMPLES / "sweep_iso8608_monte_carlo.toml")
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert summary.failed == 0
+    ppv = [r["ppv_mm_s"] for r in summary.rows if r["receiver"] == "4 m"]
+    assert len(set(ppv)) == 3  # three different roads, three different PPVs

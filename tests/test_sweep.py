@@ -295,8 +295,10 @@ INVALID = [
     ),
     (
         lambda d: (
-            (d["parameters"][0].pop("values")
-            and d["parameters"][0].update(distribution={"type": "uniform", "low": 5.0}))
+            (
+                d["parameters"][0].pop("values")
+                and d["parameters"][0].update(distribution={"type": "uniform", "low": 5.0})
+            )
             or d.update(design={"samples": 2, "seed": 1})
         ),
         "parameters[0].distribution: a uniform distribution needs low and high",

@@ -585,3 +585,16 @@ def test_monte_carlo_example_at_reduced_size(tmp_path):
     assert summary.failed == 0
     ppv = [r["ppv_mm_s"] for r in summary.rows if r["receiver"] == "4 m"]
     assert len(set(ppv)) == 3  # three different roads, three different PPVs
+
+
+def test_table1_example_runs_and_stiffer_soils_shake_less(tmp_path):
+    sw = sweep.load(EXAMPLES / "sweep_table1_soils.toml")
+    summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
+    assert summary.failed == 0
+    ppv = {
+        r["ground.halfspace.name"]: r["ppv_mm_s"] for r in summary.rows if r["receiver"] == "3 m"
+    }
+    assert len(ppv) == 12
+    # peat shakes more than alluvium, alluvium more than chalk (stiffness dominates)
+    assert ppv["peat (lower)"] > ppv["alluvium (lower)"] > ppv["chalk_rock (lower)"]
+    assert ppv["peat (upper)"] > ppv["alluvium (upper)"] > ppv["chalk_rock (upper)"]

@@ -137,7 +137,7 @@ def percentile_table(sweep, rows) -> list[tuple]:
 def _figure_percentiles(plt, sweep, rows, keys):
     labels = _grid_labels(sweep)
     fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 7))
-    width = 0.8 / max(len(keys), 1)
+    width = min(0.2, 0.8 / max(len(keys), 1))
     for j, key in enumerate(keys):
         series = _ok(rows, key)
         xs, p5, p50, p95 = [], [], [], []
@@ -166,6 +166,7 @@ def _figure_percentiles(plt, sweep, rows, keys):
             (line,) = ax1.semilogx(f, mid, marker="o", ms=3, label=_series_label(key, keys, rows))
             ax1.fill_between(f, lo, hi, color=line.get_color(), alpha=0.2)
     ax0.set_xticks(range(len(labels)), list(labels.values()), rotation=20, ha="right", fontsize=7)
+    ax0.set_xlim(-0.6, len(labels) - 0.4)
     ax0.set_ylabel("PPV [mm/s]: median, 5–95 %")
     ax0.legend(fontsize=7)
     ax1.set_xlabel("1/3-octave band nominal frequency [Hz]")

@@ -598,3 +598,24 @@ def test_table1_example_runs_and_stiffer_soils_shake_less(tmp_path):
     # peat shakes more than alluvium, alluvium more than chalk (stiffness dominates)
     assert ppv["peat (lower)"] > ppv["alluvium (lower)"] > ppv["chalk_rock (lower)"]
     assert ppv["peat (upper)"] > ppv["alluvium (upper)"] > ppv["chalk_rock (upper)"]
+
+
+def test_cli_connects_to_an_existing_scheduler(tmp_path, capsys):
+    distributed = pytest.importorskip("dask.distributed")
+    import tomli_w
+
+    path = tmp_path / "s.toml"
+    path.write_text(
+        tomli_w.dumps(make_sweep([{"path": "vehicles[0].speed", "values": [7.0, 9.0]}]))
+    )
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0"
+    ) as cluster:
+        address = cluster.scheduler_address
+        code = cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", address])
+        assert code == 0
+        assert f"2 run (scheduler {address})" in capsys.readouterr().out
+        # the command closed its client but left the cluster running
+        with distributed.Client(address) as client:
+            assert len(client.scheduler_info()["workers"]) == 1
+    assert len(read_csv(tmp_path / "out" / "cases.csv")) == 2 * 2

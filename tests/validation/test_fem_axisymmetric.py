@@ -349,7 +349,8 @@ def test_fem_moving_load_response_matches_halfspace():
     from roadvib.loads import MovingLoads, hann_taper
 
     soil = Material(7e7, 0.4, 1800.0, loss_factor=0.05)
-    fem = AxisymmetricFEM([], soil, fmax=20.0, radius=25.0, frequency_min=1.0)
+    # zone of 1 wavelength at 1 Hz (already 100 m): the 2-wavelength default would double it
+    fem = AxisymmetricFEM([], soil, fmax=20.0, radius=25.0, frequency_min=1.0, zone_wavelengths=1.0)
     loads = hann_taper(MovingLoads.constant(90e3, 8.0, 4.0, 100.0, start_position=-16.0), 1.0)
     receivers = np.array([[0.0, 4.0], [0.0, 8.0]])
     got = fem.response(loads, receivers, max_frequency=20.0).velocity

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import time
 import warnings
 from dataclasses import dataclass
@@ -25,11 +26,17 @@ from scipy.interpolate import CubicSpline
 from roadvib import _checks
 from roadvib.fem import integrate
 from roadvib.fem.assembly import AxisymmetricSystem, assemble
-from roadvib.fem.mesh import AxisymmetricMesh, build_mesh
+from roadvib.fem.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
 from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material
 
-__all__ = ["AxisymmetricFEM", "ImpulseResponse", "rayleigh_coefficients"]
+__all__ = [
+    "AxisymmetricFEM",
+    "ImpulseResponse",
+    "available_memory",
+    "estimate_memory",
+    "rayleigh_coefficients",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -39,6 +46,57 @@ PULSE_LEVEL_AT_FMAX = 1e-1
 NEWMARK_STEPS_PER_PERIOD_FMAX = 80.0
 #: measured cost of one Newmark step (sparse LU solve) over one explicit step (mat-vec)
 NEWMARK_COST_RATIO = 10.0
+#: peak memory of mesh, basis and assembly per node [B]: tracemalloc measured 6.3-6.6 kB per
+#: node (6 000 - 34 000 nodes, docs/fem.md); 8 kB leaves a margin
+ASSEMBLY_BYTES_PER_NODE = 8.0e3
+#: default share of the available memory a model may plan to use [-]
+MEMORY_FRACTION = 0.75
+
+
+def available_memory() -> float:
+    """Physical memory currently available [B] (``os.sysconf``; total if unknown)."""
+    page = os.sysconf("SC_PAGE_SIZE")
+    try:
+        pages = os.sysconf("SC_AVPHYS_PAGES")
+    except (ValueError, OSError):  # pragma: no cover - not on Linux
+        pages = os.sysconf("SC_PHYS_PAGES")
+    return float(page * pages)
+
+
+def estimate_memory(
+    n_r: int, n_z: int, n_records: int, *, newmark: bool = False
+) -> dict[str, float]:
+    """Planned peak memory [B] of an axisymmetric run, from the mesh size alone.
+
+    Parameters
+    ----------
+    n_r, n_z : int
+        Nodes along r and z [-].
+    n_records : int
+        Stored time samples [-].
+    newmark : bool
+        Include the sparse LU factors of the Newmark scheme.
+
+    Returns
+    -------
+    dict
+        ``nodes``, ``dofs`` [-] and the bytes of ``assembly`` (mesh, basis, COO triplets,
+        K, βK, M), ``vectors`` (state vectors of the time loop), ``records`` (surface
+        history and its copy), ``lu`` (banded-profile upper bound of the L and U factors:
+        bandwidth 2 min(n_r, n_z) dofs, 12 B per stored entry) and ``total``.
+    """
+    nodes = n_r * n_z
+    dofs = 2 * nodes
+    out = {
+        "nodes": float(nodes),
+        "dofs": float(dofs),
+        "assembly": ASSEMBLY_BYTES_PER_NODE * nodes,
+        "vectors": 12 * 8.0 * dofs,
+        "records": 2 * 8.0 * n_records * n_r,
+        "lu": 2 * 12.0 * dofs * 2 * min(n_r, n_z) if newmark else 0.0,
+    }
+    out["total"] = out["assembly"] + out["vectors"] + out["records"] + out["lu"]
+    return out
 
 
 def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[float, float]:
@@ -109,7 +167,10 @@ class AxisymmetricFEM(Propagator):
         True: damping zone on the outer side and bottom. False: plain fixed boundary at the
         edge of the physical domain (for comparison only).
     zone_wavelengths : float
-        Zone thickness in longest shear wavelengths c_s/frequency_min of the deep layer [-].
+        Zone thickness L in longest shear wavelengths c_s/frequency_min of the deep layer [-].
+        Rule: L = 2 wavelengths (default) keeps the energy reflected by the zone below 1 % of
+        the direct wave (measured 0.6 %, against a domain twice as large; 1 wavelength: 4 %,
+        plain fixed boundary: > 100 %; ``docs/fem.md``).
     zone_attenuation : float
         Target amplitude ratio of a shear wave crossing the zone and back [-]; sets the
         maximum mass-proportional coefficient α_max = 3 c_s ln(1/A) / L.
@@ -127,6 +188,16 @@ class AxisymmetricFEM(Propagator):
         Imposed step [s]; refused above the stable step of the explicit scheme.
     duration : float, optional
         Simulated time [s]; default: pulse + twice the Rayleigh travel time to the edge.
+    memory_limit : float, optional
+        Largest planned peak memory [B]; default 75 % of the memory available now
+        (``os.sysconf``). The need is estimated from the mesh size before anything large is
+        allocated (:func:`estimate_memory`, attribute ``memory_estimate``); a request above
+        the limit raises ValueError naming both.
+
+    Raises
+    ------
+    ValueError
+        Invalid parameters, or a planned memory above ``memory_limit``.
     """
 
     def __init__(
@@ -140,13 +211,14 @@ class AxisymmetricFEM(Propagator):
         elements_per_wavelength: float = 12.0,
         frequency_min: float | None = None,
         damping_zone: bool = True,
-        zone_wavelengths: float = 1.0,
+        zone_wavelengths: float = 2.0,
         zone_attenuation: float = 1e-2,
         damping_band: tuple[float, float] | None = None,
         integrator: str = "auto",
         courant: float = 0.9,
         time_step: float | None = None,
         duration: float | None = None,
+        memory_limit: float | None = None,
     ):
         if not isinstance(halfspace, Material):
             raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
@@ -203,6 +275,20 @@ class AxisymmetricFEM(Propagator):
             if self.damping_zone
             else 0.0
         )
+        mesh_kw = dict(
+            fmax=self.fmax,
+            radius=self.radius,
+            depth=self.depth,
+            elements_per_wavelength=self.elements_per_wavelength,
+            zone_thickness=self.zone_thickness,
+        )
+        self.memory_limit = (
+            MEMORY_FRACTION * available_memory()
+            if memory_limit is None
+            else _checks.positive("memory_limit", memory_limit, "B")
+        )
+        self._coordinates = mesh_coordinates(self.layers, halfspace, **mesh_kw)
+        self.memory_estimate = self._check_memory(newmark=integrator == "newmark")
         self.mesh: AxisymmetricMesh = build_mesh(
             self.layers,
             halfspace,
@@ -217,6 +303,19 @@ class AxisymmetricFEM(Propagator):
         self._run: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._spectra: dict[float, np.ndarray] = {}
         self._omega_max: float | None = None
+
+    def _check_memory(self, *, newmark: bool) -> dict[str, float]:
+        r, z = self._coordinates
+        n_records = math.ceil(self.duration * 10.0 * self.fmax) + 2
+        est = estimate_memory(r.size, z.size, n_records, newmark=newmark)
+        if est["total"] > self.memory_limit:
+            raise ValueError(
+                f"planned memory {est['total'] / 2**30:.3g} GiB ({est['dofs']:.0f} dofs, "
+                f"{r.size} x {z.size} nodes{', Newmark LU' if newmark else ''}) exceeds "
+                f"memory_limit = {self.memory_limit / 2**30:.3g} GiB: lower fmax, radius or "
+                "elements_per_wavelength, or raise memory_limit"
+            )
+        return est
 
     @property
     def slowest_wave_velocity(self) -> float:
@@ -320,7 +419,7 @@ class AxisymmetricFEM(Propagator):
         """Simulated time [s]."""
         if self._duration is not None:
             return self._duration
-        slowest = min(m.rayleigh_velocity for m in self.mesh.materials)
+        slowest = self.slowest_wave_velocity
         return 10.0 * self.pulse_width + 2.0 * (self.radius + self.zone_thickness) / slowest
 
     def pulse(self, t) -> np.ndarray:
@@ -351,6 +450,9 @@ class AxisymmetricFEM(Propagator):
             n_steps = math.ceil(self.duration / dt) + 1
             t = np.arange(n_steps) * dt
             force = self.pulse(t)
+            if self.integrator == "newmark":
+                # "auto" may only now have chosen Newmark: check its LU factors fit
+                self.memory_estimate = self._check_memory(newmark=True)
             step = (
                 integrate.central_difference
                 if self.integrator == "central_difference"

@@ -20,7 +20,13 @@ import numpy as np
 from roadvib import _checks
 from roadvib.ground.material import Layer, Material
 
-__all__ = ["AxisymmetricMesh", "build_mesh", "graded_coordinates", "uniform_coordinates"]
+__all__ = [
+    "AxisymmetricMesh",
+    "build_mesh",
+    "graded_coordinates",
+    "mesh_coordinates",
+    "uniform_coordinates",
+]
 
 
 def uniform_coordinates(start: float, stop: float, max_size: float) -> np.ndarray:
@@ -118,6 +124,59 @@ def _layer_stack(layers, halfspace, depth):
     return tops, mats
 
 
+def mesh_coordinates(
+    layers,
+    halfspace: Material,
+    *,
+    fmax: float,
+    radius: float,
+    depth: float,
+    elements_per_wavelength: float,
+    zone_thickness: float,
+    zone_growth: float = 1.08,
+    zone_min_elements_per_wavelength: float = 4.0,
+    min_elements_per_layer: int = 2,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Node coordinates (r, z) [m] of the mesh :func:`build_mesh` builds (same arguments).
+
+    Cheap (two 1-D arrays): used to size the problem (nodes, dofs, memory) before anything
+    large is allocated.
+    """
+    fmax = _checks.positive("fmax", fmax, "Hz")
+    radius = _checks.positive("radius", radius, "m")
+    depth = _checks.positive("depth", depth, "m")
+    n = _checks.positive("elements_per_wavelength", elements_per_wavelength, "-")
+    zone = _checks.non_negative("zone_thickness", zone_thickness, "m")
+    _checks.in_range("zone_growth", zone_growth, 1.0, 2.0, "-")
+    tops, mats = _layer_stack(layers, halfspace, depth)
+
+    def size(mat: Material) -> float:
+        return mat.rayleigh_velocity / (n * fmax)
+
+    # r: uniform in the physical domain from the slowest material, graded in the zone
+    h_r = min(size(m) for m in mats)
+    r = uniform_coordinates(0.0, radius, h_r)
+    if zone > 0:
+        h_cap = min(m.rayleigh_velocity for m in mats) / (zone_min_elements_per_wavelength * fmax)
+        rz = graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
+        r = np.concatenate([r, rz[1:]])
+
+    # z: each layer its own size, nodes on every interface, built from the bottom up
+    z_parts = []
+    for k in range(len(mats)):
+        top, bottom = tops[k], tops[k + 1]
+        n_el = max(min_elements_per_layer, math.ceil((top - bottom) / size(mats[k]) - 1e-9))
+        z_parts.append(np.linspace(bottom, top, n_el + 1))
+    z = np.unique(np.concatenate(z_parts))
+    if zone > 0:
+        h_deep = size(halfspace)
+        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * fmax)
+        zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, h_deep))
+        z = np.concatenate([-depth - zz[::-1], z[1:]])
+
+    return r, z
+
+
 def build_mesh(
     layers,
     halfspace: Material,
@@ -154,38 +213,20 @@ def build_mesh(
     min_elements_per_layer : int
         Elements across each layer at least (thin pavement courses) [-].
     """
-    fmax = _checks.positive("fmax", fmax, "Hz")
-    radius = _checks.positive("radius", radius, "m")
-    depth = _checks.positive("depth", depth, "m")
-    n = _checks.positive("elements_per_wavelength", elements_per_wavelength, "-")
-    zone = _checks.non_negative("zone_thickness", zone_thickness, "m")
-    _checks.in_range("zone_growth", zone_growth, 1.0, 2.0, "-")
+    r, z = mesh_coordinates(
+        layers,
+        halfspace,
+        fmax=fmax,
+        radius=radius,
+        depth=depth,
+        elements_per_wavelength=elements_per_wavelength,
+        zone_thickness=zone_thickness,
+        zone_growth=zone_growth,
+        zone_min_elements_per_wavelength=zone_min_elements_per_wavelength,
+        min_elements_per_layer=min_elements_per_layer,
+    )
     tops, mats = _layer_stack(layers, halfspace, depth)
-
-    def size(mat: Material) -> float:
-        return mat.rayleigh_velocity / (n * fmax)
-
-    # r: uniform in the physical domain from the slowest material, graded in the zone
-    h_r = min(size(m) for m in mats)
-    r = uniform_coordinates(0.0, radius, h_r)
-    if zone > 0:
-        h_cap = min(m.rayleigh_velocity for m in mats) / (zone_min_elements_per_wavelength * fmax)
-        rz = graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
-        r = np.concatenate([r, rz[1:]])
-
-    # z: each layer its own size, nodes on every interface, built from the bottom up
-    z_parts = []
-    for k in range(len(mats)):
-        top, bottom = tops[k], tops[k + 1]
-        n_el = max(min_elements_per_layer, math.ceil((top - bottom) / size(mats[k]) - 1e-9))
-        z_parts.append(np.linspace(bottom, top, n_el + 1))
-    z = np.unique(np.concatenate(z_parts))
-    if zone > 0:
-        h_deep = size(halfspace)
-        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * fmax)
-        zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, h_deep))
-        z = np.concatenate([-depth - zz[::-1], z[1:]])
-
+    zone = zone_thickness
     # element data, in scikit-fem's element order
     mesh = _skfem(r, z)
     centre = mesh.p[:, mesh.t].mean(axis=1)

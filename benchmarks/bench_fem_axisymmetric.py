@@ -1,11 +1,16 @@
-"""Benchmark: axisymmetric FEM propagator, fmax = 30 Hz, alluvium, 30 m radius.
+"""Benchmark: axisymmetric FEM propagator.
+
+First the issue's speed criterion: the 12 Hz vertical-velocity FRF against distance to 50 m
+on alluvium with fmax = 50 Hz, which must take < 60 s and < 4 GB on the 2-core development
+machine (DOFs, time steps, seconds, peak memory and the error against the exact HalfSpace
+are printed). Then fmax = 30 Hz, alluvium, 30 m radius:
 
 Prints mesh size, assembly time, stable step and number of steps, integration time for the
 explicit (central difference) and implicit (Newmark) schemes, memory, and the accuracy of
 green_zz against the exact Lamb integral. A second case adds a pavement (thin stiff layers),
 where the explicit step collapses and Newmark wins.
 
-    python benchmarks/bench_fem_axisymmetric.py
+    python benchmarks/bench_fem_axisymmetric.py [--frf-only]
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients
+from roadvib.ground import HalfSpace
 from roadvib.ground.material import Layer, Material
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
@@ -93,8 +99,50 @@ def accuracy(model, soil):
         print(f"  {f:4.0f} Hz: " + "  ".join(f"{e:6.2%}" for e in err))
 
 
+def frf_12hz_to_50m(fmax=50.0, radius=50.0):
+    """The issue's benchmark: |iω G_zz| at 12 Hz, 2-50 m, alluvium, fmax = 50 Hz."""
+    print(f"--- 12 Hz FRF to {radius:g} m, alluvium, fmax {fmax:g} Hz (criterion: < 60 s, < 4 GB)")
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    model = AxisymmetricFEM(
+        [], ALLUVIUM, fmax, radius=radius, frequency_min=6.0, damping_band=(12.0, 12.0)
+    )
+    est = model.memory_estimate
+    d = np.linspace(2.0, radius, 97)
+    frf = 2 * math.pi * 12.0 * np.abs(model.green_zz(d, 12.0))
+    seconds = time.perf_counter() - t0
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    exact = 2 * math.pi * 12.0 * np.abs(HalfSpace(ALLUVIUM).green_zz(d, 12.0))
+    print(
+        f"mesh: {model.mesh.n_nodes} nodes, {model.mesh.n_elements} elements, "
+        f"{model.system.free.size} free dofs; zone {model.zone_thickness:.1f} m; "
+        f"integrator {model.integrator}"
+    )
+    print(
+        f"time steps: {model.timings['n_steps']} of {model.time_step:.3e} s "
+        f"over {model.duration:.2f} s"
+    )
+    print(
+        f"seconds: total {seconds:.1f} (assembly {model.timings['assembly']:.1f}, "
+        f"stable step {model.timings['stable_step']:.1f}, "
+        f"integration {model.timings['integration']:.1f})"
+    )
+    print(
+        f"memory: estimated before allocation {est['total'] / 2**20:.0f} MiB; "
+        f"peak traced {peak / 2**20:.0f} MiB; process max RSS {rss:.0f} MiB; "
+        f"limit {model.memory_limit / 2**30:.1f} GiB"
+    )
+    print(f"max |FRF_fem / FRF_exact - 1| over 2-{radius:g} m: {np.abs(frf / exact - 1).max():.2%}")
+    return seconds, max(peak, rss * 2**20)
+
+
 def main() -> int:
     warnings.simplefilter("ignore")
+    frf_12hz_to_50m()
+    if "--frf-only" in sys.argv:
+        return 0
     per_step = {}
     for integrator in ("central_difference", "newmark"):
         model = run("alluvium half-space, fmax 30 Hz", [], ALLUVIUM, integrator)

@@ -12,21 +12,28 @@ import numpy as np
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def test_watts_12hz_quick(tmp_path, monkeypatch):
-    monkeypatch.setattr(sys, "argv", ["watts_12hz.py", "--quick", "--output", str(tmp_path)])
+def test_watts_12hz_frf_quick(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["watts_12hz_frf.py", "--quick", "--output", str(tmp_path)])
     try:
-        runpy.run_path(str(EXAMPLES / "watts_12hz.py"), run_name="__main__")
+        runpy.run_path(str(EXAMPLES / "watts_12hz_frf.py"), run_name="__main__")
     except SystemExit as exc:
         assert exc.code == 0
-    assert (tmp_path / "watts_12hz.png").stat().st_size > 0
-    with open(tmp_path / "watts_12hz.csv") as fh:
+    assert (tmp_path / "watts_12hz_frf.png").stat().st_size > 0
+    with open(tmp_path / "watts_12hz_frf.csv") as fh:
         rows = list(csv.reader(fh))
-    assert [r[:2] for r in rows[1:]] == [["alluvium", "lower"], ["alluvium", "upper"]]
-    frf = np.array([[float(v) for v in r[4:]] for r in rows[1:]])
-    # the FRF decays with distance (geometric + material damping) and the stiffer (upper)
-    # case responds less than the softer one at 2 m
+    assert [r[:3] for r in rows[1:]] == [
+        ["alluvium", "lower", "fem"],
+        ["alluvium", "lower", "halfspace"],
+        ["alluvium", "upper", "fem"],
+        ["alluvium", "upper", "halfspace"],
+    ]
+    frf = np.array([[float(v) for v in r[5:]] for r in rows[1:]])
+    # the FRF decays with distance (geometric + material damping), the stiffer (upper)
+    # case responds less than the softer one at 2 m, and FEM and exact agree within 10 %
+    # even on this coarse mesh (8 elements per wavelength at 15 Hz)
     assert np.all(frf[:, -1] < frf[:, 0] / 3)
-    assert frf[1, 0] < frf[0, 0]
+    assert frf[2, 0] < frf[0, 0]
+    np.testing.assert_allclose(frf[0::2], frf[1::2], rtol=0.10)
 
 
 def test_fem_validation_figures_quick(tmp_path, monkeypatch):

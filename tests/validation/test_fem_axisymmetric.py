@@ -132,38 +132,8 @@ class _nullcontext:
         return False
 
 
-def test_damping_zone_removes_boundary_reflections():
-    # Receiver at 6 m, physical domain 10 m x 5 m. Reference: a fixed box 70 m x 70 m whose
-    # reflections reach the receiver only after the window. Misfit = energy of (u - u_ref) /
-    # energy of u_ref in the window. The fixed boundary reflects everything (misfit O(1));
-    # the zone must cut the reflected energy by at least 20x (measured ~100x+).
-    soil = Material(56e6, 0.40, 1920.0)
-    common = {"radius": 10.0, "depth": 5.0, "elements_per_wavelength": 8}
-    zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, **common)
-    window = 0.6
-    kw = dict(common, duration=window)
-    fixed = AxisymmetricFEM([], soil, 20.0, damping_zone=False, **kw)
-    big = AxisymmetricFEM(
-        [],
-        soil,
-        20.0,
-        damping_zone=False,
-        radius=70.0,
-        depth=70.0,
-        elements_per_wavelength=8,
-        duration=window,
-    )
-    zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, duration=window, **common)
-    u_ref = big.impulse_response([6.0])
-    misfits = {}
-    for name, model in (("zone", zone), ("fixed", fixed)):
-        u = model.impulse_response([6.0])
-        t = np.arange(0.0, window, 1e-3)
-        a = np.interp(t, u.time, u.displacement[:, 0])
-        b = np.interp(t, u_ref.time, u_ref.displacement[:, 0])
-        misfits[name] = np.sum((a - b) ** 2) / np.sum(b**2)
-    assert misfits["fixed"] > 0.1, misfits
-    assert misfits["zone"] < misfits["fixed"] / 20, misfits
+# The damping-zone reflection test (against a domain twice as large) is in
+# test_fem_axisymmetric_exact.py.
 
 
 def test_stable_time_step_is_enforced_and_sharp():

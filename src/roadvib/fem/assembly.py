@@ -133,7 +133,9 @@ def assemble(
         Ma = mass_form.assemble(basis, rho=field(rho * element_alpha))
         damping_mass = np.asarray(Ma.sum(axis=1)).ravel()
     Kb = None
-    if np.any(element_beta > 0):
+    if np.all(element_beta == element_beta[0]) and element_beta[0] > 0:
+        Kb = K * float(element_beta[0])  # uniform β: β K, no second assembly
+    elif np.any(element_beta > 0):
         Kb = stiffness_form.assemble(
             basis, lam=field(lam * element_beta), mu=field(mu * element_beta)
         ).tocsr()

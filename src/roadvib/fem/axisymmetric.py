@@ -374,6 +374,7 @@ class AxisymmetricFEM(Propagator):
             alpha, beta = self.element_damping()
             self._system = assemble(self.mesh, alpha, beta)
             self._beta_max = float(beta.max())
+            self._beta_uniform = float(beta[0]) if np.all(beta == beta[0]) else None
             self.timings["assembly"] = time.perf_counter() - t0
             logger.info(
                 "assembled %d nodes, %d elements, %d free dofs in %.2f s",
@@ -464,6 +465,9 @@ class AxisymmetricFEM(Propagator):
             # lumped mass for both schemes: measured more accurate than the consistent or
             # the averaged mass for Rayleigh waves on Q1 (docs/fem.md)
             mass = system.mass
+            extra = {}
+            if self.integrator == "central_difference" and self._beta_uniform is not None:
+                extra["beta_uniform"] = self._beta_uniform
             t0 = time.perf_counter()
             uz = step(
                 system.stiffness,
@@ -476,6 +480,7 @@ class AxisymmetricFEM(Propagator):
                 n_steps,
                 system.surface_uz,
                 every,
+                **extra,
             )
             t = t[::every]
             force = force[::every]

@@ -96,16 +96,19 @@ def main(argv=None) -> int:
     # 3. damping zone vs fixed boundary
     soil = Material(56e6, 0.40, 1920.0)
     common = {"radius": 10.0, "depth": 5.0, "elements_per_wavelength": 8, "duration": 0.6}
+    zone = AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, **common)
+    big_r = 2 * (zone.radius + zone.zone_thickness)  # twice the whole meshed model
+    big_z = 2 * (zone.depth + zone.zone_thickness)
     runs = {
-        "damping zone (1 λ_max)": AxisymmetricFEM([], soil, 20.0, frequency_min=5.0, **common),
+        "damping zone (2 λ_max, default)": zone,
         "fixed boundary": AxisymmetricFEM([], soil, 20.0, damping_zone=False, **common),
-        "reference (70 m box)": AxisymmetricFEM(
+        f"reference ({big_r:.0f} m x {big_z:.0f} m fixed box)": AxisymmetricFEM(
             [],
             soil,
             20.0,
             damping_zone=False,
-            radius=70.0,
-            depth=70.0,
+            radius=big_r,
+            depth=big_z,
             elements_per_wavelength=8,
             duration=0.6,
         ),

@@ -169,7 +169,7 @@ class AxisymmetricFEM(Propagator):
     zone_wavelengths : float
         Zone thickness L in longest shear wavelengths c_s/frequency_min of the deep layer [-].
         Rule: L = 2 wavelengths (default) keeps the energy reflected by the zone below 1 % of
-        the direct wave (measured 0.6 %, against a domain twice as large; 1 wavelength: 4 %,
+        the direct wave (measured 0.7 %, against a domain twice as large; 1 wavelength: 4.6 %,
         plain fixed boundary: > 100 %; ``docs/fem.md``).
     zone_attenuation : float
         Target amplitude ratio of a shear wave crossing the zone and back [-]; sets the

@@ -4,6 +4,9 @@
 2. ``fem_convergence.png``: error at fmax vs elements per wavelength, with the fitted rate.
 3. ``fem_zone_vs_fixed.png``: impulse response at 6 m with the damping zone, with a fixed
    boundary, and a reference without reflections.
+4. ``fem_time_histories.png``: vertical velocity at 5, 10, 20 m from the force pulse, FEM
+   against the exact ``LayeredHalfSpace`` (3 m soft clay over dense sand, Kelvin--Voigt
+   damping), as in ``tests/validation/test_fem_axisymmetric_exact.py``.
 
     python examples/fem_validation.py [--output docs/figures] [--quick]
 """
@@ -23,6 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from roadvib.fem import AxisymmetricFEM, rayleigh_coefficients
+from roadvib.ground import HalfSpace, Layer, LayeredHalfSpace
 from roadvib.ground.material import Material
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
@@ -123,6 +127,46 @@ def main(argv=None) -> int:
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "fem_zone_vs_fixed.png", dpi=110)
+    plt.close(fig)
+
+    # 4. time histories vs the exact layered model (half-space only in --quick)
+    below = Material(250e6, 0.30, 2000.0, retardation_time=3.5e-4)
+    if args.quick:
+        layers, deep, exact_model = [], below, HalfSpace(below)
+        receivers, fmax4, radius4 = np.array([5.0, 10.0]), 15.0, 12.0
+    else:
+        layers = [Layer(3.0, Material(50e6, 0.35, 1800.0, retardation_time=5e-4))]
+        deep, exact_model = below, LayeredHalfSpace(layers, below)
+        receivers, fmax4, radius4 = np.array([5.0, 10.0, 20.0]), 20.0, 25.0
+    model = AxisymmetricFEM(layers, deep, fmax4, radius=radius4)
+    ir = model.impulse_response(receivers)
+    t = ir.time
+    dt = t[1] - t[0]
+    v_fem = np.gradient(ir.displacement, dt, axis=0)
+    n = 2 ** math.ceil(math.log2(8.0 / dt))
+    f = np.fft.rfftfreq(n, dt)
+    keep = f <= 2 * fmax4
+    g = np.zeros((f.size, receivers.size), dtype=complex)
+    g[keep] = exact_model.green_zz(receivers[None, :], f[keep][:, None])
+    v_ref = np.fft.irfft(
+        2j * np.pi * f[:, None] * g * model.pulse_spectrum(f)[:, None], n=n, axis=0
+    )
+    v_ref = v_ref[: t.size] / dt
+    fig, axes = plt.subplots(receivers.size, 1, figsize=(7, 2.2 * receivers.size), sharex=True)
+    for k, (ax, rk) in enumerate(zip(axes, receivers, strict=True)):
+        end = 10 * model.pulse_width + rk / model.slowest_wave_velocity + 0.5
+        w = t <= end
+        misfit = np.sum((v_fem[w, k] - v_ref[w, k]) ** 2) / np.sum(v_ref[w, k] ** 2)
+        ax.plot(t, 1e9 * v_ref[:, k], "k-", lw=2, alpha=0.4, label="exact")
+        ax.plot(t, 1e9 * v_fem[:, k], "C0-", lw=1, label="FEM")
+        ax.axvline(end, color="0.5", ls=":", lw=1)
+        ax.set_ylabel(f"v_z at {rk:g} m\n[nm/(s·N)]")
+        ax.set_title(f"energy misfit {misfit:.2%} in the window (dotted line)", fontsize=8)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time t [s]")
+    fig.suptitle("Force pulse response: FEM vs exact layered model", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "fem_time_histories.png", dpi=110)
     plt.close(fig)
     return 0
 

@@ -60,7 +60,8 @@ def main(argv=None) -> int:
     deviation = result.velocity_frf / exact - 1
     print("Table 1 values used: E, nu, rho as printed; c_R computed from them.")
     print(
-        f"{'soil':14s} {'limit':6s} {'c_R printed':>11s} {'c_R used':>9s} {'max |FEM/exact-1|':>18s}"
+        f"{'soil':14s} {'limit':6s} {'c_R printed':>11s} {'c_R used':>9s} "
+        f"{'max |FEM/exact-1|':>18s}"
     )
     for case, dev in zip(cases, deviation, strict=True):
         print(

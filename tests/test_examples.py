@@ -42,5 +42,10 @@ def test_fem_validation_figures_quick(tmp_path, monkeypatch):
         runpy.run_path(str(EXAMPLES / "fem_validation.py"), run_name="__main__")
     except SystemExit as exc:
         assert exc.code == 0
-    for name in ("fem_vs_lamb.png", "fem_convergence.png", "fem_zone_vs_fixed.png"):
+    for name in (
+        "fem_vs_lamb.png",
+        "fem_convergence.png",
+        "fem_zone_vs_fixed.png",
+        "fem_time_histories.png",
+    ):
         assert (tmp_path / name).stat().st_size > 0

@@ -72,7 +72,8 @@ def test_frf_12hz_layered_2_to_50_m():
 @pytest.mark.parametrize("case", ["halfspace", "layered"])
 def test_frf_12hz_finer_mesh_2_to_50_m(case):
     # fmax = 20 Hz (16 elements per wavelength at 12 Hz): measured max |error| 1.3 %
-    # (half-space), 2.5 % (layered); tolerance 5 % as above. ~10 s each.
+    # (half-space), 2.5 % (layered); tolerance 5 % as above. ~3-5 s each (slow: keeps the
+    # default run short).
     if case == "halfspace":
         model, ref = fem_12hz([], ALLUVIUM, 20.0), HalfSpace(ALLUVIUM)
     else:

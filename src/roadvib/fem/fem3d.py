@@ -41,7 +41,7 @@ __all__ = ["FEM3D", "ExplicitModel", "Trench", "estimate_memory"]
 
 logger = logging.getLogger(__name__)
 
-_BYTES_PER_NODE = 3 * 3 * 8 + 3 * 3 * 8 + 4 * 8  # u, u_old, u_new; a, b, c coefficients; misc
+_BYTES_PER_NODE = 4 * 3 * 8 + 3 * 3 * 8 + 3 * 8  # u, u_old, u_new, scratch; a, b, c; misc
 
 
 def estimate_memory(mesh: BoxMesh, n_x_classes: int, n_yz_classes: int, tables: int) -> float:
@@ -278,6 +278,7 @@ class ExplicitModel:
     def state(self):
         """Zero displacement arrays (u_old, u, u_new), padded by one ghost node per side."""
         nz, ny, nx = self.mesh.shape
+        self._scratch = np.zeros((nz + 2, ny + 2, nx + 2, 3))
         return tuple(np.zeros((nz + 2, ny + 2, nx + 2, 3)) for _ in range(3))
 
     def step(self, u_new, u, u_old) -> None:
@@ -287,8 +288,10 @@ class ExplicitModel:
             u_new,
             u,
             u_old,
-            self.table,
-            self.table_b,
+            self._scratch,
+            self.table.ravel(),
+            self.table_b.ravel(),
+            self.n_yz_classes,
             self.x_class,
             self.yz_class,
             self.a_coef,

@@ -185,52 +185,53 @@ def stencil_to_csr(table, x_class, yz_class, shape):
 def _make_kernel():
     import numba
 
-    @numba.njit(parallel=True, fastmath=False, cache=True)
-    def kernel(u_new, u, u_old, table, table_b, x_class, yz_class, a_coef, b_coef, c_coef, cb):
+    @numba.njit(parallel=True, cache=True)
+    def kernel(
+        u_new, u, u_old, w, table, table_b, n_yc, x_class, yz_class, a_coef, b_coef, c_coef, cb
+    ):
         """One explicit step on padded arrays of shape (nz+2, ny+2, nx+2, 3).
 
-        ``table`` (and ``table_b``) are flattened to (n_xc, n_yc, 243).
-
-        u_new = c (-(K u + Kb' d)) + a u - b u_old, with d = u - u_old and
-        Kb' = cb K (uniform β: table_b empty) or table_b (per-element β / Δt).
+        ``table`` (and ``table_b``) are flat views of (n_xc, n_yc, 27, 3, 3); ``w`` is
+        scratch of the same shape as ``u``. u_new = a u - b u_old - c (K w + Kb d) with
+        d = u - u_old and, for a uniform β (``table_b`` empty), w = u + cb d, Kb = 0;
+        otherwise w = u and Kb = ``table_b`` (per-element β / Δt) applied to d.
         """
         nz = u.shape[0] - 2
         ny = u.shape[1] - 2
         nx = u.shape[2] - 2
-        two_tables = table_b.shape[0] > 0
+        two = table_b.shape[0] > 0
+        for k in numba.prange(u.shape[0]):
+            for j in range(u.shape[1]):
+                for i in range(u.shape[2]):
+                    for c in range(3):
+                        d = u[k, j, i, c] - u_old[k, j, i, c]
+                        w[k, j, i, c] = d if two else u[k, j, i, c] + cb * d
         for k in numba.prange(1, nz + 1):
             for j in range(1, ny + 1):
                 for i in range(1, nx + 1):
-                    s = table[x_class[i - 1], yz_class[j - 1, k - 1]]
-                    if two_tables:
-                        t = table_b[x_class[i - 1], yz_class[j - 1, k - 1]]
-                    else:
-                        t = s
+                    base = (x_class[i - 1] * n_yc + yz_class[j - 1, k - 1]) * 243
                     f0 = 0.0
                     f1 = 0.0
                     f2 = 0.0
-                    for o in range(27):
-                        ii = i + o % 3 - 1
-                        jj = j + (o // 3) % 3 - 1
-                        kk = k + o // 9 - 1
-                        w0 = u[kk, jj, ii, 0]
-                        w1 = u[kk, jj, ii, 1]
-                        w2 = u[kk, jj, ii, 2]
-                        d0 = w0 - u_old[kk, jj, ii, 0]
-                        d1 = w1 - u_old[kk, jj, ii, 1]
-                        d2 = w2 - u_old[kk, jj, ii, 2]
-                        b9 = 9 * o
-                        if two_tables:
-                            f0 += t[b9] * d0 + t[b9 + 1] * d1 + t[b9 + 2] * d2
-                            f1 += t[b9 + 3] * d0 + t[b9 + 4] * d1 + t[b9 + 5] * d2
-                            f2 += t[b9 + 6] * d0 + t[b9 + 7] * d1 + t[b9 + 8] * d2
-                        else:
-                            w0 += cb * d0
-                            w1 += cb * d1
-                            w2 += cb * d2
-                        f0 += s[b9] * w0 + s[b9 + 1] * w1 + s[b9 + 2] * w2
-                        f1 += s[b9 + 3] * w0 + s[b9 + 4] * w1 + s[b9 + 5] * w2
-                        f2 += s[b9 + 6] * w0 + s[b9 + 7] * w1 + s[b9 + 8] * w2
+                    o = base
+                    for kk in range(k - 1, k + 2):
+                        for jj in range(j - 1, j + 2):
+                            for ii in range(i - 1, i + 2):
+                                w0 = w[kk, jj, ii, 0]
+                                w1 = w[kk, jj, ii, 1]
+                                w2 = w[kk, jj, ii, 2]
+                                if two:
+                                    d0, d1, d2 = w0, w1, w2
+                                    f0 += table_b[o] * d0 + table_b[o + 1] * d1 + table_b[o + 2] * d2
+                                    f1 += table_b[o + 3] * d0 + table_b[o + 4] * d1 + table_b[o + 5] * d2
+                                    f2 += table_b[o + 6] * d0 + table_b[o + 7] * d1 + table_b[o + 8] * d2
+                                    w0 = u[kk, jj, ii, 0]
+                                    w1 = u[kk, jj, ii, 1]
+                                    w2 = u[kk, jj, ii, 2]
+                                f0 += table[o] * w0 + table[o + 1] * w1 + table[o + 2] * w2
+                                f1 += table[o + 3] * w0 + table[o + 4] * w1 + table[o + 5] * w2
+                                f2 += table[o + 6] * w0 + table[o + 7] * w1 + table[o + 8] * w2
+                                o += 9
                     kn, jn, i_n = k - 1, j - 1, i - 1
                     u_new[k, j, i, 0] = (
                         a_coef[kn, jn, i_n, 0] * u[k, j, i, 0]

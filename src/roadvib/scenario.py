@@ -248,7 +248,7 @@ MATERIAL = Section(
 
 LAYER = Section({"thickness": _pos("m"), **MATERIAL.fields})
 
-GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric")
+GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric", "fem_3d")
 
 GROUND = Section(
     {
@@ -614,6 +614,9 @@ def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[s
         return _build("ground", errors, gr.LayeredHalfSpace, layers, halfspace)
     from roadvib import fem
 
+    if method == "fem_3d":
+        # laterally uniform layers; the box is sized from the loads and receivers per run
+        return _build("ground", errors, fem.FEM3D, layers, halfspace, analysis["frequency_max"])
     return _build(
         "ground", errors, fem.AxisymmetricFEM, layers, halfspace, fmax=analysis["frequency_max"]
     )

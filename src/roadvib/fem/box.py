@@ -196,9 +196,7 @@ def build_box_mesh(
     for layer in layers:
         tops.append(tops[-1] - layer.thickness)
     if -tops[-1] >= depth:
-        raise ValueError(
-            f"depth must be > total layer thickness {-tops[-1]:g} m, got {depth!r} m"
-        )
+        raise ValueError(f"depth must be > total layer thickness {-tops[-1]:g} m, got {depth!r} m")
     mats_stack = [layer.material for layer in layers] + [halfspace]
     all_mats = list(mats_stack)
     if trench is not None:
@@ -208,9 +206,7 @@ def build_box_mesh(
                 f"{trench.distance + trench.width:g} m must be < y_max = {y_max:g} m"
             )
         if trench.depth >= depth:
-            raise ValueError(
-                f"trench.depth must be < depth = {depth:g} m, got {trench.depth:g} m"
-            )
+            raise ValueError(f"trench.depth must be < depth = {depth:g} m, got {trench.depth:g} m")
         if trench.fill is not None:
             all_mats.append(trench.fill)
     c_slow = min(m.rayleigh_velocity for m in all_mats)
@@ -224,9 +220,7 @@ def build_box_mesh(
     if pavement_half_width is not None and pavement_layers > 0:
         w = _checks.positive("pavement_half_width", pavement_half_width, "m")
         if w >= y_max:
-            raise ValueError(
-                f"pavement_half_width must be < y_max = {y_max:g} m, got {w:g} m"
-            )
+            raise ValueError(f"pavement_half_width must be < y_max = {y_max:g} m, got {w:g} m")
         y_breaks.add(w)
     if trench is not None:
         y_breaks |= {trench.distance, trench.distance + trench.width}

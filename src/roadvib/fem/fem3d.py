@@ -162,11 +162,8 @@ class ExplicitModel:
         lam_max = np.linalg.eigvalsh(kmat)[:, -1]
         node_mass = rho_m[em][tile] * hx_all * hy[je][tile] * hz[ke][tile] / 8.0
         omega_e = np.sqrt(lam_max / node_mass)
-        xi = 0.5 * beta_m[em][tile] * omega_e
-        dt_e = 2.0 / omega_e * (np.sqrt(1.0 + xi * xi) - xi)
-        self.omega_max = float(omega_e.max())
-        self.stable_time_step = float(dt_e.min())
-        self.time_step = courant * self.stable_time_step
+        self.omega_bound = float(omega_e.max())  # Irons' element bound (>= ω_max)
+        self._beta_max = float(beta_m[np.unique(emat[col_ok])].max())
 
         used = beta_m[np.unique(emat[col_ok])]
         self.uniform_beta = bool(np.ptp(used) <= 1e-12 * max(float(used.max()), 1e-30))
@@ -190,7 +187,7 @@ class ExplicitModel:
             scaled["mu"] = elems["mu"] * elems["beta"]
             tb = hexcore.stencil_tables(weights, scaled)
             self._table_b_unit = np.ascontiguousarray(tb.reshape(first.size, first_yz.size, 243))
-            self.table_b = self._table_b_unit / self.time_step
+            self.table_b = self._table_b_unit  # divided by the step in _set_coefficients
         self.x_class = x_class
         self.yz_class = yz_class
         self.n_x_classes = first.size
@@ -238,7 +235,10 @@ class ExplicitModel:
         else:
             free[:, :, 0] = False
         self.free = free
-        self._set_coefficients(self.time_step)
+        self.omega_max = self._lanczos_omega_max()
+        xi = 0.5 * self._beta_max * self.omega_max
+        self.stable_time_step = 2.0 / self.omega_max * (math.sqrt(1.0 + xi * xi) - xi)
+        self._set_coefficients(courant * self.stable_time_step)
         self.timings = {"setup": time.perf_counter() - t0}
         logger.info(
             "3-D model: %d nodes (%d x %d x %d), %d x %d stencil classes, stable step %.3g s, "
@@ -253,6 +253,50 @@ class ExplicitModel:
             need / 1e9,
             self.timings["setup"],
         )
+
+    def _lanczos_omega_max(self) -> float:
+        """Largest ω of K φ = ω² M φ on the free dofs [rad/s]: Lanczos (``eigsh``) with the
+        stencil kernel as the mat-vec; Irons' element bound as the fallback."""
+        import scipy.sparse.linalg as spla
+
+        nz, ny, nx = self.mesh.shape
+        free = self.free
+        mass = np.broadcast_to(self.mass[..., None], free.shape)[free]
+        scale = 1.0 / np.sqrt(mass)
+        zeros = np.zeros(free.shape)
+        minus_one = np.where(free, -1.0, 0.0)
+        u_old, u, u_new = self.state()
+        table_b = self.table_b if self.uniform_beta else np.zeros((0, 1, 243))
+        kernel = hexcore.step_kernel()
+
+        def matvec(x):
+            u[1:-1, 1:-1, 1:-1][free] = scale * np.ravel(x)
+            kernel(
+                u_new,
+                u,
+                u,
+                self._scratch,
+                self.table.ravel(),
+                table_b.ravel(),
+                self.n_yz_classes,
+                self.x_class,
+                self.yz_class,
+                zeros,
+                zeros,
+                minus_one,
+                0.0,
+            )
+            return scale * u_new[1:-1, 1:-1, 1:-1][free]
+
+        n = int(free.sum())
+        op = spla.LinearOperator((n, n), matvec=matvec, dtype=float)
+        try:
+            lam = spla.eigsh(op, k=1, which="LA", tol=1e-3, return_eigenvectors=False, ncv=20)
+            omega = math.sqrt(float(lam[0]))
+        except spla.ArpackNoConvergence:  # pragma: no cover - Lanczos converges in practice
+            logger.warning("Lanczos did not converge: using the element bound for ω_max")
+            return self.omega_bound
+        return min(omega * (1 + 2e-3), self.omega_bound)
 
     def _set_coefficients(self, dt):
         m = np.where(self.mass > 0, self.mass, 1.0)[..., None]
@@ -328,9 +372,7 @@ class ExplicitModel:
             ],
             axis=1,
         )
-        weight = np.stack(
-            [(1 - xi) * (1 - eta), xi * (1 - eta), (1 - xi) * eta, xi * eta], axis=1
-        )
+        weight = np.stack([(1 - xi) * (1 - eta), xi * (1 - eta), (1 - xi) * eta, xi * eta], axis=1)
         return index, weight
 
 
@@ -539,12 +581,7 @@ class FEM3D(Propagator):
         cs = np.array([m.shear_wave_velocity for m in mesh.materials])
         zone_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
         # cap β where the element's ξ = β ω_e / 2 exceeds max_damping_xi
-        hmin = np.array(
-            [
-                self._min_size(mesh, k)
-                for k in range(n)
-            ]
-        )
+        hmin = np.array([self._min_size(mesh, k) for k in range(n)])
         cp = np.array([m.compression_wave_velocity for m in mesh.materials])
         omega_e = 2.0 * cp * math.sqrt(3.0) / hmin  # element bound of a cube of size hmin
         cap = 2.0 * self.max_damping_xi / omega_e
@@ -619,9 +656,10 @@ class FEM3D(Propagator):
             model = self.impulse_model
             mesh = model.mesh
             dt = model.time_step
-            duration = 10.0 * self.pulse_width + 2.0 * (
-                self.radius + self.zone_thickness
-            ) / self.slowest_wave_velocity
+            duration = (
+                10.0 * self.pulse_width
+                + 2.0 * (self.radius + self.zone_thickness) / self.slowest_wave_velocity
+            )
             n_steps = math.ceil(duration / dt) + 1
             every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
             force = self.pulse(np.arange(n_steps) * dt)
@@ -767,6 +805,16 @@ class FEM3D(Propagator):
             raise ValueError(
                 f"loads.track_offset must be 0 m for the symmetric model (symmetry plane on "
                 f"the road axis), got {loads.track_offset:g} m; use symmetric=False"
+            )
+        lateral = np.abs(rec[:, 1] - loads.track_offset)
+        quasi_static = loads.speed / (2 * math.pi * max(float(lateral.min()), 1e-3))
+        if quasi_static < self.frequency_min:
+            logger.warning(
+                "the quasi-static bowl (~%.2g Hz = speed / 2π d at the nearest receiver) lies "
+                "below frequency_min = %.3g Hz: the mass-proportional damping zone then "
+                "resists it (measured: settlement low by 10-25 %%); lower frequency_min",
+                quasi_static,
+                self.frequency_min,
             )
         h = self.element_size
         x_path = loads.position

@@ -222,9 +222,19 @@ def _make_kernel():
                                 w2 = w[kk, jj, ii, 2]
                                 if two:
                                     d0, d1, d2 = w0, w1, w2
-                                    f0 += table_b[o] * d0 + table_b[o + 1] * d1 + table_b[o + 2] * d2
-                                    f1 += table_b[o + 3] * d0 + table_b[o + 4] * d1 + table_b[o + 5] * d2
-                                    f2 += table_b[o + 6] * d0 + table_b[o + 7] * d1 + table_b[o + 8] * d2
+                                    f0 += (
+                                        table_b[o] * d0 + table_b[o + 1] * d1 + table_b[o + 2] * d2
+                                    )
+                                    f1 += (
+                                        table_b[o + 3] * d0
+                                        + table_b[o + 4] * d1
+                                        + table_b[o + 5] * d2
+                                    )
+                                    f2 += (
+                                        table_b[o + 6] * d0
+                                        + table_b[o + 7] * d1
+                                        + table_b[o + 8] * d2
+                                    )
                                     w0 = u[kk, jj, ii, 0]
                                     w1 = u[kk, jj, ii, 1]
                                     w2 = u[kk, jj, ii, 2]

@@ -1,0 +1,63 @@
+"""Insertion loss of a trench beside the road, from the 3-D FE model.
+
+An open trench (and, for comparison, one filled with a soft material) parallel to the road
+at 4 m from the axis, 1 m wide, 3 m deep, in alluvium-like soil. The point load on the road
+axis is the source (:meth:`roadvib.fem.FEM3D.green_zz`, impulse response on a quarter
+model); the insertion loss is IL = 20 log10 |G_without / G_with| [dB] at the surface behind
+the trench. A trench screens the Rayleigh wave once it is deeper than a good part of its
+wavelength, so the loss grows with frequency.
+
+Run: ``python examples/trench_insertion_loss.py [--quick] [--output DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from roadvib.fem import FEM3D, Trench  # noqa: E402
+from roadvib.ground import Material  # noqa: E402
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small, coarse run (tests)")
+    parser.add_argument("--output", default="docs/figures", help="folder for the figure")
+    args = parser.parse_args(argv)
+    soil = Material(7.0e7, 0.40, 1800.0, loss_factor=0.05, name="alluvium")
+    soft = Material(7.0e6, 0.40, 1500.0, loss_factor=0.10, name="soft fill")
+    fmax, radius = (8.0, 9.0) if args.quick else (20.0, 12.0)
+    common = dict(fmax=fmax, radius=radius, frequency_min=fmax / 4)
+    geometry = dict(distance=4.0, width=1.0, depth=3.0)
+    bare = FEM3D([], soil, **common)
+    open_trench = FEM3D([], soil, trench=Trench(**geometry), **common)
+    filled = FEM3D([], soil, trench=Trench(**geometry, fill=soft), **common)
+    f = np.linspace(fmax / 4, fmax, 16)
+    d = np.linspace(6.0, radius, 8)
+    g0 = bare.green_zz(d[:, None], f[None, :])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, model in (("open trench", open_trench), ("soft-filled trench", filled)):
+        loss = 20 * np.log10(np.abs(g0) / np.abs(model.green_zz(d[:, None], f[None, :])))
+        ax.plot(f, loss.mean(axis=0), marker="o", label=f"{label}, mean over 6-{radius:g} m")
+        print(label, "IL [dB] by frequency:", np.round(loss.mean(axis=0), 1).tolist())
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("insertion loss [dB]")
+    ax.set_title("Trench 1 m wide, 3 m deep, 4 m from the road axis (alluvium)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out / "trench_insertion_loss.png", dpi=120)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

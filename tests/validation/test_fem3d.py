@@ -1,0 +1,210 @@
+"""Validation of the 3-D FE model (FEM3D) against independent references.
+
+References: the hexahedron stiffness against scikit-fem's assembly of the same element, the
+explicit kernel against a scipy sparse mat-vec of the same operator, ``green_zz`` against
+the exact Lamb solution (:class:`HalfSpace`, same Kelvin--Voigt damping, so only the
+discretisation is measured), the moving-load response against the analytical moving-load
+superposition (:meth:`HalfSpace.response`). Each test states its tolerance and why. Default
+tests use small meshes (low fmax); the full 5-30 Hz range is a slow test.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from roadvib.fem import hexcore
+from roadvib.fem.box import Trench
+from roadvib.fem.fem3d import FEM3D
+from roadvib.ground import HalfSpace, Material
+from roadvib.loads import MovingLoads, hann_taper
+
+# alluvium-like soil (c_s = 118 m/s); Kelvin-Voigt damping maps exactly onto β K
+SOIL = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4, name="soil")
+
+
+def test_hex_stiffness_matches_skfem():
+    """Closed-form box stiffness = scikit-fem's Q1 hexahedron (2x2x2 Gauss is exact for an
+    axis-aligned box); tolerance: round-off."""
+    from skfem import Basis, ElementHex1, ElementVector, MeshHex
+    from skfem.models.elasticity import linear_elasticity
+
+    hx, hy, hz, lam, mu = 0.7, 0.4, 0.25, 2.0e8, 1.3e8
+    mesh = MeshHex.init_tensor(np.array([0, hx]), np.array([0, hy]), np.array([0, hz]))
+    basis = Basis(mesh, ElementVector(ElementHex1()))
+    K = linear_elasticity(lam, mu).assemble(basis).toarray()
+    order = []
+    for n in range(8):
+        a, b, c = n % 2, (n // 2) % 2, n // 4
+        node = np.flatnonzero(np.all(np.isclose(mesh.p.T, [a * hx, b * hy, c * hz]), axis=1))
+        order += [basis.nodal_dofs[q, node[0]] for q in range(3)]
+    Ke = hexcore.element_stiffness([hx], [hy], [hz], [lam], [mu])[0]
+    assert np.max(np.abs(K[np.ix_(order, order)] - Ke)) < 1e-12 * np.max(np.abs(Ke))
+
+
+@pytest.fixture(scope="module")
+def small_model():
+    return FEM3D([], SOIL, fmax=12.0, radius=12.0, frequency_min=4.0, progress=False)
+
+
+def test_kernel_matches_sparse_matvec(small_model):
+    """One explicit step from a random state equals the same update written with the scipy
+    CSR matrix of the stencil table (independent gather); tolerance: round-off. Also: the
+    model's ω_max (Lanczos through the kernel) agrees with scipy's eigsh on the CSR matrix
+    (0.5 %) and lies below Irons' element bound (which is ~1.5x too high for hexahedra)."""
+    import scipy.sparse.linalg as spla
+
+    model = small_model.impulse_model
+    nz, ny, nx = model.mesh.shape
+    rng = np.random.default_rng(1)
+    u_old, u, u_new = model.state()
+    u[1:-1, 1:-1, 1:-1] = rng.standard_normal((nz, ny, nx, 3))
+    u_old[1:-1, 1:-1, 1:-1] = rng.standard_normal((nz, ny, nx, 3))
+    model.step(u_new, u, u_old)
+    K = hexcore.stencil_to_csr(
+        model.table.reshape(-1, model.n_yz_classes, 27, 3, 3),
+        model.x_class,
+        model.yz_class,
+        (nz, ny, nx),
+    )
+    ui, uo = u[1:-1, 1:-1, 1:-1].ravel(), u_old[1:-1, 1:-1, 1:-1].ravel()
+    w = ui + model.beta / model.time_step * (ui - uo)
+    f = -(K @ w)
+    expect = model.a_coef.ravel() * ui - model.b_coef.ravel() * uo + model.c_coef.ravel() * f
+    got = u_new[1:-1, 1:-1, 1:-1].ravel()
+    assert np.max(np.abs(got - expect)) < 1e-10 * np.max(np.abs(expect))
+    # stable step: undamped element bound vs Lanczos on the free dofs
+    free = model.free.ravel()
+    mass = np.repeat(model.mass.ravel(), 3)[free]
+    Kf = K[free][:, free]
+    d = 1 / np.sqrt(mass)
+    import scipy.sparse as sp
+
+    lam = spla.eigsh(sp.diags(d) @ Kf @ sp.diags(d), k=1, which="LA", tol=1e-4)[0][0]
+    assert model.omega_max == pytest.approx(np.sqrt(lam), rel=5e-3)
+    assert model.omega_bound >= np.sqrt(lam)
+
+
+def test_green_zz_matches_halfspace(small_model):
+    """G_zz at 4-12 Hz (fmax = 12 Hz), 3-12 m vs the exact Lamb solution with the same
+    Kelvin-Voigt damping. Tolerance 10 % (the issue's): 12 elements per Rayleigh wavelength
+    give a few % of Q1 dispersion at fmax (axisymmetric study) and the damping zone of one
+    shear wavelength at frequency_min reflects a few % there; measured max 8.8 % at 4 Hz
+    (the zone's lower limit), <= 5 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
+    reflecting boundary is off by far more."""
+    d = np.array([3.0, 6.0, 9.0, 12.0])
+    f = np.array([4.0, 6.0, 8.0, 10.0, 12.0])
+    g = small_model.green_zz(d[:, None], f[None, :])
+    exact = HalfSpace(SOIL).green_zz(d[:, None], f[None, :])
+    err = np.abs(g / exact - 1)
+    assert err.max() < 0.10, err
+    assert err[:, 1:].max() < 0.06, err
+
+
+def test_green_zz_isotropic_and_checks(small_model):
+    """Laterally uniform ground: the response along x (the road) equals that across (y) at
+    the same distance: the mesh is the same in both directions up to the radius, so within
+    round-off of the integration (1e-9). Requests outside the model raise."""
+    t, y, uy, x, ux = small_model.impulse_response()
+    n = min(y.size, x.size)
+    assert np.allclose(y[:n], x[:n])
+    assert np.max(np.abs(uy[:, :20] - ux[:, :20])) < 1e-9 * np.max(np.abs(uy))
+    with pytest.raises(ValueError, match="distance must be in"):
+        small_model.green_zz(20.0, 5.0)
+    with pytest.raises(ValueError, match="frequency must be <= fmax"):
+        small_model.green_zz(5.0, 20.0)
+
+
+@pytest.mark.slow
+def test_green_zz_matches_halfspace_full_range():
+    """5-30 Hz, 3-12 m (fmax = 30 Hz): within 10 %, the issue's tolerance (reasons above)."""
+    model = FEM3D([], SOIL, fmax=30.0, radius=12.0, frequency_min=5.0, progress=False)
+    d = np.array([3.0, 6.0, 9.0, 12.0])
+    f = np.array([5.0, 10.0, 15.0, 20.0, 25.0, 30.0])
+    err = np.abs(
+        model.green_zz(d[:, None], f[None, :]) / HalfSpace(SOIL).green_zz(d[:, None], f[None, :])
+        - 1
+    )
+    assert err.max() < 0.10, err
+
+
+# -- moving load (paper Figure 3) ------------------------------------------------------------
+FIG3_SPEED = 8.0
+FIG3_DISTANCE = 9.0
+
+
+def fig3_case(fmax=6.0, half_length=12.0, frequency_min=2.0, ramp=0.75, sampling_rate=50.0):
+    """Constant 50 kN load at 8 m/s from -L to +L, receiver level with the middle at 9 m."""
+    duration = 2 * half_length / FIG3_SPEED
+    loads = MovingLoads.constant(
+        50e3, FIG3_SPEED, duration, sampling_rate, start_position=-half_length
+    )
+    model = FEM3D([], SOIL, fmax=fmax, frequency_min=frequency_min, progress=False)
+    rec = np.array([[0.0, FIG3_DISTANCE]])
+    tapered = hann_taper(loads, ramp)
+    return model, loads, tapered, rec
+
+
+@pytest.fixture(scope="module")
+def fig3():
+    model, loads, tapered, rec = fig3_case()
+    raw = model.response(loads, rec).displacement[0]
+    smooth = model.response(tapered, rec).displacement[0]
+    reference = HalfSpace(SOIL).response(tapered, rec, max_frequency=model.fmax)
+    return loads.time, raw, smooth, reference.displacement[0], model
+
+
+def test_taper_removes_start_pulse(fig3):
+    """Paper Fig. 3: without the taper the load appearing suddenly at the model's edge sends
+    a wave pulse to the receiver; the quasi-static bowl of a downward load only settles the
+    ground, so the pulse shows as *upward* motion. With the Hann taper it is gone. Measured
+    (fmax 8 Hz run): upward peak 12.6 % of the settlement without taper, 0.4 % with it;
+    limits 5 % and 2 %."""
+    t, raw, smooth, _, _ = fig3
+    peak = np.max(np.abs(smooth))
+    assert np.max(raw) > 0.05 * peak
+    assert np.max(smooth) < 0.02 * peak
+    # the pulse comes early, while the load is near the model edge (first third of the pass)
+    assert t[np.argmax(raw)] < t[-1] / 3
+
+
+def test_moving_load_matches_analytical(fig3):
+    """Tapered constant load, FE vs the analytical moving-load superposition of the exact
+    half-space Green's function (same tapered loads, same damping). Tolerances: peak
+    settlement within 20 % and energy misfit within 10 % over the pass. Reason: the static
+    part of the bowl is truncated by the fixed outer faces of the box (the damping zone
+    absorbs waves, not the static field): error ~ d / (box extent) ~ 10-15 % at 9 m for the
+    small test box; measured peak -10 %, misfit 3 %."""
+    t, _, smooth, reference, _ = fig3
+    peak_err = np.min(smooth) / np.min(reference) - 1
+    misfit = np.sum((smooth - reference) ** 2) / np.sum(reference**2)
+    assert abs(peak_err) < 0.20, peak_err
+    assert misfit < 0.10, misfit
+    assert np.argmin(smooth) == pytest.approx(np.argmin(reference), abs=3)
+
+
+def test_response_checks(fig3):
+    """Receivers outside the model and off-axis tracks in the symmetric model are refused."""
+    _, _, _, _, model = fig3
+    loads = MovingLoads.constant(1e3, 8.0, 0.5, 50.0, track_offset=1.0)
+    with pytest.raises(ValueError, match="track_offset must be 0"):
+        model.response(loads, [[0.0, 5.0]])
+    tiny = FEM3D([], SOIL, fmax=6.0, frequency_min=2.0, memory_limit=1e6, progress=False)
+    with pytest.raises(MemoryError, match="more than memory_limit"):
+        tiny.response(MovingLoads.constant(1e3, 8.0, 0.5, 50.0), [[0.0, 5.0]])
+
+
+def test_open_trench_reduces_response_behind_it():
+    """An open trench 1 m wide and 3 m deep at 4 m from the road, load pulse on the axis:
+    the surface response behind it (7-9 m) at 10-12 Hz drops (insertion loss > 3 dB; a
+    trench deeper than ~0.6 Rayleigh wavelengths screens it, measured ~6-10 dB) while in
+    front (2 m) it changes by less than 3 dB."""
+    kwargs = dict(fmax=12.0, radius=10.0, frequency_min=4.0, progress=False)
+    bare = FEM3D([], SOIL, **kwargs)
+    trench = FEM3D([], SOIL, trench=Trench(distance=4.0, width=1.0, depth=3.0), **kwargs)
+    d = np.array([2.0, 7.0, 8.0, 9.0])
+    f = np.array([10.0, 11.0, 12.0])
+    ratio = np.abs(trench.green_zz(d[:, None], f) / bare.green_zz(d[:, None], f))
+    loss_db = -20 * np.log10(ratio)
+    assert np.all(np.abs(loss_db[0]) < 3.0), loss_db
+    assert np.mean(loss_db[1:]) > 3.0, loss_db

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -37,3 +38,17 @@ def test_fem_validation_figures_quick(tmp_path, monkeypatch):
         assert exc.code == 0
     for name in ("fem_vs_lamb.png", "fem_convergence.png", "fem_zone_vs_fixed.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_fem3d_examples_quick(tmp_path, monkeypatch):
+    for script, figure in (
+        ("fem3d_figure3.py", "fem3d_figure3.png"),
+        ("trench_insertion_loss.py", "trench_insertion_loss.png"),
+    ):
+        monkeypatch.setattr(sys, "argv", [script, "--quick", "--output", str(tmp_path)])
+        try:
+            runpy.run_path(str(EXAMPLES / script), run_name="__main__")
+        except SystemExit as exc:
+            assert exc.code == 0
+        assert (tmp_path / figure).stat().st_size > 0

@@ -105,7 +105,7 @@ def test_green_zz_isotropic_and_checks(small_model):
     """Laterally uniform ground: the response along x (the road) equals that across (y) at
     the same distance: the mesh is the same in both directions up to the radius, so within
     round-off of the integration (1e-9). Requests outside the model raise."""
-    t, y, uy, x, ux = small_model.impulse_response()
+    _, y, uy, x, ux = small_model.impulse_response()
     n = min(y.size, x.size)
     assert np.allclose(y[:n], x[:n])
     assert np.max(np.abs(uy[:, :20] - ux[:, :20])) < 1e-9 * np.max(np.abs(uy))
@@ -133,7 +133,7 @@ FIG3_SPEED = 8.0
 FIG3_DISTANCE = 9.0
 
 
-def fig3_case(fmax=6.0, half_length=12.0, frequency_min=2.0, ramp=0.75, sampling_rate=50.0):
+def fig3_case(fmax=4.0, half_length=10.0, frequency_min=1.0, ramp=1.2, sampling_rate=40.0):
     """Constant 50 kN load at 8 m/s from -L to +L, receiver level with the middle at 9 m."""
     duration = 2 * half_length / FIG3_SPEED
     loads = MovingLoads.constant(
@@ -175,7 +175,7 @@ def test_moving_load_matches_analytical(fig3):
     part of the bowl is truncated by the fixed outer faces of the box (the damping zone
     absorbs waves, not the static field): error ~ d / (box extent) ~ 10-15 % at 9 m for the
     small test box; measured peak -10 %, misfit 3 %."""
-    t, _, smooth, reference, _ = fig3
+    _, _, smooth, reference, _ = fig3
     peak_err = np.min(smooth) / np.min(reference) - 1
     misfit = np.sum((smooth - reference) ** 2) / np.sum(reference**2)
     assert abs(peak_err) < 0.20, peak_err
@@ -194,6 +194,7 @@ def test_response_checks(fig3):
         tiny.response(MovingLoads.constant(1e3, 8.0, 0.5, 50.0), [[0.0, 5.0]])
 
 
+@pytest.mark.slow
 def test_open_trench_reduces_response_behind_it():
     """An open trench 1 m wide and 3 m deep at 4 m from the road, load pulse on the axis:
     the surface response behind it (7-9 m) at 10-12 Hz drops (insertion loss > 3 dB; a

@@ -15,6 +15,7 @@ range is filled with the material below them), and an optional trench parallel t
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -111,7 +112,7 @@ class BoxMesh:
 def _axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth):
     """Nodes through the sorted break points, uniform pieces <= h, graded zones at the ends."""
     parts = [np.array([breaks[0]])]
-    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+    for a, b in itertools.pairwise(breaks):
         if b - a > 1e-9:
             parts.append(uniform_coordinates(a, b, h)[1:])
     x = np.concatenate(parts)

@@ -259,13 +259,12 @@ class ExplicitModel:
         stencil kernel as the mat-vec; Irons' element bound as the fallback."""
         import scipy.sparse.linalg as spla
 
-        nz, ny, nx = self.mesh.shape
         free = self.free
         mass = np.broadcast_to(self.mass[..., None], free.shape)[free]
         scale = 1.0 / np.sqrt(mass)
         zeros = np.zeros(free.shape)
         minus_one = np.where(free, -1.0, 0.0)
-        u_old, u, u_new = self.state()
+        _, u, u_new = self.state()
         table_b = self.table_b if self.uniform_beta else np.zeros((0, 1, 243))
         kernel = hexcore.step_kernel()
 
@@ -807,14 +806,15 @@ class FEM3D(Propagator):
                 f"the road axis), got {loads.track_offset:g} m; use symmetric=False"
             )
         lateral = np.abs(rec[:, 1] - loads.track_offset)
-        quasi_static = loads.speed / (2 * math.pi * max(float(lateral.min()), 1e-3))
-        if quasi_static < self.frequency_min:
+        quasi_static = loads.speed / max(float(lateral.min()), 1e-3)  # 1 / time scale d/v
+        if self.frequency_min > 2 * quasi_static:
             logger.warning(
-                "the quasi-static bowl (~%.2g Hz = speed / 2π d at the nearest receiver) lies "
-                "below frequency_min = %.3g Hz: the mass-proportional damping zone then "
-                "resists it (measured: settlement low by 10-25 %%); lower frequency_min",
-                quasi_static,
+                "frequency_min = %.3g Hz is above twice speed / distance (%.2g 1/s at the "
+                "nearest receiver): the mass-proportional damping zone then resists the "
+                "quasi-static bowl (measured at 9 m, 8 m/s: settlement -8 %% at "
+                "frequency_min 1 Hz, -23 %% at 2 Hz); lower frequency_min",
                 self.frequency_min,
+                quasi_static,
             )
         h = self.element_size
         x_path = loads.position
@@ -823,10 +823,10 @@ class FEM3D(Propagator):
             x_hi = max(float(x_path.max()), float(rec[:, 0].max())) + 2 * h
         else:
             x_lo, x_hi = self.x_range
-        y_rec = np.abs(rec[:, 1]) if self.symmetric else np.abs(rec[:, 1])
+        y_rec = np.abs(rec[:, 1]) if self.symmetric else rec[:, 1]
         y_max = self.y_max
         if y_max is None:
-            y_max = float(y_rec.max()) + 2 * h
+            y_max = float(np.abs(y_rec).max()) + 2 * h
             extra = [abs(loads.track_offset) + 2 * h]
             if self.pavement_half_width is not None:
                 extra.append(self.pavement_half_width + 2 * h)
@@ -838,7 +838,7 @@ class FEM3D(Propagator):
                 f"loads.position must stay in the physical domain x in [{x_lo:g}, {x_hi:g}] m, "
                 f"got [{x_path.min():g}, {x_path.max():g}] m"
             )
-        out_rec = (rec[:, 0] < x_lo) | (rec[:, 0] > x_hi) | (y_rec > y_max)
+        out_rec = (rec[:, 0] < x_lo) | (rec[:, 0] > x_hi) | (np.abs(y_rec) > y_max)
         if np.any(out_rec):
             i = int(np.flatnonzero(out_rec)[0])
             raise ValueError(

@@ -29,8 +29,8 @@ __all__ = [
     "element_abc",
     "element_stiffness",
     "stencil_tables",
-    "step_kernel",
     "stencil_to_csr",
+    "step_kernel",
 ]
 
 _K1 = np.array([[1.0, -1.0], [-1.0, 1.0]])

@@ -1,0 +1,88 @@
+"""Paper case study with the 3-D FE model beside the layered analytical model.
+
+The heavy vehicle (paper Table 2) crosses the trapezoidal and the sinusoidal hump at 8 m/s
+(``examples/paper_case_study_fem3d.toml``: flexible pavement on alluvium). The axle loads of
+each pass (cropped and Hann-ramped as the runner does) are propagated to the receivers at
+3 m and 6 m by :class:`roadvib.fem.FEM3D` (loads moved across the 3-D model) and by
+:class:`roadvib.ground.LayeredHalfSpace` (moving-load superposition), both limited to the same
+fmax. Prints PPV and the 5-30 Hz (or 5-fmax Hz) band reduction of the sinusoidal hump.
+
+``roadvib run examples/paper_case_study_fem3d.toml`` runs the same through the scenario layer
+(with the PPV-against-distance line out to 24 m, a much larger box).
+
+Run: ``python examples/fem3d_case_study.py [--fmax 10] [--min-elements-per-layer 1]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from roadvib import metrics, scenario
+from roadvib.fem import FEM3D
+from roadvib.ground import LayeredHalfSpace
+from roadvib.runner import BUILDING_BAND, band_levels, loads_for_propagation
+
+HERE = Path(__file__).resolve().parent
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmax", type=float, default=10.0, help="mesh frequency [Hz]")
+    parser.add_argument("--min-elements-per-layer", type=int, default=1)
+    parser.add_argument("--frequency-min", type=float, default=1.0, help="zone design [Hz]")
+    args = parser.parse_args(argv)
+    sc = scenario.load(HERE / "paper_case_study_fem3d.toml")
+    analysis = dict(sc.data["analysis"])
+    fem = sc.propagator
+    fem3d = FEM3D(
+        fem.layers,
+        fem.halfspace,
+        args.fmax,
+        frequency_min=args.frequency_min,
+        min_elements_per_layer=args.min_elements_per_layer,
+    )
+    layered = LayeredHalfSpace(fem.layers, fem.halfspace)
+    rows = {}
+    for road in sc.roads:
+        run = sc.runs[0]
+        loads = run.vehicle.axle_loads(
+            sc.roads[road], run.speed, method="frequency", sampling_rate=analysis["sampling_rate"]
+        )
+        prop = loads_for_propagation(loads, sc.receivers, analysis)
+        t0 = time.perf_counter()
+        m3 = fem3d.response(prop, sc.receivers, max_frequency=args.fmax)
+        t3 = time.perf_counter() - t0
+        ml = layered.response(prop, sc.receivers, max_frequency=args.fmax)
+        rows[road] = (m3, ml)
+        print(
+            f"{road}: 3-D FEM {m3.metadata['nodes']} nodes, {m3.metadata['n_steps']} steps "
+            f"of {m3.metadata['time_step']:.3g} s in {t3:.0f} s"
+        )
+    high = min(BUILDING_BAND[1], args.fmax)
+    print(f"\nPPV [mm/s] (both models band-limited to {args.fmax:g} Hz)")
+    print("road          receiver   3-D FEM   layered   FEM/layered")
+    band = {}
+    for road, (m3, ml) in rows.items():
+        p3, pl = metrics.ppv(m3), metrics.ppv(ml)
+        for k, name in enumerate(sc.receiver_names):
+            print(
+                f"{road:13s} {name:8s} {1e3 * p3[k]:9.3f} {1e3 * pl[k]:9.3f} "
+                f"{p3[k] / pl[k]:10.2f}"
+            )
+        for label, motion in (("fem", m3), ("layered", ml)):
+            b = band_levels(motion, args.fmax)
+            sel = (b.nominal_frequency >= BUILDING_BAND[0]) & (b.nominal_frequency <= high)
+            band[road, label] = np.sqrt(np.sum(b.rms[:, sel] ** 2, axis=-1))
+    print(f"\n{BUILDING_BAND[0]:g}-{high:g} Hz band: sinusoidal re trapezoidal [dB]")
+    for label in ("fem", "layered"):
+        db = 20 * np.log10(band["sinusoidal", label] / band["trapezoidal", label])
+        print(f"{label:8s}", "  ".join(f"{n}: {v:+.1f}" for n, v in zip(sc.receiver_names, db)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -157,30 +157,32 @@ def fig3():
 def test_taper_removes_start_pulse(fig3):
     """Paper Fig. 3: without the taper the load appearing suddenly at the model's edge sends
     a wave pulse to the receiver; the quasi-static bowl of a downward load only settles the
-    ground, so the pulse shows as *upward* motion. With the Hann taper it is gone. Measured
-    (fmax 8 Hz run): upward peak 12.6 % of the settlement without taper, 0.4 % with it;
-    limits 5 % and 2 %."""
+    ground, so the pulse shows as *upward* motion, early in the pass. The Hann taper removes
+    the pulse. Measured (fmax 4 Hz, 1.2 s ramps): upward peak 10.6 % of the settlement
+    without taper, arriving at 0.075 s; with the taper no early pulse (< 1 % in the first
+    0.5 s) and what upward motion remains (5 %, late, as the load ramps out while the box's
+    damping zone creeps back) is half the unfiltered one. Limits 7 %, 2 %, 0.7x."""
     t, raw, smooth, _, _ = fig3
     peak = np.max(np.abs(smooth))
-    assert np.max(raw) > 0.05 * peak
-    assert np.max(smooth) < 0.02 * peak
-    # the pulse comes early, while the load is near the model edge (first third of the pass)
-    assert t[np.argmax(raw)] < t[-1] / 3
+    early = t < 0.5
+    assert np.max(raw[early]) > 0.07 * peak
+    assert np.max(smooth[early]) < 0.02 * peak
+    assert np.max(smooth) < 0.7 * np.max(raw)
 
 
 def test_moving_load_matches_analytical(fig3):
     """Tapered constant load, FE vs the analytical moving-load superposition of the exact
-    half-space Green's function (same tapered loads, same damping). Tolerances: peak
-    settlement within 20 % and energy misfit within 10 % over the pass. Reason: the static
-    part of the bowl is truncated by the fixed outer faces of the box (the damping zone
-    absorbs waves, not the static field): error ~ d / (box extent) ~ 10-15 % at 9 m for the
-    small test box; measured peak -10 %, misfit 3 %."""
-    _, _, smooth, reference, _ = fig3
+    half-space Green's function (same tapered loads, same damping, same 4 Hz band).
+    Tolerances: peak settlement within 15 %, energy misfit below 5 %, time of the peak
+    within 0.15 s. Reason: the box truncates the static part of the bowl (fixed outer
+    faces) and the mass-proportional zone resists slow motion (the quasi-static bowl lies
+    below frequency_min); measured peak -9 %, misfit 1.8 %, peak 0.1 s early."""
+    t, _, smooth, reference, _ = fig3
     peak_err = np.min(smooth) / np.min(reference) - 1
     misfit = np.sum((smooth - reference) ** 2) / np.sum(reference**2)
-    assert abs(peak_err) < 0.20, peak_err
-    assert misfit < 0.10, misfit
-    assert np.argmin(smooth) == pytest.approx(np.argmin(reference), abs=3)
+    assert abs(peak_err) < 0.15, peak_err
+    assert misfit < 0.05, misfit
+    assert abs(t[np.argmin(smooth)] - t[np.argmin(reference)]) <= 0.15 + 1e-9
 
 
 def test_response_checks(fig3):

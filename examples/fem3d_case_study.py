@@ -70,8 +70,7 @@ def main(argv=None) -> int:
         p3, pl = metrics.ppv(m3), metrics.ppv(ml)
         for k, name in enumerate(sc.receiver_names):
             print(
-                f"{road:13s} {name:8s} {1e3 * p3[k]:9.3f} {1e3 * pl[k]:9.3f} "
-                f"{p3[k] / pl[k]:10.2f}"
+                f"{road:13s} {name:8s} {1e3 * p3[k]:9.3f} {1e3 * pl[k]:9.3f} {p3[k] / pl[k]:10.2f}"
             )
         for label, motion in (("fem", m3), ("layered", ml)):
             b = band_levels(motion, args.fmax)

@@ -32,7 +32,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     soil = Material(7.0e7, 0.40, 1800.0, loss_factor=0.05, name="alluvium")
     soft = Material(7.0e6, 0.40, 1500.0, loss_factor=0.10, name="soft fill")
-    fmax, radius = (8.0, 9.0) if args.quick else (20.0, 12.0)
+    fmax, radius = (8.0, 9.0) if args.quick else (15.0, 12.0)
     common = dict(fmax=fmax, radius=radius, frequency_min=fmax / 4)
     geometry = dict(distance=4.0, width=1.0, depth=3.0)
     bare = FEM3D([], soil, **common)

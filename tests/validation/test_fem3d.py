@@ -211,3 +211,19 @@ def test_open_trench_reduces_response_behind_it():
     loss_db = -20 * np.log10(ratio)
     assert np.all(np.abs(loss_db[0]) < 3.0), loss_db
     assert np.mean(loss_db[1:]) > 3.0, loss_db
+
+
+def test_scenario_method_fem_3d():
+    """The case-study scenario with method = "fem_3d" builds a FEM3D with the analysis
+    fmax and the same layers as the analytical case study (no run: that is a long job)."""
+    from pathlib import Path
+
+    from roadvib import scenario
+
+    here = Path(__file__).resolve().parents[2] / "examples"
+    sc = scenario.load(here / "paper_case_study_fem3d.toml")
+    assert isinstance(sc.propagator, FEM3D)
+    assert sc.propagator.fmax == sc.data["analysis"]["frequency_max"] == 30.0
+    analytical = scenario.load(here / "paper_case_study.toml")
+    assert sc.propagator.layers == tuple(analytical.propagator.layers)
+    assert sc.data["analysis"]["taper_ramp_time"] > 0

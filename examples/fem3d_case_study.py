@@ -23,7 +23,7 @@ import numpy as np
 
 from roadvib import metrics, scenario
 from roadvib.fem import FEM3D
-from roadvib.ground import LayeredHalfSpace
+from roadvib.ground import HalfSpace, LayeredHalfSpace
 from roadvib.runner import BUILDING_BAND, band_levels, loads_for_propagation
 
 HERE = Path(__file__).resolve().parent
@@ -34,18 +34,24 @@ def main(argv=None) -> int:
     parser.add_argument("--fmax", type=float, default=10.0, help="mesh frequency [Hz]")
     parser.add_argument("--min-elements-per-layer", type=int, default=1)
     parser.add_argument("--frequency-min", type=float, default=1.0, help="zone design [Hz]")
+    parser.add_argument(
+        "--no-pavement",
+        action="store_true",
+        help="alluvium alone (the thin stiff asphalt course sets a ~2e-5 s explicit step)",
+    )
     args = parser.parse_args(argv)
     sc = scenario.load(HERE / "paper_case_study_fem3d.toml")
     analysis = dict(sc.data["analysis"])
     fem = sc.propagator
+    layers = [] if args.no_pavement else list(fem.layers)
     fem3d = FEM3D(
-        fem.layers,
+        layers,
         fem.halfspace,
         args.fmax,
         frequency_min=args.frequency_min,
         min_elements_per_layer=args.min_elements_per_layer,
     )
-    layered = LayeredHalfSpace(fem.layers, fem.halfspace)
+    layered = HalfSpace(fem.halfspace) if not layers else LayeredHalfSpace(layers, fem.halfspace)
     rows = {}
     for road in sc.roads:
         run = sc.runs[0]
@@ -57,6 +63,7 @@ def main(argv=None) -> int:
         m3 = fem3d.response(prop, sc.receivers, max_frequency=args.fmax)
         t3 = time.perf_counter() - t0
         ml = layered.response(prop, sc.receivers, max_frequency=args.fmax)
+        ml = type(ml)(ml.time, ml.receivers, ml.displacement, ml.velocity, ml.acceleration)
         rows[road] = (m3, ml)
         print(
             f"{road}: 3-D FEM {m3.metadata['nodes']} nodes, {m3.metadata['n_steps']} steps "

@@ -73,6 +73,10 @@ class ExplicitModel:
         Fraction of the stable step used [-].
     memory_limit : float
         Refuse to allocate more than this [B].
+    max_damping_xi : float
+        Cap on ξ_e = β ω_e / 2 per element class [-] (see :class:`FEM3D`).
+    band_omega : float
+        Circular frequency [rad/s] at which capped β damping is restored as α damping.
     """
 
     def __init__(
@@ -84,6 +88,8 @@ class ExplicitModel:
         *,
         courant: float,
         memory_limit: float,
+        max_damping_xi: float = 0.5,
+        band_omega: float = 2 * math.pi * 10.0,
     ):
         t0 = time.perf_counter()
         self.mesh = mesh
@@ -163,7 +169,36 @@ class ExplicitModel:
         node_mass = rho_m[em][tile] * hx_all * hy[je][tile] * hz[ke][tile] / 8.0
         omega_e = np.sqrt(lam_max / node_mass)
         self.omega_bound = float(omega_e.max())  # Irons' element bound (>= ω_max)
-        self._beta_max = float(beta_m[np.unique(emat[col_ok])].max())
+        # cap β per material at ξ_e = β ω_e / 2 <= max_damping_xi (thin stiff damped courses)
+        alpha_m = np.array(alpha_material, dtype=float)
+        beta_m = beta_m.copy()
+        class_mat = em[tile]
+        for k in range(len(mats)):
+            sel = class_mat == k
+            if not np.any(sel) or beta_m[k] == 0:
+                continue
+            cap = 2.0 * max_damping_xi / float(omega_e[sel].max())
+            if beta_m[k] > cap:
+                lost = beta_m[k] - cap
+                logger.warning(
+                    "%s: stiffness-proportional damping β = %.3g s capped at %.3g s (explicit "
+                    "step); the loss is restored as mass-proportional damping α += %.3g 1/s "
+                    "matched at %.3g Hz",
+                    mats[k].name or f"material {k}",
+                    beta_m[k],
+                    cap,
+                    lost * band_omega**2,
+                    band_omega / (2 * math.pi),
+                )
+                alpha_m[k] += lost * band_omega**2
+                beta_m[k] = cap
+        self.alpha_material, self.beta_material = alpha_m, beta_m
+        for sb in range(2):
+            for sc in range(2):
+                m = mat_pad[jr + sb, kr + sc]
+                elems["beta"][:, sb, sc] = np.where(m >= 0, beta_m[np.where(m >= 0, m, 0)], 0.0)
+        self._omega_e = omega_e
+        self._beta_e = beta_m[class_mat]
 
         used = beta_m[np.unique(emat[col_ok])]
         self.uniform_beta = bool(np.ptp(used) <= 1e-12 * max(float(used.max()), 1e-30))
@@ -197,7 +232,7 @@ class ExplicitModel:
         rho_e = np.where(col_ok, rho_m[np.where(col_ok, emat, 0)], 0.0)  # (ny-1, nz-1)
         vol = hz[:, None, None] * hy[None, :, None] * hx[None, None, :]  # (nz-1, ny-1, nx-1)
         mass_e = rho_e.T[:, :, None] * vol / 8.0
-        alpha_mat_e = np.asarray(alpha_material)[np.where(col_ok, emat, 0)].T
+        alpha_mat_e = alpha_m[np.where(col_ok, emat, 0)].T
         alpha_max_e = np.asarray(alpha_zone_max)[np.where(col_ok, emat, 0)].T
         L = mesh.zone_thickness
         if L > 0:
@@ -236,8 +271,11 @@ class ExplicitModel:
             free[:, :, 0] = False
         self.free = free
         self.omega_max = self._lanczos_omega_max()
-        xi = 0.5 * self._beta_max * self.omega_max
-        self.stable_time_step = 2.0 / self.omega_max * (math.sqrt(1.0 + xi * xi) - xi)
+        # damped stable step per element class, ω_e scaled by the global ω_max / Irons ratio
+        w = self._omega_e * (self.omega_max / self.omega_bound)
+        xi = 0.5 * self._beta_e * w
+        dt_e = 2.0 / w * (np.sqrt(1.0 + xi * xi) - xi)
+        self.stable_time_step = float(min(dt_e.min(), 2.0 / self.omega_max))
         self._set_coefficients(courant * self.stable_time_step)
         self.timings = {"setup": time.perf_counter() - t0}
         logger.info(
@@ -579,45 +617,20 @@ class FEM3D(Propagator):
                 alpha[k], beta[k] = rayleigh_coefficients(mat.loss_factor, *self.damping_band)
         cs = np.array([m.shear_wave_velocity for m in mesh.materials])
         zone_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
-        # cap β where the element's ξ = β ω_e / 2 exceeds max_damping_xi
-        hmin = np.array([self._min_size(mesh, k) for k in range(n)])
-        cp = np.array([m.compression_wave_velocity for m in mesh.materials])
-        omega_e = 2.0 * cp * math.sqrt(3.0) / hmin  # element bound of a cube of size hmin
-        cap = 2.0 * self.max_damping_xi / omega_e
-        w_c = 2 * math.pi * math.sqrt(self.damping_band[0] * self.damping_band[1])
-        for k in np.flatnonzero(beta > cap):
-            lost = beta[k] - cap[k]
-            logger.warning(
-                "material %d (%s): stiffness-proportional damping β = %.3g s capped at %.3g s "
-                "(explicit step); the loss is restored as mass-proportional damping "
-                "α += %.3g 1/s matched at %.3g Hz",
-                k,
-                mesh.materials[k].name or "unnamed",
-                beta[k],
-                cap[k],
-                lost * w_c**2,
-                w_c / (2 * math.pi),
-            )
-            alpha[k] += lost * w_c**2
-            beta[k] = cap[k]
         return alpha, beta, zone_max
-
-    @staticmethod
-    def _min_size(mesh, k):
-        cols = mesh.element_material == k
-        if not np.any(cols):
-            return np.inf
-        je, ke = np.nonzero(cols)
-        hy = np.diff(mesh.y_nodes)[je]
-        hz = np.diff(mesh.z_nodes)[ke]
-        hx = np.diff(mesh.x_nodes).min()
-        return float(min(hy.min(), hz.min(), hx))
 
     def explicit_model(self, mesh: BoxMesh) -> ExplicitModel:
         """The assembled explicit model of ``mesh``."""
         alpha, beta, zone_max = self.material_damping(mesh)
         return ExplicitModel(
-            mesh, alpha, beta, zone_max, courant=self.courant, memory_limit=self.memory_limit
+            mesh,
+            alpha,
+            beta,
+            zone_max,
+            courant=self.courant,
+            memory_limit=self.memory_limit,
+            max_damping_xi=self.max_damping_xi,
+            band_omega=2 * math.pi * math.sqrt(self.damping_band[0] * self.damping_band[1]),
         )
 
     # -- impulse response and green_zz ----------------------------------------------------

@@ -413,6 +413,20 @@ class ExplicitModel:
         return index, weight
 
 
+def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
+    """Zero-phase low-pass along the last axis: 1 up to 0.9 f_max, half-cosine to 0 at
+    f_max (the roll-off of the analytical moving-load superposition), zero-padded."""
+    n = x.shape[-1]
+    n_fft = 2 * n
+    freq = np.fft.rfftfreq(n_fft, dt)
+    gain = np.ones_like(freq)
+    band = freq > 0.9 * f_max
+    gain[band] = 0.5 * (
+        1 + np.cos(np.pi * np.clip((freq[band] - 0.9 * f_max) / (0.1 * f_max), 0, 1))
+    )
+    return np.fft.irfft(np.fft.rfft(x, n=n_fft, axis=-1) * gain, n=n_fft, axis=-1)[..., :n]
+
+
 def _progress(total, enabled):
     from tqdm.auto import tqdm
 
@@ -783,8 +797,9 @@ class FEM3D(Propagator):
         receivers : array_like, shape (n, 2)
             Surface receiver positions (x, y) [m].
         **options
-            ``max_frequency`` [Hz] is accepted for interface compatibility and must be
-            <= fmax (the mesh limit); ``taper_time`` [s] applies :func:`hann_taper`.
+            ``max_frequency`` [Hz]: the output is band-limited to min(max_frequency, fmax)
+            (the mesh resolves f <= fmax; same half-cosine roll-off over the last 10 % as
+            the analytical superposition); ``taper_time`` [s] applies :func:`hann_taper`.
 
         Returns
         -------
@@ -910,6 +925,10 @@ class FEM3D(Propagator):
         if not np.all(np.isfinite(disp)):
             raise FloatingPointError("explicit integration diverged (unstable step)")
         elapsed = time.perf_counter() - t0
+        # the mesh carries f <= fmax only: band-limit the output like the analytical models
+        band_limit = min(self.fmax, f_ask if f_ask is not None else self.fmax)
+        if band_limit < 0.5 / dt_load:
+            disp, vel, acc = (_lowpass(a, dt_load, band_limit) for a in (disp, vel, acc))
         self.timings.update(
             {
                 "response": elapsed,

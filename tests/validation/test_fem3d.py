@@ -89,8 +89,8 @@ def test_green_zz_matches_halfspace(small_model):
     """G_zz at 4-12 Hz (fmax = 12 Hz), 3-12 m vs the exact Lamb solution with the same
     Kelvin-Voigt damping. Tolerance 10 % (the issue's): 12 elements per Rayleigh wavelength
     give a few % of Q1 dispersion at fmax (axisymmetric study) and the damping zone of one
-    shear wavelength at frequency_min reflects a few % there; measured max 8.8 % at 4 Hz
-    (the zone's lower limit), <= 5 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
+    shear wavelength at frequency_min reflects a few % there; measured max 8.7 % at 4 Hz
+    (the zone's lower limit, 12 m), <= 4.6 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
     reflecting boundary is off by far more."""
     d = np.array([3.0, 6.0, 9.0, 12.0])
     f = np.array([4.0, 6.0, 8.0, 10.0, 12.0])
@@ -158,10 +158,10 @@ def test_taper_removes_start_pulse(fig3):
     """Paper Fig. 3: without the taper the load appearing suddenly at the model's edge sends
     a wave pulse to the receiver; the quasi-static bowl of a downward load only settles the
     ground, so the pulse shows as *upward* motion, early in the pass. The Hann taper removes
-    the pulse. Measured (fmax 4 Hz, 1.2 s ramps): upward peak 10.6 % of the settlement
-    without taper, arriving at 0.075 s; with the taper no early pulse (< 1 % in the first
-    0.5 s) and what upward motion remains (5 %, late, as the load ramps out while the box's
-    damping zone creeps back) is half the unfiltered one. Limits 7 %, 2 %, 0.7x."""
+    the pulse. Measured (fmax 4 Hz, 1.2 s ramps): upward peak 8.8 % of the settlement
+    without taper, in the first 0.5 s; with the taper 0.1 % there, and what upward motion
+    remains (3.7 %, late, as the load ramps out while the box's damping zone creeps back)
+    is well below the unfiltered pulse. Limits 7 %, 2 %, 0.7x."""
     t, raw, smooth, _, _ = fig3
     peak = np.max(np.abs(smooth))
     early = t < 0.5
@@ -176,7 +176,7 @@ def test_moving_load_matches_analytical(fig3):
     Tolerances: peak settlement within 15 %, energy misfit below 5 %, time of the peak
     within 0.15 s. Reason: the box truncates the static part of the bowl (fixed outer
     faces) and the mass-proportional zone resists slow motion (the quasi-static bowl lies
-    below frequency_min); measured peak -9 %, misfit 1.8 %, peak 0.1 s early."""
+    below frequency_min); measured peak -9.6 %, misfit 1.8 %, peak 0.075 s early."""
     t, _, smooth, reference, _ = fig3
     peak_err = np.min(smooth) / np.min(reference) - 1
     misfit = np.sum((smooth - reference) ** 2) / np.sum(reference**2)

@@ -88,7 +88,7 @@ class ExplicitModel:
         *,
         courant: float,
         memory_limit: float,
-        max_damping_xi: float = 0.5,
+        max_damping_xi: float = 1.0,
         band_omega: float = 2 * math.pi * 10.0,
     ):
         t0 = time.perf_counter()
@@ -513,7 +513,7 @@ class FEM3D(Propagator):
         zone_wavelengths: float = 1.0,
         zone_attenuation: float = 1e-2,
         damping_band: tuple[float, float] | None = None,
-        max_damping_xi: float = 0.5,
+        max_damping_xi: float = 1.0,
         courant: float = 0.9,
         min_elements_per_layer: int = 2,
         memory_limit: float = 8e9,

@@ -1,6 +1,7 @@
 """Insertion loss of a trench beside the road, from the 3-D FE model.
 
-An open trench (and, for comparison, one filled with a soft material) parallel to the road
+An open trench (and, for comparison, one filled with a stiff material, lean concrete)
+parallel to the road
 at 4 m from the axis, 1 m wide, 3 m deep, in alluvium-like soil. The point load on the road
 axis is the source (:meth:`roadvib.fem.FEM3D.green_zz`, impulse response on a quarter
 model); the insertion loss is IL = 20 log10 |G_without / G_with| [dB] at the surface behind
@@ -31,18 +32,20 @@ def main(argv=None) -> int:
     parser.add_argument("--output", default="docs/figures", help="folder for the figure")
     args = parser.parse_args(argv)
     soil = Material(7.0e7, 0.40, 1800.0, loss_factor=0.05, name="alluvium")
-    soft = Material(7.0e6, 0.40, 1500.0, loss_factor=0.10, name="soft fill")
-    fmax, radius = (8.0, 9.0) if args.quick else (15.0, 12.0)
+    # a stiff fill keeps the element size of the soil; a soft fill would set a finer mesh
+    # everywhere (the horizontal size follows the slowest material)
+    stiff = Material(1.0e9, 0.25, 2000.0, loss_factor=0.05, name="lean concrete")
+    fmax, radius = (8.0, 9.0) if args.quick else (12.0, 12.0)
     common = dict(fmax=fmax, radius=radius, frequency_min=fmax / 4)
     geometry = dict(distance=4.0, width=1.0, depth=3.0)
     bare = FEM3D([], soil, **common)
     open_trench = FEM3D([], soil, trench=Trench(**geometry), **common)
-    filled = FEM3D([], soil, trench=Trench(**geometry, fill=soft), **common)
+    filled = FEM3D([], soil, trench=Trench(**geometry, fill=stiff), **common)
     f = np.linspace(fmax / 4, fmax, 16)
     d = np.linspace(6.0, radius, 8)
     g0 = bare.green_zz(d[:, None], f[None, :])
     fig, ax = plt.subplots(figsize=(7, 4))
-    for label, model in (("open trench", open_trench), ("soft-filled trench", filled)):
+    for label, model in (("open trench", open_trench), ("concrete-filled trench", filled)):
         loss = 20 * np.log10(np.abs(g0) / np.abs(model.green_zz(d[:, None], f[None, :])))
         ax.plot(f, loss.mean(axis=0), marker="o", label=f"{label}, mean over 6-{radius:g} m")
         print(label, "IL [dB] by frequency:", np.round(loss.mean(axis=0), 1).tolist())

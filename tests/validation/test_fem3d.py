@@ -16,7 +16,7 @@ import pytest
 from roadvib.fem import hexcore
 from roadvib.fem.box import Trench
 from roadvib.fem.fem3d import FEM3D
-from roadvib.ground import HalfSpace, Material
+from roadvib.ground import HalfSpace, Layer, Material
 from roadvib.loads import MovingLoads, hann_taper
 
 # alluvium-like soil (c_s = 118 m/s); Kelvin-Voigt damping maps exactly onto β K
@@ -227,3 +227,74 @@ def test_scenario_method_fem_3d():
     analytical = scenario.load(here / "paper_case_study.toml")
     assert sc.propagator.layers == tuple(analytical.propagator.layers)
     assert sc.data["analysis"]["taper_ramp_time"] > 0
+
+
+def test_symmetry_plane_equals_full_model():
+    """A load on the road axis: the half model (symmetry plane y = 0, load P/2 on the axis
+    nodes) and the full model (both sides meshed, mirrored nodes) give the same motion at
+    y = +3 m, and the full model is symmetric (y = -3 m equals +3 m, to round-off, 1e-12).
+    The meshes are identical, but the half model lacks the modes antisymmetric in y, so its
+    ω_max and hence its step differ (5 vs 4.17 ms here): tolerance 1e-3 of the peak for
+    that O((ω Δt)²) difference (measured 1.6e-4)."""
+    loads = hann_taper(MovingLoads.constant(10e3, 8.0, 1.5, 40.0, start_position=-6.0), 0.5)
+    rec = np.array([[0.0, 3.0], [0.0, -3.0]])
+    kwargs = dict(fmax=4.0, frequency_min=2.0, y_max=5.0, progress=False)
+    half = FEM3D([], SOIL, **kwargs).response(loads, rec).displacement
+    full = FEM3D([], SOIL, symmetric=False, **kwargs).response(loads, rec).displacement
+    peak = np.max(np.abs(full))
+    assert peak > 0
+    assert np.max(np.abs(half - full)) < 1e-3 * peak
+    assert np.max(np.abs(full[0] - full[1])) < 1e-12 * peak
+
+
+def test_pavement_ends_at_shoulder_and_trench_is_void():
+    """Mesh geometry: the pavement course's elements stop at the shoulder (beyond it, the
+    layer below fills its depth), the open trench's elements are void, nodes lie on the
+    shoulder, the trench faces and every interface."""
+    pavement = Layer(0.2, Material(5e9, 0.35, 2400.0, name="asphalt"))
+    base = Layer(1.0, Material(3e8, 0.35, 2100.0, name="base"))
+    model = FEM3D(
+        [pavement, base],
+        SOIL,
+        fmax=6.0,
+        pavement_layers=1,
+        pavement_half_width=3.5,
+        trench=Trench(distance=5.0, width=1.0, depth=2.0),
+        progress=False,
+    )
+    mesh = model.build_mesh((0.0, 5.0), 9.0)
+    for value in (3.5, 5.0, 6.0):
+        assert np.min(np.abs(mesh.y_nodes - value)) < 1e-9
+    for value in (-0.2, -1.2, -2.0):
+        assert np.min(np.abs(mesh.z_nodes - value)) < 1e-9
+    yc = 0.5 * (mesh.y_nodes[1:] + mesh.y_nodes[:-1])
+    zc = 0.5 * (mesh.z_nodes[1:] + mesh.z_nodes[:-1])
+    names = np.array([m.name for m in mesh.materials] + ["void"])
+    mat = names[mesh.element_material]  # -1 -> "void"
+    top = zc > -0.2
+    assert set(mat[np.ix_(yc < 3.5, top)].ravel()) == {"asphalt"}
+    assert set(mat[np.ix_((yc > 3.5) & (yc < 5.0), top)].ravel()) == {"base"}
+    assert set(mat[np.ix_((yc > 5.0) & (yc < 6.0), zc > -2.0)].ravel()) == {"void"}
+    assert set(mat[np.ix_((yc > 5.0) & (yc < 6.0), (zc < -2.0) & (zc > -5.0))].ravel()) <= {"soil"}
+
+
+def test_interrupted_run_caches_nothing(monkeypatch):
+    """An interrupted impulse integration leaves no cached response behind: the next call
+    integrates again from rest."""
+    model = FEM3D([], SOIL, fmax=4.0, radius=6.0, frequency_min=2.0, progress=False)
+    explicit = model.impulse_model
+    calls = {"n": 0}
+    original = explicit.step
+
+    def failing(*args):
+        calls["n"] += 1
+        if calls["n"] == 20:
+            raise KeyboardInterrupt
+        original(*args)
+
+    monkeypatch.setattr(explicit, "step", failing)
+    with pytest.raises(KeyboardInterrupt):
+        model.green_zz(3.0, 3.0)
+    assert model._impulse is None and not model._spectra
+    monkeypatch.setattr(explicit, "step", original)
+    assert np.isfinite(model.green_zz(3.0, 3.0))

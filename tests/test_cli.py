@@ -131,3 +131,44 @@ def test_runtime_failure_exit_code_and_old_results_kept(tmp_path, monkeypatch, c
 def test_examples_check(name, capsys):
     examples = Path(__file__).resolve().parents[1] / "examples"
     assert main(["check", str(examples / name)]) == 0
+
+
+def test_dominant_frequency_falls_back_to_spectral_for_a_swell():
+    import numpy as np
+
+    from roadvib.ground import GroundMotion
+    from roadvib.runner import dominant_frequencies
+
+    t = np.arange(0, 4.0, 0.01)
+    swell = np.exp(-(((t - 2.0) / 0.5) ** 2))  # never crosses zero: no half-cycle
+    tone = np.sin(2 * np.pi * 5.0 * t)
+    zero = np.zeros_like(t)
+    motion = GroundMotion(
+        t,
+        [[0, 3], [0, 6]],
+        np.vstack([zero, zero]),
+        np.vstack([swell, tone]),
+        np.vstack([zero, zero]),
+    )
+    frequency, method = dominant_frequencies(motion)
+    assert method == ["spectral", "zero_crossing"]
+    assert frequency[1] == pytest.approx(5.0, rel=1e-3)
+    assert frequency[0] < 1.0  # the swell's spectrum peaks at the lowest bin
+
+
+def test_swell_below_the_tables_is_judged_at_their_first_band():
+    import numpy as np
+
+    from roadvib.runner import assess
+
+    values = {"ppv_m_s": np.array([2e-3]), "dominant_frequency_hz": np.array([0.5])}
+    settings = {
+        "standards": ["din4150_3"],
+        "building_line": 2,
+        "building_use": "dwellings",
+        "period": "day",
+        "events_per_period": 100,
+    }
+    (result,) = assess(values, 0, settings)
+    assert result.limit == pytest.approx(5e-3)  # DIN 4150-3 line 2, 1-10 Hz: 5 mm/s
+    assert "below the table, judged at 1 Hz" in result.explanation

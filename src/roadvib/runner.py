@@ -24,7 +24,7 @@ import os
 import shutil
 import sys
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +49,8 @@ logger = logging.getLogger(__name__)
 RESULTS_SCHEMA = "roadvib-results/1"
 #: Lateral distances of the PPV-against-distance line [m].
 DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
+#: Lowest frequency of the structural-damage tables (DIN 4150-3, UNI 9916, BS 7385-2) [Hz].
+LOWEST_TABLE_FREQUENCY = 1.0
 #: Band in which the paper compares the humps (building floors resonate there) [Hz].
 BUILDING_BAND = (5.0, 30.0)
 
@@ -140,16 +142,38 @@ def band_levels(motion: GroundMotion, high: float) -> metrics.ThirdOctaveBands:
     )
 
 
+def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
+    """Dominant frequency at the peak of each receiver [Hz] and the method used.
+
+    The zero-crossing half-cycle (DIN 4150-3 practice) where the peak half-cycle is bounded
+    inside the record; otherwise (a quasi-static swell that never crosses zero) the
+    spectral peak.
+    """
+    values, methods = [], []
+    for k in range(motion.n_receivers):
+        trace = motion.velocity[k]
+        try:
+            values.append(float(metrics.dominant_frequency(trace, motion.sampling_rate)))
+            methods.append("zero_crossing")
+        except ValueError:
+            spectral = metrics.dominant_frequency(trace, motion.sampling_rate, method="spectral")
+            values.append(float(spectral))
+            methods.append("spectral")
+    return np.array(values), methods
+
+
 def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
     """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
     bands = band_levels(motion, min(100.0, frequency_max))
     building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
         bands.nominal_frequency <= BUILDING_BAND[1]
     )
+    frequency, method = dominant_frequencies(motion)
     return {
         "ppv_m_s": metrics.ppv(motion),
         "peak_displacement_m": metrics.ppv(motion, quantity="displacement"),
-        "dominant_frequency_hz": metrics.dominant_frequency(motion),
+        "dominant_frequency_hz": frequency,
+        "dominant_frequency_method": method,
         "band_nominal_hz": bands.nominal_frequency,
         "band_velocity_m_s": bands.rms,
         "band_level_db": bands.level_db,
@@ -172,12 +196,17 @@ def assess(values: dict, k: int, assessment: dict) -> list:
     """Assessments of receiver ``k`` by the standards the scenario names."""
     ppv = float(values["ppv_m_s"][k])
     freq = float(values["dominant_frequency_hz"][k])
+    # the structural tables start at 1 Hz: a slower swell is judged by their first band
+    low = freq < LOWEST_TABLE_FREQUENCY
+    if low:
+        freq = LOWEST_TABLE_FREQUENCY
     line = assessment["building_line"]
     use = assessment["building_use"]
     period = assessment["period"]
     n_events = assessment["events_per_period"]
     out = []
     for name in assessment["standards"]:
+        before = len(out)
         if name == "din4150_3":
             out.append(standards.din4150_3(ppv, line=line, frequency=freq))
         elif name == "uni9916":
@@ -203,6 +232,12 @@ def assess(values: dict, k: int, assessment: dict) -> list:
                     event_frequency="frequent" if daily >= 70 else "infrequent",
                 )
             )
+        if low and name in ("din4150_3", "uni9916", "bs7385_2") and len(out) > before:
+            note = (
+                f"; dominant frequency {float(values['dominant_frequency_hz'][k]):.2g} Hz is "
+                f"below the table, judged at {LOWEST_TABLE_FREQUENCY:g} Hz"
+            )
+            out[-1] = replace(out[-1], explanation=out[-1].explanation + note)
     return out
 
 
@@ -305,6 +340,7 @@ def results_document(scenarios, all_cases) -> dict:
                         "ppv_mm_s": float(m["ppv_m_s"][k]) * 1e3,
                         "peak_displacement_m": float(m["peak_displacement_m"][k]),
                         "dominant_frequency_hz": float(m["dominant_frequency_hz"][k]),
+                        "dominant_frequency_method": m["dominant_frequency_method"][k],
                         "band_nominal_hz": _jsonable(m["band_nominal_hz"]),
                         "band_velocity_m_s": _jsonable(m["band_velocity_m_s"][k]),
                         "band_level_db_re_1e-9_m_s": _jsonable(m["band_level_db"][k]),

@@ -799,7 +799,9 @@ class FEM3D(Propagator):
         **options
             ``max_frequency`` [Hz]: the output is band-limited to min(max_frequency, fmax)
             (the mesh resolves f <= fmax; same half-cosine roll-off over the last 10 % as
-            the analytical superposition); ``taper_time`` [s] applies :func:`hann_taper`.
+            the analytical superposition); ``taper_time`` [s] applies :func:`hann_taper`;
+            ``progress`` (the runner's Green's-function callback) is ignored: this model
+            shows its own bar over time steps.
 
         Returns
         -------

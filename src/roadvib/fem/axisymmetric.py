@@ -544,16 +544,8 @@ class AxisymmetricFEM(Propagator):
     # -- frequency domain ---------------------------------------------------------------
     def _spectrum(self, frequencies: np.ndarray) -> np.ndarray:
         """Surface Green's function at the surface nodes, shape (n_surface, nf) [m/N]."""
-        missing = [f for f in frequencies if f not in self._spectra]
-        if missing:
-            t, _, uz = self._integrate()
-            dt = t[1] - t[0]
-            f = np.asarray(missing)
-            kernel = np.exp(-2j * np.pi * f[:, None] * t[None, :]) * dt
-            spectra = (kernel @ uz) / self.pulse_spectrum(f)[:, None]
-            for k, fk in enumerate(missing):
-                self._spectra[fk] = spectra[k]
-        return np.stack([self._spectra[f] for f in frequencies], axis=1)
+        t, _, uz = self._integrate()  # cached after the first call
+        return integrate.deconvolved_spectra(self._spectra, frequencies, t, uz, self.pulse_spectrum)
 
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Vertical surface displacement per unit vertical point force [m/N].

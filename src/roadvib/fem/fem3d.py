@@ -30,7 +30,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import hexcore
+from roadvib.fem import hexcore, integrate
 from roadvib.fem.axisymmetric import PULSE_LEVEL_AT_FMAX, rayleigh_coefficients
 from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
 from roadvib.ground.base import Propagator
@@ -723,16 +723,8 @@ class FEM3D(Propagator):
         return self._impulse
 
     def _spectrum(self, frequencies):
-        missing = [f for f in frequencies if f not in self._spectra]
-        if missing:
-            t, _, uy, _, _ = self.impulse_response()
-            dt = t[1] - t[0]
-            f = np.asarray(missing)
-            kernel = np.exp(-2j * np.pi * f[:, None] * t[None, :]) * dt
-            spectra = (kernel @ uy) / self.pulse_spectrum(f)[:, None]
-            for k, fk in enumerate(missing):
-                self._spectra[fk] = spectra[k]
-        return np.stack([self._spectra[f] for f in frequencies], axis=1)
+        t, _, uy, _, _ = self.impulse_response()  # cached after the first call
+        return integrate.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
 
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Vertical surface displacement per unit vertical point force on the road axis [m/N].

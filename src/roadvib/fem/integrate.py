@@ -189,3 +189,38 @@ def newmark(
         u = u_pred + 0.25 * dt**2 * a
         v = v_pred + 0.5 * dt * a
     return out
+
+
+def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum) -> np.ndarray:
+    """Transfer functions from recorded pulse responses, cached per frequency.
+
+    ``G(f) = [Σ_n u(t_n) e^{-i2πf t_n} Δt] / P(f)``: the Fourier transform of each recorded
+    response (convention e^{+iωt}), evaluated exactly at the requested frequencies rather
+    than on an FFT grid, divided by the applied pulse's spectrum.
+
+    Parameters
+    ----------
+    cache : dict
+        Frequency [Hz] -> spectrum over the records; filled with the missing frequencies.
+    frequencies : sequence of float
+        Frequencies [Hz].
+    time : ndarray, shape (n_time,)
+        Uniform record times [s].
+    records : ndarray, shape (n_time, n_records)
+        Response per unit pulse amplitude [m/N].
+    pulse_spectrum : callable
+        Fourier transform of the applied force pulse [N s] at given frequencies [Hz].
+
+    Returns
+    -------
+    ndarray, complex, shape (n_records, n_frequencies)
+    """
+    missing = [f for f in frequencies if f not in cache]
+    if missing:
+        dt = time[1] - time[0]
+        f = np.asarray(missing)
+        kernel = np.exp(-2j * np.pi * f[:, None] * time[None, :]) * dt
+        spectra = (kernel @ records) / pulse_spectrum(f)[:, None]
+        for k, fk in enumerate(missing):
+            cache[fk] = spectra[k]
+    return np.stack([cache[f] for f in frequencies], axis=1)

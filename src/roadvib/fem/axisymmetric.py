@@ -570,18 +570,7 @@ class AxisymmetricFEM(Propagator):
         self._check_distance(d)
         if np.any(d == 0):
             raise ValueError("distance must be > 0 m: the point-load response is singular there")
-        fa = np.abs(f)
-        if np.any(fa > self.fmax * (1 + 1e-12)):
-            raise ValueError(
-                f"frequency must be <= fmax = {self.fmax:g} Hz (mesh and pulse limit), "
-                f"got {fa.max()!r} Hz"
-            )
-        if np.any((fa > 0) & (fa < self.frequency_min)):
-            warnings.warn(
-                f"frequencies below frequency_min = {self.frequency_min:g} Hz: the damping "
-                "zone is thinner than their wavelength and reflections may bias the result",
-                stacklevel=2,
-            )
+        fa = integrate.check_frequency_band(f, self.fmax, self.frequency_min)
         if not self.damping_zone:
             warnings.warn(
                 "fixed boundary without damping zone: green_zz includes boundary reflections",

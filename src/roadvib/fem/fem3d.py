@@ -751,18 +751,7 @@ class FEM3D(Propagator):
             raise ValueError(
                 f"distance must be in (0, {self.radius:g}] m (the quarter model), got {bad!r}"
             )
-        fa = np.abs(f)
-        if np.any(fa > self.fmax * (1 + 1e-12)):
-            raise ValueError(
-                f"frequency must be <= fmax = {self.fmax:g} Hz (mesh and pulse limit), "
-                f"got {fa.max()!r} Hz"
-            )
-        if np.any((fa > 0) & (fa < self.frequency_min)):
-            warnings.warn(
-                f"frequencies below frequency_min = {self.frequency_min:g} Hz: the damping "
-                "zone is thinner than their wavelength and reflections may bias the result",
-                stacklevel=2,
-            )
+        fa = integrate.check_frequency_band(f, self.fmax, self.frequency_min)
         out = np.empty(d.shape, dtype=complex)
         if d.size == 0:
             return out

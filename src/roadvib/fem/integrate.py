@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import math
+import warnings
 
 import numpy as np
 import scipy.sparse as sp
@@ -224,3 +225,23 @@ def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum)
         for k, fk in enumerate(missing):
             cache[fk] = spectra[k]
     return np.stack([cache[f] for f in frequencies], axis=1)
+
+
+def check_frequency_band(frequency, fmax: float, frequency_min: float) -> np.ndarray:
+    """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
+
+    Raises above ``fmax`` (the mesh and pulse limit); warns below ``frequency_min``, where
+    the damping zone is thinner than the wavelength.
+    """
+    fa = np.abs(frequency)
+    if np.any(fa > fmax * (1 + 1e-12)):
+        raise ValueError(
+            f"frequency must be <= fmax = {fmax:g} Hz (mesh and pulse limit), got {fa.max()!r} Hz"
+        )
+    if np.any((fa > 0) & (fa < frequency_min)):
+        warnings.warn(
+            f"frequencies below frequency_min = {frequency_min:g} Hz: the damping zone is "
+            "thinner than their wavelength and reflections may bias the result",
+            stacklevel=3,  # the caller of green_zz
+        )
+    return fa

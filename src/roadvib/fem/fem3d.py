@@ -6,7 +6,9 @@ because the excitation of a singular irregularity is transient. Built on the fin
 axisymmetric study (``docs/fem.md``): trilinear hexahedra with lumped mass, 12 elements per
 Rayleigh wavelength at fmax, a damping zone (mass-proportional damping growing
 quadratically, thickness one shear wavelength at ``frequency_min``, α_max = 3 c_s ln(1/A)/L),
-explicit central differences at a stable step.
+explicit time steps at the soil's stable step -- with the thin stiff pavement courses, which
+would shrink that step ~70-fold, integrated implicitly in the same Newmark step
+(implicit-explicit partition, :mod:`roadvib.fem.boxmodel`).
 
 - :meth:`FEM3D.response` integrates the moving-load problem in time: each axle's contact
   force is shared between the nodes of the loaded surface element with the bilinear shape
@@ -30,388 +32,17 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import hexcore, integrate
+from roadvib.fem import integrate
 from roadvib.fem.axisymmetric import PULSE_LEVEL_AT_FMAX, rayleigh_coefficients
 from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
+from roadvib.fem.boxmodel import BoxModel, estimate_memory
 from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material
 from roadvib.ground.motion import GroundMotion
 
-__all__ = ["FEM3D", "ExplicitModel", "Trench", "estimate_memory"]
+__all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
 
 logger = logging.getLogger(__name__)
-
-_BYTES_PER_NODE = 4 * 3 * 8 + 3 * 3 * 8 + 3 * 8  # u, u_old, u_new, scratch; a, b, c; misc
-
-
-def estimate_memory(mesh: BoxMesh, n_x_classes: int, n_yz_classes: int, tables: int) -> float:
-    """Bytes needed by the explicit model of ``mesh`` [B]: state and coefficient arrays,
-    stencil tables, and the element temporaries of the set-up."""
-    nodes = mesh.n_nodes * _BYTES_PER_NODE
-    table = tables * n_x_classes * n_yz_classes * 243 * 8
-    setup = mesh.n_elements * 8 * 6
-    return float(nodes + table + setup)
-
-
-def _unique_ids(values, decimals=12):
-    _, inverse = np.unique(np.round(np.asarray(values, dtype=float), decimals), return_inverse=True)
-    return inverse.ravel()
-
-
-class ExplicitModel:
-    """Assembled explicit central-difference model of one box mesh.
-
-    Parameters
-    ----------
-    mesh : BoxMesh
-        The mesh.
-    alpha_material, beta_material : ndarray, shape (n_materials,)
-        Rayleigh coefficients of each material: α [1/s], β [s].
-    alpha_zone_max : ndarray, shape (n_materials,)
-        α_max of the damping zone in each material [1/s].
-    courant : float
-        Fraction of the stable step used [-].
-    memory_limit : float
-        Refuse to allocate more than this [B].
-    max_damping_xi : float
-        Cap on ξ_e = β ω_e / 2 per element class [-] (see :class:`FEM3D`).
-    band_omega : float
-        Circular frequency [rad/s] at which capped β damping is restored as α damping.
-    """
-
-    def __init__(
-        self,
-        mesh: BoxMesh,
-        alpha_material,
-        beta_material,
-        alpha_zone_max,
-        *,
-        courant: float,
-        memory_limit: float,
-        max_damping_xi: float = 1.0,
-        band_omega: float = 2 * math.pi * 10.0,
-    ):
-        t0 = time.perf_counter()
-        self.mesh = mesh
-        nz, ny, nx = mesh.shape
-        hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
-        mats = mesh.materials
-        lam_m = np.array([m.lame_lambda for m in mats])
-        mu_m = np.array([m.shear_modulus for m in mats])
-        rho_m = np.array([m.density for m in mats])
-        beta_m = np.asarray(beta_material, dtype=float)
-        emat = mesh.element_material  # (ny-1, nz-1)
-
-        # x-classes: (h_x left, h_x right) of each node, 0 where no element
-        left = np.concatenate([[0.0], hx])
-        right = np.concatenate([hx, [0.0]])
-        key = np.column_stack([_unique_ids(left), _unique_ids(right)])
-        _, first, x_class = np.unique(key, axis=0, return_index=True, return_inverse=True)
-        x_class = x_class.ravel().astype(np.int32)
-        weights = np.zeros((first.size, 2, 3))
-        for s, h_side in enumerate((left[first], right[first])):
-            ok = h_side > 0
-            weights[ok, s, 0] = 1.0 / h_side[ok]
-            weights[ok, s, 1] = 1.0
-            weights[ok, s, 2] = h_side[ok]
-
-        # yz-classes: the four (je, ke) elements around node (j, k)
-        hy_id = np.concatenate([[-1], _unique_ids(hy), [-1]])
-        hz_id = np.concatenate([[-1], _unique_ids(hz), [-1]])
-        mat_pad = np.full((ny + 1, nz + 1), -1, dtype=int)
-        mat_pad[1:-1, 1:-1] = emat
-        keys = []
-        for sb in range(2):
-            for sc in range(2):
-                m = mat_pad[sb : sb + ny, sc : sc + nz]
-                present = m >= 0
-                keys += [
-                    np.where(present, m, -1),
-                    np.where(present, hy_id[sb : sb + ny][:, None], -1),
-                    np.where(present, hz_id[sc : sc + nz][None, :], -1),
-                ]
-        keys = np.stack(keys, axis=-1).reshape(ny * nz, -1)
-        _, first_yz, yz_class = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        yz_class = yz_class.reshape(ny, nz).astype(np.int32)
-        jr, kr = np.unravel_index(first_yz, (ny, nz))
-        hy_pad = np.concatenate([[1.0], hy, [1.0]])
-        hz_pad = np.concatenate([[1.0], hz, [1.0]])
-        elems = {
-            name: np.zeros((first_yz.size, 2, 2)) for name in ("hy", "hz", "lam", "mu", "beta")
-        }
-        elems["present"] = np.zeros((first_yz.size, 2, 2), dtype=bool)
-        for sb in range(2):
-            for sc in range(2):
-                m = mat_pad[jr + sb, kr + sc]
-                ok = m >= 0
-                elems["present"][:, sb, sc] = ok
-                elems["hy"][:, sb, sc] = hy_pad[jr + sb]
-                elems["hz"][:, sb, sc] = hz_pad[kr + sc]
-                safe = np.where(ok, m, 0)
-                elems["lam"][:, sb, sc] = np.where(ok, lam_m[safe], 0.0)
-                elems["mu"][:, sb, sc] = np.where(ok, mu_m[safe], 0.0)
-                elems["beta"][:, sb, sc] = np.where(ok, beta_m[safe], 0.0)
-
-        # stable step: element eigenvalue bound (Irons), max over (h_x, yz-element) classes
-        col_ok = emat >= 0
-        je, ke = np.nonzero(col_ok)
-        ekey = np.column_stack([emat[je, ke], _unique_ids(hy)[je], _unique_ids(hz)[ke]])
-        _, efirst = np.unique(ekey, axis=0, return_index=True)
-        je, ke = je[efirst], ke[efirst]
-        em = emat[je, ke]
-        hx_u = np.unique(hx)
-        hx_all = np.repeat(hx_u, je.size)
-        tile = np.tile(np.arange(je.size), hx_u.size)
-        kmat = hexcore.element_stiffness(
-            hx_all, hy[je][tile], hz[ke][tile], lam_m[em][tile], mu_m[em][tile]
-        )
-        lam_max = np.linalg.eigvalsh(kmat)[:, -1]
-        node_mass = rho_m[em][tile] * hx_all * hy[je][tile] * hz[ke][tile] / 8.0
-        omega_e = np.sqrt(lam_max / node_mass)
-        self.omega_bound = float(omega_e.max())  # Irons' element bound (>= ω_max)
-        # cap β per material at ξ_e = β ω_e / 2 <= max_damping_xi (thin stiff damped courses)
-        alpha_m = np.array(alpha_material, dtype=float)
-        beta_m = beta_m.copy()
-        class_mat = em[tile]
-        for k in range(len(mats)):
-            sel = class_mat == k
-            if not np.any(sel) or beta_m[k] == 0:
-                continue
-            cap = 2.0 * max_damping_xi / float(omega_e[sel].max())
-            if beta_m[k] > cap:
-                lost = beta_m[k] - cap
-                logger.warning(
-                    "%s: stiffness-proportional damping β = %.3g s capped at %.3g s (explicit "
-                    "step); the loss is restored as mass-proportional damping α += %.3g 1/s "
-                    "matched at %.3g Hz",
-                    mats[k].name or f"material {k}",
-                    beta_m[k],
-                    cap,
-                    lost * band_omega**2,
-                    band_omega / (2 * math.pi),
-                )
-                alpha_m[k] += lost * band_omega**2
-                beta_m[k] = cap
-        self.alpha_material, self.beta_material = alpha_m, beta_m
-        for sb in range(2):
-            for sc in range(2):
-                m = mat_pad[jr + sb, kr + sc]
-                elems["beta"][:, sb, sc] = np.where(m >= 0, beta_m[np.where(m >= 0, m, 0)], 0.0)
-        self._omega_e = omega_e
-        self._beta_e = beta_m[class_mat]
-
-        used = beta_m[np.unique(emat[col_ok])]
-        self.uniform_beta = bool(np.ptp(used) <= 1e-12 * max(float(used.max()), 1e-30))
-        self.beta = float(used.max()) if self.uniform_beta else None
-        n_tables = 1 if self.uniform_beta else 2
-        need = estimate_memory(mesh, first.size, first_yz.size, n_tables)
-        self.memory_estimate = need
-        if need > memory_limit:
-            raise MemoryError(
-                f"the 3-D model needs about {need / 1e9:.2f} GB ({mesh.n_nodes} nodes, "
-                f"{first.size}x{first_yz.size} stencil classes), more than memory_limit = "
-                f"{memory_limit / 1e9:.2f} GB: lower fmax or the domain, or raise memory_limit"
-            )
-        table = hexcore.stencil_tables(weights, elems)
-        self.table = np.ascontiguousarray(table.reshape(first.size, first_yz.size, 243))
-        if self.uniform_beta:
-            self.table_b = np.zeros((0, 1, 243))
-        else:
-            scaled = dict(elems)
-            scaled["lam"] = elems["lam"] * elems["beta"]
-            scaled["mu"] = elems["mu"] * elems["beta"]
-            tb = hexcore.stencil_tables(weights, scaled)
-            self._table_b_unit = np.ascontiguousarray(tb.reshape(first.size, first_yz.size, 243))
-            self.table_b = self._table_b_unit  # divided by the step in _set_coefficients
-        self.x_class = x_class
-        self.yz_class = yz_class
-        self.n_x_classes = first.size
-        self.n_yz_classes = first_yz.size
-
-        # lumped mass and zone damping: element values summed onto their 8 nodes
-        rho_e = np.where(col_ok, rho_m[np.where(col_ok, emat, 0)], 0.0)  # (ny-1, nz-1)
-        vol = hz[:, None, None] * hy[None, :, None] * hx[None, None, :]  # (nz-1, ny-1, nx-1)
-        mass_e = rho_e.T[:, :, None] * vol / 8.0
-        alpha_mat_e = alpha_m[np.where(col_ok, emat, 0)].T
-        alpha_max_e = np.asarray(alpha_zone_max)[np.where(col_ok, emat, 0)].T
-        L = mesh.zone_thickness
-        if L > 0:
-            d2 = (
-                mesh.zone_z[:, None, None] ** 2
-                + mesh.zone_y[None, :, None] ** 2
-                + mesh.zone_x[None, None, :] ** 2
-            ) / L**2
-            zone_alpha = alpha_max_e[:, :, None] * np.minimum(d2, 1.0)
-        else:
-            zone_alpha = 0.0
-        damp_e = mass_e * (alpha_mat_e[:, :, None] + zone_alpha)
-        mass = np.zeros((nz, ny, nx))
-        damp = np.zeros((nz, ny, nx))
-        for c in range(2):
-            for b in range(2):
-                for a in range(2):
-                    mass[c : c + nz - 1, b : b + ny - 1, a : a + nx - 1] += mass_e
-                    damp[c : c + nz - 1, b : b + ny - 1, a : a + nx - 1] += damp_e
-        del mass_e, damp_e, vol, zone_alpha
-        self.mass = mass
-        self.damping = damp
-
-        free = np.ones((nz, ny, nx, 3), dtype=bool)
-        free[mass <= 0] = False  # nodes inside a void
-        free[0] = False  # bottom of the zone
-        free[:, -1] = False  # far side across the road
-        free[:, :, -1] = False  # far end along the road
-        if mesh.symmetric_y:
-            free[:, 0, :, 1] = False
-        else:
-            free[:, 0] = False
-        if mesh.symmetric_x:
-            free[:, :, 0, 0] = False
-        else:
-            free[:, :, 0] = False
-        self.free = free
-        self.omega_max = self._lanczos_omega_max()
-        # damped stable step per element class, ω_e scaled by the global ω_max / Irons ratio
-        w = self._omega_e * (self.omega_max / self.omega_bound)
-        xi = 0.5 * self._beta_e * w
-        dt_e = 2.0 / w * (np.sqrt(1.0 + xi * xi) - xi)
-        self.stable_time_step = float(min(dt_e.min(), 2.0 / self.omega_max))
-        self._set_coefficients(courant * self.stable_time_step)
-        self.timings = {"setup": time.perf_counter() - t0}
-        logger.info(
-            "3-D model: %d nodes (%d x %d x %d), %d x %d stencil classes, stable step %.3g s, "
-            "%.2f GB estimated, set up in %.2f s",
-            mesh.n_nodes,
-            nx,
-            ny,
-            nz,
-            self.n_x_classes,
-            self.n_yz_classes,
-            self.stable_time_step,
-            need / 1e9,
-            self.timings["setup"],
-        )
-
-    def _lanczos_omega_max(self) -> float:
-        """Largest ω of K φ = ω² M φ on the free dofs [rad/s]: Lanczos (``eigsh``) with the
-        stencil kernel as the mat-vec; Irons' element bound as the fallback."""
-        import scipy.sparse.linalg as spla
-
-        free = self.free
-        mass = np.broadcast_to(self.mass[..., None], free.shape)[free]
-        scale = 1.0 / np.sqrt(mass)
-        zeros = np.zeros(free.shape)
-        minus_one = np.where(free, -1.0, 0.0)
-        _, u, u_new = self.state()
-        table_b = self.table_b if self.uniform_beta else np.zeros((0, 1, 243))
-        kernel = hexcore.step_kernel()
-
-        def matvec(x):
-            u[1:-1, 1:-1, 1:-1][free] = scale * np.ravel(x)
-            kernel(
-                u_new,
-                u,
-                u,
-                self._scratch,
-                self.table.ravel(),
-                table_b.ravel(),
-                self.n_yz_classes,
-                self.x_class,
-                self.yz_class,
-                zeros,
-                zeros,
-                minus_one,
-                0.0,
-            )
-            return scale * u_new[1:-1, 1:-1, 1:-1][free]
-
-        n = int(free.sum())
-        op = spla.LinearOperator((n, n), matvec=matvec, dtype=float)
-        try:
-            lam = spla.eigsh(op, k=1, which="LA", tol=1e-3, return_eigenvectors=False, ncv=20)
-            omega = math.sqrt(float(lam[0]))
-        except spla.ArpackNoConvergence:  # pragma: no cover - Lanczos converges in practice
-            logger.warning("Lanczos did not converge: using the element bound for ω_max")
-            return self.omega_bound
-        return min(omega * (1 + 2e-3), self.omega_bound)
-
-    def _set_coefficients(self, dt):
-        m = np.where(self.mass > 0, self.mass, 1.0)[..., None]
-        c = self.damping[..., None]
-        lhs = m / dt**2 + c / (2 * dt)
-        free = self.free
-        self.c_coef = np.where(free, 1.0 / lhs, 0.0)
-        self.a_coef = np.where(free, 2 * m / dt**2 / lhs, 0.0)
-        self.b_coef = np.where(free, (m / dt**2 - c / (2 * dt)) / lhs, 0.0)
-        self.time_step = dt
-        if not self.uniform_beta:
-            self.table_b = self._table_b_unit / dt
-
-    def set_time_step(self, dt: float) -> None:
-        """Use the step ``dt`` [s]; refused above the stable step."""
-        dt = _checks.positive("time_step", dt, "s")
-        if dt > self.stable_time_step * (1 + 1e-12):
-            raise ValueError(
-                f"time_step must be <= the stable step {self.stable_time_step:.6g} s, got {dt!r} s"
-            )
-        self._set_coefficients(dt)
-
-    def state(self):
-        """Zero displacement arrays (u_old, u, u_new), padded by one ghost node per side."""
-        nz, ny, nx = self.mesh.shape
-        self._scratch = np.zeros((nz + 2, ny + 2, nx + 2, 3))
-        return tuple(np.zeros((nz + 2, ny + 2, nx + 2, 3)) for _ in range(3))
-
-    def step(self, u_new, u, u_old) -> None:
-        """One explicit step without external load: u_new from u and u_old (padded)."""
-        cb = self.beta / self.time_step if self.uniform_beta else 0.0
-        hexcore.step_kernel()(
-            u_new,
-            u,
-            u_old,
-            self._scratch,
-            self.table.ravel(),
-            self.table_b.ravel(),
-            self.n_yz_classes,
-            self.x_class,
-            self.yz_class,
-            self.a_coef,
-            self.b_coef,
-            self.c_coef,
-            cb,
-        )
-
-    def surface_weights(self, x, y):
-        """Surface nodes (k, j, i) and bilinear weights of points (x, y) [m].
-
-        Returns
-        -------
-        index : ndarray of int, shape (n, 4, 3)
-            Node indices (k, j, i) of the four corners of the surface element.
-        weight : ndarray, shape (n, 4)
-            Bilinear shape-function values (sum 1).
-        """
-        mesh = self.mesh
-        x = np.atleast_1d(np.asarray(x, dtype=float))
-        y = np.atleast_1d(np.asarray(y, dtype=float))
-        xn, yn = mesh.x_nodes, mesh.y_nodes
-        i = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
-        j = np.clip(np.searchsorted(yn, y, side="right") - 1, 0, yn.size - 2)
-        xi = (x - xn[i]) / (xn[i + 1] - xn[i])
-        eta = (y - yn[j]) / (yn[j + 1] - yn[j])
-        k = np.full_like(i, mesh.z_nodes.size - 1)
-        index = np.stack(
-            [
-                np.stack([k, j, i], -1),
-                np.stack([k, j, i + 1], -1),
-                np.stack([k, j + 1, i], -1),
-                np.stack([k, j + 1, i + 1], -1),
-            ],
-            axis=1,
-        )
-        weight = np.stack([(1 - xi) * (1 - eta), xi * (1 - eta), (1 - xi) * eta, xi * eta], axis=1)
-        return index, weight
-
 
 def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
     """Zero-phase low-pass along the last axis: 1 up to 0.9 f_max, half-cosine to 0 at
@@ -485,7 +116,11 @@ class FEM3D(Propagator):
         pavement courses), β is capped and the damping lost is restored as mass-proportional
         damping matched at the band's geometric mean (logged).
     courant : float
-        Fraction of the stable step used [-].
+        Fraction of the explicit part's stable step used [-].
+    implicit_below : float
+        Cross-section cells whose explicit step bound is below this fraction of the median
+        cell's are integrated implicitly (thin stiff pavement courses; see
+        :mod:`roadvib.fem.boxmodel`) [-]; 0 integrates every element explicitly.
     min_elements_per_layer : int
         Elements across each layer at least.
     memory_limit : float
@@ -515,6 +150,7 @@ class FEM3D(Propagator):
         damping_band: tuple[float, float] | None = None,
         max_damping_xi: float = 1.0,
         courant: float = 0.9,
+        implicit_below: float = 0.5,
         min_elements_per_layer: int = 2,
         memory_limit: float = 8e9,
         progress: bool | None = None,
@@ -556,6 +192,7 @@ class FEM3D(Propagator):
         )
         self.max_damping_xi = _checks.positive("max_damping_xi", max_damping_xi, "-")
         self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
+        self.implicit_below = _checks.in_range("implicit_below", implicit_below, 0.0, 1.0, "-")
         self.min_elements_per_layer = int(min_elements_per_layer)
         self.memory_limit = _checks.positive("memory_limit", memory_limit, "B")
         self.progress = progress
@@ -565,7 +202,7 @@ class FEM3D(Propagator):
         self.timings: dict[str, float] = {}
         self._impulse = None
         self._spectra: dict[float, np.ndarray] = {}
-        self._impulse_model: ExplicitModel | None = None
+        self._impulse_model: BoxModel | None = None
 
     def __repr__(self):
         return (
@@ -633,10 +270,10 @@ class FEM3D(Propagator):
         zone_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
         return alpha, beta, zone_max
 
-    def explicit_model(self, mesh: BoxMesh) -> ExplicitModel:
-        """The assembled explicit model of ``mesh``."""
+    def box_model(self, mesh: BoxMesh) -> BoxModel:
+        """The assembled implicit-explicit model of ``mesh``."""
         alpha, beta, zone_max = self.material_damping(mesh)
-        return ExplicitModel(
+        return BoxModel(
             mesh,
             alpha,
             beta,
@@ -645,6 +282,8 @@ class FEM3D(Propagator):
             memory_limit=self.memory_limit,
             max_damping_xi=self.max_damping_xi,
             band_omega=2 * math.pi * math.sqrt(self.damping_band[0] * self.damping_band[1]),
+            implicit_below=self.implicit_below,
+            max_time_step=1.0 / (20.0 * self.fmax),
         )
 
     # -- impulse response and green_zz ----------------------------------------------------
@@ -665,13 +304,13 @@ class FEM3D(Propagator):
         return s * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * s) ** 2 - 1j * w * 5.0 * s)
 
     @property
-    def impulse_model(self) -> ExplicitModel:
+    def impulse_model(self) -> BoxModel:
         """Quarter model (symmetry planes x = 0, y = 0 through the load) of ``green_zz``."""
         if self._impulse_model is None:
             mesh = self.build_mesh(
                 (0.0, self.radius), self.radius, symmetric_x=True, symmetric_y=True
             )
-            self._impulse_model = self.explicit_model(mesh)
+            self._impulse_model = self.box_model(mesh)
         return self._impulse_model
 
     def impulse_response(self):
@@ -689,26 +328,26 @@ class FEM3D(Propagator):
             n_steps = math.ceil(duration / dt) + 1
             every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
             force = self.pulse(np.arange(n_steps) * dt)
-            u_old, u, u_new = model.state()
+            state = model.state()
             top = mesh.z_nodes.size  # padded index of the surface
-            c_load = model.c_coef[-1, 0, 0, 2]
+            # quarter model: the node on both symmetry planes carries P/4, down
+            corner = (np.array([top - 1]), np.array([0]), np.array([0]))
             n_rec = (n_steps - 1) // every + 1
             line_y = np.empty((n_rec, mesh.y_nodes.size))
             line_x = np.empty((n_rec, mesh.x_nodes.size))
             t0 = time.perf_counter()
             with _progress(n_steps, self.progress) as bar:
+                model.set_initial_load(state, corner, np.array([-0.25 * force[0]]))
                 for n in range(n_steps):
                     if n % every == 0:
-                        line_y[n // every] = u[top, 1:-1, 1, 2]
-                        line_x[n // every] = u[top, 1, 1:-1, 2]
-                    model.step(u_new, u, u_old)
-                    # quarter model: the node on both symmetry planes carries P/4, down
-                    u_new[top, 1, 1, 2] -= c_load * 0.25 * force[n]
-                    u_old, u, u_new = u, u_new, u_old
+                        line_y[n // every] = state.d[2, top, 1:-1, 1]
+                        line_x[n // every] = state.d[2, top, 1, 1:-1]
+                    if n + 1 < n_steps:
+                        model.step(state, corner, np.array([-0.25 * force[n + 1]]))
                     if n % 200 == 199:
                         bar.update(200)
             if not np.all(np.isfinite(line_y[-1])):
-                raise FloatingPointError("explicit integration diverged (unstable step)")
+                raise FloatingPointError("time integration diverged (unstable step)")
             self.timings["impulse"] = time.perf_counter() - t0
             self.timings["impulse_steps"] = n_steps
             logger.info(
@@ -788,8 +427,7 @@ class FEM3D(Propagator):
         -------
         GroundMotion
             Displacement [m], velocity [m/s], acceleration [m/s²] on ``loads.time``, **up
-            positive**; velocity and acceleration by central differences of the
-            integration step.
+            positive**; velocity and acceleration are the Newmark step's own.
         """
         from roadvib.loads import MovingLoads, hann_taper
 
@@ -857,7 +495,7 @@ class FEM3D(Propagator):
                 f"domain x in [{x_lo:g}, {x_hi:g}] m, |y| <= {y_max:g} m"
             )
         mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
-        model = self.explicit_model(mesh)
+        model = self.box_model(mesh)
 
         # time step: a whole number of steps per load sample
         dt_load = loads.dt
@@ -879,34 +517,32 @@ class FEM3D(Propagator):
         nodal = nodal.reshape(n_ax, n_steps, 4).transpose(1, 0, 2).reshape(n_steps, -1)
         ridx, rw = model.surface_weights(rec[:, 0], y_rec)
         r_k, r_j, r_i = (ridx[..., c] + 1 for c in range(3))  # padded
-        pk, pj, pi = (idx[..., c] + 1 for c in range(3))
-        cz = model.c_coef[..., 2]
-        c_load = cz[idx[..., 0], idx[..., 1], idx[..., 2]]  # (n_steps, n_nodes_loaded)
-        load_inc = nodal * c_load
 
         def receivers_uz(field):
-            return np.sum(field[r_k, r_j, r_i, 2] * rw, axis=1)
+            return np.sum(field[2, r_k, r_j, r_i] * rw, axis=1)
+
+        def load_at(n):
+            return (idx[n, :, 0], idx[n, :, 1], idx[n, :, 2]), nodal[n]
 
         disp = np.empty((rec.shape[0], n_out))
         vel = np.empty_like(disp)
         acc = np.empty_like(disp)
-        u_old, u, u_new = model.state()
+        state = model.state()
+        model.set_initial_load(state, *load_at(0))
         t0 = time.perf_counter()
         with _progress(n_steps, self.progress) as bar:
             for n in range(n_steps):
-                model.step(u_new, u, u_old)
-                np.add.at(u_new, (pk[n], pj[n], pi[n], 2), load_inc[n])
-                if n % m == 0:  # an output sample: u_{n-1}, u_n, u_{n+1} at hand
-                    prev, cur, nxt = receivers_uz(u_old), receivers_uz(u), receivers_uz(u_new)
+                if n % m == 0:  # an output sample
                     col = n // m
-                    disp[:, col] = cur
-                    vel[:, col] = (nxt - prev) / (2 * dt)
-                    acc[:, col] = (nxt - 2 * cur + prev) / dt**2
-                u_old, u, u_new = u, u_new, u_old
+                    disp[:, col] = receivers_uz(state.d)
+                    vel[:, col] = receivers_uz(state.v)
+                    acc[:, col] = receivers_uz(state.a)
+                if n + 1 < n_steps:
+                    model.step(state, *load_at(n + 1))
                 if n % 200 == 199:
                     bar.update(200)
         if not np.all(np.isfinite(disp)):
-            raise FloatingPointError("explicit integration diverged (unstable step)")
+            raise FloatingPointError("time integration diverged (unstable step)")
         elapsed = time.perf_counter() - t0
         # the mesh carries f <= fmax only: band-limit the output like the analytical models
         band_limit = min(self.fmax, f_ask if f_ask is not None else self.fmax)

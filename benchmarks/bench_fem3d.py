@@ -1,12 +1,19 @@
-"""Benchmark of the 3-D FE model: explicit moving-load integration on a box mesh.
+"""Benchmark of the 3-D FE model: the paper case study's pass on its box mesh.
 
-Prints nodes, dofs, time steps, seconds, peak memory, dof-updates per second and the
-inner step's time against a plain scipy CSR mat-vec of the same operator and against its
-memory-bandwidth bound (bytes of the CSR arrays and vectors / measured copy bandwidth).
+The mesh is the one ``roadvib run examples/paper_case_study_fem3d.toml`` builds: the case
+study's cross-section (asphalt, granular base, subbase on alluvium), the loaded stretch
+21.8 ± 12 m along the road, 24 m across (the report's PPV-against-distance line), damping
+zone on five faces. ``--fmax 30`` is the issue's target size (~0.9 M nodes).
 
-Cases: the paper case study's cross-section (asphalt, base, subbase on alluvium) at a
-scaled fmax, one truck pass; ``--fmax 30`` gives the issue's target size (~0.9 M nodes).
-Run: ``python benchmarks/bench_fem3d.py [--fmax 10] [--steps N]``.
+Prints nodes, dofs, the implicit part (nodes, factor size, factorisation time), the stable
+and the used step, the time per step split into the stencil kernel and the implicit solve,
+dof-updates per second, the kernel against a scipy CSR mat-vec of the same operator and
+against that mat-vec's memory-bandwidth bound (CSR bytes / measured copy bandwidth), and the
+minutes of one pass. ``--full-pass`` then runs the trapezoidal-hump pass itself through
+``FEM3D.response`` (the heavy vehicle's cropped, Hann-ramped axle loads; the two receivers
+and the distance line as in the runner) and prints its wall time and peak memory.
+
+Run: ``python benchmarks/bench_fem3d.py [--fmax 10] [--steps 100] [--full-pass]``.
 """
 
 from __future__ import annotations
@@ -14,21 +21,15 @@ from __future__ import annotations
 import argparse
 import resource
 import time
+from pathlib import Path
 
 import numpy as np
 
+from roadvib import scenario
 from roadvib.fem import FEM3D, hexcore
-from roadvib.ground import Layer, Material
+from roadvib.runner import DISTANCE_LINE, loads_for_propagation
 
-
-def case_study_ground():
-    layers = [
-        Layer(0.10, Material(5.0e9, 0.35, 2400.0, loss_factor=0.10, name="asphalt")),
-        Layer(0.25, Material(3.0e8, 0.35, 2100.0, loss_factor=0.06, name="granular base")),
-        Layer(0.30, Material(1.5e8, 0.35, 1950.0, loss_factor=0.06, name="subbase")),
-    ]
-    soil = Material(7.0e7, 0.40, 1800.0, loss_factor=0.05, name="alluvium")
-    return layers, soil
+CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
 
 
 def bandwidth() -> float:
@@ -42,75 +43,131 @@ def bandwidth() -> float:
     return 3 * 2 * a.nbytes / (time.perf_counter() - t)
 
 
+def csr_bytes(model) -> tuple[int, float]:
+    """Non-zeros of the operator's CSR matrix and the bytes one mat-vec moves (values 8 B,
+    column indices 4 B, row pointers 4 B, x and y 8 B per dof), counted from the stencil
+    table without building the matrix."""
+    nz, ny, nx = model.mesh.shape
+    per_class = np.count_nonzero(model.table.reshape(model.n_x_classes, model.n_yz_classes, -1), -1)
+    nodes_x = np.bincount(model.x_class, minlength=model.n_x_classes)
+    nodes_yz = np.bincount(model.yz_class.ravel(), minlength=model.n_yz_classes)
+    nnz = int(nodes_x @ per_class @ nodes_yz)
+    n = 3 * nx * ny * nz
+    return nnz, nnz * 12.0 + n * 4.0 + 2 * n * 8.0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmax", type=float, default=10.0, help="mesh frequency [Hz]")
-    parser.add_argument("--steps", type=int, default=200, help="time steps measured")
-    parser.add_argument("--pass-duration", type=float, default=3.0, help="pass length [s]")
+    parser.add_argument("--steps", type=int, default=100, help="time steps timed")
+    parser.add_argument("--min-elements-per-layer", type=int, default=1)
+    parser.add_argument("--implicit-below", type=float, default=0.5)
+    parser.add_argument("--full-pass", action="store_true", help="run the whole pass")
     args = parser.parse_args(argv)
-    layers, soil = case_study_ground()
-    model = FEM3D(layers, soil, args.fmax, progress=False)
-    h = model.element_size
+
+    sc = scenario.load(CASE)
+    analysis = dict(sc.data["analysis"])
+    fem = FEM3D(
+        sc.propagator.layers,
+        sc.propagator.halfspace,
+        args.fmax,
+        min_elements_per_layer=args.min_elements_per_layer,
+        implicit_below=args.implicit_below,
+        progress=False,
+    )
+    run = sc.runs[0]
+    loads = run.vehicle.axle_loads(
+        sc.roads["trapezoidal"], run.speed, sampling_rate=analysis["sampling_rate"]
+    )
+    loads = loads_for_propagation(loads, sc.receivers, analysis)
+    h = fem.element_size
+    x_lo = float(loads.position.min()) - 2 * h
+    x_hi = float(loads.position.max()) + 2 * h
     t0 = time.perf_counter()
-    mesh = model.build_mesh((21.8 - 12 - 2 * h, 21.8 + 12 + 2 * h), 24 + 2 * h)
-    explicit = model.explicit_model(mesh)
+    mesh = fem.build_mesh((x_lo, x_hi), max(DISTANCE_LINE) + 2 * h)
+    model = fem.box_model(mesh)
     setup = time.perf_counter() - t0
     nz, ny, nx = mesh.shape
-    dofs = int(explicit.free.sum())
-    print(f"--- case-study cross-section, fmax {args.fmax:g} Hz")
+    dofs = int(model.free.sum())
+    print(f"--- paper case study, 3-D FEM, fmax {args.fmax:g} Hz")
     print(f"nodes {mesh.n_nodes} ({nx} x {ny} x {nz}), free dofs {dofs}")
     print(
-        f"stencil classes {explicit.n_x_classes} x {explicit.n_yz_classes}, "
-        f"{'one table (uniform beta)' if explicit.uniform_beta else 'two tables (K, beta K)'}"
+        f"implicit nodes {model.n_implicit_nodes} ({3 * model.n_implicit_nodes} dofs), "
+        f"factors {getattr(model, 'factor_bytes', 0) / 1e6:.0f} MB"
     )
     print(
-        f"set-up {setup:.1f} s; stable step {explicit.stable_time_step:.3g} s "
-        f"(Irons bound would give {2 / explicit.omega_bound:.3g} s undamped)"
+        f"stencil classes {model.n_x_classes} x {model.n_yz_classes}, "
+        f"{'one table (uniform explicit beta)' if model.uniform_beta else 'two tables'}"
     )
-    print(f"memory estimate {explicit.memory_estimate / 1e9:.2f} GB")
-    u_old, u, u_new = explicit.state()
-    explicit.step(u_new, u, u_old)  # compile / warm
+    print(
+        f"set-up {setup:.1f} s; explicit part stable below {model.stable_time_step:.3g} s, "
+        f"step {model.time_step:.3g} s; memory estimate {model.memory_estimate / 1e9:.2f} GB"
+    )
+
+    # -- time per step, kernel and implicit solve separately ---------------------------------
+    state = model.state()
+    model.step(state)  # compile / warm
+    solve = model._lu.solve if model.n_implicit_nodes else None
     t = time.perf_counter()
     for _ in range(args.steps):
-        explicit.step(u_new, u, u_old)
-        u_old, u, u_new = u, u_new, u_old
+        model.step(state)
     per_step = (time.perf_counter() - t) / args.steps
+    t_solve = 0.0
+    if solve is not None:
+        rhs = np.random.default_rng(0).standard_normal(3 * model.n_implicit_nodes)
+        t = time.perf_counter()
+        for _ in range(max(5, args.steps // 10)):
+            solve(rhs)
+        t_solve = (time.perf_counter() - t) / max(5, args.steps // 10)
+    t_kernel = per_step - t_solve
     print(
-        f"{args.steps} steps: {per_step * 1e3:.1f} ms/step, "
-        f"{3 * mesh.n_nodes / per_step / 1e6:.1f} M dof-updates/s"
+        f"{args.steps} steps: {per_step * 1e3:.1f} ms/step = kernel and updates "
+        f"{t_kernel * 1e3:.1f} ms + implicit solve {t_solve * 1e3:.1f} ms; "
+        f"{dofs / per_step / 1e6:.1f} M dof-updates/s"
     )
-    # scipy CSR mat-vec of the same operator (only where it fits comfortably)
+    nnz, nbytes = csr_bytes(model)
+    bw = bandwidth()
+    bound = nbytes / bw
+    print(
+        f"CSR of the same operator: nnz {nnz}, {nbytes / 1e9:.2f} GB per mat-vec; copy "
+        f"bandwidth {bw / 1e9:.1f} GB/s -> mat-vec bound {bound * 1e3:.1f} ms; "
+        f"kernel step / bound = {t_kernel / bound:.2f}"
+    )
     if mesh.n_nodes <= 400_000:
+        x_class = np.repeat(model.run_class, np.diff(model.run_start))
         K = hexcore.stencil_to_csr(
-            explicit.table.reshape(-1, explicit.n_yz_classes, 27, 3, 3),
-            explicit.x_class,
-            explicit.yz_class,
+            model.table.reshape(-1, model.n_yz_classes, 27, 3, 3),
+            x_class,
+            model.yz_class,
             mesh.shape,
         )
         x = np.random.default_rng(0).standard_normal(K.shape[0])
         K @ x
         t = time.perf_counter()
-        for _ in range(20):
+        for _ in range(10):
             K @ x
-        spmv = (time.perf_counter() - t) / 20
-        bytes_moved = K.data.nbytes + K.indices.nbytes + K.indptr.nbytes + 2 * x.nbytes
-        bw = bandwidth()
-        bound = bytes_moved / bw
-        print(
-            f"scipy CSR mat-vec: nnz {K.nnz}, {spmv * 1e3:.1f} ms; bandwidth {bw / 1e9:.1f} GB/s "
-            f"-> bound {bound * 1e3:.1f} ms"
-        )
-        print(
-            f"inner step / scipy mat-vec = {per_step / spmv:.2f}; "
-            f"inner step / mat-vec bandwidth bound = {per_step / bound:.2f}"
-        )
-    else:
-        print("scipy CSR comparison skipped (mesh > 400 000 nodes)")
-    n_steps = args.pass_duration / explicit.time_step
+        spmv = (time.perf_counter() - t) / 10
+        print(f"scipy CSR mat-vec {spmv * 1e3:.1f} ms: kernel step / scipy = {t_kernel / spmv:.2f}")
+    n_steps = (loads.n_time - 1) * max(1, int(np.ceil(loads.dt / model.time_step - 1e-9))) + 1
     print(
-        f"one {args.pass_duration:g} s pass: {n_steps:.0f} steps of {explicit.time_step:.3g} s "
-        f"-> {n_steps * per_step / 60:.1f} min extrapolated at the measured step time"
+        f"one pass: {loads.time[-1] - loads.time[0]:.2f} s of loads -> {n_steps} steps -> "
+        f"{n_steps * per_step / 60:.1f} min at the measured step time"
     )
+    if args.full_pass:
+        line = np.column_stack([np.full(len(DISTANCE_LINE), sc.receivers[0, 0]), DISTANCE_LINE])
+        points = np.vstack([sc.receivers, line])
+        del state, model
+        t = time.perf_counter()
+        motion = fem.response(loads, points, max_frequency=args.fmax)
+        wall = time.perf_counter() - t
+        steps = motion.metadata["n_steps"]
+        print(
+            f"full pass: {motion.metadata['nodes']} nodes, {steps} steps of "
+            f"{motion.metadata['time_step']:.3g} s in {wall:.0f} s ({wall / 60:.1f} min), "
+            f"{steps * dofs / fem.timings['response'] / 1e6:.1f} M dof-updates/s"
+        )
+        ppv = np.max(np.abs(motion.velocity[:2]), axis=1) * 1e3
+        print(f"PPV at {', '.join(sc.receiver_names)}: {', '.join(f'{p:.3f}' for p in ppv)} mm/s")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
     print(f"peak memory (max RSS) {rss:.2f} GB")
     return 0

@@ -1,7 +1,8 @@
 """Validation of the 3-D FE model (FEM3D) against independent references.
 
 References: the hexahedron stiffness against scikit-fem's assembly of the same element, the
-explicit kernel against a scipy sparse mat-vec of the same operator, ``green_zz`` against
+implicit-explicit step against the same equations solved globally with element-assembled
+matrices, its stable step against scipy's eigensolver, ``green_zz`` against
 the exact Lamb solution (:class:`HalfSpace`, same Kelvin--Voigt damping, so only the
 discretisation is measured), the moving-load response against the analytical moving-load
 superposition (:meth:`HalfSpace.response`). Each test states its tolerance and why. Default
@@ -47,44 +48,6 @@ def small_model():
     return FEM3D([], SOIL, fmax=12.0, radius=12.0, frequency_min=4.0, progress=False)
 
 
-def test_kernel_matches_sparse_matvec(small_model):
-    """One explicit step from a random state equals the same update written with the scipy
-    CSR matrix of the stencil table (independent gather); tolerance: round-off. Also: the
-    model's ω_max (Lanczos through the kernel) agrees with scipy's eigsh on the CSR matrix
-    (0.5 %) and lies below Irons' element bound (which is ~1.5x too high for hexahedra)."""
-    import scipy.sparse.linalg as spla
-
-    model = small_model.impulse_model
-    nz, ny, nx = model.mesh.shape
-    rng = np.random.default_rng(1)
-    u_old, u, u_new = model.state()
-    u[1:-1, 1:-1, 1:-1] = rng.standard_normal((nz, ny, nx, 3))
-    u_old[1:-1, 1:-1, 1:-1] = rng.standard_normal((nz, ny, nx, 3))
-    model.step(u_new, u, u_old)
-    K = hexcore.stencil_to_csr(
-        model.table.reshape(-1, model.n_yz_classes, 27, 3, 3),
-        model.x_class,
-        model.yz_class,
-        (nz, ny, nx),
-    )
-    ui, uo = u[1:-1, 1:-1, 1:-1].ravel(), u_old[1:-1, 1:-1, 1:-1].ravel()
-    w = ui + model.beta / model.time_step * (ui - uo)
-    f = -(K @ w)
-    expect = model.a_coef.ravel() * ui - model.b_coef.ravel() * uo + model.c_coef.ravel() * f
-    got = u_new[1:-1, 1:-1, 1:-1].ravel()
-    assert np.max(np.abs(got - expect)) < 1e-10 * np.max(np.abs(expect))
-    # stable step: undamped element bound vs Lanczos on the free dofs
-    free = model.free.ravel()
-    mass = np.repeat(model.mass.ravel(), 3)[free]
-    Kf = K[free][:, free]
-    d = 1 / np.sqrt(mass)
-    import scipy.sparse as sp
-
-    lam = spla.eigsh(sp.diags(d) @ Kf @ sp.diags(d), k=1, which="LA", tol=1e-4)[0][0]
-    assert model.omega_max == pytest.approx(np.sqrt(lam), rel=5e-3)
-    assert model.omega_bound >= np.sqrt(lam)
-
-
 def test_green_zz_matches_halfspace(small_model):
     """G_zz at 4-12 Hz (fmax = 12 Hz), 3-12 m vs the exact Lamb solution with the same
     Kelvin-Voigt damping. Tolerance 10 % (the issue's): 12 elements per Rayleigh wavelength
@@ -126,6 +89,144 @@ def test_green_zz_matches_halfspace_full_range():
         - 1
     )
     assert err.max() < 0.10, err
+
+
+# -- implicit-explicit partition (thin stiff pavement course) ----------------------------------
+PAVEMENT = [Layer(0.10, Material(5.0e9, 0.35, 2400.0, retardation_time=2e-4, name="asphalt"))]
+
+
+def _global_matrices(model):
+    """K [N/m], C_β = Σ β_e K_e [N s/m] and K_I over all nodes (AoS dof 3 n + p), assembled
+    element by element from the closed-form box stiffness -- independent of the stencil
+    tables, the kernel and the implicit bookkeeping."""
+    import scipy.sparse as sp
+
+    mesh = model.mesh
+    nz, ny, nx = mesh.shape
+    hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
+    ke, je, ie = np.meshgrid(np.arange(nz - 1), np.arange(ny - 1), np.arange(nx - 1), indexing="ij")
+    ke, je, ie = ke.ravel(), je.ravel(), ie.ravel()
+    mat = mesh.element_material[je, ke]
+    ok = mat >= 0
+    ke, je, ie, mat = ke[ok], je[ok], ie[ok], mat[ok]
+    lam = np.array([m.lame_lambda for m in mesh.materials])[mat]
+    mu = np.array([m.shear_modulus for m in mesh.materials])[mat]
+    Ke = hexcore.element_stiffness(hx[ie], hy[je], hz[ke], lam, mu)
+    local = [(a, b, c) for c in range(2) for b in range(2) for a in range(2)]
+    nodes = np.stack([(ie + a) + nx * ((je + b) + ny * (ke + c)) for a, b, c in local], 1)
+    dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(-1, 24)
+    r, c = np.repeat(dofs, 24, 1).ravel(), np.tile(dofs, (1, 24)).ravel()
+    n = 3 * nx * ny * nz
+    imp = model.implicit_cell[je, ke]
+    beta = model.beta_cell[je, ke]
+
+    def assemble(scale):
+        return sp.csr_matrix(((Ke * scale[:, None, None]).ravel(), (r, c)), shape=(n, n))
+
+    return assemble(np.ones(len(ie))), assemble(beta), assemble(imp * 1.0), assemble(imp * beta)
+
+
+def _aos(field):
+    return np.moveaxis(field[:, 1:-1, 1:-1, 1:-1], 0, -1).ravel()
+
+
+@pytest.fixture(scope="module")
+def pavement_model():
+    fem = FEM3D(PAVEMENT, SOIL, fmax=4.0, radius=5.0, frequency_min=2.0, progress=False)
+    return fem, fem.impulse_model
+
+
+def test_implicit_partition_and_step(pavement_model):
+    """The asphalt course (10 cm, c_p = 1830 m/s) is integrated implicitly, the soil
+    explicitly, and one step from a random state with a load equals the Hughes-Liu equations
+    solved globally with matrices assembled element by element (independent of the stencil
+    kernel and the partitioned solve): (M + γΔt C_I + βΔt² K_I) a' = F - K d~ - C v~.
+    Tolerance 1e-9 of the largest term (round-off of a direct solve)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    _, model = pavement_model
+    mesh = model.mesh
+    names = np.array([m.name for m in mesh.materials])
+    assert set(names[mesh.element_material[model.implicit_cell]]) == {"asphalt"}
+    assert not model.uniform_beta or model.dC_I.nnz  # the asphalt's own β is applied in full
+    K, Cb, K_I, Cb_I = _global_matrices(model)
+    rng = np.random.default_rng(3)
+    s = model.state()
+    free = model.free
+    for field in (s.d, s.v, s.a):
+        field[:, 1:-1, 1:-1, 1:-1][free] = rng.standard_normal(int(free.sum()))
+    d0, v0, a0 = _aos(s.d), _aos(s.v), _aos(s.a)
+    load = (np.array([mesh.z_nodes.size - 1] * 2), np.array([0, 1]), np.array([2, 2]))
+    force = np.array([-1e4, -5e3])
+    model.step(s, load, force)
+    dt, beta, gamma = model.time_step, 0.25, 0.5
+    m = np.repeat(model.mass.ravel(), 3)
+    c = np.repeat(model.damping.ravel(), 3)
+    F = np.zeros_like(m)
+    nz, ny, nx = mesh.shape
+    np.add.at(F, 3 * (load[2] + nx * (load[1] + ny * load[0])) + 2, force)
+    dp = d0 + dt * v0 + 0.25 * dt * dt * a0
+    vp = v0 + 0.5 * dt * a0
+    A = sp.diags(m + gamma * dt * c) + beta * dt**2 * K_I + gamma * dt * Cb_I
+    rhs = F - K @ dp - c * vp - Cb @ vp
+    fr = np.moveaxis(free, 0, -1).ravel()
+    a1 = np.zeros_like(m)
+    a1[fr] = spla.spsolve(A[fr][:, fr].tocsc(), rhs[fr])
+    for got, want in ((_aos(s.a), a1), (_aos(s.d), dp + beta * dt**2 * a1), (_aos(s.v), vp + gamma * dt * a1)):
+        assert np.max(np.abs(got - want)) < 1e-9 * np.max(np.abs(want))
+
+
+def test_implicit_explicit_stable_step_is_sharp(pavement_model):
+    """The explicit part is stable up to Δt = 2/ω_E, ω_E² = λ_max(K_E, M) (Hughes-Liu):
+    ω_E from Lanczos through the kernel equals scipy's eigsh on the element-assembled K - K_I
+    (0.5 %), is far below the all-explicit ω_max (the asphalt's), and free vibration from a
+    random state stays bounded at 0.97 x 2/ω_E (growth < 2x in 400 steps) but explodes at
+    1.05 x (> 1e3: the amplification of the highest mode is ~1.3 per step)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    _, model = pavement_model
+    K, _, K_I, _ = _global_matrices(model)
+    fr = np.moveaxis(model.free, 0, -1).ravel()
+    d = 1 / np.sqrt(np.repeat(model.mass.ravel(), 3)[fr])
+    KE = (K - K_I)[fr][:, fr]
+    lam_e = spla.eigsh(sp.diags(d) @ KE @ sp.diags(d), k=1, which="LA", tol=1e-4)[0][0]
+    lam_all = spla.eigsh(sp.diags(d) @ K[fr][:, fr] @ sp.diags(d), k=1, which="LA", tol=1e-4)[0][0]
+    assert model.omega_max == pytest.approx(np.sqrt(lam_e), rel=5e-3)
+    assert np.sqrt(lam_all) > 10 * np.sqrt(lam_e)
+    growth = {}
+    saved = (
+        model.stable_time_step,
+        model.time_step,
+        model.damping.copy(),
+        model.beta,
+        model.C_I,
+        model.dC_I,
+    )
+    try:
+        # undamped (the limit is then exactly 2 / ω_E): no α, no β, explicit or implicit
+        model.damping[...] = 0.0
+        model.beta = 0.0
+        model.C_I, model.dC_I = 0 * saved[4], 0 * saved[5]
+        model.stable_time_step = np.inf
+        for factor in (0.97, 1.05):
+            model.time_step = None
+            model.set_time_step(factor * 2 / model.omega_max)
+            s = model.state()
+            rng = np.random.default_rng(5)
+            s.d[:, 1:-1, 1:-1, 1:-1][model.free] = rng.standard_normal(int(model.free.sum()))
+            start = np.max(np.abs(s.d))
+            for _ in range(400):
+                model.step(s)
+            growth[factor] = np.max(np.abs(s.d)) / start
+    finally:
+        model.stable_time_step, model.damping[...] = saved[0], saved[2]
+        model.beta, model.C_I, model.dC_I = saved[3:]
+        model.time_step = None
+        model.set_time_step(saved[1])
+    assert growth[0.97] < 2.0, growth
+    assert growth[1.05] > 1e3, growth
 
 
 # -- moving load (paper Figure 3) ------------------------------------------------------------

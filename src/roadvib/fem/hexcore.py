@@ -19,6 +19,12 @@ per (x-class, yz-class) pair, so memory grows with the number of distinct classe
 The explicit step (:func:`step_kernel`, numba, parallel over z-planes) gathers the 27
 neighbours of each node, applies its stencil and updates the node: one sweep, no global
 sparse matrix, no Python loop over elements.
+
+The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_update_kernel`,
+:func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2) and on
+runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
+and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
+the physical region, so most nodes lie in a few long runs).
 """
 
 from __future__ import annotations
@@ -28,9 +34,13 @@ import numpy as np
 __all__ = [
     "element_abc",
     "element_stiffness",
+    "newmark_predict_kernel",
+    "newmark_update_kernel",
     "stencil_tables",
     "stencil_to_csr",
     "step_kernel",
+    "stiffness_apply_kernel",
+    "x_runs",
 ]
 
 _K1 = np.array([[1.0, -1.0], [-1.0, 1.0]])
@@ -271,3 +281,311 @@ def step_kernel():
     if _KERNEL is None:
         _KERNEL = _make_kernel()
     return _KERNEL
+
+
+# -- structure-of-arrays kernels: Newmark predictor-corrector and K x ----------------------
+def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
+    """Runs of constant x-class along x.
+
+    Parameters
+    ----------
+    x_class : array_like of int, shape (nx,)
+        x-class of each node column i.
+
+    Returns
+    -------
+    run_start : ndarray of int32, shape (n_runs + 1,)
+        Run r covers i in [run_start[r], run_start[r + 1]); run_start[0] = 0 and
+        run_start[-1] = nx.
+    run_class : ndarray of int32, shape (n_runs,)
+        The x-class of run r.
+    """
+    x_class = np.asarray(x_class)
+    if x_class.ndim != 1 or x_class.size == 0:
+        raise ValueError(f"x_class must be a non-empty 1-D array, got shape {x_class.shape}")
+    change = np.flatnonzero(x_class[1:] != x_class[:-1]) + 1
+    run_start = np.concatenate([[0], change, [x_class.size]]).astype(np.int32)
+    run_class = x_class[run_start[:-1]].astype(np.int32)
+    return run_start, run_class
+
+
+def _make_soa_kernels():
+    """Compile (or load from numba's cache) the structure-of-arrays kernels.
+
+    Layout: fields of shape (3, nz+2, ny+2, nx+2), component first, so that a (component, k,
+    j) row is contiguous along x and the stencil of a run of nodes of one x-class is applied
+    with the same 243 coefficients to consecutive entries: the inner loops over i are plain
+    unit-stride loops that LLVM vectorises (the AoS :func:`step_kernel` selects a table row
+    per node and interleaves the components, so it stays scalar).
+    """
+    import numba
+
+    @numba.njit(fastmath=True, cache=True)
+    def stencil_row(f0, f1, f2, src, table, n_yc, yc, run_start, run_class, k, j):
+        """f_p[i] += sum_{o, q} T[o, p, q] src[q, k+dk, j+dj, i+1+di] for one (k, j) row.
+
+        ``f0, f1, f2`` (nx,) accumulate components 0, 1, 2; ``src`` is padded (3, nz+2,
+        ny+2, nx+2) and ``k, j`` are *padded* row indices; ``table`` is flat (n_xc*n_yc*243).
+        Loop order: the 9 (dj, dk) neighbour rows outer, the x-runs inside, and for each run
+        its 27 coefficients (the three di of that neighbour row, 3x3 each) are loaded once and
+        the loop over the run's nodes is unit-stride in f and src (vectorised).
+        """
+        n_runs = run_class.shape[0]
+        for dd in range(9):  # dd = (dj+1) + 3 (dk+1): table block 27 dd + 9 (di+1) + 3 p + q
+            kk = k + dd // 3 - 1
+            jj = j + dd % 3 - 1
+            s0 = src[0, kk, jj]
+            s1 = src[1, kk, jj]
+            s2 = src[2, kk, jj]
+            for r in range(n_runs):
+                # max(., 0) tells LLVM the indices are non-negative, so numba's negative-index
+                # wrap-around select folds away and the loop stays unit-stride (vectorisable)
+                start = max(run_start[r], 0)
+                stop = run_start[r + 1]
+                b = (run_class[r] * n_yc + yc) * 243 + 27 * dd
+                # a: di = -1 (padded i), m: di = 0 (i+1), p: di = +1 (i+2); [row p][column q]
+                a00, a01, a02 = table[b], table[b + 1], table[b + 2]
+                a10, a11, a12 = table[b + 3], table[b + 4], table[b + 5]
+                a20, a21, a22 = table[b + 6], table[b + 7], table[b + 8]
+                m00, m01, m02 = table[b + 9], table[b + 10], table[b + 11]
+                m10, m11, m12 = table[b + 12], table[b + 13], table[b + 14]
+                m20, m21, m22 = table[b + 15], table[b + 16], table[b + 17]
+                p00, p01, p02 = table[b + 18], table[b + 19], table[b + 20]
+                p10, p11, p12 = table[b + 21], table[b + 22], table[b + 23]
+                p20, p21, p22 = table[b + 24], table[b + 25], table[b + 26]
+                for i in range(start, stop):
+                    xa, ya, za = s0[i], s1[i], s2[i]
+                    xm, ym, zm = s0[i + 1], s1[i + 1], s2[i + 1]
+                    xp, yp, zp = s0[i + 2], s1[i + 2], s2[i + 2]
+                    f0[i] += (
+                        a00 * xa + a01 * ya + a02 * za
+                        + m00 * xm + m01 * ym + m02 * zm
+                        + p00 * xp + p01 * yp + p02 * zp
+                    )  # fmt: skip
+                    f1[i] += (
+                        a10 * xa + a11 * ya + a12 * za
+                        + m10 * xm + m11 * ym + m12 * zm
+                        + p10 * xp + p11 * yp + p12 * zp
+                    )  # fmt: skip
+                    f2[i] += (
+                        a20 * xa + a21 * ya + a22 * za
+                        + m20 * xm + m21 * ym + m22 * zm
+                        + p20 * xp + p21 * yp + p22 * zp
+                    )  # fmt: skip
+
+    @numba.njit(parallel=True, fastmath=True, cache=True)
+    def apply(out, src, table, n_yc, run_start, run_class, yz_class):
+        """out (3, nz, ny, nx) = K src, src padded (3, nz+2, ny+2, nx+2) with zero ghosts."""
+        nx = out.shape[3]
+        for k in numba.prange(out.shape[1]):
+            for j in range(out.shape[2]):
+                o0 = out[0, k, j]
+                o1 = out[1, k, j]
+                o2 = out[2, k, j]
+                for i in range(nx):
+                    o0[i] = 0.0
+                    o1[i] = 0.0
+                    o2[i] = 0.0
+                stencil_row(
+                    o0, o1, o2, src, table, n_yc, yz_class[j, k], run_start, run_class, k + 1, j + 1
+                )
+
+    @numba.njit(parallel=True, fastmath=True, cache=True)
+    def predict(d, v, a, w, vb, dt, beta_u, two):
+        """Newmark predictor (β = 1/4, γ = 1/2) on padded SoA fields, ghosts included.
+
+        d += Δt v + Δt²/4 a; v += Δt/2 a; then w = d + beta_u v (one table), or w = d and
+        vb = v (two tables). Ghosts are zero in d, v, a, so they stay zero everywhere.
+        """
+        h = 0.25 * dt * dt
+        g = 0.5 * dt
+        n = d.shape[3]
+        rows = d.shape[0] * d.shape[1] * d.shape[2]
+        d2 = d.reshape((rows, n))
+        v2 = v.reshape((rows, n))
+        a2 = a.reshape((rows, n))
+        w2 = w.reshape((rows, n))
+        if two:
+            vb2 = vb.reshape((rows, n))
+            for r in numba.prange(rows):
+                dr, vr, ar, wr, br = d2[r], v2[r], a2[r], w2[r], vb2[r]
+                for i in range(n):
+                    di = dr[i] + dt * vr[i] + h * ar[i]
+                    vi = vr[i] + g * ar[i]
+                    dr[i] = di
+                    vr[i] = vi
+                    wr[i] = di
+                    br[i] = vi
+        else:
+            for r in numba.prange(rows):
+                dr, vr, ar, wr = d2[r], v2[r], a2[r], w2[r]
+                for i in range(n):
+                    di = dr[i] + dt * vr[i] + h * ar[i]
+                    vi = vr[i] + g * ar[i]
+                    dr[i] = di
+                    vr[i] = vi
+                    wr[i] = di + beta_u * vi
+
+    @numba.njit(parallel=True, fastmath=True, cache=True)
+    def update(
+        d,
+        v,
+        a,
+        w,
+        vb,
+        table,
+        table_b,
+        n_yc,
+        run_start,
+        run_class,
+        yz_class,
+        inv_meff,
+        damp,
+        dt,
+        rhs,
+        imp_index,
+    ):
+        """Newmark corrector: internal force from the predicted w (and vb), then the explicit
+        nodes' acceleration and correction, the implicit nodes' residual into ``rhs``."""
+        nz, ny, nx = damp.shape
+        two = table_b.shape[0] > 0
+        h = 0.25 * dt * dt
+        g = 0.5 * dt
+        for k in numba.prange(nz):
+            f = np.empty((3, nx))  # thread-local row buffers, contiguous along x
+            f0 = f[0]
+            f1 = f[1]
+            f2 = f[2]
+            kp = k + 1
+            for j in range(ny):
+                jp = j + 1
+                yc = yz_class[j, k]
+                for i in range(nx):
+                    f0[i] = 0.0
+                    f1[i] = 0.0
+                    f2[i] = 0.0
+                stencil_row(f0, f1, f2, w, table, n_yc, yc, run_start, run_class, kp, jp)
+                if two:
+                    stencil_row(f0, f1, f2, vb, table_b, n_yc, yc, run_start, run_class, kp, jp)
+                d0, d1, d2 = d[0, kp, jp], d[1, kp, jp], d[2, kp, jp]
+                v0, v1, v2 = v[0, kp, jp], v[1, kp, jp], v[2, kp, jp]
+                a0, a1, a2 = a[0, kp, jp], a[1, kp, jp], a[2, kp, jp]
+                m0, m1, m2 = inv_meff[0, k, j], inv_meff[1, k, j], inv_meff[2, k, j]
+                c = damp[k, j]
+                imp = imp_index[k, j]
+                n_imp = 0
+                # branch-free corrector (selects), so that it vectorises; f keeps the residual
+                # r = -f - c v for the implicit nodes' scatter below
+                for i in range(nx):
+                    ip = i + 1
+                    expl = imp[i] < 0
+                    n_imp += 0 if expl else 1
+                    r0 = -f0[i] - c[i] * v0[ip]
+                    r1 = -f1[i] - c[i] * v1[ip]
+                    r2 = -f2[i] - c[i] * v2[ip]
+                    f0[i] = r0
+                    f1[i] = r1
+                    f2[i] = r2
+                    x0 = r0 * m0[i]
+                    x1 = r1 * m1[i]
+                    x2 = r2 * m2[i]
+                    a0[ip] = x0 if expl else a0[ip]
+                    a1[ip] = x1 if expl else a1[ip]
+                    a2[ip] = x2 if expl else a2[ip]
+                    d0[ip] = d0[ip] + h * x0 if expl else d0[ip]
+                    d1[ip] = d1[ip] + h * x1 if expl else d1[ip]
+                    d2[ip] = d2[ip] + h * x2 if expl else d2[ip]
+                    v0[ip] = v0[ip] + g * x0 if expl else v0[ip]
+                    v1[ip] = v1[ip] + g * x1 if expl else v1[ip]
+                    v2[ip] = v2[ip] + g * x2 if expl else v2[ip]
+                if n_imp > 0:
+                    for i in range(nx):
+                        n_i = imp[i]
+                        if n_i >= 0:
+                            rhs[3 * n_i] = f0[i]
+                            rhs[3 * n_i + 1] = f1[i]
+                            rhs[3 * n_i + 2] = f2[i]
+
+    return predict, update, apply
+
+
+_SOA_KERNELS = None
+
+
+def _soa_kernels():
+    global _SOA_KERNELS
+    if _SOA_KERNELS is None:
+        _SOA_KERNELS = _make_soa_kernels()
+    return _SOA_KERNELS
+
+
+def newmark_predict_kernel():
+    """Compiled Newmark predictor ``predict(d, v, a, w, vb, dt, beta_u, two)`` (numba).
+
+    Parameters of the returned function
+    -----------------------------------
+    d, v, a : ndarray, shape (3, nz+2, ny+2, nx+2), float64, C-contiguous
+        Padded displacement [m], velocity [m/s], acceleration [m/s²] (zero ghosts), updated
+        in place: d += Δt v + Δt²/4 a, v += Δt/2 a (β = 1/4, γ = 1/2).
+    w : ndarray, same shape
+        Output: the field K is applied to, d + beta_u v (one table) or d (two tables) [m].
+    vb : ndarray, same shape, or a dummy of shape (3, 1, 1, 1) when ``two`` is False
+        Output (two tables): a copy of the predicted v [m/s].
+    dt : float
+        Time step Δt [s].
+    beta_u : float
+        Uniform stiffness-proportional damping β [s] (ignored when ``two``).
+    two : bool
+        Two-table mode (per-element β, the update then applies ``table_b`` to vb).
+
+    Every entry is processed, ghosts included (they stay zero); parallel over rows.
+    """
+    return _soa_kernels()[0]
+
+
+def newmark_update_kernel():
+    """Compiled Newmark corrector ``update(d, v, a, w, vb, table, table_b, n_yc, run_start,
+    run_class, yz_class, inv_meff, damp, dt, rhs, imp_index)`` (numba).
+
+    For every node (k, j, i) (padded (k+1, j+1, i+1)) and component p:
+    f_p = Σ_{o,q} T[o,p,q] w[q, nbr] (+ Σ T_b[o,p,q] vb[q, nbr] in two-table mode),
+    r_p = -f_p - damp v_p; implicit node (``imp_index >= 0``): rhs[3 imp_index + p] = r_p,
+    its d, v, a untouched; explicit node: a_p = r_p inv_meff_p, d_p += Δt²/4 a_p,
+    v_p += Δt/2 a_p.
+
+    Parameters of the returned function
+    -----------------------------------
+    d, v, a, w, vb : ndarray, shape (3, nz+2, ny+2, nx+2), float64, C-contiguous
+        As for :func:`newmark_predict_kernel`; w and vb are read only (neighbours), d, v, a
+        written at the node itself only, so the sweep is race-free.
+    table : ndarray, shape (n_xc*n_yc*243,)
+        Flat stencil table of K [N/m].
+    table_b : ndarray, same shape, or size 0
+        Flat table applied to vb [N s/m] (per-element β K); empty: one-table mode.
+    n_yc : int
+        Number of yz-classes.
+    run_start, run_class : ndarray of int32, shapes (n_runs+1,), (n_runs,)
+        x-runs, see :func:`x_runs`.
+    yz_class : ndarray of int32, shape (ny, nz)
+    inv_meff : ndarray, shape (3, nz, ny, nx)
+        Inverse effective mass of the explicit dofs [1/kg] (0 on fixed dofs).
+    damp : ndarray, shape (nz, ny, nx)
+        Mass-proportional damping coefficient of the node [N s/m].
+    dt : float
+        Time step [s].
+    rhs : ndarray, shape (3 n_implicit,)
+        Output: residual of the implicit nodes [N].
+    imp_index : ndarray of int64, shape (nz, ny, nx)
+        -1 for explicit nodes, else the node's position in the implicit vector.
+
+    Parallel over z-planes; for each (k, j) row and x-run the run's coefficients are loaded
+    once and the loops over i are unit-stride (vectorised) into thread-local row buffers.
+    """
+    return _soa_kernels()[1]
+
+
+def stiffness_apply_kernel():
+    """Compiled ``apply(out, src, table, n_yc, run_start, run_class, yz_class)`` (numba):
+    out (3, nz, ny, nx) = K src [N] for a padded src (3, nz+2, ny+2, nx+2) with zero ghosts;
+    other arguments as for :func:`newmark_update_kernel`. For Lanczos eigenvalue estimates."""
+    return _soa_kernels()[2]

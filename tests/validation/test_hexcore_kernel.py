@@ -1,0 +1,230 @@
+"""Validation of the structure-of-arrays hexahedron kernels (Newmark predictor-corrector and
+K x) against an independent reference: the scipy CSR matrix of the same stencil table
+(:func:`hexcore.stencil_to_csr`, a separate gather written with numpy) and the Newmark
+formulas written out with numpy on the CSR's dof vector (dof 3 n + p).
+
+The model is a small real quarter model with two materials of different retardation times,
+so that its table of β K differs from a multiple of K: a genuine two-table case. Besides the
+mesh's own x-classes (short runs: graded along x up to the radius), a synthetic x-class
+sequence with long runs exercises the kernels' vectorised loop bodies (the stencil algebra
+does not care whether the class sequence is physical).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from roadvib.fem import hexcore
+from roadvib.fem.fem3d import FEM3D
+from roadvib.ground import Layer, Material
+
+# round-off: the kernel sums 243 products per component in another order (and with fused
+# multiply-adds) than scipy's CSR product; relative to the largest entry, 1e-12 leaves a
+# margin of ~1e3 over the observed ~1e-16 and is far below any indexing or sign error (O(1))
+RTOL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def model():
+    soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4)
+    layer = Layer(0.5, Material(3e8, 0.35, 2100.0, retardation_time=2e-4))
+    m = FEM3D([layer], soil, fmax=6.0, radius=6.0, frequency_min=2.0, progress=False)
+    ex = m.impulse_model
+    assert not ex.uniform_beta  # two retardation times: a real two-table case
+    return ex
+
+
+def _long_run_classes(n_xc: int, nx: int) -> np.ndarray:
+    """Synthetic x-classes: a few graded columns at both ends around two long uniform runs
+    (37 and 29 nodes: longer than any vector body plus its remainder)."""
+    mid = np.concatenate([np.full(37, n_xc - 2), np.full(29, n_xc - 3)])
+    ends = nx - mid.size
+    left = np.arange(ends // 2) % n_xc
+    right = (np.arange(ends - ends // 2) + 5) % n_xc
+    return np.concatenate([left, mid, right]).astype(np.int32)
+
+
+def _cases(ex):
+    """(x_class, yz_class, shape) of the model's mesh and of a longer synthetic one."""
+    nz, ny, nx = ex.mesh.shape
+    yield ex.x_class, ex.yz_class, (nz, ny, nx)
+    rng = np.random.default_rng(7)
+    nx_long = 80
+    nz_s, ny_s = 5, 6
+    yz = rng.integers(0, ex.n_yz_classes, size=(ny_s, nz_s)).astype(np.int32)
+    yield _long_run_classes(ex.n_x_classes, nx_long), yz, (nz_s, ny_s, nx_long)
+
+
+def _csr(table, x_class, yz_class, shape, n_yc):
+    return hexcore.stencil_to_csr(table.reshape(-1, n_yc, 27, 3, 3), x_class, yz_class, shape)
+
+
+def _padded(rng, shape):
+    """Random SoA field (3, nz+2, ny+2, nx+2) with zero ghosts."""
+    nz, ny, nx = shape
+    f = np.zeros((3, nz + 2, ny + 2, nx + 2))
+    f[:, 1:-1, 1:-1, 1:-1] = rng.standard_normal((3, nz, ny, nx))
+    return f
+
+
+def _to_dof(field):
+    """Padded SoA (3, nz+2, ny+2, nx+2) -> CSR dof vector (3 n + p, n = i + nx (j + ny k))."""
+    return np.moveaxis(field[:, 1:-1, 1:-1, 1:-1], 0, -1).ravel()
+
+
+def _from_dof(vec, shape):
+    """CSR dof vector -> unpadded SoA (3, nz, ny, nx)."""
+    return np.moveaxis(vec.reshape(*shape, 3), -1, 0)
+
+
+def _ghosts_zero(field) -> bool:
+    inner = np.zeros(field.shape, dtype=bool)
+    inner[:, 1:-1, 1:-1, 1:-1] = True
+    return not np.any(field[~inner])
+
+
+def test_x_runs():
+    """Runs reproduce the class sequence exactly (integer bookkeeping, no tolerance)."""
+    x_class = np.array([0, 1, 1, 1, 2, 5, 5, 3], dtype=np.int32)
+    start, cls = hexcore.x_runs(x_class)
+    assert start.dtype == np.int32 and cls.dtype == np.int32
+    assert start.tolist() == [0, 1, 4, 5, 7, 8]
+    assert cls.tolist() == [0, 1, 2, 5, 3]
+    assert hexcore.x_runs([4])[0].tolist() == [0, 1]
+    with pytest.raises(ValueError):
+        hexcore.x_runs(np.zeros((2, 2), dtype=int))
+
+
+def test_x_runs_of_mesh(model):
+    """The model's x-classes: runs cover 0..nx and expand back to x_class exactly."""
+    start, cls = hexcore.x_runs(model.x_class)
+    assert start[0] == 0 and start[-1] == model.x_class.size
+    assert np.all(np.diff(start) > 0) and np.all(cls[1:] != cls[:-1])
+    assert np.array_equal(np.repeat(cls, np.diff(start)), model.x_class)
+
+
+@pytest.mark.parametrize("which", ["K", "beta K"])
+def test_apply_matches_csr(model, which):
+    """apply(src) = K x with K the CSR matrix of the same table, for a random x, on the
+    model's mesh (short runs) and on the long-run class sequence; tolerance: round-off
+    (RTOL relative to the largest entry of K x)."""
+    table = model.table if which == "K" else model.table_b
+    apply = hexcore.stiffness_apply_kernel()
+    rng = np.random.default_rng(3)
+    for x_class, yz_class, shape in _cases(model):
+        K = _csr(table, x_class, yz_class, shape, model.n_yz_classes)
+        start, cls = hexcore.x_runs(x_class)
+        src = _padded(rng, shape)
+        out = np.full((3, *shape), np.nan)  # every entry must be written
+        apply(out, src, table.ravel(), model.n_yz_classes, start, cls, yz_class)
+        expect = _from_dof(K @ _to_dof(src), shape)
+        assert np.max(np.abs(out - expect)) < RTOL * np.max(np.abs(expect))
+
+
+def _reference_step(K, Kb, d, v, a, damp, inv_meff, imp_index, dt, beta_u):
+    """Newmark (β = 1/4, γ = 1/2) predictor-corrector on dof vectors, written with numpy."""
+    d_p = d + dt * v + 0.25 * dt * dt * a
+    v_p = v + 0.5 * dt * a
+    f = K @ (d_p + beta_u * v_p) if Kb is None else K @ d_p + Kb @ v_p
+    r = -f - np.repeat(damp.ravel(), 3) * v_p
+    node_imp = imp_index.ravel()
+    explicit = np.repeat(node_imp < 0, 3)
+    acc = r * _to_dof(np.pad(inv_meff, ((0, 0), (1, 1), (1, 1), (1, 1))))
+    a_new = np.where(explicit, acc, a)
+    d_new = np.where(explicit, d_p + 0.25 * dt * dt * acc, d_p)
+    v_new = np.where(explicit, v_p + 0.5 * dt * acc, v_p)
+    n_imp = int(np.sum(node_imp >= 0))
+    rhs = np.zeros(3 * n_imp)
+    imp_nodes = np.flatnonzero(node_imp >= 0)
+    for p in range(3):
+        rhs[3 * node_imp[imp_nodes] + p] = r[3 * imp_nodes + p]
+    return d_new, v_new, a_new, rhs
+
+
+@pytest.mark.parametrize("two", [False, True], ids=["one table", "two tables"])
+def test_newmark_step_matches_reference(model, two):
+    """predict + update from a random state (random damping, inverse masses and a random
+    ~20 % of implicit nodes in shuffled order) equal the numpy/CSR reference of the same
+    Newmark step, for the one-table (w = d + β v) and two-table (K d + K_β v) modes, on the
+    model's mesh and on the long-run class sequence. Tolerance: round-off, RTOL relative to
+    the largest entry of each array; the implicit nodes' accelerations must be bit-for-bit
+    untouched. Ghost nodes of every field stay exactly zero."""
+    predict = hexcore.newmark_predict_kernel()
+    update = hexcore.newmark_update_kernel()
+    rng = np.random.default_rng(11 + two)
+    dt = 0.7 * model.time_step
+    beta_u = 0.0 if two else 3e-4
+    table_b = model._table_b_unit / dt if two else np.zeros(0)
+    for x_class, yz_class, shape in _cases(model):
+        nz, ny, nx = shape
+        n = nz * ny * nx
+        K = _csr(model.table, x_class, yz_class, shape, model.n_yz_classes)
+        Kb = _csr(table_b, x_class, yz_class, shape, model.n_yz_classes) if two else None
+        start, cls = hexcore.x_runs(x_class)
+        # scales: K ~ 1e8 N/m and random unit fields, so r ~ 1e9 N; inverse masses ~ 1e-9
+        # make the corrections O(1) like the state (neither term swamps the other)
+        d, v, a = (_padded(rng, shape) for _ in range(3))
+        damp = rng.uniform(0.0, 5e6, size=shape)
+        inv_meff = rng.uniform(0.5e-9, 2e-9, size=(3, *shape))
+        inv_meff[:, rng.random(shape) < 0.05] = 0.0  # a few fixed dofs
+        imp_index = np.full(n, -1, dtype=np.int64)
+        imp_nodes = np.flatnonzero(rng.random(n) < 0.2)
+        imp_index[imp_nodes] = rng.permutation(imp_nodes.size)
+        imp_index = imp_index.reshape(shape)
+        expect = _reference_step(
+            K, Kb, _to_dof(d), _to_dof(v), _to_dof(a), damp, inv_meff, imp_index, dt, beta_u
+        )
+        a_in = a.copy()
+        w = np.full(d.shape, np.nan)  # fully overwritten by predict, ghosts included
+        vb = np.full(d.shape, np.nan) if two else np.zeros((3, 1, 1, 1))
+        rhs = np.full(3 * imp_nodes.size, np.nan)
+        predict(d, v, a, w, vb, dt, beta_u, two)
+        update(
+            d,
+            v,
+            a,
+            w,
+            vb,
+            model.table.ravel(),
+            table_b.ravel(),
+            model.n_yz_classes,
+            start,
+            cls,
+            yz_class,
+            inv_meff,
+            damp,
+            dt,
+            rhs,
+            imp_index,
+        )
+        for got, ref in zip((_to_dof(d), _to_dof(v), _to_dof(a), rhs), expect, strict=True):
+            assert np.max(np.abs(got - ref)) < RTOL * np.max(np.abs(ref))
+        implicit = np.broadcast_to(imp_index >= 0, (3, *shape))
+        assert np.array_equal(a[:, 1:-1, 1:-1, 1:-1][implicit], a_in[:, 1:-1, 1:-1, 1:-1][implicit])
+        for field in (d, v, a, w) + ((vb,) if two else ()):
+            assert _ghosts_zero(field)
+
+
+def test_predict_formulas(model):
+    """predict alone: d, v, w (and vb) follow the predictor formulas entry by entry, ghosts
+    included; tolerance: round-off (RTOL, a few operations per entry)."""
+    predict = hexcore.newmark_predict_kernel()
+    rng = np.random.default_rng(5)
+    shape = model.mesh.shape
+    dt, beta_u = 1e-3, 2e-4
+    for two in (False, True):
+        d, v, a = (_padded(rng, shape) for _ in range(3))
+        d_p = d + dt * v + 0.25 * dt * dt * a
+        v_p = v + 0.5 * dt * a
+        w = np.empty_like(d)
+        vb = np.empty_like(d) if two else np.zeros((3, 1, 1, 1))
+        predict(d, v, a, w, vb, dt, beta_u, two)
+        assert np.max(np.abs(d - d_p)) < RTOL * np.max(np.abs(d_p))
+        assert np.max(np.abs(v - v_p)) < RTOL * np.max(np.abs(v_p))
+        w_ref = d_p if two else d_p + beta_u * v_p
+        assert np.max(np.abs(w - w_ref)) < RTOL * np.max(np.abs(w_ref))
+        if two:
+            assert np.array_equal(vb, v)
+        for field in (d, v, w):
+            assert _ghosts_zero(field)

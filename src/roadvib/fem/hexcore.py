@@ -331,6 +331,8 @@ def _make_soa_kernels():
         the loop over the run's nodes is unit-stride in f and src (vectorised).
         """
         n_runs = run_class.shape[0]
+        one = np.uint64(1)  # uint64 + int64 would promote to float64 in numba
+        two = np.uint64(2)
         for dd in range(9):  # dd = (dj+1) + 3 (dk+1): table block 27 dd + 9 (di+1) + 3 p + q
             kk = k + dd // 3 - 1
             jj = j + dd % 3 - 1
@@ -338,10 +340,10 @@ def _make_soa_kernels():
             s1 = src[1, kk, jj]
             s2 = src[2, kk, jj]
             for r in range(n_runs):
-                # max(., 0) tells LLVM the indices are non-negative, so numba's negative-index
-                # wrap-around select folds away and the loop stays unit-stride (vectorisable)
-                start = max(run_start[r], 0)
-                stop = run_start[r + 1]
+                # unsigned indices: numba then emits no negative-index wrap-around select, which
+                # LLVM cannot fold for a start read from memory and which blocks vectorisation
+                start = np.uint64(run_start[r])
+                stop = np.uint64(run_start[r + 1])
                 b = (run_class[r] * n_yc + yc) * 243 + 27 * dd
                 # a: di = -1 (padded i), m: di = 0 (i+1), p: di = +1 (i+2); [row p][column q]
                 a00, a01, a02 = table[b], table[b + 1], table[b + 2]
@@ -355,8 +357,8 @@ def _make_soa_kernels():
                 p20, p21, p22 = table[b + 24], table[b + 25], table[b + 26]
                 for i in range(start, stop):
                     xa, ya, za = s0[i], s1[i], s2[i]
-                    xm, ym, zm = s0[i + 1], s1[i + 1], s2[i + 1]
-                    xp, yp, zp = s0[i + 2], s1[i + 2], s2[i + 2]
+                    xm, ym, zm = s0[i + one], s1[i + one], s2[i + one]
+                    xp, yp, zp = s0[i + two], s1[i + two], s2[i + two]
                     f0[i] += (
                         a00 * xa + a01 * ya + a02 * za
                         + m00 * xm + m01 * ym + m02 * zm

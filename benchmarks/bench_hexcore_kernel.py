@@ -1,0 +1,183 @@
+"""Benchmark of the structure-of-arrays hexahedron kernels (Newmark predict + update).
+
+For the paper case study's cross-section (as ``bench_fem3d.py``) at each requested fmax,
+prints: nodes, x-runs (and the share of nodes in long runs), ms per predict + update step in
+the one-table (uniform β) and two-table (K d + K_β v) modes, M dof-updates/s, the AoS
+explicit :func:`hexcore.step_kernel` ms/step for comparison, K x alone (``apply``), and the
+ratio of each to a scipy CSR mat-vec of the same operator and to that mat-vec's memory
+bandwidth bound (bytes of the CSR arrays and the two vectors / measured copy bandwidth).
+
+The two-table mode uses the model's own table as a stand-in for β K (same sparsity, same
+work); every node is explicit (``imp_index`` = -1). The scipy mat-vec itself is timed only
+where the CSR matrix fits comfortably (<= 400 000 nodes); its bandwidth bound is computed
+from the exact nonzero count at every size.
+Run: ``python benchmarks/bench_hexcore_kernel.py [--fmax 10 30] [--steps N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from bench_fem3d import bandwidth, case_study_ground
+from roadvib.fem import FEM3D, hexcore
+
+
+def csr_nnz(table, x_class, yz_class) -> int:
+    """Nonzeros of :func:`hexcore.stencil_to_csr` without building it: per offset, the
+    nonzero 3x3 entries of each node's stencil where the neighbour lies inside the grid."""
+    ny, nz = yz_class.shape
+    nx = x_class.size
+    count = np.count_nonzero(table, axis=-1)  # (n_xc, n_yc, 27), table (n_xc, n_yc, 27, 9)
+    total = 0
+    for o in range(27):
+        di, dj, dk = o % 3 - 1, (o // 3) % 3 - 1, o // 9 - 1
+        vx = (np.arange(nx) + di >= 0) & (np.arange(nx) + di < nx)
+        vy = (np.arange(ny) + dj >= 0) & (np.arange(ny) + dj < ny)
+        vz = (np.arange(nz) + dk >= 0) & (np.arange(nz) + dk < nz)
+        c = count[x_class[vx]][:, yz_class[np.ix_(vy, vz)], o]  # (nx', ny', nz')
+        total += int(c.sum())
+    return total
+
+
+def timed(fn, steps: int) -> float:
+    """Seconds per call of ``fn`` (after one warm-up call), best of three blocks."""
+    fn()
+    best = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        best = min(best, (time.perf_counter() - t) / steps)
+    return best
+
+
+def run_case(fmax: float, steps: int, bw: float) -> None:
+    layers, soil = case_study_ground()
+    model = FEM3D(layers, soil, fmax, progress=False)
+    h = model.element_size
+    t0 = time.perf_counter()
+    mesh = model.build_mesh((21.8 - 12 - 2 * h, 21.8 + 12 + 2 * h), 24 + 2 * h)
+    ex = model.explicit_model(mesh)
+    setup = time.perf_counter() - t0
+    nz, ny, nx = mesh.shape
+    n = mesh.n_nodes
+    run_start, run_class = hexcore.x_runs(ex.x_class)
+    lengths = np.diff(run_start)
+    long_share = lengths[lengths >= 16].sum() / nx
+    print(f"--- case-study cross-section, fmax {fmax:g} Hz (set-up {setup:.1f} s)")
+    print(
+        f"nodes {n} ({nx} x {ny} x {nz}); stencil classes {ex.n_x_classes} x "
+        f"{ex.n_yz_classes}; {run_class.size} x-runs, longest {lengths.max()}, "
+        f"{100 * long_share:.0f} % of nodes in runs >= 16"
+    )
+
+    table = ex.table.ravel()
+    shape = (3, nz + 2, ny + 2, nx + 2)
+    rng = np.random.default_rng(0)
+    d, v, a = (np.zeros(shape) for _ in range(3))
+    for f in (d, v, a):
+        f[:, 1:-1, 1:-1, 1:-1] = 1e-9 * rng.standard_normal((3, nz, ny, nx))
+    w, vb = np.zeros(shape), np.zeros(shape)
+    dummy = np.zeros((3, 1, 1, 1))
+    free = np.moveaxis(ex.free, -1, 0)
+    dt = ex.time_step
+    mass = np.where(ex.mass > 0, ex.mass, 1.0)
+    inv_meff = np.where(free, 1.0 / (mass + 0.5 * dt * ex.damping)[None], 0.0)
+    damp = np.ascontiguousarray(ex.damping)
+    imp_index = np.full((nz, ny, nx), -1, dtype=np.int64)
+    rhs = np.zeros(0)
+    beta_u = ex.beta if ex.uniform_beta else 1e-4
+    predict = hexcore.newmark_predict_kernel()
+    update = hexcore.newmark_update_kernel()
+    apply = hexcore.stiffness_apply_kernel()
+
+    def step(two):
+        tb = table if two else np.zeros(0)
+        vbx = vb if two else dummy
+
+        def go():
+            predict(d, v, a, w, vbx, dt, beta_u, two)
+            update(
+                d,
+                v,
+                a,
+                w,
+                vbx,
+                table,
+                tb,
+                ex.n_yz_classes,
+                run_start,
+                run_class,
+                ex.yz_class,
+                inv_meff,
+                damp,
+                dt,
+                rhs,
+                imp_index,
+            )
+
+        return go
+
+    t = time.perf_counter()
+    step(False)()  # compile or load numba's cache
+    step(True)()
+    first = time.perf_counter() - t
+    t_one = timed(step(False), steps)
+    t_two = timed(step(True), steps)
+    t_pred = timed(lambda: predict(d, v, a, w, dummy, dt, beta_u, False), steps)
+    out = np.empty((3, nz, ny, nx))
+    t_apply = timed(
+        lambda: apply(out, w, table, ex.n_yz_classes, run_start, run_class, ex.yz_class), steps
+    )
+    u_old, u, u_new = ex.state()
+    t_old = timed(lambda: ex.step(u_new, u, u_old), max(steps // 4, 3))
+
+    nnz = csr_nnz(ex.table.reshape(ex.n_x_classes, ex.n_yz_classes, 27, 9), ex.x_class, ex.yz_class)
+    bytes_moved = nnz * (8 + 4) + (3 * n + 1) * 4 + 2 * 3 * n * 8
+    bound = bytes_moved / bw
+    spmv = None
+    if n <= 400_000:
+        K = hexcore.stencil_to_csr(
+            ex.table.reshape(-1, ex.n_yz_classes, 27, 3, 3), ex.x_class, ex.yz_class, mesh.shape
+        )
+        assert K.nnz == nnz
+        x = rng.standard_normal(K.shape[0])
+        spmv = timed(lambda: K @ x, 10)
+        del K
+    print(f"first call (compile or cache load, both modes) {first:.2f} s")
+    print(
+        f"CSR K: nnz {nnz}, mat-vec bandwidth bound {bound * 1e3:.2f} ms at {bw / 1e9:.1f} GB/s"
+        + (f"; scipy mat-vec {spmv * 1e3:.2f} ms" if spmv else "; scipy mat-vec not timed")
+    )
+    rows = [
+        ("new predict+update, one table", t_one),
+        ("new predict+update, two tables", t_two),
+        ("  of which predict (one table)", t_pred),
+        ("new apply (K x)", t_apply),
+        ("old step_kernel (AoS)", t_old),
+    ]
+    for name, sec in rows:
+        extra = f", / scipy mat-vec {sec / spmv:5.2f}" if spmv else ""
+        print(
+            f"{name:32s} {sec * 1e3:8.2f} ms  {3 * n / sec / 1e6:7.1f} M dof-updates/s  "
+            f"/ bound {sec / bound:5.2f}{extra}"
+        )
+    print(f"speed-up over step_kernel: one table {t_old / t_one:.1f}x, two {t_old / t_two:.1f}x")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmax", type=float, nargs="+", default=[10.0, 30.0], help="[Hz]")
+    parser.add_argument("--steps", type=int, default=20, help="steps per timing block")
+    args = parser.parse_args(argv)
+    bw = bandwidth()
+    for fmax in args.fmax:
+        run_case(fmax, args.steps, bw)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -11,7 +11,7 @@ The two-table mode uses the model's own table as a stand-in for β K (same spars
 work); every node is explicit (``imp_index`` = -1). The scipy mat-vec itself is timed only
 where the CSR matrix fits comfortably (<= 400 000 nodes); its bandwidth bound is computed
 from the exact nonzero count at every size.
-Run: ``python benchmarks/bench_hexcore_kernel.py [--fmax 10 30] [--steps N]``.
+Run: ``python benchmarks/bench_hexcore_kernel.py [--fmax 10 30] [--steps N] [--threads N]``.
 """
 
 from __future__ import annotations
@@ -42,11 +42,14 @@ def csr_nnz(table, x_class, yz_class) -> int:
     return total
 
 
-def timed(fn, steps: int) -> float:
-    """Seconds per call of ``fn`` (after one warm-up call), best of three blocks."""
+def timed(fn, steps: int, reset=None) -> float:
+    """Seconds per call of ``fn`` (after one warm-up call), best of three blocks; ``reset``
+    (untimed) restores the state before each block."""
     fn()
     best = np.inf
     for _ in range(3):
+        if reset is not None:
+            reset()
         t = time.perf_counter()
         for _ in range(steps):
             fn()
@@ -67,7 +70,12 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
     run_start, run_class = hexcore.x_runs(ex.x_class)
     lengths = np.diff(run_start)
     long_share = lengths[lengths >= 16].sum() / nx
-    print(f"--- case-study cross-section, fmax {fmax:g} Hz (set-up {setup:.1f} s)")
+    import numba
+
+    print(
+        f"--- case-study cross-section, fmax {fmax:g} Hz (set-up {setup:.1f} s), "
+        f"{numba.get_num_threads()} numba threads"
+    )
     print(
         f"nodes {n} ({nx} x {ny} x {nz}); stencil classes {ex.n_x_classes} x "
         f"{ex.n_yz_classes}; {run_class.size} x-runs, longest {lengths.max()}, "
@@ -80,10 +88,19 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
     d, v, a = (np.zeros(shape) for _ in range(3))
     for f in (d, v, a):
         f[:, 1:-1, 1:-1, 1:-1] = 1e-9 * rng.standard_normal((3, nz, ny, nx))
+    initial = [f.copy() for f in (d, v, a)]
+
+    def reset():
+        # the explicit predictor-corrector is not run at its own stable step here; restoring
+        # the random state keeps every block on the same, normal-range numbers (a state that
+        # grew to inf/NaN or decayed to subnormals would time the FPU's slow paths)
+        for f, f0 in zip((d, v, a), initial, strict=True):
+            np.copyto(f, f0)
+
     w, vb = np.zeros(shape), np.zeros(shape)
     dummy = np.zeros((3, 1, 1, 1))
     free = np.moveaxis(ex.free, -1, 0)
-    dt = ex.time_step
+    dt = 0.1 * ex.time_step  # small: the state barely changes over a timing block
     mass = np.where(ex.mass > 0, ex.mass, 1.0)
     inv_meff = np.where(free, 1.0 / (mass + 0.5 * dt * ex.damping)[None], 0.0)
     damp = np.ascontiguousarray(ex.damping)
@@ -125,9 +142,12 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
     step(False)()  # compile or load numba's cache
     step(True)()
     first = time.perf_counter() - t
-    t_one = timed(step(False), steps)
-    t_two = timed(step(True), steps)
-    t_pred = timed(lambda: predict(d, v, a, w, dummy, dt, beta_u, False), steps)
+    reset()
+    t_one = timed(step(False), steps, reset)
+    t_two = timed(step(True), steps, reset)
+    t_pred = timed(lambda: predict(d, v, a, w, dummy, dt, beta_u, False), steps, reset)
+    reset()
+    w[:, 1:-1, 1:-1, 1:-1] = initial[0][:, 1:-1, 1:-1, 1:-1]
     out = np.empty((3, nz, ny, nx))
     t_apply = timed(
         lambda: apply(out, w, table, ex.n_yz_classes, run_start, run_class, ex.yz_class), steps
@@ -172,7 +192,12 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmax", type=float, nargs="+", default=[10.0, 30.0], help="[Hz]")
     parser.add_argument("--steps", type=int, default=20, help="steps per timing block")
+    parser.add_argument("--threads", type=int, default=0, help="numba threads (0: default)")
     args = parser.parse_args(argv)
+    if args.threads:
+        import numba
+
+        numba.set_num_threads(args.threads)
     bw = bandwidth()
     for fmax in args.fmax:
         run_case(fmax, args.steps, bw)

@@ -320,6 +320,11 @@ def _make_soa_kernels():
     """
     import numba
 
+    global _stencil_row
+
+    # ``stencil_row`` is published as a module global, not captured in the kernels' closures:
+    # numba's cache key hashes closure variables, and a dispatcher pickles differently in
+    # every process, so a captured one would make every process recompile (~3 s).
     @numba.njit(fastmath=True, cache=True)
     def stencil_row(f0, f1, f2, src, table, n_yc, yc, run_start, run_class, k, j):
         """f_p[i] += sum_{o, q} T[o, p, q] src[q, k+dk, j+dj, i+1+di] for one (k, j) row.
@@ -388,7 +393,7 @@ def _make_soa_kernels():
                     o0[i] = 0.0
                     o1[i] = 0.0
                     o2[i] = 0.0
-                stencil_row(
+                _stencil_row(
                     o0, o1, o2, src, table, n_yc, yz_class[j, k], run_start, run_class, k + 1, j + 1
                 )
 
@@ -466,9 +471,9 @@ def _make_soa_kernels():
                     f0[i] = 0.0
                     f1[i] = 0.0
                     f2[i] = 0.0
-                stencil_row(f0, f1, f2, w, table, n_yc, yc, run_start, run_class, kp, jp)
+                _stencil_row(f0, f1, f2, w, table, n_yc, yc, run_start, run_class, kp, jp)
                 if two:
-                    stencil_row(f0, f1, f2, vb, table_b, n_yc, yc, run_start, run_class, kp, jp)
+                    _stencil_row(f0, f1, f2, vb, table_b, n_yc, yc, run_start, run_class, kp, jp)
                 d0, d1, d2 = d[0, kp, jp], d[1, kp, jp], d[2, kp, jp]
                 v0, v1, v2 = v[0, kp, jp], v[1, kp, jp], v[2, kp, jp]
                 a0, a1, a2 = a[0, kp, jp], a[1, kp, jp], a[2, kp, jp]
@@ -508,9 +513,11 @@ def _make_soa_kernels():
                             rhs[3 * n_i + 1] = f1[i]
                             rhs[3 * n_i + 2] = f2[i]
 
+    _stencil_row = stencil_row  # before the first call of apply/update compiles them
     return predict, update, apply
 
 
+_stencil_row = None  # set by _make_soa_kernels
 _SOA_KERNELS = None
 
 

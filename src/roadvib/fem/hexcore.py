@@ -317,6 +317,11 @@ def _make_soa_kernels():
     with the same 243 coefficients to consecutive entries: the inner loops over i are plain
     unit-stride loops that LLVM vectorises (the AoS :func:`step_kernel` selects a table row
     per node and interleaves the components, so it stays scalar).
+
+    Cost (one core, case-study mesh): ~18 ns per node in a long run; in the graded damping
+    zones (runs of one node) ~5x more, bound by reading each node's 243 coefficients
+    (1.9 kB) from L2/L3 -- there the table's Kronecker structure (1-D x-operators times
+    yz-stencils) would be the next step.
     """
     import numba
 

@@ -32,6 +32,12 @@ from roadvib.runner import DISTANCE_LINE, loads_for_propagation
 CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
 
 
+def case_study_ground():
+    """(layers, half-space) of the case study: asphalt, granular base, subbase on alluvium."""
+    fem = scenario.load(CASE).propagator
+    return list(fem.layers), fem.halfspace
+
+
 def bandwidth() -> float:
     """Measured copy bandwidth [B/s] (read + write of a 200 MB array)."""
     a = np.ones(25_000_000)

@@ -2,8 +2,8 @@
 
 For the paper case study's cross-section (as ``bench_fem3d.py``) at each requested fmax,
 prints: nodes, x-runs (and the share of nodes in long runs), ms per predict + update step in
-the one-table (uniform β) and two-table (K d + K_β v) modes, M dof-updates/s, the AoS
-explicit :func:`hexcore.step_kernel` ms/step for comparison, K x alone (``apply``), and the
+the one-table (uniform β) and two-table (K d + K_β v) modes, M dof-updates/s, K x alone
+(``apply``), and the
 ratio of each to a scipy CSR mat-vec of the same operator and to that mat-vec's memory
 bandwidth bound (bytes of the CSR arrays and the two vectors / measured copy bandwidth).
 
@@ -59,11 +59,12 @@ def timed(fn, steps: int, reset=None) -> float:
 
 def run_case(fmax: float, steps: int, bw: float) -> None:
     layers, soil = case_study_ground()
-    model = FEM3D(layers, soil, fmax, progress=False)
+    # every cell explicit: the kernels are timed alone (bench_fem3d.py times the whole step)
+    model = FEM3D(layers, soil, fmax, implicit_below=0.0, progress=False)
     h = model.element_size
     t0 = time.perf_counter()
     mesh = model.build_mesh((21.8 - 12 - 2 * h, 21.8 + 12 + 2 * h), 24 + 2 * h)
-    ex = model.explicit_model(mesh)
+    ex = model.box_model(mesh)
     setup = time.perf_counter() - t0
     nz, ny, nx = mesh.shape
     n = mesh.n_nodes
@@ -99,7 +100,7 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
 
     w, vb = np.zeros(shape), np.zeros(shape)
     dummy = np.zeros((3, 1, 1, 1))
-    free = np.moveaxis(ex.free, -1, 0)
+    free = ex.free
     dt = 0.1 * ex.time_step  # small: the state barely changes over a timing block
     mass = np.where(ex.mass > 0, ex.mass, 1.0)
     inv_meff = np.where(free, 1.0 / (mass + 0.5 * dt * ex.damping)[None], 0.0)
@@ -152,8 +153,6 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
     t_apply = timed(
         lambda: apply(out, w, table, ex.n_yz_classes, run_start, run_class, ex.yz_class), steps
     )
-    u_old, u, u_new = ex.state()
-    t_old = timed(lambda: ex.step(u_new, u, u_old), max(steps // 4, 3))
 
     nnz = csr_nnz(ex.table.reshape(ex.n_x_classes, ex.n_yz_classes, 27, 9), ex.x_class, ex.yz_class)
     bytes_moved = nnz * (8 + 4) + (3 * n + 1) * 4 + 2 * 3 * n * 8
@@ -177,7 +176,6 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
         ("new predict+update, two tables", t_two),
         ("  of which predict (one table)", t_pred),
         ("new apply (K x)", t_apply),
-        ("old step_kernel (AoS)", t_old),
     ]
     for name, sec in rows:
         extra = f", / scipy mat-vec {sec / spmv:5.2f}" if spmv else ""
@@ -185,7 +183,6 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
             f"{name:32s} {sec * 1e3:8.2f} ms  {3 * n / sec / 1e6:7.1f} M dof-updates/s  "
             f"/ bound {sec / bound:5.2f}{extra}"
         )
-    print(f"speed-up over step_kernel: one table {t_old / t_one:.1f}x, two {t_old / t_two:.1f}x")
 
 
 def main(argv=None) -> int:

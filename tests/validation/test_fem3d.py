@@ -149,7 +149,7 @@ def test_implicit_partition_and_step(pavement_model):
     mesh = model.mesh
     names = np.array([m.name for m in mesh.materials])
     assert set(names[mesh.element_material[model.implicit_cell]]) == {"asphalt"}
-    assert not model.uniform_beta or model.dC_I.nnz  # the asphalt's own β is applied in full
+    assert model.uniform_beta and model.dC.nnz  # one table; the asphalt's own β in full
     K, Cb, K_I, Cb_I = _global_matrices(model)
     rng = np.random.default_rng(3)
     s = model.state()
@@ -202,13 +202,13 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
         model.damping.copy(),
         model.beta,
         model.C_I,
-        model.dC_I,
+        model.dC,
     )
     try:
         # undamped (the limit is then exactly 2 / ω_E): no α, no β, explicit or implicit
         model.damping[...] = 0.0
         model.beta = 0.0
-        model.C_I, model.dC_I = 0 * saved[4], 0 * saved[5]
+        model.C_I, model.dC = 0 * saved[4], 0 * saved[5]
         model.stable_time_step = np.inf
         for factor in (0.97, 1.05):
             model.time_step = None
@@ -222,7 +222,7 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
             growth[factor] = np.max(np.abs(s.d)) / start
     finally:
         model.stable_time_step, model.damping[...] = saved[0], saved[2]
-        model.beta, model.C_I, model.dC_I = saved[3:]
+        model.beta, model.C_I, model.dC = saved[3:]
         model.time_step = None
         model.set_time_step(saved[1])
     assert growth[0.97] < 2.0, growth

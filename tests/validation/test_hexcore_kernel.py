@@ -30,9 +30,16 @@ def model():
     soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4)
     layer = Layer(0.5, Material(3e8, 0.35, 2100.0, retardation_time=2e-4))
     m = FEM3D([layer], soil, fmax=6.0, radius=6.0, frequency_min=2.0, progress=False)
-    ex = m.impulse_model
-    assert not ex.uniform_beta  # two retardation times: a real two-table case
-    return ex
+    return m.impulse_model
+
+
+def _second_table(model):
+    """A second stencil table for the two-table mode: the model's K scaled by a different
+    random factor per (x-class, yz-class) pair, so that reading the wrong class of the second
+    table, or the first table in its place, is caught."""
+    rng = np.random.default_rng(2)
+    scale = rng.uniform(0.5, 2.0, size=(model.n_x_classes, model.n_yz_classes, 1))
+    return np.ascontiguousarray((model.table * scale).ravel())
 
 
 def _long_run_classes(n_xc: int, nx: int) -> np.ndarray:
@@ -109,7 +116,7 @@ def test_apply_matches_csr(model, which):
     """apply(src) = K x with K the CSR matrix of the same table, for a random x, on the
     model's mesh (short runs) and on the long-run class sequence; tolerance: round-off
     (RTOL relative to the largest entry of K x)."""
-    table = model.table if which == "K" else model.table_b
+    table = model.table if which == "K" else _second_table(model)
     apply = hexcore.stiffness_apply_kernel()
     rng = np.random.default_rng(3)
     for x_class, yz_class, shape in _cases(model):
@@ -155,7 +162,7 @@ def test_newmark_step_matches_reference(model, two):
     rng = np.random.default_rng(11 + two)
     dt = 0.7 * model.time_step
     beta_u = 0.0 if two else 3e-4
-    table_b = model._table_b_unit / dt if two else np.zeros(0)
+    table_b = _second_table(model) if two else np.zeros(0)
     for x_class, yz_class, shape in _cases(model):
         nz, ny, nx = shape
         n = nz * ny * nx

@@ -109,7 +109,7 @@ class BoxMesh:
         return (self.x_nodes.size - 1) * (self.y_nodes.size - 1) * (self.z_nodes.size - 1)
 
 
-def _axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth):
+def _axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth, group=1):
     """Nodes through the sorted break points, uniform pieces <= h, graded zones at the ends."""
     parts = [np.array([breaks[0]])]
     for a, b in itertools.pairwise(breaks):
@@ -117,10 +117,10 @@ def _axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth):
             parts.append(uniform_coordinates(a, b, h)[1:])
     x = np.concatenate(parts)
     if zone > 0 and zone_hi:
-        g = graded_coordinates(x[-1], zone, x[-1] - x[-2], growth, max(h_cap, h))
+        g = graded_coordinates(x[-1], zone, x[-1] - x[-2], growth, max(h_cap, h), group)
         x = np.concatenate([x, g[1:]])
     if zone > 0 and zone_lo:
-        g = graded_coordinates(0.0, zone, x[1] - x[0], growth, max(h_cap, h))
+        g = graded_coordinates(0.0, zone, x[1] - x[0], growth, max(h_cap, h), group)
         x = np.concatenate([x[0] - g[::-1], x[1:]])
     return x
 
@@ -214,8 +214,10 @@ def build_box_mesh(
     h = c_slow / (n * fmax)
     h_cap_slow = c_slow / (zone_min_elements_per_wavelength * fmax)
 
-    # x: uniform over the physical range
-    x = _axis([x_lo, x_hi], h, not symmetric_x, True, zone, h_cap_slow, zone_growth)
+    # x: uniform over the physical range; the zones (x and y alike, so that a quarter model
+    # is symmetric) grow in groups of 4 equal elements
+    # (x-runs of equal stencils for the kernel; ratio 1.08^4 = 1.36 between groups)
+    x = _axis([x_lo, x_hi], h, not symmetric_x, True, zone, h_cap_slow, zone_growth, group=4)
     # y: break points at the shoulder and the trench faces
     y_breaks = {0.0, y_max}
     if pavement_half_width is not None and pavement_layers > 0:
@@ -226,7 +228,7 @@ def build_box_mesh(
     if trench is not None:
         y_breaks |= {trench.distance, trench.distance + trench.width}
     yb = sorted(y_breaks)
-    y = _axis(yb, h, False, True, zone, h_cap_slow, zone_growth)
+    y = _axis(yb, h, False, True, zone, h_cap_slow, zone_growth, group=4)
     if not symmetric_y:
         y = np.concatenate([-y[:0:-1], y])
     # z: per layer its own size, nodes on interfaces and at the trench bottom

@@ -82,6 +82,35 @@ def _unique_ids(values, decimals=12):
     return inverse.ravel()
 
 
+def _cell_nodes(cells: np.ndarray, shape) -> np.ndarray:
+    """Nodes (nz, ny, nx) of the elements of cross-section cells ``cells`` (ny-1, nz-1),
+    for every x."""
+    nz, ny, nx = shape
+    node_yz = np.zeros((ny, nz), dtype=bool)
+    for sb in range(2):
+        for sc in range(2):
+            node_yz[sb : sb + ny - 1, sc : sc + nz - 1] |= cells
+    return np.broadcast_to(node_yz.T[:, :, None], shape)
+
+
+def _node_numbering(nodes: np.ndarray):
+    """Index of the selected nodes (-1 elsewhere; C order over (k, j, i)) and the flat
+    indices of their dofs 3 n + p in padded (3, nz+2, ny+2, nx+2) and unpadded SoA fields."""
+    nz, ny, nx = nodes.shape
+    n = int(nodes.sum())
+    index = np.full(nodes.shape, -1, dtype=np.int64)
+    index[nodes] = np.arange(n)
+    kk, jj, ii = np.nonzero(nodes)
+    comp = np.broadcast_to(np.arange(3)[None, :], (n, 3))
+    padded = np.ravel_multi_index(
+        (comp, kk[:, None] + 1, jj[:, None] + 1, ii[:, None] + 1), (3, nz + 2, ny + 2, nx + 2)
+    ).ravel()
+    inner = np.ravel_multi_index(
+        (comp, kk[:, None], jj[:, None], ii[:, None]), (3, nz, ny, nx)
+    ).ravel()
+    return index, padded, inner
+
+
 class NewmarkState:
     """Displacement d [m], velocity v [m/s], acceleration a [m/s²] of every node, padded
     structure-of-arrays fields of shape (3, nz+2, ny+2, nx+2) (component, z, y, x; ghost
@@ -205,13 +234,22 @@ class BoxModel:
                 alpha_cell[sel] += lost * band_omega**2
                 beta_cell[sel] = cap
         self.alpha_cell, self.beta_cell = alpha_cell, beta_cell
-        # the kernel applies one β to all elements (w = d~ + β v~) when the explicit cells
-        # share it; the implicit cells' difference is a sparse term on the implicit nodes
-        used = np.unique(beta_cell[explicit_cell]) if np.any(explicit_cell) else np.zeros(1)
-        self.uniform_beta = bool(np.ptp(used) <= 1e-12 * max(float(used.max()), 1e-30))
-        self.beta = float(used.max()) if self.uniform_beta else None
-        kernel_beta = np.where(solid, self.beta, 0.0) if self.uniform_beta else beta_cell
-        delta_beta = np.where(implicit_cell, beta_cell - kernel_beta, 0.0)
+        # The kernel applies one β to every element (w = d~ + β v~, one stencil table): the
+        # β of most explicit cells (the bulk soil). Cells whose β differs -- pavement courses,
+        # the implicit cells' uncapped β -- get the difference as a sparse term on their
+        # nodes, taken at v~ like the kernel's. Only where such cells are a large share of
+        # the explicit ones does a second table (β K) pay, applied to v~ by the kernel.
+        if np.any(explicit_cell):
+            values, counts = np.unique(beta_cell[explicit_cell], return_counts=True)
+            bulk_beta = float(values[np.argmax(counts)])
+            odd = explicit_cell & ~np.isclose(beta_cell, bulk_beta, rtol=1e-12, atol=0.0)
+            self.uniform_beta = bool(odd.sum() <= 0.25 * explicit_cell.sum())
+        else:
+            bulk_beta, self.uniform_beta = 0.0, True
+        self.beta = bulk_beta if self.uniform_beta else None
+        kernel_beta = np.where(solid, bulk_beta, 0.0) if self.uniform_beta else beta_cell
+        delta_beta = np.where(solid, beta_cell - kernel_beta, 0.0)
+        deviating_cell = solid & (np.abs(delta_beta) > 1e-12 * max(float(beta_cell.max()), 1e-30))
 
         # -- x-classes: (h_x left, h_x right) of each node, 0 where no element ---------------
         left = np.concatenate([[0.0], hx])
@@ -269,11 +307,7 @@ class BoxModel:
                 elems["b"][:, sb, sc] = np.where(ok, kb_pad[jr + sb, kr + sc], 0.0)
 
         # -- implicit nodes: every node of an implicit cell, for all x ----------------------
-        node_yz = np.zeros((ny, nz), dtype=bool)
-        for sb in range(2):
-            for sc in range(2):
-                node_yz[sb : sb + ny - 1, sc : sc + nz - 1] |= implicit_cell
-        implicit_node = np.broadcast_to(node_yz.T[:, :, None], (nz, ny, nx))
+        implicit_node = _cell_nodes(implicit_cell, (nz, ny, nx))
         n_imp_nodes = int(implicit_node.sum())
         self.n_implicit_nodes = n_imp_nodes
         n_tables = 1 if self.uniform_beta else 2
@@ -345,28 +379,23 @@ class BoxModel:
             free[:, :, :, 0] = False
         self.free = free
 
-        # -- implicit part: index, element stiffness K_I, damping C_I and its kernel excess ---
-        imp_index = np.full((nz, ny, nx), -1, dtype=np.int64)
-        imp_index[implicit_node] = np.arange(n_imp_nodes)
-        self.imp_index = imp_index
+        # -- implicit part: index, element stiffness K_I and damping C_I --------------------
+        self.imp_index, self._imp_flat, self._imp_inner = _node_numbering(implicit_node)
         kk, jj, ii = np.nonzero(implicit_node)
-        # padded flat indices of dof 3 n + p of implicit node n, component p
-        pk, pj, pi = kk + 1, jj + 1, ii + 1
-        comp = np.arange(3)[None, :]
-        self._imp_flat = np.ravel_multi_index(
-            (np.broadcast_to(comp, (n_imp_nodes, 3)), pk[:, None], pj[:, None], pi[:, None]),
-            (3, nz + 2, ny + 2, nx + 2),
-        ).ravel()
-        self._imp_inner = np.ravel_multi_index(
-            (np.broadcast_to(comp, (n_imp_nodes, 3)), kk[:, None], jj[:, None], ii[:, None]),
-            (3, nz, ny, nx),
-        ).ravel()
         self._imp_free = free[:, kk, jj, ii].T.ravel()
         self._imp_mass = np.repeat(mass[kk, jj, ii], 3)
         self._imp_damp = np.repeat(damp[kk, jj, ii], 3)
-        self.K_I, self.C_I, self.dC_I = self._implicit_matrices(
-            hx, hy, hz, lam_m, mu_m, emat, implicit_cell, beta_cell, delta_beta
+        geometry = (hx, hy, hz, lam_m, mu_m, emat)
+        self.K_I, self.C_I = self._cell_matrices(
+            geometry, implicit_cell, self.imp_index, (np.ones(emat.shape), beta_cell)
         )
+        # -- the β the kernel does not apply: sparse, on the deviating cells' nodes ----------
+        deviating_node = _cell_nodes(deviating_cell, (nz, ny, nx))
+        dev_index, self._dev_flat, self._dev_inner = _node_numbering(deviating_node)
+        (self.dC,) = self._cell_matrices(geometry, deviating_cell, dev_index, (delta_beta,))
+        dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
+        self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
+        self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
         self._lu = None
 
         # -- stable step of the explicit part -----------------------------------------------
@@ -402,15 +431,15 @@ class BoxModel:
         )
 
     # -- set-up helpers ------------------------------------------------------------------------
-    def _implicit_matrices(self, hx, hy, hz, lam_m, mu_m, emat, implicit_cell, beta, dbeta):
-        """K_I [N/m], C_I = Σ β_e K_e [N s/m] and the part of C_I the kernel does not apply
-        [N s/m], sparse on the implicit dofs (3 n + p, n the implicit node index)."""
-        n = 3 * self.n_implicit_nodes
+    def _cell_matrices(self, geometry, cells, node_index, scales):
+        """Σ over the elements of ``cells`` of scale[cell] K_e, one sparse matrix per scale
+        array (shape (ny-1, nz-1)), on dofs 3 n + p with n = ``node_index`` of the node."""
+        hx, hy, hz, lam_m, mu_m, emat = geometry
+        n = 3 * int(node_index.max(initial=-1) + 1)
         if n == 0:
-            empty = sp.csr_matrix((0, 0))
-            return empty, empty, empty
-        nz, ny, nx = self.mesh.shape
-        cj, ck = np.nonzero(implicit_cell)
+            return tuple(sp.csr_matrix((0, 0)) for _ in scales)
+        nx = self.mesh.shape[2]
+        cj, ck = np.nonzero(cells)
         n_x = nx - 1
         # element stiffness per (cell, h_x class); elements of a cell along x share a class
         hx_ids = _unique_ids(hx)
@@ -423,26 +452,23 @@ class BoxModel:
             np.tile(lam_m[m], hx_u.size),
             np.tile(mu_m[m], hx_u.size),
         ).reshape(hx_u.size, cj.size, 24, 24)
-        rows, cols, kv, cv, dv = [], [], [], [], []
+        rows, cols, values = [], [], [[] for _ in scales]
         local = [(a, b, c) for c in range(2) for b in range(2) for a in range(2)]
         ie = np.arange(n_x)
-        for e in range(cj.size):
+        for e in range(cj.size):  # a loop over cross-section cells, vectorised along x
             nodes = np.stack(
-                [self.imp_index[ck[e] + c, cj[e] + b, ie + a] for a, b, c in local], axis=1
+                [node_index[ck[e] + c, cj[e] + b, ie + a] for a, b, c in local], axis=1
             )  # (n_x, 8), local node order a + 2b + 4c
             dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(n_x, 24)
-            block = ke_cls[hx_ids, e]  # (n_x, 24, 24)
+            block = ke_cls[hx_ids, e].ravel()  # (n_x, 24, 24)
             rows.append(np.repeat(dofs, 24, axis=1).ravel())
             cols.append(np.tile(dofs, (1, 24)).ravel())
-            kv.append(block.ravel())
-            cv.append(beta[cj[e], ck[e]] * block.ravel())
-            dv.append(dbeta[cj[e], ck[e]] * block.ravel())
+            for out, scale in zip(values, scales, strict=True):
+                out.append(scale[cj[e], ck[e]] * block)
         r, c = np.concatenate(rows), np.concatenate(cols)
-
-        def assemble(values):
-            return sp.csr_matrix((np.concatenate(values), (r, c)), shape=(n, n))
-
-        return assemble(kv), assemble(cv), assemble(dv)
+        return tuple(
+            sp.csr_matrix((np.concatenate(v), (r, c)), shape=(n, n)) for v in values
+        )
 
     def _apply_explicit_stiffness(self, x_full: np.ndarray) -> np.ndarray:
         """K_E x for a padded SoA field x [N]: all elements by the kernel, minus K_I."""
@@ -545,6 +571,8 @@ class BoxModel:
         hexcore.newmark_predict_kernel()(
             s.d, s.v, s.a, s.w, s.vb, dt, 0.0 if two else self.beta, two
         )
+        if self.dC.nnz:  # the β the kernel does not apply, at v~ (before the corrector)
+            excess = self.dC @ s.v.reshape(-1)[self._dev_flat]
         hexcore.newmark_update_kernel()(
             s.d,
             s.v,
@@ -563,6 +591,15 @@ class BoxModel:
             s.rhs,
             self.imp_index,
         )
+        if self.dC.nnz:
+            on_imp = self._dev_on_imp
+            s.rhs[self._dev_imp[on_imp]] -= excess[on_imp]
+            ex = ~on_imp
+            da = -excess[ex] * self.inv_meff.reshape(-1)[self._dev_inner[ex]]
+            flat = self._dev_flat[ex]
+            s.a.reshape(-1)[flat] += da
+            s.d.reshape(-1)[flat] += BETA * dt * dt * da
+            s.v.reshape(-1)[flat] += GAMMA * dt * da
         if load_index is not None:
             k, j, i = load_index
             imp = self.imp_index[k, j, i]
@@ -579,8 +616,6 @@ class BoxModel:
                 np.add.at(s.v[2], where, GAMMA * dt * da)
         if self.n_implicit_nodes:
             rhs = s.rhs
-            if self.dC_I.nnz:
-                rhs -= self.dC_I @ s.v.reshape(-1)[self._imp_flat]
             rhs *= self._imp_free
             acc = self._lu.solve(rhs)
             flat = self._imp_flat

@@ -1,4 +1,4 @@
-"""Trilinear hexahedra on a structured, graded box mesh: node stencils and the explicit step.
+"""Trilinear hexahedra on a structured, graded box mesh: node stencils and the time-step kernels.
 
 The 3-D mesh is a tensor product of graded node coordinates x_i, y_j, z_k (x along the road,
 y across, z up) and the ground is invariant along x: the material of element (ie, je, ke)
@@ -15,16 +15,15 @@ Assembled once, the operator is stored as **node stencils**: the 27 neighbour bl
 coefficients of a node's row (243 numbers). A node's stencil depends only on the sizes of
 the 8 elements around it and their materials, i.e. on an x-class (h_x left, h_x right) and a
 yz-class (h_y, h_z and the four materials around (j, k)); the stencil table holds one stencil
-per (x-class, yz-class) pair, so memory grows with the number of distinct classes, not nodes.
-The explicit step (:func:`step_kernel`, numba, parallel over z-planes) gathers the 27
-neighbours of each node, applies its stencil and updates the node: one sweep, no global
-sparse matrix, no Python loop over elements.
+per (x-class, yz-class) pair, so memory grows with the number of distinct classes, not nodes:
+no global sparse matrix, no Python loop over elements.
 
 The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_update_kernel`,
 :func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2) and on
 runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
 and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
-the physical region, so most nodes lie in a few long runs).
+the physical region, so most nodes lie in a few long runs). They are the Newmark
+predictor-corrector step of :class:`roadvib.fem.boxmodel.BoxModel`.
 """
 
 from __future__ import annotations
@@ -38,7 +37,6 @@ __all__ = [
     "newmark_update_kernel",
     "stencil_tables",
     "stencil_to_csr",
-    "step_kernel",
     "stiffness_apply_kernel",
     "x_runs",
 ]
@@ -192,97 +190,6 @@ def stencil_to_csr(table, x_class, yz_class, shape):
     )
 
 
-def _make_kernel():
-    import numba
-
-    @numba.njit(parallel=True, cache=True)
-    def kernel(
-        u_new, u, u_old, w, table, table_b, n_yc, x_class, yz_class, a_coef, b_coef, c_coef, cb
-    ):
-        """One explicit step on padded arrays of shape (nz+2, ny+2, nx+2, 3).
-
-        ``table`` (and ``table_b``) are flat views of (n_xc, n_yc, 27, 3, 3); ``w`` is
-        scratch of the same shape as ``u``. u_new = a u - b u_old - c (K w + Kb d) with
-        d = u - u_old and, for a uniform β (``table_b`` empty), w = u + cb d, Kb = 0;
-        otherwise w = u and Kb = ``table_b`` (per-element β / Δt) applied to d.
-        """
-        nz = u.shape[0] - 2
-        ny = u.shape[1] - 2
-        nx = u.shape[2] - 2
-        two = table_b.shape[0] > 0
-        for k in numba.prange(u.shape[0]):
-            for j in range(u.shape[1]):
-                for i in range(u.shape[2]):
-                    for c in range(3):
-                        d = u[k, j, i, c] - u_old[k, j, i, c]
-                        w[k, j, i, c] = d if two else u[k, j, i, c] + cb * d
-        for k in numba.prange(1, nz + 1):
-            for j in range(1, ny + 1):
-                for i in range(1, nx + 1):
-                    base = (x_class[i - 1] * n_yc + yz_class[j - 1, k - 1]) * 243
-                    f0 = 0.0
-                    f1 = 0.0
-                    f2 = 0.0
-                    o = base
-                    for kk in range(k - 1, k + 2):
-                        for jj in range(j - 1, j + 2):
-                            for ii in range(i - 1, i + 2):
-                                w0 = w[kk, jj, ii, 0]
-                                w1 = w[kk, jj, ii, 1]
-                                w2 = w[kk, jj, ii, 2]
-                                if two:
-                                    d0, d1, d2 = w0, w1, w2
-                                    f0 += (
-                                        table_b[o] * d0 + table_b[o + 1] * d1 + table_b[o + 2] * d2
-                                    )
-                                    f1 += (
-                                        table_b[o + 3] * d0
-                                        + table_b[o + 4] * d1
-                                        + table_b[o + 5] * d2
-                                    )
-                                    f2 += (
-                                        table_b[o + 6] * d0
-                                        + table_b[o + 7] * d1
-                                        + table_b[o + 8] * d2
-                                    )
-                                    w0 = u[kk, jj, ii, 0]
-                                    w1 = u[kk, jj, ii, 1]
-                                    w2 = u[kk, jj, ii, 2]
-                                f0 += table[o] * w0 + table[o + 1] * w1 + table[o + 2] * w2
-                                f1 += table[o + 3] * w0 + table[o + 4] * w1 + table[o + 5] * w2
-                                f2 += table[o + 6] * w0 + table[o + 7] * w1 + table[o + 8] * w2
-                                o += 9
-                    kn, jn, i_n = k - 1, j - 1, i - 1
-                    u_new[k, j, i, 0] = (
-                        a_coef[kn, jn, i_n, 0] * u[k, j, i, 0]
-                        - b_coef[kn, jn, i_n, 0] * u_old[k, j, i, 0]
-                        - c_coef[kn, jn, i_n, 0] * f0
-                    )
-                    u_new[k, j, i, 1] = (
-                        a_coef[kn, jn, i_n, 1] * u[k, j, i, 1]
-                        - b_coef[kn, jn, i_n, 1] * u_old[k, j, i, 1]
-                        - c_coef[kn, jn, i_n, 1] * f1
-                    )
-                    u_new[k, j, i, 2] = (
-                        a_coef[kn, jn, i_n, 2] * u[k, j, i, 2]
-                        - b_coef[kn, jn, i_n, 2] * u_old[k, j, i, 2]
-                        - c_coef[kn, jn, i_n, 2] * f2
-                    )
-
-    return kernel
-
-
-_KERNEL = None
-
-
-def step_kernel():
-    """The compiled explicit-step kernel (numba, compiled and cached on first use)."""
-    global _KERNEL
-    if _KERNEL is None:
-        _KERNEL = _make_kernel()
-    return _KERNEL
-
-
 # -- structure-of-arrays kernels: Newmark predictor-corrector and K x ----------------------
 def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
     """Runs of constant x-class along x.
@@ -315,8 +222,8 @@ def _make_soa_kernels():
     Layout: fields of shape (3, nz+2, ny+2, nx+2), component first, so that a (component, k,
     j) row is contiguous along x and the stencil of a run of nodes of one x-class is applied
     with the same 243 coefficients to consecutive entries: the inner loops over i are plain
-    unit-stride loops that LLVM vectorises (the AoS :func:`step_kernel` selects a table row
-    per node and interleaves the components, so it stays scalar).
+    unit-stride loops that LLVM vectorises (an earlier node-by-node AoS kernel, selecting a
+    table row per node with interleaved components, stayed scalar: 2.6-3.6x slower).
 
     Cost (one core, case-study mesh): ~18 ns per node in a long run; in the graded damping
     zones (runs of one node) ~5x more, bound by reading each node's 243 coefficients

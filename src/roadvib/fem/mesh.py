@@ -36,21 +36,29 @@ def uniform_coordinates(start: float, stop: float, max_size: float) -> np.ndarra
 
 
 def graded_coordinates(
-    start: float, thickness: float, first_size: float, growth: float, max_size: float
+    start: float,
+    thickness: float,
+    first_size: float,
+    growth: float,
+    max_size: float,
+    group: int = 1,
 ) -> np.ndarray:
     """Nodes from ``start`` over ``thickness`` [m], sizes growing geometrically.
 
-    The first element is ``first_size`` [m]; each next one ``growth`` times larger, capped at
-    ``max_size`` [m]. The last node lands exactly on ``start + thickness`` (sizes are scaled
-    by the small factor needed).
+    The first element is ``first_size`` [m] times ``growth``; sizes grow by ``growth`` per
+    element, capped at ``max_size`` [m]; with ``group`` > 1 they stay equal within groups of
+    that many elements and grow by ``growth**group`` between groups (equal neighbours let the
+    3-D kernel treat them as one run). The last node lands exactly on ``start + thickness``
+    (sizes are scaled by the small factor needed).
     """
     sizes = []
     total = 0.0
-    size = first_size
+    k = 0
     while total < thickness * (1 - 1e-9):
-        size = min(size * growth, max_size)
+        size = min(first_size * growth ** (group * (k // group) + 1), max_size)
         sizes.append(size)
         total += size
+        k += 1
     sizes = np.asarray(sizes) * (thickness / total)
     return start + np.concatenate([[0.0], np.cumsum(sizes)])
 

@@ -86,7 +86,10 @@ def main(argv=None) -> int:
     print(f"\n{BUILDING_BAND[0]:g}-{high:g} Hz band: sinusoidal re trapezoidal [dB]")
     for label in ("fem", "layered"):
         db = 20 * np.log10(band["sinusoidal", label] / band["trapezoidal", label])
-        print(f"{label:8s}", "  ".join(f"{n}: {v:+.1f}" for n, v in zip(sc.receiver_names, db)))
+        print(
+            f"{label:8s}",
+            "  ".join(f"{n}: {v:+.1f}" for n, v in zip(sc.receiver_names, db, strict=True)),
+        )
     return 0
 
 

@@ -18,12 +18,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from roadvib.fem import FEM3D  # noqa: E402
-from roadvib.ground import HalfSpace, Material  # noqa: E402
-from roadvib.loads import MovingLoads, hann_taper  # noqa: E402
+from roadvib.fem import FEM3D
+from roadvib.ground import HalfSpace, Material
+from roadvib.loads import MovingLoads, hann_taper
 
 
 def main(argv=None) -> int:

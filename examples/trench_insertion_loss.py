@@ -19,11 +19,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from roadvib.fem import FEM3D, Trench  # noqa: E402
-from roadvib.ground import Material  # noqa: E402
+from roadvib.fem import FEM3D, Trench
+from roadvib.ground import Material
 
 
 def main(argv=None) -> int:

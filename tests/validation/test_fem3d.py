@@ -164,7 +164,7 @@ def test_implicit_partition_and_step(pavement_model):
     m = np.repeat(model.mass.ravel(), 3)
     c = np.repeat(model.damping.ravel(), 3)
     F = np.zeros_like(m)
-    nz, ny, nx = mesh.shape
+    _, ny, nx = mesh.shape
     np.add.at(F, 3 * (load[2] + nx * (load[1] + ny * load[0])) + 2, force)
     dp = d0 + dt * v0 + 0.25 * dt * dt * a0
     vp = v0 + 0.5 * dt * a0
@@ -173,7 +173,8 @@ def test_implicit_partition_and_step(pavement_model):
     fr = np.moveaxis(free, 0, -1).ravel()
     a1 = np.zeros_like(m)
     a1[fr] = spla.spsolve(A[fr][:, fr].tocsc(), rhs[fr])
-    for got, want in ((_aos(s.a), a1), (_aos(s.d), dp + beta * dt**2 * a1), (_aos(s.v), vp + gamma * dt * a1)):
+    expected = (a1, dp + beta * dt**2 * a1, vp + gamma * dt * a1)
+    for got, want in zip((_aos(s.a), _aos(s.d), _aos(s.v)), expected, strict=True):
         assert np.max(np.abs(got - want)) < 1e-9 * np.max(np.abs(want))
 
 

@@ -85,7 +85,7 @@ def _unique_ids(values, decimals=12):
 def _cell_nodes(cells: np.ndarray, shape) -> np.ndarray:
     """Nodes (nz, ny, nx) of the elements of cross-section cells ``cells`` (ny-1, nz-1),
     for every x."""
-    nz, ny, nx = shape
+    nz, ny, _ = shape
     node_yz = np.zeros((ny, nz), dtype=bool)
     for sb in range(2):
         for sc in range(2):
@@ -466,9 +466,7 @@ class BoxModel:
             for out, scale in zip(values, scales, strict=True):
                 out.append(scale[cj[e], ck[e]] * block)
         r, c = np.concatenate(rows), np.concatenate(cols)
-        return tuple(
-            sp.csr_matrix((np.concatenate(v), (r, c)), shape=(n, n)) for v in values
-        )
+        return tuple(sp.csr_matrix((np.concatenate(v), (r, c)), shape=(n, n)) for v in values)
 
     def _apply_explicit_stiffness(self, x_full: np.ndarray) -> np.ndarray:
         """K_E x for a padded SoA field x [N]: all elements by the kernel, minus K_I."""

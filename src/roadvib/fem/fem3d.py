@@ -44,6 +44,7 @@ __all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
 
 logger = logging.getLogger(__name__)
 
+
 def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
     """Zero-phase low-pass along the last axis: 1 up to 0.9 f_max, half-cosine to 0 at
     f_max (the roll-off of the analytical moving-load superposition), zero-padded."""

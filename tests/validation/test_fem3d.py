@@ -43,6 +43,43 @@ def test_hex_stiffness_matches_skfem():
     assert np.max(np.abs(K[np.ix_(order, order)] - Ke)) < 1e-12 * np.max(np.abs(Ke))
 
 
+def test_incompatible_element_bends_without_locking():
+    """Wilson's incompatible-mode box (the implicit pavement cells' element) against exact
+    elasticity on one asphalt-like element 0.31 x 0.31 x 0.10 m: the strain energy of the
+    exact pure-bending field (σ_xx = E κ z only; u = κxz, v = -νκyz, w = -κ(x² + ν(z² -
+    y²))/2 at the nodes) equals ½ E κ² I V/h to round-off (the trilinear box gives 5.2x:
+    the locking this element removes); constant-strain states give the trilinear energy
+    (patch test) and there are exactly 6 rigid-body zero modes. Tolerance 1e-10."""
+    hx, hy, hz, E, nu = 0.31, 0.31, 0.10, 5e9, 0.35
+    lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+    K_im = hexcore.element_stiffness_incompatible(hx, hy, hz, lam, mu)[0]
+    K_q1 = hexcore.element_stiffness([hx], [hy], [hz], [lam], [mu])[0]
+    nodes = [
+        ((a - 0.5) * hx, (b - 0.5) * hy, (c - 0.5) * hz)
+        for c in (0, 1)
+        for b in (0, 1)
+        for a in (0, 1)
+    ]
+
+    def nodal(field):
+        return np.concatenate([field(*p) for p in nodes])
+
+    k = 0.3  # curvature [1/m]
+    bend = nodal(
+        lambda x, y, z: np.array(
+            [k * x * z, -nu * k * y * z, -k / 2 * (x * x + nu * (z * z - y * y))]
+        )
+    )
+    exact = 0.5 * E * k * k * hx * hy * hz**3 / 12
+    assert 0.5 * bend @ K_im @ bend == pytest.approx(exact, rel=1e-10)
+    assert 0.5 * bend @ K_q1 @ bend > 5 * exact
+    G = np.random.default_rng(0).standard_normal((3, 3))
+    strain = nodal(lambda x, y, z: G @ np.array([x, y, z]))
+    assert strain @ K_im @ strain == pytest.approx(strain @ K_q1 @ strain, rel=1e-10)
+    eig = np.linalg.eigvalsh(K_im)
+    assert np.sum(np.abs(eig) < 1e-10 * eig.max()) == 6
+
+
 @pytest.fixture(scope="module")
 def small_model():
     return FEM3D([], SOIL, fmax=12.0, radius=12.0, frequency_min=4.0, progress=False)
@@ -111,13 +148,17 @@ def _global_matrices(model):
     ke, je, ie, mat = ke[ok], je[ok], ie[ok], mat[ok]
     lam = np.array([m.lame_lambda for m in mesh.materials])[mat]
     mu = np.array([m.shear_modulus for m in mesh.materials])[mat]
+    imp = model.implicit_cell[je, ke]
     Ke = hexcore.element_stiffness(hx[ie], hy[je], hz[ke], lam, mu)
+    # implicit cells: Wilson's incompatible-mode element (the model's default there)
+    Ke[imp] = hexcore.element_stiffness_incompatible(
+        hx[ie][imp], hy[je][imp], hz[ke][imp], lam[imp], mu[imp]
+    )
     local = [(a, b, c) for c in range(2) for b in range(2) for a in range(2)]
     nodes = np.stack([(ie + a) + nx * ((je + b) + ny * (ke + c)) for a, b, c in local], 1)
     dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(-1, 24)
     r, c = np.repeat(dofs, 24, 1).ravel(), np.tile(dofs, (1, 24)).ravel()
     n = 3 * nx * ny * nz
-    imp = model.implicit_cell[je, ke]
     beta = model.beta_cell[je, ke]
 
     def assemble(scale):
@@ -204,12 +245,13 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
         model.beta,
         model.C_I,
         model.dC,
+        model.dKb_I,
     )
     try:
         # undamped (the limit is then exactly 2 / ω_E): no α, no β, explicit or implicit
         model.damping[...] = 0.0
         model.beta = 0.0
-        model.C_I, model.dC = 0 * saved[4], 0 * saved[5]
+        model.C_I, model.dC, model.dKb_I = (0 * m for m in saved[4:])
         model.stable_time_step = np.inf
         for factor in (0.97, 1.05):
             model.time_step = None
@@ -223,7 +265,7 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
             growth[factor] = np.max(np.abs(s.d)) / start
     finally:
         model.stable_time_step, model.damping[...] = saved[0], saved[2]
-        model.beta, model.C_I, model.dC = saved[3:]
+        model.beta, model.C_I, model.dC, model.dKb_I = saved[3:]
         model.time_step = None
         model.set_time_step(saved[1])
     assert growth[0.97] < 2.0, growth

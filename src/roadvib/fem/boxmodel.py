@@ -32,9 +32,10 @@ allows, β is capped and the loss restored as α at the band's mid frequency (lo
 implicitly, in full, in implicit elements (the thin stiff courses whose β caused the trouble).
 
 Partition. A cell is implicit where its explicit element bound (Irons) is below
-``implicit_below`` times the median bound of the physical domain's cells: the thin or stiff
-pavement courses and the thin soil cells beside them; ``implicit_below = 0`` is the plain
-explicit scheme.
+``implicit_below`` times the volume-weighted median bound of the physical domain's cells
+(the bulk soil's): the thin or stiff pavement courses and the thin soil cells beside them;
+``implicit_below = 0`` is the plain explicit scheme. The implicit cells form a thin slab
+under the road; its factorisation is a 2-D sparse problem (~1 kB of factors per dof).
 """
 
 from __future__ import annotations
@@ -80,6 +81,13 @@ def estimate_memory(
 def _unique_ids(values, decimals=12):
     _, inverse = np.unique(np.round(np.asarray(values, dtype=float), decimals), return_inverse=True)
     return inverse.ravel()
+
+
+def _incompatible_excess(hx, hy, hz, lam, mu):
+    """K_e(incompatible modes) - K_e(trilinear) of box elements [N/m], (n, 24, 24)."""
+    return hexcore.element_stiffness_incompatible(hx, hy, hz, lam, mu) - hexcore.element_stiffness(
+        hx, hy, hz, lam, mu
+    )
 
 
 def _cell_nodes(cells: np.ndarray, shape) -> np.ndarray:
@@ -149,6 +157,10 @@ class BoxModel:
     implicit_below : float
         Cells whose explicit element bound is below this fraction of the median bound of the
         physical domain's cells are integrated implicitly [-]; 0: all explicit.
+    implicit_element : {"incompatible", "trilinear"}
+        Element of the implicit cells: Wilson's incompatible modes (default: thin pavement
+        courses bend without locking; the trilinear box is 5x too stiff in bending at
+        aspect 3:1) or the trilinear box of the explicit cells.
     max_time_step : float, optional
         Accuracy limit on the step [s] (matters where few or no cells are explicit).
     """
@@ -165,12 +177,18 @@ class BoxModel:
         max_damping_xi: float = 1.0,
         band_omega: float = 2 * math.pi * 10.0,
         implicit_below: float = 0.5,
+        implicit_element: str = "incompatible",
         max_time_step: float | None = None,
     ):
         t0 = time.perf_counter()
         self.mesh = mesh
         self.courant = courant
         self.implicit_below = _checks.non_negative("implicit_below", implicit_below, "-")
+        if implicit_element not in ("incompatible", "trilinear"):
+            raise ValueError(
+                f"implicit_element must be 'incompatible' or 'trilinear', got {implicit_element!r}"
+            )
+        self.implicit_element = implicit_element
         self.max_time_step = math.inf if max_time_step is None else max_time_step
         nz, ny, nx = mesh.shape
         hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
@@ -201,9 +219,14 @@ class BoxModel:
         omega_cell[je, ke] = omega_cls[einv.ravel()]
 
         # -- partition: implicit where the cell's bound is far below the bulk's ---------------
+        # the bulk's bound: the volume-weighted median over the physical domain's cells (by
+        # count, the many thin pavement cells would outvote the soil)
         physical_cell = solid & (mesh.zone_y[:, None] == 0) & (mesh.zone_z[None, :] == 0)
-        median_dt = float(np.median(2.0 / omega_cell[physical_cell]))
         dt_cell = np.where(solid, 2.0 / np.where(solid, omega_cell, 1.0), np.inf)
+        area = (hy[:, None] * hz[None, :])[physical_cell]
+        order = np.argsort(dt_cell[physical_cell])
+        half = np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())
+        median_dt = float(dt_cell[physical_cell][order][half])
         implicit_cell = solid & (dt_cell < self.implicit_below * median_dt)
         explicit_cell = solid & ~implicit_cell
         self.implicit_cell = implicit_cell
@@ -386,9 +409,19 @@ class BoxModel:
         self._imp_mass = np.repeat(mass[kk, jj, ii], 3)
         self._imp_damp = np.repeat(damp[kk, jj, ii], 3)
         geometry = (hx, hy, hz, lam_m, mu_m, emat)
+        ones = np.ones(emat.shape)
         self.K_I, self.C_I = self._cell_matrices(
-            geometry, implicit_cell, self.imp_index, (np.ones(emat.shape), beta_cell)
+            geometry, implicit_cell, self.imp_index, (ones, beta_cell), self._implicit_element
         )
+        # the kernel's tables hold trilinear elements everywhere: in implicit cells with
+        # incompatible modes the difference K_e - K_e(Q1) is applied here (at d~, and β
+        # times it at v~)
+        if self.implicit_element == "incompatible":
+            self.dK_I, self.dKb_I = self._cell_matrices(
+                geometry, implicit_cell, self.imp_index, (ones, beta_cell), _incompatible_excess
+            )
+        else:
+            self.dK_I = self.dKb_I = sp.csr_matrix((3 * n_imp_nodes, 3 * n_imp_nodes))
         # -- the β the kernel does not apply: sparse, on the deviating cells' nodes ----------
         deviating_node = _cell_nodes(deviating_cell, (nz, ny, nx))
         dev_index, self._dev_flat, self._dev_inner = _node_numbering(deviating_node)
@@ -431,9 +464,17 @@ class BoxModel:
         )
 
     # -- set-up helpers ------------------------------------------------------------------------
-    def _cell_matrices(self, geometry, cells, node_index, scales):
+    @property
+    def _implicit_element(self):
+        if self.implicit_element == "incompatible":
+            return hexcore.element_stiffness_incompatible
+        return hexcore.element_stiffness
+
+    def _cell_matrices(self, geometry, cells, node_index, scales, element=None):
         """Σ over the elements of ``cells`` of scale[cell] K_e, one sparse matrix per scale
-        array (shape (ny-1, nz-1)), on dofs 3 n + p with n = ``node_index`` of the node."""
+        array (shape (ny-1, nz-1)), on dofs 3 n + p with n = ``node_index`` of the node;
+        K_e from ``element`` (default: the trilinear box)."""
+        element = hexcore.element_stiffness if element is None else element
         hx, hy, hz, lam_m, mu_m, emat = geometry
         n = 3 * int(node_index.max(initial=-1) + 1)
         if n == 0:
@@ -445,7 +486,7 @@ class BoxModel:
         hx_ids = _unique_ids(hx)
         hx_u = np.array([hx[hx_ids == u][0] for u in range(hx_ids.max() + 1)])
         m = emat[cj, ck]
-        ke_cls = hexcore.element_stiffness(
+        ke_cls = element(
             np.repeat(hx_u, cj.size),
             np.tile(hy[cj], hx_u.size),
             np.tile(hz[ck], hx_u.size),
@@ -483,7 +524,8 @@ class BoxModel:
         )
         if self.n_implicit_nodes:
             flat = out.reshape(-1)
-            flat[self._imp_inner] -= self.K_I @ x_full.reshape(-1)[self._imp_flat]
+            x_imp = x_full.reshape(-1)[self._imp_flat]
+            flat[self._imp_inner] -= self.K_I @ x_imp - self.dK_I @ x_imp  # trilinear K_I
         return out
 
     def _lanczos_omega_max(self) -> float:
@@ -614,6 +656,9 @@ class BoxModel:
                 np.add.at(s.v[2], where, GAMMA * dt * da)
         if self.n_implicit_nodes:
             rhs = s.rhs
+            if self.dK_I.nnz:  # incompatible modes: the part the kernel's tables lack
+                rhs -= self.dK_I @ s.d.reshape(-1)[self._imp_flat]
+                rhs -= self.dKb_I @ s.v.reshape(-1)[self._imp_flat]
             rhs *= self._imp_free
             acc = self._lu.solve(rhs)
             flat = self._imp_flat

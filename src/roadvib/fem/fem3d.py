@@ -122,8 +122,13 @@ class FEM3D(Propagator):
         Cross-section cells whose explicit step bound is below this fraction of the median
         cell's are integrated implicitly (thin stiff pavement courses; see
         :mod:`roadvib.fem.boxmodel`) [-]; 0 integrates every element explicitly.
+    implicit_element : {"incompatible", "trilinear"}
+        Element of the implicit cells: Wilson's incompatible-mode box (default; a pavement
+        course one element thick bends without locking) or the trilinear box.
     min_elements_per_layer : int
-        Elements across each layer at least.
+        Elements across each layer at least (default 1: thin pavement courses are one
+        element thick, which keeps the implicit slab small; against the layered solution,
+        one and two elements per course differ by < 1 % of G_zz, ``docs/fem3d.md``).
     memory_limit : float
         Refuse runs estimated above this [B] (default 8 GB).
     progress : bool, optional
@@ -152,7 +157,8 @@ class FEM3D(Propagator):
         max_damping_xi: float = 1.0,
         courant: float = 0.9,
         implicit_below: float = 0.5,
-        min_elements_per_layer: int = 2,
+        implicit_element: str = "incompatible",
+        min_elements_per_layer: int = 1,
         memory_limit: float = 8e9,
         progress: bool | None = None,
     ):
@@ -194,6 +200,7 @@ class FEM3D(Propagator):
         self.max_damping_xi = _checks.positive("max_damping_xi", max_damping_xi, "-")
         self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self.implicit_below = _checks.in_range("implicit_below", implicit_below, 0.0, 1.0, "-")
+        self.implicit_element = implicit_element
         self.min_elements_per_layer = int(min_elements_per_layer)
         self.memory_limit = _checks.positive("memory_limit", memory_limit, "B")
         self.progress = progress
@@ -284,6 +291,7 @@ class FEM3D(Propagator):
             max_damping_xi=self.max_damping_xi,
             band_omega=2 * math.pi * math.sqrt(self.damping_band[0] * self.damping_band[1]),
             implicit_below=self.implicit_below,
+            implicit_element=self.implicit_element,
             max_time_step=1.0 / (20.0 * self.fmax),
         )
 

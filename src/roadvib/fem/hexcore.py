@@ -116,6 +116,62 @@ def element_stiffness(hx, hy, hz, lam, mu) -> np.ndarray:
     return k.reshape(-1, 24, 24)
 
 
+def element_stiffness_incompatible(hx, hy, hz, lam, mu) -> np.ndarray:
+    """24x24 stiffness of box elements with Wilson's incompatible modes [N/m].
+
+    The trilinear element locks in bending: a thin element (a pavement course one element
+    thick, aspect 3:1 and more) cannot bend without parasitic shear and is far too stiff.
+    Wilson's element adds, per displacement component, the internal modes 1 - ξ², 1 - η²,
+    1 - ζ² (ξ, η, ζ in [-1, 1]) and condenses them out: K = K_uu - K_ua K_aa⁻¹ K_au. For
+    boxes it represents pure bending exactly and passes the patch test (the internal modes
+    have zero mean strain), so constant-strain states and rigid motions are those of the
+    trilinear element. Integrated with 2x2x2 Gauss points (exact here).
+
+    Parameters and dof order as :func:`element_stiffness`; returns shape (n, 24, 24).
+    """
+    hx, hy, hz, lam, mu = np.broadcast_arrays(
+        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (hx, hy, hz, lam, mu))
+    )
+    g = 1.0 / np.sqrt(3.0)
+    pts = np.array([[a, b, c] for c in (-g, g) for b in (-g, g) for a in (-g, g)])  # (8, 3)
+    corner = np.array(
+        [[2 * a - 1, 2 * b - 1, 2 * c - 1] for c in (0, 1) for b in (0, 1) for a in (0, 1)]
+    )
+    # reference gradients: trilinear N_i = Π (1 + s_r x_r)/2, internal P_r = 1 - x_r²
+    dN = np.empty((8, 8, 3))  # (gauss point, node, d/dξ_r)
+    for r in range(3):
+        others = [s for s in range(3) if s != r]
+        dN[:, :, r] = (
+            corner[None, :, r]
+            / 2
+            * np.prod((1 + corner[None, :, others] * pts[:, None, others]) / 2, axis=-1)
+        )
+    dP = np.zeros((8, 3, 3))  # (gauss point, mode r, d/dξ_s): only s = r, -2 x_r
+    for r in range(3):
+        dP[:, r, r] = -2 * pts[:, r]
+    n = hx.size
+    scale = np.stack([2 / hx, 2 / hy, 2 / hz], axis=-1)  # d/dx_r = (2 / h_r) d/dξ_r
+    # shape-function gradients of the 8 + 3 functions in physical coordinates (n, 8, 11, 3)
+    grads = np.concatenate([dN, dP], axis=1)[None] * scale[:, None, None, :]
+    # B: strain (xx, yy, zz, yz, xz, xy) per dof (function f, component p) -> (n, 8, 6, 11, 3)
+    B = np.zeros((n, 8, 6, 11, 3))
+    for p in range(3):
+        B[:, :, p, :, p] = grads[..., p]
+    for row, (p, q) in zip((3, 4, 5), ((1, 2), (0, 2), (0, 1)), strict=True):
+        B[:, :, row, :, p] = grads[..., q]
+        B[:, :, row, :, q] = grads[..., p]
+    B = B.reshape(n, 8, 6, 33)
+    D = np.zeros((n, 6, 6))
+    D[:, :3, :3] = lam[:, None, None]
+    D[:, [0, 1, 2], [0, 1, 2]] += 2 * mu[:, None]
+    D[:, [3, 4, 5], [3, 4, 5]] = mu[:, None]
+    weight = hx * hy * hz / 8.0  # Gauss weights 1 times the Jacobian
+    K = np.einsum("ngia,nij,ngjb->nab", B, D, B, optimize=True) * weight[:, None, None]
+    # dof order: compatible 3 i + p first (24), then the 9 internal ones; condense those
+    Kuu, Kua, Kaa = K[:, :24, :24], K[:, :24, 24:], K[:, 24:, 24:]
+    return Kuu - Kua @ np.linalg.solve(Kaa, np.swapaxes(Kua, 1, 2))
+
+
 # local node (a, b, c) -> index a + 2b + 4c; neighbour offsets o = (di+1) + 3(dj+1) + 9(dk+1)
 def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
     """Stencil table T[x-class, yz-class, offset(27), p, q] [N/m].

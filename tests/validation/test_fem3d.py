@@ -115,6 +115,54 @@ def test_green_zz_isotropic_and_checks(small_model):
         small_model.green_zz(5.0, 20.0)
 
 
+KV_PAVEMENT = [
+    Layer(0.10, Material(5.0e9, 0.35, 2400.0, retardation_time=2e-4, name="asphalt")),
+    Layer(0.25, Material(3.0e8, 0.35, 2100.0, retardation_time=3e-4, name="granular base")),
+    Layer(0.30, Material(1.5e8, 0.35, 1950.0, retardation_time=3e-4, name="subbase")),
+]
+
+
+def _pavement_error(fmax, frequency_min, f):
+    """|G_zz / G_zz(layered) - 1| at 3, 6, 9, 12 m for the case study's courses (Kelvin-Voigt
+    damping, mapped exactly onto β K) on the soil: laterally uniform ground."""
+    from roadvib.ground import LayeredHalfSpace
+
+    model = FEM3D(
+        KV_PAVEMENT, SOIL, fmax=fmax, radius=12.0, frequency_min=frequency_min, progress=False
+    )
+    d = np.array([3.0, 6.0, 9.0, 12.0])
+    g = model.green_zz(d[:, None], f[None, :])
+    exact = LayeredHalfSpace(KV_PAVEMENT, SOIL).green_zz(d[:, None], f[None, :])
+    return model, np.abs(g / exact - 1)
+
+
+def test_green_zz_with_pavement_matches_layered():
+    """The case study's three courses (asphalt 10 cm, base, subbase; one element each) on
+    the soil, laterally uniform: G_zz at 2-8 Hz (fmax 8 Hz), 3-12 m vs LayeredHalfSpace.
+    Tolerance 10 % (the issue's); measured <= 6.0 % (at fmax, 3 m). The courses are integrated implicitly
+    (all three are thin at this element size): without that the asphalt would set a ~40x
+    smaller step."""
+    model, err = _pavement_error(8.0, 2.0, np.linspace(2.0, 8.0, 6))
+    names = {m.name for m in model.impulse_model.mesh.materials}
+    implicit = model.impulse_model.implicit_cell
+    mats = model.impulse_model.mesh.element_material
+    assert {model.impulse_model.mesh.materials[k].name for k in np.unique(mats[implicit])} == (
+        names - {"soil"}
+    )
+    assert err.max() < 0.10, err
+
+
+@pytest.mark.slow
+def test_green_zz_with_pavement_full_range():
+    """As above at 5-30 Hz (fmax 30 Hz, frequency_min 5 Hz), the issue's range: within 10 %.
+    With trilinear boxes in the one-element asphalt course the error reached 32 % at 30 Hz,
+    12 m (bending locking: the course 5x too stiff); the incompatible-mode element brings it
+    to <= 4.7 % at 10-30 Hz; 9.5 % at 5 Hz, 12 m (= frequency_min, where the zone is one
+    wavelength thick). 280 k nodes, 1998 steps, ~90 s."""
+    _, err = _pavement_error(30.0, 5.0, np.array([5.0, 10.0, 15.0, 20.0, 25.0, 30.0]))
+    assert err.max() < 0.10, err
+
+
 @pytest.mark.slow
 def test_green_zz_matches_halfspace_full_range():
     """5-30 Hz, 3-12 m (fmax = 30 Hz): within 10 %, the issue's tolerance (reasons above)."""

@@ -139,9 +139,9 @@ def _pavement_error(fmax, frequency_min, f):
 def test_green_zz_with_pavement_matches_layered():
     """The case study's three courses (asphalt 10 cm, base, subbase; one element each) on
     the soil, laterally uniform: G_zz at 2-8 Hz (fmax 8 Hz), 3-12 m vs LayeredHalfSpace.
-    Tolerance 10 % (the issue's); measured <= 6.0 % (at fmax, 3 m). The courses are integrated implicitly
-    (all three are thin at this element size): without that the asphalt would set a ~40x
-    smaller step."""
+    Tolerance 10 % (the issue's); measured <= 6.0 % (at fmax, 3 m). The courses are
+    integrated implicitly (all three are thin at this element size): without that the
+    asphalt would set a ~40x smaller step."""
     model, err = _pavement_error(8.0, 2.0, np.linspace(2.0, 8.0, 6))
     names = {m.name for m in model.impulse_model.mesh.materials}
     implicit = model.impulse_model.implicit_cell

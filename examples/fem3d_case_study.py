@@ -10,7 +10,8 @@ fmax. Prints PPV and the 5-30 Hz (or 5-fmax Hz) band reduction of the sinusoidal
 ``roadvib run examples/paper_case_study_fem3d.toml`` runs the same through the scenario layer
 (with the PPV-against-distance line out to 24 m, a much larger box).
 
-Run: ``python examples/fem3d_case_study.py [--fmax 10] [--min-elements-per-layer 1]``.
+Run: ``python examples/fem3d_case_study.py [--fmax 30] [--figure docs/figures/x.png]``
+(fmax 30 Hz: ~0.3 M nodes, ~4 min per hump on 2 cores).
 """
 
 from __future__ import annotations
@@ -33,12 +34,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmax", type=float, default=10.0, help="mesh frequency [Hz]")
     parser.add_argument("--min-elements-per-layer", type=int, default=1)
-    parser.add_argument("--frequency-min", type=float, default=1.0, help="zone design [Hz]")
     parser.add_argument(
-        "--no-pavement",
-        action="store_true",
-        help="alluvium alone (the thin stiff asphalt course sets a ~2e-5 s explicit step)",
+        "--frequency-min", type=float, default=None, help="zone design [Hz] (default fmax/4)"
     )
+    parser.add_argument("--no-pavement", action="store_true", help="alluvium alone")
+    parser.add_argument("--figure", type=Path, help="write the Figure 4 view (PNG) here")
     args = parser.parse_args(argv)
     sc = scenario.load(HERE / "paper_case_study_fem3d.toml")
     analysis = dict(sc.data["analysis"])
@@ -90,7 +90,43 @@ def main(argv=None) -> int:
             f"{label:8s}",
             "  ".join(f"{n}: {v:+.1f}" for n, v in zip(sc.receiver_names, db, strict=True)),
         )
+    if args.figure is not None:
+        figure_4(rows, sc.receiver_names, args.fmax, args.figure)
+        print(f"figure: {args.figure}")
     return 0
+
+
+def figure_4(rows, names, fmax, path):
+    """Velocity at the receivers and the modulus of its Fourier transform (paper Fig. 4
+    view), 3-D FEM (solid) beside the layered analytical model (dashed), both humps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(names), 2, figsize=(11, 3.2 * len(names)), squeeze=False)
+    colours = {"trapezoidal": "C3", "sinusoidal": "C0"}
+    for road, (m3, ml) in rows.items():
+        for label, motion, style in (("3-D FEM", m3, "-"), ("layered", ml, "--")):
+            t, v = motion.time, motion.velocity
+            spec = np.abs(np.fft.rfft(v, axis=-1)) * (t[1] - t[0])
+            f = np.fft.rfftfreq(v.shape[-1], t[1] - t[0])
+            for k in range(len(names)):
+                kw = dict(color=colours.get(road), ls=style, lw=1.0, label=f"{road}, {label}")
+                axes[k, 0].plot(t, 1e3 * v[k], **kw)
+                axes[k, 1].semilogy(f, spec[k], **kw)
+    for k, name in enumerate(names):
+        axes[k, 0].set_ylabel(f"{name}: v_z [mm/s]")
+        axes[k, 1].set_ylabel(f"{name}: |V(f)| [m]")
+        axes[k, 1].set_xlim(0, fmax)
+        axes[k, 1].axvspan(5, min(30, fmax), color="0.92", zorder=0)
+    axes[-1, 0].set_xlabel("time t [s]")
+    axes[-1, 1].set_xlabel("frequency f [Hz] (shaded: 5-30 Hz)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"Paper case study: 3-D FEM and layered model, band-limited to {fmax:g} Hz")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
 
 
 if __name__ == "__main__":

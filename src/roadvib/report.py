@@ -22,6 +22,7 @@ __all__ = ["FIGURES", "rebuild", "write"]
 FIGURES = (
     ("road_profiles", "Road profiles"),
     ("axle_loads", "Dynamic axle loads"),
+    ("displacement", "Vertical displacement at the receivers (paper Fig. 3 view)"),
     ("velocity", "Vertical velocity at the receivers"),
     ("spectra", "Velocity spectra (modulus of the Fourier transform, paper Fig. 4 view)"),
     ("third_octave", "1/3-octave band velocity levels"),
@@ -107,6 +108,22 @@ def _figure_velocity(plt, doc, arrays):
     return fig, list(axes)
 
 
+def _figure_displacement(plt, doc, arrays):
+    # the quasi-static bowl of the passing axles and the dynamic part on top; with
+    # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
+    # loads appearing suddenly (paper Fig. 3)
+    names, fig, axes = _receiver_axes(plt, doc)
+    for key, label, _ in _cases(doc):
+        t = arrays[f"{key}_time"]
+        u = arrays[f"{key}_displacement"]
+        for k, ax in enumerate(axes):
+            ax.plot(t, u[k] * 1e6, label=label, lw=0.9)
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: u_z [µm]")
+    axes[-1].set_xlabel("time t [s]")
+    return fig, list(axes)
+
+
 def _figure_spectra(plt, doc, arrays):
     names, fig, axes = _receiver_axes(plt, doc)
     for key, label, _ in _cases(doc):
@@ -152,6 +169,7 @@ def _figure_distance(plt, doc, arrays):
 _DRAW = {
     "road_profiles": _figure_road,
     "axle_loads": _figure_loads,
+    "displacement": _figure_displacement,
     "velocity": _figure_velocity,
     "spectra": _figure_spectra,
     "third_octave": _figure_bands,

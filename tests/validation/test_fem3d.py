@@ -90,7 +90,7 @@ def test_green_zz_matches_halfspace(small_model):
     Kelvin-Voigt damping. Tolerance 10 % (the issue's): 12 elements per Rayleigh wavelength
     give a few % of Q1 dispersion at fmax (axisymmetric study) and the damping zone of one
     shear wavelength at frequency_min reflects a few % there; measured max 8.7 % at 4 Hz
-    (the zone's lower limit, 12 m), <= 4.6 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
+    (the zone's lower limit, 12 m), <= 5.0 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
     reflecting boundary is off by far more."""
     d = np.array([3.0, 6.0, 9.0, 12.0])
     f = np.array([4.0, 6.0, 8.0, 10.0, 12.0])
@@ -490,3 +490,29 @@ def test_interrupted_run_caches_nothing(monkeypatch):
     assert model._impulse is None and not model._spectra
     monkeypatch.setattr(explicit, "step", original)
     assert np.isfinite(model.green_zz(3.0, 3.0))
+
+
+def test_scenario_run_fem_3d_with_pavement():
+    """The case-study scenario with method = "fem_3d" runs end to end through the runner
+    at a low fmax (5 Hz, the pavement integrated implicitly): both humps, receivers and the
+    PPV-against-distance line, next to the same scenario with method = "layered" (same
+    cropped loads, band-limited to 5 Hz by both). PPV within 25 % at 3 m and 6 m: the band
+    holds only the slow body motion here, where the damping zone's quasi-static truncation
+    and the crop dominate (measured 3-D / layered = 0.87-0.96)."""
+    from pathlib import Path
+
+    from roadvib import runner, scenario
+
+    here = Path(__file__).resolve().parents[2] / "examples"
+    data = scenario.load(here / "paper_case_study_fem3d.toml").data
+    data = dict(data, analysis=dict(data["analysis"], frequency_max=5.0, sampling_rate=100.0))
+    fem = scenario.from_dict(data)
+    layered = scenario.from_dict(dict(data, ground=dict(data["ground"], method="layered")))
+    ratios = []
+    for a, b in zip(runner.run_scenario(fem), runner.run_scenario(layered), strict=True):
+        assert a.road == b.road
+        ppv_fem, ppv_layered = (np.max(np.abs(c.motion.velocity), axis=1) for c in (a, b))
+        ratios.append(ppv_fem / ppv_layered)
+        assert np.all(np.isfinite(a.distance_line.velocity))
+    ratios = np.array(ratios)
+    assert np.all(np.abs(ratios - 1) < 0.25), ratios

@@ -61,21 +61,40 @@ GAMMA = 0.5  # Newmark γ: no numerical damping
 # padded SoA fields d, v, a, w (+ vb in two-table mode): 3 x 8 B each; inv_meff 24 B;
 # damping, mass, implicit index 24 B
 _BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
-# bytes per implicit dof of the SuperLU factors, a planning estimate for thin slabs: measured
-# 700-1400 B (L + U, 12 B per entry) on 2-4 plane slabs of 76 k - 152 k dofs
-_FACTOR_BYTES_PER_DOF = 1500.0
+# SuperLU factors of the implicit slab (a 2-D sparse problem: columns of b dofs on an
+# (x, y) grid): nnz(L + U) ~ 7.5 b n log2(n_columns), fitted to 43 M (2 planes, 13.7 k
+# columns) and 49 M (4 planes, 4 k columns) measured; 12 B per entry
+_FACTOR_FILL = 7.5
+# each sparse matrix on the implicit or deviating dofs (K_I, C_I, dK_I, dKb_I, dC): 81
+# entries per row at 12 B
+_SPARSE_BYTES_PER_DOF = 81 * 12
 
 
 def estimate_memory(
-    mesh: BoxMesh, n_x_classes: int, n_yz_classes: int, tables: int, implicit_dofs: int = 0
+    mesh: BoxMesh,
+    n_x_classes: int,
+    n_yz_classes: int,
+    tables: int,
+    implicit_dofs: int = 0,
+    implicit_columns: int = 1,
+    deviating_dofs: int = 0,
 ) -> float:
     """Bytes the model of ``mesh`` needs [B]: state and coefficient arrays, stencil tables,
-    element temporaries of the set-up and the implicit factorisation (planning estimate)."""
+    element temporaries of the set-up, the sparse matrices of the implicit and deviating
+    cells and the implicit factorisation (planning estimate, see ``_FACTOR_FILL``)."""
     nodes = mesh.n_nodes * _BYTES_PER_NODE
     table = tables * n_x_classes * n_yz_classes * 243 * 8
     setup = mesh.n_elements * 8 * 6
-    factor = implicit_dofs * _FACTOR_BYTES_PER_DOF
-    return float(nodes + table + setup + factor)
+    sparse = (4 * implicit_dofs + deviating_dofs) * _SPARSE_BYTES_PER_DOF
+    return float(nodes + table + setup + sparse + _factor_bytes(implicit_dofs, implicit_columns))
+
+
+def _factor_bytes(dofs: int, columns: int) -> float:
+    """Planning estimate of the implicit slab's SuperLU factors [B]."""
+    if dofs == 0:
+        return 0.0
+    per_column = dofs / max(columns, 1)
+    return 12.0 * _FACTOR_FILL * dofs * per_column * math.log2(max(columns, 2))
 
 
 def _unique_ids(values, decimals=12):
@@ -155,8 +174,9 @@ class BoxModel:
     band_omega : float
         Circular frequency [rad/s] at which capped β damping is restored as α damping.
     implicit_below : float
-        Cells whose explicit element bound is below this fraction of the median bound of the
-        physical domain's cells are integrated implicitly [-]; 0: all explicit.
+        Cells whose explicit element bound is below this fraction of the volume-weighted
+        median bound of the physical domain's cells are integrated implicitly [-]; 0: all
+        explicit.
     implicit_element : {"incompatible", "trilinear"}
         Element of the implicit cells: Wilson's incompatible modes (default: thin pavement
         courses bend without locking; the trilinear box is 5x too stiff in bending at
@@ -334,8 +354,20 @@ class BoxModel:
         n_imp_nodes = int(implicit_node.sum())
         self.n_implicit_nodes = n_imp_nodes
         n_tables = 1 if self.uniform_beta else 2
-        need = estimate_memory(mesh, first.size, first_yz.size, n_tables, 3 * n_imp_nodes)
+        n_columns = int(implicit_node.any(axis=0).sum())
+        n_dev_nodes = int(_cell_nodes(deviating_cell, (nz, ny, nx)).sum())
+        need = estimate_memory(
+            mesh,
+            first.size,
+            first_yz.size,
+            n_tables,
+            3 * n_imp_nodes,
+            n_columns,
+            3 * n_dev_nodes,
+        )
         self.memory_estimate = need
+        self.memory_limit = memory_limit
+        self._planned_factor_bytes = _factor_bytes(3 * n_imp_nodes, n_columns)
         if need > memory_limit:
             raise MemoryError(
                 f"the 3-D model needs about {need / 1e9:.2f} GB ({mesh.n_nodes} nodes, "
@@ -581,8 +613,16 @@ class BoxModel:
                 diag_pivot_thresh=0.0,
                 options={"SymmetricMode": True},
             )
-            nnz = self._lu.L.nnz + self._lu.U.nnz
-            self.factor_bytes = 12.0 * nnz
+            self.factor_bytes = 12.0 * self._lu.nnz  # L + U, values and row indices
+            total = self.memory_estimate - self._planned_factor_bytes + self.factor_bytes
+            if total > self.memory_limit:
+                self._lu = None
+                raise MemoryError(
+                    f"the 3-D model needs about {total / 1e9:.2f} GB with the implicit part's "
+                    f"factors ({self.factor_bytes / 1e9:.2f} GB for {A.shape[0]} dofs), more "
+                    f"than memory_limit = {self.memory_limit / 1e9:.2f} GB: lower fmax or the "
+                    "domain, or raise memory_limit"
+                )
             logger.info(
                 "implicit part: %d dofs factorised in %.2f s, %.0f MB of factors",
                 A.shape[0],

@@ -112,15 +112,15 @@ class FEM3D(Propagator):
         Frequencies [Hz] where a hysteretic loss factor is matched by Rayleigh damping;
         default (frequency_min, fmax). Kelvin--Voigt materials map exactly to β = D.
     max_damping_xi : float
-        Cap on ξ = β ω_e / 2 per element [-]: where material stiffness-proportional damping
-        would shrink the explicit step by more than (sqrt(1+ξ²)-ξ) (thin stiff damped
-        pavement courses), β is capped and the damping lost is restored as mass-proportional
-        damping matched at the band's geometric mean (logged).
+        Cap on ξ = β ω_e / 2 per explicit element class [-]: where material stiffness-
+        proportional damping would shrink the explicit step by more than (sqrt(1+ξ²)-ξ),
+        β is capped there and the damping lost is restored as mass-proportional damping
+        matched at the band's geometric mean (logged). Implicit cells keep their β.
     courant : float
         Fraction of the explicit part's stable step used [-].
     implicit_below : float
-        Cross-section cells whose explicit step bound is below this fraction of the median
-        cell's are integrated implicitly (thin stiff pavement courses; see
+        Cross-section cells whose explicit step bound is below this fraction of the bulk
+        soil's (volume-weighted median) are integrated implicitly (thin stiff courses; see
         :mod:`roadvib.fem.boxmodel`) [-]; 0 integrates every element explicitly.
     implicit_element : {"incompatible", "trilinear"}
         Element of the implicit cells: Wilson's incompatible-mode box (default; a pavement

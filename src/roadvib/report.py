@@ -95,33 +95,30 @@ def _receiver_axes(plt, doc):
     return names, fig, axes[:, 0]
 
 
-def _figure_velocity(plt, doc, arrays):
+def _time_histories(plt, doc, arrays, quantity, scale, ylabel):
+    """One panel per receiver: ``quantity`` (``velocity``, ``displacement``) of every case
+    against time, times ``scale``."""
     names, fig, axes = _receiver_axes(plt, doc)
     for key, label, _ in _cases(doc):
         t = arrays[f"{key}_time"]
-        v = arrays[f"{key}_velocity"]
+        values = arrays[f"{key}_{quantity}"]
         for k, ax in enumerate(axes):
-            ax.plot(t, v[k] * 1e3, label=label, lw=0.9)
+            ax.plot(t, values[k] * scale, label=label, lw=0.9)
     for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: v_z [mm/s]")
+        ax.set_ylabel(f"{name}: {ylabel}")
     axes[-1].set_xlabel("time t [s]")
     return fig, list(axes)
+
+
+def _figure_velocity(plt, doc, arrays):
+    return _time_histories(plt, doc, arrays, "velocity", 1e3, "v_z [mm/s]")
 
 
 def _figure_displacement(plt, doc, arrays):
-    # the quasi-static bowl of the passing axles and the dynamic part on top; with
+    # the quasi-static bowl of the passing axles with the dynamic part on top; with
     # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
     # loads appearing suddenly (paper Fig. 3)
-    names, fig, axes = _receiver_axes(plt, doc)
-    for key, label, _ in _cases(doc):
-        t = arrays[f"{key}_time"]
-        u = arrays[f"{key}_displacement"]
-        for k, ax in enumerate(axes):
-            ax.plot(t, u[k] * 1e6, label=label, lw=0.9)
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: u_z [µm]")
-    axes[-1].set_xlabel("time t [s]")
-    return fig, list(axes)
+    return _time_histories(plt, doc, arrays, "displacement", 1e6, "u_z [µm]")
 
 
 def _figure_spectra(plt, doc, arrays):

@@ -135,6 +135,8 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
                 dt,
                 rhs,
                 imp_index,
+                0,
+                nz,
             )
 
         return go

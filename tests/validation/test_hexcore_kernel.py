@@ -204,6 +204,8 @@ def test_newmark_step_matches_reference(model, two):
             dt,
             rhs,
             imp_index,
+            0,
+            nz,
         )
         for got, ref in zip((_to_dof(d), _to_dof(v), _to_dof(a), rhs), expect, strict=True):
             assert np.max(np.abs(got - ref)) < RTOL * np.max(np.abs(ref))

@@ -462,6 +462,9 @@ class BoxModel:
         self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
         self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
         self._lu = None
+        self._pool = None
+        planes = np.flatnonzero(implicit_node.any(axis=(1, 2)))
+        self._implicit_planes = (int(planes[0]), int(planes[-1]) + 1) if planes.size else (0, 0)
 
         # -- stable step of the explicit part -----------------------------------------------
         if np.any(explicit_cell):
@@ -653,7 +656,8 @@ class BoxModel:
         )
         if self.dC.nnz:  # the β the kernel does not apply, at v~ (before the corrector)
             excess = self.dC @ s.v.reshape(-1)[self._dev_flat]
-        hexcore.newmark_update_kernel()(
+        update = hexcore.newmark_update_kernel()
+        args = (
             s.d,
             s.v,
             s.a,
@@ -671,40 +675,62 @@ class BoxModel:
             s.rhs,
             self.imp_index,
         )
+        nz = self.mesh.shape[0]
+        k_lo, k_hi = self._implicit_planes
+        # the planes that hold implicit nodes first: their right-hand side is then complete
+        # and its solve (one thread, SuperLU releases the GIL) overlaps the other planes
+        update(*args, k_lo, k_hi)
         if self.dC.nnz:
             on_imp = self._dev_on_imp
             s.rhs[self._dev_imp[on_imp]] -= excess[on_imp]
-            ex = ~on_imp
-            da = -excess[ex] * self.inv_meff.reshape(-1)[self._dev_inner[ex]]
-            flat = self._dev_flat[ex]
-            s.a.reshape(-1)[flat] += da
-            s.d.reshape(-1)[flat] += BETA * dt * dt * da
-            s.v.reshape(-1)[flat] += GAMMA * dt * da
+        explicit_load = None
         if load_index is not None:
             k, j, i = load_index
             imp = self.imp_index[k, j, i]
             on_imp = imp >= 0
             if np.any(on_imp):
                 np.add.at(s.rhs, 3 * imp[on_imp] + 2, load_force[on_imp])
-            ex = ~on_imp
-            if np.any(ex):
-                k, j, i, f = k[ex], j[ex], i[ex], load_force[ex]
-                da = f * self.inv_meff[2, k, j, i]
-                where = (k + 1, j + 1, i + 1)
-                np.add.at(s.a[2], where, da)
-                np.add.at(s.d[2], where, BETA * dt * dt * da)
-                np.add.at(s.v[2], where, GAMMA * dt * da)
+            if not np.all(on_imp):
+                ex = ~on_imp
+                explicit_load = (k[ex], j[ex], i[ex], load_force[ex])
+        solving = None
         if self.n_implicit_nodes:
             rhs = s.rhs
             if self.dK_I.nnz:  # incompatible modes: the part the kernel's tables lack
                 rhs -= self.dK_I @ s.d.reshape(-1)[self._imp_flat]
                 rhs -= self.dKb_I @ s.v.reshape(-1)[self._imp_flat]
             rhs *= self._imp_free
-            acc = self._lu.solve(rhs)
+            solving = self._solver().submit(self._lu.solve, rhs)
+        update(*args, 0, k_lo)
+        update(*args, k_hi, nz)
+        if self.dC.nnz:
+            ex = ~self._dev_on_imp
+            da = -excess[ex] * self.inv_meff.reshape(-1)[self._dev_inner[ex]]
+            flat = self._dev_flat[ex]
+            s.a.reshape(-1)[flat] += da
+            s.d.reshape(-1)[flat] += BETA * dt * dt * da
+            s.v.reshape(-1)[flat] += GAMMA * dt * da
+        if explicit_load is not None:
+            k, j, i, f = explicit_load
+            da = f * self.inv_meff[2, k, j, i]
+            where = (k + 1, j + 1, i + 1)
+            np.add.at(s.a[2], where, da)
+            np.add.at(s.d[2], where, BETA * dt * dt * da)
+            np.add.at(s.v[2], where, GAMMA * dt * da)
+        if solving is not None:
+            acc = solving.result()
             flat = self._imp_flat
             s.a.reshape(-1)[flat] = acc
             s.d.reshape(-1)[flat] += BETA * dt * dt * acc
             s.v.reshape(-1)[flat] += GAMMA * dt * acc
+
+    def _solver(self):
+        """One worker thread for the implicit solve."""
+        if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="roadvib-solve")
+        return self._pool
 
     def set_initial_load(self, s: NewmarkState, load_index, load_force) -> None:
         """Initial acceleration a_0 = M⁻¹ F_0 of a state at rest under forces at t_0."""

@@ -419,14 +419,19 @@ def _make_soa_kernels():
         dt,
         rhs,
         imp_index,
+        k_lo,
+        k_hi,
     ):
         """Newmark corrector: internal force from the predicted w (and vb), then the explicit
-        nodes' acceleration and correction, the implicit nodes' residual into ``rhs``."""
-        nz, ny, nx = damp.shape
+        nodes' acceleration and correction, the implicit nodes' residual into ``rhs``; for
+        the z-planes k_lo <= k < k_hi (so that the planes holding implicit nodes can be done
+        first and their solve overlap the rest)."""
+        _, ny, nx = damp.shape
         two = table_b.shape[0] > 0
         h = 0.25 * dt * dt
         g = 0.5 * dt
-        for k in numba.prange(nz):
+        for kk in numba.prange(k_hi - k_lo):
+            k = k_lo + kk
             f = np.empty((3, nx))  # thread-local row buffers, contiguous along x
             f0 = f[0]
             f1 = f[1]

@@ -110,26 +110,38 @@ def main(argv=None) -> int:
         f"step {model.time_step:.3g} s; memory estimate {model.memory_estimate / 1e9:.2f} GB"
     )
 
-    # -- time per step, kernel and implicit solve separately ---------------------------------
+    # -- time per step; the kernel and the implicit solve each alone ------------------------
     state = model.state()
     model.step(state)  # compile / warm
-    solve = model._lu.solve if model.n_implicit_nodes else None
     t = time.perf_counter()
     for _ in range(args.steps):
         model.step(state)
     per_step = (time.perf_counter() - t) / args.steps
+    predict, update = hexcore.newmark_predict_kernel(), hexcore.newmark_update_kernel()
+    two = not model.uniform_beta
+    kernel_args = (
+        state.d, state.v, state.a, state.w, state.vb, model.table.ravel(), model.table_b.ravel(),
+        model.n_yz_classes, model.run_start, model.run_class, model.yz_class, model.inv_meff,
+        model.damping, model.time_step, state.rhs, model.imp_index, 0, nz,
+    )  # fmt: skip
+    t = time.perf_counter()
+    for _ in range(args.steps):
+        predict(
+            state.d, state.v, state.a, state.w, state.vb, model.time_step, model.beta or 0.0, two
+        )
+        update(*kernel_args)
+    t_kernel = (time.perf_counter() - t) / args.steps
     t_solve = 0.0
-    if solve is not None:
+    if model.n_implicit_nodes:
         rhs = np.random.default_rng(0).standard_normal(3 * model.n_implicit_nodes)
         t = time.perf_counter()
-        for _ in range(max(5, args.steps // 10)):
-            solve(rhs)
-        t_solve = (time.perf_counter() - t) / max(5, args.steps // 10)
-    t_kernel = per_step - t_solve
+        for _ in range(max(5, args.steps // 3)):
+            model._lu.solve(rhs)
+        t_solve = (time.perf_counter() - t) / max(5, args.steps // 3)
     print(
-        f"{args.steps} steps: {per_step * 1e3:.1f} ms/step = kernel and updates "
-        f"{t_kernel * 1e3:.1f} ms + implicit solve {t_solve * 1e3:.1f} ms; "
-        f"{dofs / per_step / 1e6:.1f} M dof-updates/s"
+        f"{args.steps} steps: {per_step * 1e3:.1f} ms/step, {dofs / per_step / 1e6:.1f} M "
+        f"dof-updates/s; alone: kernel (predict + update) {t_kernel * 1e3:.1f} ms, implicit "
+        f"solve {t_solve * 1e3:.1f} ms (overlapped with the kernel in the step)"
     )
     nnz, nbytes = csr_bytes(model)
     bw = bandwidth()

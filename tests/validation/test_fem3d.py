@@ -492,13 +492,14 @@ def test_interrupted_run_caches_nothing(monkeypatch):
     assert np.isfinite(model.green_zz(3.0, 3.0))
 
 
+@pytest.mark.slow
 def test_scenario_run_fem_3d_with_pavement():
     """The case-study scenario with method = "fem_3d" runs end to end through the runner
     at a low fmax (5 Hz, the pavement integrated implicitly): both humps, receivers and the
     PPV-against-distance line, next to the same scenario with method = "layered" (same
-    cropped loads, band-limited to 5 Hz by both). PPV within 25 % at 3 m and 6 m: the band
-    holds only the slow body motion here, where the damping zone's quasi-static truncation
-    and the crop dominate (measured 3-D / layered = 0.87-0.96)."""
+    cropped loads, band-limited to 5 Hz by both). PPV within 25 % at 3 m and 6 m: at 5 Hz
+    the elements are 1.9 m and the zone is designed for 1.25 Hz (measured 3-D / layered =
+    1.01-1.11; ~100 s, the 94 m zone of frequency_min = fmax/4 makes it slow)."""
     from pathlib import Path
 
     from roadvib import runner, scenario

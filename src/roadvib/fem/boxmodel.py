@@ -35,7 +35,8 @@ Partition. A cell is implicit where its explicit element bound (Irons) is below
 ``implicit_below`` times the volume-weighted median bound of the physical domain's cells
 (the bulk soil's): the thin or stiff pavement courses and the thin soil cells beside them;
 ``implicit_below = 0`` is the plain explicit scheme. The implicit cells form a thin slab
-under the road; its factorisation is a 2-D sparse problem (~1 kB of factors per dof).
+under the road; its factorisation is a 2-D sparse problem (~7 kB of factors per dof,
+growing with log2 of the number of columns).
 """
 
 from __future__ import annotations
@@ -66,8 +67,10 @@ _BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
 # columns) and 49 M (4 planes, 4 k columns) measured; 12 B per entry
 _FACTOR_FILL = 7.5
 # each sparse matrix on the implicit or deviating dofs (K_I, C_I, dK_I, dKb_I, dC): 81
-# entries per row at 12 B
+# entries per row at 12 B; while they are assembled, the COO lists (576 entries of int64 row,
+# column and one value per matrix, per element, ~1/3 element per dof) and the CSR copies
 _SPARSE_BYTES_PER_DOF = 81 * 12
+_SPARSE_SETUP_BYTES_PER_DOF = 200 * 40
 
 
 def estimate_memory(
@@ -86,6 +89,7 @@ def estimate_memory(
     table = tables * n_x_classes * n_yz_classes * 243 * 8
     setup = mesh.n_elements * 8 * 6
     sparse = (4 * implicit_dofs + deviating_dofs) * _SPARSE_BYTES_PER_DOF
+    sparse += max(implicit_dofs, deviating_dofs) * _SPARSE_SETUP_BYTES_PER_DOF  # one at a time
     return float(nodes + table + setup + sparse + _factor_bytes(implicit_dofs, implicit_columns))
 
 
@@ -280,8 +284,9 @@ class BoxModel:
         # The kernel applies one β to every element (w = d~ + β v~, one stencil table): the
         # β of most explicit cells (the bulk soil). Cells whose β differs -- pavement courses,
         # the implicit cells' uncapped β -- get the difference as a sparse term on their
-        # nodes, taken at v~ like the kernel's. Only where such cells are a large share of
-        # the explicit ones does a second table (β K) pay, applied to v~ by the kernel.
+        # nodes, taken at v~ like the kernel's. Where such cells are more than a quarter of
+        # the explicit ones a second table (β K, applied to v~ by the kernel) is used instead
+        # (the break-even between the two was not measured).
         if np.any(explicit_cell):
             values, counts = np.unique(beta_cell[explicit_cell], return_counts=True)
             bulk_beta = float(values[np.argmax(counts)])
@@ -478,6 +483,11 @@ class BoxModel:
         else:
             self.omega_bound = self.omega_max = 0.0
             stable = math.inf
+            if not math.isfinite(self.max_time_step):
+                raise ValueError(
+                    "every cell is implicit: give max_time_step [s] (an accuracy limit, e.g. "
+                    "1 / (20 fmax)), or lower implicit_below"
+                )
         self.stable_time_step = stable
         self.time_step = None
         self.set_time_step(min(courant * stable, self.max_time_step))
@@ -598,10 +608,10 @@ class BoxModel:
             )
         if dt == self.time_step:
             return
+        self.time_step = None  # set below, once the factorisation has succeeded
         m_eff = self.mass + GAMMA * dt * self.damping
         self.inv_meff = np.where(self.free, 1.0 / np.where(m_eff > 0, m_eff, 1.0), 0.0)
         self.inv_meff[:, self.imp_index >= 0] = 0.0  # implicit nodes: solved, not divided
-        self.time_step = dt
         if self.n_implicit_nodes:
             t0 = time.perf_counter()
             diag = self._imp_mass + GAMMA * dt * self._imp_damp
@@ -632,6 +642,7 @@ class BoxModel:
                 time.perf_counter() - t0,
                 self.factor_bytes / 1e6,
             )
+        self.time_step = dt
 
     def state(self) -> NewmarkState:
         """A state at rest."""

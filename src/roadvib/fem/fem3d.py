@@ -200,6 +200,10 @@ class FEM3D(Propagator):
         self.max_damping_xi = _checks.positive("max_damping_xi", max_damping_xi, "-")
         self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self.implicit_below = _checks.in_range("implicit_below", implicit_below, 0.0, 1.0, "-")
+        if implicit_element not in ("incompatible", "trilinear"):
+            raise ValueError(
+                f"implicit_element must be 'incompatible' or 'trilinear', got {implicit_element!r}"
+            )
         self.implicit_element = implicit_element
         self.min_elements_per_layer = int(min_elements_per_layer)
         self.memory_limit = _checks.positive("memory_limit", memory_limit, "B")

@@ -527,9 +527,9 @@ def newmark_predict_kernel():
 
 def newmark_update_kernel():
     """Compiled Newmark corrector ``update(d, v, a, w, vb, table, table_b, n_yc, run_start,
-    run_class, yz_class, inv_meff, damp, dt, rhs, imp_index)`` (numba).
+    run_class, yz_class, inv_meff, damp, dt, rhs, imp_index, k_lo, k_hi)`` (numba).
 
-    For every node (k, j, i) (padded (k+1, j+1, i+1)) and component p:
+    For every node (k, j, i) with k_lo <= k < k_hi (padded (k+1, j+1, i+1)) and component p:
     f_p = Σ_{o,q} T[o,p,q] w[q, nbr] (+ Σ T_b[o,p,q] vb[q, nbr] in two-table mode),
     r_p = -f_p - damp v_p; implicit node (``imp_index >= 0``): rhs[3 imp_index + p] = r_p,
     its d, v, a untouched; explicit node: a_p = r_p inv_meff_p, d_p += Δt²/4 a_p,
@@ -562,6 +562,8 @@ def newmark_update_kernel():
 
     Parallel over z-planes; for each (k, j) row and x-run the run's coefficients are loaded
     once and the loops over i are unit-stride (vectorised) into thread-local row buffers.
+    k_lo, k_hi : int
+        The z-planes swept, k_lo <= k < k_hi (0, nz: all).
     """
     return _soa_kernels()[1]
 

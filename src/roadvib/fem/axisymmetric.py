@@ -40,8 +40,6 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: relative level of the Gaussian pulse's spectrum at fmax
-PULSE_LEVEL_AT_FMAX = 1e-1
 #: Newmark time steps per period of fmax (accuracy-limited, see ``time_step``)
 NEWMARK_STEPS_PER_PERIOD_FMAX = 80.0
 #: measured cost of one Newmark step (sparse LU solve) over one explicit step (mat-vec)
@@ -413,7 +411,7 @@ class AxisymmetricFEM(Propagator):
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse."""
-        return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * self.fmax)
+        return integrate.pulse_width(self.fmax)
 
     @property
     def duration(self) -> float:
@@ -425,14 +423,11 @@ class AxisymmetricFEM(Propagator):
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
-        s = self.pulse_width
-        return np.exp(-0.5 * ((np.asarray(t) - 5.0 * s) / s) ** 2)
+        return integrate.gaussian_pulse(t, self.pulse_width)
 
     def pulse_spectrum(self, frequency) -> np.ndarray:
         """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
-        s = self.pulse_width
-        w = 2 * np.pi * np.asarray(frequency, dtype=float)
-        return s * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * s) ** 2 - 1j * w * 5.0 * s)
+        return integrate.gaussian_pulse_spectrum(frequency, self.pulse_width)
 
     # -- time integration (cached) ------------------------------------------------------
     def _load_vector(self) -> np.ndarray:

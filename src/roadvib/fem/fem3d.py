@@ -33,7 +33,7 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import integrate
-from roadvib.fem.axisymmetric import PULSE_LEVEL_AT_FMAX, rayleigh_coefficients
+from roadvib.fem.axisymmetric import rayleigh_coefficients
 from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.boxmodel import BoxModel, estimate_memory
 from roadvib.ground.base import Propagator
@@ -303,18 +303,15 @@ class FEM3D(Propagator):
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse of ``green_zz``."""
-        return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * self.fmax)
+        return integrate.pulse_width(self.fmax)
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
-        s = self.pulse_width
-        return np.exp(-0.5 * ((np.asarray(t) - 5.0 * s) / s) ** 2)
+        return integrate.gaussian_pulse(t, self.pulse_width)
 
     def pulse_spectrum(self, frequency) -> np.ndarray:
-        """Fourier transform of :meth:`pulse` [N s] (e^{+iωt})."""
-        s = self.pulse_width
-        w = 2 * np.pi * np.asarray(frequency, dtype=float)
-        return s * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * s) ** 2 - 1j * w * 5.0 * s)
+        """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
+        return integrate.gaussian_pulse_spectrum(frequency, self.pulse_width)
 
     @property
     def impulse_model(self) -> BoxModel:

@@ -192,6 +192,27 @@ def newmark(
     return out
 
 
+#: relative level of the Gaussian force pulse's spectrum at fmax (Green's functions)
+PULSE_LEVEL_AT_FMAX = 1e-1
+
+
+def pulse_width(fmax: float) -> float:
+    """Standard deviation σ [s] of the Gaussian force pulse whose spectrum has fallen to
+    ``PULSE_LEVEL_AT_FMAX`` of its peak at ``fmax`` [Hz]."""
+    return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * fmax)
+
+
+def gaussian_pulse(t, sigma: float) -> np.ndarray:
+    """Force pulse [N] at times ``t`` [s]: unit-peak Gaussian of width σ centred at 5σ."""
+    return np.exp(-0.5 * ((np.asarray(t) - 5.0 * sigma) / sigma) ** 2)
+
+
+def gaussian_pulse_spectrum(frequency, sigma: float) -> np.ndarray:
+    """Fourier transform of :func:`gaussian_pulse` [N s] (e^{+iωt} convention)."""
+    w = 2 * np.pi * np.asarray(frequency, dtype=float)
+    return sigma * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * sigma) ** 2 - 1j * w * 5.0 * sigma)
+
+
 def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum) -> np.ndarray:
     """Transfer functions from recorded pulse responses, cached per frequency.
 

@@ -232,15 +232,8 @@ class AxisymmetricFEM(Propagator):
         h = slowest / (self.elements_per_wavelength * self.fmax)
         self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
         self.depth = _checks.positive("depth", self.depth, "m")
-        if self.elements_per_wavelength < 6:
-            warnings.warn(
-                f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
-                "lumped mass then carry dispersion errors of tens of percent at fmax",
-                stacklevel=2,
-            )
-        fmin = self.fmax / 4 if frequency_min is None else frequency_min
-        self.frequency_min = _checks.in_range(
-            "frequency_min", fmin, 0.0, self.fmax, "Hz", low_inclusive=False
+        self.frequency_min = integrate.design_band(
+            self.fmax, frequency_min, self.elements_per_wavelength
         )
         self.damping_zone = bool(damping_zone)
         self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")

@@ -26,7 +26,6 @@ import logging
 import math
 import sys
 import time
-import warnings
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -178,15 +177,8 @@ class FEM3D(Propagator):
         self.elements_per_wavelength = _checks.positive(
             "elements_per_wavelength", elements_per_wavelength, "-"
         )
-        if self.elements_per_wavelength < 6:
-            warnings.warn(
-                f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
-                "lumped mass then carry dispersion errors of tens of percent at fmax",
-                stacklevel=2,
-            )
-        fmin = self.fmax / 4 if frequency_min is None else frequency_min
-        self.frequency_min = _checks.in_range(
-            "frequency_min", fmin, 0.0, self.fmax, "Hz", low_inclusive=False
+        self.frequency_min = integrate.design_band(
+            self.fmax, frequency_min, self.elements_per_wavelength
         )
         self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
         self.zone_attenuation = _checks.in_range(

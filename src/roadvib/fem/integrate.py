@@ -248,6 +248,19 @@ def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum)
     return np.stack([cache[f] for f in frequencies], axis=1)
 
 
+def design_band(fmax: float, frequency_min, elements_per_wavelength: float) -> float:
+    """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default fmax/4), in
+    (0, fmax]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at fmax)."""
+    if elements_per_wavelength < 6:
+        warnings.warn(
+            f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
+            "lumped mass then carry dispersion errors of tens of percent at fmax",
+            stacklevel=3,
+        )
+    fmin = fmax / 4 if frequency_min is None else frequency_min
+    return _checks.in_range("frequency_min", fmin, 0.0, fmax, "Hz", low_inclusive=False)
+
+
 def check_frequency_band(frequency, fmax: float, frequency_min: float) -> np.ndarray:
     """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
 

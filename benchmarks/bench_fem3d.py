@@ -27,7 +27,8 @@ import numpy as np
 
 from roadvib import scenario
 from roadvib.fem import FEM3D, hexcore
-from roadvib.runner import DISTANCE_LINE, loads_for_propagation
+from roadvib.runner import loads_for_propagation
+from roadvib.scenario import DISTANCE_LINE
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
 
@@ -95,7 +96,7 @@ def main(argv=None) -> int:
     setup = time.perf_counter() - t0
     nz, ny, nx = mesh.shape
     dofs = int(model.free.sum())
-    print(f"--- paper case study, 3-D FEM, fmax {args.fmax:g} Hz")
+    print(f"--- paper case study, 3-D FEM, frequency_max {args.fmax:g} Hz")
     print(f"nodes {mesh.n_nodes} ({nx} x {ny} x {nz}), free dofs {dofs}")
     print(
         f"implicit nodes {model.n_implicit_nodes} ({3 * model.n_implicit_nodes} dofs), "
@@ -176,7 +177,7 @@ def main(argv=None) -> int:
         points = np.vstack([sc.receivers, line])
         del state, model
         t = time.perf_counter()
-        motion = fem.response(loads, points, max_frequency=args.fmax)
+        motion = fem.response(loads, points, frequency_max=args.fmax)
         wall = time.perf_counter() - t
         steps = motion.metadata["n_steps"]
         print(

@@ -1,9 +1,9 @@
 """Benchmark: axisymmetric FEM propagator.
 
 First the issue's speed criterion: the 12 Hz vertical-velocity FRF against distance to 50 m
-on alluvium with fmax = 50 Hz, which must take < 60 s and < 4 GB on the 2-core development
+on alluvium with frequency_max = 50 Hz, which must take < 60 s and < 4 GB on the 2-core development
 machine (DOFs, time steps, seconds, peak memory and the error against the exact HalfSpace
-are printed). Then fmax = 30 Hz, alluvium, 30 m radius:
+are printed). Then frequency_max = 30 Hz, alluvium, 30 m radius:
 
 Prints mesh size, assembly time, stable step and number of steps, integration time for the
 explicit (central difference) and implicit (Newmark) schemes, memory, and the accuracy of
@@ -37,10 +37,10 @@ DISTANCES = np.array([3.0, 10.0, 20.0, 30.0])
 FREQUENCIES = (10.0, 20.0, 30.0)
 
 
-def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
+def run(label, layers, soil, integrator, frequency_max=30.0, radius=30.0):
     tracemalloc.start()
     t0 = time.perf_counter()
-    model = AxisymmetricFEM(layers, soil, fmax, radius=radius, integrator=integrator)
+    model = AxisymmetricFEM(layers, soil, frequency_max, radius=radius, integrator=integrator)
     _ = model.system  # assemble
     t_asm = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -70,7 +70,7 @@ def run(label, layers, soil, integrator, fmax=30.0, radius=30.0):
     )
     print(f"peak traced memory: {peak / 2**20:.1f} MiB")
     d = np.linspace(1.0, radius, 400)[:, None]
-    f = np.linspace(1.0, fmax, 250)[None, :]
+    f = np.linspace(1.0, frequency_max, 250)[None, :]
     t0 = time.perf_counter()
     model.green_zz(d, f)
     t_dft = time.perf_counter() - t0
@@ -99,13 +99,16 @@ def accuracy(model, soil):
         print(f"  {f:4.0f} Hz: " + "  ".join(f"{e:6.2%}" for e in err))
 
 
-def frf_12hz_to_50m(fmax=50.0, radius=50.0):
-    """The issue's benchmark: |iω G_zz| at 12 Hz, 2-50 m, alluvium, fmax = 50 Hz."""
-    print(f"--- 12 Hz FRF to {radius:g} m, alluvium, fmax {fmax:g} Hz (criterion: < 60 s, < 4 GB)")
+def frf_12hz_to_50m(frequency_max=50.0, radius=50.0):
+    """The issue's benchmark: |iω G_zz| at 12 Hz, 2-50 m, alluvium, frequency_max = 50 Hz."""
+    print(
+        f"--- 12 Hz FRF to {radius:g} m, alluvium, f_max {frequency_max:g} Hz "
+        "(criterion: < 60 s, < 4 GB)"
+    )
     tracemalloc.start()
     t0 = time.perf_counter()
     model = AxisymmetricFEM(
-        [], ALLUVIUM, fmax, radius=radius, frequency_min=6.0, damping_band=(12.0, 12.0)
+        [], ALLUVIUM, frequency_max, radius=radius, frequency_min=6.0, damping_band=(12.0, 12.0)
     )
     est = model.memory_estimate
     d = np.linspace(2.0, radius, 97)
@@ -145,7 +148,7 @@ def main() -> int:
         return 0
     per_step = {}
     for integrator in ("central_difference", "newmark"):
-        model = run("alluvium half-space, fmax 30 Hz", [], ALLUVIUM, integrator)
+        model = run("alluvium half-space, frequency_max 30 Hz", [], ALLUVIUM, integrator)
         accuracy(model, ALLUVIUM)
         per_step[integrator] = model.timings["integration"] / model.timings["n_steps"]
     ratio = per_step["newmark"] / per_step["central_difference"]
@@ -154,7 +157,7 @@ def main() -> int:
     base = Material(300e6, 0.35, 2100.0, loss_factor=0.05, name="granular base")
     pavement = [Layer(0.15, asphalt), Layer(0.3, base)]
     model = run(
-        "pavement 0.15 m asphalt + 0.3 m base on alluvium, fmax 30 Hz",
+        "pavement 0.15 m asphalt + 0.3 m base on alluvium, frequency_max 30 Hz",
         pavement,
         ALLUVIUM,
         "auto",

@@ -1,6 +1,6 @@
 """Benchmark of the structure-of-arrays hexahedron kernels (Newmark predict + update).
 
-For the paper case study's cross-section (as ``bench_fem3d.py``) at each requested fmax,
+For the paper case study's cross-section (as ``bench_fem3d.py``) at each requested frequency_max,
 prints: nodes, x-runs (and the share of nodes in long runs), ms per predict + update step in
 the one-table (uniform β) and two-table (K d + K_β v) modes, M dof-updates/s, K x alone
 (``apply``), and the
@@ -57,10 +57,10 @@ def timed(fn, steps: int, reset=None) -> float:
     return best
 
 
-def run_case(fmax: float, steps: int, bw: float) -> None:
+def run_case(frequency_max: float, steps: int, bw: float) -> None:
     layers, soil = case_study_ground()
     # every cell explicit: the kernels are timed alone (bench_fem3d.py times the whole step)
-    model = FEM3D(layers, soil, fmax, implicit_below=0.0, progress=False)
+    model = FEM3D(layers, soil, frequency_max, implicit_below=0.0, progress=False)
     h = model.element_size
     t0 = time.perf_counter()
     mesh = model.build_mesh((21.8 - 12 - 2 * h, 21.8 + 12 + 2 * h), 24 + 2 * h)
@@ -74,7 +74,7 @@ def run_case(fmax: float, steps: int, bw: float) -> None:
     import numba
 
     print(
-        f"--- case-study cross-section, fmax {fmax:g} Hz (set-up {setup:.1f} s), "
+        f"--- case-study cross-section, frequency_max {frequency_max:g} Hz (set-up {setup:.1f} s), "
         f"{numba.get_num_threads()} numba threads"
     )
     print(
@@ -198,8 +198,8 @@ def main(argv=None) -> int:
 
         numba.set_num_threads(args.threads)
     bw = bandwidth()
-    for fmax in args.fmax:
-        run_case(fmax, args.steps, bw)
+    for frequency_max in args.fmax:
+        run_case(frequency_max, args.steps, bw)
     return 0
 
 

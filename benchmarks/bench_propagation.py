@@ -61,12 +61,12 @@ def main():
     gm = measure(
         "pass-by: 2 axles, 10 receivers, 4 s @ 1 kHz, layered",
         10.0,
-        lambda: layered.response(loads, receivers, max_frequency=100.0, taper_time=0.5),
+        lambda: layered.response(loads, receivers, frequency_max=100.0, taper_time=0.5),
     )
     gm_hs = measure(
         "pass-by: same, HalfSpace",
         10.0,
-        lambda: hs.response(loads, receivers, max_frequency=100.0, taper_time=0.5),
+        lambda: hs.response(loads, receivers, frequency_max=100.0, taper_time=0.5),
     )
     print(
         f"  path points {gm.metadata['n_path_points']}, "

@@ -5,13 +5,13 @@ The heavy vehicle (paper Table 2) crosses the trapezoidal and the sinusoidal hum
 each pass (cropped and Hann-ramped as the runner does) are propagated to the receivers at
 3 m and 6 m by :class:`roadvib.fem.FEM3D` (loads moved across the 3-D model) and by
 :class:`roadvib.ground.LayeredHalfSpace` (moving-load superposition), both limited to the same
-fmax. Prints PPV and the 5-30 Hz (or 5-fmax Hz) band reduction of the sinusoidal hump.
+frequency_max. Prints PPV and the 5-30 Hz (or 5-f_max Hz) band reduction of the sinusoidal hump.
 
 ``roadvib run examples/paper_case_study_fem3d.toml`` runs the same through the scenario layer
 (with the PPV-against-distance line out to 24 m, a much larger box).
 
 Run: ``python examples/fem3d_case_study.py [--fmax 30] [--figure docs/figures/x.png]``
-(fmax 30 Hz: ~0.3 M nodes, ~4 min per hump on 2 cores).
+(frequency_max 30 Hz: ~0.3 M nodes, ~4 min per hump on 2 cores).
 """
 
 from __future__ import annotations
@@ -35,7 +35,10 @@ def main(argv=None) -> int:
     parser.add_argument("--fmax", type=float, default=10.0, help="mesh frequency [Hz]")
     parser.add_argument("--min-elements-per-layer", type=int, default=1)
     parser.add_argument(
-        "--frequency-min", type=float, default=None, help="zone design [Hz] (default fmax/4)"
+        "--frequency-min",
+        type=float,
+        default=None,
+        help="zone design [Hz] (default frequency_max/4)",
     )
     parser.add_argument("--no-pavement", action="store_true", help="alluvium alone")
     parser.add_argument("--figure", type=Path, help="write the Figure 4 view (PNG) here")
@@ -60,9 +63,9 @@ def main(argv=None) -> int:
         )
         prop = loads_for_propagation(loads, sc.receivers, analysis)
         t0 = time.perf_counter()
-        m3 = fem3d.response(prop, sc.receivers, max_frequency=args.fmax)
+        m3 = fem3d.response(prop, sc.receivers, frequency_max=args.fmax)
         t3 = time.perf_counter() - t0
-        ml = layered.response(prop, sc.receivers, max_frequency=args.fmax)
+        ml = layered.response(prop, sc.receivers, frequency_max=args.fmax)
         ml = type(ml)(ml.time, ml.receivers, ml.displacement, ml.velocity, ml.acceleration)
         rows[road] = (m3, ml)
         print(
@@ -96,7 +99,7 @@ def main(argv=None) -> int:
     return 0
 
 
-def figure_4(rows, names, fmax, path):
+def figure_4(rows, names, frequency_max, path):
     """Velocity at the receivers and the modulus of its Fourier transform (paper Fig. 4
     view), 3-D FEM (solid) beside the layered analytical model (dashed), both humps."""
     import matplotlib
@@ -118,12 +121,14 @@ def figure_4(rows, names, fmax, path):
     for k, name in enumerate(names):
         axes[k, 0].set_ylabel(f"{name}: v_z [mm/s]")
         axes[k, 1].set_ylabel(f"{name}: |V(f)| [m]")
-        axes[k, 1].set_xlim(0, fmax)
-        axes[k, 1].axvspan(5, min(30, fmax), color="0.92", zorder=0)
+        axes[k, 1].set_xlim(0, frequency_max)
+        axes[k, 1].axvspan(5, min(30, frequency_max), color="0.92", zorder=0)
     axes[-1, 0].set_xlabel("time t [s]")
     axes[-1, 1].set_xlabel("frequency f [Hz] (shaded: 5-30 Hz)")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"Paper case study: 3-D FEM and layered model, band-limited to {fmax:g} Hz")
+    fig.suptitle(
+        f"Paper case study: 3-D FEM and layered model, band-limited to {frequency_max:g} Hz"
+    )
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)

@@ -33,19 +33,21 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4, name="soil")
     if args.quick:
-        fmax, fmin, half_length, rate, ramp = 4.0, 2.0, 8.0, 40.0, 0.75
+        frequency_max, fmin, half_length, rate, ramp = 4.0, 2.0, 8.0, 40.0, 0.75
     else:
-        fmax, fmin, half_length, rate, ramp = 8.0, 1.0, 15.0, 100.0, 0.8
+        frequency_max, fmin, half_length, rate, ramp = 8.0, 1.0, 15.0, 100.0, 0.8
     speed, distance = 8.0, 9.0
     loads = MovingLoads.constant(
         50e3, speed, 2 * half_length / speed, rate, start_position=-half_length
     )
     tapered = hann_taper(loads, ramp)
     receivers = np.array([[0.0, distance]])
-    model = FEM3D([], soil, fmax=fmax, frequency_min=fmin)
+    model = FEM3D([], soil, frequency_max=frequency_max, frequency_min=fmin)
     raw = model.response(loads, receivers).displacement[0]
     smooth = model.response(tapered, receivers).displacement[0]
-    exact = HalfSpace(soil).response(tapered, receivers, max_frequency=fmax).displacement[0]
+    exact = (
+        HalfSpace(soil).response(tapered, receivers, frequency_max=frequency_max).displacement[0]
+    )
 
     fig, ax = plt.subplots(figsize=(7, 4))
     t = loads.time

@@ -1,7 +1,7 @@
 """Validation figures of the axisymmetric FEM propagator (docs/fem.md).
 
 1. ``fem_vs_lamb.png``: |G_zz| and phase vs distance, FEM against the exact Lamb integral.
-2. ``fem_convergence.png``: error at fmax vs elements per wavelength, with the fitted rate.
+2. ``fem_convergence.png``: error at frequency_max vs elements per wavelength, with the fitted rate.
 3. ``fem_zone_vs_fixed.png``: impulse response at 6 m with the damping zone, with a fixed
    boundary, and a reference without reflections.
 4. ``fem_time_histories.png``: vertical velocity at 5, 10, 20 m from the force pulse, FEM
@@ -55,13 +55,13 @@ def main(argv=None) -> int:
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     warnings.simplefilter("ignore", UserWarning)
-    fmax, radius = (20.0, 8.0) if args.quick else (30.0, 15.0)
+    frequency_max, radius = (20.0, 8.0) if args.quick else (30.0, 15.0)
 
     # 1. FEM vs Lamb
-    model = AxisymmetricFEM([], SOIL, fmax, radius=radius)
+    model = AxisymmetricFEM([], SOIL, frequency_max, radius=radius)
     r = np.linspace(1.0, radius, 60)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for f in (10.0, 20.0, fmax):
+    for f in (10.0, 20.0, frequency_max):
         g = model.green_zz(r, f)
         e = exact(model, r, f)
         (line,) = ax1.semilogy(r, np.abs(e), label=f"Lamb {f:g} Hz")
@@ -82,14 +82,19 @@ def main(argv=None) -> int:
     rr = np.array([3.0, 6.0, radius])
     errors = []
     for n in ns:
-        m = AxisymmetricFEM([], SOIL, fmax, radius=radius, elements_per_wavelength=n)
-        errors.append(np.abs(m.green_zz(rr, fmax) / exact(m, rr, fmax) - 1).max())
+        m = AxisymmetricFEM([], SOIL, frequency_max, radius=radius, elements_per_wavelength=n)
+        errors.append(np.abs(m.green_zz(rr, frequency_max) / exact(m, rr, frequency_max) - 1).max())
     errors = np.array(errors)
     rate = np.polyfit(np.log(1 / ns[:4]), np.log(errors[:4]), 1)[0]
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.loglog(ns, errors, "o-", label=f"error at fmax = {fmax:g} Hz (fitted rate {rate:.1f})")
+    ax.loglog(
+        ns,
+        errors,
+        "o-",
+        label=f"error at frequency_max = {frequency_max:g} Hz (fitted rate {rate:.1f})",
+    )
     ax.loglog(ns, errors[0] * (ns / ns[0]) ** -2, "k--", lw=0.8, label="slope -2")
-    ax.set_xlabel("elements per Rayleigh wavelength at fmax [-]")
+    ax.set_xlabel("elements per Rayleigh wavelength at frequency_max [-]")
     ax.set_ylabel("max |G_fem / G_exact - 1| over 3 m - radius [-]")
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)

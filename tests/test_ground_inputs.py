@@ -88,32 +88,32 @@ def test_receivers_shape():
 
 
 def test_max_frequency_above_nyquist():
-    with pytest.raises(ValueError, match="max_frequency must be <= the Nyquist frequency"):
-        HalfSpace(SOIL).response(loads(), np.array([[0.0, 5.0]]), max_frequency=150.0)
+    with pytest.raises(ValueError, match="frequency_max must be <= the Nyquist frequency"):
+        HalfSpace(SOIL).response(loads(), np.array([[0.0, 5.0]]), frequency_max=150.0)
 
 
 def test_coarse_path_spacing_warns():
     with pytest.warns(UserWarning, match="path_spacing .* shortest wavelength"):
         FarField(SOIL).response(
-            loads(), np.array([[0.0, 5.0]]), max_frequency=50.0, path_spacing=1.0
+            loads(), np.array([[0.0, 5.0]]), frequency_max=50.0, path_spacing=1.0
         )
 
 
 def test_near_critical_speed_warns():
     fast = MovingLoads.constant([100e3], 100.0, 0.5, 200.0, start_position=-25.0)
     with pytest.warns(UserWarning, match="near-critical speed"):
-        FarField(SOIL).response(fast, np.array([[0.0, 5.0]]), max_frequency=50.0, taper_time=0.1)
+        FarField(SOIL).response(fast, np.array([[0.0, 5.0]]), frequency_max=50.0, taper_time=0.1)
 
 
 def test_abrupt_load_warns_and_taper_cures_it():
     rec = np.array([[0.0, 5.0]])
     with pytest.warns(UserWarning, match="use taper_time"):
-        FarField(SOIL).response(loads(), rec, max_frequency=10.0)
+        FarField(SOIL).response(loads(), rec, frequency_max=10.0)
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        FarField(SOIL).response(loads(), rec, max_frequency=10.0, taper_time=0.4)
+        FarField(SOIL).response(loads(), rec, frequency_max=10.0, taper_time=0.4)
 
 
 def test_propagator_without_velocity_needs_spacing():
@@ -121,7 +121,7 @@ def test_propagator_without_velocity_needs_spacing():
         slowest_wave_velocity = None
 
     with pytest.raises(ValueError, match="path_spacing"):
-        Bare(SOIL).response(loads(), np.array([[0.0, 5.0]]), max_frequency=20.0)
+        Bare(SOIL).response(loads(), np.array([[0.0, 5.0]]), frequency_max=20.0)
 
 
 def test_frf_versus_distance_bad_input():

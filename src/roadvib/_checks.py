@@ -6,7 +6,22 @@ Every error names the parameter, its unit and the limit broken, e.g.
 
 from __future__ import annotations
 
+import os
+import sys
+import warnings
+
 import numpy as np
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def warn_user(message: str) -> None:
+    """Issue a UserWarning attributed to the first caller outside roadvib."""
+    level, frame = 2, sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE_DIR):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, UserWarning, stacklevel=level)
 
 
 def _fmt_unit(unit: str) -> str:

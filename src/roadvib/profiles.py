@@ -176,7 +176,8 @@ class Profile:
         if other.start < self.start - tol or other.end > self.end + tol:
             raise ValueError(
                 f"feature spans x = [{other.start:g}, {other.end:g}] m, outside the base "
-                f"profile [{self.start:g}, {self.end:g}] m: place it inside or lengthen the base"
+                f"profile [{self.start:g}, {self.end:g}] m: place it inside (its position) or "
+                "lengthen the base"
             )
         return Profile(self.x, self.z + other.elevation(self.x))
 

@@ -47,8 +47,6 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 RESULTS_SCHEMA = "roadvib-results/1"
-#: Lateral distances of the PPV-against-distance line [m].
-DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
 #: Lowest frequency of the structural-damage tables (DIN 4150-3, UNI 9916, BS 7385-2) [Hz].
 LOWEST_TABLE_FREQUENCY = 1.0
 #: Band in which the paper compares the humps (building floors resonate there) [Hz].
@@ -89,32 +87,6 @@ def _progress(iterable, total: int, description: str, quiet: bool):
     from tqdm import tqdm
 
     return tqdm(iterable, total=total, desc=description, unit="case", file=sys.stderr)
-
-
-class _PropagationBar:
-    """A tqdm bar over the Green's-function blocks of one case (``progress(done, total)``)."""
-
-    def __init__(self, label: str, quiet: bool):
-        self.label = label
-        self.enabled = _showing_progress(quiet)
-        self.bar = None
-
-    def __call__(self, done: int, total: int):
-        if not self.enabled:
-            return
-        if self.bar is None:
-            from tqdm import tqdm
-
-            self.bar = tqdm(
-                total=total,
-                desc=f"  propagation {self.label}",
-                leave=False,
-                unit="block",
-                file=sys.stderr,
-            )
-        self.bar.update(done - self.bar.n)
-        if done == total:
-            self.bar.close()
 
 
 #: Zero padding for band analysis: a transient's spectrum is sampled finely enough for the
@@ -261,7 +233,8 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     analysis = sc.data["analysis"]
     cases = [(road, run) for road in sc.roads for run in sc.runs]
     x_line = float(sc.receivers[0, 0])
-    line_points = np.column_stack([np.full(len(DISTANCE_LINE), x_line), DISTANCE_LINE])
+    distance_line = analysis["distance_line"]
+    line_points = np.column_stack([np.full(len(distance_line), x_line), distance_line])
     points = np.vstack([sc.receivers, line_points])
     n_rec = sc.receivers.shape[0]
     results = []
@@ -275,7 +248,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
         )
         propagated = loads_for_propagation(loads, sc.receivers, analysis)
         # receivers and the distance line in one call: they share the Green's functions
-        motion = sc.propagator.response(propagated, points, max_frequency=analysis["frequency_max"])
+        motion = sc.propagator.response(propagated, points, frequency_max=analysis["frequency_max"])
         case = CaseResult(
             scenario=sc.title,
             road=road_name,
@@ -374,7 +347,7 @@ def results_document(scenarios, all_cases) -> dict:
                     "peak_dynamic_axle_load_n": _jsonable(case.loads.peak_dynamic_force),
                     "receivers": receivers,
                     "ppv_against_distance": {
-                        "distance_m": list(DISTANCE_LINE),
+                        "distance_m": list(sc.data["analysis"]["distance_line"]),
                         "ppv_m_s": _jsonable(line_ppv),
                     },
                 }

@@ -33,6 +33,9 @@ __all__ = [
 
 SCHEMA_VERSION = 1
 
+#: Default lateral distances of the PPV-against-distance line [m] (``analysis.distance_line``).
+DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
+
 
 class ScenarioError(ValueError):
     """Invalid scenario: ``problems`` lists every error with its key path."""
@@ -46,17 +49,36 @@ class ScenarioError(ValueError):
 
 
 # -- the schema -------------------------------------------------------------------------------
-def _pos(unit, help="", default=REQUIRED, maximum=None):
+# Every number has bounds: a sign from the physics and an upper limit far beyond any real
+# road, vehicle or soil, so that a mistyped exponent (1e30) is an error with its key path
+# instead of an overflow deep inside the library.
+def _pos(unit, help="", default=REQUIRED, *, maximum):
     return Field(
         "float", unit, default, minimum=0.0, exclusive_minimum=True, maximum=maximum, help=help
     )
 
 
-def _nonneg(unit, help="", default=REQUIRED, maximum=None):
+def _nonneg(unit, help="", default=REQUIRED, *, maximum):
     return Field("float", unit, default, minimum=0.0, maximum=maximum, help=help)
 
 
-_POSITION = Field("float", "m", help="position along the road where the feature starts")
+def _signed(unit, help="", default=REQUIRED, *, limit):
+    return Field("float", unit, default, minimum=-limit, maximum=limit, help=help)
+
+
+#: Largest coordinate along the road [m] (positions, starts, receivers: 100 km).
+MAX_COORDINATE = 1e5
+#: Largest height or depth of a road feature [m].
+MAX_FEATURE_HEIGHT = 1.0
+#: Largest length of a road feature or of the modelled road [m].
+MAX_LENGTH = 1e4
+#: Most samples of one road profile or one pass's load history [-] (memory: 8 B each per
+#: axle and quantity).
+MAX_SAMPLES = 2e7
+
+_POSITION = _signed("m", "position along the road where the feature starts", limit=MAX_COORDINATE)
+_HEIGHT = {"maximum": MAX_FEATURE_HEIGHT}
+_LENGTH = {"maximum": MAX_LENGTH}
 _RAMP_SHAPES = ("linear", "cosine")
 
 FEATURES = Variant(
@@ -64,48 +86,50 @@ FEATURES = Variant(
     {
         "trapezoidal_hump": Section(
             {
-                "height": _pos("m", "height of the top"),
-                "length": _pos("m", "total length, ramps included"),
-                "ramp_length": _nonneg("m", "length of each ramp"),
+                "height": _pos("m", "height of the top", **_HEIGHT),
+                "length": _pos("m", "total length, ramps included", **_LENGTH),
+                "ramp_length": _nonneg("m", "length of each ramp", **_LENGTH),
                 "position": _POSITION,
             }
         ),
         "sinusoidal_hump": Section(
             {
-                "height": _pos("m", "peak height, z = h sin²(πs/L)"),
-                "length": _pos("m", "length along the road"),
+                "height": _pos("m", "peak height, z = h sin²(πs/L)", **_HEIGHT),
+                "length": _pos("m", "length along the road", **_LENGTH),
                 "position": _POSITION,
             }
         ),
         "circular_hump": Section(
             {
-                "height": _pos("m", "rise of the arc"),
-                "length": _pos("m", "chord length"),
+                "height": _pos("m", "rise of the arc", **_HEIGHT),
+                "length": _pos("m", "chord length", **_LENGTH),
                 "position": _POSITION,
             }
         ),
         "plateau": Section(
             {
-                "height": _pos("m", "table height"),
-                "plateau_length": _pos("m", "flat top length"),
-                "ramp_length": _pos("m", "length of each ramp"),
+                "height": _pos("m", "table height", **_HEIGHT),
+                "plateau_length": _pos("m", "flat top length", **_LENGTH),
+                "ramp_length": _pos("m", "length of each ramp", **_LENGTH),
                 "position": _POSITION,
                 "ramp_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
             }
         ),
         "step": Section(
             {
-                "height": Field("float", "m", help="rise (positive) or drop (negative)"),
+                "height": _signed(
+                    "m", "rise (positive) or drop (negative)", limit=MAX_FEATURE_HEIGHT
+                ),
                 "position": _POSITION,
-                "ramp_length": _nonneg("m", "transition length (0: vertical)", 0.0),
+                "ramp_length": _nonneg("m", "transition length (0: vertical)", 0.0, **_LENGTH),
             }
         ),
         "depression": Section(
             {
-                "depth": _pos("m", "depth below the road"),
-                "width": _pos("m", "length along the road"),
+                "depth": _pos("m", "depth below the road", **_HEIGHT),
+                "width": _pos("m", "length along the road", **_LENGTH),
                 "position": _POSITION,
-                "edge_length": _nonneg("m", "length of each edge (0: sharp)", 0.0),
+                "edge_length": _nonneg("m", "length of each edge (0: sharp)", 0.0, **_LENGTH),
                 "edge_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
             }
         ),
@@ -115,11 +139,11 @@ FEATURES = Variant(
 
 ROAD = Section(
     {
-        "length": _pos("m", "length of the modelled road"),
-        "dx": _pos("m", "profile grid step", 0.01),
-        "start": Field("float", "m", 0.0, help="position of the road's first point"),
+        "length": _pos("m", "length of the modelled road", **_LENGTH),
+        "dx": _pos("m", "profile grid step", 0.01, maximum=1.0),
+        "start": _signed("m", "position of the road's first point", 0.0, limit=MAX_COORDINATE),
         "contact_length": _nonneg(
-            "m", "tyre contact length for the envelope filter (0: point contact)", 0.0
+            "m", "tyre contact length for the envelope filter (0: point contact)", 0.0, maximum=1.0
         ),
         "base": Variant(
             "type",
@@ -128,16 +152,13 @@ ROAD = Section(
                 "iso8608": Section(
                     {
                         "road_class": Field("str", default=None, choices=tuple("ABCDEFGH")),
-                        "gd_n0": Field(
-                            "float",
-                            "m3",
-                            None,
-                            minimum=0.0,
-                            exclusive_minimum=True,
-                            help="explicit G_d(n0) instead of a class",
+                        "gd_n0": _pos(
+                            "m3", "explicit G_d(n0) instead of a class", None, maximum=1.0
                         ),
                         "waviness": Field("float", "", 2.0, minimum=0.0, maximum=5.0),
-                        "seed": Field("int", help="seed of the random phases"),
+                        "seed": Field(
+                            "int", minimum=0, maximum=2**63 - 1, help="seed of the random phases"
+                        ),
                     }
                 ),
                 "csv": Section(
@@ -164,15 +185,27 @@ ROAD = Section(
     required=True,
 )
 
+_MASS = {"maximum": 1e6}  # [kg]: a 1000 t vehicle
+_STIFFNESS = {"maximum": 1e10}  # [N/m]
+_DAMPING = {"maximum": 1e8}  # [N s/m]
+_INERTIA = {"maximum": 1e8}  # [kg m2]
+_VEHICLE_LENGTH = {"maximum": 100.0}  # [m]
 _AXLE_FIELDS = {
-    "mass": _pos("kg", "unsprung mass"),
-    "suspension_stiffness": _pos("N/m"),
-    "suspension_damping": _nonneg("N s/m"),
-    "tyre_stiffness": _pos("N/m"),
+    "mass": _pos("kg", "unsprung mass", **_MASS),
+    "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+    "suspension_damping": _nonneg("N s/m", **_DAMPING),
+    "tyre_stiffness": _pos("N/m", **_STIFFNESS),
     "tyre_loss_factor": _nonneg("", "tyre hysteretic factor n", 0.0, maximum=1.0),
 }
+#: Highest vehicle speed [m/s] (360 km/h).
+MAX_SPEED = 100.0
 _SPEED = Field(
-    "float_or_floats", "m/s", minimum=0.0, exclusive_minimum=True, help="speed, or a list of speeds"
+    "float_or_floats",
+    "m/s",
+    minimum=0.0,
+    exclusive_minimum=True,
+    maximum=MAX_SPEED,
+    help="speed, or a list of speeds",
 )
 _NAME = Field("str", default=None, help="label used in reports")
 
@@ -183,7 +216,7 @@ VEHICLE = Variant(
             {
                 "speed": _SPEED,
                 "name": _NAME,
-                "centre_of_gravity": _pos("m", "CG behind the front axle", 4.0),
+                "centre_of_gravity": _pos("m", "CG behind the front axle", 4.0, **_VEHICLE_LENGTH),
             }
         ),
         "city_bus": Section({"speed": _SPEED, "name": _NAME}),
@@ -192,11 +225,11 @@ VEHICLE = Variant(
             {
                 "speed": _SPEED,
                 "name": _NAME,
-                "sprung_mass": _pos("kg"),
-                "unsprung_mass": _pos("kg"),
-                "suspension_stiffness": _pos("N/m"),
-                "suspension_damping": _nonneg("N s/m"),
-                "tyre_stiffness": _pos("N/m"),
+                "sprung_mass": _pos("kg", **_MASS),
+                "unsprung_mass": _pos("kg", **_MASS),
+                "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+                "suspension_damping": _nonneg("N s/m", **_DAMPING),
+                "tyre_stiffness": _pos("N/m", **_STIFFNESS),
                 "tyre_loss_factor": _nonneg("", "", 0.0, maximum=1.0),
             }
         ),
@@ -204,10 +237,10 @@ VEHICLE = Variant(
             {
                 "speed": _SPEED,
                 "name": _NAME,
-                "body_mass": _pos("kg"),
-                "pitch_inertia": _pos("kg m2"),
-                "wheelbase": _pos("m"),
-                "centre_of_gravity": _nonneg("m", "CG behind the front axle"),
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "wheelbase": _pos("m", **_VEHICLE_LENGTH),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
                 "front": Section(_AXLE_FIELDS, required=True),
                 "rear": Section(_AXLE_FIELDS, required=True),
             }
@@ -216,11 +249,16 @@ VEHICLE = Variant(
             {
                 "speed": _SPEED,
                 "name": _NAME,
-                "body_mass": _pos("kg"),
-                "pitch_inertia": _pos("kg m2"),
-                "centre_of_gravity": _nonneg("m", "CG behind the front axle"),
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
                 "axles": ArrayOf(
-                    Section({"position": _nonneg("m", "behind the front axle"), **_AXLE_FIELDS}),
+                    Section(
+                        {
+                            "position": _nonneg("m", "behind the front axle", **_VEHICLE_LENGTH),
+                            **_AXLE_FIELDS,
+                        }
+                    ),
                     min_items=2,
                 ),
             }
@@ -232,21 +270,19 @@ VEHICLE = Variant(
 MATERIAL = Section(
     {
         "name": Field("str", default=None),
-        "youngs_modulus": Field("float", "Pa", None, minimum=0.0, exclusive_minimum=True),
+        "youngs_modulus": _pos("Pa", "", None, maximum=1e12),
         "poisson_ratio": Field(
             "float", "", None, minimum=-1.0, exclusive_minimum=True, maximum=0.4999
         ),
-        "shear_wave_velocity": Field("float", "m/s", None, minimum=0.0, exclusive_minimum=True),
-        "compression_wave_velocity": Field(
-            "float", "m/s", None, minimum=0.0, exclusive_minimum=True
-        ),
-        "density": _pos("kg/m3"),
+        "shear_wave_velocity": _pos("m/s", "", None, maximum=2e4),
+        "compression_wave_velocity": _pos("m/s", "", None, maximum=4e4),
+        "density": _pos("kg/m3", maximum=3e4),
         "loss_factor": _nonneg("", "hysteretic loss factor η", 0.0, maximum=2.0),
-        "retardation_time": _nonneg("s", "Kelvin-Voigt retardation time D", 0.0),
+        "retardation_time": _nonneg("s", "Kelvin-Voigt retardation time D", 0.0, maximum=1.0),
     }
 )
 
-LAYER = Section({"thickness": _pos("m"), **MATERIAL.fields})
+LAYER = Section({"thickness": _pos("m", maximum=1e3), **MATERIAL.fields})
 
 GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric", "fem_3d")
 
@@ -262,19 +298,35 @@ GROUND = Section(
 RECEIVER = Section(
     {
         "name": Field("str"),
-        "x": Field("float", "m", help="position along the road"),
-        "y": Field("float", "m", help="distance across the road (the wheel path is y = 0)"),
+        "x": _signed("m", "position along the road", limit=MAX_COORDINATE),
+        "y": _signed(
+            "m", "distance across the road (the wheel path is y = 0)", limit=MAX_COORDINATE
+        ),
     }
 )
 
 ANALYSIS = Section(
     {
         "vehicle_method": Field("str", default="frequency", choices=("frequency", "time")),
-        "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0),
-        "frequency_max": _pos("Hz", "highest frequency analysed", 100.0),
-        "taper_ramp_time": _nonneg("s", "Hann ramp at the start and end of loads (0: none)", 0.0),
+        "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0, maximum=1e5),
+        "frequency_max": _pos("Hz", "highest frequency analysed", 100.0, maximum=1e4),
+        "taper_ramp_time": _nonneg(
+            "s", "Hann ramp at the start and end of loads (0: none)", 0.0, maximum=1e3
+        ),
         "approach_length": _pos(
-            "m", "loaded road modelled beyond the receivers on each side (Hann-ramped ends)", 40.0
+            "m",
+            "loaded road modelled beyond the receivers on each side (Hann-ramped ends)",
+            40.0,
+            **_LENGTH,
+        ),
+        "distance_line": Field(
+            "floats",
+            "m",
+            list(DISTANCE_LINE),
+            minimum=0.0,
+            exclusive_minimum=True,
+            maximum=MAX_COORDINATE,
+            help="distances across the road of the PPV-against-distance line",
         ),
     }
 )
@@ -298,7 +350,11 @@ ASSESSMENT = Section(
         ),
         "period": Field("str", default="day", choices=("day", "night")),
         "events_per_period": Field(
-            "int", default=100, minimum=1, help="vehicle passes in the period (BS 6472-1 VDV)"
+            "int",
+            default=100,
+            minimum=1,
+            maximum=10**7,
+            help="vehicle passes in the period (BS 6472-1 VDV)",
         ),
     }
 )
@@ -306,7 +362,13 @@ ASSESSMENT = Section(
 OUTPUTS = Section(
     {
         "time_histories": Field("str", default="csv", choices=("csv", "npz", "none")),
-        "figures": Field("strs", default=["png", "svg"], choices=("png", "svg")),
+        "figures": Field(
+            "strs",
+            default=["png", "svg"],
+            choices=("png", "svg"),
+            allow_empty=True,
+            help="figure formats of the report ([]: numbers only, no figures)",
+        ),
     }
 )
 
@@ -584,7 +646,8 @@ def _build_material(spec: dict, path: str, errors: list[str]):
 
 
 def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[str]):
-    """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer."""
+    """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer
+    (the radius of the axisymmetric model)."""
     from roadvib import ground as gr
 
     halfspace = _build_material(ground["halfspace"], "ground.halfspace", errors)
@@ -616,21 +679,34 @@ def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[s
 
     if method == "fem_3d":
         # laterally uniform layers; the box is sized from the loads and receivers per run
-        return _build("ground", errors, fem.FEM3D, layers, halfspace, analysis["frequency_max"])
+        return _build(
+            "ground", errors, fem.FEM3D, layers, halfspace, frequency_max=analysis["frequency_max"]
+        )
     return _build(
-        "ground", errors, fem.AxisymmetricFEM, layers, halfspace, fmax=analysis["frequency_max"]
+        "ground",
+        errors,
+        fem.AxisymmetricFEM,
+        layers,
+        halfspace,
+        frequency_max=analysis["frequency_max"],
+        radius=reach,
     )
 
 
 def _reach(data: dict) -> float:
-    """Largest distance [m] between a receiver (or the PPV-against-distance line) and a
-    point of the loaded stretch that the runner propagates (receivers ± approach_length)."""
-    from roadvib.runner import DISTANCE_LINE
-
-    xs = [r["x"] for r in data["receivers"]]
-    ys = [abs(r["y"]) for r in data["receivers"]] + [max(DISTANCE_LINE)]
-    span = max(xs) - min(xs) + 2 * data["analysis"]["approach_length"]
-    return float(np.hypot(span, max(ys)) + 1.0)
+    """Largest distance [m] between a receiver (or a point of the PPV-against-distance line)
+    and a point of the loaded stretch that the runner propagates (receivers ±
+    ``approach_length`` along the road), with a margin for the path grid."""
+    analysis = data["analysis"]
+    xs = np.array([r["x"] for r in data["receivers"]])
+    ys = np.array([abs(r["y"]) for r in data["receivers"]])
+    x_lo = xs.min() - analysis["approach_length"]
+    x_hi = xs.max() + analysis["approach_length"]
+    # the distance line stands at the first receiver's x
+    xs = np.concatenate([xs, np.full(len(analysis["distance_line"]), xs[0])])
+    ys = np.concatenate([ys, np.abs(analysis["distance_line"])])
+    along = np.maximum(xs - x_lo, x_hi - xs)
+    return float(np.max(np.hypot(along, ys)) * 1.01 + 1.0)
 
 
 def _build_receivers(receivers: list, errors: list[str]):

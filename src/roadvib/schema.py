@@ -43,6 +43,8 @@ class Field:
         Bounds; ``exclusive_minimum`` makes the lower bound strict.
     choices : tuple, optional
         Allowed values (strings).
+    allow_empty : bool
+        A list kind may be empty (``[]``).
     help : str
         One-line description used in the commented template.
     """
@@ -54,6 +56,7 @@ class Field:
     maximum: float | None = None
     exclusive_minimum: bool = False
     choices: tuple | None = None
+    allow_empty: bool = False
     help: str = ""
 
     def check(self, value, path: str, errors: list[str]):
@@ -62,8 +65,9 @@ class Field:
         if self.kind in ("floats", "strs", "float_or_floats"):
             if self.kind == "float_or_floats" and not isinstance(value, list):
                 return Field("float", **self._bounds()).check(value, path, errors)
-            if not isinstance(value, list) or not value:
-                errors.append(f"{path}: must be a non-empty list, got {value!r}")
+            if not isinstance(value, list) or not (value or self.allow_empty):
+                kind = "a list" if self.allow_empty else "a non-empty list"
+                errors.append(f"{path}: must be {kind}, got {value!r}")
                 return None
             item = Field("str" if self.kind == "strs" else "float", **self._bounds())
             out = [item.check(v, f"{path}[{i}]", errors) for i, v in enumerate(value)]
@@ -175,6 +179,12 @@ def _validate_value(value, spec, path, errors):
         kind = value.get(spec.key, spec.default)
         if kind is None:
             errors.append(f"{_join(path, spec.key)}: missing; one of {sorted(spec.variants)}")
+            return None
+        if not isinstance(kind, str):
+            errors.append(
+                f"{_join(path, spec.key)}: must be a string, one of "
+                f"{', '.join(sorted(spec.variants))}; got {kind!r}"
+            )
             return None
         if kind not in spec.variants:
             hint = _suggest(str(kind), spec.variants)

@@ -56,6 +56,12 @@ GRAVITY = 9.80665
 #: Residual amplitude of the slowest free vibration allowed at the edges of a computed pass
 #: (relative to its initial amplitude); sets the flat lead-in and lead-out.
 SETTLING_TOLERANCE = 1e-6
+#: Smallest decay rate min(-Re λ) counted as damping, relative to max |λ| [-]: below it a
+#: mode is undamped (round-off leaves |Re λ| ~ 1e-16 |λ| of either sign).
+UNDAMPED_DECAY = 1e-9
+#: A contact force below -CONTACT_TOLERANCE × the static axle load is a lift-off [-]; a
+#: force that only touches zero within round-off is not.
+CONTACT_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -272,7 +278,9 @@ class VehicleModel:
         """
         lam, _ = self._eigen()
         decay = float(np.min(-lam.real))
-        if decay <= 0:
+        # an undamped mode has Re λ = 0 only up to round-off (|Re λ| ~ 1e-16 |λ|, of either
+        # sign with different LAPACK builds): compare with the scale of the eigenvalues
+        if decay <= UNDAMPED_DECAY * float(np.max(np.abs(lam))):
             raise ValueError(
                 "the vehicle has an undamped mode (no suspension damping and no tyre loss "
                 "factor): its free vibration never settles; give suspension_damping > 0 N s/m"
@@ -397,7 +405,7 @@ class VehicleModel:
         else:
             dynamic = self._dynamic_loads_time(profile, speed, time, position, contact, static)
         force = static[:, None] + dynamic
-        if method == "frequency" and np.any(force < 0):
+        if method == "frequency" and np.any(force < -CONTACT_TOLERANCE * static[:, None]):
             j, k = np.unravel_index(np.argmin(force), force.shape)
             warnings.warn(
                 f"axle {j + 1} contact force goes negative ({force[j, k]:.4g} N at "
@@ -458,7 +466,9 @@ class VehicleModel:
         system = sps.StateSpace(A, B, Cout, Dout)
         _, dynamic, _ = sps.lsim(system, u, time, X0=x0, interp=True)
         dynamic = np.atleast_2d(dynamic.T) if dynamic.ndim > 1 else dynamic[None, :]
-        if contact == "bilateral" or np.all(static[:, None] + dynamic >= 0):
+        if contact == "bilateral" or np.all(
+            static[:, None] + dynamic >= -CONTACT_TOLERANCE * static[:, None]
+        ):
             return dynamic
         logger.info("wheel lift-off: integrating the unilateral-contact model")
         return self._dynamic_loads_unilateral(A, B, Cout, Dout, u, time, x0, static, axle_dofs)

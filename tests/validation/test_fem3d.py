@@ -6,7 +6,7 @@ matrices, its stable step against scipy's eigensolver, ``green_zz`` against
 the exact Lamb solution (:class:`HalfSpace`, same Kelvin--Voigt damping, so only the
 discretisation is measured), the moving-load response against the analytical moving-load
 superposition (:meth:`HalfSpace.response`). Each test states its tolerance and why. Default
-tests use small meshes (low fmax); the full 5-30 Hz range is a slow test.
+tests use small meshes (low frequency_max); the full 5-30 Hz range is a slow test.
 """
 
 from __future__ import annotations
@@ -82,13 +82,13 @@ def test_incompatible_element_bends_without_locking():
 
 @pytest.fixture(scope="module")
 def small_model():
-    return FEM3D([], SOIL, fmax=12.0, radius=12.0, frequency_min=4.0, progress=False)
+    return FEM3D([], SOIL, frequency_max=12.0, radius=12.0, frequency_min=4.0, progress=False)
 
 
 def test_green_zz_matches_halfspace(small_model):
-    """G_zz at 4-12 Hz (fmax = 12 Hz), 3-12 m vs the exact Lamb solution with the same
+    """G_zz at 4-12 Hz (frequency_max = 12 Hz), 3-12 m vs the exact Lamb solution with the same
     Kelvin-Voigt damping. Tolerance 10 % (the issue's): 12 elements per Rayleigh wavelength
-    give a few % of Q1 dispersion at fmax (axisymmetric study) and the damping zone of one
+    give a few % of Q1 dispersion at frequency_max (axisymmetric study) and the damping zone of one
     shear wavelength at frequency_min reflects a few % there; measured max 8.7 % at 4 Hz
     (the zone's lower limit, 12 m), <= 5.0 % at 6-12 Hz. A wrong factor 4 (quarter model), sign or
     reflecting boundary is off by far more."""
@@ -105,13 +105,13 @@ def test_green_zz_isotropic_and_checks(small_model):
     """Laterally uniform ground: the response along x (the road) equals that across (y) at
     the same distance: the mesh is the same in both directions up to the radius, so within
     round-off of the integration (1e-9). Requests outside the model raise."""
-    _, y, uy, x, ux = small_model.impulse_response()
+    _, y, uy, x, ux = small_model.impulse_lines()
     n = min(y.size, x.size)
     assert np.allclose(y[:n], x[:n])
     assert np.max(np.abs(uy[:, :20] - ux[:, :20])) < 1e-9 * np.max(np.abs(uy))
-    with pytest.raises(ValueError, match="distance must be in"):
+    with pytest.raises(ValueError, match="distance must be <= .*radius >= 20 m"):
         small_model.green_zz(20.0, 5.0)
-    with pytest.raises(ValueError, match="frequency must be <= fmax"):
+    with pytest.raises(ValueError, match=r"frequency\| must be in .*frequency_max >= 20 Hz"):
         small_model.green_zz(5.0, 20.0)
 
 
@@ -122,13 +122,18 @@ KV_PAVEMENT = [
 ]
 
 
-def _pavement_error(fmax, frequency_min, f):
+def _pavement_error(frequency_max, frequency_min, f):
     """|G_zz / G_zz(layered) - 1| at 3, 6, 9, 12 m for the case study's courses (Kelvin-Voigt
     damping, mapped exactly onto β K) on the soil: laterally uniform ground."""
     from roadvib.ground import LayeredHalfSpace
 
     model = FEM3D(
-        KV_PAVEMENT, SOIL, fmax=fmax, radius=12.0, frequency_min=frequency_min, progress=False
+        KV_PAVEMENT,
+        SOIL,
+        frequency_max=frequency_max,
+        radius=12.0,
+        frequency_min=frequency_min,
+        progress=False,
     )
     d = np.array([3.0, 6.0, 9.0, 12.0])
     g = model.green_zz(d[:, None], f[None, :])
@@ -138,8 +143,8 @@ def _pavement_error(fmax, frequency_min, f):
 
 def test_green_zz_with_pavement_matches_layered():
     """The case study's three courses (asphalt 10 cm, base, subbase; one element each) on
-    the soil, laterally uniform: G_zz at 2-8 Hz (fmax 8 Hz), 3-12 m vs LayeredHalfSpace.
-    Tolerance 10 % (the issue's); measured <= 6.0 % (at fmax, 3 m). The courses are
+    the soil, laterally uniform: G_zz at 2-8 Hz (frequency_max 8 Hz), 3-12 m vs LayeredHalfSpace.
+    Tolerance 10 % (the issue's); measured <= 6.0 % (at frequency_max, 3 m). The courses are
     integrated implicitly (all three are thin at this element size): without that the
     asphalt would set a ~40x smaller step."""
     model, err = _pavement_error(8.0, 2.0, np.linspace(2.0, 8.0, 6))
@@ -154,7 +159,7 @@ def test_green_zz_with_pavement_matches_layered():
 
 @pytest.mark.slow
 def test_green_zz_with_pavement_full_range():
-    """As above at 5-30 Hz (fmax 30 Hz, frequency_min 5 Hz), the issue's range: within 10 %.
+    """As above at 5-30 Hz (f_max 30 Hz, frequency_min 5 Hz), the issue's range: within 10 %.
     With trilinear boxes in the one-element asphalt course the error reached 32 % at 30 Hz,
     12 m (bending locking: the course 5x too stiff); the incompatible-mode element brings it
     to <= 4.7 % at 10-30 Hz; 9.5 % at 5 Hz, 12 m (= frequency_min, where the zone is one
@@ -165,8 +170,8 @@ def test_green_zz_with_pavement_full_range():
 
 @pytest.mark.slow
 def test_green_zz_matches_halfspace_full_range():
-    """5-30 Hz, 3-12 m (fmax = 30 Hz): within 10 %, the issue's tolerance (reasons above)."""
-    model = FEM3D([], SOIL, fmax=30.0, radius=12.0, frequency_min=5.0, progress=False)
+    """5-30 Hz, 3-12 m (f_max = 30 Hz): within 10 %, the issue's tolerance (reasons above)."""
+    model = FEM3D([], SOIL, frequency_max=30.0, radius=12.0, frequency_min=5.0, progress=False)
     d = np.array([3.0, 6.0, 9.0, 12.0])
     f = np.array([5.0, 10.0, 15.0, 20.0, 25.0, 30.0])
     err = np.abs(
@@ -221,7 +226,7 @@ def _aos(field):
 
 @pytest.fixture(scope="module")
 def pavement_model():
-    fem = FEM3D(PAVEMENT, SOIL, fmax=4.0, radius=5.0, frequency_min=2.0, progress=False)
+    fem = FEM3D(PAVEMENT, SOIL, frequency_max=4.0, radius=5.0, frequency_min=2.0, progress=False)
     return fem, fem.impulse_model
 
 
@@ -325,13 +330,15 @@ FIG3_SPEED = 8.0
 FIG3_DISTANCE = 9.0
 
 
-def fig3_case(fmax=4.0, half_length=10.0, frequency_min=1.0, ramp=1.2, sampling_rate=40.0):
+def fig3_case(frequency_max=4.0, half_length=10.0, frequency_min=1.0, ramp=1.2, sampling_rate=40.0):
     """Constant 50 kN load at 8 m/s from -L to +L, receiver level with the middle at 9 m."""
     duration = 2 * half_length / FIG3_SPEED
     loads = MovingLoads.constant(
         50e3, FIG3_SPEED, duration, sampling_rate, start_position=-half_length
     )
-    model = FEM3D([], SOIL, fmax=fmax, frequency_min=frequency_min, progress=False)
+    model = FEM3D(
+        [], SOIL, frequency_max=frequency_max, frequency_min=frequency_min, progress=False
+    )
     rec = np.array([[0.0, FIG3_DISTANCE]])
     tapered = hann_taper(loads, ramp)
     return model, loads, tapered, rec
@@ -342,7 +349,7 @@ def fig3():
     model, loads, tapered, rec = fig3_case()
     raw = model.response(loads, rec).displacement[0]
     smooth = model.response(tapered, rec).displacement[0]
-    reference = HalfSpace(SOIL).response(tapered, rec, max_frequency=model.fmax)
+    reference = HalfSpace(SOIL).response(tapered, rec, frequency_max=model.frequency_max)
     return loads.time, raw, smooth, reference.displacement[0], model
 
 
@@ -350,7 +357,7 @@ def test_taper_removes_start_pulse(fig3):
     """Paper Fig. 3: without the taper the load appearing suddenly at the model's edge sends
     a wave pulse to the receiver; the quasi-static bowl of a downward load only settles the
     ground, so the pulse shows as *upward* motion, early in the pass. The Hann taper removes
-    the pulse. Measured (fmax 4 Hz, 1.2 s ramps): upward peak 8.8 % of the settlement
+    the pulse. Measured (frequency_max 4 Hz, 1.2 s ramps): upward peak 8.8 % of the settlement
     without taper, in the first 0.5 s; with the taper 0.1 % there, and what upward motion
     remains (3.7 %, late, as the load ramps out while the box's damping zone creeps back)
     is well below the unfiltered pulse. Limits 7 %, 2 %, 0.7x."""
@@ -383,7 +390,7 @@ def test_response_checks(fig3):
     loads = MovingLoads.constant(1e3, 8.0, 0.5, 50.0, track_offset=1.0)
     with pytest.raises(ValueError, match="track_offset must be 0"):
         model.response(loads, [[0.0, 5.0]])
-    tiny = FEM3D([], SOIL, fmax=6.0, frequency_min=2.0, memory_limit=1e6, progress=False)
+    tiny = FEM3D([], SOIL, frequency_max=6.0, frequency_min=2.0, memory_limit=1e6, progress=False)
     with pytest.raises(MemoryError, match="more than memory_limit"):
         tiny.response(MovingLoads.constant(1e3, 8.0, 0.5, 50.0), [[0.0, 5.0]])
 
@@ -394,7 +401,7 @@ def test_open_trench_reduces_response_behind_it():
     the surface response behind it (7-9 m) at 10-12 Hz drops (insertion loss > 3 dB; a
     trench deeper than ~0.6 Rayleigh wavelengths screens it, measured ~6-10 dB) while in
     front (2 m) it changes by less than 3 dB."""
-    kwargs = dict(fmax=12.0, radius=10.0, frequency_min=4.0, progress=False)
+    kwargs = dict(frequency_max=12.0, radius=10.0, frequency_min=4.0, progress=False)
     bare = FEM3D([], SOIL, **kwargs)
     trench = FEM3D([], SOIL, trench=Trench(distance=4.0, width=1.0, depth=3.0), **kwargs)
     d = np.array([2.0, 7.0, 8.0, 9.0])
@@ -407,7 +414,7 @@ def test_open_trench_reduces_response_behind_it():
 
 def test_scenario_method_fem_3d():
     """The case-study scenario with method = "fem_3d" builds a FEM3D with the analysis
-    fmax and the same layers as the analytical case study (no run: that is a long job)."""
+    frequency_max and the same layers as the analytical case study (no run: that is a long job)."""
     from pathlib import Path
 
     from roadvib import scenario
@@ -415,7 +422,7 @@ def test_scenario_method_fem_3d():
     here = Path(__file__).resolve().parents[2] / "examples"
     sc = scenario.load(here / "paper_case_study_fem3d.toml")
     assert isinstance(sc.propagator, FEM3D)
-    assert sc.propagator.fmax == sc.data["analysis"]["frequency_max"] == 30.0
+    assert sc.propagator.frequency_max == sc.data["analysis"]["frequency_max"] == 30.0
     analytical = scenario.load(here / "paper_case_study.toml")
     assert sc.propagator.layers == tuple(analytical.propagator.layers)
     assert sc.data["analysis"]["taper_ramp_time"] > 0
@@ -430,7 +437,7 @@ def test_symmetry_plane_equals_full_model():
     that O((ω Δt)²) difference (measured 1.6e-4)."""
     loads = hann_taper(MovingLoads.constant(10e3, 8.0, 1.5, 40.0, start_position=-6.0), 0.5)
     rec = np.array([[0.0, 3.0], [0.0, -3.0]])
-    kwargs = dict(fmax=4.0, frequency_min=2.0, y_max=5.0, progress=False)
+    kwargs = dict(frequency_max=4.0, frequency_min=2.0, y_max=5.0, progress=False)
     half = FEM3D([], SOIL, **kwargs).response(loads, rec).displacement
     full = FEM3D([], SOIL, symmetric=False, **kwargs).response(loads, rec).displacement
     peak = np.max(np.abs(full))
@@ -448,7 +455,7 @@ def test_pavement_ends_at_shoulder_and_trench_is_void():
     model = FEM3D(
         [pavement, base],
         SOIL,
-        fmax=6.0,
+        frequency_max=6.0,
         pavement_layers=1,
         pavement_half_width=3.5,
         trench=Trench(distance=5.0, width=1.0, depth=2.0),
@@ -473,7 +480,7 @@ def test_pavement_ends_at_shoulder_and_trench_is_void():
 def test_interrupted_run_caches_nothing(monkeypatch):
     """An interrupted impulse integration leaves no cached response behind: the next call
     integrates again from rest."""
-    model = FEM3D([], SOIL, fmax=4.0, radius=6.0, frequency_min=2.0, progress=False)
+    model = FEM3D([], SOIL, frequency_max=4.0, radius=6.0, frequency_min=2.0, progress=False)
     explicit = model.impulse_model
     calls = {"n": 0}
     original = explicit.step
@@ -495,11 +502,11 @@ def test_interrupted_run_caches_nothing(monkeypatch):
 @pytest.mark.slow
 def test_scenario_run_fem_3d_with_pavement():
     """The case-study scenario with method = "fem_3d" runs end to end through the runner
-    at a low fmax (5 Hz, the pavement integrated implicitly): both humps, receivers and the
+    at a low frequency_max (5 Hz, the pavement integrated implicitly): both humps, receivers and the
     PPV-against-distance line, next to the same scenario with method = "layered" (same
     cropped loads, band-limited to 5 Hz by both). PPV within 25 % at 3 m and 6 m: at 5 Hz
     the elements are 1.9 m and the zone is designed for 1.25 Hz (measured 3-D / layered =
-    1.01-1.11; ~100 s, the 94 m zone of frequency_min = fmax/4 makes it slow)."""
+    1.01-1.11; ~100 s, the 94 m zone of frequency_min = frequency_max/4 makes it slow)."""
     from pathlib import Path
 
     from roadvib import runner, scenario

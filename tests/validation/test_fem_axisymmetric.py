@@ -53,7 +53,7 @@ def halfspace_model():
     ("frequency", "tolerance"),
     # Complex relative error |G_fem / G_exact - 1| over 3-15 m. At 12 elements per Rayleigh
     # wavelength the Q1 lumped-mass phase error grows with kr; measured 2.5 % at 10 Hz, 3 %
-    # at 20 Hz, 7 % at fmax = 30 Hz (r = 15 m, 4.7 wavelengths). The tolerances leave a
+    # at 20 Hz, 7 % at frequency_max = 30 Hz (r = 15 m, 4.7 wavelengths). The tolerances leave a
     # margin of ~1.5x over that; a wrong 2π, a sign or a reflecting zone is off by >> 10 %.
     [(10.0, 0.04), (20.0, 0.05), (30.0, 0.10)],
 )
@@ -88,7 +88,7 @@ def test_static_limit_is_boussinesq():
     mesh = build_mesh(
         [],
         soil,
-        fmax=20.0,
+        frequency_max=20.0,
         radius=10.0,
         depth=5.0,
         elements_per_wavelength=8,
@@ -109,7 +109,7 @@ def test_static_limit_is_boussinesq():
 
 
 def test_convergence_rate_in_elements_per_wavelength():
-    # Error at fmax (where it is largest) vs h ~ 1/n; Q1 with lumped mass has a second-order
+    # Error at f_max (where it is largest) vs h ~ 1/n; Q1 with lumped mass has a second-order
     # phase (dispersion) error, so the fitted rate on log h must be near 2 (accept > 1.5).
     # Also report λ/4 (n = 4) vs λ/8 (n = 8): λ/4 must be far worse than λ/8.
     ns = np.array([4.0, 6.0, 8.0, 12.0])
@@ -167,9 +167,9 @@ def test_stable_time_step_is_enforced_and_sharp():
 
 
 def test_newmark_and_central_difference_both_match_lamb():
-    # Coarse mesh (8 elements per wavelength at fmax = 20 Hz) so that the test is quick; at
+    # Coarse mesh (8 elements per wavelength at frequency_max = 20 Hz) so that the test is quick; at
     # that resolution both schemes carry a few percent of dispersion error (measured:
-    # explicit <= 5.5 %, Newmark at 1/(80 fmax) <= 6 % at 3-6 m).
+    # explicit <= 5.5 %, Newmark at 1/(80 frequency_max) <= 6 % at 3-6 m).
     # Tolerance 8 %; the integrators must also really differ (they are distinct schemes).
     soil = Material(56e6, 0.40, 1920.0, loss_factor=0.05)
     kw = {"radius": 10.0, "elements_per_wavelength": 8}
@@ -231,9 +231,9 @@ def test_stiff_pavement_reduces_near_field_response():
 
 
 def test_input_errors_and_warnings(halfspace_model):
-    with pytest.raises(ValueError, match="fmax = 30 Hz"):
+    with pytest.raises(ValueError, match=r"\[0, 30\] Hz.*frequency_max >= 31 Hz"):
         halfspace_model.green_zz(5.0, 31.0)
-    with pytest.raises(ValueError, match=r"\[0, 15\] m"):
+    with pytest.raises(ValueError, match=r"distance must be <= 15 m.*radius >= 16 m"):
         halfspace_model.green_zz(16.0, 10.0)
     with pytest.raises(ValueError, match="> 0 m"):
         halfspace_model.green_zz(0.0, 10.0)
@@ -273,7 +273,7 @@ def test_watts_table1_curves_match_lamb():
 def test_kelvin_voigt_material_matches_lamb():
     # Kelvin-Voigt retardation time D maps exactly to β = D (lagged-velocity βK in the
     # explicit scheme); the reference uses the complex moduli G(1 + iωD). D = 5e-4 s gives
-    # η = 0.03-0.06 at 10-20 Hz. Measured ≤ 3.1 % at 12 elements per wavelength (fmax 25 Hz);
+    # η = 0.03-0.06 at 10-20 Hz. Measured ≤ 3.1 % at 12 elements per wavelength (f_max 25 Hz);
     # tolerance 5 %.
     soil = Material(56e6, 0.40, 1920.0, retardation_time=5e-4)
     model = AxisymmetricFEM([], soil, 25.0, radius=12.0)
@@ -311,7 +311,7 @@ def test_green_zz_interpolates_the_nodal_spectra(halfspace_model):
 def test_fem_moving_load_response_matches_halfspace():
     # The FEM model is a Propagator: response() superposes its green_zz along the path.
     # Reference: the exact HalfSpace through the same superposition. Tolerance 15 %
-    # (energy misfit of velocity): the FE Green's function is off by up to ~6 % at fmax,
+    # (energy misfit of velocity): the FE Green's function is off by up to ~6 % at frequency_max,
     # and the damping zone, tuned down to 1 Hz, still reflects a little of the
     # quasi-static (0-3 Hz) band that dominates a passing load's motion (measured 8 % at
     # 4 m, 12 % at 8 m; the PPV within 6 %).
@@ -320,11 +320,13 @@ def test_fem_moving_load_response_matches_halfspace():
 
     soil = Material(7e7, 0.4, 1800.0, loss_factor=0.05)
     # zone of 1 wavelength at 1 Hz (already 100 m): the 2-wavelength default would double it
-    fem = AxisymmetricFEM([], soil, fmax=20.0, radius=25.0, frequency_min=1.0, zone_wavelengths=1.0)
+    fem = AxisymmetricFEM(
+        [], soil, frequency_max=20.0, radius=25.0, frequency_min=1.0, zone_wavelengths=1.0
+    )
     loads = hann_taper(MovingLoads.constant(90e3, 8.0, 4.0, 100.0, start_position=-16.0), 1.0)
     receivers = np.array([[0.0, 4.0], [0.0, 8.0]])
-    got = fem.response(loads, receivers, max_frequency=20.0).velocity
-    want = HalfSpace(soil).response(loads, receivers, max_frequency=20.0).velocity
+    got = fem.response(loads, receivers, frequency_max=20.0).velocity
+    want = HalfSpace(soil).response(loads, receivers, frequency_max=20.0).velocity
     for k in range(2):
         misfit = np.sqrt(np.sum((got[k] - want[k]) ** 2) / np.sum(want[k] ** 2))
         assert misfit < 0.15

@@ -31,10 +31,10 @@ STIFF_BELOW = Material(250e6, 0.30, 2000.0, loss_factor=0.04, name="dense sand")
 TOP_THICKNESS = 3.0
 
 
-def fem_12hz(layers, halfspace, fmax, radius=50.0):
+def fem_12hz(layers, halfspace, frequency_max, radius=50.0):
     """FE model for the 12 Hz FRF: zone for >= 6 Hz, damping matched exactly at 12 Hz."""
     return AxisymmetricFEM(
-        layers, halfspace, fmax, radius=radius, frequency_min=6.0, damping_band=(F12, F12)
+        layers, halfspace, frequency_max, radius=radius, frequency_min=6.0, damping_band=(F12, F12)
     )
 
 
@@ -48,7 +48,7 @@ def velocity_frf_error(model, reference, distances):
 
 
 # Tolerance 5 % on the modulus of the 12 Hz vertical-velocity FRF (the issue's criterion).
-# fmax = 15 Hz (12 elements per Rayleigh wavelength at 15 Hz, i.e. 15 at 12 Hz); measured
+# frequency_max = 15 Hz (12 elements per Rayleigh wavelength at 15 Hz, i.e. 15 at 12 Hz); measured
 # max |error| 2.2 % (half-space) and 3.6 % (layered, near 30 m where the layered FRF has a
 # shallow interference dip) over 2-50 m. A missing 2π, a wrong sign of damping or a
 # reflecting boundary would be off by far more than 5 %.
@@ -71,7 +71,7 @@ def test_frf_12hz_layered_2_to_50_m():
 @pytest.mark.slow
 @pytest.mark.parametrize("case", ["halfspace", "layered"])
 def test_frf_12hz_finer_mesh_2_to_50_m(case):
-    # fmax = 20 Hz (16 elements per wavelength at 12 Hz): measured max |error| 1.3 %
+    # frequency_max = 20 Hz (16 elements per wavelength at 12 Hz): measured max |error| 1.3 %
     # (half-space), 2.5 % (layered); tolerance 5 % as above. ~3-5 s each (slow: keeps the
     # default run short).
     if case == "halfspace":
@@ -95,13 +95,13 @@ RECEIVERS = np.array([5.0, 10.0, 20.0])
 CODA = 0.5  # [s] kept after the Rayleigh-wave arrival
 
 
-def time_history_misfits(layers, halfspace, reference, fmax=20.0):
+def time_history_misfits(layers, halfspace, reference, frequency_max=20.0):
     """Energy-normalised misfit of the vertical velocity at RECEIVERS.
 
     FEM: the raw impulse response (Gaussian pulse p(t) on the axis), differentiated in time.
     Exact: inverse FFT of iω G_zz(r, f) P(f) with the same pulse's analytic spectrum P,
     on a 2^k-point grid at the FEM's recording step spanning >= 8 s (wrap-around below
-    1e-6), G taken up to 2 fmax (|P(2 fmax)| = 1e-4 |P(0)|).
+    1e-6), G taken up to 2 frequency_max (|P(2 frequency_max)| = 1e-4 |P(0)|).
 
     Window t in [0, 10σ + r/c_R,min + CODA]: the whole pulse, the P, S and Rayleigh arrivals
     and 0.5 s of coda (layer reverberations) -- the part of the record that carries the
@@ -110,14 +110,14 @@ def time_history_misfits(layers, halfspace, reference, fmax=20.0):
 
     Returns misfit = Σ (v_fem - v_exact)² / Σ v_exact² per receiver.
     """
-    model = AxisymmetricFEM(layers, halfspace, fmax, radius=25.0)
+    model = AxisymmetricFEM(layers, halfspace, frequency_max, radius=25.0)
     ir = model.impulse_response(RECEIVERS)
     t = ir.time
     dt = t[1] - t[0]
     v_fem = np.gradient(ir.displacement, dt, axis=0)
     n = 2 ** math.ceil(math.log2(8.0 / dt))
     f = np.fft.rfftfreq(n, dt)
-    keep = f <= 2 * fmax
+    keep = f <= 2 * frequency_max
     g = np.zeros((f.size, RECEIVERS.size), dtype=complex)
     with warnings.catch_warnings():
         # Kelvin--Voigt η = ωD < 0.002 below ~1 Hz: LayeredHalfSpace warns of reduced
@@ -153,7 +153,7 @@ def test_time_histories_layered():
 # -- damping zone ---------------------------------------------------------------------------
 def test_damping_zone_reflection_against_domain_twice_as_large():
     # Reflected energy = Σ (u - u_ref)² / Σ u_ref² of the displacement at 6 m, window 0.6 s.
-    # Model: physical domain 10 m x 5 m, fmax 20 Hz, frequency_min 5 Hz (zone L = 2 c_s/5 Hz
+    # Model: physical domain 10 m x 5 m, f_max 20 Hz, frequency_min 5 Hz (zone L = 2 c_s/5 Hz
     # = 41 m with the default zone_wavelengths = 2). Reference: a fixed box twice as large as
     # the whole meshed model (2 (R + L) = 102 m wide, 2 (D + L) = 92 m deep): its first
     # reflection (P wave, 2 x 92 m / 250 m/s = 0.74 s) reaches 6 m after the window.
@@ -189,7 +189,7 @@ def test_damping_zone_reflection_against_domain_twice_as_large():
 # -- h-convergence at 12 Hz -----------------------------------------------------------------
 def test_h_convergence_of_12hz_frf():
     # Max complex error |G_fem / G_exact - 1| at 12 Hz over 3-15 m vs the element size h
-    # (fmax = 15 Hz fixed, so the pulse and the zone stay the same; n = 3, 4, 5, 6, 8
+    # (frequency_max = 15 Hz fixed, so the pulse and the zone stay the same; n = 3, 4, 5, 6, 8
     # elements per Rayleigh wavelength at 15 Hz, h = 1.9 ... 0.79 m). Measured errors
     # 57 / 27 / 14 / 9.1 / 5.0 %, fitted rate 2.9 on log h (Q1 lumped-mass dispersion is
     # second order; the central-difference period error partly cancels it). Accept a

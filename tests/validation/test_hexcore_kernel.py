@@ -29,7 +29,7 @@ RTOL = 1e-12
 def model():
     soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4)
     layer = Layer(0.5, Material(3e8, 0.35, 2100.0, retardation_time=2e-4))
-    m = FEM3D([layer], soil, fmax=6.0, radius=6.0, frequency_min=2.0, progress=False)
+    m = FEM3D([layer], soil, frequency_max=6.0, radius=6.0, frequency_min=2.0, progress=False)
     return m.impulse_model
 
 

@@ -51,7 +51,7 @@ def test_any_propagator_gives_instantaneous_superposition():
         [60e3, 90e3], 10.0, 3.0, 500.0, axle_offsets=[0, 4.0], start_position=-15.0
     )
     rec = np.array([[0.0, 4.0]])
-    gm = StaticBoussinesq(SOIL).response(loads, rec, max_frequency=100.0)
+    gm = StaticBoussinesq(SOIL).response(loads, rec, frequency_max=100.0)
     ref = bowl(SOIL, loads, rec[0])
     mid = slice(100, -100)  # away from the ends, where the loads appear / vanish
     # frequency-independent G: exact apart from the path discretisation (Δx = d/10:
@@ -65,7 +65,7 @@ def test_slow_load_gives_static_settlement_bowl():
     soil = Material.from_velocities(150.0, 300.0, 1900.0, retardation_time=2e-4)
     loads = MovingLoads.constant([100e3], 0.5, 8.0, 50.0, start_position=-2.0)
     rec = np.array([[0.0, 3.0]])
-    gm = HalfSpace(soil).response(loads, rec, max_frequency=10.0, taper_time=1.0)
+    gm = HalfSpace(soil).response(loads, rec, frequency_max=10.0, taper_time=1.0)
     ref = bowl(soil, loads, rec[0])
     window = (gm.time > 2.0) & (gm.time < 6.0)
     # speed / c_R = 0.004: the dynamic change is O(v/c_R); path points at d/10 give
@@ -85,7 +85,7 @@ def test_two_axles_superpose_linearly(propagator):
     only_front = both.with_force(force * np.array([[1.0], [0.0]]))
     only_rear = both.with_force(force * np.array([[0.0], [1.0]]))
     rec = np.array([[0.0, 5.0], [3.0, -8.0]])
-    opts = {"max_frequency": 80.0}
+    opts = {"frequency_max": 80.0}
     a = propagator.response(both, rec, **opts)
     b = propagator.response(only_front, rec, **opts)
     c = propagator.response(only_rear, rec, **opts)
@@ -97,7 +97,7 @@ def test_two_axles_superpose_linearly(propagator):
 def test_symmetric_receivers_have_identical_records():
     loads = MovingLoads.constant([100e3], 8.0, 2.0, 400.0, start_position=-8.0, track_offset=1.5)
     rec = np.array([[2.0, 1.5 + 6.0], [2.0, 1.5 - 6.0]])
-    gm = HalfSpace(SOIL).response(loads, rec, max_frequency=60.0)
+    gm = HalfSpace(SOIL).response(loads, rec, frequency_max=60.0)
     np.testing.assert_allclose(gm.displacement[0], gm.displacement[1], rtol=0, atol=1e-18)
     np.testing.assert_allclose(
         gm.acceleration[0],
@@ -110,7 +110,7 @@ def test_symmetric_receivers_have_identical_records():
 def test_velocity_is_derivative_of_displacement():
     loads = MovingLoads.constant([100e3], 10.0, 2.0, 2000.0, start_position=-10.0)
     loads = loads.with_force(loads.force * (1 + 0.1 * np.sin(2 * np.pi * 5 * loads.time)))
-    gm = HalfSpace(SOIL).response(loads, np.array([[0.0, 4.0]]), max_frequency=60.0, taper_time=0.3)
+    gm = HalfSpace(SOIL).response(loads, np.array([[0.0, 4.0]]), frequency_max=60.0, taper_time=0.3)
     numeric = np.gradient(gm.displacement[0], gm.dt)
     mid = slice(400, -400)
     # central differences at 2 kHz for content below 60 Hz: error < (2π 60/2000)²/6
@@ -127,7 +127,7 @@ def test_path_spacing_converges_quadratically():
 
     def run(dx):
         return prop.response(
-            loads, rec, max_frequency=40.0, path_spacing=dx, exact_distances=True, pad_time=0.5
+            loads, rec, frequency_max=40.0, path_spacing=dx, exact_distances=True, pad_time=0.5
         ).velocity[0]
 
     ref = run(0.0125)
@@ -143,9 +143,9 @@ def test_path_spacing_converges_quadratically():
 def test_layered_response_equals_halfspace_for_identical_layers():
     loads = MovingLoads.constant([100e3], 8.0, 1.5, 200.0, start_position=-6.0)
     rec = np.array([[0.0, 4.0]])
-    a = HalfSpace(SOIL).response(loads, rec, max_frequency=40.0)
+    a = HalfSpace(SOIL).response(loads, rec, frequency_max=40.0)
     lay = LayeredHalfSpace([Layer(1.0, SOIL)], SOIL)
-    b = lay.response(loads, rec, max_frequency=40.0, path_spacing=a.metadata["path_spacing"])
+    b = lay.response(loads, rec, frequency_max=40.0, path_spacing=a.metadata["path_spacing"])
     # same path grid and distance grid; Green's functions agree to ~1e-4 (2 schemes)
     scale = np.abs(a.velocity).max()
     assert np.abs(a.velocity - b.velocity).max() < 1e-3 * scale
@@ -155,8 +155,8 @@ def test_distance_interpolation_is_accurate():
     loads = MovingLoads.constant([100e3], 10.0, 1.5, 400.0, start_position=-7.5)
     rec = np.array([[0.0, 3.0], [1.0, 12.0]])
     prop = HalfSpace(SOIL)
-    a = prop.response(loads, rec, max_frequency=80.0)
-    b = prop.response(loads, rec, max_frequency=80.0, exact_distances=True)
+    a = prop.response(loads, rec, frequency_max=80.0)
+    b = prop.response(loads, rec, frequency_max=80.0, exact_distances=True)
     # cubic splines at 12 points per shortest wavelength and d/12: 1e-3 of the peak
     assert np.abs(a.velocity - b.velocity).max() < 1e-3 * np.abs(b.velocity).max()
 
@@ -173,8 +173,8 @@ def test_moving_load_response_function_matches_method():
     loads = MovingLoads.constant([100e3], 10.0, 1.0, 200.0, start_position=-5.0)
     rec = np.array([[0.0, 5.0]])
     prop = FarField(SOIL)
-    a = prop.response(loads, rec, max_frequency=50.0)
-    b = moving_load_response(prop, loads, rec, max_frequency=50.0)
+    a = prop.response(loads, rec, frequency_max=50.0)
+    b = moving_load_response(prop, loads, rec, frequency_max=50.0)
     np.testing.assert_array_equal(a.displacement, b.displacement)
 
 
@@ -183,8 +183,8 @@ def test_hann_taper_removes_start_pulse():
     loads = MovingLoads.constant([100e3], 8.0, 3.0, 500.0, start_position=-12.0)
     rec = np.array([[0.0, 9.0]])
     prop = HalfSpace(Material.from_velocities(150.0, 300.0, 1900.0, loss_factor=0.05))
-    raw = prop.response(loads, rec, max_frequency=100.0)
-    smooth = prop.response(loads, rec, max_frequency=100.0, taper_time=0.75)
+    raw = prop.response(loads, rec, frequency_max=100.0)
+    smooth = prop.response(loads, rec, frequency_max=100.0, taper_time=0.75)
     early = raw.time < 0.4  # the switch-on pulse arrives after 15 m / c_R = 0.11 s
     pulse_raw = np.abs(raw.velocity[0, early]).max()
     pulse_smooth = np.abs(smooth.velocity[0, early]).max()
@@ -201,18 +201,18 @@ def test_default_padding_prevents_wrap_around():
     loads = loads.with_force(loads.force * (1 + 0.2 * np.sin(2 * np.pi * 6 * loads.time)))
     rec = np.array([[0.0, 5.0], [0.0, 20.0]])
     prop = HalfSpace(SOIL)
-    a = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3)
-    b = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3, pad_time=6.0)
+    a = prop.response(loads, rec, frequency_max=60.0, taper_time=0.3)
+    b = prop.response(loads, rec, frequency_max=60.0, taper_time=0.3, pad_time=6.0)
     # a much longer pad changes nothing: the default one already holds the decay
     assert np.abs(a.velocity - b.velocity).max() < 1e-3 * np.abs(b.velocity).max()
-    c = prop.response(loads, rec, max_frequency=60.0, taper_time=0.3, pad_time=0.0)
+    c = prop.response(loads, rec, frequency_max=60.0, taper_time=0.3, pad_time=0.0)
     assert np.abs(c.velocity - b.velocity).max() > 1e-2 * np.abs(b.velocity).max()
 
 
 def test_path_discretisation_leaves_no_tone_in_band():
     # A constant load passing at 8 m/s, 3 m away: its true (quasi-static) velocity spectrum
     # falls like exp(-2π f d / v), below 1e-8 of its peak by 40 Hz. Fixed path points at
-    # spacing Δx modulate it at v/Δx; the default spacing puts that above max_frequency.
+    # spacing Δx modulate it at v/Δx; the default spacing puts that above frequency_max.
     from roadvib.loads import hann_taper
 
     soil = Material(7e7, 0.4, 1800.0, loss_factor=0.05)
@@ -220,7 +220,7 @@ def test_path_discretisation_leaves_no_tone_in_band():
     receiver = np.array([[0.0, 3.0]])
 
     def high_band_share(**options):
-        v = HalfSpace(soil).response(loads, receiver, max_frequency=100.0, **options).velocity[0]
+        v = HalfSpace(soil).response(loads, receiver, frequency_max=100.0, **options).velocity[0]
         spectrum = np.abs(np.fft.rfft(v))
         f = np.fft.rfftfreq(v.size, loads.dt)
         return spectrum[f > 40.0].max() / spectrum.max()

@@ -40,7 +40,7 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: Newmark time steps per period of fmax (accuracy-limited, see ``time_step``)
+#: Newmark time steps per period of frequency_max (accuracy-limited, see ``time_step``)
 NEWMARK_STEPS_PER_PERIOD_FMAX = 80.0
 #: measured cost of one Newmark step (sparse LU solve) over one explicit step (mat-vec)
 NEWMARK_COST_RATIO = 10.0
@@ -49,6 +49,13 @@ NEWMARK_COST_RATIO = 10.0
 ASSEMBLY_BYTES_PER_NODE = 8.0e3
 #: default share of the available memory a model may plan to use [-]
 MEMORY_FRACTION = 0.75
+# Run-time planning on the 2-core CI machine class, measured on 3-9 k node models (busy
+# machine): the explicit step 4.6-5.8 M dof-steps/s; the Newmark step scales with the LU
+# factors (``estimate_memory``'s profile bound): 0.8-1.0e8 entries/s; set-up (mesh,
+# assembly, Lanczos) 0.3-0.5 ms per node.
+EXPLICIT_DOFS_PER_SECOND = 5.0e6
+NEWMARK_LU_ENTRIES_PER_SECOND = 9.0e7
+SETUP_SECONDS_PER_NODE = 4.0e-4
 
 
 def available_memory() -> float:
@@ -149,7 +156,7 @@ class AxisymmetricFEM(Propagator):
         Horizontal layers from the surface down (pavement courses, soil strata); may be empty.
     halfspace : Material
         The deep layer, modelled as a thick layer down to the bottom damping zone.
-    fmax : float
+    frequency_max : float
         Highest frequency asked [Hz]; sets the element size and the pulse.
     radius : float
         Radius of the physical (undamped) domain [m]; ``green_zz`` answers up to it.
@@ -157,10 +164,10 @@ class AxisymmetricFEM(Propagator):
         Depth of the physical domain [m]; default max(total layer thickness + 1 element,
         radius / 2).
     elements_per_wavelength : float
-        Elements per shortest Rayleigh wavelength c_R/fmax [-]. Default 12 (convergence
+        Elements per shortest Rayleigh wavelength c_R/frequency_max [-]. Default 12 (convergence
         study in ``docs/fem.md``: λ/4 gives errors of tens of percent, λ/8 a few percent).
     frequency_min : float, optional
-        Lowest frequency of interest [Hz]; sets the damping zone's thickness. Default fmax/4.
+        Lowest frequency of interest [Hz]; sets the damping zone's thickness. Default f_max/4.
     damping_zone : bool
         True: damping zone on the outer side and bottom. False: plain fixed boundary at the
         edge of the physical domain (for comparison only).
@@ -174,7 +181,7 @@ class AxisymmetricFEM(Propagator):
         maximum mass-proportional coefficient α_max = 3 c_s ln(1/A) / L.
     damping_band : (float, float), optional
         Frequencies [Hz] at which a hysteretic loss factor η is matched by Rayleigh damping
-        (ζ = η/2); default (frequency_min, fmax). Kelvin--Voigt materials map exactly to
+        (ζ = η/2); default (frequency_min, frequency_max). Kelvin--Voigt materials map exactly to
         β = retardation_time.
     integrator : {"auto", "central_difference", "newmark"}
         Time integration scheme (see :mod:`roadvib.fem.integrate`). ``"auto"`` takes the
@@ -202,7 +209,7 @@ class AxisymmetricFEM(Propagator):
         self,
         layers,
         halfspace: Material,
-        fmax: float,
+        frequency_max: float,
         *,
         radius: float = 30.0,
         depth: float | None = None,
@@ -222,18 +229,18 @@ class AxisymmetricFEM(Propagator):
             raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
         self.layers = tuple(layers)
         self.halfspace = halfspace
-        self.fmax = _checks.positive("fmax", fmax, "Hz")
+        self.frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
         self.radius = _checks.positive("radius", radius, "m")
         self.elements_per_wavelength = _checks.positive(
             "elements_per_wavelength", elements_per_wavelength, "-"
         )
         total = sum(layer.thickness for layer in self.layers)
         slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
-        h = slowest / (self.elements_per_wavelength * self.fmax)
+        h = slowest / (self.elements_per_wavelength * self.frequency_max)
         self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
         self.depth = _checks.positive("depth", self.depth, "m")
         self.frequency_min = integrate.design_band(
-            self.fmax, frequency_min, self.elements_per_wavelength
+            self.frequency_max, frequency_min, self.elements_per_wavelength
         )
         self.damping_zone = bool(damping_zone)
         self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
@@ -246,7 +253,7 @@ class AxisymmetricFEM(Propagator):
         self.zone_attenuation = _checks.in_range(
             "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
         )
-        band = (self.frequency_min, self.fmax) if damping_band is None else damping_band
+        band = (self.frequency_min, self.frequency_max) if damping_band is None else damping_band
         self.damping_band = (
             _checks.positive("damping_band[0]", band[0], "Hz"),
             _checks.positive("damping_band[1]", band[1], "Hz"),
@@ -267,7 +274,7 @@ class AxisymmetricFEM(Propagator):
             else 0.0
         )
         mesh_kw = dict(
-            fmax=self.fmax,
+            frequency_max=self.frequency_max,
             radius=self.radius,
             depth=self.depth,
             elements_per_wavelength=self.elements_per_wavelength,
@@ -283,7 +290,7 @@ class AxisymmetricFEM(Propagator):
         self.mesh: AxisymmetricMesh = build_mesh(
             self.layers,
             halfspace,
-            fmax=self.fmax,
+            frequency_max=self.frequency_max,
             radius=self.radius,
             depth=self.depth,
             elements_per_wavelength=self.elements_per_wavelength,
@@ -297,16 +304,70 @@ class AxisymmetricFEM(Propagator):
 
     def _check_memory(self, *, newmark: bool) -> dict[str, float]:
         r, z = self._coordinates
-        n_records = math.ceil(self.duration * 10.0 * self.fmax) + 2
+        n_records = math.ceil(self.duration * 10.0 * self.frequency_max) + 2
         est = estimate_memory(r.size, z.size, n_records, newmark=newmark)
         if est["total"] > self.memory_limit:
             raise ValueError(
                 f"planned memory {est['total'] / 2**30:.3g} GiB ({est['dofs']:.0f} dofs, "
                 f"{r.size} x {z.size} nodes{', Newmark LU' if newmark else ''}) exceeds "
-                f"memory_limit = {self.memory_limit / 2**30:.3g} GiB: lower fmax, radius or "
+                f"memory_limit = {self.memory_limit / 2**30:.3g} GiB: lower frequency_max, "
+                "radius or "
                 "elements_per_wavelength, or raise memory_limit"
             )
         return est
+
+    def _element_step_bound(self) -> float:
+        """Explicit stable step by the element bound [s], from the mesh alone: each element
+        (hr, hz, c_p) of a lumped-mass Q1 mesh has ω_e <= 2 c_p sqrt(1/hr² + 1/hz²), and
+        ω_max <= max ω_e (Irons); the stiffness-proportional damping shortens it."""
+        r, z = self.mesh.r_nodes, self.mesh.z_nodes
+        hr_min = float(np.diff(r).min())
+        z_mid = 0.5 * (z[1:] + z[:-1])
+        hz = np.diff(z)
+        stack = [(layer.thickness, layer.material) for layer in self.layers]
+        top, omega = 0.0, 0.0
+        for thickness, material in [*stack, (math.inf, self.halfspace)]:
+            inside = (z_mid <= top) & (z_mid > top - thickness)
+            if np.any(inside):
+                h_z = float(hz[inside].min())
+                c_p = material.compression_wave_velocity
+                omega = max(omega, 2.0 * c_p * math.sqrt(1.0 / hr_min**2 + 1.0 / h_z**2))
+            top -= thickness
+        _, beta = self._material_damping()
+        return integrate.stable_time_step(omega, float(beta.max()))
+
+    def estimate(self) -> integrate.RunEstimate:
+        """Size, memory and run time of the impulse response behind ``green_zz``, planned
+        from the mesh alone (no assembly): the explicit step by the element bound (the
+        Lanczos step is longer, so the step count errs high) and the scheme that ``"auto"``
+        would pick with it; run time from the throughput measured in
+        ``benchmarks/bench_fem_axisymmetric.py`` (rough: ±50 %)."""
+        explicit = self.courant * self._element_step_bound()
+        newmark_step = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.frequency_max)
+        if self._integrator == "auto":
+            newmark = explicit * NEWMARK_COST_RATIO < newmark_step
+        else:
+            newmark = self._integrator == "newmark"
+        dt = self._time_step or (newmark_step if newmark else explicit)
+        steps = math.ceil(self.duration / dt) + 1
+        r, z = self._coordinates
+        memory = self._check_memory(newmark=newmark)
+        dofs = int(memory["dofs"])
+        if newmark:
+            per_step = memory["lu"] / 12.0 / NEWMARK_LU_ENTRIES_PER_SECOND
+        else:
+            per_step = dofs / EXPLICIT_DOFS_PER_SECOND
+        seconds = SETUP_SECONDS_PER_NODE * r.size * z.size + steps * per_step
+        scheme = "Newmark" if newmark else "central difference"
+        return integrate.RunEstimate(
+            f"axisymmetric impulse response ({scheme})",
+            r.size * z.size,
+            dofs,
+            steps,
+            dt,
+            memory["total"],
+            seconds,
+        )
 
     @property
     def slowest_wave_velocity(self) -> float:
@@ -320,7 +381,7 @@ class AxisymmetricFEM(Propagator):
         if self._integrator != "auto":
             return self._integrator
         explicit = self.courant * self.stable_time_step
-        implicit = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.fmax)
+        implicit = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.frequency_max)
         if explicit * NEWMARK_COST_RATIO < implicit:
             logger.info(
                 "explicit step %.3g s is %.0fx below Newmark's %.3g s: using Newmark",
@@ -332,6 +393,20 @@ class AxisymmetricFEM(Propagator):
         return "central_difference"
 
     # -- damping ------------------------------------------------------------------------
+    def _material_damping(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rayleigh α [1/s] and β [s] of each material of the mesh (no zone)."""
+        materials = self.mesh.materials
+        mat_alpha = np.zeros(len(materials))
+        mat_beta = np.zeros(len(materials))
+        for k, mat in enumerate(materials):
+            if mat.damping_kind == "kelvin_voigt":
+                mat_beta[k] = mat.retardation_time
+            elif mat.damping_kind == "hysteretic":
+                mat_alpha[k], mat_beta[k] = rayleigh_coefficients(
+                    mat.loss_factor, *self.damping_band
+                )
+        return mat_alpha, mat_beta
+
     def element_damping(self) -> tuple[np.ndarray, np.ndarray]:
         """Rayleigh coefficients per element: α [1/s] and β [s].
 
@@ -339,15 +414,7 @@ class AxisymmetricFEM(Propagator):
         ``damping_band``) plus, in the zone, α_max d² with d the normalised depth into it.
         """
         mesh = self.mesh
-        mat_alpha = np.zeros(len(mesh.materials))
-        mat_beta = np.zeros(len(mesh.materials))
-        for k, mat in enumerate(mesh.materials):
-            if mat.damping_kind == "kelvin_voigt":
-                mat_beta[k] = mat.retardation_time
-            elif mat.damping_kind == "hysteretic":
-                mat_alpha[k], mat_beta[k] = rayleigh_coefficients(
-                    mat.loss_factor, *self.damping_band
-                )
+        mat_alpha, mat_beta = self._material_damping()
         alpha = mat_alpha[mesh.element_material]
         beta = mat_beta[mesh.element_material]
         if self.damping_zone:
@@ -381,14 +448,16 @@ class AxisymmetricFEM(Propagator):
         """Stable step of the explicit scheme [s] (Lanczos estimate of ω_max)."""
         if self._omega_max is None:
             t0 = time.perf_counter()
-            self._omega_max = integrate.max_frequency(self.system.stiffness, self.system.mass)
+            self._omega_max = integrate.highest_angular_frequency(
+                self.system.stiffness, self.system.mass
+            )
             self.timings["stable_step"] = time.perf_counter() - t0
         return integrate.stable_time_step(self._omega_max, self._beta_max)
 
     @property
     def time_step(self) -> float:
-        """Step used [s]: imposed, or ``courant`` x stable (explicit), or 1/(20 fmax)
-        (Newmark: 1/(80 fmax), accuracy-limited: period error (ωΔt)²/12 = 0.05 % at fmax,
+        """Step used [s]: imposed, or ``courant`` x stable (explicit), or 1/(20 frequency_max)
+        (Newmark: 1/(80 f_max), accuracy-limited: period error (ωΔt)²/12 = 0.05 % at f_max,
         a phase error of 0.03 rad per 10 wavelengths travelled)."""
         if self._time_step is not None:
             if self.integrator == "central_difference" and self._time_step > self.stable_time_step:
@@ -399,12 +468,12 @@ class AxisymmetricFEM(Propagator):
             return self._time_step
         if self.integrator == "central_difference":
             return self.courant * self.stable_time_step
-        return 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.fmax)
+        return 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.frequency_max)
 
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse."""
-        return integrate.pulse_width(self.fmax)
+        return integrate.pulse_width(self.frequency_max)
 
     @property
     def duration(self) -> float:
@@ -447,9 +516,9 @@ class AxisymmetricFEM(Propagator):
                 if self.integrator == "central_difference"
                 else integrate.newmark
             )
-            # the recorded signal needs only f <= ~2 fmax (pulse level 1e-4 there): keep
-            # samples at most 1/(10 fmax) apart
-            every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
+            # the recorded signal needs only f <= ~2 frequency_max (pulse level 1e-4 there): keep
+            # samples at most 1/(10 frequency_max) apart
+            every = max(1, int(1.0 / (10.0 * self.frequency_max * dt)))
             # lumped mass for both schemes: measured more accurate than the consistent or
             # the averaged mass for Rayleigh waves on Q1 (docs/fem.md)
             mass = system.mass
@@ -522,11 +591,31 @@ class AxisymmetricFEM(Propagator):
             )
         return r, inside
 
+    @property
+    def distance_range(self) -> tuple[float, float]:
+        """Distances ``green_zz`` answers [m]: (0, radius], the physical domain."""
+        return (0.0, self.radius)
+
+    @property
+    def frequency_range(self) -> tuple[float, float]:
+        """Frequencies ``green_zz`` answers [Hz]: [0, frequency_max] (mesh and pulse limit;
+        below ``frequency_min`` the damping zone is thin and a warning says so)."""
+        return (0.0, self.frequency_max)
+
+    def distance_remedy(self, distance: float) -> str:
+        return f"build the model with radius >= {distance:.4g} m"
+
+    def frequency_remedy(self, frequency: float) -> str:
+        return f"build the model with frequency_max >= {frequency:.4g} Hz"
+
     def _check_distance(self, d):
-        if np.any(d < 0) or np.any(d > self.radius * (1 + 1e-12)):
-            bad = d[(d < 0) | (d > self.radius * (1 + 1e-12))].ravel()[0]
+        limit = self.radius * (1 + 1e-12)
+        if np.any(d < 0) or np.any(d > limit):
+            bad = float(d[(d < 0) | (d > limit)].ravel()[0])
+            remedy = "" if bad < 0 else f"; {self.distance_remedy(bad)}"
             raise ValueError(
-                f"distance must be in [0, {self.radius:g}] m (the physical domain), got {bad!r}"
+                f"distance must be in [0, {self.radius:g}] m (the physical domain), "
+                f"got {bad:.4g} m{remedy}"
             )
 
     # -- frequency domain ---------------------------------------------------------------
@@ -543,7 +632,7 @@ class AxisymmetricFEM(Propagator):
         distance : array_like
             Surface distance from the load [m], in (0, radius].
         frequency : array_like
-            Frequency [Hz], |f| <= fmax; broadcast against ``distance``. Negative frequencies
+            Frequency [Hz], |f| <= f_max; broadcast against ``distance``. Negative frequencies
             give the complex conjugate (real time signals).
 
         Returns
@@ -551,14 +640,8 @@ class AxisymmetricFEM(Propagator):
         ndarray of complex
             G_zz, convention e^{+iωt}, positive along the force.
         """
-        d, f = np.broadcast_arrays(
-            np.asarray(_checks.finite("distance", distance, "m"), dtype=float),
-            np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float),
-        )
-        self._check_distance(d)
-        if np.any(d == 0):
-            raise ValueError("distance must be > 0 m: the point-load response is singular there")
-        fa = integrate.check_frequency_band(f, self.fmax, self.frequency_min)
+        d, f = self.check_green_inputs(distance, frequency)
+        fa = integrate.check_frequency_band(f, self.frequency_max, self.frequency_min)
         if not self.damping_zone:
             warnings.warn(
                 "fixed boundary without damping zone: green_zz includes boundary reflections",

@@ -5,7 +5,7 @@ x runs along the road, y across it, z up (surface z = 0). The physical domain is
 ``-y_max <= y <= y_max``, ``-depth <= z <= 0``. The damping zone of the axisymmetric study
 (``docs/fem.md``) lies beyond it on every face but the free surface and the symmetry planes:
 same material, mass-proportional damping growing quadratically with the distance into the
-zone, elements growing geometrically from the physical size to c_R / (4 fmax).
+zone, elements growing geometrically from the physical size to c_R / (4 frequency_max).
 
 The cross-section (y, z) carries the geometry, the same for every x: horizontal layers,
 pavement courses that end at ``pavement_half_width`` (the shoulder; beyond it their depth
@@ -129,7 +129,7 @@ def build_box_mesh(
     layers,
     halfspace: Material,
     *,
-    fmax: float,
+    frequency_max: float,
     x_range: tuple[float, float],
     y_max: float,
     depth: float,
@@ -152,7 +152,7 @@ def build_box_mesh(
         Layers from the surface down; the first ``pavement_layers`` are pavement courses.
     halfspace : Material
         Deep layer, down to ``depth`` and through the bottom zone.
-    fmax : float
+    frequency_max : float
         Highest frequency to resolve [Hz].
     x_range : (float, float)
         Physical extent along the road [m].
@@ -161,7 +161,7 @@ def build_box_mesh(
     depth : float
         Depth of the physical domain [m].
     elements_per_wavelength : float
-        Elements per Rayleigh wavelength c_R / fmax [-] (horizontally from the slowest
+        Elements per Rayleigh wavelength c_R / frequency_max [-] (horizontally from the slowest
         material, vertically per layer).
     zone_thickness : float
         Damping-zone thickness [m]; 0 for fixed faces at the physical domain's edge.
@@ -176,7 +176,7 @@ def build_box_mesh(
     zone_growth, zone_min_elements_per_wavelength, min_elements_per_layer
         As in :func:`roadvib.fem.mesh.build_mesh`.
     """
-    fmax = _checks.positive("fmax", fmax, "Hz")
+    frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
     x_lo, x_hi = (float(v) for v in x_range)
     if not x_hi > x_lo:
         raise ValueError(f"x_range must be increasing [m], got {x_range!r}")
@@ -211,8 +211,8 @@ def build_box_mesh(
         if trench.fill is not None:
             all_mats.append(trench.fill)
     c_slow = min(m.rayleigh_velocity for m in all_mats)
-    h = c_slow / (n * fmax)
-    h_cap_slow = c_slow / (zone_min_elements_per_wavelength * fmax)
+    h = c_slow / (n * frequency_max)
+    h_cap_slow = c_slow / (zone_min_elements_per_wavelength * frequency_max)
 
     # x: uniform over the physical range; the zones (x and y alike, so that a quarter model
     # is symmetric) grow in groups of 4 equal elements
@@ -236,9 +236,9 @@ def build_box_mesh(
     bounds = [*tops, -depth]
     for k in range(len(mats_stack)):
         top, bottom = bounds[k], bounds[k + 1]
-        hk = min(mats_stack[k].rayleigh_velocity / (n * fmax), h * 4)
+        hk = min(mats_stack[k].rayleigh_velocity / (n * frequency_max), h * 4)
         if trench is not None and trench.fill is not None:
-            hk = min(hk, trench.fill.rayleigh_velocity / (n * fmax))
+            hk = min(hk, trench.fill.rayleigh_velocity / (n * frequency_max))
         n_el = max(min_elements_per_layer, math.ceil((top - bottom) / hk - 1e-9))
         z_parts.append(np.linspace(bottom, top, n_el + 1))
     z = np.unique(np.concatenate(z_parts))
@@ -247,7 +247,7 @@ def build_box_mesh(
         if np.min(np.abs(z - zt)) > 1e-9:
             z = np.sort(np.append(z, zt))
     if zone > 0:
-        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * fmax)
+        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * frequency_max)
         zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, z[1] - z[0]))
         z = np.concatenate([-depth - zz[::-1], z[1:]])
 

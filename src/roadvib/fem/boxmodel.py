@@ -44,6 +44,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -158,6 +159,85 @@ class NewmarkState:
         self.rhs = np.zeros(max(n_implicit_dofs, 1))
 
 
+@dataclass(frozen=True)
+class CellPartition:
+    """Explicit element bound of every cross-section cell and the implicit-explicit split.
+
+    Attributes
+    ----------
+    omega_cell : ndarray, shape (ny-1, nz-1)
+        Largest element eigenfrequency of each cell over its x sizes [rad/s] (Irons:
+        ω_max <= max_e ω_e); 0 for void cells.
+    implicit_cell : ndarray of bool, shape (ny-1, nz-1)
+        Cells integrated implicitly.
+    bulk_element_step : float
+        Volume-weighted median of the cells' explicit bounds 2/ω_e [s].
+    n_x_classes, n_yz_classes : int
+        Distinct element sizes along x, and distinct (material, hy, hz) cells [-].
+    """
+
+    omega_cell: np.ndarray
+    implicit_cell: np.ndarray
+    bulk_element_step: float
+    n_x_classes: int
+    n_yz_classes: int
+
+    def explicit_step_bound(self) -> float:
+        """Stable step of the explicit cells by the element bound, 2 / max ω_e [s] (at
+        most the true stable step: Lanczos on the assembled operator finds a lower ω)."""
+        explicit = (self.omega_cell > 0) & ~self.implicit_cell
+        return 2.0 / float(self.omega_cell[explicit].max()) if np.any(explicit) else math.inf
+
+    def implicit_size(self, shape) -> tuple[int, int]:
+        """Nodes of the implicit cells and their (x, y) columns [-] in a mesh of node
+        counts ``shape`` (nz, ny, nx)."""
+        implicit_node = _cell_nodes(self.implicit_cell, shape)
+        return int(implicit_node.sum()), int(implicit_node.any(axis=0).sum())
+
+
+def cell_partition(mesh: BoxMesh, implicit_below: float) -> CellPartition:
+    """The explicit element bound of every cell of ``mesh`` and the cells that go implicit
+    (bound below ``implicit_below`` × the bulk's) -- cheap: one small eigenproblem per
+    distinct element, so the run can be planned before anything large is allocated."""
+    hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
+    mats = mesh.materials
+    lam_m = np.array([m.lame_lambda for m in mats])
+    mu_m = np.array([m.shear_modulus for m in mats])
+    rho_m = np.array([m.density for m in mats])
+    emat = mesh.element_material  # (ny-1, nz-1), -1: void
+    solid = emat >= 0
+
+    # -- explicit element bound of every cell (Irons: ω_max <= max_e ω_e) ------------------
+    hx_u = np.unique(hx)
+    je, ke = np.nonzero(solid)
+    ekey = np.column_stack([emat[je, ke], _unique_ids(hy)[je], _unique_ids(hz)[ke]])
+    _, efirst, einv = np.unique(ekey, axis=0, return_index=True, return_inverse=True)
+    cj, ck = je[efirst], ke[efirst]
+    n_cls = cj.size
+    tile = np.tile(np.arange(n_cls), hx_u.size)
+    hx_all = np.repeat(hx_u, n_cls)
+    kmat = hexcore.element_stiffness(
+        hx_all, hy[cj][tile], hz[ck][tile], lam_m[emat[cj, ck]][tile], mu_m[emat[cj, ck]][tile]
+    )
+    lam_max = np.linalg.eigvalsh(kmat)[:, -1]
+    node_mass = rho_m[emat[cj, ck]][tile] * hx_all * hy[cj][tile] * hz[ck][tile] / 8.0
+    omega_cls = np.sqrt(lam_max / node_mass).reshape(hx_u.size, n_cls).max(axis=0)
+    omega_cell = np.zeros(emat.shape)
+    omega_cell[je, ke] = omega_cls[einv.ravel()]
+
+    # -- partition: implicit where the cell's bound is far below the bulk's -----------------
+    # the bulk's bound: the volume-weighted median over the physical domain's cells (by
+    # count, the many thin pavement cells would outvote the soil)
+    physical_cell = solid & (mesh.zone_y[:, None] == 0) & (mesh.zone_z[None, :] == 0)
+    dt_cell = np.where(solid, 2.0 / np.where(solid, omega_cell, 1.0), np.inf)
+    area = (hy[:, None] * hz[None, :])[physical_cell]
+    order = np.argsort(dt_cell[physical_cell])
+    half = np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())
+    median_dt = float(dt_cell[physical_cell][order][half])
+    implicit_cell = solid & (dt_cell < implicit_below * median_dt)
+    return CellPartition(omega_cell, implicit_cell, median_dt, hx_u.size, n_cls)
+
+
 class BoxModel:
     """Assembled implicit-explicit model of one box mesh (see the module docstring).
 
@@ -224,37 +304,12 @@ class BoxModel:
         solid = emat >= 0
         safe_mat = np.where(solid, emat, 0)
 
-        # -- explicit element bound of every cell (Irons: ω_max <= max_e ω_e) --------------
-        hx_u = np.unique(hx)
-        je, ke = np.nonzero(solid)
-        ekey = np.column_stack([emat[je, ke], _unique_ids(hy)[je], _unique_ids(hz)[ke]])
-        _, efirst, einv = np.unique(ekey, axis=0, return_index=True, return_inverse=True)
-        cj, ck = je[efirst], ke[efirst]
-        n_cls = cj.size
-        tile = np.tile(np.arange(n_cls), hx_u.size)
-        hx_all = np.repeat(hx_u, n_cls)
-        kmat = hexcore.element_stiffness(
-            hx_all, hy[cj][tile], hz[ck][tile], lam_m[emat[cj, ck]][tile], mu_m[emat[cj, ck]][tile]
-        )
-        lam_max = np.linalg.eigvalsh(kmat)[:, -1]
-        node_mass = rho_m[emat[cj, ck]][tile] * hx_all * hy[cj][tile] * hz[ck][tile] / 8.0
-        omega_cls = np.sqrt(lam_max / node_mass).reshape(hx_u.size, n_cls).max(axis=0)
-        omega_cell = np.zeros(emat.shape)
-        omega_cell[je, ke] = omega_cls[einv.ravel()]
-
-        # -- partition: implicit where the cell's bound is far below the bulk's ---------------
-        # the bulk's bound: the volume-weighted median over the physical domain's cells (by
-        # count, the many thin pavement cells would outvote the soil)
-        physical_cell = solid & (mesh.zone_y[:, None] == 0) & (mesh.zone_z[None, :] == 0)
-        dt_cell = np.where(solid, 2.0 / np.where(solid, omega_cell, 1.0), np.inf)
-        area = (hy[:, None] * hz[None, :])[physical_cell]
-        order = np.argsort(dt_cell[physical_cell])
-        half = np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())
-        median_dt = float(dt_cell[physical_cell][order][half])
-        implicit_cell = solid & (dt_cell < self.implicit_below * median_dt)
+        partition = cell_partition(mesh, self.implicit_below)
+        omega_cell = partition.omega_cell
+        implicit_cell = partition.implicit_cell
         explicit_cell = solid & ~implicit_cell
         self.implicit_cell = implicit_cell
-        self.bulk_element_step = median_dt
+        self.bulk_element_step = partition.bulk_element_step
 
         # -- damping per cell: β capped in explicit cells only ------------------------------
         alpha_m = np.array(alpha_material, dtype=float)
@@ -377,7 +432,8 @@ class BoxModel:
             raise MemoryError(
                 f"the 3-D model needs about {need / 1e9:.2f} GB ({mesh.n_nodes} nodes, "
                 f"{n_imp_nodes} of them implicit, {first.size}x{first_yz.size} stencil classes),"
-                f" more than memory_limit = {memory_limit / 1e9:.2f} GB: lower fmax or the "
+                f" more than memory_limit = {memory_limit / 1e9:.2f} GB: lower frequency_max"
+                " or the "
                 "domain, or raise memory_limit"
             )
 
@@ -486,7 +542,7 @@ class BoxModel:
             if not math.isfinite(self.max_time_step):
                 raise ValueError(
                     "every cell is implicit: give max_time_step [s] (an accuracy limit, e.g. "
-                    "1 / (20 fmax)), or lower implicit_below"
+                    "1 / (20 frequency_max)), or lower implicit_below"
                 )
         self.stable_time_step = stable
         self.time_step = None
@@ -633,7 +689,8 @@ class BoxModel:
                 raise MemoryError(
                     f"the 3-D model needs about {total / 1e9:.2f} GB with the implicit part's "
                     f"factors ({self.factor_bytes / 1e9:.2f} GB for {A.shape[0]} dofs), more "
-                    f"than memory_limit = {self.memory_limit / 1e9:.2f} GB: lower fmax or the "
+                    f"than memory_limit = {self.memory_limit / 1e9:.2f} GB: lower frequency_max"
+                    " or the "
                     "domain, or raise memory_limit"
                 )
             logger.info(

@@ -4,7 +4,7 @@ The paper's headline model: the axle loads of the vehicle model are *moved acros
 finite-element model of pavement and soil and the response is recorded at fixed points,
 because the excitation of a singular irregularity is transient. Built on the findings of the
 axisymmetric study (``docs/fem.md``): trilinear hexahedra with lumped mass, 12 elements per
-Rayleigh wavelength at fmax, a damping zone (mass-proportional damping growing
+Rayleigh wavelength at frequency_max, a damping zone (mass-proportional damping growing
 quadratically, thickness one shear wavelength at ``frequency_min``, α_max = 3 c_s ln(1/A)/L),
 explicit time steps at the soil's stable step -- with the thin stiff pavement courses, which
 would shrink that step ~70-fold, integrated implicitly in the same Newmark step
@@ -32,16 +32,27 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import integrate
-from roadvib.fem.axisymmetric import rayleigh_coefficients
+from roadvib.fem.axisymmetric import ImpulseResponse, rayleigh_coefficients
 from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
-from roadvib.fem.boxmodel import BoxModel, estimate_memory
-from roadvib.ground.base import Propagator
+from roadvib.fem.boxmodel import BoxModel, cell_partition, estimate_memory
+from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
 from roadvib.ground.motion import GroundMotion
 
 __all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
 
 logger = logging.getLogger(__name__)
+
+# Run-time planning of the implicit-explicit step on the 2-core CI machine class: a step
+# costs STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND + implicit dofs /
+# IMPLICIT_DOFS_PER_SECOND. Fitted to benchmarks/bench_fem3d.py (0.9 M nodes, 2.57 M dofs,
+# 82 k implicit: kernel 26-47 ms, implicit solve 58-65 ms, 109-140 ms a step) and to the
+# small models of the test suite (overhead).
+STEP_OVERHEAD = 3e-4
+DOF_UPDATES_PER_SECOND = 4.0e7
+IMPLICIT_DOFS_PER_SECOND = 1.4e6
+#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s].
+SETUP_SECONDS_PER_NODE = 2.0e-5
 
 
 def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
@@ -80,7 +91,7 @@ class FEM3D(Propagator):
         Layers from the surface down (pavement courses first, then soil strata).
     halfspace : Material
         The deep layer, modelled down to the bottom damping zone.
-    fmax : float
+    frequency_max : float
         Highest frequency [Hz]; sets the element size.
     pavement_layers : int
         How many of the top layers are pavement courses ending at ``pavement_half_width``.
@@ -101,15 +112,15 @@ class FEM3D(Propagator):
     symmetric : bool
         Use the symmetry plane y = 0 in ``response`` (halves the cost).
     elements_per_wavelength : float
-        Elements per Rayleigh wavelength at fmax [-] (default 12, ``docs/fem.md``).
+        Elements per Rayleigh wavelength at frequency_max [-] (default 12, ``docs/fem.md``).
     frequency_min : float, optional
-        Lowest frequency of interest [Hz]; sets the damping zone thickness. Default fmax/4.
+        Lowest frequency of interest [Hz]; sets the damping zone thickness. Default frequency_max/4.
     zone_wavelengths, zone_attenuation : float
         Zone thickness in shear wavelengths at ``frequency_min`` [-], target round-trip
         amplitude ratio [-] (α_max = 3 c_s ln(1/A) / L).
     damping_band : (float, float), optional
         Frequencies [Hz] where a hysteretic loss factor is matched by Rayleigh damping;
-        default (frequency_min, fmax). Kelvin--Voigt materials map exactly to β = D.
+        default (frequency_min, frequency_max). Kelvin--Voigt materials map exactly to β = D.
     max_damping_xi : float
         Cap on ξ = β ω_e / 2 per explicit element class [-]: where material stiffness-
         proportional damping would shrink the explicit step by more than (sqrt(1+ξ²)-ξ),
@@ -138,7 +149,7 @@ class FEM3D(Propagator):
         self,
         layers,
         halfspace: Material,
-        fmax: float,
+        frequency_max: float,
         *,
         pavement_layers: int = 0,
         pavement_half_width: float | None = None,
@@ -165,7 +176,7 @@ class FEM3D(Propagator):
             raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
         self.layers = tuple(layers)
         self.halfspace = halfspace
-        self.fmax = _checks.positive("fmax", fmax, "Hz")
+        self.frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
         self.pavement_layers = int(pavement_layers)
         self.pavement_half_width = pavement_half_width
         self.trench = trench
@@ -178,13 +189,13 @@ class FEM3D(Propagator):
             "elements_per_wavelength", elements_per_wavelength, "-"
         )
         self.frequency_min = integrate.design_band(
-            self.fmax, frequency_min, self.elements_per_wavelength
+            self.frequency_max, frequency_min, self.elements_per_wavelength
         )
         self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
         self.zone_attenuation = _checks.in_range(
             "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
         )
-        band = (self.frequency_min, self.fmax) if damping_band is None else damping_band
+        band = (self.frequency_min, self.frequency_max) if damping_band is None else damping_band
         self.damping_band = (
             _checks.positive("damping_band[0]", band[0], "Hz"),
             _checks.positive("damping_band[1]", band[1], "Hz"),
@@ -210,7 +221,8 @@ class FEM3D(Propagator):
 
     def __repr__(self):
         return (
-            f"FEM3D(layers={len(self.layers)}, halfspace={self.halfspace!r}, fmax={self.fmax:g}, "
+            f"FEM3D(layers={len(self.layers)}, halfspace={self.halfspace!r}, "
+            f"frequency_max={self.frequency_max:g}, "
             f"pavement_half_width={self.pavement_half_width!r}, trench={self.trench!r})"
         )
 
@@ -230,7 +242,7 @@ class FEM3D(Propagator):
     @property
     def element_size(self) -> float:
         """Horizontal element size in the physical domain [m]."""
-        return self.slowest_wave_velocity / (self.elements_per_wavelength * self.fmax)
+        return self.slowest_wave_velocity / (self.elements_per_wavelength * self.frequency_max)
 
     def _depth_for(self, extent):
         total = sum(layer.thickness for layer in self.layers)
@@ -246,7 +258,7 @@ class FEM3D(Propagator):
         return build_box_mesh(
             self.layers,
             self.halfspace,
-            fmax=self.fmax,
+            frequency_max=self.frequency_max,
             x_range=x_range,
             y_max=y_max,
             depth=self._depth_for(max(y_max, x_range[1] - x_range[0]) if symmetric_x else y_max),
@@ -288,14 +300,14 @@ class FEM3D(Propagator):
             band_omega=2 * math.pi * math.sqrt(self.damping_band[0] * self.damping_band[1]),
             implicit_below=self.implicit_below,
             implicit_element=self.implicit_element,
-            max_time_step=1.0 / (20.0 * self.fmax),
+            max_time_step=1.0 / (20.0 * self.frequency_max),
         )
 
     # -- impulse response and green_zz ----------------------------------------------------
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse of ``green_zz``."""
-        return integrate.pulse_width(self.fmax)
+        return integrate.pulse_width(self.frequency_max)
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
@@ -315,7 +327,34 @@ class FEM3D(Propagator):
             self._impulse_model = self.box_model(mesh)
         return self._impulse_model
 
-    def impulse_response(self):
+    def impulse_response(self, distances) -> ImpulseResponse:
+        """Surface vertical displacement across the road caused by the force pulse on the
+        road axis (the type the axisymmetric model returns too).
+
+        Parameters
+        ----------
+        distances : array_like
+            Distances across the road (along y) from the load [m], in [0, radius].
+
+        Returns
+        -------
+        ImpulseResponse
+            Displacement positive along the force, interpolated between surface nodes by
+            cubic splines in y.
+        """
+        d = np.atleast_1d(np.asarray(_checks.finite("distances", distances, "m"), dtype=float))
+        if np.any(d < 0) or np.any(d > self.radius * (1 + 1e-12)):
+            bad = float(d[(d < 0) | (d > self.radius * (1 + 1e-12))][0])
+            raise ValueError(
+                f"distances must be in [0, {self.radius:g}] m (the quarter model), got "
+                f"{bad:.4g} m; build the model with radius >= {bad:.4g} m"
+            )
+        t, y, uy, _, _ = self.impulse_lines()
+        spline = CubicSpline(y, uy, axis=1)
+        force = self.pulse(t)
+        return ImpulseResponse(time=t, force=force, distance=d, displacement=spline(d))
+
+    def impulse_lines(self):
         """Surface vertical displacement along y (across) and x (along the road) caused by
         the force pulse on the axis: (time [s], y nodes [m], u_y-line, x nodes [m],
         u_x-line), displacement positive along the (downward) force [m]."""
@@ -328,7 +367,7 @@ class FEM3D(Propagator):
                 + 2.0 * (self.radius + self.zone_thickness) / self.slowest_wave_velocity
             )
             n_steps = math.ceil(duration / dt) + 1
-            every = max(1, int(1.0 / (10.0 * self.fmax * dt)))
+            every = max(1, int(1.0 / (10.0 * self.frequency_max * dt)))
             force = self.pulse(np.arange(n_steps) * dt)
             state = model.state()
             top = mesh.z_nodes.size  # padded index of the surface
@@ -364,40 +403,69 @@ class FEM3D(Propagator):
         return self._impulse
 
     def _spectrum(self, frequencies):
-        t, _, uy, _, _ = self.impulse_response()  # cached after the first call
+        t, _, uy, _, _ = self.impulse_lines()  # cached after the first call
         return integrate.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
 
+    @property
+    def distance_range(self) -> tuple[float, float]:
+        """Distances across the road that ``green_zz`` answers [m]: (0, radius]."""
+        return (0.0, self.radius)
+
+    @property
+    def frequency_range(self) -> tuple[float, float]:
+        """Frequencies the mesh resolves [Hz]: [0, frequency_max]."""
+        return (0.0, self.frequency_max)
+
+    def distance_remedy(self, distance: float) -> str:
+        return f"build the model with radius >= {distance:.4g} m"
+
+    def frequency_remedy(self, frequency: float) -> str:
+        return f"build the model with frequency_max >= {frequency:.4g} Hz"
+
     def green_zz(self, distance, frequency) -> np.ndarray:
-        """Vertical surface displacement per unit vertical point force on the road axis [m/N].
+        """Vertical surface displacement across the road per unit vertical point force on
+        the road axis [m/N].
+
+        The load stands on the road axis (y = 0) and ``distance`` runs across the road
+        (along y): for laterally uniform layers this is the point-load Green's function of
+        the layered ground. A finite-width pavement or a trench makes the field depend on
+        direction, not on distance alone, so the model refuses ``green_zz`` then (use
+        :meth:`response`).
 
         Parameters
         ----------
         distance : array_like
             Distance across the road (along y) from the load [m], in (0, radius].
         frequency : array_like
-            Frequency [Hz], |f| <= fmax; broadcast against ``distance``. Negative
+            Frequency [Hz], |f| <= frequency_max; broadcast against ``distance``. Negative
             frequencies give the complex conjugate.
 
         Returns
         -------
         ndarray of complex
             G_zz, e^{+iωt}, positive along the force.
+
+        Raises
+        ------
+        ValueError
+            With a finite-width pavement or a trench (not radially symmetric), or inputs
+            outside :attr:`distance_range` / :attr:`frequency_range`.
         """
-        d, f = np.broadcast_arrays(
-            np.asarray(_checks.finite("distance", distance, "m"), dtype=float),
-            np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float),
-        )
-        if np.any(d <= 0) or np.any(d > self.radius * (1 + 1e-12)):
-            bad = d[(d <= 0) | (d > self.radius * (1 + 1e-12))].ravel()[0]
+        if self.pavement_half_width is not None or self.trench is not None:
+            what = "a finite-width pavement" if self.trench is None else "a trench"
             raise ValueError(
-                f"distance must be in (0, {self.radius:g}] m (the quarter model), got {bad!r}"
+                f"green_zz is the response across the road to a load on the road axis, a "
+                f"point-load Green's function of distance only for laterally uniform layers; "
+                f"with {what} the field is not radially symmetric: use response(loads, "
+                "receivers) instead"
             )
-        fa = integrate.check_frequency_band(f, self.fmax, self.frequency_min)
+        d, f = self.check_green_inputs(distance, frequency)
+        fa = integrate.check_frequency_band(f, self.frequency_max, self.frequency_min)
         out = np.empty(d.shape, dtype=complex)
         if d.size == 0:
             return out
         uf, inverse = np.unique(fa.ravel(), return_inverse=True)
-        _, y_nodes, _, _, _ = self.impulse_response()
+        _, y_nodes, _, _, _ = self.impulse_lines()
         inside = (y_nodes > 0) & (y_nodes <= self.radius * (1 + 1e-12))
         spec = self._spectrum(uf)[inside]
         spline = CubicSpline(y_nodes[inside], spec, axis=0)
@@ -408,7 +476,87 @@ class FEM3D(Propagator):
         return out
 
     # -- moving loads -----------------------------------------------------------------------
-    def response(self, loads, receivers, **options) -> GroundMotion:
+    def physical_domain(self, path_extent, receivers, track_offset: float = 0.0):
+        """Physical box of a moving-load run [m]: (x_lo, x_hi, y_max).
+
+        The given ``x_range`` / ``y_max``, or by default the loaded path ``path_extent``
+        (x_min, x_max) [m] and the receivers (n, 2) [m] plus two elements, across the road
+        also the wheel track, shoulder and trench.
+        """
+        rec = np.atleast_2d(np.asarray(receivers, dtype=float))
+        h = self.element_size
+        if self.x_range is None:
+            x_lo = min(path_extent[0], float(rec[:, 0].min())) - 2 * h
+            x_hi = max(path_extent[1], float(rec[:, 0].max())) + 2 * h
+        else:
+            x_lo, x_hi = self.x_range
+        y_max = self.y_max
+        if y_max is None:
+            y_rec = np.abs(rec[:, 1]) if self.symmetric else rec[:, 1]
+            extra = [float(np.abs(y_rec).max()) + 2 * h, abs(track_offset) + 2 * h]
+            if self.pavement_half_width is not None:
+                extra.append(self.pavement_half_width + 2 * h)
+            if self.trench is not None:
+                extra.append(self.trench.distance + self.trench.width + 2 * h)
+            y_max = max(extra)
+        return float(x_lo), float(x_hi), float(y_max)
+
+    def estimate_response(
+        self, path_extent, receivers, duration: float, sampling_rate: float
+    ) -> integrate.RunEstimate:
+        """Size, memory and run time of :meth:`response`, planned before anything large is
+        allocated (the mesh and its element bounds only).
+
+        Parameters
+        ----------
+        path_extent : (float, float)
+            Smallest and largest axle position of the loads [m].
+        receivers : array_like, shape (n, 2)
+            Receiver positions [m].
+        duration : float
+            Length of the load record [s].
+        sampling_rate : float
+            Sampling rate of the loads [Hz].
+
+        Returns
+        -------
+        RunEstimate
+            The time step is the element bound's (at most the model's, so the step count
+            errs high); the run time uses the throughput measured in
+            ``benchmarks/bench_fem3d.py`` (rough: ±50 %).
+        """
+        x_lo, x_hi, y_max = self.physical_domain(path_extent, receivers)
+        mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
+        part = cell_partition(mesh, self.implicit_below)
+        dt_model = min(self.courant * part.explicit_step_bound(), 1.0 / (20.0 * self.frequency_max))
+        dt_load = 1.0 / _checks.positive("sampling_rate", sampling_rate, "Hz")
+        m = max(1, math.ceil(dt_load / dt_model - 1e-9))
+        n_out = math.floor(_checks.non_negative("duration", duration, "s") * sampling_rate) + 1
+        n_steps = (n_out - 1) * m + 1
+        implicit_nodes, implicit_columns = part.implicit_size(mesh.shape)
+        memory = estimate_memory(
+            mesh,
+            part.n_x_classes,
+            part.n_yz_classes,
+            1,
+            3 * implicit_nodes,
+            implicit_columns,
+        )
+        dofs = 3 * mesh.n_nodes
+        step = (
+            STEP_OVERHEAD
+            + dofs / DOF_UPDATES_PER_SECOND
+            + 3 * implicit_nodes / IMPLICIT_DOFS_PER_SECOND
+        )
+        seconds = SETUP_SECONDS_PER_NODE * mesh.n_nodes + n_steps * step
+        return integrate.RunEstimate(
+            "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
+        )
+
+
+    def response(
+        self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
+    ) -> GroundMotion:
         """Vertical ground motion at receivers: the axle loads moved across the 3-D model.
 
         Parameters
@@ -418,12 +566,18 @@ class FEM3D(Propagator):
             them (:func:`roadvib.loads.hann_taper`) so that they do not appear suddenly.
         receivers : array_like, shape (n, 2)
             Surface receiver positions (x, y) [m].
+        frequency_max : float, optional
+            The output is band-limited to it [Hz], at most the model's ``frequency_max``
+            (the mesh resolves no more; same half-cosine roll-off over the last 10 % as the
+            analytical superposition); default the model's.
+        taper_time : float, optional
+            Applies :func:`roadvib.loads.hann_taper` with this ramp [s].
+        progress : callable, optional
+            Called as ``progress(done, total)`` over the time steps (the model also shows
+            its own bar on a terminal).
         **options
-            ``max_frequency`` [Hz]: the output is band-limited to min(max_frequency, fmax)
-            (the mesh resolves f <= fmax; same half-cosine roll-off over the last 10 % as
-            the analytical superposition); ``taper_time`` [s] applies :func:`hann_taper`;
-            ``progress`` (the runner's Green's-function callback) is ignored: this model
-            shows its own bar over time steps.
+            None: the superposition options of the other models (``path_spacing``, ...)
+            do not apply to a model that moves the loads through its mesh, and are an error.
 
         Returns
         -------
@@ -435,19 +589,21 @@ class FEM3D(Propagator):
 
         if not isinstance(loads, MovingLoads):
             raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-        unknown = set(options) - {"max_frequency", "taper_time", "progress"}
-        if unknown:
-            raise TypeError(f"unexpected options for FEM3D.response: {sorted(unknown)}")
-        f_ask = options.get("max_frequency")
-        if f_ask is not None and f_ask > self.fmax * (1 + 1e-9):
-            logger.warning(
-                "max_frequency %.3g Hz above the 3-D model's fmax %.3g Hz: content above "
-                "fmax is not resolved by the mesh",
-                f_ask,
-                self.fmax,
+        inapplicable = sorted(set(options) & set(SUPERPOSITION_OPTIONS))
+        if inapplicable:
+            raise TypeError(
+                f"FEM3D.response does not take {', '.join(map(repr, inapplicable))}: those "
+                "options tune the superposition of fixed point loads, and this model moves the "
+                "loads through its mesh in time"
             )
-        if options.get("taper_time") is not None:
-            loads = hann_taper(loads, options["taper_time"])
+        check_response_options(self, options, ())
+        f_ask = (
+            self.frequency_max
+            if frequency_max is None
+            else self._response_frequency_max(frequency_max)
+        )
+        if taper_time is not None:
+            loads = hann_taper(loads, taper_time)
         rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
         if rec.ndim != 2 or rec.shape[1] != 2:
             raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
@@ -467,23 +623,11 @@ class FEM3D(Propagator):
                 self.frequency_min,
                 quasi_static,
             )
-        h = self.element_size
         x_path = loads.position
-        if self.x_range is None:
-            x_lo = min(float(x_path.min()), float(rec[:, 0].min())) - 2 * h
-            x_hi = max(float(x_path.max()), float(rec[:, 0].max())) + 2 * h
-        else:
-            x_lo, x_hi = self.x_range
         y_rec = np.abs(rec[:, 1]) if self.symmetric else rec[:, 1]
-        y_max = self.y_max
-        if y_max is None:
-            y_max = float(np.abs(y_rec).max()) + 2 * h
-            extra = [abs(loads.track_offset) + 2 * h]
-            if self.pavement_half_width is not None:
-                extra.append(self.pavement_half_width + 2 * h)
-            if self.trench is not None:
-                extra.append(self.trench.distance + self.trench.width + 2 * h)
-            y_max = max(y_max, *extra)
+        x_lo, x_hi, y_max = self.physical_domain(
+            (float(x_path.min()), float(x_path.max())), rec, loads.track_offset
+        )
         if np.any(x_path < x_lo - 1e-9) or np.any(x_path > x_hi + 1e-9):
             raise ValueError(
                 f"loads.position must stay in the physical domain x in [{x_lo:g}, {x_hi:g}] m, "
@@ -543,11 +687,13 @@ class FEM3D(Propagator):
                     model.step(state, *load_at(n + 1))
                 if n % 200 == 199:
                     bar.update(200)
+                    if progress is not None:
+                        progress(n + 1, n_steps)
         if not np.all(np.isfinite(disp)):
             raise FloatingPointError("time integration diverged (unstable step)")
         elapsed = time.perf_counter() - t0
-        # the mesh carries f <= fmax only: band-limit the output like the analytical models
-        band_limit = min(self.fmax, f_ask if f_ask is not None else self.fmax)
+        # the mesh carries f <= frequency_max only: band-limit the output like the analytical models
+        band_limit = f_ask
         if band_limit < 0.5 / dt_load:
             disp, vel, acc = (_lowpass(a, dt_load, band_limit) for a in (disp, vel, acc))
         self.timings.update(

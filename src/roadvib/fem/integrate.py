@@ -23,6 +23,7 @@ from __future__ import annotations
 import logging
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -30,12 +31,67 @@ import scipy.sparse.linalg as spla
 
 from roadvib import _checks
 
-__all__ = ["central_difference", "max_frequency", "newmark", "stable_time_step"]
+__all__ = [
+    "RunEstimate",
+    "central_difference",
+    "highest_angular_frequency",
+    "newmark",
+    "stable_time_step",
+]
 
 logger = logging.getLogger(__name__)
 
 
-def max_frequency(stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-3) -> float:
+@dataclass(frozen=True)
+class RunEstimate:
+    """Planned size and cost of one finite-element run, known before it starts.
+
+    Attributes
+    ----------
+    what : str
+        The run ("axisymmetric impulse response", "3-D moving loads").
+    nodes, dofs, steps : int
+        Mesh nodes, degrees of freedom and time steps [-].
+    time_step : float
+        Step [s].
+    memory : float
+        Planned peak memory [B].
+    seconds : float
+        Expected wall time on a 2-core machine [s]: a planning figure, about ±50 %.
+    """
+
+    what: str
+    nodes: int
+    dofs: int
+    steps: int
+    time_step: float
+    memory: float
+    seconds: float
+
+    def summary(self) -> str:
+        """One line for a person: size, memory and expected time."""
+        return (
+            f"{self.what}: {_count(self.nodes)} nodes ({_count(self.dofs)} dofs), "
+            f"{self.steps} steps of {self.time_step * 1e3:.3g} ms, about "
+            f"{self.memory / 1e9:.2g} GB and {_duration(self.seconds)}"
+        )
+
+
+def _count(n: int) -> str:
+    if n >= 1e6:
+        return f"{n / 1e6:.3g} M"
+    return f"{n / 1e3:.3g} k" if n >= 1e3 else str(n)
+
+
+def _duration(seconds: float) -> str:
+    if seconds >= 3600:
+        return f"{seconds / 3600:.2g} h"
+    return f"{seconds / 60:.2g} min" if seconds >= 60 else f"{seconds:.2g} s"
+
+
+def highest_angular_frequency(
+    stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-3
+) -> float:
     """Largest circular eigenfrequency ω_max [rad/s] of K φ = ω² M φ, M diagonal.
 
     Lanczos (``scipy.sparse.linalg.eigsh``) on the symmetric D^-1/2 K D^-1/2. With
@@ -192,14 +248,14 @@ def newmark(
     return out
 
 
-#: relative level of the Gaussian force pulse's spectrum at fmax (Green's functions)
+#: relative level of the Gaussian force pulse's spectrum at frequency_max (Green's functions)
 PULSE_LEVEL_AT_FMAX = 1e-1
 
 
-def pulse_width(fmax: float) -> float:
+def pulse_width(frequency_max: float) -> float:
     """Standard deviation σ [s] of the Gaussian force pulse whose spectrum has fallen to
-    ``PULSE_LEVEL_AT_FMAX`` of its peak at ``fmax`` [Hz]."""
-    return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * fmax)
+    ``PULSE_LEVEL_AT_FMAX`` of its peak at ``frequency_max`` [Hz]."""
+    return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * frequency_max)
 
 
 def gaussian_pulse(t, sigma: float) -> np.ndarray:
@@ -248,29 +304,30 @@ def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum)
     return np.stack([cache[f] for f in frequencies], axis=1)
 
 
-def design_band(fmax: float, frequency_min, elements_per_wavelength: float) -> float:
-    """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default fmax/4), in
-    (0, fmax]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at fmax)."""
+def design_band(frequency_max: float, frequency_min, elements_per_wavelength: float) -> float:
+    """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default frequency_max/4), in
+    (0, frequency_max]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at f_max)."""
     if elements_per_wavelength < 6:
         warnings.warn(
             f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
-            "lumped mass then carry dispersion errors of tens of percent at fmax",
+            "lumped mass then carry dispersion errors of tens of percent at frequency_max",
             stacklevel=3,
         )
-    fmin = fmax / 4 if frequency_min is None else frequency_min
-    return _checks.in_range("frequency_min", fmin, 0.0, fmax, "Hz", low_inclusive=False)
+    fmin = frequency_max / 4 if frequency_min is None else frequency_min
+    return _checks.in_range("frequency_min", fmin, 0.0, frequency_max, "Hz", low_inclusive=False)
 
 
-def check_frequency_band(frequency, fmax: float, frequency_min: float) -> np.ndarray:
+def check_frequency_band(frequency, frequency_max: float, frequency_min: float) -> np.ndarray:
     """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
 
-    Raises above ``fmax`` (the mesh and pulse limit); warns below ``frequency_min``, where
+    Raises above ``frequency_max`` (the mesh and pulse limit); warns below ``frequency_min``, where
     the damping zone is thinner than the wavelength.
     """
     fa = np.abs(frequency)
-    if np.any(fa > fmax * (1 + 1e-12)):
+    if np.any(fa > frequency_max * (1 + 1e-12)):
         raise ValueError(
-            f"frequency must be <= fmax = {fmax:g} Hz (mesh and pulse limit), got {fa.max()!r} Hz"
+            f"frequency must be <= frequency_max = {frequency_max:g} Hz (mesh and pulse limit), "
+            f"got {float(fa.max()):g} Hz; build the model with a higher frequency_max"
         )
     if np.any((fa > 0) & (fa < frequency_min)):
         warnings.warn(

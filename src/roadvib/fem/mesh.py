@@ -6,7 +6,7 @@ z = 0). Around it, on the outer side and at the bottom, lies the *damping zone* 
 damping growing quadratically from zero at the zone's inner edge, elements growing
 geometrically. Nodes lie on every layer interface.
 
-Mesh rule (see ``docs/fem.md``): element size ``h = c_R / (n * fmax)`` with ``n`` elements per
+Mesh rule (see ``docs/fem.md``): element size ``h = c_R / (n f_max)`` with ``n`` elements per
 shortest (Rayleigh) wavelength, taken per layer in z and from the slowest material in r.
 """
 
@@ -136,7 +136,7 @@ def mesh_coordinates(
     layers,
     halfspace: Material,
     *,
-    fmax: float,
+    frequency_max: float,
     radius: float,
     depth: float,
     elements_per_wavelength: float,
@@ -150,7 +150,7 @@ def mesh_coordinates(
     Cheap (two 1-D arrays): used to size the problem (nodes, dofs, memory) before anything
     large is allocated.
     """
-    fmax = _checks.positive("fmax", fmax, "Hz")
+    frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
     radius = _checks.positive("radius", radius, "m")
     depth = _checks.positive("depth", depth, "m")
     n = _checks.positive("elements_per_wavelength", elements_per_wavelength, "-")
@@ -159,13 +159,15 @@ def mesh_coordinates(
     tops, mats = _layer_stack(layers, halfspace, depth)
 
     def size(mat: Material) -> float:
-        return mat.rayleigh_velocity / (n * fmax)
+        return mat.rayleigh_velocity / (n * frequency_max)
 
     # r: uniform in the physical domain from the slowest material, graded in the zone
     h_r = min(size(m) for m in mats)
     r = uniform_coordinates(0.0, radius, h_r)
     if zone > 0:
-        h_cap = min(m.rayleigh_velocity for m in mats) / (zone_min_elements_per_wavelength * fmax)
+        h_cap = min(m.rayleigh_velocity for m in mats) / (
+            zone_min_elements_per_wavelength * frequency_max
+        )
         rz = graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
         r = np.concatenate([r, rz[1:]])
 
@@ -178,7 +180,7 @@ def mesh_coordinates(
     z = np.unique(np.concatenate(z_parts))
     if zone > 0:
         h_deep = size(halfspace)
-        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * fmax)
+        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * frequency_max)
         zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, h_deep))
         z = np.concatenate([-depth - zz[::-1], z[1:]])
 
@@ -189,7 +191,7 @@ def build_mesh(
     layers,
     halfspace: Material,
     *,
-    fmax: float,
+    frequency_max: float,
     radius: float,
     depth: float,
     elements_per_wavelength: float,
@@ -206,25 +208,25 @@ def build_mesh(
         Layers from the surface down (pavement, then soil); may be empty.
     halfspace : Material
         Deep layer, modelled down to ``depth`` and through the bottom zone.
-    fmax : float
+    frequency_max : float
         Highest frequency to resolve [Hz].
     radius, depth : float
         Size of the physical domain [m].
     elements_per_wavelength : float
-        Elements per Rayleigh wavelength c_R / fmax in the physical domain [-].
+        Elements per Rayleigh wavelength c_R / frequency_max in the physical domain [-].
     zone_thickness : float
         Damping-zone thickness [m] on the outer side and at the bottom; 0 for none.
     zone_growth : float
         Ratio of consecutive element sizes in the zone [-].
     zone_min_elements_per_wavelength : float
-        Cap on the zone's coarsening: elements per c_R / fmax never fewer than this [-].
+        Cap on the zone's coarsening: elements per c_R / frequency_max never fewer than this [-].
     min_elements_per_layer : int
         Elements across each layer at least (thin pavement courses) [-].
     """
     r, z = mesh_coordinates(
         layers,
         halfspace,
-        fmax=fmax,
+        frequency_max=frequency_max,
         radius=radius,
         depth=depth,
         elements_per_wavelength=elements_per_wavelength,

@@ -115,7 +115,7 @@ def watts_frf(
 ) -> Table1Result:
     """Velocity FRF modulus |iω G_zz| at ``frequency`` vs distance for Table 1 soils.
 
-    Each soil is an axisymmetric FE half-space with fmax = 1.25 x ``frequency`` and a damping
+    Each soil is an axisymmetric FE half-space with f_max = 1.25 x ``frequency`` and a damping
     zone for frequencies down to half of it. On the stiff soils the wavelength is long, so the
     element size is also capped at ``max_element_size`` to resolve the near field at 2 m.
 
@@ -132,21 +132,21 @@ def watts_frf(
     max_element_size : float
         Largest element in the physical domain [m].
     elements_per_wavelength : float
-        Elements per Rayleigh wavelength at fmax, at least [-].
+        Elements per Rayleigh wavelength at frequency_max, at least [-].
     """
     frequency = _checks.positive("frequency", frequency, "Hz")
     h_max = _checks.positive("max_element_size", max_element_size, "m")
     d = np.linspace(2.0, 30.0, 29) if distance is None else np.asarray(distance, dtype=float)
     cases = table1_soils() if cases is None else cases
-    fmax = 1.25 * frequency
+    frequency_max = 1.25 * frequency
     out = np.empty((len(cases), d.size))
     for k, case in enumerate(cases):
         mat = case.material
-        n = max(elements_per_wavelength, mat.rayleigh_velocity / (fmax * h_max))
+        n = max(elements_per_wavelength, mat.rayleigh_velocity / (frequency_max * h_max))
         model = AxisymmetricFEM(
             [],
             mat,
-            fmax,
+            frequency_max,
             radius=radius,
             elements_per_wavelength=n,
             frequency_min=0.5 * frequency,

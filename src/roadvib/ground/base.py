@@ -1,32 +1,56 @@
-"""The propagator interface: one point-load Green's function, moving loads for free.
+"""The propagator contract: one point-load Green's function, moving loads for free.
 
-Every ground model implements :meth:`Propagator.green_zz`; :meth:`Propagator.response`
-turns it into time histories at receivers for moving axle loads by superposition of fixed
-point loads (:func:`roadvib.ground.moving.moving_load_response`). So a finite element model
-that can give the point-load FRF gets moving loads without any further code.
+Every ground model -- far field, exact half-space, layered, axisymmetric and 3-D finite
+elements -- keeps the same contract, tested for all five in ``tests/test_propagators.py``:
+
+- :meth:`Propagator.green_zz` (distance [m], frequency [Hz]) -> complex vertical surface
+  displacement per unit vertical point force [m/N], e^{+iωt}, positive along the force,
+  conjugate at negative frequencies;
+- :attr:`Propagator.distance_range` and :attr:`Propagator.frequency_range`: what
+  ``green_zz`` answers; outside them it raises ``ValueError`` naming the value, the limit
+  and the remedy (:meth:`Propagator.check_green_inputs`);
+- :meth:`Propagator.response` (loads, receivers, ``frequency_max``, ``taper_time``,
+  ``progress``) -> :class:`GroundMotion`, up positive. The superposition models (all but
+  the 3-D FEM, which moves the loads through its mesh in time) also take the
+  :data:`SUPERPOSITION_OPTIONS` of :func:`roadvib.ground.moving.moving_load_response`. An
+  unknown option is a ``TypeError`` that names it, for every model.
 """
 
 from __future__ import annotations
 
 import abc
-import os
-import sys
-import warnings
+import math
 
 import numpy as np
 
-__all__ = ["Propagator"]
+from roadvib import _checks
 
-_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+__all__ = ["RESPONSE_OPTIONS", "SUPERPOSITION_OPTIONS", "Propagator", "check_response_options"]
+
+#: Keyword options of ``response`` that every propagator takes.
+RESPONSE_OPTIONS = ("frequency_max", "taper_time", "progress")
+#: Further options of the superposition of fixed point loads (not the 3-D FEM).
+SUPERPOSITION_OPTIONS = (
+    "path_spacing",
+    "points_per_wavelength",
+    "pad_time",
+    "exact_distances",
+    "points_per_group",
+)
+
+#: Default highest frequency of ``response`` [Hz], capped by the model's frequency range.
+DEFAULT_FREQUENCY_MAX = 100.0
 
 
-def warn_user(message: str) -> None:
-    """Issue a UserWarning attributed to the first caller outside roadvib."""
-    level, frame = 2, sys._getframe(1)
-    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE_DIR):
-        frame = frame.f_back
-        level += 1
-    warnings.warn(message, UserWarning, stacklevel=level)
+def check_response_options(propagator, options, allowed) -> None:
+    """Raise TypeError naming the options of ``response`` that ``propagator`` does not take."""
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        known = ", ".join(sorted({*RESPONSE_OPTIONS, *allowed}))
+        raise TypeError(
+            f"{type(propagator).__name__}.response got unknown option(s) "
+            f"{', '.join(map(repr, unknown))}; it takes: {known}"
+        )
 
 
 class Propagator(abc.ABC):
@@ -39,15 +63,75 @@ class Propagator(abc.ABC):
         Parameters
         ----------
         distance : array_like
-            Horizontal distance from the load [m], > 0.
+            Horizontal distance from the load [m], inside :attr:`distance_range`.
         frequency : array_like
-            Frequency [Hz]; broadcast against ``distance`` with numpy rules.
+            Frequency [Hz], |f| inside :attr:`frequency_range`; broadcast against
+            ``distance`` with numpy rules. Negative frequencies give the complex conjugate.
 
         Returns
         -------
         ndarray of complex
             Complex FRF, time convention e^{+iωt}, positive in the direction of the force.
         """
+
+    @property
+    def distance_range(self) -> tuple[float, float]:
+        """Distances that ``green_zz`` answers [m]: (lower, exclusive; upper, inclusive)."""
+        return (0.0, math.inf)
+
+    @property
+    def frequency_range(self) -> tuple[float, float]:
+        """Frequencies |f| that ``green_zz`` answers [Hz], both ends inclusive."""
+        return (0.0, math.inf)
+
+    def distance_remedy(self, distance: float) -> str:
+        """What to do about a distance [m] beyond :attr:`distance_range` (message text)."""
+        return "move the receivers closer"
+
+    def frequency_remedy(self, frequency: float) -> str:
+        """What to do about a frequency [Hz] above :attr:`frequency_range` (message text)."""
+        return "lower the frequencies asked"
+
+    def check_green_inputs(self, distance, frequency) -> tuple[np.ndarray, np.ndarray]:
+        """Broadcast ``green_zz``'s inputs and check them against the ranges.
+
+        Returns
+        -------
+        distance, frequency : ndarray
+            Broadcast float arrays [m], [Hz].
+
+        Raises
+        ------
+        ValueError
+            A value that is not finite or lies outside :attr:`distance_range` /
+            :attr:`frequency_range`, with the limit and the remedy.
+        """
+        d = np.asarray(_checks.finite("distance", distance, "m"), dtype=float)
+        f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
+        d, f = np.broadcast_arrays(d, f)
+        d_lo, d_hi = self.distance_range
+        if np.any(d <= d_lo):
+            bad = float(d[d <= d_lo].ravel()[0])
+            raise ValueError(
+                f"distance must be > {d_lo:g} m (a receiver on the load point is singular), "
+                f"got {bad:g} m; move the receiver off the load path"
+            )
+        tol = 1 + 1e-12
+        if np.any(d > d_hi * tol):
+            bad = float(d.max())
+            raise ValueError(
+                f"distance must be <= {d_hi:g} m ({type(self).__name__}'s range), got "
+                f"{bad:.4g} m; {self.distance_remedy(bad)}"
+            )
+        f_lo, f_hi = self.frequency_range
+        fa = np.abs(f)
+        if np.any(fa > f_hi * tol) or np.any(fa < f_lo / tol):
+            bad = float(fa.max()) if np.any(fa > f_hi * tol) else float(fa.min())
+            raise ValueError(
+                f"|frequency| must be in [{f_lo:g}, {f_hi:g}] Hz ({type(self).__name__}'s "
+                f"range), got {bad:g} Hz; {self.frequency_remedy(bad)}"
+            )
+        return d, f
 
     @property
     def slowest_wave_velocity(self) -> float | None:
@@ -57,7 +141,23 @@ class Propagator(abc.ABC):
         """
         return None
 
-    def response(self, loads, receivers, **options):
+    def _response_frequency_max(self, frequency_max) -> float:
+        """The band limit of ``response`` [Hz]: as asked (within the model's range), or
+        the default 100 Hz capped by the model's range."""
+        f_hi = self.frequency_range[1]
+        if frequency_max is None:
+            return min(DEFAULT_FREQUENCY_MAX, f_hi)
+        f = _checks.positive("frequency_max", frequency_max, "Hz")
+        if f > f_hi * (1 + 1e-9):
+            raise ValueError(
+                f"frequency_max must be <= {f_hi:g} Hz ({type(self).__name__}'s range), got "
+                f"{f:g} Hz; {self.frequency_remedy(f)}"
+            )
+        return f
+
+    def response(
+        self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
+    ):
         """Vertical ground motion at receivers caused by moving axle loads.
 
         Parameters
@@ -66,8 +166,17 @@ class Propagator(abc.ABC):
             Axle positions [m] and contact forces [N] (pressing down positive).
         receivers : array_like, shape (n, 2)
             Surface receiver positions (x, y) [m].
+        frequency_max : float, optional
+            Highest frequency propagated [Hz], at most the model's
+            ``frequency_range[1]`` and the Nyquist frequency of the loads; default 100 Hz
+            (capped by the model's range).
+        taper_time : float, optional
+            Ramp the contact forces in and out with half Hann windows of this length [s].
+        progress : callable, optional
+            Called as ``progress(done, total)`` while the expensive part runs.
         **options
-            Passed on to :func:`roadvib.ground.moving.moving_load_response`.
+            The :data:`SUPERPOSITION_OPTIONS` of
+            :func:`roadvib.ground.moving.moving_load_response`; anything else is an error.
 
         Returns
         -------
@@ -77,4 +186,13 @@ class Propagator(abc.ABC):
         """
         from roadvib.ground.moving import moving_load_response
 
-        return moving_load_response(self, loads, receivers, **options)
+        check_response_options(self, options, SUPERPOSITION_OPTIONS)
+        return moving_load_response(
+            self,
+            loads,
+            receivers,
+            frequency_max=self._response_frequency_max(frequency_max),
+            taper_time=taper_time,
+            progress=progress,
+            **options,
+        )

@@ -145,17 +145,6 @@ def rayleigh_pole_factor(poisson_ratio: float) -> complex:
     return 1j * A0 / sigma**3
 
 
-def _broadcast_inputs(distance, frequency):
-    r = np.asarray(_checks.finite("distance", distance, "m"), dtype=float)
-    f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
-    if np.any(r <= 0):
-        bad = r[r <= 0].ravel()[0]
-        raise ValueError(
-            f"distance must be > 0 m (a receiver on the load point is singular), got {bad!r}"
-        )
-    return np.broadcast_arrays(r, f)
-
-
 class FarField(Propagator):
     """Rayleigh-wave far field of a vertical point load, paper Eq. 1.
 
@@ -193,7 +182,7 @@ class FarField(Propagator):
         frequency : array_like
             Frequency [Hz], broadcast against ``distance``.
         """
-        r, f = _broadcast_inputs(distance, frequency)
+        r, f = self.check_green_inputs(distance, frequency)
         m = self.material
         c_r = m.rayleigh_velocity
         omega = 2 * np.pi * np.abs(f)
@@ -375,7 +364,7 @@ class HalfSpace(Propagator):
         ndarray of complex
             e^{+iωt}, positive along the force.
         """
-        r, f = _broadcast_inputs(distance, frequency)
+        r, f = self.check_green_inputs(distance, frequency)
         shape = r.shape
         r, f = r.ravel(), f.ravel()
         m = self.material

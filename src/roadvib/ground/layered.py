@@ -62,7 +62,8 @@ import numpy as np
 from scipy import special
 
 from roadvib import _checks
-from roadvib.ground.base import Propagator, warn_user
+from roadvib._checks import warn_user
+from roadvib.ground.base import Propagator
 from roadvib.ground.halfspace import _elastic_pole
 from roadvib.ground.material import Layer, Material
 
@@ -442,14 +443,7 @@ class LayeredHalfSpace(Propagator):
         ndarray of complex
             e^{+iωt}, positive along the force.
         """
-        r = np.asarray(_checks.finite("distance", distance, "m"), dtype=float)
-        f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
-        if np.any(r <= 0):
-            raise ValueError(
-                "distance must be > 0 m (a receiver on the load point is singular), "
-                f"got {r[r <= 0].ravel()[0]!r}"
-            )
-        r, f = np.broadcast_arrays(r, f)
+        r, f = self.check_green_inputs(distance, frequency)
         shape = r.shape
         r_flat, f_flat = r.ravel(), np.abs(f.ravel())
         out = np.empty(r_flat.size, dtype=complex)

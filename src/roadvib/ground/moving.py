@@ -12,13 +12,13 @@ quasi-static part (the static axle load moving) included.
 Spacing rule: Δx = m v Δt, a whole number m >= 1 of the distances v Δt the vehicle travels
 per time step, on a grid aligned with the front axle's track, with m as large as allowed by
 ``Δx <= min(λ_min / points_per_wavelength, d_min / 10)`` (λ_min the shortest wavelength,
-slowest wave velocity / ``max_frequency``; d_min the smallest receiver--path distance) and
+slowest wave velocity / ``frequency_max``; d_min the smallest receiver--path distance) and
 by ``v / Δx >= f_max + 3 v / d_min``. Linear shape functions make the error O(Δx²)
 (tested): near the closest approach the static bowl is off by about (Δx/d)²/8, 0.13 % for
 Δx = d/10. The two other conditions keep the discretised path out of the band. A load
 moving over fixed points is seen modulated at the point-passing frequency v/Δx, which
 shifts copies of the quasi-static response (bandwidth ≈ 3 v/d_min) by multiples of v/Δx:
-they must land above ``max_frequency``. And a spacing that is not commensurate with the
+they must land above ``frequency_max``. And a spacing that is not commensurate with the
 time step makes the shape-function weights beat against the sampling, a second modulation
 inside the band: measured for a 90 kN load at 8 m/s, 3 m away, sampled at 500 Hz, a
 spacing of 0.07 m left a spurious 60–80 Hz tone at 2e-2 of the spectral peak, 0.064 m
@@ -27,7 +27,7 @@ sampling rate, since finer points cannot add information between samples.
 
 No wrap-around: the record is padded by ``pad_time`` (default: twice the travel time of the
 slowest wave over the largest distance, at least 0.5 s) and the pad is removed. Frequencies
-above ``max_frequency`` are not propagated (a half-cosine roll-off over its last 10 %).
+above ``frequency_max`` are not propagated (a half-cosine roll-off over its last 10 %).
 Green's functions are evaluated once per frequency on a distance grid (spacing at most
 1/12 of the shortest wavelength and 1/12 of the distance) and interpolated by cubic
 splines to the point--receiver distances (``exact_distances=True`` skips this and uses each
@@ -48,7 +48,7 @@ from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.ground.base import warn_user
+from roadvib._checks import warn_user
 from roadvib.ground.motion import GroundMotion
 
 __all__ = ["frf_versus_distance", "moving_load_response"]
@@ -97,7 +97,7 @@ def moving_load_response(
     loads,
     receivers,
     *,
-    max_frequency: float = 100.0,
+    frequency_max: float = 100.0,
     path_spacing: float | None = None,
     points_per_wavelength: float = 10.0,
     pad_time: float | None = None,
@@ -116,7 +116,7 @@ def moving_load_response(
         Axle positions along x [m] and contact forces [N] (pressing down positive).
     receivers : array_like, shape (n, 2)
         Receiver positions (x, y) on the surface [m]; none on the wheel path.
-    max_frequency : float
+    frequency_max : float
         Highest frequency propagated [Hz] (at most the Nyquist frequency of the loads).
     path_spacing : float, optional
         Spacing Δx of the fixed path points [m]. Default from the spacing rule (needs
@@ -151,12 +151,12 @@ def moving_load_response(
     rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
     if rec.ndim != 2 or rec.shape[1] != 2:
         raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
-    f_max = _checks.positive("max_frequency", max_frequency, "Hz")
+    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
     nyquist = 0.5 * loads.sampling_rate
     if f_max > nyquist * (1 + 1e-12):
         raise ValueError(
-            f"max_frequency must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
-            f"got {f_max:g} Hz; sample the loads faster or lower max_frequency"
+            f"frequency_max must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
+            f"got {f_max:g} Hz; sample the loads faster or lower frequency_max"
         )
     if taper_time is not None:
         loads = hann_taper(loads, taper_time)
@@ -204,7 +204,7 @@ def moving_load_response(
             warn_user(
                 f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
                 f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
-                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower max_frequency"
+                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower frequency_max"
             )
         if dx > d_min / 4.0:
             warn_user(
@@ -240,15 +240,15 @@ def moving_load_response(
     band = f_keep > 0.9 * f_max
     roll[band] = 0.5 * (1 + np.cos(np.pi * (f_keep[band] - 0.9 * f_max) / (0.1 * f_max)))
 
-    # check the spectrum of the contact forces (as padded) above max_frequency
+    # check the spectrum of the contact forces (as padded) above frequency_max
     spec = np.abs(np.fft.rfft(loads.force, n=n_fft, axis=1)) ** 2
     total = spec.sum()
     if total > 0:
         above = spec[:, n_keep:].sum() / total
         if above > 1e-3:
             warn_user(
-                f"{100 * above:.2g} % of the contact-force energy lies above max_frequency "
-                f"= {f_max:g} Hz and is not propagated; raise max_frequency, or use "
+                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
+                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
                 "taper_time if the loads start or stop abruptly"
             )
 
@@ -309,7 +309,7 @@ def moving_load_response(
     meta = {
         "propagator": repr(propagator),
         "path_spacing": dx,
-        "max_frequency": f_max,
+        "frequency_max": f_max,
         "pad_time": pad_time,
         "n_path_points": n_points,
     }

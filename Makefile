@@ -1,19 +1,25 @@
 # roadvib: two commands do everything on a fresh machine with Python >= 3.11 and make.
 #   make demo   set up .venv and run the main job (results in out/)
 #   make test   set up .venv with test extras, run ruff and the default test suite
-PYTHON ?= python3
-VENV   ?= .venv
-PY      = $(VENV)/bin/python
+# Both install the tested versions of requirements/constraints.txt.
+#   make test-newest  the default suite against the newest releases (a library's nightly CI)
+#   make lock         rewrite requirements/constraints.txt from the newest-versions venv
+PYTHON      ?= python3
+VENV        ?= .venv
+PY           = $(VENV)/bin/python
+CONSTRAINTS ?= requirements/constraints.txt
+NEWEST      ?= .venv-newest
 
-.PHONY: demo test test-slow lint format bench clean
+.PHONY: demo test test-slow test-newest lock lint format bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
-# The stamp is re-made whenever pyproject.toml changes, so new dependencies get installed.
-$(VENV)/.installed: pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[test]'
+# The stamp is re-made whenever pyproject.toml or the constraints change, so new
+# dependencies get installed.
+$(VENV)/.installed: pyproject.toml $(CONSTRAINTS) | $(PY)
+	$(PY) -m pip install --quiet -c $(CONSTRAINTS) -e '.[test]'
 	touch $@
 
 # The paper's case study: trapezoidal vs sinusoidal hump, results and report in out/.
@@ -22,6 +28,19 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed lint
 	$(PY) -m pytest
+
+# A fresh venv with the newest releases that pyproject.toml's ranges allow (no constraints).
+test-newest:
+	rm -rf $(NEWEST)
+	$(PYTHON) -m venv $(NEWEST)
+	$(NEWEST)/bin/python -m pip install --quiet --upgrade pip
+	$(NEWEST)/bin/python -m pip install --quiet --upgrade -e '.[test]'
+	$(NEWEST)/bin/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|numba|matplotlib|scikit-fem|dask)=='
+	$(NEWEST)/bin/python -m pytest
+
+lock: $(NEWEST)/bin/python
+	{ sed -n '/^#/p' $(CONSTRAINTS); $(NEWEST)/bin/python -m pip freeze --exclude-editable | grep -v '^roadvib'; } > $(CONSTRAINTS).new
+	mv $(CONSTRAINTS).new $(CONSTRAINTS)
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -m ''
@@ -38,4 +57,4 @@ bench: $(VENV)/.installed
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) out build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(NEWEST) out build src/*.egg-info .pytest_cache .ruff_cache

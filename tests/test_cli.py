@@ -172,3 +172,47 @@ def test_swell_below_the_tables_is_judged_at_their_first_band():
     (result,) = assess(values, 0, settings)
     assert result.limit == pytest.approx(5e-3)  # DIN 4150-3 line 2, 1-10 Hz: 5 mm/s
     assert "below the table, judged at 1 Hz" in result.explanation
+
+
+def test_global_options_work_after_the_subcommand(tmp_path, capsys):
+    path = small(tmp_path)
+    assert main(["check", str(path), "--quiet", "--log-level", "ERROR"]) == 0
+    assert main(["check", "--log-level", "INFO", str(path)]) == 0
+    assert main(["--quiet", "check", str(path)]) == 0
+    assert main(["check", str(path), "--log-level", "LOUD"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
+def test_absurd_number_is_exit_2_with_key_path(tmp_path, capsys):
+    # road.contact_length = 1e30 used to end in "OverflowError: Python int too large to
+    # convert to C ssize_t" (exit 1)
+    data = tomllib.loads(small(tmp_path).read_text())
+    data["road"]["contact_length"] = 1e30
+    path = tmp_path / "absurd.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert main(["check", str(path)]) == 2
+    assert "road.contact_length: must be <= 1 m, got 1e+30" in capsys.readouterr().err
+
+
+def test_a_run_without_figures_writes_numbers_and_a_report(tmp_path, capsys):
+    path = small(tmp_path, outputs={"figures": []})
+    out = tmp_path / "numbers"
+    assert main(["--quiet", "run", str(path), "-o", str(out)]) == 0
+    assert (out / "results.json").is_file() and (out / "report.html").is_file()
+    assert not (out / "figures").exists()
+    assert "No figures" in (out / "report.html").read_text()
+    assert main(["--quiet", "report", str(out)]) == 0
+    assert not (out / "figures").exists()
+
+
+def test_check_and_run_state_the_cost_of_a_finite_element_run(tmp_path, capsys):
+    data = tomllib.loads(small(tmp_path).read_text())
+    data["ground"]["method"] = "fem_3d"
+    data["analysis"] = {"sampling_rate": 40.0, "frequency_max": 8.0, "approach_length": 12.0}
+    path = tmp_path / "fem.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("# finite-element run"))
+    assert "3-D moving loads" in line and "nodes" in line and "GB" in line
+    assert tomllib.loads(out)["ground"]["method"] == "fem_3d"  # still valid TOML

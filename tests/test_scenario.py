@@ -3,6 +3,7 @@
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from roadvib import scenario
@@ -206,3 +207,61 @@ def test_paper_case_study_has_both_humps():
     assert list(sc.roads) == ["trapezoidal", "sinusoidal"]
     for profile in sc.roads.values():
         assert profile.z.max() == pytest.approx(0.07)
+
+
+def _float_fields(node, path=""):
+    """Every float field of the schema with its key path."""
+    from roadvib.schema import ArrayOf, Field, Section, Variant
+
+    if isinstance(node, Field):
+        if node.kind in ("float", "floats", "float_or_floats"):
+            yield path, node
+    elif isinstance(node, Section):
+        for key, sub in node.fields.items():
+            yield from _float_fields(sub, f"{path}.{key}" if path else key)
+    elif isinstance(node, Variant):
+        for name, section in node.variants.items():
+            yield from _float_fields(section, f"{path}<{name}>")
+    elif isinstance(node, ArrayOf):
+        yield from _float_fields(node.item, f"{path}[]")
+
+
+def test_every_number_of_the_schema_has_bounds():
+    # A number without an upper bound lets a mistyped exponent (1e30) through to the
+    # library, where it overflows (road.contact_length = 1e30 did: OverflowError, exit 1).
+    unbounded = [
+        path
+        for path, field in _float_fields(scenario.SCHEMA)
+        if field.minimum is None or field.maximum is None
+    ]
+    assert not unbounded, unbounded
+
+
+def test_absurd_values_are_errors_with_key_path_unit_and_limit():
+    data = base()
+    data["road"]["contact_length"] = 1e30
+    data["vehicles"][0]["speed"] = 1e30
+    found = problems(data)
+    assert "road.contact_length: must be <= 1 m, got 1e+30" in found
+    assert "vehicles[0].speed: must be <= 100 m/s, got 1e+30" in found
+
+
+def test_axisymmetric_model_reaches_every_load_point():
+    # The runner propagates receivers ± approach_length (40 m): the axisymmetric model's
+    # radius must cover the farthest receiver--load distance (it was left at 30 m, and the
+    # paper case study failed with "distance must be in [0, 30] m ... got 30.26").
+    data = base()
+    data["ground"]["method"] = "fem_axisymmetric"
+    data["analysis"] = {"frequency_max": 10.0, "sampling_rate": 40.0}
+    sc = scenario.from_dict(data)
+    farthest = float(np.hypot(40.0, max(scenario.DISTANCE_LINE)))
+    assert sc.propagator.distance_range[1] >= farthest
+    data["analysis"]["distance_line"] = [3.0, 50.0]
+    sc = scenario.from_dict(data)
+    assert sc.propagator.distance_range[1] >= float(np.hypot(40.0, 50.0))
+
+
+def test_outputs_may_ask_for_no_figures():
+    data = base()
+    data["outputs"] = {"figures": []}
+    assert scenario.from_dict(data).data["outputs"]["figures"] == []

@@ -81,3 +81,24 @@ def test_undamped_vehicle_cannot_settle():
     car = QuarterCar(300.0, 40.0, 2e4, 0.0, 2e5, tyre_loss_factor=0.0)
     with pytest.raises(ValueError, match="undamped mode"):
         car.axle_loads(profiles.flat(10.0), 8.0)
+
+
+def test_undamped_mode_with_round_off_positive_real_part_is_caught(monkeypatch):
+    # With some LAPACK builds the eigenvalues of the undamped quarter car come out with a
+    # decay rate -Re λ of +1.7e-16 |λ| (round-off) instead of exactly 0: the check must be
+    # relative to |λ|, not to zero (an exact comparison took it for damping and made the
+    # settling distance astronomically large).
+    car = QuarterCar(300.0, 40.0, 2e4, 0.0, 2e5, tyre_loss_factor=0.0)
+    lam, vectors = car._eigen()
+    noisy = 1j * lam.imag - 1.7e-16 * np.abs(lam)
+    monkeypatch.setattr(QuarterCar, "_eigen", lambda self: (noisy, vectors))
+    with pytest.raises(ValueError, match="undamped mode"):
+        car.settling_time()
+
+
+def test_lightly_damped_vehicle_still_settles():
+    # A real, small damping (ζ ~ 1e-4 of the body mode) is not mistaken for round-off: the
+    # decay rate ζω ~ 1e-3 1/s is 1e-6 of |λ|, far above the 1e-9 threshold.
+    car = QuarterCar(300.0, 40.0, 2e4, 0.5, 2e5, tyre_loss_factor=0.0)
+    t = car.settling_time()
+    assert np.isfinite(t) and t > 100.0

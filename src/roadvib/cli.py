@@ -7,6 +7,7 @@ stderr; results and tables to stdout.
 from __future__ import annotations
 
 import argparse
+import functools
 import logging
 import sys
 from importlib import resources
@@ -32,42 +33,57 @@ class _UsageError(Exception):
     pass
 
 
+def _global_options(parser, default) -> None:
+    """--quiet and --log-level, on the main parser (with defaults) and again on every
+    subcommand (``default=SUPPRESS``, so they do not reset a value given before it)."""
+    parser.add_argument(
+        "--quiet",
+        "-q",
+        action="store_true",
+        default=False if default is None else default,
+        help="no progress bars or tables",
+    )
+    parser.add_argument(
+        "--log-level",
+        default="WARNING" if default is None else default,
+        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
+        help="logging level (default WARNING)",
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="roadvib",
         description="Predict road-traffic-induced ground-borne vibration from a scenario file.",
     )
     parser.add_argument("--version", action="version", version=f"roadvib {__version__}")
-    parser.add_argument("--quiet", "-q", action="store_true", help="no progress bars or tables")
-    parser.add_argument(
-        "--log-level",
-        default="WARNING",
-        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
-        help="logging level (default WARNING)",
-    )
+    _global_options(parser, None)
+    common = argparse.ArgumentParser(add_help=False)
+    _global_options(common, argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    add = functools.partial(sub.add_parser, parents=[common])
 
-    p = sub.add_parser("init", help="write a commented scenario template")
+    p = add("init", help="write a commented scenario template")
     p.add_argument("file", nargs="?", default="scenario.toml", type=Path)
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
 
-    p = sub.add_parser("check", help="validate a scenario and print it resolved")
+    p = add("check", help="validate a scenario and print it resolved")
     p.add_argument("file", type=Path)
 
-    p = sub.add_parser("run", help="run a scenario; results, figures and report in DIR")
+    p = add("run", help="run a scenario; results, figures and report in DIR")
     p.add_argument("file", type=Path)
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
     p.add_argument("--force", action="store_true", help="replace an existing DIR")
 
-    p = sub.add_parser("compare", help="run scenarios and put them side by side in DIR")
+    p = add("compare", help="run scenarios and put them side by side in DIR")
     p.add_argument("files", type=Path, nargs="+")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
     p.add_argument("--force", action="store_true", help="replace an existing DIR")
 
-    p = sub.add_parser("report", help="rebuild report.html from the results saved in DIR")
+    p = add("report", help="rebuild report.html from the results saved in DIR")
     p.add_argument("directory", type=Path)
 
-    _add_sweep_parser(sub)
+    _add_sweep_parser(add)
     return parser
 
 
@@ -83,17 +99,38 @@ def _cmd_init(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from roadvib import scenario
+    from roadvib import runner, scenario, sweep
 
+    if sweep.is_sweep_file(args.file):
+        try:
+            print(sweep.check(sweep.load(args.file)))
+        except sweep.SweepError as exc:
+            print(f"roadvib: invalid sweep: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        return EXIT_OK
     sc = scenario.load(args.file)
     print(sc.resolved_toml(), end="")
+    for label, estimate in runner.plan(sc):
+        print(f"# finite-element run, {label}: {estimate.summary()}")
     return EXIT_OK
+
+
+def _print_plan(scenarios, quiet: bool) -> None:
+    """Size, memory and expected time of the finite-element runs, before they start."""
+    from roadvib import runner
+
+    if quiet:
+        return
+    for sc in scenarios:
+        for label, estimate in runner.plan(sc):
+            print(f"roadvib: {sc.title}, {label}: {estimate.summary()}", file=sys.stderr)
 
 
 def _cmd_run(args) -> int:
     from roadvib import runner
 
     sc = _load(args.file)
+    _print_plan([sc], args.quiet)
     results = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
         _print_results(results, args.output, comparison=len(sc.roads) > 1)
@@ -116,6 +153,7 @@ def _cmd_compare(args) -> int:
     from roadvib import runner
 
     scenarios = [_load(f) for f in args.files]
+    _print_plan(scenarios, args.quiet)
     results = runner.run_to_directory(scenarios, args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
         _print_results(results, args.output, comparison=True)
@@ -131,10 +169,8 @@ def _cmd_report(args) -> int:
     return EXIT_OK
 
 
-def _add_sweep_parser(sub) -> None:
-    p = sub.add_parser(
-        "sweep", help="run a parameter study on Dask; cases.csv and report.html in DIR"
-    )
+def _add_sweep_parser(add) -> None:
+    p = add("sweep", help="run a parameter study on Dask; cases.csv and report.html in DIR")
     p.add_argument("file", type=Path, metavar="SWEEP.toml")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
     where = p.add_mutually_exclusive_group()
@@ -145,6 +181,9 @@ def _add_sweep_parser(sub) -> None:
         "--workers", type=int, metavar="N", help="local cluster workers (default: one per core)"
     )
     where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+    p.add_argument(
+        "--dry-run", action="store_true", help="print the table of cases and run nothing"
+    )
 
 
 def _cmd_sweep(args) -> int:
@@ -155,6 +194,9 @@ def _cmd_sweep(args) -> int:
         return EXIT_USAGE
     try:
         study = sweep.load(args.file)
+        if args.dry_run:
+            print(sweep.case_table(study))
+            return EXIT_OK
         summary = sweep.run_sweep(
             study,
             args.output,

@@ -175,7 +175,12 @@ _DRAW = {
 
 
 def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
-    """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes."""
+    """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes.
+
+    No formats (``outputs.figures = []``): nothing is drawn and no folder is made.
+    """
+    if not formats:
+        return {}
     plt = _pyplot()
     folder.mkdir(parents=True, exist_ok=True)
     inline = {}
@@ -221,7 +226,7 @@ _DISPLAY_UNITS = {"m/s": ("mm/s", 1e3), "m/s²": ("mm/s²", 1e3)}
 def _display(value: float, unit: str) -> str:
     """A value in the unit engineers read (mm/s rather than m/s)."""
     shown, scale = _DISPLAY_UNITS.get(unit, (unit, 1.0))
-    return f"{value * scale:.4g} {_esc(shown)}"
+    return f"{value * scale:.3g} {_esc(shown)}"
 
 
 def _verdict_class(verdict: str) -> str:
@@ -268,7 +273,7 @@ def render_html(doc, inline_png: dict) -> str:
                 f"<tr><td>{_esc(label)}</td><td>{_esc(rec['name'])}</td>"
                 f'<td class="num">{rec["x_m"]:g}, {rec["y_m"]:g}</td>'
                 f'<td class="num">{rec["ppv_mm_s"]:.3f}</td>'
-                f'<td class="num">{rec["dominant_frequency_hz"]:.1f}</td>'
+                f'<td class="num">{rec["dominant_frequency_hz"]:.3g}</td>'
                 f'<td class="num">{rec["building_band_velocity_m_s"] * 1e3:.3f}</td>'
                 f'<td class="num">{rec["wm_event_maximum_m_s2"] * 1e3:.2f}</td></tr>'
             )
@@ -287,7 +292,7 @@ def render_html(doc, inline_png: dict) -> str:
                     f"<td>{_esc(a['standard'])}</td><td>{_esc(a['quantity'])}</td>"
                     f'<td class="num">{_display(a["value"], a["unit"])}</td>'
                     f'<td class="num">{_display(a["limit"], a["unit"])}</td>'
-                    f'<td class="num">{a["ratio"]:.3f}</td>'
+                    f'<td class="num">{a["ratio"]:.3g}</td>'
                     f'<td class="{_verdict_class(a["verdict"])}">{_esc(a["verdict"])}</td>'
                     f"<td>{_esc(a['explanation'])}</td></tr>"
                 )
@@ -298,7 +303,9 @@ def render_html(doc, inline_png: dict) -> str:
         "text before relying on a verdict.</p>"
     )
     parts.append("<h2>Figures</h2>")
-    for stem, title in FIGURES:
+    if not inline_png:
+        parts.append('<p class="note">No figures: the scenario asked for none.</p>')
+    for stem, title in FIGURES if inline_png else ():
         data = base64.b64encode(inline_png[stem]).decode("ascii")
         parts.append(
             f'<figure id="fig-{stem}"><img alt="{_esc(title)}" '
@@ -332,12 +339,14 @@ def rebuild(folder) -> Path:
         arrays = {k: data[k] for k in data.files}
     staging = folder / ".report-staging"
     staging.mkdir(exist_ok=True)
-    formats = sorted({p.suffix[1:] for p in (folder / "figures").glob("*.*")}) or ["png"]
+    # the formats the run wrote (none where the scenario asked for no figures)
+    formats = sorted({p.suffix[1:] for p in (folder / "figures").glob("*.*")})
     write(staging, doc, arrays, formats)
-    (folder / "figures").mkdir(exist_ok=True)
-    for item in (staging / "figures").iterdir():
-        item.replace(folder / "figures" / item.name)
+    if formats:
+        (folder / "figures").mkdir(exist_ok=True)
+        for item in (staging / "figures").iterdir():
+            item.replace(folder / "figures" / item.name)
+        (staging / "figures").rmdir()
     (staging / "report.html").replace(folder / "report.html")
-    (staging / "figures").rmdir()
     staging.rmdir()
     return folder / "report.html"

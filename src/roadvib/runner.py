@@ -228,9 +228,46 @@ def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: d
     return window(loads, x_lo, x_hi, ramp)
 
 
+def plan(sc) -> list:
+    """What the finite-element runs of a scenario will cost, before anything runs.
+
+    Returns
+    -------
+    list of (str, roadvib.fem.integrate.RunEstimate)
+        A label and the estimate for each FE run: the axisymmetric model's one impulse
+        response (shared by every case), or each 3-D moving-load case (vehicles and
+        speeds: the passes differ in duration). Empty for the analytical methods, which
+        cost seconds.
+    """
+    from roadvib.fem import FEM3D, AxisymmetricFEM
+
+    if isinstance(sc.propagator, AxisymmetricFEM):
+        return [("every case", sc.propagator.estimate())]
+    if not isinstance(sc.propagator, FEM3D):
+        return []
+    analysis = sc.data["analysis"]
+    approach = analysis["approach_length"]
+    x_lo = float(sc.receivers[:, 0].min()) - approach
+    x_hi = float(sc.receivers[:, 0].max()) + approach
+    line = analysis["distance_line"]
+    points = np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_lo), line])])
+    out = []
+    for run in sc.runs:
+        # the propagated stretch keeps every axle inside [x_lo, x_hi] (loads.window)
+        wheelbase = float(run.vehicle.axle_positions.max())
+        duration = max(x_hi - x_lo - wheelbase, 0.0) / run.speed
+        estimate = sc.propagator.estimate_response(
+            (x_lo, x_hi), points, duration, analysis["sampling_rate"]
+        )
+        out.append((f"{run.label} (each road)", estimate))
+    return out
+
+
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario."""
     analysis = sc.data["analysis"]
+    for label, estimate in plan(sc):
+        logger.info("%s: %s", label, estimate.summary())
     cases = [(road, run) for road in sc.roads for run in sc.runs]
     x_line = float(sc.receivers[0, 0])
     distance_line = analysis["distance_line"]
@@ -518,14 +555,14 @@ def summary_table(doc) -> str:
     for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
         for rec in case["receivers"]:
             verdicts = "; ".join(
-                f"{a['standard']}: {a['verdict']} ({a['ratio']:.2f})" for a in rec["assessments"]
+                f"{a['standard']}: {a['verdict']} ({a['ratio']:.3g})" for a in rec["assessments"]
             )
             rows.append(
                 (
                     label,
                     rec["name"],
                     f"{rec['ppv_mm_s']:.3f}",
-                    f"{rec['dominant_frequency_hz']:.1f}",
+                    f"{rec['dominant_frequency_hz']:.3g}",
                     verdicts,
                 )
             )

@@ -233,12 +233,12 @@ def _structural(table, default, ppv, frequency, line, location) -> Assessment:
         if f < corners[0]:
             raise ValueError(
                 f"frequency must be >= {corners[0]:g} Hz for {table['standard']} "
-                f"(the table starts there), got {frequency!r}"
+                f"(the table starts there), got {f:.3g} Hz"
             )
         limit_mm_s, how = _corner_value(
             f, corners, _key(table, "lines", line_key, "foundation_ppv_mm_s"), table, "foundation"
         )
-        quantity = f"PPV foundation at {f:g} Hz, line {line_key}"
+        quantity = f"PPV foundation at {f:.3g} Hz, line {line_key}"
     else:
         limit_mm_s = float(_key(table, "lines", line_key, f"{location}_ppv_mm_s"))
         how = "frequency independent"
@@ -349,7 +349,7 @@ def bs7385_2(ppv: float, *, frequency: float, building: str, table=None) -> Asse
     return Assessment(
         standard=str(table["standard"]),
         edition=str(table.get("edition", "")),
-        quantity=f"PPV at {f:g} Hz, {kind.replace('_', ' ')}",
+        quantity=f"PPV at {f:.3g} Hz, {kind.replace('_', ' ')}",
         value=value,
         limit=limit,
         unit="m/s",

@@ -109,7 +109,7 @@ def test_green_zz_isotropic_and_checks(small_model):
     n = min(y.size, x.size)
     assert np.allclose(y[:n], x[:n])
     assert np.max(np.abs(uy[:, :20] - ux[:, :20])) < 1e-9 * np.max(np.abs(uy))
-    with pytest.raises(ValueError, match="distance must be <= .*radius >= 20 m"):
+    with pytest.raises(ValueError, match=r"distance must be <= .*radius >= 20 m"):
         small_model.green_zz(20.0, 5.0)
     with pytest.raises(ValueError, match=r"frequency\| must be in .*frequency_max >= 20 Hz"):
         small_model.green_zz(5.0, 20.0)

@@ -49,12 +49,14 @@ NEWMARK_COST_RATIO = 10.0
 ASSEMBLY_BYTES_PER_NODE = 8.0e3
 #: default share of the available memory a model may plan to use [-]
 MEMORY_FRACTION = 0.75
-# Run-time planning on the 2-core CI machine class, measured on 3-9 k node models (busy
-# machine): the explicit step 4.6-5.8 M dof-steps/s; the Newmark step scales with the LU
-# factors (``estimate_memory``'s profile bound): 0.8-1.0e8 entries/s; set-up (mesh,
+# Run-time planning on the 2-core CI machine class (busy machine): the explicit step 4.6-5.8
+# M dof-steps/s (3-8 k nodes); a Newmark step costs 12 ms plus the LU factors'
+# entries (``estimate_memory``'s profile bound) at 3e8/s: measured 19-21 ms at 3-4 k nodes,
+# 76 ms at 24 k nodes (the case study at 30 Hz: 3713 steps in 283 s); set-up (mesh,
 # assembly, Lanczos) 0.3-0.5 ms per node.
 EXPLICIT_DOFS_PER_SECOND = 5.0e6
-NEWMARK_LU_ENTRIES_PER_SECOND = 9.0e7
+NEWMARK_STEP_OVERHEAD = 0.012
+NEWMARK_LU_ENTRIES_PER_SECOND = 3.0e8
 SETUP_SECONDS_PER_NODE = 4.0e-4
 
 
@@ -198,6 +200,9 @@ class AxisymmetricFEM(Propagator):
         (``os.sysconf``). The need is estimated from the mesh size before anything large is
         allocated (:func:`estimate_memory`, attribute ``memory_estimate``); a request above
         the limit raises ValueError naming both.
+    progress : bool, optional
+        Progress bar with the remaining time over the time steps; default: only when
+        stderr is a terminal.
 
     Raises
     ------
@@ -224,11 +229,13 @@ class AxisymmetricFEM(Propagator):
         time_step: float | None = None,
         duration: float | None = None,
         memory_limit: float | None = None,
+        progress: bool | None = None,
     ):
         if not isinstance(halfspace, Material):
             raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
         self.layers = tuple(layers)
         self.halfspace = halfspace
+        self.progress = progress
         self.frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
         self.radius = _checks.positive("radius", radius, "m")
         self.elements_per_wavelength = _checks.positive(
@@ -354,7 +361,7 @@ class AxisymmetricFEM(Propagator):
         memory = self._check_memory(newmark=newmark)
         dofs = int(memory["dofs"])
         if newmark:
-            per_step = memory["lu"] / 12.0 / NEWMARK_LU_ENTRIES_PER_SECOND
+            per_step = NEWMARK_STEP_OVERHEAD + memory["lu"] / 12.0 / NEWMARK_LU_ENTRIES_PER_SECOND
         else:
             per_step = dofs / EXPLICIT_DOFS_PER_SECOND
         seconds = SETUP_SECONDS_PER_NODE * r.size * z.size + steps * per_step
@@ -526,19 +533,21 @@ class AxisymmetricFEM(Propagator):
             if self.integrator == "central_difference" and self._beta_uniform is not None:
                 extra["beta_uniform"] = self._beta_uniform
             t0 = time.perf_counter()
-            uz = step(
-                system.stiffness,
-                mass,
-                system.damping_mass,
-                system.damping_stiffness,
-                self._load_vector(),
-                force,
-                dt,
-                n_steps,
-                system.surface_uz,
-                every,
-                **extra,
-            )
+            with integrate.step_bar(n_steps, self.progress, "axisymmetric FEM") as bar:
+                uz = step(
+                    system.stiffness,
+                    mass,
+                    system.damping_mass,
+                    system.damping_stiffness,
+                    self._load_vector(),
+                    force,
+                    dt,
+                    n_steps,
+                    system.surface_uz,
+                    every,
+                    progress=bar.update,
+                    **extra,
+                )
             t = t[::every]
             force = force[::every]
             self.timings["integration"] = time.perf_counter() - t0

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import logging
 import math
-import sys
 import time
 
 import numpy as np
@@ -67,13 +66,6 @@ def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
         1 + np.cos(np.pi * np.clip((freq[band] - 0.9 * f_max) / (0.1 * f_max), 0, 1))
     )
     return np.fft.irfft(np.fft.rfft(x, n=n_fft, axis=-1) * gain, n=n_fft, axis=-1)[..., :n]
-
-
-def _progress(total, enabled):
-    from tqdm.auto import tqdm
-
-    disable = (not sys.stderr.isatty()) if enabled is None else not enabled
-    return tqdm(total=total, unit="step", disable=disable, desc="fem3d", leave=False)
 
 
 class FEM3D(Propagator):
@@ -377,7 +369,7 @@ class FEM3D(Propagator):
             line_y = np.empty((n_rec, mesh.y_nodes.size))
             line_x = np.empty((n_rec, mesh.x_nodes.size))
             t0 = time.perf_counter()
-            with _progress(n_steps, self.progress) as bar:
+            with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
                 model.set_initial_load(state, corner, np.array([-0.25 * force[0]]))
                 for n in range(n_steps):
                     if n % every == 0:
@@ -553,7 +545,6 @@ class FEM3D(Propagator):
             "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
         )
 
-
     def response(
         self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
     ) -> GroundMotion:
@@ -676,7 +667,7 @@ class FEM3D(Propagator):
         state = model.state()
         model.set_initial_load(state, *load_at(0))
         t0 = time.perf_counter()
-        with _progress(n_steps, self.progress) as bar:
+        with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
             for n in range(n_steps):
                 if n % m == 0:  # an output sample
                     col = n // m

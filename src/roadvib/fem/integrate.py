@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
 import warnings
 from dataclasses import dataclass
 
@@ -75,6 +76,19 @@ class RunEstimate:
             f"{self.steps} steps of {self.time_step * 1e3:.3g} ms, about "
             f"{self.memory / 1e9:.2g} GB and {_duration(self.seconds)}"
         )
+
+
+def step_bar(total: int, enabled: bool | None, description: str):
+    """A tqdm bar over time steps with the remaining time; shown when ``enabled``, or by
+    default (None) only when stderr is a terminal."""
+    from tqdm.auto import tqdm
+
+    disable = (not sys.stderr.isatty()) if enabled is None else not enabled
+    return tqdm(total=total, unit="step", disable=disable, desc=description, leave=False)
+
+
+#: Time steps between progress updates of the integrators.
+PROGRESS_EVERY = 200
 
 
 def _count(n: int) -> str:
@@ -132,6 +146,7 @@ def central_difference(
     record_every=1,
     *,
     beta_uniform=None,
+    progress=None,
 ):
     """Explicit central differences from rest; returns recorded dofs every few steps.
 
@@ -159,6 +174,8 @@ def central_difference(
         If the stiffness-proportional coefficient β [s] is the same in every element,
         β K (u_n - u_{n-1})/Δt + K u_n is taken as one mat-vec with K (halves the cost per
         step); ``damping_stiffness`` is then ignored.
+    progress : callable, optional
+        Called as ``progress(steps_done)`` every :data:`PROGRESS_EVERY` steps.
 
     Returns
     -------
@@ -201,6 +218,8 @@ def central_difference(
         if load_history[n] != 0.0:
             u_old += load_history[n] * load
         u_old, u = u, u_old
+        if progress is not None and n % PROGRESS_EVERY == PROGRESS_EVERY - 1:
+            progress(PROGRESS_EVERY)
     if not np.all(np.isfinite(out[-1])):
         raise FloatingPointError("central-difference integration diverged (unstable step)")
     return out
@@ -217,6 +236,8 @@ def newmark(
     n_steps,
     record,
     record_every=1,
+    *,
+    progress=None,
 ):
     """Newmark average acceleration from rest; same arguments and return as
     :func:`central_difference`, except that ``mass`` may be a sparse matrix (β K is taken
@@ -245,6 +266,8 @@ def newmark(
         a = lu.solve(f - C @ v_pred - K @ u_pred)
         u = u_pred + 0.25 * dt**2 * a
         v = v_pred + 0.5 * dt * a
+        if progress is not None and n % PROGRESS_EVERY == PROGRESS_EVERY - 1:
+            progress(PROGRESS_EVERY)
     return out
 
 

@@ -103,7 +103,9 @@ def run_pool(study: sweep.Sweep, workers: int) -> tuple[float, int]:
         pool.submit(time.sleep, 0).result()
         start = time.perf_counter()
         records = list(
-            pool.map(sweep._run_case, [c.data for c in study.cases], [None] * len(study.cases))
+            pool.map(
+                sweep.execute.run_case, [c.data for c in study.cases], [None] * len(study.cases)
+            )
         )
         elapsed = time.perf_counter() - start
     return elapsed, sum(r["status"] != "ok" for r in records)

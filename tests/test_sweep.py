@@ -208,7 +208,7 @@ def test_case_id_depends_on_roadvib_version(monkeypatch):
     data = scenario.from_dict(BASE).data
     first = sweep.case_id(data)
     assert sweep.case_id(copy.deepcopy(data)) == first
-    monkeypatch.setattr(sweep, "__version__", "99.0")
+    monkeypatch.setattr(sweep.store, "__version__", "99.0")
     assert sweep.case_id(data) != first
 
 
@@ -470,7 +470,7 @@ def test_failing_case_is_recorded_and_the_others_go_on(tmp_path, monkeypatch):
 
 
 def test_without_dask_it_runs_serially_with_a_warning(tmp_path, monkeypatch, caplog):
-    monkeypatch.setattr(sweep, "_dask_available", lambda: False)
+    monkeypatch.setattr(sweep.execute, "dask_available", lambda: False)
     sw = sweep.from_dict(make_sweep(GRID[:1]))
     summary = sweep.run_sweep(sw, tmp_path / "out")
     assert summary.executor == "serial" and summary.computed == 3
@@ -529,7 +529,7 @@ def test_one_at_a_time_report_has_a_tornado(tmp_path):
     ]
     sw = sweep.from_dict(make_sweep(params, {"type": "one_at_a_time"}))
     summary = sweep.run_sweep(sw, tmp_path / "out", serial=True)
-    from roadvib import sweep_report
+    from roadvib.sweep import report as sweep_report
 
     table = sweep_report.tornado_table(sw, summary.rows)
     assert next(e[1] for e in table if e[0] == "4 m") in {p["path"] for p in params}

@@ -30,7 +30,8 @@ FIGURES = (
 )
 
 
-def _pyplot():
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (files only, no display)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -176,7 +177,7 @@ _DRAW = {
 
 def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
     """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes."""
-    plt = _pyplot()
+    plt = pyplot()
     folder.mkdir(parents=True, exist_ok=True)
     inline = {}
     for stem, title in FIGURES:
@@ -195,7 +196,8 @@ def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
     return inline
 
 
-_CSS = """
+#: The style sheet of the reports (this one and the sweep report).
+CSS = """
 body { font-family: system-ui, sans-serif; max-width: 60rem; margin: 2rem auto; padding: 0 1rem;
        color: #222; line-height: 1.45; }
 h1 { font-size: 1.6rem; } h2 { font-size: 1.25rem; border-bottom: 1px solid #ccc; }
@@ -236,7 +238,7 @@ def render_html(doc, inline_png: dict) -> str:
         '<html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>roadvib report — {_esc(titles)}</title>",
-        f"<style>{_CSS}</style></head><body>",
+        f"<style>{CSS}</style></head><body>",
         f"<h1>Ground-borne vibration — {_esc(titles)}</h1>",
         f'<p class="note">roadvib {_esc(doc["roadvib_version"])}; results schema '
         f"{_esc(doc['schema'])}. SI units unless a unit says otherwise.</p>",

@@ -89,7 +89,7 @@ class Field:
                 errors.append(f"{path}: must be true or false, got {value!r}")
                 return None
         if self.choices is not None and value not in self.choices:
-            hint = _suggest(str(value), [str(c) for c in self.choices])
+            hint = suggest(str(value), [str(c) for c in self.choices])
             errors.append(
                 f"{path}: must be one of {', '.join(map(repr, self.choices))}, got {value!r}{hint}"
             )
@@ -144,7 +144,8 @@ class Variant:
     help: str = ""
 
 
-def _suggest(name: str, known) -> str:
+def suggest(name: str, known) -> str:
+    """``" (did you mean 'x'?)"`` for the entry of ``known`` closest to ``name``, or ''."""
     close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
@@ -177,7 +178,7 @@ def _validate_value(value, spec, path, errors):
             errors.append(f"{_join(path, spec.key)}: missing; one of {sorted(spec.variants)}")
             return None
         if kind not in spec.variants:
-            hint = _suggest(str(kind), spec.variants)
+            hint = suggest(str(kind), spec.variants)
             errors.append(
                 f"{_join(path, spec.key)}: unknown {spec.key} {kind!r}{hint}; "
                 f"known: {', '.join(sorted(spec.variants))}"
@@ -200,7 +201,7 @@ def _validate_section(data: Mapping, spec: Section, path: str, errors: list[str]
     out: dict = {}
     for key in data:
         if key not in spec.fields:
-            errors.append(f"{_join(path, key)}: unknown key{_suggest(key, spec.fields)}")
+            errors.append(f"{_join(path, key)}: unknown key{suggest(key, spec.fields)}")
     for key, sub in spec.fields.items():
         sub_path = _join(path, key)
         if key in data:

@@ -19,7 +19,8 @@ import io
 import numpy as np
 
 from roadvib import __version__
-from roadvib.report import _CSS, _pyplot
+from roadvib.report import CSS, pyplot
+from roadvib.sweep.spec import format_value
 
 __all__ = ["PERCENTILES", "percentile_table", "render", "tornado_table"]
 
@@ -111,13 +112,9 @@ def _grid_labels(sweep) -> dict:
     levelled = [p for p in sweep.parameters if not p.sampled]
     for c in sweep.cases:
         if c.grid_point not in labels:
-            text = ", ".join(f"{p.name}={_short(c.values[p.path])}" for p in levelled)
+            text = ", ".join(f"{p.name}={format_value(c.values[p.path])}" for p in levelled)
             labels[c.grid_point] = text or "all samples"
     return labels
-
-
-def _short(value) -> str:
-    return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
 def percentile_table(sweep, rows) -> list[tuple]:
@@ -204,8 +201,8 @@ def tornado_table(sweep, rows) -> list[tuple]:
                 (
                     _series_label(key, keys, rows),
                     group,
-                    _short(first[lead[group]]),
-                    _short(last[lead[group]]),
+                    format_value(first[lead[group]]),
+                    format_value(last[lead[group]]),
                     base[0],
                     first["ppv_mm_s"],
                     last["ppv_mm_s"],
@@ -261,19 +258,9 @@ def _table(header, rows, numeric=()) -> str:
     return "\n".join(out) + "</table>"
 
 
-def _describe(p) -> str:
-    if p.sampled:
-        d = p.distribution
-        return ", ".join(f"{k}={_short(v)}" for k, v in d.items() if v is not None)
-    levels = [_short(v) for v in p.levels]
-    if len(levels) > 8:
-        levels = [*levels[:3], "…", *levels[-3:]]
-    return f"{len(p.levels)} levels: " + ", ".join(levels)
-
-
 def render(sweep, rows) -> str:
     """The report as HTML text."""
-    plt = _pyplot()
+    plt = pyplot()
     keys = _series(rows)
     statuses = {}
     for r in rows:
@@ -291,7 +278,7 @@ def render(sweep, rows) -> str:
     design = sweep.design
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>{_esc(sweep.title)}</title><style>{_CSS}</style></head><body>",
+        f"<title>{_esc(sweep.title)}</title><style>{CSS}</style></head><body>",
         f"<h1>{_esc(sweep.title)}</h1>",
         f"<p class='note'>roadvib {_esc(__version__)} parameter study: {len(sweep.cases)} cases, "
         f"{n_ok} finished, {len(sweep.cases) - n_ok} failed; design {_esc(design['type'])}"
@@ -305,7 +292,7 @@ def render(sweep, rows) -> str:
         _table(
             ("key path", "label", "group", "base value", "levels or distribution"),
             [
-                (p.path, p.name, p.group, _short(sweep.base_values.get(p.path)), _describe(p))
+                (p.path, p.name, p.group, format_value(sweep.base_values.get(p.path)), p.describe())
                 for p in sweep.parameters
             ],
         ),
@@ -351,7 +338,9 @@ def render(sweep, rows) -> str:
                 [
                     (
                         r["case"],
-                        ", ".join(f"{p.path}={_short(r.get(p.path))}" for p in sweep.parameters),
+                        ", ".join(
+                            f"{p.path}={format_value(r.get(p.path))}" for p in sweep.parameters
+                        ),
                         r.get("error") or r["status"],
                     )
                     for r in failed

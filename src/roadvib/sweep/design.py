@@ -1,0 +1,199 @@
+"""The case design of a sweep: which parameter values each case takes.
+
+Listed or ranged parameters give levels; a ``group`` zips the levels of its members; the
+groups cross full-factorially, or vary one at a time from the base scenario. Sampled
+parameters are drawn jointly, by Monte Carlo or Latin hypercube, from an explicit seed.
+
+This module knows nothing of scenarios, files or Dask (numpy and scipy only): a plan is a
+list of ``(grid_point, sample, varied, values)`` with ``values`` mapping key path -> value.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Protocol
+
+import numpy as np
+
+__all__ = ["PlanEntry", "Varied", "design_problems", "draw", "groups", "plan"]
+
+#: One entry of a plan: (grid point, sample, varied group or '', path -> value).
+PlanEntry = tuple[int, int, str, dict]
+
+
+class Varied(Protocol):
+    """What a design needs of a parameter (:class:`roadvib.sweep.spec.Parameter`)."""
+
+    @property
+    def path(self) -> str: ...
+
+    @property
+    def group(self) -> str: ...
+
+    @property
+    def levels(self) -> list | None: ...
+
+    @property
+    def distribution(self) -> dict | None: ...
+
+    @property
+    def sampled(self) -> bool: ...
+
+
+def groups(params: Sequence[Varied], errors: list[str]) -> list[list[Varied]]:
+    """Listed/ranged parameters by group, in order of first appearance; a group whose
+    members have different numbers of levels is an error in ``errors``."""
+    by_name: dict[str, list[Varied]] = {}
+    for p in params:
+        if not p.sampled:
+            by_name.setdefault(p.group, []).append(p)
+    for name, members in by_name.items():
+        n = len(members[0].levels)
+        for p in members[1:]:
+            if len(p.levels) != n:
+                errors.append(
+                    f"parameters (path {p.path!r}): group {name!r} needs {n} values like "
+                    f"{members[0].path!r}, got {len(p.levels)}"
+                )
+    return list(by_name.values())
+
+
+def design_problems(design: Mapping, has_sampled: bool) -> list[str]:
+    """Problems of a resolved ``[design]`` table given whether any parameter is sampled."""
+    errors = []
+    if design["type"] == "one_at_a_time":
+        if design.get("samples") is not None:
+            errors.append("design.samples: a one-at-a-time design draws no samples")
+    elif has_sampled:
+        if design.get("seed") is None:
+            errors.append("design.seed: missing (required with sampled parameters)")
+        if design.get("samples") is None:
+            errors.append("design.samples: missing (required with sampled parameters)")
+    elif design.get("samples") is not None:
+        errors.append("design.samples: given, but no parameter has a distribution")
+    return errors
+
+
+def _python(value):
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> list[dict]:
+    """Random draws of the sampled parameters.
+
+    Parameters
+    ----------
+    params : list of Parameter
+        Sampled parameters (with a ``distribution``).
+    samples : int
+        Number of draws.
+    sampling : {'monte_carlo', 'latin_hypercube'}
+        Independent uniform variates, or a Latin hypercube (each of ``samples`` equal-
+        probability strata of every parameter hit once).
+    seed : int
+        Seed of the random generator.
+
+    Returns
+    -------
+    list of dict
+        Path -> value, one dict per draw. Bounded distributions are truncated by inverse
+        transform, so a stratum of probability stays a stratum of the truncated law.
+    """
+    from scipy import stats
+    from scipy.stats import qmc
+
+    if not params:
+        return [{} for _ in range(samples)]
+    rng = np.random.default_rng(seed)
+    d = len(params)
+    if sampling == "latin_hypercube":
+        u = qmc.LatinHypercube(d=d, rng=rng).random(samples)
+    else:
+        u = rng.random((samples, d))
+    columns = []
+    for j, p in enumerate(params):
+        dist, uj = p.distribution, u[:, j]
+        kind = dist["type"]
+        if kind == "uniform":
+            x = dist["low"] + uj * (dist["high"] - dist["low"])
+        elif kind == "integers":
+            x = np.minimum(
+                dist["low"] + np.floor(uj * (dist["high"] - dist["low"] + 1)), dist["high"]
+            ).astype(int)
+        else:
+            if kind == "normal":
+                loc, scale = dist["mean"], dist["std"]
+                to_z = lambda v, loc=loc, scale=scale: (v - loc) / scale  # noqa: E731
+            else:
+                loc, scale = math.log(dist["median"]), dist["sigma"]
+                to_z = lambda v, loc=loc, scale=scale: (math.log(v) - loc) / scale  # noqa: E731
+            lo = stats.norm.cdf(to_z(dist["low"])) if dist.get("low") is not None else 0.0
+            hi = stats.norm.cdf(to_z(dist["high"])) if dist.get("high") is not None else 1.0
+            z = stats.norm.ppf(lo + uj * (hi - lo))
+            x = loc + scale * z if kind == "normal" else np.exp(loc + scale * z)
+            if dist.get("low") is not None:
+                x = np.maximum(x, dist["low"])
+            if dist.get("high") is not None:
+                x = np.minimum(x, dist["high"])
+        columns.append(x)
+    return [{p.path: _python(columns[j][i]) for j, p in enumerate(params)} for i in range(samples)]
+
+
+def _plan_factorial(grouped, sampled, design) -> Iterator[PlanEntry]:
+    draws = [{}]
+    if sampled:
+        draws = draw(sampled, design["samples"], design["sampling"], design["seed"])
+    grids = itertools.product(*[range(len(g[0].levels)) for g in grouped])
+    for grid_point, combo in enumerate(grids):
+        levels = {}
+        for g, k in zip(grouped, combo, strict=True):
+            levels.update({p.path: p.levels[k] for p in g})
+        for sample, drawn in enumerate(draws):
+            yield grid_point, sample, "", {**levels, **drawn}
+
+
+def _plan_one_at_a_time(params, grouped) -> Iterator[PlanEntry]:
+    """The baseline, then each group's levels (a distribution: its low and high bounds) with
+    every other parameter at its base value."""
+    yield 0, 0, "", {}
+    units = [(g[0].group, g) for g in grouped] + [(p.group, [p]) for p in params if p.sampled]
+    point = 0
+    for name, members in units:
+        if members[0].sampled:
+            d = members[0].distribution
+            levels = [{members[0].path: d["low"]}, {members[0].path: d["high"]}]
+        else:
+            n = len(members[0].levels)
+            levels = [{p.path: p.levels[k] for p in members} for k in range(n)]
+        for values in levels:
+            point += 1
+            yield point, 0, name, values
+
+
+def plan(
+    design: Mapping, params: Sequence[Varied], grouped: list[list[Varied]]
+) -> tuple[Iterator[PlanEntry], int]:
+    """The cases of a validated design and the number of random samples per grid point.
+
+    Parameters
+    ----------
+    design : mapping
+        The resolved ``[design]`` table (``type``, ``samples``, ``sampling``, ``seed``).
+    params : list of Parameter
+        Every parameter, in file order.
+    grouped : list of list of Parameter
+        The listed/ranged parameters by group (:func:`groups`).
+
+    Returns
+    -------
+    plan : iterator of (grid_point, sample, varied, values)
+        ``values`` maps the path of each parameter this case sets to its value; a
+        parameter it does not set keeps its base value.
+    n_samples : int
+    """
+    if design["type"] == "one_at_a_time":
+        return _plan_one_at_a_time(params, grouped), 1
+    sampled = [p for p in params if p.sampled]
+    return _plan_factorial(grouped, sampled, design), design.get("samples") or 1

@@ -1,0 +1,273 @@
+"""Running the cases of a sweep: on a local Dask cluster (the default), an existing Dask
+scheduler, or serially in this process (also the fallback without ``dask.distributed``).
+
+Each case runs through :func:`roadvib.runner.run_scenario`, the only code path; its record
+is stored in ``DIR/cases`` (:mod:`roadvib.sweep.store`) as soon as it finishes, then the
+table (:mod:`roadvib.sweep.table`), the resolved sweep and the report are written. Dask is
+imported only when a cluster is used.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from roadvib import __version__, runner, scenario
+from roadvib.sweep.spec import Case, Sweep, load
+from roadvib.sweep.store import CASE_SCHEMA, CaseStore, write_atomic
+from roadvib.sweep.table import case_rows, write_table
+
+__all__ = ["SweepSummary", "dask_available", "run", "run_case", "run_sweep"]
+
+# the package's logger, as before the package was split (messages name ``roadvib.sweep``)
+logger = logging.getLogger("roadvib.sweep")
+
+
+def run_case(data: dict, source: str | None) -> dict:
+    """Run one resolved scenario (on a worker); return its record. Errors are recorded,
+    not raised, so the other cases go on."""
+    record = {"schema": CASE_SCHEMA, "roadvib_version": __version__, "scenario": data}
+    captured: list[str] = []
+
+    class _Capture(logging.Handler):
+        def emit(self, rec):
+            captured.append(rec.getMessage())
+
+    handler = _Capture(logging.WARNING)
+    library_logger = logging.getLogger("roadvib")
+    library_logger.addHandler(handler)
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            sc = scenario.from_dict(data, Path(source) if source else None)
+            results = runner.run_scenario(sc)
+            record["document"] = runner.results_document([sc], [results])
+        record["status"] = "ok"
+        captured += [str(w.message) for w in caught]
+    except Exception as exc:
+        record["status"] = "failed"
+        record["error"] = f"{type(exc).__name__}: {exc}"
+    finally:
+        library_logger.removeHandler(handler)
+    record["elapsed_s"] = time.perf_counter() - start
+    record["warnings"] = sorted(set(captured))
+    record["worker_pid"] = os.getpid()
+    return record
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep run did.
+
+    Attributes
+    ----------
+    n_cases : int
+    computed : int
+        Cases run now.
+    cached : int
+        Cases found finished in ``DIR/cases`` and not rerun.
+    failed : int
+        Cases whose run raised (their error is in the table).
+    executor : str
+        'serial', 'local cluster (N workers)' or the scheduler address.
+    elapsed_s : float
+        Wall time [s].
+    rows : list of dict
+        The tidy table.
+    output : Path
+    """
+
+    n_cases: int
+    computed: int
+    cached: int
+    failed: int
+    executor: str
+    elapsed_s: float
+    rows: list
+    output: Path
+    records: dict = field(default_factory=dict, repr=False)
+
+
+def _progress(total: int, description: str, quiet: bool):
+    if quiet or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=description, unit="case", file=sys.stderr)
+
+
+def dask_available() -> bool:
+    """Whether ``dask.distributed`` can be imported."""
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_sweep(
+    sweep: Sweep,
+    output,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    client=None,
+    serial: bool = False,
+    quiet: bool = True,
+    on_case: Callable[[Case, dict], None] | None = None,
+) -> SweepSummary:
+    """Run every case of a sweep not already finished in ``output``; write the table and
+    the report.
+
+    Parameters
+    ----------
+    sweep : Sweep
+    output : path
+        Result folder; ``output/cases/`` keeps one record per finished case.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); default: a local
+        cluster of processes started and stopped here.
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    client : dask.distributed.Client, optional
+        Use this client (tests); it is not closed.
+    serial : bool
+        Run in this process without Dask (also the fallback when Dask is missing).
+    quiet : bool
+        No progress bar (it also stays off when stderr is not a terminal).
+    on_case : callable, optional
+        Called as ``on_case(case, record)`` after each case is stored.
+
+    Returns
+    -------
+    SweepSummary
+    """
+    start = time.perf_counter()
+    output = Path(output)
+    store = CaseStore(output)
+    records: dict[str, dict] = store.finished({c.case_id for c in sweep.cases})
+    cached = len(records)
+    todo: dict[str, Case] = {}
+    for c in sweep.cases:
+        if c.case_id not in records:
+            todo.setdefault(c.case_id, c)
+    logger.info("%d cases: %d finished before, %d to run", len(sweep.cases), cached, len(todo))
+    source = str(sweep.base_source) if sweep.base_source else None
+
+    def store_record(cid: str, record: dict) -> None:
+        records[cid] = record
+        if record["status"] == "ok":
+            store.put(cid, record)
+        else:
+            logger.warning("case %d failed: %s", todo[cid].index, record["error"])
+        if on_case is not None:
+            on_case(todo[cid], record)
+
+    if not serial and client is None and not dask_available():
+        logger.warning("dask.distributed is not installed: running the sweep serially")
+        serial = True
+    bar = _progress(len(todo), sweep.title, quiet)
+    try:
+        if serial:
+            executor = "serial"
+            for cid, c in todo.items():
+                store_record(cid, run_case(c.data, source))
+                if bar is not None:
+                    bar.update()
+        elif todo:
+            executor = _run_dask(todo, source, store_record, bar, scheduler, workers, client)
+        else:
+            executor = "none (all cases finished before)"
+    finally:
+        if bar is not None:
+            bar.close()
+    rows = case_rows(sweep, records)
+    _write_outputs(sweep, rows, output)
+    failed = sum(1 for c in sweep.cases if records.get(c.case_id, {}).get("status") != "ok")
+    return SweepSummary(
+        len(sweep.cases),
+        len(todo),
+        cached,
+        failed,
+        executor,
+        time.perf_counter() - start,
+        rows,
+        output,
+        records,
+    )
+
+
+def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> str:
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = own_client = None
+    # the scheduler and nannies log every start and stop at INFO: keep them to warnings
+    quiet_loggers = [logging.getLogger(n) for n in ("distributed", "tornado")]
+    levels = [lg.level for lg in quiet_loggers]
+    for lg in quiet_loggers:
+        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+    try:
+        if client is not None:
+            executor = f"client {client.scheduler.address}"
+        elif scheduler:
+            client = own_client = Client(scheduler)
+            executor = f"scheduler {scheduler}"
+        else:
+            n = workers or os.cpu_count() or 1
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
+            )
+            client = own_client = Client(cluster)
+            executor = f"local cluster ({n} workers)"
+        futures = {
+            client.submit(run_case, c.data, source, key=f"roadvib-case-{cid}", pure=False): cid
+            for cid, c in todo.items()
+        }
+        try:
+            for future in as_completed(futures):
+                cid = futures[future]
+                try:
+                    record = future.result()
+                except Exception as exc:  # KilledWorker after repeated deaths, lost scheduler
+                    record = {
+                        "schema": CASE_SCHEMA,
+                        "status": "failed",
+                        "error": f"{type(exc).__name__}: {exc}",
+                    }
+                future.release()
+                store_record(cid, record)
+                if bar is not None:
+                    bar.update()
+        except BaseException:
+            client.cancel(list(futures))
+            raise
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
+        for lg, level in zip(quiet_loggers, levels, strict=True):
+            lg.setLevel(level)
+    return executor
+
+
+def _write_outputs(sweep: Sweep, rows: list[dict], output: Path) -> None:
+    """The table, the resolved sweep and the report (the report module is imported here,
+    as before, so that workers loading :func:`run_case` do not load it)."""
+    from roadvib.sweep import report
+
+    write_table(rows, output)
+    write_atomic(output / "sweep.resolved.toml", sweep.resolved_toml())
+    write_atomic(output / "report.html", report.render(sweep, rows))
+
+
+def run(path, output, **kwargs) -> SweepSummary:
+    """Load a sweep file and run it into ``output`` (see :func:`run_sweep`)."""
+    return run_sweep(load(path), output, **kwargs)

@@ -1,0 +1,145 @@
+"""The tidy table of a sweep: one row per case × run × receiver, as ``DIR/cases.csv`` and,
+with pyarrow, ``DIR/cases.parquet``."""
+
+from __future__ import annotations
+
+import csv
+import logging
+import os
+import re
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+from roadvib.sweep.spec import Sweep
+
+__all__ = ["METRICS", "case_rows", "write_csv", "write_parquet", "write_table"]
+
+# the package's logger, as before the package was split (messages name ``roadvib.sweep``)
+logger = logging.getLogger("roadvib.sweep")
+
+#: Receiver metrics copied into each row (SI units, as in ``results.json``).
+METRICS = (
+    "ppv_m_s",
+    "ppv_mm_s",
+    "peak_displacement_m",
+    "dominant_frequency_hz",
+    "building_band_velocity_m_s",
+    "wm_event_maximum_m_s2",
+    "vdv_wb_m_s175",
+    "fta_level_vdb",
+)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
+
+
+def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
+    """The tidy table: one row per case × run × receiver.
+
+    A run is one road variant × vehicle × speed of the case's scenario (``run`` numbers them
+    within the case); a failed or missing case has one row with its ``error``. Columns: the
+    case's indices and id, the parameter values (by key path), the receiver metrics in SI,
+    1/3-octave band levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and the verdicts
+    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit).
+    """
+    rows = []
+    for c in sweep.cases:
+        record = records.get(c.case_id)
+        head = {
+            "case": c.index,
+            "grid_point": c.grid_point,
+            "sample": c.sample,
+            "varied": c.varied,
+            "case_id": c.case_id,
+            "status": record["status"] if record else "missing",
+            "error": (record or {}).get("error", ""),
+            **c.values,
+        }
+        if not record or record["status"] != "ok":
+            rows.append(head)
+            continue
+        tail = {
+            "elapsed_s": record.get("elapsed_s"),
+            "warnings": " | ".join(record.get("warnings", [])),
+        }
+        for run, sc_case in enumerate(record["document"]["scenarios"][0]["cases"]):
+            for rec in sc_case["receivers"]:
+                row = {
+                    **head,
+                    "run": run,
+                    "road": sc_case["road"],
+                    "vehicle": sc_case["vehicle"],
+                    "speed_m_s": sc_case["speed_m_s"],
+                    "receiver": rec["name"],
+                    "x_m": rec["x_m"],
+                    "y_m": rec["y_m"],
+                }
+                row.update({k: rec[k] for k in METRICS})
+                for f, level in zip(
+                    rec["band_nominal_hz"], rec["band_level_db_re_1e-9_m_s"], strict=True
+                ):
+                    row[f"band_{f:g}hz_db"] = level
+                for a in rec["assessments"]:
+                    row[f"{_slug(a['standard'])}_verdict"] = a["verdict"]
+                    row[f"{_slug(a['standard'])}_ratio"] = a["ratio"]
+                row.update(tail)
+                rows.append(row)
+    return rows
+
+
+def _columns(rows: list[dict]) -> list[str]:
+    columns: dict[str, None] = {}
+    for row in rows:
+        columns.update(dict.fromkeys(row))
+    return list(columns)
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
+    """The rows as CSV (floats round-trip, None empty), replacing ``path`` atomically."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    with os.fdopen(fd, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        for row in rows:
+            writer.writerow([_cell(row.get(k)) for k in columns])
+    os.replace(tmp, path)
+
+
+def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
+    """The rows as Parquet where pyarrow is installed (a column mixing kinds as strings)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        logger.info("pyarrow is not installed: no %s (pip install 'roadvib[parquet]')", path.name)
+        return
+    data = {}
+    for k in columns:
+        values = [row.get(k) for row in rows]
+        kinds = {type(v) for v in values if v is not None}
+        if kinds <= {int, float} and float in kinds:
+            values = [None if v is None else float(v) for v in values]
+        elif len(kinds) > 1:
+            values = [None if v is None else str(v) for v in values]
+        data[k] = values
+    tmp = path.with_name(f".{path.name}.tmp")
+    pq.write_table(pa.table(data), tmp)
+    os.replace(tmp, path)
+
+
+def write_table(rows: list[dict], output: Path) -> None:
+    """``output/cases.csv`` and (with pyarrow) ``output/cases.parquet``, columns in order of
+    first appearance."""
+    columns = _columns(rows)
+    write_csv(rows, columns, output / "cases.csv")
+    write_parquet(rows, columns, output / "cases.parquet")

@@ -619,3 +619,244 @@ def test_cli_connects_to_an_existing_scheduler(tmp_path, capsys):
         with distributed.Client(address) as client:
             assert len(client.scheduler_info()["workers"]) == 1
     assert len(read_csv(tmp_path / "out" / "cases.csv")) == 2 * 2
+
+
+# -- text views and sweep-file detection (roadvib check) --------------------------------------
+def test_case_table_lists_every_case_without_running(monkeypatch):
+    monkeypatch.setattr(runner, "run_scenario", lambda *a, **k: pytest.fail("ran a case"))
+    params = [
+        {"path": "vehicles[0].speed", "name": "speed [m/s]", "values": [6.0, 9.0, 12.0]},
+        {"path": "road.features[0].height", "values": [0.04, 0.08]},
+    ]
+    sw = sweep.from_dict(make_sweep(params))
+    lines = sweep.case_table(sw).splitlines()
+    assert lines[0].split() == ["case", "speed", "[m/s]", "road.features[0].height", "case", "id"]
+    assert set(lines[1]) == {"-", " "}
+    assert len(lines) == 2 + len(sw.cases) == 8
+    for line, c in zip(lines[2:], sw.cases, strict=True):
+        cells = line.split()
+        assert cells == [
+            str(c.index),
+            f"{c.values['vehicles[0].speed']:g}",
+            f"{c.values['road.features[0].height']:g}",
+            c.case_id,
+        ]
+
+
+def test_case_table_of_a_one_at_a_time_design_names_the_varied_group():
+    params = [
+        {"path": "vehicles[0].speed", "name": "v", "values": [6.0, 10.0]},
+        {"path": "road.features[0].height", "name": "v", "values": [0.03, 0.09]},
+    ]
+    sw = sweep.from_dict(make_sweep(params, {"type": "one_at_a_time"}))
+    lines = sweep.case_table(sw).splitlines()
+    # two parameters share a name: their columns fall back to the key paths
+    assert lines[0].split()[:4] == [
+        "case",
+        "varied",
+        "vehicles[0].speed",
+        "road.features[0].height",
+    ]
+    assert lines[2].split()[:2] == ["0", "(baseline)"]
+    assert [line.split()[1] for line in lines[3:]] == ["vehicles[0].speed"] * 2 + [
+        "road.features[0].height"
+    ] * 2
+
+
+def test_check_summarises_cases_and_parameters(tmp_path):
+    text = sweep.check(make_sweep(GRID))
+    assert "cases: 6" in text and "design: factorial" in text and "parameters: 2" in text
+    assert "base scenario: inline [base]" in text
+    rows = {line.split()[0]: line for line in text.splitlines()}
+    assert "3 levels: 6, 9, 12" in rows["vehicles[0].speed"]
+    assert "2 levels: 0.04, 0.08" in rows["road.features[0].height"]
+    assert rows["vehicles[0].speed"].split()[2] == "8"  # the base value
+    sampled = sweep.check(sampled_sweep(7))
+    assert "cases: 16" in sampled and "16 samples by latin_hypercube (seed 7)" in sampled
+    assert "type=normal, mean=8, std=1.5" in sampled
+    assert "type=lognormal, median=7e+07, sigma=0.3, low=5e+07, high=1e+08" in sampled
+    # a path, its parsed TOML and the loaded sweep give the same summary
+    text = sweep.check(EXAMPLES / "sweep_hump_tornado.toml")
+    assert text == sweep.check(sweep.load(EXAMPLES / "sweep_hump_tornado.toml"))
+    assert "cases: 14 (12 distinct scenarios)" in text  # the baseline recurs in each group
+    mc = sweep.check(EXAMPLES / "sweep_iso8608_monte_carlo.toml")
+    assert "base scenario: " in mc and "sweep_bus_class_c_base.toml" in mc
+
+
+def test_check_raises_with_the_key_paths_of_the_base_scenario(tmp_path):
+    data = make_sweep(GRID)
+    data["base"]["ground"]["halfspace"]["density"] = -1.0
+    data["base"]["vehicles"][0]["speed"] = 0.0
+    expected = {
+        "base: ground.halfspace.density: must be > 0 kg/m3, got -1.0",
+        "base: vehicles[0].speed: must be > 0 m/s, got 0.0",
+    }
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(data)
+    assert expected <= set(info.value.problems), info.value.problems
+    import tomli_w
+
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(path)
+    assert expected <= set(info.value.problems) and str(path) in str(info.value)
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(str(path))
+    assert expected <= set(info.value.problems)
+    # a loaded sweep is validated again: a base broken after loading is reported
+    sw = sweep.from_dict(make_sweep(GRID))
+    broken = copy.deepcopy(sw.base)
+    broken["ground"]["halfspace"]["density"] = -1.0
+    from dataclasses import replace
+
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(replace(sw, base=broken))
+    assert info.value.problems == ["base: ground.halfspace.density: must be > 0 kg/m3, got -1.0"]
+
+
+def test_check_validates_every_case_not_only_the_first():
+    data = make_sweep(copy.deepcopy(GRID))
+    data["parameters"][0]["values"] = [6.0, 9.0, -1.0]  # the first case is valid
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(data)
+    assert [p.split(":")[0] for p in info.value.problems] == [
+        "case 4 (vehicles[0].speed = -1.0, road.features[0].height = 0.04)",
+        "case 5 (vehicles[0].speed = -1.0, road.features[0].height = 0.08)",
+    ]
+    assert all("vehicles[0].speed: must be > 0 m/s, got -1.0" in p for p in info.value.problems)
+
+
+def test_check_reports_sweep_file_problems_and_rejects_other_types(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("schema_version = 1\n[[parameters]\n")
+    with pytest.raises(sweep.SweepError, match="not valid TOML"):
+        sweep.check(path)
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.check(_mutate(lambda d: d["parameters"][0].update(path="vehicles[0].sped")))
+    assert info.value.problems == [
+        "parameters[0].path: vehicles[0].sped: unknown key (did you mean 'speed'?)"
+    ]
+    with pytest.raises(TypeError, match="Sweep, a path or a mapping"):
+        sweep.check(42)
+
+
+def test_sweep_files_are_told_from_scenario_files_by_their_top_level_keys(tmp_path):
+    assert sweep.looks_like_sweep(make_sweep(GRID))
+    assert not sweep.looks_like_sweep(BASE)
+    assert sweep.looks_like_sweep({"schema_version": 1, "parameters": []})
+    assert sweep.looks_like_sweep({"base": "s.toml"})
+    assert not sweep.looks_like_sweep({"schema_version": 1, "title": "either"})
+    assert not sweep.looks_like_sweep([("parameters", 1)])
+    # no scenario file can have a sweep-only key
+    assert sweep.spec.SWEEP_KEYS == {"base", "design", "parameters"}
+    assert sweep.spec.SWEEP_KEYS.isdisjoint(scenario.SCHEMA.fields)
+    for path in sorted(EXAMPLES.glob("*.toml")):
+        expected = path.name.startswith("sweep_") and not path.name.endswith("_base.toml")
+        assert sweep.is_sweep_file(path) == expected, path.name
+    assert sweep.is_sweep_file(str(EXAMPLES / "sweep_table1_soils.toml"))
+    assert not sweep.is_sweep_file(tmp_path / "missing.toml")
+    (tmp_path / "bad.toml").write_text("parameters = [\n")
+    assert not sweep.is_sweep_file(tmp_path / "bad.toml")
+
+
+# -- the package's structure ------------------------------------------------------------------
+PACKAGE = Path(sweep.__file__).parent
+
+
+def _imports(tree, module: str):
+    """(imported module, imported name or None) of every import in a module, at any depth."""
+    import ast
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, None
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the package
+                base = "roadvib.sweep" if node.level == 1 else "roadvib"
+                target = f"{base}.{node.module}" if node.module else base
+            else:
+                target = node.module
+            for alias in node.names:
+                yield target, alias.name
+
+
+def test_sweep_package_modules_are_small_acyclic_and_share_no_private_names():
+    import ast
+
+    graph = {}
+    for path in sorted(PACKAGE.glob("*.py")):
+        text = path.read_text()
+        assert len(text.splitlines()) <= 800, path.name
+        tree = ast.parse(text)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                assert node.end_lineno - node.lineno + 1 <= 120, f"{path.name}: {node.name}"
+        name = f"roadvib.sweep.{path.stem}" if path.stem != "__init__" else "roadvib.sweep"
+        deps = set()
+        for target, imported in _imports(tree, name):
+            private = imported and imported.startswith("_") and not imported.startswith("__")
+            if private and target.startswith("roadvib"):
+                pytest.fail(f"{path.name} imports the private {target}.{imported}")
+            if path.stem == "design":
+                assert not target.startswith(("dask", "distributed", "roadvib")), target
+            if target.startswith("roadvib.sweep."):
+                deps.add(target)
+            elif target == "roadvib.sweep" and imported:
+                deps.add(f"roadvib.sweep.{imported}")
+        graph[name] = deps - {name}
+    modules = {m for m in graph if m != "roadvib.sweep"}
+    assert modules >= {f"roadvib.sweep.{m}" for m in ("spec", "design", "execute", "store")}
+    assert {"roadvib.sweep.table", "roadvib.sweep.report"} <= modules
+    # no cycle among the modules, imports inside functions included (the package's
+    # __init__ imports them all and none imports it)
+    order, done = [], set()
+
+    def visit(module, stack):
+        assert module not in stack, " -> ".join([*stack, module])
+        if module in done:
+            return
+        for dep in sorted(graph[module] & modules):
+            visit(dep, [*stack, module])
+        done.add(module)
+        order.append(module)
+
+    for module in sorted(modules):
+        assert "roadvib.sweep" not in graph[module], f"{module} imports the package"
+        visit(module, [])
+    assert len(order) == len(modules)
+
+
+def test_sweep_all_lists_the_api_and_importing_it_loads_no_dask():
+    import subprocess
+    import sys
+
+    before = {
+        "CASE_SCHEMA",
+        "SWEEP_SCHEMA",
+        "SWEEP_SCHEMA_VERSION",
+        "Case",
+        "Parameter",
+        "Sweep",
+        "SweepError",
+        "SweepSummary",
+        "case_id",
+        "case_rows",
+        "from_dict",
+        "load",
+        "run",
+        "run_sweep",
+    }
+    new = {"case_table", "check", "is_sweep_file", "looks_like_sweep"}
+    assert set(sweep.__all__) == before | new and len(sweep.__all__) == len(before | new)
+    assert all(hasattr(sweep, n) for n in sweep.__all__)
+    assert issubclass(sweep.SweepError, scenario.ScenarioError)
+    code = (
+        "import sys, roadvib.sweep.design, roadvib.sweep; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ
+    )
+    assert out.stdout.strip() == "[]"

@@ -26,12 +26,14 @@ The modules, each importing only those above it:
 - :mod:`~roadvib.sweep.store`: case ids and the per-case record store ``DIR/cases/``;
 - :mod:`~roadvib.sweep.spec`: the sweep schema, key paths into the scenario, loading and
   validating a sweep file and generating its cases;
+- :mod:`~roadvib.sweep.preview`: text views of a study before it runs (``roadvib check``);
 - :mod:`~roadvib.sweep.table`: the tidy table, ``cases.csv`` and ``cases.parquet``;
 - :mod:`~roadvib.sweep.report`: the sensitivity and uncertainty report ``report.html``;
 - :mod:`~roadvib.sweep.execute`: running the cases (local Dask cluster, scheduler, serial).
 """
 
 from roadvib.sweep.execute import SweepSummary, run, run_sweep
+from roadvib.sweep.preview import case_table, check
 from roadvib.sweep.spec import (
     SWEEP_SCHEMA,
     SWEEP_SCHEMA_VERSION,
@@ -40,7 +42,9 @@ from roadvib.sweep.spec import (
     Sweep,
     SweepError,
     from_dict,
+    is_sweep_file,
     load,
+    looks_like_sweep,
 )
 from roadvib.sweep.store import CASE_SCHEMA, case_id
 from roadvib.sweep.table import case_rows
@@ -56,8 +60,12 @@ __all__ = [
     "SweepSummary",
     "case_id",
     "case_rows",
+    "case_table",
+    "check",
     "from_dict",
+    "is_sweep_file",
     "load",
+    "looks_like_sweep",
     "run",
     "run_sweep",
 ]

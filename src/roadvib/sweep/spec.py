@@ -30,6 +30,7 @@ __all__ = [
     "DISTRIBUTION",
     "PARAMETER",
     "RANGE",
+    "SWEEP_KEYS",
     "SWEEP_SCHEMA",
     "SWEEP_SCHEMA_VERSION",
     "Case",
@@ -38,8 +39,11 @@ __all__ = [
     "SweepError",
     "format_value",
     "from_dict",
+    "is_sweep_file",
     "load",
+    "looks_like_sweep",
     "parse_path",
+    "scenario_problems",
 ]
 
 SWEEP_SCHEMA_VERSION = 1
@@ -161,6 +165,35 @@ SWEEP_SCHEMA = Section(
         "parameters": ArrayOf(PARAMETER, min_items=1),
     }
 )
+
+#: Top-level keys of a sweep file that no scenario file has (``base``, ``design``,
+#: ``parameters``); ``schema_version`` and ``title`` belong to both.
+SWEEP_KEYS = frozenset({"base", *SWEEP_SCHEMA.fields} - set(scenario.SCHEMA.fields))
+
+
+def looks_like_sweep(data: Mapping) -> bool:
+    """Whether parsed TOML is a sweep file rather than a scenario file, by its top-level keys:
+    a sweep file has at least one of :data:`SWEEP_KEYS`, which a scenario file never has.
+
+    A file mixing both (a scenario with a stray ``parameters`` table, a sweep whose base lost
+    its ``[base]`` header) counts as a sweep, whose validation then names the keys that do
+    not belong.
+    """
+    return isinstance(data, Mapping) and not SWEEP_KEYS.isdisjoint(data)
+
+
+def is_sweep_file(path) -> bool:
+    """Whether the TOML file at ``path`` is a sweep file (:func:`looks_like_sweep`).
+
+    A file that cannot be read or is not valid TOML is not a sweep file here: loading it as
+    a scenario reports why.
+    """
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+    return looks_like_sweep(data)
+
 
 # -- key paths --------------------------------------------------------------------------------
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
@@ -607,3 +640,19 @@ def load(path) -> Sweep:
     except tomllib.TOMLDecodeError as exc:
         raise SweepError([f"not valid TOML: {exc}"], str(path)) from None
     return from_dict(data, path)
+
+
+def scenario_problems(study: Sweep) -> list[str]:
+    """Problems of a made sweep's base scenario (``base: <key path>: ...``) and of each
+    case's scenario (``case <index> (<values>): <key path>: ...``), validated again."""
+    problems: list[str] = []
+    try:
+        scenario.from_dict(study.base, study.base_source)
+    except ScenarioError as exc:
+        problems += [f"base: {p}" for p in exc.problems]
+    for c in study.cases:
+        try:
+            scenario.from_dict(c.data, study.base_source)
+        except ScenarioError as exc:
+            problems += _case_problems(c.index, c.values, exc.problems)
+    return problems

@@ -216,3 +216,26 @@ def test_check_and_run_state_the_cost_of_a_finite_element_run(tmp_path, capsys):
     line = next(x for x in out.splitlines() if x.startswith("# finite-element run"))
     assert "3-D moving loads" in line and "nodes" in line and "GB" in line
     assert tomllib.loads(out)["ground"]["method"] == "fem_3d"  # still valid TOML
+
+
+def test_check_recognises_a_sweep_file(capsys):
+    # "roadvib check examples/sweep_hump_tornado.toml" answered "receivers: missing
+    # (required)": it validated the sweep file as a scenario
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    assert main(["check", str(examples / "sweep_hump_tornado.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "receivers: missing" not in out
+    assert "cases" in out and "road.features[0].height" in out
+
+
+def test_sweep_dry_run_prints_the_case_table_and_runs_nothing(tmp_path, capsys):
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    out = tmp_path / "sweep"
+    sweep_file = str(examples / "sweep_hump_tornado.toml")
+    assert main(["sweep", sweep_file, "-o", str(out), "--dry-run", "--quiet"]) == 0
+    table = capsys.readouterr().out
+    assert not out.exists()
+    from roadvib import sweep
+
+    n_cases = len(sweep.load(sweep_file).cases)
+    assert len([line for line in table.splitlines() if line[:1].isdigit()]) == n_cases

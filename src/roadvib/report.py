@@ -326,6 +326,20 @@ def write(folder: Path, doc: dict, arrays: dict, formats=("png", "svg")) -> Path
     return path
 
 
+def _figure_formats(folder: Path) -> list[str]:
+    """The figure formats the run asked for (``outputs.figures`` of its resolved scenarios;
+    none where they asked for no figures); PNG for a folder without them."""
+    import tomllib
+
+    resolved = sorted(folder.glob("scenario-*.resolved.toml"))
+    if not resolved:
+        return ["png"]
+    formats = set()
+    for path in resolved:
+        formats.update(tomllib.loads(path.read_text())["outputs"]["figures"])
+    return sorted(formats)
+
+
 def rebuild(folder) -> Path:
     """Rebuild ``report.html`` (and the figures) from ``results.json`` and ``data.npz``.
 
@@ -341,8 +355,7 @@ def rebuild(folder) -> Path:
         arrays = {k: data[k] for k in data.files}
     staging = folder / ".report-staging"
     staging.mkdir(exist_ok=True)
-    # the formats the run wrote (none where the scenario asked for no figures)
-    formats = sorted({p.suffix[1:] for p in (folder / "figures").glob("*.*")})
+    formats = _figure_formats(folder)
     write(staging, doc, arrays, formats)
     if formats:
         (folder / "figures").mkdir(exist_ok=True)

@@ -246,18 +246,26 @@ def plan(sc) -> list:
     if not isinstance(sc.propagator, FEM3D):
         return []
     analysis = sc.data["analysis"]
-    approach = analysis["approach_length"]
-    x_lo = float(sc.receivers[:, 0].min()) - approach
-    x_hi = float(sc.receivers[:, 0].max()) + approach
     line = analysis["distance_line"]
-    points = np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_lo), line])])
+    x_line = float(sc.receivers[0, 0])
+    points = np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
+    road = next(iter(sc.roads.values()))
     out = []
     for run in sc.runs:
-        # the propagated stretch keeps every axle inside [x_lo, x_hi] (loads.window)
-        wheelbase = float(run.vehicle.axle_positions.max())
-        duration = max(x_hi - x_lo - wheelbase, 0.0) / run.speed
+        # the loads that will be propagated (tens of ms to compute), so that the planned
+        # box is the one that runs: its extent and duration follow the windowed pass
+        loads = run.vehicle.axle_loads(
+            road,
+            run.speed,
+            method=analysis["vehicle_method"],
+            sampling_rate=analysis["sampling_rate"],
+        )
+        propagated = loads_for_propagation(loads, sc.receivers, analysis)
         estimate = sc.propagator.estimate_response(
-            (x_lo, x_hi), points, duration, analysis["sampling_rate"]
+            (float(propagated.position.min()), float(propagated.position.max())),
+            points,
+            float(propagated.time[-1] - propagated.time[0]),
+            analysis["sampling_rate"],
         )
         out.append((f"{run.label} (each road)", estimate))
     return out

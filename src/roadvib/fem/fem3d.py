@@ -50,8 +50,9 @@ logger = logging.getLogger(__name__)
 STEP_OVERHEAD = 3e-4
 DOF_UPDATES_PER_SECOND = 4.0e7
 IMPLICIT_DOFS_PER_SECOND = 1.4e6
-#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s].
-SETUP_SECONDS_PER_NODE = 2.0e-5
+#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
+#: 61 s for the 0.22 M-node case study at 8 Hz (busy machine).
+SETUP_SECONDS_PER_NODE = 2.5e-4
 
 
 def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:

@@ -228,6 +228,26 @@ def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: d
     return window(loads, x_lo, x_hi, ramp)
 
 
+def _propagation_points(sc) -> np.ndarray:
+    """The receivers and, after them, the PPV-against-distance line at the first receiver's
+    x (one propagation call: they share the Green's functions) [m]."""
+    line = sc.data["analysis"]["distance_line"]
+    x_line = float(sc.receivers[0, 0])
+    return np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
+
+
+def _pass_loads(sc, profile, run):
+    """The whole pass of ``run`` over ``profile`` and the stretch of it that is propagated."""
+    analysis = sc.data["analysis"]
+    loads = run.vehicle.axle_loads(
+        profile,
+        run.speed,
+        method=analysis["vehicle_method"],
+        sampling_rate=analysis["sampling_rate"],
+    )
+    return loads, loads_for_propagation(loads, sc.receivers, analysis)
+
+
 def plan(sc) -> list:
     """What the finite-element runs of a scenario will cost, before anything runs.
 
@@ -246,21 +266,13 @@ def plan(sc) -> list:
     if not isinstance(sc.propagator, FEM3D):
         return []
     analysis = sc.data["analysis"]
-    line = analysis["distance_line"]
-    x_line = float(sc.receivers[0, 0])
-    points = np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
+    points = _propagation_points(sc)
     road = next(iter(sc.roads.values()))
     out = []
     for run in sc.runs:
         # the loads that will be propagated (tens of ms to compute), so that the planned
         # box is the one that runs: its extent and duration follow the windowed pass
-        loads = run.vehicle.axle_loads(
-            road,
-            run.speed,
-            method=analysis["vehicle_method"],
-            sampling_rate=analysis["sampling_rate"],
-        )
-        propagated = loads_for_propagation(loads, sc.receivers, analysis)
+        _, propagated = _pass_loads(sc, road, run)
         estimate = sc.propagator.estimate_response(
             (float(propagated.position.min()), float(propagated.position.max())),
             points,
@@ -274,25 +286,13 @@ def plan(sc) -> list:
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario."""
     analysis = sc.data["analysis"]
-    for label, estimate in plan(sc):
-        logger.info("%s: %s", label, estimate.summary())
     cases = [(road, run) for road in sc.roads for run in sc.runs]
-    x_line = float(sc.receivers[0, 0])
-    distance_line = analysis["distance_line"]
-    line_points = np.column_stack([np.full(len(distance_line), x_line), distance_line])
-    points = np.vstack([sc.receivers, line_points])
+    points = _propagation_points(sc)
     n_rec = sc.receivers.shape[0]
     results = []
     for road_name, run in _progress(cases, len(cases), sc.title, quiet):
         profile = sc.roads[road_name]
-        loads = run.vehicle.axle_loads(
-            profile,
-            run.speed,
-            method=analysis["vehicle_method"],
-            sampling_rate=analysis["sampling_rate"],
-        )
-        propagated = loads_for_propagation(loads, sc.receivers, analysis)
-        # receivers and the distance line in one call: they share the Green's functions
+        loads, propagated = _pass_loads(sc, profile, run)
         motion = sc.propagator.response(propagated, points, frequency_max=analysis["frequency_max"])
         case = CaseResult(
             scenario=sc.title,

@@ -23,9 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from roadvib import metrics, scenario
+from roadvib.assessment import BUILDING_BAND, band_levels
 from roadvib.fem import FEM3D
 from roadvib.ground import HalfSpace, LayeredHalfSpace
-from roadvib.runner import BUILDING_BAND, band_levels, loads_for_propagation
+from roadvib.runner import loads_for_propagation
 
 HERE = Path(__file__).resolve().parent
 

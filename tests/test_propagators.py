@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 import pytest
 
-from roadvib import fem, runner, scenario
+from roadvib import fem, results, runner, scenario
 from roadvib.fem import FEM3D, AxisymmetricFEM, ImpulseResponse, Trench
 from roadvib.fem.integrate import RunEstimate
 from roadvib.ground import FarField, HalfSpace, Layer, LayeredHalfSpace, Material
@@ -158,7 +158,7 @@ def toy_loads() -> MovingLoads:
 def test_scenario_runs_to_results(method, ran):
     sc, out, doc = ran(method)
     assert isinstance(sc.propagator, CLASSES[method])
-    assert doc["schema"] == runner.RESULTS_SCHEMA
+    assert doc["schema"] == results.RESULTS_SCHEMA
     assert len(doc["scenarios"]) == 1
     entry = doc["scenarios"][0]
     assert entry["ground_method"] == method

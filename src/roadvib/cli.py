@@ -131,21 +131,21 @@ def _cmd_run(args) -> int:
 
     sc = _load(args.file)
     _print_plan([sc], args.quiet)
-    results = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
+    doc = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
-        _print_results(results, args.output, comparison=len(sc.roads) > 1)
+        _print_results(doc, args.output, comparison=len(sc.roads) > 1)
     return EXIT_OK
 
 
 def _print_results(doc, output: Path, comparison: bool) -> None:
-    from roadvib import runner
+    from roadvib import results
 
-    print("Axle loads\n" + runner.generation_table(doc) + "\n")
+    print("Axle loads\n" + results.generation_table(doc) + "\n")
     if comparison:
         print("Side by side (dB: 5-30 Hz band velocity relative to the first case)")
-        print(runner.comparison_table(doc) + "\n")
-    print("Assessment\n" + runner.summary_table(doc) + "\n")
-    print("1/3-octave velocity levels [dB re 1e-9 m/s]\n" + runner.band_table(doc) + "\n")
+        print(results.comparison_table(doc) + "\n")
+    print("Assessment\n" + results.summary_table(doc) + "\n")
+    print("1/3-octave velocity levels [dB re 1e-9 m/s]\n" + results.band_table(doc) + "\n")
     print(f"report: {output / 'report.html'}")
 
 
@@ -154,9 +154,9 @@ def _cmd_compare(args) -> int:
 
     scenarios = [_load(f) for f in args.files]
     _print_plan(scenarios, args.quiet)
-    results = runner.run_to_directory(scenarios, args.output, force=args.force, quiet=args.quiet)
+    doc = runner.run_to_directory(scenarios, args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
-        _print_results(results, args.output, comparison=True)
+        _print_results(doc, args.output, comparison=True)
     return EXIT_OK
 
 

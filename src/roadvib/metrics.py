@@ -27,7 +27,7 @@ import scipy.fft
 import scipy.signal
 
 from roadvib import _checks
-from roadvib.ground.motion import GroundMotion
+from roadvib.motion import GroundMotion
 
 __all__ = [
     "BAND_RATIO",

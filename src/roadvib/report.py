@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from roadvib.results import case_labels
+
 __all__ = ["FIGURES", "rebuild", "write"]
 
 #: The figures of a report, in order: (file stem, title).
@@ -42,8 +44,6 @@ def pyplot():
 
 def _cases(doc):
     """(array key, short label, case) for every case of the document."""
-    from roadvib.runner import case_labels
-
     labels = iter(case_labels(doc))
     for s, sc in enumerate(doc["scenarios"]):
         for c, case in enumerate(sc["cases"]):

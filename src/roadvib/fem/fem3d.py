@@ -36,7 +36,7 @@ from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.boxmodel import BoxModel, cell_partition, estimate_memory
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
-from roadvib.ground.motion import GroundMotion
+from roadvib.motion import GroundMotion
 
 __all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
 

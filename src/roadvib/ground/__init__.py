@@ -15,8 +15,8 @@ from roadvib.ground.base import Propagator
 from roadvib.ground.halfspace import FarField, HalfSpace, rayleigh_pole_factor
 from roadvib.ground.layered import LayeredHalfSpace
 from roadvib.ground.material import Layer, Material, rayleigh_velocity_ratio
-from roadvib.ground.motion import GroundMotion
 from roadvib.ground.moving import frf_versus_distance, moving_load_response
+from roadvib.motion import GroundMotion
 
 __all__ = [
     "FarField",

@@ -49,7 +49,7 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib._checks import warn_user
-from roadvib.ground.motion import GroundMotion
+from roadvib.motion import GroundMotion
 
 __all__ = ["frf_versus_distance", "moving_load_response"]
 
@@ -313,7 +313,8 @@ def moving_load_response(
         "pad_time": pad_time,
         "n_path_points": n_points,
     }
-    return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+    step = {"step": "moving_load_response", **meta}
+    return GroundMotion(loads.time, rec, disp, vel, acc, meta, processing=(step,))
 
 
 def frf_versus_distance(propagator, frequency, distances) -> np.ndarray:

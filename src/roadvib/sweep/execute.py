@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from roadvib import __version__, runner, scenario
+from roadvib import __version__, results, runner, scenario
 from roadvib.sweep.spec import Case, Sweep, load
 from roadvib.sweep.store import CASE_SCHEMA, CaseStore, write_atomic
 from roadvib.sweep.table import case_rows, write_table
@@ -47,8 +47,8 @@ def run_case(data: dict, source: str | None) -> dict:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             sc = scenario.from_dict(data, Path(source) if source else None)
-            results = runner.run_scenario(sc)
-            record["document"] = runner.results_document([sc], [results])
+            cases = runner.run_scenario(sc)
+            record["document"] = results.results_document([sc], [cases])
         record["status"] = "ok"
         captured += [str(w.message) for w in caught]
     except Exception as exc:

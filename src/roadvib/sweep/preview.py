@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 
+from roadvib.results import format_table
 from roadvib.sweep.spec import (
     Sweep,
     SweepError,
@@ -16,16 +17,6 @@ from roadvib.sweep.spec import (
 )
 
 __all__ = ["case_table", "check"]
-
-
-def _format(rows: list[tuple]) -> str:
-    """Rows (the first is the header) as aligned plain text with a rule under the header."""
-    widths = [max(len(str(r[i])) for r in rows) for i in range(len(rows[0]))]
-    lines = [
-        "  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
-    ]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
 
 
 def _headers(params) -> list[str]:
@@ -53,7 +44,7 @@ def case_table(study: Sweep) -> str:
     for c in study.cases:
         values = [format_value(c.values[p.path], digits=6) for p in study.parameters]
         rows.append((c.index, *([c.varied or "(baseline)"] if oat else []), *values, c.case_id))
-    return _format(rows)
+    return format_table(rows)
 
 
 def _design_line(study: Sweep) -> str:
@@ -123,4 +114,4 @@ def check(study) -> str:
         group = "" if p.group == p.path else p.group
         base = format_value(study.base_values.get(p.path))
         rows.append((p.path, p.name, group, base, p.describe()))
-    return "\n".join(lines) + _format(rows)
+    return "\n".join(lines) + format_table(rows)

@@ -11,6 +11,7 @@ import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
+from roadvib.results import RECEIVER_SCALARS
 from roadvib.sweep.spec import Sweep
 
 __all__ = ["METRICS", "case_rows", "write_csv", "write_parquet", "write_table"]
@@ -19,16 +20,7 @@ __all__ = ["METRICS", "case_rows", "write_csv", "write_parquet", "write_table"]
 logger = logging.getLogger("roadvib.sweep")
 
 #: Receiver metrics copied into each row (SI units, as in ``results.json``).
-METRICS = (
-    "ppv_m_s",
-    "ppv_mm_s",
-    "peak_displacement_m",
-    "dominant_frequency_hz",
-    "building_band_velocity_m_s",
-    "wm_event_maximum_m_s2",
-    "vdv_wb_m_s175",
-    "fta_level_vdb",
-)
+METRICS = RECEIVER_SCALARS
 
 
 def _slug(text: str) -> str:

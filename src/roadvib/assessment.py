@@ -1,0 +1,209 @@
+"""Reception policy: the numbers of each receiver and the verdicts of the standards.
+
+:func:`receiver_metrics` turns one pass's :class:`~roadvib.motion.GroundMotion` into the
+reception numbers (PPV, dominant frequency, 1/3-octave levels, weighted values). Each
+standard a scenario can name is an entry of :data:`STANDARDS` -- name -> callable
+``(values, k, settings) -> Assessment`` -- with the rules that map the scenario's settings
+onto it written down beside it, so a new standard is one function and one registry line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from roadvib import metrics, standards
+from roadvib.motion import GroundMotion
+
+__all__ = [
+    "BUILDING_BAND",
+    "LOWEST_TABLE_FREQUENCY",
+    "STANDARDS",
+    "assess",
+    "band_levels",
+    "dominant_frequencies",
+    "receiver_metrics",
+]
+
+#: Lowest frequency of the structural-damage tables (DIN 4150-3, UNI 9916, BS 7385-2) [Hz].
+LOWEST_TABLE_FREQUENCY = 1.0
+#: Band in which the paper compares the humps (building floors resonate there) [Hz].
+BUILDING_BAND = (5.0, 30.0)
+
+
+#: Zero padding for band analysis: a transient's spectrum is sampled finely enough for the
+#: 1 Hz band (resolution below a quarter of its 0.23 Hz width) [s].
+BAND_PADDED_DURATION = 20.0
+
+
+def band_levels(motion: GroundMotion, high: float) -> metrics.ThirdOctaveBands:
+    """1/3-octave RMS velocity over the record, 1 Hz to ``high``.
+
+    A pass-by is a transient that has died out at both ends of the record, so zero padding
+    samples its spectrum more finely without adding energy; the band mean squares are
+    rescaled to the record's own duration.
+    """
+    n = motion.time.size
+    n_padded = max(n, round(BAND_PADDED_DURATION * motion.sampling_rate))
+    padded = np.zeros((motion.n_receivers, n_padded))
+    padded[:, :n] = motion.velocity
+    bands = metrics.third_octave_bands(padded, motion.sampling_rate, low=1.0, high=high)
+    return metrics.ThirdOctaveBands(
+        bands.nominal_frequency,
+        bands.mid_frequency,
+        bands.rms * np.sqrt(n_padded / n),
+        bands.unit,
+    )
+
+
+def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
+    """Dominant frequency at the peak of each receiver [Hz] and the method used.
+
+    The zero-crossing half-cycle (DIN 4150-3 practice) where the peak half-cycle is bounded
+    inside the record; otherwise (a quasi-static swell that never crosses zero) the
+    spectral peak.
+    """
+    values, methods = [], []
+    for k in range(motion.n_receivers):
+        trace = motion.velocity[k]
+        try:
+            values.append(float(metrics.dominant_frequency(trace, motion.sampling_rate)))
+            methods.append("zero_crossing")
+        except ValueError:
+            spectral = metrics.dominant_frequency(trace, motion.sampling_rate, method="spectral")
+            values.append(float(spectral))
+            methods.append("spectral")
+    return np.array(values), methods
+
+
+def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
+    """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
+    bands = band_levels(motion, min(100.0, frequency_max))
+    building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
+        bands.nominal_frequency <= BUILDING_BAND[1]
+    )
+    frequency, method = dominant_frequencies(motion)
+    return {
+        "ppv_m_s": metrics.ppv(motion),
+        "peak_displacement_m": metrics.ppv(motion, quantity="displacement"),
+        "dominant_frequency_hz": frequency,
+        "dominant_frequency_method": method,
+        "band_nominal_hz": bands.nominal_frequency,
+        "band_velocity_m_s": bands.rms,
+        "band_level_db": bands.level_db,
+        "building_band_velocity_m_s": np.sqrt(np.sum(bands.rms[:, building] ** 2, axis=-1)),
+        "wm_event_maximum_m_s2": standards.uni9614_event_maximum(motion),
+        "vdv_wb_m_s175": metrics.vdv(motion, weighting="Wb"),
+        "fta_level_vdb": standards.fta_velocity_level(motion),
+    }
+
+
+#: Scenario ``building_use`` -> FTA land-use category (an assumption of roadvib): hospitals hold
+#: vibration-sensitive rooms; schools and workplaces are institutional (daytime use).
+FTA_LAND_USE = {
+    "dwellings": "residential",
+    "hospitals": "vibration_sensitive",
+    "schools": "institutional",
+    "workplaces": "institutional",
+}
+#: Scenario ``building_line`` (DIN 4150-3 line) -> BS 7385-2 building type: line 1
+#: (commercial, industrial) is a reinforced or framed structure, lines 2-3 unreinforced or
+#: light framed (dwellings, sensitive buildings).
+BS7385_BUILDING = {1: "reinforced_framed", 2: "unreinforced_light", 3: "unreinforced_light"}
+#: FTA "frequent events": 70 or more a day; a night's count is taken as a third of the day's.
+FTA_FREQUENT_PER_DAY = 70
+
+
+def _structural_frequency(values, k) -> float:
+    """The dominant frequency [Hz] at which the structural tables judge receiver ``k``:
+    they start at 1 Hz, so a slower swell is judged by their first band."""
+    return max(float(values["dominant_frequency_hz"][k]), LOWEST_TABLE_FREQUENCY)
+
+
+def _din4150_3(values, k, settings):
+    freq = _structural_frequency(values, k)
+    return standards.din4150_3(
+        float(values["ppv_m_s"][k]), line=settings["building_line"], frequency=freq
+    )
+
+
+def _uni9916(values, k, settings):
+    freq = _structural_frequency(values, k)
+    return standards.uni9916(
+        float(values["ppv_m_s"][k]), line=settings["building_line"], frequency=freq
+    )
+
+
+def _bs7385_2(values, k, settings):
+    freq = _structural_frequency(values, k)
+    building = BS7385_BUILDING[settings["building_line"]]
+    return standards.bs7385_2(float(values["ppv_m_s"][k]), frequency=freq, building=building)
+
+
+def _uni9614(values, k, settings):
+    # every pass of the period is taken as this pass: the 95th percentile of equal event
+    # maxima is that maximum
+    events = np.full(settings["events_per_period"], float(values["wm_event_maximum_m_s2"][k]))
+    return standards.uni9614(
+        events, building_use=settings["building_use"], period=settings["period"]
+    )
+
+
+def _bs6472_1(values, k, settings):
+    # VDV adds as the fourth root of the sum of fourth powers over the passes
+    total = float(values["vdv_wb_m_s175"][k]) * settings["events_per_period"] ** 0.25
+    return standards.bs6472_1(total, period=settings["period"])
+
+
+def _fta(values, k, settings):
+    n_events = settings["events_per_period"]
+    daily = n_events if settings["period"] == "day" else n_events * 3
+    return standards.fta(
+        float(values["fta_level_vdb"][k]),
+        land_use=FTA_LAND_USE.get(settings["building_use"], "residential"),
+        event_frequency="frequent" if daily >= FTA_FREQUENT_PER_DAY else "infrequent",
+    )
+
+
+#: The standards a scenario can name (``assessment.standards``): name -> callable
+#: ``(values, k, settings) -> Assessment`` for receiver ``k`` of the
+#: :func:`receiver_metrics` ``values``, with the scenario's ``assessment`` settings.
+#: ISO 2631-2 is judged through UNI 9614 (its Italian implementation, same Wm weighting).
+STANDARDS = {
+    "din4150_3": _din4150_3,
+    "uni9916": _uni9916,
+    "bs7385_2": _bs7385_2,
+    "iso2631_2": _uni9614,
+    "uni9614": _uni9614,
+    "bs6472_1": _bs6472_1,
+    "fta": _fta,
+}
+#: The standards judged on the structural tables (from 1 Hz).
+STRUCTURAL = frozenset({"din4150_3", "uni9916", "bs7385_2"})
+
+
+def assess(values: dict, k: int, assessment: dict) -> list:
+    """Assessments of receiver ``k`` by the standards the scenario names (:data:`STANDARDS`).
+
+    Parameters
+    ----------
+    values : dict
+        :func:`receiver_metrics` of the pass (arrays over receivers, SI).
+    k : int
+        Receiver index.
+    assessment : dict
+        The scenario's resolved ``assessment`` section.
+    """
+    out = []
+    freq = float(values["dominant_frequency_hz"][k])
+    for name in assessment["standards"]:
+        result = STANDARDS[name](values, k, assessment)
+        if name in STRUCTURAL and freq < LOWEST_TABLE_FREQUENCY:
+            note = (
+                f"; dominant frequency {freq:.2g} Hz is below the table, judged at "
+                f"{LOWEST_TABLE_FREQUENCY:g} Hz"
+            )
+            result = replace(result, explanation=result.explanation + note)
+        out.append(result)
+    return out

@@ -1,6 +1,6 @@
 """Reception metrics: what a vibration standard measures from a receiver's motion.
 
-Every function works on a :class:`roadvib.ground.GroundMotion` (the sampling rate is taken
+Every function works on a :class:`roadvib.motion.GroundMotion` (the sampling rate is taken
 from its time grid and the quantity -- displacement, velocity or acceleration -- is chosen by
 name) or on a plain array with a ``sampling_rate`` [Hz]. Time is always the **last axis**, so
 ``(n_channels, n_time)`` arrays are processed in one vectorised call.
@@ -13,7 +13,8 @@ Contents (methods and references are stated in each docstring and in ``docs/rece
   estimator with coherence);
 - 1/3-octave bands (IEC 61260-1 base-10): :func:`third_octave_bands`;
 - frequency weightings (ISO 8041 / ISO 2631-1 Annex A / ISO 2631-2 / BS 6472-1):
-  :func:`weighting_response`, :func:`apply_weighting`, :func:`vdv`, :func:`estimated_vdv`;
+  :func:`weighting_response`, :func:`apply_weighting`, :func:`vdv`, :func:`estimated_vdv`
+  (defined in :mod:`roadvib.weighting`, re-exported here);
 - :func:`dominant_frequency` at the peak (DIN 4150-3 needs it to pick its limit).
 """
 
@@ -27,7 +28,15 @@ import scipy.fft
 import scipy.signal
 
 from roadvib import _checks
-from roadvib.motion import GroundMotion
+from roadvib.signals import as_signal
+from roadvib.weighting import (
+    WEIGHTINGS,
+    WeightingParameters,
+    apply_weighting,
+    estimated_vdv,
+    vdv,
+    weighting_response,
+)
 
 __all__ = [
     "BAND_RATIO",
@@ -65,42 +74,8 @@ VELOCITY_REFERENCE_DB = 1e-9
 #: Reference velocity for VdB (FTA, 1 micro-inch/s) [m/s].
 VELOCITY_REFERENCE_VDB = 2.54e-8
 
-_QUANTITIES = ("displacement", "velocity", "acceleration")
-_QUANTITY_UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s²"}
 # Nominal 1/3-octave labels in one decade (IEC 61260-1 Annex E), for n mod 10 = 0 .. 9.
 _NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
-
-
-# --------------------------------------------------------------------------------------------
-# input handling
-# --------------------------------------------------------------------------------------------
-
-
-def _signal(data, sampling_rate, quantity: str, *, need_rate: bool = True):
-    """Return (array with time on the last axis, sampling rate [Hz] or None, unit)."""
-    if quantity not in _QUANTITIES:
-        raise ValueError(f"quantity must be one of {_QUANTITIES}, got {quantity!r}")
-    unit = _QUANTITY_UNITS[quantity]
-    if isinstance(data, GroundMotion):
-        if sampling_rate is not None:
-            raise ValueError(
-                "sampling_rate must be None for a GroundMotion (it is taken from its time "
-                f"grid, {data.sampling_rate:g} Hz), got {sampling_rate!r}"
-            )
-        x = np.asarray(_checks.finite(quantity, getattr(data, quantity), unit), dtype=float)
-        rate = data.sampling_rate
-    else:
-        x = np.asarray(_checks.finite(quantity, data, unit), dtype=float)
-        if sampling_rate is None and need_rate:
-            raise ValueError("sampling_rate [Hz] is required for an array input")
-        rate = None
-        if sampling_rate is not None:
-            rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
-    if x.ndim == 0 or x.shape[-1] < 2:
-        raise ValueError(
-            f"{quantity} must have >= 2 samples along its last (time) axis, got shape {x.shape}"
-        )
-    return x, rate, unit
 
 
 # --------------------------------------------------------------------------------------------
@@ -123,7 +98,7 @@ def ppv(data, *, quantity: str = "velocity") -> np.ndarray:
     ndarray, shape (...)
         max |x(t)| per channel [m/s].
     """
-    x, _, _ = _signal(data, None, quantity, need_rate=False)
+    x, _, _ = as_signal(data, None, quantity, need_rate=False)
     return np.max(np.abs(x), axis=-1)
 
 
@@ -165,7 +140,7 @@ def rms(data, *, quantity: str = "velocity") -> np.ndarray:
     quantity : {"velocity", "acceleration", "displacement"}
         Which field of a GroundMotion to use (default velocity).
     """
-    x, _, _ = _signal(data, None, quantity, need_rate=False)
+    x, _, _ = as_signal(data, None, quantity, need_rate=False)
     return np.sqrt(np.mean(x**2, axis=-1))
 
 
@@ -202,7 +177,7 @@ def running_rms(
     ndarray, shape (..., n_time)
         Running RMS [unit of the input].
     """
-    x, rate, _ = _signal(data, sampling_rate, quantity)
+    x, rate, _ = as_signal(data, sampling_rate, quantity)
     tau = _checks.positive("time_constant", time_constant, "s")
     alpha = np.exp(-1.0 / (rate * tau))
     mean_square = scipy.signal.lfilter([1.0 - alpha], [1.0, -alpha], x**2, axis=-1)
@@ -286,7 +261,7 @@ def amplitude_spectrum(
     quantity : {"velocity", "acceleration", "displacement"}
         Which field of a GroundMotion to use (default velocity).
     """
-    x, rate, unit = _signal(data, sampling_rate, quantity)
+    x, rate, unit = as_signal(data, sampling_rate, quantity)
     n = x.shape[-1]
     spectrum = np.abs(scipy.fft.rfft(x, axis=-1)) / n
     spectrum[..., 1 : (n + 1) // 2] *= 2.0
@@ -319,7 +294,7 @@ def psd(
     quantity : {"velocity", "acceleration", "displacement"}
         Which field of a GroundMotion to use (default velocity).
     """
-    x, rate, unit = _signal(data, sampling_rate, quantity)
+    x, rate, unit = as_signal(data, sampling_rate, quantity)
     nperseg = _segment_samples(segment_length, rate, x.shape[-1])
     frequency, density = scipy.signal.welch(
         x, fs=rate, window=window, nperseg=nperseg, detrend=False, scaling="density", axis=-1
@@ -537,7 +512,7 @@ def third_octave_bands(
     quantity : {"velocity", "acceleration", "displacement"}
         Which field of a GroundMotion to use (default velocity).
     """
-    x, rate, unit = _signal(data, sampling_rate, quantity)
+    x, rate, unit = as_signal(data, sampling_rate, quantity)
     numbers = _band_numbers(low, high)
     mid = 10.0 ** (numbers / 10.0)
     nyquist = rate / 2.0
@@ -570,218 +545,6 @@ def third_octave_bands(
         gain = band_filter_gain(frequency[lo:hi], fm)
         band_ms[..., index] = power[..., lo:hi] @ gain
     return ThirdOctaveBands(_nominal(numbers), mid, np.sqrt(band_ms), unit)
-
-
-# --------------------------------------------------------------------------------------------
-# frequency weightings
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class WeightingParameters:
-    """Parameters of an ISO 8041 / ISO 2631-1 Annex A frequency weighting.
-
-    H(s) = K · Hh(s) · Hl(s) · Ht(s) · Hs(s), s = i 2π f, with
-
-    - band limiting, 2nd-order Butterworth (Q = 1/√2):
-      Hh = s² / (s² + ω1 s/Q + ω1²), Hl = ω2² / (s² + ω2 s/Q + ω2²);
-    - acceleration-velocity transition: Ht = (1 + s/ω3) / (1 + s/(Q4 ω4) + s²/ω4²);
-    - upward step (optional): Hs = (ω5/ω6)² (1 + s/(Q5 ω5) + s²/ω5²) / (1 + s/(Q6 ω6) + s²/ω6²),
-      which rises from (f5/f6)² at low frequency to 1 at high frequency.
-
-    Parameters
-    ----------
-    name : str
-        Weighting name ("Wm", ...).
-    f1, f2 : float
-        High-pass and low-pass corner frequencies [Hz].
-    f3, f4 : float
-        Transition frequencies [Hz].
-    q4 : float
-        Transition quality factor [-].
-    f5, f6 : float or None
-        Upward-step frequencies [Hz] (None: no step).
-    q5, q6 : float or None
-        Upward-step quality factors [-].
-    gain : float
-        Overall gain K [-].
-    source : str
-        Citation.
-    """
-
-    name: str
-    f1: float
-    f2: float
-    f3: float
-    f4: float
-    q4: float
-    f5: float | None = None
-    q5: float | None = None
-    f6: float | None = None
-    q6: float | None = None
-    gain: float = 1.0
-    source: str = ""
-
-
-#: Weightings by name. Parameters of ISO 8041 / ISO 2631-1:1997 Table A.2 / ISO 2631-2:2003;
-#: cross-checked against a vendor's reproduction of the ISO 8041 table and against tabulated
-#: magnitudes (tests/validation/test_weightings.py, docs/reception.md).
-WEIGHTINGS: dict[str, WeightingParameters] = {
-    "Wk": WeightingParameters(
-        name="Wk", f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63,
-        f5=2.37, q5=0.91, f6=3.35, q6=0.91, gain=1.0,
-        source="ISO 2631-1:1997 Table A.2 / ISO 8041 (vertical, whole body)",
-    ),
-    "Wd": WeightingParameters(
-        name="Wd", f1=0.4, f2=100.0, f3=2.0, f4=2.0, q4=0.63,
-        source="ISO 2631-1:1997 Table A.2 / BS 6472-1:2008 (horizontal, whole body)",
-    ),
-    "Wm": WeightingParameters(
-        name="Wm", f1=0.7943, f2=100.0, f3=5.684, f4=5.684, q4=0.5,
-        source="ISO 2631-2:2003 / ISO 8041 (buildings, any direction)",
-    ),
-    "Wb": WeightingParameters(
-        name="Wb", f1=0.4, f2=100.0, f3=16.0, f4=16.0, q4=0.55,
-        f5=2.5, q5=0.9, f6=4.0, q6=0.95, gain=1.024,
-        source="BS 6841:1987 / BS 6472-1:2008 / ISO 8041 (vertical, buildings)",
-    ),
-}  # fmt: skip
-
-
-def _weighting(weighting) -> WeightingParameters:
-    if isinstance(weighting, WeightingParameters):
-        return weighting
-    if weighting not in WEIGHTINGS:
-        raise ValueError(f"weighting must be one of {sorted(WEIGHTINGS)}, got {weighting!r}")
-    return WEIGHTINGS[weighting]
-
-
-def weighting_response(weighting, frequency) -> np.ndarray:
-    """Complex frequency response H(i 2π f) of a frequency weighting.
-
-    Parameters
-    ----------
-    weighting : str or WeightingParameters
-        "Wb", "Wd", "Wk", "Wm" or custom parameters.
-    frequency : array_like
-        Frequencies [Hz] (>= 0).
-
-    Returns
-    -------
-    ndarray, complex
-        H at each frequency [-] (applied to acceleration [m/s²] it gives weighted
-        acceleration [m/s²]); convention e^{+iωt}.
-    """
-    p = _weighting(weighting)
-    f = np.asarray(_checks.finite("frequency", frequency, "Hz"), dtype=float)
-    s = 2j * np.pi * f
-    w1, w2, w3, w4 = (2 * np.pi * p.f1, 2 * np.pi * p.f2, 2 * np.pi * p.f3, 2 * np.pi * p.f4)
-    q = 1.0 / np.sqrt(2.0)
-    h = s**2 / (s**2 + w1 * s / q + w1**2)
-    h = h * w2**2 / (s**2 + w2 * s / q + w2**2)
-    h = h * (1.0 + s / w3) / (1.0 + s / (p.q4 * w4) + (s / w4) ** 2)
-    if p.f5 is not None:
-        w5, w6 = 2 * np.pi * p.f5, 2 * np.pi * p.f6
-        h = h * (w5 / w6) ** 2 * (1.0 + s / (p.q5 * w5) + (s / w5) ** 2)
-        h = h / (1.0 + s / (p.q6 * w6) + (s / w6) ** 2)
-    return p.gain * h
-
-
-def apply_weighting(
-    data,
-    sampling_rate: float | None = None,
-    *,
-    weighting="Wm",
-    quantity: str = "acceleration",
-) -> np.ndarray:
-    """Frequency-weighted time signal.
-
-    Method: FFT-domain multiplication by the exact analogue response
-    :func:`weighting_response` on the DFT grid, after zero-padding the record by ten decay
-    times of the slowest pole (so the circular convolution does not wrap the filter's tail
-    onto the start). The magnitude and phase are exact at every bin up to Nyquist: there is
-    no bilinear frequency warping (a bilinear IIR maps f to (fs/π) tan(π f/fs), which moves
-    the 100 Hz corner by 3 % at 1 kHz and much more near Nyquist). The result is the
-    response of the analogue weighting filter, starting at rest before the first sample,
-    band-limited to Nyquist: because H(fs/2) is not zero, an abrupt event (an impulse, the
-    record's end) gets a small precursor decaying as 1/n samples (for Wb at 1 kHz, 2e-3 of
-    the peak one sample before it, 5e-5 a hundred samples before).
-
-    Parameters
-    ----------
-    data : GroundMotion or array_like, shape (..., n_time)
-        Acceleration [m/s²] (or the ``quantity`` of a GroundMotion).
-    sampling_rate : float, optional
-        Sampling rate [Hz] (array input only).
-    weighting : str or WeightingParameters
-        "Wm" (default, ISO 2631-2 buildings), "Wb", "Wd", "Wk", or custom parameters.
-    quantity : {"acceleration", "velocity", "displacement"}
-        Which field of a GroundMotion to use (default acceleration).
-
-    Returns
-    -------
-    ndarray, shape (..., n_time)
-        Weighted signal [unit of the input].
-    """
-    p = _weighting(weighting)
-    x, rate, _ = _signal(data, sampling_rate, quantity)
-    n = x.shape[-1]
-    slowest = min(p.f1, p.f3, p.f4, *(f for f in (p.f5, p.f6) if f is not None))
-    pad = int(np.ceil(10.0 * rate / (2 * np.pi * slowest * 0.5)))
-    n_fft = scipy.fft.next_fast_len(n + pad, real=True)
-    spectrum = scipy.fft.rfft(x, n=n_fft, axis=-1)
-    spectrum *= weighting_response(p, scipy.fft.rfftfreq(n_fft, 1.0 / rate))
-    return scipy.fft.irfft(spectrum, n=n_fft, axis=-1)[..., :n]
-
-
-def vdv(
-    data,
-    sampling_rate: float | None = None,
-    *,
-    weighting=None,
-    quantity: str = "acceleration",
-) -> np.ndarray:
-    """Vibration dose value VDV = (∫ a_w(t)⁴ dt)^(1/4) [m/s^1.75] (BS 6472-1, ISO 2631-1).
-
-    The integral is the rectangle rule Σ a⁴ Δt over the record.
-
-    Parameters
-    ----------
-    data : GroundMotion or array_like, shape (..., n_time)
-        Acceleration [m/s²]; already weighted unless ``weighting`` is given.
-    sampling_rate : float, optional
-        Sampling rate [Hz] (array input only).
-    weighting : str, WeightingParameters or None
-        Weighting to apply first (e.g. "Wb" for BS 6472-1 vertical); None: use as given.
-    quantity : str
-        Which field of a GroundMotion to use (default acceleration).
-    """
-    x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
-    return (np.sum(x**4, axis=-1) / rate) ** 0.25
-
-
-def estimated_vdv(
-    data,
-    sampling_rate: float | None = None,
-    *,
-    weighting=None,
-    quantity: str = "acceleration",
-) -> np.ndarray:
-    """Estimated VDV, eVDV = 1.4 · a_rms · T^(1/4) [m/s^1.75] (BS 6472-1), T the record [s].
-
-    Parameters are those of :func:`vdv`. The estimate suits steady signals of low crest
-    factor (BS 6472-1 states the condition); for shocks and transients use :func:`vdv`.
-    """
-    x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
-    duration = x.shape[-1] / rate
-    return 1.4 * np.sqrt(np.mean(x**2, axis=-1)) * duration**0.25
-
-
-def _weighted(data, sampling_rate, weighting, quantity):
-    x, rate, unit = _signal(data, sampling_rate, quantity)
-    if weighting is not None:
-        x = apply_weighting(x, rate, weighting=weighting, quantity=quantity)
-    return x, rate, unit
 
 
 # --------------------------------------------------------------------------------------------
@@ -822,7 +585,7 @@ def dominant_frequency(
     ValueError
         If the peak half-cycle is not bounded by zero crossings within the record.
     """
-    x, rate, _ = _signal(data, sampling_rate, quantity)
+    x, rate, _ = as_signal(data, sampling_rate, quantity)
     if method == "spectral":
         spectrum = amplitude_spectrum(x, rate)
         index = 1 + np.argmax(spectrum.value[..., 1:], axis=-1)

@@ -1,6 +1,6 @@
 """Propagation: from moving axle loads to ground motion at receivers.
 
-Every propagator offers the same two calls (``DESIGN.md``):
+Every propagator offers the same two calls (``docs/architecture.md``):
 
 - ``green_zz(distance, frequency)`` -- vertical surface displacement per unit vertical point
   force [m/N], convention e^{+iωt}, positive along the force;

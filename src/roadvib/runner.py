@@ -19,16 +19,12 @@ from __future__ import annotations
 
 import json
 import logging
-import os
-import shutil
-import sys
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from roadvib import results
+from roadvib import atomic, progress, report, results
 from roadvib.assessment import assess, receiver_metrics
 from roadvib.loads import MovingLoads, window
 from roadvib.motion import GroundMotion
@@ -69,19 +65,6 @@ class CaseResult:
     def label(self) -> str:
         parts = [self.scenario, self.road, self.vehicle]
         return " · ".join(p for p in parts if p and p != "road")
-
-
-def _showing_progress(quiet: bool) -> bool:
-    return not quiet and sys.stderr.isatty()
-
-
-def _progress(iterable, total: int, description: str, quiet: bool):
-    """A tqdm bar over cases on a terminal, nothing otherwise."""
-    if not _showing_progress(quiet):
-        return iterable
-    from tqdm import tqdm
-
-    return tqdm(iterable, total=total, desc=description, unit="case", file=sys.stderr)
 
 
 def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: dict):
@@ -163,7 +146,9 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     line_names = [f"distance line {d:g} m" for d in analysis["distance_line"]]
     names = [*sc.receiver_names, *line_names]
     out = []
-    for road_name, run in _progress(cases, len(cases), sc.title, quiet):
+    for road_name, run in progress.bar(
+        cases, description=sc.title, unit="case", enabled=False if quiet else None
+    ):
         profile = sc.roads[road_name]
         loads, propagated = _pass_loads(sc, profile, run)
         # receivers and the distance line in one call: they share the Green's functions
@@ -196,15 +181,11 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
     FileExistsError
         If ``output`` exists and ``force`` is false.
     """
-    from roadvib import report
-
     output = Path(output)
     if output.exists() and not force:
         raise FileExistsError(f"{output} exists; choose another folder or use --force")
-    output.parent.mkdir(parents=True, exist_ok=True)
     all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
-    staging = Path(tempfile.mkdtemp(prefix=f".{output.name}.", dir=output.parent))
-    try:
+    with atomic.staged_directory(output) as staging:
         for i, sc in enumerate(scenarios):
             (staging / f"scenario-{i}.resolved.toml").write_text(sc.resolved_toml())
         doc = results.results_document(scenarios, all_cases)
@@ -215,14 +196,4 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
         results.save_time_histories(staging, fmt, all_cases)
         formats = sorted({f for sc in scenarios for f in sc.data["outputs"]["figures"]})
         report.write(staging, doc, results.arrays_of(all_cases), formats=formats)
-        if output.exists():
-            trash = Path(tempfile.mkdtemp(prefix=f".{output.name}.old.", dir=output.parent))
-            os.replace(output, trash / output.name)
-            os.replace(staging, output)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            os.replace(staging, output)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return doc

@@ -35,6 +35,13 @@ unique distance; receivers symmetric about the path share their distances).
 
 Sign: :class:`GroundMotion` is **up positive**; ``green_zz`` is positive along the (downward)
 force, so a downward load gives negative displacement (settlement).
+
+Steps (pure functions, tested one by one in ``tests/validation/test_moving_steps.py``):
+:func:`path_spacing_rule` and :func:`path_grid` (the fixed points), :func:`distribute_forces`
+(sparse point-force histories), :func:`green_table` (Green's functions on the distance
+grid), :func:`band_rolloff` (the low-pass weight), :func:`superpose` (FFT of the point
+forces times the Green's functions, summed) and :func:`to_time_domain` (disp/vel/acc, up
+positive); :func:`moving_load_response` checks the inputs, warns and composes them.
 """
 
 from __future__ import annotations
@@ -42,6 +49,7 @@ from __future__ import annotations
 import itertools
 import logging
 import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy import fft as sp_fft
@@ -51,7 +59,19 @@ from roadvib import _checks
 from roadvib._checks import warn_user
 from roadvib.motion import GroundMotion
 
-__all__ = ["frf_versus_distance", "moving_load_response"]
+__all__ = [
+    "PathSpacing",
+    "PointForces",
+    "band_rolloff",
+    "distribute_forces",
+    "frf_versus_distance",
+    "green_table",
+    "moving_load_response",
+    "path_grid",
+    "path_spacing_rule",
+    "superpose",
+    "to_time_domain",
+]
 
 log = logging.getLogger(__name__)
 
@@ -90,6 +110,253 @@ def _green_in_blocks(propagator, distances, frequencies, progress):
         out[:, a:b] = propagator.green_zz(distances[:, None], frequencies[None, a:b])
         progress(i + 1, edges.size - 1)
     return out
+
+
+class PathSpacing(NamedTuple):
+    """Outcome of :func:`path_spacing_rule`."""
+
+    dx: float  #: path spacing Δx = m v Δt [m]
+    multiple: int  #: m, whole number >= 1 [-]
+    limit: float  #: resolution limit min(λ_min / points_per_wavelength, d_min / 10) [m]
+    step_too_coarse: bool  #: v Δt > limit: only a higher sampling rate resolves the path
+
+
+def path_spacing_rule(
+    speed: float,
+    dt: float,
+    slowest_velocity: float,
+    frequency_max: float,
+    d_min: float,
+    points_per_wavelength: float = 10.0,
+) -> PathSpacing:
+    """Default path spacing Δx = m v Δt (module docstring: spacing rule).
+
+    m is the largest whole number with ``Δx <= min(λ_min / points_per_wavelength,
+    d_min / 10)`` and ``v / Δx >= frequency_max + 3 v / d_min`` (both to 1e-9 relative),
+    at least 1; λ_min = ``slowest_velocity / frequency_max``. ``step_too_coarse`` flags
+    v Δt above the resolution limit (m = 1 then, and the caller warns).
+    """
+    step = speed * dt  # travel per time step [m]
+    limit = min(slowest_velocity / frequency_max / points_per_wavelength, d_min / 10.0)
+    m_resolution = math.floor(limit / step * (1 + 1e-9))
+    m_alias = math.floor((1.0 / dt) / (frequency_max + 3.0 * speed / d_min) * (1 + 1e-9))
+    m = max(1, min(m_resolution, m_alias))
+    return PathSpacing(step * m, m, limit, step > limit)
+
+
+def path_grid(x_lo: float, x_hi: float, dx: float, front_start: float | None = None):
+    """Path points x_0 + j Δx covering [x_lo, x_hi] with one spare point at each end [m].
+
+    With ``front_start`` (the front axle's first position) the grid contains that
+    position, so with Δx = m v Δt the front axle passes a point every m samples.
+    """
+    x0 = x_lo - dx
+    if front_start is not None:
+        x0 = front_start - dx * math.ceil((front_start - x0) / dx)
+    n_points = math.ceil((x_hi - x0) / dx) + 2
+    return x0 + dx * np.arange(n_points)
+
+
+class PointForces(NamedTuple):
+    """Sparse (path points × time) force histories [N]: entries sorted by point."""
+
+    rows: np.ndarray  #: path-point index of each entry
+    cols: np.ndarray  #: time index of each entry
+    vals: np.ndarray  #: force [N] (entries of one point and time add up)
+    n_points: int
+    n_time: int
+
+    def dense(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Force histories of path points ``start:stop``, shape (stop - start, n_time) [N]."""
+        stop = self.n_points if stop is None else stop
+        lo, hi = np.searchsorted(self.rows, [start, stop])
+        q = np.zeros((stop - start, self.n_time))
+        np.add.at(q, (self.rows[lo:hi] - start, self.cols[lo:hi]), self.vals[lo:hi])
+        return q
+
+
+def distribute_forces(position, force, x0: float, dx: float, n_points: int) -> PointForces:
+    """Share each axle force between its two neighbouring path points x0 + j Δx.
+
+    Linear shape functions: weights 1 - ξ and ξ, ξ the axle's fractional position
+    between the points, so the resultant and its position are exact at every instant.
+    ``position`` and ``force`` have shape (n_axles, n_time) [m], [N].
+    """
+    xi = (position - x0) / dx
+    j = np.floor(xi).astype(int)
+    w = xi - j
+    t_idx = np.broadcast_to(np.arange(position.shape[1]), j.shape)
+    rows = np.concatenate([j.ravel(), (j + 1).ravel()])
+    cols = np.concatenate([t_idx.ravel(), t_idx.ravel()])
+    vals = np.concatenate([(force * (1 - w)).ravel(), (force * w).ravel()])
+    if rows.size and (rows.min() < 0 or rows.max() >= n_points):
+        raise ValueError(f"axle positions fall outside the {n_points} path points")
+    order = np.argsort(rows, kind="stable")
+    return PointForces(rows[order], cols[order], vals[order], n_points, position.shape[1])
+
+
+def green_table(propagator, distances, frequencies, *, shortest_wavelength=None, progress=None):
+    """green_zz at the unique ``distances`` (rounded to 1 nm) and ``frequencies``.
+
+    Returns ``(table, inverse)``: table (n_unique, n_freq) [m/N] and, for each entry of
+    ``distances``, its row in the table. With ``shortest_wavelength`` [m] the Green's
+    functions are evaluated on :func:`_distance_grid` and interpolated by cubic splines
+    when that grid is the smaller; without, at every unique distance.
+    """
+    uniq, inverse = np.unique(np.round(distances, 9), return_inverse=True)
+    inverse = inverse.reshape(np.shape(distances))
+    if shortest_wavelength is not None:
+        grid = _distance_grid(float(uniq[0]), float(uniq[-1]), shortest_wavelength)
+        if grid.size < uniq.size:
+            g_grid = _green_in_blocks(propagator, grid, frequencies, progress)
+            return CubicSpline(grid, g_grid, axis=0)(uniq), inverse
+    return _green_in_blocks(propagator, uniq, frequencies, progress), inverse
+
+
+def band_rolloff(frequency, frequency_max: float) -> np.ndarray:
+    """Low-pass weight: 1 up to 0.9 ``frequency_max``, a half cosine to 0 at it, 0 above.
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequencies [Hz].
+    frequency_max : float
+        Highest frequency propagated [Hz], > 0.
+    """
+    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
+    f = np.asarray(frequency, dtype=float)
+    roll = np.ones(f.shape)
+    band = f > 0.9 * f_max
+    roll[band] = 0.5 * (1 + np.cos(np.pi * (f[band] - 0.9 * f_max) / (0.1 * f_max)))
+    roll[f >= f_max] = 0.0
+    return roll
+
+
+def superpose(point_forces: PointForces, green, inverse, n_fft: int, points_per_group=256):
+    """Receiver spectra Σ_j rfft(F_j)(f) G(d_jr, f), shape (n_receivers, n_freq) [m·s].
+
+    ``green`` (n_unique, n_freq) and ``inverse`` (n_points, n_receivers) as returned by
+    :func:`green_table`; the point forces are transformed ``points_per_group`` at a time.
+    """
+    n_keep = green.shape[1]
+    u_hat = np.zeros((inverse.shape[1], n_keep), dtype=complex)
+    for g0 in range(0, point_forces.n_points, points_per_group):
+        g1 = min(g0 + points_per_group, point_forces.n_points)
+        q_hat = np.fft.rfft(point_forces.dense(g0, g1), n=n_fft, axis=1)[:, :n_keep]
+        u_hat += np.einsum("pf,prf->rf", q_hat, green[inverse[g0:g1]])  # (n_rec, n_keep)
+    return u_hat
+
+
+def to_time_domain(u_hat, frequencies, n_fft: int, n_time: int):
+    """Displacement, velocity, acceleration (n_rec, n_time), **up positive**.
+
+    ``u_hat`` holds the rfft bins ``frequencies`` (the lowest of n_fft // 2 + 1) of the
+    displacement along the (downward) force; the bins above are zero.
+    """
+    omega = 2 * np.pi * frequencies
+    full = np.zeros((u_hat.shape[0], n_fft // 2 + 1), dtype=complex)
+
+    def back(spectrum):
+        full[:, : spectrum.shape[1]] = spectrum
+        return -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
+
+    return back(u_hat), back(1j * omega * u_hat), back(-(omega**2) * u_hat)
+
+
+def _checked_inputs(loads, receivers, frequency_max, taper_time):
+    """Validated (loads, receivers (n, 2) [m], frequency_max [Hz]); the taper applied."""
+    from roadvib.loads import MovingLoads, hann_taper
+
+    if not isinstance(loads, MovingLoads):
+        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
+    rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
+    if rec.ndim != 2 or rec.shape[1] != 2:
+        raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
+    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
+    nyquist = 0.5 * loads.sampling_rate
+    if f_max > nyquist * (1 + 1e-12):
+        raise ValueError(
+            f"frequency_max must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
+            f"got {f_max:g} Hz; sample the loads faster or lower frequency_max"
+        )
+    if taper_time is not None:
+        loads = hann_taper(loads, taper_time)
+    return loads, rec, f_max
+
+
+def _path_offsets(loads, rec):
+    """Receivers' lateral offsets from the path and the smallest distance to it [m]."""
+    lateral = np.abs(rec[:, 1] - loads.track_offset)
+    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
+    dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
+    d_near = np.hypot(lateral, dx_near)
+    if np.any(d_near < 1e-3):
+        i = int(np.argmin(d_near))
+        raise ValueError(
+            f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
+            f"(distance {d_near[i]:.3g} m < 0.001 m): the point-load Green's function is "
+            "singular there; move it off the wheel path"
+        )
+    return lateral, float(d_near.min())
+
+
+def _spacing(loads, c_slow, f_max, d_min, path_spacing, points_per_wavelength) -> float:
+    """Path spacing Δx [m]: the rule by default, else the given one; warns when too coarse."""
+    if c_slow is not None and loads.speed > 0.5 * c_slow:
+        warn_user(
+            f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
+            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
+        )
+    if path_spacing is None:
+        if c_slow is None:
+            raise ValueError(
+                "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
+            )
+        rule = path_spacing_rule(loads.speed, loads.dt, c_slow, f_max, d_min, points_per_wavelength)
+        if rule.step_too_coarse:
+            warn_user(
+                f"the vehicle moves {loads.speed * loads.dt:.3g} m per time step, more than "
+                f"the path resolution {rule.limit:.3g} m needs (shortest wavelength and "
+                f"receiver distance): sample the loads at >= {loads.speed / rule.limit:.4g} Hz"
+            )
+        return rule.dx
+    dx = _checks.positive("path_spacing", path_spacing, "m")
+    if c_slow is not None and dx > c_slow / f_max / 4.0:
+        warn_user(
+            f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
+            f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
+            f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower frequency_max"
+        )
+    if dx > d_min / 4.0:
+        warn_user(
+            f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
+            f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
+            f"path_spacing <= {d_min / 10.0:.3g} m"
+        )
+    return dx
+
+
+def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
+    """Twice the slowest wave's travel time over the largest distance, >= 0.5 s [s]."""
+    if c_slow is None:
+        return 1.0
+    far_x = np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
+    d_far = float(np.max(np.hypot(lateral, far_x)))
+    return max(2.0 * d_far / c_slow, 0.5)
+
+
+def _warn_force_above_band(force, n_fft, n_keep, f_max):
+    """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
+    spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
+    total = spec.sum()
+    if total > 0:
+        above = spec[:, n_keep:].sum() / total
+        if above > 1e-3:
+            warn_user(
+                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
+                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
+                "taper_time if the loads start or stop abruptly"
+            )
 
 
 def moving_load_response(
@@ -144,174 +411,46 @@ def moving_load_response(
         (n_receivers, n_time), **up positive** (a downward load gives negative
         displacement).
     """
-    from roadvib.loads import MovingLoads, hann_taper
-
-    if not isinstance(loads, MovingLoads):
-        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-    rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
-    if rec.ndim != 2 or rec.shape[1] != 2:
-        raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
-    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
-    nyquist = 0.5 * loads.sampling_rate
-    if f_max > nyquist * (1 + 1e-12):
-        raise ValueError(
-            f"frequency_max must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
-            f"got {f_max:g} Hz; sample the loads faster or lower frequency_max"
-        )
-    if taper_time is not None:
-        loads = hann_taper(loads, taper_time)
-
-    lateral = np.abs(rec[:, 1] - loads.track_offset)
-    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
-    dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
-    d_near = np.hypot(lateral, dx_near)
-    if np.any(d_near < 1e-3):
-        i = int(np.argmin(d_near))
-        raise ValueError(
-            f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
-            f"(distance {d_near[i]:.3g} m < 0.001 m): the point-load Green's function is "
-            "singular there; move it off the wheel path"
-        )
-    d_min = float(d_near.min())
-
+    loads, rec, f_max = _checked_inputs(loads, receivers, frequency_max, taper_time)
+    lateral, d_min = _path_offsets(loads, rec)
     c_slow = _slowest_velocity(propagator)
-    if c_slow is not None and loads.speed > 0.5 * c_slow:
-        warn_user(
-            f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
-            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
-        )
-    dt = loads.dt
-    step = loads.speed * dt  # travel per time step [m]
-    aligned = path_spacing is None
-    if path_spacing is None:
-        if c_slow is None:
-            raise ValueError(
-                "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
-            )
-        limit = min(c_slow / f_max / points_per_wavelength, d_min / 10.0)
-        if step > limit:
-            warn_user(
-                f"the vehicle moves {step:.3g} m per time step, more than the path resolution "
-                f"{limit:.3g} m needs (shortest wavelength and receiver distance): sample the "
-                f"loads at >= {loads.speed / limit:.4g} Hz"
-            )
-        m_resolution = math.floor(limit / step * (1 + 1e-9))
-        m_alias = math.floor(loads.sampling_rate / (f_max + 3.0 * loads.speed / d_min) * (1 + 1e-9))
-        dx = step * max(1, min(m_resolution, m_alias))
-    else:
-        dx = _checks.positive("path_spacing", path_spacing, "m")
-        if c_slow is not None and dx > c_slow / f_max / 4.0:
-            warn_user(
-                f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
-                f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
-                f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower frequency_max"
-            )
-        if dx > d_min / 4.0:
-            warn_user(
-                f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
-                f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
-                f"path_spacing <= {d_min / 10.0:.3g} m"
-            )
-
+    dx = _spacing(loads, c_slow, f_max, d_min, path_spacing, points_per_wavelength)
     # path points covering every axle position; by default on the front axle's track
-    x0 = x_lo - dx
-    if aligned:
-        x0 = float(loads.position[0, 0]) - dx * math.ceil((loads.position[0, 0] - x0) / dx)
-    n_points = math.ceil((x_hi - x0) / dx) + 2
-    path_x = x0 + dx * np.arange(n_points)
+    front = float(loads.position[0, 0]) if path_spacing is None else None
+    path_x = path_grid(float(loads.position.min()), float(loads.position.max()), dx, front)
 
-    # time grid and padding
-    n_time = loads.n_time
-    d_far = float(
-        np.max(
-            np.hypot(
-                lateral, np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
-            )
-        )
-    )
+    # time grid, padding against wrap-around, and the propagated band
     if pad_time is None:
-        pad_time = max(2.0 * d_far / c_slow, 0.5) if c_slow is not None else 1.0
+        pad_time = _default_pad_time(path_x, rec, lateral, c_slow)
     pad_time = _checks.non_negative("pad_time", pad_time, "s")
-    n_fft = sp_fft.next_fast_len(n_time + math.ceil(pad_time / dt), real=True)
-    freq = np.fft.rfftfreq(n_fft, dt)
+    n_fft = sp_fft.next_fast_len(loads.n_time + math.ceil(pad_time / loads.dt), real=True)
+    freq = np.fft.rfftfreq(n_fft, loads.dt)
     n_keep = int(np.searchsorted(freq, f_max, side="right"))
     f_keep = freq[:n_keep]
-    roll = np.ones(n_keep)
-    band = f_keep > 0.9 * f_max
-    roll[band] = 0.5 * (1 + np.cos(np.pi * (f_keep[band] - 0.9 * f_max) / (0.1 * f_max)))
+    _warn_force_above_band(loads.force, n_fft, n_keep, f_max)
 
-    # check the spectrum of the contact forces (as padded) above frequency_max
-    spec = np.abs(np.fft.rfft(loads.force, n=n_fft, axis=1)) ** 2
-    total = spec.sum()
-    if total > 0:
-        above = spec[:, n_keep:].sum() / total
-        if above > 1e-3:
-            warn_user(
-                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
-                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
-                "taper_time if the loads start or stop abruptly"
-            )
-
-    # distribute axle forces onto path points (linear shape functions)
-    xi = (loads.position - x0) / dx
-    j = np.floor(xi).astype(int)
-    w = xi - j
-    t_idx = np.broadcast_to(np.arange(n_time), j.shape)
-    rows = np.concatenate([j.ravel(), (j + 1).ravel()])
-    cols = np.concatenate([t_idx.ravel(), t_idx.ravel()])
-    vals = np.concatenate([(loads.force * (1 - w)).ravel(), (loads.force * w).ravel()])
-    order = np.argsort(rows, kind="stable")
-    rows, cols, vals = rows[order], cols[order], vals[order]
-    bounds = np.searchsorted(rows, np.arange(0, n_points + points_per_group, points_per_group))
-
-    # Green's functions of all point--receiver distances
+    forces = distribute_forces(loads.position, loads.force, path_x[0], dx, path_x.size)
     dist = np.hypot(path_x[:, None] - rec[None, :, 0], lateral[None, :])  # (n_points, n_rec)
-    uniq, inverse = np.unique(np.round(dist, 9), return_inverse=True)
-    inverse = inverse.reshape(dist.shape)
-    if exact_distances or c_slow is None:
-        green = _green_in_blocks(propagator, uniq, f_keep, progress)
-    else:
-        grid = _distance_grid(float(uniq[0]), float(uniq[-1]), c_slow / f_max)
-        if grid.size >= uniq.size:
-            green = _green_in_blocks(propagator, uniq, f_keep, progress)
-        else:
-            g_grid = _green_in_blocks(propagator, grid, f_keep, progress)
-            green = CubicSpline(grid, g_grid, axis=0)(uniq)
-    green = green * roll[None, :]
+    wavelength = None if exact_distances or c_slow is None else c_slow / f_max
+    green, inverse = green_table(
+        propagator, dist, f_keep, shortest_wavelength=wavelength, progress=progress
+    )
+    green = green * band_rolloff(f_keep, f_max)[None, :]
     log.debug(
         "moving load: %d path points (dx = %.3g m), %d distances, %d frequencies",
-        n_points,
+        path_x.size,
         dx,
-        uniq.size,
+        green.shape[0],
         n_keep,
     )
-
-    u_hat = np.zeros((rec.shape[0], n_keep), dtype=complex)
-    for g0 in range(0, n_points, points_per_group):
-        g1 = min(g0 + points_per_group, n_points)
-        lo, hi = bounds[g0 // points_per_group], bounds[g0 // points_per_group + 1]
-        q = np.zeros((g1 - g0, n_time))
-        np.add.at(q, (rows[lo:hi] - g0, cols[lo:hi]), vals[lo:hi])
-        q_hat = np.fft.rfft(q, n=n_fft, axis=1)[:, :n_keep]  # (n_group, n_keep)
-        g = green[inverse[g0:g1]]  # (n_group, n_rec, n_keep)
-        u_hat += np.einsum("pf,prf->rf", q_hat, g)
-
-    omega = 2 * np.pi * f_keep
-    full = np.zeros((rec.shape[0], freq.size), dtype=complex)
-
-    def back(spectrum):
-        full[:, :n_keep] = spectrum
-        return -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
-
-    disp = back(u_hat)
-    vel = back(1j * omega * u_hat)
-    acc = back(-(omega**2) * u_hat)
+    u_hat = superpose(forces, green, inverse, n_fft, points_per_group)
+    disp, vel, acc = to_time_domain(u_hat, f_keep, n_fft, loads.n_time)
     meta = {
         "propagator": repr(propagator),
         "path_spacing": dx,
         "frequency_max": f_max,
         "pad_time": pad_time,
-        "n_path_points": n_points,
+        "n_path_points": path_x.size,
     }
     step = {"step": "moving_load_response", **meta}
     return GroundMotion(loads.time, rec, disp, vel, acc, meta, processing=(step,))

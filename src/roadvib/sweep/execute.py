@@ -11,16 +11,15 @@ from __future__ import annotations
 
 import logging
 import os
-import sys
 import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from roadvib import __version__, results, runner, scenario
+from roadvib import __version__, atomic, progress, results, runner, scenario
 from roadvib.sweep.spec import Case, Sweep, load
-from roadvib.sweep.store import CASE_SCHEMA, CaseStore, write_atomic
+from roadvib.sweep.store import CASE_SCHEMA, CaseStore
 from roadvib.sweep.table import case_rows, write_table
 
 __all__ = ["SweepSummary", "dask_available", "run", "run_case", "run_sweep"]
@@ -95,14 +94,6 @@ class SweepSummary:
     records: dict = field(default_factory=dict, repr=False)
 
 
-def _progress(total: int, description: str, quiet: bool):
-    if quiet or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=description, unit="case", file=sys.stderr)
-
-
 def dask_available() -> bool:
     """Whether ``dask.distributed`` can be imported."""
     try:
@@ -173,7 +164,9 @@ def run_sweep(
     if not serial and client is None and not dask_available():
         logger.warning("dask.distributed is not installed: running the sweep serially")
         serial = True
-    bar = _progress(len(todo), sweep.title, quiet)
+    bar = progress.bar(
+        total=len(todo), description=sweep.title, unit="case", enabled=False if quiet else None
+    )
     try:
         if serial:
             executor = "serial"
@@ -264,8 +257,8 @@ def _write_outputs(sweep: Sweep, rows: list[dict], output: Path) -> None:
     from roadvib.sweep import report
 
     write_table(rows, output)
-    write_atomic(output / "sweep.resolved.toml", sweep.resolved_toml())
-    write_atomic(output / "report.html", report.render(sweep, rows))
+    atomic.write_text(output / "sweep.resolved.toml", sweep.resolved_toml())
+    atomic.write_text(output / "report.html", report.render(sweep, rows))
 
 
 def run(path, output, **kwargs) -> SweepSummary:

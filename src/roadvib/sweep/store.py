@@ -12,14 +12,12 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from roadvib import __version__
+from roadvib import __version__, atomic
 
-__all__ = ["CASE_SCHEMA", "CaseStore", "case_id", "read_record", "write_atomic"]
+__all__ = ["CASE_SCHEMA", "CaseStore", "case_id", "read_record"]
 
 #: Schema of the per-case records in ``DIR/cases/``.
 CASE_SCHEMA = "roadvib-sweep-case/1"
@@ -39,19 +37,6 @@ def case_id(data: Mapping, source: Path | None = None) -> str:
         allow_nan=False,
     )
     return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder: readers see
-    the old file or the whole new one, never a part."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def read_record(path: Path) -> dict | None:
@@ -88,4 +73,4 @@ class CaseStore:
 
     def put(self, cid: str, record: dict) -> None:
         """Store a finished record atomically (NaN allowed, as the results document)."""
-        write_atomic(self.path(cid), json.dumps(record, allow_nan=True))
+        atomic.write_text(self.path(cid), json.dumps(record, allow_nan=True))

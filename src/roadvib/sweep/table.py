@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import csv
 import logging
-import os
 import re
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
+from roadvib import atomic
 from roadvib.results import RECEIVER_SCALARS
 from roadvib.sweep.spec import Sweep
 
@@ -98,13 +97,11 @@ def _cell(value) -> str:
 
 def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
     """The rows as CSV (floats round-trip, None empty), replacing ``path`` atomically."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(fd, "w", newline="") as fh:
+    with atomic.replace_file(path) as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(columns)
         for row in rows:
             writer.writerow([_cell(row.get(k)) for k in columns])
-    os.replace(tmp, path)
 
 
 def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
@@ -124,9 +121,8 @@ def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
         elif len(kinds) > 1:
             values = [None if v is None else str(v) for v in values]
         data[k] = values
-    tmp = path.with_name(f".{path.name}.tmp")
-    pq.write_table(pa.table(data), tmp)
-    os.replace(tmp, path)
+    with atomic.replace_file(path) as tmp:
+        pq.write_table(pa.table(data), tmp)
 
 
 def write_table(rows: list[dict], output: Path) -> None:

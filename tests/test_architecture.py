@@ -1,0 +1,141 @@
+"""The layout rules of docs/architecture.md, checked on the source itself.
+
+- no import cycle among the modules of src/roadvib, imports inside functions included;
+- no module over 800 lines, no function over 120 lines of code (docstring excluded), the
+  numba kernel factory excepted (its kernels must be closures of one factory so that numba
+  compiles them against the same stencil constants);
+- no private name (``_foo``) imported from another roadvib module (the private helper
+  module ``roadvib._checks`` is the package's own, imported whole);
+- every ``__all__`` lists names that exist;
+- ``import roadvib`` gives the submodules lazily.
+"""
+
+import ast
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+PACKAGE = SRC / "roadvib"
+MAX_MODULE_LINES = 800
+MAX_FUNCTION_LINES = 120
+#: Functions allowed to be longer, with the reason.
+LONG_FUNCTIONS_ALLOWED = {
+    # numba kernels are closures of one factory (shared stencil constants, one compile)
+    ("roadvib.fem.hexcore", "_make_soa_kernels"),
+    ("roadvib.fem.box3d.hexcore", "_make_soa_kernels"),
+}
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(SRC).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        yield name, path, ast.parse(path.read_text())
+
+
+MODULES = {name: (path, tree) for name, path, tree in _modules()}
+
+
+def _imported(name: str, tree) -> set[str]:
+    """The roadvib modules that module ``name`` imports (anywhere in its body)."""
+    package = name if MODULES[name][0].name == "__init__.py" else name.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names if a.name.startswith("roadvib"))
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1])
+                base = f"{base}.{node.module}" if node.module else base
+            if not base.startswith("roadvib"):
+                continue
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                out.add(sub if sub in MODULES else base)
+    return {m for m in out if m in MODULES and m != name}
+
+
+def _parents(name: str) -> set[str]:
+    parts = name.split(".")
+    return {".".join(parts[:k]) for k in range(1, len(parts))}
+
+
+def test_no_import_cycles():
+    # A package importing its own submodules (``__init__`` re-exports) is not a cycle; an
+    # edge back from a submodule to its package's __init__ would be.
+    graph = {name: _imported(name, tree) for name, (_, tree) in MODULES.items()}
+    for name, targets in graph.items():
+        graph[name] = {t for t in targets if t not in _parents(name)}
+    cycles = []
+    state = {}
+
+    def visit(node, stack):
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                cycles.append(" -> ".join([*stack[stack.index(nxt) :], nxt]))
+            elif nxt not in state:
+                visit(nxt, stack)
+        stack.pop()
+        state[node] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name, [])
+    assert not cycles, cycles
+
+
+def test_module_and_function_size():
+    too_long = []
+    for name, (path, tree) in MODULES.items():
+        n = len(path.read_text().splitlines())
+        if n > MAX_MODULE_LINES:
+            too_long.append(f"{name}: {n} lines")
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            doc = 0
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+                doc = first.end_lineno - first.lineno + 1
+            lines = node.end_lineno - node.lineno + 1 - doc
+            if lines > MAX_FUNCTION_LINES and (name, node.name) not in LONG_FUNCTIONS_ALLOWED:
+                too_long.append(f"{name}.{node.name}: {lines} lines")
+    assert not too_long, too_long
+
+
+def test_no_private_names_imported_across_modules():
+    found = []
+    for name, (_, tree) in MODULES.items():
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("roadvib"):
+                for alias in node.names:
+                    whole_module = f"{node.module}.{alias.name}" in MODULES  # roadvib._checks
+                    if alias.name.startswith("_") and not whole_module:
+                        if alias.name != "__version__":
+                            found.append(f"{name}: from {node.module} import {alias.name}")
+    assert not found, found
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_all_is_true(name):
+    module = importlib.import_module(name)
+    missing = [n for n in getattr(module, "__all__", []) if not hasattr(module, n)]
+    assert not missing, missing
+
+
+def test_import_roadvib_gives_submodules_lazily():
+    code = (
+        "import sys, roadvib\n"
+        "assert 'roadvib.fem' not in sys.modules\n"
+        "print(roadvib.metrics.ppv.__name__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ppv"

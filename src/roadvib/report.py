@@ -18,7 +18,7 @@ import numpy as np
 
 from roadvib.results import case_labels
 
-__all__ = ["FIGURES", "rebuild", "write"]
+__all__ = ["CSS", "FIGURES", "escape", "pyplot", "rebuild", "render_html", "write"]
 
 #: The figures of a report, in order: (file stem, title).
 FIGURES = (
@@ -218,7 +218,8 @@ figcaption { font-size: 0.85rem; color: #555; }
 """
 
 
-def _esc(value) -> str:
+def escape(value) -> str:
+    """``value`` as HTML text (this report and the sweep report)."""
     return html.escape(str(value))
 
 
@@ -228,7 +229,7 @@ _DISPLAY_UNITS = {"m/s": ("mm/s", 1e3), "m/s²": ("mm/s²", 1e3)}
 def _display(value: float, unit: str) -> str:
     """A value in the unit engineers read (mm/s rather than m/s)."""
     shown, scale = _DISPLAY_UNITS.get(unit, (unit, 1.0))
-    return f"{value * scale:.3g} {_esc(shown)}"
+    return f"{value * scale:.3g} {escape(shown)}"
 
 
 def _verdict_class(verdict: str) -> str:
@@ -242,11 +243,11 @@ def render_html(doc, inline_png: dict) -> str:
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>roadvib report — {_esc(titles)}</title>",
+        f"<title>roadvib report — {escape(titles)}</title>",
         f"<style>{CSS}</style></head><body>",
-        f"<h1>Ground-borne vibration — {_esc(titles)}</h1>",
-        f'<p class="note">roadvib {_esc(doc["roadvib_version"])}; results schema '
-        f"{_esc(doc['schema'])}. SI units unless a unit says otherwise.</p>",
+        f"<h1>Ground-borne vibration — {escape(titles)}</h1>",
+        f'<p class="note">roadvib {escape(doc["roadvib_version"])}; results schema '
+        f"{escape(doc['schema'])}. SI units unless a unit says otherwise.</p>",
         "<h2>Scenarios</h2>",
         '<table id="scenario-summary"><tr><th>scenario</th><th>ground model</th>'
         "<th>road</th><th>vehicle</th><th>speed [m/s]</th>"
@@ -257,8 +258,8 @@ def render_html(doc, inline_png: dict) -> str:
             static = ", ".join(f"{v / 1e3:.1f}" for v in case["static_axle_load_n"])
             peak = ", ".join(f"{v / 1e3:.1f}" for v in case["peak_dynamic_axle_load_n"])
             parts.append(
-                f"<tr><td>{_esc(sc['title'])}</td><td>{_esc(sc['ground_method'])}</td>"
-                f"<td>{_esc(case['road'])}</td><td>{_esc(case['vehicle'])}</td>"
+                f"<tr><td>{escape(sc['title'])}</td><td>{escape(sc['ground_method'])}</td>"
+                f"<td>{escape(case['road'])}</td><td>{escape(case['vehicle'])}</td>"
                 f'<td class="num">{case["speed_m_s"]:g}</td><td class="num">{static}</td>'
                 f'<td class="num">{peak}</td></tr>'
             )
@@ -272,7 +273,7 @@ def render_html(doc, inline_png: dict) -> str:
     for _, label, case in _cases(doc):
         for rec in case["receivers"]:
             parts.append(
-                f"<tr><td>{_esc(label)}</td><td>{_esc(rec['name'])}</td>"
+                f"<tr><td>{escape(label)}</td><td>{escape(rec['name'])}</td>"
                 f'<td class="num">{rec["x_m"]:g}, {rec["y_m"]:g}</td>'
                 f'<td class="num">{rec["ppv_mm_s"]:.3f}</td>'
                 f'<td class="num">{rec["dominant_frequency_hz"]:.3g}</td>'
@@ -290,13 +291,13 @@ def render_html(doc, inline_png: dict) -> str:
         for rec in case["receivers"]:
             for a in rec["assessments"]:
                 parts.append(
-                    f"<tr><td>{_esc(label)}</td><td>{_esc(rec['name'])}</td>"
-                    f"<td>{_esc(a['standard'])}</td><td>{_esc(a['quantity'])}</td>"
+                    f"<tr><td>{escape(label)}</td><td>{escape(rec['name'])}</td>"
+                    f"<td>{escape(a['standard'])}</td><td>{escape(a['quantity'])}</td>"
                     f'<td class="num">{_display(a["value"], a["unit"])}</td>'
                     f'<td class="num">{_display(a["limit"], a["unit"])}</td>'
                     f'<td class="num">{a["ratio"]:.3g}</td>'
-                    f'<td class="{_verdict_class(a["verdict"])}">{_esc(a["verdict"])}</td>'
-                    f"<td>{_esc(a['explanation'])}</td></tr>"
+                    f'<td class="{_verdict_class(a["verdict"])}">{escape(a["verdict"])}</td>'
+                    f"<td>{escape(a['explanation'])}</td></tr>"
                 )
     parts.append("</table>")
     parts.append(
@@ -310,8 +311,8 @@ def render_html(doc, inline_png: dict) -> str:
     for stem, title in FIGURES if inline_png else ():
         data = base64.b64encode(inline_png[stem]).decode("ascii")
         parts.append(
-            f'<figure id="fig-{stem}"><img alt="{_esc(title)}" '
-            f'src="data:image/png;base64,{data}"><figcaption>{_esc(title)}</figcaption></figure>'
+            f'<figure id="fig-{stem}"><img alt="{escape(title)}" '
+            f'src="data:image/png;base64,{data}"><figcaption>{escape(title)}</figcaption></figure>'
         )
     parts.append("</body></html>")
     return "\n".join(parts)

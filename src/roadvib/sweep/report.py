@@ -13,23 +13,18 @@ scripts, no network. Drawn from the tidy table of :func:`roadvib.sweep.case_rows
 from __future__ import annotations
 
 import base64
-import html
 import io
 
 import numpy as np
 
 from roadvib import __version__
-from roadvib.report import CSS, pyplot
+from roadvib.report import CSS, escape, pyplot
 from roadvib.sweep.spec import format_value
 
 __all__ = ["PERCENTILES", "percentile_table", "render", "tornado_table"]
 
 #: Percentiles of the uncertainty bands [%].
 PERCENTILES = (5.0, 50.0, 95.0)
-
-
-def _esc(value) -> str:
-    return html.escape(str(value))
 
 
 def _key(row) -> tuple:
@@ -247,13 +242,13 @@ def _figure_tornado(plt, sweep, rows, keys):
 
 
 def _table(header, rows, numeric=()) -> str:
-    out = ["<table><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in header) + "</tr>"]
+    out = ["<table><tr>" + "".join(f"<th>{escape(h)}</th>" for h in header) + "</tr>"]
     for row in rows:
         cells = []
         for i, v in enumerate(row):
             text = f"{v:.4g}" if isinstance(v, float) else v
             cls = ' class="num"' if i in numeric else ""
-            cells.append(f"<td{cls}>{_esc(text)}</td>")
+            cells.append(f"<td{cls}>{escape(text)}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
     return "\n".join(out) + "</table>"
 
@@ -278,12 +273,12 @@ def render(sweep, rows) -> str:
     design = sweep.design
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>{_esc(sweep.title)}</title><style>{CSS}</style></head><body>",
-        f"<h1>{_esc(sweep.title)}</h1>",
-        f"<p class='note'>roadvib {_esc(__version__)} parameter study: {len(sweep.cases)} cases, "
-        f"{n_ok} finished, {len(sweep.cases) - n_ok} failed; design {_esc(design['type'])}"
+        f"<title>{escape(sweep.title)}</title><style>{CSS}</style></head><body>",
+        f"<h1>{escape(sweep.title)}</h1>",
+        f"<p class='note'>roadvib {escape(__version__)} parameter study: {len(sweep.cases)} cases, "
+        f"{n_ok} finished, {len(sweep.cases) - n_ok} failed; design {escape(design['type'])}"
         + (
-            f", {design['samples']} samples by {_esc(design['sampling'])} (seed {design['seed']})"
+            f", {design['samples']} samples by {escape(design['sampling'])} (seed {design['seed']})"
             if design.get("samples")
             else ""
         )
@@ -326,7 +321,7 @@ def render(sweep, rows) -> str:
     for title, png in figures:
         data = base64.b64encode(png).decode("ascii")
         parts.append(
-            f"<h2>{_esc(title)}</h2><figure><img alt='{_esc(title)}' "
+            f"<h2>{escape(title)}</h2><figure><img alt='{escape(title)}' "
             f"src='data:image/png;base64,{data}'></figure>"
         )
     failed = [r for r in rows if r["status"] != "ok"]

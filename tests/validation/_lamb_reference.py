@@ -9,7 +9,8 @@ Kept apart from the package (never imported by it), after STEM's
   ν_j = sqrt(k² - k_j²), Re ≥ 0. The k -> ∞ limit of the integrand, k_s²/(2(k_p² - k_s²))
   (= -(1-ν) for real ν), is subtracted and its integral, that limit / r, added back.
 - :func:`far_field_green_zz` -- the Rayleigh-pole term, paper Eq. 1, elastic.
-- :func:`boussinesq` -- static limit P(1-ν)/(2πGr).
+
+The static limit (Boussinesq) and the Rayleigh cubic live in ``references.py``.
 """
 
 from __future__ import annotations
@@ -17,6 +18,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import quad_vec
 from scipy.special import hankel2, j0
+
+try:  # imported as tests.validation._lamb_reference (pytest --import-mode=importlib)
+    from .references import rayleigh_ratio
+except ImportError:  # top-level import: benchmarks/, examples/ put tests/validation on sys.path
+    from references import rayleigh_ratio
 
 
 def _sqrt_re_pos(z):
@@ -67,15 +73,8 @@ def far_field_green_zz(distance, frequency, shear_modulus, poisson_ratio, densit
     """
     nu = poisson_ratio
     kappa2 = (1 - 2 * nu) / (2 * (1 - nu))
-    roots = np.roots([1.0, -8.0, 24.0 - 16.0 * kappa2, -16.0 * (1.0 - kappa2)])
-    x = roots[(abs(roots.imag) < 1e-10) & (roots.real > 0) & (roots.real < 1)].real[0]
     cs = np.sqrt(shear_modulus / density)
-    cr = np.sqrt(x) * cs
+    cr = rayleigh_ratio(kappa2) * cs
     w = 2 * np.pi * frequency
     r = np.asarray(distance, dtype=float)
     return -1j * w * k_factor / (2 * density * cr**3) * hankel2(0, w * r / cr)
-
-
-def boussinesq(distance, shear_modulus, poisson_ratio):
-    """Static surface displacement per unit load P(1-ν)/(2πGr) [m/N]."""
-    return (1 - poisson_ratio) / (2 * np.pi * shear_modulus * np.asarray(distance, dtype=float))

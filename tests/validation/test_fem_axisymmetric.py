@@ -18,6 +18,7 @@ from roadvib.fem.mesh import build_mesh
 from roadvib.ground.material import Layer, Material
 
 from . import _lamb_reference as ref
+from . import references
 
 ALLUVIUM = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium (Table 1, lower)")
 DISTANCES = np.array([3.0, 6.0, 10.0, 15.0])
@@ -102,7 +103,7 @@ def test_static_limit_is_boussinesq():
     load[system.surface_uz[0]] = -1.0
     u = -spsolve(system.stiffness.tocsc(), load)[system.surface_uz]
     r = system.surface_r
-    exact = ref.boussinesq(r[1:], soil.shear_modulus, soil.poisson_ratio)
+    exact = references.boussinesq(r[1:], soil.shear_modulus, soil.poisson_ratio)
     err = np.abs(u[1:] / exact - 1)
     assert err[1] < 0.03, err[:10]
     assert np.all(err[3:17] < 0.015), err[:17]  # 2.4 m to 10 m
@@ -110,8 +111,16 @@ def test_static_limit_is_boussinesq():
 
 def test_convergence_rate_in_elements_per_wavelength():
     # Error at f_max (where it is largest) vs h ~ 1/n; Q1 with lumped mass has a second-order
-    # phase (dispersion) error, so the fitted rate on log h must be near 2 (accept > 1.5).
-    # Also report λ/4 (n = 4) vs λ/8 (n = 8): λ/4 must be far worse than λ/8.
+    # phase (dispersion) error, p = 2. Measured errors 135 / 42 / 18 / 6.3 % at n = 4 / 6 /
+    # 8 / 12, fitted rate 2.81 (pairwise 2.86, 3.03, 2.56): still pre-asymptotic, the h² term
+    # partly cancelled by the central-difference period error (as in
+    # test_fem_axisymmetric_exact, fitted 2.8) so that the h⁴ term shows. A band |rate - 2| <
+    # tol that holds 2.81 would put the lower bound below 1.5, so the band is 1.5 < rate <
+    # 3.5: below 1.5 the scheme has lost its order (or an error floor dominates); an h² + h⁴
+    # error of one sign gives a slope < 4, and above 3.5 (0.7 over the measured rate, more
+    # than the spread of the pairwise rates) the coarse meshes would be worse, or the fine
+    # ones better, than a second-order scheme allows (e.g. a reference that follows the FE
+    # model). Also report λ/4 (n = 4) vs λ/8 (n = 8): λ/4 must be far worse than λ/8.
     ns = np.array([4.0, 6.0, 8.0, 12.0])
     errors = []
     for n in ns:
@@ -120,7 +129,7 @@ def test_convergence_rate_in_elements_per_wavelength():
         errors.append(relative_error(model, ALLUVIUM, 30.0).max())
     errors = np.array(errors)
     rate = np.polyfit(np.log(1 / ns), np.log(errors), 1)[0]
-    assert rate > 1.5, (rate, errors)
+    assert 1.5 < rate < 3.5, (rate, errors)
     assert errors[0] > 3 * errors[2], errors  # λ/4 vs λ/8
 
 

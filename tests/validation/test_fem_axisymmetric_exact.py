@@ -191,10 +191,11 @@ def test_h_convergence_of_12hz_frf():
     # Max complex error |G_fem / G_exact - 1| at 12 Hz over 3-15 m vs the element size h
     # (frequency_max = 15 Hz fixed, so the pulse and the zone stay the same; n = 3, 4, 5, 6, 8
     # elements per Rayleigh wavelength at 15 Hz, h = 1.9 ... 0.79 m). Measured errors
-    # 57 / 27 / 14 / 9.1 / 5.0 %, fitted rate 2.9 on log h (Q1 lumped-mass dispersion is
-    # second order; the central-difference period error partly cancels it). Accept a
-    # rate in [1.7, 4] and a monotone decrease; the error floor (~1.5 %, zone and
-    # Rayleigh-damping residue) is below the finest mesh used here.
+    # 57 / 27 / 14 / 9.1 / 5.0 %, fitted rate 2.78 on log h (pairwise 3.3, 3.5, 2.0, 2.5;
+    # Q1 lumped-mass dispersion is second order, p = 2; the central-difference period error
+    # partly cancels it). Accept a rate in [1.7, 4] (p - 0.3; 4 = the next order, which an
+    # h² + h⁴ error of one sign stays below) and a monotone decrease; the error floor
+    # (~1.5 %, zone and Rayleigh-damping residue) is below the finest mesh used here.
     r = np.array([3.0, 6.0, 10.0, 15.0])
     exact = HalfSpace(ALLUVIUM).green_zz(r, F12)
     h, err = [], []

@@ -1,7 +1,7 @@
 """Validation of the half-space propagators against independent closed forms.
 
-Every reference here is written in this file (Boussinesq, the Rayleigh equation, the
-Pekeris 1955 step-load solution, facts.md's K table); none is imported from roadvib.
+The references are independent of roadvib: Boussinesq from ``references.py`` (shared by
+the tests), the Pekeris 1955 step-load solution and facts.md's K table written here.
 """
 
 import math
@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 from roadvib.ground import FarField, HalfSpace, Material, rayleigh_pole_factor
+
+from . import references
 
 # facts.md: nu -> K of the paper's Eq. 1
 K_TABLE = {
@@ -20,11 +22,6 @@ K_TABLE = {
     0.40: 0.120284,
     0.45: 0.109586,
 }
-
-
-def boussinesq(poisson_ratio, shear_modulus, r):
-    """Static vertical displacement per unit vertical point force [m/N]."""
-    return (1.0 - poisson_ratio) / (2 * np.pi * shear_modulus * r)
 
 
 def soil(cs, nu=1 / 3, eta=0.0, rho=1900.0):
@@ -52,7 +49,7 @@ def test_static_limit_is_boussinesq():
     m = soil(200.0, eta=0.05)
     r = np.array([0.5, 1.0, 3.0, 10.0, 100.0])
     hs = HalfSpace(m)
-    ref = boussinesq(m.poisson_ratio, m.shear_modulus, r)
+    ref = references.boussinesq(r, m.shear_modulus, m.poisson_ratio)
     # f = 0 returns the elastic static value: exact to rounding
     np.testing.assert_allclose(hs.green_zz(r, 0.0).real, ref, rtol=1e-12)
     # omega -> 0: with hysteretic damping G* = G (1 + i eta); the dynamic correction is
@@ -102,7 +99,7 @@ def test_converges_to_refined_reference(cs, eta):
     f = np.geomspace(1.0, 100.0, 14)[None, :]
     a = HalfSpace(m).green_zz(r, f)
     b = HalfSpace(m, refine=4).green_zz(r, f)
-    scale = boussinesq(m.poisson_ratio, m.shear_modulus, r)
+    scale = references.boussinesq(r, m.shear_modulus, m.poisson_ratio)
     # 1e-3 relative, plus an absolute floor 1e-7 of the static value, reached only where
     # material damping has attenuated the motion by more than 1e4 (real-axis integration:
     # cancellation limit)
@@ -149,7 +146,8 @@ def test_pekeris_formula_is_consistent():
     assert abs(pekeris_w(np.array([1 / s3 + 1e-12]))[0]) < 1e-5
     left, right = pekeris_w(np.array([1 - 1e-9, 1 + 1e-9]))
     assert abs(left - right) < 1e-6
-    assert pekeris_w(np.array([2.0]))[0] == pytest.approx((1 - 0.25) / (2 * np.pi))
+    # static value G r w of Boussinesq, nu = 1/4
+    assert pekeris_w(np.array([2.0]))[0] == pytest.approx(references.boussinesq(1.0, 1.0, 0.25))
 
 
 def test_step_response_matches_pekeris():
@@ -168,7 +166,7 @@ def test_step_response_matches_pekeris():
     u = np.cumsum(np.fft.irfft(spectrum * green, n)) * dt  # response to a unit step force
     tau = cs * (t - t0) / r
     w = u * m.shear_modulus * r
-    static = 3 / (8 * np.pi)
+    static = references.boussinesq(1.0, 1.0, 0.25)  # G r w of Boussinesq: 3/(8π)
     # causality: nothing before the P arrival tau = 1/sqrt(3) (smoothing spreads 0.0025)
     assert np.abs(w[(tau > -0.5) & (tau < 0.55)]).max() < 1e-4 * static
     # between P and the Rayleigh arrival, away from the kinks (smoothing width 0.0025 in
@@ -188,7 +186,7 @@ def test_x_grid_interpolation_matches_direct_quadrature():
     direct = HalfSpace(m)
     direct._interpolate_above = 10**9
     ref = direct.green_zz(r, f)
-    scale = boussinesq(m.poisson_ratio, m.shear_modulus, r)
+    scale = references.boussinesq(r, m.shear_modulus, m.poisson_ratio)
     # the spline acts on the numerically integrated part only: 1e-4 relative + 1e-8 floor
     assert np.all(np.abs(fast - ref) <= 1e-4 * np.abs(ref) + 1e-8 * scale)
     assert np.any(fast != ref)  # the spline path was taken

@@ -47,7 +47,10 @@ def test_ensemble_psd_within_statistical_bounds():
     # periodogram values, so the relative standard error is ~5 %; with window leakage on
     # the n^-2 slope a ±20 % band is > 4 sigma and catches a factor-2 class error.
     assert np.all(np.abs(ratio - 1) < 0.2), ratio
-    # and the log-slope is -w = -2
+    # and the log-slope is -w = -2, two-sided. Measured -2.023 for these seeds; ten
+    # independent 16-seed ensembles give -2.014 ... -2.028 (standard deviation 0.004 about
+    # a common offset of -0.02): ±0.1 keeps the worst of them 0.07 (18 sigma) inside, while
+    # a generator with the wrong waviness (w = 1.5 or 2.5) is off by 0.5.
     slope = np.polyfit(np.log(n[band]), np.log(mean[band]), 1)[0]
     assert slope == pytest.approx(-2.0, abs=0.1)
 

@@ -1,22 +1,15 @@
 """Validation of LayeredHalfSpace against the half-space and Rayleigh-wave limits.
 
-References are written here: the Lamb kernel, Boussinesq, the Rayleigh cubic.
+References, independent of roadvib: the Lamb kernel and a direct 6x6 boundary-value solve
+written here; Boussinesq and the Rayleigh cubic from ``references.py``.
 """
-
-import math
 
 import numpy as np
 import pytest
 
 from roadvib.ground import HalfSpace, Layer, LayeredHalfSpace, Material
 
-
-def rayleigh_speed(cs, cp):
-    """Root in (0, 1) of X^3 - 8X^2 + (24 - 16 q)X - 16(1 - q), X = (c_R/c_s)^2."""
-    q = (cs / cp) ** 2
-    roots = np.roots([1, -8, 24 - 16 * q, -16 * (1 - q)])
-    x = [z.real for z in roots if abs(z.imag) < 1e-9 and 0 < z.real < 1]
-    return cs * math.sqrt(x[0])
+from . import references
 
 
 def lamb_kernel(material, k, f):
@@ -57,7 +50,7 @@ def test_identical_layers_green_is_halfspace():
     f = np.geomspace(1.0, 100.0, 12)[None, :]
     a = lay.green_zz(r, f)
     b = HalfSpace(SOIL, refine=4).green_zz(r, f)
-    scale = (1 - SOIL.poisson_ratio) / (2 * np.pi * SOIL.shear_modulus * r)
+    scale = references.boussinesq(r, SOIL.shear_modulus, SOIL.poisson_ratio)
     # two different integration schemes of the same integral: 1e-3 relative plus a floor
     # 1e-7 of the static value (reached only where damping attenuates by > 1e4)
     assert np.all(np.abs(a - b) <= 1e-3 * np.abs(b) + 1e-7 * scale)
@@ -67,7 +60,7 @@ def test_identical_layers_green_is_halfspace():
 def test_identical_layers_static_is_boussinesq():
     lay = LayeredHalfSpace([Layer(0.5, SOIL)], SOIL)
     r = np.array([1.0, 4.0, 20.0])
-    bous = (1 - SOIL.poisson_ratio) / (2 * np.pi * SOIL.shear_modulus * r)
+    bous = references.boussinesq(r, SOIL.shear_modulus, SOIL.poisson_ratio)
     # f = 0: the real part at k_s r = 0.01 (correction O((k_s r)^2 log)): 1e-3
     np.testing.assert_allclose(lay.green_zz(r, 0.0).real, bous, rtol=1e-3)
 
@@ -78,7 +71,7 @@ def test_static_limit_soft_layer_between_halfspace_values():
     lay = LayeredHalfSpace([Layer(2.0, soft)], stiff)
 
     def bous(m, r):
-        return (1 - m.poisson_ratio) / (2 * np.pi * m.shear_modulus * r)
+        return references.boussinesq(r, m.shear_modulus, m.poisson_ratio)
 
     # near the load (r << h) the soft layer governs (its Boussinesq value, reduced by the
     # stiff base below: 0.8-1.0); far away (r = 100 h) the layer is a thin free cover of
@@ -95,7 +88,7 @@ def test_three_layers_converge():
     r = np.geomspace(1.0, 100.0, 9)[:, None]
     f = np.geomspace(1.0, 100.0, 11)[None, :]
     a, b = lay.green_zz(r, f), ref.green_zz(r, f)
-    scale = (1 - SOIL.poisson_ratio) / (2 * np.pi * SOIL.shear_modulus * r)
+    scale = references.boussinesq(r, SOIL.shear_modulus, SOIL.poisson_ratio)
     # same tolerance as above; refine=3 has 3x narrower panels and a 3x longer tail
     assert np.all(np.abs(a - b) <= 1e-3 * np.abs(b) + 1e-7 * scale)
 
@@ -105,8 +98,8 @@ def test_dispersion_limits_soft_over_stiff():
     stiff = Material.from_velocities(300.0, 600.0, 2000.0, loss_factor=0.02)
     lay = LayeredHalfSpace([Layer(2.0, soft)], stiff)
     c = lay.rayleigh_dispersion(np.array([0.3, 200.0]))
-    c_top = rayleigh_speed(100.0, 200.0)
-    c_bottom = rayleigh_speed(300.0, 600.0)
+    c_top = references.rayleigh_speed(100.0, 200.0)
+    c_bottom = references.rayleigh_speed(300.0, 600.0)
     # wavelength 0.5 m << h: the top layer's c_R (0.1 %); wavelength 900 m >> h: the
     # half-space's c_R (0.5 %, the layer still lowers it slightly)
     assert c[1] == pytest.approx(c_top, rel=1e-3)
@@ -134,7 +127,7 @@ def test_no_layers_is_halfspace():
     # different integration schemes for the same integral: 1e-4
     np.testing.assert_allclose(lay.green_zz(r, f), HalfSpace(SOIL).green_zz(r, f), rtol=1e-4)
     c = lay.rayleigh_dispersion(np.array([5.0, 50.0]))
-    np.testing.assert_allclose(c, rayleigh_speed(150.0, 300.0), rtol=1e-9)
+    np.testing.assert_allclose(c, references.rayleigh_speed(150.0, 300.0), rtol=1e-9)
 
 
 def _modes(material, omega, phi, k):

@@ -17,11 +17,9 @@ from roadvib.ground import (
 )
 from roadvib.loads import MovingLoads
 
+from . import references
+
 SOIL = Material.from_velocities(150.0, 300.0, 1900.0, loss_factor=0.01)
-
-
-def boussinesq(m, r):
-    return (1 - m.poisson_ratio) / (2 * np.pi * m.shear_modulus * r)
 
 
 class StaticBoussinesq(Propagator):
@@ -32,7 +30,8 @@ class StaticBoussinesq(Propagator):
 
     def green_zz(self, distance, frequency):
         d, f = np.broadcast_arrays(np.asarray(distance, float), np.asarray(frequency, float))
-        return boussinesq(self.material, d) + 0j * f
+        m = self.material
+        return references.boussinesq(d, m.shear_modulus, m.poisson_ratio) + 0j * f
 
     @property
     def slowest_wave_velocity(self):
@@ -43,7 +42,8 @@ def bowl(m, loads, receiver):
     """Up-positive static settlement under the moving axles: Boussinesq superposition."""
     dx = loads.position - receiver[0]
     dy = loads.track_offset - receiver[1]
-    return -(loads.force * boussinesq(m, np.hypot(dx, dy))).sum(axis=0)
+    static = references.boussinesq(np.hypot(dx, dy), m.shear_modulus, m.poisson_ratio)
+    return -(loads.force * static).sum(axis=0)
 
 
 def test_any_propagator_gives_instantaneous_superposition():
@@ -134,8 +134,12 @@ def test_path_spacing_converges_quadratically():
     spacings = np.array([0.4, 0.2, 0.1])
     errors = np.array([np.abs(run(dx) - ref).max() for dx in spacings])
     order = np.polyfit(np.log(spacings), np.log(errors), 1)[0]
-    # linear shape functions: second order (fitted 1.7-2.5 allowing for the reference's
-    # own error and the pre-asymptotic coarse end)
+    # linear shape functions: second order, p = 2. Measured: fitted 2.48 (pairwise 2.63,
+    # 2.33), above p most at the coarse end, likely because the 0.4 m spacing's point-passing
+    # tone v/Δx = 25 Hz lies inside the 40 Hz band. The reference needs no allowance: 0.0125 m
+    # divides v·Δt = 0.025 m, so every load sits on a path point (equal to Δx = 0.003 m to
+    # 1e-15). The band 1.7-2.5 (p - 0.3, p + 0.5) is kept as it was; note that the fit sits
+    # only 0.02 below its upper end.
     assert 1.7 < order < 2.5
     assert errors[-1] < 1e-2 * np.abs(ref).max()
 

@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from roadvib import scenario
-from roadvib.fem import FEM3D, hexcore
+from roadvib.fem import FEM3D
+from roadvib.fem.box3d import hexcore
 from roadvib.runner import loads_for_propagation
 from roadvib.scenario import DISTANCE_LINE
 

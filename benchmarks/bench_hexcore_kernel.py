@@ -22,7 +22,8 @@ import time
 import numpy as np
 
 from bench_fem3d import bandwidth, case_study_ground
-from roadvib.fem import FEM3D, hexcore
+from roadvib.fem import FEM3D
+from roadvib.fem.box3d import hexcore
 
 
 def csr_nnz(table, x_class, yz_class) -> int:

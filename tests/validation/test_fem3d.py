@@ -14,9 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roadvib.fem import hexcore
-from roadvib.fem.box import Trench
-from roadvib.fem.fem3d import FEM3D
+from roadvib.fem import FEM3D, Trench
+from roadvib.fem.box3d import hexcore
 from roadvib.ground import HalfSpace, Layer, Material
 from roadvib.loads import MovingLoads, hann_taper
 

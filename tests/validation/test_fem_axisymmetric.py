@@ -13,8 +13,8 @@ import pytest
 from scipy.sparse.linalg import spsolve
 
 from roadvib.fem import AxisymmetricFEM, integrate, rayleigh_coefficients
-from roadvib.fem.assembly import assemble
-from roadvib.fem.mesh import build_mesh
+from roadvib.fem.axisymmetric.assembly import assemble
+from roadvib.fem.axisymmetric.mesh import build_mesh
 from roadvib.ground.material import Layer, Material
 
 from . import _lamb_reference as ref

@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roadvib.fem import hexcore
-from roadvib.fem.fem3d import FEM3D
+from roadvib.fem import FEM3D
+from roadvib.fem.box3d import hexcore
 from roadvib.ground import Layer, Material
 
 # round-off: the kernel sums 243 products per component in another order (and with fused

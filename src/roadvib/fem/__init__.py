@@ -1,13 +1,17 @@
 """Finite-element propagation: axisymmetric and 3-D models with a damping zone (paper §2.2-3).
 
 - :class:`AxisymmetricFEM` -- layered ground, vertical point load on the axis, Green's
-  function ``green_zz(distance, frequency)`` from one explicit time integration.
+  function ``green_zz(distance, frequency)`` from one explicit time integration
+  (subpackage :mod:`roadvib.fem.axisymmetric`).
 - :class:`FEM3D` -- 3-D box of pavement (finite width) and soil, optional :class:`Trench`;
-  ``response`` moves the axle loads across it in the time domain.
+  ``response`` moves the axle loads across it in the time domain (subpackage
+  :mod:`roadvib.fem.box3d`).
+
+Shared by both: :mod:`~roadvib.fem.integrate` (time integrators, run estimates).
 """
 
-from roadvib.fem.axisymmetric import AxisymmetricFEM, ImpulseResponse, rayleigh_coefficients
-from roadvib.fem.box import Trench
-from roadvib.fem.fem3d import FEM3D
+from roadvib.fem.axisymmetric import AxisymmetricFEM
+from roadvib.fem.axisymmetric.propagator import ImpulseResponse, rayleigh_coefficients
+from roadvib.fem.box3d import FEM3D, Trench
 
 __all__ = ["FEM3D", "AxisymmetricFEM", "ImpulseResponse", "Trench", "rayleigh_coefficients"]

@@ -25,7 +25,7 @@ from importlib import resources
 import numpy as np
 
 from roadvib import _checks
-from roadvib.fem.axisymmetric import AxisymmetricFEM
+from roadvib.fem.axisymmetric.propagator import AxisymmetricFEM
 from roadvib.ground.material import Material
 
 __all__ = ["SoilCase", "Table1Result", "table1_soils", "watts_frf"]

@@ -51,8 +51,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from roadvib import _checks
-from roadvib.fem import hexcore
-from roadvib.fem.box import BoxMesh
+from roadvib.fem.box3d import hexcore
+from roadvib.fem.box3d.mesh import BoxMesh
 
 __all__ = ["BoxModel", "NewmarkState", "estimate_memory"]
 

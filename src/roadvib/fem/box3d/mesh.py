@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from roadvib import _checks
-from roadvib.fem.mesh import graded_coordinates, uniform_coordinates
+from roadvib.fem.axisymmetric.mesh import graded_coordinates, uniform_coordinates
 from roadvib.ground.material import Layer, Material
 
 __all__ = ["BoxMesh", "Trench", "build_box_mesh"]

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from roadvib.fem.mesh import AxisymmetricMesh
+from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh
 
 __all__ = ["AxisymmetricSystem", "assemble"]
 

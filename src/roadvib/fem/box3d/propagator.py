@@ -31,9 +31,9 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import integrate
-from roadvib.fem.axisymmetric import ImpulseResponse, rayleigh_coefficients
-from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
-from roadvib.fem.boxmodel import BoxModel, cell_partition, estimate_memory
+from roadvib.fem.axisymmetric.propagator import ImpulseResponse, rayleigh_coefficients
+from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
+from roadvib.fem.box3d.model import BoxModel, cell_partition, estimate_memory
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
 from roadvib.ground.motion import GroundMotion

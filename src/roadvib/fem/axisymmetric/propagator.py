@@ -25,8 +25,8 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import integrate
-from roadvib.fem.assembly import AxisymmetricSystem, assemble
-from roadvib.fem.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
+from roadvib.fem.axisymmetric.assembly import AxisymmetricSystem, assemble
+from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
 from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material
 

@@ -11,7 +11,8 @@ Shared by both: :mod:`~roadvib.fem.integrate` (time integrators, run estimates).
 """
 
 from roadvib.fem.axisymmetric import AxisymmetricFEM
-from roadvib.fem.axisymmetric.propagator import ImpulseResponse, rayleigh_coefficients
+from roadvib.fem.axisymmetric.propagator import rayleigh_coefficients
 from roadvib.fem.box3d import FEM3D, Trench
+from roadvib.fem.pulse import ImpulseResponse
 
 __all__ = ["FEM3D", "AxisymmetricFEM", "ImpulseResponse", "Trench", "rayleigh_coefficients"]

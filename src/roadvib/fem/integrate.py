@@ -271,62 +271,6 @@ def newmark(
     return out
 
 
-#: relative level of the Gaussian force pulse's spectrum at frequency_max (Green's functions)
-PULSE_LEVEL_AT_FMAX = 1e-1
-
-
-def pulse_width(frequency_max: float) -> float:
-    """Standard deviation σ [s] of the Gaussian force pulse whose spectrum has fallen to
-    ``PULSE_LEVEL_AT_FMAX`` of its peak at ``frequency_max`` [Hz]."""
-    return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * frequency_max)
-
-
-def gaussian_pulse(t, sigma: float) -> np.ndarray:
-    """Force pulse [N] at times ``t`` [s]: unit-peak Gaussian of width σ centred at 5σ."""
-    return np.exp(-0.5 * ((np.asarray(t) - 5.0 * sigma) / sigma) ** 2)
-
-
-def gaussian_pulse_spectrum(frequency, sigma: float) -> np.ndarray:
-    """Fourier transform of :func:`gaussian_pulse` [N s] (e^{+iωt} convention)."""
-    w = 2 * np.pi * np.asarray(frequency, dtype=float)
-    return sigma * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * sigma) ** 2 - 1j * w * 5.0 * sigma)
-
-
-def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum) -> np.ndarray:
-    """Transfer functions from recorded pulse responses, cached per frequency.
-
-    ``G(f) = [Σ_n u(t_n) e^{-i2πf t_n} Δt] / P(f)``: the Fourier transform of each recorded
-    response (convention e^{+iωt}), evaluated exactly at the requested frequencies rather
-    than on an FFT grid, divided by the applied pulse's spectrum.
-
-    Parameters
-    ----------
-    cache : dict
-        Frequency [Hz] -> spectrum over the records; filled with the missing frequencies.
-    frequencies : sequence of float
-        Frequencies [Hz].
-    time : ndarray, shape (n_time,)
-        Uniform record times [s].
-    records : ndarray, shape (n_time, n_records)
-        Response per unit pulse amplitude [m/N].
-    pulse_spectrum : callable
-        Fourier transform of the applied force pulse [N s] at given frequencies [Hz].
-
-    Returns
-    -------
-    ndarray, complex, shape (n_records, n_frequencies)
-    """
-    missing = [f for f in frequencies if f not in cache]
-    if missing:
-        dt = time[1] - time[0]
-        f = np.asarray(missing)
-        kernel = np.exp(-2j * np.pi * f[:, None] * time[None, :]) * dt
-        spectra = (kernel @ records) / pulse_spectrum(f)[:, None]
-        for k, fk in enumerate(missing):
-            cache[fk] = spectra[k]
-    return np.stack([cache[f] for f in frequencies], axis=1)
-
-
 def design_band(frequency_max: float, frequency_min, elements_per_wavelength: float) -> float:
     """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default frequency_max/4), in
     (0, frequency_max]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at f_max)."""

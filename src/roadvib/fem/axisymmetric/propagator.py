@@ -17,22 +17,21 @@ import math
 import os
 import time
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import integrate
+from roadvib.fem import integrate, pulse
 from roadvib.fem.axisymmetric.assembly import AxisymmetricSystem, assemble
 from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
+from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material
 
 __all__ = [
     "AxisymmetricFEM",
-    "ImpulseResponse",
     "available_memory",
     "estimate_memory",
     "rayleigh_coefficients",
@@ -121,28 +120,6 @@ def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[flo
     """
     w1, w2 = 2 * math.pi * f1, 2 * math.pi * f2
     return loss_factor * w1 * w2 / (w1 + w2), loss_factor / (w1 + w2)
-
-
-@dataclass(frozen=True)
-class ImpulseResponse:
-    """Surface vertical displacement caused by the force pulse on the axis.
-
-    Attributes
-    ----------
-    time : ndarray, shape (nt,)
-        Sample times [s].
-    force : ndarray, shape (nt,)
-        Vertical force on the axis, positive down [N].
-    distance : ndarray, shape (nd,)
-        Surface distances from the axis [m].
-    displacement : ndarray, shape (nt, nd)
-        Vertical displacement, positive down (along the force) [m].
-    """
-
-    time: np.ndarray
-    force: np.ndarray
-    distance: np.ndarray
-    displacement: np.ndarray
 
 
 class AxisymmetricFEM(Propagator):
@@ -480,7 +457,7 @@ class AxisymmetricFEM(Propagator):
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse."""
-        return integrate.pulse_width(self.frequency_max)
+        return pulse.pulse_width(self.frequency_max)
 
     @property
     def duration(self) -> float:
@@ -492,11 +469,11 @@ class AxisymmetricFEM(Propagator):
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
-        return integrate.gaussian_pulse(t, self.pulse_width)
+        return pulse.gaussian_pulse(t, self.pulse_width)
 
     def pulse_spectrum(self, frequency) -> np.ndarray:
         """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
-        return integrate.gaussian_pulse_spectrum(frequency, self.pulse_width)
+        return pulse.gaussian_pulse_spectrum(frequency, self.pulse_width)
 
     # -- time integration (cached) ------------------------------------------------------
     def _load_vector(self) -> np.ndarray:
@@ -631,7 +608,7 @@ class AxisymmetricFEM(Propagator):
     def _spectrum(self, frequencies: np.ndarray) -> np.ndarray:
         """Surface Green's function at the surface nodes, shape (n_surface, nf) [m/N]."""
         t, _, uz = self._integrate()  # cached after the first call
-        return integrate.deconvolved_spectra(self._spectra, frequencies, t, uz, self.pulse_spectrum)
+        return pulse.deconvolved_spectra(self._spectra, frequencies, t, uz, self.pulse_spectrum)
 
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Vertical surface displacement per unit vertical point force [m/N].

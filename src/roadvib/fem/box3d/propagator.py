@@ -30,10 +30,11 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import integrate
-from roadvib.fem.axisymmetric.propagator import ImpulseResponse, rayleigh_coefficients
+from roadvib.fem import integrate, pulse
+from roadvib.fem.axisymmetric.propagator import rayleigh_coefficients
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.box3d.model import BoxModel, cell_partition, estimate_memory
+from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
 from roadvib.ground.motion import GroundMotion
@@ -300,15 +301,15 @@ class FEM3D(Propagator):
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse of ``green_zz``."""
-        return integrate.pulse_width(self.frequency_max)
+        return pulse.pulse_width(self.frequency_max)
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
-        return integrate.gaussian_pulse(t, self.pulse_width)
+        return pulse.gaussian_pulse(t, self.pulse_width)
 
     def pulse_spectrum(self, frequency) -> np.ndarray:
         """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
-        return integrate.gaussian_pulse_spectrum(frequency, self.pulse_width)
+        return pulse.gaussian_pulse_spectrum(frequency, self.pulse_width)
 
     @property
     def impulse_model(self) -> BoxModel:
@@ -397,7 +398,7 @@ class FEM3D(Propagator):
 
     def _spectrum(self, frequencies):
         t, _, uy, _, _ = self.impulse_lines()  # cached after the first call
-        return integrate.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
+        return pulse.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
 
     @property
     def distance_range(self) -> tuple[float, float]:

@@ -7,12 +7,15 @@
   ``response`` moves the axle loads across it in the time domain (subpackage
   :mod:`roadvib.fem.box3d`).
 
-Shared by both: :mod:`~roadvib.fem.integrate` (time integrators, run estimates).
+Shared by both: :mod:`~roadvib.fem.damping` (Rayleigh fits, damping-zone parameters),
+:mod:`~roadvib.fem.pulse` (force pulse, deconvolved spectra, :class:`ImpulseResponse`),
+:mod:`~roadvib.fem.grading` (graded mesh axes), :mod:`~roadvib.fem.integrate` (time
+integrators, run estimates).
 """
 
 from roadvib.fem.axisymmetric import AxisymmetricFEM
-from roadvib.fem.axisymmetric.propagator import rayleigh_coefficients
 from roadvib.fem.box3d import FEM3D, Trench
+from roadvib.fem.damping import rayleigh_coefficients
 from roadvib.fem.pulse import ImpulseResponse
 
 __all__ = ["FEM3D", "AxisymmetricFEM", "ImpulseResponse", "Trench", "rayleigh_coefficients"]

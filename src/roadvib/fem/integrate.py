@@ -23,7 +23,6 @@ from __future__ import annotations
 import logging
 import math
 import sys
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -269,37 +268,3 @@ def newmark(
         if progress is not None and n % PROGRESS_EVERY == PROGRESS_EVERY - 1:
             progress(PROGRESS_EVERY)
     return out
-
-
-def design_band(frequency_max: float, frequency_min, elements_per_wavelength: float) -> float:
-    """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default frequency_max/4), in
-    (0, frequency_max]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at f_max)."""
-    if elements_per_wavelength < 6:
-        warnings.warn(
-            f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
-            "lumped mass then carry dispersion errors of tens of percent at frequency_max",
-            stacklevel=3,
-        )
-    fmin = frequency_max / 4 if frequency_min is None else frequency_min
-    return _checks.in_range("frequency_min", fmin, 0.0, frequency_max, "Hz", low_inclusive=False)
-
-
-def check_frequency_band(frequency, frequency_max: float, frequency_min: float) -> np.ndarray:
-    """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
-
-    Raises above ``frequency_max`` (the mesh and pulse limit); warns below ``frequency_min``, where
-    the damping zone is thinner than the wavelength.
-    """
-    fa = np.abs(frequency)
-    if np.any(fa > frequency_max * (1 + 1e-12)):
-        raise ValueError(
-            f"frequency must be <= frequency_max = {frequency_max:g} Hz (mesh and pulse limit), "
-            f"got {float(fa.max()):g} Hz; build the model with a higher frequency_max"
-        )
-    if np.any((fa > 0) & (fa < frequency_min)):
-        warnings.warn(
-            f"frequencies below frequency_min = {frequency_min:g} Hz: the damping zone is "
-            "thinner than their wavelength and reflections may bias the result",
-            stacklevel=3,  # the caller of green_zz
-        )
-    return fa

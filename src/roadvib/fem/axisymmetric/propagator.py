@@ -23,7 +23,7 @@ import scipy.sparse.linalg as spla
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import integrate, pulse
+from roadvib.fem import damping, integrate, pulse
 from roadvib.fem.axisymmetric.assembly import AxisymmetricSystem, assemble
 from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
 from roadvib.fem.pulse import ImpulseResponse
@@ -34,7 +34,6 @@ __all__ = [
     "AxisymmetricFEM",
     "available_memory",
     "estimate_memory",
-    "rayleigh_coefficients",
 ]
 
 logger = logging.getLogger(__name__)
@@ -103,23 +102,6 @@ def estimate_memory(
     }
     out["total"] = out["assembly"] + out["vectors"] + out["records"] + out["lu"]
     return out
-
-
-def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[float, float]:
-    """Rayleigh (α, β) giving damping ratio η/2 at f1 and f2 [Hz].
-
-    ζ(ω) = α/(2ω) + βω/2 equals η/2 at ω1 = 2πf1 and ω2 = 2πf2, and is a little lower
-    between them (by the factor 2 sqrt(ω1ω2)/(ω1+ω2) at their geometric mean).
-
-    Returns
-    -------
-    alpha : float
-        Mass-proportional coefficient [1/s].
-    beta : float
-        Stiffness-proportional coefficient [s].
-    """
-    w1, w2 = 2 * math.pi * f1, 2 * math.pi * f2
-    return loss_factor * w1 * w2 / (w1 + w2), loss_factor / (w1 + w2)
 
 
 class AxisymmetricFEM(Propagator):
@@ -215,48 +197,38 @@ class AxisymmetricFEM(Propagator):
         self.progress = progress
         self.frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
         self.radius = _checks.positive("radius", radius, "m")
-        self.elements_per_wavelength = _checks.positive(
-            "elements_per_wavelength", elements_per_wavelength, "-"
+        self.damping_zone = bool(damping_zone)
+        zone = damping.zone_parameters(
+            self.frequency_max,
+            elements_per_wavelength=elements_per_wavelength,
+            frequency_min=frequency_min,
+            zone_wavelengths=zone_wavelengths,
+            zone_attenuation=zone_attenuation,
+            damping_band=damping_band,
+            courant=courant,
+            thin_zone_warning=self.damping_zone,
         )
+        self.elements_per_wavelength = zone.elements_per_wavelength
+        self.frequency_min = zone.frequency_min
+        self.zone_wavelengths = zone.zone_wavelengths
+        self.zone_attenuation = zone.zone_attenuation
+        self.damping_band = zone.damping_band
+        self.courant = zone.courant
         total = sum(layer.thickness for layer in self.layers)
         slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
         h = slowest / (self.elements_per_wavelength * self.frequency_max)
         self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
         self.depth = _checks.positive("depth", self.depth, "m")
-        self.frequency_min = integrate.design_band(
-            self.frequency_max, frequency_min, self.elements_per_wavelength
-        )
-        self.damping_zone = bool(damping_zone)
-        self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
-        if self.damping_zone and self.zone_wavelengths < 1:
-            warnings.warn(
-                f"zone_wavelengths={zone_wavelengths:g} < 1: the damping zone is thinner than "
-                "the longest wavelength and reflects (measured misfit 23 % at 0.5, 4.6 % at 1)",
-                stacklevel=2,
-            )
-        self.zone_attenuation = _checks.in_range(
-            "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
-        )
-        band = (self.frequency_min, self.frequency_max) if damping_band is None else damping_band
-        self.damping_band = (
-            _checks.positive("damping_band[0]", band[0], "Hz"),
-            _checks.positive("damping_band[1]", band[1], "Hz"),
-        )
         if integrator not in ("auto", "central_difference", "newmark"):
             raise ValueError(
                 f"integrator must be 'auto', 'central_difference' or 'newmark', got {integrator!r}"
             )
         self._integrator = integrator
-        self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self._time_step = (
             None if time_step is None else _checks.positive("time_step", time_step, "s")
         )
         self._duration = None if duration is None else _checks.positive("duration", duration, "s")
-        self.zone_thickness = (
-            self.zone_wavelengths * halfspace.shear_wave_velocity / self.frequency_min
-            if self.damping_zone
-            else 0.0
-        )
+        self.zone_thickness = zone.zone_thickness(halfspace) if self.damping_zone else 0.0
         mesh_kw = dict(
             frequency_max=self.frequency_max,
             radius=self.radius,
@@ -317,7 +289,7 @@ class AxisymmetricFEM(Propagator):
                 c_p = material.compression_wave_velocity
                 omega = max(omega, 2.0 * c_p * math.sqrt(1.0 / hr_min**2 + 1.0 / h_z**2))
             top -= thickness
-        _, beta = self._material_damping()
+        _, beta = damping.material_rayleigh(self.mesh.materials, self.damping_band)
         return integrate.stable_time_step(omega, float(beta.max()))
 
     def estimate(self) -> integrate.RunEstimate:
@@ -377,20 +349,6 @@ class AxisymmetricFEM(Propagator):
         return "central_difference"
 
     # -- damping ------------------------------------------------------------------------
-    def _material_damping(self) -> tuple[np.ndarray, np.ndarray]:
-        """Rayleigh α [1/s] and β [s] of each material of the mesh (no zone)."""
-        materials = self.mesh.materials
-        mat_alpha = np.zeros(len(materials))
-        mat_beta = np.zeros(len(materials))
-        for k, mat in enumerate(materials):
-            if mat.damping_kind == "kelvin_voigt":
-                mat_beta[k] = mat.retardation_time
-            elif mat.damping_kind == "hysteretic":
-                mat_alpha[k], mat_beta[k] = rayleigh_coefficients(
-                    mat.loss_factor, *self.damping_band
-                )
-        return mat_alpha, mat_beta
-
     def element_damping(self) -> tuple[np.ndarray, np.ndarray]:
         """Rayleigh coefficients per element: α [1/s] and β [s].
 
@@ -398,12 +356,12 @@ class AxisymmetricFEM(Propagator):
         ``damping_band``) plus, in the zone, α_max d² with d the normalised depth into it.
         """
         mesh = self.mesh
-        mat_alpha, mat_beta = self._material_damping()
+        mat_alpha, mat_beta = damping.material_rayleigh(mesh.materials, self.damping_band)
         alpha = mat_alpha[mesh.element_material]
         beta = mat_beta[mesh.element_material]
         if self.damping_zone:
             cs = np.array([m.shear_wave_velocity for m in mesh.materials])[mesh.element_material]
-            alpha_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
+            alpha_max = damping.zone_alpha_max(cs, self.zone_attenuation, self.zone_thickness)
             alpha = alpha + alpha_max * mesh.element_zone_depth**2
         return alpha, beta
 
@@ -627,7 +585,7 @@ class AxisymmetricFEM(Propagator):
             G_zz, convention e^{+iωt}, positive along the force.
         """
         d, f = self.check_green_inputs(distance, frequency)
-        fa = integrate.check_frequency_band(f, self.frequency_max, self.frequency_min)
+        fa = damping.check_frequency_band(f, self.frequency_max, self.frequency_min)
         if not self.damping_zone:
             warnings.warn(
                 "fixed boundary without damping zone: green_zz includes boundary reflections",

@@ -30,8 +30,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import integrate, pulse
-from roadvib.fem.axisymmetric.propagator import rayleigh_coefficients
+from roadvib.fem import damping, integrate, pulse
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.box3d.model import BoxModel, cell_partition, estimate_memory
 from roadvib.fem.pulse import ImpulseResponse
@@ -179,23 +178,22 @@ class FEM3D(Propagator):
         self._depth = None if depth is None else _checks.positive("depth", depth, "m")
         self.radius = _checks.positive("radius", radius, "m")
         self.symmetric = bool(symmetric)
-        self.elements_per_wavelength = _checks.positive(
-            "elements_per_wavelength", elements_per_wavelength, "-"
+        zone = damping.zone_parameters(
+            self.frequency_max,
+            elements_per_wavelength=elements_per_wavelength,
+            frequency_min=frequency_min,
+            zone_wavelengths=zone_wavelengths,
+            zone_attenuation=zone_attenuation,
+            damping_band=damping_band,
+            courant=courant,
         )
-        self.frequency_min = integrate.design_band(
-            self.frequency_max, frequency_min, self.elements_per_wavelength
-        )
-        self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
-        self.zone_attenuation = _checks.in_range(
-            "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
-        )
-        band = (self.frequency_min, self.frequency_max) if damping_band is None else damping_band
-        self.damping_band = (
-            _checks.positive("damping_band[0]", band[0], "Hz"),
-            _checks.positive("damping_band[1]", band[1], "Hz"),
-        )
+        self.elements_per_wavelength = zone.elements_per_wavelength
+        self.frequency_min = zone.frequency_min
+        self.zone_wavelengths = zone.zone_wavelengths
+        self.zone_attenuation = zone.zone_attenuation
+        self.damping_band = zone.damping_band
+        self.courant = zone.courant
         self.max_damping_xi = _checks.positive("max_damping_xi", max_damping_xi, "-")
-        self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self.implicit_below = _checks.in_range("implicit_below", implicit_below, 0.0, 1.0, "-")
         if implicit_element not in ("incompatible", "trilinear"):
             raise ValueError(
@@ -205,9 +203,7 @@ class FEM3D(Propagator):
         self.min_elements_per_layer = int(min_elements_per_layer)
         self.memory_limit = _checks.positive("memory_limit", memory_limit, "B")
         self.progress = progress
-        self.zone_thickness = (
-            self.zone_wavelengths * halfspace.shear_wave_velocity / self.frequency_min
-        )
+        self.zone_thickness = zone.zone_thickness(halfspace)
         self.timings: dict[str, float] = {}
         self._impulse = None
         self._spectra: dict[float, np.ndarray] = {}
@@ -268,16 +264,9 @@ class FEM3D(Propagator):
 
     def material_damping(self, mesh: BoxMesh):
         """Rayleigh α [1/s], β [s] and zone α_max [1/s] of each material of ``mesh``."""
-        n = len(mesh.materials)
-        alpha = np.zeros(n)
-        beta = np.zeros(n)
-        for k, mat in enumerate(mesh.materials):
-            if mat.damping_kind == "kelvin_voigt":
-                beta[k] = mat.retardation_time
-            elif mat.damping_kind == "hysteretic":
-                alpha[k], beta[k] = rayleigh_coefficients(mat.loss_factor, *self.damping_band)
+        alpha, beta = damping.material_rayleigh(mesh.materials, self.damping_band)
         cs = np.array([m.shear_wave_velocity for m in mesh.materials])
-        zone_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
+        zone_max = damping.zone_alpha_max(cs, self.zone_attenuation, self.zone_thickness)
         return alpha, beta, zone_max
 
     def box_model(self, mesh: BoxMesh) -> BoxModel:
@@ -454,7 +443,7 @@ class FEM3D(Propagator):
                 "receivers) instead"
             )
         d, f = self.check_green_inputs(distance, frequency)
-        fa = integrate.check_frequency_band(f, self.frequency_max, self.frequency_min)
+        fa = damping.check_frequency_band(f, self.frequency_max, self.frequency_min)
         out = np.empty(d.shape, dtype=complex)
         if d.size == 0:
             return out

@@ -12,55 +12,15 @@ shortest (Rayleigh) wavelength, taken per layer in z and from the slowest materi
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from roadvib import _checks
-from roadvib.ground.material import Layer, Material
+from roadvib.fem import grading
+from roadvib.ground.material import Material
 
-__all__ = [
-    "AxisymmetricMesh",
-    "build_mesh",
-    "graded_coordinates",
-    "mesh_coordinates",
-    "uniform_coordinates",
-]
-
-
-def uniform_coordinates(start: float, stop: float, max_size: float) -> np.ndarray:
-    """Nodes from ``start`` to ``stop`` [m] at equal spacing no larger than ``max_size`` [m]."""
-    n = max(1, math.ceil((stop - start) / max_size - 1e-9))
-    return np.linspace(start, stop, n + 1)
-
-
-def graded_coordinates(
-    start: float,
-    thickness: float,
-    first_size: float,
-    growth: float,
-    max_size: float,
-    group: int = 1,
-) -> np.ndarray:
-    """Nodes from ``start`` over ``thickness`` [m], sizes growing geometrically.
-
-    The first element is ``first_size`` [m] times ``growth``; sizes grow by ``growth`` per
-    element, capped at ``max_size`` [m]; with ``group`` > 1 they stay equal within groups of
-    that many elements and grow by ``growth**group`` between groups (equal neighbours let the
-    3-D kernel treat them as one run). The last node lands exactly on ``start + thickness``
-    (sizes are scaled by the small factor needed).
-    """
-    sizes = []
-    total = 0.0
-    k = 0
-    while total < thickness * (1 - 1e-9):
-        size = min(first_size * growth ** (group * (k // group) + 1), max_size)
-        sizes.append(size)
-        total += size
-        k += 1
-    sizes = np.asarray(sizes) * (thickness / total)
-    return start + np.concatenate([[0.0], np.cumsum(sizes)])
+__all__ = ["AxisymmetricMesh", "build_mesh", "mesh_coordinates"]
 
 
 @dataclass(frozen=True)
@@ -115,13 +75,8 @@ class AxisymmetricMesh:
 
 def _layer_stack(layers, halfspace, depth):
     """Interfaces (z, top down) and materials of the stack cut at -depth."""
-    tops = [0.0]
-    mats = []
-    for layer in layers:
-        if not isinstance(layer, Layer):
-            raise TypeError(f"layers must hold Layer objects, got {type(layer).__name__}")
-        mats.append(layer.material)
-        tops.append(tops[-1] - layer.thickness)
+    tops = grading.layer_tops(layers)
+    mats = [layer.material for layer in layers]
     if -tops[-1] >= depth:
         raise ValueError(
             f"depth must be > total layer thickness {-tops[-1]:g} m so that the deep layer "
@@ -163,26 +118,20 @@ def mesh_coordinates(
 
     # r: uniform in the physical domain from the slowest material, graded in the zone
     h_r = min(size(m) for m in mats)
-    r = uniform_coordinates(0.0, radius, h_r)
+    r = grading.uniform_coordinates(0.0, radius, h_r)
     if zone > 0:
         h_cap = min(m.rayleigh_velocity for m in mats) / (
             zone_min_elements_per_wavelength * frequency_max
         )
-        rz = graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
+        rz = grading.graded_coordinates(radius, zone, r[1] - r[0], zone_growth, max(h_cap, h_r))
         r = np.concatenate([r, rz[1:]])
 
     # z: each layer its own size, nodes on every interface, built from the bottom up
-    z_parts = []
-    for k in range(len(mats)):
-        top, bottom = tops[k], tops[k + 1]
-        n_el = max(min_elements_per_layer, math.ceil((top - bottom) / size(mats[k]) - 1e-9))
-        z_parts.append(np.linspace(bottom, top, n_el + 1))
-    z = np.unique(np.concatenate(z_parts))
+    z = grading.layered_coordinates(tops, [size(m) for m in mats], min_elements_per_layer)
     if zone > 0:
         h_deep = size(halfspace)
         h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * frequency_max)
-        zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, h_deep))
-        z = np.concatenate([-depth - zz[::-1], z[1:]])
+        z = grading.zone_below(z, zone, zone_growth, max(h_cap, h_deep))
 
     return r, z
 
@@ -240,14 +189,10 @@ def build_mesh(
     # element data, in scikit-fem's element order
     mesh = _skfem(r, z)
     centre = mesh.p[:, mesh.t].mean(axis=1)
-    distinct = []
-    for m in mats:
-        if m not in distinct:
-            distinct.append(m)
+    distinct = grading.distinct_materials(mats)
     index_of_layer = np.array([distinct.index(m) for m in mats])
     # layer k occupies tops[k+1] < z < tops[k]; the zone below -depth belongs to the halfspace
-    bounds = np.asarray(tops[1:-1])  # interior interfaces, decreasing
-    layer_idx = np.searchsorted(-bounds, -centre[1], side="right")
+    layer_idx = grading.layer_index(tops[1:-1], centre[1])  # interior interfaces, decreasing
     element_material = index_of_layer[layer_idx]
     if zone > 0:
         dr = np.clip(centre[0] - radius, 0.0, None)

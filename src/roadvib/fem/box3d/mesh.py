@@ -15,17 +15,26 @@ range is filled with the material below them), and an optional trench parallel t
 
 from __future__ import annotations
 
-import itertools
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from roadvib import _checks
-from roadvib.fem.axisymmetric.mesh import graded_coordinates, uniform_coordinates
-from roadvib.ground.material import Layer, Material
+from roadvib.fem import grading
+from roadvib.ground.material import Material
 
-__all__ = ["BoxMesh", "Trench", "build_box_mesh"]
+__all__ = [
+    "BoxMesh",
+    "BoxSpec",
+    "Trench",
+    "build_box_mesh",
+    "column_materials",
+    "mesh_from_spec",
+    "x_nodes",
+    "y_nodes",
+    "z_nodes",
+    "zone_distances",
+]
 
 
 @dataclass(frozen=True)
@@ -109,20 +118,239 @@ class BoxMesh:
         return (self.x_nodes.size - 1) * (self.y_nodes.size - 1) * (self.z_nodes.size - 1)
 
 
-def _axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth, group=1):
-    """Nodes through the sorted break points, uniform pieces <= h, graded zones at the ends."""
-    parts = [np.array([breaks[0]])]
-    for a, b in itertools.pairwise(breaks):
-        if b - a > 1e-9:
-            parts.append(uniform_coordinates(a, b, h)[1:])
-    x = np.concatenate(parts)
-    if zone > 0 and zone_hi:
-        g = graded_coordinates(x[-1], zone, x[-1] - x[-2], growth, max(h_cap, h), group)
-        x = np.concatenate([x, g[1:]])
-    if zone > 0 and zone_lo:
-        g = graded_coordinates(0.0, zone, x[1] - x[0], growth, max(h_cap, h), group)
-        x = np.concatenate([x[0] - g[::-1], x[1:]])
-    return x
+@dataclass(frozen=True, eq=False)
+class BoxSpec:
+    """Validated description of a box mesh: the arguments of :func:`build_box_mesh`.
+
+    Constructing one checks every argument (in the order of the fields) and normalises the
+    numbers to float; the stages of :func:`mesh_from_spec` (:func:`x_nodes`, :func:`y_nodes`,
+    :func:`z_nodes`, :func:`column_materials`, :func:`zone_distances`) each take one.
+
+    Attributes
+    ----------
+    tops : tuple of float
+        z of the top of every layer and of the bottom of the last one [m] (derived).
+    """
+
+    layers: tuple
+    halfspace: Material
+    frequency_max: float
+    x_range: tuple[float, float]
+    y_max: float
+    depth: float
+    elements_per_wavelength: float
+    zone_thickness: float
+    pavement_layers: int = 0
+    pavement_half_width: float | None = None
+    trench: Trench | None = None
+    symmetric_x: bool = False
+    symmetric_y: bool = True
+    zone_growth: float = 1.08
+    zone_min_elements_per_wavelength: float = 4.0
+    min_elements_per_layer: int = 2
+    tops: tuple = field(init=False)
+
+    def __post_init__(self):
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        put("frequency_max", _checks.positive("frequency_max", self.frequency_max, "Hz"))
+        x_lo, x_hi = (float(v) for v in self.x_range)
+        if not x_hi > x_lo:
+            raise ValueError(f"x_range must be increasing [m], got {self.x_range!r}")
+        put("x_range", (x_lo, x_hi))
+        y_max = _checks.positive("y_max", self.y_max, "m")
+        put("y_max", y_max)
+        depth = _checks.positive("depth", self.depth, "m")
+        put("depth", depth)
+        put(
+            "elements_per_wavelength",
+            _checks.positive("elements_per_wavelength", self.elements_per_wavelength, "-"),
+        )
+        put("zone_thickness", _checks.non_negative("zone_thickness", self.zone_thickness, "m"))
+        layers = tuple(self.layers)
+        tops = grading.layer_tops(layers)
+        put("layers", layers)
+        if not 0 <= self.pavement_layers <= len(layers):
+            raise ValueError(
+                f"pavement_layers must be in [0, {len(layers)}] (the number of layers), "
+                f"got {self.pavement_layers!r}"
+            )
+        if -tops[-1] >= depth:
+            raise ValueError(
+                f"depth must be > total layer thickness {-tops[-1]:g} m, got {self.depth!r} m"
+            )
+        put("tops", tuple(tops))
+        trench = self.trench
+        if trench is not None:
+            if trench.distance + trench.width >= y_max:
+                raise ValueError(
+                    f"trench must end inside the physical domain: distance + width = "
+                    f"{trench.distance + trench.width:g} m must be < y_max = {y_max:g} m"
+                )
+            if trench.depth >= depth:
+                raise ValueError(
+                    f"trench.depth must be < depth = {depth:g} m, got {trench.depth:g} m"
+                )
+        if self.pavement_half_width is not None and self.pavement_layers > 0:
+            w = _checks.positive("pavement_half_width", self.pavement_half_width, "m")
+            if w >= y_max:
+                raise ValueError(f"pavement_half_width must be < y_max = {y_max:g} m, got {w:g} m")
+            put("pavement_half_width", w)
+
+    @property
+    def stack_materials(self) -> list[Material]:
+        """Material of each layer, then the halfspace's."""
+        return [layer.material for layer in self.layers] + [self.halfspace]
+
+    @property
+    def all_materials(self) -> list[Material]:
+        """The stack's materials and the trench fill's, if any."""
+        mats = self.stack_materials
+        if self.trench is not None and self.trench.fill is not None:
+            mats.append(self.trench.fill)
+        return mats
+
+    def size_for(self, material: Material) -> float:
+        """Element size c_R / (n frequency_max) for ``material`` [m]."""
+        return material.rayleigh_velocity / (self.elements_per_wavelength * self.frequency_max)
+
+    @property
+    def element_size(self) -> float:
+        """Horizontal element size in the physical domain [m], from the slowest material."""
+        c_slow = min(m.rayleigh_velocity for m in self.all_materials)
+        return c_slow / (self.elements_per_wavelength * self.frequency_max)
+
+    @property
+    def zone_size_cap(self) -> float:
+        """Cap on the horizontal element size in the zone [m], from the slowest material."""
+        c_slow = min(m.rayleigh_velocity for m in self.all_materials)
+        return c_slow / (self.zone_min_elements_per_wavelength * self.frequency_max)
+
+
+def x_nodes(spec: BoxSpec) -> np.ndarray:
+    """Nodes along the road [m]: uniform over the physical range, graded zones at the ends
+    (none at a symmetry plane x = x_lo)."""
+    # the zones (x and y alike, so that a quarter model is symmetric) grow in groups of 4
+    # equal elements (x-runs of equal stencils for the kernel; ratio 1.08^4 = 1.36 between
+    # groups)
+    return grading.graded_axis(
+        list(spec.x_range),
+        spec.element_size,
+        not spec.symmetric_x,
+        True,
+        spec.zone_thickness,
+        spec.zone_size_cap,
+        spec.zone_growth,
+        group=4,
+    )
+
+
+def y_nodes(spec: BoxSpec) -> np.ndarray:
+    """Nodes across the road [m]: break points at the axis, shoulder, trench faces and
+    y_max, a graded zone beyond; mirrored to -y_max for a model without the symmetry plane."""
+    y_breaks = {0.0, spec.y_max}
+    if spec.pavement_half_width is not None and spec.pavement_layers > 0:
+        y_breaks.add(spec.pavement_half_width)
+    if spec.trench is not None:
+        y_breaks |= {spec.trench.distance, spec.trench.distance + spec.trench.width}
+    y = grading.graded_axis(
+        sorted(y_breaks),
+        spec.element_size,
+        False,
+        True,
+        spec.zone_thickness,
+        spec.zone_size_cap,
+        spec.zone_growth,
+        group=4,
+    )
+    if not spec.symmetric_y:
+        y = np.concatenate([-y[:0:-1], y])
+    return y
+
+
+def z_nodes(spec: BoxSpec) -> np.ndarray:
+    """Vertical nodes [m]: per layer its own size (at most 4 horizontal elements, and the
+    trench fill's), nodes on every interface and at the trench bottom, a graded bottom zone."""
+    h = spec.element_size
+    sizes = []
+    for material in spec.stack_materials:
+        hk = min(spec.size_for(material), h * 4)
+        if spec.trench is not None and spec.trench.fill is not None:
+            hk = min(hk, spec.size_for(spec.trench.fill))
+        sizes.append(hk)
+    z = grading.layered_coordinates([*spec.tops, -spec.depth], sizes, spec.min_elements_per_layer)
+    if spec.trench is not None:
+        zt = -spec.trench.depth
+        if np.min(np.abs(z - zt)) > 1e-9:
+            z = np.sort(np.append(z, zt))
+    if spec.zone_thickness > 0:
+        h_cap = spec.halfspace.rayleigh_velocity / (
+            spec.zone_min_elements_per_wavelength * spec.frequency_max
+        )
+        z = grading.zone_below(z, spec.zone_thickness, spec.zone_growth, max(h_cap, z[1] - z[0]))
+    return z
+
+
+def column_materials(spec: BoxSpec, y: np.ndarray, z: np.ndarray):
+    """Distinct materials and the material index of every cross-section cell (je, ke),
+    shape (ny - 1, nz - 1), -1 for void: the layer stack, the material below the pavement
+    beyond the shoulder, the trench."""
+    mats_stack = spec.stack_materials
+    distinct = grading.distinct_materials(spec.all_materials)
+    yc = 0.5 * (y[1:] + y[:-1])
+    zc = 0.5 * (z[1:] + z[:-1])
+    layer_idx = grading.layer_index(spec.tops[1:], zc)  # 0..len(layers)
+    stack_ids = np.array([distinct.index(m) for m in mats_stack])
+    mat = np.repeat(stack_ids[layer_idx][None, :], yc.size, axis=0)
+    n_pave = spec.pavement_layers
+    if spec.pavement_half_width is not None and 0 < n_pave < len(mats_stack):
+        beyond = np.abs(yc) > spec.pavement_half_width
+        in_pave = layer_idx < n_pave
+        mat[np.ix_(beyond, in_pave)] = stack_ids[n_pave]
+    trench = spec.trench
+    if trench is not None:
+        in_y = (yc > trench.distance) & (yc < trench.distance + trench.width)
+        in_z = zc > -trench.depth
+        fill = -1 if trench.fill is None else distinct.index(trench.fill)
+        mat[np.ix_(in_y, in_z)] = fill
+    return tuple(distinct), mat
+
+
+def zone_distances(spec: BoxSpec, x: np.ndarray, y: np.ndarray, z: np.ndarray):
+    """Distance of each element centre into the damping zone along x, y and z [m] (0 in
+    the physical domain), per element index along that axis."""
+    x_lo, x_hi = spec.x_range
+    xc = 0.5 * (x[1:] + x[:-1])
+    yc = 0.5 * (y[1:] + y[:-1])
+    zc = 0.5 * (z[1:] + z[:-1])
+    zone_x = np.clip(np.maximum(x_lo - xc, xc - x_hi), 0.0, None)
+    if spec.symmetric_x:
+        zone_x = np.clip(xc - x_hi, 0.0, None)
+    zone_y = np.clip(np.abs(yc) - spec.y_max, 0.0, None)
+    zone_z = np.clip(-spec.depth - zc, 0.0, None)
+    return zone_x, zone_y, zone_z
+
+
+def mesh_from_spec(spec: BoxSpec) -> BoxMesh:
+    """The box mesh of ``spec``: axes, cell materials, zone distances."""
+    x, y, z = x_nodes(spec), y_nodes(spec), z_nodes(spec)
+    materials, element_material = column_materials(spec, y, z)
+    zone_x, zone_y, zone_z = zone_distances(spec, x, y, z)
+    return BoxMesh(
+        x_nodes=x,
+        y_nodes=y,
+        z_nodes=z,
+        materials=materials,
+        element_material=element_material,
+        zone_x=zone_x,
+        zone_y=zone_y,
+        zone_z=zone_z,
+        zone_thickness=spec.zone_thickness,
+        physical=(*spec.x_range, spec.y_max, spec.depth),
+        symmetric_x=spec.symmetric_x,
+        symmetric_y=spec.symmetric_y,
+    )
 
 
 def build_box_mesh(
@@ -174,121 +402,25 @@ def build_box_mesh(
     symmetric_x, symmetric_y : bool
         Symmetry plane at x = x_lo, and at y = 0 (else the mesh spans -y_max..y_max).
     zone_growth, zone_min_elements_per_wavelength, min_elements_per_layer
-        As in :func:`roadvib.fem.mesh.build_mesh`.
+        As in :func:`roadvib.fem.axisymmetric.mesh.build_mesh`.
     """
-    frequency_max = _checks.positive("frequency_max", frequency_max, "Hz")
-    x_lo, x_hi = (float(v) for v in x_range)
-    if not x_hi > x_lo:
-        raise ValueError(f"x_range must be increasing [m], got {x_range!r}")
-    y_max = _checks.positive("y_max", y_max, "m")
-    depth = _checks.positive("depth", depth, "m")
-    n = _checks.positive("elements_per_wavelength", elements_per_wavelength, "-")
-    zone = _checks.non_negative("zone_thickness", zone_thickness, "m")
-    for layer in layers:
-        if not isinstance(layer, Layer):
-            raise TypeError(f"layers must hold Layer objects, got {type(layer).__name__}")
-    layers = list(layers)
-    if not 0 <= pavement_layers <= len(layers):
-        raise ValueError(
-            f"pavement_layers must be in [0, {len(layers)}] (the number of layers), "
-            f"got {pavement_layers!r}"
+    return mesh_from_spec(
+        BoxSpec(
+            layers=tuple(layers),
+            halfspace=halfspace,
+            frequency_max=frequency_max,
+            x_range=x_range,
+            y_max=y_max,
+            depth=depth,
+            elements_per_wavelength=elements_per_wavelength,
+            zone_thickness=zone_thickness,
+            pavement_layers=pavement_layers,
+            pavement_half_width=pavement_half_width,
+            trench=trench,
+            symmetric_x=symmetric_x,
+            symmetric_y=symmetric_y,
+            zone_growth=zone_growth,
+            zone_min_elements_per_wavelength=zone_min_elements_per_wavelength,
+            min_elements_per_layer=min_elements_per_layer,
         )
-    tops = [0.0]
-    for layer in layers:
-        tops.append(tops[-1] - layer.thickness)
-    if -tops[-1] >= depth:
-        raise ValueError(f"depth must be > total layer thickness {-tops[-1]:g} m, got {depth!r} m")
-    mats_stack = [layer.material for layer in layers] + [halfspace]
-    all_mats = list(mats_stack)
-    if trench is not None:
-        if trench.distance + trench.width >= y_max:
-            raise ValueError(
-                f"trench must end inside the physical domain: distance + width = "
-                f"{trench.distance + trench.width:g} m must be < y_max = {y_max:g} m"
-            )
-        if trench.depth >= depth:
-            raise ValueError(f"trench.depth must be < depth = {depth:g} m, got {trench.depth:g} m")
-        if trench.fill is not None:
-            all_mats.append(trench.fill)
-    c_slow = min(m.rayleigh_velocity for m in all_mats)
-    h = c_slow / (n * frequency_max)
-    h_cap_slow = c_slow / (zone_min_elements_per_wavelength * frequency_max)
-
-    # x: uniform over the physical range; the zones (x and y alike, so that a quarter model
-    # is symmetric) grow in groups of 4 equal elements
-    # (x-runs of equal stencils for the kernel; ratio 1.08^4 = 1.36 between groups)
-    x = _axis([x_lo, x_hi], h, not symmetric_x, True, zone, h_cap_slow, zone_growth, group=4)
-    # y: break points at the shoulder and the trench faces
-    y_breaks = {0.0, y_max}
-    if pavement_half_width is not None and pavement_layers > 0:
-        w = _checks.positive("pavement_half_width", pavement_half_width, "m")
-        if w >= y_max:
-            raise ValueError(f"pavement_half_width must be < y_max = {y_max:g} m, got {w:g} m")
-        y_breaks.add(w)
-    if trench is not None:
-        y_breaks |= {trench.distance, trench.distance + trench.width}
-    yb = sorted(y_breaks)
-    y = _axis(yb, h, False, True, zone, h_cap_slow, zone_growth, group=4)
-    if not symmetric_y:
-        y = np.concatenate([-y[:0:-1], y])
-    # z: per layer its own size, nodes on interfaces and at the trench bottom
-    z_parts = []
-    bounds = [*tops, -depth]
-    for k in range(len(mats_stack)):
-        top, bottom = bounds[k], bounds[k + 1]
-        hk = min(mats_stack[k].rayleigh_velocity / (n * frequency_max), h * 4)
-        if trench is not None and trench.fill is not None:
-            hk = min(hk, trench.fill.rayleigh_velocity / (n * frequency_max))
-        n_el = max(min_elements_per_layer, math.ceil((top - bottom) / hk - 1e-9))
-        z_parts.append(np.linspace(bottom, top, n_el + 1))
-    z = np.unique(np.concatenate(z_parts))
-    if trench is not None:
-        zt = -trench.depth
-        if np.min(np.abs(z - zt)) > 1e-9:
-            z = np.sort(np.append(z, zt))
-    if zone > 0:
-        h_cap = halfspace.rayleigh_velocity / (zone_min_elements_per_wavelength * frequency_max)
-        zz = graded_coordinates(0.0, zone, z[1] - z[0], zone_growth, max(h_cap, z[1] - z[0]))
-        z = np.concatenate([-depth - zz[::-1], z[1:]])
-
-    # materials of the (je, ke) columns
-    distinct: list[Material] = []
-    for m in all_mats:
-        if m not in distinct:
-            distinct.append(m)
-    yc = 0.5 * (y[1:] + y[:-1])
-    zc = 0.5 * (z[1:] + z[:-1])
-    interior = np.asarray(tops[1:])  # bottoms of the layers, decreasing
-    layer_idx = np.searchsorted(-interior, -zc, side="right")  # 0..len(layers)
-    stack_ids = np.array([distinct.index(m) for m in mats_stack])
-    mat = np.repeat(stack_ids[layer_idx][None, :], yc.size, axis=0)
-    if pavement_half_width is not None and 0 < pavement_layers < len(mats_stack):
-        beyond = np.abs(yc) > pavement_half_width
-        in_pave = layer_idx < pavement_layers
-        mat[np.ix_(beyond, in_pave)] = stack_ids[pavement_layers]
-    if trench is not None:
-        in_y = (yc > trench.distance) & (yc < trench.distance + trench.width)
-        in_z = zc > -trench.depth
-        fill = -1 if trench.fill is None else distinct.index(trench.fill)
-        mat[np.ix_(in_y, in_z)] = fill
-
-    xc = 0.5 * (x[1:] + x[:-1])
-    zone_x = np.clip(np.maximum(x_lo - xc, xc - x_hi), 0.0, None)
-    if symmetric_x:
-        zone_x = np.clip(xc - x_hi, 0.0, None)
-    zone_y = np.clip(np.abs(yc) - y_max, 0.0, None)
-    zone_z = np.clip(-depth - zc, 0.0, None)
-    return BoxMesh(
-        x_nodes=x,
-        y_nodes=y,
-        z_nodes=z,
-        materials=tuple(distinct),
-        element_material=mat,
-        zone_x=zone_x,
-        zone_y=zone_y,
-        zone_z=zone_z,
-        zone_thickness=zone,
-        physical=(x_lo, x_hi, y_max, depth),
-        symmetric_x=symmetric_x,
-        symmetric_y=symmetric_y,
     )

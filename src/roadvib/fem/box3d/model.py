@@ -44,7 +44,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -52,95 +51,31 @@ import scipy.sparse.linalg as spla
 
 from roadvib import _checks
 from roadvib.fem.box3d import hexcore
+from roadvib.fem.box3d.assembly import (
+    CellPartition,
+    StencilClasses,
+    cell_damping,
+    cell_fields,
+    cell_matrices,
+    cell_nodes,
+    cell_partition,
+    estimate_memory,
+    factor_bytes,
+    free_dofs,
+    incompatible_excess,
+    kernel_beta,
+    lumped_mass,
+    node_numbering,
+    stencil_classes,
+)
 from roadvib.fem.box3d.mesh import BoxMesh
 
-__all__ = ["BoxModel", "NewmarkState", "estimate_memory"]
+__all__ = ["BoxModel", "NewmarkState"]
 
 logger = logging.getLogger(__name__)
 
 BETA = 0.25  # Newmark β of every node (trapezoidal rule in implicit elements)
 GAMMA = 0.5  # Newmark γ: no numerical damping
-# padded SoA fields d, v, a, w (+ vb in two-table mode): 3 x 8 B each; inv_meff 24 B;
-# damping, mass, implicit index 24 B
-_BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
-# SuperLU factors of the implicit slab (a 2-D sparse problem: columns of b dofs on an
-# (x, y) grid): nnz(L + U) ~ 7.5 b n log2(n_columns), fitted to 43 M (2 planes, 13.7 k
-# columns) and 49 M (4 planes, 4 k columns) measured; 12 B per entry
-_FACTOR_FILL = 7.5
-# each sparse matrix on the implicit or deviating dofs (K_I, C_I, dK_I, dKb_I, dC): 81
-# entries per row at 12 B; while they are assembled, the COO lists (576 entries of int64 row,
-# column and one value per matrix, per element, ~1/3 element per dof) and the CSR copies
-_SPARSE_BYTES_PER_DOF = 81 * 12
-_SPARSE_SETUP_BYTES_PER_DOF = 200 * 40
-
-
-def estimate_memory(
-    mesh: BoxMesh,
-    n_x_classes: int,
-    n_yz_classes: int,
-    tables: int,
-    implicit_dofs: int = 0,
-    implicit_columns: int = 1,
-    deviating_dofs: int = 0,
-) -> float:
-    """Bytes the model of ``mesh`` needs [B]: state and coefficient arrays, stencil tables,
-    element temporaries of the set-up, the sparse matrices of the implicit and deviating
-    cells and the implicit factorisation (planning estimate, see ``_FACTOR_FILL``)."""
-    nodes = mesh.n_nodes * _BYTES_PER_NODE
-    table = tables * n_x_classes * n_yz_classes * 243 * 8
-    setup = mesh.n_elements * 8 * 6
-    sparse = (4 * implicit_dofs + deviating_dofs) * _SPARSE_BYTES_PER_DOF
-    sparse += max(implicit_dofs, deviating_dofs) * _SPARSE_SETUP_BYTES_PER_DOF  # one at a time
-    return float(nodes + table + setup + sparse + _factor_bytes(implicit_dofs, implicit_columns))
-
-
-def _factor_bytes(dofs: int, columns: int) -> float:
-    """Planning estimate of the implicit slab's SuperLU factors [B]."""
-    if dofs == 0:
-        return 0.0
-    per_column = dofs / max(columns, 1)
-    return 12.0 * _FACTOR_FILL * dofs * per_column * math.log2(max(columns, 2))
-
-
-def _unique_ids(values, decimals=12):
-    _, inverse = np.unique(np.round(np.asarray(values, dtype=float), decimals), return_inverse=True)
-    return inverse.ravel()
-
-
-def _incompatible_excess(hx, hy, hz, lam, mu):
-    """K_e(incompatible modes) - K_e(trilinear) of box elements [N/m], (n, 24, 24)."""
-    return hexcore.element_stiffness_incompatible(hx, hy, hz, lam, mu) - hexcore.element_stiffness(
-        hx, hy, hz, lam, mu
-    )
-
-
-def _cell_nodes(cells: np.ndarray, shape) -> np.ndarray:
-    """Nodes (nz, ny, nx) of the elements of cross-section cells ``cells`` (ny-1, nz-1),
-    for every x."""
-    nz, ny, _ = shape
-    node_yz = np.zeros((ny, nz), dtype=bool)
-    for sb in range(2):
-        for sc in range(2):
-            node_yz[sb : sb + ny - 1, sc : sc + nz - 1] |= cells
-    return np.broadcast_to(node_yz.T[:, :, None], shape)
-
-
-def _node_numbering(nodes: np.ndarray):
-    """Index of the selected nodes (-1 elsewhere; C order over (k, j, i)) and the flat
-    indices of their dofs 3 n + p in padded (3, nz+2, ny+2, nx+2) and unpadded SoA fields."""
-    nz, ny, nx = nodes.shape
-    n = int(nodes.sum())
-    index = np.full(nodes.shape, -1, dtype=np.int64)
-    index[nodes] = np.arange(n)
-    kk, jj, ii = np.nonzero(nodes)
-    comp = np.broadcast_to(np.arange(3)[None, :], (n, 3))
-    padded = np.ravel_multi_index(
-        (comp, kk[:, None] + 1, jj[:, None] + 1, ii[:, None] + 1), (3, nz + 2, ny + 2, nx + 2)
-    ).ravel()
-    inner = np.ravel_multi_index(
-        (comp, kk[:, None], jj[:, None], ii[:, None]), (3, nz, ny, nx)
-    ).ravel()
-    return index, padded, inner
 
 
 class NewmarkState:
@@ -157,85 +92,6 @@ class NewmarkState:
         self.w = np.zeros(padded)
         self.vb = np.zeros(padded) if two_tables else np.zeros((3, 1, 1, 1))
         self.rhs = np.zeros(max(n_implicit_dofs, 1))
-
-
-@dataclass(frozen=True)
-class CellPartition:
-    """Explicit element bound of every cross-section cell and the implicit-explicit split.
-
-    Attributes
-    ----------
-    omega_cell : ndarray, shape (ny-1, nz-1)
-        Largest element eigenfrequency of each cell over its x sizes [rad/s] (Irons:
-        ω_max <= max_e ω_e); 0 for void cells.
-    implicit_cell : ndarray of bool, shape (ny-1, nz-1)
-        Cells integrated implicitly.
-    bulk_element_step : float
-        Volume-weighted median of the cells' explicit bounds 2/ω_e [s].
-    n_x_classes, n_yz_classes : int
-        Distinct element sizes along x, and distinct (material, hy, hz) cells [-].
-    """
-
-    omega_cell: np.ndarray
-    implicit_cell: np.ndarray
-    bulk_element_step: float
-    n_x_classes: int
-    n_yz_classes: int
-
-    def explicit_step_bound(self) -> float:
-        """Stable step of the explicit cells by the element bound, 2 / max ω_e [s] (at
-        most the true stable step: Lanczos on the assembled operator finds a lower ω)."""
-        explicit = (self.omega_cell > 0) & ~self.implicit_cell
-        return 2.0 / float(self.omega_cell[explicit].max()) if np.any(explicit) else math.inf
-
-    def implicit_size(self, shape) -> tuple[int, int]:
-        """Nodes of the implicit cells and their (x, y) columns [-] in a mesh of node
-        counts ``shape`` (nz, ny, nx)."""
-        implicit_node = _cell_nodes(self.implicit_cell, shape)
-        return int(implicit_node.sum()), int(implicit_node.any(axis=0).sum())
-
-
-def cell_partition(mesh: BoxMesh, implicit_below: float) -> CellPartition:
-    """The explicit element bound of every cell of ``mesh`` and the cells that go implicit
-    (bound below ``implicit_below`` × the bulk's) -- cheap: one small eigenproblem per
-    distinct element, so the run can be planned before anything large is allocated."""
-    hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
-    mats = mesh.materials
-    lam_m = np.array([m.lame_lambda for m in mats])
-    mu_m = np.array([m.shear_modulus for m in mats])
-    rho_m = np.array([m.density for m in mats])
-    emat = mesh.element_material  # (ny-1, nz-1), -1: void
-    solid = emat >= 0
-
-    # -- explicit element bound of every cell (Irons: ω_max <= max_e ω_e) ------------------
-    hx_u = np.unique(hx)
-    je, ke = np.nonzero(solid)
-    ekey = np.column_stack([emat[je, ke], _unique_ids(hy)[je], _unique_ids(hz)[ke]])
-    _, efirst, einv = np.unique(ekey, axis=0, return_index=True, return_inverse=True)
-    cj, ck = je[efirst], ke[efirst]
-    n_cls = cj.size
-    tile = np.tile(np.arange(n_cls), hx_u.size)
-    hx_all = np.repeat(hx_u, n_cls)
-    kmat = hexcore.element_stiffness(
-        hx_all, hy[cj][tile], hz[ck][tile], lam_m[emat[cj, ck]][tile], mu_m[emat[cj, ck]][tile]
-    )
-    lam_max = np.linalg.eigvalsh(kmat)[:, -1]
-    node_mass = rho_m[emat[cj, ck]][tile] * hx_all * hy[cj][tile] * hz[ck][tile] / 8.0
-    omega_cls = np.sqrt(lam_max / node_mass).reshape(hx_u.size, n_cls).max(axis=0)
-    omega_cell = np.zeros(emat.shape)
-    omega_cell[je, ke] = omega_cls[einv.ravel()]
-
-    # -- partition: implicit where the cell's bound is far below the bulk's -----------------
-    # the bulk's bound: the volume-weighted median over the physical domain's cells (by
-    # count, the many thin pavement cells would outvote the soil)
-    physical_cell = solid & (mesh.zone_y[:, None] == 0) & (mesh.zone_z[None, :] == 0)
-    dt_cell = np.where(solid, 2.0 / np.where(solid, omega_cell, 1.0), np.inf)
-    area = (hy[:, None] * hz[None, :])[physical_cell]
-    order = np.argsort(dt_cell[physical_cell])
-    half = np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())
-    median_dt = float(dt_cell[physical_cell][order][half])
-    implicit_cell = solid & (dt_cell < implicit_below * median_dt)
-    return CellPartition(omega_cell, implicit_cell, median_dt, hx_u.size, n_cls)
 
 
 class BoxModel:
@@ -294,260 +150,25 @@ class BoxModel:
             )
         self.implicit_element = implicit_element
         self.max_time_step = math.inf if max_time_step is None else max_time_step
-        nz, ny, nx = mesh.shape
-        hx, hy, hz = np.diff(mesh.x_nodes), np.diff(mesh.y_nodes), np.diff(mesh.z_nodes)
-        mats = mesh.materials
-        lam_m = np.array([m.lame_lambda for m in mats])
-        mu_m = np.array([m.shear_modulus for m in mats])
-        rho_m = np.array([m.density for m in mats])
-        emat = mesh.element_material  # (ny-1, nz-1), -1: void
-        solid = emat >= 0
-        safe_mat = np.where(solid, emat, 0)
-
         partition = cell_partition(mesh, self.implicit_below)
-        omega_cell = partition.omega_cell
-        implicit_cell = partition.implicit_cell
-        explicit_cell = solid & ~implicit_cell
-        self.implicit_cell = implicit_cell
+        self.implicit_cell = partition.implicit_cell
         self.bulk_element_step = partition.bulk_element_step
-
-        # -- damping per cell: β capped in explicit cells only ------------------------------
-        alpha_m = np.array(alpha_material, dtype=float)
-        beta_m = np.array(beta_material, dtype=float)
-        alpha_cell = np.where(solid, alpha_m[safe_mat], 0.0)
-        beta_cell = np.where(solid, beta_m[safe_mat], 0.0)
-        for k in range(len(mats)):
-            sel = explicit_cell & (emat == k)
-            if not np.any(sel) or beta_m[k] == 0:
-                continue
-            cap = 2.0 * max_damping_xi / float(omega_cell[sel].max())
-            if beta_m[k] > cap:
-                lost = beta_m[k] - cap
-                logger.warning(
-                    "%s: stiffness-proportional damping β = %.3g s capped at %.3g s in its "
-                    "explicit cells (explicit step); the loss is restored as mass-proportional "
-                    "damping α += %.3g 1/s matched at %.3g Hz",
-                    mats[k].name or f"material {k}",
-                    beta_m[k],
-                    cap,
-                    lost * band_omega**2,
-                    band_omega / (2 * math.pi),
-                )
-                alpha_cell[sel] += lost * band_omega**2
-                beta_cell[sel] = cap
-        self.alpha_cell, self.beta_cell = alpha_cell, beta_cell
-        # The kernel applies one β to every element (w = d~ + β v~, one stencil table): the
-        # β of most explicit cells (the bulk soil). Cells whose β differs -- pavement courses,
-        # the implicit cells' uncapped β -- get the difference as a sparse term on their
-        # nodes, taken at v~ like the kernel's. Where such cells are more than a quarter of
-        # the explicit ones a second table (β K, applied to v~ by the kernel) is used instead
-        # (the break-even between the two was not measured).
-        if np.any(explicit_cell):
-            values, counts = np.unique(beta_cell[explicit_cell], return_counts=True)
-            bulk_beta = float(values[np.argmax(counts)])
-            odd = explicit_cell & ~np.isclose(beta_cell, bulk_beta, rtol=1e-12, atol=0.0)
-            self.uniform_beta = bool(odd.sum() <= 0.25 * explicit_cell.sum())
-        else:
-            bulk_beta, self.uniform_beta = 0.0, True
-        self.beta = bulk_beta if self.uniform_beta else None
-        kernel_beta = np.where(solid, bulk_beta, 0.0) if self.uniform_beta else beta_cell
-        delta_beta = np.where(solid, beta_cell - kernel_beta, 0.0)
-        deviating_cell = solid & (np.abs(delta_beta) > 1e-12 * max(float(beta_cell.max()), 1e-30))
-
-        # -- x-classes: (h_x left, h_x right) of each node, 0 where no element ---------------
-        left = np.concatenate([[0.0], hx])
-        right = np.concatenate([hx, [0.0]])
-        key = np.column_stack([_unique_ids(left), _unique_ids(right)])
-        _, first, x_class = np.unique(key, axis=0, return_index=True, return_inverse=True)
-        x_class = x_class.ravel().astype(np.int32)
-        weights = np.zeros((first.size, 2, 3))
-        for s, h_side in enumerate((left[first], right[first])):
-            ok = h_side > 0
-            weights[ok, s, 0] = 1.0 / h_side[ok]
-            weights[ok, s, 1] = 1.0
-            weights[ok, s, 2] = h_side[ok]
-
-        # -- yz-classes: the four (je, ke) cells around node (j, k), by kind and size --------
-        kind_key = np.column_stack([safe_mat.ravel(), np.round(kernel_beta.ravel(), 15)])
-        _, kind = np.unique(kind_key, axis=0, return_inverse=True)
-        kind = np.where(solid, kind.reshape(emat.shape), -1)
-        hy_id = np.concatenate([[-1], _unique_ids(hy), [-1]])
-        hz_id = np.concatenate([[-1], _unique_ids(hz), [-1]])
-        kind_pad = np.full((ny + 1, nz + 1), -1, dtype=int)
-        kind_pad[1:-1, 1:-1] = kind
-        keys = []
-        for sb in range(2):
-            for sc in range(2):
-                m = kind_pad[sb : sb + ny, sc : sc + nz]
-                present = m >= 0
-                keys += [
-                    m,
-                    np.where(present, hy_id[sb : sb + ny][:, None], -1),
-                    np.where(present, hz_id[sc : sc + nz][None, :], -1),
-                ]
-        keys = np.stack(keys, axis=-1).reshape(ny * nz, -1)
-        _, first_yz, yz_class = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        yz_class = yz_class.reshape(ny, nz).astype(np.int32)
-        jr, kr = np.unravel_index(first_yz, (ny, nz))
-        hy_pad = np.concatenate([[1.0], hy, [1.0]])
-        hz_pad = np.concatenate([[1.0], hz, [1.0]])
-        mat_pad = np.full((ny + 1, nz + 1), -1, dtype=int)
-        mat_pad[1:-1, 1:-1] = emat
-        kb_pad = np.zeros((ny + 1, nz + 1))
-        kb_pad[1:-1, 1:-1] = kernel_beta
-        elems = {name: np.zeros((first_yz.size, 2, 2)) for name in ("hy", "hz", "lam", "mu", "b")}
-        elems["present"] = np.zeros((first_yz.size, 2, 2), dtype=bool)
-        for sb in range(2):
-            for sc in range(2):
-                m = mat_pad[jr + sb, kr + sc]
-                ok = m >= 0
-                safe = np.where(ok, m, 0)
-                elems["present"][:, sb, sc] = ok
-                elems["hy"][:, sb, sc] = hy_pad[jr + sb]
-                elems["hz"][:, sb, sc] = hz_pad[kr + sc]
-                elems["lam"][:, sb, sc] = np.where(ok, lam_m[safe], 0.0)
-                elems["mu"][:, sb, sc] = np.where(ok, mu_m[safe], 0.0)
-                elems["b"][:, sb, sc] = np.where(ok, kb_pad[jr + sb, kr + sc], 0.0)
-
-        # -- implicit nodes: every node of an implicit cell, for all x ----------------------
-        implicit_node = _cell_nodes(implicit_cell, (nz, ny, nx))
-        n_imp_nodes = int(implicit_node.sum())
-        self.n_implicit_nodes = n_imp_nodes
-        n_tables = 1 if self.uniform_beta else 2
-        n_columns = int(implicit_node.any(axis=0).sum())
-        n_dev_nodes = int(_cell_nodes(deviating_cell, (nz, ny, nx)).sum())
-        need = estimate_memory(
-            mesh,
-            first.size,
-            first_yz.size,
-            n_tables,
-            3 * n_imp_nodes,
-            n_columns,
-            3 * n_dev_nodes,
-        )
-        self.memory_estimate = need
-        self.memory_limit = memory_limit
-        self._planned_factor_bytes = _factor_bytes(3 * n_imp_nodes, n_columns)
-        if need > memory_limit:
-            raise MemoryError(
-                f"the 3-D model needs about {need / 1e9:.2f} GB ({mesh.n_nodes} nodes, "
-                f"{n_imp_nodes} of them implicit, {first.size}x{first_yz.size} stencil classes),"
-                f" more than memory_limit = {memory_limit / 1e9:.2f} GB: lower frequency_max"
-                " or the "
-                "domain, or raise memory_limit"
-            )
-
-        table = hexcore.stencil_tables(weights, elems)
-        self.table = np.ascontiguousarray(table.reshape(first.size, first_yz.size, 243))
-        if self.uniform_beta:
-            self.table_b = np.zeros((0, 1, 243))
-        else:
-            scaled = dict(elems)
-            scaled["lam"] = elems["lam"] * elems["b"]
-            scaled["mu"] = elems["mu"] * elems["b"]
-            tb = hexcore.stencil_tables(weights, scaled)
-            self.table_b = np.ascontiguousarray(tb.reshape(first.size, first_yz.size, 243))
-        self.x_class = x_class
-        self.yz_class = yz_class
-        self.n_x_classes = first.size
-        self.n_yz_classes = first_yz.size
-        self.run_start, self.run_class = hexcore.x_runs(x_class)
-
-        # -- lumped mass and diagonal damping: element values summed onto their 8 nodes -------
-        rho_e = np.where(solid, rho_m[safe_mat], 0.0)  # (ny-1, nz-1)
-        vol = hz[:, None, None] * hy[None, :, None] * hx[None, None, :]  # (nz-1, ny-1, nx-1)
-        mass_e = rho_e.T[:, :, None] * vol / 8.0
-        alpha_max_e = np.asarray(alpha_zone_max)[safe_mat].T
-        L = mesh.zone_thickness
-        if L > 0:
-            d2 = (
-                mesh.zone_z[:, None, None] ** 2
-                + mesh.zone_y[None, :, None] ** 2
-                + mesh.zone_x[None, None, :] ** 2
-            ) / L**2
-            zone_alpha = alpha_max_e[:, :, None] * np.minimum(d2, 1.0)
-        else:
-            zone_alpha = 0.0
-        damp_e = mass_e * (alpha_cell.T[:, :, None] + zone_alpha)
-        mass = np.zeros((nz, ny, nx))
-        damp = np.zeros((nz, ny, nx))
-        for c in range(2):
-            for b in range(2):
-                for a in range(2):
-                    mass[c : c + nz - 1, b : b + ny - 1, a : a + nx - 1] += mass_e
-                    damp[c : c + nz - 1, b : b + ny - 1, a : a + nx - 1] += damp_e
-        del mass_e, damp_e, vol, zone_alpha
-        self.mass = mass
-        self.damping = damp
-
-        free = np.ones((3, nz, ny, nx), dtype=bool)
-        free[:, mass <= 0] = False  # nodes inside a void
-        free[:, 0] = False  # bottom of the zone
-        free[:, :, -1] = False  # far side across the road
-        free[:, :, :, -1] = False  # far end along the road
-        if mesh.symmetric_y:
-            free[1, :, 0, :] = False
-        else:
-            free[:, :, 0] = False
-        if mesh.symmetric_x:
-            free[0, :, :, 0] = False
-        else:
-            free[:, :, :, 0] = False
-        self.free = free
-
-        # -- implicit part: index, element stiffness K_I and damping C_I --------------------
-        self.imp_index, self._imp_flat, self._imp_inner = _node_numbering(implicit_node)
-        kk, jj, ii = np.nonzero(implicit_node)
-        self._imp_free = free[:, kk, jj, ii].T.ravel()
-        self._imp_mass = np.repeat(mass[kk, jj, ii], 3)
-        self._imp_damp = np.repeat(damp[kk, jj, ii], 3)
-        geometry = (hx, hy, hz, lam_m, mu_m, emat)
-        ones = np.ones(emat.shape)
-        self.K_I, self.C_I = self._cell_matrices(
-            geometry, implicit_cell, self.imp_index, (ones, beta_cell), self._implicit_element
-        )
-        # the kernel's tables hold trilinear elements everywhere: in implicit cells with
-        # incompatible modes the difference K_e - K_e(Q1) is applied here (at d~, and β
-        # times it at v~)
-        if self.implicit_element == "incompatible":
-            self.dK_I, self.dKb_I = self._cell_matrices(
-                geometry, implicit_cell, self.imp_index, (ones, beta_cell), _incompatible_excess
-            )
-        else:
-            self.dK_I = self.dKb_I = sp.csr_matrix((3 * n_imp_nodes, 3 * n_imp_nodes))
-        # -- the β the kernel does not apply: sparse, on the deviating cells' nodes ----------
-        deviating_node = _cell_nodes(deviating_cell, (nz, ny, nx))
-        dev_index, self._dev_flat, self._dev_inner = _node_numbering(deviating_node)
-        (self.dC,) = self._cell_matrices(geometry, deviating_cell, dev_index, (delta_beta,))
-        dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
-        self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
-        self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
+        self._explicit_cell = (mesh.element_material >= 0) & ~partition.implicit_cell
+        self._setup_damping(partition, alpha_material, beta_material, max_damping_xi, band_omega)
+        classes = stencil_classes(cell_fields(mesh), self._kernel.kernel)
+        self._check_memory(classes, memory_limit)
+        self._setup_tables(classes)
+        self.mass, self.damping = lumped_mass(mesh, self.alpha_cell, alpha_zone_max)
+        self.free = free_dofs(mesh, self.mass)
+        self._setup_implicit_part()
+        self._setup_deviating_part()
         self._lu = None
         self._pool = None
-        planes = np.flatnonzero(implicit_node.any(axis=(1, 2)))
-        self._implicit_planes = (int(planes[0]), int(planes[-1]) + 1) if planes.size else (0, 0)
-
-        # -- stable step of the explicit part -----------------------------------------------
-        if np.any(explicit_cell):
-            w_exp = omega_cell[explicit_cell]
-            self.omega_bound = float(w_exp.max())
-            self.omega_max = self._lanczos_omega_max()
-            w = w_exp * (self.omega_max / self.omega_bound)
-            xi = 0.5 * beta_cell[explicit_cell] * w
-            dt_e = 2.0 / w * (np.sqrt(1.0 + xi * xi) - xi)
-            stable = float(min(dt_e.min(), 2.0 / self.omega_max))
-        else:
-            self.omega_bound = self.omega_max = 0.0
-            stable = math.inf
-            if not math.isfinite(self.max_time_step):
-                raise ValueError(
-                    "every cell is implicit: give max_time_step [s] (an accuracy limit, e.g. "
-                    "1 / (20 frequency_max)), or lower implicit_below"
-                )
-        self.stable_time_step = stable
+        self.stable_time_step = self._stable_step(partition)
         self.time_step = None
-        self.set_time_step(min(courant * stable, self.max_time_step))
+        self.set_time_step(min(courant * self.stable_time_step, self.max_time_step))
         self.timings = {"setup": time.perf_counter() - t0}
+        nz, ny, nx = mesh.shape
         logger.info(
             "3-D model: %d nodes (%d x %d x %d), %d implicit, %d x %d stencil classes, step "
             "%.3g s (explicit part stable below %.3g s), %.2f GB estimated, set up in %.2f s",
@@ -555,60 +176,135 @@ class BoxModel:
             nx,
             ny,
             nz,
-            n_imp_nodes,
+            self.n_implicit_nodes,
             self.n_x_classes,
             self.n_yz_classes,
             self.time_step,
-            stable,
-            need / 1e9,
+            self.stable_time_step,
+            self.memory_estimate / 1e9,
             self.timings["setup"],
         )
 
-    # -- set-up helpers ------------------------------------------------------------------------
+    # -- set-up stages, in the order __init__ runs them ---------------------------------------
+    def _setup_damping(self, partition, alpha_material, beta_material, max_damping_xi, band_omega):
+        """Damping per cell (β capped in explicit cells) and the kernel's share of β."""
+        self.alpha_cell, self.beta_cell = cell_damping(
+            self.mesh, alpha_material, beta_material, partition, max_damping_xi, band_omega
+        )
+        solid = self.mesh.element_material >= 0
+        self._kernel = kernel_beta(self.beta_cell, self._explicit_cell, solid)
+        self.uniform_beta = self._kernel.uniform
+        self.beta = self._kernel.bulk if self.uniform_beta else None
+
+    def _check_memory(self, classes: StencilClasses, memory_limit: float) -> None:
+        """Implicit and deviating node counts, and the memory estimate against the limit."""
+        mesh = self.mesh
+        implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
+        n_imp_nodes = int(implicit_node.sum())
+        self.n_implicit_nodes = n_imp_nodes
+        n_tables = 1 if self.uniform_beta else 2
+        n_columns = int(implicit_node.any(axis=0).sum())
+        n_dev_nodes = int(cell_nodes(self._kernel.deviating_cell, mesh.shape).sum())
+        n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
+        need = estimate_memory(
+            mesh, n_x, n_yz, n_tables, 3 * n_imp_nodes, n_columns, 3 * n_dev_nodes
+        )
+        self.memory_estimate = need
+        self.memory_limit = memory_limit
+        self._planned_factor_bytes = factor_bytes(3 * n_imp_nodes, n_columns)
+        if need > memory_limit:
+            raise MemoryError(
+                f"the 3-D model needs about {need / 1e9:.2f} GB ({mesh.n_nodes} nodes, "
+                f"{n_imp_nodes} of them implicit, {n_x}x{n_yz} stencil classes),"
+                f" more than memory_limit = {memory_limit / 1e9:.2f} GB: lower frequency_max"
+                " or the "
+                "domain, or raise memory_limit"
+            )
+
+    def _setup_tables(self, classes: StencilClasses) -> None:
+        """The stencil tables of K (and of β K in two-table mode) and the x-runs."""
+        n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
+        weights, elems = classes.x_weights, classes.yz_elements
+        table = hexcore.stencil_tables(weights, elems)
+        self.table = np.ascontiguousarray(table.reshape(n_x, n_yz, 243))
+        if self.uniform_beta:
+            self.table_b = np.zeros((0, 1, 243))
+        else:
+            scaled = dict(elems)
+            scaled["lam"] = elems["lam"] * elems["b"]
+            scaled["mu"] = elems["mu"] * elems["b"]
+            tb = hexcore.stencil_tables(weights, scaled)
+            self.table_b = np.ascontiguousarray(tb.reshape(n_x, n_yz, 243))
+        self.x_class = classes.x_class
+        self.yz_class = classes.yz_class
+        self.n_x_classes = n_x
+        self.n_yz_classes = n_yz
+        self.run_start, self.run_class = hexcore.x_runs(classes.x_class)
+
+    def _setup_implicit_part(self) -> None:
+        """Implicit node numbering, element stiffness K_I and damping C_I of the implicit
+        cells, and the incompatible modes' excess over the kernel's trilinear elements."""
+        mesh = self.mesh
+        implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
+        n_imp_nodes = self.n_implicit_nodes
+        self.imp_index, self._imp_flat, self._imp_inner = node_numbering(implicit_node)
+        kk, jj, ii = np.nonzero(implicit_node)
+        self._imp_free = self.free[:, kk, jj, ii].T.ravel()
+        self._imp_mass = np.repeat(self.mass[kk, jj, ii], 3)
+        self._imp_damp = np.repeat(self.damping[kk, jj, ii], 3)
+        ones = np.ones(mesh.element_material.shape)
+        scales = (ones, self.beta_cell)
+        self.K_I, self.C_I = cell_matrices(
+            mesh, self.implicit_cell, self.imp_index, scales, self._implicit_element
+        )
+        # the kernel's tables hold trilinear elements everywhere: in implicit cells with
+        # incompatible modes the difference K_e - K_e(Q1) is applied here (at d~, and β
+        # times it at v~)
+        if self.implicit_element == "incompatible":
+            self.dK_I, self.dKb_I = cell_matrices(
+                mesh, self.implicit_cell, self.imp_index, scales, incompatible_excess
+            )
+        else:
+            self.dK_I = self.dKb_I = sp.csr_matrix((3 * n_imp_nodes, 3 * n_imp_nodes))
+        planes = np.flatnonzero(implicit_node.any(axis=(1, 2)))
+        self._implicit_planes = (int(planes[0]), int(planes[-1]) + 1) if planes.size else (0, 0)
+
+    def _setup_deviating_part(self) -> None:
+        """The β the kernel does not apply: sparse, on the deviating cells' nodes."""
+        deviating_cell = self._kernel.deviating_cell
+        deviating_node = cell_nodes(deviating_cell, self.mesh.shape)
+        dev_index, self._dev_flat, self._dev_inner = node_numbering(deviating_node)
+        (self.dC,) = cell_matrices(self.mesh, deviating_cell, dev_index, (self._kernel.delta,))
+        dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
+        self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
+        self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
+
+    def _stable_step(self, partition: CellPartition) -> float:
+        """Stable step of the explicit part [s]: Lanczos ω_E, each explicit cell's bound
+        scaled by it and shortened by its lagged β (inf where no cell is explicit)."""
+        explicit_cell = self._explicit_cell
+        if np.any(explicit_cell):
+            w_exp = partition.omega_cell[explicit_cell]
+            self.omega_bound = float(w_exp.max())
+            self.omega_max = self._lanczos_omega_max()
+            w = w_exp * (self.omega_max / self.omega_bound)
+            xi = 0.5 * self.beta_cell[explicit_cell] * w
+            dt_e = 2.0 / w * (np.sqrt(1.0 + xi * xi) - xi)
+            return float(min(dt_e.min(), 2.0 / self.omega_max))
+        self.omega_bound = self.omega_max = 0.0
+        if not math.isfinite(self.max_time_step):
+            raise ValueError(
+                "every cell is implicit: give max_time_step [s] (an accuracy limit, e.g. "
+                "1 / (20 frequency_max)), or lower implicit_below"
+            )
+        return math.inf
+
+    # -- operators -------------------------------------------------------------------------
     @property
     def _implicit_element(self):
         if self.implicit_element == "incompatible":
             return hexcore.element_stiffness_incompatible
         return hexcore.element_stiffness
-
-    def _cell_matrices(self, geometry, cells, node_index, scales, element=None):
-        """Σ over the elements of ``cells`` of scale[cell] K_e, one sparse matrix per scale
-        array (shape (ny-1, nz-1)), on dofs 3 n + p with n = ``node_index`` of the node;
-        K_e from ``element`` (default: the trilinear box)."""
-        element = hexcore.element_stiffness if element is None else element
-        hx, hy, hz, lam_m, mu_m, emat = geometry
-        n = 3 * int(node_index.max(initial=-1) + 1)
-        if n == 0:
-            return tuple(sp.csr_matrix((0, 0)) for _ in scales)
-        nx = self.mesh.shape[2]
-        cj, ck = np.nonzero(cells)
-        n_x = nx - 1
-        # element stiffness per (cell, h_x class); elements of a cell along x share a class
-        hx_ids = _unique_ids(hx)
-        hx_u = np.array([hx[hx_ids == u][0] for u in range(hx_ids.max() + 1)])
-        m = emat[cj, ck]
-        ke_cls = element(
-            np.repeat(hx_u, cj.size),
-            np.tile(hy[cj], hx_u.size),
-            np.tile(hz[ck], hx_u.size),
-            np.tile(lam_m[m], hx_u.size),
-            np.tile(mu_m[m], hx_u.size),
-        ).reshape(hx_u.size, cj.size, 24, 24)
-        rows, cols, values = [], [], [[] for _ in scales]
-        local = [(a, b, c) for c in range(2) for b in range(2) for a in range(2)]
-        ie = np.arange(n_x)
-        for e in range(cj.size):  # a loop over cross-section cells, vectorised along x
-            nodes = np.stack(
-                [node_index[ck[e] + c, cj[e] + b, ie + a] for a, b, c in local], axis=1
-            )  # (n_x, 8), local node order a + 2b + 4c
-            dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(n_x, 24)
-            block = ke_cls[hx_ids, e].ravel()  # (n_x, 24, 24)
-            rows.append(np.repeat(dofs, 24, axis=1).ravel())
-            cols.append(np.tile(dofs, (1, 24)).ravel())
-            for out, scale in zip(values, scales, strict=True):
-                out.append(scale[cj[e], ck[e]] * block)
-        r, c = np.concatenate(rows), np.concatenate(cols)
-        return tuple(sp.csr_matrix((np.concatenate(v), (r, c)), shape=(n, n)) for v in values)
 
     def _apply_explicit_stiffness(self, x_full: np.ndarray) -> np.ndarray:
         """K_E x for a padded SoA field x [N]: all elements by the kernel, minus K_I."""

@@ -31,14 +31,15 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import damping, integrate, pulse
+from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
-from roadvib.fem.box3d.model import BoxModel, cell_partition, estimate_memory
+from roadvib.fem.box3d.model import BoxModel
 from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
 from roadvib.ground.motion import GroundMotion
 
-__all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
+__all__ = ["FEM3D", "axle_nodal_forces", "march_moving_loads"]
 
 logger = logging.getLogger(__name__)
 
@@ -567,6 +568,60 @@ class FEM3D(Propagator):
             Displacement [m], velocity [m/s], acceleration [m/s²] on ``loads.time``, **up
             positive**; velocity and acceleration are the Newmark step's own.
         """
+        loads, rec, f_ask = self._response_inputs(
+            loads, receivers, frequency_max, taper_time, options
+        )
+        x_lo, x_hi, y_max, y_rec = self._response_domain(loads, rec)
+        mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
+        model = self.box_model(mesh)
+        # time step: a whole number of steps per load sample
+        dt_load = loads.dt
+        m = max(1, math.ceil(dt_load / model.time_step - 1e-9))
+        dt = dt_load / m
+        model.set_time_step(dt)
+        n_steps = (loads.n_time - 1) * m + 1
+        t_fine = np.arange(n_steps) * dt + loads.time[0]
+        share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
+        index, force = axle_nodal_forces(model, loads, t_fine, share)
+        r_index, r_weight = model.surface_weights(rec[:, 0], y_rec)
+        t0 = time.perf_counter()
+        with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
+            disp, vel, acc = march_moving_loads(
+                model, index, force, r_index, r_weight, m, bar.update, progress
+            )
+        elapsed = time.perf_counter() - t0
+        # the mesh carries f <= frequency_max only: band-limit the output like the analytical models
+        if f_ask < 0.5 / dt_load:
+            disp, vel, acc = (_lowpass(a, dt_load, f_ask) for a in (disp, vel, acc))
+        self.timings.update(
+            {
+                "response": elapsed,
+                "response_steps": n_steps,
+                "response_nodes": mesh.n_nodes,
+                "response_setup": model.timings["setup"],
+                "memory_estimate": model.memory_estimate,
+            }
+        )
+        logger.info(
+            "3-D moving loads: %d steps of %.3g s on %d nodes in %.1f s",
+            n_steps,
+            dt,
+            mesh.n_nodes,
+            elapsed,
+        )
+        meta = {
+            "propagator": repr(self),
+            "nodes": mesh.n_nodes,
+            "time_step": dt,
+            "n_steps": n_steps,
+            "x_range": (x_lo, x_hi),
+            "y_max": y_max,
+        }
+        return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+
+    # -- stages of response -----------------------------------------------------------------
+    def _response_inputs(self, loads, receivers, frequency_max, taper_time, options):
+        """Checked loads (tapered if asked), receivers (n, 2) [m] and output band [Hz]."""
         from roadvib.loads import MovingLoads, hann_taper
 
         if not isinstance(loads, MovingLoads):
@@ -594,6 +649,12 @@ class FEM3D(Propagator):
                 f"loads.track_offset must be 0 m for the symmetric model (symmetry plane on "
                 f"the road axis), got {loads.track_offset:g} m; use symmetric=False"
             )
+        return loads, rec, f_ask
+
+    def _response_domain(self, loads, rec):
+        """Physical box (x_lo, x_hi, y_max) [m] of a run and the receivers' y in the model
+        (|y| on the symmetric model) [m]; checks that loads and receivers lie inside it and
+        warns when the zone's damping would resist the quasi-static bowl."""
         lateral = np.abs(rec[:, 1] - loads.track_offset)
         quasi_static = loads.speed / max(float(lateral.min()), 1e-3)  # 1 / time scale d/v
         if self.frequency_min > 2 * quasi_static:
@@ -622,84 +683,106 @@ class FEM3D(Propagator):
                 f"receiver {i} at ({rec[i, 0]:g}, {rec[i, 1]:g}) m lies outside the physical "
                 f"domain x in [{x_lo:g}, {x_hi:g}] m, |y| <= {y_max:g} m"
             )
-        mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
-        model = self.box_model(mesh)
+        return x_lo, x_hi, y_max, y_rec
 
-        # time step: a whole number of steps per load sample
-        dt_load = loads.dt
-        m = max(1, math.ceil(dt_load / model.time_step - 1e-9))
-        dt = dt_load / m
-        model.set_time_step(dt)
-        n_out = loads.n_time
-        n_steps = (n_out - 1) * m + 1
-        t_fine = np.arange(n_steps) * dt + loads.time[0]
-        # axle positions and forces at every step (linear in time between load samples)
-        pos = np.stack([np.interp(t_fine, loads.time, p) for p in loads.position])
-        frc = np.stack([np.interp(t_fine, loads.time, p) for p in loads.force])
-        y_track = np.full(pos.shape, loads.track_offset)
-        idx, wts = model.surface_weights(pos.ravel(), y_track.ravel())
-        share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
-        nodal = -share * wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
-        n_ax = loads.n_axles
-        idx = idx.reshape(n_ax, n_steps, 4, 3).transpose(1, 0, 2, 3).reshape(n_steps, -1, 3)
-        nodal = nodal.reshape(n_ax, n_steps, 4).transpose(1, 0, 2).reshape(n_steps, -1)
-        ridx, rw = model.surface_weights(rec[:, 0], y_rec)
-        r_k, r_j, r_i = (ridx[..., c] + 1 for c in range(3))  # padded
 
-        def receivers_uz(field):
-            return np.sum(field[2, r_k, r_j, r_i] * rw, axis=1)
+def axle_nodal_forces(model: BoxModel, loads, time, share: float = 1.0):
+    """The axle loads as vertical nodal forces at every step.
 
-        def load_at(n):
-            return (idx[n, :, 0], idx[n, :, 1], idx[n, :, 2]), nodal[n]
+    Each axle's contact force, linear in time between load samples, is shared between the
+    four surface nodes of the element under its position with the bilinear shape functions
+    (weights sum to one: the resultant and its point of application are exact).
 
-        disp = np.empty((rec.shape[0], n_out))
-        vel = np.empty_like(disp)
-        acc = np.empty_like(disp)
-        state = model.state()
-        model.set_initial_load(state, *load_at(0))
-        t0 = time.perf_counter()
-        with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
-            for n in range(n_steps):
-                if n % m == 0:  # an output sample
-                    col = n // m
-                    disp[:, col] = receivers_uz(state.d)
-                    vel[:, col] = receivers_uz(state.v)
-                    acc[:, col] = receivers_uz(state.a)
-                if n + 1 < n_steps:
-                    model.step(state, *load_at(n + 1))
-                if n % 200 == 199:
-                    bar.update(200)
-                    if progress is not None:
-                        progress(n + 1, n_steps)
-        if not np.all(np.isfinite(disp)):
-            raise FloatingPointError("time integration diverged (unstable step)")
-        elapsed = time.perf_counter() - t0
-        # the mesh carries f <= frequency_max only: band-limit the output like the analytical models
-        band_limit = f_ask
-        if band_limit < 0.5 / dt_load:
-            disp, vel, acc = (_lowpass(a, dt_load, band_limit) for a in (disp, vel, acc))
-        self.timings.update(
-            {
-                "response": elapsed,
-                "response_steps": n_steps,
-                "response_nodes": mesh.n_nodes,
-                "response_setup": model.timings["setup"],
-                "memory_estimate": model.memory_estimate,
-            }
-        )
-        logger.info(
-            "3-D moving loads: %d steps of %.3g s on %d nodes in %.1f s",
-            n_steps,
-            dt,
-            mesh.n_nodes,
-            elapsed,
-        )
-        meta = {
-            "propagator": repr(self),
-            "nodes": mesh.n_nodes,
-            "time_step": dt,
-            "n_steps": n_steps,
-            "x_range": (x_lo, x_hi),
-            "y_max": y_max,
-        }
-        return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+    Parameters
+    ----------
+    model : BoxModel
+        The model (its mesh's surface).
+    loads : roadvib.loads.MovingLoads
+        Axle positions [m] and forces [N], pressing down positive.
+    time : ndarray, shape (n_steps,)
+        Step times [s].
+    share : float
+        Share of each force the model carries [-] (1/2 on the half model with the symmetry
+        plane through the wheel track).
+
+    Returns
+    -------
+    index : ndarray of int, shape (n_steps, 4 n_axles, 3)
+        (k, j, i) of the loaded nodes (unpadded) at each step.
+    force : ndarray, shape (n_steps, 4 n_axles)
+        Their vertical forces [N], z up.
+    """
+    n_steps = np.size(time)
+    pos = np.stack([np.interp(time, loads.time, p) for p in loads.position])
+    frc = np.stack([np.interp(time, loads.time, p) for p in loads.force])
+    y_track = np.full(pos.shape, loads.track_offset)
+    idx, wts = model.surface_weights(pos.ravel(), y_track.ravel())
+    nodal = -share * wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
+    n_ax = loads.n_axles
+    idx = idx.reshape(n_ax, n_steps, 4, 3).transpose(1, 0, 2, 3).reshape(n_steps, -1, 3)
+    nodal = nodal.reshape(n_ax, n_steps, 4).transpose(1, 0, 2).reshape(n_steps, -1)
+    return idx, nodal
+
+
+def march_moving_loads(model, index, force, r_index, r_weight, every, bar=None, progress=None):
+    """The time loop of :meth:`FEM3D.response`: Newmark steps from rest under the nodal
+    forces of :func:`axle_nodal_forces`, the vertical motion at the receivers stored every
+    ``every`` steps.
+
+    Parameters
+    ----------
+    model : BoxModel
+        The model, its time step set.
+    index, force : ndarray
+        Loaded nodes (n_steps, n, 3) and their vertical forces (n_steps, n) [N], z up.
+    r_index, r_weight : ndarray
+        Receivers' surface nodes (n_rec, 4, 3) and bilinear weights (n_rec, 4)
+        (:meth:`BoxModel.surface_weights`).
+    every : int
+        Steps per output sample.
+    bar : callable, optional
+        Called as ``bar(200)`` every 200 steps (a progress bar's update).
+    progress : callable, optional
+        Called as ``progress(done, total)`` every 200 steps.
+
+    Returns
+    -------
+    displacement, velocity, acceleration : ndarray, shape (n_rec, (n_steps - 1) // every + 1)
+        Vertical motion at the receivers [m, m/s, m/s²], z up.
+
+    Raises
+    ------
+    FloatingPointError
+        If the integration diverged.
+    """
+    n_steps = index.shape[0]
+    n_out = (n_steps - 1) // every + 1
+    r_k, r_j, r_i = (r_index[..., c] + 1 for c in range(3))  # padded
+
+    def receivers_uz(field):
+        return np.sum(field[2, r_k, r_j, r_i] * r_weight, axis=1)
+
+    def load_at(n):
+        return (index[n, :, 0], index[n, :, 1], index[n, :, 2]), force[n]
+
+    disp = np.empty((r_index.shape[0], n_out))
+    vel = np.empty_like(disp)
+    acc = np.empty_like(disp)
+    state = model.state()
+    model.set_initial_load(state, *load_at(0))
+    for n in range(n_steps):
+        if n % every == 0:  # an output sample
+            col = n // every
+            disp[:, col] = receivers_uz(state.d)
+            vel[:, col] = receivers_uz(state.v)
+            acc[:, col] = receivers_uz(state.a)
+        if n + 1 < n_steps:
+            model.step(state, *load_at(n + 1))
+        if n % 200 == 199:
+            if bar is not None:
+                bar(200)
+            if progress is not None:
+                progress(n + 1, n_steps)
+    if not np.all(np.isfinite(disp)):
+        raise FloatingPointError("time integration diverged (unstable step)")
+    return disp, vel, acc

@@ -7,6 +7,8 @@ by the package. Each test states its tolerance and why.
 from __future__ import annotations
 
 import math
+import runpy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +21,7 @@ from roadvib.ground.material import Layer, Material
 
 from . import _lamb_reference as ref
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 ALLUVIUM = Material(56e6, 0.40, 1920.0, loss_factor=0.05, name="alluvium (Table 1, lower)")
 DISTANCES = np.array([3.0, 6.0, 10.0, 15.0])
 
@@ -251,7 +254,9 @@ def test_input_errors_and_warnings(halfspace_model):
 def test_watts_table1_curves_match_lamb():
     # The twelve Table 1 half-spaces at 12 Hz, 2-30 m, against the exact Lamb integral with
     # the same Rayleigh damping. Measured max error 3.1 % (peat to chalk); tolerance 5 %.
-    from roadvib.fem.watts import table1_soils, watts_frf
+    # the Watts study lives in the example that draws its figure (as tests/test_examples.py)
+    watts = runpy.run_path(str(EXAMPLES / "watts_12hz_frf.py"))
+    table1_soils, watts_frf = watts["table1_soils"], watts["watts_frf"]
 
     d = np.array([2.0, 6.0, 15.0, 30.0])
     result = watts_frf(d)

@@ -73,7 +73,7 @@ from roadvib import _checks
 from roadvib.ground.base import Propagator
 from roadvib.ground.material import Material, rayleigh_velocity_ratio
 
-__all__ = ["FarField", "HalfSpace", "rayleigh_pole_factor"]
+__all__ = ["FarField", "HalfSpace", "elastic_pole", "rayleigh_pole_factor"]
 
 log = logging.getLogger(__name__)
 
@@ -104,8 +104,10 @@ def _kernel(s, phi, kappa2):
     return ss2 * s * n_p / F
 
 
-def _elastic_pole(poisson_ratio):
-    """(kappa², σ = c_s/c_R, A0 residue of g0 at σ, c∞, c2_0)."""
+def elastic_pole(poisson_ratio):
+    """Rayleigh-pole data of the elastic half-space kernel g0 for Poisson ratio ν:
+    (kappa², σ = c_s/c_R, A0 residue of g0 at σ, c∞, c2_0, c4: its large-s expansion
+    g0 ~ c∞ + c2/s² + c4/s⁴); shared with :mod:`roadvib.ground.layered`."""
     nu = poisson_ratio
     kappa2 = (1 - 2 * nu) / (2 * (1 - nu))
     sigma = 1.0 / rayleigh_velocity_ratio(nu)
@@ -141,7 +143,7 @@ def rayleigh_pole_factor(poisson_ratio: float) -> complex:
     nu = _checks.in_range(
         "poisson_ratio", poisson_ratio, -1.0, 0.5, "-", low_inclusive=False, high_inclusive=False
     )
-    _, sigma, A0, _, _, _ = _elastic_pole(nu)
+    _, sigma, A0, _, _, _ = elastic_pole(nu)
     return 1j * A0 / sigma**3
 
 
@@ -218,7 +220,7 @@ class HalfSpace(Propagator):
             raise TypeError(f"material must be a Material, got {type(material).__name__}")
         self.material = material
         self.refine = _checks.in_range("refine", refine, 1.0, 64.0, "-")
-        (self._kappa2, self._sigma, self._A0, self._c_inf, self._c2, self._c4) = _elastic_pole(
+        (self._kappa2, self._sigma, self._A0, self._c_inf, self._c2, self._c4) = elastic_pole(
             material.poisson_ratio
         )
 

@@ -64,7 +64,7 @@ from scipy import special
 from roadvib import _checks
 from roadvib._checks import warn_user
 from roadvib.ground.base import Propagator
-from roadvib.ground.halfspace import _elastic_pole
+from roadvib.ground.halfspace import elastic_pole
 from roadvib.ground.material import Layer, Material
 
 __all__ = ["LayeredHalfSpace"]
@@ -186,7 +186,7 @@ class LayeredHalfSpace(Propagator):
         self.halfspace = halfspace
         self.refine = _checks.in_range("refine", refine, 1.0, 64.0, "-")
         self.materials = (*tuple(layer.material for layer in layers), halfspace)
-        _, _, _, self._c_inf, self._c2, self._c4 = _elastic_pole(self.materials[0].poisson_ratio)
+        _, _, _, self._c_inf, self._c2, self._c4 = elastic_pole(self.materials[0].poisson_ratio)
         self._cs_min = min(m.shear_wave_velocity for m in self.materials)
         self._cs_max = max(m.shear_wave_velocity for m in self.materials)
         self._h_top = layers[0].thickness if layers else 1.0

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FIGURES", "rebuild", "write"]
+__all__ = ["FIGURES", "case_labels", "rebuild", "result_cases", "write"]
 
 #: The figures of a report, in order: (file stem, title).
 FIGURES = (
@@ -40,10 +40,31 @@ def pyplot():
     return plt
 
 
+def result_cases(doc):
+    """(scenario, case) for every case of a results document, in order."""
+    for sc in doc["scenarios"]:
+        for case in sc["cases"]:
+            yield sc, case
+
+
+def case_labels(doc) -> list[str]:
+    """Short labels of the cases of a results document, in order: only what tells them
+    apart (scenario title, road variant, vehicle, speed)."""
+    rows = list(result_cases(doc))
+    keys = [
+        (sc["title"], case["road"], case["vehicle"], f"{case['speed_m_s']:g} m/s")
+        for sc, case in rows
+    ]
+    varying = [len({k[i] for k in keys}) > 1 for i in range(4)]
+    labels = []
+    for key in keys:
+        parts = [part for part, vary in zip(key, varying, strict=True) if vary]
+        labels.append(" · ".join(parts) if parts else key[0])
+    return labels
+
+
 def _cases(doc):
     """(array key, short label, case) for every case of the document."""
-    from roadvib.runner import case_labels
-
     labels = iter(case_labels(doc))
     for s, sc in enumerate(doc["scenarios"]):
         for c, case in enumerate(sc["cases"]):

@@ -29,9 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from roadvib import __version__, metrics, standards
+from roadvib import __version__, metrics, report, standards
 from roadvib.ground import GroundMotion
 from roadvib.loads import MovingLoads, window
+from roadvib.report import case_labels, result_cases
 
 __all__ = [
     "RESULTS_SCHEMA",
@@ -452,8 +453,6 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
     FileExistsError
         If ``output`` exists and ``force`` is false.
     """
-    from roadvib import report
-
     output = Path(output)
     if output.exists() and not force:
         raise FileExistsError(f"{output} exists; choose another folder or use --force")
@@ -503,32 +502,10 @@ def _arrays_of(all_cases) -> dict:
 
 
 # -- tables for the terminal ------------------------------------------------------------------
-def _case_rows(doc):
-    for sc in doc["scenarios"]:
-        for case in sc["cases"]:
-            yield sc, case
-
-
-def case_labels(doc) -> list[str]:
-    """Short labels of the cases of a results document, in order: only what tells them
-    apart (scenario title, road variant, vehicle, speed)."""
-    rows = list(_case_rows(doc))
-    keys = [
-        (sc["title"], case["road"], case["vehicle"], f"{case['speed_m_s']:g} m/s")
-        for sc, case in rows
-    ]
-    varying = [len({k[i] for k in keys}) > 1 for i in range(4)]
-    labels = []
-    for key in keys:
-        parts = [part for part, vary in zip(key, varying, strict=True) if vary]
-        labels.append(" · ".join(parts) if parts else key[0])
-    return labels
-
-
 def generation_table(doc) -> str:
     """Static and peak dynamic axle loads per case [kN]."""
     rows = [("case", "static axle loads [kN]", "peak dynamic axle loads [kN]")]
-    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
+    for label, (_, case) in zip(case_labels(doc), result_cases(doc), strict=True):
         rows.append(
             (
                 label,
@@ -543,7 +520,7 @@ def band_table(doc) -> str:
     """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per band, a column per case and
     receiver."""
     columns = []
-    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
+    for label, (_, case) in zip(case_labels(doc), result_cases(doc), strict=True):
         for rec in case["receivers"]:
             columns.append((f"{label} {rec['name']}", rec))
     if not columns:
@@ -560,7 +537,7 @@ def band_table(doc) -> str:
 def summary_table(doc) -> str:
     """PPV, dominant frequency and verdicts per case and receiver, as plain text."""
     rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment")]
-    for label, (_, case) in zip(case_labels(doc), _case_rows(doc), strict=True):
+    for label, (_, case) in zip(case_labels(doc), result_cases(doc), strict=True):
         for rec in case["receivers"]:
             verdicts = "; ".join(
                 f"{a['standard']}: {a['verdict']} ({a['ratio']:.3g})" for a in rec["assessments"]
@@ -580,7 +557,7 @@ def summary_table(doc) -> str:
 def comparison_table(doc) -> str:
     """PPV per receiver for each case side by side, and the 5–30 Hz band level difference
     of each case relative to the first [dB]."""
-    cases = list(_case_rows(doc))
+    cases = list(result_cases(doc))
     if not cases:
         return "(no cases)"
     names = [r["name"] for r in cases[0][1]["receivers"]]

@@ -23,7 +23,7 @@ The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_
 runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
 and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
 the physical region, so most nodes lie in a few long runs). They are the Newmark
-predictor-corrector step of :class:`roadvib.fem.boxmodel.BoxModel`.
+predictor-corrector step of :class:`roadvib.fem.box3d.model.BoxModel`.
 """
 
 from __future__ import annotations

@@ -68,7 +68,7 @@ from roadvib.fem.box3d.assembly import (
     node_numbering,
     stencil_classes,
 )
-from roadvib.fem.box3d.mesh import BoxMesh
+from roadvib.fem.box3d.mesh import BoxMesh, surface_weights
 
 __all__ = ["BoxModel", "NewmarkState"]
 
@@ -503,32 +503,6 @@ class BoxModel:
         np.add.at(s.a[2], (k + 1, j + 1, i + 1), load_force / m)
 
     def surface_weights(self, x, y):
-        """Surface nodes (k, j, i) and bilinear weights of points (x, y) [m].
-
-        Returns
-        -------
-        index : ndarray of int, shape (n, 4, 3)
-            Node indices (k, j, i) of the four corners of the surface element.
-        weight : ndarray, shape (n, 4)
-            Bilinear shape-function values (sum 1).
-        """
-        mesh = self.mesh
-        x = np.atleast_1d(np.asarray(x, dtype=float))
-        y = np.atleast_1d(np.asarray(y, dtype=float))
-        xn, yn = mesh.x_nodes, mesh.y_nodes
-        i = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
-        j = np.clip(np.searchsorted(yn, y, side="right") - 1, 0, yn.size - 2)
-        xi = (x - xn[i]) / (xn[i + 1] - xn[i])
-        eta = (y - yn[j]) / (yn[j + 1] - yn[j])
-        k = np.full_like(i, mesh.z_nodes.size - 1)
-        index = np.stack(
-            [
-                np.stack([k, j, i], -1),
-                np.stack([k, j, i + 1], -1),
-                np.stack([k, j + 1, i], -1),
-                np.stack([k, j + 1, i + 1], -1),
-            ],
-            axis=1,
-        )
-        weight = np.stack([(1 - xi) * (1 - eta), xi * (1 - eta), (1 - xi) * eta, xi * eta], axis=1)
-        return index, weight
+        """Surface nodes (k, j, i) and bilinear weights of points (x, y) [m]: see
+        :func:`roadvib.fem.box3d.mesh.surface_weights`."""
+        return surface_weights(self.mesh, x, y)

@@ -8,7 +8,7 @@ Rayleigh wavelength at frequency_max, a damping zone (mass-proportional damping 
 quadratically, thickness one shear wavelength at ``frequency_min``, α_max = 3 c_s ln(1/A)/L),
 explicit time steps at the soil's stable step -- with the thin stiff pavement courses, which
 would shrink that step ~70-fold, integrated implicitly in the same Newmark step
-(implicit-explicit partition, :mod:`roadvib.fem.boxmodel`).
+(implicit-explicit partition, :mod:`roadvib.fem.box3d.model`).
 
 - :meth:`FEM3D.response` integrates the moving-load problem in time: each axle's contact
   force is shared between the nodes of the loaded surface element with the bilinear shape
@@ -32,7 +32,7 @@ from scipy.interpolate import CubicSpline
 from roadvib import _checks
 from roadvib.fem import damping, integrate, pulse
 from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
-from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
+from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh, surface_weights
 from roadvib.fem.box3d.model import BoxModel
 from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
@@ -125,7 +125,7 @@ class FEM3D(Propagator):
     implicit_below : float
         Cross-section cells whose explicit step bound is below this fraction of the bulk
         soil's (volume-weighted median) are integrated implicitly (thin stiff courses; see
-        :mod:`roadvib.fem.boxmodel`) [-]; 0 integrates every element explicitly.
+        :mod:`roadvib.fem.box3d.model`) [-]; 0 integrates every element explicitly.
     implicit_element : {"incompatible", "trilinear"}
         Element of the implicit cells: Wilson's incompatible-mode box (default; a pavement
         course one element thick bends without locking) or the trilinear box.
@@ -582,7 +582,7 @@ class FEM3D(Propagator):
         n_steps = (loads.n_time - 1) * m + 1
         t_fine = np.arange(n_steps) * dt + loads.time[0]
         share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
-        index, force = axle_nodal_forces(model, loads, t_fine, share)
+        index, force = axle_nodal_forces(mesh, loads, t_fine, share)
         r_index, r_weight = model.surface_weights(rec[:, 0], y_rec)
         t0 = time.perf_counter()
         with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
@@ -686,7 +686,7 @@ class FEM3D(Propagator):
         return x_lo, x_hi, y_max, y_rec
 
 
-def axle_nodal_forces(model: BoxModel, loads, time, share: float = 1.0):
+def axle_nodal_forces(mesh: BoxMesh, loads, time, share: float = 1.0):
     """The axle loads as vertical nodal forces at every step.
 
     Each axle's contact force, linear in time between load samples, is shared between the
@@ -695,8 +695,8 @@ def axle_nodal_forces(model: BoxModel, loads, time, share: float = 1.0):
 
     Parameters
     ----------
-    model : BoxModel
-        The model (its mesh's surface).
+    mesh : BoxMesh
+        The mesh (its surface).
     loads : roadvib.loads.MovingLoads
         Axle positions [m] and forces [N], pressing down positive.
     time : ndarray, shape (n_steps,)
@@ -716,7 +716,7 @@ def axle_nodal_forces(model: BoxModel, loads, time, share: float = 1.0):
     pos = np.stack([np.interp(time, loads.time, p) for p in loads.position])
     frc = np.stack([np.interp(time, loads.time, p) for p in loads.force])
     y_track = np.full(pos.shape, loads.track_offset)
-    idx, wts = model.surface_weights(pos.ravel(), y_track.ravel())
+    idx, wts = surface_weights(mesh, pos.ravel(), y_track.ravel())
     nodal = -share * wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
     n_ax = loads.n_axles
     idx = idx.reshape(n_ax, n_steps, 4, 3).transpose(1, 0, 2, 3).reshape(n_steps, -1, 3)

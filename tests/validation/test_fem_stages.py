@@ -25,7 +25,7 @@ from roadvib.fem.box3d.assembly import (
     x_classes,
 )
 from roadvib.fem.box3d.mesh import BoxSpec, build_box_mesh, mesh_from_spec, surface_weights
-from roadvib.fem.box3d.propagator import axle_nodal_forces
+from roadvib.fem.box3d.moving import axle_nodal_forces
 from roadvib.fem.damping import zone_parameters
 from roadvib.ground.material import Layer, Material
 from roadvib.loads import MovingLoads

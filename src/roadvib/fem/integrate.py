@@ -37,6 +37,7 @@ __all__ = [
     "highest_angular_frequency",
     "newmark",
     "stable_time_step",
+    "step_bar",
 ]
 
 logger = logging.getLogger(__name__)

@@ -33,6 +33,7 @@ import numpy as np
 __all__ = [
     "element_abc",
     "element_stiffness",
+    "element_stiffness_incompatible",
     "newmark_predict_kernel",
     "newmark_update_kernel",
     "stencil_tables",
@@ -272,6 +273,10 @@ def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
     return run_start, run_class
 
 
+# The one function of roadvib.fem over 120 lines, on purpose: the four kernels are numba
+# closures compiled together (``stencil_row`` is shared by ``apply`` and ``update`` through
+# the module global set at the end), and their bodies are unrolled 3x3 stencil arithmetic
+# that reads best written out; splitting the factory would only scatter that one unit.
 def _make_soa_kernels():
     """Compile (or load from numba's cache) the structure-of-arrays kernels.
 

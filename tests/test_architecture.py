@@ -25,7 +25,6 @@ MAX_FUNCTION_LINES = 120
 #: Functions allowed to be longer, with the reason.
 LONG_FUNCTIONS_ALLOWED = {
     # numba kernels are closures of one factory (shared stencil constants, one compile)
-    ("roadvib.fem.hexcore", "_make_soa_kernels"),
     ("roadvib.fem.box3d.hexcore", "_make_soa_kernels"),
 }
 
@@ -139,3 +138,19 @@ def test_import_roadvib_gives_submodules_lazily():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ppv"
+
+
+def test_graph_sees_the_package():
+    # the checks above mean something only if the graph holds the real edges
+    edges = _imported(
+        "roadvib.fem.axisymmetric.propagator", MODULES["roadvib.fem.axisymmetric.propagator"][1]
+    )
+    assert "roadvib.fem.integrate" in edges
+    assert "roadvib.ground.base" in edges
+
+
+def test_3d_model_does_not_import_the_axisymmetric_one():
+    for name, (_, tree) in MODULES.items():
+        if name.startswith("roadvib.fem.box3d"):
+            edges = _imported(name, tree)
+            assert not any(e.startswith("roadvib.fem.axisymmetric") for e in edges), name

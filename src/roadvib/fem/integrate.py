@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import logging
 import math
-import sys
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,15 +74,6 @@ class RunEstimate:
             f"{self.steps} steps of {self.time_step * 1e3:.3g} ms, about "
             f"{self.memory / 1e9:.2g} GB and {_duration(self.seconds)}"
         )
-
-
-def step_bar(total: int, enabled: bool | None, description: str):
-    """A tqdm bar over time steps with the remaining time; shown when ``enabled``, or by
-    default (None) only when stderr is a terminal."""
-    from tqdm.auto import tqdm
-
-    disable = (not sys.stderr.isatty()) if enabled is None else not enabled
-    return tqdm(total=total, unit="step", disable=disable, desc=description, leave=False)
 
 
 #: Time steps between progress updates of the integrators.
@@ -269,93 +258,3 @@ def newmark(
         if progress is not None and n % PROGRESS_EVERY == PROGRESS_EVERY - 1:
             progress(PROGRESS_EVERY)
     return out
-
-
-#: relative level of the Gaussian force pulse's spectrum at frequency_max (Green's functions)
-PULSE_LEVEL_AT_FMAX = 1e-1
-
-
-def pulse_width(frequency_max: float) -> float:
-    """Standard deviation σ [s] of the Gaussian force pulse whose spectrum has fallen to
-    ``PULSE_LEVEL_AT_FMAX`` of its peak at ``frequency_max`` [Hz]."""
-    return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * frequency_max)
-
-
-def gaussian_pulse(t, sigma: float) -> np.ndarray:
-    """Force pulse [N] at times ``t`` [s]: unit-peak Gaussian of width σ centred at 5σ."""
-    return np.exp(-0.5 * ((np.asarray(t) - 5.0 * sigma) / sigma) ** 2)
-
-
-def gaussian_pulse_spectrum(frequency, sigma: float) -> np.ndarray:
-    """Fourier transform of :func:`gaussian_pulse` [N s] (e^{+iωt} convention)."""
-    w = 2 * np.pi * np.asarray(frequency, dtype=float)
-    return sigma * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * sigma) ** 2 - 1j * w * 5.0 * sigma)
-
-
-def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum) -> np.ndarray:
-    """Transfer functions from recorded pulse responses, cached per frequency.
-
-    ``G(f) = [Σ_n u(t_n) e^{-i2πf t_n} Δt] / P(f)``: the Fourier transform of each recorded
-    response (convention e^{+iωt}), evaluated exactly at the requested frequencies rather
-    than on an FFT grid, divided by the applied pulse's spectrum.
-
-    Parameters
-    ----------
-    cache : dict
-        Frequency [Hz] -> spectrum over the records; filled with the missing frequencies.
-    frequencies : sequence of float
-        Frequencies [Hz].
-    time : ndarray, shape (n_time,)
-        Uniform record times [s].
-    records : ndarray, shape (n_time, n_records)
-        Response per unit pulse amplitude [m/N].
-    pulse_spectrum : callable
-        Fourier transform of the applied force pulse [N s] at given frequencies [Hz].
-
-    Returns
-    -------
-    ndarray, complex, shape (n_records, n_frequencies)
-    """
-    missing = [f for f in frequencies if f not in cache]
-    if missing:
-        dt = time[1] - time[0]
-        f = np.asarray(missing)
-        kernel = np.exp(-2j * np.pi * f[:, None] * time[None, :]) * dt
-        spectra = (kernel @ records) / pulse_spectrum(f)[:, None]
-        for k, fk in enumerate(missing):
-            cache[fk] = spectra[k]
-    return np.stack([cache[f] for f in frequencies], axis=1)
-
-
-def design_band(frequency_max: float, frequency_min, elements_per_wavelength: float) -> float:
-    """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default frequency_max/4), in
-    (0, frequency_max]; warns when ``elements_per_wavelength`` < 6 (Q1 dispersion at f_max)."""
-    if elements_per_wavelength < 6:
-        warnings.warn(
-            f"elements_per_wavelength={elements_per_wavelength:g} < 6: Q1 elements with "
-            "lumped mass then carry dispersion errors of tens of percent at frequency_max",
-            stacklevel=3,
-        )
-    fmin = frequency_max / 4 if frequency_min is None else frequency_min
-    return _checks.in_range("frequency_min", fmin, 0.0, frequency_max, "Hz", low_inclusive=False)
-
-
-def check_frequency_band(frequency, frequency_max: float, frequency_min: float) -> np.ndarray:
-    """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
-
-    Raises above ``frequency_max`` (the mesh and pulse limit); warns below ``frequency_min``, where
-    the damping zone is thinner than the wavelength.
-    """
-    fa = np.abs(frequency)
-    if np.any(fa > frequency_max * (1 + 1e-12)):
-        raise ValueError(
-            f"frequency must be <= frequency_max = {frequency_max:g} Hz (mesh and pulse limit), "
-            f"got {float(fa.max()):g} Hz; build the model with a higher frequency_max"
-        )
-    if np.any((fa > 0) & (fa < frequency_min)):
-        warnings.warn(
-            f"frequencies below frequency_min = {frequency_min:g} Hz: the damping zone is "
-            "thinner than their wavelength and reflections may bias the result",
-            stacklevel=3,  # the caller of green_zz
-        )
-    return fa

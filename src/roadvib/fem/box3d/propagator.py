@@ -8,7 +8,7 @@ Rayleigh wavelength at frequency_max, a damping zone (mass-proportional damping 
 quadratically, thickness one shear wavelength at ``frequency_min``, α_max = 3 c_s ln(1/A)/L),
 explicit time steps at the soil's stable step -- with the thin stiff pavement courses, which
 would shrink that step ~70-fold, integrated implicitly in the same Newmark step
-(implicit-explicit partition, :mod:`roadvib.fem.boxmodel`).
+(implicit-explicit partition, :mod:`roadvib.fem.box3d.model`).
 
 - :meth:`FEM3D.response` integrates the moving-load problem in time: each axle's contact
   force is shared between the nodes of the loaded surface element with the bilinear shape
@@ -30,15 +30,18 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib.fem import integrate
-from roadvib.fem.axisymmetric import ImpulseResponse, rayleigh_coefficients
-from roadvib.fem.box import BoxMesh, Trench, build_box_mesh
-from roadvib.fem.boxmodel import BoxModel, cell_partition, estimate_memory
+from roadvib.fem import damping, integrate, pulse
+from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
+from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
+from roadvib.fem.box3d.model import BoxModel
+from roadvib.fem.box3d.moving import axle_nodal_forces, lowpass, march_moving_loads
+from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
 from roadvib.motion import GroundMotion
+from roadvib.progress import bar as progress_bar
 
-__all__ = ["FEM3D", "BoxModel", "Trench", "estimate_memory"]
+__all__ = ["FEM3D"]
 
 logger = logging.getLogger(__name__)
 
@@ -53,20 +56,6 @@ IMPLICIT_DOFS_PER_SECOND = 1.4e6
 #: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
 #: 61 s for the 0.22 M-node case study at 8 Hz (busy machine).
 SETUP_SECONDS_PER_NODE = 2.5e-4
-
-
-def _lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
-    """Zero-phase low-pass along the last axis: 1 up to 0.9 f_max, half-cosine to 0 at
-    f_max (the roll-off of the analytical moving-load superposition), zero-padded."""
-    n = x.shape[-1]
-    n_fft = 2 * n
-    freq = np.fft.rfftfreq(n_fft, dt)
-    gain = np.ones_like(freq)
-    band = freq > 0.9 * f_max
-    gain[band] = 0.5 * (
-        1 + np.cos(np.pi * np.clip((freq[band] - 0.9 * f_max) / (0.1 * f_max), 0, 1))
-    )
-    return np.fft.irfft(np.fft.rfft(x, n=n_fft, axis=-1) * gain, n=n_fft, axis=-1)[..., :n]
 
 
 class FEM3D(Propagator):
@@ -124,7 +113,7 @@ class FEM3D(Propagator):
     implicit_below : float
         Cross-section cells whose explicit step bound is below this fraction of the bulk
         soil's (volume-weighted median) are integrated implicitly (thin stiff courses; see
-        :mod:`roadvib.fem.boxmodel`) [-]; 0 integrates every element explicitly.
+        :mod:`roadvib.fem.box3d.model`) [-]; 0 integrates every element explicitly.
     implicit_element : {"incompatible", "trilinear"}
         Element of the implicit cells: Wilson's incompatible-mode box (default; a pavement
         course one element thick bends without locking) or the trilinear box.
@@ -178,23 +167,22 @@ class FEM3D(Propagator):
         self._depth = None if depth is None else _checks.positive("depth", depth, "m")
         self.radius = _checks.positive("radius", radius, "m")
         self.symmetric = bool(symmetric)
-        self.elements_per_wavelength = _checks.positive(
-            "elements_per_wavelength", elements_per_wavelength, "-"
+        zone = damping.zone_parameters(
+            self.frequency_max,
+            elements_per_wavelength=elements_per_wavelength,
+            frequency_min=frequency_min,
+            zone_wavelengths=zone_wavelengths,
+            zone_attenuation=zone_attenuation,
+            damping_band=damping_band,
+            courant=courant,
         )
-        self.frequency_min = integrate.design_band(
-            self.frequency_max, frequency_min, self.elements_per_wavelength
-        )
-        self.zone_wavelengths = _checks.positive("zone_wavelengths", zone_wavelengths, "-")
-        self.zone_attenuation = _checks.in_range(
-            "zone_attenuation", zone_attenuation, 0.0, 1.0, "-", low_inclusive=False
-        )
-        band = (self.frequency_min, self.frequency_max) if damping_band is None else damping_band
-        self.damping_band = (
-            _checks.positive("damping_band[0]", band[0], "Hz"),
-            _checks.positive("damping_band[1]", band[1], "Hz"),
-        )
+        self.elements_per_wavelength = zone.elements_per_wavelength
+        self.frequency_min = zone.frequency_min
+        self.zone_wavelengths = zone.zone_wavelengths
+        self.zone_attenuation = zone.zone_attenuation
+        self.damping_band = zone.damping_band
+        self.courant = zone.courant
         self.max_damping_xi = _checks.positive("max_damping_xi", max_damping_xi, "-")
-        self.courant = _checks.in_range("courant", courant, 0.0, 1.0, "-", low_inclusive=False)
         self.implicit_below = _checks.in_range("implicit_below", implicit_below, 0.0, 1.0, "-")
         if implicit_element not in ("incompatible", "trilinear"):
             raise ValueError(
@@ -204,9 +192,7 @@ class FEM3D(Propagator):
         self.min_elements_per_layer = int(min_elements_per_layer)
         self.memory_limit = _checks.positive("memory_limit", memory_limit, "B")
         self.progress = progress
-        self.zone_thickness = (
-            self.zone_wavelengths * halfspace.shear_wave_velocity / self.frequency_min
-        )
+        self.zone_thickness = zone.zone_thickness(halfspace)
         self.timings: dict[str, float] = {}
         self._impulse = None
         self._spectra: dict[float, np.ndarray] = {}
@@ -267,16 +253,9 @@ class FEM3D(Propagator):
 
     def material_damping(self, mesh: BoxMesh):
         """Rayleigh α [1/s], β [s] and zone α_max [1/s] of each material of ``mesh``."""
-        n = len(mesh.materials)
-        alpha = np.zeros(n)
-        beta = np.zeros(n)
-        for k, mat in enumerate(mesh.materials):
-            if mat.damping_kind == "kelvin_voigt":
-                beta[k] = mat.retardation_time
-            elif mat.damping_kind == "hysteretic":
-                alpha[k], beta[k] = rayleigh_coefficients(mat.loss_factor, *self.damping_band)
+        alpha, beta = damping.material_rayleigh(mesh.materials, self.damping_band)
         cs = np.array([m.shear_wave_velocity for m in mesh.materials])
-        zone_max = 3.0 * cs * math.log(1.0 / self.zone_attenuation) / self.zone_thickness
+        zone_max = damping.zone_alpha_max(cs, self.zone_attenuation, self.zone_thickness)
         return alpha, beta, zone_max
 
     def box_model(self, mesh: BoxMesh) -> BoxModel:
@@ -300,15 +279,15 @@ class FEM3D(Propagator):
     @property
     def pulse_width(self) -> float:
         """Standard deviation σ [s] of the Gaussian force pulse of ``green_zz``."""
-        return integrate.pulse_width(self.frequency_max)
+        return pulse.pulse_width(self.frequency_max)
 
     def pulse(self, t) -> np.ndarray:
         """Force pulse [N]: unit-peak Gaussian centred at 5σ."""
-        return integrate.gaussian_pulse(t, self.pulse_width)
+        return pulse.gaussian_pulse(t, self.pulse_width)
 
     def pulse_spectrum(self, frequency) -> np.ndarray:
         """Fourier transform of :meth:`pulse` [N s] (e^{+iωt} convention)."""
-        return integrate.gaussian_pulse_spectrum(frequency, self.pulse_width)
+        return pulse.gaussian_pulse_spectrum(frequency, self.pulse_width)
 
     @property
     def impulse_model(self) -> BoxModel:
@@ -370,7 +349,9 @@ class FEM3D(Propagator):
             line_y = np.empty((n_rec, mesh.y_nodes.size))
             line_x = np.empty((n_rec, mesh.x_nodes.size))
             t0 = time.perf_counter()
-            with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
+            with progress_bar(
+                total=n_steps, description="fem3d", unit="step", enabled=self.progress
+            ) as bar:
                 model.set_initial_load(state, corner, np.array([-0.25 * force[0]]))
                 for n in range(n_steps):
                     if n % every == 0:
@@ -397,7 +378,7 @@ class FEM3D(Propagator):
 
     def _spectrum(self, frequencies):
         t, _, uy, _, _ = self.impulse_lines()  # cached after the first call
-        return integrate.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
+        return pulse.deconvolved_spectra(self._spectra, frequencies, t, uy, self.pulse_spectrum)
 
     @property
     def distance_range(self) -> tuple[float, float]:
@@ -453,7 +434,7 @@ class FEM3D(Propagator):
                 "receivers) instead"
             )
         d, f = self.check_green_inputs(distance, frequency)
-        fa = integrate.check_frequency_band(f, self.frequency_max, self.frequency_min)
+        fa = damping.check_frequency_band(f, self.frequency_max, self.frequency_min)
         out = np.empty(d.shape, dtype=complex)
         if d.size == 0:
             return out
@@ -577,6 +558,62 @@ class FEM3D(Propagator):
             Displacement [m], velocity [m/s], acceleration [m/s²] on ``loads.time``, **up
             positive**; velocity and acceleration are the Newmark step's own.
         """
+        loads, rec, f_ask = self._response_inputs(
+            loads, receivers, frequency_max, taper_time, options
+        )
+        x_lo, x_hi, y_max, y_rec = self._response_domain(loads, rec)
+        mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
+        model = self.box_model(mesh)
+        # time step: a whole number of steps per load sample
+        dt_load = loads.dt
+        m = max(1, math.ceil(dt_load / model.time_step - 1e-9))
+        dt = dt_load / m
+        model.set_time_step(dt)
+        n_steps = (loads.n_time - 1) * m + 1
+        t_fine = np.arange(n_steps) * dt + loads.time[0]
+        share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
+        index, force = axle_nodal_forces(mesh, loads, t_fine, share)
+        r_index, r_weight = model.surface_weights(rec[:, 0], y_rec)
+        t0 = time.perf_counter()
+        with progress_bar(
+            total=n_steps, description="fem3d", unit="step", enabled=self.progress
+        ) as bar:
+            disp, vel, acc = march_moving_loads(
+                model, index, force, r_index, r_weight, m, bar.update, progress
+            )
+        elapsed = time.perf_counter() - t0
+        # the mesh carries f <= frequency_max only: band-limit the output like the analytical models
+        if f_ask < 0.5 / dt_load:
+            disp, vel, acc = (lowpass(a, dt_load, f_ask) for a in (disp, vel, acc))
+        self.timings.update(
+            {
+                "response": elapsed,
+                "response_steps": n_steps,
+                "response_nodes": mesh.n_nodes,
+                "response_setup": model.timings["setup"],
+                "memory_estimate": model.memory_estimate,
+            }
+        )
+        logger.info(
+            "3-D moving loads: %d steps of %.3g s on %d nodes in %.1f s",
+            n_steps,
+            dt,
+            mesh.n_nodes,
+            elapsed,
+        )
+        meta = {
+            "propagator": repr(self),
+            "nodes": mesh.n_nodes,
+            "time_step": dt,
+            "n_steps": n_steps,
+            "x_range": (x_lo, x_hi),
+            "y_max": y_max,
+        }
+        return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+
+    # -- stages of response -----------------------------------------------------------------
+    def _response_inputs(self, loads, receivers, frequency_max, taper_time, options):
+        """Checked loads (tapered if asked), receivers (n, 2) [m] and output band [Hz]."""
         from roadvib.loads import MovingLoads, hann_taper
 
         if not isinstance(loads, MovingLoads):
@@ -604,6 +641,12 @@ class FEM3D(Propagator):
                 f"loads.track_offset must be 0 m for the symmetric model (symmetry plane on "
                 f"the road axis), got {loads.track_offset:g} m; use symmetric=False"
             )
+        return loads, rec, f_ask
+
+    def _response_domain(self, loads, rec):
+        """Physical box (x_lo, x_hi, y_max) [m] of a run and the receivers' y in the model
+        (|y| on the symmetric model) [m]; checks that loads and receivers lie inside it and
+        warns when the zone's damping would resist the quasi-static bowl."""
         lateral = np.abs(rec[:, 1] - loads.track_offset)
         quasi_static = loads.speed / max(float(lateral.min()), 1e-3)  # 1 / time scale d/v
         if self.frequency_min > 2 * quasi_static:
@@ -632,84 +675,4 @@ class FEM3D(Propagator):
                 f"receiver {i} at ({rec[i, 0]:g}, {rec[i, 1]:g}) m lies outside the physical "
                 f"domain x in [{x_lo:g}, {x_hi:g}] m, |y| <= {y_max:g} m"
             )
-        mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
-        model = self.box_model(mesh)
-
-        # time step: a whole number of steps per load sample
-        dt_load = loads.dt
-        m = max(1, math.ceil(dt_load / model.time_step - 1e-9))
-        dt = dt_load / m
-        model.set_time_step(dt)
-        n_out = loads.n_time
-        n_steps = (n_out - 1) * m + 1
-        t_fine = np.arange(n_steps) * dt + loads.time[0]
-        # axle positions and forces at every step (linear in time between load samples)
-        pos = np.stack([np.interp(t_fine, loads.time, p) for p in loads.position])
-        frc = np.stack([np.interp(t_fine, loads.time, p) for p in loads.force])
-        y_track = np.full(pos.shape, loads.track_offset)
-        idx, wts = model.surface_weights(pos.ravel(), y_track.ravel())
-        share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
-        nodal = -share * wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
-        n_ax = loads.n_axles
-        idx = idx.reshape(n_ax, n_steps, 4, 3).transpose(1, 0, 2, 3).reshape(n_steps, -1, 3)
-        nodal = nodal.reshape(n_ax, n_steps, 4).transpose(1, 0, 2).reshape(n_steps, -1)
-        ridx, rw = model.surface_weights(rec[:, 0], y_rec)
-        r_k, r_j, r_i = (ridx[..., c] + 1 for c in range(3))  # padded
-
-        def receivers_uz(field):
-            return np.sum(field[2, r_k, r_j, r_i] * rw, axis=1)
-
-        def load_at(n):
-            return (idx[n, :, 0], idx[n, :, 1], idx[n, :, 2]), nodal[n]
-
-        disp = np.empty((rec.shape[0], n_out))
-        vel = np.empty_like(disp)
-        acc = np.empty_like(disp)
-        state = model.state()
-        model.set_initial_load(state, *load_at(0))
-        t0 = time.perf_counter()
-        with integrate.step_bar(n_steps, self.progress, "fem3d") as bar:
-            for n in range(n_steps):
-                if n % m == 0:  # an output sample
-                    col = n // m
-                    disp[:, col] = receivers_uz(state.d)
-                    vel[:, col] = receivers_uz(state.v)
-                    acc[:, col] = receivers_uz(state.a)
-                if n + 1 < n_steps:
-                    model.step(state, *load_at(n + 1))
-                if n % 200 == 199:
-                    bar.update(200)
-                    if progress is not None:
-                        progress(n + 1, n_steps)
-        if not np.all(np.isfinite(disp)):
-            raise FloatingPointError("time integration diverged (unstable step)")
-        elapsed = time.perf_counter() - t0
-        # the mesh carries f <= frequency_max only: band-limit the output like the analytical models
-        band_limit = f_ask
-        if band_limit < 0.5 / dt_load:
-            disp, vel, acc = (_lowpass(a, dt_load, band_limit) for a in (disp, vel, acc))
-        self.timings.update(
-            {
-                "response": elapsed,
-                "response_steps": n_steps,
-                "response_nodes": mesh.n_nodes,
-                "response_setup": model.timings["setup"],
-                "memory_estimate": model.memory_estimate,
-            }
-        )
-        logger.info(
-            "3-D moving loads: %d steps of %.3g s on %d nodes in %.1f s",
-            n_steps,
-            dt,
-            mesh.n_nodes,
-            elapsed,
-        )
-        meta = {
-            "propagator": repr(self),
-            "nodes": mesh.n_nodes,
-            "time_step": dt,
-            "n_steps": n_steps,
-            "x_range": (x_lo, x_hi),
-            "y_max": y_max,
-        }
-        return GroundMotion(loads.time, rec, disp, vel, acc, meta)
+        return x_lo, x_hi, y_max, y_rec

@@ -23,7 +23,7 @@ The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_
 runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
 and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
 the physical region, so most nodes lie in a few long runs). They are the Newmark
-predictor-corrector step of :class:`roadvib.fem.boxmodel.BoxModel`.
+predictor-corrector step of :class:`roadvib.fem.box3d.model.BoxModel`.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ import numpy as np
 __all__ = [
     "element_abc",
     "element_stiffness",
+    "element_stiffness_incompatible",
     "newmark_predict_kernel",
     "newmark_update_kernel",
     "stencil_tables",
@@ -272,6 +273,10 @@ def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
     return run_start, run_class
 
 
+# The one function of roadvib.fem over 120 lines, on purpose: the four kernels are numba
+# closures compiled together (``stencil_row`` is shared by ``apply`` and ``update`` through
+# the module global set at the end), and their bodies are unrolled 3x3 stencil arithmetic
+# that reads best written out; splitting the factory would only scatter that one unit.
 def _make_soa_kernels():
     """Compile (or load from numba's cache) the structure-of-arrays kernels.
 

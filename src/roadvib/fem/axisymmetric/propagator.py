@@ -225,6 +225,7 @@ class AxisymmetricFEM(Propagator):
                 f"integrator must be 'auto', 'central_difference' or 'newmark', got {integrator!r}"
             )
         self._integrator = integrator
+        self._auto_choice: str | None = None
         self._time_step = (
             None if time_step is None else _checks.positive("time_step", time_step, "s")
         )
@@ -337,17 +338,19 @@ class AxisymmetricFEM(Propagator):
         """The scheme used: ``"central_difference"`` or ``"newmark"``."""
         if self._integrator != "auto":
             return self._integrator
-        explicit = self.courant * self.stable_time_step
-        implicit = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.frequency_max)
-        if explicit * NEWMARK_COST_RATIO < implicit:
-            logger.info(
-                "explicit step %.3g s is %.0fx below Newmark's %.3g s: using Newmark",
-                explicit,
-                implicit / explicit,
-                implicit,
-            )
-            return "newmark"
-        return "central_difference"
+        if self._auto_choice is None:  # decided (and logged) once
+            explicit = self.courant * self.stable_time_step
+            implicit = 1.0 / (NEWMARK_STEPS_PER_PERIOD_FMAX * self.frequency_max)
+            self._auto_choice = "central_difference"
+            if explicit * NEWMARK_COST_RATIO < implicit:
+                logger.info(
+                    "explicit step %.3g s is %.0fx below Newmark's %.3g s: using Newmark",
+                    explicit,
+                    implicit / explicit,
+                    implicit,
+                )
+                self._auto_choice = "newmark"
+        return self._auto_choice
 
     # -- damping ------------------------------------------------------------------------
     def element_damping(self) -> tuple[np.ndarray, np.ndarray]:

@@ -3,7 +3,7 @@
 An open trench (and, for comparison, one filled with a stiff material, lean concrete)
 parallel to the road
 at 4 m from the axis, 1 m wide, 3 m deep, in alluvium-like soil. The point load on the road
-axis is the source (:meth:`roadvib.fem.FEM3D.green_zz`, impulse response on a quarter
+axis is the source (:meth:`roadvib.fem.FEM3D.frf_across_road`, impulse response on a quarter
 model); the insertion loss is IL = 20 log10 |G_without / G_with| [dB] at the surface behind
 the trench. A trench screens the Rayleigh wave once it is deeper than a good part of its
 wavelength, so the loss grows with frequency.
@@ -46,7 +46,7 @@ def main(argv=None) -> int:
     g0 = bare.green_zz(d[:, None], f[None, :])
     fig, ax = plt.subplots(figsize=(7, 4))
     for label, model in (("open trench", open_trench), ("concrete-filled trench", filled)):
-        loss = 20 * np.log10(np.abs(g0) / np.abs(model.green_zz(d[:, None], f[None, :])))
+        loss = 20 * np.log10(np.abs(g0) / np.abs(model.frf_across_road(d[:, None], f[None, :])))
         ax.plot(f, loss.mean(axis=0), marker="o", label=f"{label}, mean over 6-{radius:g} m")
         print(label, "IL [dB] by frequency:", np.round(loss.mean(axis=0), 1).tolist())
     ax.axhline(0.0, color="k", lw=0.5)

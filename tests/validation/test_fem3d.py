@@ -405,7 +405,7 @@ def test_open_trench_reduces_response_behind_it():
     trench = FEM3D([], SOIL, trench=Trench(distance=4.0, width=1.0, depth=3.0), **kwargs)
     d = np.array([2.0, 7.0, 8.0, 9.0])
     f = np.array([10.0, 11.0, 12.0])
-    ratio = np.abs(trench.green_zz(d[:, None], f) / bare.green_zz(d[:, None], f))
+    ratio = np.abs(trench.frf_across_road(d[:, None], f) / bare.green_zz(d[:, None], f))
     loss_db = -20 * np.log10(ratio)
     assert np.all(np.abs(loss_db[0]) < 3.0), loss_db
     assert np.mean(loss_db[1:]) > 3.0, loss_db

@@ -431,8 +431,18 @@ class FEM3D(Propagator):
                 f"green_zz is the response across the road to a load on the road axis, a "
                 f"point-load Green's function of distance only for laterally uniform layers; "
                 f"with {what} the field is not radially symmetric: use response(loads, "
-                "receivers) instead"
+                "receivers), or frf_across_road for the line across the road"
             )
+        return self.frf_across_road(distance, frequency)
+
+    def frf_across_road(self, distance, frequency) -> np.ndarray:
+        """Vertical surface displacement at ``distance`` across the road (along y) per unit
+        vertical point force on the road axis [m/N], for any cross-section (pavement width,
+        trench): the quarter model's impulse response along y, deconvolved.
+
+        Same inputs, output and checks as :meth:`green_zz`, which it equals for laterally
+        uniform layers; with a trench it is the response behind (y > 0) the trench.
+        """
         d, f = self.check_green_inputs(distance, frequency)
         fa = damping.check_frequency_band(f, self.frequency_max, self.frequency_min)
         out = np.empty(d.shape, dtype=complex)

@@ -26,8 +26,11 @@ $(VENV)/.installed: pyproject.toml $(CONSTRAINTS) | $(PY)
 demo: $(VENV)/.installed
 	$(VENV)/bin/roadvib compare examples/paper_case_study.toml -o out/paper_case_study --force
 
+# pytest exits 5 when it collected no test: a failure here, and said so.
+NO_TESTS = rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests (exit 5): failing" >&2; fi; exit $$rc
+
 test: $(VENV)/.installed lint
-	$(PY) -m pytest
+	$(PY) -m pytest; $(NO_TESTS)
 
 # A fresh venv with the newest releases that pyproject.toml's ranges allow (no constraints).
 test-newest:
@@ -36,14 +39,14 @@ test-newest:
 	$(NEWEST)/bin/python -m pip install --quiet --upgrade pip
 	$(NEWEST)/bin/python -m pip install --quiet --upgrade -e '.[test]'
 	$(NEWEST)/bin/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|numba|matplotlib|scikit-fem|dask)=='
-	$(NEWEST)/bin/python -m pytest
+	$(NEWEST)/bin/python -m pytest; $(NO_TESTS)
 
 lock: $(NEWEST)/bin/python
 	{ sed -n '/^#/p' $(CONSTRAINTS); $(NEWEST)/bin/python -m pip freeze --exclude-editable | grep -v '^roadvib'; } > $(CONSTRAINTS).new
 	mv $(CONSTRAINTS).new $(CONSTRAINTS)
 
 test-slow: $(VENV)/.installed
-	$(PY) -m pytest -m ''
+	$(PY) -m pytest -m ''; $(NO_TESTS)
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check src tests benchmarks examples

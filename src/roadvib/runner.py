@@ -32,6 +32,7 @@ from roadvib.motion import GroundMotion
 __all__ = [
     "CaseResult",
     "loads_for_propagation",
+    "pass_loads",
     "plan",
     "run_scenario",
     "run_to_directory",
@@ -55,6 +56,10 @@ class CaseResult:
     propagated_loads: MovingLoads | None = None  # cropped and ramped (loads_for_propagation)
     metrics: dict = field(default_factory=dict)
     assessments: list = field(default_factory=list)  # per receiver: list of Assessment
+    #: what the user must know about this case, each a dict with at least ``kind`` (e.g.
+    #: 'lift_off') and ``message``; lift-off adds ``vehicle``, ``speed`` [m/s], ``axle``,
+    #: ``time`` [s] and ``force`` [N] (the most negative contact force)
+    warnings: list = field(default_factory=list)
 
     @property
     def receiver_names(self) -> list[str]:
@@ -90,7 +95,7 @@ def _propagation_points(sc) -> np.ndarray:
     return np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
 
 
-def _pass_loads(sc, profile, run):
+def pass_loads(sc, profile, run):
     """The whole pass of ``run`` over ``profile`` and the stretch of it that is propagated."""
     analysis = sc.data["analysis"]
     loads = run.vehicle.axle_loads(
@@ -126,7 +131,7 @@ def plan(sc) -> list:
     for run in sc.runs:
         # the loads that will be propagated (tens of ms to compute), so that the planned
         # box is the one that runs: its extent and duration follow the windowed pass
-        _, propagated = _pass_loads(sc, road, run)
+        _, propagated = pass_loads(sc, road, run)
         estimate = sc.propagator.estimate_response(
             (float(propagated.position.min()), float(propagated.position.max())),
             points,
@@ -150,7 +155,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
         cases, description=sc.title, unit="case", enabled=False if quiet else None
     ):
         profile = sc.roads[road_name]
-        loads, propagated = _pass_loads(sc, profile, run)
+        loads, propagated = pass_loads(sc, profile, run)
         # receivers and the distance line in one call: they share the Green's functions
         motion = sc.propagator.response(
             propagated, points, frequency_max=analysis["frequency_max"]

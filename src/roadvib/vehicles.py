@@ -154,6 +154,10 @@ class VehicleModel:
 
     name: str = "vehicle"
     axles: tuple[Axle, ...]
+    #: Lateral distance between the two wheel lines [m]; 0 loads the road along one line.
+    track_width: float = 0.0
+    #: The stated assumptions behind a preset's numbers (one sentence each), for reports.
+    assumptions: tuple[str, ...] = ()
 
     # -- body definition (subclasses) -----------------------------------------------------
     def _body(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:

@@ -10,7 +10,7 @@ import tracemalloc
 import numpy as np
 
 from roadvib import profiles
-from roadvib.vehicles import HalfCar
+from roadvib.vehicles import heavy_vehicle
 
 
 def best_of(n, fn):
@@ -24,7 +24,7 @@ def best_of(n, fn):
 
 def main():
     road = profiles.iso8608("C", 500.0, 0.01, seed=2026)
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     speed = 20.0
     car.axle_loads(road, speed)  # warm-up (imports, FFT plans)
     t_freq, freq = best_of(5, lambda: car.axle_loads(road, speed, method="frequency"))

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from roadvib import profiles
-from roadvib.vehicles import Axle, HalfCar, QuarterCar
+from roadvib.vehicles import Axle, HalfCar, QuarterCar, heavy_vehicle
 
 
 def test_heavy_vehicle_preset_is_paper_table2():
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     assert car.body_mass == 12000.0 and car.pitch_inertia == 50000.0
     assert car.wheelbase == 6.0 and car.centre_of_gravity == 4.0
     front, rear = car.axles
@@ -18,7 +18,7 @@ def test_heavy_vehicle_preset_is_paper_table2():
 
 
 def test_modes_are_sorted_and_named():
-    modes = HalfCar.heavy_vehicle().modes()
+    modes = heavy_vehicle().modes()
     assert np.all(np.diff(modes.frequency) > 0)
     assert modes.dof_names == ("body bounce", "body pitch", "axle 1 hop", "axle 2 hop")
     # body modes around 1-3 Hz, wheel hop around 10 Hz: the textbook picture of a truck
@@ -27,7 +27,7 @@ def test_modes_are_sorted_and_named():
 
 
 def test_load_transfer_shape_and_hermitian():
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     f = np.array([-5.0, 5.0])
     h = car.load_transfer(f, 8.0)
     assert h.shape == (2, 2)
@@ -65,7 +65,7 @@ def test_bad_vehicle_input(call, message):
 
 
 def test_bad_pass_input():
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     road = profiles.flat(10.0)
     with pytest.raises(ValueError, match=r"speed must be > 0 m/s, got -3.0"):
         car.axle_loads(road, -3.0)

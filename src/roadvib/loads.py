@@ -1,9 +1,13 @@
 """Moving axle loads: the data type that flows from generation to propagation.
 
-A :class:`MovingLoads` holds, for each axle of one vehicle pass, its position along the road
-and its total tyre--road contact force (static + dynamic, pressing down positive) on a common
-uniform time grid. Vehicle models produce it (:meth:`roadvib.vehicles.VehicleModel.axle_loads`);
-propagators consume it (``propagator.response(loads, receivers)``).
+A :class:`MovingLoads` holds, for each contact load of one vehicle pass -- an axle on one
+wheel line, or each wheel of an axle on its own wheel line -- its position along the road, its
+lateral position and its total tyre--road contact force (static + dynamic, pressing down
+positive) on a common uniform time grid. :func:`on_wheel_lines` shares each axle's force
+between the two wheels of a vehicle of a given track width; :meth:`MovingLoads.per_axle`
+adds the wheels of each axle back up. Vehicle models produce it
+(:meth:`roadvib.vehicles.VehicleModel.axle_loads`); propagators consume it
+(``propagator.response(loads, receivers)``).
 
 :func:`hann_taper` is the paper's Hanning-window smoothing of the start and end of a load
 history (D'Apuzzo et al., §2.3 and Fig. 3): a load that appears suddenly at the edge of a
@@ -24,28 +28,36 @@ logger = logging.getLogger(__name__)
 #: Share of the peak dynamic force outside a window above which :func:`window` warns [-].
 WINDOW_LOSS_WARNING = 0.1
 
-__all__ = ["MovingLoads", "crop", "hann_taper", "window"]
+__all__ = ["MovingLoads", "crop", "hann_taper", "on_wheel_lines", "window"]
 
 
 @dataclass(frozen=True, eq=False)
 class MovingLoads:
-    """Axle positions and contact forces of one vehicle pass.
+    """Positions and contact forces of the loads of one vehicle pass.
+
+    Each row is one contact load: an axle (its whole force on one wheel line) or one wheel
+    of an axle (on its own wheel line). The name ``n_axles`` counts rows, as the
+    propagators see them; :attr:`axle` says which axle each row belongs to.
 
     Parameters
     ----------
     time : ndarray, shape (n_time,)
         Uniform, increasing time grid [s].
     position : ndarray, shape (n_axles, n_time)
-        Position of each axle along the road axis x [m] (direction of travel).
+        Position of each load along the road axis x [m] (direction of travel).
     force : ndarray, shape (n_axles, n_time)
-        Total contact force of each axle on the road, static + dynamic [N], pressing down
+        Total contact force of each load on the road, static + dynamic [N], pressing down
         positive.
     static_force : ndarray, shape (n_axles,)
-        Static axle load [N] (the force on a perfectly flat road).
+        Static load [N] (the force on a perfectly flat road).
     speed : float
         Vehicle speed [m/s].
-    track_offset : float
-        Lateral position y of the wheel path [m] (default 0: the path is the x axis).
+    track_offset : float or array_like, shape (n_axles,)
+        Lateral position y of each load's wheel line [m] (default 0: the x axis); a scalar
+        puts every load on one line. Stored as an array of one entry per row.
+    axle : array_like of int, shape (n_axles,), optional
+        Index of the vehicle axle each row belongs to (default: row j is axle j); the
+        wheels of one axle share its index and its position.
     """
 
     time: np.ndarray
@@ -53,8 +65,9 @@ class MovingLoads:
     force: np.ndarray
     static_force: np.ndarray
     speed: float
-    track_offset: float = 0.0
+    track_offset: float | np.ndarray = 0.0
     metadata: dict = field(default_factory=dict)
+    axle: np.ndarray | None = None
 
     def __post_init__(self):
         time = np.asarray(self.time, dtype=float)
@@ -66,7 +79,6 @@ class MovingLoads:
         _checks.finite("force", force, "N")
         _checks.finite("static_force", static, "N")
         _checks.positive("speed", self.speed, "m/s")
-        _checks.finite("track_offset", self.track_offset, "m")
         if time.ndim != 1 or time.size < 2:
             raise ValueError(f"time must be a 1-D array of >= 2 samples, got shape {time.shape}")
         steps = np.diff(time)
@@ -81,22 +93,66 @@ class MovingLoads:
                 f"position and force must have shape (n_axles, n_time) = {expected}, "
                 f"got {position.shape} and {force.shape}"
             )
+        lateral = np.asarray(_checks.finite("track_offset", self.track_offset, "m"), dtype=float)
+        if lateral.ndim == 0:
+            lateral = np.full(n_axles, float(lateral))
+        axle = np.arange(n_axles) if self.axle is None else np.asarray(self.axle)
+        if lateral.shape != (n_axles,) or axle.shape != (n_axles,):
+            raise ValueError(
+                f"track_offset and axle must be scalars or have one entry per load ({n_axles}), "
+                f"got shapes {lateral.shape} and {axle.shape}"
+            )
+        if not np.issubdtype(axle.dtype, np.integer) or axle.min(initial=0) < 0:
+            raise ValueError(f"axle must hold indices >= 0 (int), got {axle!r}")
+        axle = axle.astype(int)
         for name, arr in (
             ("time", time),
             ("position", position),
             ("force", force),
             ("static_force", static),
+            ("track_offset", lateral),
+            ("axle", axle),
         ):
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "speed", float(self.speed))
-        object.__setattr__(self, "track_offset", float(self.track_offset))
 
     # -- derived quantities -------------------------------------------------------------
     @property
     def n_axles(self) -> int:
         """Number of axles."""
         return self.static_force.size
+
+    @property
+    def wheel_lines(self) -> np.ndarray:
+        """The distinct lateral positions y of the wheel lines [m], ascending."""
+        return np.unique(self.track_offset)
+
+    @property
+    def row_labels(self) -> list[str]:
+        """A name for each row: 'axle 2', or 'axle 2, y = -1 m' on several wheel lines."""
+        several = self.wheel_lines.size > 1
+        return [
+            f"axle {a + 1}, y = {y:g} m" if several else f"axle {a + 1}"
+            for a, y in zip(self.axle, self.track_offset, strict=True)
+        ]
+
+    def per_axle(self) -> MovingLoads:
+        """The loads with the wheels of each axle added up: one row per axle, on the mean
+        wheel line of its wheels [m] (the vehicle's centre line for a symmetric vehicle)."""
+        axles, first = np.unique(self.axle, return_index=True)
+        if axles.size == self.n_axles:
+            return self
+        members = self.axle[None, :] == axles[:, None]  # (n_axle, n_rows)
+        sums = members.astype(float)
+        return replace(
+            self,
+            position=self.position[first],
+            force=sums @ self.force,
+            static_force=sums @ self.static_force,
+            track_offset=(sums @ self.track_offset) / sums.sum(axis=1),
+            axle=axles,
+        )
 
     @property
     def n_time(self) -> int:
@@ -174,6 +230,39 @@ class MovingLoads:
     def with_force(self, force) -> MovingLoads:
         """A copy with another force history of the same shape [N]."""
         return replace(self, force=np.asarray(force, dtype=float))
+
+
+def on_wheel_lines(loads: MovingLoads, track_width: float) -> MovingLoads:
+    """Share each load equally between two wheels ``track_width`` apart.
+
+    A pitch-plane vehicle model (quarter car, half car, multi-axle) computes each axle's
+    whole contact force; a real vehicle presses it into the road through two wheels, at
+    ``y ± track_width / 2`` about the load's line ``y``. Each row becomes two rows with half
+    the force (the vehicle's own symmetry: no roll), the one on the larger y first.
+
+    Parameters
+    ----------
+    loads : MovingLoads
+        One row per axle (each on the vehicle's centre line).
+    track_width : float
+        Lateral distance between the wheel lines [m]; 0 returns ``loads`` unchanged.
+    """
+    track_width = _checks.non_negative("track_width", track_width, "m")
+    if track_width == 0.0:
+        return loads
+    if np.unique(loads.axle).size != loads.n_axles:
+        raise ValueError("on_wheel_lines needs one row per axle; these loads have wheels already")
+    half = 0.5 * track_width
+    offsets = loads.track_offset[:, None] + np.array([half, -half])[None, :]
+    return replace(
+        loads,
+        position=np.repeat(loads.position, 2, axis=0),
+        force=0.5 * np.repeat(loads.force, 2, axis=0),
+        static_force=0.5 * np.repeat(loads.static_force, 2),
+        track_offset=offsets.ravel(),
+        axle=np.repeat(loads.axle, 2),
+        metadata={**loads.metadata, "track_width": track_width},
+    )
 
 
 def hann_taper(loads: MovingLoads, ramp_time: float) -> MovingLoads:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import logging
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,7 @@ from roadvib.motion import GroundMotion
 
 __all__ = [
     "CaseResult",
+    "lift_off_warning",
     "loads_for_propagation",
     "pass_loads",
     "plan",
@@ -96,15 +98,57 @@ def _propagation_points(sc) -> np.ndarray:
 
 
 def pass_loads(sc, profile, run):
-    """The whole pass of ``run`` over ``profile`` and the stretch of it that is propagated."""
+    """The whole pass of ``run`` over ``profile`` and the stretch of it that is propagated.
+
+    The vehicle's wheels on their wheel lines (``run.lane_offset`` ± half the vehicle's
+    track width). A unilateral contact (``run.contact``) is nonlinear and so always
+    integrated in time, whatever ``analysis.vehicle_method`` says.
+    """
     analysis = sc.data["analysis"]
-    loads = run.vehicle.axle_loads(
-        profile,
-        run.speed,
-        method=analysis["vehicle_method"],
-        sampling_rate=analysis["sampling_rate"],
-    )
+    method = "time" if run.contact == "unilateral" else analysis["vehicle_method"]
+    with warnings.catch_warnings():
+        # a loss of contact is reported with the case (lift_off_warning), not on stderr
+        warnings.filterwarnings("ignore", ".*contact force goes negative", RuntimeWarning)
+        loads = run.vehicle.axle_loads(
+            profile,
+            run.speed,
+            method=method,
+            sampling_rate=analysis["sampling_rate"],
+            contact=run.contact,
+            lane_offset=run.lane_offset,
+        )
     return loads, loads_for_propagation(loads, sc.receivers, analysis)
+
+
+def lift_off_warning(run, loads) -> dict | None:
+    """The case warning for a wheel that loses contact during the pass, or None.
+
+    The linear (bilateral) model's result is kept and flagged, since the linear contact
+    force overestimates the load where it goes negative and the case should be rerun with
+    ``contact = "unilateral"``; a unilateral run is flagged for information.
+    """
+    loss = loads.metadata.get("lift_off")
+    if loss is None:
+        return None
+    speed = f"{run.speed:.3g} m/s ({3.6 * run.speed:.3g} km/h)"
+    if loss.contact == "unilateral":
+        advice = "the wheel leaves the road; the loads are those of the unilateral contact"
+    else:
+        advice = (
+            "the linear contact model is invalid there (a tyre cannot pull the road); the "
+            "result is kept and flagged: rerun this vehicle with contact = \"unilateral\""
+        )
+    return {
+        "kind": "lift_off",
+        "vehicle": run.vehicle.name,
+        "speed": run.speed,
+        "axle": loss.axle,
+        "time": loss.time,
+        "force": loss.force,
+        "airborne": loss.airborne,
+        "contact": loss.contact,
+        "message": f"{run.vehicle.name} at {speed}: {loss.describe()}; {advice}",
+    }
 
 
 def plan(sc) -> list:
@@ -137,6 +181,7 @@ def plan(sc) -> list:
             points,
             float(propagated.time[-1] - propagated.time[0]),
             analysis["sampling_rate"],
+            propagated.track_offset,
         )
         out.append((f"{run.label} (each road)", estimate))
     return out
@@ -171,6 +216,10 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             motion=motion.select(slice(0, n_rec)),
             distance_line=motion.select(slice(n_rec, None)),
         )
+        flag = lift_off_warning(run, loads)
+        if flag is not None:
+            logger.warning("%s: %s", road_name, flag["message"])
+            case.warnings.append(flag)
         case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
         case.assessments = [assess(case.metrics, k, sc.data["assessment"]) for k in range(n_rec)]
         out.append(case)

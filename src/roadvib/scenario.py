@@ -20,7 +20,16 @@ import numpy as np
 
 from roadvib import __version__, profiles
 from roadvib.schema import REQUIRED, ArrayOf, Field, Section, Variant, validate
-from roadvib.vehicles import Axle, HalfCar, QuarterCar, RigidBodyVehicle, VehicleModel
+from roadvib.vehicles import (
+    Axle,
+    HalfCar,
+    QuarterCar,
+    RigidBodyVehicle,
+    VehicleModel,
+    city_bus,
+    heavy_vehicle,
+    passenger_car,
+)
 
 __all__ = [
     "SCHEMA",
@@ -395,6 +404,8 @@ class VehicleRun:
     label: str
     vehicle: VehicleModel
     speed: float
+    lane_offset: float = 0.0
+    contact: str = "bilateral"
 
 
 @dataclass(frozen=True, eq=False)
@@ -555,11 +566,11 @@ def _axle(spec: dict, position: float = 0.0) -> Axle:
 def _build_vehicle(spec: dict) -> VehicleModel:
     model = spec["model"]
     if model == "heavy_vehicle":
-        vehicle = HalfCar.heavy_vehicle(spec["centre_of_gravity"])
+        vehicle = heavy_vehicle(spec["centre_of_gravity"])
     elif model == "city_bus":
-        vehicle = HalfCar.city_bus()
+        vehicle = city_bus()
     elif model == "passenger_car":
-        vehicle = HalfCar.passenger_car()
+        vehicle = passenger_car()
     elif model == "quarter_car":
         vehicle = QuarterCar(
             spec["sprung_mass"],

@@ -41,7 +41,7 @@ class StaticBoussinesq(Propagator):
 def bowl(m, loads, receiver):
     """Up-positive static settlement under the moving axles: Boussinesq superposition."""
     dx = loads.position - receiver[0]
-    dy = loads.track_offset - receiver[1]
+    dy = loads.track_offset[:, None] - receiver[1]
     static = references.boussinesq(np.hypot(dx, dy), m.shear_modulus, m.poisson_ratio)
     return -(loads.force * static).sum(axis=0)
 

@@ -10,7 +10,16 @@ import numpy as np
 import pytest
 
 from roadvib import profiles
-from roadvib.vehicles import GRAVITY, Axle, HalfCar, QuarterCar, RigidBodyVehicle
+from roadvib.vehicles import (
+    GRAVITY,
+    Axle,
+    HalfCar,
+    QuarterCar,
+    RigidBodyVehicle,
+    city_bus,
+    heavy_vehicle,
+    passenger_car,
+)
 
 MS, MU, KS, CS, KT = 3000.0, 400.0, 350e3, 12e3, 1.8e6
 
@@ -78,7 +87,7 @@ def test_half_car_decoupled_equals_two_quarter_cars():
 
 def test_coupled_half_car_differs_from_quarter_cars():
     # the decoupling test must be able to fail: the paper's J = 50000 != M a b = 96000
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     f = np.array([1.5, 2.5])
     hf = quarter_car_force_frf(f, 12000 * 2 / 6, 600.0, 930e3, 32e3, 1.7895e6, 0.04)
     assert np.max(np.abs(car.load_transfer(f, 8.0)[0] / hf - 1)) > 0.05
@@ -86,7 +95,7 @@ def test_coupled_half_car_differs_from_quarter_cars():
 
 @pytest.mark.parametrize(
     "vehicle",
-    [HalfCar.heavy_vehicle(), HalfCar.city_bus(), HalfCar.passenger_car()],
+    [heavy_vehicle(), city_bus(), passenger_car()],
     ids=lambda v: v.name,
 )
 def test_static_loads_sum_to_weight(vehicle):
@@ -95,7 +104,7 @@ def test_static_loads_sum_to_weight(vehicle):
 
 
 def test_half_car_static_loads_follow_lever_rule():
-    car = HalfCar.heavy_vehicle(centre_of_gravity=4.0)
+    car = heavy_vehicle(centre_of_gravity=4.0)
     M, L, a = 12000.0, 6.0, 4.0
     expected = [M * GRAVITY * (L - a) / L + 600 * GRAVITY, M * GRAVITY * a / L + 1150 * GRAVITY]
     np.testing.assert_allclose(car.static_loads, expected, rtol=1e-12)
@@ -117,8 +126,8 @@ def test_three_axle_truck_uses_same_assembly():
 
 @pytest.mark.parametrize("method", ["frequency", "time"])
 def test_flat_road_gives_constant_static_forces(method):
-    car = HalfCar.heavy_vehicle()
-    loads = car.axle_loads(profiles.flat(20.0, dx=0.02), 10.0, method=method)
+    car = heavy_vehicle()
+    loads = car.axle_loads(profiles.flat(20.0, dx=0.02), 10.0, method=method).per_axle()
     np.testing.assert_allclose(
         loads.force, car.static_loads[:, None] * np.ones(loads.n_time), rtol=1e-12, atol=1e-6
     )
@@ -153,7 +162,7 @@ def test_frequency_and_time_methods_agree_without_tyre_hysteresis():
 
 def test_hysteretic_and_equivalent_viscous_tyre_close():
     # the time method's equivalent viscous tyre must not change the answer materially
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     road = _hump_road()
     freq = car.axle_loads(road, 8.0, method="frequency")
     time = car.axle_loads(road, 8.0, method="time")
@@ -162,7 +171,7 @@ def test_hysteretic_and_equivalent_viscous_tyre_close():
 
 
 def test_padding_rule_no_wraparound_or_startup_transient():
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     nominal = car.axle_loads(_hump_road(), 8.0)
     # The same hump on a road 40 m longer at both ends: the flat padding and the FFT length
     # grow a lot, the physics in the common window must not change. Any wrap-around or
@@ -181,7 +190,7 @@ def test_padding_rule_no_wraparound_or_startup_transient():
 
 
 def test_rear_axle_meets_the_hump_one_wheelbase_later():
-    car = HalfCar.heavy_vehicle()
+    car = heavy_vehicle()
     loads = car.axle_loads(_hump_road(), 8.0)
     front_peak = loads.position[0, np.argmax(np.abs(loads.dynamic_force[0]))]
     rear_peak = loads.position[1, np.argmax(np.abs(loads.dynamic_force[1]))]

@@ -1,10 +1,11 @@
 """Moving axle loads by superposition of fixed point loads (any propagator with green_zz).
 
-The wheel path (y = ``loads.track_offset``) is divided into fixed points x_j spaced Δx
-apart. At each time step the force of each axle is shared between the two path points on
+Each wheel line (y = ``loads.track_offset`` of its loads: one line, or the two wheel lines of
+a vehicle) is divided into fixed points x_j spaced Δx apart, the same x_j on every line. At
+each time step the force of each load is shared between the two points of its line on
 either side of it by linear shape functions (weights 1-ξ and ξ), so the resultant force
-and its position are exact at every instant and each point carries a force only while an
-axle is near it. Each point's force history is zero-padded, transformed (rfft),
+and its position are exact at every instant and each point carries a force only while a
+load is near it. Each point's force history is zero-padded, transformed (rfft),
 multiplied by ``green_zz(distance, f)`` from the point to each receiver, summed over the
 points and transformed back: exact in the frequency domain for the discretised load,
 quasi-static part (the static axle load moving) included.
@@ -285,19 +286,40 @@ def _checked_inputs(loads, receivers, frequency_max, taper_time):
 
 
 def _path_offsets(loads, rec):
-    """Receivers' lateral offsets from the path and the smallest distance to it [m]."""
-    lateral = np.abs(rec[:, 1] - loads.track_offset)
+    """Receivers' lateral offsets from each wheel line, shape (n_lines, n_rec), and the
+    smallest receiver--path distance [m]."""
+    lateral = np.abs(rec[None, :, 1] - loads.wheel_lines[:, None])
     x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
     dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
-    d_near = np.hypot(lateral, dx_near)
+    d_near = np.hypot(lateral, dx_near[None, :])
     if np.any(d_near < 1e-3):
-        i = int(np.argmin(d_near))
+        line, i = np.unravel_index(int(np.argmin(d_near)), d_near.shape)
         raise ValueError(
             f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
-            f"(distance {d_near[i]:.3g} m < 0.001 m): the point-load Green's function is "
-            "singular there; move it off the wheel path"
+            f"y = {loads.wheel_lines[line]:g} m (distance {d_near[line, i]:.3g} m < 0.001 m): "
+            "the point-load Green's function is singular there; move it off the wheel path"
         )
     return lateral, float(d_near.min())
+
+
+def _line_forces(loads, x0: float, dx: float, n_points: int) -> PointForces:
+    """The loads distributed on the path points of every wheel line, line after line:
+    point p of line l is row l * n_points + p (:func:`distribute_forces` per line)."""
+    parts = []
+    for line, y in enumerate(loads.wheel_lines):
+        on_line = loads.track_offset == y
+        part = distribute_forces(loads.position[on_line], loads.force[on_line], x0, dx, n_points)
+        parts.append(part._replace(rows=part.rows + line * n_points))
+    if len(parts) == 1:
+        return parts[0]
+    n_lines = len(parts)
+    return PointForces(
+        np.concatenate([p.rows for p in parts]),
+        np.concatenate([p.cols for p in parts]),
+        np.concatenate([p.vals for p in parts]),
+        n_lines * n_points,
+        loads.n_time,
+    )
 
 
 def _spacing(loads, c_slow, f_max, d_min, path_spacing, points_per_wavelength) -> float:
@@ -341,7 +363,7 @@ def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
     if c_slow is None:
         return 1.0
     far_x = np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
-    d_far = float(np.max(np.hypot(lateral, far_x)))
+    d_far = float(np.max(np.hypot(lateral, far_x)))  # lateral: (n_lines, n_rec)
     return max(2.0 * d_far / c_slow, 0.5)
 
 
@@ -429,8 +451,10 @@ def moving_load_response(
     f_keep = freq[:n_keep]
     _warn_force_above_band(loads.force, n_fft, n_keep, f_max)
 
-    forces = distribute_forces(loads.position, loads.force, path_x[0], dx, path_x.size)
-    dist = np.hypot(path_x[:, None] - rec[None, :, 0], lateral[None, :])  # (n_points, n_rec)
+    forces = _line_forces(loads, path_x[0], dx, path_x.size)
+    # (n_lines * n_points, n_rec): every point of every wheel line to every receiver
+    dist = np.hypot(path_x[None, :, None] - rec[None, None, :, 0], lateral[:, None, :])
+    dist = dist.reshape(-1, rec.shape[0])
     wavelength = None if exact_distances or c_slow is None else c_slow / f_max
     green, inverse = green_table(
         propagator, dist, f_keep, shortest_wavelength=wavelength, progress=progress
@@ -451,6 +475,7 @@ def moving_load_response(
         "frequency_max": f_max,
         "pad_time": pad_time,
         "n_path_points": path_x.size,
+        "wheel_lines": loads.wheel_lines.tolist(),
     }
     step = {"step": "moving_load_response", **meta}
     return GroundMotion(loads.time, rec, disp, vel, acc, meta, processing=(step,))

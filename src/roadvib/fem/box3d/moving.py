@@ -10,12 +10,14 @@ steps and records the vertical motion at the receivers (interpolated the same wa
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from roadvib.fem.box3d.mesh import BoxMesh, surface_weights
 from roadvib.ground.moving import band_rolloff
 
-__all__ = ["axle_nodal_forces", "lowpass", "march_moving_loads"]
+__all__ = ["axle_nodal_forces", "lowpass", "march_moving_loads", "symmetric_half"]
 
 
 def lowpass(x: np.ndarray, dt: float, f_max: float) -> np.ndarray:
@@ -42,9 +44,9 @@ def axle_nodal_forces(mesh: BoxMesh, loads, time, share: float = 1.0):
         Axle positions [m] and forces [N], pressing down positive.
     time : ndarray, shape (n_steps,)
         Step times [s].
-    share : float
-        Share of each force the model carries [-] (1/2 on the half model with the symmetry
-        plane through the wheel track).
+    share : float or array_like, shape (n_axles,)
+        Share of each load's force the model carries [-] (1/2 for a load on the symmetry
+        plane of the half model: :func:`symmetric_half`).
 
     Returns
     -------
@@ -56,13 +58,62 @@ def axle_nodal_forces(mesh: BoxMesh, loads, time, share: float = 1.0):
     n_steps = np.size(time)
     pos = np.stack([np.interp(time, loads.time, p) for p in loads.position])
     frc = np.stack([np.interp(time, loads.time, p) for p in loads.force])
-    y_track = np.full(pos.shape, loads.track_offset)
+    y_track = np.repeat(loads.track_offset[:, None], n_steps, axis=1)
     idx, wts = surface_weights(mesh, pos.ravel(), y_track.ravel())
-    nodal = -share * wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
+    share = np.broadcast_to(np.asarray(share, dtype=float), (loads.n_axles,))
+    frc = share[:, None] * frc
+    nodal = -wts * frc.ravel()[:, None]  # (n_axles * n_steps, 4), z up
     n_ax = loads.n_axles
     idx = idx.reshape(n_ax, n_steps, 4, 3).transpose(1, 0, 2, 3).reshape(n_steps, -1, 3)
     nodal = nodal.reshape(n_ax, n_steps, 4).transpose(1, 0, 2).reshape(n_steps, -1)
     return idx, nodal
+
+
+def symmetric_half(loads):
+    """The loads the half model (y >= 0, symmetry plane y = 0) carries, and their shares.
+
+    The symmetric model is exact for loads symmetric about y = 0: loads on the plane, and
+    wheels in mirror pairs (y, -y) of equal force (a vehicle of any track width centred on
+    the plane). It keeps the rows with y >= 0; one on the plane carries half its force
+    (share 1/2: the other half is on the mirrored side), one off it all of it (its mirror
+    is the other wheel).
+
+    Returns
+    -------
+    loads : MovingLoads
+        The rows with y >= 0.
+    share : ndarray, shape (n_rows,)
+        Share of each row's force the half model carries [-].
+
+    Raises
+    ------
+    ValueError
+        Loads that are not symmetric about y = 0, with the remedy (``symmetric=False``).
+    """
+    y = loads.track_offset
+    tol = 1e-9
+    on_plane = np.abs(y) <= tol
+    for j in np.flatnonzero(~on_plane):
+        mirror = np.flatnonzero((np.abs(y + y[j]) <= tol) & (loads.axle == loads.axle[j]))
+        scale = max(float(np.abs(loads.force[j]).max()), 1.0)
+        if mirror.size != 1 or not np.allclose(
+            loads.force[mirror[0]], loads.force[j], rtol=0, atol=tol * scale
+        ):
+            raise ValueError(
+                f"the symmetric model (symmetry plane y = 0) needs loads symmetric about "
+                f"y = 0, but the load on y = {y[j]:g} m has no mirror of equal force on "
+                f"y = {-y[j]:g} m; centre the vehicle (lane_offset = 0) or use symmetric=False"
+            )
+    keep = y >= -tol
+    kept = replace(
+        loads,
+        position=loads.position[keep],
+        force=loads.force[keep],
+        static_force=loads.static_force[keep],
+        track_offset=y[keep],
+        axle=loads.axle[keep],
+    )
+    return kept, np.where(on_plane[keep], 0.5, 1.0)
 
 
 def march_moving_loads(model, index, force, r_index, r_weight, every, bar=None, progress=None):

@@ -34,7 +34,12 @@ from roadvib.fem import damping, integrate, pulse
 from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.box3d.model import BoxModel
-from roadvib.fem.box3d.moving import axle_nodal_forces, lowpass, march_moving_loads
+from roadvib.fem.box3d.moving import (
+    axle_nodal_forces,
+    lowpass,
+    march_moving_loads,
+    symmetric_half,
+)
 from roadvib.fem.pulse import ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
 from roadvib.ground.material import Material
@@ -460,12 +465,12 @@ class FEM3D(Propagator):
         return out
 
     # -- moving loads -----------------------------------------------------------------------
-    def physical_domain(self, path_extent, receivers, track_offset: float = 0.0):
+    def physical_domain(self, path_extent, receivers, track_offset=0.0):
         """Physical box of a moving-load run [m]: (x_lo, x_hi, y_max).
 
         The given ``x_range`` / ``y_max``, or by default the loaded path ``path_extent``
         (x_min, x_max) [m] and the receivers (n, 2) [m] plus two elements, across the road
-        also the wheel track, shoulder and trench.
+        also the wheel lines ``track_offset`` (scalar or array [m]), shoulder and trench.
         """
         rec = np.atleast_2d(np.asarray(receivers, dtype=float))
         h = self.element_size
@@ -477,7 +482,8 @@ class FEM3D(Propagator):
         y_max = self.y_max
         if y_max is None:
             y_rec = np.abs(rec[:, 1]) if self.symmetric else rec[:, 1]
-            extra = [float(np.abs(y_rec).max()) + 2 * h, abs(track_offset) + 2 * h]
+            wheels = float(np.max(np.abs(track_offset)))
+            extra = [float(np.abs(y_rec).max()) + 2 * h, wheels + 2 * h]
             if self.pavement_half_width is not None:
                 extra.append(self.pavement_half_width + 2 * h)
             if self.trench is not None:
@@ -486,7 +492,7 @@ class FEM3D(Propagator):
         return float(x_lo), float(x_hi), float(y_max)
 
     def estimate_response(
-        self, path_extent, receivers, duration: float, sampling_rate: float
+        self, path_extent, receivers, duration: float, sampling_rate: float, track_offset=0.0
     ) -> integrate.RunEstimate:
         """Size, memory and run time of :meth:`response`, planned before anything large is
         allocated (the mesh and its element bounds only).
@@ -501,6 +507,8 @@ class FEM3D(Propagator):
             Length of the load record [s].
         sampling_rate : float
             Sampling rate of the loads [Hz].
+        track_offset : float or array_like
+            Lateral positions of the wheel lines [m] (``loads.track_offset``).
 
         Returns
         -------
@@ -509,7 +517,7 @@ class FEM3D(Propagator):
             errs high); the run time uses the throughput measured in
             ``benchmarks/bench_fem3d.py`` (rough: ±50 %).
         """
-        x_lo, x_hi, y_max = self.physical_domain(path_extent, receivers)
+        x_lo, x_hi, y_max = self.physical_domain(path_extent, receivers, track_offset)
         mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
         part = cell_partition(mesh, self.implicit_below)
         dt_model = min(self.courant * part.explicit_step_bound(), 1.0 / (20.0 * self.frequency_max))
@@ -581,7 +589,9 @@ class FEM3D(Propagator):
         model.set_time_step(dt)
         n_steps = (loads.n_time - 1) * m + 1
         t_fine = np.arange(n_steps) * dt + loads.time[0]
-        share = 0.5 if self.symmetric else 1.0  # half model: the axis node carries P/2
+        # half model: a load on the symmetry plane carries half its force, and a wheel off
+        # it all of its force (its mirror image is the symmetric wheel)
+        loads, share = symmetric_half(loads) if self.symmetric else (loads, 1.0)
         index, force = axle_nodal_forces(mesh, loads, t_fine, share)
         r_index, r_weight = model.surface_weights(rec[:, 0], y_rec)
         t0 = time.perf_counter()
@@ -646,18 +656,15 @@ class FEM3D(Propagator):
         rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
         if rec.ndim != 2 or rec.shape[1] != 2:
             raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
-        if self.symmetric and abs(loads.track_offset) > 1e-9:
-            raise ValueError(
-                f"loads.track_offset must be 0 m for the symmetric model (symmetry plane on "
-                f"the road axis), got {loads.track_offset:g} m; use symmetric=False"
-            )
+        if self.symmetric:
+            symmetric_half(loads)  # raises unless the loads are symmetric about y = 0
         return loads, rec, f_ask
 
     def _response_domain(self, loads, rec):
         """Physical box (x_lo, x_hi, y_max) [m] of a run and the receivers' y in the model
         (|y| on the symmetric model) [m]; checks that loads and receivers lie inside it and
         warns when the zone's damping would resist the quasi-static bowl."""
-        lateral = np.abs(rec[:, 1] - loads.track_offset)
+        lateral = np.abs(rec[:, None, 1] - loads.wheel_lines[None, :]).min(axis=1)
         quasi_static = loads.speed / max(float(lateral.min()), 1e-3)  # 1 / time scale d/v
         if self.frequency_min > 2 * quasi_static:
             logger.warning(

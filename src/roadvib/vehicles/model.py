@@ -18,34 +18,38 @@ the axle's wheel-hop frequency ``ω_hop = sqrt((k_tyre + k_suspension) / m_axle)
 damping matters most.
 
 Contact forces are total (static + dynamic), pressing down positive.
+
+The models are pitch-plane models of the whole vehicle: each axle's mass, springs and
+tyres are those of both its wheels, and its contact force is the axle's. A vehicle with a
+``track_width`` presses that force into the road through two wheels, half each, on the wheel
+lines ``lane_offset ± track_width / 2`` (:func:`roadvib.loads.on_wheel_lines`); with
+``track_width = 0`` the axle load stays on one line, as in the paper.
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
-import tomllib
 import warnings
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 from scipy import fft, integrate
 from scipy import signal as sps
 
 from roadvib import _checks
-from roadvib.loads import MovingLoads
+from roadvib.loads import MovingLoads, on_wheel_lines
 from roadvib.profiles import Profile
 
 __all__ = [
+    "CONTACT_TOLERANCE",
     "GRAVITY",
+    "SETTLING_TOLERANCE",
     "Axle",
-    "HalfCar",
+    "LiftOff",
     "Modes",
-    "QuarterCar",
-    "RigidBodyVehicle",
     "VehicleModel",
+    "lift_off",
 ]
 
 logger = logging.getLogger(__name__)
@@ -66,20 +70,20 @@ CONTACT_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class Axle:
-    """One axle (one wheel track of a half vehicle) with its suspension and tyre.
+    """One axle with its suspension and tyres (both wheels: the whole axle).
 
     Parameters
     ----------
     position : float
         Distance behind the front axle [m] (front axle 0).
     mass : float
-        Unsprung mass: axle, wheel, brake [kg].
+        Unsprung mass: axle, wheels, brakes [kg].
     suspension_stiffness : float
-        Suspension spring [N/m].
+        Suspension springs of the axle, together [N/m].
     suspension_damping : float
-        Suspension dashpot [N s/m], >= 0.
+        Suspension dashpots of the axle, together [N s/m], >= 0.
     tyre_stiffness : float
-        Tyre vertical stiffness [N/m].
+        Vertical stiffness of the axle's tyres, together [N/m].
     tyre_loss_factor : float
         Tyre hysteretic loss factor n [-]: complex stiffness k (1 + i n sgn ω).
     """
@@ -141,6 +145,72 @@ class Modes:
             dof = self.dof_names[int(np.argmax(self.energy_fraction[:, i]))]
             rows.append(f"{i + 1:>4}  {f:8.3f}  {z:8.3f}  {dof}")
         return "\n".join(rows)
+
+
+@dataclass(frozen=True)
+class LiftOff:
+    """A wheel that loses contact with the road during a pass.
+
+    Attributes
+    ----------
+    axle : int
+        The axle, 1 for the front one.
+    time : float
+        When its contact force is least [s] (on the pass's time axis).
+    force : float
+        Its least contact force [N]: negative for the linear (bilateral) model, where a
+        tyre would have to pull the road; 0 for the unilateral one.
+    airborne : float
+        Total time with a contact force <= 0: the wheel off the road [s].
+    contact : str
+        The contact model of the pass: 'bilateral' or 'unilateral'.
+    """
+
+    axle: int
+    time: float
+    force: float
+    airborne: float
+    contact: str
+
+    def describe(self) -> str:
+        """One sentence for messages."""
+        if self.contact == "unilateral":
+            return (
+                f"axle {self.axle} lifts off the road for {1e3 * self.airborne:.0f} ms "
+                f"(near t = {self.time:.3f} s); contact modelled unilateral"
+            )
+        return (
+            f"axle {self.axle} contact force goes negative ({self.force / 1e3:.3g} kN at "
+            f"t = {self.time:.3f} s, {1e3 * self.airborne:.0f} ms below zero)"
+        )
+
+
+def lift_off(loads: MovingLoads, contact: str = "bilateral") -> LiftOff | None:
+    """The worst loss of contact of a pass (one row per axle), or None.
+
+    A contact force below ``-CONTACT_TOLERANCE`` × the static load is a loss of contact for
+    the bilateral model; for the unilateral one, a force at most ``CONTACT_TOLERANCE`` × the
+    static load (the wheel off the road). Round-off that only touches zero is neither.
+    """
+    static = loads.static_force[:, None]
+    force = loads.force
+    if contact == "unilateral":
+        off = force <= CONTACT_TOLERANCE * static
+    else:
+        off = force < -CONTACT_TOLERANCE * static
+    if not np.any(off):
+        return None
+    j, k = np.unravel_index(int(np.argmin(force / static)), force.shape)
+    if contact == "unilateral":  # least force is 0 over a stretch: report its middle
+        stretch = np.flatnonzero(off[j])
+        k = int(stretch[stretch.size // 2])
+    return LiftOff(
+        axle=int(loads.axle[j]) + 1,
+        time=float(loads.time[k]),
+        force=float(force[j, k]),
+        airborne=float(off[j].sum() * loads.dt),
+        contact=contact,
+    )
 
 
 class VehicleModel:
@@ -338,8 +408,9 @@ class VehicleModel:
         sampling_rate: float | None = None,
         contact: str = "bilateral",
         settling_tolerance: float = SETTLING_TOLERANCE,
+        lane_offset: float = 0.0,
     ) -> MovingLoads:
-        """Axle positions and total contact forces for one pass over ``profile``.
+        """Wheel positions and total contact forces for one pass over ``profile``.
 
         Parameters
         ----------
@@ -360,10 +431,18 @@ class VehicleModel:
             goes below zero.
         settling_tolerance : float
             Relative amplitude to which free vibration must have decayed at the edges [-].
+        lane_offset : float
+            Lateral position y of the vehicle's centre line [m].
 
         Returns
         -------
         MovingLoads
+            With ``track_width > 0`` two rows per axle, each wheel with half the axle
+            force on its wheel line ``lane_offset ± track_width / 2`` (``loads.axle`` names
+            the axle; :meth:`MovingLoads.per_axle` adds them back up); else one row per
+            axle on ``lane_offset``. ``metadata['lift_off']`` is a :class:`LiftOff` when a
+            wheel loses contact, else None (the bilateral model also warns).
+
             Time t = 0 when the front axle is a settling distance ``d = speed *
             settling_time`` before the profile's start; the record ends when the last axle is
             ``d`` past the profile's end, so forces are static (to ``settling_tolerance``) at
@@ -409,23 +488,26 @@ class VehicleModel:
         else:
             dynamic = self._dynamic_loads_time(profile, speed, time, position, contact, static)
         force = static[:, None] + dynamic
-        if method == "frequency" and np.any(force < -CONTACT_TOLERANCE * static[:, None]):
-            j, k = np.unravel_index(np.argmin(force), force.shape)
-            warnings.warn(
-                f"axle {j + 1} contact force goes negative ({force[j, k]:.4g} N at "
-                f"t = {time[k]:.3f} s): the wheel would lift off and the linear model is "
-                "invalid there; use method='time', contact='unilateral'",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-        return MovingLoads(
+        axle_force = MovingLoads(
             time=time,
             position=position,
             force=force,
             static_force=static,
             speed=speed,
+            track_offset=_checks.finite("lane_offset", lane_offset, "m"),
             metadata={"vehicle": self.name, "method": method, "contact": contact},
         )
+        loss = lift_off(axle_force, contact)
+        axle_force.metadata["lift_off"] = loss
+        if loss is not None and contact == "bilateral":
+            warnings.warn(
+                f"{self.name} at {speed:.3g} m/s ({3.6 * speed:.3g} km/h): "
+                f"{loss.describe()}; the linear model is invalid there (the tyre would "
+                "pull the road); rerun with contact='unilateral' (time method)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        return on_wheel_lines(axle_force, self.track_width)
 
     def _dynamic_loads_frequency(self, profile, speed, dt, settle, wheelbase, n_out):
         step = speed * dt  # front-axle travel per sample [m]
@@ -504,283 +586,3 @@ class VehicleModel:
             raise RuntimeError(f"unilateral-contact integration failed: {sol.message}")
         linear = Cout @ sol.y + Dout @ u.T
         return np.maximum(static[:, None] + linear, 0.0) - static[:, None]
-
-
-class QuarterCar(VehicleModel):
-    """Quarter car: a quarter of the body on one suspension, one wheel on one tyre (2 DOF).
-
-    Parameters
-    ----------
-    sprung_mass : float
-        Body mass carried by this wheel [kg].
-    unsprung_mass : float
-        Wheel and axle share [kg].
-    suspension_stiffness : float
-        [N/m].
-    suspension_damping : float
-        [N s/m].
-    tyre_stiffness : float
-        [N/m].
-    tyre_loss_factor : float
-        Hysteretic factor n of the tyre [-].
-    name : str
-        Label used in reports.
-    """
-
-    def __init__(
-        self,
-        sprung_mass: float,
-        unsprung_mass: float,
-        suspension_stiffness: float,
-        suspension_damping: float,
-        tyre_stiffness: float,
-        tyre_loss_factor: float = 0.0,
-        name: str = "quarter car",
-    ):
-        self.sprung_mass = _checks.positive("sprung_mass", sprung_mass, "kg")
-        self.axles = (
-            Axle(
-                0.0,
-                unsprung_mass,
-                suspension_stiffness,
-                suspension_damping,
-                tyre_stiffness,
-                tyre_loss_factor,
-            ),
-        )
-        self.name = name
-
-    def _body(self):
-        return (
-            np.array([self.sprung_mass]),
-            np.ones((1, 1)),
-            np.array([self.sprung_mass * GRAVITY]),
-            ("body bounce",),
-        )
-
-    def __repr__(self) -> str:
-        return f"QuarterCar(sprung_mass={self.sprung_mass}, axle={self.axles[0]})"
-
-
-class RigidBodyVehicle(VehicleModel):
-    """A rigid body in bounce and pitch on any number (>= 2) of axles.
-
-    Parameters
-    ----------
-    body_mass : float
-        Sprung mass M [kg].
-    pitch_inertia : float
-        Pitch moment of inertia J about the centre of gravity [kg m²].
-    centre_of_gravity : float
-        Distance of the body's centre of gravity behind the front axle [m].
-    axles : sequence of Axle
-        The axles, front first (``position`` = distance behind the front axle, the first 0).
-    name : str
-        Label used in reports.
-    """
-
-    def __init__(
-        self,
-        body_mass: float,
-        pitch_inertia: float,
-        centre_of_gravity: float,
-        axles,
-        name: str = "rigid-body vehicle",
-    ):
-        self.body_mass = _checks.positive("body_mass", body_mass, "kg")
-        self.pitch_inertia = _checks.positive("pitch_inertia", pitch_inertia, "kg m2")
-        axles = tuple(axles)
-        if len(axles) < 2:
-            raise ValueError(f"a rigid-body vehicle needs >= 2 axles, got {len(axles)}")
-        if any(not isinstance(a, Axle) for a in axles):
-            raise TypeError("axles must be Axle objects")
-        positions = [a.position for a in axles]
-        if positions[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(positions)):
-            raise ValueError(
-                "axle positions [m] must start at 0 (front axle) and increase rearwards, "
-                f"got {positions}"
-            )
-        self.centre_of_gravity = _checks.in_range(
-            "centre_of_gravity", centre_of_gravity, 0.0, positions[-1], "m"
-        )
-        self.axles = axles
-        self.name = name
-
-    @property
-    def wheelbase(self) -> float:
-        """Distance from the front to the last axle [m]."""
-        return self.axles[-1].position
-
-    def _body(self):
-        lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
-        attach = np.column_stack([np.ones(self.n_axles), lever])
-        return (
-            np.array([self.body_mass, self.pitch_inertia]),
-            attach,
-            np.array([self.body_mass * GRAVITY, 0.0]),
-            ("body bounce", "body pitch"),
-        )
-
-    def __repr__(self) -> str:
-        return (
-            f"{type(self).__name__}(body_mass={self.body_mass}, "
-            f"pitch_inertia={self.pitch_inertia}, centre_of_gravity={self.centre_of_gravity}, "
-            f"axles={self.axles!r}, name={self.name!r})"
-        )
-
-
-class HalfCar(RigidBodyVehicle):
-    """Half car (4 DOF: bounce, pitch, front and rear axle hop) — the paper's Fig. 1b.
-
-    Parameters
-    ----------
-    body_mass : float
-        Sprung mass M of the half vehicle [kg].
-    pitch_inertia : float
-        Pitch inertia J of the half vehicle about its centre of gravity [kg m²].
-    wheelbase : float
-        Distance between the axles [m].
-    centre_of_gravity : float
-        Distance of the centre of gravity behind the front axle [m].
-    front, rear : Axle
-        The two axles; their ``position`` is set from ``wheelbase`` (0 and wheelbase).
-    name : str
-        Label used in reports.
-
-    Notes
-    -----
-    With ``J = M a b`` (a, b the distances from the CG to the front and rear axle) the body
-    acts as two independent point masses M b/L and M a/L over the axles, and each axle behaves
-    as a quarter car (tested in ``tests/validation``).
-    """
-
-    def __init__(
-        self,
-        body_mass: float,
-        pitch_inertia: float,
-        wheelbase: float,
-        centre_of_gravity: float,
-        front: Axle,
-        rear: Axle,
-        name: str = "half car",
-    ):
-        wheelbase = _checks.positive("wheelbase", wheelbase, "m")
-        axles = (_at(front, 0.0), _at(rear, wheelbase))
-        super().__init__(body_mass, pitch_inertia, centre_of_gravity, axles, name)
-
-    @classmethod
-    def heavy_vehicle(cls, centre_of_gravity: float = 4.0) -> HalfCar:
-        """The paper's heavy vehicle (Table 2, half-vehicle values).
-
-        The paper gives no centre of gravity. The default, 4.0 m behind the front axle
-        (wheelbase 6 m), makes the rear static load about twice the front one (89.8 kN vs
-        45.1 kN), as the rear tyre stiffness, twice the front one, suggests (tyre stiffness
-        scales with the number of tyres and so with the design load). Data:
-        ``roadvib/data/paper_table2_heavy_vehicle.toml``.
-
-        Parameters
-        ----------
-        centre_of_gravity : float
-            Distance of the centre of gravity behind the front axle [m].
-        """
-        table = _load_table("paper_table2_heavy_vehicle.toml")
-        loss = table["tyre_loss_factor"]
-        front = Axle(
-            0.0,
-            table["front_axle_mass"],
-            table["front_suspension_stiffness"],
-            table["front_suspension_damping"],
-            table["front_tyre_stiffness"],
-            loss,
-        )
-        rear = Axle(
-            0.0,
-            table["rear_axle_mass"],
-            table["rear_suspension_stiffness"],
-            table["rear_suspension_damping"],
-            table["rear_tyre_stiffness"],
-            loss,
-        )
-        return cls(
-            table["body_mass"],
-            table["pitch_inertia"],
-            table["wheelbase"],
-            centre_of_gravity,
-            front,
-            rear,
-            name="heavy vehicle (paper Table 2)",
-        )
-
-    @classmethod
-    def city_bus(cls) -> HalfCar:
-        """A two-axle 12 m city bus, laden, one side (stated assumptions, not a type test).
-
-        Assumed: 18.5 t gross (7.0 t front, 11.5 t rear axle), so one side carries 9.25 t;
-        wheelbase 5.9 m; half-axle unsprung masses 350 kg (front) and 650 kg (rear, driven,
-        twin tyres); air suspension tuned to about 1.2 Hz body bounce with 20 % damping;
-        tyres 0.9 MN/m (single) and 1.8 MN/m (twin); tyre loss factor 0.04 (as the paper's
-        truck); pitch radius of gyration 2.5 m. Centre of gravity from the axle loads.
-        """
-        body_front, body_rear = 3500.0 - 350.0, 5750.0 - 650.0  # sprung share per axle [kg]
-        body = body_front + body_rear
-        wheelbase = 5.9
-        kf, cf = _tuned_suspension(body_front, 1.2, 0.20)
-        kr, cr = _tuned_suspension(body_rear, 1.2, 0.20)
-        return cls(
-            body,
-            body * 2.5**2,
-            wheelbase,
-            wheelbase * body_rear / body,
-            Axle(0.0, 350.0, kf, cf, 0.9e6, 0.04),
-            Axle(0.0, 650.0, kr, cr, 1.8e6, 0.04),
-            name="city bus (assumed values)",
-        )
-
-    @classmethod
-    def passenger_car(cls) -> HalfCar:
-        """A 1.3 t passenger car, one side (stated assumptions, typical values).
-
-        Assumed: 650 kg per side, 58 % on the front axle; unsprung 35 kg (front) and 30 kg
-        (rear) per wheel; wheelbase 2.6 m; body bounce about 1.3 Hz front and 1.5 Hz rear
-        with 30 % damping; tyres 200 kN/m with loss factor 0.04; pitch radius of gyration
-        1.2 m.
-        """
-        wheelbase = 2.6
-        front_share, rear_share = 0.58 * 650.0 - 35.0, 0.42 * 650.0 - 30.0
-        body = front_share + rear_share
-        kf, cf = _tuned_suspension(front_share, 1.3, 0.30)
-        kr, cr = _tuned_suspension(rear_share, 1.5, 0.30)
-        return cls(
-            body,
-            body * 1.2**2,
-            wheelbase,
-            wheelbase * rear_share / body,
-            Axle(0.0, 35.0, kf, cf, 200e3, 0.04),
-            Axle(0.0, 30.0, kr, cr, 200e3, 0.04),
-            name="passenger car (assumed values)",
-        )
-
-
-def _tuned_suspension(mass: float, frequency: float, damping_ratio: float):
-    """Spring [N/m] and dashpot [N s/m] giving a sprung ``mass`` [kg] the body-bounce
-    ``frequency`` [Hz] and ``damping_ratio`` [-] (on a rigid tyre)."""
-    stiffness = mass * (2 * np.pi * frequency) ** 2
-    return stiffness, 2 * damping_ratio * math.sqrt(stiffness * mass)
-
-
-def _at(axle: Axle, position: float) -> Axle:
-    if not isinstance(axle, Axle):
-        raise TypeError(f"expected an Axle, got {type(axle).__name__}")
-    return Axle(
-        position,
-        axle.mass,
-        axle.suspension_stiffness,
-        axle.suspension_damping,
-        axle.tyre_stiffness,
-        axle.tyre_loss_factor,
-    )
-
-
-def _load_table(name: str) -> dict:
-    with resources.files("roadvib.data").joinpath(name).open("rb") as fh:
-        return tomllib.load(fh)

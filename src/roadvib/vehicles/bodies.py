@@ -1,0 +1,229 @@
+"""The vehicle bodies: a quarter car, a rigid body on any number of axles, a half car.
+
+Each defines its sprung body -- inertia, how each axle's suspension attaches to it and its
+weight (:meth:`VehicleModel._body`) -- and inherits everything else from
+:class:`roadvib.vehicles.model.VehicleModel`. The numbers of real vehicles are in
+:mod:`roadvib.vehicles.presets`.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from roadvib import _checks
+from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
+
+__all__ = ["HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position"]
+
+#: Widest track accepted [m] (the widest road vehicles are 2.55 m wide; 5 m allows wide loads).
+MAX_TRACK_WIDTH = 5.0
+
+
+def _track(track_width: float) -> float:
+    return _checks.in_range("track_width", track_width, 0.0, MAX_TRACK_WIDTH, "m")
+
+
+class QuarterCar(VehicleModel):
+    """Quarter car: a body share on one suspension over one unsprung mass on one tyre (2 DOF).
+
+    The classic single-wheel model (default ``track_width = 0``: one load line); with a
+    track width it is one axle of two wheels carrying ``sprung_mass`` between them.
+
+    Parameters
+    ----------
+    sprung_mass : float
+        Body mass carried [kg].
+    unsprung_mass : float
+        Wheel (or axle) mass [kg].
+    suspension_stiffness : float
+        [N/m].
+    suspension_damping : float
+        [N s/m].
+    tyre_stiffness : float
+        [N/m].
+    tyre_loss_factor : float
+        Hysteretic factor n of the tyre [-].
+    name : str
+        Label used in reports.
+    track_width : float
+        Distance between the two wheel lines [m]; 0 keeps one line.
+    """
+
+    def __init__(
+        self,
+        sprung_mass: float,
+        unsprung_mass: float,
+        suspension_stiffness: float,
+        suspension_damping: float,
+        tyre_stiffness: float,
+        tyre_loss_factor: float = 0.0,
+        name: str = "quarter car",
+        *,
+        track_width: float = 0.0,
+    ):
+        self.track_width = _track(track_width)
+        self.sprung_mass = _checks.positive("sprung_mass", sprung_mass, "kg")
+        self.axles = (
+            Axle(
+                0.0,
+                unsprung_mass,
+                suspension_stiffness,
+                suspension_damping,
+                tyre_stiffness,
+                tyre_loss_factor,
+            ),
+        )
+        self.name = name
+
+    def _body(self):
+        return (
+            np.array([self.sprung_mass]),
+            np.ones((1, 1)),
+            np.array([self.sprung_mass * GRAVITY]),
+            ("body bounce",),
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"QuarterCar(sprung_mass={self.sprung_mass}, axle={self.axles[0]}, "
+            f"track_width={self.track_width})"
+        )
+
+
+class RigidBodyVehicle(VehicleModel):
+    """A rigid body in bounce and pitch on any number (>= 2) of axles.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass M [kg].
+    pitch_inertia : float
+        Pitch moment of inertia J about the centre of gravity [kg m²].
+    centre_of_gravity : float
+        Distance of the body's centre of gravity behind the front axle [m].
+    axles : sequence of Axle
+        The axles, front first (``position`` = distance behind the front axle, the first 0).
+    name : str
+        Label used in reports.
+    track_width : float
+        Distance between the two wheel lines [m]; 0 keeps one load line.
+
+    Notes
+    -----
+    With three or more axles the body is statically indeterminate: the axles share the
+    weight according to their spring stiffnesses (:attr:`VehicleModel.static_loads`).
+    """
+
+    def __init__(
+        self,
+        body_mass: float,
+        pitch_inertia: float,
+        centre_of_gravity: float,
+        axles,
+        name: str = "rigid-body vehicle",
+        *,
+        track_width: float = 0.0,
+    ):
+        self.track_width = _track(track_width)
+        self.body_mass = _checks.positive("body_mass", body_mass, "kg")
+        self.pitch_inertia = _checks.positive("pitch_inertia", pitch_inertia, "kg m2")
+        axles = tuple(axles)
+        if len(axles) < 2:
+            raise ValueError(f"a rigid-body vehicle needs >= 2 axles, got {len(axles)}")
+        if any(not isinstance(a, Axle) for a in axles):
+            raise TypeError("axles must be Axle objects")
+        positions = [a.position for a in axles]
+        if positions[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(positions)):
+            raise ValueError(
+                "axle positions [m] must start at 0 (front axle) and increase rearwards, "
+                f"got {positions}"
+            )
+        self.centre_of_gravity = _checks.in_range(
+            "centre_of_gravity", centre_of_gravity, 0.0, positions[-1], "m"
+        )
+        self.axles = axles
+        self.name = name
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance from the front to the last axle [m]."""
+        return self.axles[-1].position
+
+    def _body(self):
+        lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
+        attach = np.column_stack([np.ones(self.n_axles), lever])
+        return (
+            np.array([self.body_mass, self.pitch_inertia]),
+            attach,
+            np.array([self.body_mass * GRAVITY, 0.0]),
+            ("body bounce", "body pitch"),
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(body_mass={self.body_mass}, "
+            f"pitch_inertia={self.pitch_inertia}, centre_of_gravity={self.centre_of_gravity}, "
+            f"axles={self.axles!r}, name={self.name!r}, track_width={self.track_width})"
+        )
+
+
+class HalfCar(RigidBodyVehicle):
+    """Half car (4 DOF: bounce, pitch, front and rear axle hop) — the paper's Fig. 1b.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass M [kg].
+    pitch_inertia : float
+        Pitch inertia J about the centre of gravity [kg m²].
+    wheelbase : float
+        Distance between the axles [m].
+    centre_of_gravity : float
+        Distance of the centre of gravity behind the front axle [m].
+    front, rear : Axle
+        The two axles; their ``position`` is set from ``wheelbase`` (0 and wheelbase).
+    name : str
+        Label used in reports.
+    track_width : float
+        Distance between the two wheel lines [m]; 0 keeps one load line.
+
+    Notes
+    -----
+    With ``J = M a b`` (a, b the distances from the CG to the front and rear axle) the body
+    acts as two independent point masses M b/L and M a/L over the axles, and each axle behaves
+    as a quarter car (tested in ``tests/validation``).
+    """
+
+    def __init__(
+        self,
+        body_mass: float,
+        pitch_inertia: float,
+        wheelbase: float,
+        centre_of_gravity: float,
+        front: Axle,
+        rear: Axle,
+        name: str = "half car",
+        *,
+        track_width: float = 0.0,
+    ):
+        wheelbase = _checks.positive("wheelbase", wheelbase, "m")
+        axles = (at_position(front, 0.0), at_position(rear, wheelbase))
+        super().__init__(
+            body_mass, pitch_inertia, centre_of_gravity, axles, name, track_width=track_width
+        )
+
+
+def at_position(axle: Axle, position: float) -> Axle:
+    """A copy of ``axle`` at ``position`` behind the front axle [m]."""
+    if not isinstance(axle, Axle):
+        raise TypeError(f"expected an Axle, got {type(axle).__name__}")
+    return Axle(
+        position,
+        axle.mass,
+        axle.suspension_stiffness,
+        axle.suspension_damping,
+        axle.tyre_stiffness,
+        axle.tyre_loss_factor,
+    )

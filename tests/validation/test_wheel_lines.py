@@ -135,7 +135,7 @@ def test_symmetric_half_model_takes_mirror_pairs_whole_and_plane_loads_half():
     off = heavy_vehicle(track_width=2.0).axle_loads(
         _hump(), 8.0, sampling_rate=100.0, lane_offset=0.3
     )
-    with pytest.raises(ValueError, match="lane_offset = 0.*symmetric=False"):
+    with pytest.raises(ValueError, match=r"lane_offset = 0.*symmetric=False"):
         symmetric_half(off)
 
 

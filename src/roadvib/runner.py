@@ -136,7 +136,7 @@ def lift_off_warning(run, loads) -> dict | None:
     else:
         advice = (
             "the linear contact model is invalid there (a tyre cannot pull the road); the "
-            "result is kept and flagged: rerun this vehicle with contact = \"unilateral\""
+            'result is kept and flagged: rerun this vehicle with contact = "unilateral"'
         )
     return {
         "kind": "lift_off",

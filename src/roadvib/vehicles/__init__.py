@@ -4,13 +4,14 @@
   :class:`VehicleModel` (matrices, modes, transfer functions, axle-load histories on one or
   two wheel lines, loss of contact);
 - :mod:`roadvib.vehicles.bodies`: :class:`QuarterCar`, :class:`RigidBodyVehicle` (any
-  number of axles), :class:`HalfCar` (the paper's Fig. 1b);
+  number of axles), :class:`HalfCar` (the paper's Fig. 1b), :class:`FullCar` (roll, left
+  and right profiles);
 - :mod:`roadvib.vehicles.presets`: whole vehicles with stated assumptions
   (:func:`heavy_vehicle` of the paper's Table 2, :func:`city_bus`, :func:`passenger_car`,
   :func:`three_axle_truck`).
 """
 
-from roadvib.vehicles.bodies import HalfCar, QuarterCar, RigidBodyVehicle
+from roadvib.vehicles.bodies import FullCar, HalfCar, QuarterCar, RigidBodyVehicle
 from roadvib.vehicles.model import GRAVITY, Axle, LiftOff, Modes, VehicleModel, lift_off
 from roadvib.vehicles.presets import (
     PRESETS,
@@ -24,6 +25,7 @@ __all__ = [
     "GRAVITY",
     "PRESETS",
     "Axle",
+    "FullCar",
     "HalfCar",
     "LiftOff",
     "Modes",

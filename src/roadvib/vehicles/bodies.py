@@ -1,4 +1,5 @@
-"""The vehicle bodies: a quarter car, a rigid body on any number of axles, a half car.
+"""The vehicle bodies: a quarter car, a rigid body on any number of axles, a half car, and
+a full car that rolls.
 
 Each defines its sprung body -- inertia, how each axle's suspension attaches to it and its
 weight (:meth:`VehicleModel._body`) -- and inherits everything else from
@@ -15,7 +16,7 @@ import numpy as np
 from roadvib import _checks
 from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
 
-__all__ = ["HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position"]
+__all__ = ["FullCar", "HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position"]
 
 #: Widest track accepted [m] (the widest road vehicles are 2.55 m wide; 5 m allows wide loads).
 MAX_TRACK_WIDTH = 5.0
@@ -212,6 +213,133 @@ class HalfCar(RigidBodyVehicle):
         axles = (at_position(front, 0.0), at_position(rear, wheelbase))
         super().__init__(
             body_mass, pitch_inertia, centre_of_gravity, axles, name, track_width=track_width
+        )
+
+
+class FullCar(VehicleModel):
+    """A rigid body in bounce, pitch and roll on axles of two independently sprung wheels.
+
+    Each axle of ``axles`` (its parameters those of the whole axle, as for the pitch-plane
+    models) becomes two corners, left (y = +track_width/2) and right (-track_width/2), each
+    with half the axle's unsprung mass, springs, dashpots and tyre stiffness. The left and
+    right wheels can follow different profiles (``axle_loads(..., right_profile=...)``): a
+    speed cushion between the wheels, or under one of them. On one profile under both sides
+    the roll is not excited and the model is the pitch-plane :class:`RigidBodyVehicle` of
+    the same axles with its forces shared between the two wheels (tested).
+
+    Degrees of freedom: body bounce, pitch (nose up), roll (left side up), then the hop of
+    each corner, axle by axle, left first. A body point at ``a`` ahead of the centre of
+    gravity and ``y`` left of the centre line moves by ``z_b + a θ + y φ``.
+
+    Parameters
+    ----------
+    body_mass : float
+        Sprung mass M [kg].
+    pitch_inertia : float
+        Pitch moment of inertia about the centre of gravity [kg m²].
+    roll_inertia : float
+        Roll moment of inertia about the longitudinal axis through the centre of gravity
+        [kg m²].
+    centre_of_gravity : float
+        Distance of the centre of gravity behind the front axle [m] (on the centre line).
+    axles : sequence of Axle
+        The whole axles, front first (``position`` behind the front axle, the first 0).
+    track_width : float
+        Distance between the left and right wheels [m], > 0.
+    anti_roll_stiffness : sequence of float, optional
+        Roll stiffness of each axle's anti-roll bar [N m/rad] (default none), acting on
+        the roll of the body relative to the axle, ``φ - (z_left - z_right) / track_width``.
+    name : str
+        Label used in reports.
+    """
+
+    def __init__(
+        self,
+        body_mass: float,
+        pitch_inertia: float,
+        roll_inertia: float,
+        centre_of_gravity: float,
+        axles,
+        track_width: float,
+        *,
+        anti_roll_stiffness=None,
+        name: str = "full car",
+    ):
+        pitch_plane = RigidBodyVehicle(body_mass, pitch_inertia, centre_of_gravity, axles)
+        self.body_mass = pitch_plane.body_mass
+        self.pitch_inertia = pitch_plane.pitch_inertia
+        self.centre_of_gravity = pitch_plane.centre_of_gravity
+        self.roll_inertia = _checks.positive("roll_inertia", roll_inertia, "kg m2")
+        self.track_width = _track(track_width)
+        if self.track_width == 0.0:
+            raise ValueError("a full car needs track_width > 0 m (its wheels' spacing)")
+        self.whole_axles = pitch_plane.axles
+        n = len(self.whole_axles)
+        bars = np.zeros(n) if anti_roll_stiffness is None else anti_roll_stiffness
+        bars = np.asarray(_checks.finite("anti_roll_stiffness", bars, "N m/rad"), dtype=float)
+        if bars.shape != (n,) or np.any(bars < 0):
+            raise ValueError(
+                f"anti_roll_stiffness must be one value >= 0 N m/rad per axle ({n}), got "
+                f"{bars.tolist()}"
+            )
+        self.anti_roll_stiffness = bars
+        self.axles = tuple(
+            Axle(
+                a.position,
+                0.5 * a.mass,
+                0.5 * a.suspension_stiffness,
+                0.5 * a.suspension_damping,
+                0.5 * a.tyre_stiffness,
+                a.tyre_loss_factor,
+            )
+            for a in self.whole_axles
+            for _ in ("left", "right")
+        )
+        half = 0.5 * self.track_width
+        self.contact_lateral = tuple(y for _ in self.whole_axles for y in (half, -half))
+        self.name = name
+
+    @property
+    def contact_axle(self) -> np.ndarray:
+        return np.repeat(np.arange(len(self.whole_axles)), 2)
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        return tuple(
+            f"axle {j + 1} {side}"
+            for j in range(len(self.whole_axles))
+            for side in ("left", "right")
+        )
+
+    def _body(self):
+        lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
+        attach = np.column_stack([np.ones(self.n_axles), lever, self.contact_lateral])
+        return (
+            np.array([self.body_mass, self.pitch_inertia, self.roll_inertia]),
+            attach,
+            np.array([self.body_mass * GRAVITY, 0.0, 0.0]),
+            ("body bounce", "body pitch", "body roll"),
+        )
+
+    def _extra_stiffness(self, n_dof: int) -> np.ndarray | None:
+        if not np.any(self.anti_roll_stiffness):
+            return None
+        K = np.zeros((n_dof, n_dof))
+        for j, k_bar in enumerate(self.anti_roll_stiffness):
+            # twist of the bar: body roll minus the axle's roll (z_left - z_right) / b
+            g = np.zeros(n_dof)
+            g[2] = 1.0
+            g[3 + 2 * j] = -1.0 / self.track_width
+            g[4 + 2 * j] = 1.0 / self.track_width
+            K += k_bar * np.outer(g, g)
+        return K
+
+    def __repr__(self) -> str:
+        return (
+            f"FullCar(body_mass={self.body_mass}, pitch_inertia={self.pitch_inertia}, "
+            f"roll_inertia={self.roll_inertia}, centre_of_gravity={self.centre_of_gravity}, "
+            f"axles={self.whole_axles!r}, track_width={self.track_width}, "
+            f"anti_roll_stiffness={self.anti_roll_stiffness.tolist()}, name={self.name!r})"
         )
 
 

@@ -213,6 +213,15 @@ def lift_off(loads: MovingLoads, contact: str = "bilateral") -> LiftOff | None:
     )
 
 
+def _groups(contact_profiles):
+    """(profile, driven mask) for each distinct profile under the contact points."""
+    distinct = []
+    for road in contact_profiles:
+        if not any(road is seen for seen in distinct):
+            distinct.append(road)
+    return [(road, [c is road for c in contact_profiles]) for road in distinct]
+
+
 class VehicleModel:
     """Linear multi-body vehicle on point-contact tyres.
 
@@ -223,11 +232,17 @@ class VehicleModel:
     """
 
     name: str = "vehicle"
+    #: The contact points, each with its suspension and tyre: whole axles for the
+    #: pitch-plane models, single wheels (corners) for the full car.
     axles: tuple[Axle, ...]
     #: Lateral distance between the two wheel lines [m]; 0 loads the road along one line.
     track_width: float = 0.0
     #: The stated assumptions behind a preset's numbers (one sentence each), for reports.
     assumptions: tuple[str, ...] = ()
+    #: Lateral position of each contact point from the centre line [m] (y left positive)
+    #: for models that roll; None for pitch-plane models, whose axle forces
+    #: :func:`roadvib.loads.on_wheel_lines` shares between two wheels.
+    contact_lateral: tuple[float, ...] | None = None
 
     # -- body definition (subclasses) -----------------------------------------------------
     def _body(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -247,9 +262,24 @@ class VehicleModel:
         return np.array([a.position for a in self.axles])
 
     @property
+    def contact_axle(self) -> np.ndarray:
+        """The axle (0 for the front one) of each contact point."""
+        return np.arange(self.n_axles)
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        """Names of the contact points: 'axle 1', ... ."""
+        return tuple(f"axle {j + 1}" for j in range(self.n_axles))
+
+    @property
     def dof_names(self) -> tuple[str, ...]:
         """Names of the degrees of freedom, in matrix order."""
-        return self._body()[3] + tuple(f"axle {j + 1} hop" for j in range(self.n_axles))
+        return self._body()[3] + tuple(f"{name} hop" for name in self.contact_names)
+
+    def _extra_stiffness(self, n_dof: int) -> np.ndarray | None:
+        """Springs beyond suspensions and tyres (a full car's anti-roll bars) [N/m, N m/rad];
+        None for none."""
+        return None
 
     def _matrices(self, tyre_damping: bool = True):
         """Mass, damping, stiffness (tyres real) and tyre vectors."""
@@ -263,6 +293,9 @@ class VehicleModel:
         ct = np.array([a.equivalent_tyre_damping for a in self.axles])
         M = np.diag(np.concatenate([inertia, [a.mass for a in self.axles]]))
         K = G.T @ (ks[:, None] * G)
+        extra = self._extra_stiffness(n_body + n_ax)
+        if extra is not None:
+            K = K + extra
         C = G.T @ (cs[:, None] * G)
         axle_dofs = n_body + np.arange(n_ax)
         K[axle_dofs, axle_dofs] += kt
@@ -362,7 +395,7 @@ class VehicleModel:
         return math.log(1.0 / tolerance) / decay
 
     # -- frequency domain -------------------------------------------------------------------
-    def load_transfer(self, frequency, speed: float) -> np.ndarray:
+    def load_transfer(self, frequency, speed: float, driven=None) -> np.ndarray:
         """Dynamic contact force per unit harmonic profile elevation [N/m].
 
         Parameters
@@ -371,6 +404,9 @@ class VehicleModel:
             Frequencies [Hz] (negative allowed: the result is Hermitian in frequency).
         speed : float
             Vehicle speed [m/s].
+        driven : array_like of bool, shape (n_axles,), optional
+            The contact points that follow the profile (default all); the others roll on
+            a flat road (a full car with the profile under one side).
 
         Returns
         -------
@@ -392,6 +428,8 @@ class VehicleModel:
         D = D.astype(complex)
         D[:, axle_dofs, axle_dofs] += kt_c - kt[None, :]
         delay = np.exp(-1j * omega[:, None] * self.axle_positions[None, :] / speed)
+        if driven is not None:
+            delay = delay * np.asarray(driven, dtype=bool)[None, :]
         rhs = np.zeros((f.size, M.shape[0]), dtype=complex)
         rhs[:, axle_dofs] = kt_c * delay
         q = np.linalg.solve(D, rhs[..., None])[..., 0]
@@ -409,6 +447,7 @@ class VehicleModel:
         contact: str = "bilateral",
         settling_tolerance: float = SETTLING_TOLERANCE,
         lane_offset: float = 0.0,
+        right_profile: Profile | None = None,
     ) -> MovingLoads:
         """Wheel positions and total contact forces for one pass over ``profile``.
 
@@ -433,6 +472,10 @@ class VehicleModel:
             Relative amplitude to which free vibration must have decayed at the edges [-].
         lane_offset : float
             Lateral position y of the vehicle's centre line [m].
+        right_profile : Profile, optional
+            The road under the right-hand wheels (y below the centre line) of a model that
+            rolls (:attr:`contact_lateral`); default ``profile`` under every wheel. It must
+            share ``profile``'s start and end [m].
 
         Returns
         -------
@@ -457,8 +500,7 @@ class VehicleModel:
         least ``d`` of flat road between the (smooth) wrap-around junction and the returned
         window, and the window closes before the junction reaches any axle.
         """
-        if not isinstance(profile, Profile):
-            raise TypeError(f"profile must be a Profile, got {type(profile).__name__}")
+        contact_profiles = self._contact_profiles(profile, right_profile)
         speed = _checks.positive("speed", speed, "m/s")
         if method not in ("frequency", "time"):
             raise ValueError(f"method must be 'frequency' or 'time', got {method!r}")
@@ -484,18 +526,26 @@ class VehicleModel:
         position = front[None, :] - self.axle_positions[:, None]
         static = self.static_loads
         if method == "frequency":
-            dynamic = self._dynamic_loads_frequency(profile, speed, dt, settle, wheelbase, n_out)
+            dynamic = sum(
+                self._dynamic_loads_frequency(road, driven, speed, dt, settle, wheelbase, n_out)
+                for road, driven in _groups(contact_profiles)
+            )
         else:
-            dynamic = self._dynamic_loads_time(profile, speed, time, position, contact, static)
+            dynamic = self._dynamic_loads_time(
+                contact_profiles, speed, time, position, contact, static
+            )
         force = static[:, None] + dynamic
+        lane_offset = float(_checks.finite("lane_offset", lane_offset, "m"))
+        lateral = 0.0 if self.contact_lateral is None else np.asarray(self.contact_lateral)
         axle_force = MovingLoads(
             time=time,
             position=position,
             force=force,
             static_force=static,
             speed=speed,
-            track_offset=_checks.finite("lane_offset", lane_offset, "m"),
+            track_offset=lane_offset + lateral,
             metadata={"vehicle": self.name, "method": method, "contact": contact},
+            axle=self.contact_axle,
         )
         loss = lift_off(axle_force, contact)
         axle_force.metadata["lift_off"] = loss
@@ -507,9 +557,33 @@ class VehicleModel:
                 RuntimeWarning,
                 stacklevel=2,
             )
+        if self.contact_lateral is not None:  # the model's own wheels
+            return axle_force
         return on_wheel_lines(axle_force, self.track_width)
 
-    def _dynamic_loads_frequency(self, profile, speed, dt, settle, wheelbase, n_out):
+    def _contact_profiles(self, profile, right_profile) -> list:
+        """The road profile under each contact point (checked)."""
+        for name, road in (("profile", profile), ("right_profile", right_profile)):
+            if road is not None and not isinstance(road, Profile):
+                raise TypeError(f"{name} must be a Profile, got {type(road).__name__}")
+        if right_profile is None:
+            return [profile] * self.n_axles
+        if self.contact_lateral is None:
+            raise ValueError(
+                f"{self.name} is a pitch-plane model: both wheels of an axle follow one "
+                "profile; give right_profile only to a model that rolls (FullCar)"
+            )
+        if (
+            abs(right_profile.start - profile.start) > 1e-9
+            or abs(right_profile.end - profile.end) > 1e-9
+        ):
+            raise ValueError(
+                f"right_profile must span profile's [{profile.start:g}, {profile.end:g}] m, "
+                f"got [{right_profile.start:g}, {right_profile.end:g}] m"
+            )
+        return [right_profile if y < 0 else profile for y in self.contact_lateral]
+
+    def _dynamic_loads_frequency(self, profile, driven, speed, dt, settle, wheelbase, n_out):
         step = speed * dt  # front-axle travel per sample [m]
         z0, z1 = float(profile.z[0]), float(profile.z[-1])
         lead = 2 * settle + wheelbase  # flat before the profile
@@ -524,7 +598,7 @@ class VehicleModel:
         z = np.where(X > core_end, z1 + (z0 - z1) * np.sin(0.5 * np.pi * s) ** 2, z)
         spectrum = fft.rfft(z - z0)  # constant offsets carry no force (H(0) = 0)
         frequency = fft.rfftfreq(n_total, dt)
-        transfer = self.load_transfer(frequency, speed)
+        transfer = self.load_transfer(frequency, speed, driven)
         if n_total % 2 == 0:
             # the Nyquist bin of a real signal must be real: keep the real part of H there
             transfer[:, -1] = transfer[:, -1].real
@@ -532,19 +606,24 @@ class VehicleModel:
         first = round((lead - settle) / step)  # front axle at profile.start - settle
         return forces[:, first : first + n_out]
 
-    def _dynamic_loads_time(self, profile, speed, time, position, contact, static):
+    def _dynamic_loads_time(self, profiles, speed, time, position, contact, static):
         A, B = self._state_space()
-        M, _, _, kt, ct, axle_dofs = self._matrices()
+        M, _, K, kt, ct, axle_dofs = self._matrices()
         n_ax = self.n_axles
-        z_road = profile.elevation(position)  # (n_axles, n_time)
-        slope = np.interp(position, profile.x, profile.slope())
+        # road elevation and its rate under each contact point (n_axles, n_time)
+        z_road = np.stack([road.elevation(x) for road, x in zip(profiles, position, strict=True)])
+        slope = np.stack(
+            [np.interp(x, road.x, road.slope()) for road, x in zip(profiles, position, strict=True)]
+        )
         zdot_road = speed * slope
         u = np.vstack([z_road, zdot_road]).T
         n = M.shape[0]
-        # start in static equilibrium on the flat lead-in: rigid lift by the road elevation
+        # start in static equilibrium on the flat lead-in, lifted by the road under each
+        # tyre (a rigid lift when every tyre starts at the same elevation)
         x0 = np.zeros(2 * n)
-        x0[:n] = float(profile.z[0])
-        x0[np.flatnonzero([name == "body pitch" for name in self.dof_names])] = 0.0
+        lift = np.zeros(n)
+        lift[axle_dofs] = kt * z_road[:, 0]
+        x0[:n] = np.linalg.solve(K, lift)
         Cout = np.zeros((n_ax, 2 * n))
         Cout[np.arange(n_ax), axle_dofs] = -kt
         Cout[np.arange(n_ax), n + axle_dofs] = -ct

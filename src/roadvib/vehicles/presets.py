@@ -178,8 +178,7 @@ def passenger_car(track_width: float = CAR_TRACK_WIDTH) -> HalfCar:
     )
     vehicle.assumptions = (
         "A 1.3 t passenger car, 58 % on the front axle, wheelbase 2.6 m.",
-        "Unsprung 70 kg (front) and 60 kg (rear) per axle; tyres 200 kN/m each, loss "
-        "factor 0.04.",
+        "Unsprung 70 kg (front) and 60 kg (rear) per axle; tyres 200 kN/m each, loss factor 0.04.",
         "Body bounce 1.3 Hz front, 1.5 Hz rear, 30 % damping; pitch radius of gyration 1.2 m.",
         f"Track width {track_width:g} m (assumed, typical of cars).",
     )

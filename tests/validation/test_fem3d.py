@@ -384,10 +384,11 @@ def test_moving_load_matches_analytical(fig3):
 
 
 def test_response_checks(fig3):
-    """Receivers outside the model and off-axis tracks in the symmetric model are refused."""
+    """Receivers outside the model and loads not symmetric about the symmetric model's plane
+    (one wheel line off the axis) are refused."""
     _, _, _, _, model = fig3
     loads = MovingLoads.constant(1e3, 8.0, 0.5, 50.0, track_offset=1.0)
-    with pytest.raises(ValueError, match="track_offset must be 0"):
+    with pytest.raises(ValueError, match=r"no mirror of equal force.*symmetric=False"):
         model.response(loads, [[0.0, 5.0]])
     tiny = FEM3D([], SOIL, frequency_max=6.0, frequency_min=2.0, memory_limit=1e6, progress=False)
     with pytest.raises(MemoryError, match="more than memory_limit"):

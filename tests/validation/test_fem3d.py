@@ -17,7 +17,7 @@ import pytest
 from roadvib.fem import FEM3D, Trench
 from roadvib.fem.box3d import hexcore
 from roadvib.ground import HalfSpace, Layer, Material
-from roadvib.loads import MovingLoads, hann_taper
+from roadvib.loads import MovingLoads, hann_taper, on_wheel_lines
 
 # alluvium-like soil (c_s = 118 m/s); Kelvin-Voigt damping maps exactly onto β K
 SOIL = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4, name="soil")
@@ -444,6 +444,25 @@ def test_symmetry_plane_equals_full_model():
     assert peak > 0
     assert np.max(np.abs(half - full)) < 1e-3 * peak
     assert np.max(np.abs(full[0] - full[1])) < 1e-12 * peak
+
+
+def test_symmetry_plane_takes_two_centred_wheel_lines():
+    """Two wheel lines at y = ±1 m, half the axle load each (a centred vehicle): the half
+    model carries the +1 m wheel whole (its mirror is the other wheel) and matches the full
+    model with both wheels meshed; same tolerance and reason as the axis load above."""
+    axle = hann_taper(MovingLoads.constant(10e3, 8.0, 1.5, 40.0, start_position=-6.0), 0.5)
+    loads = on_wheel_lines(axle, 2.0)
+    rec = np.array([[0.0, 3.0], [0.0, -3.0]])
+    kwargs = dict(frequency_max=4.0, frequency_min=2.0, y_max=5.0, progress=False)
+    half = FEM3D([], SOIL, **kwargs).response(loads, rec).displacement
+    full = FEM3D([], SOIL, symmetric=False, **kwargs).response(loads, rec).displacement
+    peak = np.max(np.abs(full))
+    assert peak > 0
+    assert np.max(np.abs(half - full)) < 1e-3 * peak
+    assert np.max(np.abs(full[0] - full[1])) < 1e-12 * peak
+    # and the wheel lines matter: the axle on the axis gives another motion at 3 m
+    on_axis = FEM3D([], SOIL, **kwargs).response(axle, rec).displacement
+    assert np.max(np.abs(on_axis - half)) > 0.02 * peak
 
 
 def test_pavement_ends_at_shoulder_and_trench_is_void():

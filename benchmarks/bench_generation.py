@@ -28,6 +28,7 @@ def main():
     speed = 20.0
     car.axle_loads(road, speed)  # warm-up (imports, FFT plans)
     t_freq, freq = best_of(5, lambda: car.axle_loads(road, speed, method="frequency"))
+    axles = freq.per_axle()  # both wheels of each axle
     t_time, tim = best_of(2, lambda: car.axle_loads(road, speed, method="time"))
     tracemalloc.start()
     car.axle_loads(road, speed, method="frequency")
@@ -42,8 +43,8 @@ def main():
     print(f"  time method (lsim)         : {t_time * 1e3:8.1f} ms   (target < 5000 ms)")
     print(f"  frequency method peak mem  : {peak_freq / 2**20:8.1f} MiB")
     print(
-        f"  peak dynamic load front/rear: {freq.peak_dynamic_force[0] / 1e3:.1f} / "
-        f"{freq.peak_dynamic_force[1] / 1e3:.1f} kN"
+        f"  peak dynamic load front/rear: {axles.peak_dynamic_force[0] / 1e3:.1f} / "
+        f"{axles.peak_dynamic_force[1] / 1e3:.1f} kN (whole axles)"
     )
     print(f"  time vs frequency misfit   : {misfit:.3%} (hysteretic vs equivalent viscous tyre)")
 

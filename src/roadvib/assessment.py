@@ -150,6 +150,11 @@ def _uni9614(values, k, settings):
     )
 
 
+def _iso2631_2(values, k, settings):
+    # ISO 2631-2:2003 gives the measurand and no limits: the value, no verdict
+    return standards.iso2631_2(float(values["wm_event_maximum_m_s2"][k]))
+
+
 def _bs6472_1(values, k, settings):
     # VDV adds as the fourth root of the sum of fourth powers over the passes
     total = float(values["vdv_wb_m_s175"][k]) * settings["events_per_period"] ** 0.25
@@ -169,12 +174,14 @@ def _fta(values, k, settings):
 #: The standards a scenario can name (``assessment.standards``): name -> callable
 #: ``(values, k, settings) -> Assessment`` for receiver ``k`` of the
 #: :func:`receiver_metrics` ``values``, with the scenario's ``assessment`` settings.
-#: ISO 2631-2 is judged through UNI 9614 (its Italian implementation, same Wm weighting).
+#: ISO 2631-2:2003 defines the measurand and no limits: ``iso2631_2`` reports a_w,max of the
+#: pass with the verdict "no limit"; ``uni9614`` judges the same measurand against the
+#: UNI 9614:2017 limits (the Italian standard built on it).
 STANDARDS = {
     "din4150_3": _din4150_3,
     "uni9916": _uni9916,
     "bs7385_2": _bs7385_2,
-    "iso2631_2": _uni9614,
+    "iso2631_2": _iso2631_2,
     "uni9614": _uni9614,
     "bs6472_1": _bs6472_1,
     "fta": _fta,
@@ -184,7 +191,8 @@ STRUCTURAL = frozenset({"din4150_3", "uni9916", "bs7385_2"})
 
 
 def assess(values: dict, k: int, assessment: dict) -> list:
-    """Assessments of receiver ``k`` by the standards the scenario names (:data:`STANDARDS`).
+    """Assessments of receiver ``k`` by the standards the scenario names (:data:`STANDARDS`),
+    each once, with its scenario name in ``key``.
 
     Parameters
     ----------
@@ -197,8 +205,8 @@ def assess(values: dict, k: int, assessment: dict) -> list:
     """
     out = []
     freq = float(values["dominant_frequency_hz"][k])
-    for name in assessment["standards"]:
-        result = STANDARDS[name](values, k, assessment)
+    for name in dict.fromkeys(assessment["standards"]):  # each standard once, in order
+        result = replace(STANDARDS[name](values, k, assessment), key=name)
         if name in STRUCTURAL and freq < LOWEST_TABLE_FREQUENCY:
             note = (
                 f"; dominant frequency {freq:.2g} Hz is below the table, judged at "

@@ -12,7 +12,8 @@ Values at the API are SI (m/s, m/s², m/s^1.75); the FTA criteria are levels in 
 store the unit in the key name (``ppv_mm_s``, ``limits_mm_s2``).
 
 Standards: DIN 4150-3 and UNI 9916 (structural damage, short-term), BS 7385-2 (cosmetic
-damage, transient), UNI 9614:2017 / ISO 2631-2:2003 (human response in buildings),
+damage, transient), UNI 9614:2017 (human response in buildings, on the ISO 2631-2:2003
+measurand; ISO 2631-2:2003 itself gives no limits and is reported as "no limit"),
 BS 6472-1:2008 (VDV), FTA (ground-borne vibration impact).
 """
 
@@ -30,6 +31,7 @@ import numpy as np
 from roadvib import _checks, metrics
 
 __all__ = [
+    "NO_LIMIT",
     "Assessment",
     "bs6472_1",
     "bs7385_2",
@@ -37,6 +39,7 @@ __all__ = [
     "format_table",
     "fta",
     "fta_velocity_level",
+    "iso2631_2",
     "load_table",
     "uni9614",
     "uni9614_event_maximum",
@@ -50,6 +53,7 @@ _SHIPPED = {
     "uni9916": "uni9916.toml",
     "bs7385_2": "bs7385_2.toml",
     "uni9614": "uni9614.toml",
+    "iso2631_2": "iso2631_2.toml",
     "bs6472_1": "bs6472_1.toml",
     "fta": "fta.toml",
 }
@@ -69,7 +73,8 @@ class Assessment:
     value : float
         Assessed value [unit].
     limit : float
-        Guideline value it is compared with [unit].
+        Guideline value it is compared with [unit]; NaN for a standard that gives none
+        (ISO 2631-2:2003), with ``ratio`` NaN and ``verdict`` "no limit".
     unit : str
         Unit of ``value`` and ``limit`` ("m/s", "m/s²", "m/s^1.75", "VdB").
     ratio : float
@@ -82,6 +87,9 @@ class Assessment:
         when the table's ``status`` asks for verification).
     edition : str
         Edition and table of the standard the limit came from.
+    key : str
+        The scenario's name of the standard (``assessment.standards``, e.g. "din4150_3");
+        empty outside a scenario (set by :func:`roadvib.assessment.assess`).
     """
 
     standard: str
@@ -93,15 +101,17 @@ class Assessment:
     verdict: str
     explanation: str
     edition: str = ""
+    key: str = ""
 
     def as_row(self) -> tuple[str, ...]:
         """The assessment as table cells (standard, quantity, value, limit, ratio, ...)."""
+        limited = np.isfinite(self.limit)
         return (
             self.standard,
             self.quantity,
             f"{self.value:.4g} {self.unit}",
-            f"{self.limit:.4g} {self.unit}",
-            f"{self.ratio:.3f}",
+            f"{self.limit:.4g} {self.unit}" if limited else NO_LIMIT,
+            f"{self.ratio:.3f}" if limited else "-",
             self.verdict,
             self.explanation,
         )
@@ -130,8 +140,9 @@ def load_table(source) -> dict:
     Parameters
     ----------
     source : str, Path or Mapping
-        A shipped table name ("din4150_3", "uni9916", "bs7385_2", "uni9614", "bs6472_1",
-        "fta"), a path to a TOML file with the same layout, or an already-parsed mapping.
+        A shipped table name ("din4150_3", "uni9916", "bs7385_2", "uni9614", "iso2631_2",
+        "bs6472_1", "fta"), a path to a TOML file with the same layout, or an already-parsed
+        mapping.
 
     Returns
     -------
@@ -465,6 +476,43 @@ def uni9614(
         explanation=(
             f"{limit_mm_s2:g} mm/s²; {how} of {events.size} event maxima"
             f"{', residual removed' if background else ''}{_caveat(table)}"
+        ),
+    )
+
+
+#: The verdict of a standard that gives no limit for the case.
+NO_LIMIT = "no limit"
+
+
+def iso2631_2(event_maximum: float, *, table=None) -> Assessment:
+    """The ISO 2631-2:2003 measurand of one event, without a verdict.
+
+    ISO 2631-2:2003 defines the measurand (Wm-weighted acceleration, 1 s running RMS,
+    maximum per event: :func:`uni9614_event_maximum`) and gives no limits, so the
+    assessment carries the value, a NaN ``limit`` and ``ratio`` and the verdict
+    "no limit"; :func:`uni9614` judges the same measurand against UNI 9614:2017's limits.
+
+    Parameters
+    ----------
+    event_maximum : float
+        a_w,max of the event [m/s²].
+    table : str, Path or Mapping, optional
+        Replacement table with the layout of ``data/standards/iso2631_2.toml``.
+    """
+    table = load_table("iso2631_2" if table is None else table)
+    value = _checks.non_negative("event_maximum", event_maximum, "m/s²")
+    return Assessment(
+        standard=str(table["standard"]),
+        edition=str(table.get("edition", "")),
+        quantity="a_w,max (Wm, 1 s running RMS), one pass",
+        value=value,
+        limit=float("nan"),
+        unit="m/s²",
+        ratio=float("nan"),
+        verdict=NO_LIMIT,
+        explanation=(
+            f"{table.get('edition') or table['standard']} gives no limit; name uni9614 to "
+            "judge this measurand against the UNI 9614:2017 limits"
         ),
     )
 

@@ -190,3 +190,17 @@ def test_assessment_rows_and_table():
     assert "DIN 4150-3" in lines[2] and "adverse comment possible" in lines[3]
     assert str(rows[0]) == " | ".join(rows[0].as_row())
     assert rows[0].ratio == pytest.approx(0.4)
+
+
+def test_iso2631_2_reports_its_measurand_and_no_limit():
+    # ISO 2631-2:2003 gives no limits (docs/reception.md): the value, no verdict, and the
+    # same measurand judged by UNI 9614 under its own name
+    iso = standards.iso2631_2(5.0 * MM)
+    uni = standards.uni9614([5.0 * MM], building_use="dwellings", period="day")
+    assert iso.standard == "ISO 2631-2" and iso.edition == "ISO 2631-2:2003"
+    assert iso.value == uni.value == pytest.approx(5.0 * MM)
+    assert math.isnan(iso.limit) and math.isnan(iso.ratio) and iso.verdict == "no limit"
+    assert uni.standard == "UNI 9614" and uni.limit == pytest.approx(7.2 * MM)
+    assert iso.as_row()[3:5] == ("no limit", "-")
+    with pytest.raises(ValueError, match="event_maximum must be >= 0 m/s²"):
+        standards.iso2631_2(-1.0)

@@ -133,19 +133,29 @@ def _cmd_run(args) -> int:
     _print_plan([sc], args.quiet)
     doc = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
-        _print_results(doc, args.output, comparison=len(sc.roads) > 1)
+        _print_results(doc, args.output)
     return EXIT_OK
 
 
-def _print_results(doc, output: Path, comparison: bool) -> None:
+def _print_results(doc, output: Path) -> None:
+    """The tables of a finished run: loads, verdicts (``!`` flags a case with warnings),
+    the warnings, the comparison (several scenarios or road variants), the band levels."""
     from roadvib import results
 
     print("Axle loads\n" + results.generation_table(doc) + "\n")
-    if comparison:
-        print("Side by side (dB: 5-30 Hz band velocity relative to the first case)")
-        print(results.comparison_table(doc) + "\n")
     print("Assessment\n" + results.summary_table(doc) + "\n")
-    print("1/3-octave velocity levels [dB re 1e-9 m/s]\n" + results.band_table(doc) + "\n")
+    warnings = results.warnings_table(doc)
+    if warnings:
+        print("Warnings\n" + warnings + "\n")
+    if doc.get("comparison"):
+        comparison = doc["comparison"]
+        print(
+            f"Side by side: each case against the same {comparison['matched_on']} in the "
+            f"reference {comparison['reference']!r} (dB: 5-30 Hz band velocity)"
+        )
+        print(results.comparison_table(doc) + "\n")
+    print("1/3-octave velocity levels [dB re 1e-9 m/s], band [Hz]")
+    print(results.band_table(doc) + "\n")
     print(f"report: {output / 'report.html'}")
 
 
@@ -156,7 +166,7 @@ def _cmd_compare(args) -> int:
     _print_plan(scenarios, args.quiet)
     doc = runner.run_to_directory(scenarios, args.output, force=args.force, quiet=args.quiet)
     if not args.quiet:
-        _print_results(doc, args.output, comparison=True)
+        _print_results(doc, args.output)
     return EXIT_OK
 
 

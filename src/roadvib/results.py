@@ -16,20 +16,31 @@ import numpy as np
 from roadvib import __version__, metrics
 
 __all__ = [
+    "AXLE_LOADS_CSV_ACTIVE",
+    "AXLE_LOADS_CSV_MARGIN",
+    "AXLE_LOADS_CSV_MAX_STEP",
+    "AXLE_LOADS_CSV_PEAK_TOLERANCE",
     "RECEIVER_SCALARS",
     "RESULTS_SCHEMA",
     "arrays_of",
+    "axle_load_samples",
     "band_table",
     "case_labels",
     "case_rows",
+    "comparison_of",
     "comparison_table",
+    "format_ratio",
+    "format_speed",
     "format_table",
     "generation_table",
+    "motion_arrays_of",
     "results_document",
     "save_arrays",
     "save_axle_loads",
     "save_time_histories",
     "summary_table",
+    "verdict_rows",
+    "warnings_table",
 ]
 
 RESULTS_SCHEMA = "roadvib-results/1"
@@ -45,98 +56,322 @@ RECEIVER_SCALARS = (
     "fta_level_vdb",
 )
 
+#: ``axle_loads.csv`` is a readable copy of the loads (``data.npz`` keeps the full rate):
+#: its rows run from :data:`AXLE_LOADS_CSV_MARGIN` [s] before the first sample at which
+#: any axle's dynamic force exceeds :data:`AXLE_LOADS_CSV_ACTIVE` times the case's peak
+#: dynamic force to as long after the last (outside, the forces are static to that
+#: fraction), every n-th sample with the largest n whose step is at most
+#: :data:`AXLE_LOADS_CSV_MAX_STEP` [s] and that keeps each axle's peak dynamic force
+#: within :data:`AXLE_LOADS_CSV_PEAK_TOLERANCE` of its full-rate value.
+AXLE_LOADS_CSV_ACTIVE = 1e-3
+AXLE_LOADS_CSV_MARGIN = 0.5
+AXLE_LOADS_CSV_MAX_STEP = 0.01
+AXLE_LOADS_CSV_PEAK_TOLERANCE = 0.01
+
+
+def format_speed(speed: float) -> str:
+    """A vehicle speed [m/s] as reports show it: ``"8.33 m/s (30 km/h)"``."""
+    km_h = speed * 3.6
+    shown = f"{km_h:.3g}" if km_h < 100 else f"{km_h:.0f}"
+    return f"{speed:.3g} m/s ({shown} km/h)"
+
+
+def format_ratio(verdict: str, ratio) -> str:
+    """A verdict with its ratio value/limit: ``"pass (0.42)"``; ``"no limit"`` alone."""
+    if ratio is None or (isinstance(ratio, float) and not math.isfinite(ratio)):
+        return verdict
+    return f"{verdict} ({ratio:.3g})"
+
+
+def _finite_or_none(value):
+    """A float for JSON, ``None`` where it is NaN or infinite (a standard with no limit)."""
+    value = float(value)
+    return value if math.isfinite(value) else None
+
 
 def _jsonable(value):
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
     return value
 
 
+# -- the results.json document ---------------------------------------------------------------
+def _assessment_entry(a) -> dict:
+    return {
+        "standard": a.standard,
+        "key": getattr(a, "key", ""),
+        "edition": a.edition,
+        "quantity": a.quantity,
+        "value": _finite_or_none(a.value),
+        "limit": _finite_or_none(a.limit),
+        "unit": a.unit,
+        "ratio": _finite_or_none(a.ratio),
+        "verdict": a.verdict,
+        "explanation": a.explanation,
+    }
+
+
+def _receiver_entries(case) -> list[dict]:
+    m = case.metrics
+    receivers = []
+    for k, name in enumerate(case.receiver_names):
+        x, y = case.motion.receivers[k]
+        receivers.append(
+            {
+                "name": name,
+                "x_m": float(x),
+                "y_m": float(y),
+                "ppv_m_s": float(m["ppv_m_s"][k]),
+                "ppv_mm_s": float(m["ppv_m_s"][k]) * 1e3,
+                "peak_displacement_m": float(m["peak_displacement_m"][k]),
+                "dominant_frequency_hz": float(m["dominant_frequency_hz"][k]),
+                "dominant_frequency_method": m["dominant_frequency_method"][k],
+                "band_nominal_hz": _jsonable(m["band_nominal_hz"]),
+                "band_velocity_m_s": _jsonable(m["band_velocity_m_s"][k]),
+                "band_level_db_re_1e-9_m_s": _jsonable(m["band_level_db"][k]),
+                "building_band_velocity_m_s": float(m["building_band_velocity_m_s"][k]),
+                "wm_event_maximum_m_s2": float(m["wm_event_maximum_m_s2"][k]),
+                "vdv_wb_m_s175": float(m["vdv_wb_m_s175"][k]),
+                "fta_level_vdb": float(m["fta_level_vdb"][k]),
+                "assessments": [_assessment_entry(a) for a in case.assessments[k]],
+            }
+        )
+    return receivers
+
+
+def _case_entry(sc, case) -> dict:
+    line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
+    rows = axle_load_samples(case.loads.time, case.loads.force)
+    time = case.loads.time
+    return {
+        "road": case.road,
+        "vehicle": case.vehicle,
+        "speed_m_s": float(case.speed),
+        "speed_km_h": float(case.speed) * 3.6,
+        "static_axle_load_n": _jsonable(case.loads.static_force),
+        "peak_dynamic_axle_load_n": _jsonable(case.loads.peak_dynamic_force),
+        "warnings": [{k: _jsonable(v) for k, v in w.items()} for w in case.warnings],
+        "receivers": _receiver_entries(case),
+        "ppv_against_distance": {
+            "distance_m": list(sc.data["analysis"]["distance_line"]),
+            "ppv_m_s": _jsonable(line_ppv),
+        },
+        "axle_loads_csv": {
+            "start_time_s": float(time[rows][0]) if time.size else 0.0,
+            "end_time_s": float(time[rows][-1]) if time.size else 0.0,
+            "time_step_s": float(time[1] - time[0]) * rows.step if time.size > 1 else 0.0,
+        },
+    }
+
+
+def _vehicle_entries(sc) -> list[dict]:
+    """Each vehicle of a scenario once, with the speeds it runs at and its assumptions."""
+    out, seen = [], {}
+    for run in sc.runs:
+        v = run.vehicle
+        if id(v) in seen:
+            seen[id(v)]["speeds_m_s"].append(float(run.speed))
+            continue
+        entry = {
+            "name": v.name,
+            "total_mass_kg": float(v.total_mass),
+            "static_axle_load_n": _jsonable(np.asarray(v.static_loads, dtype=float)),
+            "axle_positions_m": _jsonable(np.asarray(v.axle_positions, dtype=float)),
+            "track_width_m": float(v.track_width),
+            "speeds_m_s": [float(run.speed)],
+            "assumptions": [str(a) for a in v.assumptions],
+        }
+        seen[id(v)] = entry
+        out.append(entry)
+    return out
+
+
 def results_document(scenarios, all_cases) -> dict:
-    """The ``results.json`` document (schema ``roadvib-results/1``)."""
+    """The ``results.json`` document (schema ``roadvib-results/1``, ``docs/results.md``)."""
     doc = {"schema": RESULTS_SCHEMA, "roadvib_version": __version__, "scenarios": []}
     for index, (sc, cases) in enumerate(zip(scenarios, all_cases, strict=True)):
-        entry = {
-            "index": index,
-            "title": sc.title,
-            "source": str(sc.source) if sc.source else None,
-            "ground_method": sc.data["ground"]["method"],
-            "resolved_scenario": f"scenario-{index}.resolved.toml",
-            "cases": [],
-        }
-        for case in cases:
-            m = case.metrics
-            receivers = []
-            for k, name in enumerate(case.receiver_names):
-                x, y = case.motion.receivers[k]
-                receivers.append(
-                    {
-                        "name": name,
-                        "x_m": float(x),
-                        "y_m": float(y),
-                        "ppv_m_s": float(m["ppv_m_s"][k]),
-                        "ppv_mm_s": float(m["ppv_m_s"][k]) * 1e3,
-                        "peak_displacement_m": float(m["peak_displacement_m"][k]),
-                        "dominant_frequency_hz": float(m["dominant_frequency_hz"][k]),
-                        "dominant_frequency_method": m["dominant_frequency_method"][k],
-                        "band_nominal_hz": _jsonable(m["band_nominal_hz"]),
-                        "band_velocity_m_s": _jsonable(m["band_velocity_m_s"][k]),
-                        "band_level_db_re_1e-9_m_s": _jsonable(m["band_level_db"][k]),
-                        "building_band_velocity_m_s": float(m["building_band_velocity_m_s"][k]),
-                        "wm_event_maximum_m_s2": float(m["wm_event_maximum_m_s2"][k]),
-                        "vdv_wb_m_s175": float(m["vdv_wb_m_s175"][k]),
-                        "fta_level_vdb": float(m["fta_level_vdb"][k]),
-                        "assessments": [
-                            {
-                                "standard": a.standard,
-                                "edition": a.edition,
-                                "quantity": a.quantity,
-                                "value": a.value,
-                                "limit": a.limit,
-                                "unit": a.unit,
-                                "ratio": a.ratio,
-                                "verdict": a.verdict,
-                                "explanation": a.explanation,
-                            }
-                            for a in case.assessments[k]
-                        ],
-                    }
-                )
-            line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
-            entry["cases"].append(
-                {
-                    "road": case.road,
-                    "vehicle": case.vehicle,
-                    "speed_m_s": case.speed,
-                    "static_axle_load_n": _jsonable(case.loads.static_force),
-                    "peak_dynamic_axle_load_n": _jsonable(case.loads.peak_dynamic_force),
-                    "receivers": receivers,
-                    "ppv_against_distance": {
-                        "distance_m": list(sc.data["analysis"]["distance_line"]),
-                        "ppv_m_s": _jsonable(line_ppv),
-                    },
-                }
-            )
-        doc["scenarios"].append(entry)
+        doc["scenarios"].append(
+            {
+                "index": index,
+                "title": sc.title,
+                "source": str(sc.source) if sc.source else None,
+                "ground_method": sc.data["ground"]["method"],
+                "resolved_scenario": f"scenario-{index}.resolved.toml",
+                "standards": list(dict.fromkeys(sc.data["assessment"]["standards"])),
+                "vehicles": _vehicle_entries(sc),
+                "cases": [_case_entry(sc, case) for case in cases],
+            }
+        )
+    for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        case["label"] = label
+    doc["comparison"] = comparison_of(doc)
     return doc
 
 
+# -- the comparison: each case against its partner in the reference ------------------------
+def _speed_key(speed: float) -> float:
+    return round(float(speed), 9)
+
+
+def _partners(doc):
+    """(basis, reference name, [(s, c, partner (s, c) or None, what was matched)])."""
+    scenarios = doc["scenarios"]
+    if len(scenarios) > 1:
+        reference = scenarios[0]
+        with_road = len({c["road"] for c in reference["cases"]}) > 1
+        basis, name = "scenarios", reference["title"]
+        ref_cases = [(0, c, case) for c, case in enumerate(reference["cases"])]
+    elif scenarios and len({c["road"] for c in scenarios[0]["cases"]}) > 1:
+        first_road = scenarios[0]["cases"][0]["road"]
+        with_road = False
+        basis, name = "road_variants", first_road
+        ref_cases = [
+            (0, c, case)
+            for c, case in enumerate(scenarios[0]["cases"])
+            if case["road"] == first_road
+        ]
+    else:
+        return None
+
+    def key(case):
+        k = (case["vehicle"], _speed_key(case["speed_m_s"]))
+        return (*k, case["road"]) if with_road else k
+
+    pool: dict[tuple, list] = {}
+    for s, c, case in ref_cases:
+        pool.setdefault(key(case), []).append((s, c))
+    matched = "vehicle and speed" + (" and road" if with_road else "")
+    pairs = []
+    seen: dict[tuple, int] = {}  # the n-th case of a key on one road pairs with the n-th
+    for s, sc in enumerate(scenarios):
+        for c, case in enumerate(sc["cases"]):
+            k = key(case)
+            n = seen.get((s, case["road"], k), 0)
+            seen[s, case["road"], k] = n + 1
+            candidates = pool.get(k, [])
+            pairs.append((s, c, candidates[n] if n < len(candidates) else None, matched))
+    return basis, name, pairs
+
+
+def _db(a: float, b: float):
+    return 20.0 * math.log10(a / b) if a > 0 and b > 0 else None
+
+
+def comparison_of(doc) -> dict | None:
+    """Each case beside the case of the same vehicle and speed in the reference.
+
+    The reference is the first scenario when the document holds several (``compare``),
+    otherwise the first road variant; the partner has the same vehicle name and speed (and
+    road, when the reference scenario has several roads). ``None`` when there is nothing
+    to compare (one scenario, one road). Receivers pair by name.
+    """
+    found = _partners(doc)
+    if found is None:
+        return None
+    basis, name, pairs = found
+    scenarios = doc["scenarios"]
+    rows = []
+    for s, c, partner, matched in pairs:
+        case = scenarios[s]["cases"][c]
+        row = {
+            "scenario": s,
+            "case": c,
+            "label": case.get("label", ""),
+            "reference": None,
+            "note": "",
+            "receivers": [],
+        }
+        if partner is None:
+            row["note"] = f"no case with the same {matched} in the reference ({name})"
+            rows.append(row)
+            continue
+        ref = scenarios[partner[0]]["cases"][partner[1]]
+        row["reference"] = {
+            "scenario": partner[0],
+            "case": partner[1],
+            "label": ref.get("label", ""),
+        }
+        ref_receivers = {r["name"]: r for r in ref["receivers"]}
+        for rec in case["receivers"]:
+            other = ref_receivers.get(rec["name"])
+            entry = {"name": rec["name"], "ppv_mm_s": rec["ppv_mm_s"]}
+            if other is None:
+                entry.update(
+                    reference_ppv_mm_s=None,
+                    ppv_ratio=None,
+                    ppv_difference_db=None,
+                    building_band_difference_db=None,
+                )
+            else:
+                a, b = rec["ppv_m_s"], other["ppv_m_s"]
+                entry.update(
+                    reference_ppv_mm_s=other["ppv_mm_s"],
+                    ppv_ratio=a / b if b > 0 else None,
+                    ppv_difference_db=_db(a, b),
+                    building_band_difference_db=_db(
+                        rec["building_band_velocity_m_s"], other["building_band_velocity_m_s"]
+                    ),
+                )
+            row["receivers"].append(entry)
+        rows.append(row)
+    return {"basis": basis, "reference": name, "matched_on": matched, "rows": rows}
+
+
+# -- saved arrays and tables -----------------------------------------------------------------
 def save_arrays(path: Path, all_cases) -> None:
     np.savez_compressed(path, **arrays_of(all_cases))
 
 
+def axle_load_samples(time: np.ndarray, force: np.ndarray) -> slice:
+    """The samples of a pass that ``axle_loads.csv`` keeps (see :data:`AXLE_LOADS_CSV_ACTIVE`).
+
+    Parameters
+    ----------
+    time : ndarray, shape (n,)
+        Sample times [s], uniform.
+    force : ndarray, shape (n_axles, n)
+        Contact forces [N]; the first sample is static.
+
+    Returns
+    -------
+    slice
+        ``start:stop:step`` into the full-rate arrays.
+    """
+    n = time.size
+    if n < 2:
+        return slice(0, n, 1)
+    dt = float(time[1] - time[0])
+    dynamic = np.abs(force - force[:, :1])
+    peaks = dynamic.max(axis=1)
+    active = np.flatnonzero((dynamic > AXLE_LOADS_CSV_ACTIVE * peaks.max()).any(axis=0))
+    margin = round(AXLE_LOADS_CSV_MARGIN / dt)
+    start, stop = (0, n) if active.size == 0 else (active[0] - margin, active[-1] + margin + 1)
+    start, stop = max(int(start), 0), min(int(stop), n)
+    for step in range(max(int(AXLE_LOADS_CSV_MAX_STEP / dt + 1e-9), 1), 1, -1):
+        kept = dynamic[:, start:stop:step].max(axis=1)
+        if np.all(peaks - kept <= AXLE_LOADS_CSV_PEAK_TOLERANCE * peaks):
+            return slice(start, stop, step)
+    return slice(start, stop, 1)
+
+
 def save_axle_loads(path: Path, all_cases) -> None:
-    """Axle positions [m] and contact forces [N] of every case, as a tidy table."""
+    """Axle positions [m] and contact forces [N] of every case, as a tidy table; the
+    stretch and step of :func:`axle_load_samples` (``data.npz`` has every sample)."""
     with open(path, "w") as fh:
         fh.write("scenario,road,vehicle,speed_m_s,axle,time_s,position_m,force_n\n")
         for s, cases in enumerate(all_cases):
             for case in cases:
                 loads = case.loads
+                rows = axle_load_samples(loads.time, loads.force)
                 for j in range(loads.n_axles):
                     prefix = f"{s},{case.road},{case.vehicle},{case.speed:g},{j + 1}"
-                    block = np.column_stack([loads.time, loads.position[j], loads.force[j]])
+                    block = np.column_stack(
+                        [loads.time[rows], loads.position[j, rows], loads.force[j, rows]]
+                    )
                     fh.write(
                         "\n".join(prefix + "," + ",".join(f"{v:.7g}" for v in row) for row in block)
                         + "\n"
@@ -144,10 +379,12 @@ def save_axle_loads(path: Path, all_cases) -> None:
 
 
 def save_time_histories(folder: Path, fmt: str, all_cases) -> None:
+    """``time_histories.csv`` (every sample: the PPV and the weighted values are read from
+    them) or ``time_histories.npz`` (the receiver motion only), or nothing (``"none"``)."""
     if fmt == "none":
         return
     if fmt == "npz":
-        save_arrays(folder / "time_histories.npz", all_cases)
+        np.savez_compressed(folder / "time_histories.npz", **motion_arrays_of(all_cases))
         return
     with open(folder / "time_histories.csv", "w") as fh:
         fh.write(
@@ -164,6 +401,21 @@ def save_time_histories(folder: Path, fmt: str, all_cases) -> None:
                     )
                     lines = [prefix + "," + ",".join(f"{v:.7g}" for v in row) for row in block]
                     fh.write("\n".join(lines) + "\n")
+
+
+def motion_arrays_of(all_cases) -> dict:
+    """The receiver motion of every case, keyed ``s{scenario}_c{case}_{name}``
+    (``time_histories.npz``): time, displacement, velocity, acceleration, receiver names."""
+    out = {}
+    for s, cases in enumerate(all_cases):
+        for c, case in enumerate(cases):
+            key = f"s{s}_c{c}"
+            out[f"{key}_time"] = case.motion.time
+            out[f"{key}_displacement"] = case.motion.displacement
+            out[f"{key}_velocity"] = case.motion.velocity
+            out[f"{key}_acceleration"] = case.motion.acceleration
+            out[f"{key}_receiver"] = np.array(case.receiver_names, dtype=str)
+    return out
 
 
 def arrays_of(all_cases) -> dict:
@@ -192,19 +444,56 @@ def case_rows(doc):
 
 
 def case_labels(doc) -> list[str]:
-    """Short labels of the cases of a results document, in order: only what tells them
-    apart (scenario title, road variant, vehicle, speed)."""
-    rows = list(case_rows(doc))
-    keys = [
-        (sc["title"], case["road"], case["vehicle"], f"{case['speed_m_s']:g} m/s")
-        for sc, case in rows
-    ]
-    varying = [len({k[i] for k in keys}) > 1 for i in range(4)]
+    """Labels of the cases of a results document, in order: ``road · vehicle · speed``,
+    after the scenario title when the document holds several scenarios (a road without
+    variants, named ``road``, is left out)."""
+    scenarios = doc["scenarios"]
+    titles = [sc["title"] for sc in scenarios]
+    unique = len(set(titles)) == len(titles)
     labels = []
-    for key in keys:
-        parts = [part for part, vary in zip(key, varying, strict=True) if vary]
-        labels.append(" · ".join(parts) if parts else key[0])
+    for sc in scenarios:
+        title = sc["title"] if unique else f"{sc['index']}: {sc['title']}"
+        for case in sc["cases"]:
+            parts = [title] if len(scenarios) > 1 else []
+            if case["road"] != "road":
+                parts.append(case["road"])
+            parts += [case["vehicle"], format_speed(case["speed_m_s"])]
+            labels.append(" · ".join(parts))
     return labels
+
+
+def verdict_rows(doc) -> list[dict]:
+    """The verdict summary: one row per case × receiver × standard, in order.
+
+    Each row: ``scenario`` (title), ``road``, ``vehicle``, ``speed_m_s``, ``label``,
+    ``receiver``, ``standard`` (its own name), ``key`` (the scenario's name of it),
+    ``verdict``, ``ratio`` (value / limit, ``None`` without a limit), ``value``, ``limit``,
+    ``unit``, ``warnings`` (the kinds of the case's warnings).
+    """
+    rows = []
+    for label, (sc, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        kinds = list(dict.fromkeys(w.get("kind", "warning") for w in case.get("warnings", [])))
+        for rec in case["receivers"]:
+            for a in rec["assessments"]:
+                rows.append(
+                    {
+                        "scenario": sc["title"],
+                        "road": case["road"],
+                        "vehicle": case["vehicle"],
+                        "speed_m_s": case["speed_m_s"],
+                        "label": label,
+                        "receiver": rec["name"],
+                        "standard": a["standard"],
+                        "key": a.get("key", ""),
+                        "verdict": a["verdict"],
+                        "ratio": a["ratio"],
+                        "value": a["value"],
+                        "limit": a["limit"],
+                        "unit": a["unit"],
+                        "warnings": kinds,
+                    }
+                )
+    return rows
 
 
 def generation_table(doc) -> str:
@@ -222,30 +511,29 @@ def generation_table(doc) -> str:
 
 
 def band_table(doc) -> str:
-    """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per band, a column per case and
-    receiver."""
-    columns = []
+    """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per case and receiver, a column
+    per band."""
+    rows = []
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
         for rec in case["receivers"]:
-            columns.append((f"{label} {rec['name']}", rec))
-    if not columns:
-        return "(no cases)"
-    bands = columns[0][1]["band_nominal_hz"]
-    rows = [("band [Hz]", *[name for name, _ in columns])]
-    for i, f in enumerate(bands):
-        rows.append(
-            (f"{f:g}", *[f"{rec['band_level_db_re_1e-9_m_s'][i]:.1f}" for _, rec in columns])
-        )
-    return format_table(rows)
+            if not rows:
+                rows.append(("case", "receiver", *[f"{f:g}" for f in rec["band_nominal_hz"]]))
+            levels = [f"{v:.1f}" for v in rec["band_level_db_re_1e-9_m_s"]]
+            rows.append((label, rec["name"], *levels))
+    return format_table(rows) if rows else "(no cases)"
 
 
 def summary_table(doc) -> str:
-    """PPV, dominant frequency and verdicts per case and receiver, as plain text."""
-    rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment")]
+    """PPV, dominant frequency and verdicts per case and receiver, as plain text; ``!``
+    and the warning kinds flag a case with warnings (:func:`warnings_table`)."""
+    rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment", "warnings")]
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        kinds = list(dict.fromkeys(w.get("kind", "warning") for w in case.get("warnings", [])))
+        flag = "! " + ", ".join(kinds) if kinds else ""
         for rec in case["receivers"]:
             verdicts = "; ".join(
-                f"{a['standard']}: {a['verdict']} ({a['ratio']:.3g})" for a in rec["assessments"]
+                f"{a['standard']}: {format_ratio(a['verdict'], a['ratio'])}"
+                for a in rec["assessments"]
             )
             rows.append(
                 (
@@ -254,32 +542,57 @@ def summary_table(doc) -> str:
                     f"{rec['ppv_mm_s']:.3f}",
                     f"{rec['dominant_frequency_hz']:.3g}",
                     verdicts,
+                    flag,
                 )
             )
     return format_table(rows)
 
 
+def warnings_table(doc) -> str | None:
+    """The warnings of every case, one line each (``None`` when there are none)."""
+    lines = []
+    for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        for w in case.get("warnings", []):
+            lines.append(f"! {label}: [{w.get('kind', 'warning')}] {w.get('message', '')}")
+    return "\n".join(lines) if lines else None
+
+
+def _fmt(value, spec: str, missing: str = "n/a") -> str:
+    return missing if value is None else format(value, spec)
+
+
 def comparison_table(doc) -> str:
-    """PPV per receiver for each case side by side, and the 5–30 Hz band level difference
-    of each case relative to the first [dB]."""
-    cases = list(case_rows(doc))
-    if not cases:
-        return "(no cases)"
-    names = [r["name"] for r in cases[0][1]["receivers"]]
+    """Each case beside its partner in the reference (:func:`comparison_of`): PPV per
+    receiver [mm/s], its ratio to the partner's and the 5–30 Hz band level difference [dB]."""
+    comparison = doc["comparison"] if "comparison" in doc else comparison_of(doc)
+    if not comparison or not comparison["rows"]:
+        return "(nothing to compare: one scenario, one road)"
+    names = list(dict.fromkeys(r["name"] for row in comparison["rows"] for r in row["receivers"]))
     header = [
         "case",
+        "compared with",
         *[f"PPV {n} [mm/s]" for n in names],
-        *[f"5-30 Hz {n} [dB re first]" for n in names],
+        *[f"PPV {n} / ref" for n in names],
+        *[f"5-30 Hz {n} [dB re ref]" for n in names],
     ]
     rows = [tuple(header)]
-    reference = cases[0][1]["receivers"]
-    for label, (_, case) in zip(case_labels(doc), cases, strict=True):
-        ppvs = [f"{r['ppv_mm_s']:.3f}" for r in case["receivers"]]
-        diffs = []
-        for r, ref in zip(case["receivers"], reference, strict=False):
-            a, b = r["building_band_velocity_m_s"], ref["building_band_velocity_m_s"]
-            diffs.append(f"{20 * math.log10(a / b):+.1f}" if a > 0 and b > 0 else "n/a")
-        rows.append((label, *ppvs, *diffs))
+    labels = case_labels(doc)
+    starts = np.cumsum([0] + [len(sc["cases"]) for sc in doc["scenarios"]])
+    for row in comparison["rows"]:
+        label = labels[starts[row["scenario"]] + row["case"]]
+        ref = row["reference"]
+        if ref is None:
+            rows.append((label, row["note"], *[""] * (3 * len(names))))
+            continue
+        by_name = {r["name"]: r for r in row["receivers"]}
+        own = (ref["scenario"], ref["case"]) == (row["scenario"], row["case"])
+        cells = ["(reference)" if own else labels[starts[ref["scenario"]] + ref["case"]]]
+        cells += [_fmt(by_name.get(n, {}).get("ppv_mm_s"), ".3f", "") for n in names]
+        cells += [_fmt(by_name.get(n, {}).get("ppv_ratio"), ".3g") for n in names]
+        cells += [
+            _fmt(by_name.get(n, {}).get("building_band_difference_db"), "+.1f") for n in names
+        ]
+        rows.append((label, *cells))
     return format_table(rows)
 
 

@@ -68,8 +68,11 @@ class CaseResult:
 
     @property
     def label(self) -> str:
+        """``scenario · road · vehicle · speed``, the speed as "8.33 m/s (30 km/h)" (a road
+        without variants, named ``road``, is left out)."""
         parts = [self.scenario, self.road, self.vehicle]
-        return " · ".join(p for p in parts if p and p != "road")
+        parts = [p for p in parts if p and p != "road"]
+        return " · ".join([*parts, results.format_speed(self.speed)])
 
 
 def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: dict):

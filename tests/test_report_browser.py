@@ -11,11 +11,13 @@ import shutil
 import subprocess
 
 import pytest
+import tomli_w
 
+from roadvib import runner
 from roadvib.cli import main
-from roadvib.report import FIGURES
+from roadvib.report import figures_for
 
-from .test_cli import small
+from .test_results import LIFT_OFF, tiny
 
 CHECK_SCRIPT = """
 <script>
@@ -45,14 +47,34 @@ def _browser():
     return None
 
 
-def test_report_renders_in_headless_chromium(tmp_path):
+def test_report_renders_in_headless_chromium(tmp_path, monkeypatch):
     browser = _browser()
     if browser is None:
         if os.environ.get("CI"):
             pytest.fail("Chromium not found in CI: .ci/run should have installed it")
         pytest.skip("Chromium not found: install it with `apt-get install chromium`")
+    # every section: two road variants (comparison), two speeds (PPV against speed), a
+    # warning (set by hand)
+    data = tiny(vehicles=[{"model": "heavy_vehicle", "speed": [6.0, 9.0]}])
+    second = {"type": "sinusoidal_hump", "height": 0.03, "length": 2.0, "position": 12.0}
+    data["road"]["variants"] = [
+        {"name": "one hump", "features": []},
+        {"name": "two humps", "features": [second]},
+    ]
+    scenario_file = tmp_path / "s.toml"
+    scenario_file.write_text(tomli_w.dumps(data))
+    real = runner.run_scenario
+
+    def with_warning(sc, **kwargs):
+        cases = real(sc, **kwargs)
+        cases[1].warnings = [LIFT_OFF]
+        return cases
+
+    monkeypatch.setattr(runner, "run_scenario", with_warning)
     out = tmp_path / "results"
-    assert main(["--quiet", "run", str(small(tmp_path)), "-o", str(out)]) == 0
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out)]) == 0
+    figures = figures_for(json.loads((out / "results.json").read_text()))
+    assert "ppv_speed" in [stem for stem, _ in figures]
     page = (out / "report.html").read_text()
     assert "<script" not in page  # the report itself runs no code
     probe = tmp_path / "probe.html"
@@ -84,10 +106,18 @@ def test_report_renders_in_headless_chromium(tmp_path):
     match = re.search(r'<pre id="roadvib-check">(.*?)</pre>', result.stdout)
     assert match, result.stdout[-2000:]
     found = json.loads(match.group(1).replace("&quot;", '"'))
-    assert found["images"] == len(FIGURES)
-    assert found["decoded"] == len(FIGURES)  # every inline image decodes
-    assert found["figures"] == [f"fig-{stem}" for stem, _ in FIGURES]
-    assert found["tables"] == ["scenario-summary", "ppv-table", "assessment-table"]
+    assert found["images"] == len(figures)
+    assert found["decoded"] == len(figures)  # every inline image decodes
+    assert found["figures"] == [f"fig-{stem}" for stem, _ in figures]
+    assert found["tables"] == [
+        "verdict-summary",
+        "warnings-table",
+        "comparison-table",
+        "vehicles",
+        "scenario-summary",
+        "ppv-table",
+        "assessment-table",
+    ]
     assert found["rows"] >= 2
     console_errors = [
         line

@@ -1,205 +1,38 @@
-"""Figures and the self-contained HTML report of a run.
+"""The self-contained HTML report of a run.
 
 The report is one HTML file with its images inline (base64 PNG), no scripts and no network
 access, readable on a laptop and printable. It is drawn from ``results.json`` and
-``data.npz`` only, so ``roadvib report DIR`` rebuilds it from saved results. Figures are also
-saved as PNG and/or SVG in ``DIR/figures``.
+``data.npz`` only, so ``roadvib report DIR`` rebuilds it from saved results. Figures
+(:mod:`roadvib.report_figures`) are also saved as PNG and/or SVG in ``DIR/figures``.
+
+Order: the verdict summary (case × receiver × standard, with the warnings flagged), the
+warnings, the comparison, the vehicles and their assumptions, then the details and the
+figures.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import io
 import json
 from pathlib import Path
 
 import numpy as np
 
-from roadvib.results import case_labels
+from roadvib.report_figures import FIGURES, figures_for, make_figures, pyplot
+from roadvib.results import case_labels, case_rows, format_speed, verdict_rows
 
-__all__ = ["CSS", "FIGURES", "escape", "pyplot", "rebuild", "render_html", "write"]
-
-#: The figures of a report, in order: (file stem, title).
-FIGURES = (
-    ("road_profiles", "Road profiles"),
-    ("axle_loads", "Dynamic axle loads"),
-    ("displacement", "Vertical displacement at the receivers (paper Fig. 3 view)"),
-    ("velocity", "Vertical velocity at the receivers"),
-    ("spectra", "Velocity spectra (modulus of the Fourier transform, paper Fig. 4 view)"),
-    ("third_octave", "1/3-octave band velocity levels"),
-    ("ppv_distance", "PPV against distance from the wheel path"),
-)
-
-
-def pyplot():
-    """``matplotlib.pyplot`` on the Agg backend (files only, no display)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _cases(doc):
-    """(array key, short label, case) for every case of the document."""
-    labels = iter(case_labels(doc))
-    for s, sc in enumerate(doc["scenarios"]):
-        for c, case in enumerate(sc["cases"]):
-            yield f"s{s}_c{c}", next(labels), case
-
-
-def _figure_road(plt, doc, arrays):
-    fig, ax = plt.subplots(figsize=(8, 3))
-    for key, label, _ in _cases(doc):
-        ax.plot(arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"] * 1e3, label=label)
-    ax.set_xlabel("position along the road x [m]")
-    ax.set_ylabel("elevation z [mm]")
-    return fig, [ax]
-
-
-def _figure_loads(plt, doc, arrays):
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-    for key, label, _ in _cases(doc):
-        force = arrays[f"{key}_load_force"]
-        position = arrays[f"{key}_load_position"]
-        for j, ax in enumerate(axes[: force.shape[0]]):
-            ax.plot(position[j], (force[j] - force[j, 0]) / 1e3, label=label)
-    # show the stretch where anything happens, not the whole settling lead-in and lead-out
-    spans = []
-    for key, _, _ in _cases(doc):
-        force = arrays[f"{key}_load_force"]
-        dynamic = np.abs(force - force[:, :1])
-        active = dynamic > 1e-3 * dynamic.max(initial=0.0)
-        if active.any():
-            spans.append(arrays[f"{key}_load_position"][active])
-    if spans:
-        every = np.concatenate(spans)
-        axes[1].set_xlim(every.min() - 5.0, every.max() + 5.0)
-    axes[0].set_ylabel("front axle, dynamic [kN]")
-    axes[1].set_ylabel("rear axle, dynamic [kN]")
-    axes[1].set_xlabel("axle position x [m]")
-    return fig, list(axes)
-
-
-def _receiver_names(doc):
-    return [r["name"] for r in doc["scenarios"][0]["cases"][0]["receivers"]]
-
-
-def _receiver_axes(plt, doc):
-    """One stacked panel per receiver, sharing the x axis."""
-    names = _receiver_names(doc)
-    fig, axes = plt.subplots(
-        len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False
-    )
-    return names, fig, axes[:, 0]
-
-
-def _time_histories(plt, doc, arrays, quantity, scale, ylabel):
-    """One panel per receiver: ``quantity`` (``velocity``, ``displacement``) of every case
-    against time, times ``scale``."""
-    names, fig, axes = _receiver_axes(plt, doc)
-    for key, label, _ in _cases(doc):
-        t = arrays[f"{key}_time"]
-        values = arrays[f"{key}_{quantity}"]
-        for k, ax in enumerate(axes):
-            ax.plot(t, values[k] * scale, label=label, lw=0.9)
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: {ylabel}")
-    axes[-1].set_xlabel("time t [s]")
-    return fig, list(axes)
-
-
-def _figure_velocity(plt, doc, arrays):
-    return _time_histories(plt, doc, arrays, "velocity", 1e3, "v_z [mm/s]")
-
-
-def _figure_displacement(plt, doc, arrays):
-    # the quasi-static bowl of the passing axles with the dynamic part on top; with
-    # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
-    # loads appearing suddenly (paper Fig. 3)
-    return _time_histories(plt, doc, arrays, "displacement", 1e6, "u_z [µm]")
-
-
-def _figure_spectra(plt, doc, arrays):
-    names, fig, axes = _receiver_axes(plt, doc)
-    for key, label, _ in _cases(doc):
-        t = arrays[f"{key}_time"]
-        v = arrays[f"{key}_velocity"]
-        rate = 1.0 / (t[1] - t[0])
-        # |V(f)| = |DFT| Δt: the continuous Fourier transform of the transient [m/s / Hz]
-        spectrum = np.abs(np.fft.rfft(v, axis=-1)) / rate
-        f = np.fft.rfftfreq(v.shape[-1], 1.0 / rate)
-        for k, ax in enumerate(axes):
-            ax.semilogy(f, spectrum[k], label=label, lw=0.9)
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: |V(f)| [m]")
-        ax.axvspan(5, 30, color="0.9", zorder=0)
-    axes[-1].set_xlabel("frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
-    axes[-1].set_xlim(0, 100)
-    return fig, list(axes)
-
-
-def _figure_bands(plt, doc, arrays):
-    names, fig, axes = _receiver_axes(plt, doc)
-    for _, label, case in _cases(doc):
-        for k, ax in enumerate(axes):
-            rec = case["receivers"][k]
-            f = np.asarray(rec["band_nominal_hz"])
-            ax.semilogx(f, rec["band_level_db_re_1e-9_m_s"], marker="o", ms=3, label=label)
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: L_v [dB re 1e-9 m/s]")
-    axes[-1].set_xlabel("1/3-octave band mid frequency [Hz]")
-    return fig, list(axes)
-
-
-def _figure_distance(plt, doc, arrays):
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    for _, label, case in _cases(doc):
-        line = case["ppv_against_distance"]
-        ax.loglog(line["distance_m"], np.asarray(line["ppv_m_s"]) * 1e3, marker="o", label=label)
-    ax.set_xlabel("distance from the wheel path [m]")
-    ax.set_ylabel("PPV [mm/s]")
-    return fig, [ax]
-
-
-_DRAW = {
-    "road_profiles": _figure_road,
-    "axle_loads": _figure_loads,
-    "displacement": _figure_displacement,
-    "velocity": _figure_velocity,
-    "spectra": _figure_spectra,
-    "third_octave": _figure_bands,
-    "ppv_distance": _figure_distance,
-}
-
-
-def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
-    """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes.
-
-    No formats (``outputs.figures = []``): nothing is drawn and no folder is made.
-    """
-    if not formats:
-        return {}
-    plt = pyplot()
-    folder.mkdir(parents=True, exist_ok=True)
-    inline = {}
-    for stem, title in FIGURES:
-        fig, axes = _DRAW[stem](plt, doc, arrays)
-        for ax in axes:
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0].legend(fontsize=8)
-        fig.suptitle(title, fontsize=11)
-        fig.tight_layout()
-        for fmt in formats:
-            fig.savefig(folder / f"{stem}.{fmt}", dpi=110)
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=110)
-        inline[stem] = buffer.getvalue()
-        plt.close(fig)
-    return inline
-
+__all__ = [
+    "CSS",
+    "FIGURES",
+    "escape",
+    "figures_for",
+    "make_figures",
+    "pyplot",
+    "rebuild",
+    "render_html",
+    "write",
+]
 
 #: The style sheet of the reports (this one and the sweep report).
 CSS = """
@@ -210,7 +43,9 @@ table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.9rem; }
 th, td { border: 1px solid #bbb; padding: 0.25rem 0.5rem; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.nowrap, td.num.nowrap { white-space: nowrap; }
 .pass { color: #1a7f37; font-weight: 600; } .exceeds { color: #b3261e; font-weight: 600; }
+.nolimit { color: #555; font-style: italic; } .flag { color: #8a5a00; font-weight: 600; }
 figure { margin: 1rem 0; break-inside: avoid; } img { max-width: 100%; }
 figcaption { font-size: 0.85rem; color: #555; }
 .note { font-size: 0.85rem; color: #555; }
@@ -226,14 +61,294 @@ def escape(value) -> str:
 _DISPLAY_UNITS = {"m/s": ("mm/s", 1e3), "m/s²": ("mm/s²", 1e3)}
 
 
-def _display(value: float, unit: str) -> str:
-    """A value in the unit engineers read (mm/s rather than m/s)."""
+def _display(value, unit: str) -> str:
+    """A value in the unit engineers read (mm/s rather than m/s); "–" for none."""
+    if value is None:
+        return "–"
     shown, scale = _DISPLAY_UNITS.get(unit, (unit, 1.0))
     return f"{value * scale:.3g} {escape(shown)}"
 
 
 def _verdict_class(verdict: str) -> str:
-    return "pass" if verdict == "pass" else "exceeds" if verdict == "exceeds" else ""
+    return {"pass": "pass", "exceeds": "exceeds", "no limit": "nolimit"}.get(verdict, "")
+
+
+def _limit(limit, unit: str) -> str:
+    return "no limit" if limit is None else _display(limit, unit)
+
+
+def _ratio(ratio) -> str:
+    return "–" if ratio is None else f"{ratio:.3g}"
+
+
+def _table(table_id: str, header, rows) -> list[str]:
+    """A table: ``rows`` of ready HTML cells (``<td>…</td>`` strings)."""
+    out = [f'<table id="{table_id}"><tr>' + "".join(f"<th>{h}</th>" for h in header) + "</tr>"]
+    out += ["<tr>" + "".join(cells) + "</tr>" for cells in rows]
+    out.append("</table>")
+    return out
+
+
+def _td(text, cls: str = "") -> str:
+    return f'<td class="{cls}">{text}</td>' if cls else f"<td>{text}</td>"
+
+
+def _flag(kinds) -> str:
+    if not kinds:
+        return ""
+    names = escape(", ".join(k.replace("_", " ") for k in kinds))
+    return f'<a class="flag" href="#warnings">⚠ {names}</a>'
+
+
+def _verdict_summary(rows) -> str:
+    """One sentence: how many verdicts pass, exceed, have no limit; the largest ratio."""
+    counts: dict[str, int] = {}
+    for r in rows:
+        group = r["verdict"] if r["verdict"] in ("pass", "exceeds", "no limit") else "other"
+        counts[group] = counts.get(group, 0) + 1
+    text = f"{len(rows)} verdicts: " + ", ".join(
+        f"{counts[k]} {k}" for k in ("pass", "exceeds", "no limit", "other") if k in counts
+    )
+    limited = [r for r in rows if r["ratio"] is not None]
+    if limited:
+        worst = max(limited, key=lambda r: r["ratio"])
+        text += (
+            f". Largest ratio value/limit {worst['ratio']:.3g}: {worst['label']}, "
+            f"{worst['receiver']}, {worst['standard']}"
+        )
+    flagged = sum(1 for r in rows if r["warnings"])
+    if flagged:
+        text += f". {flagged} of the verdicts are of cases with warnings (⚠, see Warnings)"
+    return escape(text) + "."
+
+
+def _verdict_section(doc) -> list[str]:
+    rows = verdict_rows(doc)
+    several = len(doc["scenarios"]) > 1
+    flagged = any(r["warnings"] for r in rows)
+    header = [*(["scenario"] if several else []), "road", "vehicle", "speed", "receiver"]
+    header += ["standard", "verdict", "ratio value/limit", "value", "limit"]
+    header += ["warnings"] if flagged else []
+    cells = []
+    for r in rows:
+        cls = _verdict_class(r["verdict"])
+        cells.append(
+            [
+                *([_td(escape(r["scenario"]))] if several else []),
+                _td(escape(r["road"])),
+                _td(escape(r["vehicle"])),
+                _td(escape(format_speed(r["speed_m_s"])), "num nowrap"),
+                _td(escape(r["receiver"])),
+                _td(escape(r["standard"]), "nowrap"),
+                _td(escape(r["verdict"]), cls),
+                _td(_ratio(r["ratio"]), "num"),
+                _td(_display(r["value"], r["unit"]), "num nowrap"),
+                _td(_limit(r["limit"], r["unit"]), "num nowrap"),
+                *([_td(_flag(r["warnings"]))] if flagged else []),
+            ]
+        )
+    return [
+        "<h2>Verdicts</h2>",
+        f'<p class="note">{_verdict_summary(rows)} Ratio: value / limit (for VdB levels the '
+        "velocity ratio); “no limit”: the standard gives none for this case (see the "
+        "explanation under Assessment).</p>",
+        *_table("verdict-summary", header, cells),
+    ]
+
+
+def _warning_details(w: dict) -> str:
+    parts = []
+    if w.get("axle") is not None:
+        parts.append(f"axle {w['axle']}")
+    if w.get("time") is not None:
+        parts.append(f"t = {w['time']:.3f} s")
+    if w.get("force") is not None:
+        parts.append(f"contact force {w['force'] / 1e3:.2f} kN")
+    known = {"kind", "message", "vehicle", "speed", "axle", "time", "force"}
+    parts += [f"{k} = {v}" for k, v in w.items() if k not in known]
+    return escape("; ".join(parts))
+
+
+def _warnings_section(doc) -> list[str]:
+    cells = []
+    for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        for w in case.get("warnings", []):
+            cells.append(
+                [
+                    _td(escape(label)),
+                    _td(_flag([w.get("kind", "warning")])),
+                    _td(escape(w.get("message", ""))),
+                    _td(_warning_details(w)),
+                ]
+            )
+    if not cells:
+        return []
+    return [
+        '<h2 id="warnings">Warnings</h2>',
+        '<p class="note">What the run says must be known before the verdicts of these cases '
+        "are used; each message states what was done with the case.</p>",
+        *_table("warnings-table", ["case", "kind", "message", "details"], cells),
+    ]
+
+
+def _comparison_section(doc) -> list[str]:
+    comparison = doc.get("comparison")
+    if not comparison:
+        return []
+    labels = case_labels(doc)
+    starts = np.cumsum([0] + [len(sc["cases"]) for sc in doc["scenarios"]])
+    basis = "scenario" if comparison["basis"] == "scenarios" else "road variant"
+    cells = []
+    for row in comparison["rows"]:
+        label = escape(labels[starts[row["scenario"]] + row["case"]])
+        ref = row["reference"]
+        if ref is None:
+            cells.append([_td(label), f'<td colspan="7">{escape(row["note"])}</td>'])
+            continue
+        own = (ref["scenario"], ref["case"]) == (row["scenario"], row["case"])
+        partner = "(reference)" if own else escape(labels[starts[ref["scenario"]] + ref["case"]])
+        for rec in row["receivers"]:
+            diff = rec["building_band_difference_db"]
+            ppv_db = rec["ppv_difference_db"]
+            reference_ppv = rec["reference_ppv_mm_s"]
+            cells.append(
+                [
+                    _td(label),
+                    _td(partner),
+                    _td(escape(rec["name"])),
+                    _td(f"{rec['ppv_mm_s']:.3f}", "num"),
+                    _td("–" if reference_ppv is None else f"{reference_ppv:.3f}", "num"),
+                    _td(_ratio(rec["ppv_ratio"]), "num"),
+                    _td("–" if ppv_db is None else f"{ppv_db:+.1f}", "num"),
+                    _td("–" if diff is None else f"{diff:+.1f}", "num"),
+                ]
+            )
+    header = ["case", "compared with", "receiver", "PPV [mm/s]", "reference PPV [mm/s]"]
+    header += ["PPV ratio", "PPV difference [dB]", "5–30 Hz band difference [dB]"]
+    return [
+        "<h2>Comparison</h2>",
+        f'<p class="note">Each case beside the case with the same '
+        f"{escape(comparison['matched_on'])} in the reference {basis} "
+        f"“{escape(comparison['reference'])}”; receivers by name. Differences in dB are "
+        "20 log10 of the velocity ratio.</p>",
+        *_table("comparison-table", header, cells),
+    ]
+
+
+def _assumptions(items) -> str:
+    if not items:
+        return '<span class="note">none stated</span>'
+    return "<ul>" + "".join(f"<li>{escape(a)}</li>" for a in items) + "</ul>"
+
+
+def _vehicles_section(doc) -> list[str]:
+    several = len(doc["scenarios"]) > 1
+    cells = []
+    for sc in doc["scenarios"]:
+        for v in sc.get("vehicles", []):
+            cells.append(
+                [
+                    *([_td(escape(sc["title"]))] if several else []),
+                    _td(escape(v["name"])),
+                    _td(f"{v['total_mass_kg']:.0f}", "num"),
+                    _td(", ".join(f"{f / 1e3:.1f}" for f in v["static_axle_load_n"]), "num"),
+                    _td(", ".join(f"{x:g}" for x in v["axle_positions_m"]), "num"),
+                    _td(f"{v['track_width_m']:g}", "num"),
+                    _td(escape(", ".join(format_speed(s) for s in v["speeds_m_s"]))),
+                    _td(_assumptions(v["assumptions"])),
+                ]
+            )
+    if not cells:
+        return []
+    header = [*(["scenario"] if several else []), "vehicle", "total mass [kg]"]
+    header += ["static axle loads [kN]", "axle positions [m]", "track width [m]", "speeds"]
+    header += ["assumptions"]
+    return ["<h2>Vehicles</h2>", *_table("vehicles", header, cells)]
+
+
+def _scenario_section(doc) -> list[str]:
+    cells = []
+    for sc in doc["scenarios"]:
+        for case in sc["cases"]:
+            static = ", ".join(f"{v / 1e3:.1f}" for v in case["static_axle_load_n"])
+            peak = ", ".join(f"{v / 1e3:.1f}" for v in case["peak_dynamic_axle_load_n"])
+            cells.append(
+                [
+                    _td(escape(sc["title"])),
+                    _td(escape(sc["ground_method"])),
+                    _td(escape(case["road"])),
+                    _td(escape(case["vehicle"])),
+                    _td(escape(format_speed(case["speed_m_s"])), "num"),
+                    _td(static, "num"),
+                    _td(peak, "num"),
+                ]
+            )
+    header = ["scenario", "ground model", "road", "vehicle", "speed"]
+    header += ["static axle loads [kN]", "peak dynamic axle loads [kN]"]
+    return ["<h2>Scenarios</h2>", *_table("scenario-summary", header, cells)]
+
+
+def _ppv_section(doc) -> list[str]:
+    cells = []
+    for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        for rec in case["receivers"]:
+            cells.append(
+                [
+                    _td(escape(label)),
+                    _td(escape(rec["name"])),
+                    _td(f"{rec['x_m']:g}, {rec['y_m']:g}", "num"),
+                    _td(f"{rec['ppv_mm_s']:.3f}", "num"),
+                    _td(f"{rec['dominant_frequency_hz']:.3g}", "num"),
+                    _td(f"{rec['building_band_velocity_m_s'] * 1e3:.3f}", "num"),
+                    _td(f"{rec['wm_event_maximum_m_s2'] * 1e3:.2f}", "num"),
+                ]
+            )
+    header = ["case", "receiver", "x, y [m]", "PPV [mm/s]", "dominant frequency [Hz]"]
+    header += ["5–30 Hz band velocity [mm/s]", "a<sub>w,max</sub> Wm [mm/s²]"]
+    return ["<h2>Peak particle velocity</h2>", *_table("ppv-table", header, cells)]
+
+
+def _assessment_section(doc) -> list[str]:
+    cells = []
+    for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
+        for rec in case["receivers"]:
+            for a in rec["assessments"]:
+                edition = f'<br><span class="note">{escape(a["edition"])}</span>'
+                cells.append(
+                    [
+                        _td(escape(label)),
+                        _td(escape(rec["name"])),
+                        _td(escape(a["standard"]) + (edition if a.get("edition") else "")),
+                        _td(escape(a["quantity"])),
+                        _td(_display(a["value"], a["unit"]), "num"),
+                        _td(_limit(a["limit"], a["unit"]), "num"),
+                        _td(_ratio(a["ratio"]), "num"),
+                        _td(escape(a["verdict"]), _verdict_class(a["verdict"])),
+                        _td(escape(a["explanation"])),
+                    ]
+                )
+    header = ["case", "receiver", "standard", "quantity", "value", "limit", "ratio", "verdict"]
+    return [
+        "<h2>Assessment</h2>",
+        *_table("assessment-table", [*header, "explanation"], cells),
+        '<p class="note">Guideline values are kept as data tables with their source; several '
+        "are from memory and marked “unverified table”: check them against the standard’s "
+        "text before relying on a verdict.</p>",
+    ]
+
+
+def _figure_section(doc, inline_png: dict) -> list[str]:
+    parts = ["<h2>Figures</h2>"]
+    if not inline_png:
+        parts.append('<p class="note">No figures: the scenario asked for none.</p>')
+        return parts
+    for stem, title in figures_for(doc):
+        data = base64.b64encode(inline_png[stem]).decode("ascii")
+        parts.append(
+            f'<figure id="fig-{stem}"><img alt="{escape(title)}" '
+            f'src="data:image/png;base64,{data}"><figcaption>{escape(title)}</figcaption></figure>'
+        )
+    return parts
 
 
 def render_html(doc, inline_png: dict) -> str:
@@ -248,73 +363,16 @@ def render_html(doc, inline_png: dict) -> str:
         f"<h1>Ground-borne vibration — {escape(titles)}</h1>",
         f'<p class="note">roadvib {escape(doc["roadvib_version"])}; results schema '
         f"{escape(doc['schema'])}. SI units unless a unit says otherwise.</p>",
-        "<h2>Scenarios</h2>",
-        '<table id="scenario-summary"><tr><th>scenario</th><th>ground model</th>'
-        "<th>road</th><th>vehicle</th><th>speed [m/s]</th>"
-        "<th>static axle loads [kN]</th><th>peak dynamic axle loads [kN]</th></tr>",
+        *_verdict_section(doc),
+        *_warnings_section(doc),
+        *_comparison_section(doc),
+        *_vehicles_section(doc),
+        *_scenario_section(doc),
+        *_ppv_section(doc),
+        *_assessment_section(doc),
+        *_figure_section(doc, inline_png),
+        "</body></html>",
     ]
-    for sc in doc["scenarios"]:
-        for case in sc["cases"]:
-            static = ", ".join(f"{v / 1e3:.1f}" for v in case["static_axle_load_n"])
-            peak = ", ".join(f"{v / 1e3:.1f}" for v in case["peak_dynamic_axle_load_n"])
-            parts.append(
-                f"<tr><td>{escape(sc['title'])}</td><td>{escape(sc['ground_method'])}</td>"
-                f"<td>{escape(case['road'])}</td><td>{escape(case['vehicle'])}</td>"
-                f'<td class="num">{case["speed_m_s"]:g}</td><td class="num">{static}</td>'
-                f'<td class="num">{peak}</td></tr>'
-            )
-    parts.append("</table>")
-    parts.append("<h2>Peak particle velocity</h2>")
-    parts.append(
-        '<table id="ppv-table"><tr><th>case</th><th>receiver</th><th>x, y [m]</th>'
-        "<th>PPV [mm/s]</th><th>dominant frequency [Hz]</th>"
-        "<th>5–30 Hz band velocity [mm/s]</th><th>a<sub>w,max</sub> Wm [mm/s²]</th></tr>"
-    )
-    for _, label, case in _cases(doc):
-        for rec in case["receivers"]:
-            parts.append(
-                f"<tr><td>{escape(label)}</td><td>{escape(rec['name'])}</td>"
-                f'<td class="num">{rec["x_m"]:g}, {rec["y_m"]:g}</td>'
-                f'<td class="num">{rec["ppv_mm_s"]:.3f}</td>'
-                f'<td class="num">{rec["dominant_frequency_hz"]:.3g}</td>'
-                f'<td class="num">{rec["building_band_velocity_m_s"] * 1e3:.3f}</td>'
-                f'<td class="num">{rec["wm_event_maximum_m_s2"] * 1e3:.2f}</td></tr>'
-            )
-    parts.append("</table>")
-    parts.append("<h2>Assessment</h2>")
-    parts.append(
-        '<table id="assessment-table"><tr><th>case</th><th>receiver</th><th>standard</th>'
-        "<th>quantity</th><th>value</th><th>limit</th><th>ratio</th><th>verdict</th>"
-        "<th>explanation</th></tr>"
-    )
-    for _, label, case in _cases(doc):
-        for rec in case["receivers"]:
-            for a in rec["assessments"]:
-                parts.append(
-                    f"<tr><td>{escape(label)}</td><td>{escape(rec['name'])}</td>"
-                    f"<td>{escape(a['standard'])}</td><td>{escape(a['quantity'])}</td>"
-                    f'<td class="num">{_display(a["value"], a["unit"])}</td>'
-                    f'<td class="num">{_display(a["limit"], a["unit"])}</td>'
-                    f'<td class="num">{a["ratio"]:.3g}</td>'
-                    f'<td class="{_verdict_class(a["verdict"])}">{escape(a["verdict"])}</td>'
-                    f"<td>{escape(a['explanation'])}</td></tr>"
-                )
-    parts.append("</table>")
-    parts.append(
-        '<p class="note">Guideline values are kept as data tables with their source; several '
-        "are from memory and marked “unverified table”: check them against the standard’s "
-        "text before relying on a verdict.</p>"
-    )
-    parts.append("<h2>Figures</h2>")
-    if not inline_png:
-        parts.append('<p class="note">No figures: the scenario asked for none.</p>')
-    for stem, title in FIGURES if inline_png else ():
-        data = base64.b64encode(inline_png[stem]).decode("ascii")
-        parts.append(
-            f'<figure id="fig-{stem}"><img alt="{escape(title)}" '
-            f'src="data:image/png;base64,{data}"><figcaption>{escape(title)}</figcaption></figure>'
-        )
-    parts.append("</body></html>")
     return "\n".join(parts)
 
 

@@ -1,0 +1,319 @@
+"""The figures of a run's report, drawn from ``results.json`` and ``data.npz`` only.
+
+Lines are told apart by road and by vehicle: colour is the road (scenario and road variant)
+and the line style the vehicle and speed when both vary, otherwise colour is whichever
+varies. The legend lists each road and each vehicle once and sits outside the axes, so it
+hides no data. Figures are saved as PNG and/or SVG and returned as inline PNG bytes for
+:mod:`roadvib.report`.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from roadvib.results import case_labels, format_speed
+
+__all__ = ["FIGURES", "figures_for", "make_figures", "pyplot", "several_speeds"]
+
+#: Every figure a report can hold, in order: (file stem, title). ``ppv_speed`` is drawn
+#: only when a vehicle runs at several speeds (:func:`figures_for`).
+FIGURES = (
+    ("road_profiles", "Road profiles"),
+    ("axle_loads", "Dynamic axle loads"),
+    ("displacement", "Vertical displacement at the receivers (paper Fig. 3 view)"),
+    ("velocity", "Vertical velocity at the receivers"),
+    ("spectra", "Velocity spectra (modulus of the Fourier transform, paper Fig. 4 view)"),
+    ("third_octave", "1/3-octave band velocity levels"),
+    ("ppv_speed", "PPV against vehicle speed"),
+    ("ppv_distance", "PPV against distance from the wheel path"),
+)
+#: Line styles and markers for the vehicles (beyond them, they repeat).
+LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)), (0, (8, 3)))
+MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+
+
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (files only, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _road_of(doc, sc, case) -> str:
+    """The road a case runs on, as the legend names it: scenario title (when there are
+    several) and road variant."""
+    parts = [sc["title"]] if len(doc["scenarios"]) > 1 else []
+    if case["road"] != "road" or not parts:
+        parts.append(case["road"])
+    return " · ".join(parts)
+
+
+def _cases(doc):
+    """(array key, label, case, road, vehicle · speed) for every case of the document."""
+    labels = iter(case_labels(doc))
+    for s, sc in enumerate(doc["scenarios"]):
+        for c, case in enumerate(sc["cases"]):
+            run = f"{case['vehicle']} · {format_speed(case['speed_m_s'])}"
+            yield f"s{s}_c{c}", next(labels), case, _road_of(doc, sc, case), run
+
+
+def _styles(plt, roads, others, markers=False):
+    """Line properties per (road, other) and legend handles listing each once.
+
+    ``roads`` and ``others`` (vehicles, or vehicle · speed) in order of appearance; colour
+    is the road and line style the other where both vary, otherwise colour is the one that
+    varies (the other, where neither does). ``markers``: a marker per other as well (for
+    points that a line does not join).
+    """
+    from matplotlib.lines import Line2D
+
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    roads, others = list(dict.fromkeys(roads)), list(dict.fromkeys(others))
+    by_road = len(roads) > 1
+    both = by_road and len(others) > 1
+    styles, handles = {}, []
+    for i, road in enumerate(roads):
+        for j, other in enumerate(others):
+            colour = colours[(i if by_road else j) % len(colours)]
+            style = LINESTYLES[j % len(LINESTYLES)] if both else "-"
+            styles[road, other] = {"color": colour, "linestyle": style}
+            if markers:
+                styles[road, other]["marker"] = MARKERS[j % len(MARKERS)]
+    if by_road:
+        handles += [
+            Line2D([], [], color=colours[i % len(colours)], label=road)
+            for i, road in enumerate(roads)
+        ]
+    if not by_road or both:
+        for j, other in enumerate(others):
+            colour = "0.25" if both else colours[j % len(colours)]
+            style = LINESTYLES[j % len(LINESTYLES)] if both else "-"
+            marker = MARKERS[j % len(MARKERS)] if markers else None
+            handles.append(
+                Line2D([], [], color=colour, linestyle=style, marker=marker, label=other)
+            )
+    return styles, handles
+
+
+def _case_styles(plt, doc):
+    cases = list(_cases(doc))
+    return _styles(plt, [c[3] for c in cases], [c[4] for c in cases])
+
+
+def _figure_road(plt, doc, arrays):
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(7, 3))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    handles = []
+    for key, _, _, road, _ in _cases(doc):
+        if road in (h.get_label() for h in handles):
+            continue  # one profile per road: every vehicle drives the same one
+        colour = colours[len(handles) % len(colours)]
+        ax.plot(arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"] * 1e3, color=colour)
+        handles.append(Line2D([], [], color=colour, label=road))
+    ax.set_xlabel("position along the road x [m]")
+    ax.set_ylabel("elevation z [mm]")
+    return fig, [ax], handles
+
+
+def _figure_loads(plt, doc, arrays):
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    styles, handles = _case_styles(plt, doc)
+    for key, _, _, road, run in _cases(doc):
+        force = arrays[f"{key}_load_force"]
+        position = arrays[f"{key}_load_position"]
+        for j, ax in enumerate(axes[: force.shape[0]]):
+            ax.plot(position[j], (force[j] - force[j, 0]) / 1e3, **styles[road, run])
+    # show the stretch where anything happens, not the whole settling lead-in and lead-out
+    spans = []
+    for key, *_ in _cases(doc):
+        force = arrays[f"{key}_load_force"]
+        dynamic = np.abs(force - force[:, :1])
+        active = dynamic > 1e-3 * dynamic.max(initial=0.0)
+        if active.any():
+            spans.append(arrays[f"{key}_load_position"][active])
+    if spans:
+        every = np.concatenate(spans)
+        axes[1].set_xlim(every.min() - 5.0, every.max() + 5.0)
+    axes[0].set_ylabel("front axle, dynamic [kN]")
+    axes[1].set_ylabel("rear axle, dynamic [kN]")
+    axes[1].set_xlabel("axle position x [m]")
+    return fig, list(axes), handles
+
+
+def _receiver_names(doc):
+    return [r["name"] for r in doc["scenarios"][0]["cases"][0]["receivers"]]
+
+
+def _receiver_axes(plt, doc):
+    """One stacked panel per receiver, sharing the x axis."""
+    names = _receiver_names(doc)
+    fig, axes = plt.subplots(
+        len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False
+    )
+    return names, fig, axes[:, 0]
+
+
+def _time_histories(plt, doc, arrays, quantity, scale, ylabel):
+    """One panel per receiver: ``quantity`` (``velocity``, ``displacement``) of every case
+    against time, times ``scale``."""
+    names, fig, axes = _receiver_axes(plt, doc)
+    styles, handles = _case_styles(plt, doc)
+    for key, _, _, road, run in _cases(doc):
+        t = arrays[f"{key}_time"]
+        values = arrays[f"{key}_{quantity}"]
+        for k, ax in enumerate(axes):
+            ax.plot(t, values[k] * scale, lw=0.9, **styles[road, run])
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: {ylabel}")
+    axes[-1].set_xlabel("time t [s]")
+    return fig, list(axes), handles
+
+
+def _figure_velocity(plt, doc, arrays):
+    return _time_histories(plt, doc, arrays, "velocity", 1e3, "v_z [mm/s]")
+
+
+def _figure_displacement(plt, doc, arrays):
+    # the quasi-static bowl of the passing axles with the dynamic part on top; with
+    # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
+    # loads appearing suddenly (paper Fig. 3)
+    return _time_histories(plt, doc, arrays, "displacement", 1e6, "u_z [µm]")
+
+
+def _figure_spectra(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
+    styles, handles = _case_styles(plt, doc)
+    for key, _, _, road, run in _cases(doc):
+        t = arrays[f"{key}_time"]
+        v = arrays[f"{key}_velocity"]
+        rate = 1.0 / (t[1] - t[0])
+        # |V(f)| = |DFT| Δt: the continuous Fourier transform of the transient [m/s / Hz]
+        spectrum = np.abs(np.fft.rfft(v, axis=-1)) / rate
+        f = np.fft.rfftfreq(v.shape[-1], 1.0 / rate)
+        for k, ax in enumerate(axes):
+            ax.semilogy(f, spectrum[k], lw=0.9, **styles[road, run])
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: |V(f)| [m]")
+        ax.axvspan(5, 30, color="0.9", zorder=0)
+    axes[-1].set_xlabel("frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
+    axes[-1].set_xlim(0, 100)
+    return fig, list(axes), handles
+
+
+def _figure_bands(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
+    styles, handles = _case_styles(plt, doc)
+    for _, _, case, road, run in _cases(doc):
+        for k, ax in enumerate(axes):
+            rec = case["receivers"][k]
+            f = np.asarray(rec["band_nominal_hz"])
+            ax.semilogx(f, rec["band_level_db_re_1e-9_m_s"], marker="o", ms=3, **styles[road, run])
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: L_v [dB re 1e-9 m/s]")
+    axes[-1].set_xlabel("1/3-octave band mid frequency [Hz]")
+    return fig, list(axes), handles
+
+
+def _speed_series(doc) -> dict:
+    """(road, vehicle) -> [(speed [m/s], case)] sorted by speed."""
+    series: dict[tuple, list] = {}
+    for _, _, case, road, _ in _cases(doc):
+        series.setdefault((road, case["vehicle"]), []).append((case["speed_m_s"], case))
+    return {k: sorted(v, key=lambda item: item[0]) for k, v in series.items()}
+
+
+def several_speeds(doc) -> bool:
+    """Whether a vehicle runs at several speeds on one road (the PPV-speed figure)."""
+    return any(len({s for s, _ in v}) > 1 for v in _speed_series(doc).values())
+
+
+def _figure_speed(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
+    series = _speed_series(doc)
+    styles, handles = _styles(plt, [k[0] for k in series], [k[1] for k in series], True)
+    for (road, vehicle), points in series.items():
+        speeds = np.array([s for s, _ in points])
+        for k, ax in enumerate(axes):
+            ppv = [case["receivers"][k]["ppv_mm_s"] for _, case in points]
+            ax.plot(speeds, ppv, **styles[road, vehicle])
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: PPV [mm/s]")
+        ax.set_ylim(bottom=0)
+    top = axes[0].secondary_xaxis("top", functions=(lambda v: v * 3.6, lambda v: v / 3.6))
+    top.set_xlabel("vehicle speed [km/h]")
+    axes[-1].set_xlabel("vehicle speed [m/s]")
+    return fig, list(axes), handles
+
+
+def _figure_distance(plt, doc, arrays):
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    styles, handles = _case_styles(plt, doc)
+    for _, _, case, road, run in _cases(doc):
+        line = case["ppv_against_distance"]
+        ax.loglog(
+            line["distance_m"],
+            np.asarray(line["ppv_m_s"]) * 1e3,
+            marker="o",
+            **styles[road, run],
+        )
+    ax.set_xlabel("distance from the wheel path [m]")
+    ax.set_ylabel("PPV [mm/s]")
+    return fig, [ax], handles
+
+
+_DRAW = {
+    "road_profiles": _figure_road,
+    "axle_loads": _figure_loads,
+    "displacement": _figure_displacement,
+    "velocity": _figure_velocity,
+    "spectra": _figure_spectra,
+    "third_octave": _figure_bands,
+    "ppv_speed": _figure_speed,
+    "ppv_distance": _figure_distance,
+}
+
+
+def figures_for(doc) -> list[tuple[str, str]]:
+    """The (stem, title) of the figures a document's report holds, in order."""
+    return [(stem, title) for stem, title in FIGURES if stem != "ppv_speed" or several_speeds(doc)]
+
+
+def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
+    """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes.
+
+    No formats (``outputs.figures = []``): nothing is drawn and no folder is made.
+    """
+    if not formats:
+        return {}
+    plt = pyplot()
+    folder.mkdir(parents=True, exist_ok=True)
+    inline = {}
+    for stem, title in figures_for(doc):
+        fig, axes, handles = _DRAW[stem](plt, doc, arrays)
+        for ax in axes:
+            ax.grid(True, which="both", alpha=0.3)
+        # outside the axes, right of the top panel: it hides no data
+        axes[0].legend(
+            handles=handles,
+            fontsize=8,
+            loc="upper left",
+            bbox_to_anchor=(1.02, 1.0),
+            borderaxespad=0,
+        )
+        fig.suptitle(title, fontsize=11)
+        fig.tight_layout()
+        for fmt in formats:
+            fig.savefig(folder / f"{stem}.{fmt}", dpi=110, bbox_inches="tight")
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+        inline[stem] = buffer.getvalue()
+        plt.close(fig)
+    return inline

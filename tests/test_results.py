@@ -1,0 +1,426 @@
+"""What a run hands over: results.json keys, the comparison's pairing, the verdict summary,
+standards under their own names, warnings, vehicles and their assumptions, the CSV copies."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import tomllib
+
+import numpy as np
+import pytest
+import tomli_w
+
+from roadvib import report, report_figures, results, runner, scenario
+from roadvib.cli import main
+
+from .test_scenario import base
+
+LIFT_OFF = {
+    "kind": "lift_off",
+    "message": "axle 2 lifts off at t = 4.210 s (contact force -3.2 kN): kept and flagged",
+    "vehicle": "heavy vehicle (paper Table 2)",
+    "speed": 8.0,
+    "axle": 2,
+    "time": 4.21,
+    "force": -3200.0,
+}
+
+
+def tiny(**edits) -> dict:
+    """A small scenario (half-space, 200 Hz): a second or two a case."""
+    data = base()
+    data["analysis"] = {"sampling_rate": 200.0, "frequency_max": 50.0}
+    data["outputs"] = {"figures": ["png"], "time_histories": "none"}
+    data.update(copy.deepcopy(edits))
+    return data
+
+
+def run_doc(data: dict, warn=None):
+    """Run a scenario dict; ``warn``: case index -> warnings set by hand."""
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    for index, warnings in (warn or {}).items():
+        cases[index].warnings = list(warnings)
+    return sc, cases, results.results_document([sc], [cases])
+
+
+# -- speeds -----------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("speed", "text"),
+    [
+        (30 / 3.6, "8.33 m/s (30 km/h)"),
+        (8.0, "8 m/s (28.8 km/h)"),
+        (50 / 3.6, "13.9 m/s (50 km/h)"),
+        (100 / 3.6, "27.8 m/s (100 km/h)"),
+        (130 / 3.6, "36.1 m/s (130 km/h)"),
+    ],
+)
+def test_speeds_are_shown_in_m_s_and_km_h(speed, text):
+    assert results.format_speed(speed) == text
+
+
+# -- the comparison's pairing (pure documents: no physics) ------------------------------------
+def _receiver(name, ppv_mm_s, band_mm_s=None):
+    return {
+        "name": name,
+        "ppv_m_s": ppv_mm_s / 1e3,
+        "ppv_mm_s": ppv_mm_s,
+        "building_band_velocity_m_s": (band_mm_s or ppv_mm_s / 2) / 1e3,
+        "assessments": [],
+    }
+
+
+def _case(road, vehicle, speed, *receivers):
+    return {"road": road, "vehicle": vehicle, "speed_m_s": speed, "receivers": list(receivers)}
+
+
+def _doc(*scenarios):
+    return {
+        "scenarios": [
+            {"index": i, "title": title, "cases": cases}
+            for i, (title, cases) in enumerate(scenarios)
+        ]
+    }
+
+
+def test_compare_pairs_each_case_with_the_same_vehicle_and_speed_in_the_reference():
+    # the consultant's trial: the second file lists the truck first; it was compared with
+    # the reference's bus
+    a = [
+        _case("road", "bus", 8.0, _receiver("house", 1.0)),
+        _case("road", "truck", 8.0, _receiver("house", 2.0)),
+        _case("road", "truck", 11.0, _receiver("house", 3.0)),
+    ]
+    b = [
+        _case("road", "truck", 8.0, _receiver("house", 4.0)),
+        _case("road", "bus", 8.0, _receiver("house", 0.5)),
+        _case("road", "truck", 14.0, _receiver("house", 5.0)),
+    ]
+    comparison = results.comparison_of(_doc(("before", a), ("after", b)))
+    assert comparison["basis"] == "scenarios" and comparison["reference"] == "before"
+    rows = {(r["scenario"], r["case"]): r for r in comparison["rows"]}
+    assert len(rows) == 6
+    truck = rows[1, 0]
+    assert truck["reference"]["scenario"] == 0 and truck["reference"]["case"] == 1  # truck
+    (house,) = truck["receivers"]
+    assert house["ppv_ratio"] == pytest.approx(2.0, rel=1e-12)
+    assert house["ppv_difference_db"] == pytest.approx(20 * math.log10(2.0), rel=1e-12)
+    assert house["building_band_difference_db"] == pytest.approx(20 * math.log10(2.0))
+    assert rows[1, 1]["reference"]["case"] == 0  # bus with bus
+    assert rows[1, 1]["receivers"][0]["ppv_ratio"] == pytest.approx(0.5)
+    assert rows[0, 2]["reference"]["case"] == 2  # a reference case is its own partner
+    # no truck at 14 m/s in the reference: said so, no numbers
+    assert rows[1, 2]["reference"] is None and rows[1, 2]["receivers"] == []
+    assert "no case with the same vehicle and speed" in rows[1, 2]["note"]
+    text = results.comparison_table(_doc(("before", a), ("after", b)))
+    assert "no case with the same vehicle and speed in the reference (before)" in text
+
+
+def test_road_variants_pair_within_the_scenario_with_the_first_road():
+    cases = [
+        _case("flat", "bus", 8.0, _receiver("r", 1.0)),
+        _case("flat", "truck", 8.0, _receiver("r", 2.0)),
+        _case("hump", "bus", 8.0, _receiver("r", 3.0)),
+        _case("hump", "truck", 8.0, _receiver("r", 8.0), _receiver("new", 1.0)),
+    ]
+    comparison = results.comparison_of(_doc(("one", cases)))
+    assert comparison["basis"] == "road_variants" and comparison["reference"] == "flat"
+    hump_truck = comparison["rows"][3]
+    assert hump_truck["reference"] == {"scenario": 0, "case": 1, "label": ""}
+    r, new = hump_truck["receivers"]
+    assert r["ppv_ratio"] == pytest.approx(4.0)
+    assert new["reference_ppv_mm_s"] is None and new["ppv_ratio"] is None  # no such receiver
+    assert comparison["rows"][2]["reference"]["case"] == 0
+
+
+def test_reference_with_several_roads_pairs_on_the_road_too():
+    a = [_case("x", "bus", 8.0, _receiver("r", 1.0)), _case("y", "bus", 8.0, _receiver("r", 2.0))]
+    b = [_case("y", "bus", 8.0, _receiver("r", 6.0)), _case("z", "bus", 8.0, _receiver("r", 1.0))]
+    comparison = results.comparison_of(_doc(("a", a), ("b", b)))
+    assert comparison["matched_on"] == "vehicle and speed and road"
+    assert comparison["rows"][2]["reference"]["case"] == 1  # road y with road y
+    assert comparison["rows"][2]["receivers"][0]["ppv_ratio"] == pytest.approx(3.0)
+    assert comparison["rows"][3]["reference"] is None  # no road z in the reference
+
+
+def test_nothing_to_compare_in_one_scenario_on_one_road():
+    doc = _doc(("one", [_case("road", "bus", 8.0, _receiver("r", 1.0))]))
+    assert results.comparison_of(doc) is None
+
+
+# -- the document of a real run ---------------------------------------------------------------
+@pytest.fixture(scope="module")
+def run():
+    data = tiny(
+        vehicles=[{"model": "heavy_vehicle", "speed": [30 / 3.6, 8.0]}],
+        assessment={"standards": ["din4150_3", "iso2631_2", "uni9614", "iso2631_2", "fta"]},
+        receivers=[{"name": "r1", "x": 9.5, "y": 5.0}, {"name": "r2", "x": 9.5, "y": 10.0}],
+    )
+    return run_doc(data, warn={0: [LIFT_OFF]})
+
+
+def test_every_standard_appears_once_under_its_own_name(run):
+    _, _, doc = run
+    rows = results.verdict_rows(doc)
+    assert len(rows) == 2 * 2 * 4  # cases × receivers × distinct standards asked for
+    for case in doc["scenarios"][0]["cases"]:
+        for rec in case["receivers"]:
+            names = [a["standard"] for a in rec["assessments"]]
+            assert names == ["DIN 4150-3", "ISO 2631-2", "UNI 9614", "FTA"]
+            assert [a["key"] for a in rec["assessments"]] == [
+                "din4150_3",
+                "iso2631_2",
+                "uni9614",
+                "fta",
+            ]
+            iso, uni = rec["assessments"][1:3]
+            # ISO 2631-2:2003 gives no limit: the measurand, no verdict
+            assert iso["verdict"] == "no limit" and iso["limit"] is None and iso["ratio"] is None
+            assert iso["edition"] == "ISO 2631-2:2003" and "gives no limit" in iso["explanation"]
+            assert iso["value"] == pytest.approx(rec["wm_event_maximum_m_s2"], rel=1e-12)
+            assert uni["limit"] == pytest.approx(7.2e-3)  # dwellings, day
+            assert uni["ratio"] == pytest.approx(uni["value"] / uni["limit"], rel=1e-12)
+    text = json.dumps(doc, allow_nan=False)  # strict JSON: no NaN for the missing limit
+    assert '"no limit"' in text
+    table = results.summary_table(doc)
+    assert "ISO 2631-2: no limit" in table and table.count("UNI 9614") == 4
+
+
+def test_verdict_rows_carry_vehicle_speed_receiver_standard_and_ratio(run):
+    _, cases, doc = run
+    rows = results.verdict_rows(doc)
+    first = rows[0]
+    assert first["vehicle"] == cases[0].vehicle and first["receiver"] == "r1"
+    assert first["speed_m_s"] == pytest.approx(30 / 3.6)
+    assert first["label"] == "heavy vehicle (paper Table 2) · 8.33 m/s (30 km/h)"
+    assert first["standard"] == "DIN 4150-3" and first["verdict"] in ("pass", "exceeds")
+    assert first["ratio"] == pytest.approx(first["value"] / first["limit"], rel=1e-12)
+    assert first["warnings"] == ["lift_off"] and rows[-1]["warnings"] == []
+    assert cases[0].label == "test · heavy vehicle (paper Table 2) · 8.33 m/s (30 km/h)"
+
+
+def test_case_keys_labels_speeds_and_warnings_in_results_json(run):
+    _, _, doc = run
+    case, other = doc["scenarios"][0]["cases"]
+    assert case["label"].endswith("8.33 m/s (30 km/h)")
+    assert case["speed_km_h"] == pytest.approx(30.0)
+    (warning,) = case["warnings"]
+    assert warning == LIFT_OFF and other["warnings"] == []
+    assert doc["scenarios"][0]["standards"] == ["din4150_3", "iso2631_2", "uni9614", "fta"]
+    assert doc["comparison"] is None
+
+
+def test_warnings_are_shown_in_the_terminal_and_beside_the_verdicts(run):
+    _, _, doc = run
+    table = results.summary_table(doc)
+    flagged = [line for line in table.splitlines() if "! lift_off" in line]
+    assert len(flagged) == 2 and all("8.33 m/s" in line for line in flagged)  # both receivers
+    block = results.warnings_table(doc)
+    assert block.startswith("! heavy vehicle (paper Table 2) · 8.33 m/s (30 km/h): [lift_off]")
+    assert "kept and flagged" in block
+    page = report.render_html(doc, {})
+    verdicts = page[page.index('id="verdict-summary"') : page.index('id="warnings"')]
+    assert verdicts.count("⚠ lift off") == 2 * 4  # every verdict row of the case
+    warnings = page[page.index('id="warnings-table"') :]
+    assert "kept and flagged" in warnings and "axle 2; t = 4.210 s" in warnings
+    assert "contact force -3.20 kN" in warnings
+
+
+def test_vehicles_and_their_assumptions_in_results_json_and_the_report():
+    sc = scenario.from_dict(tiny(vehicles=[{"model": "heavy_vehicle", "speed": [6.0, 9.0]}]))
+    vehicle = sc.runs[0].vehicle
+    vehicle.assumptions = ("laden, 18 t on two axles", "tyres as new")
+    cases = runner.run_scenario(sc)
+    doc = results.results_document([sc], [cases])
+    (entry,) = doc["scenarios"][0]["vehicles"]  # one vehicle at two speeds
+    assert entry["name"] == vehicle.name and entry["speeds_m_s"] == [6.0, 9.0]
+    assert entry["total_mass_kg"] == pytest.approx(vehicle.total_mass, rel=1e-12)
+    np.testing.assert_allclose(entry["static_axle_load_n"], vehicle.static_loads, rtol=1e-12)
+    # the static loads carry the whole weight
+    assert sum(entry["static_axle_load_n"]) == pytest.approx(
+        9.81 * entry["total_mass_kg"], rel=2e-3
+    )
+    assert entry["track_width_m"] == vehicle.track_width
+    assert entry["assumptions"] == ["laden, 18 t on two axles", "tyres as new"]
+    page = report.render_html(doc, {})
+    section = page[page.index("<h2>Vehicles</h2>") : page.index("<h2>Scenarios</h2>")]
+    assert "<li>laden, 18 t on two axles</li><li>tyres as new</li>" in section
+    assert "6 m/s (21.6 km/h), 9 m/s (32.4 km/h)" in section
+
+
+# -- the report -------------------------------------------------------------------------------
+def test_the_report_opens_with_the_verdicts(run):
+    _, _, doc = run
+    page = report.render_html(doc, {})
+    tables = [page.index(f'id="{name}"') for name in ("verdict-summary", "vehicles", "ppv-table")]
+    assert tables == sorted(tables) and page.index("<table") == page.index('<table id="verdict')
+    assert "8.33 m/s (30 km/h)" in page[tables[1] :]  # the speeds in km/h, everywhere
+    assert "no limit" in page[tables[0] : tables[1]]
+
+
+def test_ppv_against_speed_only_with_several_speeds(run):
+    _, _, doc = run
+    assert "ppv_speed" in [stem for stem, _ in report.figures_for(doc)]
+    one = copy.deepcopy(doc)
+    one["scenarios"][0]["cases"] = one["scenarios"][0]["cases"][:1]
+    assert "ppv_speed" not in [stem for stem, _ in report.figures_for(one)]
+
+
+def test_legends_list_each_road_once_and_hide_no_data(tmp_path, monkeypatch):
+    data = tiny(
+        road={
+            **base()["road"],
+            "variants": [
+                {"name": "flat", "features": []},
+                {
+                    "name": "hump",
+                    "features": [
+                        {"type": "sinusoidal_hump", "height": 0.03, "length": 2.0, "position": 12}
+                    ],
+                },
+            ],
+        },
+        vehicles=[
+            {"model": "heavy_vehicle", "speed": [6.0, 9.0]},
+            {"model": "city_bus", "speed": 8.0},
+        ],
+    )
+    _, cases, doc = run_doc(data)
+    plt = report_figures.pyplot()
+    drawn = []
+    monkeypatch.setattr(plt, "close", drawn.append)  # keep each figure to look at it
+    report_figures.make_figures(doc, results.arrays_of([cases]), tmp_path, formats=("png",))
+    assert len(drawn) == len(report_figures.figures_for(doc)) == len(report_figures.FIGURES)
+    for fig in drawn:
+        renderer = fig.canvas.get_renderer()
+        legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+        assert len(legends) == 1, fig._suptitle.get_text()
+        labels = [t.get_text() for t in legends[0].get_texts()]
+        assert len(labels) == len(set(labels))  # each entry once
+        assert labels.count("flat") == 1 and labels.count("hump") == 1
+        box = legends[0].get_window_extent(renderer)
+        for ax in fig.axes:
+            assert not box.overlaps(ax.get_window_extent(renderer)), labels
+        fig.clf()
+    plt.close("all")
+
+
+# -- result files -----------------------------------------------------------------------------
+def test_axle_load_samples_keep_the_peak_and_drop_the_static_lead_in():
+    rate = 1000.0
+    time = np.arange(0, 20.0, 1 / rate)
+    burst = np.where(
+        time > 8.0, np.exp(-(time - 8.0) * 2.0) * np.sin(2 * np.pi * 12 * (time - 8)), 0
+    )
+    force = np.vstack([40e3 + 5e3 * burst, 90e3 - 8e3 * burst])
+    rows = results.axle_load_samples(time, force)
+    kept_time = time[rows]
+    assert np.allclose(np.diff(kept_time), rows.step / rate)
+    assert rows.step / rate <= results.AXLE_LOADS_CSV_MAX_STEP + 1e-12 and rows.step > 1
+    assert kept_time[0] == pytest.approx(8.0 - results.AXLE_LOADS_CSV_MARGIN, abs=2 / rate)
+    dynamic = np.abs(force - force[:, :1])
+    for full, kept in zip(dynamic, dynamic[:, rows], strict=True):
+        assert kept.max() >= (1 - results.AXLE_LOADS_CSV_PEAK_TOLERANCE) * full.max()
+    # outside the rows, the forces are static to the stated fraction of the peak
+    outside = np.ones(time.size, bool)
+    outside[rows.start : rows.stop] = False
+    assert dynamic[:, outside].max() <= results.AXLE_LOADS_CSV_ACTIVE * dynamic.max()
+
+
+def test_axle_loads_csv_is_a_decimated_copy_and_data_npz_keeps_every_sample(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(tiny(analysis={"sampling_rate": 500.0, "frequency_max": 50.0})))
+    out = tmp_path / "out"
+    assert main(["--quiet", "run", str(path), "-o", str(out)]) == 0
+    doc = json.loads((out / "results.json").read_text())
+    (case,) = doc["scenarios"][0]["cases"]
+    with open(out / "axle_loads.csv", newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["axle"] == "1"]
+    with np.load(out / "data.npz") as data:
+        full_time, full_force = data["s0_c0_load_time"], data["s0_c0_load_force"]
+    assert len(rows) < full_time.size / 4  # the static lead-in and lead-out are left out
+    csv_time = np.array([float(r["time_s"]) for r in rows])
+    step = case["axle_loads_csv"]["time_step_s"]
+    assert 2e-3 < step <= results.AXLE_LOADS_CSV_MAX_STEP + 1e-12
+    np.testing.assert_allclose(np.diff(csv_time), step, rtol=1e-5)
+    assert csv_time[0] == pytest.approx(case["axle_loads_csv"]["start_time_s"], abs=1e-6)
+    csv_peak = max(abs(float(r["force_n"]) - full_force[0, 0]) for r in rows)
+    assert csv_peak == pytest.approx(case["peak_dynamic_axle_load_n"][0], rel=0.01)
+
+
+def test_time_histories_npz_holds_the_receiver_motion_only(tmp_path):
+    path = tmp_path / "s.toml"
+    data = tiny()
+    data["outputs"] = {"figures": [], "time_histories": "npz"}
+    path.write_text(tomli_w.dumps(data))
+    assert main(["--quiet", "run", str(path), "-o", str(tmp_path / "out")]) == 0
+    with (
+        np.load(tmp_path / "out" / "time_histories.npz") as th,
+        np.load(tmp_path / "out" / "data.npz") as full,
+    ):
+        assert sorted(th.files) == sorted(
+            f"s0_c0_{k}" for k in ("time", "displacement", "velocity", "acceleration", "receiver")
+        )
+        np.testing.assert_array_equal(th["s0_c0_velocity"], full["s0_c0_velocity"])
+        assert list(th["s0_c0_receiver"]) == ["r1"]
+
+
+# -- the commands -----------------------------------------------------------------------------
+def test_compare_pairs_the_truck_with_the_truck_in_results_json_and_report(tmp_path, capsys):
+    a = tiny(
+        title="before",
+        vehicles=[{"model": "heavy_vehicle", "speed": 8.0}, {"model": "city_bus", "speed": 8.0}],
+    )
+    b = copy.deepcopy(a)
+    b["title"] = "after"
+    b["vehicles"] = b["vehicles"][::-1]  # the bus first
+    b["road"]["features"][0]["height"] = 0.08
+    (tmp_path / "a.toml").write_text(tomli_w.dumps(a))
+    (tmp_path / "b.toml").write_text(tomli_w.dumps(b))
+    out = tmp_path / "cmp"
+    argv = ["compare", str(tmp_path / "a.toml"), str(tmp_path / "b.toml"), "-o", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    doc = json.loads((out / "results.json").read_text())
+    rows = doc["comparison"]["rows"]
+    bus_after = next(r for r in rows if r["scenario"] == 1 and r["case"] == 0)
+    assert doc["scenarios"][1]["cases"][0]["vehicle"].startswith("city bus")
+    assert bus_after["reference"] == {
+        "scenario": 0,
+        "case": 1,
+        "label": doc["scenarios"][0]["cases"][1]["label"],
+    }
+    assert "city bus" in bus_after["reference"]["label"]
+    ratio = bus_after["receivers"][0]["ppv_ratio"]
+    ppv = [doc["scenarios"][s]["cases"][c]["receivers"][0]["ppv_m_s"] for s, c in ((1, 0), (0, 1))]
+    assert ratio == pytest.approx(ppv[0] / ppv[1], rel=1e-12)
+    page = (out / "report.html").read_text()
+    table = page[page.index('id="comparison-table"') :]
+    table = table[: table.index("</table>")]
+    assert f"{ratio:.3g}" in table and "after · city bus" in table
+    assert "Side by side" in printed and "after · city bus (assumed values) · 8 m/s" in printed
+
+
+def test_run_prints_a_warnings_block_and_flags_the_case(tmp_path, monkeypatch, capsys):
+    real = runner.run_scenario
+
+    def with_warning(sc, **kwargs):
+        cases = real(sc, **kwargs)
+        cases[0].warnings = [LIFT_OFF]
+        return cases
+
+    monkeypatch.setattr(runner, "run_scenario", with_warning)
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(tiny()))
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "\nWarnings\n! heavy vehicle (paper Table 2) · 8 m/s (28.8 km/h): [lift_off]" in printed
+    assessment = printed[printed.index("Assessment") : printed.index("Warnings")]
+    assert "! lift_off" in assessment
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert doc["scenarios"][0]["cases"][0]["warnings"] == [LIFT_OFF]
+    resolved = tomllib.loads((tmp_path / "out" / "scenario-0.resolved.toml").read_text())
+    assert resolved["assessment"]["standards"] == ["din4150_3"]

@@ -501,9 +501,9 @@ def test_table_report_and_parquet(tmp_path):
         "band_12.5hz_db",
         "wm_event_maximum_m_s2",
         "vdv_wb_m_s175",
-        "din_4150_3_verdict",
-        "din_4150_3_ratio",
-        "uni_9614_verdict",
+        "din4150_3_verdict",
+        "din4150_3_ratio",
+        "uni9614_verdict",
         "case_id",
     ):
         assert column in row
@@ -512,6 +512,14 @@ def test_table_report_and_parquet(tmp_path):
     assert html.count("data:image/png;base64,") == 2  # PPV against parameters, percentiles
     assert "<script" not in html and "<h2>Percentile bands</h2>" in html
     assert "PPV percentiles over the samples" in html
+    # the cases with their verdicts, the columns named as in the scenario
+    assert "<h2>Cases and verdicts</h2>" in html
+    assert "<th>din4150_3</th>" in html and "<th>bs6472_1</th>" in html
+    assert "din_4150_3" not in html and "uni_9614" not in html
+    assert html.count("8 m/s (28.8 km/h)") == 0  # the speed varies: 6 and 10 m/s
+    assert "6 m/s (21.6 km/h)" in html and "10 m/s (36 km/h)" in html
+    assert rows[0]["din4150_3_verdict"] in ("pass", "exceeds")
+    assert f"pass ({float(rows[0]['din4150_3_ratio']):.3g})" in html
     pq = pytest.importorskip("pyarrow.parquet")
     table = pq.read_table(tmp_path / "out" / "cases.parquet")
     assert table.num_rows == len(rows)

@@ -7,7 +7,9 @@ scripts, no network. Drawn from the tidy table of :func:`roadvib.sweep.case_rows
 - over Monte Carlo samples, the 5th/50th/95th percentiles of PPV at each grid point and of the
   1/3-octave band levels;
 - for a one-at-a-time design, a tornado chart: the PPV change from the baseline when each
-  parameter (group) takes its first and its last level, sorted by swing.
+  parameter (group) takes its first and its last level, sorted by swing;
+- the cases with their verdicts: one row per case × run × receiver, a column per standard
+  named as in the scenario (``din4150_3``), as in ``cases.csv``.
 """
 
 from __future__ import annotations
@@ -19,12 +21,23 @@ import numpy as np
 
 from roadvib import __version__
 from roadvib.report import CSS, escape, pyplot
+from roadvib.results import format_ratio, format_speed
 from roadvib.sweep.spec import format_value
 
-__all__ = ["PERCENTILES", "percentile_table", "render", "tornado_table"]
+__all__ = [
+    "MAX_VERDICT_ROWS",
+    "PERCENTILES",
+    "percentile_table",
+    "render",
+    "standard_names",
+    "tornado_table",
+    "verdict_table",
+]
 
 #: Percentiles of the uncertainty bands [%].
 PERCENTILES = (5.0, 50.0, 95.0)
+#: Rows of the cases-and-verdicts table in the report (all of them are in ``cases.csv``).
+MAX_VERDICT_ROWS = 300
 
 
 def _key(row) -> tuple:
@@ -241,6 +254,80 @@ def _figure_tornado(plt, sweep, rows, keys):
     return _png(plt, fig)
 
 
+def standard_names(rows) -> list[str]:
+    """The standards of a study's table, as the scenario names them (``din4150_3``), in
+    order of first appearance."""
+    names = {}
+    for r in rows:
+        names.update(dict.fromkeys(k[: -len("_verdict")] for k in r if k.endswith("_verdict")))
+    return list(names)
+
+
+def _run_label(row) -> str:
+    parts = [row["road"]] if row["road"] != "road" else []
+    return " · ".join([*parts, row["vehicle"], format_speed(row["speed_m_s"])])
+
+
+def verdict_table(sweep, rows) -> tuple[list[str], list[tuple]]:
+    """The cases with their verdicts: header and rows (case, parameter values, run,
+    receiver, PPV [mm/s], one "verdict (ratio)" per standard, warnings) of the finished
+    rows of the tidy table."""
+    names = standard_names(rows)
+    header = ["case", *[p.name for p in sweep.parameters], "road · vehicle · speed"]
+    header += ["receiver", "PPV [mm/s]", *names, "warnings"]
+    out = []
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        verdicts = [
+            format_ratio(r[f"{n}_verdict"], r.get(f"{n}_ratio")) if f"{n}_verdict" in r else ""
+            for n in names
+        ]
+        out.append(
+            (
+                r["case"],
+                *[format_value(r.get(p.path)) for p in sweep.parameters],
+                _run_label(r),
+                r["receiver"],
+                float(r["ppv_mm_s"]),
+                *verdicts,
+                "⚠" if r.get("warnings") else "",
+            )
+        )
+    return header, out
+
+
+def _verdict_counts(rows) -> str:
+    """One line per standard: how many rows exceed, and the largest ratio."""
+    lines = []
+    for name in standard_names(rows):
+        judged = [r for r in rows if r.get("status") == "ok" and f"{name}_verdict" in r]
+        exceeding = sum(1 for r in judged if r[f"{name}_verdict"] == "exceeds")
+        ratios = [r[f"{name}_ratio"] for r in judged if r.get(f"{name}_ratio") is not None]
+        text = f"{name}: {exceeding} of {len(judged)} rows exceed"
+        lines.append(text + (f", largest ratio {max(ratios):.3g}" if ratios else ", no limit"))
+    return "; ".join(lines)
+
+
+def _verdict_section(sweep, rows) -> list[str]:
+    header, table = verdict_table(sweep, rows)
+    if not table:
+        return []
+    shown = table[:MAX_VERDICT_ROWS]
+    more = (
+        f" The first {len(shown)} of {len(table)} rows; all of them are in cases.csv."
+        if len(table) > len(shown)
+        else ""
+    )
+    n_params = len(sweep.parameters)
+    return [
+        "<h2>Cases and verdicts</h2>",
+        f"<p class='note'>{escape(_verdict_counts(rows))}. Verdict (ratio value/limit) per "
+        f"standard, named as in the scenario; ⚠: the case warned (see cases.csv).{more}</p>",
+        _table(header, shown, numeric=(0, n_params + 3)),
+    ]
+
+
 def _table(header, rows, numeric=()) -> str:
     out = ["<table><tr>" + "".join(f"<th>{escape(h)}</th>" for h in header) + "</tr>"]
     for row in rows:
@@ -324,6 +411,7 @@ def render(sweep, rows) -> str:
             f"<h2>{escape(title)}</h2><figure><img alt='{escape(title)}' "
             f"src='data:image/png;base64,{data}'></figure>"
         )
+    parts += _verdict_section(sweep, rows)
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:
         parts += [

@@ -13,7 +13,7 @@ from roadvib import atomic
 from roadvib.results import RECEIVER_SCALARS
 from roadvib.sweep.spec import Sweep
 
-__all__ = ["METRICS", "case_rows", "write_csv", "write_parquet", "write_table"]
+__all__ = ["METRICS", "case_rows", "standard_column", "write_csv", "write_parquet", "write_table"]
 
 # the package's logger, as before the package was split (messages name ``roadvib.sweep``)
 logger = logging.getLogger("roadvib.sweep")
@@ -26,6 +26,13 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
 
 
+def standard_column(assessment: Mapping) -> str:
+    """The column stem of an assessment of ``results.json``: the scenario's name of the
+    standard (``din4150_3``); for a record written before results carried it, the slug
+    of the standard's title (``din_4150_3``)."""
+    return assessment.get("key") or _slug(assessment["standard"])
+
+
 def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     """The tidy table: one row per case × run × receiver.
 
@@ -33,7 +40,10 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     within the case); a failed or missing case has one row with its ``error``. Columns: the
     case's indices and id, the parameter values (by key path), the receiver metrics in SI,
     1/3-octave band levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and the verdicts
-    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit).
+    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit, empty for a
+    standard with no limit), ``<standard>`` named as in the scenario's
+    ``assessment.standards`` (``din4150_3``). ``warnings``: what the library warned while
+    the case ran, then the warnings of this run (a lift-off, ...).
     """
     rows = []
     for c in sweep.cases:
@@ -51,11 +61,12 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
         if not record or record["status"] != "ok":
             rows.append(head)
             continue
-        tail = {
-            "elapsed_s": record.get("elapsed_s"),
-            "warnings": " | ".join(record.get("warnings", [])),
-        }
         for run, sc_case in enumerate(record["document"]["scenarios"][0]["cases"]):
+            messages = [w.get("message", "") for w in sc_case.get("warnings", [])]
+            tail = {
+                "elapsed_s": record.get("elapsed_s"),
+                "warnings": " | ".join([*record.get("warnings", []), *messages]),
+            }
             for rec in sc_case["receivers"]:
                 row = {
                     **head,
@@ -73,8 +84,9 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
                 ):
                     row[f"band_{f:g}hz_db"] = level
                 for a in rec["assessments"]:
-                    row[f"{_slug(a['standard'])}_verdict"] = a["verdict"]
-                    row[f"{_slug(a['standard'])}_ratio"] = a["ratio"]
+                    name = standard_column(a)
+                    row[f"{name}_verdict"] = a["verdict"]
+                    row[f"{name}_ratio"] = a["ratio"]
                 row.update(tail)
                 rows.append(row)
     return rows

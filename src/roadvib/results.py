@@ -524,27 +524,22 @@ def band_table(doc) -> str:
 
 
 def summary_table(doc) -> str:
-    """PPV, dominant frequency and verdicts per case and receiver, as plain text; ``!``
-    and the warning kinds flag a case with warnings (:func:`warnings_table`)."""
-    rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment", "warnings")]
+    """PPV, dominant frequency and verdicts per case and receiver, as plain text; where a
+    case has warnings, a last column flags it with ``!`` and their kinds
+    (:func:`warnings_table`)."""
+    flagged = any(case.get("warnings") for _, case in case_rows(doc))
+    rows = [("case", "receiver", "PPV [mm/s]", "f_dom [Hz]", "assessment")]
+    rows[0] += ("warnings",) if flagged else ()
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
         kinds = list(dict.fromkeys(w.get("kind", "warning") for w in case.get("warnings", [])))
-        flag = "! " + ", ".join(kinds) if kinds else ""
+        flag = ("! " + ", ".join(kinds) if kinds else "",) if flagged else ()
         for rec in case["receivers"]:
             verdicts = "; ".join(
                 f"{a['standard']}: {format_ratio(a['verdict'], a['ratio'])}"
                 for a in rec["assessments"]
             )
-            rows.append(
-                (
-                    label,
-                    rec["name"],
-                    f"{rec['ppv_mm_s']:.3f}",
-                    f"{rec['dominant_frequency_hz']:.3g}",
-                    verdicts,
-                    flag,
-                )
-            )
+            ppv, frequency = f"{rec['ppv_mm_s']:.3f}", f"{rec['dominant_frequency_hz']:.3g}"
+            rows.append((label, rec["name"], ppv, frequency, verdicts, *flag))
     return format_table(rows)
 
 

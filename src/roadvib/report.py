@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from roadvib.report_figures import FIGURES, figures_for, make_figures, pyplot
-from roadvib.results import case_labels, case_rows, format_speed, verdict_rows
+from roadvib.results import case_labels, case_rows, comparison_of, format_speed, verdict_rows
 
 __all__ = [
     "CSS",
@@ -43,7 +43,7 @@ table { border-collapse: collapse; margin: 0.8rem 0; font-size: 0.9rem; }
 th, td { border: 1px solid #bbb; padding: 0.25rem 0.5rem; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
-td.nowrap, td.num.nowrap { white-space: nowrap; }
+.nowrap { white-space: nowrap; }
 .pass { color: #1a7f37; font-weight: 600; } .exceeds { color: #b3261e; font-weight: 600; }
 .nolimit { color: #555; font-style: italic; } .flag { color: #8a5a00; font-weight: 600; }
 figure { margin: 1rem 0; break-inside: avoid; } img { max-width: 100%; }
@@ -122,31 +122,44 @@ def _verdict_summary(rows) -> str:
     return escape(text) + "."
 
 
+def _spans(keys) -> list[int]:
+    """Row spans of runs of equal keys: the length at a run's first row, 0 after it."""
+    spans = [0] * len(keys)
+    first = 0
+    for i in range(1, len(keys) + 1):
+        if i == len(keys) or keys[i] != keys[first]:
+            spans[first] = i - first
+            first = i
+    return spans
+
+
 def _verdict_section(doc) -> list[str]:
     rows = verdict_rows(doc)
-    several = len(doc["scenarios"]) > 1
     flagged = any(r["warnings"] for r in rows)
-    header = [*(["scenario"] if several else []), "road", "vehicle", "speed", "receiver"]
-    header += ["standard", "verdict", "ratio value/limit", "value", "limit"]
-    header += ["warnings"] if flagged else []
+    cases = [(r["scenario"], r["road"], r["vehicle"], r["speed_m_s"], r["label"]) for r in rows]
+    case_span = _spans(cases)
+    receiver_span = _spans([(*c, r["receiver"]) for c, r in zip(cases, rows, strict=True)])
+    header = ["case: road · vehicle · speed", "receiver", "standard", "verdict"]
+    header += ["ratio value/limit", "value", "limit", *(["warnings"] if flagged else [])]
     cells = []
-    for r in rows:
-        cls = _verdict_class(r["verdict"])
-        cells.append(
-            [
-                *([_td(escape(r["scenario"]))] if several else []),
-                _td(escape(r["road"])),
-                _td(escape(r["vehicle"])),
-                _td(escape(format_speed(r["speed_m_s"])), "num nowrap"),
-                _td(escape(r["receiver"])),
-                _td(escape(r["standard"]), "nowrap"),
-                _td(escape(r["verdict"]), cls),
-                _td(_ratio(r["ratio"]), "num"),
-                _td(_display(r["value"], r["unit"]), "num nowrap"),
-                _td(_limit(r["limit"], r["unit"]), "num nowrap"),
-                *([_td(_flag(r["warnings"]))] if flagged else []),
-            ]
-        )
+    for r, n_case, n_receiver in zip(rows, case_span, receiver_span, strict=True):
+        row = []
+        if n_case:
+            *head, speed = r["label"].split(" · ")
+            text = "<br>".join(escape(part) for part in head)
+            speed = f'<span class="nowrap">{escape(speed)}</span>'
+            row.append(f'<td rowspan="{n_case}">{text}<br>{speed}</td>')
+        if n_receiver:
+            row.append(f'<td rowspan="{n_receiver}">{escape(r["receiver"])}</td>')
+        row += [
+            _td(escape(r["standard"]), "nowrap"),
+            _td(escape(r["verdict"]), _verdict_class(r["verdict"])),
+            _td(_ratio(r["ratio"]), "num"),
+            _td(_display(r["value"], r["unit"]), "num nowrap"),
+            _td(_limit(r["limit"], r["unit"]), "num nowrap"),
+            *([_td(_flag(r["warnings"]), "nowrap")] if flagged else []),
+        ]
+        cells.append(row)
     return [
         "<h2>Verdicts</h2>",
         f'<p class="note">{_verdict_summary(rows)} Ratio: value / limit (for VdB levels the '
@@ -192,7 +205,8 @@ def _warnings_section(doc) -> list[str]:
 
 
 def _comparison_section(doc) -> list[str]:
-    comparison = doc.get("comparison")
+    # a folder written before results.json carried the comparison: pair its cases now
+    comparison = doc["comparison"] if "comparison" in doc else comparison_of(doc)
     if not comparison:
         return []
     labels = case_labels(doc)
@@ -278,7 +292,7 @@ def _scenario_section(doc) -> list[str]:
                     _td(escape(sc["ground_method"])),
                     _td(escape(case["road"])),
                     _td(escape(case["vehicle"])),
-                    _td(escape(format_speed(case["speed_m_s"])), "num"),
+                    _td(escape(format_speed(case["speed_m_s"])), "num nowrap"),
                     _td(static, "num"),
                     _td(peak, "num"),
                 ]

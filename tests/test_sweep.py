@@ -868,3 +868,35 @@ def test_sweep_all_lists_the_api_and_importing_it_loads_no_dask():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ
     )
     assert out.stdout.strip() == "[]"
+
+
+def test_verdict_columns_of_a_record_written_before_assessments_named_their_standard():
+    # a cached case from before results.json carried the scenario's name of each standard:
+    # the columns still follow the scenario (iso2631_2 was judged as "UNI 9614" then)
+    from roadvib.sweep import table
+
+    sw = sweep.from_dict(make_sweep([{"path": "vehicles[0].speed", "values": [8.0]}]))
+    (c,) = sw.cases
+    old = [
+        {"standard": "DIN 4150-3", "verdict": "pass", "ratio": 0.1},
+        {"standard": "UNI 9614", "verdict": "pass", "ratio": 0.2},
+        {"standard": "UNI 9614", "verdict": "pass", "ratio": 0.2},
+    ]
+    receiver = {k: 1.0 for k in table.METRICS} | {
+        "name": "4 m",
+        "x_m": 25.0,
+        "y_m": 4.0,
+        "band_nominal_hz": [],
+        "band_level_db_re_1e-9_m_s": [],
+        "assessments": old,
+    }
+    case = {"road": "road", "vehicle": "v", "speed_m_s": 8.0, "receivers": [receiver]}
+    record = {
+        "status": "ok",
+        "scenario": {"assessment": {"standards": ["din4150_3", "iso2631_2", "uni9614"]}},
+        "document": {"scenarios": [{"cases": [case]}]},
+    }
+    (row,) = table.case_rows(sw, {c.case_id: record})
+    assert row["din4150_3_ratio"] == 0.1 and row["iso2631_2_verdict"] == "pass"
+    assert "uni9614_verdict" in row and "uni_9614_verdict" not in row
+    assert row["warnings"] == ""

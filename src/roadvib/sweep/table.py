@@ -26,11 +26,12 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
 
 
-def standard_column(assessment: Mapping) -> str:
+def standard_column(assessment: Mapping, asked: str = "") -> str:
     """The column stem of an assessment of ``results.json``: the scenario's name of the
-    standard (``din4150_3``); for a record written before results carried it, the slug
-    of the standard's title (``din_4150_3``)."""
-    return assessment.get("key") or _slug(assessment["standard"])
+    standard (``din4150_3``). A record written before results carried it gives ``asked``
+    (the scenario's name at the assessment's place in ``assessment.standards``) or, without
+    it, the slug of the standard's title (``din_4150_3``)."""
+    return assessment.get("key") or asked or _slug(assessment["standard"])
 
 
 def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
@@ -61,6 +62,9 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
         if not record or record["status"] != "ok":
             rows.append(head)
             continue
+        # records written before the assessments carried their scenario name: one per
+        # name of assessment.standards, in order
+        asked = record.get("scenario", {}).get("assessment", {}).get("standards", [])
         for run, sc_case in enumerate(record["document"]["scenarios"][0]["cases"]):
             messages = [w.get("message", "") for w in sc_case.get("warnings", [])]
             tail = {
@@ -83,10 +87,12 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
                     rec["band_nominal_hz"], rec["band_level_db_re_1e-9_m_s"], strict=True
                 ):
                     row[f"band_{f:g}hz_db"] = level
-                for a in rec["assessments"]:
-                    name = standard_column(a)
-                    row[f"{name}_verdict"] = a["verdict"]
-                    row[f"{name}_ratio"] = a["ratio"]
+                n = len(rec["assessments"])
+                names = asked if len(asked) == n else [""] * n
+                for a, name in zip(rec["assessments"], names, strict=True):
+                    column = standard_column(a, name)
+                    row[f"{column}_verdict"] = a["verdict"]
+                    row[f"{column}_ratio"] = a["ratio"]
                 row.update(tail)
                 rows.append(row)
     return rows

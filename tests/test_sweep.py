@@ -501,9 +501,9 @@ def test_table_report_and_parquet(tmp_path):
         "band_12.5hz_db",
         "wm_event_maximum_m_s2",
         "vdv_wb_m_s175",
-        "din_4150_3_verdict",
-        "din_4150_3_ratio",
-        "uni_9614_verdict",
+        "din4150_3_verdict",
+        "din4150_3_ratio",
+        "uni9614_verdict",
         "case_id",
     ):
         assert column in row
@@ -512,6 +512,14 @@ def test_table_report_and_parquet(tmp_path):
     assert html.count("data:image/png;base64,") == 2  # PPV against parameters, percentiles
     assert "<script" not in html and "<h2>Percentile bands</h2>" in html
     assert "PPV percentiles over the samples" in html
+    # the cases with their verdicts, the columns named as in the scenario
+    assert "<h2>Cases and verdicts</h2>" in html
+    assert "<th>din4150_3</th>" in html and "<th>bs6472_1</th>" in html
+    assert "din_4150_3" not in html and "uni_9614" not in html
+    assert html.count("8 m/s (28.8 km/h)") == 0  # the speed varies: 6 and 10 m/s
+    assert "6 m/s (21.6 km/h)" in html and "10 m/s (36 km/h)" in html
+    assert rows[0]["din4150_3_verdict"] in ("pass", "exceeds")
+    assert f"pass ({float(rows[0]['din4150_3_ratio']):.3g})" in html
     pq = pytest.importorskip("pyarrow.parquet")
     table = pq.read_table(tmp_path / "out" / "cases.parquet")
     assert table.num_rows == len(rows)
@@ -860,3 +868,35 @@ def test_sweep_all_lists_the_api_and_importing_it_loads_no_dask():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ
     )
     assert out.stdout.strip() == "[]"
+
+
+def test_verdict_columns_of_a_record_written_before_assessments_named_their_standard():
+    # a cached case from before results.json carried the scenario's name of each standard:
+    # the columns still follow the scenario (iso2631_2 was judged as "UNI 9614" then)
+    from roadvib.sweep import table
+
+    sw = sweep.from_dict(make_sweep([{"path": "vehicles[0].speed", "values": [8.0]}]))
+    (c,) = sw.cases
+    old = [
+        {"standard": "DIN 4150-3", "verdict": "pass", "ratio": 0.1},
+        {"standard": "UNI 9614", "verdict": "pass", "ratio": 0.2},
+        {"standard": "UNI 9614", "verdict": "pass", "ratio": 0.2},
+    ]
+    receiver = {k: 1.0 for k in table.METRICS} | {
+        "name": "4 m",
+        "x_m": 25.0,
+        "y_m": 4.0,
+        "band_nominal_hz": [],
+        "band_level_db_re_1e-9_m_s": [],
+        "assessments": old,
+    }
+    case = {"road": "road", "vehicle": "v", "speed_m_s": 8.0, "receivers": [receiver]}
+    record = {
+        "status": "ok",
+        "scenario": {"assessment": {"standards": ["din4150_3", "iso2631_2", "uni9614"]}},
+        "document": {"scenarios": [{"cases": [case]}]},
+    }
+    (row,) = table.case_rows(sw, {c.case_id: record})
+    assert row["din4150_3_ratio"] == 0.1 and row["iso2631_2_verdict"] == "pass"
+    assert "uni9614_verdict" in row and "uni_9614_verdict" not in row
+    assert row["warnings"] == ""

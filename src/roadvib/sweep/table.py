@@ -13,7 +13,7 @@ from roadvib import atomic
 from roadvib.results import RECEIVER_SCALARS
 from roadvib.sweep.spec import Sweep
 
-__all__ = ["METRICS", "case_rows", "write_csv", "write_parquet", "write_table"]
+__all__ = ["METRICS", "case_rows", "standard_column", "write_csv", "write_parquet", "write_table"]
 
 # the package's logger, as before the package was split (messages name ``roadvib.sweep``)
 logger = logging.getLogger("roadvib.sweep")
@@ -26,6 +26,14 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
 
 
+def standard_column(assessment: Mapping, asked: str = "") -> str:
+    """The column stem of an assessment of ``results.json``: the scenario's name of the
+    standard (``din4150_3``). A record written before results carried it gives ``asked``
+    (the scenario's name at the assessment's place in ``assessment.standards``) or, without
+    it, the slug of the standard's title (``din_4150_3``)."""
+    return assessment.get("key") or asked or _slug(assessment["standard"])
+
+
 def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     """The tidy table: one row per case × run × receiver.
 
@@ -33,7 +41,10 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     within the case); a failed or missing case has one row with its ``error``. Columns: the
     case's indices and id, the parameter values (by key path), the receiver metrics in SI,
     1/3-octave band levels ``band_<f>hz_db`` [dB re 1e-9 m/s] and the verdicts
-    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit).
+    ``<standard>_verdict`` with their ``<standard>_ratio`` (value over limit, empty for a
+    standard with no limit), ``<standard>`` named as in the scenario's
+    ``assessment.standards`` (``din4150_3``). ``warnings``: what the library warned while
+    the case ran, then the warnings of this run (a lift-off, ...).
     """
     rows = []
     for c in sweep.cases:
@@ -51,11 +62,15 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
         if not record or record["status"] != "ok":
             rows.append(head)
             continue
-        tail = {
-            "elapsed_s": record.get("elapsed_s"),
-            "warnings": " | ".join(record.get("warnings", [])),
-        }
+        # records written before the assessments carried their scenario name: one per
+        # name of assessment.standards, in order
+        asked = record.get("scenario", {}).get("assessment", {}).get("standards", [])
         for run, sc_case in enumerate(record["document"]["scenarios"][0]["cases"]):
+            messages = [w.get("message", "") for w in sc_case.get("warnings", [])]
+            tail = {
+                "elapsed_s": record.get("elapsed_s"),
+                "warnings": " | ".join([*record.get("warnings", []), *messages]),
+            }
             for rec in sc_case["receivers"]:
                 row = {
                     **head,
@@ -72,9 +87,12 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
                     rec["band_nominal_hz"], rec["band_level_db_re_1e-9_m_s"], strict=True
                 ):
                     row[f"band_{f:g}hz_db"] = level
-                for a in rec["assessments"]:
-                    row[f"{_slug(a['standard'])}_verdict"] = a["verdict"]
-                    row[f"{_slug(a['standard'])}_ratio"] = a["ratio"]
+                n = len(rec["assessments"])
+                names = asked if len(asked) == n else [""] * n
+                for a, name in zip(rec["assessments"], names, strict=True):
+                    column = standard_column(a, name)
+                    row[f"{column}_verdict"] = a["verdict"]
+                    row[f"{column}_ratio"] = a["ratio"]
                 row.update(tail)
                 rows.append(row)
     return rows

@@ -143,6 +143,12 @@ def _receiver_entries(case) -> list[dict]:
     return receivers
 
 
+def _wheel_lines(case) -> list:
+    """The lateral positions y of the lines the loads ran on [m]."""
+    loads = case.propagated_loads if case.propagated_loads is not None else case.loads
+    return _jsonable(loads.wheel_lines)
+
+
 def _case_entry(sc, case) -> dict:
     line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
     rows = axle_load_samples(case.loads.time, case.loads.force)
@@ -154,6 +160,7 @@ def _case_entry(sc, case) -> dict:
         "speed_km_h": float(case.speed) * 3.6,
         "static_axle_load_n": _jsonable(case.loads.static_force),
         "peak_dynamic_axle_load_n": _jsonable(case.loads.peak_dynamic_force),
+        "wheel_lines_m": _wheel_lines(case),
         "warnings": [{k: _jsonable(v) for k, v in w.items()} for w in case.warnings],
         "receivers": _receiver_entries(case),
         "ppv_against_distance": {

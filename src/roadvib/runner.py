@@ -52,10 +52,11 @@ class CaseResult:
     vehicle: str
     speed: float
     profile: object  # roadvib.profiles.Profile
-    loads: MovingLoads  # the whole pass, as the vehicle model computed it
+    loads: MovingLoads  # the whole pass, one row per axle (its wheels added up)
     motion: GroundMotion  # at the receivers, with their names
     distance_line: GroundMotion | None = None
-    propagated_loads: MovingLoads | None = None  # cropped and ramped (loads_for_propagation)
+    #: what was propagated: cropped and ramped (loads_for_propagation), each wheel on its line
+    propagated_loads: MovingLoads | None = None
     metrics: dict = field(default_factory=dict)
     assessments: list = field(default_factory=list)  # per receiver: list of Assessment
     #: what the user must know about this case, each a dict with at least ``kind`` (e.g.
@@ -214,7 +215,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             vehicle=run.vehicle.name,
             speed=run.speed,
             profile=profile,
-            loads=loads,
+            loads=loads.per_axle(),
             propagated_loads=propagated,
             motion=motion.select(slice(0, n_rec)),
             distance_line=motion.select(slice(n_rec, None)),

@@ -1,0 +1,378 @@
+"""The scenario format: every key of a scenario file, with its unit, bounds and default.
+
+Declarations only (:mod:`roadvib.schema` validates against them; :mod:`roadvib.scenario`
+builds library objects from the validated data). Every number has bounds, and every key has
+a one-line help text with its unit, which ``docs/scenarios.md`` and the template
+(``roadvib init``) repeat.
+"""
+
+from __future__ import annotations
+
+from roadvib.schema import REQUIRED, ArrayOf, Field, Section, Variant
+
+__all__ = [
+    "ANALYSIS",
+    "ASSESSMENT",
+    "DISTANCE_LINE",
+    "FEATURES",
+    "GROUND",
+    "GROUND_METHODS",
+    "LAYER",
+    "MATERIAL",
+    "MAX_COORDINATE",
+    "MAX_FEATURE_HEIGHT",
+    "MAX_LENGTH",
+    "MAX_SAMPLES",
+    "MAX_SPEED",
+    "OUTPUTS",
+    "RECEIVER",
+    "ROAD",
+    "SCHEMA",
+    "SCHEMA_VERSION",
+    "STANDARD_NAMES",
+    "VEHICLE",
+]
+
+SCHEMA_VERSION = 1
+
+#: Default lateral distances of the PPV-against-distance line [m] (``analysis.distance_line``).
+DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
+
+
+# -- the schema -------------------------------------------------------------------------------
+# Every number has bounds: a sign from the physics and an upper limit far beyond any real
+# road, vehicle or soil, so that a mistyped exponent (1e30) is an error with its key path
+# instead of an overflow deep inside the library.
+def _pos(unit, help="", default=REQUIRED, *, maximum):
+    return Field(
+        "float", unit, default, minimum=0.0, exclusive_minimum=True, maximum=maximum, help=help
+    )
+
+
+def _nonneg(unit, help="", default=REQUIRED, *, maximum):
+    return Field("float", unit, default, minimum=0.0, maximum=maximum, help=help)
+
+
+def _signed(unit, help="", default=REQUIRED, *, limit):
+    return Field("float", unit, default, minimum=-limit, maximum=limit, help=help)
+
+
+#: Largest coordinate along the road [m] (positions, starts, receivers: 100 km).
+MAX_COORDINATE = 1e5
+#: Largest height or depth of a road feature [m].
+MAX_FEATURE_HEIGHT = 1.0
+#: Largest length of a road feature or of the modelled road [m].
+MAX_LENGTH = 1e4
+#: Most samples of one road profile or one pass's load history [-] (memory: 8 B each per
+#: axle and quantity).
+MAX_SAMPLES = 2e7
+
+_POSITION = _signed("m", "position along the road where the feature starts", limit=MAX_COORDINATE)
+_HEIGHT = {"maximum": MAX_FEATURE_HEIGHT}
+_LENGTH = {"maximum": MAX_LENGTH}
+_RAMP_SHAPES = ("linear", "cosine")
+
+FEATURES = Variant(
+    "type",
+    {
+        "trapezoidal_hump": Section(
+            {
+                "height": _pos("m", "height of the top", **_HEIGHT),
+                "length": _pos("m", "total length, ramps included", **_LENGTH),
+                "ramp_length": _nonneg("m", "length of each ramp", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "sinusoidal_hump": Section(
+            {
+                "height": _pos("m", "peak height, z = h sin²(πs/L)", **_HEIGHT),
+                "length": _pos("m", "length along the road", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "circular_hump": Section(
+            {
+                "height": _pos("m", "rise of the arc", **_HEIGHT),
+                "length": _pos("m", "chord length", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "plateau": Section(
+            {
+                "height": _pos("m", "table height", **_HEIGHT),
+                "plateau_length": _pos("m", "flat top length", **_LENGTH),
+                "ramp_length": _pos("m", "length of each ramp", **_LENGTH),
+                "position": _POSITION,
+                "ramp_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
+            }
+        ),
+        "step": Section(
+            {
+                "height": _signed(
+                    "m", "rise (positive) or drop (negative)", limit=MAX_FEATURE_HEIGHT
+                ),
+                "position": _POSITION,
+                "ramp_length": _nonneg("m", "transition length (0: vertical)", 0.0, **_LENGTH),
+            }
+        ),
+        "depression": Section(
+            {
+                "depth": _pos("m", "depth below the road", **_HEIGHT),
+                "width": _pos("m", "length along the road", **_LENGTH),
+                "position": _POSITION,
+                "edge_length": _nonneg("m", "length of each edge (0: sharp)", 0.0, **_LENGTH),
+                "edge_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
+            }
+        ),
+    },
+    help="a road feature superposed on the base profile",
+)
+
+ROAD = Section(
+    {
+        "length": _pos("m", "length of the modelled road", **_LENGTH),
+        "dx": _pos("m", "profile grid step", 0.01, maximum=1.0),
+        "start": _signed("m", "position of the road's first point", 0.0, limit=MAX_COORDINATE),
+        "contact_length": _nonneg(
+            "m", "tyre contact length for the envelope filter (0: point contact)", 0.0, maximum=1.0
+        ),
+        "base": Variant(
+            "type",
+            {
+                "flat": Section({}),
+                "iso8608": Section(
+                    {
+                        "road_class": Field("str", default=None, choices=tuple("ABCDEFGH")),
+                        "gd_n0": _pos(
+                            "m3", "explicit G_d(n0) instead of a class", None, maximum=1.0
+                        ),
+                        "waviness": Field("float", "", 2.0, minimum=0.0, maximum=5.0),
+                        "seed": Field(
+                            "int", minimum=0, maximum=2**63 - 1, help="seed of the random phases"
+                        ),
+                    }
+                ),
+                "csv": Section(
+                    {
+                        "path": Field(
+                            "str", help="CSV file with x [m], z [m], relative to the scenario"
+                        ),
+                    }
+                ),
+            },
+            default="flat",
+        ),
+        "features": ArrayOf(FEATURES),
+        "variants": ArrayOf(
+            Section(
+                {
+                    "name": Field("str", help="label of this road variant"),
+                    "features": ArrayOf(FEATURES),
+                }
+            ),
+            help="alternative roads: each adds its features to the base road's",
+        ),
+    },
+    required=True,
+)
+
+_MASS = {"maximum": 1e6}  # [kg]: a 1000 t vehicle
+_STIFFNESS = {"maximum": 1e10}  # [N/m]
+_DAMPING = {"maximum": 1e8}  # [N s/m]
+_INERTIA = {"maximum": 1e8}  # [kg m2]
+_VEHICLE_LENGTH = {"maximum": 100.0}  # [m]
+_AXLE_FIELDS = {
+    "mass": _pos("kg", "unsprung mass", **_MASS),
+    "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+    "suspension_damping": _nonneg("N s/m", **_DAMPING),
+    "tyre_stiffness": _pos("N/m", **_STIFFNESS),
+    "tyre_loss_factor": _nonneg("", "tyre hysteretic factor n", 0.0, maximum=1.0),
+}
+#: Highest vehicle speed [m/s] (360 km/h).
+MAX_SPEED = 100.0
+_SPEED = Field(
+    "float_or_floats",
+    "m/s",
+    minimum=0.0,
+    exclusive_minimum=True,
+    maximum=MAX_SPEED,
+    help="speed, or a list of speeds",
+)
+_NAME = Field("str", default=None, help="label used in reports")
+
+VEHICLE = Variant(
+    "model",
+    {
+        "heavy_vehicle": Section(
+            {
+                "speed": _SPEED,
+                "name": _NAME,
+                "centre_of_gravity": _pos("m", "CG behind the front axle", 4.0, **_VEHICLE_LENGTH),
+            }
+        ),
+        "city_bus": Section({"speed": _SPEED, "name": _NAME}),
+        "passenger_car": Section({"speed": _SPEED, "name": _NAME}),
+        "quarter_car": Section(
+            {
+                "speed": _SPEED,
+                "name": _NAME,
+                "sprung_mass": _pos("kg", **_MASS),
+                "unsprung_mass": _pos("kg", **_MASS),
+                "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+                "suspension_damping": _nonneg("N s/m", **_DAMPING),
+                "tyre_stiffness": _pos("N/m", **_STIFFNESS),
+                "tyre_loss_factor": _nonneg("", "", 0.0, maximum=1.0),
+            }
+        ),
+        "half_car": Section(
+            {
+                "speed": _SPEED,
+                "name": _NAME,
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "wheelbase": _pos("m", **_VEHICLE_LENGTH),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
+                "front": Section(_AXLE_FIELDS, required=True),
+                "rear": Section(_AXLE_FIELDS, required=True),
+            }
+        ),
+        "rigid_body": Section(
+            {
+                "speed": _SPEED,
+                "name": _NAME,
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
+                "axles": ArrayOf(
+                    Section(
+                        {
+                            "position": _nonneg("m", "behind the front axle", **_VEHICLE_LENGTH),
+                            **_AXLE_FIELDS,
+                        }
+                    ),
+                    min_items=2,
+                ),
+            }
+        ),
+    },
+    help="a vehicle: a preset model or explicit parameters",
+)
+
+MATERIAL = Section(
+    {
+        "name": Field("str", default=None),
+        "youngs_modulus": _pos("Pa", "", None, maximum=1e12),
+        "poisson_ratio": Field(
+            "float", "", None, minimum=-1.0, exclusive_minimum=True, maximum=0.4999
+        ),
+        "shear_wave_velocity": _pos("m/s", "", None, maximum=2e4),
+        "compression_wave_velocity": _pos("m/s", "", None, maximum=4e4),
+        "density": _pos("kg/m3", maximum=3e4),
+        "loss_factor": _nonneg("", "hysteretic loss factor η", 0.0, maximum=2.0),
+        "retardation_time": _nonneg("s", "Kelvin-Voigt retardation time D", 0.0, maximum=1.0),
+    }
+)
+
+LAYER = Section({"thickness": _pos("m", maximum=1e3), **MATERIAL.fields})
+
+GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric", "fem_3d")
+
+GROUND = Section(
+    {
+        "method": Field("str", default="layered", choices=GROUND_METHODS),
+        "layers": ArrayOf(LAYER),
+        "halfspace": Section(MATERIAL.fields, required=True),
+    },
+    required=True,
+)
+
+RECEIVER = Section(
+    {
+        "name": Field("str"),
+        "x": _signed("m", "position along the road", limit=MAX_COORDINATE),
+        "y": _signed(
+            "m", "distance across the road (the wheel path is y = 0)", limit=MAX_COORDINATE
+        ),
+    }
+)
+
+ANALYSIS = Section(
+    {
+        "vehicle_method": Field("str", default="frequency", choices=("frequency", "time")),
+        "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0, maximum=1e5),
+        "frequency_max": _pos("Hz", "highest frequency analysed", 100.0, maximum=1e4),
+        "taper_ramp_time": _nonneg(
+            "s", "Hann ramp at the start and end of loads (0: none)", 0.0, maximum=1e3
+        ),
+        "approach_length": _pos(
+            "m",
+            "loaded road modelled beyond the receivers on each side (Hann-ramped ends)",
+            40.0,
+            **_LENGTH,
+        ),
+        "distance_line": Field(
+            "floats",
+            "m",
+            list(DISTANCE_LINE),
+            minimum=0.0,
+            exclusive_minimum=True,
+            maximum=MAX_COORDINATE,
+            help="distances across the road of the PPV-against-distance line",
+        ),
+    }
+)
+
+STANDARD_NAMES = ("din4150_3", "uni9916", "bs7385_2", "iso2631_2", "uni9614", "bs6472_1", "fta")
+
+ASSESSMENT = Section(
+    {
+        "standards": Field("strs", default=["din4150_3"], choices=STANDARD_NAMES),
+        "building_line": Field(
+            "int",
+            default=2,
+            minimum=1,
+            maximum=3,
+            help="DIN 4150-3 line: 1 commercial, 2 dwellings, 3 sensitive",
+        ),
+        "building_use": Field(
+            "str",
+            default="dwellings",
+            help="UNI 9614 / ISO 2631-2 use: dwellings, workplaces, hospitals, schools",
+        ),
+        "period": Field("str", default="day", choices=("day", "night")),
+        "events_per_period": Field(
+            "int",
+            default=100,
+            minimum=1,
+            maximum=10**7,
+            help="vehicle passes in the period (BS 6472-1 VDV)",
+        ),
+    }
+)
+
+OUTPUTS = Section(
+    {
+        "time_histories": Field("str", default="csv", choices=("csv", "npz", "none")),
+        "figures": Field(
+            "strs",
+            default=["png", "svg"],
+            choices=("png", "svg"),
+            allow_empty=True,
+            help="figure formats of the report ([]: numbers only, no figures)",
+        ),
+    }
+)
+
+SCHEMA = Section(
+    {
+        "schema_version": Field("int", help="scenario format version (1)"),
+        "title": Field("str", default=""),
+        "road": ROAD,
+        "vehicles": ArrayOf(VEHICLE, min_items=1),
+        "ground": GROUND,
+        "receivers": ArrayOf(RECEIVER, min_items=1),
+        "analysis": ANALYSIS,
+        "assessment": ASSESSMENT,
+        "outputs": OUTPUTS,
+    }
+)

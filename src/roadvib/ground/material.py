@@ -19,7 +19,16 @@ import numpy as np
 
 from roadvib import _checks
 
-__all__ = ["Layer", "Material", "rayleigh_velocity_ratio"]
+__all__ = ["ELASTIC_CONSTANTS", "Layer", "Material", "rayleigh_velocity_ratio"]
+
+#: The elastic constants a material may be given by (:meth:`Material.from_any_two`), with
+#: their units: any two of them, with the density, fix an isotropic elastic material.
+ELASTIC_CONSTANTS = {
+    "shear_wave_velocity": "m/s",
+    "compression_wave_velocity": "m/s",
+    "poisson_ratio": "-",
+    "youngs_modulus": "Pa",
+}
 
 
 def rayleigh_velocity_ratio(poisson_ratio: float) -> float:
@@ -138,6 +147,104 @@ class Material:
         nu = (ratio2 - 2.0) / (2.0 * (ratio2 - 1.0))
         shear = rho * cs**2
         return cls(2.0 * shear * (1.0 + nu), nu, rho, loss_factor, retardation_time, name)
+
+    @classmethod
+    def from_any_two(
+        cls,
+        density: float,
+        *,
+        shear_wave_velocity: float | None = None,
+        compression_wave_velocity: float | None = None,
+        poisson_ratio: float | None = None,
+        youngs_modulus: float | None = None,
+        loss_factor: float = 0.0,
+        retardation_time: float = 0.0,
+        name: str = "",
+    ) -> Material:
+        """Material from its density and any two of the :data:`ELASTIC_CONSTANTS`.
+
+        Site investigations quote a soil as shear-wave velocity c_s with a Poisson ratio ν
+        (the usual pair), as both wave velocities (seismic survey), or as Young's modulus E
+        with ν (laboratory). With G = ρ c_s², M = ρ c_p² (P-wave modulus):
+
+        - c_s, ν: E = 2G(1 + ν);
+        - c_p, ν: G = M (1 - 2ν) / (2(1 - ν)), E = 2G(1 + ν);
+        - c_s, c_p: :meth:`from_velocities`, ν = (r² - 2) / (2(r² - 1)), r = c_p/c_s;
+        - E, c_s: ν = E / (2G) - 1, which needs E < 3G (ν < 0.5);
+        - E, c_p: ν solves E/M = (1 + ν)(1 - 2ν)/(1 - ν), real only for E <= M; of its two
+          roots the one with ν >= 0 is taken (the other, ν < 0, is no natural soil);
+        - E, ν: as given.
+
+        Parameters
+        ----------
+        density : float
+            ρ [kg/m³].
+        shear_wave_velocity, compression_wave_velocity : float, optional
+            c_s, c_p [m/s].
+        poisson_ratio : float, optional
+            ν [-], in (-1, 0.5).
+        youngs_modulus : float, optional
+            E [Pa].
+        loss_factor, retardation_time, name
+            As for :class:`Material`.
+
+        Raises
+        ------
+        ValueError
+            Unless exactly two constants are given (the message lists those given), or when
+            the pair has no elastic material (the physical limit it breaks, e.g. c_p > c_s
+            sqrt(4/3)).
+        """
+        given = {
+            "shear_wave_velocity": shear_wave_velocity,
+            "compression_wave_velocity": compression_wave_velocity,
+            "poisson_ratio": poisson_ratio,
+            "youngs_modulus": youngs_modulus,
+        }
+        given = {k: v for k, v in given.items() if v is not None}
+        if len(given) != 2:
+            options = ", ".join(f"{k} [{u}]" for k, u in ELASTIC_CONSTANTS.items())
+            got = ", ".join(given) if given else "none"
+            raise ValueError(
+                f"give exactly two of {options} (with density); got {len(given)}: {got}"
+            )
+        rho = _checks.positive("density", density, "kg/m3")
+        damping = {"loss_factor": loss_factor, "retardation_time": retardation_time, "name": name}
+        cs, cp = given.get("shear_wave_velocity"), given.get("compression_wave_velocity")
+        nu, e = given.get("poisson_ratio"), given.get("youngs_modulus")
+        if cs is not None and cp is not None:
+            return cls.from_velocities(cs, cp, rho, **damping)
+        if nu is not None:
+            nu = _checks.in_range(
+                "poisson_ratio", nu, -1.0, 0.5, "-", low_inclusive=False, high_inclusive=False
+            )
+            if e is not None:
+                return cls(e, nu, rho, **damping)
+            if cs is not None:
+                shear = rho * _checks.positive("shear_wave_velocity", cs, "m/s") ** 2
+            else:
+                p_modulus = rho * _checks.positive("compression_wave_velocity", cp, "m/s") ** 2
+                shear = p_modulus * (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
+            return cls(2.0 * shear * (1.0 + nu), nu, rho, **damping)
+        e = _checks.positive("youngs_modulus", e, "Pa")
+        if cs is not None:
+            shear = rho * _checks.positive("shear_wave_velocity", cs, "m/s") ** 2
+            if not e < 3.0 * shear:
+                raise ValueError(
+                    f"youngs_modulus must be < 3 density shear_wave_velocity² = {3 * shear:.6g} "
+                    f"Pa (Poisson ratio < 0.5) with shear_wave_velocity = {cs:g} m/s, got {e:g} "
+                    f"Pa (ν = {e / (2 * shear) - 1:.4g})"
+                )
+            return cls(e, e / (2.0 * shear) - 1.0, rho, **damping)
+        p_modulus = rho * _checks.positive("compression_wave_velocity", cp, "m/s") ** 2
+        if not e <= p_modulus:
+            raise ValueError(
+                f"youngs_modulus must be <= density compression_wave_velocity² = "
+                f"{p_modulus:.6g} Pa (the P-wave modulus bounds E for every Poisson ratio) "
+                f"with compression_wave_velocity = {cp:g} m/s, got {e:g} Pa"
+            )
+        s = 1.0 - e / p_modulus
+        return cls(e, (math.sqrt(s * (s + 8.0)) - s) / 4.0, rho, **damping)
 
     # -- elastic properties -------------------------------------------------------------
     @property

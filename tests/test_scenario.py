@@ -106,11 +106,13 @@ def test_every_problem_reported_at_once_with_suggestions():
         (lambda d: d["road"].update(features={"type": "step"}), "road.features: must be an array"),
         (
             lambda d: d["ground"]["halfspace"].update(shear_wave_velocity=100.0),
-            "ground.halfspace: give either youngs_modulus",
+            "ground.halfspace: give exactly two of shear_wave_velocity [m/s], "
+            "compression_wave_velocity [m/s], poisson_ratio [-], youngs_modulus [Pa] (with "
+            "density); got 3: shear_wave_velocity, poisson_ratio, youngs_modulus",
         ),
         (
             lambda d: d["ground"]["halfspace"].pop("poisson_ratio"),
-            "ground.halfspace.poisson_ratio: missing",
+            "ground.halfspace: give exactly two of",
         ),
         (
             lambda d: d["ground"]["halfspace"].update(poisson_ratio=0.5),

@@ -1,26 +1,30 @@
-"""Scenario files: a site described in TOML, validated, resolved and run end to end.
+"""Scenario files: a site described in TOML, validated, resolved and built into objects.
 
 A scenario names the road (base profile and features), the vehicles and their speeds, the
 ground, the receivers, the analysis settings, the assessment and the outputs, all in SI
-(``schema_version = 1``). :func:`load` validates everything at once and raises
-:class:`ScenarioError` listing every problem with its key path; :func:`resolve` returns the
-data with every default filled in (written next to the results as
-``scenario.resolved.toml``). This layer holds no physics: it builds library objects and calls
-them.
+(``schema_version = 1``; every key in :mod:`roadvib.scenario_schema`). :func:`draft` validates
+the data, builds every library object that its valid parts allow and checks the built site
+(:mod:`roadvib.scenario_checks`), collecting every problem with its key path and every
+plausibility warning in one pass; :func:`from_dict` and :func:`load` raise
+:class:`ScenarioError` listing them all or return the :class:`Scenario`, whose ``data`` has
+every default filled in (written next to the results as ``scenario-N.resolved.toml``). The
+checks that need a vehicle pass live one layer up, in :mod:`roadvib.preflight`. This layer
+holds no physics: it builds library objects and calls them.
 """
 
 from __future__ import annotations
 
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from roadvib import __version__, profiles
+from roadvib import __version__, profiles, scenario_checks
 from roadvib.scenario_schema import (
     DISTANCE_LINE,
+    ELASTIC_KEYS,
     GROUND_METHODS,
     SCHEMA,
     SCHEMA_VERSION,
@@ -35,34 +39,81 @@ __all__ = [
     "SCHEMA",
     "SCHEMA_VERSION",
     "STANDARD_NAMES",
+    "Draft",
     "Scenario",
     "ScenarioError",
     "VehicleRun",
+    "draft",
+    "format_warnings",
     "from_dict",
     "load",
     "loads_text",
+    "parse",
+    "read",
+    "wheel_lines",
 ]
 
 
 class ScenarioError(ValueError):
-    """Invalid scenario: ``problems`` lists every error with its key path."""
+    """Invalid scenario: ``problems`` lists every error with its key path; ``warnings`` the
+    plausibility warnings found in the same pass (shown after the problems)."""
 
-    def __init__(self, problems: list[str], source: str = ""):
+    def __init__(self, problems: list[str], source: str = "", warnings=()):
         self.problems = list(problems)
+        self.warnings = list(warnings)
         self.source = source
         where = f" in {source}" if source else ""
         lines = "\n".join(f"  - {p}" for p in self.problems)
-        super().__init__(f"{len(self.problems)} problem(s){where}:\n{lines}")
+        text = f"{len(self.problems)} problem(s){where}:\n{lines}"
+        if self.warnings:
+            text += "\n" + format_warnings(self.warnings)
+        super().__init__(text)
+
+
+def format_warnings(warnings, source: str = "") -> str:
+    """The plausibility warnings as printed: a count, then ``  ! <key path>: <message>``
+    (a ``!`` bullet, so that they never read as problems)."""
+    where = f" in {source}" if source else ""
+    lines = "\n".join(f"  ! {w}" for w in warnings)
+    return f"{len(warnings)} warning(s){where}:\n{lines}"
 
 
 # -- building library objects -------------------------------------------------------------------
+def wheel_lines(lane_offset: float, track_width: float) -> tuple[float, ...]:
+    """The y [m] of a vehicle's wheel lines: ``lane_offset ± track_width / 2``, or the one
+    line ``lane_offset`` when ``track_width`` is 0 (a single-track model)."""
+    if track_width > 0:
+        return (lane_offset - 0.5 * track_width, lane_offset + 0.5 * track_width)
+    return (lane_offset,)
+
+
 @dataclass(frozen=True)
 class VehicleRun:
-    """One vehicle at one speed."""
+    """One vehicle at one speed, and where its wheels run.
+
+    Attributes
+    ----------
+    label : str
+    vehicle : VehicleModel
+        Carries ``track_width`` [m], the lateral spacing of its two wheel lines.
+    speed : float
+        Vehicle speed [m/s].
+    lane_offset : float
+        y of the vehicle's centre line [m] (``vehicles[].lane_offset``).
+    contact : {'bilateral', 'unilateral'}
+        ``vehicles[].contact``: 'unilateral' lets a wheel lift off (time-domain method).
+    """
 
     label: str
     vehicle: VehicleModel
     speed: float
+    lane_offset: float = 0.0
+    contact: str = "bilateral"
+
+    @property
+    def wheel_lines(self) -> tuple[float, ...]:
+        """The y of the wheel lines [m] (:func:`wheel_lines`)."""
+        return wheel_lines(self.lane_offset, float(self.vehicle.track_width))
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +123,7 @@ class Scenario:
     Attributes
     ----------
     data : dict
-        Resolved scenario (every default filled in).
+        Resolved scenario (every default filled in; a preset's ``track_width`` written in).
     source : Path or None
         The file it came from; relative paths (CSV profiles) resolve against its folder.
     roads : dict of str -> roadvib.profiles.Profile
@@ -81,6 +132,10 @@ class Scenario:
     propagator : object with ``green_zz`` and ``response``
     receivers : ndarray, shape (n, 2) [m]
     receiver_names : list of str
+    warnings : tuple of str
+        Plausibility warnings (``<key path>: <message>``): legal values that look like a
+        mistake, and what a run will warn about. Printed by ``roadvib check`` and, once
+        before computing, by ``run`` and ``compare``.
     """
 
     data: dict
@@ -90,6 +145,7 @@ class Scenario:
     propagator: object
     receivers: np.ndarray
     receiver_names: list
+    warnings: tuple = ()
 
     @property
     def title(self) -> str:
@@ -106,6 +162,101 @@ class Scenario:
         return header + tomli_w.dumps({"roadvib_version": __version__, **self.data})
 
 
+def _within(path: str, outer: str) -> bool:
+    """``path`` is ``outer`` or lies inside it (a sub-key or an element)."""
+    return path == outer or path.startswith((outer + ".", outer + "["))
+
+
+@dataclass(eq=False)
+class Draft:
+    """A scenario built as far as its valid parts allow, with every problem found so far.
+
+    ``from_dict`` raises when ``problems`` is not empty; ``roadvib check`` goes on to the
+    checks that need a vehicle pass (:mod:`roadvib.preflight`) with the parts that built.
+
+    Attributes
+    ----------
+    data : dict
+        Resolved data; ``None`` stands where a value was invalid, a missing required key is
+        absent.
+    source : Path or None
+    problems, warnings : list of str
+        ``<key path>: <message>``, in the order found.
+    roads : dict of str -> Profile
+        The roads whose base and every feature built.
+    runs : list of VehicleRun
+        The runs of the vehicles that built; ``run_vehicles[k]`` is the index of run k's
+        vehicle in ``data['vehicles']``.
+    receivers : ndarray, shape (n, 2) [m]
+        The valid receivers; ``receiver_rows[k]`` is row k's index in ``data['receivers']``.
+    propagator : Propagator or None
+        None when the ground (or, for the axisymmetric model, what sizes it) is invalid.
+    """
+
+    data: dict
+    source: Path | None
+    problems: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+    bad_paths: frozenset = frozenset()
+    roads: dict = field(default_factory=dict)
+    runs: list = field(default_factory=list)
+    run_vehicles: list = field(default_factory=list)
+    receivers: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    receiver_names: list = field(default_factory=list)
+    receiver_rows: list = field(default_factory=list)
+    propagator: object = None
+    #: the materials that built, by key path (``ground.halfspace``, ``ground.layers[0]``)
+    materials: dict = field(default_factory=dict)
+
+    def ok(self, *paths: str) -> bool:
+        """Whether validation found no problem at, inside or above each key path."""
+        return not any(
+            _within(bad, path) or _within(path, bad) for path in paths for bad in self.bad_paths
+        )
+
+    @property
+    def label(self) -> str:
+        return str(self.source) if self.source else ""
+
+    @property
+    def receivers_complete(self) -> bool:
+        """Every receiver is valid (so the loaded stretch, set by all of them, is known)."""
+        return "receivers" in self.data and self.ok("receivers")
+
+    @property
+    def vehicles_complete(self) -> bool:
+        """Every vehicle built (so every wheel line is known)."""
+        return "vehicles" in self.data and self.ok("vehicles") and self.runs_cover_vehicles
+
+    @property
+    def runs_cover_vehicles(self) -> bool:
+        return set(self.run_vehicles) == set(range(len(_items(self.data.get("vehicles")))))
+
+    def scenario(self) -> Scenario:
+        """The :class:`Scenario` of the parts built (incomplete while problems remain)."""
+        return Scenario(
+            self.data,
+            self.source,
+            self.roads,
+            self.runs,
+            self.propagator,
+            self.receivers,
+            self.receiver_names,
+            tuple(dict.fromkeys(self.warnings)),
+        )
+
+    def error(self) -> ScenarioError:
+        """The problems (duplicates dropped) and warnings as one :class:`ScenarioError`."""
+        return ScenarioError(
+            list(dict.fromkeys(self.problems)), self.label, dict.fromkeys(self.warnings)
+        )
+
+
+def _items(value) -> list:
+    """The entries of a resolved array (empty when it was invalid or absent)."""
+    return value if isinstance(value, list) else []
+
+
 def _build(path: str, errors: list[str], fn, *args, **kwargs):
     """Call a library constructor; attach its ValueError to the key path."""
     try:
@@ -115,27 +266,45 @@ def _build(path: str, errors: list[str], fn, *args, **kwargs):
         return None
 
 
-def _build_roads(road: dict, base_dir: Path, errors: list[str]) -> dict:
-    """Named road profiles: the base road with its features, once per variant."""
-    base_profile = _build_base(road, base_dir, errors)
+def _build_roads(d: Draft, base_dir: Path) -> dict:
+    """Named road profiles: the base road with its features, once per variant. A road whose
+    base or one of whose features is invalid is left out (its problems are reported), so
+    that no later check looks at a road the file does not describe."""
+    road = d.data.get("road")
+    keys = ("road.length", "road.dx", "road.start", "road.base", "road.contact_length")
+    if not isinstance(road, dict) or not d.ok(*keys):
+        return {}
+    too_fine = scenario_checks.road_samples_problem(road)
+    if too_fine:
+        d.problems.append(too_fine)
+        return {}
+    base_profile = _build_base(road, base_dir, d.problems)
     if base_profile is None:
         return {}
-    variants = road["variants"] or [{"name": "road", "features": []}]
-    roads = {}
-    for k, variant in enumerate(variants):
-        features = [(f"road.features[{i}]", f) for i, f in enumerate(road["features"])]
-        features += [
-            (f"road.variants[{k}].features[{i}]", f) for i, f in enumerate(variant["features"])
-        ]
-        if variant["name"] in roads:
-            errors.append(f"road.variants[{k}].name: duplicate name {variant['name']!r}")
+    base_features = [(f"road.features[{i}]", f) for i, f in enumerate(_items(road.get("features")))]
+    items = _items(road.get("variants"))
+    variants = [(f"road.variants[{k}]", v) for k, v in enumerate(items)]
+    if not variants and d.ok("road.variants"):
+        variants = [(None, {"name": "road", "features": []})]
+    roads, seen = {}, set()
+    for where, variant in variants:
+        if not isinstance(variant, dict):
             continue
-        profile = _add_features(base_profile, features, road["dx"], errors)
+        own = _items(variant.get("features"))
+        features = base_features + [(f"{where}.features[{i}]", f) for i, f in enumerate(own)]
+        name = variant.get("name")
+        if name in seen and name is not None:
+            d.problems.append(f"{where}.name: duplicate name {name!r}")
+            continue
+        seen.add(name)
+        profile, complete = _add_features(base_profile, features, road["dx"], d)
         if road["contact_length"] > 0:
             profile = _build(
-                "road.contact_length", errors, profile.enveloped, road["contact_length"]
+                "road.contact_length", d.problems, profile.enveloped, road["contact_length"]
             )
-        roads[variant["name"]] = profile
+        whole = d.ok("road.features") and (where is None or d.ok(where)) and name is not None
+        if profile is not None and complete and whole:
+            roads[name] = profile
     return roads
 
 
@@ -170,7 +339,8 @@ def _build_base(road: dict, base_dir: Path, errors: list[str]):
     return profile
 
 
-def _add_features(profile, features, dx: float, errors: list[str]):
+def _add_features(profile, features, dx: float, d: Draft):
+    """The profile with the valid features added, and whether every feature was added."""
     makers = {
         "trapezoidal_hump": lambda f: profiles.trapezoidal_hump(
             f["height"], f["length"], f["ramp_length"], f["position"], dx=dx
@@ -201,12 +371,18 @@ def _add_features(profile, features, dx: float, errors: list[str]):
             dx=dx,
         ),
     }
+    complete = True
     for where, feature in features:
-        shape = _build(where, errors, makers[feature["type"]], feature)
-        if shape is not None:
-            combined = _build(where, errors, profile.__add__, shape)
-            profile = combined if combined is not None else profile
-    return profile
+        if not (isinstance(feature, dict) and d.ok(where)):
+            complete = False
+            continue
+        shape = _build(where, d.problems, makers[feature["type"]], feature)
+        combined = None if shape is None else _build(where, d.problems, profile.__add__, shape)
+        if combined is None:
+            complete = False
+        else:
+            profile = combined
+    return profile, complete
 
 
 def _axle(spec: dict, position: float = 0.0) -> Axle:
@@ -253,83 +429,92 @@ def _build_vehicle(spec: dict) -> VehicleModel:
         )
     if spec.get("name"):
         vehicle.name = spec["name"]
+    if spec.get("track_width") is not None:
+        vehicle.track_width = spec["track_width"]
     return vehicle
 
 
-def _build_runs(vehicles: list, errors: list[str]) -> list[VehicleRun]:
-    runs = []
-    for i, spec in enumerate(vehicles):
-        vehicle = _build(f"vehicles[{i}]", errors, _build_vehicle, spec)
+def _build_runs(d: Draft) -> None:
+    """The runs of every valid vehicle (one per speed); the resolved data gets each
+    vehicle's track width (the preset's where the file gives none)."""
+    for i, spec in enumerate(_items(d.data.get("vehicles"))):
+        if not (isinstance(spec, dict) and d.ok(f"vehicles[{i}]")):
+            continue
+        vehicle = _build(f"vehicles[{i}]", d.problems, _build_vehicle, spec)
         if vehicle is None:
             continue
+        spec["track_width"] = float(vehicle.track_width)
         speeds = spec["speed"] if isinstance(spec["speed"], list) else [spec["speed"]]
         for speed in speeds:
             label = f"{spec.get('name') or spec['model']} @ {speed:g} m/s"
-            runs.append(VehicleRun(label, vehicle, float(speed)))
-    return runs
+            run = VehicleRun(label, vehicle, float(speed), spec["lane_offset"], spec["contact"])
+            d.runs.append(run)
+            d.run_vehicles.append(i)
 
 
 def _build_material(spec: dict, path: str, errors: list[str]):
-    from roadvib.ground import Material
+    """A material from its density and any two elastic constants (``ELASTIC_KEYS``)."""
+    from roadvib.ground.material import Material
 
-    damping = {"loss_factor": spec["loss_factor"], "retardation_time": spec["retardation_time"]}
-    name = spec.get("name") or ""
-    by_moduli = "youngs_modulus" in spec or "poisson_ratio" in spec
-    by_speeds = "shear_wave_velocity" in spec or "compression_wave_velocity" in spec
-    if by_moduli == by_speeds:
-        errors.append(
-            f"{path}: give either youngs_modulus [Pa] and poisson_ratio, or "
-            "shear_wave_velocity and compression_wave_velocity [m/s]"
-        )
-        return None
-    if by_moduli:
-        missing = [k for k in ("youngs_modulus", "poisson_ratio") if k not in spec]
-        if missing:
-            errors.append(f"{path}.{missing[0]}: missing (required with youngs_modulus)")
-            return None
-        return _build(
-            path,
-            errors,
-            Material,
-            spec["youngs_modulus"],
-            spec["poisson_ratio"],
-            spec["density"],
-            name=name,
-            **damping,
-        )
-    missing = [k for k in ("shear_wave_velocity", "compression_wave_velocity") if k not in spec]
-    if missing:
-        errors.append(f"{path}.{missing[0]}: missing (required with wave velocities)")
-        return None
+    given = {k: spec[k] for k in ELASTIC_KEYS if k in spec}
     return _build(
         path,
         errors,
-        Material.from_velocities,
-        spec["shear_wave_velocity"],
-        spec["compression_wave_velocity"],
+        Material.from_any_two,
         spec["density"],
-        name=name,
-        **damping,
+        **given,
+        loss_factor=spec["loss_factor"],
+        retardation_time=spec["retardation_time"],
+        name=spec.get("name") or "",
     )
 
 
-def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[str]):
+def _build_ground(d: Draft) -> None:
+    """Every valid material (so each bad one is reported), then the ground model when the
+    whole ground section and what sizes the model are valid."""
+    ground = d.data.get("ground")
+    if not isinstance(ground, dict):
+        return
+    halfspace = None
+    if isinstance(ground.get("halfspace"), dict) and d.ok("ground.halfspace"):
+        halfspace = _build_material(ground["halfspace"], "ground.halfspace", d.problems)
+        if halfspace is not None:
+            d.materials["ground.halfspace"] = halfspace
+    layers = []
+    for i, spec in enumerate(_items(ground.get("layers"))):
+        where = f"ground.layers[{i}]"
+        material = None
+        if isinstance(spec, dict) and d.ok(where):
+            material = _build_material(spec, where, d.problems)
+        if material is not None:
+            d.materials[where] = material
+            material = _build(f"{where}.thickness", d.problems, _layer, spec["thickness"], material)
+        layers.append(material)
+    if halfspace is None or any(layer is None for layer in layers) or not d.ok("ground"):
+        return
+    needs = ["analysis.frequency_max"]
+    if ground["method"] == "fem_axisymmetric":  # its radius is set by every receiver and lane
+        needs += ["analysis.approach_length", "analysis.distance_line"]
+        if not (d.receivers_complete and d.vehicles_complete):
+            return
+    if not d.ok(*needs):
+        return
+    reach = _reach(d.data) if ground["method"] == "fem_axisymmetric" else None
+    d.propagator = _build_propagator(ground, d.data["analysis"], reach, layers, halfspace, d)
+
+
+def _layer(thickness, material):
+    from roadvib.ground.material import Layer
+
+    return Layer(thickness, material)
+
+
+def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d: Draft):
     """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer
     (the radius of the axisymmetric model)."""
     from roadvib import ground as gr
 
-    halfspace = _build_material(ground["halfspace"], "ground.halfspace", errors)
-    layers = []
-    for i, spec in enumerate(ground["layers"]):
-        material = _build_material(spec, f"ground.layers[{i}]", errors)
-        if material is not None:
-            layers.append(
-                _build(
-                    f"ground.layers[{i}].thickness", errors, gr.Layer, spec["thickness"], material
-                )
-            )
-    if halfspace is None or any(layer is None for layer in layers):
-        return None
+    errors = d.problems
     method = ground["method"]
     if method in ("far_field", "half_space") and layers:
         errors.append(
@@ -361,67 +546,116 @@ def _build_propagator(ground: dict, analysis: dict, reach: float, errors: list[s
     )
 
 
+def _lines_of(data: dict) -> list[float]:
+    """Every wheel line's y [m] of the scenario's vehicles (resolved data)."""
+    lines = []
+    for v in _items(data.get("vehicles")):
+        lines += wheel_lines(v.get("lane_offset", 0.0), v.get("track_width") or 0.0)
+    return lines or [0.0]
+
+
 def _reach(data: dict) -> float:
     """Largest distance [m] between a receiver (or a point of the PPV-against-distance line)
     and a point of the loaded stretch that the runner propagates (receivers ±
-    ``approach_length`` along the road), with a margin for the path grid."""
+    ``approach_length`` along the road, on every wheel line), with a margin for the path
+    grid."""
     analysis = data["analysis"]
     xs = np.array([r["x"] for r in data["receivers"]])
-    ys = np.array([abs(r["y"]) for r in data["receivers"]])
+    ys = np.array([r["y"] for r in data["receivers"]])
     x_lo = xs.min() - analysis["approach_length"]
     x_hi = xs.max() + analysis["approach_length"]
     # the distance line stands at the first receiver's x
     xs = np.concatenate([xs, np.full(len(analysis["distance_line"]), xs[0])])
-    ys = np.concatenate([ys, np.abs(analysis["distance_line"])])
+    ys = np.concatenate([ys, np.asarray(analysis["distance_line"], dtype=float)])
+    lines = np.asarray(_lines_of(data))
+    across = np.max(np.abs(ys[:, None] - lines[None, :]), axis=1)
     along = np.maximum(xs - x_lo, x_hi - xs)
-    return float(np.max(np.hypot(along, ys)) * 1.01 + 1.0)
+    return float(np.max(np.hypot(along, across)) * 1.01 + 1.0)
 
 
-def _build_receivers(receivers: list, errors: list[str]):
-    names = [r["name"] for r in receivers]
+def _build_receivers(d: Draft) -> None:
     seen = set()
-    for i, name in enumerate(names):
-        if name in seen:
-            errors.append(f"receivers[{i}].name: duplicate receiver name {name!r}")
-        seen.add(name)
-    points = np.array([[r["x"], r["y"]] for r in receivers], dtype=float)
-    return points, names
+    rows = []
+    for i, r in enumerate(_items(d.data.get("receivers"))):
+        if not (isinstance(r, dict) and d.ok(f"receivers[{i}]")):
+            continue
+        if r["name"] in seen:
+            d.problems.append(f"receivers[{i}].name: duplicate receiver name {r['name']!r}")
+        seen.add(r["name"])
+        rows.append(i)
+    receivers = [d.data["receivers"][i] for i in rows]
+    d.receiver_rows = rows
+    d.receiver_names = [r["name"] for r in receivers]
+    d.receivers = np.array([[r["x"], r["y"]] for r in receivers], dtype=float).reshape(-1, 2)
 
 
-def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
-    """Validate a scenario given as a mapping and build its objects.
+def _problem_path(problem: str) -> str:
+    return problem.split(": ", 1)[0]
+
+
+def draft(data: Mapping, source: Path | None = None) -> Draft:
+    """Validate a scenario given as a mapping and build what its valid parts allow.
+
+    Every schema problem, every problem of a library constructor and every problem of the
+    built site (:func:`roadvib.scenario_checks.check_site`) is collected, with the
+    plausibility warnings; nothing is raised for them.
 
     Raises
     ------
     ScenarioError
-        Listing every problem with its key path.
+        Only for a ``schema_version`` other than :data:`SCHEMA_VERSION` (then nothing else
+        can be read).
     """
     label = str(source) if source else ""
     version = data.get("schema_version")
     if version != SCHEMA_VERSION:
         raise ScenarioError([f"schema_version: must be {SCHEMA_VERSION}, got {version!r}"], label)
     resolved, errors = validate(data, SCHEMA)
-    if errors:
-        raise ScenarioError(errors, label)
+    d = Draft(resolved, source, list(errors), bad_paths=frozenset(map(_problem_path, errors)))
     base_dir = source.parent if source else Path.cwd()
-    roads = _build_roads(resolved["road"], base_dir, errors)
-    runs = _build_runs(resolved["vehicles"], errors)
-    receivers, names = _build_receivers(resolved["receivers"], errors)
-    propagator = _build_propagator(
-        resolved["ground"], resolved["analysis"], _reach(resolved), errors
-    )
-    if errors:
-        raise ScenarioError(errors, label)
-    return Scenario(resolved, source, roads, runs, propagator, receivers, names)
+    d.roads = _build_roads(d, base_dir)
+    _build_runs(d)
+    _build_receivers(d)
+    _build_ground(d)
+    scenario_checks.check_site(d)
+    return d
+
+
+def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
+    """Validate a scenario given as a mapping and build its objects (:func:`draft`).
+
+    Raises
+    ------
+    ScenarioError
+        Listing every problem with its key path (and the warnings found with them).
+    """
+    d = draft(data, source)
+    if d.problems:
+        raise d.error()
+    return d.scenario()
+
+
+def parse(text: str, source: Path | None = None) -> dict:
+    """Scenario TOML text as a mapping; ``ScenarioError`` when it is not TOML."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError([f"not valid TOML: {exc}"], str(source or "")) from None
+
+
+def read(path) -> dict:
+    """A scenario file's TOML as a mapping; ``ScenarioError`` when unreadable or not TOML."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError([f"cannot read scenario: {exc}"], str(path)) from None
+    return parse(text, path)
 
 
 def loads_text(text: str, source: Path | None = None) -> Scenario:
     """Parse and validate scenario TOML text."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError([f"not valid TOML: {exc}"], str(source or "")) from None
-    return from_dict(data, source)
+    return from_dict(parse(text, source), source)
 
 
 def load(path) -> Scenario:
@@ -433,8 +667,4 @@ def load(path) -> Scenario:
         Listing every problem with its key path (the file's problems all at once).
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError([f"cannot read scenario: {exc}"], str(path)) from None
-    return loads_text(text, path)
+    return from_dict(read(path), path)

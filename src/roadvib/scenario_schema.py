@@ -13,7 +13,10 @@ from roadvib.schema import REQUIRED, ArrayOf, Field, Section, Variant
 __all__ = [
     "ANALYSIS",
     "ASSESSMENT",
+    "BUILDING_USES",
+    "CONTACTS",
     "DISTANCE_LINE",
+    "ELASTIC_KEYS",
     "FEATURES",
     "GROUND",
     "GROUND_METHODS",
@@ -21,9 +24,11 @@ __all__ = [
     "MATERIAL",
     "MAX_COORDINATE",
     "MAX_FEATURE_HEIGHT",
+    "MAX_LANE_OFFSET",
     "MAX_LENGTH",
     "MAX_SAMPLES",
     "MAX_SPEED",
+    "MAX_TRACK_WIDTH",
     "OUTPUTS",
     "RECEIVER",
     "ROAD",
@@ -134,7 +139,12 @@ ROAD = Section(
         "dx": _pos("m", "profile grid step", 0.01, maximum=1.0),
         "start": _signed("m", "position of the road's first point", 0.0, limit=MAX_COORDINATE),
         "contact_length": _nonneg(
-            "m", "tyre contact length for the envelope filter (0: point contact)", 0.0, maximum=1.0
+            "m",
+            "length of the tyre's contact patch along the road: the profile is smoothed by the "
+            "tyre envelope over it, so edges shorter than a patch are felt rounded (0: point "
+            "contact; a truck tyre's is 0.2-0.3 m)",
+            0.0,
+            maximum=1.0,
         ),
         "base": Variant(
             "type",
@@ -199,23 +209,53 @@ _SPEED = Field(
     help="speed, or a list of speeds",
 )
 _NAME = Field("str", default=None, help="label used in reports")
+#: Widest wheel track [m] (a truck's is 2.0-2.5 m; 4 m leaves room for a wide machine).
+MAX_TRACK_WIDTH = 4.0
+#: Largest lateral offset of a vehicle's centre line from the road's reference line [m].
+MAX_LANE_OFFSET = 50.0
+#: How a tyre holds the road (``vehicles[].contact``).
+CONTACTS = ("bilateral", "unilateral")
+#: The keys every vehicle model takes: speed, label and where its wheels run.
+_RUN_FIELDS = {
+    "speed": _SPEED,
+    "name": _NAME,
+    "track_width": _nonneg(
+        "m",
+        "lateral spacing of the two wheel lines (0: one line at lane_offset); default the "
+        "preset's, 0 for explicit models",
+        None,
+        maximum=MAX_TRACK_WIDTH,
+    ),
+    "lane_offset": _signed(
+        "m",
+        "y of the vehicle's centre line; its wheel lines run at lane_offset ± track_width/2",
+        0.0,
+        limit=MAX_LANE_OFFSET,
+    ),
+    "contact": Field(
+        "str",
+        default="bilateral",
+        choices=CONTACTS,
+        help="'bilateral' (the tyre never leaves the road: linear) or 'unilateral' (a wheel "
+        "may lift off; needs the time-domain vehicle method, which the runner then uses "
+        "for this vehicle whatever analysis.vehicle_method says)",
+    ),
+}
 
 VEHICLE = Variant(
     "model",
     {
         "heavy_vehicle": Section(
             {
-                "speed": _SPEED,
-                "name": _NAME,
+                **_RUN_FIELDS,
                 "centre_of_gravity": _pos("m", "CG behind the front axle", 4.0, **_VEHICLE_LENGTH),
             }
         ),
-        "city_bus": Section({"speed": _SPEED, "name": _NAME}),
-        "passenger_car": Section({"speed": _SPEED, "name": _NAME}),
+        "city_bus": Section(_RUN_FIELDS),
+        "passenger_car": Section(_RUN_FIELDS),
         "quarter_car": Section(
             {
-                "speed": _SPEED,
-                "name": _NAME,
+                **_RUN_FIELDS,
                 "sprung_mass": _pos("kg", **_MASS),
                 "unsprung_mass": _pos("kg", **_MASS),
                 "suspension_stiffness": _pos("N/m", **_STIFFNESS),
@@ -226,8 +266,7 @@ VEHICLE = Variant(
         ),
         "half_car": Section(
             {
-                "speed": _SPEED,
-                "name": _NAME,
+                **_RUN_FIELDS,
                 "body_mass": _pos("kg", **_MASS),
                 "pitch_inertia": _pos("kg m2", **_INERTIA),
                 "wheelbase": _pos("m", **_VEHICLE_LENGTH),
@@ -238,8 +277,7 @@ VEHICLE = Variant(
         ),
         "rigid_body": Section(
             {
-                "speed": _SPEED,
-                "name": _NAME,
+                **_RUN_FIELDS,
                 "body_mass": _pos("kg", **_MASS),
                 "pitch_inertia": _pos("kg m2", **_INERTIA),
                 "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
@@ -258,16 +296,35 @@ VEHICLE = Variant(
     help="a vehicle: a preset model or explicit parameters",
 )
 
+#: The elastic constants of a material, of which a scenario gives exactly two (with the
+#: density): :meth:`roadvib.ground.material.Material.from_any_two` converts them.
+ELASTIC_KEYS = (
+    "shear_wave_velocity",
+    "compression_wave_velocity",
+    "poisson_ratio",
+    "youngs_modulus",
+)
+_ANY_TWO = "; give any two of shear_wave_velocity, compression_wave_velocity, poisson_ratio, "
+_ANY_TWO += "youngs_modulus"
+
 MATERIAL = Section(
     {
-        "name": Field("str", default=None),
-        "youngs_modulus": _pos("Pa", "", None, maximum=1e12),
-        "poisson_ratio": Field(
-            "float", "", None, minimum=-1.0, exclusive_minimum=True, maximum=0.4999
+        "name": Field("str", default=None, help="label used in reports"),
+        "shear_wave_velocity": _pos("m/s", "shear-wave velocity c_s" + _ANY_TWO, None, maximum=2e4),
+        "compression_wave_velocity": _pos(
+            "m/s", "compression-wave velocity c_p" + _ANY_TWO, None, maximum=4e4
         ),
-        "shear_wave_velocity": _pos("m/s", "", None, maximum=2e4),
-        "compression_wave_velocity": _pos("m/s", "", None, maximum=4e4),
-        "density": _pos("kg/m3", maximum=3e4),
+        "poisson_ratio": Field(
+            "float",
+            "",
+            None,
+            minimum=-1.0,
+            exclusive_minimum=True,
+            maximum=0.4999,
+            help="Poisson ratio ν [-]" + _ANY_TWO,
+        ),
+        "youngs_modulus": _pos("Pa", "Young's modulus E" + _ANY_TWO, None, maximum=1e12),
+        "density": _pos("kg/m3", "mass density ρ (required)", maximum=3e4),
         "loss_factor": _nonneg("", "hysteretic loss factor η", 0.0, maximum=2.0),
         "retardation_time": _nonneg("s", "Kelvin-Voigt retardation time D", 0.0, maximum=1.0),
     }
@@ -291,7 +348,10 @@ RECEIVER = Section(
         "name": Field("str"),
         "x": _signed("m", "position along the road", limit=MAX_COORDINATE),
         "y": _signed(
-            "m", "distance across the road (the wheel path is y = 0)", limit=MAX_COORDINATE
+            "m",
+            "position across the road: y = 0 is the road's reference line, on which a "
+            "vehicle with lane_offset = 0 is centred (its wheel lines at ± track_width/2)",
+            limit=MAX_COORDINATE,
         ),
     }
 )
@@ -306,7 +366,10 @@ ANALYSIS = Section(
         ),
         "approach_length": _pos(
             "m",
-            "loaded road modelled beyond the receivers on each side (Hann-ramped ends)",
+            "loaded road propagated beyond the receivers on each side: the vehicle's loads act "
+            "from min(receivers x) - approach_length to max(receivers x) + approach_length, the "
+            "outer half at each end Hann-ramped; it must take in the road features (and the "
+            "vehicle's ringing after them) that shake the receivers",
             40.0,
             **_LENGTH,
         ),
@@ -317,12 +380,15 @@ ANALYSIS = Section(
             minimum=0.0,
             exclusive_minimum=True,
             maximum=MAX_COORDINATE,
-            help="distances across the road of the PPV-against-distance line",
+            help="y of the points of the PPV-against-distance line, at the first receiver's x",
         ),
     }
 )
 
 STANDARD_NAMES = ("din4150_3", "uni9916", "bs7385_2", "iso2631_2", "uni9614", "bs6472_1", "fta")
+#: The building uses of the UNI 9614 table (``data/standards/uni9614.toml``), which
+#: ``assessment.FTA_LAND_USE`` maps onto FTA categories (tested to agree with both).
+BUILDING_USES = ("dwellings", "workplaces", "hospitals", "schools")
 
 ASSESSMENT = Section(
     {
@@ -337,7 +403,8 @@ ASSESSMENT = Section(
         "building_use": Field(
             "str",
             default="dwellings",
-            help="UNI 9614 / ISO 2631-2 use: dwellings, workplaces, hospitals, schools",
+            choices=BUILDING_USES,
+            help="UNI 9614 / ISO 2631-2 use (and the FTA land-use category it maps to)",
         ),
         "period": Field("str", default="day", choices=("day", "night")),
         "events_per_period": Field(

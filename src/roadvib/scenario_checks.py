@@ -1,0 +1,360 @@
+"""Checks of a built scenario: what ``roadvib run`` would meet, found without computing.
+
+:func:`check_site` looks at a :class:`roadvib.scenario.Draft` (the objects its valid parts
+built) and adds, each under its scenario key path and with the remedy in scenario terms:
+
+problems (``run`` would stop on them, most of them after computing the vehicle pass)
+
+- ``analysis.frequency_max`` above the Nyquist frequency ``analysis.sampling_rate / 2`` of
+  the loads, or above the frequencies the ground model answers;
+- a receiver or a point of the distance line on a wheel line (the point-load Green's
+  function is singular there: the library refuses distances below 1 mm);
+- a receiver--load distance beyond the ground model's ``distance_range``;
+- a 3-D model (symmetric about y = 0) with a vehicle off the road's reference line;
+- settings the reception metrics and standards refuse (tried on a synthetic record).
+
+warnings (legal, but probably a mistake; each rule gives its reason beside it)
+
+- a speed that reads like km/h, over a hump or anywhere;
+- a speed near the ground's slowest wave velocity (Mach effects; the run warns too);
+- a receiver within 1 m of a wheel line;
+- a soil shear-wave velocity, Poisson ratio or density outside what soils and pavements have.
+
+The checks that need the vehicle pass (the loaded stretch, lift-off) are in
+:mod:`roadvib.preflight`. This module holds no physics: the thresholds are plausibility
+limits, and the physical checks are the library's, called on the built objects.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+
+import numpy as np
+
+from roadvib.scenario_schema import ELASTIC_KEYS, MAX_SAMPLES
+
+__all__ = [
+    "HUMP_FEATURES",
+    "HUMP_SPEED_WARNING",
+    "NEAR_WHEEL_LINE",
+    "ON_WHEEL_LINE",
+    "SPEED_WARNING",
+    "check_site",
+    "lateral_distance",
+    "road_samples_problem",
+]
+
+#: The point-load Green's function is singular on the load path: the library refuses
+#: receiver--path distances below this [m] (``ground.moving``), so a scenario does too.
+ON_WHEEL_LINE = 1e-3
+#: Closer than this to a wheel line [m], the tyre's contact patch (0.2-0.3 m long) and the
+#: pavement's own bending, which a point load on layered ground ignores, govern the motion:
+#: warn that the prediction is not reliable there.
+NEAR_WHEEL_LINE = 1.0
+#: Above this speed [m/s] (90 km/h) over a hump, the number reads like km/h: humps and
+#: cushions are built for 20-50 km/h, and a heavy vehicle does not cross one at 90 km/h.
+HUMP_SPEED_WARNING = 25.0
+#: Above this speed [m/s] (144 km/h) anywhere, the number reads like km/h: heavy vehicles
+#: are limited to 80-100 km/h on every road.
+SPEED_WARNING = 40.0
+#: Feature types that are traffic-calming humps (crossed slowly).
+HUMP_FEATURES = ("trapezoidal_hump", "sinusoidal_hump", "circular_hump", "plateau")
+#: Near-critical speed: the library warns when the speed passes this share of the slowest
+#: wave velocity of the ground (``ground.moving``: Mach effects of a moving load).
+CRITICAL_SPEED_SHARE = 0.5
+#: Shear-wave velocities of soils, pavements and rock [m/s]: peat and very soft clay from
+#: ~50 m/s, concrete and sound rock to ~4000 m/s. Outside, a unit is probably wrong.
+SHEAR_WAVE_VELOCITY_RANGE = (50.0, 4000.0)
+#: Above this Poisson ratio [-] a soil is nearly incompressible: only a water-saturated soil
+#: under undrained (fast) loading is; unsaturated soils and pavements have 0.2-0.45.
+SATURATED_POISSON_RATIO = 0.49
+#: Densities of soils, pavements and rock [kg/m3]: ~1000 (peat, organic soil) to ~3000.
+DENSITY_RANGE = (1000.0, 3000.0)
+
+
+def lateral_distance(y: float, lines) -> tuple[float, float]:
+    """Distance [m] from a point at ``y`` [m] to the nearest wheel line, and that line's y."""
+    lines = np.asarray(lines, dtype=float)
+    k = int(np.argmin(np.abs(lines - y)))
+    return float(abs(lines[k] - y)), float(lines[k])
+
+
+def road_samples_problem(road: dict) -> str | None:
+    """The problem of a road grid too fine for memory (``road.length / road.dx`` samples
+    beyond :data:`MAX_SAMPLES`), or None."""
+    n = road["length"] / road["dx"] + 1
+    if n <= MAX_SAMPLES:
+        return None
+    return (
+        f"road.dx: road.length / road.dx = {road['length']:g} m / {road['dx']:g} m gives "
+        f"{n:.3g} profile samples, more than {MAX_SAMPLES:.0e}; raise road.dx to >= "
+        f"{road['length'] / MAX_SAMPLES:.3g} m (0.01 m resolves every road feature)"
+    )
+
+
+def check_site(d) -> None:
+    """Add the problems and warnings of the built site to the draft ``d``
+    (:class:`roadvib.scenario.Draft`), each under its key path."""
+    _check_frequencies(d)
+    _check_wheel_lines(d)
+    _check_distance_range(d)
+    _check_3d_symmetry(d)
+    _check_speeds(d)
+    _check_materials(d)
+    _check_reception(d)
+
+
+# -- problems ------------------------------------------------------------------------------
+def _check_frequencies(d) -> None:
+    if not d.ok("analysis.frequency_max", "analysis.sampling_rate"):
+        return
+    analysis = d.data["analysis"]
+    f_max, rate = analysis["frequency_max"], analysis["sampling_rate"]
+    if f_max > 0.5 * rate * (1 + 1e-12):
+        d.problems.append(
+            f"analysis.frequency_max: must be <= analysis.sampling_rate / 2 = {0.5 * rate:g} Hz "
+            f"(the Nyquist frequency of the loads), got {f_max:g} Hz; lower "
+            f"analysis.frequency_max or raise analysis.sampling_rate to >= {2 * f_max:g} Hz"
+        )
+    if d.propagator is None:
+        return
+    f_hi = d.propagator.frequency_range[1]
+    if f_max > f_hi * (1 + 1e-9):
+        d.problems.append(
+            f"analysis.frequency_max: must be <= {f_hi:g} Hz, the highest frequency that "
+            f"ground.method = {d.data['ground']['method']!r} answers, got {f_max:g} Hz; "
+            "lower analysis.frequency_max or choose another ground.method"
+        )
+
+
+def _vehicle_lines(d) -> dict:
+    """vehicle index -> its wheel lines' y [m], for the vehicles that built."""
+    lines = {}
+    for run, i in zip(d.runs, d.run_vehicles, strict=True):
+        lines.setdefault(i, run.wheel_lines)
+    return lines
+
+
+def _points(d) -> list[tuple[str, float, float]]:
+    """(key path of y, x, y) [m] of the receivers and the distance line's points."""
+    points = [
+        (f"receivers[{i}].y", float(x), float(y))
+        for i, (x, y) in zip(d.receiver_rows, d.receivers, strict=True)
+    ]
+    if d.ok("analysis.distance_line") and 0 in d.receiver_rows and "analysis" in d.data:
+        x0 = float(d.receivers[d.receiver_rows.index(0), 0])  # the line stands at receiver 0
+        for k, y in enumerate(d.data["analysis"]["distance_line"]):
+            points.append((f"analysis.distance_line[{k}]", x0, float(y)))
+    return points
+
+
+def _check_wheel_lines(d) -> None:
+    lines = _vehicle_lines(d)
+    for where, _, y in _points(d):
+        for i, vehicle_lines in lines.items():
+            gap, line = lateral_distance(y, vehicle_lines)
+            geometry = (
+                f"the wheel line of vehicles[{i}] at y = {line:g} m (lane_offset ± track_width/2)"
+            )
+            if gap < ON_WHEEL_LINE:
+                d.problems.append(
+                    f"{where} = {y:g} m lies on {geometry}: the point-load Green's function is "
+                    f"singular there (distance < {ON_WHEEL_LINE:g} m) and the run would stop; "
+                    f"move the point off the wheel line (or change vehicles[{i}].lane_offset)"
+                )
+            elif gap < NEAR_WHEEL_LINE:
+                d.warnings.append(
+                    f"{where} = {y:g} m is {gap:.3g} m from {geometry}: closer than "
+                    f"{NEAR_WHEEL_LINE:g} m the tyre patch and the pavement, which a point load "
+                    "ignores, govern the motion; the prediction is not reliable there"
+                )
+
+
+def _check_distance_range(d) -> None:
+    """The farthest receiver--load distance against the model's range (superposition
+    models only: the 3-D model sizes its box to the loads and receivers of each run)."""
+    from roadvib.fem import FEM3D
+
+    needed = ("analysis.approach_length", "analysis.distance_line")
+    if d.propagator is None or isinstance(d.propagator, FEM3D):
+        return
+    if not (d.receivers_complete and d.vehicles_complete and d.ok(*needed)):
+        return
+    d_hi = d.propagator.distance_range[1]
+    if not math.isfinite(d_hi):
+        return
+    approach = d.data["analysis"]["approach_length"]
+    x = d.receivers[:, 0]
+    x_lo, x_hi = x.min() - approach, x.max() + approach
+    lines = [y for vehicle_lines in _vehicle_lines(d).values() for y in vehicle_lines]
+    farthest, where = 0.0, ""
+    for path, px, py in _points(d):
+        across = max(abs(py - line) for line in lines)
+        r = math.hypot(max(px - x_lo, x_hi - px), across)
+        if r > farthest:
+            farthest, where = r, path
+    if farthest > d_hi * (1 + 1e-12):
+        d.problems.append(
+            f"{where}: the farthest load point is {farthest:.4g} m away (along the loaded "
+            f"stretch, receivers' x ± analysis.approach_length = {approach:g} m), beyond the "
+            f"{d_hi:g} m that ground.method = {d.data['ground']['method']!r} answers; move "
+            "the point closer or shorten analysis.approach_length"
+        )
+
+
+def _check_3d_symmetry(d) -> None:
+    from roadvib.fem import FEM3D
+
+    if not isinstance(d.propagator, FEM3D) or not d.propagator.symmetric:
+        return
+    for run, i in zip(d.runs, d.run_vehicles, strict=True):
+        if abs(run.lane_offset) > 1e-9:
+            d.problems.append(
+                f"vehicles[{i}].lane_offset: must be 0 m with ground.method = 'fem_3d' (the "
+                f"3-D model is symmetric about the road's reference line y = 0), got "
+                f"{run.lane_offset:g} m; centre the vehicle and give the receivers' y "
+                "relative to its centre line"
+            )
+            return
+
+
+def _check_reception(d) -> None:
+    """The metrics and standards of a run, tried on a synthetic record with the scenario's
+    sampling rate: what they refuse (bands past the Nyquist frequency, a frequency_max
+    below the first band, a standard's setting), the run would refuse after computing."""
+    keys = ("analysis.frequency_max", "analysis.sampling_rate", "assessment")
+    if not d.ok(*keys) or any(p.startswith("analysis.frequency_max:") for p in d.problems):
+        return
+    analysis = d.data["analysis"]
+    settings = json.dumps(d.data["assessment"], sort_keys=True)
+    problem = _reception_problem(analysis["sampling_rate"], analysis["frequency_max"], settings)
+    if problem:
+        d.problems.append(problem)
+
+
+@functools.lru_cache(maxsize=256)
+def _reception_problem(rate: float, f_max: float, settings: str) -> str | None:
+    """What the reception refuses at ``rate`` [Hz], ``f_max`` [Hz] and the assessment
+    ``settings`` (JSON), or None. Cached: it depends on nothing else (a fixed 4 s record),
+    and a sweep or ``check`` of many files asks the same again."""
+    from roadvib.assessment import assess, receiver_metrics
+    from roadvib.motion import GroundMotion
+
+    n = max(64, round(4.0 * rate))  # a 4 s record (64 samples at least)
+    t = np.arange(n) / rate
+    f0 = min(10.0, 0.2 * f_max)  # a tone well inside the band analysed
+    envelope = np.sin(np.pi * t / t[-1]) ** 2
+    v = 1e-4 * envelope * np.sin(2 * np.pi * f0 * t)  # [m/s]
+    u = np.cumsum(v) / rate
+    a = np.gradient(v, t)
+    motion = GroundMotion(t, [[0.0, 1.0]], u[None], v[None], a[None])
+    try:
+        values = receiver_metrics(motion, f_max)
+    except ValueError as exc:
+        return (
+            f"analysis.frequency_max: the reception metrics refuse frequency_max = {f_max:g} "
+            f"Hz with analysis.sampling_rate = {rate:g} Hz: {exc}. The 1/3-octave bands run "
+            "from 1 Hz up to frequency_max (at most 100 Hz), and the top band's upper edge "
+            "(1.12 x its mid frequency) must lie below sampling_rate / 2: raise "
+            "analysis.sampling_rate, or change analysis.frequency_max"
+        )
+    try:
+        assess(values, 0, json.loads(settings))
+    except (ValueError, KeyError) as exc:
+        return f"assessment: the standards refuse these settings: {exc}"
+    return None
+
+
+# -- warnings ------------------------------------------------------------------------------
+def _speed_paths(d):
+    """(key path, speed [m/s], vehicle index) of every speed of the vehicles that built."""
+    for i in dict.fromkeys(d.run_vehicles):
+        speed = d.data["vehicles"][i]["speed"]
+        if isinstance(speed, list):
+            yield from ((f"vehicles[{i}].speed[{k}]", s, i) for k, s in enumerate(speed))
+        else:
+            yield f"vehicles[{i}].speed", speed, i
+
+
+def _humps(d) -> list[str]:
+    """Key paths of the hump features of the road and its variants."""
+    road = d.data.get("road")
+    if not isinstance(road, dict):
+        return []
+    found = []
+    tables = [("road", road)] + [
+        (f"road.variants[{k}]", v) for k, v in enumerate(road.get("variants") or [])
+    ]
+    for where, table in tables:
+        features = table.get("features") if isinstance(table, dict) else None
+        for j, f in enumerate(features if isinstance(features, list) else []):
+            if isinstance(f, dict) and f.get("type") in HUMP_FEATURES:
+                found.append(f"{where}.features[{j}]")
+    return found
+
+
+def _check_speeds(d) -> None:
+    humps = _humps(d)
+    c_slow = getattr(d.propagator, "slowest_wave_velocity", None)
+    for where, speed, _ in _speed_paths(d):
+        km_h = 3.6 * speed
+        meant = f"did you mean km/h? ({speed:g} km/h = {speed / 3.6:.3g} m/s)"
+        if humps and speed > HUMP_SPEED_WARNING:
+            d.warnings.append(
+                f"{where} = {speed:g} m/s is {km_h:.0f} km/h over a speed hump ({humps[0]}) — "
+                f"{meant}"
+            )
+        elif speed > SPEED_WARNING:
+            d.warnings.append(f"{where} = {speed:g} m/s is {km_h:.0f} km/h — {meant}")
+        if c_slow is not None and speed > CRITICAL_SPEED_SHARE * c_slow:
+            d.warnings.append(
+                f"{where} = {speed:g} m/s is more than half the slowest wave velocity of the "
+                f"ground ({c_slow:.4g} m/s): near-critical speed, expect Mach effects (the run "
+                "warns too)"
+            )
+
+
+def _check_materials(d) -> None:
+    lo, hi = SHEAR_WAVE_VELOCITY_RANGE
+    for where, m in d.materials.items():
+        spec = _material_spec(d, where)
+        given = " and ".join(k for k in ELASTIC_KEYS if k in spec)
+        cs, nu = m.shear_wave_velocity, m.poisson_ratio
+        if not lo <= cs <= hi:
+            hint = ""
+            if "youngs_modulus" in spec and cs < lo:
+                e = spec["youngs_modulus"]
+                hint = f" — is youngs_modulus in MPa? ({e:g} MPa = {e * 1e6:.3g} Pa)"
+            d.warnings.append(
+                f"{where}: shear-wave velocity {cs:.4g} m/s (from {given}) is outside the "
+                f"{lo:g}-{hi:g} m/s of soils, pavements and rock{hint}"
+            )
+        if nu > SATURATED_POISSON_RATIO:
+            d.warnings.append(
+                f"{where}: Poisson ratio {nu:.4g} (from {given}) is above "
+                f"{SATURATED_POISSON_RATIO:g}: only a water-saturated soil under undrained "
+                "loading is that incompressible; unsaturated soils have 0.25-0.45"
+            )
+        elif nu < 0:
+            d.warnings.append(
+                f"{where}: Poisson ratio {nu:.4g} (from {given}) is negative (c_p / c_s < "
+                "sqrt(2)): no natural soil or pavement material is"
+            )
+        rho = spec["density"]
+        if not DENSITY_RANGE[0] <= rho <= DENSITY_RANGE[1]:
+            hint = (
+                f" — did you mean g/cm3? ({rho:g} g/cm3 = {rho * 1e3:g} kg/m3)" if rho < 10 else ""
+            )
+            d.warnings.append(
+                f"{where}.density = {rho:g} kg/m3 is outside the {DENSITY_RANGE[0]:g}-"
+                f"{DENSITY_RANGE[1]:g} kg/m3 of soils, pavements and rock{hint}"
+            )
+
+
+def _material_spec(d, where: str) -> dict:
+    ground = d.data["ground"]
+    if where == "ground.halfspace":
+        return ground["halfspace"]
+    return ground["layers"][int(where[len("ground.layers[") : -1])]

@@ -99,7 +99,7 @@ def _cmd_init(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from roadvib import runner, scenario, sweep
+    from roadvib import preflight, scenario, sweep
 
     if sweep.is_sweep_file(args.file):
         try:
@@ -108,9 +108,10 @@ def _cmd_check(args) -> int:
             print(f"roadvib: invalid sweep: {exc}", file=sys.stderr)
             return EXIT_USAGE
         return EXIT_OK
-    sc = scenario.load(args.file)
+    sc = _load(args.file)
     print(sc.resolved_toml(), end="")
-    for label, estimate in runner.plan(sc):
+    print(scenario.derived_summary(sc), end="")
+    for label, estimate in preflight.plan(sc):
         print(f"# finite-element run, {label}: {estimate.summary()}")
     return EXIT_OK
 
@@ -229,9 +230,15 @@ def _cmd_sweep(args) -> int:
 
 
 def _load(path: Path):
-    from roadvib import scenario
+    """The scenario of ``path``, checked for everything a run would meet
+    (:func:`roadvib.preflight.check`): its problems raise ``ScenarioError`` (exit 2); its
+    warnings are printed here, once, on stderr, before anything is computed."""
+    from roadvib import preflight, scenario
 
-    return scenario.load(path)
+    sc = preflight.check(path)
+    if sc.warnings:
+        print(f"roadvib: {scenario.format_warnings(sc.warnings, str(path))}", file=sys.stderr)
+    return sc
 
 
 COMMANDS = {

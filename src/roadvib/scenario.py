@@ -43,6 +43,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "VehicleRun",
+    "derived_summary",
     "draft",
     "format_warnings",
     "from_dict",
@@ -633,6 +634,31 @@ def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
     if d.problems:
         raise d.error()
     return d.scenario()
+
+
+def derived_summary(sc: Scenario) -> str:
+    """What the resolved data implies, as TOML comments: every material's four elastic
+    constants and Rayleigh velocity (whichever two the file gave), every vehicle's wheel
+    lines. ``roadvib check`` prints it after the resolved scenario."""
+    ground = sc.data["ground"]
+    tables = [(f"ground.layers[{i}]", spec) for i, spec in enumerate(ground["layers"])]
+    lines = []
+    for where, spec in [*tables, ("ground.halfspace", ground["halfspace"])]:
+        m = _build_material(spec, where, [])
+        if m is not None:
+            lines.append(
+                f"# {where}: c_s = {m.shear_wave_velocity:.4g} m/s, c_p = "
+                f"{m.compression_wave_velocity:.4g} m/s, c_R = {m.rayleigh_velocity:.4g} m/s, "
+                f"poisson_ratio = {m.poisson_ratio:.4g}, youngs_modulus = "
+                f"{m.youngs_modulus:.4g} Pa"
+            )
+    seen = set()
+    for run in sc.runs:
+        if id(run.vehicle) not in seen:
+            seen.add(id(run.vehicle))
+            ys = ", ".join(f"{y:g}" for y in run.wheel_lines)
+            lines.append(f"# {run.vehicle.name}: wheel lines at y = {ys} m")
+    return "".join(f"{line}\n" for line in ["# derived (not read back):", *lines])
 
 
 def parse(text: str, source: Path | None = None) -> dict:

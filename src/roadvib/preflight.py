@@ -1,0 +1,282 @@
+"""Preflight: every problem of a scenario that ``roadvib run`` would meet, found before it
+propagates anything, each under its scenario key path with the remedy in scenario terms.
+
+:func:`check` is what ``roadvib check``, ``run`` and ``compare`` load a scenario with:
+
+1. :func:`roadvib.scenario.draft`: the schema, the library constructors (from the valid
+   parts) and the checks of the built site (:mod:`roadvib.scenario_checks`);
+2. the vehicle passes, as the run computes them first (:func:`roadvib.runner.pass_loads`
+   for every road × vehicle run, tens of milliseconds each): the library's warnings while
+   they are computed (Python ``warnings`` and the ``roadvib`` loggers) are caught and
+   reported under key paths instead of the library's terms -- the loaded stretch that misses
+   the pass (the run stops), or leaves out part of the dynamic load ("widen it": which
+   ``analysis.approach_length`` would take it in), a wheel that lifts off (set
+   ``vehicles[i].contact``);
+3. the finite-element plan (:func:`roadvib.runner.plan`): a model the library refuses to
+   build (memory) is a problem here, not after minutes of set-up.
+
+Problems raise :class:`roadvib.scenario.ScenarioError` listing all of them (and the
+warnings); warnings alone come back as ``Scenario.warnings``. Nothing is propagated.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from roadvib import runner, scenario
+from roadvib.loads import WINDOW_LOSS_WARNING
+from roadvib.scenario_schema import MAX_SAMPLES
+
+__all__ = ["check", "check_dict", "check_passes", "plan"]
+
+
+def check(path) -> scenario.Scenario:
+    """Read a scenario file and check everything a run would meet (module docstring).
+
+    Returns
+    -------
+    Scenario
+        With ``warnings`` (key path and message each): legal values that look wrong, and
+        what the run will warn about.
+
+    Raises
+    ------
+    ScenarioError
+        Listing every problem with its key path (and the warnings found with them).
+    """
+    path = Path(path)
+    return check_dict(scenario.read(path), path)
+
+
+def check_dict(data, source: Path | None = None) -> scenario.Scenario:
+    """:func:`check` for a scenario given as a mapping (``source``: the file it came from)."""
+    d = scenario.draft(data, source)
+    check_passes(d)
+    if d.problems:
+        raise d.error()
+    return d.scenario()
+
+
+def check_passes(d: scenario.Draft) -> None:
+    """Compute every vehicle pass of the draft ``d`` as the run would and add what it meets
+    to ``d.problems`` / ``d.warnings``; then the finite-element plan."""
+    needed = ("analysis.sampling_rate", "analysis.vehicle_method", "analysis.approach_length")
+    if not (d.roads and d.runs and d.receivers_complete and d.ok(*needed, "analysis")):
+        return
+    sc = d.scenario()
+    failed = False
+    for road_name, profile in d.roads.items():
+        for run, v in zip(d.runs, d.run_vehicles, strict=True):
+            where = _speed_path(d, v, run.speed)
+            case = f"vehicles[{v}] ({run.label})" + (
+                f" on road {road_name!r}" if len(d.roads) > 1 else ""
+            )
+            too_long = _samples_problem(d, where, run, profile)
+            if too_long:
+                d.problems.append(too_long)
+                failed = True
+                continue
+            with _caught() as (records, caught):
+                try:
+                    loads, _ = runner.pass_loads(sc, profile, run)
+                except ValueError as exc:
+                    d.problems.append(_pass_problem(d, v, run, profile, exc))
+                    failed = True
+                    continue
+            for record in records:
+                d.warnings.append(_log_warning(d, where, case, loads, profile, record))
+            for w in caught:
+                d.warnings.append(_python_warning(where, v, case, w))
+    if not failed:
+        _check_plan(d, sc)
+
+
+# -- catching the library's warnings ---------------------------------------------------------
+class _Keep(logging.Handler):
+    """Keeps the warnings of the ``roadvib`` loggers; hands quieter records on to the root
+    logger's handlers (as propagation would)."""
+
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record):
+        if record.levelno >= logging.WARNING:
+            self.records.append(record)
+        elif record.levelno >= logging.getLogger().getEffectiveLevel():
+            logging.getLogger().handle(record)
+
+
+@contextlib.contextmanager
+def _caught():
+    """Inside: the library's log warnings and its Python warnings (UserWarning,
+    RuntimeWarning) are collected instead of shown; other warnings are shown after."""
+    log = logging.getLogger("roadvib")
+    keep = _Keep()
+    level, propagate = log.level, log.propagate
+    log.addHandler(keep)
+    log.propagate = False
+    # a --log-level above WARNING must not hide from the check what the run would warn
+    log.setLevel(min(log.getEffectiveLevel(), logging.WARNING))
+    ours: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield keep.records, ours
+        for w in caught:
+            if issubclass(w.category, UserWarning | RuntimeWarning):
+                ours.append(w)
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    finally:
+        log.removeHandler(keep)
+        log.propagate = propagate
+        log.setLevel(level)
+
+
+# -- translating to key paths ----------------------------------------------------------------
+def _speed_path(d, v: int, speed: float) -> str:
+    given = d.data["vehicles"][v]["speed"]
+    if isinstance(given, list):
+        return f"vehicles[{v}].speed[{given.index(speed)}]"
+    return f"vehicles[{v}].speed"
+
+
+def _road_span(d, profile) -> str:
+    return (
+        f"the road runs from {profile.start:g} m (road.start) to {profile.end:g} m "
+        f"(road.start + road.length)"
+    )
+
+
+def _samples_problem(d, where: str, run, profile) -> str | None:
+    """A pass too long to hold (:data:`MAX_SAMPLES` samples), before computing it."""
+    try:
+        settle = run.vehicle.settling_time()
+    except ValueError as exc:
+        return f"{where.split('.speed')[0]}: {exc}"
+    wheelbase = float(np.max(run.vehicle.axle_positions))
+    duration = (profile.end - profile.start + wheelbase) / run.speed + 2 * settle
+    rate = d.data["analysis"]["sampling_rate"]
+    n = duration * rate
+    if n <= MAX_SAMPLES:
+        return None
+    return (
+        f"{where}: the pass at {run.speed:g} m/s lasts {duration:.4g} s ({_road_span(d, profile)}"
+        f", plus the vehicle's settling), {n:.3g} samples at analysis.sampling_rate = "
+        f"{rate:g} Hz, more than {MAX_SAMPLES:.0e}; raise the speed, shorten road.length or "
+        "lower analysis.sampling_rate"
+    )
+
+
+def _stretch(d) -> tuple[float, float, float]:
+    approach = d.data["analysis"]["approach_length"]
+    x = d.receivers[:, 0]
+    return float(x.min()) - approach, float(x.max()) + approach, approach
+
+
+def _off_road(d, profile) -> list[str]:
+    """Key paths of the receivers whose own x ± approach_length misses the road."""
+    approach = d.data["analysis"]["approach_length"]
+    out = []
+    for i, (x, _) in zip(d.receiver_rows, d.receivers, strict=True):
+        if x + approach < profile.start or x - approach > profile.end:
+            out.append(f"receivers[{i}].x")
+    return out
+
+
+def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
+    """The run's failure to cut the propagated stretch out of the pass, in scenario terms."""
+    if "no part of the pass" not in str(exc):
+        return f"vehicles[{v}]: {exc}"
+    x_lo, x_hi, approach = _stretch(d)
+    wheelbase = float(np.max(run.vehicle.axle_positions))
+    stretch = (
+        f"the loaded stretch, receivers' x ± analysis.approach_length = [{x_lo:g}, {x_hi:g}] m"
+    )
+    if x_hi - x_lo < wheelbase:
+        need = 0.5 * (wheelbase - (x_hi - x_lo)) + approach + 1.0
+        return (
+            f"analysis.approach_length = {approach:g} m: {stretch}, is shorter than the "
+            f"{wheelbase:g} m wheelbase of vehicles[{v}], so no instant has every axle on it "
+            f"and the run would stop; raise analysis.approach_length to >= {need:.3g} m"
+        )
+    off = _off_road(d, profile) or ["analysis.approach_length"]
+    return (
+        f"{off[0]}: {stretch}, misses the pass of vehicles[{v}] ({_road_span(d, profile)}), "
+        "so the run would stop; put the receivers beside the modelled road, or lengthen "
+        "road.length or analysis.approach_length"
+        + (f" (also {', '.join(off[1:])})" if len(off) > 1 else "")
+    )
+
+
+def _log_warning(d, where: str, case: str, loads, profile, record: logging.LogRecord) -> str:
+    message = record.getMessage()
+    if "outside the propagated stretch" not in message:
+        return f"{where}: {case}: {message}"
+    x_lo, x_hi, approach = _stretch(d)
+    dynamic = np.abs(loads.dynamic_force)
+    significant = np.any(dynamic > WINDOW_LOSS_WARNING * dynamic.max(), axis=0)
+    x = d.receivers[:, 0]
+    need_lo = float(loads.position[:, significant].min())
+    need_hi = float(loads.position[:, significant].max())
+    need = max(float(x.min()) - need_lo, need_hi - float(x.max()), approach)
+    share = re.match(r"\s*(\d+ %)", message)
+    off = _off_road(d, profile)
+    key = off[0] if off else "analysis.approach_length"
+    return (
+        f"{key}: {share.group(1) if share else 'part'} of the peak dynamic axle load of "
+        f"{case} lies outside the propagated stretch [{x_lo:g}, {x_hi:g}] m (receivers' x ± "
+        f"analysis.approach_length = {approach:g} m; {_road_span(d, profile)}), and the run "
+        f"leaves it out; raise analysis.approach_length to >= {np.ceil(need):g} m"
+        + (", or put the receivers beside the road features" if off else "")
+    )
+
+
+_LIFT_OFF = re.compile(r"axle (\d+) contact force goes negative \(([^)]*)\)")
+
+
+def _python_warning(where: str, v: int, case: str, w) -> str:
+    message = str(w.message)
+    lift = _LIFT_OFF.search(message)
+    if lift:
+        return (
+            f"{where}: axle {lift.group(1)} of {case} lifts off (contact force "
+            f"{lift.group(2)}): the linear vehicle model is invalid there; set "
+            f"vehicles[{v}].contact = 'unilateral' (the runner then uses the time-domain "
+            "vehicle method for it), or lower the speed"
+        )
+    return f"{where}: {case}: {message}"
+
+
+def plan(sc: scenario.Scenario) -> list:
+    """:func:`roadvib.runner.plan` with the pass warnings it meets on the way silenced
+    (the 3-D plan computes a pass; :func:`check` has reported its warnings already)."""
+    with _caught():
+        return runner.plan(sc)
+
+
+def _check_plan(d, sc) -> None:
+    """The finite-element runs' plan: what the library refuses to build is a problem."""
+    if d.propagator is None:
+        return
+    try:
+        with _caught() as (records, caught):
+            runner.plan(sc)
+    except (ValueError, MemoryError) as exc:
+        d.problems.append(
+            f"ground.method = {d.data['ground']['method']!r}: the finite-element model is "
+            f"refused: {exc}"
+        )
+        return
+    # the plan of the 3-D model computes a pass again: its warnings are reported above
+    said = ("outside the propagated stretch", "contact force goes negative")
+    for message in [r.getMessage() for r in records] + [str(w.message) for w in caught]:
+        if not any(s in message for s in said):
+            d.warnings.append(f"ground.method: {message}")

@@ -22,9 +22,12 @@ warnings); warnings alone come back as ``Scenario.warnings``. Nothing is propaga
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import json
 import logging
 import re
 import warnings
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +36,7 @@ from roadvib import runner, scenario
 from roadvib.loads import WINDOW_LOSS_WARNING
 from roadvib.scenario_schema import MAX_SAMPLES
 
-__all__ = ["check", "check_dict", "check_passes", "plan"]
+__all__ = ["PASS_CACHE_SIZE", "check", "check_dict", "check_passes", "plan"]
 
 
 def check(path) -> scenario.Scenario:
@@ -57,44 +60,83 @@ def check(path) -> scenario.Scenario:
 def check_dict(data, source: Path | None = None) -> scenario.Scenario:
     """:func:`check` for a scenario given as a mapping (``source``: the file it came from)."""
     d = scenario.draft(data, source)
-    check_passes(d)
+    estimates = check_passes(d)
     if d.problems:
         raise d.error()
-    return d.scenario()
+    sc = d.scenario()
+    if estimates is not None:
+        _PLANS[sc] = estimates
+    return sc
 
 
-def check_passes(d: scenario.Draft) -> None:
+def check_passes(d: scenario.Draft) -> list | None:
     """Compute every vehicle pass of the draft ``d`` as the run would and add what it meets
-    to ``d.problems`` / ``d.warnings``; then the finite-element plan."""
+    to ``d.problems`` / ``d.warnings``; then the finite-element plan, which is returned
+    (None when it could not be made)."""
     needed = ("analysis.sampling_rate", "analysis.vehicle_method", "analysis.approach_length")
     if not (d.roads and d.runs and d.receivers_complete and d.ok(*needed, "analysis")):
-        return
+        return None
     sc = d.scenario()
     failed = False
     for road_name, profile in d.roads.items():
         for run, v in zip(d.runs, d.run_vehicles, strict=True):
-            where = _speed_path(d, v, run.speed)
-            case = f"vehicles[{v}] ({run.label})" + (
-                f" on road {road_name!r}" if len(d.roads) > 1 else ""
-            )
-            too_long = _samples_problem(d, where, run, profile)
-            if too_long:
-                d.problems.append(too_long)
-                failed = True
-                continue
-            with _caught() as (records, caught):
-                try:
-                    loads, _ = runner.pass_loads(sc, profile, run)
-                except ValueError as exc:
-                    d.problems.append(_pass_problem(d, v, run, profile, exc))
-                    failed = True
-                    continue
-            for record in records:
-                d.warnings.append(_log_warning(d, where, case, loads, profile, record))
-            for w in caught:
-                d.warnings.append(_python_warning(where, v, case, w))
-    if not failed:
-        _check_plan(d, sc)
+            key = _pass_key(d, road_name, profile, run, v)
+            if key not in _PASSES:
+                _PASSES[key] = _pass_findings(d, sc, road_name, profile, run, v)
+                while len(_PASSES) > PASS_CACHE_SIZE:
+                    _PASSES.pop(next(iter(_PASSES)))
+            problems, found = _PASSES[key]
+            d.problems += problems
+            d.warnings += found
+            failed = failed or bool(problems)
+    return None if failed else _check_plan(d, sc)
+
+
+#: How many passes' findings :func:`check_passes` remembers (a few kB each).
+PASS_CACHE_SIZE = 256
+#: pass key -> (problems, warnings): checking files that differ elsewhere (a sweep's cases, a
+#: check after an edit of the ground) does not compute the same pass again.
+_PASSES: dict[str, tuple[list, list]] = {}
+#: the plan of each scenario that check() returned (``roadvib check`` prints it)
+_PLANS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _pass_key(d, road_name: str, profile, run, v: int) -> str:
+    """Everything a pass's findings depend on: the vehicle's table, the speed, the road's
+    samples, the analysis settings and the receivers (their findings quote them)."""
+    rows = [d.data["receivers"][i] for i in d.receiver_rows]
+    spec = [d.data["vehicles"][v], v, run.speed, road_name, len(d.roads), d.data["analysis"], rows]
+    digest = hashlib.sha1(json.dumps(spec, sort_keys=True, default=str).encode())
+    digest.update(np.ascontiguousarray(profile.x).tobytes())
+    digest.update(np.ascontiguousarray(profile.z).tobytes())
+    return digest.hexdigest()
+
+
+def _pass_findings(d, sc, road_name: str, profile, run, v: int) -> tuple[list, list]:
+    """The problems and warnings of one pass of ``run`` over ``profile``."""
+    where = _speed_path(d, v, run.speed)
+    case = f"vehicles[{v}] ({run.label})" + (f" on road {road_name!r}" if len(d.roads) > 1 else "")
+    too_long = _samples_problem(d, where, run, profile)
+    if too_long:
+        return [too_long], []
+    with _caught() as (records, caught):
+        try:
+            loads, _ = runner.pass_loads(sc, profile, run)
+        except ValueError as exc:
+            return [_pass_problem(d, v, run, profile, exc)], []
+    found = [_log_warning(d, where, case, loads, profile, r) for r in records]
+    found += [_python_warning(where, v, case, w) for w in caught]
+    return [], found
+
+
+def plan(sc: scenario.Scenario) -> list:
+    """:func:`roadvib.runner.plan` of a scenario: the one :func:`check` made when it
+    returned ``sc``, else made now with the pass warnings it meets on the way silenced
+    (the 3-D plan computes a pass; :func:`check` reports its warnings)."""
+    if sc in _PLANS:
+        return _PLANS[sc]
+    with _caught():
+        return runner.plan(sc)
 
 
 # -- catching the library's warnings ---------------------------------------------------------
@@ -203,7 +245,7 @@ def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
     if x_hi - x_lo < wheelbase:
         need = 0.5 * (wheelbase - (x_hi - x_lo)) + approach + 1.0
         return (
-            f"analysis.approach_length = {approach:g} m: {stretch}, is shorter than the "
+            f"analysis.approach_length: {approach:g} m gives {stretch}, which is shorter than the "
             f"{wheelbase:g} m wheelbase of vehicles[{v}], so no instant has every axle on it "
             f"and the run would stop; raise analysis.approach_length to >= {need:.3g} m"
         )
@@ -255,28 +297,23 @@ def _python_warning(where: str, v: int, case: str, w) -> str:
     return f"{where}: {case}: {message}"
 
 
-def plan(sc: scenario.Scenario) -> list:
-    """:func:`roadvib.runner.plan` with the pass warnings it meets on the way silenced
-    (the 3-D plan computes a pass; :func:`check` has reported its warnings already)."""
-    with _caught():
-        return runner.plan(sc)
-
-
-def _check_plan(d, sc) -> None:
-    """The finite-element runs' plan: what the library refuses to build is a problem."""
+def _check_plan(d, sc) -> list | None:
+    """The finite-element runs' plan (returned); what the library refuses to build is a
+    problem."""
     if d.propagator is None:
-        return
+        return None
     try:
         with _caught() as (records, caught):
-            runner.plan(sc)
+            estimates = runner.plan(sc)
     except (ValueError, MemoryError) as exc:
         d.problems.append(
-            f"ground.method = {d.data['ground']['method']!r}: the finite-element model is "
+            f"ground.method: the finite-element model of {d.data['ground']['method']!r} is "
             f"refused: {exc}"
         )
-        return
+        return None
     # the plan of the 3-D model computes a pass again: its warnings are reported above
     said = ("outside the propagated stretch", "contact force goes negative")
     for message in [r.getMessage() for r in records] + [str(w.message) for w in caught]:
         if not any(s in message for s in said):
             d.warnings.append(f"ground.method: {message}")
+    return estimates

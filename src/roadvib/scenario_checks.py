@@ -160,13 +160,13 @@ def _check_wheel_lines(d) -> None:
             )
             if gap < ON_WHEEL_LINE:
                 d.problems.append(
-                    f"{where} = {y:g} m lies on {geometry}: the point-load Green's function is "
+                    f"{where}: {y:g} m lies on {geometry}: the point-load Green's function is "
                     f"singular there (distance < {ON_WHEEL_LINE:g} m) and the run would stop; "
                     f"move the point off the wheel line (or change vehicles[{i}].lane_offset)"
                 )
             elif gap < NEAR_WHEEL_LINE:
                 d.warnings.append(
-                    f"{where} = {y:g} m is {gap:.3g} m from {geometry}: closer than "
+                    f"{where}: {y:g} m is {gap:.3g} m from {geometry}: closer than "
                     f"{NEAR_WHEEL_LINE:g} m the tyre patch and the pavement, which a point load "
                     "ignores, govern the motion; the prediction is not reliable there"
                 )
@@ -303,14 +303,14 @@ def _check_speeds(d) -> None:
         meant = f"did you mean km/h? ({speed:g} km/h = {speed / 3.6:.3g} m/s)"
         if humps and speed > HUMP_SPEED_WARNING:
             d.warnings.append(
-                f"{where} = {speed:g} m/s is {km_h:.0f} km/h over a speed hump ({humps[0]}) — "
+                f"{where}: {speed:g} m/s is {km_h:.0f} km/h over a speed hump ({humps[0]}) — "
                 f"{meant}"
             )
         elif speed > SPEED_WARNING:
-            d.warnings.append(f"{where} = {speed:g} m/s is {km_h:.0f} km/h — {meant}")
+            d.warnings.append(f"{where}: {speed:g} m/s is {km_h:.0f} km/h — {meant}")
         if c_slow is not None and speed > CRITICAL_SPEED_SHARE * c_slow:
             d.warnings.append(
-                f"{where} = {speed:g} m/s is more than half the slowest wave velocity of the "
+                f"{where}: {speed:g} m/s is more than half the slowest wave velocity of the "
                 f"ground ({c_slow:.4g} m/s): near-critical speed, expect Mach effects (the run "
                 "warns too)"
             )
@@ -348,7 +348,7 @@ def _check_materials(d) -> None:
                 f" — did you mean g/cm3? ({rho:g} g/cm3 = {rho * 1e3:g} kg/m3)" if rho < 10 else ""
             )
             d.warnings.append(
-                f"{where}.density = {rho:g} kg/m3 is outside the {DENSITY_RANGE[0]:g}-"
+                f"{where}.density: {rho:g} kg/m3 is outside the {DENSITY_RANGE[0]:g}-"
                 f"{DENSITY_RANGE[1]:g} kg/m3 of soils, pavements and rock{hint}"
             )
 

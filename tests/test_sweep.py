@@ -204,6 +204,51 @@ def test_one_at_a_time_plan():
     assert loss == [0.02, 0.1]
 
 
+def _soil_base(**given) -> dict:
+    base = copy.deepcopy(BASE)
+    base["ground"]["halfspace"] = {"density": 1800.0, "loss_factor": 0.05, **given}
+    return base
+
+
+def test_sweeping_shear_wave_velocity_keeps_the_other_given_constant():
+    # A soil given by c_s and ν (the usual pair): sweeping c_s keeps ν, so c_p follows as
+    # c_s sqrt((2 - 2ν)/(1 - 2ν)); given by c_s and c_p, the sweep keeps c_p and ν follows.
+    # Tolerance 1e-12 relative: one conversion (squares and a square root).
+    levels = [100.0, 150.0, 200.0]
+    param = [{"path": "ground.halfspace.shear_wave_velocity", "values": levels}]
+    by_nu = sweep.from_dict(
+        make_sweep(param, base=_soil_base(shear_wave_velocity=120.0, poisson_ratio=0.4))
+    )
+    by_cp = sweep.from_dict(
+        make_sweep(
+            param, base=_soil_base(shear_wave_velocity=120.0, compression_wave_velocity=400.0)
+        )
+    )
+    for case, cs in zip(by_nu.cases, levels, strict=True):
+        material = scenario.from_dict(case.data).propagator.material
+        assert material.shear_wave_velocity == pytest.approx(cs, rel=1e-12)
+        assert material.poisson_ratio == pytest.approx(0.4, rel=1e-12)
+        ratio = math.sqrt((2 - 2 * 0.4) / (1 - 2 * 0.4))
+        assert material.compression_wave_velocity == pytest.approx(cs * ratio, rel=1e-12)
+        assert "compression_wave_velocity" not in case.data["ground"]["halfspace"]
+    for case, cs in zip(by_cp.cases, levels, strict=True):
+        material = scenario.from_dict(case.data).propagator.material
+        assert material.compression_wave_velocity == pytest.approx(400.0, rel=1e-12)
+        r2 = (400.0 / cs) ** 2
+        assert material.poisson_ratio == pytest.approx((r2 - 2) / (2 * (r2 - 1)), rel=1e-12)
+
+
+def test_sweeping_a_constant_the_base_material_does_not_give_is_refused():
+    param = [{"path": "ground.halfspace.shear_wave_velocity", "values": [100.0, 150.0]}]
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.from_dict(make_sweep(param))  # BASE gives youngs_modulus and poisson_ratio
+    (problem,) = info.value.problems
+    assert problem.startswith(
+        "parameters[0].path: ground.halfspace is given by poisson_ratio and youngs_modulus, "
+        "so sweeping shear_wave_velocity would give it three elastic constants"
+    )
+
+
 def test_case_id_depends_on_roadvib_version(monkeypatch):
     data = scenario.from_dict(BASE).data
     first = sweep.case_id(data)

@@ -21,6 +21,7 @@ import numpy as np
 
 from roadvib import __version__, scenario
 from roadvib.scenario import ScenarioError
+from roadvib.scenario_schema import ELASTIC_KEYS
 from roadvib.schema import ArrayOf, Field, Section, Variant, suggest, validate
 from roadvib.sweep import design
 from roadvib.sweep.store import case_id
@@ -257,6 +258,29 @@ def _check_path(tokens: list, base: Mapping) -> str | None:
     return None
 
 
+def _material_key_problem(tokens: list, base: Mapping) -> str | None:
+    """Why a swept elastic constant cannot be swept on the base's material, or None.
+
+    A material is given by two of :data:`roadvib.scenario_schema.ELASTIC_KEYS` (with its
+    density). A sweep sets the one swept and leaves the other given key fixed: sweeping
+    ``shear_wave_velocity`` on a material given by shear_wave_velocity and poisson_ratio
+    keeps ν (so c_p follows); on one given by both velocities it keeps c_p (so ν follows).
+    A constant the base material does not give would make three: refused, with the remedy.
+    """
+    if not tokens or tokens[-1] not in ELASTIC_KEYS:
+        return None
+    table = _get_path(base, tokens[:-1])
+    given = [k for k in ELASTIC_KEYS if isinstance(table, Mapping) and k in table]
+    if tokens[-1] in given or len(given) != 2:
+        return None
+    where = _format_path(tokens[:-1])
+    return (
+        f"{where} is given by {given[0]} and {given[1]}, so sweeping {tokens[-1]} would "
+        f"give it three elastic constants; sweep {given[0]} or {given[1]} (the other stays "
+        f"fixed), or give the base's {where} by {tokens[-1]} and the constant to hold fixed"
+    )
+
+
 def _set_path(data: dict, tokens: list, value) -> None:
     here = data
     for depth, token in enumerate(tokens[:-1]):
@@ -479,7 +503,7 @@ def _parameters(resolved: dict, raw: dict, base: dict, errors: list[str]) -> lis
         except ValueError as exc:
             errors.append(f"{where}.path: {exc}")
             continue
-        problem = _check_path(tokens, base)
+        problem = _check_path(tokens, base) or _material_key_problem(tokens, base)
         if problem:
             errors.append(f"{where}.path: {problem}")
             continue

@@ -238,23 +238,25 @@ def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
     if "no part of the pass" not in str(exc):
         return f"vehicles[{v}]: {exc}"
     x_lo, x_hi, approach = _stretch(d)
-    wheelbase = float(np.max(run.vehicle.axle_positions))
     stretch = (
         f"the loaded stretch, receivers' x ± analysis.approach_length = [{x_lo:g}, {x_hi:g}] m"
     )
-    if x_hi - x_lo < wheelbase:
-        need = 0.5 * (wheelbase - (x_hi - x_lo)) + approach + 1.0
+    off = _off_road(d, profile)
+    if len(off) == len(d.receiver_rows):  # every receiver's stretch misses the road
         return (
-            f"analysis.approach_length: {approach:g} m gives {stretch}, which is shorter than the "
-            f"{wheelbase:g} m wheelbase of vehicles[{v}], so no instant has every axle on it "
-            f"and the run would stop; raise analysis.approach_length to >= {need:.3g} m"
+            f"{off[0]}: {stretch}, misses the pass of vehicles[{v}] ({_road_span(d, profile)}), "
+            "so the run would stop; put the receivers beside the modelled road, or lengthen "
+            "road.length or analysis.approach_length"
+            + (f" (also {', '.join(off[1:])})" if len(off) > 1 else "")
         )
-    off = _off_road(d, profile) or ["analysis.approach_length"]
+    # the stretch overlaps the road, which the pass covers: it is too short for the vehicle
+    wheelbase = float(np.max(run.vehicle.axle_positions))
+    spread = float(np.ptp(d.receivers[:, 0]))
+    need = np.ceil(0.5 * (wheelbase - spread) + 1.0)
     return (
-        f"{off[0]}: {stretch}, misses the pass of vehicles[{v}] ({_road_span(d, profile)}), "
-        "so the run would stop; put the receivers beside the modelled road, or lengthen "
-        "road.length or analysis.approach_length"
-        + (f" (also {', '.join(off[1:])})" if len(off) > 1 else "")
+        f"analysis.approach_length: {approach:g} m gives {stretch}, too short for the "
+        f"{wheelbase:g} m wheelbase of vehicles[{v}]: no two samples have every axle on it and "
+        f"the run would stop; raise analysis.approach_length to >= {need:g} m"
     )
 
 

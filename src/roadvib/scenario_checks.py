@@ -18,6 +18,7 @@ warnings (legal, but probably a mistake; each rule gives its reason beside it)
 - a speed that reads like km/h, over a hump or anywhere;
 - a speed near the ground's slowest wave velocity (Mach effects; the run warns too);
 - a receiver within 1 m of a wheel line;
+- a receiver farther than ``analysis.approach_length`` beyond the ends of the modelled road;
 - a soil shear-wave velocity, Poisson ratio or density outside what soils and pavements have.
 
 The checks that need the vehicle pass (the loaded stretch, lift-off) are in
@@ -99,6 +100,7 @@ def check_site(d) -> None:
     (:class:`roadvib.scenario.Draft`), each under its key path."""
     _check_frequencies(d)
     _check_wheel_lines(d)
+    _check_beside_road(d)
     _check_distance_range(d)
     _check_3d_symmetry(d)
     _check_speeds(d)
@@ -170,6 +172,26 @@ def _check_wheel_lines(d) -> None:
                     f"{NEAR_WHEEL_LINE:g} m the tyre patch and the pavement, which a point load "
                     "ignores, govern the motion; the prediction is not reliable there"
                 )
+
+
+def _check_beside_road(d) -> None:
+    """A receiver beyond the road's ends by more than the approach length: the dynamic
+    loads act on the road, so none of them comes near it (the run warns "widen it" at
+    best); almost always a coordinate from another origin than the road's."""
+    if not (d.roads and d.ok("analysis.approach_length")):
+        return
+    start = min(p.start for p in d.roads.values())
+    end = max(p.end for p in d.roads.values())
+    approach = d.data["analysis"]["approach_length"]
+    for i, (x, _) in zip(d.receiver_rows, d.receivers, strict=True):
+        gap = max(start - x, x - end)
+        if gap > approach:
+            d.warnings.append(
+                f"receivers[{i}].x: {x:g} m is {gap:.4g} m beyond the modelled road, which runs "
+                f"from {start:g} m (road.start) to {end:g} m (road.start + road.length): "
+                f"farther than analysis.approach_length = {approach:g} m, so no dynamic load "
+                "of the pass comes near it; give x in the road's frame, or lengthen road.length"
+            )
 
 
 def _check_distance_range(d) -> None:

@@ -12,15 +12,22 @@ written back with tomli_w and ``main(["check", file])`` is called. The contract 
 * nothing prints a traceback;
 * a NaN or an infinity is never accepted (exit 0 is wrong for those: no field takes them);
 * on exit 2, stderr names the mutated key (see :func:`names_key` for what counts);
-* on exit 0, stdout is the resolved scenario and parses as TOML.
+* on exit 0, stdout is the resolved scenario and parses as TOML;
+* on exit 0, the run would start: for a seeded sample of the accepted mutations (the ones
+  that change a value first, up to ``RUN_GATE_CASES`` per example) :func:`run_start_problem`
+  goes through what ``roadvib run`` meets before and around propagation, from the runner's
+  side and without the preflight's code: what check accepts, run accepts.
 
 One test per example collects every failing case and reports them all in one assertion message,
 one line each (key path, mutation, exit code, first line of the error): a broken validator
 usually breaks many leaves at once, and one grouped list says more than hundreds of separate
 test ids (and a test id per case, about 1200 of them, would each pay fixture set-up).
 
-The full set runs by default: about 1200 cases, ~10 ms each, ~15 s for the module on 2 idle
-cores. The seeded generator picks which element of a list leaf gets the element-wise
+The full set runs by default: about 1200 cases, ~10-50 ms each (a check computes the vehicle
+passes; the preflight remembers a pass it has seen, so a mutation elsewhere does not pay for
+it again; a 3-D example pays its FE plan, ~0.3 s, per accepted case), plus the run-start walk
+of the sample: ~60 s for the module on 2 shared cores (38 s there before the preflight). The
+seeded generator picks which element of a list leaf gets the element-wise
 mutations and, should an example grow past ``MAX_CASES`` cases, the subset that is run, so a
 run is reproducible. A case that runs longer
 than ``CASE_LIMIT_S`` is stopped and reported as a hang; a hang inside C code, which a signal
@@ -52,6 +59,7 @@ MAX_CASES = 500  # per example; the largest has 370 today, so every case runs
 CASE_LIMIT_S = 10.0  # a case takes ~10 ms; the first pays the lazy imports (~3 s)
 WATCHDOG_S = 60.0  # a case stuck in C code past this ends the process, naming the case
 REMOVE = object()  # mutation marker: delete the key
+RUN_GATE_CASES = 25  # accepted mutations per example also walked through the run's start
 
 
 # -- the examples ---------------------------------------------------------------------------
@@ -265,6 +273,77 @@ def judge(path: str, mutation: str, removed: bool, rc, out: str, err: str) -> st
     return None
 
 
+# -- what check accepts, the run starts -------------------------------------------------------
+def _synthetic_motion(time: np.ndarray):
+    """A 10 Hz-ish tone burst on the run's time grid (one receiver) [m], [m/s], [m/s²]."""
+    from roadvib.motion import GroundMotion
+
+    t = time - time[0]
+    v = 1e-4 * np.sin(np.pi * t / t[-1]) ** 2 * np.sin(2 * np.pi * 7.0 * t)
+    u, a = np.cumsum(v) * (t[1] - t[0]), np.gradient(v, t)
+    return GroundMotion(time, [[0.0, 1.0]], u[None], v[None], a[None])
+
+
+def run_start_problem(file: Path) -> str | None:
+    """Why ``roadvib run FILE`` would stop before its first result, short of propagating;
+    None when it would start.
+
+    From the runner's side, independent of the preflight's code: the run's own load
+    (``cli._load``), then for every road x vehicle run what ``runner.run_scenario`` meets
+    before and around ``propagator.response``: the pass and its crop
+    (``runner.pass_loads``); for the superposition models the Green's-function inputs it
+    asks (``check_green_inputs`` at the nearest and farthest distance between each receiver
+    or distance-line point and the propagated path on each wheel line, at frequency_max; the
+    library refuses distances under 1 mm); the Nyquist frequency of the propagated loads;
+    the reception metrics and every assessment on a record of the propagated length.
+    """
+    from roadvib import cli, runner
+    from roadvib.assessment import assess, receiver_metrics
+    from roadvib.fem import FEM3D
+
+    try:
+        sc = cli._load(file)
+        analysis = sc.data["analysis"]
+        f_max = analysis["frequency_max"]
+        line = np.asarray(analysis["distance_line"], dtype=float)
+        x0 = float(sc.receivers[0, 0])
+        px = np.concatenate([sc.receivers[:, 0], np.full(line.size, x0)])
+        py = np.concatenate([sc.receivers[:, 1], line])
+        for road in sc.roads.values():
+            for run in sc.runs:
+                _, propagated = runner.pass_loads(sc, road, run)
+                if f_max > 0.5 * propagated.sampling_rate:
+                    return f"frequency_max {f_max} Hz above the loads' Nyquist frequency"
+                if not isinstance(sc.propagator, FEM3D):
+                    x_lo, x_hi = float(propagated.position.min()), float(propagated.position.max())
+                    for y in run.wheel_lines:
+                        lateral = np.abs(py - y)
+                        near = np.hypot(lateral, np.maximum(np.maximum(x_lo - px, px - x_hi), 0))
+                        far = np.hypot(lateral, np.maximum(px - x_lo, x_hi - px))
+                        if near.min() < 1e-3:
+                            return f"a point {near.min():.2g} m from the wheel line at y = {y:g} m"
+                        sc.propagator.check_green_inputs(np.concatenate([near, far]), f_max)
+                values = receiver_metrics(_synthetic_motion(propagated.time), f_max)
+                assess(values, 0, sc.data["assessment"])
+    except Exception as exc:  # any failure is the finding
+        return f"{type(exc).__name__}: {str(exc).splitlines()[0][:200]}"
+    return None
+
+
+def _run_gate_sample(accepted: list, rng: np.random.Generator) -> list:
+    """Up to RUN_GATE_CASES accepted cases, those whose mutation changed a value first."""
+    first = [c for c in accepted if c[1] in ("zero", "negative", "remove", "empty_list")]
+    rest = [c for c in accepted if c not in first]
+    out = []
+    for group in (first, rest):
+        room = RUN_GATE_CASES - len(out)
+        if room <= 0:
+            break
+        picks = rng.permutation(len(group))[:room]
+        out += [group[k] for k in sorted(picks)]
+    return out
+
+
 # -- the tests ------------------------------------------------------------------------------
 SCENARIOS = _examples()
 
@@ -327,15 +406,24 @@ def test_check_survives_every_mutation(example: Path, tmp_path, capsys):
     if len(cases) > MAX_CASES:  # keep the default run short: a seeded subset
         keep = np.sort(rng.choice(len(cases), size=MAX_CASES, replace=False))
         cases = [cases[k] for k in keep]
-    n_cases, failures = len(cases), []
+    n_cases, failures, accepted = len(cases), [], []
     for path, suffix, name, new in cases:
-        file.write_text(tomli_w.dumps(mutated(doc, path, new)))
+        text = tomli_w.dumps(mutated(doc, path, new))
+        file.write_text(text)
         label = f"{example.name} {path}{suffix} {name}"
         rc, out, err = _run_check(file, capsys, label)
         # the key path judged is the leaf's: an element's problem line names it too
         why = judge(path, name, new is REMOVE, rc, out, err)
         if why:
             failures.append(f"{path}{suffix} = {name}: {why}: {_first_error_line(err)}")
+        elif rc == 0:
+            accepted.append((f"{path}{suffix}", name, text))
+    for where, name, text in _run_gate_sample(accepted, rng):
+        file.write_text(text)
+        why = run_start_problem(file)
+        capsys.readouterr()
+        if why:
+            failures.append(f"{where} = {name}: check accepts it but the run would stop: {why}")
     assert not failures, (
         f"{example.name}: {len(failures)} of {n_cases} mutations break `roadvib check`:\n"
         + "\n".join(failures)

@@ -362,7 +362,11 @@ ANALYSIS = Section(
         "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0, maximum=1e5),
         "frequency_max": _pos("Hz", "highest frequency analysed", 100.0, maximum=1e4),
         "taper_ramp_time": _nonneg(
-            "s", "Hann ramp at the start and end of loads (0: none)", 0.0, maximum=1e3
+            "s",
+            "Hann ramp of the propagated loads' ends (0: the automatic ramp over the outer half "
+            "of approach_length)",
+            0.0,
+            maximum=1e3,
         ),
         "approach_length": _pos(
             "m",

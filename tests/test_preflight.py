@@ -121,6 +121,10 @@ def test_what_check_accepts_of_the_five_runs(tmp_path, capsys):
     captured = capsys.readouterr()
     assert list(warning_lines(captured.err)) == ["receivers[1].x"]
     assert tomllib.loads(captured.out)["assessment"]["building_use"] == "dwellings"
+    # the four constants of the soil given by c_s and c_p, as comments after the TOML:
+    # c_p / c_s = 2.1 gives ν = (4.41 - 2) / (2 · 3.41) = 0.3534
+    assert "# ground.halfspace: c_s = 200 m/s, c_p = 420 m/s" in captured.out
+    assert "poisson_ratio = 0.3534" in captured.out
     assert main(["--quiet", "run", str(path), "-o", str(tmp_path / "out")]) == 0
     err = capsys.readouterr().err
     assert err.count("receivers[1].x: 150 m is 130 m beyond") == 1

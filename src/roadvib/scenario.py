@@ -192,6 +192,10 @@ class Draft:
         The valid receivers; ``receiver_rows[k]`` is row k's index in ``data['receivers']``.
     propagator : Propagator or None
         None when the ground (or, for the axisymmetric model, what sizes it) is invalid.
+    bad_paths : frozenset of str
+        The key paths of the schema problems: :meth:`ok` tells a valid part by them.
+    materials : dict of str -> Material
+        The materials that built, by key path.
     """
 
     data: dict
@@ -206,7 +210,6 @@ class Draft:
     receiver_names: list = field(default_factory=list)
     receiver_rows: list = field(default_factory=list)
     propagator: object = None
-    #: the materials that built, by key path (``ground.halfspace``, ``ground.layers[0]``)
     materials: dict = field(default_factory=dict)
 
     def ok(self, *paths: str) -> bool:

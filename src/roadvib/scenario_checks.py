@@ -31,6 +31,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -197,10 +198,8 @@ def _check_beside_road(d) -> None:
 def _check_distance_range(d) -> None:
     """The farthest receiver--load distance against the model's range (superposition
     models only: the 3-D model sizes its box to the loads and receivers of each run)."""
-    from roadvib.fem import FEM3D
-
     needed = ("analysis.approach_length", "analysis.distance_line")
-    if d.propagator is None or isinstance(d.propagator, FEM3D):
+    if d.propagator is None or _is_fem3d(d.propagator):
         return
     if not (d.receivers_complete and d.vehicles_complete and d.ok(*needed)):
         return
@@ -226,10 +225,15 @@ def _check_distance_range(d) -> None:
         )
 
 
-def _check_3d_symmetry(d) -> None:
-    from roadvib.fem import FEM3D
+def _is_fem3d(propagator) -> bool:
+    """Whether ``propagator`` is the 3-D model (without importing the FE package, ~1 s,
+    for a scenario that does not use it)."""
+    fem = sys.modules.get("roadvib.fem")
+    return fem is not None and isinstance(propagator, fem.FEM3D)
 
-    if not isinstance(d.propagator, FEM3D) or not d.propagator.symmetric:
+
+def _check_3d_symmetry(d) -> None:
+    if not _is_fem3d(d.propagator) or not d.propagator.symmetric:
         return
     for run, i in zip(d.runs, d.run_vehicles, strict=True):
         if abs(run.lane_offset) > 1e-9:

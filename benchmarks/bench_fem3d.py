@@ -28,7 +28,7 @@ import numpy as np
 from roadvib import scenario
 from roadvib.fem import FEM3D
 from roadvib.fem.box3d import hexcore
-from roadvib.runner import loads_for_propagation
+from roadvib.runner import pass_loads
 from roadvib.scenario import DISTANCE_LINE
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
@@ -74,7 +74,6 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     sc = scenario.load(CASE)
-    analysis = dict(sc.data["analysis"])
     fem = FEM3D(
         sc.propagator.layers,
         sc.propagator.halfspace,
@@ -84,10 +83,7 @@ def main(argv=None) -> int:
         progress=False,
     )
     run = sc.runs[0]
-    loads = run.vehicle.axle_loads(
-        sc.roads["trapezoidal"], run.speed, sampling_rate=analysis["sampling_rate"]
-    )
-    loads = loads_for_propagation(loads, sc.receivers, analysis)
+    _, loads = pass_loads(sc, sc.roads["trapezoidal"], run)
     h = fem.element_size
     x_lo = float(loads.position.min()) - 2 * h
     x_hi = float(loads.position.max()) + 2 * h

@@ -31,7 +31,7 @@ def timed(fn):
 
 def main():
     sc = scenario.load(HERE.parent / "examples" / "paper_case_study.toml")
-    road = next(iter(sc.roads.values()))
+    road = next(iter(sc.roads.values())).profile_at(0.0)  # a road uniform across
     analysis = sc.data["analysis"]
     points = np.vstack([sc.receivers, [[sc.receivers[0, 0], d] for d in analysis["distance_line"]]])
     print("paper case study ground (layered), heavy vehicle at 8 m/s over the first road")

@@ -26,7 +26,7 @@ from roadvib import metrics, scenario
 from roadvib.assessment import BUILDING_BAND, band_levels
 from roadvib.fem import FEM3D
 from roadvib.ground import HalfSpace, LayeredHalfSpace
-from roadvib.runner import loads_for_propagation
+from roadvib.runner import pass_loads
 
 HERE = Path(__file__).resolve().parent
 
@@ -45,7 +45,6 @@ def main(argv=None) -> int:
     parser.add_argument("--figure", type=Path, help="write the Figure 4 view (PNG) here")
     args = parser.parse_args(argv)
     sc = scenario.load(HERE / "paper_case_study_fem3d.toml")
-    analysis = dict(sc.data["analysis"])
     fem = sc.propagator
     layers = [] if args.no_pavement else list(fem.layers)
     fem3d = FEM3D(
@@ -59,10 +58,7 @@ def main(argv=None) -> int:
     rows = {}
     for road in sc.roads:
         run = sc.runs[0]
-        loads = run.vehicle.axle_loads(
-            sc.roads[road], run.speed, method="frequency", sampling_rate=analysis["sampling_rate"]
-        )
-        prop = loads_for_propagation(loads, sc.receivers, analysis)
+        _, prop = pass_loads(sc, sc.roads[road], run)
         t0 = time.perf_counter()
         m3 = fem3d.response(prop, sc.receivers, frequency_max=args.fmax)
         t3 = time.perf_counter() - t0

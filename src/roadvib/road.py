@@ -112,6 +112,30 @@ class RoadSurface:
         return cls(profile)
 
     @property
+    def start(self) -> float:
+        """First grid position of the road [m]."""
+        return self.base.start
+
+    @property
+    def end(self) -> float:
+        """Last grid position of the road [m]."""
+        return self.base.end
+
+    @property
+    def dx(self) -> float:
+        """Grid step of the road [m]."""
+        return self.base.dx
+
+    def samples(self) -> tuple[np.ndarray, ...]:
+        """Every number that defines the surface, as arrays (for content hashes): the base
+        grid and elevation, each patch's elevation on it and its lateral extent [m]."""
+        out = [self.base.x, self.base.z, np.array([self.contact_length])]
+        for shape, lateral in self.patches:
+            out.append(shape.elevation(self.base.x))
+            out.append(np.array([lateral.centre, lateral.width, lateral.side_ramp]))
+        return tuple(out)
+
+    @property
     def is_uniform(self) -> bool:
         """True when every wheel line rolls on the same profile."""
         return not self.patches

@@ -29,6 +29,7 @@ from roadvib import atomic, progress, report, results
 from roadvib.assessment import assess, receiver_metrics
 from roadvib.loads import MovingLoads, window
 from roadvib.motion import GroundMotion
+from roadvib.road import RoadSurface, wheel_line_profiles
 
 __all__ = [
     "CaseResult",
@@ -36,6 +37,7 @@ __all__ = [
     "loads_for_propagation",
     "pass_loads",
     "plan",
+    "roll_warning",
     "run_scenario",
     "run_to_directory",
 ]
@@ -51,7 +53,7 @@ class CaseResult:
     road: str
     vehicle: str
     speed: float
-    profile: object  # roadvib.profiles.Profile
+    profile: object  # roadvib.profiles.Profile: the road the vehicle model followed (left side)
     loads: MovingLoads  # the whole pass, one row per axle (its wheels added up)
     motion: GroundMotion  # at the receivers, with their names
     distance_line: GroundMotion | None = None
@@ -101,14 +103,19 @@ def _propagation_points(sc) -> np.ndarray:
     return np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
 
 
-def pass_loads(sc, profile, run):
-    """The whole pass of ``run`` over ``profile`` and the stretch of it that is propagated.
+def pass_loads(sc, road, run):
+    """The whole pass of ``run`` over ``road`` and the stretch of it that is propagated.
 
-    The vehicle's wheels on their wheel lines (``run.lane_offset`` ± half the vehicle's
-    track width). A unilateral contact (``run.contact``) is nonlinear and so always
-    integrated in time, whatever ``analysis.vehicle_method`` says.
+    ``road`` is a :class:`~roadvib.road.RoadSurface` (or one Profile under every wheel).
+    The vehicle's wheels run on their wheel lines (``run.lane_offset`` ± half the vehicle's
+    track width), each on the profile under it (:func:`roadvib.road.wheel_line_profiles`:
+    a pitch-plane vehicle whose two wheel lines differ follows their mean, and
+    ``loads.metadata['roll_ignored']`` says so). A unilateral contact (``run.contact``) is
+    nonlinear and so always integrated in time, whatever ``analysis.vehicle_method`` says.
     """
     analysis = sc.data["analysis"]
+    surface = road if isinstance(road, RoadSurface) else RoadSurface.uniform(road)
+    profile, right, roll_ignored = wheel_line_profiles(surface, run.vehicle, run.lane_offset)
     method = "time" if run.contact == "unilateral" else analysis["vehicle_method"]
     with warnings.catch_warnings():
         # a loss of contact is reported with the case (lift_off_warning), not on stderr
@@ -120,8 +127,28 @@ def pass_loads(sc, profile, run):
             sampling_rate=analysis["sampling_rate"],
             contact=run.contact,
             lane_offset=run.lane_offset,
+            right_profile=right,
         )
+    loads.metadata.update(profile=profile, roll_ignored=roll_ignored)
     return loads, loads_for_propagation(loads, sc.receivers, analysis)
+
+
+def roll_warning(run, loads) -> dict | None:
+    """The case warning for a pitch-plane vehicle whose wheel lines meet different roads
+    (a speed cushion under one wheel), or None."""
+    if not loads.metadata.get("roll_ignored"):
+        return None
+    return {
+        "kind": "roll_ignored",
+        "vehicle": run.vehicle.name,
+        "speed": run.speed,
+        "message": (
+            f"{run.vehicle.name}: its two wheel lines meet different profiles (a feature "
+            "under one side); the pitch-plane model followed their mean, exact for each "
+            "axle's total force but shared equally between the wheels; give the vehicle "
+            "roll_inertia to model its roll"
+        ),
+    }
 
 
 def lift_off_warning(run, loads) -> dict | None:
@@ -203,8 +230,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     for road_name, run in progress.bar(
         cases, description=sc.title, unit="case", enabled=False if quiet else None
     ):
-        profile = sc.roads[road_name]
-        loads, propagated = pass_loads(sc, profile, run)
+        loads, propagated = pass_loads(sc, sc.roads[road_name], run)
         # receivers and the distance line in one call: they share the Green's functions
         motion = sc.propagator.response(
             propagated, points, frequency_max=analysis["frequency_max"]
@@ -214,16 +240,16 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             road=road_name,
             vehicle=run.vehicle.name,
             speed=run.speed,
-            profile=profile,
+            profile=loads.metadata["profile"],
             loads=loads.per_axle(),
             propagated_loads=propagated,
             motion=motion.select(slice(0, n_rec)),
             distance_line=motion.select(slice(n_rec, None)),
         )
-        flag = lift_off_warning(run, loads)
-        if flag is not None:
-            logger.warning("%s: %s", road_name, flag["message"])
-            case.warnings.append(flag)
+        for flag in (lift_off_warning(run, loads), roll_warning(run, loads)):
+            if flag is not None:
+                logger.warning("%s: %s", road_name, flag["message"])
+                case.warnings.append(flag)
         case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
         case.assessments = [assess(case.metrics, k, sc.data["assessment"]) for k in range(n_rec)]
         out.append(case)

@@ -11,7 +11,7 @@
   :func:`three_axle_truck`).
 """
 
-from roadvib.vehicles.bodies import FullCar, HalfCar, QuarterCar, RigidBodyVehicle
+from roadvib.vehicles.bodies import FullCar, HalfCar, QuarterCar, RigidBodyVehicle, with_roll
 from roadvib.vehicles.model import GRAVITY, Axle, LiftOff, Modes, VehicleModel, lift_off
 from roadvib.vehicles.presets import (
     PRESETS,
@@ -37,4 +37,5 @@ __all__ = [
     "lift_off",
     "passenger_car",
     "three_axle_truck",
+    "with_roll",
 ]

@@ -16,7 +16,7 @@ import numpy as np
 from roadvib import _checks
 from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
 
-__all__ = ["FullCar", "HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position"]
+__all__ = ["FullCar", "HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position", "with_roll"]
 
 #: Widest track accepted [m] (the widest road vehicles are 2.55 m wide; 5 m allows wide loads).
 MAX_TRACK_WIDTH = 5.0
@@ -341,6 +341,33 @@ class FullCar(VehicleModel):
             f"axles={self.whole_axles!r}, track_width={self.track_width}, "
             f"anti_roll_stiffness={self.anti_roll_stiffness.tolist()}, name={self.name!r})"
         )
+
+
+def with_roll(vehicle: RigidBodyVehicle, roll_inertia: float, anti_roll_stiffness=None):
+    """The full car of a pitch-plane rigid-body vehicle: the same body, axles and track
+    width, plus the body's ``roll_inertia`` [kg m²] (and each axle's anti-roll bar
+    [N m/rad]); name and stated assumptions are kept, the roll inertia added to them."""
+    if not isinstance(vehicle, RigidBodyVehicle):
+        raise TypeError(
+            f"only a rigid-body vehicle (half car, multi-axle, presets) can roll, got "
+            f"{type(vehicle).__name__}"
+        )
+    full = FullCar(
+        vehicle.body_mass,
+        vehicle.pitch_inertia,
+        roll_inertia,
+        vehicle.centre_of_gravity,
+        vehicle.axles,
+        vehicle.track_width,
+        anti_roll_stiffness=anti_roll_stiffness,
+        name=vehicle.name,
+    )
+    full.assumptions = (
+        *vehicle.assumptions,
+        f"Rolls: roll inertia {full.roll_inertia:g} kg m2, anti-roll bars "
+        f"{', '.join(f'{k:g}' for k in full.anti_roll_stiffness)} N m/rad (given).",
+    )
+    return full
 
 
 def at_position(axle: Axle, position: float) -> Axle:

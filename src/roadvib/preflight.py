@@ -1,0 +1,332 @@
+"""Preflight: every problem of a scenario that ``roadvib run`` would meet, found before it
+propagates anything, each under its scenario key path with the remedy in scenario terms.
+
+:func:`check` is what ``roadvib check``, ``run`` and ``compare`` load a scenario with:
+
+1. :func:`roadvib.scenario.draft`: the schema, the library constructors (from the valid
+   parts) and the checks of the built site (:mod:`roadvib.scenario_checks`);
+2. the vehicle passes, as the run computes them first (:func:`roadvib.runner.pass_loads`
+   for every road × vehicle run, tens of milliseconds each): the library's warnings while
+   they are computed (Python ``warnings`` and the ``roadvib`` loggers) are caught and
+   reported under key paths instead of the library's terms -- the loaded stretch that misses
+   the pass (the run stops), or leaves out part of the dynamic load ("widen it": which
+   ``analysis.approach_length`` would take it in), a wheel that lifts off (set
+   ``vehicles[i].contact``);
+3. the finite-element plan (:func:`roadvib.runner.plan`): a model the library refuses to
+   build (memory) is a problem here, not after minutes of set-up.
+
+Problems raise :class:`roadvib.scenario.ScenarioError` listing all of them (and the
+warnings); warnings alone come back as ``Scenario.warnings``. Nothing is propagated.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import logging
+import re
+import warnings
+import weakref
+from pathlib import Path
+
+import numpy as np
+
+from roadvib import runner, scenario
+from roadvib.loads import WINDOW_LOSS_WARNING
+from roadvib.scenario_schema import MAX_SAMPLES
+
+__all__ = ["PASS_CACHE_SIZE", "check", "check_dict", "check_passes", "plan"]
+
+
+def check(path) -> scenario.Scenario:
+    """Read a scenario file and check everything a run would meet (module docstring).
+
+    Returns
+    -------
+    Scenario
+        With ``warnings`` (key path and message each): legal values that look wrong, and
+        what the run will warn about.
+
+    Raises
+    ------
+    ScenarioError
+        Listing every problem with its key path (and the warnings found with them).
+    """
+    path = Path(path)
+    return check_dict(scenario.read(path), path)
+
+
+def check_dict(data, source: Path | None = None) -> scenario.Scenario:
+    """:func:`check` for a scenario given as a mapping (``source``: the file it came from)."""
+    d = scenario.draft(data, source)
+    estimates = check_passes(d)
+    if d.problems:
+        raise d.error()
+    sc = d.scenario()
+    if estimates is not None:
+        _PLANS[sc] = estimates
+    return sc
+
+
+def check_passes(d: scenario.Draft) -> list | None:
+    """Compute every vehicle pass of the draft ``d`` as the run would and add what it meets
+    to ``d.problems`` / ``d.warnings``; then the finite-element plan, which is returned
+    (None when it could not be made)."""
+    needed = ("analysis.sampling_rate", "analysis.vehicle_method", "analysis.approach_length")
+    if not (d.roads and d.runs and d.receivers_complete and d.ok(*needed, "analysis")):
+        return None
+    sc = d.scenario()
+    failed = False
+    for road_name, profile in d.roads.items():
+        for run, v in zip(d.runs, d.run_vehicles, strict=True):
+            key = _pass_key(d, road_name, profile, run, v)
+            if key not in _PASSES:
+                _PASSES[key] = _pass_findings(d, sc, road_name, profile, run, v)
+                while len(_PASSES) > PASS_CACHE_SIZE:
+                    _PASSES.pop(next(iter(_PASSES)))
+            problems, found = _PASSES[key]
+            d.problems += problems
+            d.warnings += found
+            failed = failed or bool(problems)
+    return None if failed else _check_plan(d, sc)
+
+
+#: How many passes' findings :func:`check_passes` remembers (a few kB each).
+PASS_CACHE_SIZE = 256
+#: pass key -> (problems, warnings): checking files that differ elsewhere (a sweep's cases, a
+#: check after an edit of the ground) does not compute the same pass again.
+_PASSES: dict[str, tuple[list, list]] = {}
+#: the plan of each scenario that check() returned (``roadvib check`` prints it)
+_PLANS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _pass_key(d, road_name: str, profile, run, v: int) -> str:
+    """Everything a pass's findings depend on: the vehicle's table, the speed, the road's
+    samples, the analysis settings and the receivers (their findings quote them)."""
+    rows = [d.data["receivers"][i] for i in d.receiver_rows]
+    spec = [d.data["vehicles"][v], v, run.speed, road_name, len(d.roads), d.data["analysis"], rows]
+    digest = hashlib.sha1(json.dumps(spec, sort_keys=True, default=str).encode())
+    for samples in profile.samples():
+        digest.update(np.ascontiguousarray(samples).tobytes())
+    return digest.hexdigest()
+
+
+def _pass_findings(d, sc, road_name: str, profile, run, v: int) -> tuple[list, list]:
+    """The problems and warnings of one pass of ``run`` over ``profile``."""
+    where = _speed_path(d, v, run.speed)
+    case = f"vehicles[{v}] ({run.label})" + (f" on road {road_name!r}" if len(d.roads) > 1 else "")
+    too_long = _samples_problem(d, where, run, profile)
+    if too_long:
+        return [too_long], []
+    with _caught() as (records, caught):
+        try:
+            loads, _ = runner.pass_loads(sc, profile, run)
+        except ValueError as exc:
+            return [_pass_problem(d, v, run, profile, exc)], []
+    found = [_log_warning(d, where, case, loads, profile, r) for r in records]
+    found += [_python_warning(where, v, case, w) for w in caught]
+    for flag in (runner.lift_off_warning(run, loads), runner.roll_warning(run, loads)):
+        if flag is not None:
+            found.append(_case_flag(where, v, case, flag))
+    return [], found
+
+
+def plan(sc: scenario.Scenario) -> list:
+    """:func:`roadvib.runner.plan` of a scenario: the one :func:`check` made when it
+    returned ``sc``, else made now with the pass warnings it meets on the way silenced
+    (the 3-D plan computes a pass; :func:`check` reports its warnings)."""
+    if sc in _PLANS:
+        return _PLANS[sc]
+    with _caught():
+        return runner.plan(sc)
+
+
+# -- catching the library's warnings ---------------------------------------------------------
+class _Keep(logging.Handler):
+    """Keeps the warnings of the ``roadvib`` loggers; hands quieter records on to the root
+    logger's handlers (as propagation would)."""
+
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record):
+        if record.levelno >= logging.WARNING:
+            self.records.append(record)
+        elif record.levelno >= logging.getLogger().getEffectiveLevel():
+            logging.getLogger().handle(record)
+
+
+@contextlib.contextmanager
+def _caught():
+    """Inside: the library's log warnings and its Python warnings (UserWarning,
+    RuntimeWarning) are collected instead of shown; other warnings are shown after."""
+    log = logging.getLogger("roadvib")
+    keep = _Keep()
+    level, propagate = log.level, log.propagate
+    log.addHandler(keep)
+    log.propagate = False
+    # a --log-level above WARNING must not hide from the check what the run would warn
+    log.setLevel(min(log.getEffectiveLevel(), logging.WARNING))
+    ours: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield keep.records, ours
+        for w in caught:
+            if issubclass(w.category, UserWarning | RuntimeWarning):
+                ours.append(w)
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    finally:
+        log.removeHandler(keep)
+        log.propagate = propagate
+        log.setLevel(level)
+
+
+# -- translating to key paths ----------------------------------------------------------------
+def _speed_path(d, v: int, speed: float) -> str:
+    given = d.data["vehicles"][v]["speed"]
+    if isinstance(given, list):
+        return f"vehicles[{v}].speed[{given.index(speed)}]"
+    return f"vehicles[{v}].speed"
+
+
+def _road_span(d, profile) -> str:
+    return (
+        f"the road runs from {profile.start:g} m (road.start) to {profile.end:g} m "
+        f"(road.start + road.length)"
+    )
+
+
+def _samples_problem(d, where: str, run, profile) -> str | None:
+    """A pass too long to hold (:data:`MAX_SAMPLES` samples), before computing it."""
+    try:
+        settle = run.vehicle.settling_time()
+    except ValueError as exc:
+        return f"{where.split('.speed')[0]}: {exc}"
+    wheelbase = float(np.max(run.vehicle.axle_positions))
+    duration = (profile.end - profile.start + wheelbase) / run.speed + 2 * settle
+    rate = d.data["analysis"]["sampling_rate"]
+    n = duration * rate
+    if n <= MAX_SAMPLES:
+        return None
+    return (
+        f"{where}: the pass at {run.speed:g} m/s lasts {duration:.4g} s ({_road_span(d, profile)}"
+        f", plus the vehicle's settling), {n:.3g} samples at analysis.sampling_rate = "
+        f"{rate:g} Hz, more than {MAX_SAMPLES:.0e}; raise the speed, shorten road.length or "
+        "lower analysis.sampling_rate"
+    )
+
+
+def _stretch(d) -> tuple[float, float, float]:
+    approach = d.data["analysis"]["approach_length"]
+    x = d.receivers[:, 0]
+    return float(x.min()) - approach, float(x.max()) + approach, approach
+
+
+def _off_road(d, profile) -> list[str]:
+    """Key paths of the receivers whose own x ± approach_length misses the road."""
+    approach = d.data["analysis"]["approach_length"]
+    out = []
+    for i, (x, _) in zip(d.receiver_rows, d.receivers, strict=True):
+        if x + approach < profile.start or x - approach > profile.end:
+            out.append(f"receivers[{i}].x")
+    return out
+
+
+def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
+    """The run's failure to cut the propagated stretch out of the pass, in scenario terms."""
+    if "no part of the pass" not in str(exc):
+        return f"vehicles[{v}]: {exc}"
+    x_lo, x_hi, approach = _stretch(d)
+    stretch = (
+        f"the loaded stretch, receivers' x ± analysis.approach_length = [{x_lo:g}, {x_hi:g}] m"
+    )
+    off = _off_road(d, profile)
+    if len(off) == len(d.receiver_rows):  # every receiver's stretch misses the road
+        return (
+            f"{off[0]}: {stretch}, misses the pass of vehicles[{v}] ({_road_span(d, profile)}), "
+            "so the run would stop; put the receivers beside the modelled road, or lengthen "
+            "road.length or analysis.approach_length"
+            + (f" (also {', '.join(off[1:])})" if len(off) > 1 else "")
+        )
+    # the stretch overlaps the road, which the pass covers: it is too short for the vehicle
+    wheelbase = float(np.max(run.vehicle.axle_positions))
+    spread = float(np.ptp(d.receivers[:, 0]))
+    need = np.ceil(0.5 * (wheelbase - spread) + 1.0)
+    return (
+        f"analysis.approach_length: {approach:g} m gives {stretch}, too short for the "
+        f"{wheelbase:g} m wheelbase of vehicles[{v}]: no two samples have every axle on it and "
+        f"the run would stop; raise analysis.approach_length to >= {need:g} m"
+    )
+
+
+def _log_warning(d, where: str, case: str, loads, profile, record: logging.LogRecord) -> str:
+    message = record.getMessage()
+    if "outside the propagated stretch" not in message:
+        return f"{where}: {case}: {message}"
+    x_lo, x_hi, approach = _stretch(d)
+    dynamic = np.abs(loads.dynamic_force)
+    significant = np.any(dynamic > WINDOW_LOSS_WARNING * dynamic.max(), axis=0)
+    x = d.receivers[:, 0]
+    need_lo = float(loads.position[:, significant].min())
+    need_hi = float(loads.position[:, significant].max())
+    need = max(float(x.min()) - need_lo, need_hi - float(x.max()), approach)
+    share = re.match(r"\s*(\d+ %)", message)
+    off = _off_road(d, profile)
+    key = off[0] if off else "analysis.approach_length"
+    return (
+        f"{key}: {share.group(1) if share else 'part'} of the peak dynamic axle load of "
+        f"{case} lies outside the propagated stretch [{x_lo:g}, {x_hi:g}] m (receivers' x ± "
+        f"analysis.approach_length = {approach:g} m; {_road_span(d, profile)}), and the run "
+        f"leaves it out; raise analysis.approach_length to >= {np.ceil(need):g} m"
+        + (", or put the receivers beside the road features" if off else "")
+    )
+
+
+def _case_flag(where: str, v: int, case: str, flag: dict) -> str:
+    """A case warning of the runner (:data:`roadvib.runner.CaseResult.warnings`) in
+    scenario terms."""
+    if flag["kind"] == "lift_off" and flag["contact"] == "bilateral":
+        return (
+            f"{where}: axle {flag['axle']} of {case} lifts off (contact force "
+            f"{flag['force'] / 1e3:.3g} kN at t = {flag['time']:.3f} s): the linear vehicle "
+            f"model is invalid there and run keeps the result flagged; set "
+            f"vehicles[{v}].contact = 'unilateral' (the runner then uses the time-domain "
+            "vehicle method for it), or lower the speed"
+        )
+    if flag["kind"] == "roll_ignored":
+        return (
+            f"{where}: {case}: the two wheel lines meet different profiles and the "
+            f"pitch-plane model follows their mean; give vehicles[{v}].roll_inertia [kg m2] "
+            "to model the roll"
+        )
+    return f"{where}: {case}: {flag['message']}"
+
+
+def _python_warning(where: str, v: int, case: str, w) -> str:
+    return f"{where}: {case}: {w.message}"
+
+
+def _check_plan(d, sc) -> list | None:
+    """The finite-element runs' plan (returned); what the library refuses to build is a
+    problem."""
+    if d.propagator is None:
+        return None
+    try:
+        with _caught() as (records, caught):
+            estimates = runner.plan(sc)
+    except (ValueError, MemoryError) as exc:
+        d.problems.append(
+            f"ground.method: the finite-element model of {d.data['ground']['method']!r} is "
+            f"refused: {exc}"
+        )
+        return None
+    # the plan of the 3-D model computes a pass again: its warnings are reported above
+    said = ("outside the propagated stretch", "contact force goes negative")
+    for message in [r.getMessage() for r in records] + [str(w.message) for w in caught]:
+        if not any(s in message for s in said):
+            d.warnings.append(f"ground.method: {message}")
+    return estimates

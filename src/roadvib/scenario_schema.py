@@ -1,0 +1,498 @@
+"""The scenario format: every key of a scenario file, with its unit, bounds and default.
+
+Declarations only (:mod:`roadvib.schema` validates against them; :mod:`roadvib.scenario`
+builds library objects from the validated data). Every number has bounds, and every key has
+a one-line help text with its unit, which ``docs/scenarios.md`` and the template
+(``roadvib init``) repeat.
+"""
+
+from __future__ import annotations
+
+from roadvib.schema import REQUIRED, ArrayOf, Field, Section, Variant
+
+__all__ = [
+    "ANALYSIS",
+    "ASSESSMENT",
+    "BUILDING_USES",
+    "CONTACTS",
+    "DISTANCE_LINE",
+    "ELASTIC_KEYS",
+    "FEATURES",
+    "GROUND",
+    "GROUND_METHODS",
+    "LAYER",
+    "MATERIAL",
+    "MAX_COORDINATE",
+    "MAX_FEATURE_HEIGHT",
+    "MAX_LANE_OFFSET",
+    "MAX_LENGTH",
+    "MAX_SAMPLES",
+    "MAX_SPEED",
+    "MAX_TRACK_WIDTH",
+    "OUTPUTS",
+    "RECEIVER",
+    "ROAD",
+    "SCHEMA",
+    "SCHEMA_VERSION",
+    "STANDARD_NAMES",
+    "VEHICLE",
+]
+
+SCHEMA_VERSION = 1
+
+#: Default lateral distances of the PPV-against-distance line [m] (``analysis.distance_line``).
+DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
+
+
+# -- the schema -------------------------------------------------------------------------------
+# Every number has bounds: a sign from the physics and an upper limit far beyond any real
+# road, vehicle or soil, so that a mistyped exponent (1e30) is an error with its key path
+# instead of an overflow deep inside the library.
+def _pos(unit, help="", default=REQUIRED, *, maximum):
+    return Field(
+        "float", unit, default, minimum=0.0, exclusive_minimum=True, maximum=maximum, help=help
+    )
+
+
+def _nonneg(unit, help="", default=REQUIRED, *, maximum):
+    return Field("float", unit, default, minimum=0.0, maximum=maximum, help=help)
+
+
+def _signed(unit, help="", default=REQUIRED, *, limit):
+    return Field("float", unit, default, minimum=-limit, maximum=limit, help=help)
+
+
+#: Largest coordinate along the road [m] (positions, starts, receivers: 100 km).
+MAX_COORDINATE = 1e5
+#: Largest height or depth of a road feature [m].
+MAX_FEATURE_HEIGHT = 1.0
+#: Largest width or lateral position of a feature across the road [m] (a wide street).
+MAX_WIDTH = 50.0
+#: Largest length of a road feature or of the modelled road [m].
+MAX_LENGTH = 1e4
+#: Most samples of one road profile or one pass's load history [-] (memory: 8 B each per
+#: axle and quantity).
+MAX_SAMPLES = 2e7
+
+_POSITION = _signed("m", "position along the road where the feature starts", limit=MAX_COORDINATE)
+_HEIGHT = {"maximum": MAX_FEATURE_HEIGHT}
+_LENGTH = {"maximum": MAX_LENGTH}
+_RAMP_SHAPES = ("linear", "cosine")
+
+FEATURES = Variant(
+    "type",
+    {
+        "trapezoidal_hump": Section(
+            {
+                "height": _pos("m", "height of the top", **_HEIGHT),
+                "length": _pos("m", "total length, ramps included", **_LENGTH),
+                "ramp_length": _nonneg("m", "length of each ramp", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "sinusoidal_hump": Section(
+            {
+                "height": _pos("m", "peak height, z = h sin²(πs/L)", **_HEIGHT),
+                "length": _pos("m", "length along the road", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "circular_hump": Section(
+            {
+                "height": _pos("m", "rise of the arc", **_HEIGHT),
+                "length": _pos("m", "chord length", **_LENGTH),
+                "position": _POSITION,
+            }
+        ),
+        "plateau": Section(
+            {
+                "height": _pos("m", "table height", **_HEIGHT),
+                "plateau_length": _pos("m", "flat top length", **_LENGTH),
+                "ramp_length": _pos("m", "length of each ramp", **_LENGTH),
+                "position": _POSITION,
+                "ramp_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
+            }
+        ),
+        "speed_cushion": Section(
+            {
+                "height": _pos("m", "height of the top (TRL: 0.075)", **_HEIGHT),
+                "plateau_length": _pos("m", "flat top length along the road", **_LENGTH),
+                "ramp_length": _pos(
+                    "m", "on and off ramps along the road (1:8 -> 8 × height)", **_LENGTH
+                ),
+                "position": _POSITION,
+                "width": _pos(
+                    "m", "width of the flat top across the road (TRL: 1.4)", maximum=MAX_WIDTH
+                ),
+                "side_ramp_length": _nonneg(
+                    "m",
+                    "width of each side ramp across the road (1:4 -> 4 × height)",
+                    0.0,
+                    maximum=MAX_WIDTH,
+                ),
+                "lateral_position": _signed(
+                    "m", "y of the cushion's centre line across the road", 0.0, limit=MAX_WIDTH
+                ),
+                "ramp_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
+            }
+        ),
+        "step": Section(
+            {
+                "height": _signed(
+                    "m", "rise (positive) or drop (negative)", limit=MAX_FEATURE_HEIGHT
+                ),
+                "position": _POSITION,
+                "ramp_length": _nonneg("m", "transition length (0: vertical)", 0.0, **_LENGTH),
+            }
+        ),
+        "depression": Section(
+            {
+                "depth": _pos("m", "depth below the road", **_HEIGHT),
+                "width": _pos("m", "length along the road", **_LENGTH),
+                "position": _POSITION,
+                "edge_length": _nonneg("m", "length of each edge (0: sharp)", 0.0, **_LENGTH),
+                "edge_shape": Field("str", default="linear", choices=_RAMP_SHAPES),
+            }
+        ),
+    },
+    help="a road feature superposed on the base profile",
+)
+
+ROAD = Section(
+    {
+        "length": _pos("m", "length of the modelled road", **_LENGTH),
+        "dx": _pos("m", "profile grid step", 0.01, maximum=1.0),
+        "start": _signed("m", "position of the road's first point", 0.0, limit=MAX_COORDINATE),
+        "contact_length": _nonneg(
+            "m",
+            "length of the tyre's contact patch along the road: the profile is smoothed by the "
+            "tyre envelope over it, so edges shorter than a patch are felt rounded (0: point "
+            "contact; a truck tyre's is 0.2-0.3 m)",
+            0.0,
+            maximum=1.0,
+        ),
+        "base": Variant(
+            "type",
+            {
+                "flat": Section({}),
+                "iso8608": Section(
+                    {
+                        "road_class": Field("str", default=None, choices=tuple("ABCDEFGH")),
+                        "gd_n0": _pos(
+                            "m3", "explicit G_d(n0) instead of a class", None, maximum=1.0
+                        ),
+                        "waviness": Field("float", "", 2.0, minimum=0.0, maximum=5.0),
+                        "seed": Field(
+                            "int", minimum=0, maximum=2**63 - 1, help="seed of the random phases"
+                        ),
+                    }
+                ),
+                "csv": Section(
+                    {
+                        "path": Field(
+                            "str", help="CSV file with x [m], z [m], relative to the scenario"
+                        ),
+                    }
+                ),
+            },
+            default="flat",
+        ),
+        "features": ArrayOf(FEATURES),
+        "variants": ArrayOf(
+            Section(
+                {
+                    "name": Field("str", help="label of this road variant"),
+                    "features": ArrayOf(FEATURES),
+                }
+            ),
+            help="alternative roads: each adds its features to the base road's",
+        ),
+    },
+    required=True,
+)
+
+_MASS = {"maximum": 1e6}  # [kg]: a 1000 t vehicle
+_STIFFNESS = {"maximum": 1e10}  # [N/m]
+_DAMPING = {"maximum": 1e8}  # [N s/m]
+_INERTIA = {"maximum": 1e8}  # [kg m2]
+_VEHICLE_LENGTH = {"maximum": 100.0}  # [m]
+_AXLE_FIELDS = {
+    "mass": _pos("kg", "unsprung mass", **_MASS),
+    "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+    "suspension_damping": _nonneg("N s/m", **_DAMPING),
+    "tyre_stiffness": _pos("N/m", **_STIFFNESS),
+    "tyre_loss_factor": _nonneg("", "tyre hysteretic factor n", 0.0, maximum=1.0),
+}
+#: Highest vehicle speed [m/s] (360 km/h).
+MAX_SPEED = 100.0
+_SPEED = Field(
+    "float_or_floats",
+    "m/s",
+    minimum=0.0,
+    exclusive_minimum=True,
+    maximum=MAX_SPEED,
+    help="speed, or a list of speeds",
+)
+_NAME = Field("str", default=None, help="label used in reports")
+#: Widest wheel track [m] (a truck's is 2.0-2.5 m; 4 m leaves room for a wide machine).
+MAX_TRACK_WIDTH = 4.0
+#: Largest lateral offset of a vehicle's centre line from the road's reference line [m].
+MAX_LANE_OFFSET = 50.0
+#: How a tyre holds the road (``vehicles[].contact``).
+CONTACTS = ("bilateral", "unilateral")
+#: The keys every vehicle model takes: speed, label and where its wheels run.
+_RUN_FIELDS = {
+    "speed": _SPEED,
+    "name": _NAME,
+    "track_width": _nonneg(
+        "m",
+        "lateral spacing of the two wheel lines (0: one line at lane_offset); default the "
+        "preset's, 0 for explicit models",
+        None,
+        maximum=MAX_TRACK_WIDTH,
+    ),
+    "lane_offset": _signed(
+        "m",
+        "y of the vehicle's centre line; its wheel lines run at lane_offset ± track_width/2",
+        0.0,
+        limit=MAX_LANE_OFFSET,
+    ),
+    "contact": Field(
+        "str",
+        default="bilateral",
+        choices=CONTACTS,
+        help="'bilateral' (the tyre never leaves the road: linear) or 'unilateral' (a wheel "
+        "may lift off; needs the time-domain vehicle method, which the runner then uses "
+        "for this vehicle whatever analysis.vehicle_method says)",
+    ),
+}
+
+#: A pitch-plane vehicle becomes a full car (roll, left and right profiles) when given
+#: its roll inertia: the keys of every model with a body.
+_ROLL_FIELDS = {
+    "roll_inertia": _pos(
+        "kg m2",
+        "roll moment of inertia of the body: given, the vehicle rolls (a full car whose wheels "
+        "follow their own wheel lines, e.g. over a speed cushion); absent, pitch-plane",
+        None,
+        **_INERTIA,
+    ),
+    "anti_roll_stiffness": Field(
+        "floats",
+        "N m/rad",
+        None,
+        minimum=0.0,
+        maximum=1e8,
+        help="anti-roll bar of each axle, front first (with roll_inertia; default none)",
+    ),
+}
+
+VEHICLE = Variant(
+    "model",
+    {
+        "heavy_vehicle": Section(
+            {
+                **_RUN_FIELDS,
+                **_ROLL_FIELDS,
+                "centre_of_gravity": _pos("m", "CG behind the front axle", 4.0, **_VEHICLE_LENGTH),
+            }
+        ),
+        "city_bus": Section({**_RUN_FIELDS, **_ROLL_FIELDS}),
+        "passenger_car": Section({**_RUN_FIELDS, **_ROLL_FIELDS}),
+        "three_axle_truck": Section({**_RUN_FIELDS, **_ROLL_FIELDS}),
+        "quarter_car": Section(
+            {
+                **_RUN_FIELDS,
+                "sprung_mass": _pos("kg", **_MASS),
+                "unsprung_mass": _pos("kg", **_MASS),
+                "suspension_stiffness": _pos("N/m", **_STIFFNESS),
+                "suspension_damping": _nonneg("N s/m", **_DAMPING),
+                "tyre_stiffness": _pos("N/m", **_STIFFNESS),
+                "tyre_loss_factor": _nonneg("", "", 0.0, maximum=1.0),
+            }
+        ),
+        "half_car": Section(
+            {
+                **_RUN_FIELDS,
+                **_ROLL_FIELDS,
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "wheelbase": _pos("m", **_VEHICLE_LENGTH),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
+                "front": Section(_AXLE_FIELDS, required=True),
+                "rear": Section(_AXLE_FIELDS, required=True),
+            }
+        ),
+        "rigid_body": Section(
+            {
+                **_RUN_FIELDS,
+                **_ROLL_FIELDS,
+                "body_mass": _pos("kg", **_MASS),
+                "pitch_inertia": _pos("kg m2", **_INERTIA),
+                "centre_of_gravity": _nonneg("m", "CG behind the front axle", **_VEHICLE_LENGTH),
+                "axles": ArrayOf(
+                    Section(
+                        {
+                            "position": _nonneg("m", "behind the front axle", **_VEHICLE_LENGTH),
+                            **_AXLE_FIELDS,
+                        }
+                    ),
+                    min_items=2,
+                ),
+            }
+        ),
+    },
+    help="a vehicle: a preset model or explicit parameters",
+)
+
+#: The elastic constants of a material, of which a scenario gives exactly two (with the
+#: density): :meth:`roadvib.ground.material.Material.from_any_two` converts them.
+ELASTIC_KEYS = (
+    "shear_wave_velocity",
+    "compression_wave_velocity",
+    "poisson_ratio",
+    "youngs_modulus",
+)
+_ANY_TWO = "; give any two of shear_wave_velocity, compression_wave_velocity, poisson_ratio, "
+_ANY_TWO += "youngs_modulus"
+
+MATERIAL = Section(
+    {
+        "name": Field("str", default=None, help="label used in reports"),
+        "shear_wave_velocity": _pos("m/s", "shear-wave velocity c_s" + _ANY_TWO, None, maximum=2e4),
+        "compression_wave_velocity": _pos(
+            "m/s", "compression-wave velocity c_p" + _ANY_TWO, None, maximum=4e4
+        ),
+        "poisson_ratio": Field(
+            "float",
+            "",
+            None,
+            minimum=-1.0,
+            exclusive_minimum=True,
+            maximum=0.4999,
+            help="Poisson ratio ν [-]" + _ANY_TWO,
+        ),
+        "youngs_modulus": _pos("Pa", "Young's modulus E" + _ANY_TWO, None, maximum=1e12),
+        "density": _pos("kg/m3", "mass density ρ (required)", maximum=3e4),
+        "loss_factor": _nonneg("", "hysteretic loss factor η", 0.0, maximum=2.0),
+        "retardation_time": _nonneg("s", "Kelvin-Voigt retardation time D", 0.0, maximum=1.0),
+    }
+)
+
+LAYER = Section({"thickness": _pos("m", maximum=1e3), **MATERIAL.fields})
+
+GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric", "fem_3d")
+
+GROUND = Section(
+    {
+        "method": Field("str", default="layered", choices=GROUND_METHODS),
+        "layers": ArrayOf(LAYER),
+        "halfspace": Section(MATERIAL.fields, required=True),
+    },
+    required=True,
+)
+
+RECEIVER = Section(
+    {
+        "name": Field("str"),
+        "x": _signed("m", "position along the road", limit=MAX_COORDINATE),
+        "y": _signed(
+            "m",
+            "position across the road: y = 0 is the road's reference line, on which a "
+            "vehicle with lane_offset = 0 is centred (its wheel lines at ± track_width/2)",
+            limit=MAX_COORDINATE,
+        ),
+    }
+)
+
+ANALYSIS = Section(
+    {
+        "vehicle_method": Field("str", default="frequency", choices=("frequency", "time")),
+        "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0, maximum=1e5),
+        "frequency_max": _pos("Hz", "highest frequency analysed", 100.0, maximum=1e4),
+        "taper_ramp_time": _nonneg(
+            "s",
+            "Hann ramp of the propagated loads' ends (0: the automatic ramp over the outer half "
+            "of approach_length)",
+            0.0,
+            maximum=1e3,
+        ),
+        "approach_length": _pos(
+            "m",
+            "loaded road propagated beyond the receivers on each side: the vehicle's loads act "
+            "from min(receivers x) - approach_length to max(receivers x) + approach_length, the "
+            "outer half at each end Hann-ramped; it must take in the road features (and the "
+            "vehicle's ringing after them) that shake the receivers",
+            40.0,
+            **_LENGTH,
+        ),
+        "distance_line": Field(
+            "floats",
+            "m",
+            list(DISTANCE_LINE),
+            minimum=0.0,
+            exclusive_minimum=True,
+            maximum=MAX_COORDINATE,
+            help="y of the points of the PPV-against-distance line, at the first receiver's x",
+        ),
+    }
+)
+
+STANDARD_NAMES = ("din4150_3", "uni9916", "bs7385_2", "iso2631_2", "uni9614", "bs6472_1", "fta")
+#: The building uses of the UNI 9614 table (``data/standards/uni9614.toml``), which
+#: ``assessment.FTA_LAND_USE`` maps onto FTA categories (tested to agree with both).
+BUILDING_USES = ("dwellings", "workplaces", "hospitals", "schools")
+
+ASSESSMENT = Section(
+    {
+        "standards": Field("strs", default=["din4150_3"], choices=STANDARD_NAMES),
+        "building_line": Field(
+            "int",
+            default=2,
+            minimum=1,
+            maximum=3,
+            help="DIN 4150-3 line: 1 commercial, 2 dwellings, 3 sensitive",
+        ),
+        "building_use": Field(
+            "str",
+            default="dwellings",
+            choices=BUILDING_USES,
+            help="UNI 9614 / ISO 2631-2 use (and the FTA land-use category it maps to)",
+        ),
+        "period": Field("str", default="day", choices=("day", "night")),
+        "events_per_period": Field(
+            "int",
+            default=100,
+            minimum=1,
+            maximum=10**7,
+            help="vehicle passes in the period (BS 6472-1 VDV)",
+        ),
+    }
+)
+
+OUTPUTS = Section(
+    {
+        "time_histories": Field("str", default="csv", choices=("csv", "npz", "none")),
+        "figures": Field(
+            "strs",
+            default=["png", "svg"],
+            choices=("png", "svg"),
+            allow_empty=True,
+            help="figure formats of the report ([]: numbers only, no figures)",
+        ),
+    }
+)
+
+SCHEMA = Section(
+    {
+        "schema_version": Field("int", help="scenario format version (1)"),
+        "title": Field("str", default=""),
+        "road": ROAD,
+        "vehicles": ArrayOf(VEHICLE, min_items=1),
+        "ground": GROUND,
+        "receivers": ArrayOf(RECEIVER, min_items=1),
+        "analysis": ANALYSIS,
+        "assessment": ASSESSMENT,
+        "outputs": OUTPUTS,
+    }
+)

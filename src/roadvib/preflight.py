@@ -297,6 +297,12 @@ def _case_flag(where: str, v: int, case: str, flag: dict) -> str:
             f"vehicles[{v}].contact = 'unilateral' (the runner then uses the time-domain "
             "vehicle method for it), or lower the speed"
         )
+    if flag["kind"] == "lift_off":
+        return (
+            f"{where}: axle {flag['axle']} of {case} lifts off the road for "
+            f"{1e3 * flag['airborne']:.0f} ms near t = {flag['time']:.3f} s; the unilateral "
+            "contact lets it (for information)"
+        )
     if flag["kind"] == "roll_ignored":
         return (
             f"{where}: {case}: the two wheel lines meet different profiles and the "

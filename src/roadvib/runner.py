@@ -163,7 +163,7 @@ def lift_off_warning(run, loads) -> dict | None:
         return None
     speed = f"{run.speed:.3g} m/s ({3.6 * run.speed:.3g} km/h)"
     if loss.contact == "unilateral":
-        advice = "the wheel leaves the road; the loads are those of the unilateral contact"
+        advice = "the tyre force stays >= 0 (for information)"
     else:
         advice = (
             "the linear contact model is invalid there (a tyre cannot pull the road); the "
@@ -248,7 +248,8 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
         )
         for flag in (lift_off_warning(run, loads), roll_warning(run, loads)):
             if flag is not None:
-                logger.warning("%s: %s", road_name, flag["message"])
+                # check printed it before the run, the results show it with the case
+                logger.info("%s: %s", road_name, flag["message"])
                 case.warnings.append(flag)
         case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
         case.assessments = [assess(case.metrics, k, sc.data["assessment"]) for k in range(n_rec)]

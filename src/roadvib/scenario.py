@@ -60,6 +60,7 @@ __all__ = [
     "loads_text",
     "parse",
     "read",
+    "vehicle_summary",
     "wheel_lines",
 ]
 
@@ -169,7 +170,9 @@ class Scenario:
             f"# resolved by roadvib {__version__}: every default filled in\n"
             "# units: SI (m, s, kg, N, Pa, Hz, m/s)\n"
         )
-        return header + tomli_w.dumps({"roadvib_version": __version__, **self.data})
+        vehicles = "".join(f"{line}\n" for line in vehicle_summary(self))
+        body = tomli_w.dumps({"roadvib_version": __version__, **self.data})
+        return header + vehicles + body
 
 
 def _within(path: str, outer: str) -> bool:
@@ -686,8 +689,9 @@ def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
 
 def derived_summary(sc: Scenario) -> str:
     """What the resolved data implies, as TOML comments: every material's four elastic
-    constants and Rayleigh velocity (whichever two the file gave), every vehicle's wheel
-    lines. ``roadvib check`` prints it after the resolved scenario."""
+    constants and Rayleigh velocity (whichever two the file gave). ``roadvib check`` prints
+    it after the resolved scenario, whose header lists the vehicles
+    (:func:`vehicle_summary`)."""
     ground = sc.data["ground"]
     tables = [(f"ground.layers[{i}]", spec) for i, spec in enumerate(ground["layers"])]
     lines = []
@@ -700,13 +704,28 @@ def derived_summary(sc: Scenario) -> str:
                 f"poisson_ratio = {m.poisson_ratio:.4g}, youngs_modulus = "
                 f"{m.youngs_modulus:.4g} Pa"
             )
-    seen = set()
-    for run in sc.runs:
-        if id(run.vehicle) not in seen:
-            seen.add(id(run.vehicle))
-            ys = ", ".join(f"{y:g}" for y in run.wheel_lines)
-            lines.append(f"# {run.vehicle.name}: wheel lines at y = {ys} m")
     return "".join(f"{line}\n" for line in ["# derived (not read back):", *lines])
+
+
+def vehicle_summary(sc: Scenario) -> list[str]:
+    """Each vehicle once, as TOML comment lines: mass, static axle loads, wheel lines and
+    the assumptions its preset states (``check`` and the resolved file show them)."""
+    lines, seen = [], set()
+    for run in sc.runs:
+        vehicle = run.vehicle
+        if id(vehicle) in seen:
+            continue
+        seen.add(id(vehicle))
+        ys = ", ".join(f"{y:g}" for y in run.wheel_lines)
+        axles = " / ".join(f"{f / 1e3:.1f}" for f in vehicle.static_loads)
+        rolls = vehicle.contact_lateral is not None
+        kind = "full car: rolls, loads per wheel" if rolls else "pitch plane: loads per axle"
+        lines.append(
+            f"# {vehicle.name}: {vehicle.total_mass:.0f} kg, static loads {axles} kN "
+            f"({kind}), wheel lines at y = {ys} m"
+        )
+        lines += [f"#   assumed: {a}" for a in vehicle.assumptions]
+    return lines
 
 
 def parse(text: str, source: Path | None = None) -> dict:

@@ -424,3 +424,29 @@ def test_run_prints_a_warnings_block_and_flags_the_case(tmp_path, monkeypatch, c
     assert doc["scenarios"][0]["cases"][0]["warnings"] == [LIFT_OFF]
     resolved = tomllib.loads((tmp_path / "out" / "scenario-0.resolved.toml").read_text())
     assert resolved["assessment"]["standards"] == ["din4150_3"]
+
+
+def test_csv_tables_quote_names_with_commas(tmp_path):
+    from types import SimpleNamespace
+
+    from roadvib.loads import MovingLoads
+    from roadvib.motion import GroundMotion
+
+    loads = MovingLoads.constant([40e3, 80e3], 8.0, 1.0, 50.0, axle_offsets=[0.0, 6.0])
+    t = loads.time
+    motion = GroundMotion(t, [[0.0, 3.0]], t[None] * 0, t[None] * 0, t[None] * 0)
+    case = SimpleNamespace(
+        road='road "A", east',
+        vehicle="car, off-centre",
+        speed=8.0,
+        loads=loads,
+        motion=motion,
+        receiver_names=["house 3, facade"],
+    )
+    results.save_axle_loads(tmp_path / "axle_loads.csv", [[case]])
+    results.save_time_histories(tmp_path, "csv", [[case]])
+    for name, width in (("axle_loads.csv", 8), ("time_histories.csv", 9)):
+        with open(tmp_path / name, newline="") as fh:
+            rows = list(csv.reader(fh))
+        assert {len(r) for r in rows} == {width}, name  # every row has the header's width
+        assert rows[1][1:3] == ['road "A", east', "car, off-centre"]

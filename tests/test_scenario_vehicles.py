@@ -96,9 +96,12 @@ def test_a_bus_straddles_a_cushion_that_a_car_rides_with_a_flag():
     assert isinstance(road, RoadSurface) and not road.is_uniform
     bus, car = sc.runs
     bus_loads, _ = runner.pass_loads(sc, road, bus)
-    assert np.max(np.abs(bus_loads.dynamic_force)) < 1e-6 * bus_loads.static_force.min()
+    # the bus's wheels meet only flat road: no dynamic force at all (exact zero profile;
+    # round-off of the FFT only)
+    assert np.max(np.abs(bus_loads.dynamic_force)) < 1e-9 * bus_loads.static_force.min()
     assert runner.roll_warning(bus, bus_loads) is None
     car_loads, _ = runner.pass_loads(sc, road, car)
+    # the car's left wheels climb 75 mm: a dynamic force of a fair share of its static load
     assert np.max(np.abs(car_loads.dynamic_force)) > 0.05 * car_loads.static_force.min()
     flag = runner.roll_warning(car, car_loads)
     assert flag["kind"] == "roll_ignored" and "roll_inertia" in flag["message"]
@@ -125,6 +128,7 @@ def test_roll_inertia_makes_a_full_car_whose_wheels_follow_their_own_lines():
     loads, _ = runner.pass_loads(sc, sc.roads["road"], run)
     left, right = loads.peak_dynamic_force[0], loads.peak_dynamic_force[1]
     # the cushion is under the left wheels only; body roll and the bars load the right too
+    # (measured 1.9x); 1.5 excludes the equal split of a model without roll
     assert left > 1.5 * right > 0
     assert runner.roll_warning(run, loads) is None
 

@@ -121,9 +121,12 @@ def _pass_findings(d, sc, road_name: str, profile, run, v: int) -> tuple[list, l
         return [too_long], []
     with _caught() as (records, caught):
         try:
-            loads, _ = runner.pass_loads(sc, profile, run)
+            loads, propagated = runner.pass_loads(sc, profile, run)
         except ValueError as exc:
             return [_pass_problem(d, v, run, profile, exc)], []
+    asymmetric = _symmetry_problem(sc, v, case, run, propagated)
+    if asymmetric:
+        return [asymmetric], []
     found = [_log_warning(d, where, case, loads, profile, r) for r in records]
     found += [_python_warning(where, v, case, w) for w in caught]
     for flag in (runner.lift_off_warning(run, loads), runner.roll_warning(run, loads)):
@@ -286,13 +289,35 @@ def _log_warning(d, where: str, case: str, loads, profile, record: logging.LogRe
     )
 
 
+def _symmetry_problem(sc, v: int, case: str, run, propagated) -> str | None:
+    """The 3-D model's symmetry plane needs loads symmetric about y = 0: a rolling vehicle
+    over a one-sided feature has unequal wheels even when centred."""
+    from roadvib.fem import FEM3D
+    from roadvib.fem.box3d.moving import symmetric_half
+
+    if not (isinstance(sc.propagator, FEM3D) and sc.propagator.symmetric):
+        return None
+    if abs(run.lane_offset) > 1e-9:
+        return None  # reported under vehicles[i].lane_offset (scenario_checks)
+    try:
+        symmetric_half(propagated)
+    except ValueError:
+        return (
+            f"vehicles[{v}]: {case}: the fem_3d model has a symmetry plane on y = 0 and needs "
+            "wheels symmetric about it, but this pass loads its left and right wheels "
+            "differently (lane_offset, or a rolling vehicle over a feature under one side); "
+            "centre the vehicle and the feature, or remove roll_inertia"
+        )
+    return None
+
+
 def _case_flag(where: str, v: int, case: str, flag: dict) -> str:
     """A case warning of the runner (:data:`roadvib.runner.CaseResult.warnings`) in
     scenario terms."""
     if flag["kind"] == "lift_off" and flag["contact"] == "bilateral":
         return (
             f"{where}: axle {flag['axle']} of {case} lifts off (contact force "
-            f"{flag['force'] / 1e3:.3g} kN at t = {flag['time']:.3f} s): the linear vehicle "
+            f"{flag['force'] / 1e3:.3g} kN at x = {flag['position']:.1f} m): the linear vehicle "
             f"model is invalid there and run keeps the result flagged; set "
             f"vehicles[{v}].contact = 'unilateral' (the runner then uses the time-domain "
             "vehicle method for it), or lower the speed"
@@ -300,13 +325,14 @@ def _case_flag(where: str, v: int, case: str, flag: dict) -> str:
     if flag["kind"] == "lift_off":
         return (
             f"{where}: axle {flag['axle']} of {case} lifts off the road for "
-            f"{1e3 * flag['airborne']:.0f} ms near t = {flag['time']:.3f} s; the unilateral "
-            "contact lets it (for information)"
+            f"{1e3 * flag['airborne']:.0f} ms at x = {flag['position']:.1f} m; the "
+            "unilateral contact lets it (for information)"
         )
     if flag["kind"] == "roll_ignored":
         return (
             f"{where}: {case}: the two wheel lines meet different profiles and the "
-            f"pitch-plane model follows their mean; give vehicles[{v}].roll_inertia [kg m2] "
+            f"pitch-plane model follows their mean (each axle's total force, shared equally: "
+            f"a single wheel's lift-off is not seen); give vehicles[{v}].roll_inertia [kg m2] "
             "to model the roll"
         )
     return f"{where}: {case}: {flag['message']}"

@@ -8,6 +8,8 @@ table copies too.
 
 from __future__ import annotations
 
+import csv
+import io
 import math
 from pathlib import Path
 
@@ -186,8 +188,8 @@ def _vehicle_entries(sc) -> list[dict]:
         entry = {
             "name": v.name,
             "total_mass_kg": float(v.total_mass),
-            "static_axle_load_n": _jsonable(np.asarray(v.static_loads, dtype=float)),
-            "axle_positions_m": _jsonable(np.asarray(v.axle_positions, dtype=float)),
+            "static_axle_load_n": _jsonable(np.asarray(v.static_axle_loads, dtype=float)),
+            "axle_positions_m": _jsonable(np.asarray(v.axle_stations, dtype=float)),
             "track_width_m": float(v.track_width),
             "speeds_m_s": [float(run.speed)],
             "assumptions": [str(a) for a in v.assumptions],
@@ -365,6 +367,14 @@ def axle_load_samples(time: np.ndarray, force: np.ndarray) -> slice:
     return slice(start, stop, 1)
 
 
+def _csv_prefix(*fields) -> str:
+    """The leading fields of a CSV row, quoted as the csv module quotes them (a name may
+    hold a comma or a quote)."""
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="").writerow(fields)
+    return buffer.getvalue()
+
+
 def save_axle_loads(path: Path, all_cases) -> None:
     """Axle positions [m] and contact forces [N] of every case, as a tidy table; the
     stretch and step of :func:`axle_load_samples` (``data.npz`` has every sample)."""
@@ -375,7 +385,7 @@ def save_axle_loads(path: Path, all_cases) -> None:
                 loads = case.loads
                 rows = axle_load_samples(loads.time, loads.force)
                 for j in range(loads.n_axles):
-                    prefix = f"{s},{case.road},{case.vehicle},{case.speed:g},{j + 1}"
+                    prefix = _csv_prefix(s, case.road, case.vehicle, f"{case.speed:g}", j + 1)
                     block = np.column_stack(
                         [loads.time[rows], loads.position[j, rows], loads.force[j, rows]]
                     )
@@ -402,7 +412,7 @@ def save_time_histories(folder: Path, fmt: str, all_cases) -> None:
             for case in cases:
                 m = case.motion
                 for k, name in enumerate(case.receiver_names):
-                    prefix = f"{s},{case.road},{case.vehicle},{case.speed:g},{name}"
+                    prefix = _csv_prefix(s, case.road, case.vehicle, f"{case.speed:g}", name)
                     block = np.column_stack(
                         [m.time, m.displacement[k], m.velocity[k], m.acceleration[k]]
                     )

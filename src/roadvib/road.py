@@ -9,9 +9,15 @@ under a wheel line at any y (:meth:`RoadSurface.profile_at`).
 
 :func:`wheel_line_profiles` decides what a vehicle follows: a model that rolls
 (:class:`~roadvib.vehicles.FullCar`) gets the left and right profiles; a pitch-plane model
-gets the mean of its two wheel lines, which gives each axle's total force exactly (the roll
-is antisymmetric and leaves the axle total; tested on the full car) but shares it equally
-between the wheels, so the caller is told the roll was left out.
+gets the mean of its two wheel lines. For a linear (bilateral) vehicle symmetric about its
+centre line that gives each axle's total force exactly -- the input splits into a symmetric
+part (the mean, under both wheels) and an antisymmetric one that only rolls the vehicle and
+leaves the axle totals (tested on the full car) -- but it shares the total equally between
+the wheels: a single wheel's loss of contact is not seen, and a unilateral contact on the
+half-height mean understates it. The caller is told the roll was left out.
+
+Wheels are points across the road (as along it, before the contact-length envelope): a
+wide twin tyre that overlaps a cushion's side ramp is taken at its centre line.
 
 Axes as everywhere: x along the road, y across it (left positive), z up [m].
 """

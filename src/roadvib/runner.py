@@ -144,9 +144,10 @@ def roll_warning(run, loads) -> dict | None:
         "speed": run.speed,
         "message": (
             f"{run.vehicle.name}: its two wheel lines meet different profiles (a feature "
-            "under one side); the pitch-plane model followed their mean, exact for each "
-            "axle's total force but shared equally between the wheels; give the vehicle "
-            "roll_inertia to model its roll"
+            "under one side); the pitch-plane model followed their mean, which gives each "
+            "axle's total force of a linear, laterally symmetric vehicle exactly but shares "
+            "it equally between the wheels, so a single wheel's loss of contact is not seen; "
+            "give the vehicle roll_inertia to model its roll"
         ),
     }
 
@@ -175,6 +176,8 @@ def lift_off_warning(run, loads) -> dict | None:
         "speed": run.speed,
         "axle": loss.axle,
         "time": loss.time,
+        "position": loss.position,
+        "lateral": loss.lateral,
         "force": loss.force,
         "airborne": loss.airborne,
         "contact": loss.contact,

@@ -717,9 +717,9 @@ def vehicle_summary(sc: Scenario) -> list[str]:
             continue
         seen.add(id(vehicle))
         ys = ", ".join(f"{y:g}" for y in run.wheel_lines)
-        axles = " / ".join(f"{f / 1e3:.1f}" for f in vehicle.static_loads)
+        axles = " / ".join(f"{f / 1e3:.1f}" for f in vehicle.static_axle_loads)
         rolls = vehicle.contact_lateral is not None
-        kind = "full car: rolls, loads per wheel" if rolls else "pitch plane: loads per axle"
+        kind = "full car: rolls" if rolls else "pitch plane"
         lines.append(
             f"# {vehicle.name}: {vehicle.total_mass:.0f} kg, static loads {axles} kN "
             f"({kind}), wheel lines at y = {ys} m"

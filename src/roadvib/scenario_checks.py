@@ -243,7 +243,6 @@ def _check_3d_symmetry(d) -> None:
                 f"{run.lane_offset:g} m; centre the vehicle and give the receivers' y "
                 "relative to its centre line"
             )
-            return
 
 
 def _check_reception(d) -> None:

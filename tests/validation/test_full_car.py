@@ -86,6 +86,21 @@ def test_full_car_pass_on_one_profile_matches_the_pitch_plane_pass(method):
         np.testing.assert_allclose(loads.force[row, inside], ref, rtol=0, atol=tol * scale)
 
 
+def test_anti_roll_bars_resist_no_rigid_roll_of_the_whole_car():
+    # body and wheels rolled together by 1 rad (wheel hops y_c): no spring of the vehicle
+    # is strained, so the stiffness without the tyres maps it to zero; a wrong sign of the
+    # bar's wheel terms would not (1e5 N m/rad x 1 rad)
+    car = _full(anti_roll_stiffness=[2e5, 1e5])
+    K = car.stiffness_matrix.copy()
+    wheels = np.arange(3, K.shape[0])
+    K[wheels, wheels] -= [a.tyre_stiffness for a in car.axles]
+    rigid_roll = np.concatenate([[0.0, 0.0, 1.0], car.contact_lateral])
+    assert np.max(np.abs(K @ rigid_roll)) < 1e-9 * np.abs(K).max()
+    # while the body rolling alone strains the springs and the bars
+    body_roll = np.concatenate([[0.0, 0.0, 1.0], np.zeros(wheels.size)])
+    assert abs((K @ body_roll)[2]) > 0.5 * (2e5 + 1e5)
+
+
 def test_roll_frequency_on_rigid_tyres_is_the_one_dof_closed_form():
     stiff = tuple(
         Axle(a.position, a.mass, a.suspension_stiffness, 0.02 * a.suspension_damping, 1e13, 0.0)
@@ -120,7 +135,8 @@ def test_profile_under_one_side_rolls_the_car_and_halves_the_axle_sum():
         0.5 * both.per_axle().dynamic_force,
         atol=1e-9 * scale,
     )
-    # ... but not each wheel: the hump side carries more
+    # ... but not each wheel: the hump side carries more (1.5-2x here; 1.2 only excludes
+    # an equal split, which a model without roll would give)
     assert left_only.peak_dynamic_force[0] > 1.2 * left_only.peak_dynamic_force[1]
 
 

@@ -100,6 +100,9 @@ def _one_line(loads, rows, y):
 def test_two_track_vehicle_is_the_sum_of_two_one_line_passes(ground):
     pass_ = heavy_vehicle(track_width=2.1).axle_loads(_hump(), 8.0, sampling_rate=200.0)
     loads = rl.window(pass_, 1.0, 39.0)
+    # unequal lines (as a rolling vehicle's), so that a line paired with the other line's
+    # distances would show
+    loads = loads.with_force(loads.force * np.where(loads.track_offset > 0, 2.0, 1.0)[:, None])
     receivers = np.array([[16.0, 3.0], [20.0, -4.5], [12.0, 6.0]])
     # same path points, same padding, every distance exact: the two computations differ only
     # by the order of summation (round-off, 1e-9 of the peak) -- for the far field. The
@@ -118,9 +121,22 @@ def test_two_track_vehicle_is_the_sum_of_two_one_line_passes(ground):
         left.displacement + right.displacement,
         atol=rtol * np.abs(both.displacement).max(),
     )
-    # and the two lines matter: the near line dominates, unlike a single centre line
+    # and the lines matter: the same forces on the centre line give another motion (by
+    # 10-30 % here: the near wheel line is 1 m closer); 2 % leaves room for round-off
     centre = ground.response(loads.per_axle(), receivers, **options)
     assert np.max(np.abs(centre.velocity - both.velocity)) > 0.02 * scale
+
+
+def test_symmetric_half_model_refuses_unequal_mirror_wheels():
+    # a full car over a hump under its left wheels only: centred, but not symmetric
+    from roadvib.vehicles import with_roll
+
+    car = with_roll(heavy_vehicle(track_width=2.0), 3e4)
+    loads = car.axle_loads(_hump(), 8.0, sampling_rate=100.0, right_profile=profiles.flat(40.0))
+    with pytest.raises(ValueError, match="no mirror of equal force"):
+        symmetric_half(loads)
+    # the same car on one road under both sides is symmetric (round-off of the solves)
+    symmetric_half(car.axle_loads(_hump(), 8.0, sampling_rate=100.0))
 
 
 def test_symmetric_half_model_takes_mirror_pairs_whole_and_plane_loads_half():
@@ -165,6 +181,25 @@ def test_unilateral_contact_never_pulls_and_reports_the_flight():
     loss = loads.metadata["lift_off"]
     assert loss.contact == "unilateral" and loss.force == 0.0 and loss.airborne > 0.0
     assert "lifts off" in loss.describe()
+
+
+def test_unilateral_pass_keeps_the_momentum_balance_and_the_bilateral_start():
+    # from rest to rest the vehicle's momentum does not change: the dynamic contact forces
+    # integrate to zero (a sign error in the lift-off correction breaks it); measured
+    # 1e-5 of the integral of |F_dyn| (ODE tolerances), so 1e-3
+    truck = heavy_vehicle()
+    speed = 40.0 / 3.6
+    uni = truck.axle_loads(_hump(), speed, "time", contact="unilateral", sampling_rate=500.0)
+    dyn = uni.per_axle().dynamic_force.sum(axis=0)
+    assert abs(np.sum(dyn)) * uni.dt < 1e-3 * np.sum(np.abs(dyn)) * uni.dt
+    # before the first wheel leaves the road the two contact models are one ODE: the
+    # integrators' tolerances apart (1e-8 relative steps), 1e-5 of the peak
+    with pytest.warns(RuntimeWarning):
+        bi = truck.axle_loads(_hump(), speed, "time", sampling_rate=500.0)
+    first = int(np.flatnonzero(np.any(uni.force <= 0.0, axis=0))[0])
+    scale = np.abs(bi.dynamic_force).max()
+    np.testing.assert_allclose(uni.force[:, :first], bi.force[:, :first], atol=1e-5 * scale)
+    assert np.max(np.abs(uni.force - bi.force)) > 0.05 * scale  # and then they part
 
 
 def test_a_smooth_pass_has_no_lift_off():

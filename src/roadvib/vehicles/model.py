@@ -156,7 +156,13 @@ class LiftOff:
     axle : int
         The axle, 1 for the front one.
     time : float
-        When its contact force is least [s] (on the pass's time axis).
+        When its contact force is least [s] (on the pass's time axis, which starts with
+        the settling lead-in), or the middle of its longest flight (unilateral).
+    position : float
+        Where the axle is then, along the road [m].
+    lateral : float or None
+        The y of the wheel line [m] for a model whose wheels differ (a full car); None
+        when both wheels of the axle carry the same force.
     force : float
         Its least contact force [N]: negative for the linear (bilateral) model, where a
         tyre would have to pull the road; 0 for the unilateral one.
@@ -168,29 +174,35 @@ class LiftOff:
 
     axle: int
     time: float
+    position: float
+    lateral: float | None
     force: float
     airborne: float
     contact: str
 
     def describe(self) -> str:
         """One sentence for messages."""
+        wheel = "" if self.lateral is None else f", wheel line y = {self.lateral:g} m"
+        where = f"at x = {self.position:.1f} m{wheel}, t = {self.time:.3f} s"
         if self.contact == "unilateral":
             return (
                 f"axle {self.axle} lifts off the road for {1e3 * self.airborne:.0f} ms "
-                f"(near t = {self.time:.3f} s); contact modelled unilateral"
+                f"({where}); contact modelled unilateral"
             )
         return (
-            f"axle {self.axle} contact force goes negative ({self.force / 1e3:.3g} kN at "
-            f"t = {self.time:.3f} s, {1e3 * self.airborne:.0f} ms below zero)"
+            f"axle {self.axle} contact force goes negative ({self.force / 1e3:.3g} kN "
+            f"{where}; {1e3 * self.airborne:.0f} ms below zero)"
         )
 
 
-def lift_off(loads: MovingLoads, contact: str = "bilateral") -> LiftOff | None:
-    """The worst loss of contact of a pass (one row per axle), or None.
+def lift_off(loads: MovingLoads, contact: str = "bilateral", wheels: bool = False):
+    """The worst loss of contact of a pass, or None.
 
     A contact force below ``-CONTACT_TOLERANCE`` × the static load is a loss of contact for
-    the bilateral model; for the unilateral one, a force at most ``CONTACT_TOLERANCE`` × the
-    static load (the wheel off the road). Round-off that only touches zero is neither.
+    the bilateral model (the worst: the least force relative to the static load); for the
+    unilateral one, a force at most ``CONTACT_TOLERANCE`` × the static load (the wheel off
+    the road; the worst: the longest flight). Round-off that only touches zero is neither.
+    ``wheels`` says that the rows are single wheels with their own forces (a full car).
     """
     static = loads.static_force[:, None]
     force = loads.force
@@ -200,17 +212,30 @@ def lift_off(loads: MovingLoads, contact: str = "bilateral") -> LiftOff | None:
         off = force < -CONTACT_TOLERANCE * static
     if not np.any(off):
         return None
-    j, k = np.unravel_index(int(np.argmin(force / static)), force.shape)
-    if contact == "unilateral":  # least force is 0 over a stretch: report its middle
-        stretch = np.flatnonzero(off[j])
-        k = int(stretch[stretch.size // 2])
+    if contact == "unilateral":
+        j, k = _longest_flight(off)
+    else:
+        j, k = np.unravel_index(int(np.argmin(force / static)), force.shape)
     return LiftOff(
         axle=int(loads.axle[j]) + 1,
         time=float(loads.time[k]),
+        position=float(loads.position[j, k]),
+        lateral=float(loads.track_offset[j]) if wheels else None,
         force=float(force[j, k]),
         airborne=float(off[j].sum() * loads.dt),
         contact=contact,
     )
+
+
+def _longest_flight(off: np.ndarray) -> tuple[int, int]:
+    """(row, sample in the middle) of the longest run of True in ``off`` (rows × time)."""
+    best = (0, 0, -1)  # row, middle, length
+    for j, row in enumerate(off):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], row.astype(np.int8), [0]])))
+        for start, stop in zip(edges[0::2], edges[1::2], strict=True):
+            if stop - start > best[2]:
+                best = (j, (start + stop - 1) // 2, stop - start)
+    return best[0], best[1]
 
 
 def _groups(contact_profiles):
@@ -325,8 +350,21 @@ class VehicleModel:
         return float(gravity.sum() / GRAVITY + sum(a.mass for a in self.axles))
 
     @property
+    def static_axle_loads(self) -> np.ndarray:
+        """Static load of each axle, its wheels together [N] (:attr:`static_loads` is per
+        contact point: per wheel for a full car)."""
+        return np.bincount(self.contact_axle, weights=self.static_loads)
+
+    @property
+    def axle_stations(self) -> np.ndarray:
+        """Distance of each axle behind the front axle [m], once per axle."""
+        _, first = np.unique(self.contact_axle, return_index=True)
+        return self.axle_positions[first]
+
+    @property
     def static_loads(self) -> np.ndarray:
-        """Static contact force of each axle [N], from the equilibrium K q = weight.
+        """Static contact force of each contact point [N] (each axle; each wheel of a full
+        car), from the equilibrium K q = weight.
 
         Statically indeterminate vehicles (three or more axles on one rigid body) share the
         weight according to their spring stiffnesses, as the real vehicle does.
@@ -547,7 +585,7 @@ class VehicleModel:
             metadata={"vehicle": self.name, "method": method, "contact": contact},
             axle=self.contact_axle,
         )
-        loss = lift_off(axle_force, contact)
+        loss = lift_off(axle_force, contact, wheels=self.contact_lateral is not None)
         axle_force.metadata["lift_off"] = loss
         if loss is not None and contact == "bilateral":
             warnings.warn(

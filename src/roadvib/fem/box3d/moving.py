@@ -102,7 +102,9 @@ def symmetric_half(loads):
             raise ValueError(
                 f"the symmetric model (symmetry plane y = 0) needs loads symmetric about "
                 f"y = 0, but the load on y = {y[j]:g} m has no mirror of equal force on "
-                f"y = {-y[j]:g} m; centre the vehicle (lane_offset = 0) or use symmetric=False"
+                f"y = {-y[j]:g} m; centre the vehicle (lane_offset = 0) with equal left and "
+                "right wheel forces (no feature under one side of a rolling vehicle), or use "
+                "symmetric=False"
             )
     keep = y >= -tol
     kept = replace(

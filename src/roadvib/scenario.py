@@ -486,11 +486,35 @@ def _build_vehicle(spec: dict) -> VehicleModel:
     return vehicle
 
 
+def _axle_order_problem(spec: dict, where: str) -> str | None:
+    """The first axle of a rigid body out of order, under its key path (the library's
+    message names the list only)."""
+    if spec.get("model") != "rigid_body":
+        return None
+    positions = [a["position"] for a in spec["axles"]]
+    if positions and positions[0] != 0.0:
+        return (
+            f"{where}.axles[0].position: must be 0 m (the front axle: positions are measured "
+            f"behind it), got {positions[0]:g} m"
+        )
+    for k in range(1, len(positions)):
+        if positions[k] <= positions[k - 1]:
+            return (
+                f"{where}.axles[{k}].position: must be > the axle before it "
+                f"({positions[k - 1]:g} m; axles front to rear), got {positions[k]:g} m"
+            )
+    return None
+
+
 def _build_runs(d: Draft) -> None:
     """The runs of every valid vehicle (one per speed); the resolved data gets each
     vehicle's track width (the preset's where the file gives none)."""
     for i, spec in enumerate(_items(d.data.get("vehicles"))):
         if not (isinstance(spec, dict) and d.ok(f"vehicles[{i}]")):
+            continue
+        misplaced = _axle_order_problem(spec, f"vehicles[{i}]")
+        if misplaced:
+            d.problems.append(misplaced)
             continue
         vehicle = _build(f"vehicles[{i}]", d.problems, _build_vehicle, spec)
         if vehicle is None:

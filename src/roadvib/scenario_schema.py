@@ -9,6 +9,7 @@ a one-line help text with its unit, which ``docs/scenarios.md`` and the template
 from __future__ import annotations
 
 from roadvib.schema import REQUIRED, ArrayOf, Field, Section, Variant
+from roadvib.vehicles.bodies import MAX_TRACK_WIDTH
 
 __all__ = [
     "ANALYSIS",
@@ -234,8 +235,6 @@ _SPEED = Field(
     help="speed, or a list of speeds",
 )
 _NAME = Field("str", default=None, help="label used in reports")
-#: Widest wheel track [m] (a truck's is 2.0-2.5 m; 4 m leaves room for a wide machine).
-MAX_TRACK_WIDTH = 4.0
 #: Largest lateral offset of a vehicle's centre line from the road's reference line [m].
 MAX_LANE_OFFSET = 50.0
 #: How a tyre holds the road (``vehicles[].contact``).

@@ -16,10 +16,19 @@ import numpy as np
 from roadvib import _checks
 from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
 
-__all__ = ["FullCar", "HalfCar", "QuarterCar", "RigidBodyVehicle", "at_position", "with_roll"]
+__all__ = [
+    "MAX_TRACK_WIDTH",
+    "FullCar",
+    "HalfCar",
+    "QuarterCar",
+    "RigidBodyVehicle",
+    "at_position",
+    "with_roll",
+]
 
-#: Widest track accepted [m] (the widest road vehicles are 2.55 m wide; 5 m allows wide loads).
-MAX_TRACK_WIDTH = 5.0
+#: Widest wheel track accepted [m] (a truck's is 2.0-2.5 m within the 2.55 m width limit;
+#: 4 m leaves room for a wide machine).
+MAX_TRACK_WIDTH = 4.0
 
 
 def _track(track_width: float) -> float:
@@ -221,7 +230,10 @@ class FullCar(VehicleModel):
 
     Each axle of ``axles`` (its parameters those of the whole axle, as for the pitch-plane
     models) becomes two corners, left (y = +track_width/2) and right (-track_width/2), each
-    with half the axle's unsprung mass, springs, dashpots and tyre stiffness. The left and
+    with half the axle's unsprung mass, springs, dashpots and tyre stiffness, and its spring
+    above its wheel (independent suspension). A beam axle, whose springs sit about 1.0-1.3 m
+    apart on buses and trucks, rolls more softly than that: its roll stiffness is
+    overestimated by (track / spring track)², and anti-roll bars can only add to it. The left and
     right wheels can follow different profiles (``axle_loads(..., right_profile=...)``): a
     speed cushion between the wheels, or under one of them. On one profile under both sides
     the roll is not excited and the model is the pitch-plane :class:`RigidBodyVehicle` of
@@ -365,7 +377,8 @@ def with_roll(vehicle: RigidBodyVehicle, roll_inertia: float, anti_roll_stiffnes
     full.assumptions = (
         *vehicle.assumptions,
         f"Rolls: roll inertia {full.roll_inertia:g} kg m2, anti-roll bars "
-        f"{', '.join(f'{k:g}' for k in full.anti_roll_stiffness)} N m/rad (given).",
+        f"{', '.join(f'{k:g}' for k in full.anti_roll_stiffness)} N m/rad (given); springs "
+        "above the wheels (independent suspension: a beam axle's roll is softer).",
     )
     return full
 

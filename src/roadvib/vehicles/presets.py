@@ -55,7 +55,7 @@ def heavy_vehicle(
 
     Table 2 gives the pitch-plane model of the whole truck: 12 t body, axles of 600 kg and
     1150 kg. The paper gives no centre of gravity; the default, 4.0 m behind the front axle
-    (wheelbase 6 m), makes the rear static load about twice the front one (89.8 kN vs
+    (wheelbase 6 m), makes the rear static load about twice the front one (89.7 kN vs
     45.1 kN), as the rear tyre stiffness, twice the front one, suggests (tyre stiffness
     scales with the number of tyres and so with the design load). Data:
     ``roadvib/data/paper_table2_heavy_vehicle.toml``.

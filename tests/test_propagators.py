@@ -344,6 +344,51 @@ def test_response_refuses_unknown_option(method, built):
         p.response(toy_loads(), [[0.0, NEAR]], bogus=1)
 
 
+SUPERPOSING_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric")
+
+
+@pytest.mark.parametrize("method", SUPERPOSING_METHODS)
+def test_site_response_equals_response(method, built):
+    """The site operator of every superposing model: built from the loads' kinematics, it
+    answers them, and other loads of the same kinematics, as ``response`` does -- the same
+    operations on the same numbers, so equal to round-off (1e-12 of the peak)."""
+    p = built(method).propagator
+    loads = toy_loads()
+    other = loads.with_force(loads.force * (1.0 + 0.3 * np.sin(7.0 * loads.time)))
+    rec = [[1.0, NEAR], [2.0, -FAR]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # the toy band, as in the run
+        site = p.site(
+            rec,
+            speed=loads.speed,
+            sampling_rate=loads.sampling_rate,
+            duration=loads.time[-1] - loads.time[0],
+            x_range=(loads.position.min(), loads.position.max()),
+            front_start=loads.position[0, 0],
+            frequency_max=FREQUENCY_MAX,
+        )
+    for case in (loads, other):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            direct = p.response(case, rec, frequency_max=FREQUENCY_MAX)
+            shared = site.response(case)
+        peak = np.abs(direct.velocity).max()
+        assert peak > 0
+        np.testing.assert_allclose(shared.velocity, direct.velocity, rtol=0, atol=1e-12 * peak)
+        np.testing.assert_allclose(
+            shared.displacement,
+            direct.displacement,
+            rtol=0,
+            atol=1e-12 * np.abs(direct.displacement).max(),
+        )
+    assert site.nbytes > 0
+
+
+def test_fem3d_has_no_site_operator_and_says_why(built):
+    with pytest.raises(NotImplementedError, match="time stepping cannot be shared"):
+        built("fem_3d").propagator.site([[0.0, NEAR]], speed=8.0)
+
+
 def test_fem3d_response_refuses_superposition_option(built):
     p = built("fem_3d").propagator
     with pytest.raises(TypeError, match="'path_spacing'"):

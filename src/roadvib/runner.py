@@ -27,16 +27,19 @@ import numpy as np
 
 from roadvib import atomic, progress, report, results
 from roadvib.assessment import assess, receiver_metrics
+from roadvib.ground.site import SiteCache, geometry_of_loads
 from roadvib.loads import MovingLoads, window
 from roadvib.motion import GroundMotion
 from roadvib.road import RoadSurface, wheel_line_profiles
 
 __all__ = [
+    "SITES",
     "CaseResult",
     "lift_off_warning",
     "loads_for_propagation",
     "pass_loads",
     "plan",
+    "propagate",
     "roll_warning",
     "run_scenario",
     "run_to_directory",
@@ -221,6 +224,24 @@ def plan(sc) -> list:
     return out
 
 
+#: The sites (Green's tables) of this process: road variants, vehicles of equal kinematics
+#: and, in a sweep worker, the next cases on the same ground reuse them (content keys).
+SITES = SiteCache(maxsize=4)
+
+
+def propagate(sc, loads, points) -> GroundMotion:
+    """The ground motion of ``loads`` at ``points`` [m]: through the site operator of the
+    superposing models (:data:`SITES`: computed once per site, then reused), through the
+    3-D model's own time march otherwise."""
+    from roadvib.fem import FEM3D
+
+    f_max = sc.data["analysis"]["frequency_max"]
+    if isinstance(sc.propagator, FEM3D):
+        return sc.propagator.response(loads, points, frequency_max=f_max)
+    geometry = geometry_of_loads(sc.propagator, loads, points, f_max)
+    return SITES.get(geometry).response(loads)
+
+
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario."""
     analysis = sc.data["analysis"]
@@ -235,9 +256,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     ):
         loads, propagated = pass_loads(sc, sc.roads[road_name], run)
         # receivers and the distance line in one call: they share the Green's functions
-        motion = sc.propagator.response(
-            propagated, points, frequency_max=analysis["frequency_max"]
-        ).with_names(names)
+        motion = propagate(sc, propagated, points).with_names(names)
         case = CaseResult(
             scenario=sc.title,
             road=road_name,

@@ -5,7 +5,10 @@ Every propagator offers the same two calls (``docs/architecture.md``):
 - ``green_zz(distance, frequency)`` -- vertical surface displacement per unit vertical point
   force [m/N], convention e^{+iωt}, positive along the force;
 - ``response(loads, receivers)`` -- :class:`GroundMotion` at receivers for
-  :class:`roadvib.loads.MovingLoads` (up positive).
+  :class:`roadvib.loads.MovingLoads` (up positive);
+- ``site(receivers, speed=..., sampling_rate=..., duration=..., x_range=...)`` -- a
+  :class:`Site` holding the Green's table, whose ``response(loads)`` answers any loads that
+  fit it in the time of the superposition alone (not the 3-D FEM).
 
 Models: :class:`FarField` (paper Eq. 1), :class:`HalfSpace` (exact Lamb solution),
 :class:`LayeredHalfSpace` (layers over a half-space). See ``docs/propagation.md``.
@@ -15,7 +18,8 @@ from roadvib.ground.base import Propagator
 from roadvib.ground.halfspace import FarField, HalfSpace, rayleigh_pole_factor
 from roadvib.ground.layered import LayeredHalfSpace
 from roadvib.ground.material import Layer, Material, rayleigh_velocity_ratio
-from roadvib.ground.moving import frf_versus_distance, moving_load_response
+from roadvib.ground.moving import frf_versus_distance
+from roadvib.ground.site import Site, SiteCache, SiteGeometry, moving_load_response
 from roadvib.motion import GroundMotion
 
 __all__ = [
@@ -26,6 +30,9 @@ __all__ = [
     "LayeredHalfSpace",
     "Material",
     "Propagator",
+    "Site",
+    "SiteCache",
+    "SiteGeometry",
     "frf_versus_distance",
     "moving_load_response",
     "rayleigh_pole_factor",

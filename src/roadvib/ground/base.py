@@ -12,7 +12,7 @@ elements -- keeps the same contract, tested for all five in ``tests/test_propaga
 - :meth:`Propagator.response` (loads, receivers, ``frequency_max``, ``taper_time``,
   ``progress``) -> :class:`GroundMotion`, up positive. The superposition models (all but
   the 3-D FEM, which moves the loads through its mesh in time) also take the
-  :data:`SUPERPOSITION_OPTIONS` of :func:`roadvib.ground.moving.moving_load_response`. An
+  :data:`SUPERPOSITION_OPTIONS` of :func:`roadvib.ground.site.moving_load_response`. An
   unknown option is a ``TypeError`` that names it, for every model.
 """
 
@@ -25,7 +25,13 @@ import numpy as np
 
 from roadvib import _checks
 
-__all__ = ["RESPONSE_OPTIONS", "SUPERPOSITION_OPTIONS", "Propagator", "check_response_options"]
+__all__ = [
+    "RESPONSE_OPTIONS",
+    "SITE_OPTIONS",
+    "SUPERPOSITION_OPTIONS",
+    "Propagator",
+    "check_response_options",
+]
 
 #: Keyword options of ``response`` that every propagator takes.
 RESPONSE_OPTIONS = ("frequency_max", "taper_time", "progress")
@@ -37,6 +43,9 @@ SUPERPOSITION_OPTIONS = (
     "exact_distances",
     "points_per_group",
 )
+
+#: Options of ``site`` (the superposition options that shape the Green's table).
+SITE_OPTIONS = ("path_spacing", "points_per_wavelength", "pad_time", "exact_distances")
 
 #: Default highest frequency of ``response`` [Hz], capped by the model's frequency range.
 DEFAULT_FREQUENCY_MAX = 100.0
@@ -155,6 +164,70 @@ class Propagator(abc.ABC):
             )
         return f
 
+    def site(
+        self,
+        receivers,
+        *,
+        speed: float,
+        sampling_rate: float,
+        duration: float,
+        x_range,
+        wheel_lines=(0.0,),
+        front_start: float | None = None,
+        frequency_max=None,
+        progress=None,
+        **options,
+    ):
+        """The site operator: the Green's table of these receivers, wheel lines and
+        kinematics, computed once; ``site.response(loads)`` then answers any loads that
+        fit it (:class:`roadvib.ground.site.Site`).
+
+        Parameters
+        ----------
+        receivers : array_like, shape (n, 2)
+            Surface receiver positions (x, y) [m].
+        speed : float
+            Vehicle speed [m/s].
+        sampling_rate : float
+            Sampling rate of the loads [Hz].
+        duration : float
+            Longest load record to answer [s].
+        x_range : (float, float)
+            Smallest and largest load position [m].
+        wheel_lines : sequence of float
+            Lateral positions of the load lines [m].
+        front_start : float, optional
+            The front axle's first position [m] (aligns the path grid with it, as
+            :meth:`response` does for its loads).
+        frequency_max : float, optional
+            Highest frequency propagated [Hz] (as for :meth:`response`).
+        progress : callable, optional
+            ``progress(done, total)`` while the Green's functions are evaluated.
+        **options
+            The :data:`SUPERPOSITION_OPTIONS` but ``points_per_group`` (a response option).
+
+        Notes
+        -----
+        Memory: ``site.nbytes``, known beforehand from
+        :func:`roadvib.ground.site.site_geometry` (``table_bytes``).
+        """
+        from roadvib.ground.site import build_site, site_geometry
+
+        check_response_options(self, options, SITE_OPTIONS)
+        geometry = site_geometry(
+            self,
+            receivers,
+            speed=speed,
+            sampling_rate=sampling_rate,
+            duration=duration,
+            x_range=x_range,
+            wheel_lines=wheel_lines,
+            front_start=front_start,
+            frequency_max=self._response_frequency_max(frequency_max),
+            **options,
+        )
+        return build_site(geometry, progress=progress)
+
     def response(
         self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
     ):
@@ -176,7 +249,7 @@ class Propagator(abc.ABC):
             Called as ``progress(done, total)`` while the expensive part runs.
         **options
             The :data:`SUPERPOSITION_OPTIONS` of
-            :func:`roadvib.ground.moving.moving_load_response`; anything else is an error.
+            :func:`roadvib.ground.site.moving_load_response`; anything else is an error.
 
         Returns
         -------
@@ -184,7 +257,7 @@ class Propagator(abc.ABC):
             Displacement [m], velocity [m/s], acceleration [m/s²], **up positive**: a
             downward load pushes the ground down, so its static settlement is negative.
         """
-        from roadvib.ground.moving import moving_load_response
+        from roadvib.ground.site import moving_load_response
 
         check_response_options(self, options, SUPERPOSITION_OPTIONS)
         return moving_load_response(

@@ -42,7 +42,9 @@ Steps (pure functions, tested one by one in ``tests/validation/test_moving_steps
 (sparse point-force histories), :func:`green_table` (Green's functions on the distance
 grid), :func:`band_rolloff` (the low-pass weight), :func:`superpose` (FFT of the point
 forces times the Green's functions, summed) and :func:`to_time_domain` (disp/vel/acc, up
-positive); :func:`moving_load_response` checks the inputs, warns and composes them.
+positive). :func:`roadvib.ground.site.moving_load_response` checks the inputs, warns and
+composes them through a site (:mod:`roadvib.ground.site`: the path grid, frequencies and
+Green's table of a site, kept to answer other loads with the same kinematics).
 """
 
 from __future__ import annotations
@@ -53,21 +55,18 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib._checks import warn_user
-from roadvib.motion import GroundMotion
 
 __all__ = [
     "PathSpacing",
     "PointForces",
     "band_rolloff",
+    "distance_grid",
     "distribute_forces",
     "frf_versus_distance",
     "green_table",
-    "moving_load_response",
     "path_grid",
     "path_spacing_rule",
     "superpose",
@@ -81,7 +80,7 @@ def _slowest_velocity(propagator):
     return getattr(propagator, "slowest_wave_velocity", None)
 
 
-def _distance_grid(d_min, d_max, shortest_wavelength):
+def distance_grid(d_min, d_max, shortest_wavelength):
     """Grid on [d_min, d_max], step <= d/12 and <= λ_min/12 [m]."""
     step_far = shortest_wavelength / 12.0
     pts = [d_min]
@@ -201,13 +200,13 @@ def green_table(propagator, distances, frequencies, *, shortest_wavelength=None,
 
     Returns ``(table, inverse)``: table (n_unique, n_freq) [m/N] and, for each entry of
     ``distances``, its row in the table. With ``shortest_wavelength`` [m] the Green's
-    functions are evaluated on :func:`_distance_grid` and interpolated by cubic splines
+    functions are evaluated on :func:`distance_grid` and interpolated by cubic splines
     when that grid is the smaller; without, at every unique distance.
     """
     uniq, inverse = np.unique(np.round(distances, 9), return_inverse=True)
     inverse = inverse.reshape(np.shape(distances))
     if shortest_wavelength is not None:
-        grid = _distance_grid(float(uniq[0]), float(uniq[-1]), shortest_wavelength)
+        grid = distance_grid(float(uniq[0]), float(uniq[-1]), shortest_wavelength)
         if grid.size < uniq.size:
             g_grid = _green_in_blocks(propagator, grid, frequencies, progress)
             return CubicSpline(grid, g_grid, axis=0)(uniq), inverse
@@ -262,223 +261,6 @@ def to_time_domain(u_hat, frequencies, n_fft: int, n_time: int):
         return -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
 
     return back(u_hat), back(1j * omega * u_hat), back(-(omega**2) * u_hat)
-
-
-def _checked_inputs(loads, receivers, frequency_max, taper_time):
-    """Validated (loads, receivers (n, 2) [m], frequency_max [Hz]); the taper applied."""
-    from roadvib.loads import MovingLoads, hann_taper
-
-    if not isinstance(loads, MovingLoads):
-        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-    rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
-    if rec.ndim != 2 or rec.shape[1] != 2:
-        raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
-    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
-    nyquist = 0.5 * loads.sampling_rate
-    if f_max > nyquist * (1 + 1e-12):
-        raise ValueError(
-            f"frequency_max must be <= the Nyquist frequency of the loads ({nyquist:g} Hz), "
-            f"got {f_max:g} Hz; sample the loads faster or lower frequency_max"
-        )
-    if taper_time is not None:
-        loads = hann_taper(loads, taper_time)
-    return loads, rec, f_max
-
-
-def _path_offsets(loads, rec):
-    """Receivers' lateral offsets from each wheel line, shape (n_lines, n_rec), and the
-    smallest receiver--path distance [m]."""
-    lateral = np.abs(rec[None, :, 1] - loads.wheel_lines[:, None])
-    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
-    dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
-    d_near = np.hypot(lateral, dx_near[None, :])
-    if np.any(d_near < 1e-3):
-        line, i = np.unravel_index(int(np.argmin(d_near)), d_near.shape)
-        raise ValueError(
-            f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
-            f"y = {loads.wheel_lines[line]:g} m (distance {d_near[line, i]:.3g} m < 0.001 m): "
-            "the point-load Green's function is singular there; move it off the wheel path"
-        )
-    return lateral, float(d_near.min())
-
-
-def _line_forces(loads, x0: float, dx: float, n_points: int) -> PointForces:
-    """The loads distributed on the path points of every wheel line, line after line:
-    point p of line l is row l * n_points + p (:func:`distribute_forces` per line)."""
-    parts = []
-    for line, y in enumerate(loads.wheel_lines):
-        on_line = loads.track_offset == y
-        part = distribute_forces(loads.position[on_line], loads.force[on_line], x0, dx, n_points)
-        parts.append(part._replace(rows=part.rows + line * n_points))
-    if len(parts) == 1:
-        return parts[0]
-    n_lines = len(parts)
-    return PointForces(
-        np.concatenate([p.rows for p in parts]),
-        np.concatenate([p.cols for p in parts]),
-        np.concatenate([p.vals for p in parts]),
-        n_lines * n_points,
-        loads.n_time,
-    )
-
-
-def _spacing(loads, c_slow, f_max, d_min, path_spacing, points_per_wavelength) -> float:
-    """Path spacing Δx [m]: the rule by default, else the given one; warns when too coarse."""
-    if c_slow is not None and loads.speed > 0.5 * c_slow:
-        warn_user(
-            f"vehicle speed {loads.speed:g} m/s is more than half the slowest wave velocity "
-            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
-        )
-    if path_spacing is None:
-        if c_slow is None:
-            raise ValueError(
-                "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
-            )
-        rule = path_spacing_rule(loads.speed, loads.dt, c_slow, f_max, d_min, points_per_wavelength)
-        if rule.step_too_coarse:
-            warn_user(
-                f"the vehicle moves {loads.speed * loads.dt:.3g} m per time step, more than "
-                f"the path resolution {rule.limit:.3g} m needs (shortest wavelength and "
-                f"receiver distance): sample the loads at >= {loads.speed / rule.limit:.4g} Hz"
-            )
-        return rule.dx
-    dx = _checks.positive("path_spacing", path_spacing, "m")
-    if c_slow is not None and dx > c_slow / f_max / 4.0:
-        warn_user(
-            f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
-            f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
-            f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower frequency_max"
-        )
-    if dx > d_min / 4.0:
-        warn_user(
-            f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
-            f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
-            f"path_spacing <= {d_min / 10.0:.3g} m"
-        )
-    return dx
-
-
-def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
-    """Twice the slowest wave's travel time over the largest distance, >= 0.5 s [s]."""
-    if c_slow is None:
-        return 1.0
-    far_x = np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
-    d_far = float(np.max(np.hypot(lateral, far_x)))  # lateral: (n_lines, n_rec)
-    return max(2.0 * d_far / c_slow, 0.5)
-
-
-def _warn_force_above_band(force, n_fft, n_keep, f_max):
-    """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
-    spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
-    total = spec.sum()
-    if total > 0:
-        above = spec[:, n_keep:].sum() / total
-        if above > 1e-3:
-            warn_user(
-                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
-                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
-                "taper_time if the loads start or stop abruptly"
-            )
-
-
-def moving_load_response(
-    propagator,
-    loads,
-    receivers,
-    *,
-    frequency_max: float = 100.0,
-    path_spacing: float | None = None,
-    points_per_wavelength: float = 10.0,
-    pad_time: float | None = None,
-    taper_time: float | None = None,
-    exact_distances: bool = False,
-    points_per_group: int = 256,
-    progress=None,
-) -> GroundMotion:
-    """Vertical ground motion at receivers caused by moving axle loads.
-
-    Parameters
-    ----------
-    propagator : Propagator
-        Any object with ``green_zz(distance, frequency)`` [m/N].
-    loads : roadvib.loads.MovingLoads
-        Axle positions along x [m] and contact forces [N] (pressing down positive).
-    receivers : array_like, shape (n, 2)
-        Receiver positions (x, y) on the surface [m]; none on the wheel path.
-    frequency_max : float
-        Highest frequency propagated [Hz] (at most the Nyquist frequency of the loads).
-    path_spacing : float, optional
-        Spacing Δx of the fixed path points [m]. Default from the spacing rule (needs
-        ``propagator.slowest_wave_velocity``).
-    points_per_wavelength : float
-        Path points per shortest wavelength in the default spacing rule [-].
-    pad_time : float, optional
-        Zero padding appended to the record against wrap-around [s].
-    taper_time : float, optional
-        If given, ramp the contact forces in and out with half Hann windows of this
-        length [s] (:func:`roadvib.loads.hann_taper`).
-    exact_distances : bool
-        Evaluate ``green_zz`` at every unique point--receiver distance instead of
-        interpolating from a distance grid.
-    points_per_group : int
-        Path points transformed at once (memory: points_per_group × n_fft floats).
-    progress : callable, optional
-        Called as ``progress(done, total)`` while the Green's functions are evaluated
-        (frequency blocks; the expensive part), e.g. to drive a progress bar.
-
-    Returns
-    -------
-    GroundMotion
-        Displacement [m], velocity [m/s], acceleration [m/s²] of shape
-        (n_receivers, n_time), **up positive** (a downward load gives negative
-        displacement).
-    """
-    loads, rec, f_max = _checked_inputs(loads, receivers, frequency_max, taper_time)
-    lateral, d_min = _path_offsets(loads, rec)
-    c_slow = _slowest_velocity(propagator)
-    dx = _spacing(loads, c_slow, f_max, d_min, path_spacing, points_per_wavelength)
-    # path points covering every axle position; by default on the front axle's track
-    front = float(loads.position[0, 0]) if path_spacing is None else None
-    path_x = path_grid(float(loads.position.min()), float(loads.position.max()), dx, front)
-
-    # time grid, padding against wrap-around, and the propagated band
-    if pad_time is None:
-        pad_time = _default_pad_time(path_x, rec, lateral, c_slow)
-    pad_time = _checks.non_negative("pad_time", pad_time, "s")
-    n_fft = sp_fft.next_fast_len(loads.n_time + math.ceil(pad_time / loads.dt), real=True)
-    freq = np.fft.rfftfreq(n_fft, loads.dt)
-    n_keep = int(np.searchsorted(freq, f_max, side="right"))
-    f_keep = freq[:n_keep]
-    _warn_force_above_band(loads.force, n_fft, n_keep, f_max)
-
-    forces = _line_forces(loads, path_x[0], dx, path_x.size)
-    # (n_lines * n_points, n_rec): every point of every wheel line to every receiver
-    dist = np.hypot(path_x[None, :, None] - rec[None, None, :, 0], lateral[:, None, :])
-    dist = dist.reshape(-1, rec.shape[0])
-    wavelength = None if exact_distances or c_slow is None else c_slow / f_max
-    green, inverse = green_table(
-        propagator, dist, f_keep, shortest_wavelength=wavelength, progress=progress
-    )
-    green = green * band_rolloff(f_keep, f_max)[None, :]
-    log.debug(
-        "moving load: %d path points (dx = %.3g m), %d distances, %d frequencies",
-        path_x.size,
-        dx,
-        green.shape[0],
-        n_keep,
-    )
-    u_hat = superpose(forces, green, inverse, n_fft, points_per_group)
-    disp, vel, acc = to_time_domain(u_hat, f_keep, n_fft, loads.n_time)
-    meta = {
-        "propagator": repr(propagator),
-        "path_spacing": dx,
-        "frequency_max": f_max,
-        "pad_time": pad_time,
-        "n_path_points": path_x.size,
-        "wheel_lines": loads.wheel_lines.tolist(),
-    }
-    step = {"step": "moving_load_response", **meta}
-    return GroundMotion(loads.time, rec, disp, vel, acc, meta, processing=(step,))
 
 
 def frf_versus_distance(propagator, frequency, distances) -> np.ndarray:

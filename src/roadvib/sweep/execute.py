@@ -42,6 +42,7 @@ def run_case(data: dict, source: str | None) -> dict:
     library_logger = logging.getLogger("roadvib")
     library_logger.addHandler(handler)
     start = time.perf_counter()
+    hits, misses = runner.SITES.hits, runner.SITES.misses
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -56,6 +57,9 @@ def run_case(data: dict, source: str | None) -> dict:
     finally:
         library_logger.removeHandler(handler)
     record["elapsed_s"] = time.perf_counter() - start
+    # the worker's site cache: a case that varies only the road reuses the Green's table
+    record["sites_reused"] = runner.SITES.hits - hits
+    record["sites_computed"] = runner.SITES.misses - misses
     record["warnings"] = sorted(set(captured))
     record["worker_pid"] = os.getpid()
     return record
@@ -158,6 +162,14 @@ def run_sweep(
             store.put(cid, record)
         else:
             logger.warning("case %d failed: %s", todo[cid].index, record["error"])
+        if record.get("sites_reused"):
+            logger.info(
+                "case %d reused the site (Green's table) of an earlier case on its worker "
+                "(%d reused, %d computed)",
+                todo[cid].index,
+                record["sites_reused"],
+                record.get("sites_computed", 0),
+            )
         if on_case is not None:
             on_case(todo[cid], record)
 

@@ -545,6 +545,18 @@ class FEM3D(Propagator):
             "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
         )
 
+    def site(self, receivers, **kwargs):
+        """Not available: the 3-D model moves the loads through its mesh in time, so no
+        Green's table of fixed path points exists to share between loads; each pass is its
+        own time march (:meth:`response`). :meth:`frf_across_road` and :meth:`green_zz`
+        give the model's Green's functions for the superposing propagators' use."""
+        raise NotImplementedError(
+            "FEM3D has no site operator: it moves the loads through its mesh in time, and "
+            "that time stepping cannot be shared between loads; call response(loads, "
+            "receivers) for each pass, or use a superposing model (layered, half_space, "
+            "fem_axisymmetric) for many roads on one site"
+        )
+
     def response(
         self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
     ) -> GroundMotion:

@@ -1,0 +1,689 @@
+"""The site operator: the Green's table of a site, computed once, for any loads that fit it.
+
+For fixed ground, receivers, wheel lines, speed and sampling, the map from contact-force
+histories to receiver motion is linear and does not depend on the road: the path points,
+the Green's functions from every path point to every receiver and the frequency grid are
+the same for every road variant, hump shape or vehicle with the same kinematics. A
+:class:`Site` holds them; :meth:`Site.response` then costs the superposition only (the
+FFT of the point forces times the table), milliseconds to a second where computing the
+table takes tens of seconds.
+
+- :class:`SiteGeometry` is the cheap part: the path grid (the spacing rule of
+  :mod:`roadvib.ground.moving`), the padded frequency grid and the point--receiver
+  distances, with the memory the table will take (:attr:`SiteGeometry.table_bytes`) and a
+  content key (:meth:`SiteGeometry.key`) -- known before anything expensive runs.
+- :func:`build_site` evaluates the Green's table (the expensive part) for a geometry.
+- :func:`moving_load_response` is the superposition of fixed point loads that every
+  superposing propagator's ``response`` runs: it builds the site of its loads and calls
+  :meth:`Site.response`, so a site built for some loads answers those loads, and any others
+  with the same kinematics, exactly as ``response`` does (the same operations on the same
+  numbers: equal to round-off, tested).
+- :class:`SiteCache` keeps the last few sites by content key (the runner and the sweep
+  workers use one), so cases that vary only the road or the vehicle's dynamics reuse them.
+
+Loads fit a site when they have its speed and sampling, stay on its path points and
+wheel lines, and are short enough for its padding; :meth:`Site.fit_problems` names what
+does not fit, with the site's value, the loads' value and the unit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import fft as sp_fft
+
+from roadvib import _checks
+from roadvib._checks import warn_user
+from roadvib.ground.moving import (
+    PointForces,
+    band_rolloff,
+    distance_grid,
+    distribute_forces,
+    green_table,
+    path_grid,
+    path_spacing_rule,
+    superpose,
+    to_time_domain,
+)
+from roadvib.motion import GroundMotion
+
+__all__ = [
+    "SITE_FORMAT",
+    "Site",
+    "SiteCache",
+    "SiteGeometry",
+    "build_site",
+    "geometry_of_loads",
+    "moving_load_response",
+    "propagator_key",
+    "site_geometry",
+]
+
+log = logging.getLogger(__name__)
+
+#: Version of the saved site format (:meth:`Site.save`).
+SITE_FORMAT = "roadvib-site/1"
+#: Relative tolerance on speed and time step for loads to fit a site [-].
+FIT_RTOL = 1e-9
+
+
+def _slowest_velocity(propagator):
+    return getattr(propagator, "slowest_wave_velocity", None)
+
+
+def propagator_key(propagator) -> str:
+    """A text that identifies the propagator's content: its repr when that shows its
+    parameters, else its identity (an object without a parameter repr is reused only
+    within a run)."""
+    if isinstance(propagator, str):  # a loaded site keeps the description only
+        return propagator
+    text = repr(propagator)
+    if " object at 0x" in text:
+        return f"{type(propagator).__name__}@{id(propagator)}"
+    return text
+
+
+@dataclass(frozen=True, eq=False)
+class SiteGeometry:
+    """Everything of a site but its Green's table: cheap to compute, fixes the table.
+
+    Attributes
+    ----------
+    propagator : Propagator
+        The ground model.
+    receivers : ndarray, shape (n_rec, 2)
+        Receiver positions (x, y) [m].
+    wheel_lines : ndarray, shape (n_lines,)
+        Lateral positions y of the load lines [m], ascending.
+    speed : float
+        Vehicle speed [m/s].
+    dt : float
+        Time step of the loads [s].
+    n_time_max : int
+        Most load samples the padding allows (longer records would wrap around).
+    path_x : ndarray, shape (n_points,)
+        Path points on every wheel line [m].
+    path_spacing : float
+        Their spacing Δx [m] (the spacing rule's, exactly).
+    n_fft : int
+        FFT length (record plus padding) [-].
+    frequencies : ndarray, shape (n_keep,)
+        The propagated frequencies [Hz] (rfft bins up to ``frequency_max``).
+    frequency_max : float
+        Highest frequency propagated [Hz].
+    pad_time : float
+        Zero padding against wrap-around [s].
+    distances : ndarray, shape (n_lines * n_points, n_rec)
+        From every path point of every line to every receiver [m].
+    shortest_wavelength : float or None
+        Distance-grid resolution of the table [m] (None: every distance exact).
+    """
+
+    propagator: object
+    receivers: np.ndarray
+    wheel_lines: np.ndarray
+    speed: float
+    dt: float
+    n_time_max: int
+    path_x: np.ndarray
+    path_spacing: float
+    n_fft: int
+    frequencies: np.ndarray
+    frequency_max: float
+    pad_time: float
+    distances: np.ndarray
+    shortest_wavelength: float | None
+
+    @property
+    def n_table_rows(self) -> int:
+        """Distances at which the Green's functions are evaluated (a grid, or every unique
+        distance) [-]."""
+        uniq = np.unique(np.round(self.distances, 9))
+        if self.shortest_wavelength is None:
+            return int(uniq.size)
+        grid = distance_grid(float(uniq[0]), float(uniq[-1]), self.shortest_wavelength)
+        return int(min(grid.size, uniq.size))
+
+    @property
+    def table_bytes(self) -> int:
+        """Memory of the site's Green's table and index [B] (complex128, int64)."""
+        n_unique = np.unique(np.round(self.distances, 9)).size
+        return int(16 * n_unique * self.frequencies.size + 8 * self.distances.size)
+
+    def key(self) -> str:
+        """Content hash of the site: the ground, receivers, lines, kinematics, grids."""
+        digest = hashlib.sha256(propagator_key(self.propagator).encode())
+        numbers = {
+            "speed": self.speed,
+            "dt": self.dt,
+            "n_time_max": self.n_time_max,
+            "n_fft": self.n_fft,
+            "frequency_max": self.frequency_max,
+            "pad_time": self.pad_time,
+            "path_spacing": self.path_spacing,
+            "shortest_wavelength": self.shortest_wavelength,
+        }
+        digest.update(json.dumps(numbers, sort_keys=True).encode())
+        for arr in (self.receivers, self.wheel_lines, self.path_x):
+            digest.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+        return digest.hexdigest()
+
+
+def _check_receivers(receivers) -> np.ndarray:
+    rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
+    if rec.ndim != 2 or rec.shape[1] != 2:
+        raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
+    return rec
+
+
+def _path_offsets(wheel_lines, x_lo, x_hi, rec):
+    """Receivers' lateral offsets from each wheel line, shape (n_lines, n_rec), and the
+    smallest receiver--path distance [m]."""
+    lateral = np.abs(rec[None, :, 1] - wheel_lines[:, None])
+    dx_near = np.maximum(np.maximum(x_lo - rec[:, 0], rec[:, 0] - x_hi), 0.0)
+    d_near = np.hypot(lateral, dx_near[None, :])
+    if np.any(d_near < 1e-3):
+        line, i = np.unravel_index(int(np.argmin(d_near)), d_near.shape)
+        raise ValueError(
+            f"receiver {i} at (x, y) = ({rec[i, 0]:g}, {rec[i, 1]:g}) m is on the load path "
+            f"y = {wheel_lines[line]:g} m (distance {d_near[line, i]:.3g} m < 0.001 m): "
+            "the point-load Green's function is singular there; move it off the wheel path"
+        )
+    return lateral, float(d_near.min())
+
+
+def _spacing(speed, dt, c_slow, f_max, d_min, path_spacing, points_per_wavelength) -> float:
+    """Path spacing Δx [m]: the rule by default, else the given one; warns when too coarse."""
+    if c_slow is not None and speed > 0.5 * c_slow:
+        warn_user(
+            f"vehicle speed {speed:g} m/s is more than half the slowest wave velocity "
+            f"({c_slow:g} m/s) of the ground: near-critical speed, expect Mach effects"
+        )
+    if path_spacing is None:
+        if c_slow is None:
+            raise ValueError(
+                "path_spacing [m] must be given for a propagator without slowest_wave_velocity"
+            )
+        rule = path_spacing_rule(speed, dt, c_slow, f_max, d_min, points_per_wavelength)
+        if rule.step_too_coarse:
+            warn_user(
+                f"the vehicle moves {speed * dt:.3g} m per time step, more than "
+                f"the path resolution {rule.limit:.3g} m needs (shortest wavelength and "
+                f"receiver distance): sample the loads at >= {speed / rule.limit:.4g} Hz"
+            )
+        return rule.dx
+    dx = _checks.positive("path_spacing", path_spacing, "m")
+    if c_slow is not None and dx > c_slow / f_max / 4.0:
+        warn_user(
+            f"path_spacing {dx:g} m is more than a quarter of the shortest wavelength "
+            f"({c_slow / f_max:g} m at {f_max:g} Hz): the moving load is not resolved; "
+            f"use path_spacing <= {c_slow / f_max / 8.0:.3g} m or lower frequency_max"
+        )
+    if dx > d_min / 4.0:
+        warn_user(
+            f"path_spacing {dx:g} m is more than a quarter of the smallest receiver "
+            f"distance ({d_min:g} m): the static bowl is off by ~(Δx/d)²/8; use "
+            f"path_spacing <= {d_min / 10.0:.3g} m"
+        )
+    return dx
+
+
+def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
+    """Twice the slowest wave's travel time over the largest distance, >= 0.5 s [s]."""
+    if c_slow is None:
+        return 1.0
+    far_x = np.maximum(np.abs(path_x[0] - rec[:, 0]), np.abs(path_x[-1] - rec[:, 0]))
+    d_far = float(np.max(np.hypot(lateral, far_x)))  # lateral: (n_lines, n_rec)
+    return max(2.0 * d_far / c_slow, 0.5)
+
+
+def site_geometry(
+    propagator,
+    receivers,
+    *,
+    speed: float,
+    sampling_rate: float,
+    duration: float,
+    x_range,
+    wheel_lines=(0.0,),
+    front_start: float | None = None,
+    frequency_max: float = 100.0,
+    path_spacing: float | None = None,
+    points_per_wavelength: float = 10.0,
+    pad_time: float | None = None,
+    exact_distances: bool = False,
+) -> SiteGeometry:
+    """The geometry of a site: path grid, frequency grid and distances (cheap).
+
+    Parameters
+    ----------
+    propagator : Propagator
+        Any object with ``green_zz`` [m/N].
+    receivers : array_like, shape (n, 2)
+        Receiver positions (x, y) [m], none on a wheel line.
+    speed : float
+        Vehicle speed [m/s].
+    sampling_rate : float
+        Sampling rate of the loads [Hz].
+    duration : float
+        Longest load record the site takes [s] (sets the padding and FFT length).
+    x_range : (float, float)
+        Smallest and largest load position along the road [m].
+    wheel_lines : sequence of float
+        Lateral positions y of the load lines [m].
+    front_start : float, optional
+        The front axle's first position [m]: with the default spacing the path grid holds
+        it, so the front axle passes a point every m samples (the spacing rule).
+    frequency_max, path_spacing, points_per_wavelength, pad_time, exact_distances
+        As for :func:`moving_load_response`.
+    """
+    rec = _check_receivers(receivers)
+    speed = _checks.positive("speed", speed, "m/s")
+    dt = 1.0 / _checks.positive("sampling_rate", sampling_rate, "Hz")
+    f_max = _checks.positive("frequency_max", frequency_max, "Hz")
+    if f_max > 0.5 / dt * (1 + 1e-12):
+        raise ValueError(
+            f"frequency_max must be <= the Nyquist frequency of the loads ({0.5 / dt:g} Hz), "
+            f"got {f_max:g} Hz; sample the loads faster or lower frequency_max"
+        )
+    x_lo, x_hi = (float(v) for v in _checks.finite("x_range", x_range, "m"))
+    if not x_hi >= x_lo:
+        raise ValueError(f"x_range must be (low, high) [m], got ({x_lo:g}, {x_hi:g})")
+    lines = np.unique(np.asarray(_checks.finite("wheel_lines", wheel_lines, "m"), dtype=float))
+    lateral, d_min = _path_offsets(lines, x_lo, x_hi, rec)
+    c_slow = _slowest_velocity(propagator)
+    dx = _spacing(speed, dt, c_slow, f_max, d_min, path_spacing, points_per_wavelength)
+    front = front_start if path_spacing is None else None
+    path_x = path_grid(x_lo, x_hi, dx, front)
+    if pad_time is None:
+        pad_time = _default_pad_time(path_x, rec, lateral, c_slow)
+    pad_time = _checks.non_negative("pad_time", pad_time, "s")
+    n_time = round(_checks.positive("duration", duration, "s") / dt) + 1
+    n_pad = math.ceil(pad_time / dt)
+    n_fft = sp_fft.next_fast_len(n_time + n_pad, real=True)
+    freq = np.fft.rfftfreq(n_fft, dt)
+    n_keep = int(np.searchsorted(freq, f_max, side="right"))
+    # (n_lines * n_points, n_rec): every point of every wheel line to every receiver
+    dist = np.hypot(path_x[None, :, None] - rec[None, None, :, 0], lateral[:, None, :])
+    wavelength = None if exact_distances or c_slow is None else c_slow / f_max
+    return SiteGeometry(
+        propagator=propagator,
+        receivers=rec,
+        wheel_lines=lines,
+        speed=float(speed),
+        dt=float(dt),
+        n_time_max=int(n_fft - n_pad),
+        path_x=path_x,
+        path_spacing=float(dx),
+        n_fft=int(n_fft),
+        frequencies=freq[:n_keep],
+        frequency_max=float(f_max),
+        pad_time=float(pad_time),
+        distances=dist.reshape(-1, rec.shape[0]),
+        shortest_wavelength=wavelength,
+    )
+
+
+@dataclass(eq=False)
+class Site:
+    """A site's Green's table: the linear map from loads that fit it to receiver motion.
+
+    Attributes
+    ----------
+    geometry : SiteGeometry
+        Path grid, frequencies, receivers, wheel lines, kinematics.
+    green : ndarray, complex, shape (n_unique, n_keep)
+        ``green_zz`` [m/N] at each distinct point--receiver distance, band roll-off applied.
+    inverse : ndarray of int, shape (n_lines * n_points, n_rec)
+        Row of ``green`` for each point--receiver pair.
+    meta : dict
+        How it was made (propagator, spacing, padding) for provenance.
+    """
+
+    geometry: SiteGeometry
+    green: np.ndarray
+    inverse: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def receivers(self) -> np.ndarray:
+        """Receiver positions (x, y) [m]."""
+        return self.geometry.receivers
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the table and its index [B]."""
+        return int(self.green.nbytes + self.inverse.nbytes)
+
+    def fit_problems(self, loads) -> list[str]:
+        """What keeps ``loads`` from this site (empty when they fit), each with both values."""
+        g = self.geometry
+        out = []
+        if abs(loads.speed - g.speed) > FIT_RTOL * g.speed:
+            out.append(f"speed {loads.speed:g} m/s differs from the site's {g.speed:g} m/s")
+        if abs(loads.dt - g.dt) > FIT_RTOL * g.dt:
+            out.append(
+                f"sampling rate {loads.sampling_rate:g} Hz differs from the site's {1 / g.dt:g} Hz"
+            )
+        if loads.n_time > g.n_time_max:
+            out.append(
+                f"duration {(loads.n_time - 1) * loads.dt:g} s exceeds the site's "
+                f"{(g.n_time_max - 1) * g.dt:g} s (its padding against wrap-around)"
+            )
+        x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
+        if x_lo < g.path_x[0] or x_hi >= g.path_x[-1]:
+            out.append(
+                f"loads span x = [{x_lo:g}, {x_hi:g}] m, beyond the site's path points "
+                f"[{g.path_x[0]:g}, {g.path_x[-1]:g}) m"
+            )
+        missing = [y for y in loads.wheel_lines if not np.any(np.abs(g.wheel_lines - y) < 1e-9)]
+        if missing:
+            out.append(
+                f"wheel line(s) y = {', '.join(f'{y:g}' for y in missing)} m are not the "
+                f"site's ({', '.join(f'{y:g}' for y in g.wheel_lines)} m)"
+            )
+        return out
+
+    def response(self, loads, *, points_per_group: int = 256) -> GroundMotion:
+        """Vertical ground motion at the site's receivers [m, m/s, m/s²], up positive.
+
+        ``points_per_group`` path points are transformed at once (memory:
+        points_per_group × n_fft floats).
+
+        Raises
+        ------
+        ValueError
+            Loads that do not fit (:meth:`fit_problems`).
+        """
+        from roadvib.loads import MovingLoads
+
+        if not isinstance(loads, MovingLoads):
+            raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
+        problems = self.fit_problems(loads)
+        if problems:
+            raise ValueError("the loads do not fit this site: " + "; ".join(problems))
+        g = self.geometry
+        _warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
+        forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
+        u_hat = superpose(forces, self.green, self.inverse, g.n_fft, points_per_group)
+        disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
+        step = {"step": "moving_load_response", **self.meta}
+        meta = dict(self.meta)
+        return GroundMotion(loads.time, g.receivers, disp, vel, acc, meta, processing=(step,))
+
+    # -- persistence -------------------------------------------------------------------
+    def save(self, path) -> Path:
+        """Write the site to ``path`` (``.npz``, numpy's compressed archive) [B on disk:
+        about :attr:`nbytes`]. The propagator is stored by its description only: a loaded
+        site answers :meth:`response` without it."""
+        g = self.geometry
+        header = {
+            "format": SITE_FORMAT,
+            "propagator": propagator_key(g.propagator),
+            "speed": g.speed,
+            "dt": g.dt,
+            "n_time_max": g.n_time_max,
+            "n_fft": g.n_fft,
+            "frequency_max": g.frequency_max,
+            "pad_time": g.pad_time,
+            "path_spacing": g.path_spacing,
+            "shortest_wavelength": g.shortest_wavelength,
+            "key": g.key(),
+            "meta": self.meta,
+        }
+        path = Path(path)
+        np.savez_compressed(
+            path,
+            header=np.array(json.dumps(header)),
+            receivers=g.receivers,
+            wheel_lines=g.wheel_lines,
+            path_x=g.path_x,
+            frequencies=g.frequencies,
+            distances=g.distances,
+            green=self.green,
+            inverse=self.inverse,
+        )
+        return path
+
+    @classmethod
+    def load(cls, path) -> Site:
+        """A site written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            if header.get("format") != SITE_FORMAT:
+                raise ValueError(
+                    f"{path} is not a roadvib site ({SITE_FORMAT}), got {header.get('format')!r}"
+                )
+            geometry = SiteGeometry(
+                propagator=header["propagator"],
+                receivers=data["receivers"],
+                wheel_lines=data["wheel_lines"],
+                speed=header["speed"],
+                dt=header["dt"],
+                n_time_max=header["n_time_max"],
+                path_x=data["path_x"],
+                path_spacing=header["path_spacing"],
+                n_fft=header["n_fft"],
+                frequencies=data["frequencies"],
+                frequency_max=header["frequency_max"],
+                pad_time=header["pad_time"],
+                distances=data["distances"],
+                shortest_wavelength=header["shortest_wavelength"],
+            )
+            return cls(geometry, data["green"], data["inverse"], header["meta"])
+
+
+def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
+    """Evaluate the Green's table of ``geometry`` (the expensive part of a response).
+
+    ``progress(done, total)`` is called while the Green's functions are evaluated.
+    """
+    g = geometry
+    green, inverse = green_table(
+        g.propagator,
+        g.distances,
+        g.frequencies,
+        shortest_wavelength=g.shortest_wavelength,
+        progress=progress,
+    )
+    green = green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+    log.debug(
+        "site: %d path points (dx = %.3g m) on %d line(s), %d distances, %d frequencies, %.1f MB",
+        g.path_x.size,
+        g.path_spacing,
+        g.wheel_lines.size,
+        green.shape[0],
+        g.frequencies.size,
+        (green.nbytes + inverse.nbytes) / 1e6,
+    )
+    meta = {
+        "propagator": propagator_key(g.propagator),
+        "path_spacing": g.path_spacing,
+        "frequency_max": g.frequency_max,
+        "pad_time": g.pad_time,
+        "n_path_points": int(g.path_x.size),
+        "wheel_lines": g.wheel_lines.tolist(),
+    }
+    return Site(g, green, inverse, meta)
+
+
+def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForces:
+    """The loads distributed on the path points of the site's wheel lines, line after line:
+    point p of line l is row l * n_points + p (:func:`distribute_forces` per line)."""
+    parts = []
+    for line, y in enumerate(lines):
+        on_line = np.abs(loads.track_offset - y) < 1e-9
+        if not np.any(on_line):
+            continue
+        part = distribute_forces(loads.position[on_line], loads.force[on_line], x0, dx, n_points)
+        parts.append(part._replace(rows=part.rows + line * n_points))
+    return PointForces(
+        np.concatenate([p.rows for p in parts]),
+        np.concatenate([p.cols for p in parts]),
+        np.concatenate([p.vals for p in parts]),
+        len(lines) * n_points,
+        loads.n_time,
+    )
+
+
+def _warn_force_above_band(force, n_fft, n_keep, f_max):
+    """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
+    spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
+    total = spec.sum()
+    if total > 0:
+        above = spec[:, n_keep:].sum() / total
+        if above > 1e-3:
+            warn_user(
+                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
+                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
+                "taper_time if the loads start or stop abruptly"
+            )
+
+
+class SiteCache:
+    """The last ``maxsize`` sites by content key (:meth:`SiteGeometry.key`), at most
+    ``max_bytes`` of tables together (the newest is always kept).
+
+    A run or a sweep worker keeps one, so that cases that differ only in the road or the
+    vehicle's dynamics (not its kinematics) reuse the Green's table. ``hits`` and
+    ``misses`` count what it did.
+    """
+
+    def __init__(self, maxsize: int = 4, max_bytes: float = 2e9):
+        self.maxsize = int(maxsize)
+        self.max_bytes = float(max_bytes)
+        self._sites: OrderedDict[str, Site] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._sites)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the kept tables [B]."""
+        return sum(site.nbytes for site in self._sites.values())
+
+    def get(self, geometry: SiteGeometry, *, progress=None) -> Site:
+        """The site of ``geometry``: from the cache, or built (and kept)."""
+        key = geometry.key()
+        if key in self._sites:
+            self._sites.move_to_end(key)
+            self.hits += 1
+            log.info("site %s reused (%d reuses so far)", key[:12], self.hits)
+            return self._sites[key]
+        self.misses += 1
+        log.info(
+            "site %s: computing its Green's table (%.1f MB)", key[:12], geometry.table_bytes / 1e6
+        )
+        site = build_site(geometry, progress=progress)
+        self._sites[key] = site
+        while len(self._sites) > 1 and (
+            len(self._sites) > self.maxsize or self.nbytes > self.max_bytes
+        ):
+            self._sites.popitem(last=False)
+        return site
+
+    def clear(self) -> None:
+        """Forget every site."""
+        self._sites.clear()
+
+
+def geometry_of_loads(propagator, loads, receivers, frequency_max, **options) -> SiteGeometry:
+    """The geometry of the site that ``loads`` need (their kinematics and extent)."""
+    return site_geometry(
+        propagator,
+        receivers,
+        speed=loads.speed,
+        sampling_rate=loads.sampling_rate,
+        duration=(loads.n_time - 1) * loads.dt,
+        x_range=(float(loads.position.min()), float(loads.position.max())),
+        wheel_lines=loads.wheel_lines,
+        front_start=float(loads.position[0, 0]),
+        frequency_max=frequency_max,
+        **options,
+    )
+
+
+def moving_load_response(
+    propagator,
+    loads,
+    receivers,
+    *,
+    frequency_max: float = 100.0,
+    path_spacing: float | None = None,
+    points_per_wavelength: float = 10.0,
+    pad_time: float | None = None,
+    taper_time: float | None = None,
+    exact_distances: bool = False,
+    points_per_group: int = 256,
+    progress=None,
+) -> GroundMotion:
+    """Vertical ground motion at receivers caused by moving axle loads.
+
+    Builds the site of the loads (:func:`site_geometry`, :func:`build_site`) and answers
+    with :meth:`Site.response`: a site kept from here answers any loads with the same
+    kinematics exactly as this function does.
+
+    Parameters
+    ----------
+    propagator : Propagator
+        Any object with ``green_zz(distance, frequency)`` [m/N].
+    loads : roadvib.loads.MovingLoads
+        Positions along x [m] and contact forces [N] (pressing down positive) of the
+        loads, each on its wheel line y = ``track_offset`` [m].
+    receivers : array_like, shape (n, 2)
+        Receiver positions (x, y) on the surface [m]; none on the wheel path.
+    frequency_max : float
+        Highest frequency propagated [Hz] (at most the Nyquist frequency of the loads).
+    path_spacing : float, optional
+        Spacing Δx of the fixed path points [m]. Default from the spacing rule (needs
+        ``propagator.slowest_wave_velocity``).
+    points_per_wavelength : float
+        Path points per shortest wavelength in the default spacing rule [-].
+    pad_time : float, optional
+        Zero padding appended to the record against wrap-around [s].
+    taper_time : float, optional
+        If given, ramp the contact forces in and out with half Hann windows of this
+        length [s] (:func:`roadvib.loads.hann_taper`).
+    exact_distances : bool
+        Evaluate ``green_zz`` at every unique point--receiver distance instead of
+        interpolating from a distance grid.
+    points_per_group : int
+        Path points transformed at once (memory: points_per_group × n_fft floats).
+    progress : callable, optional
+        Called as ``progress(done, total)`` while the Green's functions are evaluated
+        (frequency blocks; the expensive part), e.g. to drive a progress bar.
+
+    Returns
+    -------
+    GroundMotion
+        Displacement [m], velocity [m/s], acceleration [m/s²] of shape
+        (n_receivers, n_time), **up positive** (a downward load gives negative
+        displacement).
+    """
+    from roadvib.loads import MovingLoads, hann_taper
+
+    if not isinstance(loads, MovingLoads):
+        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
+    if taper_time is not None:
+        loads = hann_taper(loads, taper_time)
+    geometry = geometry_of_loads(
+        propagator,
+        loads,
+        receivers,
+        frequency_max,
+        path_spacing=path_spacing,
+        points_per_wavelength=points_per_wavelength,
+        pad_time=pad_time,
+        exact_distances=exact_distances,
+    )
+    site = build_site(geometry, progress=progress)
+    return site.response(loads, points_per_group=points_per_group)

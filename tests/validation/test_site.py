@@ -81,7 +81,7 @@ def test_a_saved_site_answers_bit_for_bit(site_and_loads, tmp_path):
     loaded = Site.load(path)
     assert loaded.geometry.key() == site.geometry.key()
     np.testing.assert_array_equal(loaded.response(low).velocity, site.response(low).velocity)
-    assert path.stat().st_size < 2 * site.nbytes  # compressed, not bloated
+    assert path.stat().st_size < 1.1 * site.nbytes + 1e5  # the table, not a copy of it
     bad = tmp_path / "other.npz"
     np.savez(bad, header=np.array('{"format": "something else"}'))
     with pytest.raises(ValueError, match="not a roadvib site"):

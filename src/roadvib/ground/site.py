@@ -55,6 +55,7 @@ from roadvib.ground.moving import (
 from roadvib.motion import GroundMotion
 
 __all__ = [
+    "KERNEL_MAX_BYTES",
     "SITE_FORMAT",
     "Site",
     "SiteCache",
@@ -70,6 +71,8 @@ log = logging.getLogger(__name__)
 
 #: Version of the saved site format (:meth:`Site.save`).
 SITE_FORMAT = "roadvib-site/1"
+#: Largest superposition kernel a site lays out for speed [B] (:meth:`Site.kernel`).
+KERNEL_MAX_BYTES = 1.5e9
 #: Relative tolerance on speed and time step for loads to fit a site [-].
 FIT_RTOL = 1e-9
 
@@ -351,6 +354,7 @@ class Site:
     green: np.ndarray
     inverse: np.ndarray
     meta: dict = field(default_factory=dict)
+    _kernel: np.ndarray | None = field(default=None, init=False, repr=False)
 
     @property
     def receivers(self) -> np.ndarray:
@@ -359,8 +363,21 @@ class Site:
 
     @property
     def nbytes(self) -> int:
-        """Memory of the table and its index [B]."""
+        """Memory of the table and its index [B] (the kernel, once made, as much again at
+        most: :meth:`kernel`)."""
         return int(self.green.nbytes + self.inverse.nbytes)
+
+    def kernel(self) -> np.ndarray | None:
+        """The table laid out for the superposition, G[f, r, p] (frequency, receiver, path
+        point) [m/N], made on first use and kept; None when it would pass
+        :data:`KERNEL_MAX_BYTES` (the response then gathers from the table group by group)."""
+        if self._kernel is None:
+            n_points, n_rec = self.inverse.shape
+            size = 16 * n_points * n_rec * self.green.shape[1]
+            if size > KERNEL_MAX_BYTES:
+                return None
+            self._kernel = np.ascontiguousarray(self.green[self.inverse].transpose(2, 1, 0))
+        return self._kernel
 
     def fit_problems(self, loads) -> list[str]:
         """What keeps ``loads`` from this site (empty when they fit), each with both values."""
@@ -412,7 +429,15 @@ class Site:
         g = self.geometry
         _warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
         forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
-        u_hat = superpose(forces, self.green, self.inverse, g.n_fft, points_per_group)
+        kernel = self.kernel()
+        if kernel is None:  # too large to hold: transform the points group by group
+            u_hat = superpose(forces, self.green, self.inverse, g.n_fft, points_per_group)
+        else:
+            # every point's spectrum at once, then one batched matrix product per frequency:
+            # U(r, f) = sum_p G(p, r, f) Q(p, f)
+            q_hat = sp_fft.rfft(forces.dense(), n=g.n_fft, axis=1, workers=-1)
+            q_hat = q_hat[:, : g.frequencies.size]
+            u_hat = np.matmul(kernel, q_hat.T[:, :, None])[..., 0].T
         disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
         step = {"step": "moving_load_response", **self.meta}
         meta = dict(self.meta)
@@ -420,8 +445,8 @@ class Site:
 
     # -- persistence -------------------------------------------------------------------
     def save(self, path) -> Path:
-        """Write the site to ``path`` (``.npz``, numpy's compressed archive) [B on disk:
-        about :attr:`nbytes`]. The propagator is stored by its description only: a loaded
+        """Write the site to ``path`` (``.npz``, numpy's archive) [B on disk: about
+        :attr:`nbytes`]. The propagator is stored by its description only: a loaded
         site answers :meth:`response` without it."""
         g = self.geometry
         header = {
@@ -439,7 +464,9 @@ class Site:
             "meta": self.meta,
         }
         path = Path(path)
-        np.savez_compressed(
+        # uncompressed: Green's functions are noise to a compressor (18 s for 1 % on the
+        # case study's 160 MB table)
+        np.savez(
             path,
             header=np.array(json.dumps(header)),
             receivers=g.receivers,

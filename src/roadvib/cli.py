@@ -99,7 +99,7 @@ def _cmd_init(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from roadvib import preflight, scenario, sweep
+    from roadvib import preflight, runner, scenario, sweep
 
     if sweep.is_sweep_file(args.file):
         try:
@@ -113,7 +113,30 @@ def _cmd_check(args) -> int:
     print(scenario.derived_summary(sc), end="")
     for label, estimate in preflight.plan(sc):
         print(f"# finite-element run, {label}: {estimate.summary()}")
+    for geometry, cases in _quietly(runner.site_plan, sc):
+        print(
+            f"# site {geometry.key()[:12]}: Green's table of {geometry.path_x.size} path "
+            f"points x {geometry.wheel_lines.size} line(s) x {len(geometry.receivers)} points, "
+            f"{geometry.frequencies.size} frequencies, {geometry.table_bytes / 1e6:.0f} MB; "
+            f"computed once for {len(cases)} case(s): {', '.join(cases)}"
+        )
     return EXIT_OK
+
+
+def _quietly(fn, *args):
+    """``fn(*args)`` with the library's warnings silenced (check has reported them)."""
+    import logging
+    import warnings
+
+    library = logging.getLogger("roadvib")
+    level = library.level
+    library.setLevel(logging.ERROR)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return fn(*args)
+    finally:
+        library.setLevel(level)
 
 
 def _print_plan(scenarios, quiet: bool) -> None:

@@ -43,6 +43,7 @@ __all__ = [
     "roll_warning",
     "run_scenario",
     "run_to_directory",
+    "site_plan",
 ]
 
 logger = logging.getLogger(__name__)
@@ -240,6 +241,32 @@ def propagate(sc, loads, points) -> GroundMotion:
         return sc.propagator.response(loads, points, frequency_max=f_max)
     geometry = geometry_of_loads(sc.propagator, loads, points, f_max)
     return SITES.get(geometry).response(loads)
+
+
+def site_plan(sc) -> list:
+    """The sites a run of ``sc`` will compute, before anything is propagated.
+
+    Returns
+    -------
+    list of (SiteGeometry, list of str)
+        Each distinct site (by content key) with the labels of the cases that share it;
+        its ``table_bytes`` is the memory of its Green's table [B]. Empty for the 3-D
+        FEM, which has no sites.
+    """
+    from roadvib.fem import FEM3D
+
+    if isinstance(sc.propagator, FEM3D):
+        return []
+    f_max = sc.data["analysis"]["frequency_max"]
+    points = _propagation_points(sc)
+    sites: dict = {}
+    for road_name, road in sc.roads.items():
+        for run in sc.runs:
+            _, loads = pass_loads(sc, road, run)
+            geometry = geometry_of_loads(sc.propagator, loads, points, f_max)
+            entry = sites.setdefault(geometry.key(), (geometry, []))
+            entry[1].append(f"{road_name} · {run.label}")
+    return list(sites.values())
 
 
 def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:

@@ -151,3 +151,15 @@ _SCENARIO = {
     "analysis": {"sampling_rate": 160.0, "frequency_max": 40.0, "approach_length": 16.0},
     "outputs": {"time_histories": "none", "figures": []},
 }
+
+
+def test_check_states_each_site_and_its_memory_before_the_run(capsys):
+    from pathlib import Path
+
+    from roadvib.cli import main
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "paper_case_study.toml"
+    assert main(["check", str(example)]) == 0
+    (line,) = [s for s in capsys.readouterr().out.splitlines() if s.startswith("# site ")]
+    # both hump variants of the paper case study on one site: one table, its size stated
+    assert "computed once for 2 case(s)" in line and " MB;" in line

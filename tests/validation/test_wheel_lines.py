@@ -220,3 +220,47 @@ def test_runner_flags_the_case_and_states_the_default():
     assert flag["vehicle"] == truck.name and flag["speed"] == run.speed
     assert "kept and flagged" in flag["message"] and 'contact = "unilateral"' in flag["message"]
     assert lift_off_warning(run, truck.axle_loads(_hump(), 3.0, sampling_rate=200.0)) is None
+
+
+def test_unilateral_quarter_car_matches_newtons_law_integrated_whole():
+    # an independent reference: the 2-DOF quarter car written from Newton's law, the tyre
+    # force max(F_static + k_t (z_road - z_u), 0), integrated over the whole record (the
+    # library integrates nonlinearly only while a wheel is off the road); same sampled
+    # road input, linear between samples. Tolerance: the two ODE solutions, 1e-4 of the
+    # peak dynamic force (measured ~1e-6).
+    from scipy.integrate import solve_ivp
+
+    from roadvib.vehicles import QuarterCar
+
+    ms, mu, ks, cs, kt = 4000.0, 500.0, 4e5, 2.4e4, 1.6e6  # body damping ratio 0.3
+    car = QuarterCar(ms, mu, ks, cs, kt)
+    road = profiles.flat(30.0) + profiles.sinusoidal_hump(0.08, 1.5, 12.0)
+    speed, rate = 10.0, 400.0
+    loads = car.axle_loads(road, speed, "time", contact="unilateral", sampling_rate=rate)
+    assert loads.metadata["lift_off"] is not None  # the case needs the nonlinear model
+    t = loads.time
+    z_road = road.elevation(loads.position[0])
+    static = (ms + mu) * GRAVITY
+
+    def rhs(time, q):
+        # displacements from the static equilibrium: gravity is carried by the preloads
+        # (the spring's ms g, the tyre's static force), which the deviations leave out
+        zs, zu, vs, vu = q
+        zr = np.interp(time, t, z_road)
+        tyre = max(static + kt * (zr - zu), 0.0)  # total contact force, pressing down
+        spring = ks * (zs - zu) + cs * (vs - vu)
+        return [vs, vu, -spring / ms, (spring + tyre - static) / mu]
+
+    start = float(z_road[0])  # the flat start: lifted rigidly
+    sol = solve_ivp(
+        rhs,
+        (t[0], t[-1]),
+        [start, start, 0.0, 0.0],
+        t_eval=t,
+        max_step=0.5 / rate,
+        rtol=1e-9,
+        atol=1e-11,
+    )
+    reference = np.maximum(static + kt * (z_road - sol.y[1]), 0.0)
+    scale = np.abs(reference - static).max()
+    np.testing.assert_allclose(loads.force[0], reference, rtol=0, atol=1e-4 * scale)

@@ -238,6 +238,18 @@ def _longest_flight(off: np.ndarray) -> tuple[int, int]:
     return best[0], best[1]
 
 
+#: Stretch of the pass integrated nonlinearly at a time before the solver checks whether
+#: every wheel is back on the road and the linear solution can take over [s].
+UNILATERAL_CHUNK = 0.25
+
+
+def _lsim(system, u, time, x0):
+    """Outputs (n_out, n_time) and states (n_time, n_state) of ``system`` from ``x0``."""
+    _, y, x = sps.lsim(system, u, time, X0=x0, interp=True)
+    y = np.atleast_2d(y.T) if y.ndim > 1 else y[None, :]
+    return y, x
+
+
 def _groups(contact_profiles):
     """(profile, driven mask) for each distinct profile under the contact points."""
     distinct = []
@@ -667,20 +679,26 @@ class VehicleModel:
         Cout[np.arange(n_ax), n + axle_dofs] = -ct
         Dout = np.hstack([np.diag(kt), np.diag(ct)])
         system = sps.StateSpace(A, B, Cout, Dout)
-        _, dynamic, _ = sps.lsim(system, u, time, X0=x0, interp=True)
-        dynamic = np.atleast_2d(dynamic.T) if dynamic.ndim > 1 else dynamic[None, :]
+        dynamic, states = _lsim(system, u, time, x0)
         if contact == "bilateral" or np.all(
             static[:, None] + dynamic >= -CONTACT_TOLERANCE * static[:, None]
         ):
             return dynamic
         logger.info("wheel lift-off: integrating the unilateral-contact model")
-        return self._dynamic_loads_unilateral(A, B, Cout, Dout, u, time, x0, static, axle_dofs)
+        return self._dynamic_loads_unilateral(system, u, time, dynamic, states, static, axle_dofs)
 
-    def _dynamic_loads_unilateral(self, A, B, Cout, Dout, u, time, x0, static, axle_dofs):
+    def _dynamic_loads_unilateral(self, system, u, time, dynamic, states, static, axle_dofs):
+        """The unilateral pass: the linear solution while every tyre presses, the nonlinear
+        ODE (solve_ivp) from just before a tyre would pull until every wheel is back on the
+        road, then the linear solution again from that state -- the same equations
+        wherever the contact forces are positive, at a fraction of the cost of integrating
+        the whole record nonlinearly (tested against that)."""
+        A, B, Cout, Dout = system.A, system.B, system.C, system.D
         M = self.mass_matrix
         n = M.shape[0]
         inv_mass = 1.0 / np.diag(M)[axle_dofs]
         dt = time[1] - time[0]
+        floor = CONTACT_TOLERANCE * static[:, None]
 
         def inputs(t):
             k = min(max((t - time[0]) / dt, 0.0), time.size - 1.000001)
@@ -696,10 +714,38 @@ class VehicleModel:
             dx[n + axle_dofs] -= lost * inv_mass
             return dx
 
-        sol = integrate.solve_ivp(
-            rhs, (time[0], time[-1]), x0, t_eval=time, max_step=2 * dt, rtol=1e-8, atol=1e-10
-        )
-        if not sol.success:  # pragma: no cover - solver failure is reported, not hidden
-            raise RuntimeError(f"unilateral-contact integration failed: {sol.message}")
-        linear = Cout @ sol.y + Dout @ u.T
-        return np.maximum(static[:, None] + linear, 0.0) - static[:, None]
+        out = dynamic.copy()
+        chunk = max(10, round(UNILATERAL_CHUNK / dt))
+        last = time.size - 1
+        k = max(int(np.flatnonzero(np.any(static[:, None] + dynamic < -floor, axis=0))[0]) - 1, 0)
+        state = states[k]
+        while True:
+            stop = last if last - (k + chunk) < 3 else k + chunk
+            window = slice(k, stop + 1)
+            sol = integrate.solve_ivp(
+                rhs,
+                (time[k], time[stop]),
+                state,
+                t_eval=time[window],
+                max_step=2 * dt,
+                rtol=1e-8,
+                atol=1e-10,
+            )
+            if not sol.success:  # pragma: no cover - solver failure is reported, not hidden
+                raise RuntimeError(f"unilateral-contact integration failed: {sol.message}")
+            linear = Cout @ sol.y + Dout @ u[window].T
+            out[:, window] = np.maximum(static[:, None] + linear, 0.0) - static[:, None]
+            state = sol.y[:, -1]
+            if stop == last:
+                return out
+            if np.any(static + linear[:, -1] <= floor[:, 0]):
+                k = stop  # a wheel still in the air: go on with the nonlinear model
+                continue
+            # every wheel on the road: linear again from here, until a tyre would pull
+            rest, rest_states = _lsim(system, u[stop:], time[stop:] - time[stop], state)
+            out[:, stop:] = rest
+            lost = np.flatnonzero(np.any(static[:, None] + rest < -floor, axis=0))
+            if lost.size == 0:
+                return out
+            k = stop + max(int(lost[0]) - 1, 0)
+            state = rest_states[k - stop]

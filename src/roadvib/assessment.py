@@ -22,7 +22,9 @@ __all__ = [
     "STANDARDS",
     "assess",
     "band_levels",
+    "building_band_velocity",
     "dominant_frequencies",
+    "map_metrics",
     "receiver_metrics",
 ]
 
@@ -57,6 +59,30 @@ def band_levels(motion: GroundMotion, high: float) -> metrics.ThirdOctaveBands:
     )
 
 
+def building_band_velocity(bands: metrics.ThirdOctaveBands) -> np.ndarray:
+    """RMS velocity in the building band (:data:`BUILDING_BAND`, the 1/3-octave bands of
+    nominal 5 to 30 Hz together), the root of the sum of their mean squares [m/s]."""
+    building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
+        bands.nominal_frequency <= BUILDING_BAND[1]
+    )
+    return np.sqrt(np.sum(bands.rms[..., building] ** 2, axis=-1))
+
+
+def map_metrics(motion: GroundMotion) -> dict:
+    """The numbers of a vibration map at each receiver of ``motion`` [SI, arrays over
+    receivers]: PPV [m/s], peak displacement [m], building-band velocity [m/s] and its
+    level [dB re 1e-9 m/s], the numbers :func:`receiver_metrics` gives for a
+    ``frequency_max`` of 30 Hz or more (the
+    ``reception`` of :func:`roadvib.ground.vibration_map.map_response`)."""
+    band = building_band_velocity(band_levels(motion, BUILDING_BAND[1]))
+    return {
+        "ppv_m_s": metrics.ppv(motion),
+        "peak_displacement_m": metrics.ppv(motion, quantity="displacement"),
+        "building_band_velocity_m_s": band,
+        "building_band_level_db": metrics.velocity_level(band),
+    }
+
+
 def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
     """Dominant frequency at the peak of each receiver [Hz] and the method used.
 
@@ -80,9 +106,6 @@ def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
 def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
     """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
     bands = band_levels(motion, min(100.0, frequency_max))
-    building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
-        bands.nominal_frequency <= BUILDING_BAND[1]
-    )
     frequency, method = dominant_frequencies(motion)
     return {
         "ppv_m_s": metrics.ppv(motion),
@@ -92,7 +115,7 @@ def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
         "band_nominal_hz": bands.nominal_frequency,
         "band_velocity_m_s": bands.rms,
         "band_level_db": bands.level_db,
-        "building_band_velocity_m_s": np.sqrt(np.sum(bands.rms[:, building] ** 2, axis=-1)),
+        "building_band_velocity_m_s": building_band_velocity(bands),
         "wm_event_maximum_m_s2": standards.uni9614_event_maximum(motion),
         "vdv_wb_m_s175": metrics.vdv(motion, weighting="Wb"),
         "fta_level_vdb": standards.fta_velocity_level(motion),

@@ -3,14 +3,16 @@
 Reference: ``propagator.response`` at some of the map's nodes, with the same path grid
 and padding (the map's ``path_spacing`` and ``pad_time``) and ``exact_distances=True``, so
 that the reference has no table interpolation. The map interpolates its kernels from a
-distance grid (step <= d/12 and <= λ_min/12) by cubic splines, whose error is of order
-(k h)^4 / 384 of the oscillating part, (2π/12)^4 / 384 ~ 2e-4 of the amplitude: the
-velocity histories agree to 1e-3 of their peak (measured 1e-4 to 3e-4), the PPV to 1e-3
-(measured <= 1.2e-4). With ``exact_distances`` on a closed-form propagator (``FarField``,
+distance grid by cubic splines; their error is at most (5/384)(k h)^4 of the oscillating
+part, 1e-3 at the grid's coarsest step h = λ_min/12 (k h = π/6), less below
+``frequency_max`` and near the road (h = d/12 there). So the velocity histories agree to
+1e-3 of their peak (measured 2.1e-4 and 2.8e-4 on one and two wheel lines; displacement
+2.2e-5), the PPV to 1e-3 (measured <= 1.4e-4) and the 5–30 Hz band level to 0.01 dB
+(measured 2.4e-4 dB). With ``exact_distances`` on a closed-form propagator (``FarField``,
 evaluated point by point) the map and the direct superposition run the same sums in
-another order, so they agree to round-off (1e-9 of the peak; HalfSpace's own Green's
-functions move by ~1e-6 with the set of distances asked, so it is not the reference for
-round-off).
+another order, so they agree to round-off (measured 3.4e-14 of the peak, tolerance
+1e-12). HalfSpace's Green's functions move by ~1e-6 with the set of distances asked (its
+x-grid shortcut), so it is not the reference for round-off.
 """
 
 import numpy as np
@@ -116,9 +118,9 @@ def test_exact_distances_give_the_direct_superposition_to_round_off(track_width)
     m = _map(ground, loads, exact_distances=True, path_spacing=spacing.path_spacing)
     direct = _direct(ground, loads, m.histories.receivers, m, path_spacing=spacing.path_spacing)
     peak = np.abs(direct.velocity).max()
-    np.testing.assert_allclose(m.histories.velocity, direct.velocity, rtol=0, atol=1e-9 * peak)
+    np.testing.assert_allclose(m.histories.velocity, direct.velocity, rtol=0, atol=1e-12 * peak)
     iy, ix = _at(m, m.histories.receivers)
-    np.testing.assert_allclose(m["ppv_m_s"][iy, ix], metrics.ppv(direct), rtol=1e-9)
+    np.testing.assert_allclose(m["ppv_m_s"][iy, ix], metrics.ppv(direct), rtol=1e-12)
 
 
 def test_rows_symmetric_about_the_wheel_path_are_equal_and_right(pass_and_map):

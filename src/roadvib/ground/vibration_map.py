@@ -39,14 +39,17 @@ map is the direct response at its nodes (round-off with exact distances; tested 
 
 The receivers' time histories are transformed back block by block and reduced at once by a
 ``reception`` callable (GroundMotion -> numbers per receiver, e.g.
-:func:`roadvib.assessment.map_metrics`: PPV and the 5–30 Hz band level), so the map never
-holds n_receivers × n_time arrays; the histories of a few named points are kept.
+:func:`roadvib.assessment.map_metrics`: PPV and the 5–30 Hz band level; a callable because
+propagation does not import reception), so the map never holds n_receivers × n_time
+arrays; the histories of a few named points are kept.
 
-Memory: the table, 16 n_nodes n_freq bytes; per frequency block at most
-``max_block_bytes`` (default 256 MB: the kernels and their transforms,
-:meth:`MapGeometry.bytes_per_frequency` each frequency); the map's spectra, 16 n_sig n_x
-n_freq bytes (n_sig the distinct rows; 30 MB for the case study); per time-domain block at
-most ``max_block_bytes`` again.
+Memory (:attr:`MapGeometry.fixed_bytes` and ``metadata['block_bytes']``, known before the
+work): held throughout, the table (16 n_nodes n_freq bytes), the path points' force spectra
+(16 n_points n_freq per line) and the map's spectra (16 n_sig n_x n_freq, n_sig the
+distinct rows); on top, one block of at most ``max_block_bytes`` (default 64 MB): a
+frequency block (:meth:`MapGeometry.bytes_per_frequency` a frequency) or a time-domain
+block (:meth:`MapGeometry.bytes_per_receiver` a receiver). Paper case study (3,422 nodes,
+1080 frequencies, 893 table distances): table 15 MB, force and map spectra 51 MB.
 """
 
 from __future__ import annotations
@@ -89,11 +92,13 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 #: Memory bound of one frequency block and of one time-domain block [B].
-MAP_BLOCK_BYTES = 256e6
+MAP_BLOCK_BYTES = 64e6
 #: Version of the saved map-table format (:meth:`MapTable.save`).
 MAP_FORMAT = "roadvib-map-table/1"
 #: Relative tolerance on speed and time step for loads to fit a table [-].
 FIT_RTOL = 1e-9
+#: Path points whose force histories are transformed at once [-].
+POINTS_PER_GROUP = 256
 #: Band analysis length of :func:`roadvib.assessment.band_levels` [s] (memory estimate).
 BAND_RECORD = 20.0
 
@@ -180,11 +185,6 @@ class MapGeometry:
         return self.stride * self.path_spacing
 
     @property
-    def n_receivers(self) -> int:
-        """Grid nodes, n_y × n_x [-]."""
-        return self.x.size * self.y.size
-
-    @property
     def offset_range(self) -> tuple[int, int]:
         """Smallest and largest path offset j = i - p of the kernel [-]."""
         lo = self.first_index - (self.path_x.size - 1)
@@ -226,11 +226,33 @@ class MapGeometry:
         return int(16 * (n_dy * n + max(kernel_stage, product_stage)))
 
     def bytes_per_receiver(self) -> int:
-        """Working memory of one receiver in a time-domain block [B]: its spectrum, the
-        inverse transforms (displacement, velocity, acceleration) and a 20 s band analysis
-        (:func:`roadvib.assessment.band_levels`)."""
+        """Working memory of one receiver in a time-domain block [B]: its spectra, the
+        inverse transforms (displacement, velocity, acceleration: 32 n_fft) and a 20 s
+        band analysis (:func:`roadvib.assessment.band_levels`: padded record, its
+        spectrum and power, 28 n_band)."""
         n_band = max(self.n_time_max, round(BAND_RECORD / self.dt))
-        return int(8 * (self.n_fft + 3 * self.n_fft + 3 * n_band))
+        return int(32 * self.n_fft + 28 * n_band + 48 * self.frequencies.size)
+
+    def blocks(self, max_block_bytes: float) -> tuple[int, int, int]:
+        """Frequencies per frequency block, receivers per time-domain block (each within
+        ``max_block_bytes`` [B], at least 1) and the larger block's memory [B]."""
+        n_freq, n_rec = self.frequencies.size, self.signatures[0].shape[0] * self.x.size
+        per_freq = max(1, int(max_block_bytes // self.bytes_per_frequency()))
+        per_rec = max(1, int(max_block_bytes // self.bytes_per_receiver()))
+        peak = max(
+            min(per_freq, n_freq) * self.bytes_per_frequency(),
+            min(per_rec, n_rec) * self.bytes_per_receiver(),
+        )
+        return per_freq, per_rec, peak
+
+    @property
+    def fixed_bytes(self) -> int:
+        """Memory held through a response besides one block [B]: the table, the force
+        spectra of the path points (16 n_points n_freq per line) and the map's spectra
+        (16 n_sig n_x n_freq)."""
+        n_sig = self.signatures[0].shape[0]
+        per_freq = self.path_x.size * self.wheel_lines.size + n_sig * self.x.size
+        return int(self.table_bytes + 16 * per_freq * self.frequencies.size)
 
 
 def _check_map_inputs(x_range, y, spacing):
@@ -251,6 +273,11 @@ def _representatives(x0, x1, y, lines, loads_x):
     rows.update(float(y[np.argmin(np.abs(y - line))]) for line in lines)
     cols = {x0, x1, float(np.clip(loads_x[0], x0, x1)), float(np.clip(loads_x[1], x0, x1))}
     return np.array([[cx, ry] for cx in sorted(cols) for ry in sorted(rows)])
+
+
+#: What a map takes from the site geometry of its extreme receivers.
+_FROM_SITE = ("wheel_lines", "speed", "dt", "n_time_max", "path_x", "n_fft", "frequencies")
+_FROM_SITE += ("frequency_max", "pad_time")
 
 
 def map_geometry(
@@ -310,18 +337,10 @@ def map_geometry(
         propagator=propagator,
         x=x,
         y=y,
-        wheel_lines=site.wheel_lines,
-        speed=site.speed,
-        dt=site.dt,
-        n_time_max=site.n_time_max,
-        path_x=site.path_x,
+        **{k: getattr(site, k) for k in _FROM_SITE},
         path_spacing=dx,
         stride=int(stride),
         first_index=int(first),
-        n_fft=site.n_fft,
-        frequencies=site.frequencies,
-        frequency_max=site.frequency_max,
-        pad_time=site.pad_time,
         offsets=offsets,
         row_offsets=row_offsets,
         nodes=nodes,
@@ -427,11 +446,13 @@ class MapTable:
         n, m = g.fft_length, g.fft_length // g.stride
         lines = _line_spectra(loads, g)
         n_keep = g.frequencies.size
-        per_block = max(1, int(max_block_bytes // g.bytes_per_frequency()))
+        per_block = g.blocks(max_block_bytes)[0]
         out = np.empty((sig.shape[0], g.x.size, n_keep), dtype=complex)
+        # one kernel buffer for every block (fresh pages cost more than the copies)
+        buffer = np.empty(g.offsets.size * n * min(per_block, n_keep), dtype=complex)
         for f0 in range(0, n_keep, per_block):
             f1 = min(f0 + per_block, n_keep)
-            kernels = _kernel_transforms(self, f0, f1)  # (n_dy, N, nb)
+            kernels = _kernel_transforms(self, f0, f1, buffer)  # (n_dy, N, nb)
             q_x = [(k, sp_fft.fft(q[:, f0:f1], n=n, axis=0, workers=-1)) for k, q in lines]
             folded = np.empty((sig.shape[0], m, f1 - f0), dtype=complex)
             for row, offsets in enumerate(sig):  # distinct rows: Σ_l K(offset_l) Q_l
@@ -475,18 +496,19 @@ class MapTable:
         history_nodes = _history_nodes(g, history_points)
         spectra = self.spectra(loads, max_block_bytes=max_block_bytes)
         values, histories = _reduce(g, spectra, loads, reception, history_nodes, max_block_bytes)
-        per_block = max(1, int(max_block_bytes // g.bytes_per_frequency()))
+        per_block, _, block_bytes = g.blocks(max_block_bytes)
         meta = {
             **self.meta,
             "map_spacing": g.spacing,
             "stride": g.stride,
-            "n_receivers": g.n_receivers,
+            "n_receivers": g.x.size * g.y.size,
             "distinct_rows": int(spectra.shape[0]),
             "fft_length": g.fft_length,
             "table_bytes": self.nbytes,
             "frequencies_per_block": per_block,
-            "block_bytes": min(per_block, g.frequencies.size) * g.bytes_per_frequency(),
+            "block_bytes": block_bytes,
             "spectra_bytes": int(spectra.nbytes),
+            "fixed_bytes": g.fixed_bytes,
         }
         return MapMotion(g.x, g.y, values, histories, meta)
 
@@ -528,17 +550,9 @@ class MapTable:
             return cls(geometry, data["green"], header["meta"])
 
 
-_SCALARS = (
-    "speed",
-    "dt",
-    "n_time_max",
-    "path_spacing",
-    "stride",
-    "first_index",
-    "n_fft",
-    "frequency_max",
-    "pad_time",
-)
+#: The geometry's numbers and arrays in a saved table.
+_SCALARS = ("speed", "dt", "n_time_max", "path_spacing", "stride", "first_index", "n_fft")
+_SCALARS += ("frequency_max", "pad_time")
 _ARRAYS = ("x", "y", "wheel_lines", "path_x", "frequencies", "offsets", "row_offsets", "nodes")
 
 
@@ -588,14 +602,19 @@ def _line_spectra(loads, g: MapGeometry) -> list[tuple[int, np.ndarray]]:
             g.path_spacing,
             g.path_x.size,
         )
-        q_hat = sp_fft.rfft(forces.dense(), n=g.n_fft, axis=1, workers=-1)
-        out.append((line, q_hat[:, : g.frequencies.size]))
+        q_hat = np.empty((g.path_x.size, g.frequencies.size), dtype=complex)
+        for p0 in range(0, g.path_x.size, POINTS_PER_GROUP):  # bounded transients
+            p1 = min(p0 + POINTS_PER_GROUP, g.path_x.size)
+            spectrum = sp_fft.rfft(forces.dense(p0, p1), n=g.n_fft, axis=1, workers=-1)
+            q_hat[p0:p1] = spectrum[:, : g.frequencies.size]
+        out.append((line, q_hat))
     return out
 
 
-def _kernel_transforms(table: MapTable, f0: int, f1: int) -> np.ndarray:
+def _kernel_transforms(table: MapTable, f0: int, f1: int, buffer) -> np.ndarray:
     """x-transforms of the kernels G(|j| Δx, offset, f) of frequencies f0:f1, each path
-    offset j at position (j - first_index) mod N, shape (n_dy, N, f1 - f0)."""
+    offset j at position (j - first_index) mod N, shape (n_dy, N, f1 - f0), made in
+    ``buffer`` (complex, at least that size)."""
     g = table.geometry
     n_dy, j_max, n = g.offsets.size, g.max_offset, g.fft_length
     if g.node_index is None:
@@ -606,13 +625,25 @@ def _kernel_transforms(table: MapTable, f0: int, f1: int) -> np.ndarray:
     else:
         values = table.green[g.node_index, f0:f1]  # (n_dy, J + 1, nb)
     lo, hi = g.offset_range
-    kernel = np.zeros((n_dy, n, f1 - f0), dtype=complex)
+    kernel = buffer[: n_dy * n * (f1 - f0)].reshape(n_dy, n, f1 - f0)
     # j = first_index ... hi at positions 0.., j = lo ... first_index - 1 at the period's end
-    ahead, behind = np.arange(g.first_index, hi + 1), np.arange(lo, g.first_index)
-    np.take(values, np.abs(ahead), axis=1, out=kernel[:, : ahead.size], mode="clip")
-    if behind.size:
-        np.take(values, np.abs(behind), axis=1, out=kernel[:, n - behind.size :], mode="clip")
+    _place(kernel, 0, values, g.first_index, hi)
+    kernel[:, hi - g.first_index + 1 : n - (g.first_index - lo)] = 0.0
+    _place(kernel, n - (g.first_index - lo), values, lo, g.first_index - 1)
     return sp_fft.fft(kernel, axis=1, overwrite_x=True, workers=-1)
+
+
+def _place(kernel, start: int, values, j_lo: int, j_hi: int) -> None:
+    """kernel[:, start + (j - j_lo)] = values[:, |j|] for j = j_lo ... j_hi, by slices."""
+    if j_hi < j_lo:
+        return
+    if j_lo < 0:  # the negative offsets, |j| descending
+        stop = min(j_hi, -1)
+        count = stop - j_lo + 1
+        kernel[:, start : start + count] = values[:, -stop : -j_lo + 1][:, ::-1]
+        start, j_lo = start + count, 0
+    if j_hi >= j_lo:
+        kernel[:, start : start + j_hi - j_lo + 1] = values[:, j_lo : j_hi + 1]
 
 
 def _history_nodes(g: MapGeometry, points) -> np.ndarray:
@@ -634,7 +665,7 @@ def _reduce(g: MapGeometry, spectra, loads, reception, history_nodes, max_block_
     wanted = row_sig[history_nodes[:, 0]] * g.x.size + history_nodes[:, 1]
     kept = {}
     values: dict[str, np.ndarray] = {}
-    per_block = max(1, int(max_block_bytes // g.bytes_per_receiver()))
+    per_block = g.blocks(max_block_bytes)[1]
     for a in range(0, flat.shape[0], per_block):
         b = min(a + per_block, flat.shape[0])
         disp, vel, acc = to_time_domain(flat[a:b], g.frequencies, g.n_fft, loads.n_time)

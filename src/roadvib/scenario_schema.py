@@ -479,6 +479,33 @@ OUTPUTS = Section(
             allow_empty=True,
             help="figure formats of the report ([]: numbers only, no figures)",
         ),
+        "map": Section(
+            {
+                "enabled": Field(
+                    "bool", default=False, help="compute a plan-view vibration map per case"
+                ),
+                "x_range": Field(
+                    "floats",
+                    "m",
+                    None,
+                    minimum=-MAX_COORDINATE,
+                    maximum=MAX_COORDINATE,
+                    help="extent along the road [x0, x1]; default the first receiver's x ± 30 m",
+                ),
+                "y_near": _pos("m", "nearest row to the road axis, both sides", 2.0, maximum=1e3),
+                "y_far": _pos(
+                    "m", "farthest row from the road axis, both sides", 30.0, maximum=1e3
+                ),
+                "spacing": _pos(
+                    "m",
+                    "node spacing along and across the road (a multiple of the path "
+                    "spacing along it)",
+                    1.0,
+                    maximum=100.0,
+                ),
+            },
+            help="plan-view map of PPV and 5-30 Hz band level (superposing ground methods)",
+        ),
     }
 )
 

@@ -308,6 +308,61 @@ def test_legends_list_each_road_once_and_hide_no_data(tmp_path, monkeypatch):
     plt.close("all")
 
 
+def test_decimated_lines_keep_their_extent_and_their_maximum_and_minimum_exactly():
+    rng = np.random.default_rng(3)
+    n = 12_345
+    x = np.linspace(-40.0, 120.0, n)  # [m], as the axle positions of a pass
+    y = np.cumsum(rng.normal(size=n))
+    y[777], y[9001], y[n - 2] = 80.0, -90.0, 85.0  # one-sample spikes, one in the last stretch
+    for shown in (None, (10.0, 50.0), (200.0, 300.0)):
+        dx, dy = report_figures.decimate_for_drawing(x, y, 2000, shown=shown)
+        assert dy.max() == y.max() and dy.min() == y.min()
+        assert (dx[0], dx[-1]) == (x[0], x[-1])
+        index = np.searchsorted(x, dx)
+        assert np.all(np.diff(index) > 0)  # samples of the line, in their order
+        assert np.array_equal(x[index], dx) and np.array_equal(y[index], dy)
+        if shown is None:
+            assert dx.size <= 2000
+        else:
+            view = (x >= shown[0]) & (x <= shown[1])
+            assert np.count_nonzero((dx >= shown[0]) & (dx <= shown[1])) <= 2000
+            if view.any():  # the view keeps its own extremes and its first and last sample
+                assert dy[(dx >= shown[0]) & (dx <= shown[1])].max() == y[view].max()
+                assert dx[dx >= shown[0]][0] == x[view][0]
+            assert dx.size <= 2000 + 8
+    short = np.arange(50.0)
+    assert report_figures.decimate_for_drawing(short, short)[1] is short  # few: drawn as is
+
+
+def test_figures_draw_long_time_histories_decimated_with_their_peaks(run, tmp_path, monkeypatch):
+    _, cases, doc = run
+    arrays = results.arrays_of([cases])
+    rng = np.random.default_rng(5)
+    n = 20_000  # 10 DRAWN_POINTS
+    for key in ("s0_c0", "s0_c1"):
+        arrays[f"{key}_time"] = np.arange(n) / 1000.0
+        for quantity in ("velocity", "displacement"):
+            values = 1e-3 * rng.normal(size=(2, n))
+            values[:, rng.integers(n, size=2)] = [[5e-3, -6e-3], [4e-3, -7e-3]]
+            arrays[f"{key}_{quantity}"] = values
+    plt = report_figures.pyplot()
+    drawn = []
+    monkeypatch.setattr(plt, "close", drawn.append)  # keep each figure to look at it
+    report_figures.make_figures(doc, arrays, tmp_path, formats=("png",))
+    titles = dict(report_figures.FIGURES)
+    for stem, scale in (("velocity", 1e3), ("displacement", 1e6)):
+        (fig,) = [f for f in drawn if f._suptitle.get_text() == titles[stem]]
+        for k, ax in enumerate(fig.axes[:2]):
+            lines = ax.get_lines()
+            assert len(lines) == 2  # one per case
+            for key, line in zip(("s0_c0", "s0_c1"), lines, strict=True):
+                y = line.get_ydata()
+                assert len(y) <= report_figures.DRAWN_POINTS
+                assert y.max() == (arrays[f"{key}_{stem}"][k] * scale).max()
+                assert y.min() == (arrays[f"{key}_{stem}"][k] * scale).min()
+    plt.close("all")
+
+
 # -- result files -----------------------------------------------------------------------------
 def test_axle_load_samples_keep_the_peak_and_drop_the_static_lead_in():
     rate = 1000.0

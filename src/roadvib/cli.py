@@ -174,7 +174,7 @@ def _cmd_compare(args) -> int:
 def _cmd_report(args) -> int:
     from roadvib import report
 
-    path = report.rebuild(args.directory)
+    path = report.rebuild(args.directory, quiet=args.quiet)
     if not args.quiet:
         print(f"report: {path}")
     return EXIT_OK

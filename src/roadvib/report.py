@@ -390,10 +390,14 @@ def render_html(doc, inline_png: dict) -> str:
     return "\n".join(parts)
 
 
-def write(folder: Path, doc: dict, arrays: dict, formats=("png", "svg")) -> Path:
-    """Draw the figures into ``folder/figures`` and write ``folder/report.html``."""
+def write(folder: Path, doc: dict, arrays: dict, formats=("png",), *, quiet: bool = True) -> Path:
+    """Draw the figures into ``folder/figures`` and write ``folder/report.html``.
+
+    ``formats``: the figure files (``"png"``, ``"svg"``; the page holds PNG either way, and
+    none for ``[]``); ``quiet``: no progress bar while the figures are drawn.
+    """
     folder = Path(folder)
-    inline = make_figures(doc, arrays, folder / "figures", formats)
+    inline = make_figures(doc, arrays, folder / "figures", formats, quiet=quiet)
     path = folder / "report.html"
     path.write_text(render_html(doc, inline), encoding="utf-8")
     return path
@@ -413,11 +417,13 @@ def _figure_formats(folder: Path) -> list[str]:
     return sorted(formats)
 
 
-def rebuild(folder) -> Path:
+def rebuild(folder, *, quiet: bool = True) -> Path:
     """Rebuild ``report.html`` (and the figures) from ``results.json`` and ``data.npz``.
 
-    The new report is written beside the old one and renamed over it, so a failure leaves
-    the old report in place.
+    The figures are written in the formats the run asked for (a folder written before PNG
+    became the default gets its SVG files again). The new report is written beside the old
+    one and renamed over it, so a failure leaves the old report in place. ``quiet``: no
+    progress bar.
     """
     folder = Path(folder)
     results = folder / "results.json"
@@ -429,7 +435,7 @@ def rebuild(folder) -> Path:
     staging = folder / ".report-staging"
     staging.mkdir(exist_ok=True)
     formats = _figure_formats(folder)
-    write(staging, doc, arrays, formats)
+    write(staging, doc, arrays, formats, quiet=quiet)
     if formats:
         (folder / "figures").mkdir(exist_ok=True)
         for item in (staging / "figures").iterdir():

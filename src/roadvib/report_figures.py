@@ -5,6 +5,11 @@ and the line style the vehicle and speed when both vary, otherwise colour is whi
 varies. The legend lists each road and each vehicle once and sits outside the axes, so it
 hides no data. Figures are saved as PNG and/or SVG and returned as inline PNG bytes for
 :mod:`roadvib.report`.
+
+Drawing is the report's cost, so each figure is laid out and rendered once, and a time
+history longer than :data:`DRAWN_POINTS` is drawn through :func:`decimate_for_drawing`
+(the minimum and maximum of each of ~1000 stretches, finer than a pixel of the axes: the
+drawn line looks the same and keeps its peaks). The saved arrays are not touched.
 """
 
 from __future__ import annotations
@@ -14,9 +19,19 @@ from pathlib import Path
 
 import numpy as np
 
+from roadvib import progress
 from roadvib.results import case_labels, format_speed
 
-__all__ = ["FIGURES", "figures_for", "make_figures", "pyplot", "several_speeds"]
+__all__ = [
+    "DPI",
+    "DRAWN_POINTS",
+    "FIGURES",
+    "decimate_for_drawing",
+    "figures_for",
+    "make_figures",
+    "pyplot",
+    "several_speeds",
+]
 
 #: Every figure a report can hold, in order: (file stem, title). ``ppv_speed`` is drawn
 #: only when a vehicle runs at several speeds (:func:`figures_for`).
@@ -33,6 +48,11 @@ FIGURES = (
 #: Line styles and markers for the vehicles (beyond them, they repeat).
 LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)), (0, (8, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+#: Resolution of the figures [dots per inch]: a 7 in wide figure is 770 px, about the width
+#: of the report's page (60 rem).
+DPI = 110
+#: Most points drawn per line: 2 per stretch, ~1000 stretches across ~650 px of axes.
+DRAWN_POINTS = 2000
 
 
 def pyplot():
@@ -43,6 +63,65 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def decimate_for_drawing(x, y, max_points: int = DRAWN_POINTS, *, shown=None):
+    """The points of the line (``x``, ``y``) to draw: at most ``max_points`` in view.
+
+    A longer line is cut into ``(max_points - 2) // 2`` stretches of consecutive samples and
+    each stretch keeps its minimum and maximum, in their order, plus the first and the last
+    sample: the line keeps its extent, its peaks (the maximum and the minimum of ``y``
+    exactly) and its look wherever a stretch is narrower than a pixel. For drawing only.
+
+    Parameters
+    ----------
+    x, y : array_like
+        The line's abscissae and values (1-D, same length; any unit).
+    max_points : int
+        Most points kept of the samples in view (at least 4).
+    shown : (float, float), optional
+        The range of ``x`` the axes show (default: all of it). The samples before and
+        after it, out of view, keep their first and last sample, minimum and maximum only.
+
+    Returns
+    -------
+    x, y : numpy.ndarray
+        The kept points, in their order (the arrays themselves when there are few).
+    """
+    x, y = np.asarray(x), np.asarray(y)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"x and y must be 1-D of one length, got {x.shape} and {y.shape}")
+    if max_points < 4:
+        raise ValueError(f"max_points must be >= 4, got {max_points}")
+    if shown is not None:
+        inside = np.flatnonzero((x >= shown[0]) & (x <= shown[1]))
+        if inside.size == 0:
+            return _min_max(x, y, 4)
+        pieces = [
+            slice(0, inside[0]),
+            slice(inside[0], inside[-1] + 1),
+            slice(inside[-1] + 1, None),
+        ]
+        kept = [_min_max(x[p], y[p], max_points if p.start == inside[0] else 4) for p in pieces]
+        return np.concatenate([k[0] for k in kept]), np.concatenate([k[1] for k in kept])
+    return _min_max(x, y, max_points)
+
+
+def _min_max(x, y, max_points: int):
+    """:func:`decimate_for_drawing` of a line seen whole."""
+    n = y.size
+    if n <= max_points:
+        return x, y
+    size = -(-n // ((max_points - 2) // 2))  # samples a stretch (ceil)
+    stretches = -(-n // size)  # the last one is padded with the last value, to ``size``
+    padded = np.concatenate([y, np.full(stretches * size - n, y[-1])]).reshape(stretches, size)
+    start = np.arange(stretches) * size
+    # argmin/argmax give the first occurrence, so a padded value is never chosen over y[-1]
+    kept = np.concatenate(
+        [[0, n - 1], start + padded.argmin(axis=1), start + padded.argmax(axis=1)]
+    )
+    kept = np.unique(kept)
+    return x[kept], y[kept]
 
 
 def _road_of(doc, sc, case) -> str:
@@ -109,14 +188,15 @@ def _case_styles(plt, doc):
 def _figure_road(plt, doc, arrays):
     from matplotlib.lines import Line2D
 
-    fig, ax = plt.subplots(figsize=(7, 3))
+    fig, ax = plt.subplots(figsize=(7, 3), dpi=DPI)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     handles = []
     for key, _, _, road, _ in _cases(doc):
         if road in (h.get_label() for h in handles):
             continue  # one profile per road: every vehicle drives the same one
         colour = colours[len(handles) % len(colours)]
-        ax.plot(arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"] * 1e3, color=colour)
+        x, z = decimate_for_drawing(arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"])
+        ax.plot(x, z * 1e3, color=colour)
         handles.append(Line2D([], [], color=colour, label=road))
     ax.set_xlabel("position along the road x [m]")
     ax.set_ylabel("elevation z [mm]")
@@ -124,13 +204,8 @@ def _figure_road(plt, doc, arrays):
 
 
 def _figure_loads(plt, doc, arrays):
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True, dpi=DPI)
     styles, handles = _case_styles(plt, doc)
-    for key, _, _, road, run in _cases(doc):
-        force = arrays[f"{key}_load_force"]
-        position = arrays[f"{key}_load_position"]
-        for j, ax in enumerate(axes[: force.shape[0]]):
-            ax.plot(position[j], (force[j] - force[j, 0]) / 1e3, **styles[road, run])
     # show the stretch where anything happens, not the whole settling lead-in and lead-out
     spans = []
     for key, *_ in _cases(doc):
@@ -139,9 +214,18 @@ def _figure_loads(plt, doc, arrays):
         active = dynamic > 1e-3 * dynamic.max(initial=0.0)
         if active.any():
             spans.append(arrays[f"{key}_load_position"][active])
+    shown = None
     if spans:
         every = np.concatenate(spans)
-        axes[1].set_xlim(every.min() - 5.0, every.max() + 5.0)
+        shown = (every.min() - 5.0, every.max() + 5.0)
+    for key, _, _, road, run in _cases(doc):
+        force = arrays[f"{key}_load_force"]
+        position = arrays[f"{key}_load_position"]
+        for j, ax in enumerate(axes[: force.shape[0]]):
+            x, dynamic = decimate_for_drawing(position[j], force[j] - force[j, 0], shown=shown)
+            ax.plot(x, dynamic / 1e3, **styles[road, run])
+    if shown is not None:
+        axes[1].set_xlim(*shown)
     axes[0].set_ylabel("front axle, dynamic [kN]")
     axes[1].set_ylabel("rear axle, dynamic [kN]")
     axes[1].set_xlabel("axle position x [m]")
@@ -156,7 +240,7 @@ def _receiver_axes(plt, doc):
     """One stacked panel per receiver, sharing the x axis."""
     names = _receiver_names(doc)
     fig, axes = plt.subplots(
-        len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False
+        len(names), 1, figsize=(7, 2.6 * len(names)), sharex=True, squeeze=False, dpi=DPI
     )
     return names, fig, axes[:, 0]
 
@@ -170,7 +254,7 @@ def _time_histories(plt, doc, arrays, quantity, scale, ylabel):
         t = arrays[f"{key}_time"]
         values = arrays[f"{key}_{quantity}"]
         for k, ax in enumerate(axes):
-            ax.plot(t, values[k] * scale, lw=0.9, **styles[road, run])
+            ax.plot(*decimate_for_drawing(t, values[k] * scale), lw=0.9, **styles[road, run])
     for ax, name in zip(axes, names, strict=True):
         ax.set_ylabel(f"{name}: {ylabel}")
     axes[-1].set_xlabel("time t [s]")
@@ -254,7 +338,7 @@ def _figure_speed(plt, doc, arrays):
 
 
 def _figure_distance(plt, doc, arrays):
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, ax = plt.subplots(figsize=(7, 3.5), dpi=DPI)
     styles, handles = _case_styles(plt, doc)
     for _, _, case, road, run in _cases(doc):
         line = case["ppv_against_distance"]
@@ -286,34 +370,77 @@ def figures_for(doc) -> list[tuple[str, str]]:
     return [(stem, title) for stem, title in FIGURES if stem != "ppv_speed" or several_speeds(doc)]
 
 
-def make_figures(doc, arrays, folder: Path, formats=("png", "svg")) -> dict:
+def _render_png(fig):
+    """The figure as PNG bytes, as ``savefig(bbox_inches="tight")`` writes it, from one Agg
+    draw; and its bounding box [inch], padded (``savefig.pad_inches``), to save SVG with.
+
+    The drawn canvas is cropped to the padded box (padding past the canvas's edge takes the
+    figure's face colour, as savefig's does); a figure with an artist drawn past the canvas
+    is saved through ``savefig`` instead, which draws what lies there.
+    """
+    import matplotlib
+    from PIL import Image
+
+    fig.canvas.draw()
+    tight = fig.get_tightbbox(fig.canvas.get_renderer())
+    bbox = tight.padded(matplotlib.rcParams["savefig.pad_inches"])
+    rgba = np.asarray(fig.canvas.buffer_rgba())
+    height, width = rgba.shape[:2]
+    buffer = io.BytesIO()
+    inside = np.round(tight.extents * fig.dpi)
+    if inside[0] < 0 or inside[1] < 0 or inside[2] > width or inside[3] > height:
+        fig.savefig(buffer, format="png", dpi=fig.dpi, bbox_inches=bbox)
+        return buffer.getvalue(), bbox
+    x0, y0, x1, y1 = np.round(bbox.extents * fig.dpi).astype(int)  # from the lower left
+    image = np.empty((y1 - y0, x1 - x0, 4), np.uint8)
+    image[:] = np.round(np.multiply(matplotlib.colors.to_rgba(fig.get_facecolor()), 255))
+    left, bottom, right, top = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)
+    image[y1 - top : y1 - bottom, left - x0 : right - x0] = rgba[
+        height - top : height - bottom, left:right
+    ]
+    if image[..., 3].min() == 255:
+        image = image[..., :3]  # opaque (the default white figure): RGB is a quarter smaller
+    Image.fromarray(image).save(buffer, format="png", dpi=(fig.dpi, fig.dpi))
+    return buffer.getvalue(), bbox
+
+
+def make_figures(doc, arrays, folder: Path, formats=("png",), *, quiet: bool = True) -> dict:
     """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes.
 
-    No formats (``outputs.figures = []``): nothing is drawn and no folder is made.
+    Each figure is laid out and rendered once (Agg at :data:`DPI`); its PNG file and the
+    report's inline image are the same bytes. SVG, when asked, is saved from the same
+    figure with the same bounding box. No formats (``outputs.figures = []``): nothing is
+    drawn and no folder is made. ``quiet``: no progress bar.
     """
     if not formats:
         return {}
     plt = pyplot()
     folder.mkdir(parents=True, exist_ok=True)
     inline = {}
-    for stem, title in figures_for(doc):
+    drawn = figures_for(doc)
+    for stem, title in progress.bar(
+        drawn, description="figures", unit="figure", enabled=False if quiet else None
+    ):
         fig, axes, handles = _DRAW[stem](plt, doc, arrays)
-        for ax in axes:
-            ax.grid(True, which="both", alpha=0.3)
-        # outside the axes, right of the top panel: it hides no data
-        axes[0].legend(
-            handles=handles,
-            fontsize=8,
-            loc="upper left",
-            bbox_to_anchor=(1.02, 1.0),
-            borderaxespad=0,
-        )
-        fig.suptitle(title, fontsize=11)
-        fig.tight_layout()
-        for fmt in formats:
-            fig.savefig(folder / f"{stem}.{fmt}", dpi=110, bbox_inches="tight")
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
-        inline[stem] = buffer.getvalue()
-        plt.close(fig)
+        try:
+            for ax in axes:
+                ax.grid(True, which="both", alpha=0.3)
+            # outside the axes, right of the top panel: it hides no data
+            axes[0].legend(
+                handles=handles,
+                fontsize=8,
+                loc="upper left",
+                bbox_to_anchor=(1.02, 1.0),
+                borderaxespad=0,
+            )
+            fig.suptitle(title, fontsize=11)
+            fig.tight_layout()
+            png, bbox = _render_png(fig)
+            if "png" in formats:
+                (folder / f"{stem}.png").write_bytes(png)
+            if "svg" in formats:
+                fig.savefig(folder / f"{stem}.svg", bbox_inches=bbox)
+            inline[stem] = png
+        finally:
+            plt.close(fig)
     return inline

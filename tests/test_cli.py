@@ -1,14 +1,16 @@
 """The roadvib command, called through main([...]) as a user would type it."""
 
+import base64
 import json
 import shutil
 import tomllib
 from pathlib import Path
+from xml.etree import ElementTree
 
 import pytest
 import tomli_w
 
-from roadvib import __version__
+from roadvib import __version__, progress
 from roadvib.cli import main
 
 from .test_scenario import base
@@ -81,6 +83,37 @@ def test_round_trip_init_check_run_report(tmp_path, capsys):
     assert main(["--quiet", "report", str(out)]) == 0
     assert (out / "report.html").stat().st_size > 10_000
     assert (out / "figures" / "spectra.png").is_file()
+
+
+def test_figures_are_png_by_default_and_svg_when_asked(tmp_path, monkeypatch, capsys):
+    data = tomllib.loads(small(tmp_path).read_text())
+    del data["outputs"]  # the default
+    scenario_file = tmp_path / "default.toml"
+    scenario_file.write_text(tomli_w.dumps(data))
+    out = tmp_path / "results"
+    assert main(["--quiet", "run", str(scenario_file), "-o", str(out)]) == 0
+    resolved = out / "scenario-0.resolved.toml"
+    assert tomllib.loads(resolved.read_text())["outputs"]["figures"] == ["png"]
+    pngs = sorted(p.name for p in (out / "figures").iterdir())
+    assert pngs and all(name.endswith(".png") for name in pngs)
+    # the page holds the same images as the files
+    page = (out / "report.html").read_text()
+    inline = base64.b64encode((out / "figures" / "spectra.png").read_bytes()).decode()
+    assert f"data:image/png;base64,{inline}" in page
+    # a run that asks for SVG (or a folder written when SVG was the default) gets SVG too
+    old_run = tomllib.loads(resolved.read_text())
+    old_run["outputs"]["figures"] = ["png", "svg"]
+    resolved.write_text(tomli_w.dumps(old_run))
+    capsys.readouterr()
+    monkeypatch.setattr(progress, "showing", lambda enabled=None: enabled is not False)
+    assert main(["--quiet", "report", str(out)]) == 0
+    assert "figures" not in capsys.readouterr().err
+    assert main(["report", str(out)]) == 0
+    assert "figures" in capsys.readouterr().err  # a progress bar, as on a terminal
+    svgs = sorted(p.stem for p in (out / "figures").glob("*.svg"))
+    assert svgs == sorted(name.removesuffix(".png") for name in pngs)
+    root = ElementTree.parse(out / "figures" / "spectra.svg").getroot()
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
 
 
 def test_compare_prints_side_by_side_table(tmp_path, capsys):

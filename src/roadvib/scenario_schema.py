@@ -474,10 +474,10 @@ OUTPUTS = Section(
         "time_histories": Field("str", default="csv", choices=("csv", "npz", "none")),
         "figures": Field(
             "strs",
-            default=["png", "svg"],
+            default=["png"],
             choices=("png", "svg"),
             allow_empty=True,
-            help="figure formats of the report ([]: numbers only, no figures)",
+            help="figure files of the report: png (default), svg ([]: numbers only, no figures)",
         ),
     }
 )

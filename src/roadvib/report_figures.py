@@ -44,6 +44,11 @@ FIGURES = (
     ("third_octave", "1/3-octave band velocity levels"),
     ("ppv_speed", "PPV against vehicle speed"),
     ("ppv_distance", "PPV against distance from the wheel path"),
+    (
+        "vibration_map",
+        "Vibration map in plan view: PPV and 5-30 Hz band level (dashed: wheel lines, "
+        "triangles: receivers, light band: road features)",
+    ),
 )
 #: Line styles and markers for the vehicles (beyond them, they repeat).
 LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)), (0, (8, 3)))
@@ -353,6 +358,42 @@ def _figure_distance(plt, doc, arrays):
     return fig, [ax], handles
 
 
+def _figure_map(plt, doc, arrays):
+    """Filled contours in plan view, a row per case with a map: PPV [mm/s] and the 5-30 Hz
+    band level [dB re 1e-9 m/s]; the road (its wheel lines), the road features and the
+    named receivers drawn on them."""
+    cases = [c for c in _cases(doc) if "map" in c[2]][:MAP_ROWS]
+    fig, grid = plt.subplots(
+        len(cases), 2, figsize=(9, 2.6 * len(cases)), dpi=DPI, squeeze=False, sharex=True
+    )
+    for row, (key, label, case, _, _) in enumerate(cases):
+        x, y = case["map"]["x_m"], case["map"]["y_m"]
+        fields = (
+            (case["map"]["ppv_mm_s"], "PPV [mm/s]", "viridis"),
+            (case["map"]["building_band_level_db"], "5-30 Hz level [dB]", "magma"),
+        )
+        for ax, (values, unit, cmap) in zip(grid[row], fields, strict=True):
+            filled = ax.contourf(x, y, np.asarray(values), levels=14, cmap=cmap)
+            fig.colorbar(filled, ax=ax, label=unit, pad=0.01)
+            for line in case.get("wheel_lines_m", [0.0]):
+                ax.axhline(line, color="white", lw=0.8, ls="--")
+            profile_x, profile_z = arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"]
+            raised = np.abs(profile_z) > 1e-3  # the road features (humps, steps, potholes)
+            if np.any(raised):
+                ax.axvspan(profile_x[raised].min(), profile_x[raised].max(), color="w", alpha=0.25)
+            rec = np.array([[r["x_m"], r["y_m"]] for r in case["receivers"]])
+            ax.plot(rec[:, 0], rec[:, 1], "w^", ms=5, mec="k")
+            ax.set_ylabel("y [m]")
+            ax.set_title(label, fontsize=8)
+        grid[row, 0].set_xlim(min(x), max(x))
+    for ax in grid[-1]:
+        ax.set_xlabel("x along the road [m]")
+    return fig, list(grid.ravel()), []  # the title says what is drawn: no legend box
+
+
+#: Most cases drawn in the map figure (the first ones; every map is in the results).
+MAP_ROWS = 6
+
 _DRAW = {
     "road_profiles": _figure_road,
     "axle_loads": _figure_loads,
@@ -362,12 +403,18 @@ _DRAW = {
     "third_octave": _figure_bands,
     "ppv_speed": _figure_speed,
     "ppv_distance": _figure_distance,
+    "vibration_map": _figure_map,
 }
 
 
 def figures_for(doc) -> list[tuple[str, str]]:
     """The (stem, title) of the figures a document's report holds, in order."""
-    return [(stem, title) for stem, title in FIGURES if stem != "ppv_speed" or several_speeds(doc)]
+    has_map = any("map" in case for sc in doc["scenarios"] for case in sc["cases"])
+    return [
+        (stem, title)
+        for stem, title in FIGURES
+        if (stem != "ppv_speed" or several_speeds(doc)) and (stem != "vibration_map" or has_map)
+    ]
 
 
 def _render_png(fig):
@@ -426,13 +473,14 @@ def make_figures(doc, arrays, folder: Path, formats=("png",), *, quiet: bool = T
             for ax in axes:
                 ax.grid(True, which="both", alpha=0.3)
             # outside the axes, right of the top panel: it hides no data
-            axes[0].legend(
-                handles=handles,
-                fontsize=8,
-                loc="upper left",
-                bbox_to_anchor=(1.02, 1.0),
-                borderaxespad=0,
-            )
+            if handles:
+                axes[0].legend(
+                    handles=handles,
+                    fontsize=8,
+                    loc="upper left",
+                    bbox_to_anchor=(1.02, 1.0),
+                    borderaxespad=0,
+                )
             fig.suptitle(title, fontsize=11)
             fig.tight_layout()
             png, bbox = _render_png(fig)

@@ -151,6 +151,22 @@ def _wheel_lines(case) -> list:
     return _jsonable(loads.wheel_lines)
 
 
+def _map_entry(case) -> dict:
+    """The plan-view map of a case (``outputs.map``), rounded for the document: PPV to
+    1e-4 mm/s, band levels to 0.01 dB (``data.npz`` keeps the full numbers)."""
+    if getattr(case, "map", None) is None:
+        return {}
+    m = case.map
+    return {
+        "map": {
+            "x_m": _jsonable(m["x_m"]),
+            "y_m": _jsonable(m["y_m"]),
+            "ppv_mm_s": np.round(1e3 * m["ppv_m_s"], 4).tolist(),
+            "building_band_level_db": np.round(m["building_band_level_db"], 2).tolist(),
+        }
+    }
+
+
 def _case_entry(sc, case) -> dict:
     line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
     rows = axle_load_samples(case.loads.time, case.loads.force)
@@ -169,6 +185,7 @@ def _case_entry(sc, case) -> dict:
             "distance_m": list(sc.data["analysis"]["distance_line"]),
             "ppv_m_s": _jsonable(line_ppv),
         },
+        **_map_entry(case),
         "axle_loads_csv": {
             "start_time_s": float(time[rows][0]) if time.size else 0.0,
             "end_time_s": float(time[rows][-1]) if time.size else 0.0,
@@ -450,6 +467,11 @@ def arrays_of(all_cases) -> dict:
             out[f"{key}_displacement"] = case.motion.displacement
             out[f"{key}_velocity"] = case.motion.velocity
             out[f"{key}_acceleration"] = case.motion.acceleration
+            if getattr(case, "map", None) is not None:
+                out[f"{key}_map_x"] = case.map["x_m"]
+                out[f"{key}_map_y"] = case.map["y_m"]
+                out[f"{key}_map_ppv"] = case.map["ppv_m_s"]
+                out[f"{key}_map_band_db"] = case.map["building_band_level_db"]
     return out
 
 

@@ -17,24 +17,29 @@ Result files (schema ``roadvib-results/1``, documented in ``docs/results.md``):
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from roadvib import atomic, progress, report, results
-from roadvib.assessment import assess, receiver_metrics
-from roadvib.ground.site import SiteCache, geometry_of_loads
+from roadvib.assessment import assess, map_metrics, receiver_metrics
+from roadvib.ground import vibration_map
+from roadvib.ground.site import SiteCache, geometry_of_loads, propagator_key
 from roadvib.loads import MovingLoads, window
 from roadvib.motion import GroundMotion
 from roadvib.road import RoadSurface, wheel_line_profiles
 
 __all__ = [
+    "MAP_TABLES",
     "SITES",
     "CaseResult",
+    "case_map",
     "lift_off_warning",
     "loads_for_propagation",
     "pass_loads",
@@ -69,6 +74,9 @@ class CaseResult:
     #: 'lift_off') and ``message``; lift-off adds ``vehicle``, ``speed`` [m/s], ``axle``,
     #: ``time`` [s] and ``force`` [N] (the most negative contact force)
     warnings: list = field(default_factory=list)
+    #: the plan-view map (outputs.map): x_m, y_m [m], ppv_m_s and building_band_level_db
+    #: arrays (n_y, n_x), or None
+    map: dict | None = None
 
     @property
     def receiver_names(self) -> list[str]:
@@ -243,6 +251,54 @@ def propagate(sc, loads, points) -> GroundMotion:
     return SITES.get(geometry).response(loads)
 
 
+#: The map tables of this process (distance grid × frequencies), by content, as SITES.
+MAP_TABLES: OrderedDict = OrderedDict()
+#: How many map tables a process keeps.
+MAP_TABLES_KEPT = 2
+
+
+def _map_key(geometry) -> str:
+    digest = hashlib.sha256(propagator_key(geometry.propagator).encode())
+    digest.update(f"{geometry.speed!r} {geometry.dt!r} {geometry.n_fft} {geometry.stride}".encode())
+    for arr in (geometry.x, geometry.y, geometry.wheel_lines, geometry.path_x, geometry.nodes):
+        digest.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+    digest.update(np.ascontiguousarray(geometry.frequencies).tobytes())
+    return digest.hexdigest()
+
+
+def case_map(sc, loads) -> dict | None:
+    """The plan-view map of a pass (``outputs.map``): PPV [m/s] and the 5-30 Hz band level
+    [dB re 1e-9 m/s] on the grid, with the grid's x, y [m]; None when not asked or for the
+    3-D FEM (no superposition). The map's table is kept for the next case on the site."""
+    from roadvib.fem import FEM3D
+
+    spec = sc.data["outputs"]["map"]
+    if not spec["enabled"] or isinstance(sc.propagator, FEM3D):
+        return None
+    x_range = spec.get("x_range") or [sc.receivers[0, 0] - 30.0, sc.receivers[0, 0] + 30.0]
+    geometry = vibration_map.map_geometry(
+        sc.propagator,
+        loads,
+        x_range=x_range,
+        y=vibration_map.default_map_y(spec["y_near"], spec["y_far"], spec["spacing"]),
+        spacing=spec["spacing"],
+        frequency_max=sc.data["analysis"]["frequency_max"],
+    )
+    key = _map_key(geometry)
+    if key not in MAP_TABLES:
+        logger.info("map: computing its Green's table (%.1f MB)", geometry.table_bytes / 1e6)
+        MAP_TABLES[key] = vibration_map.build_map_table(geometry)
+        while len(MAP_TABLES) > MAP_TABLES_KEPT:
+            MAP_TABLES.popitem(last=False)
+    motion = MAP_TABLES[key].response(loads, reception=map_metrics)
+    return {
+        "x_m": motion.x,
+        "y_m": motion.y,
+        "ppv_m_s": motion.values["ppv_m_s"],
+        "building_band_level_db": motion.values["building_band_level_db"],
+    }
+
+
 def site_plan(sc) -> list:
     """The sites a run of ``sc`` will compute, before anything is propagated.
 
@@ -295,6 +351,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             motion=motion.select(slice(0, n_rec)),
             distance_line=motion.select(slice(n_rec, None)),
         )
+        case.map = case_map(sc, propagated)
         for flag in (lift_off_warning(run, loads), roll_warning(run, loads)):
             if flag is not None:
                 # check printed it before the run, the results show it with the case

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import io
 import json
 import math
 import tomllib
@@ -306,6 +307,40 @@ def test_legends_list_each_road_once_and_hide_no_data(tmp_path, monkeypatch):
             assert not box.overlaps(ax.get_window_extent(renderer)), labels
         fig.clf()
     plt.close("all")
+
+
+def test_figures_are_cropped_as_savefig_crops_them_and_nothing_drawn_is_cut():
+    from PIL import Image
+
+    plt = report_figures.pyplot()
+    for past_the_edge in (False, True):
+        fig, ax = plt.subplots(figsize=(4, 3), dpi=report_figures.DPI)
+        ax.plot([0, 1], [0, 1])
+        ax.set_xlabel("x [m]")
+        if past_the_edge:  # a note drawn past the canvas: savefig's tight box takes it in
+            fig.text(0.9, 0.5, "a note past the right edge")
+        png, bbox = report_figures._render_png(fig)
+        tight = io.BytesIO()
+        fig.savefig(tight, format="png", dpi=report_figures.DPI, bbox_inches="tight")
+        ours, theirs = Image.open(io.BytesIO(png)).size, Image.open(tight).size
+        # the crop follows the ink, savefig's box the text boxes: a few pixels apart
+        assert np.allclose(ours, theirs, atol=4), (ours, theirs)
+        assert np.allclose(bbox.size * report_figures.DPI, ours, atol=1)
+        assert (ours[0] > 4 * report_figures.DPI) == past_the_edge
+        plt.close(fig)
+
+
+def test_figure_png_files_decode_to_the_drawn_pixels():
+    from PIL import Image
+
+    rng = np.random.default_rng(1)
+    for channels, mode in ((3, "RGB"), (4, "RGBA")):
+        image = rng.integers(0, 256, size=(7, 5, channels), dtype=np.uint8)
+        image[2:4] = 255  # a run of one colour, as the white of a figure
+        decoded = Image.open(io.BytesIO(report_figures._png(image, 110.0)))
+        assert decoded.mode == mode and decoded.size == (5, 7)
+        assert np.array_equal(np.asarray(decoded), image)
+        assert np.allclose(decoded.info["dpi"], 110.0, atol=0.01)
 
 
 def test_decimated_lines_keep_their_extent_and_their_maximum_and_minimum_exactly():

@@ -44,16 +44,18 @@ def results_of(cache: Path):
     return json.loads(doc_file.read_text()), arrays
 
 
-def best_time(doc, arrays, formats) -> tuple[float, int]:
-    """Best of :data:`REPEATS` wall times of ``report.write`` [s], and the folder's bytes."""
-    times = []
+def best_time(doc, arrays, formats) -> tuple[float, float, int]:
+    """Best of :data:`REPEATS` wall and CPU times of ``report.write`` [s] (the CPU time says
+    less about other work on a shared machine), and the folder's bytes."""
+    wall, cpu = [], []
     for _ in range(REPEATS):
         with tempfile.TemporaryDirectory() as folder:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             report.write(Path(folder), doc, arrays, formats=formats)
-            times.append(time.perf_counter() - start)
+            wall.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
             size = sum(p.stat().st_size for p in Path(folder).rglob("*") if p.is_file())
-    return min(times), size
+    return min(wall), min(cpu), size
 
 
 def main() -> int:
@@ -68,13 +70,14 @@ def main() -> int:
         f"history, {os.cpu_count()} CPUs"
     )
     default = list(OUTPUTS.fields["figures"].default)
+    print(f"  default figure formats: {default}")
     timings = {}
     for formats in (default, ["png", "svg"]):
-        elapsed, size = best_time(doc, arrays, formats)
+        elapsed, cpu, size = best_time(doc, arrays, formats)
         timings[tuple(formats)] = elapsed
         print(
             f"  report.write, figures {'+'.join(formats):8s}: {elapsed:5.2f} s "
-            f"(best of {REPEATS}), folder {size / 1e6:.2f} MB"
+            f"(CPU {cpu:5.2f} s; best of {REPEATS}), folder {size / 1e6:.2f} MB"
         )
     verdict = "meets" if timings[tuple(default)] <= TARGET else "misses"
     print(f"  default report {verdict} the {TARGET:g} s target")

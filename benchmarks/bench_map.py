@@ -60,15 +60,15 @@ def main(check: bool = False):
     )
     maps = {}
     for name, loads in passes.items():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         maps[name] = table.response(
             loads, reception=assessment.map_metrics, history_points=sc.receivers
         )
-        t_map = time.perf_counter() - t0
+        t_map, c_map = time.perf_counter() - t0, time.process_time() - c0
         m = maps[name]
         ppv = 1e3 * metrics_ppv(m)
         print(
-            f"  map {name:12s} {t_map:7.2f} s (target <= 10 s); PPV max "
+            f"  map {name:12s} {t_map:7.2f} s (target <= 10 s; CPU {c_map:.2f} s); PPV max "
             f"{1e3 * m['ppv_m_s'].max():.3f} mm/s, at {', '.join(m.histories.names)}: "
             f"{', '.join(f'{v:.3f}' for v in ppv)} mm/s"
         )

@@ -386,5 +386,5 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
         fmt = scenarios[0].data["outputs"]["time_histories"]
         results.save_time_histories(staging, fmt, all_cases)
         formats = sorted({f for sc in scenarios for f in sc.data["outputs"]["figures"]})
-        report.write(staging, doc, results.arrays_of(all_cases), formats=formats)
+        report.write(staging, doc, results.arrays_of(all_cases), formats=formats, quiet=quiet)
     return doc

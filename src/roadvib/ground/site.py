@@ -61,10 +61,13 @@ __all__ = [
     "SiteCache",
     "SiteGeometry",
     "build_site",
+    "fit_problems",
     "geometry_of_loads",
     "moving_load_response",
     "propagator_key",
+    "require_fit",
     "site_geometry",
+    "warn_force_above_band",
 ]
 
 log = logging.getLogger(__name__)
@@ -381,32 +384,7 @@ class Site:
 
     def fit_problems(self, loads) -> list[str]:
         """What keeps ``loads`` from this site (empty when they fit), each with both values."""
-        g = self.geometry
-        out = []
-        if abs(loads.speed - g.speed) > FIT_RTOL * g.speed:
-            out.append(f"speed {loads.speed:g} m/s differs from the site's {g.speed:g} m/s")
-        if abs(loads.dt - g.dt) > FIT_RTOL * g.dt:
-            out.append(
-                f"sampling rate {loads.sampling_rate:g} Hz differs from the site's {1 / g.dt:g} Hz"
-            )
-        if loads.n_time > g.n_time_max:
-            out.append(
-                f"duration {(loads.n_time - 1) * loads.dt:g} s exceeds the site's "
-                f"{(g.n_time_max - 1) * g.dt:g} s (its padding against wrap-around)"
-            )
-        x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
-        if x_lo < g.path_x[0] or x_hi >= g.path_x[-1]:
-            out.append(
-                f"loads span x = [{x_lo:g}, {x_hi:g}] m, beyond the site's path points "
-                f"[{g.path_x[0]:g}, {g.path_x[-1]:g}) m"
-            )
-        missing = [y for y in loads.wheel_lines if not np.any(np.abs(g.wheel_lines - y) < 1e-9)]
-        if missing:
-            out.append(
-                f"wheel line(s) y = {', '.join(f'{y:g}' for y in missing)} m are not the "
-                f"site's ({', '.join(f'{y:g}' for y in g.wheel_lines)} m)"
-            )
-        return out
+        return fit_problems(self.geometry, loads, "site")
 
     def response(self, loads, *, points_per_group: int = 256) -> GroundMotion:
         """Vertical ground motion at the site's receivers [m, m/s, m/s²], up positive.
@@ -419,15 +397,8 @@ class Site:
         ValueError
             Loads that do not fit (:meth:`fit_problems`).
         """
-        from roadvib.loads import MovingLoads
-
-        if not isinstance(loads, MovingLoads):
-            raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-        problems = self.fit_problems(loads)
-        if problems:
-            raise ValueError("the loads do not fit this site: " + "; ".join(problems))
+        require_fit(self.geometry, loads, "site")
         g = self.geometry
-        _warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
         forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
         kernel = self.kernel()
         if kernel is None:  # too large to hold: transform the points group by group
@@ -507,6 +478,53 @@ class Site:
             return cls(geometry, data["green"], data["inverse"], header["meta"])
 
 
+def fit_problems(geometry, loads, what: str = "site") -> list[str]:
+    """What keeps ``loads`` from a precomputed table (a site's or a map's): speed, sampling
+    rate, duration, extent along the road, wheel lines, each with both values and the unit
+    (empty when they fit). ``geometry`` has ``speed``, ``dt``, ``n_time_max``, ``path_x``
+    and ``wheel_lines``; ``what`` names the table in the messages."""
+    g = geometry
+    out = []
+    if abs(loads.speed - g.speed) > FIT_RTOL * g.speed:
+        out.append(f"speed {loads.speed:g} m/s differs from the {what}'s {g.speed:g} m/s")
+    if abs(loads.dt - g.dt) > FIT_RTOL * g.dt:
+        out.append(
+            f"sampling rate {loads.sampling_rate:g} Hz differs from the {what}'s {1 / g.dt:g} Hz"
+        )
+    if loads.n_time > g.n_time_max:
+        out.append(
+            f"duration {(loads.n_time - 1) * loads.dt:g} s exceeds the {what}'s "
+            f"{(g.n_time_max - 1) * g.dt:g} s (its padding against wrap-around)"
+        )
+    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
+    if x_lo < g.path_x[0] or x_hi >= g.path_x[-1]:
+        out.append(
+            f"loads span x = [{x_lo:g}, {x_hi:g}] m, beyond the {what}'s path points "
+            f"[{g.path_x[0]:g}, {g.path_x[-1]:g}) m"
+        )
+    missing = [y for y in loads.wheel_lines if not np.any(np.abs(g.wheel_lines - y) < 1e-9)]
+    if missing:
+        out.append(
+            f"wheel line(s) y = {', '.join(f'{y:g}' for y in missing)} m are not the "
+            f"{what}'s ({', '.join(f'{y:g}' for y in g.wheel_lines)} m)"
+        )
+    return out
+
+
+def require_fit(geometry, loads, what: str = "site") -> None:
+    """Refuse what is not a MovingLoads or does not fit the table (:func:`fit_problems`,
+    all problems in one ValueError); warn when the forces reach past the propagated band."""
+    from roadvib.loads import MovingLoads
+
+    if not isinstance(loads, MovingLoads):
+        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
+    problems = fit_problems(geometry, loads, what)
+    if problems:
+        raise ValueError(f"the loads do not fit this {what}: " + "; ".join(problems))
+    g = geometry
+    warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
+
+
 def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
     """Evaluate the Green's table of ``geometry`` (the expensive part of a response).
 
@@ -560,7 +578,7 @@ def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForc
     )
 
 
-def _warn_force_above_band(force, n_fft, n_keep, f_max):
+def warn_force_above_band(force, n_fft, n_keep, f_max):
     """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
     spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
     total = spec.sum()

@@ -66,7 +66,6 @@ from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
-from roadvib._checks import warn_user
 from roadvib.ground.moving import (
     band_rolloff,
     distance_grid,
@@ -74,7 +73,12 @@ from roadvib.ground.moving import (
     green_table,
     to_time_domain,
 )
-from roadvib.ground.site import geometry_of_loads, propagator_key
+from roadvib.ground.site import (
+    fit_problems,
+    geometry_of_loads,
+    propagator_key,
+    require_fit,
+)
 from roadvib.motion import GroundMotion
 
 __all__ = [
@@ -95,8 +99,6 @@ log = logging.getLogger(__name__)
 MAP_BLOCK_BYTES = 64e6
 #: Version of the saved map-table format (:meth:`MapTable.save`).
 MAP_FORMAT = "roadvib-map-table/1"
-#: Relative tolerance on speed and time step for loads to fit a table [-].
-FIT_RTOL = 1e-9
 #: Path points whose force histories are transformed at once [-].
 POINTS_PER_GROUP = 256
 #: Band analysis length of :func:`roadvib.assessment.band_levels` [s] (memory estimate).
@@ -410,32 +412,7 @@ class MapTable:
 
     def fit_problems(self, loads) -> list[str]:
         """What keeps ``loads`` from this table (empty when they fit), with both values."""
-        g = self.geometry
-        out = []
-        if abs(loads.speed - g.speed) > FIT_RTOL * g.speed:
-            out.append(f"speed {loads.speed:g} m/s differs from the map's {g.speed:g} m/s")
-        if abs(loads.dt - g.dt) > FIT_RTOL * g.dt:
-            out.append(
-                f"sampling rate {loads.sampling_rate:g} Hz differs from the map's {1 / g.dt:g} Hz"
-            )
-        if loads.n_time > g.n_time_max:
-            out.append(
-                f"duration {(loads.n_time - 1) * loads.dt:g} s exceeds the map's "
-                f"{(g.n_time_max - 1) * g.dt:g} s (its padding against wrap-around)"
-            )
-        x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
-        if x_lo < g.path_x[0] or x_hi >= g.path_x[-1]:
-            out.append(
-                f"loads span x = [{x_lo:g}, {x_hi:g}] m, beyond the map's path points "
-                f"[{g.path_x[0]:g}, {g.path_x[-1]:g}) m"
-            )
-        missing = [v for v in loads.wheel_lines if not np.any(np.abs(g.wheel_lines - v) < 1e-9)]
-        if missing:
-            out.append(
-                f"wheel line(s) y = {', '.join(f'{v:g}' for v in missing)} m are not the "
-                f"map's ({', '.join(f'{v:g}' for v in g.wheel_lines)} m)"
-            )
-        return out
+        return fit_problems(self.geometry, loads, "map")
 
     def spectra(self, loads, *, max_block_bytes: float = MAP_BLOCK_BYTES) -> np.ndarray:
         """Displacement spectra of the distinct rows, along the force (down positive),
@@ -484,15 +461,8 @@ class MapTable:
         ValueError
             Loads that do not fit (:meth:`fit_problems`).
         """
-        from roadvib.loads import MovingLoads
-
-        if not isinstance(loads, MovingLoads):
-            raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-        problems = self.fit_problems(loads)
-        if problems:
-            raise ValueError("the loads do not fit this map: " + "; ".join(problems))
+        require_fit(self.geometry, loads, "map")
         g = self.geometry
-        _warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
         history_nodes = _history_nodes(g, history_points)
         spectra = self.spectra(loads, max_block_bytes=max_block_bytes)
         values, histories = _reduce(g, spectra, loads, reception, history_nodes, max_block_bytes)
@@ -695,21 +665,6 @@ def _reduce(g: MapGeometry, spectra, loads, reception, history_nodes, max_block_
         processing=({"step": "vibration_map", "path_spacing": g.path_spacing},),
     )
     return grid, histories
-
-
-def _warn_force_above_band(force, n_fft, n_keep, f_max):
-    """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep (as the
-    direct superposition does)."""
-    spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
-    total = spec.sum()
-    if total > 0:
-        above = spec[:, n_keep:].sum() / total
-        if above > 1e-3:
-            warn_user(
-                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
-                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
-                "taper_time if the loads start or stop abruptly"
-            )
 
 
 def map_response(

@@ -294,7 +294,10 @@ def test_legends_list_each_road_once_and_hide_no_data(tmp_path, monkeypatch):
     drawn = []
     monkeypatch.setattr(plt, "close", drawn.append)  # keep each figure to look at it
     report_figures.make_figures(doc, results.arrays_of([cases]), tmp_path, formats=("png",))
-    assert len(drawn) == len(report_figures.figures_for(doc)) == len(report_figures.FIGURES)
+    # every figure but the plan-view map (outputs.map is not enabled here)
+    stems = [stem for stem, _ in report_figures.figures_for(doc)]
+    assert len(drawn) == len(stems) == len(report_figures.FIGURES) - 1
+    assert "vibration_map" not in stems
     for fig in drawn:
         renderer = fig.canvas.get_renderer()
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()]

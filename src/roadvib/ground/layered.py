@@ -13,14 +13,14 @@ to the stiffness-matrix method of Kausel & Roësset 1981):
 D and T are the 2x2 displacement and stress vectors of the waves and
 ``E = diag(exp(-ν_p h), exp(-ν_s h))``: down-going waves are referred to the top of the
 layer and up-going ones to its bottom, so only decaying exponentials appear (no overflow,
-unlike Thomson--Haskell products). All 2x2 products and inverses are written out
-elementwise, so the recursion is vectorised over every (frequency, wavenumber) pair
-(faster than ``np.linalg.solve`` on stacks of 2x2 matrices, same result). Damping enters
-through the complex moduli of :meth:`Material.complex_factor`. For k >> ω/c_s the P and S
-wave vectors become parallel and the inverses lose ~4 log10(k c_s/ω) digits; there the
-wave vectors are built at the raised frequency k c_s,max/500, where the kernel is
-quasi-static to (c_s,max/(500 c_s,min))² (:meth:`LayeredHalfSpace._quasi_static_frequency`).
-The recursion is checked against a direct 6x6 boundary-value solve in the tests.
+unlike Thomson--Haskell products). The recursion is written out elementwise and evaluated
+in cache-sized blocks of (frequency, wavenumber) pairs (:mod:`roadvib.ground.layered_kernel`).
+Damping enters through the complex moduli of :meth:`Material.complex_factor`. For
+k >> ω/c_s the P and S wave vectors become parallel and the inverses lose
+~4 log10(k c_s/ω) digits; there the wave vectors are built at the raised frequency
+k c_s,max/500, where the kernel is quasi-static to (c_s,max/(500 c_s,min))²
+(:meth:`LayeredHalfSpace._quasi_static_frequency`). The recursion is checked against a
+direct 6x6 boundary-value solve in the tests.
 
 Wavenumber integration (why it converges)
 -----------------------------------------
@@ -34,131 +34,77 @@ top-layer Rayleigh pole is subtracted, so nothing has to cancel far away). The r
 decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where the poles
 (surface-wave modes) lie just below the axis thanks to damping:
 
-- [0, 1.6 ω/c_s,min]: the band holding every pole; 10-point Gauss--Legendre panels no wider
-  than max(η, 2e-3) ω/(2 c_s,min) (about the pole half-width) and 2 J0 periods at the
-  largest distance;
-- up to k_t = 1.6 ω_max/c_s,min: smooth kernel, panels of 2 J0 periods;
-- [k_t, k_end], k_end = max(k_t + 18/h_1, 20 ω_max/c_s1, 2 k_t): the smooth decaying
-  tail, cut into pieces no longer than an octave and 2/h_1, each sampled at 12 Chebyshev
-  points per frequency, interpolated (barycentric) onto fine panels that resolve J0 and
-  integrated there (one moment matrix for all frequencies).
+- pole band [0, k_c], k_c = 1.6 ω/c_s,min (every pole, per frequency): 10-point
+  Gauss--Legendre panels no wider than max(η, 2e-3) ω/(2 c_s,min) (about the pole
+  half-width) and 2 J0 periods at the largest distance; the kernel is sampled there;
+- smooth pieces from k_c to k_end = max(k_t + 18/h_1, 20 ω_max/c_s1, 2 k_t),
+  k_t = 1.6 ω_max/c_s,min: the same pieces for all frequencies, geometric (ratio 1.5) and
+  no longer than 2/z (z the deepest interface with 2kz < 36, at least h_1), the kernel
+  sampled at 12 Chebyshev points per piece and its interpolant integrated against J0 by
+  moments computed once (:func:`~roadvib.ground.layered_quadrature.piece_moments`);
+  between k_c and the first piece edge above it, one Chebyshev piece per frequency.
+
+J0 at the pole-band nodes of every frequency comes from one table on a Chebyshev grid
+(:class:`~roadvib.ground.layered_quadrature.BesselGrid`, interpolation error < 1e-10): the
+distance sum is a matrix product, and J0 is evaluated on (grid nodes x distances) only,
+not on (frequencies x nodes x distances).
 
 The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6
 term. Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
 otherwise the poles sit on the integration path (a warning says so). Checked against
-``refine=3`` (3x narrower panels, 3x longer tail) and, with identical layers, against
-:class:`~roadvib.ground.halfspace.HalfSpace`: relative error below 2e-4 for 1--100 Hz,
-1--100 m, η 0.01--0.1 wherever |G| exceeds 1e-4 of the static value at that distance, an
-absolute floor of ~1e-7 of it elsewhere.
+``refine=4`` and against the integration of the previous version (direct J0 at every
+node, tests/validation/test_layered_reference.py): relative error below 1e-4 for
+0.1--100 Hz, 1--100 m wherever |G| exceeds 1e-4 of the static value.
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
-import math
 
 import numpy as np
-from scipy import special
 
 from roadvib import _checks
 from roadvib._checks import warn_user
 from roadvib.ground.base import Propagator
 from roadvib.ground.halfspace import elastic_pole
+from roadvib.ground.layered_kernel import BLOCK, surface_stiffness
+from roadvib.ground.layered_quadrature import (
+    CHEB_T,
+    N_CHEB,
+    BesselGrid,
+    chebyshev_basis,
+    chebyshev_points,
+    gauss_from_edges,
+    gauss_panels,
+    piece_moments,
+    real_matmul,
+)
 from roadvib.ground.material import Layer, Material
 
 __all__ = ["LayeredHalfSpace"]
 
 log = logging.getLogger(__name__)
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 _S_POLES = 1.6  # poles lie below 1.6 ω / c_s,min
-_N_CHEB = 12
-_QUASI_STATIC_RATIO = 500.0
+_PIECE_RATIO = 1.25  # smooth pieces: upper / lower end at most this (1 + 0.25/refine)
+_DECAYED = 36.0  # an interface at depth z is negligible where 2 k z > this (e^-36)
+_TAIL_DECAY = 24.0  # the tail ends where the interface term has decayed by e^-24 (4e-11)
+_BUDGET = 4e5  # grid-coefficient entries per group of frequencies (cache, memory)
+_POLE_WIDTH = 0.5  # pole-band panel width / (η k): ~ the pole half-width
+_CLUSTER = np.geomspace(1e-4, 1.0, 60)  # relative offsets of the grid near branch points
+_N_FREQ = 24  # Chebyshev frequencies at which smooth pieces sample the kernel
 
 
-def _panels(lo, hi, n):
-    """Gauss--Legendre nodes/weights of n equal panels on [lo, hi] for each row.
-
-    lo, hi: arrays (m,); returns (m, n*10) arrays.
-    """
-    t = np.arange(n + 1) / n
-    b = lo[:, None] + (hi - lo)[:, None] * t[None, :]
-    half = 0.5 * (b[:, 1:] - b[:, :-1])
-    mid = 0.5 * (b[:, 1:] + b[:, :-1])
-    nodes = mid[:, :, None] + half[:, :, None] * _GL_X
-    weights = half[:, :, None] * _GL_W
-    m = lo.size
-    return nodes.reshape(m, -1), weights.reshape(m, -1)
-
-
-class _Waves:
-    """Wave vectors of one material at (frequency, wavenumber) pairs."""
-
-    def __init__(self, material, omega, phi, k):
-        G = material.shear_modulus * phi
-        M = material.p_wave_modulus * phi
-        rho = material.density
-        ks2 = rho * omega**2 / G
-        kp2 = rho * omega**2 / M
-        self.nu_p = np.sqrt(k * k - kp2 + 0j)
-        self.nu_s = np.sqrt(k * k - ks2 + 0j)
-        ik = 1j * k
-        b = G * (2 * k * k - ks2)
-        # down-going (columns P, S): displacement (u_x, u_z), stress (τ_xz, σ_zz)
-        self.Dd = (-ik, self.nu_s, -self.nu_p, -ik)
-        self.Td = (2 * ik * G * self.nu_p, -b, b, 2 * ik * G * self.nu_s)
-        self.Du = (-ik, -self.nu_s, self.nu_p, -ik)
-        self.Tu = (-2 * ik * G * self.nu_p, -b, b, -2 * ik * G * self.nu_s)
-
-
-def _mul(a, b):
-    a11, a12, a21, a22 = a
-    b11, b12, b21, b22 = b
-    return (
-        a11 * b11 + a12 * b21,
-        a11 * b12 + a12 * b22,
-        a21 * b11 + a22 * b21,
-        a21 * b12 + a22 * b22,
-    )
-
-
-def _inv(a):
-    a11, a12, a21, a22 = a
-    det = a11 * a22 - a12 * a21
-    return (a22 / det, -a12 / det, -a21 / det, a11 / det)
-
-
-def _add(a, b):
-    return tuple(x + y for x, y in zip(a, b, strict=True))
-
-
-def _neg(a):
-    return tuple(-x for x in a)
-
-
-def _diag_right(a, e1, e2):
-    a11, a12, a21, a22 = a
-    return (a11 * e1, a12 * e2, a21 * e1, a22 * e2)
-
-
-def _surface_stiffness(layers, halfspace, omega, phis, k):
-    """2x2 surface stiffness (tuple of 4 arrays) at broadcast (omega, k)."""
-    w = _Waves(halfspace, omega, phis[-1], k)
-    K = _neg(_mul(w.Td, _inv(w.Dd)))
-    for layer, phi in zip(reversed(layers), reversed(phis[:-1]), strict=True):
-        w = _Waves(layer.material, omega, phi, k)
-        ep = np.exp(-w.nu_p * layer.thickness)
-        es = np.exp(-w.nu_s * layer.thickness)
-        lhs = _add(w.Tu, _mul(K, w.Du))
-        rhs = _add(w.Td, _mul(K, w.Dd))
-        R = _neg(_diag_right(_mul(_inv(lhs), rhs), ep, es))
-        # E R: scale rows of R
-        ER = (ep * R[0], ep * R[1], es * R[2], es * R[3])
-        top_t = _add(w.Td, _mul(w.Tu, ER))
-        top_u = _add(w.Dd, _mul(w.Du, ER))
-        K = _neg(_mul(top_t, _inv(top_u)))
-    return K
+def _invert(s, k, n):
+    """Per row, the k where the ascending s (m, p) takes the values j s[-1] / n, j = 0..n."""
+    target = s[:, -1:] * (np.arange(n + 1) / n)
+    j = np.empty(target.shape, dtype=np.int64)
+    for i in range(s.shape[0]):
+        j[i] = np.searchsorted(s[i], target[i])
+    j = np.clip(j, 1, s.shape[1] - 1)
+    s0, s1 = np.take_along_axis(s, j - 1, 1), np.take_along_axis(s, j, 1)
+    k0, k1 = np.take_along_axis(k, j - 1, 1), np.take_along_axis(k, j, 1)
+    return k0 + (k1 - k0) * (target - s0) / np.where(s1 > s0, s1 - s0, 1.0)
 
 
 class LayeredHalfSpace(Propagator):
@@ -171,8 +117,8 @@ class LayeredHalfSpace(Propagator):
     halfspace : Material
         The material below the last layer.
     refine : float
-        Accuracy knob (>= 1): panels ``refine`` times narrower (tests use it to build a
-        converged reference).
+        Accuracy knob (>= 1): panels and pieces ``refine`` times narrower, the tail
+        ``refine`` times longer (tests use it to build a converged reference).
     """
 
     def __init__(self, layers, halfspace: Material, *, refine: float = 1.0):
@@ -190,7 +136,7 @@ class LayeredHalfSpace(Propagator):
         self._cs_min = min(m.shear_wave_velocity for m in self.materials)
         self._cs_max = max(m.shear_wave_velocity for m in self.materials)
         self._h_top = layers[0].thickness if layers else 1.0
-        self._h_top_inv = 1.0 / self._h_top
+        self._depths = np.cumsum([layer.thickness for layer in layers]) if layers else None
 
     def __repr__(self):
         return f"LayeredHalfSpace({list(self.layers)!r}, {self.halfspace!r})"
@@ -228,48 +174,46 @@ class LayeredHalfSpace(Propagator):
         frequency : array_like
             Frequency [Hz], > 0, broadcast against ``wavenumber``.
         """
-        k = np.asarray(wavenumber, dtype=float)
-        f = np.asarray(frequency, dtype=float)
-        k, f = np.broadcast_arrays(k, f)
-        return self._kernel(k, f)
+        return self._blocks(wavenumber, frequency, remainder=False)
 
-    def _quasi_static_frequency(self, k, f):
-        """Frequency used for the wave vectors at (k, f) [Hz].
-
-        For k >> ω/c_s the P and S wave vectors become parallel and the 2x2 inverses lose
-        about 4 log10(k c_s/ω) digits. There the kernel is quasi-static, L(k, ω) =
-        L(k, 0)(1 + O((ω/k c_s)²)), so ω is raised to k c_s,max / 500: a relative change
-        below (c_s,max / (500 c_s,min))², while keeping ~12 digits. Damping still uses
-        the true frequency.
-        """
-        return np.maximum(f, k * self._cs_max / (2 * np.pi * _QUASI_STATIC_RATIO))
-
-    def _kernel(self, k, f):
-        f_waves = self._quasi_static_frequency(k, f)
-        omega = 2 * np.pi * f_waves
-        K = _surface_stiffness(self.layers, self.halfspace, omega, self._phis(f), k)
-        det = K[0] * K[3] - K[1] * K[2]
-        return k * K[0] / det
+    def _blocks(self, k, f, *, remainder):
+        """Kernel (or kernel minus asymptote) at broadcast (k, f), in blocks of BLOCK pairs."""
+        k, f = np.asarray(k, dtype=float), np.asarray(f, dtype=float)
+        shape = np.broadcast_shapes(k.shape, f.shape)
+        if len(shape) == 2 and f.ndim == 2 and f.shape[1] == 1:
+            # rows of one frequency each: per-frequency factors stay columns (n, 1)
+            k, f = np.broadcast_to(k, shape), np.broadcast_to(f, (shape[0], 1))
+        else:
+            k, f = (a.reshape(-1, 1) for a in np.broadcast_arrays(k, f))
+        out = np.empty(k.shape, dtype=complex)
+        step = max(1, BLOCK // k.shape[1])
+        for s in range(0, k.shape[0], step):
+            kb, fb = k[s : s + step], f[s : s + step]
+            phis = self._phis(fb)
+            K = surface_stiffness(self.layers, self.halfspace, 2 * np.pi * fb, phis, kb)
+            value = kb * K[0] / (K[0] * K[3] - K[1] * K[2])
+            if remainder:
+                value -= self._asymptote(kb, phis[0], fb)
+            out[s : s + step] = value
+        return out.reshape(shape)
 
     def _remainder(self, k, f):
-        """Kernel minus its large-k asymptote, both at the quasi-static frequency."""
-        f_waves = self._quasi_static_frequency(k, f)
-        return self._kernel(k, f) - self._asymptote(k, f, f_waves)
+        """Kernel minus its large-k asymptote."""
+        return self._blocks(k, f, remainder=True)
 
-    def _asymptote(self, k, f, f_waves=None):
+    def _asymptote(self, k, phi, f):
         """Large-k expansion of the top material's half-space kernel, regularised at k = 0.
 
-        ``-(1/G1*) [c∞ + c2 s/(s²+1)^{3/2} + c4 s/(s²+1)^{5/2}]``, s = k c_s1/ω; its Hankel
-        transform is :meth:`_asymptote_green`.
+        ``-(1/G1*) [c∞ + c2 s/(s²+1)^{3/2} + c4 s/(s²+1)^{5/2}]``, s = k c_s1/ω, φ the top
+        material's complex factor at f; its Hankel transform is :meth:`_asymptote_green`.
         """
         m = self.materials[0]
-        phi = self._phis(f)[0]
-        f_waves = f if f_waves is None else f_waves
-        s = k * m.shear_wave_velocity / (2 * np.pi * f_waves)
+        s = k * (m.shear_wave_velocity / (2 * np.pi)) / f
         c2 = self._c2 / phi
         c4 = self._c4 / phi**2 + 1.5 * c2
         one = s * s + 1.0
-        g = self._c_inf + c2 * s / one**1.5 + c4 * s / one**2.5
+        s3 = s / (one * np.sqrt(one))
+        g = self._c_inf + c2 * s3 + c4 * (s3 / one)
         return -g / (m.shear_modulus * phi)
 
     def _asymptote_green(self, r, f):
@@ -287,7 +231,7 @@ class LayeredHalfSpace(Propagator):
     # -- dispersion ---------------------------------------------------------------------
     def _elastic_det(self, omega, k):
         ones = [np.ones_like(omega, dtype=complex) for _ in self.materials]
-        K = _surface_stiffness(self.layers, self.halfspace, omega, ones, k)
+        K = surface_stiffness(self.layers, self.halfspace, omega, ones, k)
         return (K[0] * K[3] - K[1] * K[2]).real
 
     def rayleigh_dispersion(self, frequency, n_grid: int = 400) -> np.ndarray:
@@ -349,11 +293,8 @@ class LayeredHalfSpace(Propagator):
 
     # -- integration --------------------------------------------------------------------
     def _interface_part(self, r, f):
-        """(1/2π) ∫ (L - L1) J0(kr) dk for 1-D r (n_r,) and 1-D f (n_f,) > 0."""
+        """(1/2π) ∫ (L - L1) J0(kr) dk for 1-D r (n_r,) and 1-D ascending f (n_f,) > 0."""
         ref = self.refine
-        r_max = float(r.max())
-        omega = 2 * np.pi * f
-        k_ref = omega / self._cs_min
         eta = self._eta(f)
         if np.any(eta < 2e-3):
             warn_user(
@@ -362,69 +303,135 @@ class LayeredHalfSpace(Propagator):
                 "poor. Give every material loss_factor >= 0.002 (or retardation_time)"
             )
         eta = np.maximum(eta, 2e-3)
-        h_j0 = 4 * np.pi / r_max / ref
-        h_thick = 1.0 / max((layer.thickness for layer in self.layers), default=1.0) / ref
-        k_c = _S_POLES * k_ref
+        h_j0 = 4 * np.pi / float(r.max()) / ref
+        k_c = _S_POLES * 2 * np.pi * f / self._cs_min
         k_t = float(k_c.max())
         # interface term ~ exp(-2 k h_1); top-material expansion error ~ s^-6 (s = k c_s1/ω)
         s_scale = 2 * np.pi * float(f.max()) / self.materials[0].shear_wave_velocity
-        k_end = max(k_t + 18.0 / self._h_top, 20.0 * s_scale, 2.0 * k_t) * ref
-        out = np.zeros((f.size, r.size), dtype=complex)
+        k_end = max(k_t + 0.5 * _TAIL_DECAY / self._h_top, 20.0 * s_scale, 2.0 * k_t) * ref
+        edges = self._smooth_edges(float(k_c.min()), k_t, k_end)
+        first = np.searchsorted(edges, k_c)  # first piece edge >= k_c of each frequency
+        edges, first = edges[first.min() :], first - first.min()
+        out = self._smooth_part(r, f, edges, first, h_j0)
+        out += self._pole_band(r, f, eta, k_c, edges[first], h_j0)
+        return out / (2 * np.pi)
 
-        # region C: smooth tail on [k_t, k_end], split into sub-intervals no longer than an
-        # octave and 2/h_1; on each the kernel is sampled at Chebyshev points and
-        # interpolated (barycentric) onto fine Gauss panels that resolve J0
-        edges = [k_t]
-        while edges[-1] < k_end:
-            edges.append(min(2.0 * edges[-1], edges[-1] + 2.0 * self._h_top_inv, k_end))
-        j = np.arange(_N_CHEB)
-        cheb_t = np.cos(np.pi * (j + 0.5) / _N_CHEB)
-        bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / _N_CHEB)
-        k_coarse, moments = [], []
-        h_fine = min(h_j0, h_thick)
-        for lo, hi in itertools.pairwise(edges):
-            n_fine = max(1, math.ceil((hi - lo) / h_fine))
-            kf, wf = _panels(np.array([lo]), np.array([hi]), n_fine)
-            kf, wf = kf[0], wf[0]
-            tf = (2 * kf - lo - hi) / (hi - lo)
-            diff = tf[:, None] - cheb_t[None, :]
-            diff[diff == 0] = 1e-300
-            basis = bw[None, :] / diff
-            basis /= basis.sum(axis=1, keepdims=True)  # (n_fine, n_cheb)
-            k_coarse.append(0.5 * (lo + hi) + 0.5 * (hi - lo) * cheb_t)
-            moments.append(basis.T @ (wf[:, None] * special.j0(kf[:, None] * r[None, :])))
-        kc = np.concatenate(k_coarse)
-        moment = np.concatenate(moments, axis=0)
-        rem_c = self._remainder(kc[None, :], f[:, None])
-        out += rem_c @ moment
+    def _piece_width(self, k):
+        """Longest smooth piece starting at k [rad/m]: 2/z, z the deepest interface that
+        the kernel still sees at k (2 k z < 36), at least the top layer's thickness."""
+        z = self._h_top
+        if self._depths is not None:
+            seen = self._depths[2.0 * k * self._depths < _DECAYED]
+            z = max(z, float(seen.max())) if seen.size else z
+        return 2.0 / (z * self.refine)
 
-        # regions A and B per frequency, in groups with equal panel counts
-        n_a = np.ceil(k_c / np.minimum(0.5 * eta * k_ref / ref, h_j0)).astype(int)
-        n_b = np.ceil((k_t - k_c) / np.minimum(np.minimum(h_j0, h_thick), k_ref)).astype(int)
-        n_a, n_b = np.maximum(n_a, 1), np.maximum(n_b, 1)
-        order = np.argsort(n_a + n_b)
-        budget = 3e6
+    def _smooth_edges(self, k_lo, k_t, k_end):
+        """Piece edges: geometric down from k_t to <= k_lo and up to k_end, each piece no
+        longer than :meth:`_piece_width`; k_t is an edge."""
+        ratio = 1.0 + (_PIECE_RATIO - 1.0) / self.refine
+        down = [k_t]
+        while down[-1] > k_lo:
+            lo = down[-1] / ratio
+            down.append(max(lo, down[-1] - self._piece_width(lo)))
+        up = [k_t]
+        while up[-1] < k_end:
+            up.append(min(up[-1] * ratio, up[-1] + self._piece_width(up[-1]), k_end))
+        return np.array(down[::-1] + up[1:])
+
+    def _smooth_part(self, r, f, edges, first, h_j0):
+        """Σ over the smooth pieces above each frequency's first edge (moments shared).
+
+        Piece j serves the frequencies f[:n_j] whose k_c is below its lower edge. At its
+        nodes k the kernel is analytic in f over that range: the nearest pole lies at
+        ω >= 0.87 k c_s,min >= 1.39 ω of the highest frequency served (c_R >= 0.87 c_s).
+        So the kernel is sampled at _N_FREQ Chebyshev frequencies of the range and
+        interpolated (error ~3.25^-24 of the kernel), not evaluated at every frequency.
+        The pieces serving the same frequencies form a group; all groups are summed in
+        two matrix products, out = B @ (R @ moments), B (n_f, Σ m_g) the frequency bases
+        and R (Σ m_g, nodes) the kernel samples of each group in its block.
+        """
+        k_nodes, moments = piece_moments(edges, r, h_j0)
+        n_serve = np.searchsorted(first, np.arange(edges.size - 1), side="right")
+        samples, bases = [], []
+        for n in np.unique(n_serve):
+            pieces = np.flatnonzero(n_serve == n)
+            rows = (pieces[:, None] * N_CHEB + np.arange(N_CHEB)).ravel()
+            basis = np.zeros((f.size, min(n, _N_FREQ)))
+            if n <= _N_FREQ:
+                f_g = f[:n]
+                basis[:n] = np.eye(n)
+            else:
+                lo, hi = f[0], f[n - 1]
+                f_g = 0.5 * (lo + hi) + 0.5 * (hi - lo) * chebyshev_points(_N_FREQ)
+                basis[:n] = chebyshev_basis((2.0 * f[:n] - lo - hi) / (hi - lo), _N_FREQ)
+            block = np.zeros((f_g.size, k_nodes.size), dtype=complex)
+            block[:, rows] = self._remainder(k_nodes[rows][None, :], f_g[:, None])
+            samples.append(block)
+            bases.append(basis)
+        part = real_matmul(np.concatenate(samples), moments)
+        return (np.concatenate(bases, axis=1) @ part.view(float)).view(complex)
+
+    def _pole_widths(self, k_c, eta, h_j0):
+        """Pole-band panel layout per frequency: a k grid (n_f, n) on [0, k_c], the panel
+        count s(k) = ∫0^k dk'/w(k') on it and the number of panels ceil(s(k_c)).
+
+        w = min(h_j0, α k_ref), α = max(η, 2e-3)/(2 refine): about the half-width of the
+        slowest poles, and 2 J0 periods at the largest distance. Between ω/c_p of the
+        half-space and k_ref lie the faster poles that can be sharp (trapped modes, and
+        leaky ones that shed only S waves into the half-space); their half-width is about
+        η k/2, so there w <= α k. Towards the half-space's branch points k_b = ω/c_p and
+        ω/c_s the panels shrink geometrically, w <= max(|k - k_b|, η k_b/2) / refine.
+        """
+        hs = self.halfspace
+        k_ref = (k_c / _S_POLES)[:, None]
+        alpha = _POLE_WIDTH * eta[:, None] / self.refine
+        tau_b = self._cs_min / np.array([hs.compression_wave_velocity, hs.shear_wave_velocity])
+        near = (tau_b[:, None] * (1.0 + np.r_[-1.0, 1.0][:, None, None] * _CLUSTER)).ravel()
+        tau = np.unique(np.r_[np.linspace(0.0, _S_POLES, 321), near[near < _S_POLES]])
+        k = k_ref * tau
+        zone = (tau >= tau_b[0]) & (tau < 1.0)
+        w = np.minimum(h_j0, alpha * np.where(zone, k, k_ref))
+        for k_b in (k_ref * t for t in tau_b):
+            w = np.minimum(w, np.maximum(np.abs(k - k_b), 0.5 * eta[:, None] * k_b) / self.refine)
+        inv_w = 1.0 / w
+        s = np.zeros_like(k)
+        s[:, 1:] = np.cumsum(0.5 * (inv_w[:, 1:] + inv_w[:, :-1]) * np.diff(k, axis=1), axis=1)
+        return k, s, np.maximum(np.ceil(s[:, -1]).astype(int), 1)
+
+    def _pole_band(self, r, f, eta, k_c, k_b, h_j0):
+        """Σ over [0, k_c] (pole-resolving panels) and the bridge [k_c, k_b] per frequency.
+
+        The kernel is sampled on the panels (:meth:`_pole_widths`) and at 12 Chebyshev
+        points of the bridge (interpolated onto Gauss panels that resolve J0); J0 comes
+        from one BesselGrid.
+        """
+        k_fine, s_fine, n_a = self._pole_widths(k_c, eta, h_j0)
+        n_b = np.maximum(np.ceil((k_b - k_c) / h_j0).astype(int), 2)
+        grid = BesselGrid(float(k_b.max()), r)
+        coefficients = np.zeros((f.size, grid.size), dtype=complex)
         start = 0
         while start < f.size:
             stop = start + 1
             while stop < f.size:
-                idx = order[start : stop + 1]
-                cost = idx.size * 10 * (n_a[idx].max() + n_b[idx].max()) * (r.size + 40)
-                if cost > budget:
+                cost = (stop + 1 - start) * 10 * (n_a[stop] + n_b[start : stop + 1].max())
+                if cost * grid.N > _BUDGET:
                     break
                 stop += 1
-            idx = order[start:stop]
-            na, nb = int(n_a[idx].max()), int(n_b[idx].max())
-            ka, wa = _panels(np.zeros(idx.size), k_c[idx], na)
-            kb, wb = _panels(k_c[idx], np.full(idx.size, k_t), nb)
-            kk = np.concatenate([ka, kb], axis=1)
-            ww = np.concatenate([wa, wb], axis=1)
-            ff = f[idx][:, None]
-            rem = self._remainder(kk, ff) * ww
-            j0 = special.j0(kk[:, :, None] * r[None, None, :])
-            out[idx] += np.einsum("fk,fkr->fr", rem, j0)
+            na, nb = int(n_a[start:stop].max()), int(n_b[start:stop].max())
+            ka, wa = gauss_from_edges(_invert(s_fine[start:stop], k_fine[start:stop], na))
+            lo, hi = k_c[start:stop], k_b[start:stop]
+            cheb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * CHEB_T)
+            t, wt = gauss_panels(np.array([-1.0]), np.array([1.0]), nb)
+            kb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * t)
+            rem = self._remainder(np.concatenate([ka, cheb], axis=1), f[start:stop, None])
+            bridge = rem[:, ka.shape[1] :] @ chebyshev_basis(t[0]).T
+            weights = np.concatenate(
+                [rem[:, : ka.shape[1]] * wa, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1
+            )
+            c = grid.coefficients(np.concatenate([ka, kb], axis=1), weights)
+            coefficients[start:stop, : c.shape[1]] = c
             start = stop
-        return out / (2 * np.pi)
+        return grid.transform(coefficients)
 
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Vertical displacement per unit vertical point force [m/N].

@@ -1,0 +1,182 @@
+"""Quadrature for the layered half-space's wavenumber integral ∫ L(k) J0(kr) dk.
+
+Two devices make the J0 factor cheap for many distances and frequencies
+(:meth:`roadvib.ground.layered.LayeredHalfSpace._interface_part` uses them):
+
+- :class:`BesselGrid`: J0(k r) tabulated once on Chebyshev panels of [0, k_max] for all
+  distances. Any quadrature node k_i of any frequency is expressed through the panel's
+  interpolation basis, J0(k_i r) = Σ_m ℓ_m(k_i) J0(κ_m r), so a frequency's sum
+  Σ_i w_i L(k_i) J0(k_i r) becomes coefficients c_m = Σ_i w_i L(k_i) ℓ_m(k_i) (accumulated
+  with ``bincount``) times the table: one matrix product for all frequencies and distances.
+  16 points per panel of 6 rad of phase at the largest distance: interpolation error below
+  1e-10 of max |J0| (measured against ``scipy.special.j0``).
+- :func:`piece_moments`: on frequency-independent pieces where the kernel is smooth, the
+  kernel is sampled at 12 Chebyshev points per piece and the moments
+  ∫ ℓ_j(k) J0(kr) dk of the interpolation basis are integrated once, on Gauss--Legendre
+  panels that resolve J0, for all frequencies.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import sparse, special
+
+__all__ = [
+    "CHEB_T",
+    "N_CHEB",
+    "BesselGrid",
+    "chebyshev_basis",
+    "chebyshev_points",
+    "gauss_from_edges",
+    "gauss_panels",
+    "piece_moments",
+    "real_matmul",
+]
+
+GL_X, GL_W = np.polynomial.legendre.leggauss(10)
+_GL20_X, _GL20_W = np.polynomial.legendre.leggauss(20)
+N_CHEB = 12
+#: Chebyshev points of the first kind on [-1, 1] where smooth pieces sample the kernel.
+CHEB_T = np.cos(np.pi * (np.arange(N_CHEB) + 0.5) / N_CHEB)
+
+
+def gauss_panels(lo, hi, n):
+    """10-point Gauss--Legendre nodes and weights of n equal panels on [lo, hi], per row.
+
+    lo, hi: arrays (m,); returns two (m, 10 n) arrays.
+    """
+    t = np.arange(n + 1) / n
+    b = lo[:, None] + (hi - lo)[:, None] * t[None, :]
+    half = 0.5 * (b[:, 1:] - b[:, :-1])
+    mid = 0.5 * (b[:, 1:] + b[:, :-1])
+    nodes = mid[:, :, None] + half[:, :, None] * GL_X
+    weights = half[:, :, None] * GL_W
+    return nodes.reshape(lo.size, -1), weights.reshape(lo.size, -1)
+
+
+def gauss_from_edges(edges):
+    """10-point Gauss--Legendre nodes and weights of the panels between edges (m, n+1)."""
+    half = 0.5 * (edges[:, 1:] - edges[:, :-1])
+    mid = 0.5 * (edges[:, 1:] + edges[:, :-1])
+    nodes = mid[:, :, None] + half[:, :, None] * GL_X
+    weights = half[:, :, None] * GL_W
+    return nodes.reshape(edges.shape[0], -1), weights.reshape(edges.shape[0], -1)
+
+
+def _barycentric(t, x, bw):
+    """Lagrange basis of the nodes x (weights bw) at the points t: shape (*t.shape, x.size)."""
+    d = t[..., None] - x
+    hit = d == 0
+    d[hit] = 1.0
+    basis = bw / d
+    if hit.any():
+        rows = hit.any(axis=-1)
+        basis[rows] = hit[rows]
+    return basis / basis.sum(axis=-1, keepdims=True)
+
+
+def chebyshev_points(n):
+    """The n Chebyshev points of the first kind on [-1, 1] (descending)."""
+    return np.cos(np.pi * (np.arange(n) + 0.5) / n)
+
+
+def chebyshev_basis(t, n=N_CHEB):
+    """Interpolation matrix (len(t), n) from the n Chebyshev points to t in [-1, 1]."""
+    j = np.arange(n)
+    bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / n)
+    return _barycentric(np.asarray(t, dtype=float), chebyshev_points(n), bw)
+
+
+def real_matmul(a, b):
+    """Complex (m, n) @ real (n, p) as one real matrix product (half the work of zgemm)."""
+    m = a.shape[0]
+    out = np.concatenate([a.real, a.imag], axis=0) @ b
+    return out[:m] + 1j * out[m:]
+
+
+class BesselGrid:
+    """J0(k r) on Chebyshev panels of [0, k_max] for the distances r (see the module).
+
+    Parameters
+    ----------
+    k_max : float
+        Largest wavenumber the grid answers [rad/m].
+    r : ndarray
+        Distances (n_r,) [m].
+    """
+
+    N = 16
+    HALF_PHASE = 3.0  # half a panel's phase k r_max [rad]: error < 1e-10
+
+    def __init__(self, k_max, r):
+        h = 2.0 * self.HALF_PHASE / float(r.max())
+        self.n_panels = max(1, math.ceil(k_max / h))
+        self.h = k_max / self.n_panels
+        j = np.arange(self.N)
+        self._x = np.cos(np.pi * (j + 0.5) / self.N)
+        self._bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / self.N)
+        nodes = (np.arange(self.n_panels)[:, None] + 0.5 + 0.5 * self._x[None, :]) * self.h
+        self.size = nodes.size
+        self.values = special.j0(nodes.reshape(-1, 1) * r[None, :])
+
+    def coefficients(self, k, a):
+        """Coefficients c (m, n_used) of weights a (m, n) at nodes k (m, n) on the grid.
+
+        Σ_i a_i J0(k_i r) = c @ values[:n_used]; n_used covers the largest k given. The
+        nodes of each row must be ascending (consecutive nodes of one panel are summed
+        with ``np.add.reduceat``).
+        """
+        m, n = k.shape
+        u = k / self.h
+        p = np.minimum(u.astype(np.int64), self.n_panels - 1)
+        n_used = int(p.max()) + 1
+        # barycentric basis: bw_j / (t - x_j), normalised by its sum
+        with np.errstate(divide="ignore", invalid="ignore"):
+            basis = self._bw / ((2.0 * (u - p) - 1.0)[..., None] - self._x)
+            total = basis.sum(axis=-1)
+        exact = ~np.isfinite(total)  # a node on a grid point
+        if exact.any():
+            basis[exact] = np.isinf(basis[exact])
+            total[exact] = 1.0
+        vals = (basis * (a / total)[..., None]).reshape(m * n, self.N)
+        cell = (np.arange(m)[:, None] * n_used + p).ravel()
+        start = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
+        c = np.zeros((m * n_used, self.N), dtype=complex)
+        c[cell[start]] = np.add.reduceat(vals, start, axis=0)
+        return c.reshape(m, n_used * self.N)
+
+    def transform(self, c):
+        """Σ over the grid: c (m, n_used) @ values -> (m, n_r)."""
+        return real_matmul(c, self.values[: c.shape[1]])
+
+
+def piece_moments(edges, r, h_j0):
+    """Chebyshev nodes and J0 moments of the pieces [edges[j], edges[j+1]].
+
+    Returns the nodes (n_pieces N_CHEB,) [rad/m] and the moments (n_pieces N_CHEB, n_r)
+    [rad/m]: ∫ ℓ_j(k) J0(kr) dk over each piece, on 20-point Gauss panels no wider than
+    2.5 h_j0 (5 J0 periods at the largest distance when h_j0 is 2 periods: error < 1e-10,
+    4 nodes per period against 5 for 10-point panels of 2 periods), at least four per
+    piece so that the degree-11 interpolant is nearly linear on each. The basis values
+    form one sparse matrix (no small dense products).
+    """
+    lo, hi = edges[:-1], edges[1:]
+    n_fine = np.maximum(4, np.ceil((hi - lo) / (2.5 * h_j0)).astype(int))
+    piece = np.repeat(np.arange(lo.size), n_fine)
+    panel = np.arange(piece.size) - np.repeat(np.cumsum(n_fine) - n_fine, n_fine)
+    half = (0.5 * (hi - lo) / n_fine)[piece]
+    mid = lo[piece] + half * (2 * panel + 1)
+    kf = (mid[:, None] + half[:, None] * _GL20_X).ravel()
+    wf = (half[:, None] * _GL20_W).ravel()
+    owner = np.repeat(piece, _GL20_X.size)
+    t = (2.0 * kf - lo[owner] - hi[owner]) / (hi - lo)[owner]
+    basis = chebyshev_basis(t) * wf[:, None]
+    rows = owner[:, None] * N_CHEB + np.arange(N_CHEB)
+    cols = np.broadcast_to(np.arange(kf.size)[:, None], rows.shape)
+    weights = sparse.csr_matrix(
+        (basis.ravel(), (rows.ravel(), cols.ravel())), shape=(lo.size * N_CHEB, kf.size)
+    )
+    nodes = (0.5 * (lo + hi))[:, None] + (0.5 * (hi - lo))[:, None] * CHEB_T
+    return nodes.ravel(), np.asarray(weights @ special.j0(kf[:, None] * r[None, :]))

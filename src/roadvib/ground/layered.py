@@ -67,7 +67,12 @@ from roadvib import _checks
 from roadvib._checks import warn_user
 from roadvib.ground.base import Propagator
 from roadvib.ground.halfspace import elastic_pole
-from roadvib.ground.layered_kernel import BLOCK, surface_stiffness
+from roadvib.ground.layered_kernel import (
+    BLOCK,
+    stiffness_from_waves,
+    surface_stiffness,
+    wave_terms,
+)
 from roadvib.ground.layered_quadrature import (
     CHEB_T,
     N_CHEB,
@@ -155,6 +160,13 @@ class LayeredHalfSpace(Propagator):
             return [full for _ in self.materials]
         return [np.asarray(m.complex_factor(frequency), dtype=complex) for m in self.materials]
 
+    @property
+    def _scale_invariant(self):
+        """True when no material's damping depends on frequency (see _scaled_remainder)."""
+        if self._static_phi is not None:
+            return True
+        return all(m.retardation_time == 0 for m in self.materials)
+
     def _eta(self, frequency):
         if self._static_phi is not None:
             return np.full(np.shape(frequency), self._static_phi.imag)
@@ -200,6 +212,28 @@ class LayeredHalfSpace(Propagator):
     def _remainder(self, k, f):
         """Kernel minus its large-k asymptote."""
         return self._blocks(k, f, remainder=True)
+
+    def _scaled_remainder(self, tau, k_ref, f):
+        """Remainder at k = k_ref τ for rows of frequencies f (m,) with k_ref (m,) [rad/m].
+
+        Only for damping that does not depend on frequency (loss factors, or the static
+        limit): the kernel is then scale invariant, L(k, ω; h) = L(τ, c_s,min; k_ref h)
+        with τ = k/k_ref, k_ref = ω/c_s,min. The wave terms and the asymptote depend on τ
+        alone and are computed once for all frequencies; only the layer propagators and
+        the recursion (the thicknesses k_ref h) are evaluated per frequency.
+        """
+        tau = np.asarray(tau, dtype=float).reshape(1, -1)
+        phis = [phi.reshape(1, 1) for phi in self._phis(f[:1])]
+        tau_c = tau.astype(complex)
+        waves = wave_terms(self.materials, self._cs_min, phis, tau_c)
+        asymptote = self._asymptote(tau, phis[0], self._cs_min / (2 * np.pi))
+        out = np.empty((f.size, tau.size), dtype=complex)
+        step = max(1, BLOCK // tau.size)
+        for s in range(0, f.size, step):
+            h = [k_ref[s : s + step, None] * layer.thickness for layer in self.layers]
+            K = stiffness_from_waves(waves, h, tau_c)
+            out[s : s + step] = tau * K[0] / (K[0] * K[3] - K[1] * K[2]) - asymptote
+        return out
 
     def _asymptote(self, k, phi, f):
         """Large-k expansion of the top material's half-space kernel, regularised at k = 0.
@@ -417,17 +451,25 @@ class LayeredHalfSpace(Propagator):
                 if cost * grid.N > _BUDGET:
                     break
                 stop += 1
-            na, nb = int(n_a[start:stop].max()), int(n_b[start:stop].max())
-            ka, wa = gauss_from_edges(_invert(s_fine[start:stop], k_fine[start:stop], na))
-            lo, hi = k_c[start:stop], k_b[start:stop]
+            rows = slice(start, stop)
+            na, nb = int(n_a[rows].max()), int(n_b[rows].max())
+            lo, hi, k_ref = k_c[rows], k_b[rows], k_c[rows] / _S_POLES
+            if self._scale_invariant:
+                # one layout in τ = k/k_ref for the group: the finest row's (the highest
+                # frequency's: only the J0 cap differs, and it tightens with frequency)
+                last = start + int(np.argmax(n_a[rows]))
+                edges = _invert(s_fine[last : last + 1], k_fine[last : last + 1], na)
+                tau, w_tau = gauss_from_edges(edges / k_ref[last - start])
+                ka, wa = k_ref[:, None] * tau, k_ref[:, None] * w_tau
+                rem_a = self._scaled_remainder(tau, k_ref, f[rows])
+            else:
+                ka, wa = gauss_from_edges(_invert(s_fine[rows], k_fine[rows], na))
+                rem_a = self._remainder(ka, f[rows, None])
             cheb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * CHEB_T)
             t, wt = gauss_panels(np.array([-1.0]), np.array([1.0]), nb)
             kb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * t)
-            rem = self._remainder(np.concatenate([ka, cheb], axis=1), f[start:stop, None])
-            bridge = rem[:, ka.shape[1] :] @ chebyshev_basis(t[0]).T
-            weights = np.concatenate(
-                [rem[:, : ka.shape[1]] * wa, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1
-            )
+            bridge = self._remainder(cheb, f[rows, None]) @ chebyshev_basis(t[0]).T
+            weights = np.concatenate([rem_a * wa, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1)
             c = grid.coefficients(np.concatenate([ka, kb], axis=1), weights)
             coefficients[start:stop, : c.shape[1]] = c
             start = stop

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BLOCK", "surface_stiffness"]
+__all__ = ["BLOCK", "stiffness_from_waves", "surface_stiffness", "wave_terms"]
 
 #: Pairs evaluated together (temporaries of this size stay in the CPU cache).
 BLOCK = 2048
@@ -130,6 +130,32 @@ def _layer(K, thickness, waves, k):
     )
 
 
+def wave_terms(materials, omega, phis, k):
+    """Per material (layers, then the half-space) the terms ν_p, ν_s, δ_s, q, a, b, w, v.
+
+    omega [rad/s] and each phi broadcast against k [rad/m] (complex).
+    """
+    k2 = k * k
+    omega2 = np.asarray(omega, dtype=float) ** 2
+    return [
+        _waves(m, m.density * omega2, phi, k, k2) for m, phi in zip(materials, phis, strict=True)
+    ]
+
+
+def stiffness_from_waves(waves, thicknesses, k):
+    """Scaled surface stiffness from :func:`wave_terms` and the layer thicknesses [m].
+
+    A thickness may be an array (n, 1) against terms (1, m): one set of wave terms then
+    serves n scaled copies of the profile (see ``LayeredHalfSpace._scaled_remainder``).
+    """
+    nu_p, _, _, q, a, b, w, v = waves[-1]
+    g = 1.0 / (k * q + nu_p)
+    K = (g * (a * q + w * nu_p), g * (a - w * k), g * (b * q + v * nu_p), g * (b - v * k))
+    for h, terms in zip(reversed(thicknesses), reversed(waves[:-1]), strict=True):
+        K = _layer(K, h, terms, k)
+    return K
+
+
 def surface_stiffness(layers, halfspace, omega, phis, k):
     """Scaled 2x2 surface stiffness (K11, K12, K21, K22) at (omega, k).
 
@@ -152,12 +178,6 @@ def surface_stiffness(layers, halfspace, omega, phis, k):
         K11 and det(K) are those of the unscaled stiffness; K12 and K21 are scaled by ∓i.
     """
     k = np.asarray(k, dtype=complex)
-    k2 = k * k
-    omega2 = np.asarray(omega, dtype=float) ** 2
-    nu_p, _, _, q, a, b, w, v = _waves(halfspace, halfspace.density * omega2, phis[-1], k, k2)
-    g = 1.0 / (k * q + nu_p)
-    K = (g * (a * q + w * nu_p), g * (a - w * k), g * (b * q + v * nu_p), g * (b - v * k))
-    for layer, phi in zip(reversed(layers), reversed(phis[:-1]), strict=True):
-        rho_w2 = layer.material.density * omega2
-        K = _layer(K, layer.thickness, _waves(layer.material, rho_w2, phi, k, k2), k)
-    return K
+    materials = [layer.material for layer in layers] + [halfspace]
+    waves = wave_terms(materials, omega, phis, k)
+    return stiffness_from_waves(waves, [layer.thickness for layer in layers], k)

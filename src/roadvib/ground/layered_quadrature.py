@@ -99,6 +99,11 @@ def real_matmul(a, b):
 class BesselGrid:
     """J0(k r) on Chebyshev panels of [0, k_max] for the distances r (see the module).
 
+    Each panel holds the Chebyshev coefficients of J0(k r) in its local coordinate t,
+    J0(k r) = Σ_j W[p, j] T_j(t) (from the values at its N Chebyshev points, a discrete
+    cosine transform); a node k in panel p contributes a T_j(t) to the grid coefficient
+    (p, j), T_j by the three-term recurrence (no divisions).
+
     Parameters
     ----------
     k_max : float
@@ -114,12 +119,14 @@ class BesselGrid:
         h = 2.0 * self.HALF_PHASE / float(r.max())
         self.n_panels = max(1, math.ceil(k_max / h))
         self.h = k_max / self.n_panels
-        j = np.arange(self.N)
-        self._x = np.cos(np.pi * (j + 0.5) / self.N)
-        self._bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / self.N)
-        nodes = (np.arange(self.n_panels)[:, None] + 0.5 + 0.5 * self._x[None, :]) * self.h
+        theta = np.pi * (np.arange(self.N) + 0.5) / self.N
+        nodes = (np.arange(self.n_panels)[:, None] + 0.5 + 0.5 * np.cos(theta)) * self.h
         self.size = nodes.size
-        self.values = special.j0(nodes.reshape(-1, 1) * r[None, :])
+        values = special.j0(nodes.reshape(-1, 1) * r[None, :]).reshape(self.n_panels, self.N, -1)
+        # W[p, j] = (2 - δ_j0)/N Σ_m T_j(x_m) J0(κ_pm r), T_j(x_m) = cos(j θ_m)
+        to_cheb = np.cos(np.arange(self.N)[:, None] * theta[None, :]) * (2.0 / self.N)
+        to_cheb[0] *= 0.5
+        self.values = np.einsum("jm,pmr->pjr", to_cheb, values).reshape(self.size, -1)
 
     def coefficients(self, k, a):
         """Coefficients c (m, n_used) of weights a (m, n) at nodes k (m, n) on the grid.
@@ -129,22 +136,22 @@ class BesselGrid:
         with ``np.add.reduceat``).
         """
         m, n = k.shape
-        u = k / self.h
+        u = k.ravel() / self.h
         p = np.minimum(u.astype(np.int64), self.n_panels - 1)
         n_used = int(p.max()) + 1
-        # barycentric basis: bw_j / (t - x_j), normalised by its sum
-        with np.errstate(divide="ignore", invalid="ignore"):
-            basis = self._bw / ((2.0 * (u - p) - 1.0)[..., None] - self._x)
-            total = basis.sum(axis=-1)
-        exact = ~np.isfinite(total)  # a node on a grid point
-        if exact.any():
-            basis[exact] = np.isinf(basis[exact])
-            total[exact] = 1.0
-        vals = (basis * (a / total)[..., None]).reshape(m * n, self.N)
-        cell = (np.arange(m)[:, None] * n_used + p).ravel()
+        t = 2.0 * (u - p) - 1.0
+        T = np.empty((self.N, 2, t.size))
+        T[0, 0], T[0, 1] = a.real.ravel(), a.imag.ravel()
+        T[1] = t * T[0]
+        t2 = 2.0 * t
+        for j in range(2, self.N):
+            np.multiply(t2, T[j - 1], out=T[j])
+            T[j] -= T[j - 2]
+        cell = (np.arange(m)[:, None] * n_used + p.reshape(m, n)).ravel()
         start = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
+        sums = np.add.reduceat(T, start, axis=2)
         c = np.zeros((m * n_used, self.N), dtype=complex)
-        c[cell[start]] = np.add.reduceat(vals, start, axis=0)
+        c[cell[start]] = (sums[:, 0] + 1j * sums[:, 1]).T
         return c.reshape(m, n_used * self.N)
 
     def transform(self, c):
@@ -157,14 +164,13 @@ def piece_moments(edges, r, h_j0):
 
     Returns the nodes (n_pieces N_CHEB,) [rad/m] and the moments (n_pieces N_CHEB, n_r)
     [rad/m]: ∫ ℓ_j(k) J0(kr) dk over each piece, on 40-point Gauss panels no wider than
-    8 h_j0 (16 J0 periods at the largest distance when h_j0 is 2 periods: 2.5 nodes per
-    period against 5 for 10-point panels of 2 periods; 2e-13 of the largest moment
-    against panels of 0.6 periods), at least four per piece so that the degree-11
-    interpolant is of low degree on each. The basis values form one sparse matrix (no
-    small dense products).
+    6 h_j0 (12 J0 periods at the largest distance when h_j0 is 2 periods: 3.3 nodes per
+    period against 5 for 10-point panels of 2 periods; the product with the degree-11
+    interpolant is integrated to 3e-13 of the largest moment, checked against panels of
+    0.6 periods). The basis values form one sparse matrix (no small dense products).
     """
     lo, hi = edges[:-1], edges[1:]
-    n_fine = np.maximum(4, np.ceil((hi - lo) / (8.0 * h_j0)).astype(int))
+    n_fine = np.maximum(1, np.ceil((hi - lo) / (6.0 * h_j0)).astype(int))
     piece = np.repeat(np.arange(lo.size), n_fine)
     panel = np.arange(piece.size) - np.repeat(np.cumsum(n_fine) - n_fine, n_fine)
     half = (0.5 * (hi - lo) / n_fine)[piece]

@@ -4,23 +4,21 @@ Exact in the frequency--wavenumber domain. For each horizontal wavenumber k the 
 surface stiffness is built from the bottom up (stiffness / impedance recursion, equivalent
 to the stiffness-matrix method of Kausel & Roësset 1981):
 
-- half-space: ``K = -T_d D_d^{-1}`` from its down-going P and S waves;
+- half-space: ``K = -T_d D_d^{-1}`` from its down-going waves;
 - each layer, given the stiffness K_b of everything below it: the up-going amplitudes
   follow from the down-going ones by ``c_u = R c_d``,
   ``R = -(T_u + K_b D_u)^{-1} (T_d + K_b D_d) E``, and the stiffness at its top is
   ``K = -(T_d + T_u E R)(D_d + D_u E R)^{-1}``.
 
-D and T are the 2x2 displacement and stress vectors of the waves and
-``E = diag(exp(-ν_p h), exp(-ν_s h))``: down-going waves are referred to the top of the
-layer and up-going ones to its bottom, so only decaying exponentials appear (no overflow,
-unlike Thomson--Haskell products). The recursion is written out elementwise and evaluated
-in cache-sized blocks of (frequency, wavenumber) pairs (:mod:`roadvib.ground.layered_kernel`).
-Damping enters through the complex moduli of :meth:`Material.complex_factor`. For
-k >> ω/c_s the P and S wave vectors become parallel and the inverses lose
-~4 log10(k c_s/ω) digits; there the wave vectors are built at the raised frequency
-k c_s,max/500, where the kernel is quasi-static to (c_s,max/(500 c_s,min))²
-(:meth:`LayeredHalfSpace._quasi_static_frequency`). The recursion is checked against a
-direct 6x6 boundary-value solve in the tests.
+D and T are the 2x2 displacement and stress vectors of the waves and E the layer's
+propagator: down-going waves are referred to the top of the layer and up-going ones to its
+bottom, so only decaying exponentials appear (no overflow, unlike Thomson--Haskell
+products). The waves are P and (P ± S)/δ_s, δ_s = ν_s - k, so that the basis stays well
+conditioned for k >> ω/c_s, where plain P and S vectors become parallel and lost
+~4 log10(k c_s/ω) digits (:mod:`roadvib.ground.layered_kernel`: double and extended
+precision agree to ~1e-13 from k = 0 to 1e6 ω/c_s). Damping enters through the complex
+moduli of :meth:`Material.complex_factor`. The recursion is checked against a direct 6x6
+boundary-value solve in the tests.
 
 Wavenumber integration (why it converges)
 -----------------------------------------
@@ -34,27 +32,35 @@ top-layer Rayleigh pole is subtracted, so nothing has to cancel far away). The r
 decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where the poles
 (surface-wave modes) lie just below the axis thanks to damping:
 
-- pole band [0, k_c], k_c = 1.6 ω/c_s,min (every pole, per frequency): 10-point
-  Gauss--Legendre panels no wider than max(η, 2e-3) ω/(2 c_s,min) (about the pole
-  half-width) and 2 J0 periods at the largest distance; the kernel is sampled there;
-- smooth pieces from k_c to k_end = max(k_t + 18/h_1, 20 ω_max/c_s1, 2 k_t),
-  k_t = 1.6 ω_max/c_s,min: the same pieces for all frequencies, geometric (ratio 1.5) and
-  no longer than 2/z (z the deepest interface with 2kz < 36, at least h_1), the kernel
+- pole band [0, k_c], k_c = 1.6 ω/c_s,min (every pole), per frequency: 10-point
+  Gauss--Legendre panels no wider than η ω/(2 c_s,min) (about the half-width of the
+  slowest poles, η = max(loss factor, 2e-3)) and 2 J0 periods at the largest distance,
+  η k/2 between ω/c_p of the half-space and ω/c_s,min (faster trapped and S-leaky modes
+  have narrower poles), graded geometrically towards the half-space's branch points
+  (:meth:`LayeredHalfSpace._pole_widths`). With frequency-independent damping the kernel
+  is scale invariant and its wave terms are shared by all frequencies
+  (:meth:`LayeredHalfSpace._scaled_remainder`);
+- smooth pieces from k_c to k_end = max(k_t + 12/h_1, 20 ω_max/c_s1, 2 k_t),
+  k_t = 1.6 ω_max/c_s,min: the same pieces for all frequencies, geometric (ratio 1.25)
+  and no longer than 2/z (z the deepest interface with 2kz < 36, at least h_1), the kernel
   sampled at 12 Chebyshev points per piece and its interpolant integrated against J0 by
-  moments computed once (:func:`~roadvib.ground.layered_quadrature.piece_moments`);
+  moments computed once (:func:`~roadvib.ground.layered_quadrature.piece_moments`). The
+  frequencies a piece serves see no pole there, so the kernel is sampled at 24 Chebyshev
+  frequencies and interpolated in frequency (:meth:`LayeredHalfSpace._smooth_part`);
   between k_c and the first piece edge above it, one Chebyshev piece per frequency.
 
-J0 at the pole-band nodes of every frequency comes from one table on a Chebyshev grid
-(:class:`~roadvib.ground.layered_quadrature.BesselGrid`, interpolation error < 1e-10): the
-distance sum is a matrix product, and J0 is evaluated on (grid nodes x distances) only,
-not on (frequencies x nodes x distances).
+J0 at the pole-band nodes of every frequency comes from one table of Chebyshev
+coefficients (:class:`~roadvib.ground.layered_quadrature.BesselGrid`, interpolation
+error < 1e-10): the distance sum is one matrix product, and J0 is evaluated on
+(grid nodes x distances) only, not on (frequencies x nodes x distances).
 
-The truncation error is below exp(-36) of the interface term and ~20^-6 of the s^-6
-term. Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
-otherwise the poles sit on the integration path (a warning says so). Checked against
-``refine=4`` and against the integration of the previous version (direct J0 at every
-node, tests/validation/test_layered_reference.py): relative error below 1e-4 for
-0.1--100 Hz, 1--100 m wherever |G| exceeds 1e-4 of the static value.
+The tail ends where the interface term has decayed by e^-24 and the s^-6 term by 20^-6.
+Damping is required (loss factor or Kelvin--Voigt ωD >= 2e-3 at every frequency),
+otherwise the poles sit on the integration path (a warning says so). Checked against a
+brute-force integration (J0 and the kernel at every node of panels 4x finer, a 2x longer
+tail; tests/validation/test_layered_reference.py): relative error below 1e-5 for
+0.1--100 Hz, 1--100 m, η 0.02--0.1 and Kelvin--Voigt wherever |G| exceeds 1e-4 of the
+static value.
 """
 
 from __future__ import annotations
@@ -62,6 +68,7 @@ from __future__ import annotations
 import logging
 
 import numpy as np
+from scipy import sparse
 
 from roadvib import _checks
 from roadvib._checks import warn_user
@@ -82,7 +89,6 @@ from roadvib.ground.layered_quadrature import (
     gauss_from_edges,
     gauss_panels,
     piece_moments,
-    real_matmul,
 )
 from roadvib.ground.material import Layer, Material
 
@@ -95,6 +101,7 @@ _PIECE_RATIO = 1.25  # smooth pieces: upper / lower end at most this (1 + 0.25/r
 _DECAYED = 36.0  # an interface at depth z is negligible where 2 k z > this (e^-36)
 _TAIL_DECAY = 24.0  # the tail ends where the interface term has decayed by e^-24 (4e-11)
 _BUDGET = 4e5  # grid-coefficient entries per group of frequencies (cache, memory)
+_HELD = 4e6  # grid coefficients held before they are transformed (memory: 64 MB)
 _POLE_WIDTH = 0.5  # pole-band panel width / (η k): ~ the pole half-width
 _CLUSTER = np.geomspace(1e-4, 1.0, 60)  # relative offsets of the grid near branch points
 _N_FREQ = 24  # Chebyshev frequencies at which smooth pieces sample the kernel
@@ -382,14 +389,14 @@ class LayeredHalfSpace(Propagator):
         interpolated (error ~3.25^-24 of the kernel), not evaluated at every frequency.
         The pieces serving the same frequencies form a group; all groups are summed in
         two matrix products, out = B @ (R @ moments), B (n_f, Σ m_g) the frequency bases
-        and R (Σ m_g, nodes) the kernel samples of each group in its block.
+        and R (Σ m_g, nodes) the kernel samples of each group in its (sparse) block.
         """
         k_nodes, moments = piece_moments(edges, r, h_j0)
         n_serve = np.searchsorted(first, np.arange(edges.size - 1), side="right")
         samples, bases = [], []
-        for n in np.unique(n_serve):
+        for n in np.unique(n_serve):  # groups are consecutive pieces
             pieces = np.flatnonzero(n_serve == n)
-            rows = (pieces[:, None] * N_CHEB + np.arange(N_CHEB)).ravel()
+            nodes = k_nodes[pieces[0] * N_CHEB : (pieces[-1] + 1) * N_CHEB]
             basis = np.zeros((f.size, min(n, _N_FREQ)))
             if n <= _N_FREQ:
                 f_g = f[:n]
@@ -398,11 +405,9 @@ class LayeredHalfSpace(Propagator):
                 lo, hi = f[0], f[n - 1]
                 f_g = 0.5 * (lo + hi) + 0.5 * (hi - lo) * chebyshev_points(_N_FREQ)
                 basis[:n] = chebyshev_basis((2.0 * f[:n] - lo - hi) / (hi - lo), _N_FREQ)
-            block = np.zeros((f_g.size, k_nodes.size), dtype=complex)
-            block[:, rows] = self._remainder(k_nodes[rows][None, :], f_g[:, None])
-            samples.append(block)
+            samples.append(self._remainder(nodes[None, :], f_g[:, None]))
             bases.append(basis)
-        part = real_matmul(np.concatenate(samples), moments)
+        part = sparse.block_diag(samples, format="csr") @ moments
         return (np.concatenate(bases, axis=1) @ part.view(float)).view(complex)
 
     def _pole_widths(self, k_c, eta, h_j0):
@@ -442,11 +447,13 @@ class LayeredHalfSpace(Propagator):
         k_fine, s_fine, n_a = self._pole_widths(k_c, eta, h_j0)
         n_b = np.maximum(np.ceil((k_b - k_c) / h_j0).astype(int), 2)
         grid = BesselGrid(float(k_b.max()), r)
-        coefficients = np.zeros((f.size, grid.size), dtype=complex)
-        start = 0
+        out = np.empty((f.size, r.size), dtype=complex)
+        rows_held = max(1, int(_HELD // grid.size))  # grid coefficients kept per product
+        coefficients = np.zeros((min(f.size, rows_held), grid.size), dtype=complex)
+        done = start = 0
         while start < f.size:
             stop = start + 1
-            while stop < f.size:
+            while stop < min(f.size, start + rows_held):
                 cost = (stop + 1 - start) * 10 * (n_a[stop] + n_b[start : stop + 1].max())
                 if cost * grid.N > _BUDGET:
                     break
@@ -470,10 +477,15 @@ class LayeredHalfSpace(Propagator):
             kb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * t)
             bridge = self._remainder(cheb, f[rows, None]) @ chebyshev_basis(t[0]).T
             weights = np.concatenate([rem_a * wa, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1)
+            if stop - done > coefficients.shape[0]:
+                out[done:start] = grid.transform(coefficients[: start - done])
+                coefficients[:] = 0.0
+                done = start
             c = grid.coefficients(np.concatenate([ka, kb], axis=1), weights)
-            coefficients[start:stop, : c.shape[1]] = c
+            coefficients[start - done : stop - done, : c.shape[1]] = c
             start = stop
-        return grid.transform(coefficients)
+        out[done:] = grid.transform(coefficients[: f.size - done])
+        return out
 
     def green_zz(self, distance, frequency) -> np.ndarray:
         """Vertical displacement per unit vertical point force [m/N].

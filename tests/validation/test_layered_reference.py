@@ -88,6 +88,19 @@ def soft_over_stiff():
     return LayeredHalfSpace([Layer(2.0, soft)], stiff)
 
 
+def thick_stiff_over_soft():
+    # 6 m of stiff soil over very soft ground: sharp leaky modes near ω/c of the layers,
+    # narrower than the default panels (the fast path splits them; without: 1e-3)
+    def soil(c_s, nu, eta, rho):
+        c_p = c_s * np.sqrt(2 * (1 - nu) / (1 - 2 * nu))
+        return Material.from_velocities(c_s, c_p, rho, loss_factor=eta)
+
+    return LayeredHalfSpace(
+        [Layer(2.5, soil(400.0, 0.25, 0.10, 2100.0)), Layer(3.5, soil(250.0, 0.3, 0.06, 2000.0))],
+        soil(90.0, 0.37, 0.09, 1800.0),
+    )
+
+
 def kelvin_voigt_top():
     # frequency-dependent damping: the fast path cannot share wave terms across frequencies
     top = Material.from_velocities(120.0, 260.0, 1800.0, retardation_time=2e-4)
@@ -96,7 +109,13 @@ def kelvin_voigt_top():
     return LayeredHalfSpace([Layer(1.5, top), Layer(4.0, middle)], bottom)
 
 
-PROFILES = [paper_pavement, benchmark_pavement, soft_over_stiff, kelvin_voigt_top]
+PROFILES = [
+    paper_pavement,
+    benchmark_pavement,
+    soft_over_stiff,
+    thick_stiff_over_soft,
+    kelvin_voigt_top,
+]
 
 
 @pytest.mark.parametrize("profile", PROFILES, ids=lambda p: p.__name__)
@@ -113,8 +132,9 @@ def test_fast_integration_matches_brute_force(profile):
     seen = np.abs(reference) > 1e-4 * static
     err = np.abs(fast - reference)[seen] / np.abs(reference)[seen]
     # requirement 1e-3 wherever |G| > 1e-4 of the static value (docs/propagation.md).
-    # Measured at most 1e-7 (median 3e-11) on these four profiles; the previous
-    # integration (direct J0, no grading at branch points) gave 3e-4 on the pavements.
+    # Measured at most 2e-6 (thick layers over soft ground; 1e-7 on the others, median
+    # 3e-11); the previous integration (direct J0, no grading at branch points, no
+    # splitting) gave 3e-4 on the pavements.
     # 1e-5 leaves two orders for round-off and catches a lost order of the quadrature.
     assert err.max() < 1e-5, f"max relative error {err.max():.2e}"
     assert np.median(err) < 1e-8

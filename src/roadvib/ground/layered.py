@@ -34,11 +34,13 @@ decays like exp(-2 k h_1) + O(s^-6) and is integrated along the real axis, where
 
 - pole band [0, k_c], k_c = 1.6 ω/c_s,min (every pole), per frequency: 10-point
   Gauss--Legendre panels no wider than η ω/(2 c_s,min) (about the half-width of the
-  slowest poles, η = max(loss factor, 2e-3)) and 2 J0 periods at the largest distance,
+  slowest poles, η = max(loss factor, 2e-3)) and 1.5 J0 periods at the largest distance,
   η k/2 between ω/c_p of the half-space and ω/c_s,min (faster trapped and S-leaky modes
   have narrower poles), graded geometrically towards the half-space's branch points
-  (:meth:`LayeredHalfSpace._pole_widths`). With frequency-independent damping the kernel
-  is scale invariant and its wave terms are shared by all frequencies
+  (:meth:`LayeredHalfSpace._pole_widths`); panels whose kernel the 10 nodes do not
+  resolve (Legendre tail > 1e-4) are split in four (:meth:`LayeredHalfSpace._refine`:
+  sharp leaky modes of thick stiff layers over soft ground). With frequency-independent
+  damping the kernel is scale invariant and its wave terms are shared by all frequencies
   (:meth:`LayeredHalfSpace._scaled_remainder`);
 - smooth pieces from k_c to k_end = max(k_t + 12/h_1, 20 ω_max/c_s1, 2 k_t),
   k_t = 1.6 ω_max/c_s,min: the same pieces for all frequencies, geometric (ratio 1.25)
@@ -88,7 +90,9 @@ from roadvib.ground.layered_quadrature import (
     chebyshev_points,
     gauss_from_edges,
     gauss_panels,
+    panel_tails,
     piece_moments,
+    split_panels,
 )
 from roadvib.ground.material import Layer, Material
 
@@ -104,6 +108,8 @@ _BUDGET = 4e5  # grid-coefficient entries per group of frequencies (cache, memor
 _HELD = 4e6  # grid coefficients held before they are transformed (memory: 64 MB)
 _POLE_WIDTH = 0.5  # pole-band panel width / (η k): ~ the pole half-width
 _CLUSTER = np.geomspace(1e-4, 1.0, 60)  # relative offsets of the grid near branch points
+_PANEL_TAIL = 1e-4  # split a pole-band panel whose Legendre tail exceeds this
+_J0_CAP = 0.75  # pole-band panels: at most 0.75 h_j0 (1.5 J0 periods)
 _N_FREQ = 24  # Chebyshev frequencies at which smooth pieces sample the kernel
 
 
@@ -414,8 +420,10 @@ class LayeredHalfSpace(Propagator):
         """Pole-band panel layout per frequency: a k grid (n_f, n) on [0, k_c], the panel
         count s(k) = ∫0^k dk'/w(k') on it and the number of panels ceil(s(k_c)).
 
-        w = min(h_j0, α k_ref), α = max(η, 2e-3)/(2 refine): about the half-width of the
-        slowest poles, and 2 J0 periods at the largest distance. Between ω/c_p of the
+        w = min(0.75 h_j0, α k_ref), α = max(η, 2e-3)/(2 refine): about the half-width of
+        the slowest poles, and 1.5 J0 periods at the largest distance (2 periods, h_j0,
+        left 1e-5 relative errors at the largest distance where the pole band exceeds
+        |G| 1e4-fold). Between ω/c_p of the
         half-space and k_ref lie the faster poles that can be sharp (trapped modes, and
         leaky ones that shed only S waves into the half-space); their half-width is about
         η k/2, so there w <= α k. Towards the half-space's branch points k_b = ω/c_p and
@@ -429,13 +437,57 @@ class LayeredHalfSpace(Propagator):
         tau = np.unique(np.r_[np.linspace(0.0, _S_POLES, 321), near[near < _S_POLES]])
         k = k_ref * tau
         zone = (tau >= tau_b[0]) & (tau < 1.0)
-        w = np.minimum(h_j0, alpha * np.where(zone, k, k_ref))
+        w = np.minimum(_J0_CAP * h_j0, alpha * np.where(zone, k, k_ref))
         for k_b in (k_ref * t for t in tau_b):
             w = np.minimum(w, np.maximum(np.abs(k - k_b), 0.5 * eta[:, None] * k_b) / self.refine)
         inv_w = 1.0 / w
         s = np.zeros_like(k)
         s[:, 1:] = np.cumsum(0.5 * (inv_w[:, 1:] + inv_w[:, :-1]) * np.diff(k, axis=1), axis=1)
         return k, s, np.maximum(np.ceil(s[:, -1]).astype(int), 1)
+
+    def _pole_nodes(self, rows, f, k_ref, layout, counts):
+        """Nodes, weights and remainder of the pole band of the frequencies f[rows]: as many
+        panels per row as the largest of counts[rows], placed by the layout (k, s) of
+        :meth:`_pole_widths`."""
+        k_fine, s_fine = layout
+        n = int(counts[rows].max())
+        if not self._scale_invariant:
+            ka, wa = gauss_from_edges(_invert(s_fine[rows], k_fine[rows], n))
+            return ka, wa, self._remainder(ka, f[rows, None])
+        # one layout in τ = k/k_ref for the group: the finest row's (the highest
+        # frequency's: only the J0 cap differs, and it tightens with frequency)
+        last = rows.start + int(np.argmax(counts[rows]))
+        edges = _invert(s_fine[last : last + 1], k_fine[last : last + 1], n)
+        tau, w_tau = gauss_from_edges(edges / k_ref[last - rows.start])
+        ka, wa = k_ref[:, None] * tau, k_ref[:, None] * w_tau
+        return ka, wa, self._scaled_remainder(tau, k_ref, f[rows])
+
+    def _refine(self, w, rem, k, f):
+        """Weights w·rem of the pole band, with the panels whose kernel is not resolved
+        split in four (up to three times): Legendre tail > 1e-4, i.e. ρ < 2.8 and a
+        quadrature error above ~1e-9. Sharp leaky modes of thick stiff layers over soft
+        ground can be narrower than the default panels.
+
+        Returns the weights (zero on split panels) and, per level, the rows owning the new
+        panels, their nodes and weights (w·rem).
+        """
+        weights = (w * rem).reshape(-1, 10)
+        owner = np.repeat(np.arange(k.shape[0]), k.shape[1] // 10)
+        nodes, w, values, zero = k.reshape(-1, 10), w.reshape(-1, 10), rem.reshape(-1, 10), weights
+        refined = []
+        for _ in range(3):
+            split = np.flatnonzero(panel_tails(values) > _PANEL_TAIL)
+            if split.size == 0:
+                break
+            zero[split] = 0.0
+            owner = owner[split]
+            nodes, w = split_panels(nodes[split], w[split], 4)
+            values = self._remainder(nodes, f[owner, None])
+            zero = w * values
+            refined.append((owner, nodes, zero))
+            owner = np.repeat(owner, 4)
+            nodes, w, values, zero = (a.reshape(-1, 10) for a in (nodes, w, values, zero))
+        return weights.reshape(k.shape), refined
 
     def _pole_band(self, r, f, eta, k_c, k_b, h_j0):
         """Σ over [0, k_c] (pole-resolving panels) and the bridge [k_c, k_b] per frequency.
@@ -459,29 +511,23 @@ class LayeredHalfSpace(Propagator):
                     break
                 stop += 1
             rows = slice(start, stop)
-            na, nb = int(n_a[rows].max()), int(n_b[rows].max())
+            nb = int(n_b[rows].max())
             lo, hi, k_ref = k_c[rows], k_b[rows], k_c[rows] / _S_POLES
-            if self._scale_invariant:
-                # one layout in τ = k/k_ref for the group: the finest row's (the highest
-                # frequency's: only the J0 cap differs, and it tightens with frequency)
-                last = start + int(np.argmax(n_a[rows]))
-                edges = _invert(s_fine[last : last + 1], k_fine[last : last + 1], na)
-                tau, w_tau = gauss_from_edges(edges / k_ref[last - start])
-                ka, wa = k_ref[:, None] * tau, k_ref[:, None] * w_tau
-                rem_a = self._scaled_remainder(tau, k_ref, f[rows])
-            else:
-                ka, wa = gauss_from_edges(_invert(s_fine[rows], k_fine[rows], na))
-                rem_a = self._remainder(ka, f[rows, None])
+            ka, wa, rem_a = self._pole_nodes(rows, f, k_ref, (k_fine, s_fine), n_a)
+            weight_a, refined = self._refine(wa, rem_a, ka, f[rows])
             cheb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * CHEB_T)
             t, wt = gauss_panels(np.array([-1.0]), np.array([1.0]), nb)
             kb = lo[:, None] + (hi - lo)[:, None] * (0.5 + 0.5 * t)
             bridge = self._remainder(cheb, f[rows, None]) @ chebyshev_basis(t[0]).T
-            weights = np.concatenate([rem_a * wa, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1)
+            weights = np.concatenate([weight_a, bridge * (0.5 * (hi - lo)[:, None] * wt)], axis=1)
             if stop - done > coefficients.shape[0]:
                 out[done:start] = grid.transform(coefficients[: start - done])
                 coefficients[:] = 0.0
                 done = start
             c = grid.coefficients(np.concatenate([ka, kb], axis=1), weights)
+            for owner, k_x, w_x in refined:
+                c_x = grid.coefficients(k_x, w_x)
+                np.add.at(c, (owner[:, None], np.arange(c_x.shape[1])), c_x)
             coefficients[start - done : stop - done, : c.shape[1]] = c
             start = stop
         out[done:] = grid.transform(coefficients[: f.size - done])

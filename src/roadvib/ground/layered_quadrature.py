@@ -3,13 +3,13 @@
 Two devices make the J0 factor cheap for many distances and frequencies
 (:meth:`roadvib.ground.layered.LayeredHalfSpace._interface_part` uses them):
 
-- :class:`BesselGrid`: J0(k r) tabulated once on Chebyshev panels of [0, k_max] for all
-  distances. Any quadrature node k_i of any frequency is expressed through the panel's
-  interpolation basis, J0(k_i r) = Σ_m ℓ_m(k_i) J0(κ_m r), so a frequency's sum
-  Σ_i w_i L(k_i) J0(k_i r) becomes coefficients c_m = Σ_i w_i L(k_i) ℓ_m(k_i) (accumulated
-  with ``bincount``) times the table: one matrix product for all frequencies and distances.
-  16 points per panel of 6 rad of phase at the largest distance: interpolation error below
-  1e-10 of max |J0| (measured against ``scipy.special.j0``).
+- :class:`BesselGrid`: J0(k r) for all distances expanded once in Chebyshev polynomials on
+  panels of [0, k_max], J0(k r) = Σ_j W[p, j](r) T_j(t). Any quadrature node k_i of any
+  frequency then contributes w_i L(k_i) T_j(t_i) to its panel's coefficients (summed with
+  ``np.add.reduceat``), and Σ_i w_i L(k_i) J0(k_i r) is the product of the coefficients
+  with the table: one matrix product for all frequencies and distances. 16 terms per
+  panel of 6 rad of phase at the largest distance: error below 1e-10 of max |J0|
+  (measured against ``scipy.special.j0``).
 - :func:`piece_moments`: on frequency-independent pieces where the kernel is smooth, the
   kernel is sampled at 12 Chebyshev points per piece and the moments
   ∫ ℓ_j(k) J0(kr) dk of the interpolation basis are integrated once, on Gauss--Legendre
@@ -31,8 +31,10 @@ __all__ = [
     "chebyshev_points",
     "gauss_from_edges",
     "gauss_panels",
+    "panel_tails",
     "piece_moments",
     "real_matmul",
+    "split_panels",
 ]
 
 GL_X, GL_W = np.polynomial.legendre.leggauss(10)
@@ -54,6 +56,27 @@ def gauss_panels(lo, hi, n):
     nodes = mid[:, :, None] + half[:, :, None] * GL_X
     weights = half[:, :, None] * GL_W
     return nodes.reshape(lo.size, -1), weights.reshape(lo.size, -1)
+
+
+# Legendre coefficients 8 and 9 of the interpolant through a panel's 10 Gauss values
+_TAIL = ((2 * np.arange(10) + 1) / 2)[8:, None] * (
+    np.polynomial.legendre.legvander(GL_X, 9) * GL_W[:, None]
+).T[8:]
+
+
+def panel_tails(values):
+    """Resolution of values (..., 10) at the 10 Gauss nodes of panels: the larger of the
+    last two Legendre coefficients over the largest |value| (~ρ^-9 for a function
+    analytic in the Bernstein ellipse ρ; the panel's quadrature error is ~ρ^-20)."""
+    tail = np.abs(values @ _TAIL.T).max(axis=-1)
+    return tail / np.maximum(np.abs(values).max(axis=-1), np.finfo(float).tiny)
+
+
+def split_panels(nodes, weights, parts):
+    """Gauss nodes and weights (p, 10 parts) of each panel (rows of 10 nodes) cut in parts."""
+    width = weights.sum(axis=1)
+    lo = nodes.mean(axis=1) - 0.5 * width
+    return gauss_panels(lo, lo + width, parts)
 
 
 def gauss_from_edges(edges):

@@ -48,11 +48,16 @@ def main():
 
     # one more hump shape on the prepared site: loads + window + response
     road = profiles.flat(sc.roads["trapezoidal"].end) + profiles.circular_hump(0.06, 3.7, 20.0)
-    t0 = time.perf_counter()
-    _, loads = runner.pass_loads(sc, road, run)
-    motion = site.response(loads)
-    extra = time.perf_counter() - t0
-    print(f"one more hump on the prepared site: {extra:.3f} s (target <= 0.2 s)")
+    extra = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        _, loads = runner.pass_loads(sc, road, run)
+        motion = site.response(loads)
+        extra.append(time.perf_counter() - t0)
+    print(
+        f"one more hump on the prepared site: first {extra[0]:.3f} s, best of 3 "
+        f"{min(extra):.3f} s (target <= 0.2 s)"
+    )
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()

@@ -543,3 +543,31 @@ def test_csv_tables_quote_names_with_commas(tmp_path):
             rows = list(csv.reader(fh))
         assert {len(r) for r in rows} == {width}, name  # every row has the header's width
         assert rows[1][1:3] == ['road "A", east', "car, off-centre"]
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (1.0, "1"),
+        (20.0, "20"),
+        (0.5, "0.5"),
+        (300.0, "300"),
+        (1e-7, "10\u207b\u2077"),
+        (2e-7, "2\u00d710\u207b\u2077"),
+        (1e6, "10\u2076"),
+    ],
+)
+def test_log_tick_labels_are_plain_text_with_superscript_powers(value, text):
+    """No mathtext (its parser costs 0.4 s a process): the formatter writes what
+    matplotlib's writes as ``$\\mathdefault{10^{-7}}$``, in Unicode."""
+    plt = report_figures.pyplot()
+    fig, ax = plt.subplots()
+    try:
+        ax.loglog([1e-8, 1e7], [1e-8, 1e7])
+        formatter = report_figures.plain_log_formatter()
+        formatter.set_axis(ax.xaxis)
+        assert formatter._num_to_string(value, 1e-8, 1e7) == text
+        assert formatter(1e-7) == "10\u207b\u2077"  # a decade: labelled
+        assert formatter(3e-7) == ""  # a major formatter labels decades only
+    finally:
+        plt.close(fig)

@@ -72,6 +72,38 @@ def pyplot():
     return plt
 
 
+_SUPERSCRIPT = str.maketrans(
+    "-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079"
+)
+
+
+def plain_log_formatter(*, minor: bool = False):
+    """A tick formatter for log axes that writes plain text: ``0.5``, ``20``, ``300`` in
+    [1e-3, 1e5), ``10⁻⁷`` or ``2×10⁻⁷`` beyond. matplotlib's default writes every log
+    label as mathtext, whose parser costs ~0.4 s to build in each process and a layout
+    pass per label; the labels read the same. ``minor``: the formatter of the minor ticks
+    (labelled, as by default, only where the axis spans about a decade or less)."""
+    from matplotlib.ticker import LogFormatter
+
+    class PlainLogFormatter(LogFormatter):
+        def _num_to_string(self, x, vmin, vmax):
+            if 1e-3 <= abs(x) < 1e5:
+                return f"{x:.6g}"
+            mantissa, exponent = f"{x:.0e}".split("e")
+            power = "10" + str(int(exponent)).translate(_SUPERSCRIPT)
+            return power if mantissa in ("1", "-1") else f"{mantissa}\u00d7{power}"
+
+    return PlainLogFormatter(10, labelOnlyBase=not minor)
+
+
+def _plain_log_ticks(ax) -> None:
+    """Plain-text tick labels on the log axes of ``ax`` (:func:`plain_log_formatter`)."""
+    for axis in (ax.xaxis, ax.yaxis):
+        if axis.get_scale() == "log":
+            axis.set_major_formatter(plain_log_formatter())
+            axis.set_minor_formatter(plain_log_formatter(minor=True))
+
+
 def decimate_for_drawing(x, y, max_points: int = DRAWN_POINTS, *, shown=None):
     """The points of the line (``x``, ``y``) to draw: at most ``max_points`` in view.
 
@@ -511,6 +543,7 @@ def make_figures(doc, arrays, folder: Path, formats=("png",), *, quiet: bool = T
         try:
             for ax in axes:
                 ax.grid(True, which="both", alpha=0.3)
+                _plain_log_ticks(ax)
             # outside the axes, right of the top panel: it hides no data
             if handles:
                 axes[0].legend(

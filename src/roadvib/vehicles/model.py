@@ -636,12 +636,16 @@ class VehicleModel:
     def _dynamic_loads_frequency(self, profile, driven, speed, dt, settle, wheelbase, n_out):
         step = speed * dt  # front-axle travel per sample [m]
         z0, z1 = float(profile.z[0]), float(profile.z[-1])
-        lead = 2 * settle + wheelbase  # flat before the profile
+        # samples before the returned window, which starts with the front axle at
+        # profile.start - settle: the lead covers a settling distance and the wheelbase
+        # on the flat before it, and the grid holds the window's positions exactly
+        n_lead = math.ceil((settle + wheelbase) / step - 1e-9)
+        front_start = profile.start - settle
         core_end = profile.end + wheelbase + settle  # end of the returned window
-        n_core = math.ceil((core_end - (profile.start - lead)) / step) + 1
+        n_core = n_lead + n_out
         n_ramp = math.ceil(settle / step)
         n_total = fft.next_fast_len(n_core + n_ramp + 1, real=True)
-        X = profile.start - lead + step * np.arange(n_total)
+        X = front_start + step * (np.arange(n_total) - n_lead)
         z = profile.elevation(X)
         # smooth return to z0 after the window, then flat z0 up to the FFT length
         s = np.clip((X - core_end) / (n_ramp * step), 0.0, 1.0)
@@ -653,8 +657,7 @@ class VehicleModel:
             # the Nyquist bin of a real signal must be real: keep the real part of H there
             transfer[:, -1] = transfer[:, -1].real
         forces = fft.irfft(transfer * spectrum[None, :], n=n_total, axis=-1)
-        first = round((lead - settle) / step)  # front axle at profile.start - settle
-        return forces[:, first : first + n_out]
+        return forces[:, n_lead : n_lead + n_out]
 
     def _dynamic_loads_time(self, profiles, speed, time, position, contact, static):
         A, B = self._state_space()

@@ -1,0 +1,22 @@
+"""Stationary road roughness without realisations: the expected passage by reciprocity.
+
+The paper's §2.3 treats humps and steps by moving the transient axle forces over the
+ground and uniformly distributed roughness as a stationary random process. This package
+is the second path: from the roughness PSD (:mod:`~roadvib.stochastic.psd`), the vehicle's
+axle transfer functions and the site's Green's functions along the wheel path
+(:mod:`~roadvib.stochastic.passage`), the expectations and quantiles of one passage
+(:mod:`~roadvib.stochastic.statistics`, :mod:`~roadvib.stochastic.expected`) and of a
+stationary traffic flow (:mod:`~roadvib.stochastic.traffic`).
+"""
+
+from roadvib.stochastic.expected import PassageStatistics, expected_passage
+from roadvib.stochastic.passage import HarmonicBasis, harmonic_bases
+from roadvib.stochastic.psd import RoughnessPSD
+
+__all__ = [
+    "HarmonicBasis",
+    "PassageStatistics",
+    "RoughnessPSD",
+    "expected_passage",
+    "harmonic_bases",
+]

@@ -1,0 +1,179 @@
+"""The expected passage over a rough road: one computation instead of many realisations.
+
+:func:`expected_passage` combines the deterministic pass (the static loads and any road
+features, propagated as usual) with the response to the roughness (its harmonic basis,
+:mod:`roadvib.stochastic.passage`) into the expectations and quantiles of the numbers a
+realisation's :func:`roadvib.assessment.receiver_metrics` gives, under the same keys
+where the meaning is the same (:meth:`PassageStatistics.receiver_metrics`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadvib import metrics
+from roadvib.stochastic import statistics as st
+from roadvib.stochastic.passage import harmonic_bases
+from roadvib.weighting import apply_weighting
+
+__all__ = ["PassageStatistics", "expected_passage"]
+
+
+@dataclass
+class PassageStatistics:
+    """Expected numbers of one passage at each receiver [SI]; arrays over receivers.
+
+    Attributes
+    ----------
+    mean : GroundMotion
+        The deterministic pass (smooth road with its features) at the receivers.
+    velocity_std : ndarray, shape (n_rec, n_time)
+        Standard deviation of the random velocity [m/s].
+    frequency : ndarray, shape (n_freq,)
+        [Hz].
+    velocity_esd : ndarray, shape (n_rec, n_freq)
+        Expected energy spectral density E|V(f)|² of the whole velocity [m²]
+        (∫ v² dt = 2 ∫_0^∞ E|V|² df).
+    esd_p05, esd_p95 : ndarray, shape (n_rec, n_freq)
+        5 and 95 % quantiles of |V(f)|² (a Gaussian bin with a deterministic mean:
+        noncentral chi-square with 2 degrees of freedom) [m²].
+    bands : list of dict
+        Per receiver :func:`~roadvib.stochastic.statistics.band_energy_statistics`.
+    ppv : list of dict
+        Per receiver: ``mean``, ``p05``, ``p50``, ``p95`` of the PPV [m/s], and the CDF
+        (``levels`` [m/s], ``cdf`` [-]).
+    peak_displacement : ndarray, shape (n_rec,)
+        Expected peak displacement [m].
+    wm_event_maximum, vdv_wb, fta_peak_rms : ndarray, shape (n_rec,)
+        Expected Wm event maximum [m/s²], VDV (Wb) [m/s^1.75], peak 1 s running RMS
+        velocity [m/s].
+    """
+
+    mean: object
+    velocity_std: np.ndarray
+    frequency: np.ndarray
+    velocity_esd: np.ndarray
+    esd_p05: np.ndarray
+    esd_p95: np.ndarray
+    bands: list
+    ppv: list
+    peak_displacement: np.ndarray
+    wm_event_maximum: np.ndarray
+    vdv_wb: np.ndarray
+    fta_peak_rms: np.ndarray
+
+    def receiver_metrics(self) -> dict:
+        """The keys of :func:`roadvib.assessment.receiver_metrics`, as expectations: PPV
+        and peaks their expected values, band velocities the roots of the expected band
+        mean squares (levels of the expected energy), the dominant frequency the peak of
+        the expected spectrum (method ``spectral``)."""
+        duration = self.bands[0]["duration_s"]
+        band_ms = np.array([b["mean"] for b in self.bands]) / duration
+        nominal = self.bands[0]["band_nominal_hz"]
+        building = (nominal >= 5.0) & (nominal <= 30.0)
+        peak_f = self.frequency[np.argmax(self.velocity_esd, axis=1)]
+        return {
+            "ppv_m_s": np.array([p["mean"] for p in self.ppv]),
+            "peak_displacement_m": self.peak_displacement,
+            "dominant_frequency_hz": np.maximum(peak_f, self.frequency[1]),
+            "dominant_frequency_method": ["spectral"] * len(self.ppv),
+            "band_nominal_hz": nominal,
+            "band_velocity_m_s": np.sqrt(band_ms),
+            "band_level_db": metrics.velocity_level(np.sqrt(band_ms)),
+            "building_band_velocity_m_s": np.sqrt(band_ms[:, building].sum(axis=1)),
+            "wm_event_maximum_m_s2": self.wm_event_maximum,
+            "vdv_wb_m_s175": self.vdv_wb,
+            "fta_level_vdb": metrics.velocity_level(
+                self.fta_peak_rms, reference=metrics.VELOCITY_REFERENCE_VDB
+            ),
+        }
+
+
+def expected_passage(
+    site, loads, taper, vehicle, psd, mean_motion, *, band_high: float = 100.0
+) -> PassageStatistics:
+    """The statistics of one passage over a rough road at the site's receivers.
+
+    Parameters
+    ----------
+    site : roadvib.ground.Site
+        The site of the passage.
+    loads : MovingLoads
+        Propagated loads of the deterministic pass (smooth road and its features).
+    taper : ndarray, shape (n_time,)
+        The window of the propagated record [-].
+    vehicle : VehicleModel
+        Linear (bilateral) vehicle.
+    psd : RoughnessPSD
+        The roughness.
+    mean_motion : GroundMotion
+        ``site.response(loads)``: the deterministic pass at the receivers.
+    band_high : float
+        Highest 1/3-octave band [Hz] (as :func:`roadvib.assessment.receiver_metrics`).
+    """
+    rate = loads.sampling_rate
+    dt = 1.0 / rate
+    bases = harmonic_bases(site, loads, taper, vehicle, psd)
+    omega = 2 * np.pi * site.geometry.frequencies
+    # deterministic spectrum on the site's grid (continuous transform) [m]
+    n_fft = site.geometry.n_fft
+    mean_spec = np.fft.rfft(mean_motion.velocity, n=n_fft, axis=1)[:, : omega.size] * dt
+    out = {k: [] for k in ("std", "esd", "p05", "p95", "bands", "ppv", "disp", "wm", "vdv", "fta")}
+    for r, basis in enumerate(bases):
+        m_v = mean_motion.velocity[r]
+        m_a = mean_motion.acceleration[r]
+        m_d = mean_motion.displacement[r]
+        var_v, var_a = basis.velocity_variance, basis.acceleration_variance
+        out["std"].append(np.sqrt(var_v))
+        # spectrum: |M + Y|², Y complex Gaussian of variance E|Y|² (2 dof noncentral χ²)
+        noise = basis.velocity_spectrum
+        det = np.abs(mean_spec[r]) ** 2
+        out["esd"].append(det + noise)
+        lo, hi = _noncentral_quantiles(det, noise)
+        out["p05"].append(lo)
+        out["p95"].append(hi)
+        weights, real = basis.real_basis("velocity")
+        out["bands"].append(st.band_energy_statistics(m_v, weights, real, rate, band_high))
+        levels = st.peak_levels(m_v, var_v)
+        cdf = st.peak_distribution(m_v, m_a, var_v, var_a, dt, levels)
+        out["ppv"].append({**st.peak_summary(levels, cdf), "levels": levels, "cdf": cdf})
+        var_d = basis.weight @ (np.abs(basis.displacement) ** 2)
+        d_levels = st.peak_levels(m_d, var_d)
+        d_cdf = st.peak_distribution(m_d, m_v, var_d, var_v, dt, d_levels)
+        out["disp"].append(st.peak_summary(d_levels, d_cdf)["mean"])
+        m_w = apply_weighting(m_a, rate, weighting="Wm")
+        var_w = basis.weight @ (np.abs(basis.weighted["Wm"]) ** 2)
+        out["wm"].append(st.expected_running_maximum(m_w**2 + var_w, rate))
+        m_b = apply_weighting(m_a, rate, weighting="Wb")
+        var_b = basis.weight @ (np.abs(basis.weighted["Wb"]) ** 2)
+        out["vdv"].append(st.expected_vdv(m_b, var_b, rate))
+        out["fta"].append(st.expected_running_maximum(m_v**2 + var_v, rate))
+    return PassageStatistics(
+        mean=mean_motion,
+        velocity_std=np.array(out["std"]),
+        frequency=site.geometry.frequencies,
+        velocity_esd=np.array(out["esd"]),
+        esd_p05=np.array(out["p05"]),
+        esd_p95=np.array(out["p95"]),
+        bands=out["bands"],
+        ppv=out["ppv"],
+        peak_displacement=np.array(out["disp"]),
+        wm_event_maximum=np.array(out["wm"]),
+        vdv_wb=np.array(out["vdv"]),
+        fta_peak_rms=np.array(out["fta"]),
+    )
+
+
+def _noncentral_quantiles(det, noise):
+    """5 and 95 % quantiles of |M + Y|² with |M|² = ``det`` and E|Y|² = ``noise``: a
+    noncentral chi-square with 2 degrees of freedom scaled by noise / 2."""
+    from scipy import stats
+
+    scale = np.maximum(noise, 1e-300) / 2.0
+    nc = det / scale
+    return (
+        scale * stats.ncx2.ppf(0.05, 2, nc),
+        scale * stats.ncx2.ppf(0.95, 2, nc),
+    )

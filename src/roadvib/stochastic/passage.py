@@ -1,0 +1,275 @@
+"""The random part of one passage over a rough road: harmonic responses in the moving frame.
+
+A vehicle at speed v over a profile z(x) = e^{iκx} presses each contact point with the
+force c_ρ(κ) e^{iκ x_f(t)} (``load_transfer``: the axle transfer functions with the
+wheelbase delays, x_f the front axle's position). Its response at a receiver is, by the
+superposition of the site (:mod:`roadvib.ground.site`) and the reciprocal theorem, a
+transform of the Green's functions along the wheel path (Lombaert et al. 2000):
+
+    U(ω; κ) = m Σ_ρ c_ρ(κ) e^{iκ a_ρ} e^{-iω (a_ρ - x_f0)/v} Σ_p G(ω, x_p) w_ρ(x_p) e^{-i k x_p}
+              × sinc²(k Δx / 2),           k = ω / v - κ  (exact Doppler, no small-v limit)
+
+with a_ρ the contact point's distance behind the front axle, w_ρ the propagated record's
+taper seen where that contact point passes x_p, Δx = m v Δt the site's path spacing and
+sinc² the transform of its linear shape functions. On the lattice Δκ = Δω / (q v) every
+frequency ω_j = j Δω meets the wavenumbers κ_i = i Δκ at k = (j q - i) Δκ, one FFT along
+the path per frequency and contact point. The lattice is exact where the path transform
+is: its length N Δx = q v n_fft Δt covers the loaded path (N >= the path points).
+
+A Gaussian road of one-sided PSD G_d(n) is the sum of such harmonics with random phases:
+z(x) = Σ_i A_i cos(κ_i x + φ_i), A_i² = 2 G_d(n_i) Δn. Its response y(t) is then
+Σ_i (A_i/2) Re[e^{iφ_i} h_i(t)] with h_i = a(t; κ_i) + conj(a(t; -κ_i)), a the inverse
+transform of U, so every quadratic measure has the expectation
+
+    E Q[y] = Σ_i c_i (Q[Re h_i] + Q[Im h_i]),    c_i = G_d(n_i) Δn / 4,
+
+and the variance E y(t)² = Σ_i c_i |h_i(t)|². :class:`HarmonicBasis` holds h_i and c_i
+for one receiver (velocity and acceleration); :mod:`roadvib.stochastic.statistics` turns
+them into band energies, peak distributions and weighted measures.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft as sp_fft
+
+from roadvib.ground.site import require_fit
+from roadvib.stochastic.psd import RoughnessPSD
+from roadvib.weighting import weighting_response
+
+__all__ = ["HarmonicBasis", "harmonic_bases", "path_lattice"]
+
+#: Fraction of the path transform's energy the kept wavenumbers k must hold [-]: beyond
+#: them the Green's functions along the path carry nothing the receivers feel.
+K_ENERGY_TAIL = 1e-10
+#: Fraction of the random velocity's energy the kept harmonics must hold [-].
+VARIANCE_TAIL = 1e-9
+
+
+@dataclass(frozen=True)
+class HarmonicBasis:
+    """The random response of one receiver as a sum of harmonic responses.
+
+    Attributes
+    ----------
+    weight : ndarray, shape (n_harmonics,)
+        c_i = G_d(n_i) Δn / 4 [m²] of each harmonic (profile wavenumber κ_i > 0).
+    wavenumber : ndarray, shape (n_harmonics,)
+        κ_i [rad/m].
+    displacement, velocity, acceleration : ndarray, complex, shape (n_harmonics, n_time)
+        h_i(t): the response to the complex profile e^{iκ_i x} [m, m/s, m/s² per m].
+    velocity_spectrum : ndarray, shape (n_freq,)
+        Expected energy spectral density E|V(f)|² of the random velocity on the site's
+        frequencies [m²] (continuous transform; ∫ v² dt = 2 ∫_0^∞ E|V|² df).
+    sampling_rate : float
+        [Hz].
+    weighted : dict
+        Weighting name -> h_i(t) of the weighted acceleration [m/s² per m] (the exact
+        analogue weighting of :func:`roadvib.weighting.weighting_response` on the site's
+        padded frequency grid).
+    """
+
+    weight: np.ndarray
+    wavenumber: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    velocity_spectrum: np.ndarray
+    sampling_rate: float
+    weighted: dict
+
+    @property
+    def velocity_variance(self) -> np.ndarray:
+        """E v(t)² of the random part [m²/s²], shape (n_time,)."""
+        return self.weight @ (np.abs(self.velocity) ** 2)
+
+    @property
+    def acceleration_variance(self) -> np.ndarray:
+        """E a(t)² of the random part [m²/s⁴], shape (n_time,)."""
+        return self.weight @ (np.abs(self.acceleration) ** 2)
+
+    def real_basis(self, quantity: str = "velocity") -> tuple[np.ndarray, np.ndarray]:
+        """(weights (2n,), real signals (2n, n_time)): Re h_i and Im h_i, each with c_i, so
+        y = Σ_l sqrt(w_l) ξ_l s_l(t) with ξ_l independent standard normal."""
+        h = getattr(self, quantity)
+        return np.concatenate([self.weight, self.weight]), np.concatenate([h.real, h.imag])
+
+
+@dataclass(frozen=True)
+class PathLattice:
+    """The (ω, κ, k) lattice of a site: Δκ = Δω / (q v), a path FFT of N points."""
+
+    q: int
+    n_fft_path: int
+    dkappa: float  # [rad/m]
+    multiple: int  # m: path spacing / (v Δt)
+
+
+def path_lattice(geometry) -> PathLattice:
+    """The lattice of a site geometry (module docstring): the smallest q >= 1 with
+    q n_fft / m a whole number of path FFT points, at least the site's path points."""
+    g = geometry
+    m = round(g.path_spacing / (g.speed * g.dt))
+    if m < 1 or abs(m * g.speed * g.dt - g.path_spacing) > 1e-9 * g.path_spacing:
+        raise ValueError(
+            f"the site's path spacing {g.path_spacing:g} m is not a whole number of the "
+            f"distance travelled per time step ({g.speed * g.dt:g} m): the spectral path "
+            "needs the default spacing rule"
+        )
+    q = 1
+    while (q * g.n_fft) % m or q * g.n_fft // m < g.path_x.size:
+        q += 1
+    n_path = q * g.n_fft // m
+    return PathLattice(q, n_path, 2 * np.pi / (n_path * g.path_spacing), m)
+
+
+def _contact_rows(site, loads, vehicle):
+    """Per row of ``loads``: its wheel line's index, lag a_ρ behind the front [m], the
+    vehicle contact point whose transfer it carries and its share of that force [-]."""
+    g = site.geometry
+    lines = np.array([int(np.argmin(np.abs(g.wheel_lines - y))) for y in loads.track_offset])
+    front = float(loads.position[:, 0].max())
+    lag = front - loads.position[:, 0]
+    n_rows = loads.position.shape[0]
+    contact = np.arange(n_rows) if vehicle.contact_lateral is not None else loads.axle
+    share = loads.static_force / vehicle.static_loads[contact]
+    return lines, lag, contact, share, front
+
+
+def harmonic_bases(
+    site, loads, taper, vehicle, psd: RoughnessPSD, receivers=None, weightings=("Wm", "Wb")
+) -> list:
+    """The :class:`HarmonicBasis` of each receiver of ``site`` (or those indexed).
+
+    Parameters
+    ----------
+    site : roadvib.ground.Site
+        The site of the passage (its default path spacing).
+    loads : MovingLoads
+        The propagated loads of the passage on a smooth road (any features): their time
+        grid, positions, wheel lines and static loads fix the kinematics.
+    taper : ndarray, shape (n_time,)
+        The window the propagated record's forces were multiplied by [-]
+        (:func:`roadvib.loads.window`).
+    vehicle : VehicleModel
+        The linear (bilateral) vehicle.
+    psd : RoughnessPSD
+        The road's roughness.
+    receivers : sequence of int, optional
+        Receiver indices (default all).
+    weightings : sequence of str
+        Frequency weightings of the acceleration to lay out (:attr:`HarmonicBasis.weighted`).
+    """
+    g = site.geometry
+    require_fit(g, loads, "site")
+    lat = path_lattice(g)
+    lines, lag, contact, share, front = _contact_rows(site, loads, vehicle)
+    v, n_p = g.speed, g.path_x.size
+    t0 = loads.time[0]
+    # the taper where each contact point passes each path point (0 off the record)
+    passing = (g.path_x[None, :] + lag[:, None] - front) / v + t0
+    w_rows = np.stack([np.interp(t, loads.time, taper, left=0.0, right=0.0) for t in passing])
+    kernel = site.kernel()
+    if kernel is None:
+        raise ValueError("the site's kernel is too large to lay out for the spectral path")
+    receivers = range(g.receivers.shape[0]) if receivers is None else receivers
+    out = []
+    for r in receivers:
+        spectra = []
+        for rho in range(lines.size):
+            cols = slice(lines[rho] * n_p, (lines[rho] + 1) * n_p)
+            spectra.append(
+                sp_fft.fft(kernel[:, r, cols] * w_rows[rho], n=lat.n_fft_path, axis=1, workers=-1)
+            )
+        out.append(
+            _basis(spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings)
+        )
+    return out
+
+
+def _kept_wavenumbers(spectra, n_path: int) -> np.ndarray:
+    """Signed path-wavenumber indices m, |m| <= M, holding all but :data:`K_ENERGY_TAIL`
+    of the path transforms' energy."""
+    energy = sum(np.sum(np.abs(s) ** 2, axis=0) for s in spectra)
+    m_signed = np.fft.fftfreq(n_path, 1.0 / n_path).astype(int)
+    by_radius = np.bincount(np.abs(m_signed), weights=energy)
+    tail = energy.sum() - np.cumsum(by_radius)
+    m_max = int(np.argmax(tail <= K_ENERGY_TAIL * energy.sum()))
+    return np.arange(-m_max, m_max + 1)
+
+
+def _basis(
+    spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings
+) -> HarmonicBasis:
+    v, dx = g.speed, g.path_spacing
+    f = g.frequencies
+    omega = 2 * np.pi * f
+    n_f = omega.size
+    m_idx = _kept_wavenumbers(spectra, lat.n_fft_path)
+    k = m_idx * lat.dkappa  # path wavenumbers kept [rad/m]
+    j = np.arange(n_f)
+    i_of = j[:, None] * lat.q - m_idx[None, :]  # profile wavenumber index of each (j, m)
+    i_min, i_max = int(i_of.min()), int(i_of.max())
+    kappa_all = np.arange(i_min, i_max + 1) * lat.dkappa  # [rad/m]
+    transfer = vehicle.load_transfer(kappa_all * v / (2 * np.pi), v)  # (n_contacts, n_i)
+    u = np.zeros((n_f, m_idx.size), dtype=complex)
+    shift = np.exp(-1j * k * g.path_x[0])  # the FFT counts x from the first path point
+    for rho, spectrum in enumerate(spectra):
+        d = spectrum[:, m_idx % lat.n_fft_path] * shift[None, :]
+        c = share[rho] * transfer[contact[rho]][i_of - i_min]
+        # e^{iκ a} e^{-iω (a - x_f0)/v} with κ = (j q - m) Δκ: a product of two 1-D factors
+        by_j = np.exp(1j * (j * lat.q * lat.dkappa * lag[rho] - omega * (lag[rho] - front) / v))
+        by_m = np.exp(-1j * m_idx * lat.dkappa * lag[rho])
+        u += c * np.outer(by_j, by_m) * d
+    u *= lat.multiple * np.sinc(k * dx / (2 * np.pi))[None, :] ** 2
+    # dense (κ index, frequency) lattice of U
+    dense = np.zeros((i_max - i_min + 1, n_f), dtype=complex)
+    dense[i_of - i_min, np.broadcast_to(j[:, None], i_of.shape)] = u
+    if i_max < lat.q:
+        raise ValueError("no profile wavenumber reaches the site's frequencies")
+    dn = lat.dkappa / (2 * np.pi)
+    # the time basis on every q-th harmonic, each weighing q: the spacing 2π / (v n_fft Δt)
+    # of the padded record, on which the κ-sums of a response confined to the record are
+    # exact quadratures (Parseval); the finer lattice is only needed to place k exactly
+    i_pos = np.arange(lat.q, i_max + 1, lat.q)
+    weight = psd(i_pos * dn) * (lat.q * dn) / 4.0
+    rate = 1.0 / g.dt
+    # expected ESD of the velocity: E|Y_j|² = Σ_{i≠0} 2 c_|i| |U_ji|², times (ω Δt)²
+    all_i = np.arange(i_min, i_max + 1)
+    c_all = psd(all_i * dn) * dn / 4.0
+    c_all[all_i == 0] = 0.0
+    esd = 2.0 * (c_all @ np.abs(dense) ** 2) * (omega * g.dt) ** 2
+
+    # keep the harmonics that carry all but VARIANCE_TAIL of the response's energy
+    pos_rows = dense[i_pos - i_min]
+    has_neg = -i_pos >= i_min
+    energy = weight * (np.abs(pos_rows) ** 2 @ omega**2)
+    energy[has_neg] += weight[has_neg] * (np.abs(dense[-i_pos[has_neg] - i_min]) ** 2 @ omega**2)
+    order = np.argsort(energy)[::-1]
+    total = np.cumsum(energy[order])
+    n_keep = int(np.searchsorted(total, (1.0 - VARIANCE_TAIL) * total[-1])) + 1
+    keep = np.sort(order[:n_keep])
+    keep = keep[weight[keep] > 0]
+    neg_rows = np.zeros((keep.size, n_f), dtype=complex)
+    neg_rows[has_neg[keep]] = dense[-i_pos[keep][has_neg[keep]] - i_min]
+    pos_rows = pos_rows[keep]
+
+    def time_basis(factor):
+        # h(t; κ) = a(t; κ) + conj a(t; -κ), a = 2 ifft(ε_j X_j), ε_0 = 1/2, on the record
+        stacked = np.concatenate([pos_rows, neg_rows]) * factor[None, :]
+        stacked[:, 0] *= 0.5
+        a = 2.0 * sp_fft.ifft(stacked, n=g.n_fft, axis=1, workers=-1)[:, : loads.n_time]
+        return a[: keep.size] + np.conj(a[keep.size :])
+
+    return HarmonicBasis(
+        weight=weight[keep],
+        wavenumber=(i_pos * lat.dkappa)[keep],
+        displacement=time_basis(np.ones(n_f)),
+        velocity=time_basis(1j * omega),
+        acceleration=time_basis(-(omega**2)),
+        velocity_spectrum=esd,
+        sampling_rate=rate,
+        weighted={w: time_basis(-(omega**2) * weighting_response(w, f)) for w in weightings},
+    )

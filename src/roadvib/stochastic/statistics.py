@@ -1,0 +1,200 @@
+"""Statistics of one passage over a rough road: a deterministic part plus a Gaussian one.
+
+The receiver's velocity is y(t) = m(t) + X(t): m the deterministic pass (the static loads
+moving, any humps or steps on the road) and X the response to the roughness, a zero-mean
+Gaussian process given by its harmonic basis (:class:`~roadvib.stochastic.passage.
+HarmonicBasis`: X = Σ_l sqrt(w_l) ξ_l s_l(t), ξ_l independent standard normal). Then:
+
+- **band energies** per passage are quadratic in y: their expectation is exact,
+  E B = B[m] + Σ_l w_l B[s_l], with :func:`roadvib.assessment.band_levels`'s own estimator
+  (the same bins and filter gains), and their 5/95 % quantiles come from a gamma law with
+  the exact mean and variance (Satterthwaite's approximation of a Gaussian quadratic form);
+- **the peak** max|y| follows from Rice's up-crossing rate of a non-stationary Gaussian
+  process with a mean (X and its derivative taken as uncorrelated at each instant, each
+  crossing independent -- the Poisson assumption):
+
+      ν⁺(b, t) = (σ_a / σ_v) φ((b - m)/σ_v) ψ(ṁ / σ_a),   ψ(x) = φ(x) + x Φ(x),
+      P(max |y| <= b) = exp(-∫ ν⁺(b, t) + ν⁻(-b, t) dt),
+
+  σ_v, σ_a the standard deviations of X and Ẋ, ν⁻(-b) the mirror image; from it the
+  expected PPV and any quantile (checked against Monte Carlo in the tests);
+- **weighted measures**: E a_w(t)² = m_w² + σ_w² through the 1 s running average gives the
+  expected Wm event maximum (the root of the largest expected running mean square), and
+  E ∫ a_w⁴ = ∫ m_w⁴ + 6 m_w² σ_w² + 3 σ_w⁴ dt the expected fourth power of the VDV.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft
+import scipy.signal
+from scipy import stats
+
+from roadvib import metrics
+from roadvib.assessment import BAND_PADDED_DURATION
+
+__all__ = [
+    "band_energy_statistics",
+    "expected_running_maximum",
+    "expected_vdv",
+    "peak_distribution",
+    "peak_levels",
+]
+
+#: Probability levels of the reported quantiles [-].
+QUANTILES = (0.05, 0.5, 0.95)
+#: Filter gain from which a bin counts in a band's variance [-]; beyond it the bin adds
+#: under 1 % of the band's energy.
+VARIANCE_GAIN = 1e-2
+#: Fraction of a band's random energy the harmonics left out of its variance may hold [-]
+#: (the variance sets the quantiles only, to a few per cent).
+VARIANCE_ROWS_TAIL = 1e-4
+
+
+def _std_normal_pdf(x):
+    return np.exp(-0.5 * x * x) / np.sqrt(2 * np.pi)
+
+
+def _psi(x):
+    """E[max(Z + x, 0)] for Z standard normal: φ(x) + x Φ(x)."""
+    return _std_normal_pdf(x) + x * stats.norm.cdf(x)
+
+
+def peak_levels(mean, variance, n_levels: int = 240) -> np.ndarray:
+    """A level grid [unit of y] for :func:`peak_distribution`: from a tenth of the largest
+    standard deviation to the largest |mean| plus eight of them."""
+    sigma = float(np.sqrt(np.max(variance)))
+    top = float(np.max(np.abs(mean))) + 8.0 * sigma
+    low = max(0.1 * sigma, 1e-3 * top)
+    return np.geomspace(low, top, n_levels)
+
+
+def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, levels):
+    """P(max_t |y(t)| <= b) at each level b [-] (Rice, module docstring).
+
+    Parameters
+    ----------
+    mean, mean_rate : ndarray, shape (n_time,)
+        m(t) and its derivative ṁ(t) [unit, unit/s].
+    variance, rate_variance : ndarray, shape (n_time,)
+        σ_v²(t) of X and σ_a²(t) of Ẋ [unit², unit²/s²].
+    dt : float
+        Time step [s].
+    levels : ndarray, shape (n_levels,)
+        Levels b > 0 [unit].
+    """
+    floor = 1e-12 * max(float(np.max(variance)), 1e-300)
+    sv = np.sqrt(np.maximum(variance, floor))[None, :]
+    sa = np.sqrt(np.maximum(rate_variance, floor / dt**2))[None, :]
+    b = np.asarray(levels, dtype=float)[:, None]
+    m, md = np.asarray(mean)[None, :], np.asarray(mean_rate)[None, :]
+    ratio = sa / sv
+    up = ratio * _std_normal_pdf((b - m) / sv) * _psi(md / sa)
+    down = ratio * _std_normal_pdf((b + m) / sv) * _psi(-md / sa)
+    crossings = np.sum(up + down, axis=1) * dt
+    start = stats.norm.cdf((b[:, 0] - m[0, 0]) / sv[0, 0]) - stats.norm.cdf(
+        (-b[:, 0] - m[0, 0]) / sv[0, 0]
+    )
+    return np.clip(start, 0.0, 1.0) * np.exp(-crossings)
+
+
+def peak_summary(levels, cdf) -> dict:
+    """Expected peak and its :data:`QUANTILES` from a CDF on ``levels`` [unit]."""
+    levels = np.asarray(levels)
+    cdf = np.maximum.accumulate(np.asarray(cdf))
+    expected = levels[0] + np.trapezoid(1.0 - cdf, levels)
+    out = {"mean": float(expected)}
+    for q in QUANTILES:
+        out[f"p{round(100 * q):02d}"] = float(np.interp(q, cdf, levels))
+    return out
+
+
+def expected_running_maximum(mean_square, sampling_rate: float, time_constant=1.0) -> float:
+    """sqrt of the largest expected running mean square (the 1 s exponential average of
+    ``mean_square`` = E y(t)², as :func:`roadvib.metrics.running_rms` averages y²)."""
+    alpha = np.exp(-1.0 / (sampling_rate * time_constant))
+    running = scipy.signal.lfilter([1.0 - alpha], [1.0, -alpha], mean_square)
+    return float(np.sqrt(max(float(np.max(running)), 0.0)))
+
+
+def expected_vdv(mean, variance, sampling_rate: float) -> float:
+    """(E ∫ y⁴ dt)^(1/4) for y = m + X, X Gaussian of ``variance`` [unit · s^0.25]."""
+    fourth = mean**4 + 6 * mean**2 * variance + 3 * variance**2
+    return float((np.sum(fourth) / sampling_rate) ** 0.25)
+
+
+def _carrying(energy, tail: float = 1e-6) -> np.ndarray:
+    """Indices of the largest entries of ``energy`` that hold all but ``tail`` of it."""
+    order = np.argsort(energy)[::-1]
+    total = np.cumsum(energy[order])
+    if total[-1] <= 0:
+        return order[:1]
+    return order[: int(np.searchsorted(total, (1.0 - tail) * total[-1])) + 1]
+
+
+def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: float) -> dict:
+    """Per-passage 1/3-octave band energies of y = m + Σ sqrt(w_l) ξ_l s_l [m²/s].
+
+    The estimator of :func:`roadvib.assessment.band_levels` (record zero-padded to
+    :data:`~roadvib.assessment.BAND_PADDED_DURATION`, class-1 filter gains), times the
+    record's duration: the band mean square × T, which does not depend on T for a
+    transient that has died out. Returns nominal frequencies, the exact expectation and
+    the 5/95 % quantiles of a gamma law with the exact variance, shape (n_bands,) each.
+    """
+    n = mean.shape[-1]
+    duration = n / sampling_rate
+    n_pad = max(n, round(BAND_PADDED_DURATION * sampling_rate))
+    signals = np.vstack([mean[None, :], basis])
+    spectrum = scipy.fft.rfft(signals, n=n_pad, axis=-1, workers=-1)
+    frequency = scipy.fft.rfftfreq(n_pad, 1.0 / sampling_rate)
+    # one-sided power per bin, as metrics.third_octave_bands (Σ = mean square), rescaled
+    # to the record's duration (band_levels) and times it: energy [m²/s]
+    bin_weight = np.full(frequency.size, 2.0 / n_pad**2)
+    bin_weight[0] = 1.0 / n_pad**2
+    if n_pad % 2 == 0:
+        bin_weight[-1] = 1.0 / n_pad**2
+    bin_weight *= n_pad / n * duration
+    bands = metrics.third_octave_bands(np.zeros(n_pad), sampling_rate, low=1.0, high=high)
+    stride = max(1, round(n_pad / n))  # the record's own resolution, for the variance
+    power_all = spectrum.real**2 + spectrum.imag**2
+    # every band's bin weights at once (bins within a factor 10 of the mid frequency, as
+    # metrics.third_octave_bands sums them): one matrix product for all rows and bands
+    gains = np.zeros((frequency.size, bands.mid_frequency.size))
+    for b, fm in enumerate(bands.mid_frequency):
+        lo, hi = np.searchsorted(frequency, [fm / 10.0, fm * 10.0])
+        gains[lo:hi, b] = metrics.band_filter_gain(frequency[lo:hi], fm) * bin_weight[lo:hi]
+    band_power = power_all @ gains  # (1 + n_rows, n_bands)
+    expected, low, high_q = [], [], []
+    for b, fm in enumerate(bands.mid_frequency):
+        lo, hi = np.searchsorted(frequency, [fm / 10.0, fm * 10.0])
+        gain = gains[lo:hi, b]
+        mean_part = band_power[0, b]
+        row_energy = weights * band_power[1:, b]
+        total = mean_part + row_energy.sum()
+        # variance of the quadratic form ||μ + R z||² (R rows: Re and Im of the bins),
+        # on the rows that carry the band's random energy and the bins near the band
+        rows = _carrying(row_energy, VARIANCE_ROWS_TAIL)
+        near = np.flatnonzero(metrics.band_filter_gain(frequency[lo:hi], fm) >= VARIANCE_GAIN)
+        near = near[::stride]
+        g = np.sqrt(gain[near] * stride)
+        part = spectrum[np.ix_(1 + rows, lo + near)] * np.sqrt(weights[rows])[:, None] * g
+        r = np.concatenate([part.real, part.imag], axis=1)  # (n_rows, 2 n_bins)
+        mu = spectrum[0, lo + near] * g
+        mu_r = np.concatenate([mu.real, mu.imag])
+        small = r @ r.T if r.shape[0] < r.shape[1] else r.T @ r  # ||R R^T|| = ||R^T R||
+        variance = 2.0 * np.sum(small**2) + 4.0 * np.sum((r @ mu_r) ** 2)
+        expected.append(total)
+        if variance <= 0 or total <= 0:
+            low.append(total)
+            high_q.append(total)
+            continue
+        shape, scale = total**2 / variance, variance / total
+        low.append(stats.gamma.ppf(QUANTILES[0], shape, scale=scale))
+        high_q.append(stats.gamma.ppf(QUANTILES[-1], shape, scale=scale))
+    return {
+        "band_nominal_hz": bands.nominal_frequency,
+        "mean": np.array(expected),
+        "p05": np.array(low),
+        "p95": np.array(high_q),
+        "duration_s": duration,
+    }

@@ -115,6 +115,9 @@ def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
         "band_nominal_hz": bands.nominal_frequency,
         "band_velocity_m_s": bands.rms,
         "band_level_db": bands.level_db,
+        # the band mean square times the record's duration: the energy of the passage in
+        # the band [m²/s], which does not depend on how long the record is
+        "band_energy_m2_s": bands.rms**2 * (motion.time.size / motion.sampling_rate),
         "building_band_velocity_m_s": building_band_velocity(bands),
         "wm_event_maximum_m_s2": standards.uni9614_event_maximum(motion),
         "vdv_wb_m_s175": metrics.vdv(motion, weighting="Wb"),

@@ -47,6 +47,11 @@ FIGURES = (
     ("ppv_speed", "PPV against vehicle speed"),
     ("ppv_distance", "PPV against distance from the wheel path"),
     (
+        "expected_spectra",
+        "Rough road: expected velocity spectra of one passage with their 5-95 % band",
+    ),
+    ("ppv_distribution", "Rough road: distribution of the PPV of one passage"),
+    (
         "vibration_map",
         "Vibration map in plan view: PPV and 5-30 Hz band level (dashed: wheel lines, "
         "triangles: receivers, light band: road features)",
@@ -428,6 +433,57 @@ def _figure_map(plt, doc, arrays):
 #: Most cases drawn in the map figure (the first ones; every map is in the results).
 MAP_ROWS = 6
 
+
+def _spectral_cases(doc, arrays):
+    return [item for item in _cases(doc) if f"{item[0]}_esd" in arrays]
+
+
+def _figure_expected_spectra(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
+    styles, handles = _case_styles(plt, doc)
+    for key, _, _, road, run in _spectral_cases(doc, arrays):
+        f = arrays[f"{key}_esd_frequency"]
+        for k, ax in enumerate(axes):
+            style = styles[road, run]
+            ax.fill_between(
+                f,
+                np.sqrt(arrays[f"{key}_esd_p05"][k]),
+                np.sqrt(arrays[f"{key}_esd_p95"][k]),
+                color=style["color"],
+                alpha=0.2,
+                lw=0,
+            )
+            ax.semilogy(f, np.sqrt(arrays[f"{key}_esd"][k]), lw=0.9, **style)
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: |V(f)| [m]")
+        ax.axvspan(5, 30, color="0.9", zorder=0)
+    axes[-1].set_xlabel("frequency f [Hz]  (line: root of the expected |V|², band: 5-95 %)")
+    return fig, list(axes), handles
+
+
+def _figure_ppv_distribution(plt, doc, arrays):
+    names, fig, axes = _receiver_axes(plt, doc)
+    styles, handles = _case_styles(plt, doc)
+    for key, _, case, road, run in _spectral_cases(doc, arrays):
+        for k, ax in enumerate(axes):
+            levels = arrays[f"{key}_ppv_levels"][k] * 1e3
+            ax.plot(levels, arrays[f"{key}_ppv_cdf"][k], **styles[road, run])
+            ax.axvline(case["receivers"][k]["ppv_mm_s"], ls=":", color=styles[road, run]["color"])
+    shown = [
+        arrays[f"{key}_ppv_levels"][k][np.searchsorted(arrays[f"{key}_ppv_cdf"][k], 0.9995)]
+        for key, *_ in _spectral_cases(doc, arrays)
+        for k in range(len(axes))
+        if arrays[f"{key}_ppv_cdf"][k][-1] >= 0.9995
+    ]
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel(f"{name}: P(PPV <= v)")
+        ax.set_ylim(0, 1)
+        if shown:
+            ax.set_xlim(0, 1.1e3 * max(shown))
+    axes[-1].set_xlabel("PPV v [mm/s]  (dotted: the expected PPV)")
+    return fig, list(axes), handles
+
+
 _DRAW = {
     "road_profiles": _figure_road,
     "axle_loads": _figure_loads,
@@ -438,17 +494,21 @@ _DRAW = {
     "ppv_speed": _figure_speed,
     "ppv_distance": _figure_distance,
     "vibration_map": _figure_map,
+    "expected_spectra": _figure_expected_spectra,
+    "ppv_distribution": _figure_ppv_distribution,
 }
 
 
 def figures_for(doc) -> list[tuple[str, str]]:
     """The (stem, title) of the figures a document's report holds, in order."""
-    has_map = any("map" in case for sc in doc["scenarios"] for case in sc["cases"])
-    return [
-        (stem, title)
-        for stem, title in FIGURES
-        if (stem != "ppv_speed" or several_speeds(doc)) and (stem != "vibration_map" or has_map)
-    ]
+    cases = [case for sc in doc["scenarios"] for case in sc["cases"]]
+    has = {
+        "vibration_map": any("map" in case for case in cases),
+        "expected_spectra": any("statistics" in case for case in cases),
+        "ppv_distribution": any("statistics" in case for case in cases),
+        "ppv_speed": several_speeds(doc),
+    }
+    return [(stem, title) for stem, title in FIGURES if has.get(stem, True)]
 
 
 def _render_png(fig):

@@ -135,6 +135,7 @@ def _receiver_entries(case) -> list[dict]:
                 "band_nominal_hz": _jsonable(m["band_nominal_hz"]),
                 "band_velocity_m_s": _jsonable(m["band_velocity_m_s"][k]),
                 "band_level_db_re_1e-9_m_s": _jsonable(m["band_level_db"][k]),
+                "band_energy_m2_s": _jsonable(m["band_energy_m2_s"][k]),
                 "building_band_velocity_m_s": float(m["building_band_velocity_m_s"][k]),
                 "wm_event_maximum_m_s2": float(m["wm_event_maximum_m_s2"][k]),
                 "vdv_wb_m_s175": float(m["vdv_wb_m_s175"][k]),
@@ -167,8 +168,62 @@ def _map_entry(case) -> dict:
     }
 
 
+def _statistics_entry(sc, case) -> dict:
+    """The ``statistics`` block of a spectral case: what the expectations under the usual
+    keys come from, and the quantiles of the passage (PPV, band levels) per receiver."""
+    stats = getattr(case, "statistics", None)
+    if stats is None:
+        return {}
+    duration = stats.bands[0]["duration_s"]
+
+    def level(energy):
+        with np.errstate(divide="ignore"):
+            return metrics.velocity_level(np.sqrt(np.asarray(energy) / duration))
+
+    psd = sc.roughness
+    receivers = []
+    for k, name in enumerate(case.receiver_names):
+        bands, ppv = stats.bands[k], stats.ppv[k]
+        receivers.append(
+            {
+                "name": name,
+                "ppv_m_s": {q: ppv[q] for q in ("mean", "p05", "p50", "p95")},
+                "band_level_db_re_1e-9_m_s": {
+                    "p05": _jsonable(level(bands["p05"])),
+                    "p95": _jsonable(level(bands["p95"])),
+                },
+                "band_energy_m2_s": {
+                    "p05": _jsonable(bands["p05"]),
+                    "p95": _jsonable(bands["p95"]),
+                },
+            }
+        )
+    return {
+        "statistics": {
+            "method": "spectral",
+            "meaning": (
+                "expectations over Gaussian roads of the stated PSD: ppv_m_s the expected "
+                "PPV, band levels the levels of the expected band energy over the record of "
+                f"{duration:g} s, the time histories the deterministic part (smooth road "
+                "and its features); quantiles of one passage below"
+            ),
+            "roughness": {
+                "gd_n0_m3": float(psd.gd_n0),
+                "waviness": float(psd.waviness),
+                "band_cycles_per_m": [float(v) for v in psd.band],
+                "tabulated": psd.table is not None,
+            },
+            "peak_method": "Rice up-crossings of a non-stationary Gaussian process with a "
+            "deterministic mean, Poisson crossings",
+            "receivers": receivers,
+        }
+    }
+
+
 def _case_entry(sc, case) -> dict:
     line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
+    if getattr(case, "statistics", None) is not None:
+        line_ppv = [p["mean"] for p in case.statistics.extra_ppv]
     rows = axle_load_samples(case.loads.time, case.loads.force)
     time = case.loads.time
     return {
@@ -186,6 +241,7 @@ def _case_entry(sc, case) -> dict:
             "ppv_m_s": _jsonable(line_ppv),
         },
         **_map_entry(case),
+        **_statistics_entry(sc, case),
         "axle_loads_csv": {
             "start_time_s": float(time[rows][0]) if time.size else 0.0,
             "end_time_s": float(time[rows][-1]) if time.size else 0.0,
@@ -467,6 +523,15 @@ def arrays_of(all_cases) -> dict:
             out[f"{key}_displacement"] = case.motion.displacement
             out[f"{key}_velocity"] = case.motion.velocity
             out[f"{key}_acceleration"] = case.motion.acceleration
+            stats = getattr(case, "statistics", None)
+            if stats is not None:
+                out[f"{key}_esd_frequency"] = stats.frequency
+                out[f"{key}_esd"] = stats.velocity_esd
+                out[f"{key}_esd_p05"] = stats.esd_p05
+                out[f"{key}_esd_p95"] = stats.esd_p95
+                out[f"{key}_velocity_std"] = stats.velocity_std
+                out[f"{key}_ppv_levels"] = np.array([p["levels"] for p in stats.ppv])
+                out[f"{key}_ppv_cdf"] = np.array([p["cdf"] for p in stats.ppv])
             if getattr(case, "map", None) is not None:
                 out[f"{key}_map_x"] = case.map["x_m"]
                 out[f"{key}_map_y"] = case.map["y_m"]

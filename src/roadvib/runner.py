@@ -77,6 +77,10 @@ class CaseResult:
     #: the plan-view map (outputs.map): x_m, y_m [m], ppv_m_s and building_band_level_db
     #: arrays (n_y, n_x), or None
     map: dict | None = None
+    #: the expected passage over a rough road (roadvib.stochastic.PassageStatistics) when
+    #: analysis.roughness_method = "spectral": ``motion`` is then its deterministic part
+    #: and ``metrics`` hold the expected values
+    statistics: object = None
 
     @property
     def receiver_names(self) -> list[str]:
@@ -238,17 +242,49 @@ def plan(sc) -> list:
 SITES = SiteCache(maxsize=4)
 
 
+def site_of(sc, loads, points):
+    """The site operator of ``loads`` at ``points`` (:data:`SITES`: computed once per
+    site, then reused); superposing ground models only."""
+    geometry = geometry_of_loads(sc.propagator, loads, points, sc.data["analysis"]["frequency_max"])
+    return SITES.get(geometry)
+
+
 def propagate(sc, loads, points) -> GroundMotion:
     """The ground motion of ``loads`` at ``points`` [m]: through the site operator of the
-    superposing models (:data:`SITES`: computed once per site, then reused), through the
-    3-D model's own time march otherwise."""
+    superposing models (:func:`site_of`), through the 3-D model's own time march
+    otherwise."""
     from roadvib.fem import FEM3D
 
-    f_max = sc.data["analysis"]["frequency_max"]
     if isinstance(sc.propagator, FEM3D):
+        f_max = sc.data["analysis"]["frequency_max"]
         return sc.propagator.response(loads, points, frequency_max=f_max)
-    geometry = geometry_of_loads(sc.propagator, loads, points, f_max)
-    return SITES.get(geometry).response(loads)
+    return site_of(sc, loads, points).response(loads)
+
+
+def propagated_taper(sc, loads) -> np.ndarray:
+    """The window that :func:`loads_for_propagation` puts on the forces of the pass
+    ``loads``, sample by sample [-] (from a copy whose forces are the static loads)."""
+    constant = loads.with_force(np.broadcast_to(loads.static_force[:, None], loads.force.shape))
+    windowed = loads_for_propagation(constant, sc.receivers, sc.data["analysis"])
+    return windowed.force[0] / windowed.static_force[0]
+
+
+def expected_case(sc, run, loads, propagated, points, motion):
+    """The statistics of a passage over the scenario's rough road (``roughness_method =
+    "spectral"``): ``motion`` is the deterministic part (the smooth road with its
+    features) at ``points``, the receivers first (:func:`roadvib.stochastic.expected_passage`)."""
+    from roadvib.stochastic import expected_passage
+
+    return expected_passage(
+        site_of(sc, propagated, points),
+        propagated,
+        propagated_taper(sc, loads),
+        run.vehicle,
+        sc.roughness,
+        motion,
+        band_high=min(100.0, sc.data["analysis"]["frequency_max"]),
+        n_full=sc.receivers.shape[0],
+    )
 
 
 #: The map tables of this process (distance grid × frequencies), by content, as SITES.
@@ -357,7 +393,11 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
                 # check printed it before the run, the results show it with the case
                 logger.info("%s: %s", road_name, flag["message"])
                 case.warnings.append(flag)
-        case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
+        if sc.roughness is None:
+            case.metrics = receiver_metrics(case.motion, analysis["frequency_max"])
+        else:
+            case.statistics = expected_case(sc, run, loads, propagated, points, motion)
+            case.metrics = case.statistics.receiver_metrics()
         case.assessments = [assess(case.metrics, k, sc.data["assessment"]) for k in range(n_rec)]
         out.append(case)
     return out

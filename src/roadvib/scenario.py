@@ -157,6 +157,10 @@ class Scenario:
     receivers: np.ndarray
     receiver_names: list
     warnings: tuple = ()
+    #: the road's roughness as a PSD (roadvib.stochastic.RoughnessPSD) when
+    #: analysis.roughness_method = "spectral": ``roads`` then hold the smooth road and its
+    #: features, the deterministic part
+    roughness: object = None
 
     @property
     def title(self) -> str:
@@ -223,6 +227,7 @@ class Draft:
     receiver_rows: list = field(default_factory=list)
     propagator: object = None
     materials: dict = field(default_factory=dict)
+    roughness: object = None
 
     def ok(self, *paths: str) -> bool:
         """Whether validation found no problem at, inside or above each key path."""
@@ -259,6 +264,7 @@ class Draft:
             self.receivers,
             self.receiver_names,
             tuple(dict.fromkeys(self.warnings)),
+            self.roughness,
         )
 
     def error(self) -> ScenarioError:
@@ -294,9 +300,20 @@ def _build_roads(d: Draft, base_dir: Path) -> dict:
     if too_fine:
         d.problems.append(too_fine)
         return {}
+    base = road["base"]
+    if base["type"] == "iso8608" and base.get("seed") is None and not _spectral(d):
+        d.problems.append(
+            "road.base.seed: required for a realisation of the rough road (any integer "
+            '>= 0), or set analysis.roughness_method = "spectral" for its expected passage'
+        )
+        return {}
     base_profile = _build_base(road, base_dir, d.problems)
     if base_profile is None:
         return {}
+    if _spectral(d):
+        base_profile = _spectral_base(d, road, base_profile)
+        if base_profile is None:
+            return {}
     base_features = [(f"road.features[{i}]", f) for i, f in enumerate(_items(road.get("features")))]
     items = _items(road.get("variants"))
     variants = [(f"road.variants[{k}]", v) for k, v in enumerate(items)]
@@ -331,6 +348,56 @@ def _build_roads(d: Draft, base_dir: Path) -> dict:
     return roads
 
 
+def _spectral(d: Draft) -> bool:
+    """Whether the scenario asks for the spectral roughness path."""
+    analysis = d.data.get("analysis")
+    return (
+        isinstance(analysis, dict)
+        and d.ok("analysis.roughness_method")
+        and analysis.get("roughness_method") == "spectral"
+    )
+
+
+def _spectral_base(d: Draft, road: dict, realised):
+    """The smooth base of a spectral scenario (its features are the deterministic part),
+    with the roughness kept as a PSD in ``d.roughness``: the ISO 8608 law of the base (the
+    band and tyre envelope a realisation would have), or the PSD of a measured profile."""
+    from roadvib.stochastic import RoughnessPSD
+
+    base = road["base"]
+    if base["type"] == "flat":
+        d.problems.append(
+            'analysis.roughness_method: "spectral" needs a rough road.base (type = "iso8608" '
+            'or "csv"), got type = "flat"; use "realisation" for a smooth road'
+        )
+        return None
+    if base["type"] == "iso8608":
+        d.roughness = _build(
+            "road.base",
+            d.problems,
+            RoughnessPSD.iso8608,
+            base.get("road_class"),
+            road["length"],
+            road["dx"],
+            gd_n0=base.get("gd_n0"),
+            waviness=base["waviness"],
+            contact_length=road["contact_length"],
+        )
+        start = road["start"]
+    else:
+        d.roughness = _build(
+            "road.base.path",
+            d.problems,
+            RoughnessPSD.from_profile,
+            realised,
+            contact_length=road["contact_length"],
+        )
+        start = realised.start
+    if d.roughness is None:
+        return None
+    return _build("road", d.problems, profiles.flat, realised.length, realised.dx, start)
+
+
 def _build_base(road: dict, base_dir: Path, errors: list[str]):
     base = road["base"]
     kind = base["type"]
@@ -340,6 +407,8 @@ def _build_base(road: dict, base_dir: Path, errors: list[str]):
         if ("road_class" in base) == ("gd_n0" in base):
             errors.append("road.base: give exactly one of road_class (A-H) and gd_n0 [m3]")
             return None
+        if base.get("seed") is None:
+            base = {**base, "seed": 0}  # the spectral path uses the law, not the phases
         profile = _build(
             "road.base",
             errors,

@@ -104,6 +104,7 @@ def check_site(d) -> None:
     _check_beside_road(d)
     _check_distance_range(d)
     _check_3d_symmetry(d)
+    _check_spectral(d)
     _check_speeds(d)
     _check_materials(d)
     _check_reception(d)
@@ -242,6 +243,26 @@ def _check_3d_symmetry(d) -> None:
                 f"3-D model is symmetric about the road's reference line y = 0), got "
                 f"{run.lane_offset:g} m; centre the vehicle and give the receivers' y "
                 "relative to its centre line"
+            )
+
+
+def _check_spectral(d) -> None:
+    """The spectral roughness path is linear and superposes point loads: no unilateral
+    contact, no 3-D finite elements."""
+    if getattr(d, "roughness", None) is None:
+        return
+    if _is_fem3d(d.propagator):
+        d.problems.append(
+            'analysis.roughness_method: "spectral" needs a superposing ground model (the '
+            "Green's functions along the wheel path); ground.method = 'fem_3d' marches in "
+            'time: use "realisation" with it'
+        )
+    for run, i in zip(d.runs, d.run_vehicles, strict=True):
+        if run.contact == "unilateral":
+            d.problems.append(
+                f'vehicles[{i}].contact: "unilateral" is nonlinear, and the spectral path of '
+                'analysis.roughness_method = "spectral" is linear; use contact = "bilateral" '
+                'or roughness_method = "realisation"'
             )
 
 

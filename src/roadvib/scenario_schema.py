@@ -184,7 +184,12 @@ ROAD = Section(
                         ),
                         "waviness": Field("float", "", 2.0, minimum=0.0, maximum=5.0),
                         "seed": Field(
-                            "int", minimum=0, maximum=2**63 - 1, help="seed of the random phases"
+                            "int",
+                            default=None,
+                            minimum=0,
+                            maximum=2**63 - 1,
+                            help="seed of the random phases (a realisation; not used by "
+                            'analysis.roughness_method = "spectral")',
                         ),
                     }
                 ),
@@ -407,6 +412,14 @@ RECEIVER = Section(
 ANALYSIS = Section(
     {
         "vehicle_method": Field("str", default="frequency", choices=("frequency", "time")),
+        "roughness_method": Field(
+            "str",
+            default="realisation",
+            choices=("realisation", "spectral"),
+            help="a rough road.base (iso8608, csv) as one realisation, or as its PSD: the "
+            "expected passage and its quantiles in one computation (road features added "
+            "deterministically)",
+        ),
         "sampling_rate": _pos("Hz", "sampling rate of loads and ground motion", 500.0, maximum=1e5),
         "frequency_max": _pos("Hz", "highest frequency analysed", 100.0, maximum=1e4),
         "taper_ramp_time": _nonneg(

@@ -9,7 +9,7 @@ where the meaning is the same (:meth:`PassageStatistics.receiver_metrics`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -49,6 +49,8 @@ class PassageStatistics:
     wm_event_maximum, vdv_wb, fta_peak_rms : ndarray, shape (n_rec,)
         Expected Wm event maximum [m/s²], VDV (Wb) [m/s^1.75], peak 1 s running RMS
         velocity [m/s].
+    extra_ppv : list of dict
+        PPV ``mean`` and quantiles [m/s] at the points past ``n_full`` (:func:`expected_passage`).
     """
 
     mean: object
@@ -63,25 +65,30 @@ class PassageStatistics:
     wm_event_maximum: np.ndarray
     vdv_wb: np.ndarray
     fta_peak_rms: np.ndarray
+    extra_ppv: list = field(default_factory=list)
 
     def receiver_metrics(self) -> dict:
         """The keys of :func:`roadvib.assessment.receiver_metrics`, as expectations: PPV
         and peaks their expected values, band velocities the roots of the expected band
         mean squares (levels of the expected energy), the dominant frequency the peak of
-        the expected spectrum (method ``spectral``)."""
+        the expected spectrum from 1 Hz (method ``spectral``)."""
         duration = self.bands[0]["duration_s"]
         band_ms = np.array([b["mean"] for b in self.bands]) / duration
         nominal = self.bands[0]["band_nominal_hz"]
         building = (nominal >= 5.0) & (nominal <= 30.0)
-        peak_f = self.frequency[np.argmax(self.velocity_esd, axis=1)]
+        # the peak of the expected spectrum from 1 Hz, where the structural tables start
+        # (below it the quasi-static bowl of the static loads would always win)
+        above = self.frequency >= 1.0
+        peak_f = self.frequency[above][np.argmax(self.velocity_esd[:, above], axis=1)]
         return {
             "ppv_m_s": np.array([p["mean"] for p in self.ppv]),
             "peak_displacement_m": self.peak_displacement,
-            "dominant_frequency_hz": np.maximum(peak_f, self.frequency[1]),
+            "dominant_frequency_hz": peak_f,
             "dominant_frequency_method": ["spectral"] * len(self.ppv),
             "band_nominal_hz": nominal,
             "band_velocity_m_s": np.sqrt(band_ms),
             "band_level_db": metrics.velocity_level(np.sqrt(band_ms)),
+            "band_energy_m2_s": band_ms * duration,
             "building_band_velocity_m_s": np.sqrt(band_ms[:, building].sum(axis=1)),
             "wm_event_maximum_m_s2": self.wm_event_maximum,
             "vdv_wb_m_s175": self.vdv_wb,
@@ -92,7 +99,7 @@ class PassageStatistics:
 
 
 def expected_passage(
-    site, loads, taper, vehicle, psd, mean_motion, *, band_high: float = 100.0
+    site, loads, taper, vehicle, psd, mean_motion, *, band_high: float = 100.0, n_full=None
 ) -> PassageStatistics:
     """The statistics of one passage over a rough road at the site's receivers.
 
@@ -112,10 +119,16 @@ def expected_passage(
         ``site.response(loads)``: the deterministic pass at the receivers.
     band_high : float
         Highest 1/3-octave band [Hz] (as :func:`roadvib.assessment.receiver_metrics`).
+    n_full : int, optional
+        The first ``n_full`` receivers get every statistic; the others their PPV only
+        (:attr:`PassageStatistics.extra_ppv`; a distance line). Default all.
     """
     rate = loads.sampling_rate
     dt = 1.0 / rate
-    bases = harmonic_bases(site, loads, taper, vehicle, psd)
+    n_points = site.geometry.receivers.shape[0]
+    n_full = n_points if n_full is None else int(n_full)
+    bases = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full))
+    extra = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
     omega = 2 * np.pi * site.geometry.frequencies
     # deterministic spectrum on the site's grid (continuous transform) [m]
     n_fft = site.geometry.n_fft
@@ -150,8 +163,16 @@ def expected_passage(
         var_b = basis.weight @ (np.abs(basis.weighted["Wb"]) ** 2)
         out["vdv"].append(st.expected_vdv(m_b, var_b, rate))
         out["fta"].append(st.expected_running_maximum(m_v**2 + var_v, rate))
+    extra_ppv = []
+    for r, basis in enumerate(extra, start=n_full):
+        m_v, var_v = mean_motion.velocity[r], basis.velocity_variance
+        levels = st.peak_levels(m_v, var_v)
+        cdf = st.peak_distribution(
+            m_v, mean_motion.acceleration[r], var_v, basis.acceleration_variance, dt, levels
+        )
+        extra_ppv.append(st.peak_summary(levels, cdf))
     return PassageStatistics(
-        mean=mean_motion,
+        mean=mean_motion.select(slice(0, n_full)),
         velocity_std=np.array(out["std"]),
         frequency=site.geometry.frequencies,
         velocity_esd=np.array(out["esd"]),
@@ -163,6 +184,7 @@ def expected_passage(
         wm_event_maximum=np.array(out["wm"]),
         vdv_wb=np.array(out["vdv"]),
         fta_peak_rms=np.array(out["fta"]),
+        extra_ppv=extra_ppv,
     )
 
 

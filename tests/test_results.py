@@ -294,10 +294,12 @@ def test_legends_list_each_road_once_and_hide_no_data(tmp_path, monkeypatch):
     drawn = []
     monkeypatch.setattr(plt, "close", drawn.append)  # keep each figure to look at it
     report_figures.make_figures(doc, results.arrays_of([cases]), tmp_path, formats=("png",))
-    # every figure but the plan-view map (outputs.map is not enabled here)
+    # every figure but the plan-view map (outputs.map is not enabled here) and the rough
+    # road's statistics (no spectral case)
     stems = [stem for stem, _ in report_figures.figures_for(doc)]
-    assert len(drawn) == len(stems) == len(report_figures.FIGURES) - 1
-    assert "vibration_map" not in stems
+    absent = {"vibration_map", "expected_spectra", "ppv_distribution"}
+    assert len(drawn) == len(stems) == len(report_figures.FIGURES) - len(absent)
+    assert not absent & set(stems)
     for fig in drawn:
         renderer = fig.canvas.get_renderer()
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()]

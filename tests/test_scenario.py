@@ -141,7 +141,23 @@ def test_every_problem_reported_at_once_with_suggestions():
         ),
         (
             lambda d: d["road"].update(base={"type": "iso8608", "road_class": "C"}),
-            "road.base.seed: missing (required)",
+            "road.base.seed: required for a realisation of the rough road",
+        ),
+        (
+            lambda d: d.setdefault("analysis", {}).update(roughness_method="spectral"),
+            'analysis.roughness_method: "spectral" needs a rough road.base',
+        ),
+        (
+            lambda d: (
+                d["road"].update(base={"type": "iso8608", "road_class": "C"}),
+                d.setdefault("analysis", {}).update(roughness_method="spectral"),
+                d["vehicles"][0].update(contact="unilateral"),
+            ),
+            'vehicles[0].contact: "unilateral" is nonlinear',
+        ),
+        (
+            lambda d: d.update(traffic={"flows": [{"vehicle": 3, "per_hour": 10.0}]}),
+            "traffic.flows[0].vehicle: no vehicle 3",
         ),
         (
             lambda d: d["road"].update(base={"type": "iso8608", "seed": 1}),

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from roadvib import __version__, metrics
+from roadvib.stochastic.document import statistics_entry, traffic_entry
 
 __all__ = [
     "AXLE_LOADS_CSV_ACTIVE",
@@ -168,58 +169,6 @@ def _map_entry(case) -> dict:
     }
 
 
-def _statistics_entry(sc, case) -> dict:
-    """The ``statistics`` block of a spectral case: what the expectations under the usual
-    keys come from, and the quantiles of the passage (PPV, band levels) per receiver."""
-    stats = getattr(case, "statistics", None)
-    if stats is None:
-        return {}
-    duration = stats.bands[0]["duration_s"]
-
-    def level(energy):
-        with np.errstate(divide="ignore"):
-            return metrics.velocity_level(np.sqrt(np.asarray(energy) / duration))
-
-    psd = sc.roughness
-    receivers = []
-    for k, name in enumerate(case.receiver_names):
-        bands, ppv = stats.bands[k], stats.ppv[k]
-        receivers.append(
-            {
-                "name": name,
-                "ppv_m_s": {q: ppv[q] for q in ("mean", "p05", "p50", "p95")},
-                "band_level_db_re_1e-9_m_s": {
-                    "p05": _jsonable(level(bands["p05"])),
-                    "p95": _jsonable(level(bands["p95"])),
-                },
-                "band_energy_m2_s": {
-                    "p05": _jsonable(bands["p05"]),
-                    "p95": _jsonable(bands["p95"]),
-                },
-            }
-        )
-    return {
-        "statistics": {
-            "method": "spectral",
-            "meaning": (
-                "expectations over Gaussian roads of the stated PSD: ppv_m_s the expected "
-                "PPV, band levels the levels of the expected band energy over the record of "
-                f"{duration:g} s, the time histories the deterministic part (smooth road "
-                "and its features); quantiles of one passage below"
-            ),
-            "roughness": {
-                "gd_n0_m3": float(psd.gd_n0),
-                "waviness": float(psd.waviness),
-                "band_cycles_per_m": [float(v) for v in psd.band],
-                "tabulated": psd.table is not None,
-            },
-            "peak_method": "Rice up-crossings of a non-stationary Gaussian process with a "
-            "deterministic mean, Poisson crossings",
-            "receivers": receivers,
-        }
-    }
-
-
 def _case_entry(sc, case) -> dict:
     line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
     if getattr(case, "statistics", None) is not None:
@@ -241,7 +190,7 @@ def _case_entry(sc, case) -> dict:
             "ppv_m_s": _jsonable(line_ppv),
         },
         **_map_entry(case),
-        **_statistics_entry(sc, case),
+        **statistics_entry(sc, case),
         "axle_loads_csv": {
             "start_time_s": float(time[rows][0]) if time.size else 0.0,
             "end_time_s": float(time[rows][-1]) if time.size else 0.0,
@@ -286,6 +235,7 @@ def results_document(scenarios, all_cases) -> dict:
                 "standards": list(dict.fromkeys(sc.data["assessment"]["standards"])),
                 "vehicles": _vehicle_entries(sc),
                 "cases": [_case_entry(sc, case) for case in cases],
+                **traffic_entry(sc, cases),
             }
         )
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):

@@ -81,6 +81,8 @@ class CaseResult:
     #: analysis.roughness_method = "spectral": ``motion`` is then its deterministic part
     #: and ``metrics`` hold the expected values
     statistics: object = None
+    #: index of the vehicle in the scenario's ``vehicles`` (traffic flows name it)
+    vehicle_index: int = 0
 
     @property
     def receiver_names(self) -> list[str]:
@@ -386,6 +388,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             propagated_loads=propagated,
             motion=motion.select(slice(0, n_rec)),
             distance_line=motion.select(slice(n_rec, None)),
+            vehicle_index=run.vehicle_index,
         )
         case.map = case_map(sc, propagated)
         for flag in (lift_off_warning(run, loads), roll_warning(run, loads)):

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from roadvib import __version__, profiles, scenario_checks
-from roadvib.road import Lateral, RoadSurface
+from roadvib import __version__, scenario_checks
+from roadvib.scenario_roads import build, build_roads, items
 from roadvib.scenario_schema import (
     DISTANCE_LINE,
     ELASTIC_KEYS,
@@ -120,6 +120,8 @@ class VehicleRun:
     speed: float
     lane_offset: float = 0.0
     contact: str = "bilateral"
+    #: index of its vehicle in the scenario's ``vehicles``
+    vehicle_index: int = 0
 
     @property
     def wheel_lines(self) -> tuple[float, ...]:
@@ -251,7 +253,7 @@ class Draft:
 
     @property
     def runs_cover_vehicles(self) -> bool:
-        return set(self.run_vehicles) == set(range(len(_items(self.data.get("vehicles")))))
+        return set(self.run_vehicles) == set(range(len(items(self.data.get("vehicles")))))
 
     def scenario(self) -> Scenario:
         """The :class:`Scenario` of the parts built (incomplete while problems remain)."""
@@ -272,230 +274,6 @@ class Draft:
         return ScenarioError(
             list(dict.fromkeys(self.problems)), self.label, dict.fromkeys(self.warnings)
         )
-
-
-def _items(value) -> list:
-    """The entries of a resolved array (empty when it was invalid or absent)."""
-    return value if isinstance(value, list) else []
-
-
-def _build(path: str, errors: list[str], fn, *args, **kwargs):
-    """Call a library constructor; attach its ValueError to the key path."""
-    try:
-        return fn(*args, **kwargs)
-    except (ValueError, TypeError) as exc:
-        errors.append(f"{path}: {exc}")
-        return None
-
-
-def _build_roads(d: Draft, base_dir: Path) -> dict:
-    """Named road profiles: the base road with its features, once per variant. A road whose
-    base or one of whose features is invalid is left out (its problems are reported), so
-    that no later check looks at a road the file does not describe."""
-    road = d.data.get("road")
-    keys = ("road.length", "road.dx", "road.start", "road.base", "road.contact_length")
-    if not isinstance(road, dict) or not d.ok(*keys):
-        return {}
-    too_fine = scenario_checks.road_samples_problem(road)
-    if too_fine:
-        d.problems.append(too_fine)
-        return {}
-    base = road["base"]
-    if base["type"] == "iso8608" and base.get("seed") is None and not _spectral(d):
-        d.problems.append(
-            "road.base.seed: required for a realisation of the rough road (any integer "
-            '>= 0), or set analysis.roughness_method = "spectral" for its expected passage'
-        )
-        return {}
-    base_profile = _build_base(road, base_dir, d.problems)
-    if base_profile is None:
-        return {}
-    if _spectral(d):
-        base_profile = _spectral_base(d, road, base_profile)
-        if base_profile is None:
-            return {}
-    base_features = [(f"road.features[{i}]", f) for i, f in enumerate(_items(road.get("features")))]
-    items = _items(road.get("variants"))
-    variants = [(f"road.variants[{k}]", v) for k, v in enumerate(items)]
-    if not variants and d.ok("road.variants"):
-        variants = [(None, {"name": "road", "features": []})]
-    roads, seen = {}, set()
-    for where, variant in variants:
-        if not isinstance(variant, dict):
-            continue
-        own = _items(variant.get("features"))
-        features = base_features + [(f"{where}.features[{i}]", f) for i, f in enumerate(own)]
-        name = variant.get("name")
-        if name in seen and name is not None:
-            d.problems.append(f"{where}.name: duplicate name {name!r}")
-            continue
-        seen.add(name)
-        profile, patches, complete = _add_features(base_profile, features, road["dx"], d)
-        surface = _build(
-            "road.contact_length",
-            d.problems,
-            RoadSurface,
-            profile,
-            patches,
-            road["contact_length"],
-        )
-        if surface is not None and road["contact_length"] > 0:
-            # the envelope is computed per wheel line; this one reports a bad contact length
-            _build("road.contact_length", d.problems, surface.profile_at, 0.0)
-        whole = d.ok("road.features") and (where is None or d.ok(where)) and name is not None
-        if surface is not None and complete and whole:
-            roads[name] = surface
-    return roads
-
-
-def _spectral(d: Draft) -> bool:
-    """Whether the scenario asks for the spectral roughness path."""
-    analysis = d.data.get("analysis")
-    return (
-        isinstance(analysis, dict)
-        and d.ok("analysis.roughness_method")
-        and analysis.get("roughness_method") == "spectral"
-    )
-
-
-def _spectral_base(d: Draft, road: dict, realised):
-    """The smooth base of a spectral scenario (its features are the deterministic part),
-    with the roughness kept as a PSD in ``d.roughness``: the ISO 8608 law of the base (the
-    band and tyre envelope a realisation would have), or the PSD of a measured profile."""
-    from roadvib.stochastic import RoughnessPSD
-
-    base = road["base"]
-    if base["type"] == "flat":
-        d.problems.append(
-            'analysis.roughness_method: "spectral" needs a rough road.base (type = "iso8608" '
-            'or "csv"), got type = "flat"; use "realisation" for a smooth road'
-        )
-        return None
-    if base["type"] == "iso8608":
-        d.roughness = _build(
-            "road.base",
-            d.problems,
-            RoughnessPSD.iso8608,
-            base.get("road_class"),
-            road["length"],
-            road["dx"],
-            gd_n0=base.get("gd_n0"),
-            waviness=base["waviness"],
-            contact_length=road["contact_length"],
-        )
-        start = road["start"]
-    else:
-        d.roughness = _build(
-            "road.base.path",
-            d.problems,
-            RoughnessPSD.from_profile,
-            realised,
-            contact_length=road["contact_length"],
-        )
-        start = realised.start
-    if d.roughness is None:
-        return None
-    return _build("road", d.problems, profiles.flat, realised.length, realised.dx, start)
-
-
-def _build_base(road: dict, base_dir: Path, errors: list[str]):
-    base = road["base"]
-    kind = base["type"]
-    if kind == "flat":
-        profile = _build("road", errors, profiles.flat, road["length"], road["dx"], road["start"])
-    elif kind == "iso8608":
-        if ("road_class" in base) == ("gd_n0" in base):
-            errors.append("road.base: give exactly one of road_class (A-H) and gd_n0 [m3]")
-            return None
-        if base.get("seed") is None:
-            base = {**base, "seed": 0}  # the spectral path uses the law, not the phases
-        profile = _build(
-            "road.base",
-            errors,
-            profiles.iso8608,
-            base.get("road_class"),
-            road["length"],
-            road["dx"],
-            base["seed"],
-            gd_n0=base.get("gd_n0"),
-            waviness=base["waviness"],
-            start=road["start"],
-        )
-    else:
-        csv_path = Path(base["path"])
-        if not csv_path.is_absolute():
-            csv_path = base_dir / csv_path
-        profile = _build("road.base.path", errors, profiles.from_csv, csv_path)
-        if profile is not None:
-            profile = _build("road.dx", errors, profile.resampled, road["dx"])
-    return profile
-
-
-def _add_features(profile, features, dx: float, d: Draft):
-    """The profile with the valid features added, and whether every feature was added."""
-    makers = {
-        "trapezoidal_hump": lambda f: profiles.trapezoidal_hump(
-            f["height"], f["length"], f["ramp_length"], f["position"], dx=dx
-        ),
-        "sinusoidal_hump": lambda f: profiles.sinusoidal_hump(
-            f["height"], f["length"], f["position"], dx=dx
-        ),
-        "circular_hump": lambda f: profiles.circular_hump(
-            f["height"], f["length"], f["position"], dx=dx
-        ),
-        "plateau": lambda f: profiles.plateau(
-            f["height"],
-            f["plateau_length"],
-            f["ramp_length"],
-            f["position"],
-            ramp_shape=f["ramp_shape"],
-            dx=dx,
-        ),
-        "step": lambda f: profiles.step(
-            f["height"], f["position"], ramp_length=f["ramp_length"], dx=dx
-        ),
-        "depression": lambda f: profiles.depression(
-            f["depth"],
-            f["width"],
-            f["position"],
-            edge_length=f["edge_length"],
-            edge_shape=f["edge_shape"],
-            dx=dx,
-        ),
-    }
-    complete = True
-    patches = []
-    for where, feature in features:
-        if not (isinstance(feature, dict) and d.ok(where)):
-            complete = False
-            continue
-        if feature["type"] == "speed_cushion":
-            patch = _build(where, d.problems, _cushion, feature, profile, dx)
-            complete = complete and patch is not None
-            patches += [patch] if patch is not None else []
-            continue
-        shape = _build(where, d.problems, makers[feature["type"]], feature)
-        combined = None if shape is None else _build(where, d.problems, profile.__add__, shape)
-        if combined is None:
-            complete = False
-        else:
-            profile = combined
-    return profile, patches, complete
-
-
-def _cushion(feature: dict, base, dx: float):
-    """A speed cushion: a plateau along the road over a lateral extent (profile, Lateral)."""
-    shape = profiles.plateau(
-        feature["height"],
-        feature["plateau_length"],
-        feature["ramp_length"],
-        feature["position"],
-        ramp_shape=feature["ramp_shape"],
-        dx=dx,
-    )
-    base + shape  # raises when the cushion lies outside the road
-    lateral = Lateral(feature["lateral_position"], feature["width"], feature["side_ramp_length"])
-    return shape, lateral
 
 
 def _axle(spec: dict, position: float = 0.0) -> Axle:
@@ -578,21 +356,21 @@ def _axle_order_problem(spec: dict, where: str) -> str | None:
 def _build_runs(d: Draft) -> None:
     """The runs of every valid vehicle (one per speed); the resolved data gets each
     vehicle's track width (the preset's where the file gives none)."""
-    for i, spec in enumerate(_items(d.data.get("vehicles"))):
+    for i, spec in enumerate(items(d.data.get("vehicles"))):
         if not (isinstance(spec, dict) and d.ok(f"vehicles[{i}]")):
             continue
         misplaced = _axle_order_problem(spec, f"vehicles[{i}]")
         if misplaced:
             d.problems.append(misplaced)
             continue
-        vehicle = _build(f"vehicles[{i}]", d.problems, _build_vehicle, spec)
+        vehicle = build(f"vehicles[{i}]", d.problems, _build_vehicle, spec)
         if vehicle is None:
             continue
         spec["track_width"] = float(vehicle.track_width)
         speeds = spec["speed"] if isinstance(spec["speed"], list) else [spec["speed"]]
         for speed in speeds:
             label = f"{spec.get('name') or spec['model']} @ {speed:g} m/s"
-            run = VehicleRun(label, vehicle, float(speed), spec["lane_offset"], spec["contact"])
+            run = VehicleRun(label, vehicle, float(speed), spec["lane_offset"], spec["contact"], i)
             d.runs.append(run)
             d.run_vehicles.append(i)
 
@@ -602,7 +380,7 @@ def _build_material(spec: dict, path: str, errors: list[str]):
     from roadvib.ground.material import Material
 
     given = {k: spec[k] for k in ELASTIC_KEYS if k in spec}
-    return _build(
+    return build(
         path,
         errors,
         Material.from_any_two,
@@ -626,14 +404,14 @@ def _build_ground(d: Draft) -> None:
         if halfspace is not None:
             d.materials["ground.halfspace"] = halfspace
     layers = []
-    for i, spec in enumerate(_items(ground.get("layers"))):
+    for i, spec in enumerate(items(ground.get("layers"))):
         where = f"ground.layers[{i}]"
         material = None
         if isinstance(spec, dict) and d.ok(where):
             material = _build_material(spec, where, d.problems)
         if material is not None:
             d.materials[where] = material
-            material = _build(f"{where}.thickness", d.problems, _layer, spec["thickness"], material)
+            material = build(f"{where}.thickness", d.problems, _layer, spec["thickness"], material)
         layers.append(material)
     if halfspace is None or any(layer is None for layer in layers) or not d.ok("ground"):
         return
@@ -668,19 +446,19 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
         )
         return None
     if method == "far_field":
-        return _build("ground", errors, gr.FarField, halfspace)
+        return build("ground", errors, gr.FarField, halfspace)
     if method == "half_space":
-        return _build("ground", errors, gr.HalfSpace, halfspace)
+        return build("ground", errors, gr.HalfSpace, halfspace)
     if method == "layered":
-        return _build("ground", errors, gr.LayeredHalfSpace, layers, halfspace)
+        return build("ground", errors, gr.LayeredHalfSpace, layers, halfspace)
     from roadvib import fem
 
     if method == "fem_3d":
         # laterally uniform layers; the box is sized from the loads and receivers per run
-        return _build(
+        return build(
             "ground", errors, fem.FEM3D, layers, halfspace, frequency_max=analysis["frequency_max"]
         )
-    return _build(
+    return build(
         "ground",
         errors,
         fem.AxisymmetricFEM,
@@ -694,7 +472,7 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
 def _lines_of(data: dict) -> list[float]:
     """Every wheel line's y [m] of the scenario's vehicles (resolved data)."""
     lines = []
-    for v in _items(data.get("vehicles")):
+    for v in items(data.get("vehicles")):
         lines += wheel_lines(v.get("lane_offset", 0.0), v.get("track_width") or 0.0)
     return lines or [0.0]
 
@@ -721,7 +499,7 @@ def _reach(data: dict) -> float:
 def _build_receivers(d: Draft) -> None:
     seen = set()
     rows = []
-    for i, r in enumerate(_items(d.data.get("receivers"))):
+    for i, r in enumerate(items(d.data.get("receivers"))):
         if not (isinstance(r, dict) and d.ok(f"receivers[{i}]")):
             continue
         if r["name"] in seen:
@@ -758,7 +536,7 @@ def draft(data: Mapping, source: Path | None = None) -> Draft:
     resolved, errors = validate(data, SCHEMA)
     d = Draft(resolved, source, list(errors), bad_paths=frozenset(map(_problem_path, errors)))
     base_dir = source.parent if source else Path.cwd()
-    d.roads = _build_roads(d, base_dir)
+    d.roads = build_roads(d, base_dir)
     _build_runs(d)
     _build_receivers(d)
     _build_ground(d)

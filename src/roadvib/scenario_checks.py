@@ -105,6 +105,7 @@ def check_site(d) -> None:
     _check_distance_range(d)
     _check_3d_symmetry(d)
     _check_spectral(d)
+    _check_traffic(d)
     _check_speeds(d)
     _check_materials(d)
     _check_reception(d)
@@ -264,6 +265,38 @@ def _check_spectral(d) -> None:
                 'analysis.roughness_method = "spectral" is linear; use contact = "bilateral" '
                 'or roughness_method = "realisation"'
             )
+
+
+def traffic_runs(data: dict, runs) -> list:
+    """(flow index, the run it names or None, what is wrong or None) for each
+    ``traffic.flows`` entry: a flow names a vehicle by index and, for a vehicle with
+    several speeds, one of them."""
+    out = []
+    for f, flow in enumerate(data.get("traffic", {}).get("flows") or []):
+        mine = [run for run in runs if run.vehicle_index == flow.get("vehicle")]
+        if not mine:
+            out.append((f, None, f"vehicle: no vehicle {flow.get('vehicle')} in [[vehicles]]"))
+            continue
+        speed = flow.get("speed")
+        if speed is None and len(mine) > 1:
+            speeds = ", ".join(f"{run.speed:g}" for run in mine)
+            out.append((f, None, f"speed: give one of the vehicle's speeds ({speeds} m/s)"))
+            continue
+        match = [run for run in mine if speed is None or abs(run.speed - speed) < 1e-9]
+        if not match:
+            speeds = ", ".join(f"{run.speed:g}" for run in mine)
+            out.append((f, None, f"speed: must be one of {speeds} m/s, got {speed:g} m/s"))
+            continue
+        out.append((f, match[0], None))
+    return out
+
+
+def _check_traffic(d) -> None:
+    if not d.ok("traffic") or not d.vehicles_complete:
+        return
+    for f, _, problem in traffic_runs(d.data, d.runs):
+        if problem:
+            d.problems.append(f"traffic.flows[{f}].{problem}")
 
 
 def _check_reception(d) -> None:

@@ -522,6 +522,38 @@ OUTPUTS = Section(
     }
 )
 
+TRAFFIC = Section(
+    {
+        "period_hours": _pos(
+            "h",
+            "assessment period of the flow's VDV (BS 6472-1: day 16 h, night 8 h)",
+            16.0,
+            maximum=24.0 * 366,
+        ),
+        "flows": ArrayOf(
+            Section(
+                {
+                    "vehicle": Field(
+                        "int",
+                        minimum=0,
+                        maximum=10**4,
+                        help="index of the vehicle in [[vehicles]] (0: the first)",
+                    ),
+                    "speed": _pos(
+                        "m/s",
+                        "which of the vehicle's speeds (default its only one)",
+                        None,
+                        maximum=MAX_SPEED,
+                    ),
+                    "per_hour": _nonneg("1/h", "mean passages per hour", maximum=1e5),
+                }
+            ),
+            help="a class of the traffic: a Poisson stream of one vehicle at one speed",
+        ),
+    },
+    help="stationary traffic: long-term band levels and the period's VDV (Campbell)",
+)
+
 SCHEMA = Section(
     {
         "schema_version": Field("int", help="scenario format version (1)"),
@@ -533,5 +565,6 @@ SCHEMA = Section(
         "analysis": ANALYSIS,
         "assessment": ASSESSMENT,
         "outputs": OUTPUTS,
+        "traffic": TRAFFIC,
     }
 )

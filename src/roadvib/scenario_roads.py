@@ -1,0 +1,239 @@
+"""Building a scenario's roads: the base profile, its features and variants, and the
+roughness of the spectral path (:mod:`roadvib.scenario` calls :func:`build_roads`).
+
+Every function adds the problems it finds to the draft under their key paths and leaves
+out what did not build, as the rest of :mod:`roadvib.scenario` does.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from roadvib import profiles, scenario_checks
+from roadvib.road import Lateral, RoadSurface
+
+__all__ = ["build", "build_roads", "items"]
+
+
+def items(value) -> list:
+    """The entries of a resolved array (empty when it was invalid or absent)."""
+    return value if isinstance(value, list) else []
+
+
+def build(path: str, errors: list[str], fn, *args, **kwargs):
+    """Call a library constructor; attach its ValueError to the key path."""
+    try:
+        return fn(*args, **kwargs)
+    except (ValueError, TypeError) as exc:
+        errors.append(f"{path}: {exc}")
+        return None
+
+
+def build_roads(d, base_dir: Path) -> dict:
+    """Named road profiles: the base road with its features, once per variant. A road whose
+    base or one of whose features is invalid is left out (its problems are reported), so
+    that no later check looks at a road the file does not describe."""
+    road = d.data.get("road")
+    keys = ("road.length", "road.dx", "road.start", "road.base", "road.contact_length")
+    if not isinstance(road, dict) or not d.ok(*keys):
+        return {}
+    too_fine = scenario_checks.road_samples_problem(road)
+    if too_fine:
+        d.problems.append(too_fine)
+        return {}
+    base = road["base"]
+    if base["type"] == "iso8608" and base.get("seed") is None and not _spectral(d):
+        d.problems.append(
+            "road.base.seed: required for a realisation of the rough road (any integer "
+            '>= 0), or set analysis.roughness_method = "spectral" for its expected passage'
+        )
+        return {}
+    base_profile = _build_base(road, base_dir, d.problems)
+    if base_profile is None:
+        return {}
+    if _spectral(d):
+        base_profile = _spectral_base(d, road, base_profile)
+        if base_profile is None:
+            return {}
+    base_features = [(f"road.features[{i}]", f) for i, f in enumerate(items(road.get("features")))]
+    entries = items(road.get("variants"))
+    variants = [(f"road.variants[{k}]", v) for k, v in enumerate(entries)]
+    if not variants and d.ok("road.variants"):
+        variants = [(None, {"name": "road", "features": []})]
+    roads, seen = {}, set()
+    for where, variant in variants:
+        if not isinstance(variant, dict):
+            continue
+        own = items(variant.get("features"))
+        features = base_features + [(f"{where}.features[{i}]", f) for i, f in enumerate(own)]
+        name = variant.get("name")
+        if name in seen and name is not None:
+            d.problems.append(f"{where}.name: duplicate name {name!r}")
+            continue
+        seen.add(name)
+        profile, patches, complete = _add_features(base_profile, features, road["dx"], d)
+        surface = build(
+            "road.contact_length",
+            d.problems,
+            RoadSurface,
+            profile,
+            patches,
+            road["contact_length"],
+        )
+        if surface is not None and road["contact_length"] > 0:
+            # the envelope is computed per wheel line; this one reports a bad contact length
+            build("road.contact_length", d.problems, surface.profile_at, 0.0)
+        whole = d.ok("road.features") and (where is None or d.ok(where)) and name is not None
+        if surface is not None and complete and whole:
+            roads[name] = surface
+    return roads
+
+
+def _spectral(d) -> bool:
+    """Whether the scenario asks for the spectral roughness path."""
+    analysis = d.data.get("analysis")
+    return (
+        isinstance(analysis, dict)
+        and d.ok("analysis.roughness_method")
+        and analysis.get("roughness_method") == "spectral"
+    )
+
+
+def _spectral_base(d, road: dict, realised):
+    """The smooth base of a spectral scenario (its features are the deterministic part),
+    with the roughness kept as a PSD in ``d.roughness``: the ISO 8608 law of the base (the
+    band and tyre envelope a realisation would have), or the PSD of a measured profile."""
+    from roadvib.stochastic import RoughnessPSD
+
+    base = road["base"]
+    if base["type"] == "flat":
+        d.problems.append(
+            'analysis.roughness_method: "spectral" needs a rough road.base (type = "iso8608" '
+            'or "csv"), got type = "flat"; use "realisation" for a smooth road'
+        )
+        return None
+    if base["type"] == "iso8608":
+        d.roughness = build(
+            "road.base",
+            d.problems,
+            RoughnessPSD.iso8608,
+            base.get("road_class"),
+            road["length"],
+            road["dx"],
+            gd_n0=base.get("gd_n0"),
+            waviness=base["waviness"],
+            contact_length=road["contact_length"],
+        )
+        start = road["start"]
+    else:
+        d.roughness = build(
+            "road.base.path",
+            d.problems,
+            RoughnessPSD.from_profile,
+            realised,
+            contact_length=road["contact_length"],
+        )
+        start = realised.start
+    if d.roughness is None:
+        return None
+    return build("road", d.problems, profiles.flat, realised.length, realised.dx, start)
+
+
+def _build_base(road: dict, base_dir: Path, errors: list[str]):
+    base = road["base"]
+    kind = base["type"]
+    if kind == "flat":
+        profile = build("road", errors, profiles.flat, road["length"], road["dx"], road["start"])
+    elif kind == "iso8608":
+        if ("road_class" in base) == ("gd_n0" in base):
+            errors.append("road.base: give exactly one of road_class (A-H) and gd_n0 [m3]")
+            return None
+        if base.get("seed") is None:
+            base = {**base, "seed": 0}  # the spectral path uses the law, not the phases
+        profile = build(
+            "road.base",
+            errors,
+            profiles.iso8608,
+            base.get("road_class"),
+            road["length"],
+            road["dx"],
+            base["seed"],
+            gd_n0=base.get("gd_n0"),
+            waviness=base["waviness"],
+            start=road["start"],
+        )
+    else:
+        csv_path = Path(base["path"])
+        if not csv_path.is_absolute():
+            csv_path = base_dir / csv_path
+        profile = build("road.base.path", errors, profiles.from_csv, csv_path)
+        if profile is not None:
+            profile = build("road.dx", errors, profile.resampled, road["dx"])
+    return profile
+
+
+def _add_features(profile, features, dx: float, d):
+    """The profile with the valid features added, and whether every feature was added."""
+    makers = {
+        "trapezoidal_hump": lambda f: profiles.trapezoidal_hump(
+            f["height"], f["length"], f["ramp_length"], f["position"], dx=dx
+        ),
+        "sinusoidal_hump": lambda f: profiles.sinusoidal_hump(
+            f["height"], f["length"], f["position"], dx=dx
+        ),
+        "circular_hump": lambda f: profiles.circular_hump(
+            f["height"], f["length"], f["position"], dx=dx
+        ),
+        "plateau": lambda f: profiles.plateau(
+            f["height"],
+            f["plateau_length"],
+            f["ramp_length"],
+            f["position"],
+            ramp_shape=f["ramp_shape"],
+            dx=dx,
+        ),
+        "step": lambda f: profiles.step(
+            f["height"], f["position"], ramp_length=f["ramp_length"], dx=dx
+        ),
+        "depression": lambda f: profiles.depression(
+            f["depth"],
+            f["width"],
+            f["position"],
+            edge_length=f["edge_length"],
+            edge_shape=f["edge_shape"],
+            dx=dx,
+        ),
+    }
+    complete = True
+    patches = []
+    for where, feature in features:
+        if not (isinstance(feature, dict) and d.ok(where)):
+            complete = False
+            continue
+        if feature["type"] == "speed_cushion":
+            patch = build(where, d.problems, _cushion, feature, profile, dx)
+            complete = complete and patch is not None
+            patches += [patch] if patch is not None else []
+            continue
+        shape = build(where, d.problems, makers[feature["type"]], feature)
+        combined = None if shape is None else build(where, d.problems, profile.__add__, shape)
+        if combined is None:
+            complete = False
+        else:
+            profile = combined
+    return profile, patches, complete
+
+
+def _cushion(feature: dict, base, dx: float):
+    """A speed cushion: a plateau along the road over a lateral extent (profile, Lateral)."""
+    shape = profiles.plateau(
+        feature["height"],
+        feature["plateau_length"],
+        feature["ramp_length"],
+        feature["position"],
+        ramp_shape=feature["ramp_shape"],
+        dx=dx,
+    )
+    base + shape  # raises when the cushion lies outside the road
+    lateral = Lateral(feature["lateral_position"], feature["width"], feature["side_ramp_length"])
+    return shape, lateral

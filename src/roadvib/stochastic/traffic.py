@@ -1,0 +1,154 @@
+"""Stationary traffic: a Poisson stream of passages and its long-term vibration.
+
+Vehicles of class c pass at the times of a Poisson process of rate λ_c [1/s], independently
+of one another and of the road's roughness under each. The receiver's velocity is then a
+sum of independent pulses (shot noise), and Campbell's theorem gives its mean and PSD from
+one passage's expectations:
+
+    S(f) = Σ_c λ_c E|V_c(f)|²     (two-sided PSD [m²/s² per Hz], ∫ S df = E v²),
+
+so the long-term mean square in any band is Σ_c λ_c times the expected band energy of one
+passage [m²/s] (:attr:`PassageStatistics.bands` or ``band_energy_m2_s`` of a deterministic
+run), independent of the record lengths. The vibration dose value of a period T adds the
+passages' fourth powers, VDV_T⁴ = Σ_i VDV_i⁴ (BS 6472-1, passages that do not overlap), so
+E VDV_T⁴ = T Σ_c λ_c E VDV_c⁴.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadvib import _checks, metrics
+
+__all__ = ["Flow", "TrafficExposure", "poisson_train", "traffic_exposure"]
+
+
+@dataclass(frozen=True)
+class Flow:
+    """One class of the traffic: its passages' numbers and how often it passes.
+
+    Parameters
+    ----------
+    label : str
+        What passes (vehicle · speed).
+    per_hour : float
+        Mean number of passages per hour [1/h], >= 0.
+    band_energy : ndarray, shape (n_receivers, n_bands)
+        Expected band energy of one passage [m²/s] at each receiver.
+    vdv_fourth : ndarray, shape (n_receivers,)
+        Expected VDV⁴ of one passage [m⁴/s⁷] (Wb-weighted acceleration, BS 6472-1).
+    """
+
+    label: str
+    per_hour: float
+    band_energy: np.ndarray
+    vdv_fourth: np.ndarray
+
+    def __post_init__(self):
+        _checks.non_negative("per_hour", self.per_hour, "1/h")
+
+    @property
+    def rate(self) -> float:
+        """Passages per second λ [1/s]."""
+        return self.per_hour / 3600.0
+
+
+@dataclass(frozen=True)
+class TrafficExposure:
+    """The long-term vibration of a stationary flow at each receiver.
+
+    Attributes
+    ----------
+    band_nominal_hz : ndarray, shape (n_bands,)
+    band_velocity_m_s : ndarray, shape (n_receivers, n_bands)
+        Long-term RMS velocity in each 1/3-octave band [m/s] (Campbell).
+    band_level_db : ndarray, shape (n_receivers, n_bands)
+        Its level [dB re 1e-9 m/s].
+    rms_velocity_m_s : ndarray, shape (n_receivers,)
+        Long-term RMS velocity over the bands [m/s].
+    period_s : float
+        The period of the VDV [s].
+    passages : float
+        Expected number of passages in the period [-].
+    vdv_m_s175 : ndarray, shape (n_receivers,)
+        (E VDV_T⁴)^(1/4) over the period [m/s^1.75].
+    """
+
+    band_nominal_hz: np.ndarray
+    band_velocity_m_s: np.ndarray
+    band_level_db: np.ndarray
+    rms_velocity_m_s: np.ndarray
+    period_s: float
+    passages: float
+    vdv_m_s175: np.ndarray
+
+
+def traffic_exposure(flows, band_nominal_hz, period_s: float) -> TrafficExposure:
+    """The long-term band levels, RMS and period VDV of the ``flows`` (module docstring).
+
+    Parameters
+    ----------
+    flows : sequence of Flow
+        Every class of the traffic (at least one), on the same receivers and bands.
+    band_nominal_hz : array_like, shape (n_bands,)
+        The bands' nominal mid frequencies [Hz].
+    period_s : float
+        The assessment period [s] (BS 6472-1: day 16 h, night 8 h).
+    """
+    flows = list(flows)
+    if not flows:
+        raise ValueError("give at least one traffic flow")
+    period_s = _checks.positive("period_s", period_s, "s")
+    mean_square = sum(f.rate * np.asarray(f.band_energy, dtype=float) for f in flows)
+    vdv4 = sum(f.rate * np.asarray(f.vdv_fourth, dtype=float) for f in flows) * period_s
+    band = np.sqrt(mean_square)
+    return TrafficExposure(
+        band_nominal_hz=np.asarray(band_nominal_hz, dtype=float),
+        band_velocity_m_s=band,
+        band_level_db=metrics.velocity_level(band),
+        rms_velocity_m_s=np.sqrt(mean_square.sum(axis=-1)),
+        period_s=period_s,
+        passages=sum(f.rate for f in flows) * period_s,
+        vdv_m_s175=vdv4**0.25,
+    )
+
+
+def poisson_train(pulses, rate: float, duration: float, sampling_rate: float, seed) -> np.ndarray:
+    """A record of passages at Poisson times: each a pulse drawn from ``pulses``.
+
+    The synthesis that Campbell's theorem predicts (tested against it): arrival times
+    uniform on the record, their number Poisson with mean ``rate × duration``, each adding
+    a random one of ``pulses`` (independent passages).
+
+    Parameters
+    ----------
+    pulses : ndarray, shape (n_pulses, n_time)
+        Passages sampled at ``sampling_rate`` [unit].
+    rate : float
+        Passages per second [1/s].
+    duration : float
+        Record length [s].
+    sampling_rate : float
+        [Hz].
+    seed : int or numpy.random.Generator
+        The same seed gives the same record.
+    """
+    pulses = np.atleast_2d(np.asarray(pulses, dtype=float))
+    rate = _checks.positive("rate", rate, "1/s")
+    duration = _checks.positive("duration", duration, "s")
+    sampling_rate = _checks.positive("sampling_rate", sampling_rate, "Hz")
+    rng = np.random.default_rng(seed)
+    n = round(duration * sampling_rate)
+    n_pulse = pulses.shape[1]
+    record = np.zeros(n + n_pulse)
+    count = rng.poisson(rate * duration)
+    starts = rng.integers(0, n, size=count)
+    which = rng.integers(0, pulses.shape[0], size=count)
+    # a pulse that starts near the end wraps to the start: the record is one period of a
+    # stationary process, with no start-up or run-out
+    for start, k in zip(starts, which, strict=True):
+        record[start : start + n_pulse] += pulses[k]
+    record[:n_pulse] += record[n : n + n_pulse]
+    return record[:n]

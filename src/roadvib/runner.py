@@ -170,6 +170,44 @@ def roll_warning(run, loads) -> dict | None:
     }
 
 
+#: Ratio of static load to the dynamic force's standard deviation below which the spectral
+#: path warns that the linear contact is doubtful (3: the force dips below zero 0.13 % of
+#: the time).
+SPECTRAL_LIFT_OFF_RATIO = 3.0
+
+
+def spectral_lift_off_warning(sc, run) -> dict | None:
+    """The case warning for a rough road (spectral path) on which a wheel's linear contact
+    force would go negative too often for the linear model to hold, or None."""
+    from scipy import stats
+
+    from roadvib.stochastic import contact_force_std
+
+    sigma = contact_force_std(run.vehicle, sc.roughness, run.speed)
+    static = np.asarray(run.vehicle.static_loads, dtype=float)
+    ratio = static / np.maximum(sigma, 1e-300)
+    worst = int(np.argmin(ratio))
+    if ratio[worst] >= SPECTRAL_LIFT_OFF_RATIO:
+        return None
+    share = 100 * stats.norm.cdf(-ratio[worst])
+    return {
+        "kind": "lift_off",
+        "vehicle": run.vehicle.name,
+        "speed": run.speed,
+        "axle": worst,
+        "force": float(sigma[worst]),
+        "contact": "bilateral",
+        "message": (
+            f"{run.vehicle.name} at {run.speed:.3g} m/s: on this rough road contact point "
+            f"{worst}'s dynamic force has a standard deviation of {sigma[worst] / 1e3:.3g} kN, "
+            f"{100 / ratio[worst]:.0f} % of its static load: the linear contact force goes "
+            f"negative {share:.2g} % of the time, where a tyre would lift off; the spectral "
+            'path is linear: check with roughness_method = "realisation" and contact = '
+            '"unilateral"'
+        ),
+    }
+
+
 def lift_off_warning(run, loads) -> dict | None:
     """The case warning for a wheel that loses contact during the pass, or None.
 
@@ -391,7 +429,10 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
             vehicle_index=run.vehicle_index,
         )
         case.map = case_map(sc, propagated)
-        for flag in (lift_off_warning(run, loads), roll_warning(run, loads)):
+        flags = [lift_off_warning(run, loads), roll_warning(run, loads)]
+        if sc.roughness is not None:
+            flags.append(spectral_lift_off_warning(sc, run))
+        for flag in flags:
             if flag is not None:
                 # check printed it before the run, the results show it with the case
                 logger.info("%s: %s", road_name, flag["message"])

@@ -9,7 +9,7 @@ axle transfer functions and the site's Green's functions along the wheel path
 stationary traffic flow (:mod:`~roadvib.stochastic.traffic`).
 """
 
-from roadvib.stochastic.expected import PassageStatistics, expected_passage
+from roadvib.stochastic.expected import PassageStatistics, contact_force_std, expected_passage
 from roadvib.stochastic.passage import HarmonicBasis, harmonic_bases
 from roadvib.stochastic.psd import RoughnessPSD
 
@@ -17,6 +17,7 @@ __all__ = [
     "HarmonicBasis",
     "PassageStatistics",
     "RoughnessPSD",
+    "contact_force_std",
     "expected_passage",
     "harmonic_bases",
 ]

@@ -18,7 +18,7 @@ from roadvib.stochastic import statistics as st
 from roadvib.stochastic.passage import harmonic_bases
 from roadvib.weighting import apply_weighting
 
-__all__ = ["PassageStatistics", "expected_passage"]
+__all__ = ["PassageStatistics", "contact_force_std", "expected_passage"]
 
 
 @dataclass
@@ -199,3 +199,16 @@ def _noncentral_quantiles(det, noise):
         scale * stats.ncx2.ppf(0.05, 2, nc),
         scale * stats.ncx2.ppf(0.95, 2, nc),
     )
+
+
+def contact_force_std(vehicle, psd, speed: float, n_points: int = 4000) -> np.ndarray:
+    """Standard deviation of each contact point's dynamic force on the rough road [N].
+
+    σ_F² = ∫ G_d(n) |H(n v)|² dn over the PSD's band (``load_transfer``, n [cycles/m];
+    log-spaced trapezoid): a cosine A cos(κx + φ) presses A Re[H e^{i(κx + φ)}], of
+    variance A² |H|² / 2 = G_d Δn |H|².
+    """
+    low, high = psd.band
+    n = np.geomspace(low, min(high, 1e3), n_points)
+    transfer = vehicle.load_transfer(n * speed, speed)  # (n_contacts, n)
+    return np.sqrt(np.trapezoid(psd(n) * np.abs(transfer) ** 2, n, axis=-1))

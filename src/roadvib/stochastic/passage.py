@@ -252,24 +252,29 @@ def _basis(
     n_keep = int(np.searchsorted(total, (1.0 - VARIANCE_TAIL) * total[-1])) + 1
     keep = np.sort(order[:n_keep])
     keep = keep[weight[keep] > 0]
-    neg_rows = np.zeros((keep.size, n_f), dtype=complex)
-    neg_rows[has_neg[keep]] = dense[-i_pos[keep][has_neg[keep]] - i_min]
+    # the harmonics whose mirror -κ reaches the site's frequencies too (low κ only)
+    mirrored = np.flatnonzero(has_neg[keep])
+    neg_rows = dense[-i_pos[keep][mirrored] - i_min]
     pos_rows = pos_rows[keep]
 
-    def time_basis(factor):
-        # h(t; κ) = a(t; κ) + conj a(t; -κ), a = 2 ifft(ε_j X_j), ε_0 = 1/2, on the record
-        stacked = np.concatenate([pos_rows, neg_rows]) * factor[None, :]
-        stacked[:, 0] *= 0.5
-        a = 2.0 * sp_fft.ifft(stacked, n=g.n_fft, axis=1, workers=-1)[:, : loads.n_time]
-        return a[: keep.size] + np.conj(a[keep.size :])
+    # h(t; κ) = a(t; κ) + conj a(t; -κ), a = 2 ifft(ε_j X_j), ε_0 = 1/2, on the record:
+    # every quantity in one transform (displacement, velocity, acceleration, weighted)
+    factors = [np.ones(n_f), 1j * omega, -(omega**2)]
+    factors += [-(omega**2) * weighting_response(w, f) for w in weightings]
+    rows = np.concatenate([pos_rows, neg_rows])
+    stacked = rows[None, :, :] * np.array(factors)[:, None, :]
+    stacked[..., 0] *= 0.5
+    a = 2.0 * sp_fft.ifft(stacked, n=g.n_fft, axis=-1, workers=-1)[..., : loads.n_time]
+    h = a[:, : keep.size]
+    h[:, mirrored] += np.conj(a[:, keep.size :])
 
     return HarmonicBasis(
         weight=weight[keep],
         wavenumber=(i_pos * lat.dkappa)[keep],
-        displacement=time_basis(np.ones(n_f)),
-        velocity=time_basis(1j * omega),
-        acceleration=time_basis(-(omega**2)),
+        displacement=h[0],
+        velocity=h[1],
+        acceleration=h[2],
         velocity_spectrum=esd,
         sampling_rate=rate,
-        weighted={w: time_basis(-(omega**2) * weighting_response(w, f)) for w in weightings},
+        weighted={w: h[3 + k] for k, w in enumerate(weightings)},
     )

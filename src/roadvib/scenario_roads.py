@@ -43,10 +43,11 @@ def build_roads(d, base_dir: Path) -> dict:
         return {}
     base = road["base"]
     if base["type"] == "iso8608" and base.get("seed") is None and not _spectral(d):
-        d.problems.append(
-            "road.base.seed: required for a realisation of the rough road (any integer "
-            '>= 0), or set analysis.roughness_method = "spectral" for its expected passage'
-        )
+        d.problems += [
+            "road.base.seed: required for a realisation of the rough road (any integer >= 0)",
+            'analysis.roughness_method: "realisation" (the default) draws the rough road from '
+            'road.base.seed; "spectral" needs no seed (the expected passage over its PSD)',
+        ]
         return {}
     base_profile = _build_base(road, base_dir, d.problems)
     if base_profile is None:

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft
 import scipy.signal
-from scipy import stats
+from scipy import special, stats
 
 from roadvib import metrics
 from roadvib.assessment import BAND_PADDED_DURATION
@@ -57,10 +57,10 @@ def _std_normal_pdf(x):
 
 def _psi(x):
     """E[max(Z + x, 0)] for Z standard normal: φ(x) + x Φ(x)."""
-    return _std_normal_pdf(x) + x * stats.norm.cdf(x)
+    return _std_normal_pdf(x) + x * special.ndtr(x)
 
 
-def peak_levels(mean, variance, n_levels: int = 240) -> np.ndarray:
+def peak_levels(mean, variance, n_levels: int = 160) -> np.ndarray:
     """A level grid [unit of y] for :func:`peak_distribution`: from a tenth of the largest
     standard deviation to the largest |mean| plus eight of them."""
     sigma = float(np.sqrt(np.max(variance)))
@@ -92,7 +92,7 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
     up = ratio * _std_normal_pdf((b - m) / sv) * _psi(md / sa)
     down = ratio * _std_normal_pdf((b + m) / sv) * _psi(-md / sa)
     crossings = np.sum(up + down, axis=1) * dt
-    start = stats.norm.cdf((b[:, 0] - m[0, 0]) / sv[0, 0]) - stats.norm.cdf(
+    start = special.ndtr((b[:, 0] - m[0, 0]) / sv[0, 0]) - special.ndtr(
         (-b[:, 0] - m[0, 0]) / sv[0, 0]
     )
     return np.clip(start, 0.0, 1.0) * np.exp(-crossings)
@@ -164,37 +164,34 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
         lo, hi = np.searchsorted(frequency, [fm / 10.0, fm * 10.0])
         gains[lo:hi, b] = metrics.band_filter_gain(frequency[lo:hi], fm) * bin_weight[lo:hi]
     band_power = power_all @ gains  # (1 + n_rows, n_bands)
-    expected, low, high_q = [], [], []
+    expected, variances = [], []
     for b, fm in enumerate(bands.mid_frequency):
         lo, hi = np.searchsorted(frequency, [fm / 10.0, fm * 10.0])
         gain = gains[lo:hi, b]
-        mean_part = band_power[0, b]
         row_energy = weights * band_power[1:, b]
-        total = mean_part + row_energy.sum()
+        expected.append(band_power[0, b] + row_energy.sum())
         # variance of the quadratic form ||μ + R z||² (R rows: Re and Im of the bins),
         # on the rows that carry the band's random energy and the bins near the band
         rows = _carrying(row_energy, VARIANCE_ROWS_TAIL)
-        near = np.flatnonzero(metrics.band_filter_gain(frequency[lo:hi], fm) >= VARIANCE_GAIN)
-        near = near[::stride]
+        near = np.flatnonzero(gain >= VARIANCE_GAIN * bin_weight[lo:hi])[::stride]
         g = np.sqrt(gain[near] * stride)
         part = spectrum[np.ix_(1 + rows, lo + near)] * np.sqrt(weights[rows])[:, None] * g
         r = np.concatenate([part.real, part.imag], axis=1)  # (n_rows, 2 n_bins)
         mu = spectrum[0, lo + near] * g
         mu_r = np.concatenate([mu.real, mu.imag])
         small = r @ r.T if r.shape[0] < r.shape[1] else r.T @ r  # ||R R^T|| = ||R^T R||
-        variance = 2.0 * np.sum(small**2) + 4.0 * np.sum((r @ mu_r) ** 2)
-        expected.append(total)
-        if variance <= 0 or total <= 0:
-            low.append(total)
-            high_q.append(total)
-            continue
-        shape, scale = total**2 / variance, variance / total
-        low.append(stats.gamma.ppf(QUANTILES[0], shape, scale=scale))
-        high_q.append(stats.gamma.ppf(QUANTILES[-1], shape, scale=scale))
+        variances.append(2.0 * np.sum(small**2) + 4.0 * np.sum((r @ mu_r) ** 2))
+    expected, variances = np.array(expected), np.array(variances)
+    low, high_q = expected.copy(), expected.copy()
+    spread = (variances > 0) & (expected > 0)
+    shape = expected[spread] ** 2 / variances[spread]
+    scale = variances[spread] / expected[spread]
+    low[spread] = stats.gamma.ppf(QUANTILES[0], shape, scale=scale)
+    high_q[spread] = stats.gamma.ppf(QUANTILES[-1], shape, scale=scale)
     return {
         "band_nominal_hz": bands.nominal_frequency,
-        "mean": np.array(expected),
-        "p05": np.array(low),
-        "p95": np.array(high_q),
+        "mean": expected,
+        "p05": low,
+        "p95": high_q,
         "duration_s": duration,
     }

@@ -7,19 +7,22 @@ superposition of the site (:mod:`roadvib.ground.site`) and the reciprocal theore
 transform of the Green's functions along the wheel path (Lombaert et al. 2000):
 
     U(ω; κ) = m Σ_ρ c_ρ(κ) e^{iκ a_ρ} e^{-iω (a_ρ - x_f0)/v} Σ_p G(ω, x_p) w_ρ(x_p) e^{-i k x_p}
-              × sinc²(k Δx / 2),           k = ω / v - κ  (exact Doppler, no small-v limit)
+              × F_m(k Δx),                 k = ω / v - κ  (exact Doppler, no small-v limit)
 
 with a_ρ the contact point's distance behind the front axle, w_ρ the propagated record's
 taper seen where that contact point passes x_p, Δx = m v Δt the site's path spacing and
-sinc² the transform of its linear shape functions. On the lattice Δκ = Δω / (q v) every
-frequency ω_j = j Δω meets the wavenumbers κ_i = i Δκ at k = (j q - i) Δκ, one FFT along
-the path per frequency and contact point. The lattice is exact where the path transform
-is: its length N Δx = q v n_fft Δt covers the loaded path (N >= the path points).
+F_m(kΔx) = (sin(kΔx/2) / (m sin(kΔx/(2m))))² the transform of its linear shape functions
+as the record samples them (m times per spacing; sinc² for fine sampling). On the lattice
+Δκ = Δω / (q v) every frequency ω_j = j Δω meets the wavenumbers κ_i = i Δκ at
+k = (j q - i) Δκ, one FFT along the path per frequency and contact point. The lattice is
+exact where the path transform is: its length N Δx = q v n_fft Δt covers the loaded path
+(N >= the path points).
 
 A Gaussian road of one-sided PSD G_d(n) is the sum of such harmonics with random phases:
 z(x) = Σ_i A_i cos(κ_i x + φ_i), A_i² = 2 G_d(n_i) Δn. Its response y(t) is then
-Σ_i (A_i/2) Re[e^{iφ_i} h_i(t)] with h_i = a(t; κ_i) + conj(a(t; -κ_i)), a the inverse
-transform of U, so every quadratic measure has the expectation
+-Σ_i (A_i/2) Re[e^{iφ_i} h_i(t)] with h_i = a(t; κ_i) + conj(a(t; -κ_i)), a the inverse
+transform of U (h along the downward force, y up positive as a site's response: the sign
+changes no statistic), so every quadratic measure has the expectation
 
     E Q[y] = Σ_i c_i (Q[Re h_i] + Q[Im h_i]),    c_i = G_d(n_i) Δn / 4,
 
@@ -189,6 +192,15 @@ def harmonic_bases(
     return out
 
 
+def _fejer(k_dx, m: int) -> np.ndarray:
+    """(sin(kΔx/2) / (m sin(kΔx/(2m))))²: the linear shape functions of a path spacing Δx
+    sampled m times per spacing, seen at path wavenumber k [-] (1 at k = 0)."""
+    half = 0.5 * np.asarray(k_dx, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.sin(half) / (m * np.sin(half / m))
+    return np.where(np.abs(half) > 1e-12, ratio, 1.0) ** 2
+
+
 def _kept_wavenumbers(spectra, n_path: int) -> np.ndarray:
     """Signed path-wavenumber indices m, |m| <= M, holding all but :data:`K_ENERGY_TAIL`
     of the path transforms' energy."""
@@ -223,7 +235,7 @@ def _basis(
         by_j = np.exp(1j * (j * lat.q * lat.dkappa * lag[rho] - omega * (lag[rho] - front) / v))
         by_m = np.exp(-1j * m_idx * lat.dkappa * lag[rho])
         u += c * np.outer(by_j, by_m) * d
-    u *= lat.multiple * np.sinc(k * dx / (2 * np.pi))[None, :] ** 2
+    u *= lat.multiple * _fejer(k * dx, lat.multiple)[None, :]
     # dense (κ index, frequency) lattice of U
     dense = np.zeros((i_max - i_min + 1, n_f), dtype=complex)
     dense[i_of - i_min, np.broadcast_to(j[:, None], i_of.shape)] = u

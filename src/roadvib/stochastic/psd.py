@@ -10,8 +10,11 @@ profile and the tyre in :mod:`roadvib.profiles` and :mod:`roadvib.vehicles`:
 - the linear interpolation of the profile grid at the wheel's positions (a triangle of
   one grid step Δx): sinc⁴(κ Δx / 2), κ = 2π n.
 
-With them the spectral path answers the expectation of what a realisation of the same
-scenario gives (:func:`roadvib.profiles.iso8608` draws its phases on the same band).
+With them the spectral path's expectations are those of realisations of the same scenario
+(:func:`roadvib.profiles.iso8608` draws its phases on the same band). Its quantiles are
+those of a Gaussian road: a realisation's harmonics have fixed amplitudes and random phases
+only, so its band energies spread less in the lowest bands, where a band holds few
+harmonics (tested against both in ``tests/validation/test_stochastic.py``).
 """
 
 from __future__ import annotations

@@ -14,10 +14,14 @@ HarmonicBasis`: X = Σ_l sqrt(w_l) ξ_l s_l(t), ξ_l independent standard normal
   crossing independent -- the Poisson assumption):
 
       ν⁺(b, t) = (σ_a / σ_v) φ((b - m)/σ_v) ψ(ṁ / σ_a),   ψ(x) = φ(x) + x Φ(x),
-      P(max |y| <= b) = exp(-∫ ν⁺(b, t) + ν⁻(-b, t) dt),
+      P(max |y| <= b) = min( exp(-∫ ν⁺(b, t) + ν⁻(-b, t) dt), min_t P(|y(t)| <= b) ),
 
-  σ_v, σ_a the standard deviations of X and Ẋ, ν⁻(-b) the mirror image; from it the
-  expected PPV and any quantile (checked against Monte Carlo in the tests);
+  σ_v, σ_a the standard deviations of X and Ẋ, ν⁻(-b) the mirror image, the rate
+  integrated exactly over each sample interval with the mean linear over it (a level the
+  mean crosses between samples is counted however small σ_v); the bound by the marginal
+  law at each instant makes the smooth-road limit exact (the mean's one sure crossing is
+  not a Poisson event). From it the expected PPV and any quantile (checked against
+  Monte Carlo in the tests);
 - **weighted measures**: E a_w(t)² = m_w² + σ_w² through the 1 s running average gives the
   expected Wm event maximum (the root of the largest expected running mean square), and
   E ∫ a_w⁴ = ∫ m_w⁴ + 6 m_w² σ_w² + 3 σ_w⁴ dt the expected fourth power of the VDV.
@@ -60,13 +64,20 @@ def _psi(x):
     return _std_normal_pdf(x) + x * special.ndtr(x)
 
 
-def peak_levels(mean, variance, n_levels: int = 160) -> np.ndarray:
+def peak_levels(mean, variance, n_levels: int = 100) -> np.ndarray:
     """A level grid [unit of y] for :func:`peak_distribution`: from a tenth of the largest
-    standard deviation to the largest |mean| plus eight of them."""
+    standard deviation to the largest |mean| plus eight of them, log-spaced, and finely
+    about the largest |mean| (± 6 standard deviations there, and just either side of it),
+    where the law of a pass that the deterministic part dominates jumps."""
     sigma = float(np.sqrt(np.max(variance)))
-    top = float(np.max(np.abs(mean))) + 8.0 * sigma
+    k = int(np.argmax(np.abs(mean)))
+    peak, sigma_peak = float(np.abs(mean[k])), float(np.sqrt(variance[k]))
+    top = peak + 8.0 * sigma
     low = max(0.1 * sigma, 1e-3 * top)
-    return np.geomspace(low, top, n_levels)
+    near = peak + sigma_peak * np.linspace(-6.0, 6.0, 25)
+    edges = peak * (1.0 + np.array([-1e-9, 1e-9]))
+    levels = np.concatenate([np.geomspace(low, top, n_levels), near, edges])
+    return np.unique(levels[levels > 0])
 
 
 def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, levels):
@@ -84,18 +95,37 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
         Levels b > 0 [unit].
     """
     floor = 1e-12 * max(float(np.max(variance)), 1e-300)
-    sv = np.sqrt(np.maximum(variance, floor))[None, :]
-    sa = np.sqrt(np.maximum(rate_variance, floor / dt**2))[None, :]
+    var = np.maximum(np.asarray(variance, dtype=float), floor)
+    rate_var = np.maximum(np.asarray(rate_variance, dtype=float), floor / dt**2)
+    m, md = np.asarray(mean, dtype=float), np.asarray(mean_rate, dtype=float)
+    # each sample interval at once, the mean linear over it and the rest at its midpoint:
+    # the Gaussian kernel is integrated exactly over the interval, so a level that the mean
+    # crosses between two samples is counted however narrow the random part (σ_v -> 0:
+    # the crossings of the mean itself)
+    sv = np.sqrt(0.5 * (var[1:] + var[:-1]))[None, :]
+    sa = np.sqrt(0.5 * (rate_var[1:] + rate_var[:-1]))[None, :]
+    slope = (0.5 * (md[1:] + md[:-1]))[None, :]
+    m0, m1 = m[None, :-1], m[None, 1:]
     b = np.asarray(levels, dtype=float)[:, None]
-    m, md = np.asarray(mean)[None, :], np.asarray(mean_rate)[None, :]
-    ratio = sa / sv
-    up = ratio * _std_normal_pdf((b - m) / sv) * _psi(md / sa)
-    down = ratio * _std_normal_pdf((b + m) / sv) * _psi(-md / sa)
-    crossings = np.sum(up + down, axis=1) * dt
-    start = special.ndtr((b[:, 0] - m[0, 0]) / sv[0, 0]) - special.ndtr(
-        (-b[:, 0] - m[0, 0]) / sv[0, 0]
-    )
-    return np.clip(start, 0.0, 1.0) * np.exp(-crossings)
+
+    def time_at_level(level):
+        # ∫ φ((level - m(t))/σ)/σ dt over each interval, m linear from m0 to m1
+        jump = np.broadcast_to(m1 - m0, (level.shape[0], m0.shape[1]))
+        u0, u1 = (level - m0) / sv, (level - m1) / sv
+        steep = np.abs(jump) > 1e-6 * sv
+        flat = dt * _std_normal_pdf(0.5 * (u0 + u1)) / sv
+        with np.errstate(divide="ignore", invalid="ignore"):
+            exact = dt * (special.ndtr(u0) - special.ndtr(u1)) / jump
+        return np.where(steep, exact, flat)
+
+    up = sa * _psi(slope / sa) * time_at_level(b)
+    down = sa * _psi(-slope / sa) * time_at_level(-b)
+    crossings = np.sum(up + down, axis=1)
+    # no more likely than |y| <= b at any one instant (exact in the limit of a small
+    # random part, where the Poisson count of the mean's one sure crossing would not be)
+    sd = np.sqrt(var)[None, :]
+    marginal = special.ndtr((b - m[None, :]) / sd) - special.ndtr((-b - m[None, :]) / sd)
+    return np.clip(np.minimum(np.exp(-crossings), marginal.min(axis=1)), 0.0, 1.0)
 
 
 def peak_summary(levels, cdf) -> dict:
@@ -155,7 +185,7 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
         bin_weight[-1] = 1.0 / n_pad**2
     bin_weight *= n_pad / n * duration
     bands = metrics.third_octave_bands(np.zeros(n_pad), sampling_rate, low=1.0, high=high)
-    stride = max(1, round(n_pad / n))  # the record's own resolution, for the variance
+    stride = max(1, round(n_pad / n))  # padded bins per bin of the record
     power_all = spectrum.real**2 + spectrum.imag**2
     # every band's bin weights at once (bins within a factor 10 of the mid frequency, as
     # metrics.third_octave_bands sums them): one matrix product for all rows and bands
@@ -173,8 +203,12 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
         # variance of the quadratic form ||μ + R z||² (R rows: Re and Im of the bins),
         # on the rows that carry the band's random energy and the bins near the band
         rows = _carrying(row_energy, VARIANCE_ROWS_TAIL)
-        near = np.flatnonzero(gain >= VARIANCE_GAIN * bin_weight[lo:hi])[::stride]
-        g = np.sqrt(gain[near] * stride)
+        near = np.flatnonzero(gain >= VARIANCE_GAIN * bin_weight[lo:hi])
+        # the record's own resolution where the band is wide; every bin where it is a few
+        # bins wide (the low bands), whose variance a coarser sampling gets wrong
+        step = max(1, min(stride, near.size // 32))
+        near = near[::step]
+        g = np.sqrt(gain[near] * step)
         part = spectrum[np.ix_(1 + rows, lo + near)] * np.sqrt(weights[rows])[:, None] * g
         r = np.concatenate([part.real, part.imag], axis=1)  # (n_rows, 2 n_bins)
         mu = spectrum[0, lo + near] * g

@@ -84,6 +84,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("directory", type=Path)
 
     _add_sweep_parser(add)
+
+    p = add("design", help="optimise a hump's shape: calming cars, sparing the neighbours")
+    p.add_argument("file", type=Path, help="design file (TOML; see examples/hump_design.toml)")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
+    p.add_argument("--force", action="store_true", help="replace an existing DIR")
     return parser
 
 
@@ -274,6 +279,24 @@ def _load(path: Path):
     return sc
 
 
+def _cmd_design(args) -> int:
+    from roadvib.design import spec
+    from roadvib.design.run import run_design
+
+    design = spec.load(args.file)
+    doc = run_design(design, args.output, force=args.force, quiet=args.quiet)
+    if not args.quiet:
+        best = doc["best"]
+        timing = doc["timing"]
+        print(
+            f"{len(doc['candidates'])} candidates in {timing['candidates_s']:.1f} s "
+            f"(set-up {timing['set_up_s']:.1f} s); "
+            + ("no legal, calming design" if best is None else f"chosen: candidate {best}")
+        )
+        print(f"report: {args.output / 'report.html'}")
+    return EXIT_OK
+
+
 COMMANDS = {
     "init": _cmd_init,
     "check": _cmd_check,
@@ -281,6 +304,7 @@ COMMANDS = {
     "compare": _cmd_compare,
     "report": _cmd_report,
     "sweep": _cmd_sweep,
+    "design": _cmd_design,
 }
 
 

@@ -38,17 +38,23 @@ from roadvib.road import RoadSurface, wheel_line_profiles
 __all__ = [
     "MAP_TABLES",
     "SITES",
+    "SPECTRAL_LIFT_OFF_RATIO",
     "CaseResult",
     "case_map",
+    "expected_case",
     "lift_off_warning",
     "loads_for_propagation",
     "pass_loads",
     "plan",
     "propagate",
+    "propagated_taper",
+    "propagation_points",
     "roll_warning",
     "run_scenario",
     "run_to_directory",
+    "site_of",
     "site_plan",
+    "spectral_lift_off_warning",
 ]
 
 logger = logging.getLogger(__name__)
@@ -113,7 +119,7 @@ def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: d
     return window(loads, x_lo, x_hi, ramp)
 
 
-def _propagation_points(sc) -> np.ndarray:
+def propagation_points(sc) -> np.ndarray:
     """The receivers and, after them, the PPV-against-distance line at the first receiver's
     x (one propagation call: they share the Green's functions) [m]."""
     line = sc.data["analysis"]["distance_line"]
@@ -259,7 +265,7 @@ def plan(sc) -> list:
     if not isinstance(sc.propagator, FEM3D):
         return []
     analysis = sc.data["analysis"]
-    points = _propagation_points(sc)
+    points = propagation_points(sc)
     road = next(iter(sc.roads.values()))
     out = []
     for run in sc.runs:
@@ -390,7 +396,7 @@ def site_plan(sc) -> list:
     if isinstance(sc.propagator, FEM3D):
         return []
     f_max = sc.data["analysis"]["frequency_max"]
-    points = _propagation_points(sc)
+    points = propagation_points(sc)
     sites: dict = {}
     for road_name, road in sc.roads.items():
         for run in sc.runs:
@@ -405,7 +411,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario."""
     analysis = sc.data["analysis"]
     cases = [(road, run) for road in sc.roads for run in sc.runs]
-    points = _propagation_points(sc)
+    points = propagation_points(sc)
     n_rec = sc.receivers.shape[0]
     line_names = [f"distance line {d:g} m" for d in analysis["distance_line"]]
     names = [*sc.receiver_names, *line_names]

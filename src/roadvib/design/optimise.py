@@ -1,0 +1,218 @@
+"""The search: every candidate judged for legality, calming and vibration; the best shapes.
+
+Each candidate of a shape family (:mod:`roadvib.design.shapes`) is checked against the
+legal frame (:func:`~roadvib.design.shapes.violations`), driven over by the passenger car
+at the speeds of the calming test (:mod:`roadvib.design.calming`, the vehicle model only:
+milliseconds) and, when it is legal, crossed by every heavy vehicle of the site
+(:class:`~roadvib.design.vibration.DesignSite`: the site operator, one Green's table for the
+whole design). scipy's ``differential_evolution`` (seeded: the same seed gives the same
+designs) searches each family for the least vibration under the calming constraint; its
+score orders candidates by Deb's rules -- any legal and calming candidate before any that
+is not, illegal ones last, each group by how far it is from feasible -- so the search needs
+no penalty weight to tune. Every evaluated candidate is kept: the Pareto front between the
+calming margin and the vibration, and the best feasible design per family, come from them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from roadvib import profiles
+from roadvib.design import calming, shapes
+from roadvib.vehicles import passenger_car
+
+__all__ = ["Candidate", "Evaluator", "baselines", "pareto_front", "search_family"]
+
+#: Score offsets of Deb's rules: feasible candidates score their normalised vibration
+#: (around 1), legal ones that do not calm CALMING_OFFSET plus their shortfall, illegal
+#: ones ILLEGAL_OFFSET plus their count of violations.
+CALMING_OFFSET = 100.0
+ILLEGAL_OFFSET = 1000.0
+
+
+@dataclass(eq=False)
+class Candidate:
+    """One evaluated hump.
+
+    Attributes
+    ----------
+    family : str
+        Its shape family, or ``baseline:<name>``.
+    parameters : dict
+        The family's parameters by name [SI units of the family].
+    profile : Profile
+        The hump from x = 0 [m].
+    geometry : dict
+        :func:`roadvib.design.shapes.geometry` of the profile.
+    violations : list of str
+        What breaks the legal frame (empty: legal).
+    curve : CalmingCurve
+        The car's seat acceleration against speed.
+    calming : CalmingResult
+        The three calming conditions and their margins.
+    vibration : Vibration or None
+        The heavy vehicles' vibration at the receivers (None for an illegal hump).
+    objective : float
+        Its worst value of the design's objective [m/s or -] (nan for an illegal hump).
+    score : float
+        The search's order (smaller is better; module docstring).
+    """
+
+    family: str
+    parameters: dict
+    profile: object
+    geometry: dict
+    violations: list
+    curve: object
+    calming: object
+    vibration: object = None
+    objective: float = math.nan
+    score: float = math.inf
+    index: int = -1
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def legal(self) -> bool:
+        return not self.violations
+
+    @property
+    def feasible(self) -> bool:
+        """Legal and calming."""
+        return self.legal and bool(self.calming.feasible)
+
+
+class Evaluator:
+    """Evaluates candidates of a :class:`~roadvib.design.spec.Design`, keeping them all."""
+
+    def __init__(self, design, *, progress=None):
+        self.design = design
+        self.car = passenger_car()
+        self.seat = design.data["calming"]["seat_position"]
+        self.criterion = design.criterion
+        self.speeds = self.criterion.speeds()
+        self.reference_curve = self.criterion.reference_curve(self.car, seat_position=self.seat)
+        self.objective = design.data["design"]["objective"]
+        self.dx = design.site.base_profile.dx
+        self.candidates: list[Candidate] = []
+        self.scale = None  # the first legal candidate's objective: the score's unit
+        self.progress = progress
+
+    def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
+        """Judge one hump (legality, calming, vibration) and keep it."""
+        curve = calming.calming_curve(self.car, profile, self.speeds, seat_position=self.seat)
+        result = self.criterion.evaluate(curve, self.reference_curve)
+        candidate = Candidate(
+            family=family,
+            parameters=parameters,
+            profile=profile,
+            geometry=shapes.geometry(profile),
+            violations=shapes.violations(profile, self.design.frame),
+            curve=curve,
+            calming=result,
+            index=len(self.candidates),
+        )
+        if candidate.legal:
+            candidate.vibration = self.design.site.vibration(profile)
+            candidate.objective = candidate.vibration.worst(self.objective)
+            if self.scale is None:
+                self.scale = candidate.objective
+        candidate.score = self._score(candidate)
+        self.candidates.append(candidate)
+        if self.progress is not None:
+            self.progress(candidate)
+        return candidate
+
+    def _score(self, c: Candidate) -> float:
+        if not c.legal:
+            return ILLEGAL_OFFSET + len(c.violations)
+        normalised = c.objective / self.scale
+        if not c.calming.feasible:
+            return CALMING_OFFSET - 10.0 * c.calming.margin + normalised
+        return normalised
+
+    def family_candidate(self, family, x) -> Candidate:
+        """Evaluate a family's parameter vector ``x``."""
+        names = family.parameters
+        return self.evaluate(
+            family.name,
+            dict(zip(names, (float(v) for v in x), strict=True)),
+            family.profile(x, dx=self.dx),
+        )
+
+
+def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[Candidate]:
+    """Search one family with differential evolution in about ``budget`` evaluations.
+
+    The population is 5 per parameter (at least 8, at most half the budget), the
+    generations as many as the budget allows; Latin-hypercube start, no polishing (a
+    gradient step would cost evaluations and the calming margin is not smooth), every
+    evaluation kept. Returns the family's candidates in evaluation order.
+    """
+    low, high = family.bounds(evaluator.design.frame)
+    dim = len(low)
+    population = int(min(max(8, 5 * dim), max(8, budget // 2)))
+    popsize = max(1, math.ceil(population / dim))
+    generations = max(0, budget // (popsize * dim) - 1)
+    start = len(evaluator.candidates)
+    fixed = np.isclose(low, high)  # a parameter the frame pins: kept out of the search
+    free = ~fixed
+
+    def full(x):
+        out = low.copy()
+        out[free] = x
+        return out
+
+    def score(x):
+        return evaluator.family_candidate(family, full(x)).score
+
+    if free.any():
+        differential_evolution(
+            score,
+            bounds=list(zip(low[free], high[free], strict=True)),
+            seed=seed,
+            popsize=popsize,
+            maxiter=generations,
+            init="latinhypercube",
+            polish=False,
+            tol=0.0,
+            atol=0.0,
+            updating="deferred",
+        )
+    else:
+        score(np.array([]))
+    return evaluator.candidates[start:]
+
+
+def baselines(evaluator: Evaluator) -> list[Candidate]:
+    """The humps a designer compares with, in the same frame: the paper's trapezoidal and
+    sinusoidal humps (70 mm × 3.6 m, 1 m ramps), the TRL round-top (Watts: 3.7 m × 75 mm
+    circular arc), the calming reference (the Belgian 4.80 m × 0.12 m sinusoid) and a
+    flat-top table (75 mm, 1:13 ramps, 2.5 m plateau: a UK bus-route table's slope)."""
+    dx = evaluator.dx
+    humps = {
+        "paper trapezoidal (70 mm x 3.6 m)": profiles.trapezoidal_hump(0.07, 3.6, 1.0, dx=dx),
+        "paper sinusoidal (70 mm x 3.6 m)": profiles.sinusoidal_hump(0.07, 3.6, dx=dx),
+        "TRL round-top (75 mm x 3.7 m)": profiles.circular_hump(0.075, 3.7, dx=dx),
+        "Belgian reference (120 mm x 4.8 m)": profiles.sinusoidal_hump(0.12, 4.8, dx=dx),
+        "flat-top table (75 mm, 1:13 ramps, 2.5 m top)": profiles.plateau(
+            0.075, 2.5, 0.975, dx=dx
+        ),
+    }
+    return [evaluator.evaluate(f"baseline:{name}", {}, hump) for name, hump in humps.items()]
+
+
+def pareto_front(candidates) -> list[Candidate]:
+    """The legal candidates that no other beats on both the calming margin (larger is
+    better) and the objective (smaller is better), by increasing margin."""
+    legal = [c for c in candidates if c.legal and np.isfinite(c.objective)]
+    legal.sort(key=lambda c: (-c.calming.margin, c.objective))
+    front, best = [], math.inf
+    for c in legal:  # by decreasing margin: keep each that lowers the objective
+        if c.objective < best:
+            front.append(c)
+            best = c.objective
+    return front[::-1]

@@ -1,0 +1,182 @@
+"""The design's report: the Pareto chart, the chosen profile beside the baselines, the
+car's acceleration against speed with the calming thresholds, the heavy vehicles' PPV per
+run, and the decibels gained over each feasible baseline (``report.html`` with its PNG
+figures in ``figures/``; the page holds them inline, so it stands alone)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+
+import numpy as np
+
+from roadvib.report_figures import DPI, pyplot
+
+__all__ = ["write"]
+
+
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight")
+    return buffer.getvalue()
+
+
+def _label(c) -> str:
+    return c.family.removeprefix("baseline:") if c.family.startswith("baseline:") else (
+        f"{c.family} #{c.index}"
+    )
+
+
+def _figure_pareto(plt, design, candidates, baselines, front, best):
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=DPI)
+    legal = [c for c in candidates if c.legal]
+    unit = 1e3 if design.data["design"]["objective"] != "limit_ratio" else 1.0
+    ax.scatter(
+        [c.calming.margin for c in legal],
+        [unit * c.objective for c in legal],
+        s=8,
+        color="0.75",
+        label="legal candidates",
+    )
+    ax.plot(
+        [c.calming.margin for c in front],
+        [unit * c.objective for c in front],
+        "-o",
+        ms=3,
+        color="C0",
+        label="Pareto front",
+    )
+    for k, c in enumerate(baselines):
+        if c.legal:
+            ax.scatter(c.calming.margin, unit * c.objective, marker="s", color=f"C{k + 1}",
+                       label=_label(c))
+    if best is not None:
+        ax.scatter(best.calming.margin, unit * best.objective, marker="*", s=160, color="k",
+                   label="chosen design", zorder=5)
+    ax.axvline(0.0, color="k", lw=0.8, ls=":")
+    ax.set_xlabel("calming margin [-]  (>= 0: calms; right: more margin)")
+    ylabel = {"ppv": "worst PPV [mm/s]", "building_band": "worst 5-30 Hz velocity [mm/s]",
+              "limit_ratio": "worst ratio to the limit [-]"}
+    ax.set_ylabel(ylabel[design.data["design"]["objective"]])
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Calming margin against vibration", fontsize=11)
+    return fig
+
+
+def _figure_profiles(plt, design, baselines, best):
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=DPI)
+    shown = ([best] if best is not None else []) + list(baselines)
+    for k, c in enumerate(shown):
+        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
+        ax.plot(c.profile.x, 1e3 * c.profile.z, label=_label(c) + (" (chosen)" if c is best
+                else ""), **style)
+    ax.set_xlabel("distance from the hump's start [m]")
+    ax.set_ylabel("height [mm]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("The chosen profile and the baselines", fontsize=11)
+    return fig
+
+
+def _figure_calming(plt, design, baselines, best):
+    fig, ax = plt.subplots(figsize=(7, 3.6), dpi=DPI)
+    shown = ([best] if best is not None else []) + list(baselines)
+    for k, c in enumerate(shown):
+        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
+        values = c.curve.measure(c.calming.measure)
+        ax.plot(3.6 * c.curve.speeds, values / 9.81, label=_label(c), **style)
+    if shown:
+        c = shown[0]
+        v_d = 3.6 * design.criterion.design_speed
+        ax.hlines(c.calming.comfortable_max / 9.81, 0, v_d, colors="g", linestyles="--",
+                  label="comfortable at and below V_d")
+        ax.hlines(c.calming.uncomfortable_min / 9.81, v_d + 10, 3.6 * c.curve.speeds[-1],
+                  colors="r", linestyles="--", label="uncomfortable from V_d + 10 km/h")
+    ax.set_xlabel("car speed [km/h]")
+    ax.set_ylabel("driver's seat acceleration [g]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Calming: the car's seat acceleration against speed", fontsize=11)
+    return fig
+
+
+def _figure_vibration(plt, design, baselines, best):
+    fig, ax = plt.subplots(figsize=(7, 3.6), dpi=DPI)
+    shown = [c for c in ([best] if best is not None else []) + list(baselines) if c.legal]
+    names = list(design.site.scenario.receiver_names)
+    for k, c in enumerate(shown):
+        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
+        runs = np.arange(len(c.vibration.runs))
+        ax.plot(runs, 1e3 * c.vibration.ppv.max(axis=1), marker="o", label=_label(c), **style)
+    if shown:
+        ax.set_xticks(np.arange(len(shown[0].vibration.runs)))
+        ax.set_xticklabels(shown[0].vibration.runs, rotation=20, ha="right", fontsize=7)
+    ax.set_ylabel(f"PPV, worst of {', '.join(names)} [mm/s]")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Heavy vehicles: PPV per vehicle and speed", fontsize=11)
+    return fig
+
+
+def _gain_rows(design, baselines, best) -> list[str]:
+    if best is None:
+        return ["<p>No candidate is both legal and calming: no design chosen.</p>"]
+    rows = []
+    for c in baselines:
+        if not c.feasible:
+            why = "illegal: " + "; ".join(c.violations) if not c.legal else "does not calm"
+            rows.append(f"<tr><td>{html.escape(_label(c))}</td><td colspan=2>{html.escape(why)}"
+                        "</td></tr>")
+            continue
+        gain = 20 * np.log10(c.objective / best.objective)
+        rows.append(f"<tr><td>{html.escape(_label(c))}</td><td>{1e3 * c.objective:.3f}</td>"
+                    f"<td>{gain:+.1f} dB</td></tr>")
+    head = "<tr><th>baseline</th><th>its worst value (x1e-3)</th><th>chosen design gains</th></tr>"
+    return ["<table>", head, *rows, "</table>"]
+
+
+def write(folder, doc, design, candidates, baselines, front, best) -> None:
+    """Draw the figures into ``folder/figures`` and write ``folder/report.html``."""
+    plt = pyplot()
+    figures_dir = folder / "figures"
+    figures_dir.mkdir(exist_ok=True)
+    drawn = []
+    for stem, make in (
+        ("pareto", lambda: _figure_pareto(plt, design, candidates, baselines, front, best)),
+        ("profiles", lambda: _figure_profiles(plt, design, baselines, best)),
+        ("calming", lambda: _figure_calming(plt, design, baselines, best)),
+        ("vibration", lambda: _figure_vibration(plt, design, baselines, best)),
+    ):
+        fig = make()
+        try:
+            png = _png(fig)
+        finally:
+            plt.close(fig)
+        (figures_dir / f"{stem}.png").write_bytes(png)
+        drawn.append((stem, base64.b64encode(png).decode()))
+    chosen = "none" if best is None else html.escape(
+        f"{best.family} {json_params(best.parameters)}: worst {1e3 * best.objective:.3f}e-3, "
+        f"calming margin {best.calming.margin:.3f}"
+    )
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>{html.escape(design.title)}</title>",
+        "<style>body{font-family:sans-serif;max-width:60rem;margin:auto}"
+        "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:2px 6px}</style>",
+        "</head><body>",
+        f"<h1>{html.escape(design.title)}</h1>",
+        f"<p>Frame: {html.escape(design.frame.name)} ({html.escape(design.frame.source)}). "
+        f"{len(candidates)} candidates, {sum(c.feasible for c in candidates)} legal and "
+        f"calming. Chosen: {chosen}.</p>",
+        *_gain_rows(design, baselines, best),
+        *(f"<h2>{stem}</h2><img alt='{stem}' src='data:image/png;base64,{data}'>"
+          for stem, data in drawn),
+        "</body></html>",
+    ]
+    (folder / "report.html").write_text("\n".join(parts), encoding="utf-8")
+
+
+def json_params(parameters: dict) -> str:
+    return ", ".join(f"{k} = {v:.4g}" for k, v in parameters.items())

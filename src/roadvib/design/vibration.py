@@ -1,0 +1,139 @@
+"""The designer's objective: the ground vibration a hump causes at the site's receivers.
+
+A :class:`DesignSite` is a base scenario with its road's own features set aside: the
+ground, the receivers, the analysis and the heavy vehicles that must cross. Each candidate
+hump is placed on the base road at ``position`` and every heavy vehicle run crosses it
+through the runner's own code path (:func:`roadvib.runner.pass_loads`,
+:func:`roadvib.runner.propagate` on the run's cached site, :func:`roadvib.assessment.
+receiver_metrics`), so a scenario written with that hump (:meth:`DesignSite.scenario_data`)
+and run by ``roadvib run`` gives the same numbers. The sites are built on the first
+candidate and reused by all others (the road does not enter them).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadvib import _checks, assessment, profiles, runner
+from roadvib.profiles import Profile
+from roadvib.road import RoadSurface
+
+__all__ = ["OBJECTIVES", "DesignSite", "Vibration"]
+
+#: What the designer minimises (``design.objective``): the worst PPV [m/s], the worst
+#: 5-30 Hz band velocity [m/s], or the worst ratio to a standard's limit [-].
+OBJECTIVES = ("ppv", "building_band", "limit_ratio")
+
+
+@dataclass(frozen=True)
+class Vibration:
+    """The vibration of one candidate: per heavy-vehicle run (label) and receiver.
+
+    Attributes
+    ----------
+    runs : tuple of str
+        The runs' labels (vehicle · speed).
+    ppv : ndarray, shape (n_runs, n_receivers)
+        [m/s].
+    building_band : ndarray, shape (n_runs, n_receivers)
+        RMS velocity in the 5-30 Hz bands [m/s].
+    limit_ratio : ndarray, shape (n_runs, n_receivers)
+        The largest ratio to a limit of the scenario's standards [-] (nan without limits).
+    """
+
+    runs: tuple
+    ppv: np.ndarray
+    building_band: np.ndarray
+    limit_ratio: np.ndarray
+
+    def worst(self, objective: str) -> float:
+        """The worst value of ``objective`` over runs and receivers [m/s or -]."""
+        values = {
+            "ppv": self.ppv,
+            "building_band": self.building_band,
+            "limit_ratio": self.limit_ratio,
+        }[objective]
+        return float(np.nanmax(values))
+
+
+class DesignSite:
+    """The site of a design: a base scenario whose road receives each candidate hump.
+
+    Parameters
+    ----------
+    sc : roadvib.scenario.Scenario
+        The base scenario (ground, receivers, analysis, heavy vehicles). Its road's base
+        profile is kept, its features are set aside.
+    position : float
+        Where the hump starts on the road [m].
+    """
+
+    def __init__(self, sc, position: float):
+        if sc.roughness is not None:
+            raise ValueError(
+                "the design's base scenario must be deterministic: set its "
+                'analysis.roughness_method = "realisation" (a rough road\'s spectrum is not a '
+                "candidate's)"
+            )
+        self.scenario = sc
+        self.position = float(_checks.finite("position", position, "m"))
+        self.base_profile = self._base_profile(sc)
+        self.points = runner.propagation_points(sc)
+
+    @staticmethod
+    def _base_profile(sc) -> Profile:
+        data = sc.data["road"]
+        if data["base"]["type"] != "flat":
+            raise ValueError(
+                f"the design's base road must be flat (road.base.type = 'flat'), got "
+                f"{data['base']['type']!r}: a hump's vibration is judged on a smooth road"
+            )
+        return profiles.flat(data["length"], data["dx"], data["start"])
+
+    def road_with(self, hump: Profile) -> Profile:
+        """The base road with ``hump`` (starting at x = 0) moved to :attr:`position` [m]."""
+        placed = Profile(hump.x + self.position, hump.z)
+        if placed.start < self.base_profile.start or placed.end > self.base_profile.end:
+            raise ValueError(
+                f"the hump at {self.position:g} m, {hump.length:g} m long, leaves the road "
+                f"[{self.base_profile.start:g}, {self.base_profile.end:g}] m"
+            )
+        return self.base_profile + placed
+
+    def vibration(self, hump: Profile) -> Vibration:
+        """The vibration of every heavy-vehicle run over ``hump`` at the receivers."""
+        sc = self.scenario
+        surface = RoadSurface.uniform(self.road_with(hump))
+        analysis = sc.data["analysis"]
+        n_rec = sc.receivers.shape[0]
+        ppv, band, ratio, labels = [], [], [], []
+        for run in sc.runs:
+            _, propagated = runner.pass_loads(sc, surface, run)
+            motion = runner.propagate(sc, propagated, self.points).select(slice(0, n_rec))
+            metrics = assessment.receiver_metrics(motion, analysis["frequency_max"])
+            verdicts = [assessment.assess(metrics, k, sc.data["assessment"]) for k in range(n_rec)]
+            ppv.append(metrics["ppv_m_s"])
+            band.append(metrics["building_band_velocity_m_s"])
+            ratio.append([_worst_ratio(v) for v in verdicts])
+            labels.append(run.label)
+        return Vibration(tuple(labels), np.array(ppv), np.array(band), np.array(ratio))
+
+    def scenario_data(self, road_csv: str, title: str) -> dict:
+        """The base scenario's data with the road read from ``road_csv`` (the whole road
+        with the hump, x and z columns) and no features: what ``roadvib run`` needs to
+        reproduce a candidate's numbers."""
+        data = copy.deepcopy(self.scenario.data)
+        road = data["road"]
+        road["base"] = {"type": "csv", "path": road_csv}
+        road.pop("features", None)
+        road.pop("variants", None)
+        data["title"] = title
+        return data
+
+
+def _worst_ratio(assessments) -> float:
+    ratios = [a.ratio for a in assessments if a.ratio is not None and np.isfinite(a.ratio)]
+    return max(ratios) if ratios else float("nan")

@@ -1,0 +1,474 @@
+"""Speed-hump shape families: a hump's elevation as a function of a few parameters.
+
+A :class:`ShapeFamily` turns a parameter vector into a hump :class:`~roadvib.profiles.Profile`
+from x = 0 to its length, z >= 0 and zero at both ends. Every family's first parameter is its
+height [m]. :meth:`ShapeFamily.bounds` gives the box the hump designer searches inside a
+:class:`~roadvib.design.frames.LegalFrame`; :func:`geometry` measures a profile and
+:func:`violations` lists the limits of a frame it breaks.
+
+Families (:data:`FAMILIES`), s = x measured from the hump's start:
+
+- ``sinusoidal`` (height H, length L): z = H sin²(πs/L) (:func:`roadvib.profiles.sinusoidal_hump`).
+- ``circular`` (H, L): the Watts (UK round-top) arc of chord L and rise H, radius
+  R = (L²/4 + H²)/(2H) (:func:`roadvib.profiles.circular_hump`).
+- ``parabolic`` (H, L): z = 4H s(L - s)/L².
+- ``sin_power`` (H, L, exponent p in [0.5, 4]): z = H sin^p(πs/L); p = 2 is ``sinusoidal``, p < 1
+  meets the road with an infinite slope.
+- ``table`` (H, ramp_length a, plateau_length, ramp_shape, fillet_radius): ramp up over a,
+  flat top, ramp down over a. ``ramp_shape`` is categorical, coded as a float: its nearest
+  integer (halves up, floor(v + 0.5)) picks :data:`RAMP_SHAPES` 0 = linear, 1 = half_cosine
+  (sin²(πu/2)), 2 = smoothstep (3u² - 2u³), u = s/a; values in [-0.5, 2.5], so each shape
+  takes an equal share of a uniform search. ``fillet_radius`` [m] rounds the toe and crest
+  corners of a linear ramp with circular arcs of that radius, tangent to the road, the
+  straight part and the plateau, inside the ramp's length a (the straight part steepens); 0 is
+  none; at most (a² + H²)/(4H), where the two arcs meet. Ignored for the half-cosine and
+  smoothstep ramps, which already meet road and plateau with zero slope.
+- ``asymmetric`` (H, on_ramp_length, off_ramp_length): a half-cosine ramp up, then one down.
+- ``bspline`` (H, L, control_1..control_n, n = 10; :func:`bspline_family` for 8-12): a clamped
+  cubic B-spline on n uniform interior knots whose coefficients are (0, 0, c_1..c_n, 0, 0), so
+  zero height and zero slope at both ends (C¹ onto the road). The c_i in [0, 1] are relative
+  heights, scaled so that the peak is H; by the convex hull property z stays in [0, H].
+  Its ``curve(params)`` is the spline itself (analytic slope and z''), and
+  ``derivative_maxima(params)`` the exact max |z'| and max |z''|, for slope/curvature bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import BSpline, PPoly
+
+from roadvib import _checks
+from roadvib.design.frames import FACE_WINDOW, LegalFrame
+from roadvib.profiles import DEFAULT_DX, MAX_FEATURE_HEIGHT, Profile
+
+__all__ = [
+    "FAMILIES",
+    "RAMP_SHAPES",
+    "ShapeFamily",
+    "bspline_family",
+    "geometry",
+    "ramp_shape_code",
+    "violations",
+]
+
+#: The table's ramp shapes, in the order of their ``ramp_shape`` code.
+RAMP_SHAPES = ("linear", "half_cosine", "smoothstep")
+#: Shortest ramp searched [m] where the frame's slope limits allow shorter (ours).
+RAMP_LENGTH_MIN = 0.05
+#: Largest fillet radius searched [m] (ours).
+FILLET_RADIUS_MAX = 5.0
+
+_HEIGHT = (0.0, MAX_FEATURE_HEIGHT, False)
+_LENGTH = (0.0, math.inf, False)
+_RTOL = 1e-9  # a limit is broken beyond round-off only
+
+
+@dataclass(frozen=True)
+class ShapeFamily:
+    """A parametrised hump shape (the base of the families in :data:`FAMILIES`).
+
+    Parameters
+    ----------
+    name : str
+        Family key.
+    parameters : tuple of str
+        Parameter names, in the order of a parameter vector; the first is ``height``.
+    units : tuple of str
+        Unit of each parameter ("m", or "-" for a dimensionless one).
+    domain : tuple of (float, float, bool)
+        (low, high, low_inclusive) of each parameter: the values the family can build.
+    """
+
+    name: str
+    parameters: tuple[str, ...]
+    units: tuple[str, ...]
+    domain: tuple[tuple[float, float, bool], ...]
+
+    def as_vector(self, params) -> np.ndarray:
+        """The parameters as a float vector in the order of ``parameters``, validated.
+
+        ``params`` is a sequence in that order, or a mapping by name (a table's
+        ``ramp_shape`` may then be its name, e.g. ``"smoothstep"``).
+        """
+        if isinstance(params, Mapping):
+            missing = set(self.parameters) ^ set(params)
+            if missing:
+                raise ValueError(
+                    f"{self.name} parameters are {self.parameters}; wrong names: {sorted(missing)}"
+                )
+            params = [_code(k, params[k]) for k in self.parameters]
+        p = np.asarray(params, dtype=float)
+        if p.shape != (len(self.parameters),):
+            raise ValueError(
+                f"{self.name} needs {len(self.parameters)} parameters {self.parameters}, "
+                f"got shape {p.shape}"
+            )
+        for name, unit, value, (low, high, closed) in zip(
+            self.parameters, self.units, p, self.domain, strict=True
+        ):
+            _checks.in_range(
+                f"{self.name} {name}", float(value), low, high, unit, low_inclusive=closed
+            )
+        self._check(p)
+        return p
+
+    def length(self, params) -> float:
+        """Length of the hump along the road [m]."""
+        return self._length(self.as_vector(params))
+
+    def height(self, params) -> float:
+        """Peak height of the hump [m] (its first parameter)."""
+        return float(self.as_vector(params)[0])
+
+    def profile(self, params, dx: float = DEFAULT_DX) -> Profile:
+        """The hump from x = 0 to its length [m], z [m] >= 0, exactly 0 at both ends.
+
+        Parameters
+        ----------
+        params : sequence or mapping
+            The family's parameters (:meth:`as_vector`), in their units.
+        dx : float
+            Largest grid step [m]; the grid has both ends on it, so its step is
+            length / ceil(length / dx).
+        """
+        p = self.as_vector(params)
+        dx = _checks.positive("dx", dx, "m")
+        length = self._length(p)
+        s = np.linspace(0.0, length, max(2, math.ceil(length / dx - 1e-9) + 1))
+        z = np.maximum(self._elevation(p, s), 0.0)  # round-off only: every family is >= 0
+        z[[0, -1]] = 0.0
+        return Profile(s, z)
+
+    def bounds(self, frame: LegalFrame) -> tuple[np.ndarray, np.ndarray]:
+        """The search box (low, high) of the parameters inside ``frame``, in their units.
+
+        Heights are the frame's (:meth:`LegalFrame.height_range`), lengths the frame's
+        (:meth:`LegalFrame.length_range`), ramps no shorter than the frame's slope limits
+        allow at the lowest height (by the mean value theorem no ramp rising H over a is
+        flatter than H/a). The box holds every legal design of the family (ramps >= 5 cm);
+        not every point of it is legal (a table's total length, a steep ramp at full
+        height): check candidates with :func:`violations`.
+        """
+        low, high = (np.array(v, dtype=float) for v in self._box(frame))
+        for name, lo, hi in zip(self.parameters, low, high, strict=True):
+            if lo > hi:
+                raise ValueError(
+                    f"frame {frame.name!r} leaves no {self.name} hump: {name} would need "
+                    f">= {lo:g} and <= {hi:g}"
+                )
+        return low, high
+
+    # -- what each family defines ---------------------------------------------------------
+    def _elevation(self, p: np.ndarray, s: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def _length(self, p: np.ndarray) -> float:
+        return float(p[1])
+
+    def _check(self, p: np.ndarray) -> None:
+        """Constraints that couple parameters (raise ValueError)."""
+
+    def _box(self, frame: LegalFrame):
+        h_low, h_high, l_low, l_high, _ = _search(frame)
+        extra = self.domain[2:]
+        return [h_low, l_low, *(d[0] for d in extra)], [h_high, l_high, *(d[1] for d in extra)]
+
+
+def _code(name: str, value):
+    """A ramp shape given by name, as its code; any other value unchanged."""
+    if name == "ramp_shape" and isinstance(value, str):
+        if value not in RAMP_SHAPES:
+            raise ValueError(f"ramp_shape must be one of {RAMP_SHAPES}, got {value!r}")
+        return RAMP_SHAPES.index(value)
+    return value
+
+
+def _search(frame: LegalFrame) -> tuple[float, float, float, float, float]:
+    """(H_low, H_high, L_low, L_high, a_low) [m]: heights, lengths and the shortest ramp.
+
+    A hump rising H over a run r has somewhere a slope >= H/r (mean value theorem): a ramp is
+    no shorter than H_low / (steepest slope), a hump with a crest no shorter than twice that.
+    """
+    h_low, h_high = frame.height_range()
+    l_low, l_high = frame.length_range()
+    slope = frame.steepest_slope()
+    a_low = RAMP_LENGTH_MIN if slope is None else max(RAMP_LENGTH_MIN, h_low / slope)
+    if slope is not None:
+        l_low = max(l_low, 2 * h_low / slope)
+    return h_low, h_high, l_low, l_high, a_low
+
+
+class _Sinusoidal(ShapeFamily):
+    def _elevation(self, p, s):
+        return p[0] * np.sin(np.pi * s / p[1]) ** 2
+
+
+class _Circular(ShapeFamily):
+    def _check(self, p):
+        if p[0] >= p[1] / 2:
+            raise ValueError(
+                f"circular height must be < length/2 = {p[1] / 2:g} m (a circular segment), "
+                f"got {p[0]:g} m"
+            )
+
+    def _elevation(self, p, s):
+        height, length = p[0], p[1]
+        radius = (length**2 / 4 + height**2) / (2 * height)
+        u = s - length / 2
+        return np.sqrt(np.maximum(radius**2 - u**2, 0.0)) - (radius - height)
+
+
+class _Parabolic(ShapeFamily):
+    def _elevation(self, p, s):
+        return 4 * p[0] * s * (p[1] - s) / p[1] ** 2
+
+
+class _SinPower(ShapeFamily):
+    def _elevation(self, p, s):
+        return p[0] * np.clip(np.sin(np.pi * s / p[1]), 0.0, None) ** p[2]
+
+
+def ramp_shape_code(value: float) -> int:
+    """The :data:`RAMP_SHAPES` index of a ``ramp_shape`` code (nearest integer, halves up)."""
+    return min(math.floor(float(value) + 0.5), len(RAMP_SHAPES) - 1)
+
+
+def _max_fillet(ramp: float, height: float) -> float:
+    """Largest fillet radius of a linear ramp [m]: the toe and crest arcs meet mid-ramp."""
+    return (ramp**2 + height**2) / (4 * height)
+
+
+def _ramp(s: np.ndarray, ramp: float, height: float, shape: int, fillet: float) -> np.ndarray:
+    """Elevation [m] of a ramp rising from 0 at s = 0 to ``height`` at s = ``ramp`` [m]."""
+    u = np.clip(s / ramp, 0.0, 1.0)
+    if shape == 1:
+        return height * np.sin(0.5 * np.pi * u) ** 2
+    if shape == 2:
+        return height * u**2 * (3 - 2 * u)
+    if fillet == 0:
+        return height * u
+    # toe arc (centre (0, R)), a straight part through the ramp's middle, crest arc (centre
+    # (a, H - R)); tangency: (a/2) sin θ + (R - H/2) cos θ = R, θ the straight part's angle
+    a_half, b = 0.5 * ramp, fillet - 0.5 * height
+    theta = math.asin(min(1.0, fillet / math.hypot(a_half, b))) - math.atan2(b, a_half)
+    s_toe = fillet * math.sin(theta)
+    s = u * ramp
+    z = 0.5 * height + math.tan(theta) * (s - a_half)
+    toe, crest = s < s_toe, s > ramp - s_toe
+    z[toe] = fillet - np.sqrt(fillet**2 - s[toe] ** 2)
+    z[crest] = height - fillet + np.sqrt(fillet**2 - (ramp - s[crest]) ** 2)
+    return z
+
+
+class _Table(ShapeFamily):
+    def _length(self, p):
+        return float(2 * p[1] + p[2])
+
+    def _check(self, p):
+        height, ramp, fillet = p[0], p[1], p[4]
+        if ramp_shape_code(p[3]) == 0 and fillet > _max_fillet(ramp, height):
+            raise ValueError(
+                f"table fillet_radius must be <= (ramp_length² + height²)/(4 height) = "
+                f"{_max_fillet(ramp, height):.4g} m for a {ramp:g} m ramp {height:g} m high, "
+                f"got {fillet:g} m"
+            )
+
+    def _elevation(self, p, s):
+        height, ramp, _, code, fillet = p
+        shape = ramp_shape_code(code)
+        up = _ramp(s, ramp, height, shape, fillet)
+        return np.minimum(up, _ramp(self._length(p) - s, ramp, height, shape, fillet))
+
+    def _box(self, frame):
+        h_low, h_high, _, l_high, a_low = _search(frame)
+        return (
+            [h_low, a_low, 0.0, -0.5, 0.0],
+            [h_high, l_high / 2, l_high - 2 * a_low, 2.5, FILLET_RADIUS_MAX],
+        )
+
+
+class _Asymmetric(ShapeFamily):
+    def _length(self, p):
+        return float(p[1] + p[2])
+
+    def _elevation(self, p, s):
+        up = _ramp(s, p[1], p[0], 1, 0.0)
+        return np.minimum(up, _ramp(self._length(p) - s, p[2], p[0], 1, 0.0))
+
+    def _box(self, frame):
+        h_low, h_high, _, l_high, a_low = _search(frame)
+        return [h_low, a_low, a_low], [h_high, l_high - a_low, l_high - a_low]
+
+
+class _BSplineFamily(ShapeFamily):
+    def _unit_spline(self, p) -> BSpline:
+        n, length = len(p) - 2, p[1]
+        knots = np.r_[[0.0] * 3, np.linspace(0.0, length, n + 2), [length] * 3]
+        return BSpline(knots, np.r_[0.0, 0.0, p[2:], 0.0, 0.0], 3)
+
+    def _check(self, p):
+        if not np.any(p[2:] > 0):
+            raise ValueError("bspline control heights must not all be 0 [-] (no hump)")
+
+    def curve(self, params) -> BSpline:
+        """The hump z(x) [m] on [0, length] as a cubic :class:`scipy.interpolate.BSpline`.
+
+        ``curve.derivative()`` is the slope dz/dx [-], ``curve.derivative(2)`` z'' [1/m];
+        the curvature z''/(1 + z'²)^(3/2) [1/m] is at most |z''|.
+        """
+        p = self.as_vector(params)
+        unit = self._unit_spline(p)
+        extrema = PPoly.from_spline(unit.derivative()).roots(extrapolate=False)
+        peak = float(np.max(unit(extrema[np.isfinite(extrema)]), initial=0.0))
+        return BSpline(unit.t, unit.c * (p[0] / peak), 3)
+
+    def derivative_maxima(self, params) -> tuple[float, float]:
+        """Exact (max |dz/dx| [-], max |d²z/dx²| [1/m]) of the hump, for slope bounds.
+
+        z'' is piecewise linear, so its extremes lie on the knots; z' peaks where z'' = 0.
+        max |z''| bounds the curvature from above.
+        """
+        curve = self.curve(params)
+        knots = np.unique(curve.t)
+        roots = PPoly.from_spline(curve.derivative(2)).roots(extrapolate=False)
+        points = np.r_[knots, roots[np.isfinite(roots)]]
+        slope = float(np.max(np.abs(curve.derivative()(points))))
+        return slope, float(np.max(np.abs(curve.derivative(2)(knots))))
+
+    def _elevation(self, p, s):
+        return self.curve(p)(s)
+
+
+def bspline_family(n_controls: int = 10) -> ShapeFamily:
+    """The free-form ``bspline`` family with ``n_controls`` (8-12) control heights [-]."""
+    if isinstance(n_controls, bool) or int(n_controls) != n_controls or not 8 <= n_controls <= 12:
+        raise ValueError(f"n_controls must be an integer in [8, 12], got {n_controls!r}")
+    n = int(n_controls)
+    return _BSplineFamily(
+        "bspline",
+        ("height", "length", *(f"control_{i + 1}" for i in range(n))),
+        ("m", "m", *("-",) * n),
+        (_HEIGHT, _LENGTH, *((0.0, 1.0, True),) * n),
+    )
+
+
+_H_L = (("height", "length"), ("m", "m"), (_HEIGHT, _LENGTH))
+
+#: The shape families, by name.
+FAMILIES: dict[str, ShapeFamily] = {
+    f.name: f
+    for f in (
+        _Sinusoidal("sinusoidal", *_H_L),
+        _Circular("circular", *_H_L),
+        _Parabolic("parabolic", *_H_L),
+        _SinPower(
+            "sin_power",
+            ("height", "length", "exponent"),
+            ("m", "m", "-"),
+            (_HEIGHT, _LENGTH, (0.5, 4.0, True)),
+        ),
+        _Table(
+            "table",
+            ("height", "ramp_length", "plateau_length", "ramp_shape", "fillet_radius"),
+            ("m", "m", "m", "-", "m"),
+            (_HEIGHT, _LENGTH, (0.0, math.inf, True), (-0.5, 2.5, True), (0.0, math.inf, True)),
+        ),
+        _Asymmetric(
+            "asymmetric",
+            ("height", "on_ramp_length", "off_ramp_length"),
+            ("m", "m", "m"),
+            (_HEIGHT, _LENGTH, _LENGTH),
+        ),
+        bspline_family(10),
+    )
+}
+
+
+def geometry(profile: Profile, *, threshold: float = 0.0) -> dict[str, float]:
+    """Measure a hump profile (z [m] above the road at z = 0; the road continues flat).
+
+    Parameters
+    ----------
+    profile : Profile
+        The hump, or a road holding it; beyond its grid it continues at its end values.
+    threshold : float
+        The hump covers the grid points where z > ``threshold`` [m]. The default 0 measures
+        a designed hump's exact footprint; a threshold (say 0.5 mm) suits a measured one, but
+        shortens a smooth hump (a 3.7 m x 100 mm sinusoid by 0.17 m at 0.5 mm).
+
+    Returns
+    -------
+    dict
+        ``height`` max z [m]; ``length`` [m] from the last grid point at or below the
+        threshold before the hump to the first one after it (the profile's ends where the
+        hump reaches them); ``max_slope`` max |dz/dx| over grid segments [-];
+        ``max_curvature`` max |z''|/(1 + z'²)^(3/2) at the grid points [1/m], second
+        differences with the road continued flat (a corner, as at the toe of a circular
+        hump, shows as its slope change / dx and grows as the grid is refined);
+        ``max_step`` the largest rise or fall over any 10 mm of road, or over one grid step
+        where the grid is coarser (a vertical face is resolved within one step) [m];
+        ``volume`` ∫ z dx per metre of road width [m²] (trapezoidal rule).
+    """
+    threshold = _checks.non_negative("threshold", threshold, "m")
+    x, z, dx = profile.x, profile.z, profile.dx
+    above = np.flatnonzero(z > threshold)
+    if above.size:
+        start, end = x[max(above[0] - 1, 0)], x[min(above[-1] + 1, x.size - 1)]
+    else:
+        start = end = x[0]
+    padded = np.r_[z[0], z, z[-1]]
+    segment_slope = np.diff(padded) / dx
+    nodal_slope = 0.5 * (segment_slope[1:] + segment_slope[:-1])
+    curvature = np.abs(np.diff(segment_slope) / dx) / (1 + nodal_slope**2) ** 1.5
+    window = max(FACE_WINDOW, dx)
+    t = np.r_[x, x - window]  # the rise over a window is extreme at a grid point's end
+    rise = profile.elevation(t + window) - profile.elevation(t)
+    return {
+        "height": float(z.max()),
+        "length": float(end - start),
+        "max_slope": float(np.max(np.abs(segment_slope))),
+        "max_curvature": float(curvature.max()),
+        "max_step": float(np.max(np.abs(rise))),
+        "volume": float(np.trapezoid(z, x)),
+    }
+
+
+def violations(profile: Profile, frame: LegalFrame) -> list[str]:
+    """The limits of ``frame`` that a hump profile breaks, one message each; [] if none.
+
+    Checked: height range, length range, slope (``max_slope`` and ``slope_by_height``) and
+    vertical face (``max_step``), measured by :func:`geometry`. Each message names the
+    quantity, its value and unit, the limit and the frame's source. ``design_speed_limit``
+    concerns the road, not the shape, and ``search_length_max`` is not a legal limit: neither
+    is checked.
+    """
+    g = geometry(profile)
+    cite = f"({frame.name}: {frame.source})"
+    found = []
+    height = g["height"]
+    for quantity, limit, sign in (
+        ("height", frame.height_max, 1),
+        ("height", frame.height_min or None, -1),  # 0: no minimum
+        ("length", frame.length_min, -1),
+        ("length", frame.length_max, 1),
+    ):
+        value = g[quantity]
+        if limit is not None and sign * (value - limit) > _RTOL * limit:
+            side, bound = ("above", "maximum") if sign > 0 else ("below", "minimum")
+            found.append(f"{quantity} {value:.4g} m {side} the frame's {bound} {limit:g} m {cite}")
+    slope, limit = g["max_slope"], frame.slope_limit(height)
+    if limit is not None and slope > limit * (1 + _RTOL):
+        found.append(
+            f"max slope {slope:.4g} m/m (1:{1 / slope:.3g}) above the frame's maximum "
+            f"{limit:.4g} m/m (1:{1 / limit:.3g}) for a {height:.4g} m high hump {cite}"
+        )
+    if frame.max_step is not None and g["max_step"] > frame.max_step * (1 + _RTOL):
+        found.append(
+            f"vertical face {g['max_step']:.4g} m (largest rise over {1000 * FACE_WINDOW:g} mm "
+            f"of road) above the frame's maximum {frame.max_step:g} m {cite}"
+        )
+    return found

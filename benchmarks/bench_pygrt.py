@@ -21,10 +21,10 @@ L_tot = max(5 km, 32 c_p,hs/(ηω)) (periodic images attenuated by e^-16) and Ri
 extrapolation of the L_tot and L_tot/2 runs, which removes the O(dk²) error of the k = 0 end
 of the sum (a constant offset, ~1e-4 of the static value at 100 Hz otherwise).
 
-Below ~10 Hz PyGRT's own kernel loses precision for k >> ω/c (a stiff thin top layer: its
-P-SV R/T terms cancel; the printed kernel check), so differences there are PyGRT's. Run of
-2026 (2 cores, --jobs 1): PyGRT 833 s, roadvib 0.92 s; max relative difference 5.2e-5
-(30-100 Hz), 2.5e-4 (10-30 Hz), 3.1e-3 (5-10 Hz), median 6.6e-8 over the grid.
+Below ~10 Hz PyGRT's own kernel loses precision for k >> ω/c (with the stiff thin top
+layer; presumably P-SV cancellation: see the printed kernel check), so differences there
+are PyGRT's. Run of 2026 (2 cores, --jobs 1): PyGRT 833 s, roadvib 0.92 s; max relative
+difference 5.2e-5 (30-100 Hz), 2.5e-4 (10-30 Hz), 3.1e-3 (5-10 Hz), median 6.6e-8 overall.
 """
 
 import argparse

@@ -32,6 +32,8 @@ __all__ = ["Candidate", "Evaluator", "baselines", "pareto_front", "search_family
 #: ones ILLEGAL_OFFSET plus their count of violations.
 CALMING_OFFSET = 100.0
 ILLEGAL_OFFSET = 1000.0
+#: Score of parameters that make no hump at all (worse than any hump).
+UNBUILDABLE_SCORE = 1e4
 
 
 @dataclass(eq=False)
@@ -100,6 +102,7 @@ class Evaluator:
         self.candidates: list[Candidate] = []
         self.scale = None  # the first legal candidate's objective: the score's unit
         self.progress = progress
+        self.unbuildable = 0  # parameter vectors that made no hump
 
     def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
         """Judge one hump (legality, calming, vibration) and keep it."""
@@ -134,14 +137,17 @@ class Evaluator:
             return CALMING_OFFSET - 10.0 * c.calming.margin + normalised
         return normalised
 
-    def family_candidate(self, family, x) -> Candidate:
-        """Evaluate a family's parameter vector ``x``."""
+    def family_candidate(self, family, x) -> Candidate | None:
+        """Evaluate a family's parameter vector ``x``; None (counted in
+        :attr:`unbuildable`) for parameters that make no hump (a circular arc higher than
+        half its chord, a fillet larger than its ramp allows)."""
+        try:
+            profile = family.profile(x, dx=self.dx)
+        except ValueError:
+            self.unbuildable += 1
+            return None
         names = family.parameters
-        return self.evaluate(
-            family.name,
-            dict(zip(names, (float(v) for v in x), strict=True)),
-            family.profile(x, dx=self.dx),
-        )
+        return self.evaluate(family.name, dict(zip(names, map(float, x), strict=True)), profile)
 
 
 def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[Candidate]:
@@ -167,7 +173,8 @@ def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[
         return out
 
     def score(x):
-        return evaluator.family_candidate(family, full(x)).score
+        candidate = evaluator.family_candidate(family, full(x))
+        return UNBUILDABLE_SCORE if candidate is None else candidate.score
 
     if free.any():
         differential_evolution(

@@ -97,7 +97,7 @@ class Evaluator:
         self.criterion = design.criterion
         self.speeds = self.criterion.speeds()
         self.reference_curve = self.criterion.reference_curve(self.car, seat_position=self.seat)
-        self.objective = design.data["design"]["objective"]
+        self.objective = design.data["search"]["objective"]
         self.dx = design.site.base_profile.dx
         self.candidates: list[Candidate] = []
         self.scale = None  # the first legal candidate's objective: the score's unit

@@ -75,7 +75,7 @@ def design_document(design, candidates, baselines, front, best, timing=None) -> 
         "schema": DESIGN_SCHEMA_NAME,
         "roadvib_version": __version__,
         "title": design.title,
-        "design": design.data["design"],
+        "search": design.data["search"],
         "calming": {
             **design.data["calming"],
             "reference_speed_m_s": calm.reference_speed,
@@ -135,7 +135,7 @@ def write_design(
             data = design.site.scenario_data(f"road-{stem}.csv", f"{design.title}: {c.family}")
             header = (
                 f"# written by roadvib design {__version__}: the base scenario with the "
-                f"hump {c.family} at x = {design.site.position:g} m\n"
+                f"hump {c.family} from x = {design.site.start_of(c.profile):g} m\n"
             )
             (staging / name).write_text(header + tomli_w.dumps(data))
         if best is not None:

@@ -31,7 +31,7 @@ def _label(c) -> str:
 def _figure_pareto(plt, design, candidates, baselines, front, best):
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=DPI)
     legal = [c for c in candidates if c.legal]
-    unit = 1e3 if design.data["design"]["objective"] != "limit_ratio" else 1.0
+    unit = 1e3 if design.data["search"]["objective"] != "limit_ratio" else 1.0
     ax.scatter(
         [c.calming.margin for c in legal],
         [unit * c.objective for c in legal],
@@ -58,7 +58,7 @@ def _figure_pareto(plt, design, candidates, baselines, front, best):
     ax.set_xlabel("calming margin [-]  (>= 0: calms; right: more margin)")
     ylabel = {"ppv": "worst PPV [mm/s]", "building_band": "worst 5-30 Hz velocity [mm/s]",
               "limit_ratio": "worst ratio to the limit [-]"}
-    ax.set_ylabel(ylabel[design.data["design"]["objective"]])
+    ax.set_ylabel(ylabel[design.data["search"]["objective"]])
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     ax.grid(True, alpha=0.3)
     ax.set_title("Calming margin against vibration", fontsize=11)

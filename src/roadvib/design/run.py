@@ -27,7 +27,7 @@ def run_design(design, output, *, force: bool = False, quiet: bool = True) -> di
     output = Path(output)
     if output.exists() and not force:
         raise FileExistsError(f"{output} exists; choose another folder or use --force")
-    spec = design.data["design"]
+    spec = design.data["search"]
     started = time.perf_counter()
     bar = progress.bar(
         total=spec["candidates"] + 5,

@@ -1,9 +1,11 @@
 """What a design file says (``roadvib design DESIGN.toml``): its schema and loading.
 
-A design file names a base scenario (``base``: the site, its receivers, the analysis, the
+A design file names a base scenario (``site``: the ground, its receivers, the analysis, the
 heavy vehicles that must cross at their speeds, and the standards), the legal frame and
 shape families to search, the budget and seed, and the calming test. Every problem is
-reported with its key path before anything runs, as for scenarios.
+reported with its key path before anything runs, as for scenarios. Its keys (``site``,
+``[search]``, ``[calming]``) are not a scenario's nor a sweep's, so no command mistakes one
+for the other.
 """
 
 from __future__ import annotations
@@ -33,8 +35,8 @@ DESIGN_SCHEMA = Section(
     {
         "schema_version": Field("int", help="design format version (1)"),
         "title": Field("str", default=""),
-        "base": Field("str", help="scenario of the site and heavy vehicles, relative to this file"),
-        "design": Section(
+        "site": Field("str", help="scenario of the site and heavy vehicles, relative to this file"),
+        "search": Section(
             {
                 "frame": Field("str", default="uk", choices=tuple(frames.FRAMES)),
                 "families": Field(
@@ -44,14 +46,14 @@ DESIGN_SCHEMA = Section(
                     "int", default=300, minimum=10, maximum=10**6, help="evaluation budget"
                 ),
                 "seed": Field("int", default=0, minimum=0, maximum=2**63 - 1),
-                "position": Field(
+                "centre": Field(
                     "float",
                     "m",
                     None,
                     minimum=-1e5,
                     maximum=1e5,
-                    help="where the hump starts on the base road (default: where the base "
-                    "scenario's first feature starts)",
+                    help="where the hump's middle lies on the base road (default: the middle "
+                    "of the base scenario's first feature)",
                 ),
                 "objective": Field("str", default="ppv", choices=OBJECTIVES),
             }
@@ -92,18 +94,23 @@ class Design:
         return self.data.get("title") or (self.source.stem if self.source else "design")
 
 
-def _position(sc, given) -> float:
+def _centre(sc, given) -> float:
     if given is not None:
         return float(given)
-    features = sc.data["road"].get("features") or []
-    for variant in sc.data["road"].get("variants") or []:
-        features = features or variant.get("features") or []
-    if not features:
-        raise ValueError(
-            "design.position: give where the hump starts [m] (the base scenario's road has "
-            "no feature to take it from)"
-        )
-    return float(features[0]["position"])
+    road = sc.data["road"]
+    features = list(road.get("features") or [])
+    for variant in road.get("variants") or []:
+        features += variant.get("features") or []
+    for f in features:
+        length = f.get("length") or f.get("width")
+        if length is None and "plateau_length" in f:
+            length = f["plateau_length"] + 2 * f["ramp_length"]
+        if length is not None:
+            return float(f["position"]) + 0.5 * float(length)
+    raise ValueError(
+        "search.centre: give where the hump's middle lies [m] (the base scenario's road has "
+        "no feature to take it from)"
+    )
 
 
 def from_dict(data: dict, source: Path | None = None) -> Design:
@@ -113,7 +120,7 @@ def from_dict(data: dict, source: Path | None = None) -> Design:
     ------
     DesignError
         Listing every problem with its key path (the base scenario's problems prefixed by
-        ``base``).
+        ``site``).
     """
     label = str(source) if source else ""
     if data.get("schema_version") != DESIGN_SCHEMA_VERSION:
@@ -123,20 +130,20 @@ def from_dict(data: dict, source: Path | None = None) -> Design:
     if problems:
         raise DesignError(problems, label)
     base_dir = source.parent if source else Path.cwd()
-    base_path = Path(resolved["base"])
+    base_path = Path(resolved["site"])
     base_path = base_path if base_path.is_absolute() else base_dir / base_path
     try:
         sc = scenario.load(base_path)
     except ScenarioError as exc:
-        raise DesignError([f"base ({base_path}): {p}" for p in exc.problems], label) from exc
+        raise DesignError([f"site ({base_path}): {p}" for p in exc.problems], label) from exc
     except OSError as exc:
-        raise DesignError([f"base: cannot read {base_path}: {exc}"], label) from exc
-    spec = resolved["design"]
+        raise DesignError([f"site: cannot read {base_path}: {exc}"], label) from exc
+    spec = resolved["search"]
     try:
-        site = DesignSite(sc, _position(sc, spec.get("position")))
+        site = DesignSite(sc, _centre(sc, spec.get("centre")))
     except ValueError as exc:
-        raise DesignError([f"base: {exc}"], label) from exc
-    resolved["design"]["position"] = site.position
+        raise DesignError([f"site: {exc}"], label) from exc
+    resolved["search"]["centre"] = site.centre
     calm = resolved["calming"]
     criterion = calming.CalmingCriterion(
         design_speed=calm["design_speed"], measure=calm["measure"]

@@ -2,7 +2,8 @@
 
 A :class:`DesignSite` is a base scenario with its road's own features set aside: the
 ground, the receivers, the analysis and the heavy vehicles that must cross. Each candidate
-hump is placed on the base road at ``position`` and every heavy vehicle run crosses it
+hump is centred on the base road at ``centre`` (so humps of any length face the receivers
+alike) and every heavy vehicle run crosses it
 through the runner's own code path (:func:`roadvib.runner.pass_loads`,
 :func:`roadvib.runner.propagate` on the run's cached site, :func:`roadvib.assessment.
 receiver_metrics`), so a scenario written with that hump (:meth:`DesignSite.scenario_data`)
@@ -67,11 +68,11 @@ class DesignSite:
     sc : roadvib.scenario.Scenario
         The base scenario (ground, receivers, analysis, heavy vehicles). Its road's base
         profile is kept, its features are set aside.
-    position : float
-        Where the hump starts on the road [m].
+    centre : float
+        Where the hump's middle lies on the road [m].
     """
 
-    def __init__(self, sc, position: float):
+    def __init__(self, sc, centre: float):
         if sc.roughness is not None:
             raise ValueError(
                 "the design's base scenario must be deterministic: set its "
@@ -79,7 +80,7 @@ class DesignSite:
                 "candidate's)"
             )
         self.scenario = sc
-        self.position = float(_checks.finite("position", position, "m"))
+        self.centre = float(_checks.finite("centre", centre, "m"))
         self.base_profile = self._base_profile(sc)
         self.points = runner.propagation_points(sc)
 
@@ -93,13 +94,20 @@ class DesignSite:
             )
         return profiles.flat(data["length"], data["dx"], data["start"])
 
+    def start_of(self, hump: Profile) -> float:
+        """Where ``hump`` (from x = 0) starts on the road when centred on :attr:`centre` [m]:
+        on the road's grid, so that every hump is sampled at the same points."""
+        dx = self.base_profile.dx
+        start = self.centre - 0.5 * (hump.end - hump.start)
+        return self.base_profile.start + dx * round((start - self.base_profile.start) / dx)
+
     def road_with(self, hump: Profile) -> Profile:
-        """The base road with ``hump`` (starting at x = 0) moved to :attr:`position` [m]."""
-        placed = Profile(hump.x + self.position, hump.z)
+        """The base road with ``hump`` (from x = 0) centred on :attr:`centre` [m]."""
+        placed = Profile(hump.x - hump.start + self.start_of(hump), hump.z)
         if placed.start < self.base_profile.start or placed.end > self.base_profile.end:
             raise ValueError(
-                f"the hump at {self.position:g} m, {hump.length:g} m long, leaves the road "
-                f"[{self.base_profile.start:g}, {self.base_profile.end:g}] m"
+                f"the hump centred at {self.centre:g} m, {hump.length:g} m long, leaves the "
+                f"road [{self.base_profile.start:g}, {self.base_profile.end:g}] m"
             )
         return self.base_profile + placed
 

@@ -1,0 +1,154 @@
+"""The hump designer end to end (``roadvib design``), on a reduced budget.
+
+A small site (the paper case study's vehicle and receivers on a half-space, up to 50 Hz)
+keeps the run to seconds; the checks are the issue's: the chosen design's scenario,
+run by ``roadvib run``, reproduces the PPV in design.json (one code path, 1e-6); the chosen
+design calms on re-evaluation and shakes no more than any feasible baseline; a seeded run
+gives the same designs. The full example (300 candidates on the layered site) is the slow
+test at the end.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomli_w
+
+from roadvib.cli import main
+from roadvib.design import calming, shapes, spec
+from roadvib.vehicles import passenger_car
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _site(folder: Path) -> Path:
+    doc = tomllib.loads((EXAMPLES / "paper_case_study.toml").read_text())
+    doc["ground"] = {"method": "half_space", "halfspace": doc["ground"]["halfspace"]}
+    doc["analysis"].update(sampling_rate=200.0, frequency_max=50.0, distance_line=[4.0])
+    doc["outputs"] = {"time_histories": "none", "figures": []}
+    path = folder / "site.toml"
+    path.write_text(tomli_w.dumps(doc))
+    return path
+
+
+def _design(folder: Path, candidates: int = 24, seed: int = 3) -> Path:
+    site = _site(folder)
+    doc = {
+        "schema_version": 1,
+        "title": "test design",
+        "site": site.name,
+        "search": {
+            "frame": "uk",
+            "families": ["sinusoidal", "table"],
+            "candidates": candidates,
+            "seed": seed,
+        },
+        "calming": {"design_speed": 30 / 3.6},
+    }
+    path = folder / "design.toml"
+    path.write_text(tomli_w.dumps(doc))
+    return path
+
+
+@pytest.fixture(scope="module")
+def designed(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("design")
+    path = _design(folder)
+    out = folder / "out"
+    assert main(["design", str(path), "-o", str(out), "--quiet"]) == 0
+    return folder, out, json.loads((out / "design.json").read_text())
+
+
+def test_the_design_folder_holds_every_file(designed):
+    _, out, doc = designed
+    for name in (
+        "design.json",
+        "best_profile.csv",
+        "construction_table.csv",
+        "best_scenario.toml",
+        "report.html",
+        "figures/pareto.png",
+    ):
+        assert (out / name).is_file(), name
+    assert len(doc["candidates"]) >= 20 and len(doc["baselines"]) == 5
+    assert doc["best"] is not None and doc["pareto"]
+    for k in range(len(doc["baselines"])):
+        assert (out / f"baseline-{k}.toml").is_file()
+
+
+def test_roadvib_run_of_the_chosen_and_baseline_scenarios_reproduces_their_ppv(designed):
+    """One code path: the scenario written for a candidate gives its PPV to 1e-6 (the
+    road is written to 17 digits and read back on the same grid)."""
+    folder, out, doc = designed
+    chosen = doc["candidates"][doc["best"]]
+    checks = [("best_scenario.toml", chosen)]
+    checks += [(f"baseline-{k}.toml", b) for k, b in enumerate(doc["baselines"]) if b["legal"]]
+    for name, entry in checks[:3]:
+        run_dir = folder / f"run-{name}"
+        assert main(["run", str(out / name), "-o", str(run_dir), "--quiet"]) == 0
+        result = json.loads((run_dir / "results.json").read_text())
+        ppv = [r["ppv_m_s"] for r in result["scenarios"][0]["cases"][0]["receivers"]]
+        np.testing.assert_allclose(ppv, entry["vibration"]["ppv_m_s"][0], rtol=1e-6)
+
+
+def test_the_chosen_design_calms_and_shakes_no_more_than_a_feasible_baseline(designed):
+    folder, out, doc = designed
+    chosen = doc["candidates"][doc["best"]]
+    assert chosen["legal"] and chosen["calming"]["feasible"]
+    for b in doc["baselines"]:
+        if b["feasible"]:
+            assert chosen["objective"] <= b["objective"] * (1 + 1e-12), b["family"]
+    # re-evaluate the calming of the chosen profile from its CSV (0.01 m)
+    data = np.loadtxt(out / "best_profile.csv", delimiter=",", skiprows=1)
+    from roadvib.profiles import Profile
+
+    profile = Profile(data[:, 0], data[:, 1])
+    design = spec.load(folder / "design.toml")
+    car = passenger_car()
+    seat = design.data["calming"]["seat_position"]
+    reference = design.criterion.reference_curve(car, seat_position=seat)
+    curve = calming.calming_curve(car, profile, design.criterion.speeds(), seat_position=seat)
+    result = design.criterion.evaluate(curve, reference)
+    # the CSV rounds z to 6 significant digits: the margin moves by far less than 1e-3
+    assert result.margin == pytest.approx(chosen["calming"]["margin"], abs=1e-3)
+    assert result.feasible or result.margin > -1e-3
+    assert not shapes.violations(profile, design.frame)
+
+
+def test_a_seeded_design_is_reproduced(designed, tmp_path):
+    _, _, doc = designed
+    path = _design(tmp_path)
+    out = tmp_path / "again"
+    assert main(["design", str(path), "-o", str(out), "--quiet"]) == 0
+    again = json.loads((out / "design.json").read_text())
+    assert again["best"] == doc["best"]
+    assert [c["parameters"] for c in again["candidates"]] == [
+        c["parameters"] for c in doc["candidates"]
+    ]
+
+
+def test_bad_design_files_exit_2_naming_the_key(tmp_path, capsys):
+    path = _design(tmp_path)
+    doc = tomllib.loads(path.read_text())
+    doc["search"]["frame"] = "mars"
+    path.write_text(tomli_w.dumps(doc))
+    assert main(["design", str(path), "-o", str(tmp_path / "x")]) == 2
+    assert "search.frame" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_the_example_design_runs_within_five_minutes(tmp_path):
+    """examples/hump_design.toml, 300 candidates on the paper's layered site."""
+    out = tmp_path / "design"
+    shutil.copy(EXAMPLES / "hump_design.toml", tmp_path / "hump_design.toml")
+    shutil.copy(EXAMPLES / "paper_case_study.toml", tmp_path / "paper_case_study.toml")
+    assert main(["design", str(tmp_path / "hump_design.toml"), "-o", str(out), "--quiet"]) == 0
+    doc = json.loads((out / "design.json").read_text())
+    assert doc["timing"]["set_up_s"] + doc["timing"]["candidates_s"] < 300.0
+    assert doc["best"] is not None

@@ -1,0 +1,1 @@
+"""The hump designer: hump shapes that calm cars and spare the neighbours."""

@@ -1,0 +1,297 @@
+"""The calming model (roadvib.design.calming): the seat acceleration against closed forms and
+an independent time integration, the Belgian reference as a calibration check of the default
+car, and the criterion on humps that calm the right and the wrong way.
+
+The references here (the quarter car's transmissibility, the half car's equations of
+motion) are written by hand from Newton's law; the package's matrices are never used to
+build them.
+"""
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from roadvib import profiles
+from roadvib.design.calming import (
+    DEFAULT_SEAT_POSITION,
+    CalmingCriterion,
+    CalmingCurve,
+    belgian_hump,
+    calming_curve,
+    seat_acceleration,
+)
+from roadvib.vehicles import GRAVITY, HalfCar, QuarterCar, passenger_car, with_roll
+
+KMH = 1 / 3.6
+# the quarter car of published examples (reference/hump_design.md)
+MS, MU, KS, CS, KT = 300.0, 60.0, 16e3, 1000.0, 190e3
+
+
+def body_transmissibility(omega, ms, mu, ks, cs, kt, loss):
+    """Body displacement per unit road elevation of the 2-DOF quarter car [m/m].
+
+    m_s z_s'' = -s (z_s - z_u),  m_u z_u'' = s (z_s - z_u) - k* (z_u - z_r),
+    s = k_s + iω c_s, k* = k_t (1 + i n sgn ω): z_s / z_r = s k* / ((k* + s - ω² m_u)
+    (s - ω² m_s) - s²).
+    """
+    s = ks + 1j * omega * cs
+    k = kt * (1 + 1j * loss * np.sign(omega))
+    return s * k / ((k + s - omega**2 * mu) * (s - omega**2 * ms) - s**2)
+
+
+@pytest.mark.parametrize(
+    ("wavelength", "speed", "loss"),
+    [(8.0, 8.0, 0.0), (2.5, 10.0, 0.05), (1.0, 10.0, 0.05), (0.5, 6.5, 0.0)],
+)
+def test_quarter_car_sinusoidal_road_matches_closed_form(wavelength, speed, loss):
+    # a long road z = A sin(2π x / λ): f = v / λ = 1, 4, 10, 13 Hz (body bounce at 1.2 Hz,
+    # wheel hop at 9.3 Hz); the steady-state body acceleration amplitude is ω² A |H(ω)|
+    amplitude = 0.002  # small enough for the tyre to stay on the road (no warning)
+    car = QuarterCar(MS, MU, KS, CS, KT, tyre_loss_factor=loss)
+    n_waves = math.ceil(14.0 * speed / wavelength)  # 14 s on the sinusoid
+    x = np.linspace(0.0, n_waves * wavelength, 400 * n_waves + 1)
+    road = profiles.Profile(x, amplitude * np.sin(2 * np.pi * x / wavelength))
+    time, a = seat_acceleration(car, road, speed, seat_position=None)
+    on_road = car.settling_time()  # the wheel meets the sinusoid then
+    # steady state: 8 s after the start (the transient, e^{-ζ ω_b t}, has fallen by 1e-6)
+    window = (time > on_road + 8.0) & (time < on_road + n_waves * wavelength / speed - 0.5)
+    omega = 2 * np.pi * speed / wavelength
+    basis = np.column_stack([np.cos(omega * time[window]), np.sin(omega * time[window])])
+    coefficients, *_ = np.linalg.lstsq(basis, a[window], rcond=None)
+    want = omega**2 * amplitude * abs(body_transmissibility(omega, MS, MU, KS, CS, KT, loss))
+    # 1e-4: the profile's linear interpolation on a λ/400 grid lowers the amplitude by
+    # about (2π/400)²/12 = 2e-5; the transient left is 1e-6 of it
+    assert np.hypot(*coefficients) == pytest.approx(want, rel=1e-4)
+    # and nothing else in the steady state: the fitted sinusoid is the whole signal
+    residual = a[window] - basis @ coefficients
+    assert np.max(np.abs(residual)) < 1e-4 * want
+
+
+def _viscous_passenger_car() -> HalfCar:
+    """The default car with viscous tyres only (no hysteresis): time and frequency domain
+    then solve the same equations."""
+    car = passenger_car()
+    front, rear = (dataclasses.replace(a, tyre_loss_factor=0.0) for a in car.axles)
+    return HalfCar(
+        car.body_mass, car.pitch_inertia, car.wheelbase, car.centre_of_gravity, front, rear
+    )
+
+
+def _half_car_positions(car: HalfCar, hump, speed: float, time: np.ndarray):
+    """Bounce z_b [m] and pitch θ [rad] from Newton's law for the half car, integrated in
+    time from rest (scipy.signal.lsim: exact for the piecewise-linear road between samples);
+    hand-written equations, not the package's matrices:
+
+    M z_b'' = -Σ F_j,  J θ'' = -Σ a_j F_j,  m_j z_j'' = F_j - k_t,j (z_j - r_j),
+    F_j = k_j d_j + c_j d_j',  d_j = z_b + a_j θ - z_j,  a_j = c - p_j (ahead of the CG).
+    """
+    lever = car.centre_of_gravity - np.array([a.position for a in car.axles])
+    k = np.array([a.suspension_stiffness for a in car.axles])
+    c = np.array([a.suspension_damping for a in car.axles])
+    kt = np.array([a.tyre_stiffness for a in car.axles])
+    mass = np.array([car.body_mass, car.pitch_inertia, *(a.mass for a in car.axles)])
+    # suspension stretch d = G q, q = [z_b, θ, z_1, z_2]; forces on q: -Gᵀ (k d + c d')
+    G = np.array([[1.0, lever[0], -1.0, 0.0], [1.0, lever[1], 0.0, -1.0]])
+    K, C = G.T @ np.diag(k) @ G, G.T @ np.diag(c) @ G
+    K[2:, 2:] += np.diag(kt)
+    A = np.block([[np.zeros((4, 4)), np.eye(4)], [-K / mass[:, None], -C / mass[:, None]]])
+    B = np.zeros((8, 2))
+    B[6:, :] = np.diag(kt / mass[2:])
+    x_front = -speed * car.settling_time() + speed * time  # [m along the road]
+    road = np.column_stack([hump.elevation(x_front - a.position) for a in car.axles])
+    system = signal.StateSpace(A, B, np.eye(8)[:2], np.zeros((2, 2)))
+    _, y, _ = signal.lsim(system, road, time, interp=True)
+    return y[:, 0], y[:, 1]
+
+
+def test_half_car_seat_is_heave_plus_lever_times_pitch():
+    car = _viscous_passenger_car()
+    hump = belgian_hump(0.0)
+    speed = 30 * KMH
+    rate = 1000.0
+    cg = car.centre_of_gravity
+    seats = {"CG": cg, "front axle": 0.0, "driver": DEFAULT_SEAT_POSITION, "rear": 2.4}
+    results = {}
+    for name, seat in seats.items():
+        time, a = seat_acceleration(car, hump, speed, seat_position=seat, sampling_rate=rate)
+        results[name] = a
+    zb, theta = _half_car_positions(car, hump, speed, time)
+    dt = time[1] - time[0]
+    # the seat at the centre of gravity is pure heave: the same as seat_position None
+    _, heave = seat_acceleration(car, hump, speed, seat_position=None, sampling_rate=rate)
+    np.testing.assert_allclose(results["CG"], heave, rtol=0, atol=1e-12 * np.max(abs(heave)))
+    for name, seat in seats.items():
+        z_seat = zb + (cg - seat) * theta
+        fd = (z_seat[2:] - 2 * z_seat[1:-1] + z_seat[:-2]) / dt**2
+        got = results[name][1:-1]
+        # 1e-3: the central difference's error (ω dt)²/12 is 1e-5 to 3e-5 at the 1.5-3 Hz of
+        # the body's motion (6e-3 at the 13 Hz wheel hop, a small share of the seat's);
+        # both solutions see the same road samples, one band-limited, one piecewise linear
+        # (a lever of the wrong sign gives a misfit of 0.4 to 1.8)
+        misfit = np.sqrt(np.sum((got - fd) ** 2) / np.sum(fd**2))
+        assert misfit < 1e-3, name
+        assert np.max(np.abs(got)) == pytest.approx(np.max(np.abs(fd)), rel=1e-3), name
+    # sign: the front wheel climbs first, so the nose (and a seat ahead of the CG) rises
+    # first: the front seat's first large acceleration is upward and the rear's comes later
+    first = {n: np.argmax(np.abs(results[n]) > 0.05 * np.max(np.abs(results[n]))) for n in seats}
+    assert results["front axle"][first["front axle"]] > 0
+    assert first["front axle"] < first["rear"]
+
+
+def test_scalar_and_array_speeds_agree():
+    car = passenger_car()
+    hump = belgian_hump()
+    speeds = np.array([20.0, 30.0]) * KMH
+    time, a = seat_acceleration(car, hump, speeds, seat_position=1.2)
+    t1, a1 = seat_acceleration(car, hump, speeds[0], seat_position=1.2)
+    # the slowest speed fixes the common record, so the scalar call is the first row
+    assert a.shape == (2, time.size) and a1.shape == t1.shape == time.shape
+    np.testing.assert_allclose(a1, a[0], rtol=0, atol=1e-12 * np.max(np.abs(a1)))
+
+
+def test_full_car_on_one_profile_is_the_half_car():
+    # both wheels of an axle on the same road: no roll, the seat on the centre line moves as
+    # the pitch-plane model's (1e-10: the same equations, solved as 7 DOFs instead of 4)
+    car = passenger_car()
+    _, half = seat_acceleration(car, belgian_hump(), 8.0, seat_position=1.2)
+    _, full = seat_acceleration(with_roll(car, 400.0), belgian_hump(), 8.0, seat_position=1.2)
+    np.testing.assert_allclose(full, half, rtol=0, atol=1e-10 * np.max(np.abs(half)))
+
+
+def test_belgian_reference_calibration():
+    # what the default car and seat give on the Belgian 4.80 m x 0.12 m sinusoid: a peak
+    # seat acceleration that rises with speed from 10 to 40 km/h and is of order 0.5 g
+    # (the CRR's "close to 0.5 g" at 30 km/h) near 30-40 km/h: between 0.3 and 0.8 g, wide
+    # because the car's numbers are assumed and the real seat and driver are not modelled
+    speeds = np.arange(10.0, 41.0, 2.0) * KMH
+    with pytest.warns(RuntimeWarning, match="pull the road"):  # the rear from 36 km/h
+        curve = calming_curve(passenger_car(), belgian_hump(), speeds, seat_position=1.2)
+    assert np.all(np.diff(curve.peak) > 0)
+    near = speeds >= 30 * KMH - 1e-9
+    assert np.all((curve.peak[near] > 0.3 * GRAVITY) & (curve.peak[near] < 0.8 * GRAVITY))
+    # Wk halves the body's 1-2 Hz motion (|Wk| = 0.48-0.53 there) and passes the rest
+    assert np.all(curve.wk_peak < curve.peak) and np.all(np.diff(curve.vdv) > 0)
+
+
+def test_contact_matches_axle_loads():
+    # the least contact force / static load: the same physics as VehicleModel.axle_loads
+    car = passenger_car()
+    hump = belgian_hump()
+    speeds = np.array([20.0, 45.0]) * KMH
+    with pytest.warns(RuntimeWarning, match="45 km/h"):
+        curve = calming_curve(car, hump, speeds, seat_position=1.2)
+    for speed, got in zip(speeds, curve.contact, strict=True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # axle_loads warns too at 45 km/h
+            loads = car.axle_loads(hump, speed)
+        want = np.min(loads.force / loads.static_force[:, None])
+        # 1e-2: two samplings of the same minimum (1 cm profile grid vs speed / 500 Hz)
+        assert got == pytest.approx(want, abs=1e-2)
+
+
+def test_short_hump_gets_gentler_with_speed_and_is_rejected():
+    # a 0.9 m x 75 mm sinusoid (the shortest hump the UK regulations allow): once its
+    # passage frequency v / L is well above the wheel hop (12.5 Hz at 40 km/h) the tyre
+    # swallows it and the seat acceleration falls with speed (here from about 50 km/h): the
+    # wrong way round. The wheels leave the road from about 20 km/h (the model warns): the
+    # linear numbers there are indicative; the verdict, by a wide margin, is not in doubt.
+    car = passenger_car()
+    criterion = CalmingCriterion()
+    with pytest.warns(RuntimeWarning, match="pull the road"):
+        reference = criterion.reference_curve(car)
+        short = profiles.sinusoidal_hump(0.075, 0.9, 0.0)
+        curve = calming_curve(car, short, criterion.speeds(), seat_position=reference.seat_position)
+    fast = curve.speeds > 30 * KMH
+    assert np.any(np.diff(curve.peak[fast]) < 0)
+    result = criterion.evaluate(curve, reference)
+    assert result.rising_margin < 0 and not result.feasible
+    assert result.margin == min(result.fast_margin, result.slow_margin, result.rising_margin)
+
+
+def test_reference_satisfies_itself():
+    criterion = CalmingCriterion()
+    with pytest.warns(RuntimeWarning, match="pull the road"):
+        reference = criterion.reference_curve()
+    result = criterion.evaluate(reference, reference)
+    # (i) and (ii) hold with equality at V_d + 10 and V_d (the same numbers compared:
+    # 1e-12 for round-off); (iii) the Belgian peak rises over 20-60 km/h
+    assert result.fast_margin >= -1e-12 and result.slow_margin >= -1e-12
+    assert result.rising_margin > 0 and result.feasible
+    assert result.comfortable_max == pytest.approx(reference.peak[reference.speeds == 30 * KMH][0])
+
+
+def test_margins_of_a_known_curve():
+    # a curve a = g v (g in 1/s) with explicit thresholds has margins in closed form
+    criterion = CalmingCriterion(comfortable_max=2.0, uncomfortable_min=3.0)
+    speeds = criterion.speeds()
+    np.testing.assert_allclose(speeds[[0, -1]], [20 * KMH, 60 * KMH])
+    g = 0.25
+    curve = CalmingCurve(
+        speeds, g * speeds, g * speeds, g * speeds, 1.2, "test", np.ones_like(speeds)
+    )
+    result = criterion.evaluate(curve)
+    vd = 30 * KMH
+    assert result.slow_margin == pytest.approx(1 - g * vd / 2.0, rel=1e-12)
+    assert result.fast_margin == pytest.approx(g * (vd + 10 * KMH) / 3.0 - 1, rel=1e-12)
+    assert result.rising_margin == pytest.approx(g * 10 * KMH / 2.0, rel=1e-9)
+    falling = dataclasses.replace(curve, peak=g * speeds[::-1])
+    assert criterion.evaluate(falling).rising_margin == pytest.approx(-g * 10 * KMH / 2.0)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda c, h: seat_acceleration(c, h, -3.0, seat_position=1.2), r"speed must be > 0 m/s"),
+        (
+            lambda c, h: seat_acceleration(c, h, 8.0, seat_position=1.2, sampling_rate=0.0),
+            r"sampling_rate must be > 0 Hz, got 0.0",
+        ),
+        (
+            lambda c, h: seat_acceleration(c, h, 8.0, seat_position=9.0),
+            r"seat_position must be in \[-3, 5.6\] m, got 9.0",
+        ),
+        (
+            lambda c, h: calming_curve(c, h, [10.0, 8.0], seat_position=1.2),
+            r"speeds must be a strictly increasing 1-D array \[m/s\]",
+        ),
+        (
+            lambda c, h: CalmingCriterion(design_speed=1.0),
+            r"design_speed must be >= 2.778 m/s \(10 km/h\), got 1.0",
+        ),
+        (
+            lambda c, h: CalmingCriterion(comfortable_max=3.0, uncomfortable_min=2.0),
+            r"uncomfortable_min must be > comfortable_max = 3 m/s², got 2.0",
+        ),
+        (
+            lambda c, h: CalmingCriterion(measure="vdv", comfortable_max=-1, uncomfortable_min=2),
+            r"comfortable_max must be > 0 m/s\^1.75, got -1",
+        ),
+        (lambda c, h: CalmingCriterion(measure="rms"), r"measure must be one of"),
+        (
+            lambda c, h: CalmingCriterion().evaluate(
+                calming_curve(c, h, [20 * KMH, 40 * KMH], seat_position=1.2),
+                calming_curve(c, h, [20 * KMH, 40 * KMH], seat_position=1.2),
+            ),
+            r"curve must cover 16.67 m/s \(60 km/h\), got speeds \[5.556, 11.11\] m/s",
+        ),
+    ],
+)
+@pytest.mark.filterwarnings("ignore:.*pull the road:RuntimeWarning")
+def test_bad_input_names_value_and_unit(call, message):
+    with pytest.raises(ValueError, match=message):
+        call(passenger_car(), belgian_hump())
+
+
+def test_curves_of_different_seats_are_not_compared():
+    criterion = CalmingCriterion()
+    car, hump = passenger_car(), belgian_hump()
+    speeds = criterion.speeds()
+    with pytest.warns(RuntimeWarning):
+        a = calming_curve(car, hump, speeds, seat_position=1.2)
+        b = calming_curve(car, hump, speeds, seat_position=1.0)
+    with pytest.raises(ValueError, match=r"same vehicle and seat position \[m\]"):
+        criterion.evaluate(a, b)

@@ -1,7 +1,13 @@
-"""The hump designer: shape families, legal frames and (later) calming and optimisation.
+"""The hump designer (``roadvib design``): a traffic-calming profile that spares the
+neighbours.
 
 :mod:`~roadvib.design.shapes` builds parametrised hump profiles and measures them;
-:mod:`~roadvib.design.frames` holds the legal limits they must keep, with their sources.
+:mod:`~roadvib.design.frames` holds the legal limits they must keep, with their sources;
+:mod:`~roadvib.design.calming` judges how a passenger car feels them;
+:mod:`~roadvib.design.vibration` how the heavy vehicles' crossings shake the site;
+:mod:`~roadvib.design.optimise` searches the families; :mod:`~roadvib.design.spec` reads a
+design file, :mod:`~roadvib.design.run` runs it and :mod:`~roadvib.design.outputs` and
+:mod:`~roadvib.design.report` write what it found.
 """
 
 from roadvib.design.frames import FRAMES, LegalFrame, custom_frame

@@ -36,7 +36,7 @@ def _site(folder: Path) -> Path:
     return path
 
 
-def _design(folder: Path, candidates: int = 24, seed: int = 3) -> Path:
+def _design(folder: Path, candidates: int = 48, seed: int = 3) -> Path:
     site = _site(folder)
     doc = {
         "schema_version": 1,
@@ -44,11 +44,13 @@ def _design(folder: Path, candidates: int = 24, seed: int = 3) -> Path:
         "site": site.name,
         "search": {
             "frame": "uk",
-            "families": ["sinusoidal", "table"],
+            "families": ["sinusoidal", "circular"],
             "candidates": candidates,
             "seed": seed,
         },
-        "calming": {"design_speed": 30 / 3.6},
+        # explicit thresholds: a feasible band wide enough for a 24-candidate search (the
+        # default, calibrated on the Belgian hump, admits a thin set only)
+        "calming": {"design_speed": 30 / 3.6, "comfortable_max": 3.6, "uncomfortable_min": 3.8},
     }
     path = folder / "design.toml"
     path.write_text(tomli_w.dumps(doc))
@@ -75,7 +77,7 @@ def test_the_design_folder_holds_every_file(designed):
         "figures/pareto.png",
     ):
         assert (out / name).is_file(), name
-    assert len(doc["candidates"]) >= 20 and len(doc["baselines"]) == 5
+    assert len(doc["candidates"]) >= 40 and len(doc["baselines"]) == 5
     assert doc["best"] is not None and doc["pareto"]
     for k in range(len(doc["baselines"])):
         assert (out / f"baseline-{k}.toml").is_file()
@@ -111,7 +113,8 @@ def test_the_chosen_design_calms_and_shakes_no_more_than_a_feasible_baseline(des
     design = spec.load(folder / "design.toml")
     car = passenger_car()
     seat = design.data["calming"]["seat_position"]
-    reference = design.criterion.reference_curve(car, seat_position=seat)
+    explicit = design.criterion.comfortable_max is not None
+    reference = None if explicit else design.criterion.reference_curve(car, seat_position=seat)
     curve = calming.calming_curve(car, profile, design.criterion.speeds(), seat_position=seat)
     result = design.criterion.evaluate(curve, reference)
     # the CSV rounds z to 6 significant digits: the margin moves by far less than 1e-3

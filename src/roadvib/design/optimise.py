@@ -16,6 +16,7 @@ calming margin and the vibration, and the best feasible design per family, come 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,7 +97,13 @@ class Evaluator:
         self.seat = design.data["calming"]["seat_position"]
         self.criterion = design.criterion
         self.speeds = self.criterion.speeds()
-        self.reference_curve = self.criterion.reference_curve(self.car, seat_position=self.seat)
+        self.reference_curve = None
+        if self.criterion.comfortable_max is None:  # thresholds from the reference hump
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", ".*would pull the road", RuntimeWarning)
+                self.reference_curve = self.criterion.reference_curve(
+                    self.car, seat_position=self.seat
+                )
         self.objective = design.data["search"]["objective"]
         self.dx = design.site.base_profile.dx
         self.candidates: list[Candidate] = []
@@ -106,7 +113,11 @@ class Evaluator:
 
     def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
         """Judge one hump (legality, calming, vibration) and keep it."""
-        curve = calming.calming_curve(self.car, profile, self.speeds, seat_position=self.seat)
+        with warnings.catch_warnings():
+            # the car's wheels leave the road on many candidates at the top speeds: the
+            # curve keeps the least contact force (curve.contact), design.json reports it
+            warnings.filterwarnings("ignore", ".*would pull the road", RuntimeWarning)
+            curve = calming.calming_curve(self.car, profile, self.speeds, seat_position=self.seat)
         result = self.criterion.evaluate(curve, self.reference_curve)
         candidate = Candidate(
             family=family,
@@ -201,12 +212,12 @@ def baselines(evaluator: Evaluator) -> list[Candidate]:
     flat-top table (75 mm, 1:13 ramps, 2.5 m plateau: a UK bus-route table's slope)."""
     dx = evaluator.dx
     humps = {
-        "paper trapezoidal (70 mm x 3.6 m)": profiles.trapezoidal_hump(0.07, 3.6, 1.0, dx=dx),
-        "paper sinusoidal (70 mm x 3.6 m)": profiles.sinusoidal_hump(0.07, 3.6, dx=dx),
-        "TRL round-top (75 mm x 3.7 m)": profiles.circular_hump(0.075, 3.7, dx=dx),
-        "Belgian reference (120 mm x 4.8 m)": profiles.sinusoidal_hump(0.12, 4.8, dx=dx),
+        "paper trapezoidal (70 mm x 3.6 m)": profiles.trapezoidal_hump(0.07, 3.6, 1.0, 0.0, dx=dx),
+        "paper sinusoidal (70 mm x 3.6 m)": profiles.sinusoidal_hump(0.07, 3.6, 0.0, dx=dx),
+        "TRL round-top (75 mm x 3.7 m)": profiles.circular_hump(0.075, 3.7, 0.0, dx=dx),
+        "Belgian reference (120 mm x 4.8 m)": profiles.sinusoidal_hump(0.12, 4.8, 0.0, dx=dx),
         "flat-top table (75 mm, 1:13 ramps, 2.5 m top)": profiles.plateau(
-            0.075, 2.5, 0.975, dx=dx
+            0.075, 2.5, 0.975, 0.0, dx=dx
         ),
     }
     return [evaluator.evaluate(f"baseline:{name}", {}, hump) for name, hump in humps.items()]

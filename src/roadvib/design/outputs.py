@@ -53,6 +53,7 @@ def candidate_entry(c) -> dict:
             "measure": c.calming.measure,
             "speeds_m_s": _floats(c.curve.speeds),
             "values": _floats(c.curve.measure(c.calming.measure)),
+            "least_contact": _floats(c.curve.contact),
         },
         "feasible": c.feasible,
         "objective": None if not np.isfinite(c.objective) else float(c.objective),
@@ -62,8 +63,10 @@ def candidate_entry(c) -> dict:
             "runs": list(c.vibration.runs),
             "ppv_m_s": c.vibration.ppv.tolist(),
             "building_band_velocity_m_s": c.vibration.building_band.tolist(),
-            "limit_ratio": [[None if not np.isfinite(v) else float(v) for v in row]
-                            for row in c.vibration.limit_ratio],
+            "limit_ratio": [
+                [None if not np.isfinite(v) else float(v) for v in row]
+                for row in c.vibration.limit_ratio
+            ],
         }
     return entry
 
@@ -109,7 +112,9 @@ def _profile_csv(profile: Profile, step: float, scale: float = 1.0, header="x_m,
 
 
 def _road_csv(profile: Profile) -> str:
-    rows = "\n".join(f"{x!r},{z!r}" for x, z in zip(profile.x, profile.z, strict=True))
+    rows = "\n".join(
+        f"{float(x)!r},{float(z)!r}" for x, z in zip(profile.x, profile.z, strict=True)
+    )
     return f"x_m,z_m\n{rows}\n"
 
 

@@ -23,8 +23,10 @@ def _png(fig) -> bytes:
 
 
 def _label(c) -> str:
-    return c.family.removeprefix("baseline:") if c.family.startswith("baseline:") else (
-        f"{c.family} #{c.index}"
+    return (
+        c.family.removeprefix("baseline:")
+        if c.family.startswith("baseline:")
+        else (f"{c.family} #{c.index}")
     )
 
 
@@ -49,15 +51,26 @@ def _figure_pareto(plt, design, candidates, baselines, front, best):
     )
     for k, c in enumerate(baselines):
         if c.legal:
-            ax.scatter(c.calming.margin, unit * c.objective, marker="s", color=f"C{k + 1}",
-                       label=_label(c))
+            ax.scatter(
+                c.calming.margin, unit * c.objective, marker="s", color=f"C{k + 1}", label=_label(c)
+            )
     if best is not None:
-        ax.scatter(best.calming.margin, unit * best.objective, marker="*", s=160, color="k",
-                   label="chosen design", zorder=5)
+        ax.scatter(
+            best.calming.margin,
+            unit * best.objective,
+            marker="*",
+            s=160,
+            color="k",
+            label="chosen design",
+            zorder=5,
+        )
     ax.axvline(0.0, color="k", lw=0.8, ls=":")
     ax.set_xlabel("calming margin [-]  (>= 0: calms; right: more margin)")
-    ylabel = {"ppv": "worst PPV [mm/s]", "building_band": "worst 5-30 Hz velocity [mm/s]",
-              "limit_ratio": "worst ratio to the limit [-]"}
+    ylabel = {
+        "ppv": "worst PPV [mm/s]",
+        "building_band": "worst 5-30 Hz velocity [mm/s]",
+        "limit_ratio": "worst ratio to the limit [-]",
+    }
     ax.set_ylabel(ylabel[design.data["search"]["objective"]])
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     ax.grid(True, alpha=0.3)
@@ -70,8 +83,12 @@ def _figure_profiles(plt, design, baselines, best):
     shown = ([best] if best is not None else []) + list(baselines)
     for k, c in enumerate(shown):
         style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
-        ax.plot(c.profile.x, 1e3 * c.profile.z, label=_label(c) + (" (chosen)" if c is best
-                else ""), **style)
+        ax.plot(
+            c.profile.x,
+            1e3 * c.profile.z,
+            label=_label(c) + (" (chosen)" if c is best else ""),
+            **style,
+        )
     ax.set_xlabel("distance from the hump's start [m]")
     ax.set_ylabel("height [mm]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
@@ -90,10 +107,22 @@ def _figure_calming(plt, design, baselines, best):
     if shown:
         c = shown[0]
         v_d = 3.6 * design.criterion.design_speed
-        ax.hlines(c.calming.comfortable_max / 9.81, 0, v_d, colors="g", linestyles="--",
-                  label="comfortable at and below V_d")
-        ax.hlines(c.calming.uncomfortable_min / 9.81, v_d + 10, 3.6 * c.curve.speeds[-1],
-                  colors="r", linestyles="--", label="uncomfortable from V_d + 10 km/h")
+        ax.hlines(
+            c.calming.comfortable_max / 9.81,
+            0,
+            v_d,
+            colors="g",
+            linestyles="--",
+            label="comfortable at and below V_d",
+        )
+        ax.hlines(
+            c.calming.uncomfortable_min / 9.81,
+            v_d + 10,
+            3.6 * c.curve.speeds[-1],
+            colors="r",
+            linestyles="--",
+            label="uncomfortable from V_d + 10 km/h",
+        )
     ax.set_xlabel("car speed [km/h]")
     ax.set_ylabel("driver's seat acceleration [g]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
@@ -127,12 +156,15 @@ def _gain_rows(design, baselines, best) -> list[str]:
     for c in baselines:
         if not c.feasible:
             why = "illegal: " + "; ".join(c.violations) if not c.legal else "does not calm"
-            rows.append(f"<tr><td>{html.escape(_label(c))}</td><td colspan=2>{html.escape(why)}"
-                        "</td></tr>")
+            rows.append(
+                f"<tr><td>{html.escape(_label(c))}</td><td colspan=2>{html.escape(why)}</td></tr>"
+            )
             continue
         gain = 20 * np.log10(c.objective / best.objective)
-        rows.append(f"<tr><td>{html.escape(_label(c))}</td><td>{1e3 * c.objective:.3f}</td>"
-                    f"<td>{gain:+.1f} dB</td></tr>")
+        rows.append(
+            f"<tr><td>{html.escape(_label(c))}</td><td>{1e3 * c.objective:.3f}</td>"
+            f"<td>{gain:+.1f} dB</td></tr>"
+        )
     head = "<tr><th>baseline</th><th>its worst value (x1e-3)</th><th>chosen design gains</th></tr>"
     return ["<table>", head, *rows, "</table>"]
 
@@ -156,9 +188,13 @@ def write(folder, doc, design, candidates, baselines, front, best) -> None:
             plt.close(fig)
         (figures_dir / f"{stem}.png").write_bytes(png)
         drawn.append((stem, base64.b64encode(png).decode()))
-    chosen = "none" if best is None else html.escape(
-        f"{best.family} {json_params(best.parameters)}: worst {1e3 * best.objective:.3f}e-3, "
-        f"calming margin {best.calming.margin:.3f}"
+    chosen = (
+        "none"
+        if best is None
+        else html.escape(
+            f"{best.family} {json_params(best.parameters)}: worst {1e3 * best.objective:.3f}e-3, "
+            f"calming margin {best.calming.margin:.3f}"
+        )
     )
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -171,8 +207,10 @@ def write(folder, doc, design, candidates, baselines, front, best) -> None:
         f"{len(candidates)} candidates, {sum(c.feasible for c in candidates)} legal and "
         f"calming. Chosen: {chosen}.</p>",
         *_gain_rows(design, baselines, best),
-        *(f"<h2>{stem}</h2><img alt='{stem}' src='data:image/png;base64,{data}'>"
-          for stem, data in drawn),
+        *(
+            f"<h2>{stem}</h2><img alt='{stem}' src='data:image/png;base64,{data}'>"
+            for stem, data in drawn
+        ),
         "</body></html>",
     ]
     (folder / "report.html").write_text("\n".join(parts), encoding="utf-8")

@@ -46,6 +46,10 @@ def run_design(design, output, *, force: bool = False, quiet: bool = True) -> di
     finally:
         bar.close()
     searched = time.perf_counter() - started - set_up
+    for k, c in enumerate(found):  # design.json numbers the search's candidates from 0
+        c.index = k
+    for k, c in enumerate(base):
+        c.index = k
     front = pareto_front(found)
     feasible = [c for c in found if c.feasible]
     best = min(feasible, key=lambda c: c.objective) if feasible else None

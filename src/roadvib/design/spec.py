@@ -64,6 +64,25 @@ DESIGN_SCHEMA = Section(
                     "float", "m/s", calming.DEFAULT_DESIGN_SPEED, minimum=2.7, maximum=40.0
                 ),
                 "measure": Field("str", default="peak", choices=calming.MEASURES),
+                "comfortable_max": Field(
+                    "float",
+                    "m/s2",
+                    None,
+                    minimum=0.0,
+                    exclusive_minimum=True,
+                    maximum=100.0,
+                    help="explicit threshold: the measure at V_d and below at most this "
+                    "(with uncomfortable_min; default the reference hump's at 30 km/h)",
+                ),
+                "uncomfortable_min": Field(
+                    "float",
+                    "m/s2",
+                    None,
+                    minimum=0.0,
+                    exclusive_minimum=True,
+                    maximum=100.0,
+                    help="explicit threshold: the measure from V_d + 10 km/h at least this",
+                ),
                 "seat_position": Field(
                     "float",
                     "m",
@@ -145,9 +164,15 @@ def from_dict(data: dict, source: Path | None = None) -> Design:
         raise DesignError([f"site: {exc}"], label) from exc
     resolved["search"]["centre"] = site.centre
     calm = resolved["calming"]
-    criterion = calming.CalmingCriterion(
-        design_speed=calm["design_speed"], measure=calm["measure"]
-    )
+    try:
+        criterion = calming.CalmingCriterion(
+            design_speed=calm["design_speed"],
+            measure=calm["measure"],
+            comfortable_max=calm.get("comfortable_max"),
+            uncomfortable_min=calm.get("uncomfortable_min"),
+        )
+    except ValueError as exc:
+        raise DesignError([f"calming: {exc}"], label) from exc
     families = [shapes.FAMILIES[name] for name in dict.fromkeys(spec["families"])]
     return Design(resolved, source, site, frames.FRAMES[spec["frame"]], families, criterion)
 

@@ -8,8 +8,11 @@ The package follows the physics in three phases (``docs/architecture.md``):
 3. reception    -- :mod:`roadvib.metrics`, :mod:`roadvib.standards`,
    :mod:`roadvib.assessment`
 
+Rough roads as spectra and traffic over a day: :mod:`roadvib.stochastic`.
+
 On top: :mod:`roadvib.scenario` (files -> objects), :mod:`roadvib.runner` (orchestration),
-:mod:`roadvib.results`, :mod:`roadvib.report`, :mod:`roadvib.sweep`, :mod:`roadvib.cli`.
+:mod:`roadvib.results`, :mod:`roadvib.report`, :mod:`roadvib.sweep`, :mod:`roadvib.design`
+(the hump designer), :mod:`roadvib.cli`.
 
 All quantities in the API are SI: m, s, kg, N, Pa, Hz, m/s.
 """
@@ -27,6 +30,7 @@ except PackageNotFoundError:  # running from a source tree that was never instal
 _SUBMODULES = (
     "assessment",
     "cli",
+    "design",
     "empirical",
     "fem",
     "ground",
@@ -41,6 +45,7 @@ _SUBMODULES = (
     "scenario",
     "schema",
     "standards",
+    "stochastic",
     "sweep",
     "vehicles",
     "weighting",

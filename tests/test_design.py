@@ -155,3 +155,51 @@ def test_the_example_design_runs_within_five_minutes(tmp_path):
     doc = json.loads((out / "design.json").read_text())
     assert doc["timing"]["set_up_s"] + doc["timing"]["candidates_s"] < 300.0
     assert doc["best"] is not None
+
+
+@pytest.mark.slow
+def test_dask_workers_give_the_serial_design(designed, tmp_path):
+    """Judged on a local Dask cluster of two workers (each loads the design and builds its
+    sites once), the design is the serial one, candidate for candidate (~1 min: the
+    cluster's start and the workers' set-up)."""
+    pytest.importorskip("dask.distributed")
+    from roadvib.design.run import run_design
+
+    _, _, doc = designed
+    parallel = run_design(spec.load(_design(tmp_path)), tmp_path / "parallel", workers=2)
+    assert [c["parameters"] for c in parallel["candidates"]] == [
+        c["parameters"] for c in doc["candidates"]
+    ]
+    assert parallel["best"] == doc["best"]
+
+
+def test_an_interrupted_design_resumes_with_the_candidates_it_had(designed, tmp_path, monkeypatch):
+    """Interrupted after 20 candidates, a design leaves no output and its 20 judged
+    candidates in the store; the rerun judges only the others and gives the uninterrupted
+    design, candidate for candidate; the store is removed once the files are written."""
+    from roadvib.design import optimise
+    from roadvib.design.run import run_design
+
+    _, _, doc = designed
+    design = spec.load(_design(tmp_path))
+    calls = {"n": 0, "stop": 20}
+    judge = optimise.Evaluator.judge_vector
+
+    def interrupted(self, family, x):
+        calls["n"] += 1
+        if calls["n"] > calls["stop"]:
+            raise KeyboardInterrupt
+        return judge(self, family, x)
+
+    monkeypatch.setattr(optimise.Evaluator, "judge_vector", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_design(design, tmp_path / "resumed")
+    assert not (tmp_path / "resumed").exists()  # nothing half-written
+    assert len(list((tmp_path / ".resumed.candidates").glob("*.pkl"))) == 20
+    calls.update(n=0, stop=10**9)
+    resumed = run_design(design, tmp_path / "resumed")
+    assert calls["n"] == len(doc["candidates"]) - 20  # the stored 20 were not judged again
+    assert [c["parameters"] for c in resumed["candidates"]] == [
+        c["parameters"] for c in doc["candidates"]
+    ]
+    assert not (tmp_path / ".resumed.candidates").exists()

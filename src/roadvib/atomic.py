@@ -11,7 +11,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-__all__ = ["replace_file", "staged_directory", "write_text"]
+__all__ = ["replace_file", "staged_directory", "write_bytes", "write_text"]
 
 
 @contextlib.contextmanager
@@ -33,6 +33,12 @@ def write_text(path, text: str, *, newline: str | None = None) -> None:
     """Write ``text`` to ``path`` atomically (:func:`replace_file`)."""
     with replace_file(path) as tmp, open(tmp, "w", newline=newline) as fh:
         fh.write(text)
+
+
+def write_bytes(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (:func:`replace_file`)."""
+    with replace_file(path) as tmp:
+        tmp.write_bytes(data)
 
 
 @contextlib.contextmanager

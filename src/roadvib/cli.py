@@ -89,6 +89,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("file", type=Path, help="design file (TOML; see examples/hump_design.toml)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
     p.add_argument("--force", action="store_true", help="replace an existing DIR")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="judge candidates on a local Dask cluster of N processes (default 1: here)",
+    )
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="judge candidates on an existing Dask cluster"
+    )
     return parser
 
 
@@ -284,7 +294,14 @@ def _cmd_design(args) -> int:
     from roadvib.design.run import run_design
 
     design = spec.load(args.file)
-    doc = run_design(design, args.output, force=args.force, quiet=args.quiet)
+    doc = run_design(
+        design,
+        args.output,
+        force=args.force,
+        quiet=args.quiet,
+        workers=args.workers,
+        scheduler=args.scheduler,
+    )
     if not args.quiet:
         best = doc["best"]
         timing = doc["timing"]

@@ -111,14 +111,14 @@ class Evaluator:
         self.progress = progress
         self.unbuildable = 0  # parameter vectors that made no hump
 
-    def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
-        """Judge one hump (legality, calming, vibration) and keep it."""
+    def judge(self, family: str, parameters: dict, profile) -> Candidate:
+        """Judge one hump (legality, calming, vibration): a new Candidate, not yet kept
+        (no index, no score: :meth:`keep` gives them, in evaluation order)."""
         with warnings.catch_warnings():
             # the car's wheels leave the road on many candidates at the top speeds: the
             # curve keeps the least contact force (curve.contact), design.json reports it
             warnings.filterwarnings("ignore", ".*would pull the road", RuntimeWarning)
             curve = calming.calming_curve(self.car, profile, self.speeds, seat_position=self.seat)
-        result = self.criterion.evaluate(curve, self.reference_curve)
         candidate = Candidate(
             family=family,
             parameters=parameters,
@@ -126,18 +126,43 @@ class Evaluator:
             geometry=shapes.geometry(profile),
             violations=shapes.violations(profile, self.design.frame),
             curve=curve,
-            calming=result,
-            index=len(self.candidates),
+            calming=self.criterion.evaluate(curve, self.reference_curve),
         )
         if candidate.legal:
             candidate.vibration = self.design.site.vibration(profile)
             candidate.objective = candidate.vibration.worst(self.objective)
-            if self.scale is None:
-                self.scale = candidate.objective
+        return candidate
+
+    def judge_vector(self, family, x) -> Candidate | None:
+        """:meth:`judge` a family's parameter vector ``x``; None for parameters that make
+        no hump (a circular arc higher than half its chord, a fillet larger than its ramp
+        allows)."""
+        try:
+            profile = family.profile(x, dx=self.dx)
+        except ValueError:
+            return None
+        names = family.parameters
+        return self.judge(family.name, dict(zip(names, map(float, x), strict=True)), profile)
+
+    def keep(self, candidate: Candidate | None) -> float:
+        """Keep a judged candidate (its index, its score); return the score (module
+        docstring), :data:`UNBUILDABLE_SCORE` for None (counted in :attr:`unbuildable`)."""
+        if candidate is None:
+            self.unbuildable += 1
+            return UNBUILDABLE_SCORE
+        if candidate.legal and self.scale is None:
+            self.scale = candidate.objective
+        candidate.index = len(self.candidates)
         candidate.score = self._score(candidate)
         self.candidates.append(candidate)
         if self.progress is not None:
             self.progress(candidate)
+        return candidate.score
+
+    def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
+        """Judge and keep one hump."""
+        candidate = self.judge(family, parameters, profile)
+        self.keep(candidate)
         return candidate
 
     def _score(self, c: Candidate) -> float:
@@ -148,26 +173,33 @@ class Evaluator:
             return CALMING_OFFSET - 10.0 * c.calming.margin + normalised
         return normalised
 
-    def family_candidate(self, family, x) -> Candidate | None:
-        """Evaluate a family's parameter vector ``x``; None (counted in
-        :attr:`unbuildable`) for parameters that make no hump (a circular arc higher than
-        half its chord, a fillet larger than its ramp allows)."""
-        try:
-            profile = family.profile(x, dx=self.dx)
-        except ValueError:
-            self.unbuildable += 1
-            return None
-        names = family.parameters
-        return self.evaluate(family.name, dict(zip(names, map(float, x), strict=True)), profile)
+    def population(self, family, xs, judge_many=None) -> list[float]:
+        """Judge and keep a population of parameter vectors, in order; their scores.
+
+        ``judge_many(family, xs)`` judges them elsewhere (on Dask workers, or from a store
+        of an interrupted run: :mod:`roadvib.design.parallel`); by default here, one after
+        the other. Either way they are kept in the order given, so a seeded search gives
+        the same candidates however they were computed.
+        """
+        xs = [np.asarray(x, dtype=float) for x in xs]
+        judged = (
+            judge_many(family, xs)
+            if judge_many is not None
+            else [self.judge_vector(family, x) for x in xs]
+        )
+        return [self.keep(c) for c in judged]
 
 
-def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[Candidate]:
+def search_family(
+    evaluator: Evaluator, family, budget: int, seed: int, judge_many=None
+) -> list[Candidate]:
     """Search one family with differential evolution in about ``budget`` evaluations.
 
     The population is 5 per parameter (at least 8, at most half the budget), the
     generations as many as the budget allows; Latin-hypercube start, no polishing (a
-    gradient step would cost evaluations and the calming margin is not smooth), every
-    evaluation kept. Returns the family's candidates in evaluation order.
+    gradient step would cost evaluations and the calming margin is not smooth), each
+    generation judged as one population (``judge_many``: :meth:`Evaluator.population`),
+    every evaluation kept. Returns the family's candidates in evaluation order.
     """
     low, high = family.bounds(evaluator.design.frame)
     dim = len(low)
@@ -175,21 +207,19 @@ def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[
     popsize = max(1, math.ceil(population / dim))
     generations = max(0, budget // (popsize * dim) - 1)
     start = len(evaluator.candidates)
-    fixed = np.isclose(low, high)  # a parameter the frame pins: kept out of the search
-    free = ~fixed
+    free = ~np.isclose(low, high)  # a parameter the frame pins: kept out of the search
 
     def full(x):
         out = low.copy()
         out[free] = x
         return out
 
-    def score(x):
-        candidate = evaluator.family_candidate(family, full(x))
-        return UNBUILDABLE_SCORE if candidate is None else candidate.score
+    def generation(_, xs):  # differential_evolution's map: one population at a time
+        return evaluator.population(family, [full(x) for x in xs], judge_many)
 
     if free.any():
         differential_evolution(
-            score,
+            lambda x: generation(None, [x])[0],
             bounds=list(zip(low[free], high[free], strict=True)),
             seed=seed,
             popsize=popsize,
@@ -199,9 +229,10 @@ def search_family(evaluator: Evaluator, family, budget: int, seed: int) -> list[
             tol=0.0,
             atol=0.0,
             updating="deferred",
+            workers=generation,
         )
     else:
-        score(np.array([]))
+        generation(None, [np.array([])])
     return evaluator.candidates[start:]
 
 

@@ -203,3 +203,49 @@ def test_an_interrupted_design_resumes_with_the_candidates_it_had(designed, tmp_
         c["parameters"] for c in doc["candidates"]
     ]
     assert not (tmp_path / ".resumed.candidates").exists()
+
+
+def test_a_custom_frame_crossing_offsets_and_another_reference_from_the_file(tmp_path):
+    path = _design(tmp_path)
+    doc = tomllib.loads(path.read_text())
+    doc["search"].update(
+        frame="custom",
+        custom_frame={"height_max": 0.075, "length_min": 9.0, "max_slope": 1 / 13},
+        crossings=[{"vehicle": 0, "below_design_speed": 15 / 3.6}],
+    )
+    doc["calming"] = {
+        "design_speed": 30 / 3.6,
+        "reference": {"family": "sinusoidal", "parameters": [0.10, 4.0], "design_speed": 25 / 3.6},
+    }
+    path.write_text(tomli_w.dumps(doc))
+    design = spec.load(path)
+    assert design.frame.height_max == 0.075 and design.frame.length_min == 9.0
+    assert design.site.scenario.runs[0].speed == pytest.approx(15 / 3.6)  # 30 - 15 km/h
+    assert design.criterion.reference.z.max() == pytest.approx(0.10)
+    assert design.criterion.reference_speed == pytest.approx(25 / 3.6)
+    assert shapes.violations(shapes.FAMILIES["sinusoidal"].profile([0.1, 4.0]), design.frame)
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (lambda d: d["search"].update(frame="custom"), "search.custom_frame.height_max"),
+        (
+            lambda d: d["search"].update(crossings=[{"vehicle": 5, "below_design_speed": 1.0}]),
+            "search.crossings[0].vehicle",
+        ),
+        (
+            lambda d: d["search"].update(crossings=[{"vehicle": 0, "below_design_speed": 9.0}]),
+            "search.crossings[0].below_design_speed",
+        ),
+        (lambda d: d["calming"].update(comfortable_max=3.0), "calming:"),
+    ],
+)
+def test_design_file_problems_name_their_key(tmp_path, capsys, edit, expected):
+    path = _design(tmp_path)
+    doc = tomllib.loads(path.read_text())
+    doc["calming"].pop("uncomfortable_min", None) if expected == "calming:" else None
+    edit(doc)
+    path.write_text(tomli_w.dumps(doc))
+    assert main(["design", str(path), "-o", str(tmp_path / "x")]) == 2
+    assert expected in capsys.readouterr().err

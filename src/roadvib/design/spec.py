@@ -18,7 +18,7 @@ from roadvib import scenario
 from roadvib.design import calming, frames, shapes
 from roadvib.design.vibration import OBJECTIVES, DesignSite
 from roadvib.scenario import ScenarioError
-from roadvib.schema import Field, Section, validate
+from roadvib.schema import ArrayOf, Field, Section, validate
 
 __all__ = ["DESIGN_SCHEMA", "DESIGN_SCHEMA_VERSION", "Design", "DesignError", "load"]
 
@@ -38,7 +38,36 @@ DESIGN_SCHEMA = Section(
         "site": Field("str", help="scenario of the site and heavy vehicles, relative to this file"),
         "search": Section(
             {
-                "frame": Field("str", default="uk", choices=tuple(frames.FRAMES)),
+                "frame": Field("str", default="uk", choices=(*frames.FRAMES, "custom")),
+                "custom_frame": Section(
+                    {
+                        "height_min": Field("float", "m", 0.0, minimum=0.0, maximum=0.5),
+                        "height_max": Field("float", "m", None, minimum=0.0, maximum=0.5),
+                        "length_min": Field("float", "m", None, minimum=0.0, maximum=100.0),
+                        "length_max": Field("float", "m", None, minimum=0.0, maximum=100.0),
+                        "max_slope": Field("float", "", None, minimum=0.0, maximum=10.0),
+                        "max_step": Field("float", "m", None, minimum=0.0, maximum=0.5),
+                    },
+                    help='the limits of frame = "custom" (a local rule, a bus route)',
+                ),
+                "crossings": ArrayOf(
+                    Section(
+                        {
+                            "vehicle": Field(
+                                "int", minimum=0, maximum=10**4, help="index in the site's vehicles"
+                            ),
+                            "below_design_speed": Field(
+                                "float",
+                                "m/s",
+                                minimum=0.0,
+                                maximum=40.0,
+                                help="the vehicle crosses at V_d minus this (buses ~15 km/h "
+                                "= 4.17 m/s slower)",
+                            ),
+                        }
+                    ),
+                    help="heavy vehicles' crossing speeds set from V_d (default: the site's)",
+                ),
                 "families": Field(
                     "strs", default=list(DEFAULT_FAMILIES), choices=tuple(shapes.FAMILIES)
                 ),
@@ -64,6 +93,26 @@ DESIGN_SCHEMA = Section(
                     "float", "m/s", calming.DEFAULT_DESIGN_SPEED, minimum=2.7, maximum=40.0
                 ),
                 "measure": Field("str", default="peak", choices=calming.MEASURES),
+                "reference": Section(
+                    {
+                        "family": Field(
+                            "str", default="sinusoidal", choices=tuple(shapes.FAMILIES)
+                        ),
+                        "parameters": Field(
+                            "floats",
+                            "",
+                            None,
+                            minimum=-10.0,
+                            maximum=100.0,
+                            help="the family's parameters in its order (SI; default the Belgian "
+                            "4.80 m x 0.12 m sinusoid)",
+                        ),
+                        "design_speed": Field(
+                            "float", "m/s", calming.DEFAULT_DESIGN_SPEED, minimum=2.7, maximum=40.0
+                        ),
+                    },
+                    help="the hump whose documented effect sets the comfort levels",
+                ),
                 "comfortable_max": Field(
                     "float",
                     "m/s2",
@@ -152,7 +201,7 @@ def from_dict(data: dict, source: Path | None = None) -> Design:
     base_path = Path(resolved["site"])
     base_path = base_path if base_path.is_absolute() else base_dir / base_path
     try:
-        sc = scenario.load(base_path)
+        sc = _site_scenario(base_path, resolved)
     except ScenarioError as exc:
         raise DesignError([f"site ({base_path}): {p}" for p in exc.problems], label) from exc
     except OSError as exc:
@@ -164,17 +213,73 @@ def from_dict(data: dict, source: Path | None = None) -> Design:
         raise DesignError([f"site: {exc}"], label) from exc
     resolved["search"]["centre"] = site.centre
     calm = resolved["calming"]
+    problems = []
+    criterion = _criterion(calm, problems)
+    frame = _frame(spec, problems)
+    if problems:
+        raise DesignError(problems, label)
+    families = [shapes.FAMILIES[name] for name in dict.fromkeys(spec["families"])]
+    return Design(resolved, source, site, frame, families, criterion)
+
+
+def _site_scenario(path: Path, resolved: dict):
+    """The site scenario, with the heavy vehicles' speeds set from V_d where
+    ``search.crossings`` says so."""
+    crossings = resolved["search"].get("crossings") or []
+    if not crossings:
+        return scenario.load(path)
+    data = scenario.read(path)
+    vehicles = data.get("vehicles") or []
+    v_d = resolved["calming"]["design_speed"]
+    problems = []
+    for k, c in enumerate(crossings):
+        if c["vehicle"] >= len(vehicles):
+            problems.append(f"search.crossings[{k}].vehicle: no vehicle {c['vehicle']} in the site")
+            continue
+        speed = v_d - c["below_design_speed"]
+        if speed <= 0:
+            problems.append(
+                f"search.crossings[{k}].below_design_speed: must be < V_d = {v_d:g} m/s, got "
+                f"{c['below_design_speed']:g} m/s"
+            )
+            continue
+        vehicles[c["vehicle"]]["speed"] = speed
+    if problems:
+        raise DesignError(problems)
+    return scenario.from_dict(data, path)
+
+
+def _criterion(calm: dict, problems: list):
+    ref = calm["reference"]
     try:
-        criterion = calming.CalmingCriterion(
+        reference = calming.belgian_hump()
+        if ref.get("parameters") is not None:
+            reference = shapes.FAMILIES[ref["family"]].profile(ref["parameters"])
+        return calming.CalmingCriterion(
             design_speed=calm["design_speed"],
+            reference=reference,
+            reference_speed=ref["design_speed"],
             measure=calm["measure"],
             comfortable_max=calm.get("comfortable_max"),
             uncomfortable_min=calm.get("uncomfortable_min"),
         )
-    except ValueError as exc:
-        raise DesignError([f"calming: {exc}"], label) from exc
-    families = [shapes.FAMILIES[name] for name in dict.fromkeys(spec["families"])]
-    return Design(resolved, source, site, frames.FRAMES[spec["frame"]], families, criterion)
+    except (ValueError, TypeError) as exc:
+        problems.append(f"calming: {exc}")
+        return None
+
+
+def _frame(spec: dict, problems: list):
+    if spec["frame"] != "custom":
+        return frames.FRAMES[spec["frame"]]
+    limits = {k: v for k, v in spec["custom_frame"].items() if v is not None}
+    if "height_max" not in limits:
+        problems.append('search.custom_frame.height_max: required with frame = "custom" [m]')
+        return None
+    try:
+        return frames.custom_frame(**limits)
+    except (ValueError, TypeError) as exc:
+        problems.append(f"search.custom_frame: {exc}")
+        return None
 
 
 def load(path) -> Design:

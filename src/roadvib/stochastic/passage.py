@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft as sp_fft
 
-from roadvib.ground.site import require_fit
+from roadvib.ground.site import KERNEL_MAX_BYTES, require_fit
 from roadvib.stochastic.psd import RoughnessPSD
 from roadvib.weighting import weighting_response
 
@@ -159,7 +159,8 @@ def harmonic_bases(
     vehicle : VehicleModel
         The linear (bilateral) vehicle.
     psd : RoughnessPSD
-        The road's roughness.
+        The road's roughness: the same profile under every wheel line (a lane's ISO 8608
+        profile, as ``RoadSurface.uniform`` gives a realisation).
     receivers : sequence of int, optional
         Receiver indices (default all).
     weightings : sequence of str
@@ -176,7 +177,12 @@ def harmonic_bases(
     w_rows = np.stack([np.interp(t, loads.time, taper, left=0.0, right=0.0) for t in passing])
     kernel = site.kernel()
     if kernel is None:
-        raise ValueError("the site's kernel is too large to lay out for the spectral path")
+        size = 16 * site.inverse.size * site.green.shape[1]
+        raise ValueError(
+            f"the site's superposition kernel would take {size / 1e9:.2f} GB, above the "
+            f"{KERNEL_MAX_BYTES / 1e9:.2f} GB a site lays out: the spectral path needs it; "
+            "use fewer receivers or a lower analysis.frequency_max"
+        )
     receivers = range(g.receivers.shape[0]) if receivers is None else receivers
     out = []
     for r in receivers:

@@ -23,7 +23,8 @@ one line each (key path, mutation, exit code, first line of the error): a broken
 usually breaks many leaves at once, and one grouped list says more than hundreds of separate
 test ids (and a test id per case, about 1200 of them, would each pay fixture set-up).
 
-The full set runs by default: about 1200 cases, ~10-50 ms each (a check computes the vehicle
+The full set runs by default but for the two examples in :data:`SLOW_EXAMPLES` (marked
+slow: ``make test-slow``): about 1200 cases, ~10-50 ms each (a check computes the vehicle
 passes; the preflight remembers a pass it has seen, so a mutation elsewhere does not pay for
 it again; a 3-D example pays its FE plan, ~0.3 s, per accepted case), plus the run-start walk
 of the sample: ~60 s for the module on 2 shared cores (38 s there before the preflight). The
@@ -391,7 +392,17 @@ def test_names_key_matches_only_the_key_or_its_table():
     assert not names_key("  - road: missing (required)", "title", removed=True)
 
 
-@pytest.mark.parametrize("example", SCENARIOS, ids=lambda p: p.name)
+#: Examples whose fuzz runs with the slow tests (``make test-slow``): each of their
+#: ~200-370 mutations computes several vehicle passes or a 3-D plan, 50-130 s an example
+#: on 2 cores, and the keys they hold are mutated in the other examples too.
+SLOW_EXAMPLES = {"consultant_hump.toml", "paper_case_study_fem3d.toml"}
+
+
+@pytest.mark.parametrize(
+    "example",
+    [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_EXAMPLES else p for p in SCENARIOS],
+    ids=lambda p: p.name,
+)
 def test_check_survives_every_mutation(example: Path, tmp_path, capsys):
     doc = _absolutise(tomllib.loads(example.read_text()), example.parent)
     file = tmp_path / example.name

@@ -381,6 +381,30 @@ def case_map(sc, loads) -> dict | None:
     }
 
 
+#: The propagated loads :func:`site_plan` computed, by content (the vehicle's table, its
+#: run, the road's samples, the analysis, the receivers): checking files that differ
+#: elsewhere (a sweep's cases, an edit of the ground) does not compute a pass again.
+_PLANNED_PASSES: OrderedDict = OrderedDict()
+#: How many of them are kept (the loads of one pass, ~0.1-1 MB).
+PLANNED_PASSES_KEPT = 64
+
+
+def _planned_pass(sc, road, run):
+    """The propagated loads of ``run`` over ``road`` (:func:`pass_loads`), remembered."""
+    vehicle = sc.data["vehicles"][run.vehicle_index]
+    spec = [vehicle, run.speed, run.lane_offset, run.contact, sc.data["analysis"]]
+    digest = hashlib.sha1(json.dumps(spec, sort_keys=True, default=str).encode())
+    surface = road if isinstance(road, RoadSurface) else RoadSurface.uniform(road)
+    for samples in (*surface.samples(), sc.receivers):
+        digest.update(np.ascontiguousarray(samples, dtype=float).tobytes())
+    key = digest.hexdigest()
+    if key not in _PLANNED_PASSES:
+        _PLANNED_PASSES[key] = pass_loads(sc, surface, run)[1]
+        while len(_PLANNED_PASSES) > PLANNED_PASSES_KEPT:
+            _PLANNED_PASSES.popitem(last=False)
+    return _PLANNED_PASSES[key]
+
+
 def site_plan(sc) -> list:
     """The sites a run of ``sc`` will compute, before anything is propagated.
 
@@ -400,8 +424,7 @@ def site_plan(sc) -> list:
     sites: dict = {}
     for road_name, road in sc.roads.items():
         for run in sc.runs:
-            _, loads = pass_loads(sc, road, run)
-            geometry = geometry_of_loads(sc.propagator, loads, points, f_max)
+            geometry = geometry_of_loads(sc.propagator, _planned_pass(sc, road, run), points, f_max)
             entry = sites.setdefault(geometry.key(), (geometry, []))
             entry[1].append(f"{road_name} · {run.label}")
     return list(sites.values())

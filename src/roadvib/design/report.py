@@ -30,6 +30,23 @@ def _label(c) -> str:
     )
 
 
+def _shown(baselines, best) -> list:
+    """The chosen design (when there is one) and the baselines, in that order."""
+    return ([best] if best is not None else []) + list(baselines)
+
+
+def _style(c, best, k: int) -> dict:
+    """The chosen design bold black, the others thin in the colour cycle."""
+    return {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
+
+
+def _finish(ax, title: str) -> None:
+    """Legend outside the axes (it hides no data), grid, title."""
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title, fontsize=11)
+
+
 def _figure_pareto(plt, design, candidates, baselines, front, best):
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=DPI)
     legal = [c for c in candidates if c.legal]
@@ -72,38 +89,27 @@ def _figure_pareto(plt, design, candidates, baselines, front, best):
         "limit_ratio": "worst ratio to the limit [-]",
     }
     ax.set_ylabel(ylabel[design.data["search"]["objective"]])
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    ax.grid(True, alpha=0.3)
-    ax.set_title("Calming margin against vibration", fontsize=11)
+    _finish(ax, "Calming margin against vibration")
     return fig
 
 
 def _figure_profiles(plt, design, baselines, best):
     fig, ax = plt.subplots(figsize=(7, 3.2), dpi=DPI)
-    shown = ([best] if best is not None else []) + list(baselines)
-    for k, c in enumerate(shown):
-        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
-        ax.plot(
-            c.profile.x,
-            1e3 * c.profile.z,
-            label=_label(c) + (" (chosen)" if c is best else ""),
-            **style,
-        )
+    for k, c in enumerate(_shown(baselines, best)):
+        label = _label(c) + (" (chosen)" if c is best else "")
+        ax.plot(c.profile.x, 1e3 * c.profile.z, label=label, **_style(c, best, k))
     ax.set_xlabel("distance from the hump's start [m]")
     ax.set_ylabel("height [mm]")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    ax.grid(True, alpha=0.3)
-    ax.set_title("The chosen profile and the baselines", fontsize=11)
+    _finish(ax, "The chosen profile and the baselines")
     return fig
 
 
 def _figure_calming(plt, design, baselines, best):
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=DPI)
-    shown = ([best] if best is not None else []) + list(baselines)
+    shown = _shown(baselines, best)
     for k, c in enumerate(shown):
-        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
         values = c.curve.measure(c.calming.measure)
-        ax.plot(3.6 * c.curve.speeds, values / 9.81, label=_label(c), **style)
+        ax.plot(3.6 * c.curve.speeds, values / 9.81, label=_label(c), **_style(c, best, k))
     if shown:
         c = shown[0]
         v_d = 3.6 * design.criterion.design_speed
@@ -125,27 +131,23 @@ def _figure_calming(plt, design, baselines, best):
         )
     ax.set_xlabel("car speed [km/h]")
     ax.set_ylabel("driver's seat acceleration [g]")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    ax.grid(True, alpha=0.3)
-    ax.set_title("Calming: the car's seat acceleration against speed", fontsize=11)
+    _finish(ax, "Calming: the car's seat acceleration against speed")
     return fig
 
 
 def _figure_vibration(plt, design, baselines, best):
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=DPI)
-    shown = [c for c in ([best] if best is not None else []) + list(baselines) if c.legal]
+    shown = [c for c in _shown(baselines, best) if c.legal]
     names = list(design.site.scenario.receiver_names)
     for k, c in enumerate(shown):
-        style = {"lw": 2.2, "color": "k"} if c is best else {"lw": 1.0, "color": f"C{k}"}
         runs = np.arange(len(c.vibration.runs))
-        ax.plot(runs, 1e3 * c.vibration.ppv.max(axis=1), marker="o", label=_label(c), **style)
+        worst = 1e3 * c.vibration.ppv.max(axis=1)
+        ax.plot(runs, worst, marker="o", label=_label(c), **_style(c, best, k))
     if shown:
         ax.set_xticks(np.arange(len(shown[0].vibration.runs)))
         ax.set_xticklabels(shown[0].vibration.runs, rotation=20, ha="right", fontsize=7)
     ax.set_ylabel(f"PPV, worst of {', '.join(names)} [mm/s]")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    ax.grid(True, alpha=0.3)
-    ax.set_title("Heavy vehicles: PPV per vehicle and speed", fontsize=11)
+    _finish(ax, "Heavy vehicles: PPV per vehicle and speed")
     return fig
 
 

@@ -31,6 +31,19 @@ class DesignError(ScenarioError):
     """Invalid design file: ``problems`` lists every error with its key path."""
 
 
+def _threshold(help_text: str) -> Field:
+    """An optional explicit calming threshold [m/s², or m/s^1.75 for the VDV]."""
+    return Field(
+        "float",
+        "m/s2",
+        None,
+        minimum=0.0,
+        exclusive_minimum=True,
+        maximum=100.0,
+        help=f"explicit threshold: {help_text}",
+    )
+
+
 DESIGN_SCHEMA = Section(
     {
         "schema_version": Field("int", help="design format version (1)"),
@@ -113,25 +126,11 @@ DESIGN_SCHEMA = Section(
                     },
                     help="the hump whose documented effect sets the comfort levels",
                 ),
-                "comfortable_max": Field(
-                    "float",
-                    "m/s2",
-                    None,
-                    minimum=0.0,
-                    exclusive_minimum=True,
-                    maximum=100.0,
-                    help="explicit threshold: the measure at V_d and below at most this "
-                    "(with uncomfortable_min; default the reference hump's at 30 km/h)",
+                "comfortable_max": _threshold(
+                    "the measure at V_d and below at most this (with uncomfortable_min; "
+                    "default the reference hump's at its design speed)"
                 ),
-                "uncomfortable_min": Field(
-                    "float",
-                    "m/s2",
-                    None,
-                    minimum=0.0,
-                    exclusive_minimum=True,
-                    maximum=100.0,
-                    help="explicit threshold: the measure from V_d + 10 km/h at least this",
-                ),
+                "uncomfortable_min": _threshold("the measure from V_d + 10 km/h at least this"),
                 "seat_position": Field(
                     "float",
                     "m",

@@ -63,9 +63,11 @@ __all__ = [
     "build_site",
     "fit_problems",
     "geometry_of_loads",
+    "load_table",
     "moving_load_response",
     "propagator_key",
     "require_fit",
+    "save_table",
     "site_geometry",
     "warn_force_above_band",
 ]
@@ -434,48 +436,60 @@ class Site:
             "key": g.key(),
             "meta": self.meta,
         }
-        path = Path(path)
-        # uncompressed: Green's functions are noise to a compressor (18 s for 1 % on the
-        # case study's 160 MB table)
-        np.savez(
-            path,
-            header=np.array(json.dumps(header)),
-            receivers=g.receivers,
-            wheel_lines=g.wheel_lines,
-            path_x=g.path_x,
-            frequencies=g.frequencies,
-            distances=g.distances,
-            green=self.green,
-            inverse=self.inverse,
-        )
-        return path
+        arrays = {
+            "receivers": g.receivers,
+            "wheel_lines": g.wheel_lines,
+            "path_x": g.path_x,
+            "frequencies": g.frequencies,
+            "distances": g.distances,
+            "green": self.green,
+            "inverse": self.inverse,
+        }
+        return save_table(path, header, arrays)
 
     @classmethod
     def load(cls, path) -> Site:
         """A site written by :meth:`save`."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            header = json.loads(str(data["header"]))
-            if header.get("format") != SITE_FORMAT:
-                raise ValueError(
-                    f"{path} is not a roadvib site ({SITE_FORMAT}), got {header.get('format')!r}"
-                )
-            geometry = SiteGeometry(
-                propagator=header["propagator"],
-                receivers=data["receivers"],
-                wheel_lines=data["wheel_lines"],
-                speed=header["speed"],
-                dt=header["dt"],
-                n_time_max=header["n_time_max"],
-                path_x=data["path_x"],
-                path_spacing=header["path_spacing"],
-                n_fft=header["n_fft"],
-                frequencies=data["frequencies"],
-                frequency_max=header["frequency_max"],
-                pad_time=header["pad_time"],
-                distances=data["distances"],
-                shortest_wavelength=header["shortest_wavelength"],
+        header, data = load_table(path, SITE_FORMAT, "site")
+        geometry = SiteGeometry(
+            propagator=header["propagator"],
+            receivers=data["receivers"],
+            wheel_lines=data["wheel_lines"],
+            speed=header["speed"],
+            dt=header["dt"],
+            n_time_max=header["n_time_max"],
+            path_x=data["path_x"],
+            path_spacing=header["path_spacing"],
+            n_fft=header["n_fft"],
+            frequencies=data["frequencies"],
+            frequency_max=header["frequency_max"],
+            pad_time=header["pad_time"],
+            distances=data["distances"],
+            shortest_wavelength=header["shortest_wavelength"],
+        )
+        return cls(geometry, data["green"], data["inverse"], header["meta"])
+
+
+def save_table(path, header: dict, arrays: dict) -> Path:
+    """Write a precomputed table (a site's, a map's): its JSON ``header`` (with its
+    ``format``) and ``arrays`` in one uncompressed ``.npz`` [B on disk: about the arrays']:
+    Green's functions are noise to a compressor (18 s for 1 % on the case study's 160 MB
+    table)."""
+    path = Path(path)
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    return path
+
+
+def load_table(path, format_name: str, what: str) -> tuple[dict, dict]:
+    """The header and arrays of a table written by :func:`save_table`; refuses a file of
+    another format, naming ``what`` it should have been."""
+    with np.load(Path(path), allow_pickle=False) as data:
+        header = json.loads(str(data["header"]))
+        if header.get("format") != format_name:
+            raise ValueError(
+                f"{path} is not a roadvib {what} ({format_name}), got {header.get('format')!r}"
             )
-            return cls(geometry, data["green"], data["inverse"], header["meta"])
+        return header, {k: data[k] for k in data.files if k != "header"}
 
 
 def fit_problems(geometry, loads, what: str = "site") -> list[str]:

@@ -54,7 +54,6 @@ block (:meth:`MapGeometry.bytes_per_receiver` a receiver). Paper case study (3,4
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 from collections.abc import Callable, Mapping
@@ -76,8 +75,10 @@ from roadvib.ground.moving import (
 from roadvib.ground.site import (
     fit_problems,
     geometry_of_loads,
+    load_table,
     propagator_key,
     require_fit,
+    save_table,
 )
 from roadvib.motion import GroundMotion
 
@@ -496,28 +497,19 @@ class MapTable:
         arrays = {k: getattr(g, k) for k in _ARRAYS}
         if g.node_index is not None:
             arrays["node_index"] = g.node_index
-        path = Path(path)
-        np.savez(path, header=np.array(json.dumps(header)), green=self.green, **arrays)
-        return path
+        return save_table(path, header, {"green": self.green, **arrays})
 
     @classmethod
     def load(cls, path) -> MapTable:
         """A table written by :meth:`save`."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            header = json.loads(str(data["header"]))
-            if header.get("format") != MAP_FORMAT:
-                raise ValueError(
-                    f"{path} is not a roadvib map table ({MAP_FORMAT}), got "
-                    f"{header.get('format')!r}"
-                )
-            index = data.get("node_index")
-            geometry = MapGeometry(
-                propagator=header["propagator"],
-                node_index=index,
-                **{k: header[k] for k in _SCALARS},
-                **{k: data[k] for k in _ARRAYS},
-            )
-            return cls(geometry, data["green"], header["meta"])
+        header, data = load_table(path, MAP_FORMAT, "map table")
+        geometry = MapGeometry(
+            propagator=header["propagator"],
+            node_index=data.get("node_index"),
+            **{k: header[k] for k in _SCALARS},
+            **{k: data[k] for k in _ARRAYS},
+        )
+        return cls(geometry, data["green"], header["meta"])
 
 
 #: The geometry's numbers and arrays in a saved table.

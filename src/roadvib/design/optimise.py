@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -76,7 +76,6 @@ class Candidate:
     objective: float = math.nan
     score: float = math.inf
     index: int = -1
-    extra: dict = field(default_factory=dict)
 
     @property
     def legal(self) -> bool:

@@ -129,10 +129,10 @@ def expected_passage(
     n_full = n_points if n_full is None else int(n_full)
     bases = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full))
     extra = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
-    omega = 2 * np.pi * site.geometry.frequencies
+    n_freq = site.geometry.frequencies.size
     # deterministic spectrum on the site's grid (continuous transform) [m]
     n_fft = site.geometry.n_fft
-    mean_spec = np.fft.rfft(mean_motion.velocity, n=n_fft, axis=1)[:, : omega.size] * dt
+    mean_spec = np.fft.rfft(mean_motion.velocity, n=n_fft, axis=1)[:, :n_freq] * dt
     out = {k: [] for k in ("std", "esd", "p05", "p95", "bands", "ppv", "disp", "wm", "vdv", "fta")}
     for r, basis in enumerate(bases):
         m_v = mean_motion.velocity[r]

@@ -1,27 +1,49 @@
-"""The per-object drawing code: each result type's view, as the report draws it.
+"""The result types' ``.plot(ax=None)``: each object drawn as the report draws it.
 
-Two levels:
+The lines come from :mod:`roadvib.interop.drawing`, the per-axes drawing that the report's
+figures (``roadvib.report.figures``) call as well: a figure of the report is these lines,
+one per case, with the report's legend and layout, drawn from ``data.npz``; ``.plot`` draws
+the same lines from the object. :func:`plot` is an object's ``.plot(ax=None)``. Without
+``ax`` it makes a figure with one panel per receiver (per load row), as the report stacks
+them, and returns the axes (one ``Axes``, or an array of them as ``plt.subplots`` does);
+with an ``Axes`` it draws every receiver on it, labelled by name; with a sequence of axes,
+one receiver on each.
 
-- the **lines** (:func:`profile_line`, :func:`axle_force_line`, :func:`time_history_line`,
-  :func:`fourier_spectrum_line`, :func:`band_level_line`, :func:`expected_spectrum_line`,
-  :func:`ppv_distribution_line`, :func:`spectrum_line`): one line on one matplotlib axes
-  from plain arrays, with the report's scale, units and axis labels; a style (colour, line
-  style) is passed through. The report's figures (``roadvib.report.figures``), which draw
-  from ``data.npz``, are the same views: a figure is these lines, one per case, with the
-  report's legend, decimation and layout;
-- :func:`plot`: an object's ``.plot(ax=None)``. Without ``ax`` it makes a figure with one
-  panel per receiver (per load row), as the report stacks them, and returns the axes
-  (one ``Axes``, or an array of them as ``plt.subplots`` does); with an ``Axes`` it draws
-  every receiver on it, labelled by name; with a sequence of axes, one receiver on each.
+Every sample is drawn unless ``max_points`` is given (the report draws
+:data:`~roadvib.interop.drawing.DRAWN_POINTS`, its peaks kept: pass that to get the
+report's lines exactly).
 
 matplotlib is imported when a figure is made: with ``ax`` given, only the axes are used.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from roadvib.interop.drawing import (
+    FLOOR_BAND,
+    QUANTITY_SCALES,
+    active_span,
+    axle_force_line,
+    band_level_line,
+    expected_spectrum_line,
+    fourier_spectrum_line,
+    label_bottom_only,
+    ppv_distribution_line,
+    profile_line,
+    spectrum_line,
+    time_history_line,
+)
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = [
+    "FLOOR_BAND",
     "MAX_PANELS",
     "axle_force_line",
     "band_level_line",
@@ -36,110 +58,12 @@ __all__ = [
 
 #: Most panels :func:`plot` makes by itself (more receivers: ``select`` some, or pass ``ax``).
 MAX_PANELS = 12
-#: Each quantity's scale, unit and symbol in the figures (the report's: mm/s, µm).
-_SCALES = {
-    "velocity": (1e3, "mm/s", "v_z"),
-    "displacement": (1e6, "µm", "u_z"),
-    "acceleration": (1.0, "m/s²", "a_z"),
-}
-#: The band where floors resonate, shaded in the spectra [Hz].
-FLOOR_BAND = (5.0, 30.0)
-
-
-def _label(ax, text: str, name: str | None, overlay: bool) -> None:
-    ax.set_ylabel(text if (name is None or overlay) else f"{name}: {text}")
-
-
-# -- lines ---------------------------------------------------------------------------------
-def profile_line(ax, x, z, **style):
-    """The road profile: elevation z [m], drawn in mm, against x [m]."""
-    (line,) = ax.plot(x, np.asarray(z) * 1e3, **style)
-    ax.set_xlabel("position along the road x [m]")
-    ax.set_ylabel("elevation z [mm]")
-    return line
-
-
-def axle_force_line(ax, position, dynamic_force, *, name=None, overlay=False, **style):
-    """A load's dynamic force [N], drawn in kN, against its position x [m]."""
-    (line,) = ax.plot(position, np.asarray(dynamic_force) / 1e3, **style)
-    ax.set_xlabel("axle position x [m]")
-    _label(ax, "dynamic [kN]", name, overlay)
-    return line
-
-
-def time_history_line(ax, time, values, quantity="velocity", *, name=None, overlay=False, **style):
-    """A receiver's ``quantity`` [SI] against time [s], in the report's unit (mm/s, µm)."""
-    scale, unit, symbol = _SCALES[quantity]
-    (line,) = ax.plot(time, np.asarray(values) * scale, **{"lw": 0.9, **style})
-    ax.set_xlabel("time t [s]")
-    _label(ax, f"{symbol} [{unit}]", name, overlay)
-    return line
-
-
-def _floor_band(ax, xlabel: str) -> None:
-    ax.axvspan(*FLOOR_BAND, color="0.9", zorder=0)
-    ax.set_xlabel(xlabel)
-
-
-def fourier_spectrum_line(ax, time, velocity, *, name=None, overlay=False, **style):
-    """|V(f)| = |DFT| Δt [m], the continuous Fourier transform of a transient velocity
-    [m/s], against frequency [Hz] (the report's "spectra" view), 5-30 Hz shaded."""
-    rate = 1.0 / (time[1] - time[0])
-    spectrum = np.abs(np.fft.rfft(velocity)) / rate
-    f = np.fft.rfftfreq(np.size(velocity), 1.0 / rate)
-    (line,) = ax.semilogy(f, spectrum, **{"lw": 0.9, **style})
-    _floor_band(ax, "frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
-    ax.set_xlim(0, min(100.0, f[-1]))
-    _label(ax, "|V(f)| [m]", name, overlay)
-    return line
-
-
-def band_level_line(
-    ax, nominal, level_db, *, name=None, overlay=False, unit="dB re 1e-9 m/s", symbol="L_v", **style
-):
-    """1/3-octave band levels [dB re 1e-9 m/s] (or values in ``unit``) against the nominal
-    mid frequency [Hz], log axis."""
-    (line,) = ax.semilogx(nominal, level_db, **{"marker": "o", "ms": 3, **style})
-    ax.set_xlabel("1/3-octave band mid frequency [Hz]")
-    _label(ax, f"{symbol} [{unit}]", name, overlay)
-    return line
-
-
-def expected_spectrum_line(ax, frequency, esd, p05, p95, *, name=None, overlay=False, **style):
-    """The root of the expected |V(f)|² [m] with its 5-95 % band (the rough road's view)."""
-    (line,) = ax.semilogy(frequency, np.sqrt(esd), **{"lw": 0.9, **style})
-    ax.fill_between(frequency, np.sqrt(p05), np.sqrt(p95), color=line.get_color(), alpha=0.2, lw=0)
-    _floor_band(ax, "frequency f [Hz]  (line: root of the expected |V|², band: 5-95 %)")
-    _label(ax, "|V(f)| [m]", name, overlay)
-    return line
-
-
-def ppv_distribution_line(ax, levels, cdf, expected=None, *, name=None, overlay=False, **style):
-    """P(PPV <= v) against v [m/s], drawn in mm/s; the expected PPV [m/s] dotted."""
-    (line,) = ax.plot(np.asarray(levels) * 1e3, cdf, **style)
-    if expected is not None:
-        ax.axvline(expected * 1e3, ls=":", color=line.get_color())
-    ax.set_ylim(0, 1)
-    ax.set_xlabel("PPV v [mm/s]  (dotted: the expected PPV)")
-    _label(ax, "P(PPV <= v)", name, overlay)
-    return line
-
-
-def spectrum_line(ax, frequency, value, unit, *, name=None, overlay=False, **style):
-    """A spectrum estimate (amplitude [unit] or PSD [unit²/Hz]) against frequency [Hz],
-    log-log; the 0 Hz bin is left out."""
-    f = np.asarray(frequency)
-    keep = f > 0
-    (line,) = ax.loglog(f[keep], np.asarray(value)[keep], **{"lw": 0.9, **style})
-    ax.set_xlabel("frequency f [Hz]")
-    _label(ax, f"[{unit}]", name, overlay)
-    return line
 
 
 # -- objects ---------------------------------------------------------------------------------
-def _axes(ax, n: int, what: str, height: float = 2.6):
+def _axes(ax: Any, n: int, what: str, height: float = 2.6) -> tuple[list[Axes], Any, bool, bool]:
     """(list of n axes to draw on, what to return, whether they are one overlay, whether
-    the figure was made here)."""
+    the figure was made here). ``ax``: None, one Axes, or a sequence (array) of n."""
     if ax is None:
         if n > MAX_PANELS:
             raise ValueError(
@@ -148,9 +72,9 @@ def _axes(ax, n: int, what: str, height: float = 2.6):
             )
         import matplotlib.pyplot as plt
 
-        _, axes = plt.subplots(n, 1, figsize=(7, height * n), sharex=True, squeeze=False)
-        axes = axes[:, 0]
-        return list(axes), (axes[0] if n == 1 else axes), False, True
+        _, grid = plt.subplots(n, 1, figsize=(7, height * n), sharex=True, squeeze=False)
+        column = grid[:, 0]
+        return list(column), (column[0] if n == 1 else column), False, True
     if hasattr(ax, "plot"):
         return [ax] * n, ax, n > 1, False
     axes = list(np.ravel(np.asarray(ax, dtype=object)))
@@ -159,70 +83,83 @@ def _axes(ax, n: int, what: str, height: float = 2.6):
     return axes, ax, False, False
 
 
-def _finish(axes, overlay: bool, made: bool) -> None:
+def _finish(axes: Sequence[Axes], overlay: bool, made: bool) -> None:
     """A legend on an overlay; on a figure made here, the x label on the bottom panel only
     (the panels share the axis) and the report's tight layout."""
     if overlay:
         axes[0].legend(fontsize=8)
     if made:
-        for a in axes[:-1]:
-            a.set_xlabel("")
+        label_bottom_only(axes)
         axes[0].figure.tight_layout()
 
 
-def _rows(values) -> np.ndarray:
+def _rows(values: ArrayLike) -> NDArray[Any]:
     return np.atleast_2d(np.asarray(values))
 
 
-def _plot_profile(p, ax=None, **style):
+def _plot_profile(p: Any, ax: Any = None, *, max_points: int | None = None, **style: Any) -> Any:
     if ax is None:
         import matplotlib.pyplot as plt
 
         _, ax = plt.subplots(figsize=(7, 3))
-    profile_line(ax, p.x, p.z, **style)
+    profile_line(ax, p.x, p.z, max_points=max_points, **style)
     return ax
 
 
-def _plot_loads(loads, ax=None, **style):
+def _plot_loads(loads: Any, ax: Any = None, *, max_points: int | None = None, **style: Any) -> Any:
     axes, out, overlay, made = _axes(ax, loads.n_rows, "load row")
+    dynamic = loads.dynamic_force
+    shown = active_span(loads.position, dynamic)  # the report's view: where loads change
     for j, a in enumerate(axes):
         label = loads.row_labels[j]
         axle_force_line(
             a,
             loads.position[j],
-            loads.dynamic_force[j],
+            dynamic[j],
             name=label,
             overlay=overlay,
+            max_points=max_points,
+            shown=shown,
             label=label,
             **style,
         )
+    if made and shown is not None:
+        axes[-1].set_xlim(*shown)
     _finish(axes, overlay, made)
     return out
 
 
-def _plot_motion(m, ax=None, *, quantity="velocity", kind="time", **style):
-    if quantity not in _SCALES:
-        raise ValueError(f"quantity must be one of {sorted(_SCALES)}, got {quantity!r}")
+def _plot_motion(
+    m: Any,
+    ax: Any = None,
+    *,
+    quantity: str = "velocity",
+    kind: str = "time",
+    max_points: int | None = None,
+    **style: Any,
+) -> Any:
+    if quantity not in QUANTITY_SCALES:
+        raise ValueError(f"quantity must be one of {sorted(QUANTITY_SCALES)}, got {quantity!r}")
     if kind not in ("time", "spectrum"):
         raise ValueError(f"kind must be 'time' or 'spectrum', got {kind!r}")
     axes, out, overlay, made = _axes(ax, m.n_receivers, "receiver")
     for k, a in enumerate(axes):
-        values = getattr(m, quantity)[k]
         options = {"name": m.names[k], "overlay": overlay, "label": m.names[k], **style}
         if kind == "time":
-            time_history_line(a, m.time, values, quantity, **options)
+            values = getattr(m, quantity)[k]
+            time_history_line(a, m.time, values, quantity, max_points=max_points, **options)
         else:
             fourier_spectrum_line(a, m.time, m.velocity[k], **options)
     _finish(axes, overlay, made)
     return out
 
 
-def _channel_names(obj, n: int) -> list:
+def _channel_names(obj: Any, n: int) -> list[str]:
     names = list(getattr(obj, "names", ()) or ())
     return names if len(names) == n else [str(k) for k in range(n)]
 
 
-def _plot_bands(b, ax=None, **style):
+def _plot_bands(b: Any, ax: Any = None, **style: Any) -> Any:
     velocity = b.unit == "m/s"
     with np.errstate(divide="ignore"):
         values = _rows(b.level_db if velocity else b.rms)
@@ -245,45 +182,47 @@ def _plot_bands(b, ax=None, **style):
     return out
 
 
-def _plot_spectrum(s, ax=None, **style):
+def _spectra(
+    values: NDArray[Any],
+    frequency: ArrayLike,
+    unit: str,
+    symbol: str,
+    names: list[str],
+    ax: Any,
+    what: str,
+    style: dict[str, Any],
+) -> Any:
+    """One spectrum line per row of ``values`` (a panel, or one overlay, each)."""
+    axes, out, overlay, made = _axes(ax, values.shape[0], what)
+    for k, a in enumerate(axes):
+        spectrum_line(
+            a,
+            frequency,
+            values[k],
+            unit,
+            symbol=symbol,
+            name=names[k],
+            overlay=overlay,
+            label=names[k],
+            **style,
+        )
+    _finish(axes, overlay, made)
+    return out
+
+
+def _plot_spectrum(s: Any, ax: Any = None, **style: Any) -> Any:
     values = _rows(s.value)
     names = _channel_names(s, values.shape[0])
-    axes, out, overlay, made = _axes(ax, values.shape[0], "receiver")
-    for k, a in enumerate(axes):
-        spectrum_line(
-            a,
-            s.frequency,
-            values[k],
-            s.unit,
-            name=names[k],
-            overlay=overlay,
-            label=names[k],
-            **style,
-        )
-    _finish(axes, overlay, made)
-    return out
+    return _spectra(values, s.frequency, s.unit, "", names, ax, "receiver", style)
 
 
-def _plot_transfer(t, ax=None, **style):
+def _plot_transfer(t: Any, ax: Any = None, **style: Any) -> Any:
     values = _rows(np.abs(t.frf))
     names = _channel_names(t, values.shape[0])
-    axes, out, overlay, made = _axes(ax, values.shape[0], "channel")
-    for k, a in enumerate(axes):
-        spectrum_line(
-            a,
-            t.frequency,
-            values[k],
-            "response/N",
-            name=names[k],
-            overlay=overlay,
-            label=names[k],
-            **style,
-        )
-    _finish(axes, overlay, made)
-    return out
+    return _spectra(values, t.frequency, "response/N", "|H|", names, ax, "channel", style)
 
 
-def _plot_passage(p, ax=None, *, kind="spectrum", **style):
+def _plot_passage(p: Any, ax: Any = None, *, kind: str = "spectrum", **style: Any) -> Any:
     if kind not in ("spectrum", "ppv"):
         raise ValueError(f"kind must be 'spectrum' or 'ppv', got {kind!r}")
     names = list(p.mean.names)
@@ -301,7 +240,7 @@ def _plot_passage(p, ax=None, *, kind="spectrum", **style):
     return out
 
 
-def _plot_traffic(t, ax=None, **style):
+def _plot_traffic(t: Any, ax: Any = None, **style: Any) -> Any:
     levels = _rows(t.band_level_db)
     axes, out, overlay, made = _axes(ax, levels.shape[0], "receiver")
     for k, a in enumerate(axes):
@@ -318,7 +257,7 @@ def _plot_traffic(t, ax=None, **style):
     return out
 
 
-_PLOTS = {
+_PLOTS: dict[str, Callable[..., Any]] = {
     "Profile": _plot_profile,
     "MovingLoads": _plot_loads,
     "GroundMotion": _plot_motion,
@@ -330,13 +269,29 @@ _PLOTS = {
 }
 
 
-def plot(obj, ax=None, **options):
+def plot(obj: Any, ax: Any = None, **options: Any) -> Any:
     """Draw a result object (module docstring); return the axes drawn on.
 
-    ``options``: ``quantity`` (``"velocity"``, ``"displacement"``, ``"acceleration"``) and
-    ``kind`` (``"time"``, ``"spectrum"``) for a GroundMotion, ``kind`` (``"spectrum"``,
-    ``"ppv"``) for a PassageStatistics; any other is a matplotlib line property
-    (``color="k"``).
+    Parameters
+    ----------
+    obj : Profile, MovingLoads, GroundMotion, ThirdOctaveBands, SpectrumEstimate,
+        TransferEstimate, PassageStatistics or TrafficExposure
+        What to draw.
+    ax : matplotlib Axes, sequence of Axes, or None
+        Where: None makes a figure (one panel per receiver or load row), one Axes takes
+        them all (labelled, with a legend), a sequence one each.
+    **options
+        ``quantity`` (``"velocity"``, ``"displacement"``, ``"acceleration"``) and ``kind``
+        (``"time"``, ``"spectrum"``) for a GroundMotion; ``kind`` (``"spectrum"``,
+        ``"ppv"``) for a PassageStatistics; ``max_points`` (int: the most points drawn a
+        line, peaks kept, as the report draws; default every sample) for a Profile,
+        MovingLoads or a GroundMotion's time histories; any other is a matplotlib line
+        property (``color="k"``).
+
+    Returns
+    -------
+    matplotlib Axes or numpy.ndarray of Axes
+        One Axes, or an array of them as ``plt.subplots`` returns, or the ``ax`` given.
     """
     for cls in type(obj).__mro__:
         if cls.__name__ in _PLOTS:

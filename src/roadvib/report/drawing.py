@@ -1,11 +1,12 @@
-"""Drawing tools of the report's figures: matplotlib on Agg, plain log tick labels, the
-decimation of long lines for drawing, a legend below the axes, and the PNG of a figure
-cropped from one draw.
+"""Drawing tools of the report's figures: matplotlib on Agg, plain log tick labels, a
+legend below the axes, and the PNG of a figure cropped from one draw.
 
 Drawing is the report's cost, so each figure is rendered once, and a time history longer
 than :data:`DRAWN_POINTS` is drawn through :func:`decimate_for_drawing` (the minimum and
 maximum of each of ~1000 stretches, finer than a pixel of the axes: the drawn line looks
-the same and keeps its peaks). The saved arrays are not touched.
+the same and keeps its peaks). The saved arrays are not touched. The decimation and the
+lines themselves are :mod:`roadvib.interop.drawing`'s, shared with the result types'
+``.plot``; they are named here too.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import zlib
 
 import numpy as np
 
+from roadvib.interop.drawing import DRAWN_POINTS, decimate_for_drawing
+
 __all__ = [
     "DRAWN_POINTS",
     "decimate_for_drawing",
@@ -27,9 +30,6 @@ __all__ = [
     "pyplot",
     "render_png",
 ]
-
-#: Most points drawn per line: 2 per stretch, ~1000 stretches across ~650 px of axes.
-DRAWN_POINTS = 2000
 
 
 def pyplot():
@@ -72,65 +72,6 @@ def plain_log_ticks(ax) -> None:
         if axis.get_scale() == "log":
             axis.set_major_formatter(plain_log_formatter())
             axis.set_minor_formatter(plain_log_formatter(minor=True))
-
-
-def decimate_for_drawing(x, y, max_points: int = DRAWN_POINTS, *, shown=None):
-    """The points of the line (``x``, ``y``) to draw: at most ``max_points`` in view.
-
-    A longer line is cut into ``(max_points - 2) // 2`` stretches of consecutive samples and
-    each stretch keeps its minimum and maximum, in their order, plus the first and the last
-    sample: the line keeps its extent, its peaks (the maximum and the minimum of ``y``
-    exactly) and its look wherever a stretch is narrower than a pixel. For drawing only.
-
-    Parameters
-    ----------
-    x, y : array_like
-        The line's abscissae and values (1-D, same length; any unit).
-    max_points : int
-        Most points kept of the samples in view (at least 4).
-    shown : (float, float), optional
-        The range of ``x`` the axes show (default: all of it). The samples before and
-        after it, out of view, keep their first and last sample, minimum and maximum only.
-
-    Returns
-    -------
-    x, y : numpy.ndarray
-        The kept points, in their order (the arrays themselves when there are few).
-    """
-    x, y = np.asarray(x), np.asarray(y)
-    if x.shape != y.shape or x.ndim != 1:
-        raise ValueError(f"x and y must be 1-D of one length, got {x.shape} and {y.shape}")
-    if max_points < 4:
-        raise ValueError(f"max_points must be >= 4, got {max_points}")
-    if shown is not None:
-        inside = np.flatnonzero((x >= shown[0]) & (x <= shown[1]))
-        if inside.size == 0:
-            return _min_max(x, y, 4)
-        pieces = [
-            slice(0, inside[0]),
-            slice(inside[0], inside[-1] + 1),
-            slice(inside[-1] + 1, None),
-        ]
-        kept = [_min_max(x[p], y[p], max_points if p.start == inside[0] else 4) for p in pieces]
-        return np.concatenate([k[0] for k in kept]), np.concatenate([k[1] for k in kept])
-    return _min_max(x, y, max_points)
-
-
-def _min_max(x, y, max_points: int):
-    """:func:`decimate_for_drawing` of a line seen whole."""
-    n = y.size
-    if n <= max_points:
-        return x, y
-    size = -(-n // ((max_points - 2) // 2))  # samples a stretch (ceil)
-    stretches = -(-n // size)  # the last one is padded with the last value, to ``size``
-    padded = np.concatenate([y, np.full(stretches * size - n, y[-1])]).reshape(stretches, size)
-    start = np.arange(stretches) * size
-    # argmin/argmax give the first occurrence, so a padded value is never chosen over y[-1]
-    kept = np.concatenate(
-        [[0, n - 1], start + padded.argmin(axis=1), start + padded.argmax(axis=1)]
-    )
-    kept = np.unique(kept)
-    return x[kept], y[kept]
 
 
 def render_png(fig):

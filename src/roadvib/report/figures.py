@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from roadvib import progress
+from roadvib.interop import drawing
+from roadvib.loads import MovingLoads
 from roadvib.report.drawing import (
     DRAWN_POINTS,
     decimate_for_drawing,
@@ -158,42 +160,58 @@ def _figure_road(plt, doc, arrays):
         if road in (h.get_label() for h in handles):
             continue  # one profile per road: every vehicle drives the same one
         colour = colours[len(handles) % len(colours)]
-        x, z = decimate_for_drawing(arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"])
-        ax.plot(x, z * 1e3, color=colour)
+        x, z = arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"]
+        drawing.profile_line(ax, x, z, max_points=DRAWN_POINTS, color=colour)
         handles.append(Line2D([], [], color=colour, label=road))
-    ax.set_xlabel("position along the road x [m]")
-    ax.set_ylabel("elevation z [mm]")
-    ax.margins(x=0)
     return fig, [ax], handles
 
 
+def _case_loads(arrays, key: str, case: dict) -> MovingLoads:
+    """A case's axle loads from the saved arrays (as :func:`roadvib.results.load` reads
+    them; a folder without the static loads takes each row's first force)."""
+    force = arrays[f"{key}_load_force"]
+    n_rows = force.shape[0]
+    return MovingLoads(
+        time=arrays[f"{key}_load_time"],
+        position=arrays[f"{key}_load_position"],
+        force=force,
+        static_force=arrays.get(f"{key}_load_static_force", force[:, 0]),
+        speed=case["speed_m_s"],
+        track_offset=arrays.get(f"{key}_load_track_offset", np.zeros(n_rows)),
+        axle=arrays.get(f"{key}_load_axle", np.arange(n_rows)),
+    )
+
+
 def _figure_loads(plt, doc, arrays):
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True, dpi=DPI)
+    """One panel per load row (named as the loads name them: ``axle 1``, ...; a row that
+    two cases share by name, one panel), every case's dynamic force on it."""
     styles, handles = _case_styles(plt, doc)
+    drawn = [(_case_loads(arrays, key, case), road, run) for key, _, case, road, run in _cases(doc)]
+    rows = list(dict.fromkeys(label for loads, *_ in drawn for label in loads.row_labels))
+    fig, axes = plt.subplots(
+        len(rows), 1, figsize=(7, 2.5 * len(rows)), sharex=True, squeeze=False, dpi=DPI
+    )
+    axes = list(axes[:, 0])
     # show the stretch where anything happens, not the whole settling lead-in and lead-out
-    spans = []
-    for key, *_ in _cases(doc):
-        force = arrays[f"{key}_load_force"]
-        dynamic = np.abs(force - force[:, :1])
-        active = dynamic > 1e-3 * dynamic.max(initial=0.0)
-        if active.any():
-            spans.append(arrays[f"{key}_load_position"][active])
-    shown = None
-    if spans:
-        every = np.concatenate(spans)
-        shown = (every.min() - 5.0, every.max() + 5.0)
-    for key, _, _, road, run in _cases(doc):
-        force = arrays[f"{key}_load_force"]
-        position = arrays[f"{key}_load_position"]
-        for j, ax in enumerate(axes[: force.shape[0]]):
-            x, dynamic = decimate_for_drawing(position[j], force[j] - force[j, 0], shown=shown)
-            ax.plot(x, dynamic / 1e3, **styles[road, run])
+    spans = [drawing.active_span(loads.position, loads.dynamic_force) for loads, *_ in drawn]
+    spans = [span for span in spans if span is not None]
+    shown = (min(s[0] for s in spans), max(s[1] for s in spans)) if spans else None
+    for loads, road, run in drawn:
+        dynamic = loads.dynamic_force
+        for j, label in enumerate(loads.row_labels):
+            drawing.axle_force_line(
+                axes[rows.index(label)],
+                loads.position[j],
+                dynamic[j],
+                name=label,
+                max_points=DRAWN_POINTS,
+                shown=shown,
+                **styles[road, run],
+            )
     if shown is not None:
-        axes[1].set_xlim(*shown)
-    axes[0].set_ylabel("front axle, dynamic [kN]")
-    axes[1].set_ylabel("rear axle, dynamic [kN]")
-    axes[1].set_xlabel("axle position x [m]")
-    return fig, list(axes), handles
+        axes[-1].set_xlim(*shown)
+    drawing.label_bottom_only(axes)
+    return fig, axes, handles
 
 
 def _receiver_names(doc):
@@ -209,32 +227,31 @@ def _receiver_axes(plt, doc):
     return names, fig, axes[:, 0]
 
 
-def _time_histories(plt, doc, arrays, quantity, scale, ylabel):
+def _time_histories(plt, doc, arrays, quantity):
     """One panel per receiver: ``quantity`` (``velocity``, ``displacement``) of every case
-    against time, times ``scale``."""
+    against time."""
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for key, _, _, road, run in _cases(doc):
         t = arrays[f"{key}_time"]
         values = arrays[f"{key}_{quantity}"]
-        for k, ax in enumerate(axes):
-            ax.plot(*decimate_for_drawing(t, values[k] * scale), lw=0.9, **styles[road, run])
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: {ylabel}")
-        ax.margins(x=0)
-    axes[-1].set_xlabel("time t [s]")
+        for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
+            drawing.time_history_line(
+                ax, t, values[k], quantity, name=name, max_points=DRAWN_POINTS, **styles[road, run]
+            )
+    drawing.label_bottom_only(axes)
     return fig, list(axes), handles
 
 
 def _figure_velocity(plt, doc, arrays):
-    return _time_histories(plt, doc, arrays, "velocity", 1e3, "v_z [mm/s]")
+    return _time_histories(plt, doc, arrays, "velocity")
 
 
 def _figure_displacement(plt, doc, arrays):
     # the quasi-static bowl of the passing axles with the dynamic part on top; with
     # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
     # loads appearing suddenly (paper Fig. 3)
-    return _time_histories(plt, doc, arrays, "displacement", 1e6, "u_z [µm]")
+    return _time_histories(plt, doc, arrays, "displacement")
 
 
 def _figure_spectra(plt, doc, arrays):
@@ -243,17 +260,9 @@ def _figure_spectra(plt, doc, arrays):
     for key, _, _, road, run in _cases(doc):
         t = arrays[f"{key}_time"]
         v = arrays[f"{key}_velocity"]
-        rate = 1.0 / (t[1] - t[0])
-        # |V(f)| = |DFT| Δt: the continuous Fourier transform of the transient [m/s / Hz]
-        spectrum = np.abs(np.fft.rfft(v, axis=-1)) / rate
-        f = np.fft.rfftfreq(v.shape[-1], 1.0 / rate)
-        for k, ax in enumerate(axes):
-            ax.semilogy(f, spectrum[k], lw=0.9, **styles[road, run])
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: |V(f)| [m]")
-        ax.axvspan(5, 30, color="0.9", zorder=0)
-    axes[-1].set_xlabel("frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
-    axes[-1].set_xlim(0, 100)
+        for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
+            drawing.fourier_spectrum_line(ax, t, v[k], name=name, **styles[road, run])
+    drawing.label_bottom_only(axes)
     return fig, list(axes), handles
 
 
@@ -261,14 +270,16 @@ def _figure_bands(plt, doc, arrays):
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for _, _, case, road, run in _cases(doc):
-        for k, ax in enumerate(axes):
+        for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
             rec = case["receivers"][k]
-            f = np.asarray(rec["band_nominal_hz"])
-            ax.semilogx(f, rec["band_level_db_re_1e-9_m_s"], marker="o", ms=3, **styles[road, run])
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: L_v [dB re 1e-9 m/s]")
-        ax.margins(x=0.02)
-    axes[-1].set_xlabel("1/3-octave band mid frequency [Hz]")
+            drawing.band_level_line(
+                ax,
+                rec["band_nominal_hz"],
+                rec["band_level_db_re_1e-9_m_s"],
+                name=name,
+                **styles[road, run],
+            )
+    drawing.label_bottom_only(axes)
     return fig, list(axes), handles
 
 
@@ -372,21 +383,12 @@ def _figure_expected_spectra(plt, doc, arrays):
     styles, handles = _case_styles(plt, doc)
     for key, _, _, road, run in _spectral_cases(doc, arrays):
         f = arrays[f"{key}_esd_frequency"]
-        for k, ax in enumerate(axes):
-            style = styles[road, run]
-            ax.fill_between(
-                f,
-                np.sqrt(arrays[f"{key}_esd_p05"][k]),
-                np.sqrt(arrays[f"{key}_esd_p95"][k]),
-                color=style["color"],
-                alpha=0.2,
-                lw=0,
+        esd, p05, p95 = (arrays[f"{key}_{q}"] for q in ("esd", "esd_p05", "esd_p95"))
+        for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
+            drawing.expected_spectrum_line(
+                ax, f, esd[k], p05[k], p95[k], name=name, **styles[road, run]
             )
-            ax.semilogy(f, np.sqrt(arrays[f"{key}_esd"][k]), lw=0.9, **style)
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: |V(f)| [m]")
-        ax.axvspan(5, 30, color="0.9", zorder=0)
-    axes[-1].set_xlabel("frequency f [Hz]  (line: root of the expected |V|², band: 5-95 %)")
+    drawing.label_bottom_only(axes)
     return fig, list(axes), handles
 
 
@@ -394,22 +396,24 @@ def _figure_ppv_distribution(plt, doc, arrays):
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for key, _, case, road, run in _spectral_cases(doc, arrays):
-        for k, ax in enumerate(axes):
-            levels = arrays[f"{key}_ppv_levels"][k] * 1e3
-            ax.plot(levels, arrays[f"{key}_ppv_cdf"][k], **styles[road, run])
-            ax.axvline(case["receivers"][k]["ppv_mm_s"], ls=":", color=styles[road, run]["color"])
+        for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
+            drawing.ppv_distribution_line(
+                ax,
+                arrays[f"{key}_ppv_levels"][k],
+                arrays[f"{key}_ppv_cdf"][k],
+                case["receivers"][k]["ppv_m_s"],
+                name=name,
+                **styles[road, run],
+            )
     shown = [
         arrays[f"{key}_ppv_levels"][k][np.searchsorted(arrays[f"{key}_ppv_cdf"][k], 0.9995)]
         for key, *_ in _spectral_cases(doc, arrays)
         for k in range(len(axes))
         if arrays[f"{key}_ppv_cdf"][k][-1] >= 0.9995
     ]
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel(f"{name}: P(PPV <= v)")
-        ax.set_ylim(0, 1)
-        if shown:
-            ax.set_xlim(0, 1.1e3 * max(shown))
-    axes[-1].set_xlabel("PPV v [mm/s]  (dotted: the expected PPV)")
+    for ax in axes if shown else []:
+        ax.set_xlim(0, 1.1e3 * max(shown))
+    drawing.label_bottom_only(axes)
     return fig, list(axes), handles
 
 
@@ -448,19 +452,26 @@ def _figure_building_transfer(plt, doc, arrays):
     found, fig, axes = _building_axes(plt, doc)
     for ax, (_, _, rec, _, _) in zip(axes, found, strict=True):
         b = rec["building"]
-        f = np.asarray(b["transfer"]["frequency_hz"])
         for loc, magnitude in zip(b["locations"], b["transfer"]["magnitude"], strict=True):
-            ax.loglog(f, magnitude, lw=1.0, label=loc["name"])
-        ax.axvspan(5, 30, color="0.9", zorder=0)
+            drawing.spectrum_line(
+                ax,
+                b["transfer"]["frequency_hz"],
+                magnitude,
+                "-",
+                symbol="|H|",
+                name=rec["name"],
+                lw=1.0,
+                label=loc["name"],
+            )
+        drawing.floor_band(ax)
         fl = b["floor"]
-        ax.set_ylabel(f"{rec['name']}: |H| [-]")
         ax.set_title(
             f"{b['preset'].replace('_', ' ')}: floors f_n = {fl['natural_frequency_hz']:g} Hz, "
             f"ζ = {fl['damping_ratio']:g}; coupling {b['foundation']['coupling_loss_db']:g} dB",
             fontsize=9,
         )
         ax.margins(x=0)
-    axes[-1].set_xlabel("frequency f [Hz]")
+    drawing.label_bottom_only(axes)
     return fig, axes, _own_legends(axes)
 
 
@@ -468,19 +479,14 @@ def _figure_building_velocity(plt, doc, arrays):
     found, fig, axes = _building_axes(plt, doc, height=3.0)
     for ax, (_, k, rec, key, label) in zip(axes, found, strict=True):
         t = arrays[f"{key}_time"]
-        ax.plot(
-            *decimate_for_drawing(t, arrays[f"{key}_velocity"][k] * 1e3),
-            lw=0.8,
-            color="0.5",
-            label="free field",
-        )
+        line = {"name": rec["name"], "max_points": DRAWN_POINTS}
+        free = arrays[f"{key}_velocity"][k]
+        drawing.time_history_line(ax, t, free, lw=0.8, color="0.5", label="free field", **line)
         v = arrays[f"{key}_building{k}_velocity"]
         for j, loc in enumerate(rec["building"]["locations"]):
-            ax.plot(*decimate_for_drawing(t, v[j] * 1e3), lw=0.9, label=loc["name"])
-        ax.set_ylabel(f"{rec['name']}: v_z [mm/s]")
+            drawing.time_history_line(ax, t, v[j], label=loc["name"], **line)
         ax.set_title(label, fontsize=9)
-        ax.margins(x=0)
-    axes[-1].set_xlabel("time t [s]")
+    drawing.label_bottom_only(axes)
     return fig, axes, _own_legends(axes)
 
 
@@ -488,14 +494,15 @@ def _figure_building_bands(plt, doc, arrays):
     found, fig, axes = _building_axes(plt, doc)
     for ax, (_, _, rec, _, label) in zip(axes, found, strict=True):
         f = rec["band_nominal_hz"]
-        ax.semilogx(f, rec["band_level_db_re_1e-9_m_s"], "k--", lw=1.0, label="free field")
+        free = {"color": "k", "ls": "--", "marker": "None", "lw": 1.0, "label": "free field"}
+        drawing.band_level_line(ax, f, rec["band_level_db_re_1e-9_m_s"], name=rec["name"], **free)
         for loc in rec["building"]["locations"]:
-            ax.semilogx(f, loc["band_level_db_re_1e-9_m_s"], lw=1.0, marker=".", label=loc["name"])
-        ax.axvspan(5, 30, color="0.9", zorder=0)
-        ax.set_ylabel(f"{rec['name']}: L_v [dB re 1e-9 m/s]")
+            levels = loc["band_level_db_re_1e-9_m_s"]
+            place = {"lw": 1.0, "marker": ".", "ms": 6, "label": loc["name"]}
+            drawing.band_level_line(ax, f, levels, name=rec["name"], **place)
+        drawing.floor_band(ax)
         ax.set_title(label, fontsize=9)
-        ax.margins(x=0.02)
-    axes[-1].set_xlabel("1/3-octave band, nominal frequency [Hz]")
+    drawing.label_bottom_only(axes)
     return fig, axes, _own_legends(axes)
 
 

@@ -284,12 +284,14 @@ def fourier_spectrum_line(
     **style: Any,
 ) -> Line2D:
     """|V(f)| [m] (:func:`fourier_spectrum`) of a transient velocity [m/s] against
-    frequency [Hz] up to 100 Hz, log axis, 5-30 Hz shaded (the report's "spectra" view)."""
+    frequency [Hz] up to 100 Hz (or the Nyquist frequency), log axis, 5-30 Hz shaded (the
+    report's "spectra" view)."""
     f, spectrum = fourier_spectrum(time, velocity)
     (line,) = ax.semilogy(f, spectrum, **_style({"lw": 0.9}, style))
     floor_band(ax)
     ax.set_xlabel("frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
-    ax.set_xlim(0, min(100.0, float(f[-1])))
+    nyquist = 0.5 / float(np.diff(np.asarray(time, dtype=float)[:2])[0])
+    ax.set_xlim(0, min(100.0, nyquist))
     _label(ax, "|V(f)| [m]", name, overlay)
     return line
 

@@ -291,7 +291,7 @@ def fourier_spectrum_line(
     floor_band(ax)
     ax.set_xlabel("frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)")
     nyquist = 0.5 / float(np.diff(np.asarray(time, dtype=float)[:2])[0])
-    ax.set_xlim(0, min(100.0, nyquist))
+    ax.set_xlim(0, 100.0 if nyquist > 100.0 * (1 - 1e-9) else nyquist)  # a time step's round-off
     _label(ax, "|V(f)| [m]", name, overlay)
     return line
 

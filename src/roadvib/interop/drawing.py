@@ -271,7 +271,8 @@ def fourier_spectrum(
     t = np.asarray(time, dtype=float)
     v = np.asarray(velocity, dtype=float)
     step = float(t[1] - t[0])
-    return np.fft.rfftfreq(v.shape[-1], step), np.abs(np.fft.rfft(v, axis=-1)) * step
+    frequency = np.fft.rfftfreq(v.shape[-1], step).astype(np.float64)
+    return frequency, np.abs(np.fft.rfft(v, axis=-1)) * step
 
 
 def fourier_spectrum_line(

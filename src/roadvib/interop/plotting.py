@@ -41,6 +41,7 @@ from roadvib.interop.drawing import (
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = [
     "FLOOR_BAND",
@@ -61,9 +62,11 @@ MAX_PANELS = 12
 
 
 # -- objects ---------------------------------------------------------------------------------
-def _axes(ax: Any, n: int, what: str, height: float = 2.6) -> tuple[list[Axes], Any, bool, bool]:
-    """(list of n axes to draw on, what to return, whether they are one overlay, whether
-    the figure was made here). ``ax``: None, one Axes, or a sequence (array) of n."""
+def _axes(
+    ax: Any, n: int, what: str, height: float = 2.6
+) -> tuple[list[Axes], Any, bool, Figure | None]:
+    """(list of n axes to draw on, what to return, whether they are one overlay, the
+    figure made here or None). ``ax``: None, one Axes, or a sequence (array) of n."""
     if ax is None:
         if n > MAX_PANELS:
             raise ValueError(
@@ -72,25 +75,25 @@ def _axes(ax: Any, n: int, what: str, height: float = 2.6) -> tuple[list[Axes], 
             )
         import matplotlib.pyplot as plt
 
-        _, grid = plt.subplots(n, 1, figsize=(7, height * n), sharex=True, squeeze=False)
+        fig, grid = plt.subplots(n, 1, figsize=(7, height * n), sharex=True, squeeze=False)
         column = grid[:, 0]
-        return list(column), (column[0] if n == 1 else column), False, True
+        return list(column), (column[0] if n == 1 else column), False, fig
     if hasattr(ax, "plot"):
-        return [ax] * n, ax, n > 1, False
+        return [ax] * n, ax, n > 1, None
     axes = list(np.ravel(np.asarray(ax, dtype=object)))
     if len(axes) != n:
         raise ValueError(f"ax must be one Axes or {n} of them (one per {what}), got {len(axes)}")
-    return axes, ax, False, False
+    return axes, ax, False, None
 
 
-def _finish(axes: Sequence[Axes], overlay: bool, made: bool) -> None:
-    """A legend on an overlay; on a figure made here, the x label on the bottom panel only
-    (the panels share the axis) and the report's tight layout."""
+def _finish(axes: Sequence[Axes], overlay: bool, made: Figure | None) -> None:
+    """A legend on an overlay; on a figure made here (``made``), the x label on the bottom
+    panel only (the panels share the axis) and the report's tight layout."""
     if overlay:
         axes[0].legend(fontsize=8)
-    if made:
+    if made is not None:
         label_bottom_only(axes)
-        axes[0].figure.tight_layout()
+        made.tight_layout()
 
 
 def _rows(values: ArrayLike) -> NDArray[Any]:
@@ -123,7 +126,7 @@ def _plot_loads(loads: Any, ax: Any = None, *, max_points: int | None = None, **
             label=label,
             **style,
         )
-    if made and shown is not None:
+    if made is not None and shown is not None:
         axes[-1].set_xlim(*shown)
     _finish(axes, overlay, made)
     return out

@@ -9,8 +9,14 @@ distance start and end where the data do. Figures are saved as PNG and/or SVG an
 as inline PNG bytes for :mod:`roadvib.report`; the vibration maps are drawn by
 :mod:`roadvib.report.maps`.
 
+The panels of a profile, the axle loads, a time history, a spectrum, 1/3-octave bands and a
+rough road's statistics are drawn by the lines of :mod:`roadvib.interop.drawing`, the
+functions the result types' ``.plot`` draws with: a figure here is those lines, one per
+case, laid out with the report's legend, styles and title. The figures across cases (PPV
+against speed and distance) and the maps (:mod:`roadvib.report.maps`) draw on their own.
+
 Drawing is the report's cost, so each figure is laid out and rendered once, and a long
-time history is drawn through :func:`~roadvib.report.drawing.decimate_for_drawing` (its
+time history is drawn through :func:`~roadvib.interop.drawing.decimate_for_drawing` (its
 peaks kept; the saved arrays are not touched).
 """
 

@@ -110,6 +110,46 @@ def test_report_figures_and_plot_draw_the_same_lines(run):
         plt.close("all")
 
 
+#: The report's panels for the run above: (x label, y label, lines, shaded bands) per axes.
+#: The labels and their units are the report's before the drawing was shared, but for the
+#: axle loads: one panel per row, "axle 1: dynamic [kN]" (it was two panels, "front axle,
+#: dynamic [kN]" and "rear axle, ...", whatever the number of axles).
+SHADED = "frequency f [Hz]  (shaded: 5–30 Hz, where floors resonate)"
+LISTING = {
+    "road_profiles": [("position along the road x [m]", "elevation z [mm]", 1, 0)],
+    "axle_loads": [
+        ("", "axle 1: dynamic [kN]", 1, 0),
+        ("", "axle 2: dynamic [kN]", 1, 0),
+        ("axle position x [m]", "axle 3: dynamic [kN]", 1, 0),
+    ],
+    "displacement": [("", "near: u_z [µm]", 1, 0), ("time t [s]", "far: u_z [µm]", 1, 0)],
+    "velocity": [("", "near: v_z [mm/s]", 1, 0), ("time t [s]", "far: v_z [mm/s]", 1, 0)],
+    "spectra": [("", "near: |V(f)| [m]", 1, 1), (SHADED, "far: |V(f)| [m]", 1, 1)],
+    "third_octave": [
+        ("", "near: L_v [dB re 1e-9 m/s]", 1, 0),
+        ("1/3-octave band mid frequency [Hz]", "far: L_v [dB re 1e-9 m/s]", 1, 0),
+    ],
+    "ppv_distance": [("distance from the wheel path [m]", "PPV [mm/s]", 2, 0)],  # + the limit
+}
+
+
+def test_report_figures_keep_their_labels_units_and_lines(run):
+    import matplotlib.pyplot as plt
+
+    _, doc, arrays = run
+    try:
+        listing = {
+            stem: [
+                (ax.get_xlabel(), ax.get_ylabel(), len(ax.lines), len(ax.patches))
+                for ax in fig.axes
+            ]
+            for stem, fig in _figures(doc, arrays).items()
+        }
+        assert listing == LISTING
+    finally:
+        plt.close("all")
+
+
 def _passage(names, rng) -> PassageStatistics:
     from roadvib.motion import GroundMotion
 

@@ -33,6 +33,7 @@ All quantities in the API are SI: m, s, kg, N, Pa, Hz, m/s.
 
 import importlib
 from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
 try:
     __version__ = version("roadvib")
@@ -99,7 +100,7 @@ _MAIN = {
 __all__ = ["__version__", *_MAIN, *_SUBMODULES, *_RECEPTION, *_WARNINGS]
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _MAIN:
         module, attribute = _MAIN[name]
         return getattr(importlib.import_module(module), attribute)
@@ -112,5 +113,5 @@ def __getattr__(name):
     raise AttributeError(f"module 'roadvib' has no attribute {name!r}")
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return __all__

@@ -9,11 +9,18 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import types
 import warnings
+from collections.abc import Iterator
+from typing import Any, TypeVar
 
 import numpy as np
+import numpy.typing as npt
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+#: A value :func:`finite` returns as it came (a number, a sequence, an array).
+_Value = TypeVar("_Value")
 
 
 class RoadvibWarning(UserWarning):
@@ -48,7 +55,7 @@ class CostWarning(RoadvibWarning):
     """A run is planned to take more memory than the machine has free, or hours of time."""
 
 
-def _ours(frame) -> bool:
+def _ours(frame: types.FrameType) -> bool:
     """A frame of roadvib's code, or of the ``__init__`` that :mod:`dataclasses` generated
     for one of its classes (its file is ``<string>``; a check in ``__post_init__`` warns
     through it)."""
@@ -70,7 +77,8 @@ def warn_user(message: str, category: type[Warning] = RoadvibWarning) -> None:
     category : type of Warning
         One of roadvib's categories (:class:`RoadvibWarning` and its subclasses).
     """
-    level, frame = 2, sys._getframe(1)
+    level = 2
+    frame: types.FrameType | None = sys._getframe(1)
     while frame is not None and _ours(frame):
         frame = frame.f_back
         level += 1
@@ -88,10 +96,10 @@ WARNING_KINDS = {
 }
 
 
-def category_of(entry: dict) -> type[Warning]:
+def category_of(entry: dict[str, Any]) -> type[Warning]:
     """The warning class of a stored warning (its ``category`` name): roadvib's, or
     ``UserWarning`` / ``RuntimeWarning``; :class:`RoadvibWarning` for a name unknown here."""
-    known = {
+    known: dict[str, type[Warning]] = {
         c.__name__: c
         for c in (RoadvibWarning, AccuracyWarning, AssumptionWarning, InputWarning, CostWarning)
     }
@@ -99,7 +107,7 @@ def category_of(entry: dict) -> type[Warning]:
     return known.get(entry.get("category", ""), RoadvibWarning)
 
 
-def warning_entry(w: warnings.WarningMessage) -> dict:
+def warning_entry(w: warnings.WarningMessage) -> dict[str, str]:
     """A caught warning as a case stores it: ``kind``, ``message`` and ``category`` (the
     class name, e.g. ``"AccuracyWarning"``)."""
     name = w.category.__name__
@@ -108,7 +116,7 @@ def warning_entry(w: warnings.WarningMessage) -> dict:
 
 
 @contextlib.contextmanager
-def collecting(into: list):
+def collecting(into: list[dict[str, Any]]) -> Iterator[list[dict[str, Any]]]:
     """Inside, roadvib's warnings and every other ``UserWarning`` or ``RuntimeWarning`` are
     collected into ``into`` (:func:`warning_entry` dicts, each message once) instead of
     shown; warnings of other categories (deprecations, ...) are issued again after, to the
@@ -143,7 +151,7 @@ def _in_unit(unit: str) -> str:
     return f" in {unit}" if unit else ""
 
 
-def finite(name: str, value, unit: str = "") -> np.ndarray | float:
+def finite(name: str, value: _Value, unit: str = "") -> _Value:
     """Reject NaN and infinities in a scalar or array; return it unchanged."""
     arr = np.asarray(value)
     if not np.issubdtype(arr.dtype, np.number):
@@ -158,7 +166,7 @@ def finite(name: str, value, unit: str = "") -> np.ndarray | float:
     return value
 
 
-def positive(name: str, value, unit: str = "") -> float:
+def positive(name: str, value: float, unit: str = "") -> float:
     """A finite scalar > 0, returned as float."""
     finite(name, value, unit)
     v = float(value)
@@ -167,7 +175,7 @@ def positive(name: str, value, unit: str = "") -> float:
     return v
 
 
-def non_negative(name: str, value, unit: str = "") -> float:
+def non_negative(name: str, value: float, unit: str = "") -> float:
     """A finite scalar >= 0, returned as float."""
     finite(name, value, unit)
     v = float(value)
@@ -178,7 +186,7 @@ def non_negative(name: str, value, unit: str = "") -> float:
 
 def in_range(
     name: str,
-    value,
+    value: float,
     low: float,
     high: float,
     unit: str = "",
@@ -200,7 +208,7 @@ def in_range(
     return v
 
 
-def positive_array(name: str, value, unit: str = "") -> np.ndarray:
+def positive_array(name: str, value: npt.ArrayLike, unit: str = "") -> npt.NDArray[np.float64]:
     """A finite float array with every element > 0."""
     arr = np.asarray(finite(name, value, unit), dtype=float)
     if np.any(arr <= 0):

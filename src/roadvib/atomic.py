@@ -29,8 +29,10 @@ import shutil
 import signal
 import socket
 import tempfile
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 __all__ = [
     "Claim",
@@ -53,6 +55,9 @@ MARKERS = {
 SWEEP_MARKERS = ("sweep.resolved.toml", "cases")
 #: The hidden names beside DIR: ``.DIR.roadvib-lock``, ``.DIR.roadvib-staging-PID-xxxx``,
 #: ``.DIR.roadvib-old-PID-xxxx``.
+#: A path as the writers take it: a string or a path-like object.
+StrPath = str | os.PathLike[str]
+
 _HIDDEN = re.compile(r"^\.(?P<name>.+)\.roadvib-(?P<kind>staging|old)-(?P<pid>\d+)-[^/]+$")
 
 
@@ -73,7 +78,7 @@ def _open_to_group(path: Path, directory: bool) -> None:
 
 
 @contextlib.contextmanager
-def replace_file(path):
+def replace_file(path: StrPath) -> Iterator[Path]:
     """Write a file through a temporary path in the same folder (``with replace_file(p) as
     tmp: ...``); on success it replaces ``path`` in one rename, on failure it is removed."""
     path = Path(path)
@@ -88,19 +93,19 @@ def replace_file(path):
         raise
 
 
-def write_text(path, text: str, *, newline: str | None = None) -> None:
+def write_text(path: StrPath, text: str, *, newline: str | None = None) -> None:
     """Write ``text`` to ``path`` atomically (:func:`replace_file`)."""
     with replace_file(path) as tmp, open(tmp, "w", newline=newline) as fh:
         fh.write(text)
 
 
-def write_bytes(path, data: bytes) -> None:
+def write_bytes(path: StrPath, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (:func:`replace_file`)."""
     with replace_file(path) as tmp:
         tmp.write_bytes(data)
 
 
-def is_roadvib_folder(path) -> bool:
+def is_roadvib_folder(path: StrPath) -> bool:
     """Whether ``path`` is a folder that roadvib wrote: a ``results.json`` or ``design.json``
     of roadvib's schema, or a sweep folder (its ``sweep.resolved.toml`` or ``cases/``)."""
     path = Path(path)
@@ -171,7 +176,7 @@ def _remove_stale(parent: Path, name: str) -> None:
         shutil.rmtree(entry, ignore_errors=True)
 
 
-def _fingerprint(path: Path):
+def _fingerprint(path: Path) -> tuple[tuple[str, int, int], ...] | None:
     """What a folder holds (names, sizes, modification times), to see it changed."""
     if not path.exists():
         return None
@@ -192,11 +197,11 @@ class Claim:
 
     output: Path
     lock: Path
-    state: tuple | None
+    state: tuple[tuple[str, int, int], ...] | None
     released: bool = False
 
     @contextlib.contextmanager
-    def staging(self):
+    def staging(self) -> Iterator[Path]:
         """A staging folder to fill; on success it takes ``output``'s place (see the module
         docstring), on failure it is removed and ``output`` is left as it was."""
         output = self.output
@@ -245,7 +250,7 @@ class Claim:
     def __enter__(self) -> Claim:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.release()
 
 
@@ -258,7 +263,7 @@ def _free_name(path: Path) -> Path:
 
 
 @contextlib.contextmanager
-def _signals_held():
+def _signals_held() -> Iterator[None]:
     """Hold SIGINT and SIGTERM back for the two renames of a swap (a kill between them would
     leave neither the old folder nor the new one): a signal that arrives meanwhile is
     recorded and raised again, to its own handler, right after. (Python-level handlers,
@@ -275,8 +280,8 @@ def _signals_held():
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
-        for s in dict.fromkeys(arrived):
-            signal.raise_signal(s)
+        for signum in dict.fromkeys(arrived):
+            signal.raise_signal(signum)
 
 
 def _take_lock(output: Path) -> Path:
@@ -308,7 +313,7 @@ def _take_lock(output: Path) -> Path:
     raise OutputFolderError(f"could not claim {output}: another process keeps taking its lock")
 
 
-def claim(output, *, force: bool = False, resume: bool = False) -> Claim:
+def claim(output: StrPath, *, force: bool = False, resume: bool = False) -> Claim:
     """Claim the result folder ``output`` for this process, before anything is computed.
 
     ``resume``: the folder is reused in place (a sweep's store), not replaced; it need
@@ -336,7 +341,7 @@ def claim(output, *, force: bool = False, resume: bool = False) -> Claim:
 
 
 @contextlib.contextmanager
-def staged_directory(output, *, force: bool = True):
+def staged_directory(output: StrPath, *, force: bool = True) -> Iterator[Path]:
     """Fill a staging folder beside ``output`` (``with staged_directory(out) as staging:``);
     on success it takes ``output``'s place (an existing roadvib folder is replaced), on
     failure it is removed and ``output`` is left as it was. A writer that computes first
@@ -345,7 +350,11 @@ def staged_directory(output, *, force: bool = True):
         yield staging
 
 
-def rebuild_report(folder: Path, write_into, problem) -> Path:
+def rebuild_report(
+    folder: StrPath,
+    write_into: Callable[[Path], Any],
+    problem: Callable[[Exception], BaseException],
+) -> Path:
     """Write a folder's report anew beside the old one and rename it over it.
 
     ``write_into(staging)`` writes ``report.html`` (and ``figures/``, if any) into a unique

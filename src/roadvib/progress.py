@@ -5,6 +5,8 @@ says the remaining time (tqdm)."""
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterable
+from typing import Any
 
 __all__ = ["bar", "showing"]
 
@@ -15,9 +17,17 @@ def showing(enabled: bool | None = None) -> bool:
     return sys.stderr.isatty() if enabled is None else bool(enabled)
 
 
-def bar(iterable=None, *, total=None, description: str = "", unit: str = "it", enabled=None):
+def bar(
+    iterable: Iterable[Any] | None = None,
+    *,
+    total: float | None = None,
+    description: str = "",
+    unit: str = "it",
+    enabled: bool | None = None,
+) -> Any:
     """A tqdm bar over ``iterable`` (or ``total`` updates), disabled unless :func:`showing`;
-    a disabled bar costs nothing and its ``update``/``close`` do nothing."""
+    a disabled bar costs nothing and its ``update``/``close`` do nothing. Returns a
+    ``tqdm.tqdm`` (``Any`` to the type checker: tqdm ships no type information)."""
     from tqdm.auto import tqdm
 
     return tqdm(

@@ -8,6 +8,13 @@ drawing in :mod:`roadvib.interop.plotting`, its file format in :mod:`roadvib.int
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Self
+
+if TYPE_CHECKING:
+    import pandas as pd
+    import xarray as xr
+
+    from roadvib.atomic import StrPath
 
 __all__ = ["Exportable"]
 
@@ -17,7 +24,7 @@ class Exportable:
 
     __slots__ = ()
 
-    def to_dataframe(self, table: str | None = None):
+    def to_dataframe(self, table: str | None = None) -> pd.DataFrame:
         """A tidy ``pandas.DataFrame``: one row per receiver and time sample (or receiver and
         band, load row and time sample, ...), coordinates first, the SI unit in each
         column's name (``time_s``, ``velocity_z_m_s``); ``DataFrame.attrs`` holds the
@@ -34,7 +41,7 @@ class Exportable:
 
         return frames.to_dataframe(self, table)
 
-    def to_xarray(self):
+    def to_xarray(self) -> xr.Dataset:
         """An ``xarray.Dataset``: named dims (``receiver``, ``time``, ``band``,
         ``frequency``) and coordinates (receiver names, x and y [m], time [s], ...), the
         unit in each variable's ``units`` attribute (UDUNITS form, ``m/s^2``) and the
@@ -44,7 +51,7 @@ class Exportable:
 
         return frames.to_xarray(self)
 
-    def save(self, path) -> Path:
+    def save(self, path: StrPath) -> Path:
         """Write this object to ``path`` (numpy ``.npz`` with a JSON header, added suffix
         ``.npz`` when missing), atomically; :meth:`load` reads it back with bit-identical
         arrays and equal metadata. Returns the path written."""
@@ -53,20 +60,22 @@ class Exportable:
         return store.save_object(path, self)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: StrPath) -> Self:
         """The object saved in ``path`` by :meth:`save` (a file of another type is refused,
         naming it)."""
         from roadvib.interop import store
 
         return store.load_object(path, cls)
 
-    def plot(self, ax=None, **options):
+    def plot(self, ax: Any = None, **options: Any) -> Any:
         """Draw it as the report does and return the matplotlib axes.
 
         Without ``ax``: a new figure, one panel per receiver (per load row); with an
         ``Axes``: every receiver on it, labelled by name; with a sequence of axes: one
         receiver on each. ``options`` are the type's (``quantity=``, ``kind=`` for a
         GroundMotion, ``kind=`` for a PassageStatistics) or matplotlib line properties.
+        (``ax`` and the result are ``Axes``, a sequence or an array of them: ``Any`` to
+        the type checker, as :func:`matplotlib.pyplot.subplots` gives them.)
         """
         from roadvib.interop import plotting
 

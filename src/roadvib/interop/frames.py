@@ -13,11 +13,18 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.interop.optional import require
+
+if TYPE_CHECKING:
+    import pandas
+    import xarray
 
 __all__ = [
     "DESCRIBERS",
@@ -77,8 +84,8 @@ class Field:
     """
 
     name: str
-    dims: tuple
-    values: np.ndarray
+    dims: tuple[str, ...]
+    values: npt.ArrayLike
     unit: str = ""
     description: str = ""
     column: str | None = None
@@ -96,12 +103,12 @@ class Table:
     """A block of a description: its dims (one DataFrame row per combination), the
     coordinates along them and the variables over all of them."""
 
-    dims: tuple
-    coords: tuple
-    variables: tuple
+    dims: tuple[str, ...]
+    coords: tuple[Field, ...]
+    variables: tuple[Field, ...]
 
 
-def _ragged(rows) -> np.ndarray:
+def _ragged(rows: Sequence[Sequence[float]]) -> npt.NDArray[np.float64]:
     """Rows of different lengths as one 2-D float array, NaN past each row's end."""
     out = np.full((len(rows), max(len(r) for r in rows)), np.nan)
     for k, r in enumerate(rows):
@@ -109,7 +116,7 @@ def _ragged(rows) -> np.ndarray:
     return out
 
 
-def _receiver_coords(names, receivers=None) -> list:
+def _receiver_coords(names: Sequence[str], receivers: npt.ArrayLike | None = None) -> list[Field]:
     out = [Field("receiver", ("receiver",), np.asarray(names, dtype=str), description="name")]
     if receivers is not None:
         r = np.asarray(receivers)
@@ -120,18 +127,18 @@ def _receiver_coords(names, receivers=None) -> list:
     return out
 
 
-def _channel_names(names, n: int) -> list:
+def _channel_names(names: Sequence[str], n: int) -> list[str]:
     return list(names) if len(names) == n else [str(k) for k in range(n)]
 
 
-def _two_dims(values, what: str) -> np.ndarray:
-    values = np.asarray(values)
-    if values.ndim > 2:
+def _two_dims(values: npt.ArrayLike, what: str) -> npt.NDArray[Any]:
+    array = np.asarray(values)
+    if array.ndim > 2:
         raise ValueError(
-            f"{what} has shape {values.shape}: a table holds one or two dims (channels, "
+            f"{what} has shape {array.shape}: a table holds one or two dims (channels, "
             "frequencies); index it first"
         )
-    return values
+    return array
 
 
 # -- the describers: type -> ({table name: Table}, attributes) --------------------------------
@@ -142,7 +149,7 @@ _QUANTITIES = (
 )
 
 
-def _motion(m) -> tuple[dict, dict]:
+def _motion(m: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     coords = [*_receiver_coords(m.names, m.receivers)]
     coords.append(Field("time", ("time",), m.time, "s", "time"))
     variables = [
@@ -157,7 +164,7 @@ def _motion(m) -> tuple[dict, dict]:
     return {"time": Table(("receiver", "time"), tuple(coords), tuple(variables))}, attrs
 
 
-def _loads(loads) -> tuple[dict, dict]:
+def _loads(loads: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     dims = ("load", "time")
     coords = (
         Field("load", ("load",), np.arange(loads.n_rows), description="row"),
@@ -175,13 +182,13 @@ def _loads(loads) -> tuple[dict, dict]:
     return {"time": Table(dims, coords, variables)}, attrs
 
 
-def _profile(p) -> tuple[dict, dict]:
+def _profile(p: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     coords = (Field("x", ("x",), p.x, "m", "position along the road"),)
     variables = (Field("z", ("x",), p.z, "m", "elevation, up positive"),)
     return {"profile": Table(("x",), coords, variables)}, {"dx_m": p.dx}
 
 
-def _band_coords(nominal, mid=None) -> list:
+def _band_coords(nominal: npt.ArrayLike, mid: Any = None) -> list[Field]:
     out = [
         Field(
             "band",
@@ -216,7 +223,7 @@ def _band_coords(nominal, mid=None) -> list:
     return out
 
 
-def _bands(b) -> tuple[dict, dict]:
+def _bands(b: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     rms = _two_dims(b.rms, "ThirdOctaveBands.rms")
     dims = ("band",) if rms.ndim == 1 else ("receiver", "band")
     coords = _band_coords(b.nominal_frequency, b.mid_frequency)
@@ -239,7 +246,7 @@ def _bands(b) -> tuple[dict, dict]:
     return {"bands": Table(dims, tuple(coords), tuple(variables))}, {"unit": b.unit}
 
 
-def _spectrum(s) -> tuple[dict, dict]:
+def _spectrum(s: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     value = _two_dims(s.value, "SpectrumEstimate.value")
     dims = ("frequency",) if value.ndim == 1 else ("receiver", "frequency")
     coords = [Field("frequency", ("frequency",), s.frequency, "Hz", "frequency")]
@@ -251,7 +258,7 @@ def _spectrum(s) -> tuple[dict, dict]:
     return {"spectrum": Table(dims, tuple(coords), variables)}, {"unit": s.unit}
 
 
-def _transfer(t) -> tuple[dict, dict]:
+def _transfer(t: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     frf = _two_dims(t.frf, "TransferEstimate.frf")
     dims = ("frequency",) if frf.ndim == 1 else ("receiver", "frequency")
     coords = [Field("frequency", ("frequency",), t.frequency, "Hz", "frequency")]
@@ -264,7 +271,7 @@ def _transfer(t) -> tuple[dict, dict]:
     return {"transfer": Table(dims, tuple(coords), variables)}, {}
 
 
-def _passage(p) -> tuple[dict, dict]:
+def _passage(p: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     m = p.mean
     receiver = _receiver_coords(m.names, m.receivers)
     rt, rf, rb = ("receiver", "time"), ("receiver", "frequency"), ("receiver", "band")
@@ -351,7 +358,7 @@ def _passage(p) -> tuple[dict, dict]:
     return tables, {"duration_s": duration}
 
 
-def _traffic(t) -> tuple[dict, dict]:
+def _traffic(t: Any) -> tuple[dict[str, Table], dict[str, Any]]:
     n = np.asarray(t.band_velocity_m_s).shape[0]
     receiver = _receiver_coords(_channel_names((), n))
     rb = ("receiver", "band")
@@ -408,7 +415,7 @@ def _traffic(t) -> tuple[dict, dict]:
 
 
 #: The describer of each result type, by class name.
-DESCRIBERS = {
+DESCRIBERS: dict[str, Callable[[Any], tuple[dict[str, Table], dict[str, Any]]]] = {
     "GroundMotion": _motion,
     "MovingLoads": _loads,
     "Profile": _profile,
@@ -420,7 +427,7 @@ DESCRIBERS = {
 }
 
 
-def describe(obj) -> tuple[dict, dict]:
+def describe(obj: object) -> tuple[dict[str, Table], dict[str, Any]]:
     """``({table name: Table}, attributes)`` of a result object; the first table is the
     default of :func:`to_dataframe`."""
     for cls in type(obj).__mro__:
@@ -429,11 +436,11 @@ def describe(obj) -> tuple[dict, dict]:
     raise TypeError(f"no table description for a {type(obj).__name__}")
 
 
-def _json(value) -> str:
+def _json(value: object) -> str:
     """``value`` as JSON text for an attribute (netCDF holds strings, not dicts): arrays up
     to 1000 entries as lists, other objects by their type's name."""
 
-    def default(o):
+    def default(o: object) -> object:
         if isinstance(o, np.ndarray) and o.size <= 1000:
             return o.tolist()
         if isinstance(o, np.generic):
@@ -443,15 +450,16 @@ def _json(value) -> str:
     return json.dumps(value, default=default)
 
 
-def _column(field: Field, table: Table, index: np.ndarray) -> np.ndarray:
-    values = np.asarray(field.values)
+def _column(field: Field, table: Table, index: npt.NDArray[np.intp]) -> npt.NDArray[Any]:
+    values: npt.NDArray[Any] = np.asarray(field.values)
     if field.dims == table.dims:
         return values.reshape(-1)
     (dim,) = field.dims
-    return values[index[table.dims.index(dim)]]
+    column: npt.NDArray[Any] = values[index[table.dims.index(dim)]]
+    return column
 
 
-def to_dataframe(obj, table: str | None = None):
+def to_dataframe(obj: object, table: str | None = None) -> pandas.DataFrame:
     """The tidy DataFrame of ``obj``: one row per combination of a table's dims (receiver and
     time, receiver and band, ...), the coordinates first, the unit in each column's name.
 
@@ -480,27 +488,29 @@ def to_dataframe(obj, table: str | None = None):
     return frame
 
 
-def to_xarray(obj):
+def to_xarray(obj: object) -> xarray.Dataset:
     """The xarray Dataset of ``obj``: every table's variables over their named dims, the
     coordinates along them; ``units`` (UDUNITS form, ``m/s^2``) and ``long_name`` in each
     variable's attributes, the object's attributes in the Dataset's."""
     xr = require("xarray", f"{type(obj).__name__}.to_xarray()")
     tables, attrs = describe(obj)
-    coords, variables = {}, {}
+    coords: dict[str, Field] = {}
+    variables: dict[str, Field] = {}
     for t in tables.values():
         for f in t.coords:
             coords.setdefault(f.name, f)
         for f in t.variables:
             variables[f.name] = f
 
-    def entry(f: Field):
+    def entry(f: Field) -> tuple[tuple[str, ...], npt.NDArray[Any], dict[str, str]]:
         meta = {"long_name": f.description} if f.description else {}
         if f.unit:
             meta["units"] = _ascii_unit(f.unit)
         return (f.dims, np.asarray(f.values), meta)
 
-    return xr.Dataset(
+    dataset: xarray.Dataset = xr.Dataset(
         {k: entry(f) for k, f in variables.items()},
         coords={k: entry(f) for k, f in coords.items()},
         attrs=attrs,
     )
+    return dataset

@@ -7,6 +7,7 @@ pandas, xarray and ObsPy are extras of roadvib (``pip install 'roadvib[pandas]'`
 from __future__ import annotations
 
 import importlib
+import types
 
 __all__ = ["EXTRAS", "require"]
 
@@ -14,7 +15,7 @@ __all__ = ["EXTRAS", "require"]
 EXTRAS = {"pandas": "pandas", "xarray": "xarray", "obspy": "obspy"}
 
 
-def require(module: str, purpose: str):
+def require(module: str, purpose: str) -> types.ModuleType:
     """The module ``module`` (``"pandas"``, ``"xarray"``, ``"obspy"``), imported now.
 
     Parameters

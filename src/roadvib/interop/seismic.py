@@ -23,12 +23,15 @@ ObsPy writes its own (``"roadvib 0.1.0: moving_load_response(frequency_max=50.0,
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.interop.optional import require
 
-__all__ = ["INSTRUMENT_CODES", "band_code", "station_codes", "to_stream"]
+__all__ = ["INSTRUMENT_CODES", "Motion", "band_code", "station_codes", "to_stream"]
 
 #: SEED instrument code of each quantity, with the unit of its samples.
 INSTRUMENT_CODES = {
@@ -36,6 +39,22 @@ INSTRUMENT_CODES = {
     "acceleration": ("N", "m/s^2"),
     "displacement": ("X", "m"),
 }
+
+
+class Motion(Protocol):
+    """What :func:`to_stream` reads of a :class:`~roadvib.motion.GroundMotion` (a utility
+    layer: the type is read by its attributes, not imported)."""
+
+    @property
+    def time(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def receivers(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def names(self) -> tuple[str, ...]: ...
+    @property
+    def processing(self) -> tuple[dict[str, Any], ...]: ...
+    @property
+    def sampling_rate(self) -> float: ...
 
 
 def band_code(sampling_rate: float) -> str:
@@ -46,7 +65,7 @@ def band_code(sampling_rate: float) -> str:
     return "M" if sampling_rate > 1.0 else "L"
 
 
-def station_codes(names) -> list[str]:
+def station_codes(names: Iterable[object]) -> list[str]:
     """The SEED station code of each receiver name (module docstring): the name in capitals,
     letters and digits only, when 1-5 characters long and unique, else ``R`` + its index."""
     cleaned = [re.sub(r"[^A-Z0-9]", "", str(n).upper()) for n in names]
@@ -58,12 +77,14 @@ def station_codes(names) -> list[str]:
     return out
 
 
-def _processing_text(step: dict, version: str) -> str:
+def _processing_text(step: dict[str, Any], version: str) -> str:
     options = ", ".join(f"{k}={v!r}" for k, v in step.items() if k != "step")
     return f"roadvib {version}: {step.get('step', 'step')}({options})"
 
 
-def to_stream(motion, quantity="velocity", reference=None):
+def to_stream(
+    motion: Motion, quantity: str | Sequence[str] = "velocity", reference: Any = None
+) -> Any:
     """The ObsPy ``Stream`` of a :class:`~roadvib.motion.GroundMotion`.
 
     Parameters
@@ -80,6 +101,7 @@ def to_stream(motion, quantity="velocity", reference=None):
     -------
     obspy.Stream
         One Trace per receiver and quantity, samples in SI units (``stats.roadvib.unit``).
+        (``Any`` to the type checker, as ``reference``: ObsPy ships no type information.)
     """
     obspy = require("obspy", "GroundMotion.to_obspy()")
     from roadvib import __version__

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import fnmatch
+from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["POSITION_TOLERANCE", "name_mask", "position_mask"]
 
@@ -12,19 +14,23 @@ __all__ = ["POSITION_TOLERANCE", "name_mask", "position_mask"]
 POSITION_TOLERANCE = 1e-6
 
 
-def position_mask(values, wanted, name: str) -> np.ndarray:
+def position_mask(values: npt.ArrayLike, wanted: npt.ArrayLike, name: str) -> npt.NDArray[np.bool_]:
     """Which ``values`` [m] match ``wanted``: a number (within :data:`POSITION_TOLERANCE`)
     or a ``(low, high)`` range, ends included."""
-    values = np.asarray(values, dtype=float)
+    array = np.asarray(values, dtype=float)
     if np.ndim(wanted) == 0:
-        return np.abs(values - float(wanted)) <= POSITION_TOLERANCE
-    low, high = (float(v) for v in wanted)
+        near: npt.NDArray[np.bool_] = (
+            np.abs(array - float(np.asarray(wanted))) <= POSITION_TOLERANCE
+        )
+        return near
+    low, high = (float(v) for v in np.asarray(wanted))
     if not low <= high:
         raise ValueError(f"{name} must be a number or a (low, high) range [m], got {wanted!r}")
-    return (values >= low) & (values <= high)
+    inside: npt.NDArray[np.bool_] = (array >= low) & (array <= high)
+    return inside
 
 
-def name_mask(names, wanted) -> np.ndarray:
+def name_mask(names: Sequence[str], wanted: str | Sequence[str]) -> npt.NDArray[np.bool_]:
     """Which ``names`` match ``wanted``: a name or names, with shell wildcards (``"house*"``);
     a name without wildcards must be one of them (``ValueError`` otherwise)."""
     patterns = [wanted] if isinstance(wanted, str) else list(wanted)

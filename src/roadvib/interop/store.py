@@ -24,6 +24,7 @@ import dataclasses
 import importlib
 import json
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -33,14 +34,17 @@ __all__ = ["FORMAT", "load_object", "save_object"]
 
 #: The ``format`` of the header of a saved object.
 FORMAT = "roadvib-object/1"
+#: The type of the object :func:`load_object` reads.
+_T = TypeVar("_T")
+
 _MARKS = ("__array__", "__scalar__", "__tuple__", "__dict__", "__dataclass__", "__path__")
 
 
-def _type_name(cls) -> str:
+def _type_name(cls: type) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
 
 
-def _encode(value, arrays: dict, where: str):
+def _encode(value: object, arrays: dict[str, np.ndarray], where: str) -> Any:
     """The JSON tree of ``value``; its arrays go into ``arrays`` (named ``a0``, ``a1``...)."""
     if isinstance(value, np.ndarray | np.generic):
         array = np.asarray(value)
@@ -83,11 +87,11 @@ def _encode(value, arrays: dict, where: str):
     )
 
 
-def _roadvib_class(name: str, path):
+def _roadvib_class(name: str, path: atomic.StrPath) -> type:
     module, _, qualname = name.partition(":")
     if module != "roadvib" and not module.startswith("roadvib."):
         raise ValueError(f"{path} names {name!r}, not a roadvib type: refused")
-    cls = importlib.import_module(module)
+    cls: Any = importlib.import_module(module)
     for part in qualname.split("."):
         cls = getattr(cls, part)
     if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
@@ -95,7 +99,7 @@ def _roadvib_class(name: str, path):
     return cls
 
 
-def _decode(tree, arrays: dict, path):
+def _decode(tree: Any, arrays: dict[str, np.ndarray], path: atomic.StrPath) -> Any:
     if isinstance(tree, list):
         return [_decode(v, arrays, path) for v in tree]
     if not isinstance(tree, dict):
@@ -122,13 +126,13 @@ def _decode(tree, arrays: dict, path):
     return {k: _decode(v, arrays, path) for k, v in tree.items()}
 
 
-def npz_path(path) -> Path:
+def npz_path(path: atomic.StrPath) -> Path:
     """``path`` with the ``.npz`` suffix numpy gives it (added when missing)."""
     path = Path(path)
     return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
 
-def save_object(path, obj) -> Path:
+def save_object(path: atomic.StrPath, obj: object) -> Path:
     """Write ``obj`` (a roadvib result dataclass) to ``path`` [``.npz``], atomically.
 
     Returns
@@ -145,7 +149,7 @@ def save_object(path, obj) -> Path:
     """
     from roadvib import __version__
 
-    arrays: dict = {}
+    arrays: dict[str, np.ndarray] = {}
     tree = _encode(obj, arrays, type(obj).__name__)
     header = {
         "format": FORMAT,
@@ -153,13 +157,14 @@ def save_object(path, obj) -> Path:
         "roadvib_version": __version__,
         "object": tree,
     }
-    path = npz_path(path)
-    with atomic.replace_file(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, header=np.array(json.dumps(header)), **arrays)
-    return path
+    target = npz_path(path)
+    with atomic.replace_file(target) as tmp, open(tmp, "wb") as fh:
+        # the arrays are named a0, a1, ..., never savez's keyword allow_pickle: bool
+        np.savez(fh, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]
+    return target
 
 
-def load_object(path, cls):
+def load_object(path: atomic.StrPath, cls: type[_T]) -> _T:
     """The object of type ``cls`` saved in ``path`` by :func:`save_object`.
 
     Raises
@@ -167,7 +172,6 @@ def load_object(path, cls):
     ValueError
         The file is not a saved roadvib object, or holds another type (named).
     """
-    path = Path(path)
     with np.load(path, allow_pickle=False) as data:
         if "header" not in data.files:
             raise ValueError(f"{path} is not a saved roadvib object (no header)")
@@ -182,4 +186,7 @@ def load_object(path, cls):
                 f"{saved.__name__}.load"
             )
         arrays = {k: data[k] for k in data.files if k != "header"}
-    return _decode(header["object"], arrays, path)
+    obj = _decode(header["object"], arrays, path)
+    if not isinstance(obj, cls):  # a header whose object is not of the type it names
+        raise ValueError(f"{path} does not hold a {cls.__name__} (a damaged file)")
+    return obj

@@ -16,9 +16,12 @@ finite model sends a spurious pulse to every receiver; ramping it in removes the
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 from roadvib.interop import Exportable
@@ -87,16 +90,32 @@ class MovingLoads(Exportable):
         row j is axle j); the wheels of one axle share its index and its position.
     """
 
-    time: np.ndarray
-    position: np.ndarray
-    force: np.ndarray
-    static_force: np.ndarray
+    time: npt.NDArray[np.float64]
+    position: npt.NDArray[np.float64]
+    force: npt.NDArray[np.float64]
+    static_force: npt.NDArray[np.float64]
     speed: float
-    track_offset: float | np.ndarray = 0.0
-    metadata: dict = field(default_factory=dict)
-    axle: np.ndarray | None = None
+    # stored as arrays by __post_init__ (a float puts every row on one line; None numbers
+    # the rows as axles); __init__ below gives the type checker the inputs it takes
+    track_offset: npt.NDArray[np.float64] = 0.0  # type: ignore[assignment]
+    metadata: dict[str, Any] = field(default_factory=dict)
+    axle: npt.NDArray[np.int_] = None  # type: ignore[assignment]
 
-    def __post_init__(self):
+    if TYPE_CHECKING:
+
+        def __init__(
+            self,
+            time: npt.ArrayLike,
+            position: npt.ArrayLike,
+            force: npt.ArrayLike,
+            static_force: npt.ArrayLike,
+            speed: float,
+            track_offset: npt.ArrayLike = 0.0,
+            metadata: dict[str, Any] = ...,
+            axle: npt.ArrayLike | None = None,
+        ) -> None: ...
+
+    def __post_init__(self) -> None:
         time = np.asarray(self.time, dtype=float)
         position = np.atleast_2d(np.asarray(self.position, dtype=float))
         force = np.atleast_2d(np.asarray(self.force, dtype=float))
@@ -148,7 +167,7 @@ class MovingLoads(Exportable):
     @property
     def n_rows(self) -> int:
         """Number of rows: contact loads (an axle on one line, or each wheel of an axle)."""
-        return self.static_force.size
+        return int(self.static_force.size)
 
     @property
     def n_axles(self) -> int:
@@ -156,7 +175,7 @@ class MovingLoads(Exportable):
         return int(np.unique(self.axle).size)
 
     @property
-    def wheel_lines(self) -> np.ndarray:
+    def wheel_lines(self) -> npt.NDArray[np.float64]:
         """The distinct lateral positions y of the wheel lines [m], ascending."""
         return np.unique(self.track_offset)
 
@@ -202,7 +221,7 @@ class MovingLoads(Exportable):
     @property
     def n_time(self) -> int:
         """Number of time samples."""
-        return self.time.size
+        return int(self.time.size)
 
     @property
     def dt(self) -> float:
@@ -215,25 +234,27 @@ class MovingLoads(Exportable):
         return 1.0 / self.dt
 
     @property
-    def dynamic_force(self) -> np.ndarray:
+    def dynamic_force(self) -> npt.NDArray[np.float64]:
         """Dynamic part of the contact force, ``force - static_force`` [N]."""
-        return self.force - self.static_force[:, None]
+        dynamic: npt.NDArray[np.float64] = self.force - self.static_force[:, None]
+        return dynamic
 
     @property
-    def peak_dynamic_force(self) -> np.ndarray:
+    def peak_dynamic_force(self) -> npt.NDArray[np.float64]:
         """Largest absolute dynamic force of each row [N], shape (n_rows,)."""
-        return np.max(np.abs(self.dynamic_force), axis=1)
+        peak: npt.NDArray[np.float64] = np.max(np.abs(self.dynamic_force), axis=1)
+        return peak
 
     # -- constructors -------------------------------------------------------------------
     @classmethod
     def constant(
         cls,
-        static_force,
+        static_force: npt.ArrayLike,
         speed: float,
         duration: float,
         sampling_rate: float,
         *,
-        axle_offsets=None,
+        axle_offsets: npt.ArrayLike | None = None,
         start_position: float = 0.0,
         track_offset: float = 0.0,
     ) -> MovingLoads:
@@ -272,11 +293,17 @@ class MovingLoads(Exportable):
         force = np.repeat(static[:, None].astype(float), n_time, axis=1)
         return cls(time, position, force, static, speed, track_offset)
 
-    def with_force(self, force) -> MovingLoads:
+    def with_force(self, force: npt.ArrayLike) -> MovingLoads:
         """A copy with another force history of the same shape [N]."""
         return replace(self, force=np.asarray(force, dtype=float))
 
-    def select(self, rows=None, *, axle=None, y=None) -> MovingLoads:
+    def select(
+        self,
+        rows: int | slice | Sequence[int] | npt.NDArray[np.integer[Any] | np.bool_] | None = None,
+        *,
+        axle: int | Sequence[int] | None = None,
+        y: float | tuple[float, float] | None = None,
+    ) -> MovingLoads:
         """Some of the load rows, in their order.
 
         Parameters
@@ -293,8 +320,7 @@ class MovingLoads(Exportable):
         ValueError
             No row matches ``axle`` or ``y``.
         """
-        rows = slice(None) if rows is None else rows
-        index = np.atleast_1d(np.arange(self.n_rows)[rows])
+        index = np.atleast_1d(np.arange(self.n_rows)[slice(None) if rows is None else rows])
         keep = np.zeros(self.n_rows, dtype=bool)
         keep[index] = True
         if axle is not None:
@@ -317,6 +343,36 @@ class MovingLoads(Exportable):
             axle=self.axle[index],
         )
 
+    @overload
+    def window(
+        self,
+        x_start: float,
+        x_end: float,
+        ramp_length: float | None = None,
+        *,
+        return_taper: Literal[False] = False,
+    ) -> MovingLoads: ...
+
+    @overload
+    def window(
+        self,
+        x_start: float,
+        x_end: float,
+        ramp_length: float | None = None,
+        *,
+        return_taper: Literal[True],
+    ) -> tuple[MovingLoads, npt.NDArray[np.float64]]: ...
+
+    @overload
+    def window(
+        self,
+        x_start: float,
+        x_end: float,
+        ramp_length: float | None = None,
+        *,
+        return_taper: bool,
+    ) -> MovingLoads | tuple[MovingLoads, npt.NDArray[np.float64]]: ...
+
     def window(
         self,
         x_start: float,
@@ -324,7 +380,7 @@ class MovingLoads(Exportable):
         ramp_length: float | None = None,
         *,
         return_taper: bool = False,
-    ):
+    ) -> MovingLoads | tuple[MovingLoads, npt.NDArray[np.float64]]:
         """The stretch [x_start, x_end] [m] of the pass to propagate, ends Hann-ramped over
         ``ramp_length`` [m]; with ``return_taper`` also the ramp, sample by sample [-], as
         :func:`roadvib.stochastic.expected_passage` takes it (:func:`window`)."""
@@ -413,14 +469,17 @@ def hann_taper(loads: MovingLoads, ramp_time: float) -> MovingLoads:
     return replace(loads, force=loads.force * window[None, :])
 
 
-def hann_ramp_window(t: np.ndarray, duration: float, ramp_time: float) -> np.ndarray:
+def hann_ramp_window(
+    t: npt.NDArray[np.float64], duration: float, ramp_time: float
+) -> npt.NDArray[np.float64]:
     """Window that rises as half a Hann window over ``ramp_time``, stays 1, and falls again.
 
     ``t`` runs from 0 to ``duration`` [s]; the result is 0 at both ends and 1 in the middle.
     """
     rise = np.clip(t / ramp_time, 0.0, 1.0)
     fall = np.clip((duration - t) / ramp_time, 0.0, 1.0)
-    return np.sin(0.5 * np.pi * np.minimum(rise, fall)) ** 2
+    ramp: npt.NDArray[np.float64] = np.sin(0.5 * np.pi * np.minimum(rise, fall)) ** 2
+    return ramp
 
 
 def crop(loads: MovingLoads, x_start: float, x_end: float) -> MovingLoads:
@@ -475,6 +534,39 @@ def window_loss(loads: MovingLoads, x_start: float, x_end: float) -> float:
     return float(np.max(dynamic[:, ~inside], initial=0.0)) / peak
 
 
+@overload
+def window(
+    loads: MovingLoads,
+    x_start: float,
+    x_end: float,
+    ramp_length: float | None = None,
+    *,
+    return_taper: Literal[False] = False,
+) -> MovingLoads: ...
+
+
+@overload
+def window(
+    loads: MovingLoads,
+    x_start: float,
+    x_end: float,
+    ramp_length: float | None = None,
+    *,
+    return_taper: Literal[True],
+) -> tuple[MovingLoads, npt.NDArray[np.float64]]: ...
+
+
+@overload
+def window(
+    loads: MovingLoads,
+    x_start: float,
+    x_end: float,
+    ramp_length: float | None = None,
+    *,
+    return_taper: bool,
+) -> MovingLoads | tuple[MovingLoads, npt.NDArray[np.float64]]: ...
+
+
 def window(
     loads: MovingLoads,
     x_start: float,
@@ -482,7 +574,7 @@ def window(
     ramp_length: float | None = None,
     *,
     return_taper: bool = False,
-):
+) -> MovingLoads | tuple[MovingLoads, npt.NDArray[np.float64]]:
     """The stretch of a pass to propagate: cropped to [x_start, x_end], ends Hann-ramped.
 
     A computed pass carries long flat lead-in and lead-out stretches (the vehicle's free
@@ -538,7 +630,7 @@ def window(
     return windowed, taper
 
 
-def _receiver_positions(receivers) -> np.ndarray:
+def _receiver_positions(receivers: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Receivers as a checked (n, 2) float array [m]."""
     rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
     if rec.ndim != 2 or rec.shape[1] != 2 or rec.shape[0] == 0:
@@ -546,7 +638,7 @@ def _receiver_positions(receivers) -> np.ndarray:
     return rec
 
 
-def default_approach(loads: MovingLoads, receivers) -> float:
+def default_approach(loads: MovingLoads, receivers: npt.ArrayLike) -> float:
     """The road a stretch keeps beyond the receivers and the dynamic loads [m]: the larger of
     :data:`APPROACH_LENGTH` and the farthest receiver's distance from its nearest wheel line."""
     rec = _receiver_positions(receivers)
@@ -555,7 +647,7 @@ def default_approach(loads: MovingLoads, receivers) -> float:
 
 
 def propagation_stretch(
-    loads: MovingLoads, receivers, approach_length: float | None = None
+    loads: MovingLoads, receivers: npt.ArrayLike, approach_length: float | None = None
 ) -> tuple[float, float]:
     """The stretch of road worth propagating for ``receivers`` [m]: (x_start, x_end).
 
@@ -596,7 +688,9 @@ def propagation_stretch(
     return max(lo - approach, x_min), min(hi + approach, x_max)
 
 
-def unwindowed_cost(loads: MovingLoads, receivers) -> tuple[float, tuple[float, float]]:
+def unwindowed_cost(
+    loads: MovingLoads, receivers: npt.ArrayLike
+) -> tuple[float, tuple[float, float]]:
     """About how many times the work of propagating :func:`propagation_stretch` the whole
     pass costs [-], and that stretch [m].
 
@@ -616,7 +710,7 @@ def unwindowed_cost(loads: MovingLoads, receivers) -> tuple[float, tuple[float, 
     return max(1.0, length * duration / (inner * inner_duration)), (x_start, x_end)
 
 
-def warn_unwindowed(loads: MovingLoads, receivers, what: str = "response") -> None:
+def warn_unwindowed(loads: MovingLoads, receivers: npt.ArrayLike, what: str = "response") -> None:
     """Warn (:class:`~roadvib.CostWarning`) when propagating the whole of ``loads`` costs
     more than :data:`COST_RATIO_WARNING` times the stretch within the receivers' reach
     (:func:`unwindowed_cost`), saying the cost and the window that avoids it.

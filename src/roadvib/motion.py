@@ -12,9 +12,12 @@ picks receivers by row, name, x or y.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.interop import Exportable
 from roadvib.interop.selection import name_mask, position_mask
@@ -43,16 +46,16 @@ class GroundMotion(Exportable):
         Provenance: the processing steps, oldest first, each ``{"step": name, ...}``.
     """
 
-    time: np.ndarray
-    receivers: np.ndarray
-    displacement: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    metadata: dict = field(default_factory=dict)
-    names: tuple = ()
-    processing: tuple = ()
+    time: npt.NDArray[np.float64]
+    receivers: npt.NDArray[np.float64]
+    displacement: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    acceleration: npt.NDArray[np.float64]
+    metadata: dict[str, Any] = field(default_factory=dict)
+    names: tuple[str, ...] = ()
+    processing: tuple[dict[str, Any], ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         time = np.asarray(self.time, dtype=float)
         receivers = np.atleast_2d(np.asarray(self.receivers, dtype=float))
         if receivers.shape[-1] != 2:
@@ -86,14 +89,22 @@ class GroundMotion(Exportable):
     @property
     def n_receivers(self) -> int:
         """Number of receivers."""
-        return self.receivers.shape[0]
+        return int(self.receivers.shape[0])
 
     @property
-    def distance(self) -> np.ndarray:
+    def distance(self) -> npt.NDArray[np.float64]:
         """Lateral distance |y| of each receiver from the road axis [m]."""
-        return np.abs(self.receivers[:, 1])
+        distance: npt.NDArray[np.float64] = np.abs(self.receivers[:, 1])
+        return distance
 
-    def select(self, rows=None, *, names=None, x=None, y=None) -> GroundMotion:
+    def select(
+        self,
+        rows: int | slice | Sequence[int] | npt.NDArray[np.integer[Any] | np.bool_] | None = None,
+        *,
+        names: str | Sequence[str] | None = None,
+        x: float | tuple[float, float] | None = None,
+        y: float | tuple[float, float] | None = None,
+    ) -> GroundMotion:
         """The motion of some receivers, in their order.
 
         Parameters
@@ -130,8 +141,8 @@ class GroundMotion(Exportable):
             # rows alone: in the order asked for, and maybe none (an empty distance line)
             index = np.atleast_1d(np.arange(self.n_receivers)[rows])
         elif index.size == 0:
-            asked = {"names": names, "x": x, "y": y}
-            asked = ", ".join(f"{k}={v!r}" for k, v in asked.items() if v is not None)
+            criteria = {"names": names, "x": x, "y": y}
+            asked = ", ".join(f"{k}={v!r}" for k, v in criteria.items() if v is not None)
             raise ValueError(f"no receiver matches {asked} (receivers: {list(self.names)})")
         return GroundMotion(
             self.time,
@@ -144,7 +155,9 @@ class GroundMotion(Exportable):
             (*self.processing, {"step": "select", "receivers": [self.names[k] for k in index]}),
         )
 
-    def to_obspy(self, quantity="velocity", *, reference=None):
+    def to_obspy(
+        self, quantity: str | Sequence[str] = "velocity", *, reference: Any = None
+    ) -> Any:
         """The motion as an ObsPy ``Stream``: one ``Trace`` per receiver and quantity.
 
         Network ``RV``, station the receiver's name as a SEED code (``HOUSE1``, else
@@ -160,6 +173,9 @@ class GroundMotion(Exportable):
             ``"all"``.
         reference : obspy.UTCDateTime or str, optional
             The clock time [UTC] of t = 0; default 1970-01-01T00:00:00 (ObsPy's epoch).
+
+        Returns an ``obspy.Stream`` (``Any`` to the type checker: ObsPy ships no type
+        information).
         """
         from roadvib.interop import seismic
 
@@ -173,7 +189,7 @@ class GroundMotion(Exportable):
             f"GroundMotion: {self.n_receivers} receiver(s), {duration:g} s at {rate} "
             f"({n_time} samples from t = {float(self.time[0]):g} s)"
         ]
-        shown = list(range(self.n_receivers))
+        shown: list[int | None] = list(range(self.n_receivers))
         if len(shown) > 10:
             shown = [*shown[:5], None, *shown[-4:]]
         width = max((len(self.names[k]) for k in shown if k is not None), default=0)
@@ -193,7 +209,7 @@ class GroundMotion(Exportable):
             lines.append(f"  processing: {steps}")
         return "\n".join(lines)
 
-    def with_names(self, names) -> GroundMotion:
+    def with_names(self, names: Iterable[str]) -> GroundMotion:
         """The same motion with these receiver names."""
         return GroundMotion(
             self.time,

@@ -23,10 +23,12 @@ import logging
 import math
 import os
 import stat
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 from scipy import ndimage, signal
 
 from roadvib import _checks
@@ -77,10 +79,10 @@ class Profile(Exportable):
         Elevation [m], up positive.
     """
 
-    x: np.ndarray
-    z: np.ndarray
+    x: npt.NDArray[np.float64]
+    z: npt.NDArray[np.float64]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         x = np.asarray(_checks.finite("x", self.x, "m"), dtype=float)
         z = np.asarray(_checks.finite("z", self.z, "m"), dtype=float)
         if x.ndim != 1 or x.size < 2:
@@ -105,7 +107,7 @@ class Profile(Exportable):
 
     # -- construction from arbitrary samples ----------------------------------------------
     @classmethod
-    def from_samples(cls, x, z, dx: float | None = None) -> Profile:
+    def from_samples(cls, x: npt.ArrayLike, z: npt.ArrayLike, dx: float | None = None) -> Profile:
         """Profile from increasing, possibly non-uniform samples, by linear interpolation.
 
         Parameters
@@ -150,17 +152,19 @@ class Profile(Exportable):
         """Last grid position [m]."""
         return float(self.x[-1])
 
-    def elevation(self, x) -> np.ndarray:
+    def elevation(self, x: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Elevation at arbitrary positions [m], linear between grid points.
 
         Beyond the grid the profile continues at its end values (a hump is zero beyond its
         ends, a step keeps its height).
         """
-        return np.interp(np.asarray(x, dtype=float), self.x, self.z)
+        z: npt.NDArray[np.float64] = np.interp(np.asarray(x, dtype=float), self.x, self.z)
+        return z
 
-    def slope(self) -> np.ndarray:
+    def slope(self) -> npt.NDArray[np.float64]:
         """Longitudinal slope dz/dx on the grid [-] (second-order central differences)."""
-        return np.gradient(self.z, self.dx)
+        slope: npt.NDArray[np.float64] = np.gradient(self.z, self.dx)
+        return slope
 
     def resampled(self, dx: float) -> Profile:
         """The same profile on a grid of step ``dx`` [m], by linear interpolation.
@@ -187,7 +191,9 @@ class Profile(Exportable):
         return Profile(self.x, self.z + other.elevation(self.x))
 
     # -- analysis ------------------------------------------------------------------------
-    def spatial_psd(self, segment_length: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def spatial_psd(
+        self, segment_length: float | None = None
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """One-sided displacement PSD G_d(n) by Welch's method.
 
         Parameters
@@ -240,7 +246,7 @@ class Profile(Exportable):
 
 
 # -- feature constructors ------------------------------------------------------------------
-def _feature_grid(start: float, length: float, dx: float) -> np.ndarray:
+def _feature_grid(start: float, length: float, dx: float) -> npt.NDArray[np.float64]:
     """Uniform grid from ``start`` to ``start + length`` with both ends on it."""
     n = max(2, math.ceil(length / dx - 1e-9) + 1)
     return start + np.linspace(0.0, length, n)
@@ -253,15 +259,17 @@ def _feature_grid(start: float, length: float, dx: float) -> np.ndarray:
 RAMP_SHAPES = ("linear", "cosine", "smoothstep")
 
 
-def _ramp(s: np.ndarray, shape: str) -> np.ndarray:
+def _ramp(s: npt.NDArray[np.float64], shape: str) -> npt.NDArray[np.float64]:
     """Ramp from 0 to 1 on s in [0, 1], of one of the :data:`RAMP_SHAPES`."""
-    s = np.clip(s, 0.0, 1.0)
+    u: npt.NDArray[np.float64] = np.clip(s, 0.0, 1.0)
     if shape == "linear":
-        return s
+        return u
     if shape == "cosine":
-        return np.sin(0.5 * np.pi * s) ** 2
+        cosine: npt.NDArray[np.float64] = np.sin(0.5 * np.pi * u) ** 2
+        return cosine
     if shape == "smoothstep":
-        return s**2 * (3.0 - 2.0 * s)
+        smooth: npt.NDArray[np.float64] = u**2 * (3.0 - 2.0 * u)
+        return smooth
     raise ValueError(f"ramp shape must be one of {RAMP_SHAPES}, got {shape!r}")
 
 
@@ -644,7 +652,7 @@ def _profile_text(path: Path, raw: bytes) -> str:
     return text
 
 
-def _data_lines(text: str):
+def _data_lines(text: str) -> Iterator[tuple[int, str]]:
     """(file line number, content without comment) of each non-empty line, lazily."""
     for no, line in enumerate(io.StringIO(text), 1):
         content = line.split("#", 1)[0].strip()
@@ -656,7 +664,7 @@ def _quoted(line: str) -> str:
     return repr(line) if len(line) <= 80 else repr(line[:75] + "...")
 
 
-def _csv_problem(path: Path, text: str, delimiter, header: bool) -> str:
+def _csv_problem(path: Path, text: str, delimiter: str | None, header: bool) -> str:
     """The first line that does not read as x, z (the error path: a line-by-line scan)."""
     for k, (no, line) in enumerate(_data_lines(text)):
         if k == 0 and header:
@@ -678,7 +686,7 @@ def _line_of_row(text: str, row: int, header: bool) -> tuple[int, str]:
     return -1, ""
 
 
-def from_csv(path, *, delimiter: str | None = None) -> Profile:
+def from_csv(path: str | os.PathLike[str], *, delimiter: str | None = None) -> Profile:
     """Measured profile from a CSV file with columns x [m], z [m].
 
     A header line is allowed (any first line whose fields are not numbers); ``#`` starts a

@@ -25,11 +25,15 @@ Axes as everywhere: x along the road, y across it (left positive), z up [m].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from roadvib import _checks
 from roadvib.profiles import Profile
+
+if TYPE_CHECKING:
+    from roadvib.vehicles.model import VehicleModel
 
 __all__ = ["Lateral", "RoadSurface", "speed_cushion_lateral", "wheel_line_profiles"]
 
@@ -52,7 +56,7 @@ class Lateral:
     width: float
     side_ramp: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.finite("centre", self.centre, "m")
         _checks.positive("width", self.width, "m")
         _checks.non_negative("side_ramp", self.side_ramp, "m")
@@ -68,7 +72,9 @@ class Lateral:
         return float(max(0.0, 1.0 - outside / self.side_ramp))
 
 
-def speed_cushion_lateral(centre: float, width: float, height: float, side_slope: float):
+def speed_cushion_lateral(
+    centre: float, width: float, height: float, side_slope: float
+) -> Lateral:
     """The :class:`Lateral` of a speed cushion of top ``width`` [m] centred on ``centre``
     [m], with side ramps of ``height`` [m] at ``side_slope`` (rise/run, e.g. 1/4) [-]."""
     side_slope = _checks.positive("side_slope", side_slope, "-")
@@ -93,11 +99,13 @@ class RoadSurface:
     """
 
     base: Profile
-    patches: tuple = ()
+    patches: tuple[tuple[Profile, Lateral], ...] = ()
     contact_length: float = 0.0
-    _cache: dict = field(default_factory=dict, init=False, repr=False)
+    _cache: dict[tuple[float, ...], Profile] = field(
+        default_factory=dict, init=False, repr=False
+    )
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.base, Profile):
             raise TypeError(f"base must be a Profile, got {type(self.base).__name__}")
         patches = tuple(self.patches)
@@ -162,7 +170,9 @@ class RoadSurface:
         return self._cache[key]
 
 
-def wheel_line_profiles(surface: RoadSurface, vehicle, lane_offset: float = 0.0):
+def wheel_line_profiles(
+    surface: RoadSurface, vehicle: VehicleModel, lane_offset: float = 0.0
+) -> tuple[Profile, Profile | None, bool]:
     """What a vehicle follows on ``surface``: (profile, right_profile, roll_ignored).
 
     ``profile`` and ``right_profile`` are the arguments of

@@ -20,11 +20,18 @@ from __future__ import annotations
 
 import abc
 import math
-from typing import NamedTuple
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
+
+if TYPE_CHECKING:
+    from roadvib.ground.site import Site
+    from roadvib.loads import MovingLoads
+    from roadvib.motion import GroundMotion
 
 __all__ = [
     "RESPONSE_OPTIONS",
@@ -54,7 +61,9 @@ SITE_OPTIONS = ("path_spacing", "points_per_wavelength", "pad_time", "exact_dist
 DEFAULT_FREQUENCY_MAX = 100.0
 
 
-def check_response_options(propagator, options, allowed) -> None:
+def check_response_options(
+    propagator: object, options: Iterable[str], allowed: Iterable[str]
+) -> None:
     """Raise TypeError naming the options of ``response`` that ``propagator`` does not take."""
     unknown = sorted(set(options) - set(allowed))
     if unknown:
@@ -81,15 +90,16 @@ class DispersionCurve(NamedTuple):
         ``"rayleigh"``.
     """
 
-    frequency: np.ndarray
-    phase_velocity: np.ndarray
+    frequency: npt.NDArray[np.float64]
+    phase_velocity: npt.NDArray[np.float64]
     mode: int
     wave: str
 
     @property
-    def period(self) -> np.ndarray:
+    def period(self) -> npt.NDArray[np.float64]:
         """1 / frequency [s] (disba's abscissa)."""
-        return 1.0 / np.asarray(self.frequency)
+        period: npt.NDArray[np.float64] = 1.0 / np.asarray(self.frequency)
+        return period
 
 
 def dispersion_mode(mode: int, wave: str) -> None:
@@ -106,7 +116,9 @@ class Propagator(abc.ABC):
     """Base class of the ground models (far field, half-space, layered, FEM)."""
 
     @abc.abstractmethod
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Vertical surface displacement per unit vertical surface point force [m/N].
 
         Parameters
@@ -141,7 +153,9 @@ class Propagator(abc.ABC):
         """What to do about a frequency [Hz] above :attr:`frequency_range` (message text)."""
         return "lower the frequencies asked"
 
-    def check_green_inputs(self, distance, frequency) -> tuple[np.ndarray, np.ndarray]:
+    def check_green_inputs(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Broadcast ``green_zz``'s inputs and check them against the ranges.
 
         Returns
@@ -190,7 +204,7 @@ class Propagator(abc.ABC):
         """
         return None
 
-    def _response_frequency_max(self, frequency_max) -> float:
+    def _response_frequency_max(self, frequency_max: float | None) -> float:
         """The band limit of ``response`` [Hz]: as asked (within the model's range), or
         the default 100 Hz capped by the model's range."""
         f_hi = self.frequency_range[1]
@@ -206,19 +220,19 @@ class Propagator(abc.ABC):
 
     def site(
         self,
-        loads=None,
-        receivers=None,
+        loads: MovingLoads | npt.ArrayLike | None = None,
+        receivers: npt.ArrayLike | None = None,
         *,
         speed: float | None = None,
         sampling_rate: float | None = None,
         duration: float | None = None,
-        x_range=None,
-        wheel_lines=None,
+        x_range: tuple[float, float] | None = None,
+        wheel_lines: Sequence[float] | None = None,
         front_start: float | None = None,
-        frequency_max=None,
-        progress=None,
-        **options,
-    ):
+        frequency_max: float | None = None,
+        progress: Callable[[int, int], object] | None = None,
+        **options: Any,
+    ) -> Site:
         """The site operator: the Green's table of these receivers, wheel lines and
         kinematics, computed once; ``site.response(loads)`` then answers any loads that
         fit it (:class:`roadvib.ground.site.Site`).
@@ -319,7 +333,7 @@ class Propagator(abc.ABC):
             ("x_range", x_range),
         )
         missing = [n for n, v in needed if v is None]
-        if missing:
+        if missing or speed is None or sampling_rate is None or duration is None:
             raise TypeError(
                 "site() takes loads and receivers, site(loads, receivers), or receivers and "
                 "the geometry, site(receivers, speed=[m/s], sampling_rate=[Hz], "
@@ -340,8 +354,15 @@ class Propagator(abc.ABC):
         return build_site(geometry, progress=progress)
 
     def response(
-        self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
-    ):
+        self,
+        loads: MovingLoads,
+        receivers: npt.ArrayLike,
+        *,
+        frequency_max: float | None = None,
+        taper_time: float | None = None,
+        progress: Callable[[int, int], object] | None = None,
+        **options: Any,
+    ) -> GroundMotion:
         """Vertical ground motion at receivers caused by moving axle loads.
 
         Parameters

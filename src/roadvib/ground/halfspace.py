@@ -64,14 +64,20 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import special
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.ground.base import DispersionCurve, Propagator, dispersion_mode
 from roadvib.ground.material import Material, rayleigh_velocity_ratio
+
+# private shorthands of the array types of the kernels below
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
 
 __all__ = ["FarField", "HalfSpace", "elastic_pole", "rayleigh_pole_factor"]
 
@@ -85,7 +91,7 @@ _X_STEP = 0.3  # grid step in x = ωr/c_s for interpolating the numerical part
 # --------------------------------------------------------------------------------------
 # dimensionless kernel
 # --------------------------------------------------------------------------------------
-def _kernel(s, phi, kappa2):
+def _kernel(s: npt.ArrayLike, phi: complex | _Complex, kappa2: float) -> _Complex:
     """g(s; φ) = s_s² s ν_p / F in units of k_s0 (s real >= 0, φ complex factor)."""
     s = np.asarray(s, dtype=float)
     ss2 = 1.0 / phi
@@ -101,10 +107,11 @@ def _kernel(s, phi, kappa2):
     denom = r * r + 4.0 * a * n_p * n_s
     big = s > 2.0
     F = np.where(big, numer / np.where(big, denom, 1.0), direct)
-    return ss2 * s * n_p / F
+    g: _Complex = ss2 * s * n_p / F
+    return g
 
 
-def elastic_pole(poisson_ratio):
+def elastic_pole(poisson_ratio: float) -> tuple[float, float, float, float, float, float]:
     """The elastic half-space's Rayleigh pole in units of k_s0 (also used by the layered
     model's asymptote): (κ² = (c_s/c_p)², σ = c_s/c_R, A0 the residue of g0 at σ, and the
     large-wavenumber expansion coefficients c∞, c2, c4 of the kernel) [-]."""
@@ -144,7 +151,8 @@ def rayleigh_pole_factor(poisson_ratio: float) -> complex:
         "poisson_ratio", poisson_ratio, -1.0, 0.5, "-", low_inclusive=False, high_inclusive=False
     )
     _, sigma, A0, _, _, _ = elastic_pole(nu)
-    return 1j * A0 / sigma**3
+    factor: complex = 1j * A0 / sigma**3
+    return factor
 
 
 class FarField(Propagator):
@@ -166,7 +174,7 @@ class FarField(Propagator):
         self.material = material
         self.K = rayleigh_pole_factor(material.poisson_ratio)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"FarField({self.material!r})"
 
     @property
@@ -174,7 +182,7 @@ class FarField(Propagator):
         """Rayleigh-wave velocity of the material [m/s]."""
         return self.material.rayleigh_velocity
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(self, distance: npt.ArrayLike, frequency: npt.ArrayLike) -> _Complex:
         """Far-field vertical displacement per unit vertical point force [m/N].
 
         Parameters
@@ -194,7 +202,8 @@ class FarField(Propagator):
             h = omega * self.K / (2 * m.density * c_r**3) * special.hankel2(0, arg)
         h = h * np.exp(-eta * arg / 2.0)
         h = np.where(omega > 0, h, 0.0)
-        return np.where(f < 0, np.conj(h), h)
+        green: _Complex = np.where(f < 0, np.conj(h), h)
+        return green
 
 
 class HalfSpace(Propagator):
@@ -224,7 +233,7 @@ class HalfSpace(Propagator):
             material.poisson_ratio
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"HalfSpace({self.material!r})"
 
     @property
@@ -232,7 +241,9 @@ class HalfSpace(Propagator):
         """Rayleigh-wave velocity of the material [m/s]."""
         return self.material.rayleigh_velocity
 
-    def dispersion(self, frequency, *, mode: int = 0, wave: str = "rayleigh") -> DispersionCurve:
+    def dispersion(
+        self, frequency: npt.ArrayLike, *, mode: int = 0, wave: str = "rayleigh"
+    ) -> DispersionCurve:
         """The Rayleigh wave of a homogeneous half-space: no dispersion, c_R at every
         frequency [Hz] (:class:`~roadvib.ground.base.DispersionCurve`, as
         :meth:`LayeredHalfSpace.dispersion`)."""
@@ -241,11 +252,11 @@ class HalfSpace(Propagator):
         return DispersionCurve(f, np.full(f.shape, self.material.rayleigh_velocity), mode, wave)
 
     # -- quadrature ---------------------------------------------------------------------
-    def _truncation(self, x_hi):
+    def _truncation(self, x_hi: float) -> float:
         """Truncation point S of the s integral for x <= x_hi."""
         return self.refine * float(np.clip(10.0 / max(x_hi, 1.0) ** 0.4, 5.0, 10.0))
 
-    def _nodes(self, x_hi, offset):
+    def _nodes(self, x_hi: float, offset: float) -> tuple[_Real, _Real]:
         """Gauss--Legendre nodes and weights in s for x <= x_hi.
 
         ``offset`` is the smallest distance of the branch points from the real axis; the
@@ -257,7 +268,10 @@ class HalfSpace(Propagator):
         levels = int(np.clip(np.ceil(np.log2(0.25 / max(0.2 * offset, 1e-6))), 3, 18))
         grade = 0.25 * 0.5 ** np.arange(0, levels)
         special_pts = [math.sqrt(self._kappa2), 1.0, self._sigma]
-        breaks = [np.linspace(0.0, s_max, math.ceil(s_max / h) + 1), special_pts]
+        breaks: list[npt.ArrayLike] = [
+            np.linspace(0.0, s_max, math.ceil(s_max / h) + 1),
+            special_pts,
+        ]
         for c in special_pts[:2]:
             breaks.append(c + grade)
             breaks.append(c - grade)
@@ -269,9 +283,9 @@ class HalfSpace(Propagator):
         weights = half[:, None] * _GL_W[None, :]
         return nodes.ravel(), weights.ravel()
 
-    def _remainder(self, s, phi):
+    def _remainder(self, s: _Real, phis: _Complex) -> _Complex:
         """g minus its six analytically integrated pieces, shape (n_phi, n_s)."""
-        phi = phi[:, None]
+        phi = phis[:, None]
         A = self._A0 / np.sqrt(phi)
         sR2 = self._sigma**2 / phi
         c2 = self._c2 / phi
@@ -280,7 +294,7 @@ class HalfSpace(Propagator):
         s2 = s * s
         g = _kernel(s[None, :], phi, self._kappa2)
         one = s2 + 1.0
-        return (
+        remainder: _Complex = (
             g
             - self._c_inf
             - 2.0 * A * s / (s2 - sR2)
@@ -289,14 +303,15 @@ class HalfSpace(Propagator):
             - c3 * s / one**2
             - c4 * s / one**2.5
         )
+        return remainder
 
-    def _closed_form(self, x, phi):
+    def _closed_form(self, x: _Real, phi: _Complex) -> _Complex:
         A = self._A0 / np.sqrt(phi)
         sR = self._sigma / np.sqrt(phi)
         c2 = self._c2 / phi
         c3 = -2.0 * A * (1.0 + sR * sR)
         c4 = self._c4 / phi**2 + 1.5 * c2
-        return (
+        closed: _Complex = (
             self._c_inf / x
             - 1j * np.pi * A * special.hankel2(0, sR * x)
             - 2.0 * A * special.k0(x)
@@ -304,8 +319,9 @@ class HalfSpace(Propagator):
             + 0.5 * c3 * x * special.k1(x)
             + c4 * (1.0 + x) * np.exp(-x) / 3.0
         )
+        return closed
 
-    def _integral(self, x, phi):
+    def _integral(self, x: _Real, phi: _Complex) -> _Complex:
         """I(x; φ) for 1-D arrays x > 0, φ (same length)."""
         out = self._closed_form(x, phi)
         phis = np.unique(phi)
@@ -333,7 +349,7 @@ class HalfSpace(Propagator):
             return out
         return out + self._numerical_part(x, phi)
 
-    def _numerical_part(self, x, phi):
+    def _numerical_part(self, x: _Real, phi: _Complex) -> _Complex:
         """∫0^∞ remainder(s) J0(sx) ds for 1-D arrays x > 0, φ."""
         out = np.zeros(x.size, dtype=complex)
         bins = np.maximum(np.ceil(np.log2(np.maximum(x, 1e-300))), 0).astype(int)
@@ -359,7 +375,7 @@ class HalfSpace(Propagator):
             out[sel] += end[inv] * tail
         return out
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(self, distance: npt.ArrayLike, frequency: npt.ArrayLike) -> _Complex:
         """Exact vertical displacement per unit vertical point force [m/N].
 
         Parameters

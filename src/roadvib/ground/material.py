@@ -28,8 +28,10 @@ import contextvars
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import KW_ONLY, dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 
@@ -223,7 +225,7 @@ class Material:
     retardation_time: float = 0.0
     name: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.positive("youngs_modulus", self.youngs_modulus, "Pa")
         _checks.in_range(
             "poisson_ratio",
@@ -250,7 +252,7 @@ class Material:
             _warn_implausible(self, ("youngs_modulus", "poisson_ratio"))
 
     @classmethod
-    def _checked(cls, given: Sequence[str], *args, **kwargs) -> Material:
+    def _checked(cls, given: Sequence[str], *args: float, **kwargs: Any) -> Material:
         """``cls(*args, **kwargs)``, warned of as made from the constants ``given``."""
         with _checked_by_caller():
             material = cls(*args, **kwargs)
@@ -352,13 +354,13 @@ class Material:
             the pair has no elastic material (the physical limit it breaks, e.g. c_p > c_s
             sqrt(4/3)).
         """
-        given = {
+        constants = {
             "shear_wave_velocity": shear_wave_velocity,
             "compression_wave_velocity": compression_wave_velocity,
             "poisson_ratio": poisson_ratio,
             "youngs_modulus": youngs_modulus,
         }
-        given = {k: v for k, v in given.items() if v is not None}
+        given: dict[str, float] = {k: v for k, v in constants.items() if v is not None}
         if len(given) != 2:
             options = ", ".join(f"{k} [{u}]" for k, u in ELASTIC_CONSTANTS.items())
             got = ", ".join(given) if given else "none"
@@ -366,7 +368,11 @@ class Material:
                 f"give exactly two of {options} (with density); got {len(given)}: {got}"
             )
         rho = _checks.positive("density", density, "kg/m3")
-        damping = {"loss_factor": loss_factor, "retardation_time": retardation_time, "name": name}
+        damping: dict[str, Any] = {
+            "loss_factor": loss_factor,
+            "retardation_time": retardation_time,
+            "name": name,
+        }
         pair = tuple(given)
         cs, cp = given.get("shear_wave_velocity"), given.get("compression_wave_velocity")
         nu, e = given.get("poisson_ratio"), given.get("youngs_modulus")
@@ -380,11 +386,13 @@ class Material:
                 return cls._checked(pair, e, nu, rho, **damping)
             if cs is not None:
                 shear = rho * _checks.positive("shear_wave_velocity", cs, "m/s") ** 2
-            else:
+            else:  # the second constant is c_p
+                cp = given["compression_wave_velocity"]
                 p_modulus = rho * _checks.positive("compression_wave_velocity", cp, "m/s") ** 2
                 shear = p_modulus * (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
             return cls._checked(pair, 2.0 * shear * (1.0 + nu), nu, rho, **damping)
-        e = _checks.positive("youngs_modulus", e, "Pa")
+        # no ν, not both velocities: E and one velocity
+        e = _checks.positive("youngs_modulus", given["youngs_modulus"], "Pa")
         if cs is not None:
             shear = rho * _checks.positive("shear_wave_velocity", cs, "m/s") ** 2
             if not e < 3.0 * shear:
@@ -394,6 +402,7 @@ class Material:
                     f"Pa (ν = {e / (2 * shear) - 1:.4g})"
                 )
             return cls._checked(pair, e, e / (2.0 * shear) - 1.0, rho, **damping)
+        cp = given["compression_wave_velocity"]
         p_modulus = rho * _checks.positive("compression_wave_velocity", cp, "m/s") ** 2
         if not e <= p_modulus:
             raise ValueError(
@@ -446,30 +455,37 @@ class Material:
             return "kelvin_voigt"
         return "none"
 
-    def loss_factor_at(self, frequency) -> np.ndarray:
+    def loss_factor_at(self, frequency: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Loss factor at the given frequencies [Hz]: η, or ω·D for Kelvin--Voigt [-]."""
-        f = np.asarray(frequency, dtype=float)
+        f: npt.NDArray[np.float64] = np.asarray(frequency, dtype=float)
         if self.retardation_time > 0:
-            return 2.0 * np.pi * np.abs(f) * self.retardation_time
+            eta: npt.NDArray[np.float64] = 2.0 * np.pi * np.abs(f) * self.retardation_time
+            return eta
         return np.full_like(f, self.loss_factor)
 
-    def complex_factor(self, frequency) -> np.ndarray:
+    def complex_factor(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Factor (1 + iη sgn ω) or (1 + iωD) multiplying the elastic moduli [-].
 
         Odd in ω in its imaginary part, so time signals stay real (e^{+iωt}).
         """
         f = np.asarray(frequency, dtype=float)
         if self.retardation_time > 0:
-            return 1.0 + 1j * 2.0 * np.pi * f * self.retardation_time
-        return 1.0 + 1j * self.loss_factor * np.sign(f)
+            kelvin_voigt: npt.NDArray[np.complex128] = (
+                1.0 + 1j * 2.0 * np.pi * f * self.retardation_time
+            )
+            return kelvin_voigt
+        hysteretic: npt.NDArray[np.complex128] = 1.0 + 1j * self.loss_factor * np.sign(f)
+        return hysteretic
 
-    def complex_shear_modulus(self, frequency) -> np.ndarray:
+    def complex_shear_modulus(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Complex shear modulus G* [Pa] at the given frequencies [Hz]."""
-        return self.shear_modulus * self.complex_factor(frequency)
+        modulus: npt.NDArray[np.complex128] = self.shear_modulus * self.complex_factor(frequency)
+        return modulus
 
-    def complex_lame_lambda(self, frequency) -> np.ndarray:
+    def complex_lame_lambda(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Complex Lamé constant λ* [Pa] at the given frequencies [Hz]."""
-        return self.lame_lambda * self.complex_factor(frequency)
+        modulus: npt.NDArray[np.complex128] = self.lame_lambda * self.complex_factor(frequency)
+        return modulus
 
 
 @dataclass(frozen=True)
@@ -487,7 +503,7 @@ class Layer:
     thickness: float
     material: Material
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.positive("thickness", self.thickness, "m")
         if not isinstance(self.material, Material):
             raise TypeError(f"material must be a Material, got {type(self.material).__name__}")

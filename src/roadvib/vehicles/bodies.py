@@ -10,8 +10,10 @@ weight (:meth:`VehicleModel._body`) -- and inherits everything else from
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
@@ -87,7 +89,11 @@ class QuarterCar(VehicleModel):
         )
         self.name = name
 
-    def _body(self):
+    def _body(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[str, ...]
+    ]:
         return (
             np.array([self.sprung_mass]),
             np.ones((1, 1)),
@@ -131,7 +137,7 @@ class RigidBodyVehicle(VehicleModel):
         body_mass: float,
         pitch_inertia: float,
         centre_of_gravity: float,
-        axles,
+        axles: Iterable[Axle],
         name: str = "rigid-body vehicle",
         *,
         track_width: float = 0.0,
@@ -161,7 +167,11 @@ class RigidBodyVehicle(VehicleModel):
         """Distance from the front to the last axle [m]."""
         return self.axles[-1].position
 
-    def _body(self):
+    def _body(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[str, ...]
+    ]:
         lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
         attach = np.column_stack([np.ones(self.n_contacts), lever])
         return (
@@ -265,16 +275,19 @@ class FullCar(VehicleModel):
         Label used in reports.
     """
 
+    #: A full car rolls: the lateral position of each wheel [m] (set in ``__init__``).
+    contact_lateral: tuple[float, ...]
+
     def __init__(
         self,
         body_mass: float,
         pitch_inertia: float,
         roll_inertia: float,
         centre_of_gravity: float,
-        axles,
+        axles: Iterable[Axle],
         track_width: float,
         *,
-        anti_roll_stiffness=None,
+        anti_roll_stiffness: npt.ArrayLike | None = None,
         name: str = "full car",
     ):
         pitch_plane = RigidBodyVehicle(body_mass, pitch_inertia, centre_of_gravity, axles)
@@ -312,7 +325,7 @@ class FullCar(VehicleModel):
         self.name = name
 
     @property
-    def contact_axle(self) -> np.ndarray:
+    def contact_axle(self) -> npt.NDArray[np.intp]:
         return np.repeat(np.arange(len(self.whole_axles)), 2)
 
     @property
@@ -323,7 +336,11 @@ class FullCar(VehicleModel):
             for side in ("left", "right")
         )
 
-    def _body(self):
+    def _body(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[str, ...]
+    ]:
         lever = self.centre_of_gravity - self.axle_positions  # ahead of the CG, positive
         attach = np.column_stack([np.ones(self.n_contacts), lever, self.contact_lateral])
         return (
@@ -333,7 +350,7 @@ class FullCar(VehicleModel):
             ("body bounce", "body pitch", "body roll"),
         )
 
-    def _extra_stiffness(self, n_dof: int) -> np.ndarray | None:
+    def _extra_stiffness(self, n_dof: int) -> npt.NDArray[np.float64] | None:
         if not np.any(self.anti_roll_stiffness):
             return None
         K = np.zeros((n_dof, n_dof))
@@ -355,7 +372,11 @@ class FullCar(VehicleModel):
         )
 
 
-def with_roll(vehicle: RigidBodyVehicle, roll_inertia: float, anti_roll_stiffness=None):
+def with_roll(
+    vehicle: RigidBodyVehicle,
+    roll_inertia: float,
+    anti_roll_stiffness: npt.ArrayLike | None = None,
+) -> FullCar:
     """The full car of a pitch-plane rigid-body vehicle: the same body, axles and track
     width, plus the body's ``roll_inertia`` [kg m²] (and each axle's anti-roll bar
     [N m/rad]); name and stated assumptions are kept, the roll inertia added to them."""

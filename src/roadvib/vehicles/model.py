@@ -30,15 +30,22 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft, integrate
 from scipy import signal as sps
 
 from roadvib import _checks
 from roadvib.loads import MovingLoads, on_wheel_lines
 from roadvib.profiles import Profile
+
+# private shorthands of the array types below
+_Floats = npt.NDArray[np.floating[Any]]
+_Complexes = npt.NDArray[np.complex128]
 
 __all__ = [
     "CONTACT_TOLERANCE",
@@ -94,7 +101,7 @@ class Axle:
     tyre_stiffness: float
     tyre_loss_factor: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.non_negative("axle position", self.position, "m")
         _checks.positive("axle mass", self.mass, "kg")
         _checks.positive("suspension_stiffness", self.suspension_stiffness, "N/m")
@@ -132,11 +139,11 @@ class Modes:
         dominant motion without comparing metres with radians.
     """
 
-    frequency: np.ndarray
-    damping_ratio: np.ndarray
-    shapes: np.ndarray
+    frequency: npt.NDArray[np.float64]
+    damping_ratio: npt.NDArray[np.float64]
+    shapes: npt.NDArray[np.complex128]
     dof_names: tuple[str, ...]
-    energy_fraction: np.ndarray
+    energy_fraction: npt.NDArray[np.float64]
 
     def __str__(self) -> str:
         rows = [f"{'mode':>4}  {'f [Hz]':>8}  {'zeta [-]':>8}  dominant dof"]
@@ -194,7 +201,9 @@ class LiftOff:
         )
 
 
-def lift_off(loads: MovingLoads, contact: str = "bilateral", wheels: bool = False):
+def lift_off(
+    loads: MovingLoads, contact: str = "bilateral", wheels: bool = False
+) -> LiftOff | None:
     """The worst loss of contact of a pass, or None.
 
     A contact force below ``-CONTACT_TOLERANCE`` × the static load is a loss of contact for
@@ -214,7 +223,7 @@ def lift_off(loads: MovingLoads, contact: str = "bilateral", wheels: bool = Fals
     if contact == "unilateral":
         j, k = _longest_flight(off)
     else:
-        j, k = np.unravel_index(int(np.argmin(force / static)), force.shape)
+        j, k = (int(i) for i in np.unravel_index(int(np.argmin(force / static)), force.shape))
     return LiftOff(
         axle=int(loads.axle[j]) + 1,
         time=float(loads.time[k]),
@@ -226,7 +235,7 @@ def lift_off(loads: MovingLoads, contact: str = "bilateral", wheels: bool = Fals
     )
 
 
-def _longest_flight(off: np.ndarray) -> tuple[int, int]:
+def _longest_flight(off: npt.NDArray[np.bool_]) -> tuple[int, int]:
     """(row, sample in the middle) of the longest run of True in ``off`` (rows × time)."""
     best = (0, 0, -1)  # row, middle, length
     for j, row in enumerate(off):
@@ -242,16 +251,16 @@ def _longest_flight(off: np.ndarray) -> tuple[int, int]:
 UNILATERAL_CHUNK = 0.25
 
 
-def _lsim(system, u, time, x0):
+def _lsim(system: Any, u: _Floats, time: _Floats, x0: _Floats) -> tuple[_Floats, _Floats]:
     """Outputs (n_out, n_time) and states (n_time, n_state) of ``system`` from ``x0``."""
     _, y, x = sps.lsim(system, u, time, X0=x0, interp=True)
     y = np.atleast_2d(y.T) if y.ndim > 1 else y[None, :]
     return y, x
 
 
-def _groups(contact_profiles):
+def _groups(contact_profiles: Sequence[Profile]) -> list[tuple[Profile, list[bool]]]:
     """(profile, driven mask) for each distinct profile under the contact points."""
-    distinct = []
+    distinct: list[Profile] = []
     for road in contact_profiles:
         if not any(road is seen for seen in distinct):
             distinct.append(road)
@@ -281,7 +290,11 @@ class VehicleModel:
     contact_lateral: tuple[float, ...] | None = None
 
     # -- body definition (subclasses) -----------------------------------------------------
-    def _body(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    def _body(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[str, ...]
+    ]:
         """Body inertia (n_body,), attachment matrix E (n_contacts, n_body), gravity load
         (n_body,) [N] and DOF names. Body point above axle j moves by ``E[j] @ q_body``."""
         raise NotImplementedError
@@ -299,12 +312,12 @@ class VehicleModel:
         return int(np.unique(self.contact_axle).size)
 
     @property
-    def axle_positions(self) -> np.ndarray:
+    def axle_positions(self) -> npt.NDArray[np.float64]:
         """Distance of each axle behind the front axle [m]."""
         return np.array([a.position for a in self.axles])
 
     @property
-    def contact_axle(self) -> np.ndarray:
+    def contact_axle(self) -> npt.NDArray[np.intp]:
         """The axle (0 for the front one) of each contact point."""
         return np.arange(self.n_contacts)
 
@@ -319,12 +332,21 @@ class VehicleModel:
         """Names of the degrees of freedom, in matrix order."""
         return self._body()[3] + tuple(f"{name} hop" for name in self.contact_names)
 
-    def _extra_stiffness(self, n_dof: int) -> np.ndarray | None:
+    def _extra_stiffness(self, n_dof: int) -> npt.NDArray[np.float64] | None:
         """Springs beyond suspensions and tyres (a full car's anti-roll bars) [N/m, N m/rad];
         None for none."""
         return None
 
-    def _matrices(self, tyre_damping: bool = True):
+    def _matrices(
+        self, tyre_damping: bool = True
+    ) -> tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.intp],
+    ]:
         """Mass, damping, stiffness (tyres real) and tyre vectors."""
         inertia, attach, _, _ = self._body()
         n_body, n_ax = inertia.size, self.n_contacts
@@ -347,17 +369,17 @@ class VehicleModel:
         return M, C, K, kt, ct, axle_dofs
 
     @property
-    def mass_matrix(self) -> np.ndarray:
+    def mass_matrix(self) -> npt.NDArray[np.float64]:
         """Mass matrix M [kg, kg m²]."""
         return self._matrices()[0]
 
     @property
-    def stiffness_matrix(self) -> np.ndarray:
+    def stiffness_matrix(self) -> npt.NDArray[np.float64]:
         """Stiffness matrix K with real tyre springs [N/m, N m/rad]."""
         return self._matrices()[2]
 
     @property
-    def damping_matrix(self) -> np.ndarray:
+    def damping_matrix(self) -> npt.NDArray[np.float64]:
         """Viscous damping matrix C of the suspensions [N s/m] (tyre hysteresis excluded)."""
         return self._matrices(tyre_damping=False)[1]
 
@@ -368,19 +390,21 @@ class VehicleModel:
         return float(gravity.sum() / GRAVITY + sum(a.mass for a in self.axles))
 
     @property
-    def static_axle_loads(self) -> np.ndarray:
+    def static_axle_loads(self) -> npt.NDArray[np.float64]:
         """Static load of each axle, its wheels together [N] (:attr:`static_loads` is per
         contact point: per wheel for a full car)."""
-        return np.bincount(self.contact_axle, weights=self.static_loads)
+        # float64 already (weights); numpy's stubs type every bincount as integers
+        loads = np.bincount(self.contact_axle, weights=self.static_loads)
+        return loads.astype(np.float64, copy=False)
 
     @property
-    def axle_stations(self) -> np.ndarray:
+    def axle_stations(self) -> npt.NDArray[np.float64]:
         """Distance of each axle behind the front axle [m], once per axle."""
         _, first = np.unique(self.contact_axle, return_index=True)
         return self.axle_positions[first]
 
     @property
-    def static_loads(self) -> np.ndarray:
+    def static_loads(self) -> npt.NDArray[np.float64]:
         """Static contact force of each contact point [N] (each axle; each wheel of a full
         car), from the equilibrium K q = weight.
 
@@ -416,7 +440,7 @@ class VehicleModel:
             energy_fraction=energy / energy.sum(axis=0),
         )
 
-    def _state_space(self):
+    def _state_space(self) -> tuple[_Floats, _Floats]:
         """A, B (inputs: road elevation then road vertical velocity under each axle)."""
         M, C, K, kt, ct, axle_dofs = self._matrices()
         n = M.shape[0]
@@ -428,9 +452,10 @@ class VehicleModel:
         B = np.vstack([np.zeros((n, 2 * self.n_contacts)), Minv @ Bf])
         return A, B
 
-    def _eigen(self):
+    def _eigen(self) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
         A, _ = self._state_space()
-        return np.linalg.eig(A)
+        lam, vec = np.linalg.eig(A)
+        return lam, vec
 
     def settling_time(self, tolerance: float = SETTLING_TOLERANCE) -> float:
         """Time for the slowest free vibration to decay by ``tolerance`` [s].
@@ -451,7 +476,9 @@ class VehicleModel:
         return math.log(1.0 / tolerance) / decay
 
     # -- frequency domain -------------------------------------------------------------------
-    def load_transfer(self, frequency, speed: float, driven=None) -> np.ndarray:
+    def load_transfer(
+        self, frequency: npt.ArrayLike, speed: float, driven: Sequence[bool] | None = None
+    ) -> npt.NDArray[np.complex128]:
         """Dynamic contact force per unit harmonic profile elevation [N/m].
 
         Parameters
@@ -489,7 +516,7 @@ class VehicleModel:
         rhs = np.zeros((f.size, M.shape[0]), dtype=complex)
         rhs[:, axle_dofs] = kt_c * delay
         q = np.linalg.solve(D, rhs[..., None])[..., 0]
-        force = kt_c * (delay - q[:, axle_dofs])
+        force: _Complexes = kt_c * (delay - q[:, axle_dofs])
         return force.T
 
     # -- axle-load histories ----------------------------------------------------------------
@@ -616,7 +643,7 @@ class VehicleModel:
             return axle_force
         return on_wheel_lines(axle_force, self.track_width)
 
-    def _contact_profiles(self, profile, right_profile) -> list:
+    def _contact_profiles(self, profile: Profile, right_profile: Profile | None) -> list[Profile]:
         """The road profile under each contact point (checked)."""
         for name, road in (("profile", profile), ("right_profile", right_profile)):
             if road is not None and not isinstance(road, Profile):
@@ -638,7 +665,16 @@ class VehicleModel:
             )
         return [right_profile if y < 0 else profile for y in self.contact_lateral]
 
-    def _dynamic_loads_frequency(self, profile, driven, speed, dt, settle, wheelbase, n_out):
+    def _dynamic_loads_frequency(
+        self,
+        profile: Profile,
+        driven: Sequence[bool],
+        speed: float,
+        dt: float,
+        settle: float,
+        wheelbase: float,
+        n_out: int,
+    ) -> _Floats:
         step = speed * dt  # front-axle travel per sample [m]
         z0, z1 = float(profile.z[0]), float(profile.z[-1])
         # samples before the returned window, which starts with the front axle at
@@ -661,10 +697,18 @@ class VehicleModel:
         if n_total % 2 == 0:
             # the Nyquist bin of a real signal must be real: keep the real part of H there
             transfer[:, -1] = transfer[:, -1].real
-        forces = fft.irfft(transfer * spectrum[None, :], n=n_total, axis=-1)
+        forces: _Floats = fft.irfft(transfer * spectrum[None, :], n=n_total, axis=-1)
         return forces[:, n_lead : n_lead + n_out]
 
-    def _dynamic_loads_time(self, profiles, speed, time, position, contact, static):
+    def _dynamic_loads_time(
+        self,
+        profiles: Sequence[Profile],
+        speed: float,
+        time: npt.NDArray[np.floating[Any]],
+        position: npt.NDArray[np.floating[Any]],
+        contact: str,
+        static: _Floats,
+    ) -> _Floats:
         A, B = self._state_space()
         M, _, K, kt, ct, axle_dofs = self._matrices()
         n_ax = self.n_contacts
@@ -695,7 +739,16 @@ class VehicleModel:
         logger.info("wheel lift-off: integrating the unilateral-contact model")
         return self._dynamic_loads_unilateral(system, u, time, dynamic, states, static, axle_dofs)
 
-    def _dynamic_loads_unilateral(self, system, u, time, dynamic, states, static, axle_dofs):
+    def _dynamic_loads_unilateral(
+        self,
+        system: Any,
+        u: _Floats,
+        time: _Floats,
+        dynamic: _Floats,
+        states: _Floats,
+        static: _Floats,
+        axle_dofs: npt.NDArray[np.intp],
+    ) -> _Floats:
         """The unilateral pass: the linear solution while every tyre presses, the nonlinear
         ODE (solve_ivp) from just before a tyre would pull until every wheel is back on the
         road, then the linear solution again from that state -- the same equations
@@ -708,19 +761,21 @@ class VehicleModel:
         dt = time[1] - time[0]
         floor = CONTACT_TOLERANCE * static[:, None]
 
-        def inputs(t):
+        def inputs(t: float) -> _Floats:
             k = min(max((t - time[0]) / dt, 0.0), time.size - 1.000001)
             i = int(k)
             w = k - i
-            return (1 - w) * u[i] + w * u[i + 1]
+            value: _Floats = (1 - w) * u[i] + w * u[i + 1]
+            return value
 
-        def rhs(t, x):
+        def rhs(t: float, x: _Floats) -> _Floats:
             ui = inputs(t)
             linear = Cout @ x + Dout @ ui
             lost = np.minimum(static + linear, 0.0)  # the tyre cannot pull the wheel down
             dx = A @ x + B @ ui
             dx[n + axle_dofs] -= lost * inv_mass
-            return dx
+            rate: _Floats = dx
+            return rate
 
         out = dynamic.copy()
         chunk = max(10, round(UNILATERAL_CHUNK / dt))

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import tomllib
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
@@ -37,14 +38,14 @@ HEAVY_TRACK_WIDTH = 2.0
 CAR_TRACK_WIDTH = 1.5
 
 
-def tuned_suspension(mass: float, frequency: float, damping_ratio: float):
+def tuned_suspension(mass: float, frequency: float, damping_ratio: float) -> tuple[float, float]:
     """Spring [N/m] and dashpot [N s/m] giving a sprung ``mass`` [kg] the body-bounce
     ``frequency`` [Hz] and ``damping_ratio`` [-] (on a rigid tyre)."""
     stiffness = mass * (2 * np.pi * frequency) ** 2
     return stiffness, 2 * damping_ratio * math.sqrt(stiffness * mass)
 
 
-def _load_table(name: str) -> dict:
+def _load_table(name: str) -> dict[str, Any]:
     with resources.files("roadvib.data").joinpath(name).open("rb") as fh:
         return tomllib.load(fh)
 

@@ -155,9 +155,7 @@ class GroundMotion(Exportable):
             (*self.processing, {"step": "select", "receivers": [self.names[k] for k in index]}),
         )
 
-    def to_obspy(
-        self, quantity: str | Sequence[str] = "velocity", *, reference: Any = None
-    ) -> Any:
+    def to_obspy(self, quantity: str | Sequence[str] = "velocity", *, reference: Any = None) -> Any:
         """The motion as an ObsPy ``Stream``: one ``Trace`` per receiver and quantity.
 
         Network ``RV``, station the receiver's name as a SEED code (``HOUSE1``, else

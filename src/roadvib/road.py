@@ -72,9 +72,7 @@ class Lateral:
         return float(max(0.0, 1.0 - outside / self.side_ramp))
 
 
-def speed_cushion_lateral(
-    centre: float, width: float, height: float, side_slope: float
-) -> Lateral:
+def speed_cushion_lateral(centre: float, width: float, height: float, side_slope: float) -> Lateral:
     """The :class:`Lateral` of a speed cushion of top ``width`` [m] centred on ``centre``
     [m], with side ramps of ``height`` [m] at ``side_slope`` (rise/run, e.g. 1/4) [-]."""
     side_slope = _checks.positive("side_slope", side_slope, "-")
@@ -101,9 +99,7 @@ class RoadSurface:
     base: Profile
     patches: tuple[tuple[Profile, Lateral], ...] = ()
     contact_length: float = 0.0
-    _cache: dict[tuple[float, ...], Profile] = field(
-        default_factory=dict, init=False, repr=False
-    )
+    _cache: dict[tuple[float, ...], Profile] = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.base, Profile):

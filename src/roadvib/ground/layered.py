@@ -67,7 +67,11 @@ static value.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 from scipy import sparse
 
 from roadvib import _checks
@@ -94,6 +98,9 @@ from roadvib.ground.layered_quadrature import (
 )
 from roadvib.ground.material import Layer, Material
 
+# private shorthand of the arrays of the quadrature below (real or complex)
+_A = npt.NDArray[Any]
+
 __all__ = ["LayeredHalfSpace"]
 
 
@@ -110,7 +117,7 @@ _J0_CAP = 0.75  # pole-band panels: at most 0.75 h_j0 (1.5 J0 periods)
 _N_FREQ = 24  # Chebyshev frequencies at which smooth pieces sample the kernel
 
 
-def _invert(s, k, n):
+def _invert(s: _A, k: _A, n: int) -> _A:
     """Per row, the k where the ascending s (m, p) takes the values j s[-1] / n, j = 0..n."""
     target = s[:, -1:] * (np.arange(n + 1) / n)
     j = np.empty(target.shape, dtype=np.int64)
@@ -119,7 +126,8 @@ def _invert(s, k, n):
     j = np.clip(j, 1, s.shape[1] - 1)
     s0, s1 = np.take_along_axis(s, j - 1, 1), np.take_along_axis(s, j, 1)
     k0, k1 = np.take_along_axis(k, j - 1, 1), np.take_along_axis(k, j, 1)
-    return k0 + (k1 - k0) * (target - s0) / np.where(s1 > s0, s1 - s0, 1.0)
+    inverted: _A = k0 + (k1 - k0) * (target - s0) / np.where(s1 > s0, s1 - s0, 1.0)
+    return inverted
 
 
 class LayeredHalfSpace(Propagator):
@@ -136,7 +144,7 @@ class LayeredHalfSpace(Propagator):
         ``refine`` times longer (tests use it to build a converged reference).
     """
 
-    def __init__(self, layers, halfspace: Material, *, refine: float = 1.0):
+    def __init__(self, layers: Iterable[Layer], halfspace: Material, *, refine: float = 1.0):
         layers = list(layers)
         for i, layer in enumerate(layers):
             if not isinstance(layer, Layer):
@@ -153,7 +161,7 @@ class LayeredHalfSpace(Propagator):
         self._h_top = layers[0].thickness if layers else 1.0
         self._depths = np.cumsum([layer.thickness for layer in layers]) if layers else None
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"LayeredHalfSpace({list(self.layers)!r}, {self.halfspace!r})"
 
     @property
@@ -162,27 +170,34 @@ class LayeredHalfSpace(Propagator):
         return 0.9 * min(m.rayleigh_velocity for m in self.materials)
 
     # -- kernel -------------------------------------------------------------------------
-    _static_phi = None  # set while evaluating the static limit (elastic + 1 % damping)
+    _static_phi: complex | None = (
+        None  # set while evaluating the static limit (elastic + 1 % damping)
+    )
 
-    def _phis(self, frequency):
+    def _phis(self, frequency: npt.ArrayLike) -> list[npt.NDArray[np.complex128]]:
         if self._static_phi is not None:
             full = np.full(np.shape(frequency), self._static_phi, dtype=complex)
             return [full for _ in self.materials]
         return [np.asarray(m.complex_factor(frequency), dtype=complex) for m in self.materials]
 
     @property
-    def _scale_invariant(self):
+    def _scale_invariant(self) -> bool:
         """True when no material's damping depends on frequency (see _scaled_remainder)."""
         if self._static_phi is not None:
             return True
         return all(m.retardation_time == 0 for m in self.materials)
 
-    def _eta(self, frequency):
+    def _eta(self, frequency: npt.ArrayLike) -> npt.NDArray[np.float64]:
         if self._static_phi is not None:
             return np.full(np.shape(frequency), self._static_phi.imag)
-        return np.min([m.loss_factor_at(frequency) for m in self.materials], axis=0)
+        least: npt.NDArray[np.float64] = np.min(
+            [m.loss_factor_at(frequency) for m in self.materials], axis=0
+        )
+        return least
 
-    def kernel(self, wavenumber, frequency) -> np.ndarray:
+    def kernel(
+        self, wavenumber: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Wavenumber kernel L(k, ω) = k × vertical surface flexibility [m²/N].
 
         ``green_zz(r) = (1/2π) ∫0^∞ L(k) J0(kr) dk``; the flexibility is the vertical surface
@@ -198,7 +213,9 @@ class LayeredHalfSpace(Propagator):
         """
         return self._blocks(wavenumber, frequency, remainder=False)
 
-    def _blocks(self, k, f, *, remainder):
+    def _blocks(
+        self, k: npt.ArrayLike, f: npt.ArrayLike, *, remainder: bool
+    ) -> npt.NDArray[np.complex128]:
         """Kernel (or kernel minus asymptote) at broadcast (k, f), in blocks of BLOCK pairs."""
         k, f = np.asarray(k, dtype=float), np.asarray(f, dtype=float)
         shape = np.broadcast_shapes(k.shape, f.shape)
@@ -219,11 +236,11 @@ class LayeredHalfSpace(Propagator):
             out[s : s + step] = value
         return out.reshape(shape)
 
-    def _remainder(self, k, f):
+    def _remainder(self, k: npt.ArrayLike, f: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Kernel minus its large-k asymptote."""
         return self._blocks(k, f, remainder=True)
 
-    def _scaled_remainder(self, tau, k_ref, f):
+    def _scaled_remainder(self, tau: _A, k_ref: _A, f: _A) -> npt.NDArray[np.complex128]:
         """Remainder at k = k_ref τ for rows of frequencies f (m,) with k_ref (m,) [rad/m].
 
         Only for damping that does not depend on frequency (loss factors, or the static
@@ -245,7 +262,7 @@ class LayeredHalfSpace(Propagator):
             out[s : s + step] = tau * K[0] / (K[0] * K[3] - K[1] * K[2]) - asymptote
         return out
 
-    def _asymptote(self, k, phi, f):
+    def _asymptote(self, k: _A, phi: _A, f: _A | float) -> _A:
         """Large-k expansion of the top material's half-space kernel, regularised at k = 0.
 
         ``-(1/G1*) [c∞ + c2 s/(s²+1)^{3/2} + c4 s/(s²+1)^{5/2}]``, s = k c_s1/ω, φ the top
@@ -258,9 +275,10 @@ class LayeredHalfSpace(Propagator):
         one = s * s + 1.0
         s3 = s / (one * np.sqrt(one))
         g = self._c_inf + c2 * s3 + c4 * (s3 / one)
-        return -g / (m.shear_modulus * phi)
+        asymptote: _A = -g / (m.shear_modulus * phi)
+        return asymptote
 
-    def _asymptote_green(self, r, f):
+    def _asymptote_green(self, r: _A, f: _A | float) -> _A:
         """(1/2π) ∫ asymptote · J0(kr) dk in closed form, for f > 0."""
         m = self.materials[0]
         phi = self._phis(f)[0]
@@ -273,13 +291,18 @@ class LayeredHalfSpace(Propagator):
         return -ks0 / (2 * np.pi * m.shear_modulus * phi) * total
 
     # -- dispersion ---------------------------------------------------------------------
-    def _elastic_det(self, omega, k):
+    def _elastic_det(self, omega: _A, k: _A) -> _A:
         ones = [np.ones_like(omega, dtype=complex) for _ in self.materials]
         K = surface_stiffness(self.layers, self.halfspace, omega, ones, k)
         return (K[0] * K[3] - K[1] * K[2]).real
 
     def dispersion(
-        self, frequency, *, mode: int = 0, wave: str = "rayleigh", n_grid: int = 400
+        self,
+        frequency: npt.ArrayLike,
+        *,
+        mode: int = 0,
+        wave: str = "rayleigh",
+        n_grid: int = 400,
     ) -> DispersionCurve:
         """The fundamental Rayleigh mode of the elastic profile as a named curve
         (frequency [Hz], phase_velocity [m/s], mode, wave), as disba returns one;
@@ -300,7 +323,9 @@ class LayeredHalfSpace(Propagator):
         f = _checks.positive_array("frequency", frequency, "Hz")
         return DispersionCurve(f, self.rayleigh_dispersion(f, n_grid), mode, wave)
 
-    def rayleigh_dispersion(self, frequency, n_grid: int = 400) -> np.ndarray:
+    def rayleigh_dispersion(
+        self, frequency: npt.ArrayLike, n_grid: int = 400
+    ) -> npt.NDArray[np.float64]:
         """Fundamental-mode Rayleigh phase velocity of the elastic (undamped) profile [m/s].
 
         The slowest root c of det K(ω/c) = 0, the surface stiffness of the undamped layered
@@ -358,7 +383,7 @@ class LayeredHalfSpace(Propagator):
         return out.reshape(shape)
 
     # -- integration --------------------------------------------------------------------
-    def _interface_part(self, r, f):
+    def _interface_part(self, r: _A, f: _A) -> npt.NDArray[np.complex128]:
         """(1/2π) ∫ (L - L1) J0(kr) dk for 1-D r (n_r,) and 1-D ascending f (n_f,) > 0."""
         ref = self.refine
         eta = self._eta(f)
@@ -383,7 +408,7 @@ class LayeredHalfSpace(Propagator):
         out += self._pole_band(r, f, eta, k_c, edges[first], h_j0)
         return out / (2 * np.pi)
 
-    def _piece_width(self, k):
+    def _piece_width(self, k: float) -> float:
         """Longest smooth piece starting at k [rad/m]: 2/z, z the deepest interface that
         the kernel still sees at k (2 k z < 36), at least the top layer's thickness."""
         z = self._h_top
@@ -392,7 +417,7 @@ class LayeredHalfSpace(Propagator):
             z = max(z, float(seen.max())) if seen.size else z
         return 2.0 / (z * self.refine)
 
-    def _smooth_edges(self, k_lo, k_t, k_end):
+    def _smooth_edges(self, k_lo: float, k_t: float, k_end: float) -> _A:
         """Piece edges: geometric down from k_t to <= k_lo and up to k_end, each piece no
         longer than :meth:`_piece_width`; k_t is an edge."""
         ratio = 1.0 + (_PIECE_RATIO - 1.0) / self.refine
@@ -405,7 +430,9 @@ class LayeredHalfSpace(Propagator):
             up.append(min(up[-1] * ratio, up[-1] + self._piece_width(up[-1]), k_end))
         return np.array(down[::-1] + up[1:])
 
-    def _smooth_part(self, r, f, edges, first, h_j0):
+    def _smooth_part(
+        self, r: _A, f: _A, edges: _A, first: _A, h_j0: float
+    ) -> npt.NDArray[np.complex128]:
         """Σ over the smooth pieces above each frequency's first edge (moments shared).
 
         Piece j serves the frequencies f[:n_j] whose k_c is below its lower edge. At its
@@ -434,9 +461,12 @@ class LayeredHalfSpace(Propagator):
             samples.append(self._remainder(nodes[None, :], f_g[:, None]))
             bases.append(basis)
         part = sparse.block_diag(samples, format="csr") @ moments
-        return (np.concatenate(bases, axis=1) @ part.view(float)).view(complex)
+        smooth: npt.NDArray[np.complex128] = (
+            np.concatenate(bases, axis=1) @ part.view(float)
+        ).view(complex)
+        return smooth
 
-    def _pole_widths(self, k_c, eta, h_j0):
+    def _pole_widths(self, k_c: _A, eta: _A, h_j0: float) -> tuple[_A, _A, _A]:
         """Pole-band panel layout per frequency: a k grid (n_f, n) on [0, k_c], the panel
         count s(k) = ∫0^k dk'/w(k') on it and the number of panels ceil(s(k_c)).
 
@@ -465,7 +495,9 @@ class LayeredHalfSpace(Propagator):
         s[:, 1:] = np.cumsum(0.5 * (inv_w[:, 1:] + inv_w[:, :-1]) * np.diff(k, axis=1), axis=1)
         return k, s, np.maximum(np.ceil(s[:, -1]).astype(int), 1)
 
-    def _pole_nodes(self, rows, f, k_ref, layout, counts):
+    def _pole_nodes(
+        self, rows: slice, f: _A, k_ref: _A, layout: tuple[_A, _A], counts: _A
+    ) -> tuple[_A, _A, _A]:
         """Nodes, weights and remainder of the pole band of the frequencies f[rows]: as many
         panels per row as the largest of counts[rows], placed by the layout (k, s) of
         :meth:`_pole_widths`."""
@@ -482,7 +514,7 @@ class LayeredHalfSpace(Propagator):
         ka, wa = k_ref[:, None] * tau, k_ref[:, None] * w_tau
         return ka, wa, self._scaled_remainder(tau, k_ref, f[rows])
 
-    def _refine(self, w, rem, k, f):
+    def _refine(self, w: _A, rem: _A, k: _A, f: _A) -> tuple[_A, list[tuple[_A, _A, _A]]]:
         """Weights w·rem of the pole band, with the panels whose kernel is not resolved
         split in four (up to three times): Legendre tail > 1e-4, i.e. ρ < 2.8 and a
         quadrature error above ~1e-9. Sharp leaky modes of thick stiff layers over soft
@@ -493,8 +525,11 @@ class LayeredHalfSpace(Propagator):
         """
         weights = (w * rem).reshape(-1, 10)
         owner = np.repeat(np.arange(k.shape[0]), k.shape[1] // 10)
-        nodes, w, values, zero = k.reshape(-1, 10), w.reshape(-1, 10), rem.reshape(-1, 10), weights
-        refined = []
+        nodes: _A = k.reshape(-1, 10)
+        w = w.reshape(-1, 10)
+        values: _A = rem.reshape(-1, 10)
+        zero: _A = weights
+        refined: list[tuple[_A, _A, _A]] = []
         for _ in range(3):
             split = np.flatnonzero(panel_tails(values) > _PANEL_TAIL)
             if split.size == 0:
@@ -506,10 +541,13 @@ class LayeredHalfSpace(Propagator):
             zero = w * values
             refined.append((owner, nodes, zero))
             owner = np.repeat(owner, 4)
-            nodes, w, values, zero = (a.reshape(-1, 10) for a in (nodes, w, values, zero))
+            nodes, w = nodes.reshape(-1, 10), w.reshape(-1, 10)
+            values, zero = values.reshape(-1, 10), zero.reshape(-1, 10)
         return weights.reshape(k.shape), refined
 
-    def _pole_band(self, r, f, eta, k_c, k_b, h_j0):
+    def _pole_band(
+        self, r: _A, f: _A, eta: _A, k_c: _A, k_b: _A, h_j0: float
+    ) -> npt.NDArray[np.complex128]:
         """Σ over [0, k_c] (pole-resolving panels) and the bridge [k_c, k_b] per frequency.
 
         The kernel is sampled on the panels (:meth:`_pole_widths`) and at 12 Chebyshev
@@ -553,7 +591,9 @@ class LayeredHalfSpace(Propagator):
         out[done:] = grid.transform(coefficients[: f.size - done])
         return out
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Vertical displacement per unit vertical point force [m/N].
 
         Parameters

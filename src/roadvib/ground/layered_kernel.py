@@ -30,7 +30,23 @@ temporaries stay in cache.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from roadvib.ground.material import Layer, Material
+
+#: A complex array of the kernel (an array of wavenumbers, or a column against one).
+_C = npt.NDArray[np.complexfloating[Any, Any]]
+#: A number or an array that broadcasts against the wavenumbers.
+_Scalar = float | complex | npt.NDArray[Any]
+#: The terms ν_p, ν_s, δ_s, q, a, b, w, v of one material.
+Waves = tuple[_C, _C, _C, _C, _C, _C, _C, _C]
+#: The scaled 2x2 surface stiffness (K11, K12, K21, K22).
+Stiffness = tuple[_C, _C, _C, _C]
 
 __all__ = ["BLOCK", "stiffness_from_waves", "surface_stiffness", "wave_terms"]
 
@@ -38,7 +54,7 @@ __all__ = ["BLOCK", "stiffness_from_waves", "surface_stiffness", "wave_terms"]
 BLOCK = 2048
 
 
-def _waves(material, rho_w2, phi, k, k2):
+def _waves(material: Material, rho_w2: _Scalar, phi: _Scalar, k: _C, k2: _C) -> Waves:
     """ν_p, ν_s, δ_s, q, a, b, w, v of one material (see the module docstring).
 
     rho_w2 and phi may be per-frequency columns (n, 1) against k (n, m): the divisions by
@@ -60,7 +76,7 @@ def _waves(material, rho_w2, phi, k, k2):
     return nu_p, nu_s, delta_s, q, a, b, w, v
 
 
-def _expm1(z):
+def _expm1(z: _C) -> _C:
     """exp(z) - 1 for complex z from real functions (accurate near 0; ~2x numpy's)."""
     x, y = z.real, z.imag
     em = np.expm1(x)
@@ -71,7 +87,7 @@ def _expm1(z):
     return out
 
 
-def _propagator(thickness, nu_p, nu_s, delta_s, q):
+def _propagator(thickness: _Scalar, nu_p: _C, nu_s: _C, delta_s: _C, q: _C) -> tuple[_C, _C, _C]:
     """e_p, e_s and the coupling ε of the layer propagator E (module docstring).
 
     e_s = e_p (1 + expm1(-dz)), dz = (ν_s - ν_p) h; where |Re dz| is large (no
@@ -91,7 +107,7 @@ def _propagator(thickness, nu_p, nu_s, delta_s, q):
     return e_p, e_s, eps
 
 
-def _layer(K, thickness, waves, k):
+def _layer(K: Stiffness, thickness: _Scalar, waves: Waves, k: _C) -> Stiffness:
     """Stiffness at the top of a layer from the stiffness K below it (basis above)."""
     K11, K12, K21, K22 = K
     nu_p, nu_s, delta_s, q, a, b, w, v = waves
@@ -130,7 +146,9 @@ def _layer(K, thickness, waves, k):
     )
 
 
-def wave_terms(materials, omega, phis, k):
+def wave_terms(
+    materials: Sequence[Material], omega: npt.ArrayLike, phis: Sequence[_Scalar], k: _C
+) -> list[Waves]:
     """Per material (layers, then the half-space) the terms ν_p, ν_s, δ_s, q, a, b, w, v.
 
     omega [rad/s] and each phi broadcast against k [rad/m] (complex).
@@ -142,7 +160,9 @@ def wave_terms(materials, omega, phis, k):
     ]
 
 
-def stiffness_from_waves(waves, thicknesses, k):
+def stiffness_from_waves(
+    waves: Sequence[Waves], thicknesses: Sequence[_Scalar], k: _C
+) -> Stiffness:
     """Scaled surface stiffness from :func:`wave_terms` and the layer thicknesses [m].
 
     A thickness may be an array (n, 1) against terms (1, m): one set of wave terms then
@@ -150,13 +170,24 @@ def stiffness_from_waves(waves, thicknesses, k):
     """
     nu_p, _, _, q, a, b, w, v = waves[-1]
     g = 1.0 / (k * q + nu_p)
-    K = (g * (a * q + w * nu_p), g * (a - w * k), g * (b * q + v * nu_p), g * (b - v * k))
+    K: Stiffness = (
+        g * (a * q + w * nu_p),
+        g * (a - w * k),
+        g * (b * q + v * nu_p),
+        g * (b - v * k),
+    )
     for h, terms in zip(reversed(thicknesses), reversed(waves[:-1]), strict=True):
         K = _layer(K, h, terms, k)
     return K
 
 
-def surface_stiffness(layers, halfspace, omega, phis, k):
+def surface_stiffness(
+    layers: Sequence[Layer],
+    halfspace: Material,
+    omega: npt.ArrayLike,
+    phis: Sequence[_Scalar],
+    k: npt.ArrayLike,
+) -> Stiffness:
     """Scaled 2x2 surface stiffness (K11, K12, K21, K22) at (omega, k).
 
     Parameters
@@ -177,7 +208,7 @@ def surface_stiffness(layers, halfspace, omega, phis, k):
     tuple of ndarray
         K11 and det(K) are those of the unscaled stiffness; K12 and K21 are scaled by ∓i.
     """
-    k = np.asarray(k, dtype=complex)
+    wavenumber = np.asarray(k, dtype=complex)
     materials = [layer.material for layer in layers] + [halfspace]
-    waves = wave_terms(materials, omega, phis, k)
-    return stiffness_from_waves(waves, [layer.thickness for layer in layers], k)
+    waves = wave_terms(materials, omega, phis, wavenumber)
+    return stiffness_from_waves(waves, [layer.thickness for layer in layers], wavenumber)

@@ -19,9 +19,15 @@ Two devices make the J0 factor cheap for many distances and frequencies
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import sparse, special
+
+# private shorthands of the array types below
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
 
 __all__ = [
     "CHEB_T",
@@ -44,7 +50,7 @@ N_CHEB = 12
 CHEB_T = np.cos(np.pi * (np.arange(N_CHEB) + 0.5) / N_CHEB)
 
 
-def gauss_panels(lo, hi, n):
+def gauss_panels(lo: _Real, hi: _Real, n: int) -> tuple[_Real, _Real]:
     """10-point Gauss--Legendre nodes and weights of n equal panels on [lo, hi], per row.
 
     lo, hi: arrays (m,); returns two (m, 10 n) arrays.
@@ -64,22 +70,23 @@ _TAIL = ((2 * np.arange(10) + 1) / 2)[8:, None] * (
 ).T[8:]
 
 
-def panel_tails(values):
+def panel_tails(values: npt.NDArray[Any]) -> _Real:
     """Resolution of values (..., 10) at the 10 Gauss nodes of panels: the larger of the
     last two Legendre coefficients over the largest |value| (~ρ^-9 for a function
     analytic in the Bernstein ellipse ρ; the panel's quadrature error is ~ρ^-20)."""
     tail = np.abs(values @ _TAIL.T).max(axis=-1)
-    return tail / np.maximum(np.abs(values).max(axis=-1), np.finfo(float).tiny)
+    resolution: _Real = tail / np.maximum(np.abs(values).max(axis=-1), np.finfo(float).tiny)
+    return resolution
 
 
-def split_panels(nodes, weights, parts):
+def split_panels(nodes: _Real, weights: _Real, parts: int) -> tuple[_Real, _Real]:
     """Gauss nodes and weights (p, 10 parts) of each panel (rows of 10 nodes) cut in parts."""
     width = weights.sum(axis=1)
     lo = nodes.mean(axis=1) - 0.5 * width
     return gauss_panels(lo, lo + width, parts)
 
 
-def gauss_from_edges(edges):
+def gauss_from_edges(edges: _Real) -> tuple[_Real, _Real]:
     """10-point Gauss--Legendre nodes and weights of the panels between edges (m, n+1)."""
     half = 0.5 * (edges[:, 1:] - edges[:, :-1])
     mid = 0.5 * (edges[:, 1:] + edges[:, :-1])
@@ -88,7 +95,7 @@ def gauss_from_edges(edges):
     return nodes.reshape(edges.shape[0], -1), weights.reshape(edges.shape[0], -1)
 
 
-def _barycentric(t, x, bw):
+def _barycentric(t: _Real, x: _Real, bw: _Real) -> _Real:
     """Lagrange basis of the nodes x (weights bw) at the points t: shape (*t.shape, x.size)."""
     d = t[..., None] - x
     hit = d == 0
@@ -97,26 +104,29 @@ def _barycentric(t, x, bw):
     if hit.any():
         rows = hit.any(axis=-1)
         basis[rows] = hit[rows]
-    return basis / basis.sum(axis=-1, keepdims=True)
+    lagrange: _Real = basis / basis.sum(axis=-1, keepdims=True)
+    return lagrange
 
 
-def chebyshev_points(n):
+def chebyshev_points(n: int) -> _Real:
     """The n Chebyshev points of the first kind on [-1, 1] (descending)."""
-    return np.cos(np.pi * (np.arange(n) + 0.5) / n)
+    points: _Real = np.cos(np.pi * (np.arange(n) + 0.5) / n)
+    return points
 
 
-def chebyshev_basis(t, n=N_CHEB):
+def chebyshev_basis(t: npt.ArrayLike, n: int = N_CHEB) -> _Real:
     """Interpolation matrix (len(t), n) from the n Chebyshev points to t in [-1, 1]."""
     j = np.arange(n)
     bw = (-1.0) ** j * np.sin(np.pi * (j + 0.5) / n)
     return _barycentric(np.asarray(t, dtype=float), chebyshev_points(n), bw)
 
 
-def real_matmul(a, b):
+def real_matmul(a: _Complex, b: _Real) -> _Complex:
     """Complex (m, n) @ real (n, p) as one real matrix product (half the work of zgemm)."""
     m = a.shape[0]
     out = np.concatenate([a.real, a.imag], axis=0) @ b
-    return out[:m] + 1j * out[m:]
+    product: _Complex = out[:m] + 1j * out[m:]
+    return product
 
 
 class BesselGrid:
@@ -138,7 +148,7 @@ class BesselGrid:
     N = 16
     HALF_PHASE = 3.0  # half a panel's phase k r_max [rad]: error < 1e-10
 
-    def __init__(self, k_max, r):
+    def __init__(self, k_max: float, r: _Real):
         h = 2.0 * self.HALF_PHASE / float(r.max())
         self.n_panels = max(1, math.ceil(k_max / h))
         self.h = k_max / self.n_panels
@@ -151,7 +161,7 @@ class BesselGrid:
         to_cheb[0] *= 0.5
         self.values = np.einsum("jm,pmr->pjr", to_cheb, values).reshape(self.size, -1)
 
-    def coefficients(self, k, a):
+    def coefficients(self, k: _Real, a: _Complex) -> _Complex:
         """Coefficients c (m, n_used) of weights a (m, n) at nodes k (m, n) on the grid.
 
         Σ_i a_i J0(k_i r) = c @ values[:n_used]; n_used covers the largest k given. The
@@ -177,12 +187,12 @@ class BesselGrid:
         c[cell[start]] = (sums[:, 0] + 1j * sums[:, 1]).T
         return c.reshape(m, n_used * self.N)
 
-    def transform(self, c):
+    def transform(self, c: _Complex) -> _Complex:
         """Σ over the grid: c (m, n_used) @ values -> (m, n_r)."""
         return real_matmul(c, self.values[: c.shape[1]])
 
 
-def piece_moments(edges, r, h_j0):
+def piece_moments(edges: _Real, r: _Real, h_j0: float) -> tuple[_Real, _Real]:
     """Chebyshev nodes and J0 moments of the pieces [edges[j], edges[j+1]].
 
     Returns the nodes (n_pieces N_CHEB,) [rad/m] and the moments (n_pieces N_CHEB, n_r)

@@ -52,14 +52,17 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import NamedTuple, Protocol
 
 import numpy as np
+import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 
 __all__ = [
+    "GreenFunction",
     "PathSpacing",
     "PointForces",
     "band_rolloff",
@@ -75,15 +78,31 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+# private shorthands of the array types below
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
+#: ``progress(done, total)``.
+_Progress = Callable[[int, int], object] | None
 
-def _slowest_velocity(propagator):
-    return getattr(propagator, "slowest_wave_velocity", None)
+
+class GreenFunction(Protocol):
+    """What the superposition asks of a ground model: ``green_zz(distance, frequency)``
+    [m/N] (every :class:`~roadvib.ground.base.Propagator` has it)."""
+
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]: ...
 
 
-def distance_grid(d_min, d_max, shortest_wavelength):
+def _slowest_velocity(propagator: object) -> float | None:
+    velocity: float | None = getattr(propagator, "slowest_wave_velocity", None)
+    return velocity
+
+
+def distance_grid(d_min: float, d_max: float, shortest_wavelength: float) -> _Real:
     """Grid on [d_min, d_max], step <= d/12 and <= λ_min/12 [m]."""
     step_far = shortest_wavelength / 12.0
-    pts = [d_min]
+    pts: list[float] = [d_min]
     d = d_min
     while d < d_max:
         d = d + min(d / 12.0, step_far)
@@ -100,7 +119,9 @@ def distance_grid(d_min, d_max, shortest_wavelength):
 GREEN_BLOCKS = 20
 
 
-def _green_in_blocks(propagator, distances, frequencies, progress):
+def _green_in_blocks(
+    propagator: GreenFunction, distances: _Real, frequencies: _Real, progress: _Progress
+) -> _Complex:
     """green_zz on distances × frequencies, in frequency blocks so progress can be shown."""
     if progress is None:
         return propagator.green_zz(distances[:, None], frequencies[None, :])
@@ -144,7 +165,7 @@ def path_spacing_rule(
     return PathSpacing(step * m, m, limit, step > limit)
 
 
-def path_grid(x_lo: float, x_hi: float, dx: float, front_start: float | None = None):
+def path_grid(x_lo: float, x_hi: float, dx: float, front_start: float | None = None) -> _Real:
     """Path points x_0 + j Δx covering [x_lo, x_hi] with one spare point at each end [m].
 
     With ``front_start`` (the front axle's first position) the grid contains that
@@ -154,19 +175,20 @@ def path_grid(x_lo: float, x_hi: float, dx: float, front_start: float | None = N
     if front_start is not None:
         x0 = front_start - dx * math.ceil((front_start - x0) / dx)
     n_points = math.ceil((x_hi - x0) / dx) + 2
-    return x0 + dx * np.arange(n_points)
+    grid: _Real = x0 + dx * np.arange(n_points)
+    return grid
 
 
 class PointForces(NamedTuple):
     """Sparse (path points × time) force histories [N]: entries sorted by point."""
 
-    rows: np.ndarray  #: path-point index of each entry
-    cols: np.ndarray  #: time index of each entry
-    vals: np.ndarray  #: force [N] (entries of one point and time add up)
+    rows: npt.NDArray[np.intp]  #: path-point index of each entry
+    cols: npt.NDArray[np.intp]  #: time index of each entry
+    vals: npt.NDArray[np.float64]  #: force [N] (entries of one point and time add up)
     n_points: int
     n_time: int
 
-    def dense(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+    def dense(self, start: int = 0, stop: int | None = None) -> npt.NDArray[np.float64]:
         """Force histories of path points ``start:stop``, shape (stop - start, n_time) [N]."""
         stop = self.n_points if stop is None else stop
         lo, hi = np.searchsorted(self.rows, [start, stop])
@@ -175,7 +197,9 @@ class PointForces(NamedTuple):
         return q
 
 
-def distribute_forces(position, force, x0: float, dx: float, n_points: int) -> PointForces:
+def distribute_forces(
+    position: _Real, force: _Real, x0: float, dx: float, n_points: int
+) -> PointForces:
     """Share each axle force between its two neighbouring path points x0 + j Δx.
 
     Linear shape functions: weights 1 - ξ and ξ, ξ the axle's fractional position
@@ -195,7 +219,14 @@ def distribute_forces(position, force, x0: float, dx: float, n_points: int) -> P
     return PointForces(rows[order], cols[order], vals[order], n_points, position.shape[1])
 
 
-def green_table(propagator, distances, frequencies, *, shortest_wavelength=None, progress=None):
+def green_table(
+    propagator: GreenFunction,
+    distances: _Real,
+    frequencies: _Real,
+    *,
+    shortest_wavelength: float | None = None,
+    progress: _Progress = None,
+) -> tuple[_Complex, npt.NDArray[np.intp]]:
     """green_zz at the unique ``distances`` (rounded to 1 nm) and ``frequencies``.
 
     Returns ``(table, inverse)``: table (n_unique, n_freq) [m/N] and, for each entry of
@@ -209,11 +240,12 @@ def green_table(propagator, distances, frequencies, *, shortest_wavelength=None,
         grid = distance_grid(float(uniq[0]), float(uniq[-1]), shortest_wavelength)
         if grid.size < uniq.size:
             g_grid = _green_in_blocks(propagator, grid, frequencies, progress)
-            return CubicSpline(grid, g_grid, axis=0)(uniq), inverse
+            table: _Complex = CubicSpline(grid, g_grid, axis=0)(uniq)
+            return table, inverse
     return _green_in_blocks(propagator, uniq, frequencies, progress), inverse
 
 
-def band_rolloff(frequency, frequency_max: float) -> np.ndarray:
+def band_rolloff(frequency: npt.ArrayLike, frequency_max: float) -> npt.NDArray[np.float64]:
     """Low-pass weight: 1 up to 0.9 ``frequency_max``, a half cosine to 0 at it, 0 above.
 
     Parameters
@@ -232,7 +264,13 @@ def band_rolloff(frequency, frequency_max: float) -> np.ndarray:
     return roll
 
 
-def superpose(point_forces: PointForces, green, inverse, n_fft: int, points_per_group=256):
+def superpose(
+    point_forces: PointForces,
+    green: _Complex,
+    inverse: npt.NDArray[np.intp],
+    n_fft: int,
+    points_per_group: int = 256,
+) -> npt.NDArray[np.complex128]:
     """Receiver spectra Σ_j rfft(F_j)(f) G(d_jr, f), shape (n_receivers, n_freq) [m·s].
 
     ``green`` (n_unique, n_freq) and ``inverse`` (n_points, n_receivers) as returned by
@@ -247,7 +285,9 @@ def superpose(point_forces: PointForces, green, inverse, n_fft: int, points_per_
     return u_hat
 
 
-def to_time_domain(u_hat, frequencies, n_fft: int, n_time: int):
+def to_time_domain(
+    u_hat: _Complex, frequencies: _Real, n_fft: int, n_time: int
+) -> tuple[_Real, _Real, _Real]:
     """Displacement, velocity, acceleration (n_rec, n_time), **up positive**.
 
     ``u_hat`` holds the rfft bins ``frequencies`` (the lowest of n_fft // 2 + 1) of the
@@ -256,14 +296,17 @@ def to_time_domain(u_hat, frequencies, n_fft: int, n_time: int):
     omega = 2 * np.pi * frequencies
     full = np.zeros((u_hat.shape[0], n_fft // 2 + 1), dtype=complex)
 
-    def back(spectrum):
+    def back(spectrum: _Complex) -> _Real:
         full[:, : spectrum.shape[1]] = spectrum
-        return -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
+        signal: _Real = -np.fft.irfft(full, n=n_fft, axis=1)[:, :n_time]  # up positive
+        return signal
 
     return back(u_hat), back(1j * omega * u_hat), back(-(omega**2) * u_hat)
 
 
-def frf_versus_distance(propagator, distances, frequency) -> np.ndarray:
+def frf_versus_distance(
+    propagator: GreenFunction, distances: npt.ArrayLike, frequency: float
+) -> npt.NDArray[np.float64]:
     """Modulus of the vertical velocity FRF |iω green_zz| against distance [m/s/N].
 
     The paper's Figure 2 view (12 Hz FRF of a point load against distance). Distance before
@@ -286,4 +329,5 @@ def frf_versus_distance(propagator, distances, frequency) -> np.ndarray:
         )
     d = _checks.positive_array("distances", distances, "m")
     f = _checks.positive("frequency", np.asarray(frequency).item(), "Hz")
-    return 2 * np.pi * f * np.abs(propagator.green_zz(d, f))
+    frf: npt.NDArray[np.float64] = 2 * np.pi * f * np.abs(propagator.green_zz(d, f))
+    return frf

@@ -24,11 +24,15 @@ the ground or foundation, not inside a building.
 
 from __future__ import annotations
 
+import os
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 
@@ -42,14 +46,14 @@ _MM_PER_M = 1000.0
 
 
 def trl_ppv(
-    irregularity_height,
-    speed,
-    distance,
+    irregularity_height: npt.ArrayLike,
+    speed: npt.ArrayLike,
+    distance: npt.ArrayLike,
     *,
     type_factor: float,
     soil_factor: float,
     distance_exponent: float,
-):
+) -> float | npt.NDArray[np.float64]:
     """Peak particle velocity from the TRL (Watts 1990) formula [m/s].
 
     PPV = 0.028 · a · (v/48) · t · p · (r/6)^x in the report's units (a in mm, v in km/h,
@@ -95,7 +99,7 @@ def trl_ppv(
     ppv_mm_s = (
         0.028 * (height * _MM_PER_M) * (speed_m_s * _KM_H_PER_M_S / 48.0) * t * p * (r / 6.0) ** x
     )
-    result = ppv_mm_s / _MM_PER_M
+    result: npt.NDArray[np.float64] = ppv_mm_s / _MM_PER_M
     return float(result) if result.ndim == 0 else result
 
 
@@ -120,7 +124,9 @@ class TRLCoefficients:
     distance_exponent: float
     source: str
 
-    def ppv(self, irregularity_height, speed, distance):
+    def ppv(
+        self, irregularity_height: npt.ArrayLike, speed: npt.ArrayLike, distance: npt.ArrayLike
+    ) -> float | npt.NDArray[np.float64]:
         """:func:`trl_ppv` with these coefficients ([m], [m/s], [m] -> [m/s])."""
         return trl_ppv(
             irregularity_height,
@@ -132,7 +138,9 @@ class TRLCoefficients:
         )
 
 
-def load_trl_coefficients(source) -> dict[str, TRLCoefficients]:
+def load_trl_coefficients(
+    source: str | os.PathLike[str] | Mapping[str, Any],
+) -> dict[str, TRLCoefficients]:
     """Read named TRL coefficient sets from a TOML file or a mapping.
 
     Layout (one table per named case; every key required)::
@@ -152,7 +160,8 @@ def load_trl_coefficients(source) -> dict[str, TRLCoefficients]:
     -------
     dict of str to TRLCoefficients
     """
-    if isinstance(source, dict):
+    data: Mapping[str, Any]
+    if isinstance(source, Mapping):  # any mapping, as documented (not only a dict)
         data = source
     else:
         path = Path(source)
@@ -160,7 +169,7 @@ def load_trl_coefficients(source) -> dict[str, TRLCoefficients]:
             raise ValueError(f"TRL coefficient file not found: {source!r}")
         with path.open("rb") as handle:
             data = tomllib.load(handle)
-    sets = {}
+    sets: dict[str, TRLCoefficients] = {}
     for name, entry in data.items():
         if not isinstance(entry, dict):
             raise ValueError(f"TRL coefficients: '{name}' must be a table, got {entry!r}")

@@ -21,15 +21,18 @@ Contents (methods and references are stated in each docstring and in ``docs/rece
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.fft
 import scipy.signal
 
 from roadvib import _checks
 from roadvib.interop import Exportable
-from roadvib.reception.signals import as_signal, names_of
+from roadvib.reception.signals import Signal, as_signal, names_of
 from roadvib.reception.weighting import (
     WEIGHTINGS,
     WeightingParameters,
@@ -91,7 +94,7 @@ _NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
 # --------------------------------------------------------------------------------------------
 
 
-def ppv(data, *, quantity: str = "velocity") -> np.ndarray:
+def ppv(data: Signal, *, quantity: str = "velocity") -> npt.NDArray[np.float64]:
     """Peak particle velocity (peak of the absolute value) of each channel.
 
     Parameters
@@ -115,10 +118,13 @@ def ppv(data, *, quantity: str = "velocity") -> np.ndarray:
     [0.002, 0.001]
     """
     x, _, _ = as_signal(data, None, quantity, need_rate=False)
-    return np.max(np.abs(x), axis=-1)
+    returned: npt.NDArray[np.float64] = np.max(np.abs(x), axis=-1)
+    return returned
 
 
-def peak_vector_sum(components, *, component_axis: int = 0) -> np.ndarray:
+def peak_vector_sum(
+    components: npt.ArrayLike, *, component_axis: int = 0
+) -> npt.NDArray[np.float64]:
     """Peak of the vector sum of orthogonal components, max_t sqrt(Σ_i v_i(t)²).
 
     Parameters
@@ -143,10 +149,11 @@ def peak_vector_sum(components, *, component_axis: int = 0) -> np.ndarray:
     if axis == x.ndim - 1:
         raise ValueError("component_axis must not be the last (time) axis")
     magnitude = np.sqrt(np.sum(x**2, axis=axis))
-    return np.max(magnitude, axis=-1)
+    returned: npt.NDArray[np.float64] = np.max(magnitude, axis=-1)
+    return returned
 
 
-def rms(data, *, quantity: str = "velocity") -> np.ndarray:
+def rms(data: Signal, *, quantity: str = "velocity") -> npt.NDArray[np.float64]:
     """Root mean square over the whole record of each channel [unit of the input].
 
     Parameters
@@ -157,16 +164,17 @@ def rms(data, *, quantity: str = "velocity") -> np.ndarray:
         Which field of a GroundMotion to use (default velocity).
     """
     x, _, _ = as_signal(data, None, quantity, need_rate=False)
-    return np.sqrt(np.mean(x**2, axis=-1))
+    returned: npt.NDArray[np.float64] = np.sqrt(np.mean(x**2, axis=-1))
+    return returned
 
 
 def running_rms(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
     time_constant: float = 1.0,
     quantity: str = "velocity",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Exponentially averaged running RMS (ISO 2631-1:1997 eq. 3, "slow" for τ = 1 s).
 
     a(t0) = [ (1/τ) ∫_{-∞}^{t0} a²(t) exp((t - t0)/τ) dt ]^(1/2), the time constant used by
@@ -197,28 +205,32 @@ def running_rms(
     tau = _checks.positive("time_constant", time_constant, "s")
     alpha = np.exp(-1.0 / (rate * tau))
     mean_square = scipy.signal.lfilter([1.0 - alpha], [1.0, -alpha], x**2, axis=-1)
-    return np.sqrt(np.maximum(mean_square, 0.0))
+    returned: npt.NDArray[np.float64] = np.sqrt(np.maximum(mean_square, 0.0))
+    return returned
 
 
 def mtvv(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
     time_constant: float = 1.0,
     quantity: str = "velocity",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Maximum transient vibration value: the maximum over time of :func:`running_rms`.
 
     Parameters are those of :func:`running_rms`. Returns one value per channel [unit of
     the input].
     """
-    return np.max(
+    returned: npt.NDArray[np.float64] = np.max(
         running_rms(data, sampling_rate, time_constant=time_constant, quantity=quantity),
         axis=-1,
     )
+    return returned
 
 
-def velocity_level(velocity, *, reference: float = VELOCITY_REFERENCE_DB) -> np.ndarray:
+def velocity_level(
+    velocity: npt.ArrayLike, *, reference: float = VELOCITY_REFERENCE_DB
+) -> npt.NDArray[np.float64]:
     """Velocity level 20 log10(v / v_ref) [dB].
 
     Parameters
@@ -257,17 +269,17 @@ class SpectrumEstimate(Exportable):
         The receiver of each row (from a GroundMotion), or ``()``.
     """
 
-    frequency: np.ndarray
-    value: np.ndarray
+    frequency: npt.NDArray[np.float64]
+    value: npt.NDArray[np.float64]
     unit: str
-    names: tuple = ()
+    names: tuple[str, ...] = ()
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[npt.NDArray[Any]]:
         return iter((self.frequency, self.value))
 
 
 def amplitude_spectrum(
-    data, sampling_rate: float | None = None, *, quantity: str = "velocity"
+    data: Signal, sampling_rate: float | None = None, *, quantity: str = "velocity"
 ) -> SpectrumEstimate:
     """One-sided amplitude spectrum of the whole record (rectangular window).
 
@@ -292,7 +304,7 @@ def amplitude_spectrum(
 
 
 def psd(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
     segment_length: float | None = None,
@@ -325,7 +337,7 @@ def psd(
     return SpectrumEstimate(frequency, density, f"({unit})²/Hz", names_of(data))
 
 
-def _segment_samples(segment_length, rate, n_time) -> int:
+def _segment_samples(segment_length: float | None, rate: float, n_time: int) -> int:
     if segment_length is None:
         return n_time
     duration = _checks.positive("segment_length", segment_length, "s")
@@ -353,17 +365,17 @@ class TransferEstimate(Exportable):
         Ordinary coherence |S_fy|² / (S_ff S_yy), in [0, 1].
     """
 
-    frequency: np.ndarray
-    frf: np.ndarray
-    coherence: np.ndarray
+    frequency: npt.NDArray[np.float64]
+    frf: npt.NDArray[np.complex128]
+    coherence: npt.NDArray[np.float64]
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[npt.NDArray[Any]]:
         return iter((self.frequency, self.frf, self.coherence))
 
 
 def transfer_function(
-    force,
-    response,
+    force: npt.ArrayLike,
+    response: npt.ArrayLike,
     sampling_rate: float,
     *,
     segment_length: float,
@@ -414,7 +426,7 @@ def transfer_function(
 # --------------------------------------------------------------------------------------------
 
 
-def _band_numbers(low: float, high: float) -> np.ndarray:
+def _band_numbers(low: float, high: float) -> npt.NDArray[np.int_]:
     low = _checks.positive("low", low, "Hz")
     high = _checks.positive("high", high, "Hz")
     n_low = int(np.round(10.0 * np.log10(low)))
@@ -424,12 +436,15 @@ def _band_numbers(low: float, high: float) -> np.ndarray:
     return np.arange(n_low, n_high + 1)
 
 
-def _nominal(numbers: np.ndarray) -> np.ndarray:
+def _nominal(numbers: npt.NDArray[np.int_]) -> npt.NDArray[np.float64]:
     decade, index = np.divmod(numbers, 10)
-    return np.array([_NOMINAL_DECADE[i] for i in index]) * 10.0**decade
+    returned: npt.NDArray[np.float64] = np.array([_NOMINAL_DECADE[i] for i in index]) * 10.0**decade
+    return returned
 
 
-def band_filter_gain(frequency, mid_frequency, *, order: int = 3) -> np.ndarray:
+def band_filter_gain(
+    frequency: npt.ArrayLike, mid_frequency: npt.ArrayLike, *, order: int = 3
+) -> npt.NDArray[np.float64]:
     """Power gain |H(f)|² of the 1/3-octave band filter centred on ``mid_frequency``.
 
     The magnitude of an analogue Butterworth band-pass of the given order (IEC 61260-1
@@ -476,35 +491,37 @@ class ThirdOctaveBands(Exportable):
         The receiver of each row (from a GroundMotion), or ``()``.
     """
 
-    nominal_frequency: np.ndarray
-    mid_frequency: np.ndarray
-    rms: np.ndarray
+    nominal_frequency: npt.NDArray[np.float64]
+    mid_frequency: npt.NDArray[np.float64]
+    rms: npt.NDArray[np.float64]
     unit: str
-    names: tuple = ()
+    names: tuple[str, ...] = ()
 
     @property
-    def lower_edge(self) -> np.ndarray:
+    def lower_edge(self) -> npt.NDArray[np.float64]:
         """Lower band edges f_m G^(-1/6) [Hz]."""
-        return self.mid_frequency * BAND_RATIO ** (-1 / 6)
+        returned: npt.NDArray[np.float64] = self.mid_frequency * BAND_RATIO ** (-1 / 6)
+        return returned
 
     @property
-    def upper_edge(self) -> np.ndarray:
+    def upper_edge(self) -> npt.NDArray[np.float64]:
         """Upper band edges f_m G^(1/6) [Hz]."""
-        return self.mid_frequency * BAND_RATIO ** (1 / 6)
+        returned: npt.NDArray[np.float64] = self.mid_frequency * BAND_RATIO ** (1 / 6)
+        return returned
 
-    def _require_velocity(self):
+    def _require_velocity(self) -> None:
         if self.unit != "m/s":
             raise ValueError(f"velocity levels need band velocities in m/s, got {self.unit}")
 
     @property
-    def level_db(self) -> np.ndarray:
+    def level_db(self) -> npt.NDArray[np.float64]:
         """Band velocity level [dB re 1e-9 m/s] (ISO 1683); -inf for an empty band."""
         self._require_velocity()
         with np.errstate(divide="ignore"):
             return 20.0 * np.log10(self.rms / VELOCITY_REFERENCE_DB)
 
     @property
-    def level_vdb(self) -> np.ndarray:
+    def level_vdb(self) -> npt.NDArray[np.float64]:
         """Band velocity level [VdB re 1 µin/s = 2.54e-8 m/s] (FTA); -inf for an empty band."""
         self._require_velocity()
         with np.errstate(divide="ignore"):
@@ -554,7 +571,7 @@ def band_padded_length(n_time: int, sampling_rate: float, low: float = 1.0) -> i
     return max(int(n_time), round(duration * sampling_rate))
 
 
-def band_bin_weights(n_padded: int, n_time: int) -> np.ndarray:
+def band_bin_weights(n_padded: int, n_time: int) -> npt.NDArray[np.float64]:
     """Weight of each rfft bin of a record of ``n_time`` samples zero-padded to
     ``n_padded`` [-]: Σ_k w_k |X_k|² is the record's mean square over its own duration
     (one-sided: the bins but 0 and Nyquist count twice; Parseval, rescaled by
@@ -564,10 +581,13 @@ def band_bin_weights(n_padded: int, n_time: int) -> np.ndarray:
     weight[0] = 1.0 / n_padded**2
     if n_padded % 2 == 0:
         weight[-1] = 1.0 / n_padded**2
-    return weight * (n_padded / n_time)
+    returned: npt.NDArray[np.float64] = weight * (n_padded / n_time)
+    return returned
 
 
-def band_gain_slices(frequency, mid_frequency) -> list:
+def band_gain_slices(
+    frequency: npt.ArrayLike, mid_frequency: npt.ArrayLike
+) -> list[tuple[slice, npt.NDArray[np.float64]]]:
     """Per band, (bins, gains): the rfft bins within a factor 10 of its mid frequency
     [Hz] (a slice of ``frequency``) and its class-1 power gain there
     (:func:`band_filter_gain`). Outside them the gain is below 1e-10 (-98 dB): the energy
@@ -581,7 +601,7 @@ def band_gain_slices(frequency, mid_frequency) -> list:
 
 
 def third_octave_bands(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
     low: float = 1.0,
@@ -675,12 +695,12 @@ def third_octave_bands(
 
 
 def dominant_frequency(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
     method: str = "zero_crossing",
     quantity: str = "velocity",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Frequency of the motion at its peak, per channel [Hz] (DIN 4150-3 picks its limit by it).
 
     Methods
@@ -711,7 +731,8 @@ def dominant_frequency(
     if method == "spectral":
         spectrum = amplitude_spectrum(x, rate)
         index = 1 + np.argmax(spectrum.value[..., 1:], axis=-1)
-        return spectrum.frequency[index]
+        returned: npt.NDArray[np.float64] = spectrum.frequency[index]
+        return returned
     if method != "zero_crossing":
         raise ValueError(f"method must be 'zero_crossing' or 'spectral', got {method!r}")
     shape = x.shape[:-1]
@@ -722,7 +743,7 @@ def dominant_frequency(
     return result.reshape(shape)
 
 
-def _zero_crossing_frequency(trace: np.ndarray, rate: float, channel: int) -> float:
+def _zero_crossing_frequency(trace: npt.NDArray[np.float64], rate: float, channel: int) -> float:
     peak = int(np.argmax(np.abs(trace)))
     sign = np.sign(trace[peak])
     if sign == 0:
@@ -739,4 +760,5 @@ def _zero_crossing_frequency(trace: np.ndarray, rate: float, channel: int) -> fl
     i1 = peak + after[0]  # first sample at or across zero after the peak
     t0 = (i0 + trace[i0] / (trace[i0] - trace[i0 + 1])) / rate
     t1 = (i1 - 1 + trace[i1 - 1] / (trace[i1 - 1] - trace[i1])) / rate
-    return 1.0 / (2.0 * (t1 - t0))
+    returned: float = 1.0 / (2.0 * (t1 - t0))
+    return returned

@@ -11,10 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from roadvib import _checks
-from roadvib.reception.signals import as_signal
+from roadvib.reception.signals import Signal, as_signal
 
 __all__ = [
     "EVENT_WINDOW",
@@ -100,7 +101,7 @@ WEIGHTINGS: dict[str, WeightingParameters] = {
 }  # fmt: skip
 
 
-def _weighting(weighting) -> WeightingParameters:
+def _weighting(weighting: str | WeightingParameters) -> WeightingParameters:
     if isinstance(weighting, WeightingParameters):
         return weighting
     if weighting not in WEIGHTINGS:
@@ -108,7 +109,9 @@ def _weighting(weighting) -> WeightingParameters:
     return WEIGHTINGS[weighting]
 
 
-def weighting_response(weighting, frequency) -> np.ndarray:
+def weighting_response(
+    weighting: str | WeightingParameters, frequency: npt.ArrayLike
+) -> npt.NDArray[np.complex128]:
     """Complex frequency response H(i 2π f) of a frequency weighting.
 
     Parameters
@@ -133,19 +136,25 @@ def weighting_response(weighting, frequency) -> np.ndarray:
     h = h * w2**2 / (s**2 + w2 * s / q + w2**2)
     h = h * (1.0 + s / w3) / (1.0 + s / (p.q4 * w4) + (s / w4) ** 2)
     if p.f5 is not None:
+        if p.f6 is None or p.q5 is None or p.q6 is None:
+            raise ValueError(
+                f"weighting {p.name!r}: f5 [Hz], q5 [-], f6 [Hz] and q6 [-] (the upward step) "
+                f"go together, got f5={p.f5!r}, q5={p.q5!r}, f6={p.f6!r}, q6={p.q6!r}"
+            )
         w5, w6 = 2 * np.pi * p.f5, 2 * np.pi * p.f6
         h = h * (w5 / w6) ** 2 * (1.0 + s / (p.q5 * w5) + (s / w5) ** 2)
         h = h / (1.0 + s / (p.q6 * w6) + (s / w6) ** 2)
-    return p.gain * h
+    response: npt.NDArray[np.complex128] = p.gain * h
+    return response
 
 
 def apply_weighting(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
-    weighting="Wm",
+    weighting: str | WeightingParameters = "Wm",
     quantity: str = "acceleration",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Frequency-weighted time signal.
 
     Method: FFT-domain multiplication by the exact analogue response
@@ -183,16 +192,17 @@ def apply_weighting(
     n_fft = scipy.fft.next_fast_len(n + pad, real=True)
     spectrum = scipy.fft.rfft(x, n=n_fft, axis=-1)
     spectrum *= weighting_response(p, scipy.fft.rfftfreq(n_fft, 1.0 / rate))
-    return scipy.fft.irfft(spectrum, n=n_fft, axis=-1)[..., :n]
+    weighted: npt.NDArray[np.float64] = scipy.fft.irfft(spectrum, n=n_fft, axis=-1)[..., :n]
+    return weighted
 
 
 def vdv(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
-    weighting=None,
+    weighting: str | WeightingParameters | None = None,
     quantity: str = "acceleration",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Vibration dose value VDV = (∫ a_w(t)⁴ dt)^(1/4) [m/s^1.75] (BS 6472-1, ISO 2631-1).
 
     The integral is the rectangle rule Σ a⁴ Δt over the record.
@@ -209,16 +219,17 @@ def vdv(
         Which field of a GroundMotion to use (default acceleration).
     """
     x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
-    return (np.sum(x**4, axis=-1) / rate) ** 0.25
+    dose: npt.NDArray[np.float64] = (np.sum(x**4, axis=-1) / rate) ** 0.25
+    return dose
 
 
 def estimated_vdv(
-    data,
+    data: Signal,
     sampling_rate: float | None = None,
     *,
-    weighting=None,
+    weighting: str | WeightingParameters | None = None,
     quantity: str = "acceleration",
-) -> np.ndarray:
+) -> npt.NDArray[np.float64]:
     """Estimated VDV, eVDV = 1.4 · a_rms · T^(1/4) [m/s^1.75] (BS 6472-1), T the record [s].
 
     Parameters are those of :func:`vdv`. The estimate suits steady signals of low crest
@@ -226,7 +237,8 @@ def estimated_vdv(
     """
     x, rate, _ = _weighted(data, sampling_rate, weighting, quantity)
     duration = x.shape[-1] / rate
-    return 1.4 * np.sqrt(np.mean(x**2, axis=-1)) * duration**0.25
+    estimate: npt.NDArray[np.float64] = 1.4 * np.sqrt(np.mean(x**2, axis=-1)) * duration**0.25
+    return estimate
 
 
 #: An event lasts while its running mean square is within this of its maximum [dB] ...
@@ -237,7 +249,9 @@ EVENT_WITHIN_DB = 10.0
 EVENT_WINDOW = 0.125
 
 
-def event_estimated_vdv(power, sampling_rate: float, within_db: float = EVENT_WITHIN_DB):
+def event_estimated_vdv(
+    power: npt.ArrayLike, sampling_rate: float, within_db: float = EVENT_WITHIN_DB
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """eVDV = 1.4 · a_rms · t^(1/4) of one event, over the event's own duration t.
 
     BS 6472-1 takes a_rms over "the duration of the event"; roadvib's reading: the time
@@ -262,7 +276,7 @@ def event_estimated_vdv(power, sampling_rate: float, within_db: float = EVENT_WI
         eVDV [m/s^1.75] and the event's duration t [s], shape (...).
     """
     power = np.atleast_2d(np.asarray(power, dtype=float))
-    n = power.shape[-1]
+    n = int(power.shape[-1])
     window = max(1, min(n, round(EVENT_WINDOW * sampling_rate)))
     cumulative = np.concatenate(
         [np.zeros((*power.shape[:-1], 1)), np.cumsum(power, axis=-1)], axis=-1
@@ -281,7 +295,12 @@ def event_estimated_vdv(power, sampling_rate: float, within_db: float = EVENT_WI
     return 1.4 * np.sqrt(mean_square) * duration**0.25, duration
 
 
-def _weighted(data, sampling_rate, weighting, quantity):
+def _weighted(
+    data: Signal,
+    sampling_rate: float | None,
+    weighting: str | WeightingParameters | None,
+    quantity: str,
+) -> tuple[npt.NDArray[np.float64], float, str]:
     x, rate, unit = as_signal(data, sampling_rate, quantity)
     if weighting is not None:
         x = apply_weighting(x, rate, weighting=weighting, quantity=quantity)

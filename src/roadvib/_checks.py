@@ -143,6 +143,10 @@ def collecting(into: list[dict[str, Any]]) -> Iterator[list[dict[str, Any]]]:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
+# The checks below take any value (``Any``): they are where a user's input of any type is
+# checked at run time, and their errors name what was given.
+
+
 def _fmt_unit(unit: str) -> str:
     return f" {unit}" if unit else ""
 
@@ -166,7 +170,7 @@ def finite(name: str, value: _Value, unit: str = "") -> _Value:
     return value
 
 
-def positive(name: str, value: float, unit: str = "") -> float:
+def positive(name: str, value: Any, unit: str = "") -> float:
     """A finite scalar > 0, returned as float."""
     finite(name, value, unit)
     v = float(value)
@@ -175,7 +179,7 @@ def positive(name: str, value: float, unit: str = "") -> float:
     return v
 
 
-def non_negative(name: str, value: float, unit: str = "") -> float:
+def non_negative(name: str, value: Any, unit: str = "") -> float:
     """A finite scalar >= 0, returned as float."""
     finite(name, value, unit)
     v = float(value)
@@ -186,7 +190,7 @@ def non_negative(name: str, value: float, unit: str = "") -> float:
 
 def in_range(
     name: str,
-    value: float,
+    value: Any,
     low: float,
     high: float,
     unit: str = "",

@@ -9,9 +9,12 @@ onto it written down beside it, so a new standard is one function and one regist
 
 from __future__ import annotations
 
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.motion import GroundMotion
 from roadvib.reception import metrics, standards
@@ -69,16 +72,17 @@ def band_levels(
     return metrics.third_octave_bands(motion, low=1.0, high=high, frequency_max=frequency_max)
 
 
-def building_band_velocity(bands: metrics.ThirdOctaveBands) -> np.ndarray:
+def building_band_velocity(bands: metrics.ThirdOctaveBands) -> npt.NDArray[np.float64]:
     """RMS velocity in the building band (:data:`BUILDING_BAND`, the 1/3-octave bands of
     nominal 5 to 30 Hz together), the root of the sum of their mean squares [m/s]."""
     building = (bands.nominal_frequency >= BUILDING_BAND[0]) & (
         bands.nominal_frequency <= BUILDING_BAND[1]
     )
-    return np.sqrt(np.sum(bands.rms[..., building] ** 2, axis=-1))
+    returned: npt.NDArray[np.float64] = np.sqrt(np.sum(bands.rms[..., building] ** 2, axis=-1))
+    return returned
 
 
-def map_metrics(motion: GroundMotion) -> dict:
+def map_metrics(motion: GroundMotion) -> dict[str, npt.NDArray[np.float64]]:
     """The numbers of a vibration map at each receiver of ``motion`` [SI, arrays over
     receivers]: PPV [m/s], peak displacement [m], building-band velocity [m/s] and its
     level [dB re 1e-9 m/s], the numbers :func:`receiver_metrics` gives for a
@@ -93,7 +97,7 @@ def map_metrics(motion: GroundMotion) -> dict:
     }
 
 
-def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
+def dominant_frequencies(motion: GroundMotion) -> tuple[npt.NDArray[np.float64], list[str]]:
     """Dominant frequency at the peak of each receiver [Hz] and the method used.
 
     The zero-crossing half-cycle (DIN 4150-3 practice) where the peak half-cycle is bounded
@@ -113,7 +117,7 @@ def dominant_frequencies(motion: GroundMotion) -> tuple[np.ndarray, list[str]]:
     return np.array(values), methods
 
 
-def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict:
+def receiver_metrics(motion: GroundMotion, frequency_max: float) -> dict[str, Any]:
     """The reception numbers of every receiver of one pass [SI, arrays over receivers]."""
     bands = band_levels(motion, frequency_max=frequency_max)
     frequency, method = dominant_frequencies(motion)
@@ -159,34 +163,39 @@ BS7385_BUILDING = {1: "reinforced_framed", 2: "unreinforced_light", 3: "unreinfo
 #: FTA "frequent events": 70 or more a day; a night's count is taken as a third of the day's.
 FTA_FREQUENT_PER_DAY = 70
 
+#: The metrics of a pass (:func:`receiver_metrics`, arrays over receivers, SI).
+Values = Mapping[str, Any]
+#: A standard's rule: ``(values, k, settings) -> Assessment`` for receiver ``k``.
+Rule = Callable[[Values, int, Mapping[str, Any]], standards.Assessment]
 
-def _structural_frequency(values, k) -> float:
+
+def _structural_frequency(values: Values, k: int) -> float:
     """The dominant frequency [Hz] at which the structural tables judge receiver ``k``:
     they start at 1 Hz, so a slower swell is judged by their first band."""
     return max(float(values["dominant_frequency_hz"][k]), LOWEST_TABLE_FREQUENCY)
 
 
-def _din4150_3(values, k, settings):
+def _din4150_3(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     freq = _structural_frequency(values, k)
     return standards.din4150_3(
         float(values["ppv_m_s"][k]), line=settings["building_line"], frequency=freq
     )
 
 
-def _uni9916(values, k, settings):
+def _uni9916(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     freq = _structural_frequency(values, k)
     return standards.uni9916(
         float(values["ppv_m_s"][k]), line=settings["building_line"], frequency=freq
     )
 
 
-def _bs7385_2(values, k, settings):
+def _bs7385_2(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     freq = _structural_frequency(values, k)
     building = BS7385_BUILDING[settings["building_line"]]
     return standards.bs7385_2(float(values["ppv_m_s"][k]), frequency=freq, building=building)
 
 
-def _uni9614(values, k, settings):
+def _uni9614(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     # every pass of the period is taken as this pass: mean + 1.8 σ of equal event maxima
     # is that maximum
     events = np.full(settings["events_per_period"], float(values["wm_event_maximum_m_s2"][k]))
@@ -195,18 +204,18 @@ def _uni9614(values, k, settings):
     )
 
 
-def _iso2631_2(values, k, settings):
+def _iso2631_2(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     # ISO 2631-2:2003 gives the measurand and no limits: the value, no verdict
     return standards.iso2631_2(float(values["wm_event_maximum_m_s2"][k]))
 
 
-def _bs6472_1(values, k, settings):
+def _bs6472_1(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     # VDV adds as the fourth root of the sum of fourth powers over the passes
     total = float(values["vdv_wb_m_s175"][k]) * settings["events_per_period"] ** 0.25
     return standards.bs6472_1(total, period=settings["period"])
 
 
-def _fta(values, k, settings):
+def _fta(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     n_events = settings["events_per_period"]
     daily = n_events if settings["period"] == "day" else n_events * 3
     return standards.fta(
@@ -222,7 +231,7 @@ def _fta(values, k, settings):
 #: ISO 2631-2:2003 defines the measurand and no limits: ``iso2631_2`` reports a_w,max of the
 #: pass with the verdict "no limit"; ``uni9614`` judges the same measurand against the
 #: UNI 9614:2017 limits (the Italian standard built on it).
-STANDARDS = {
+STANDARDS: dict[str, Rule] = {
     "din4150_3": _din4150_3,
     "uni9916": _uni9916,
     "bs7385_2": _bs7385_2,
@@ -264,7 +273,7 @@ SETTINGS_USED = {
 }
 
 
-def settings_note(key: str, settings: dict, names=None) -> str:
+def settings_note(key: str, settings: Mapping[str, Any], names: Sequence[str] | None = None) -> str:
     """The settings a verdict of standard ``key`` used, as clauses of its explanation:
     ``"building use: dwellings; period: day (default); events per day: 100 (default)"``
     ('' for none).
@@ -275,7 +284,7 @@ def settings_note(key: str, settings: dict, names=None) -> str:
     """
     names = SETTINGS_USED.get(key, ()) if names is None else names
     defaulted = settings.get("defaulted", ())
-    parts = []
+    parts: list[str] = []
     for name in names:
         if name not in settings:
             continue
@@ -291,13 +300,13 @@ def settings_note(key: str, settings: dict, names=None) -> str:
     return "; ".join(parts)
 
 
-def at_free_field(result):
+def at_free_field(result: standards.Assessment) -> standards.Assessment:
     """``result`` (an :class:`~roadvib.reception.standards.Assessment` of a receiver with no
     building) labelled as a free-field value: a structural table's "PPV foundation" reads
     "PPV free field", and the explanation says what the verdict means
     (:data:`FREE_FIELD_STRUCTURAL_NOTE`, :data:`FREE_FIELD_INDOOR_NOTE`)."""
     if result.key in STRUCTURAL:
-        quantity = result.quantity.replace("PPV foundation", "PPV free field")
+        quantity = str(result.quantity).replace("PPV foundation", "PPV free field")
         note = FREE_FIELD_STRUCTURAL_NOTE
     elif result.key in INDOOR:
         quantity = f"{result.quantity} (free field)"
@@ -307,18 +316,20 @@ def at_free_field(result):
     return replace(result, quantity=quantity, explanation=f"{result.explanation}; {note}")
 
 
-def _with_settings(result, settings):
+def _with_settings(
+    result: standards.Assessment, settings: Mapping[str, Any]
+) -> standards.Assessment:
     note = settings_note(result.key, settings)
     return replace(result, explanation=f"{result.explanation}; {note}") if note else result
 
 
-def _din4150_3_floor(values, k, settings):
+def _din4150_3_floor(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     return standards.din4150_3(
         float(values["ppv_m_s"][k]), line=settings["building_line"], location="floor_vertical"
     )
 
 
-def _uni9916_floor(values, k, settings):
+def _uni9916_floor(values: Values, k: int, settings: Mapping[str, Any]) -> standards.Assessment:
     return standards.uni9916(
         float(values["ppv_m_s"][k]), line=settings["building_line"], location="floor_vertical"
     )
@@ -329,7 +340,7 @@ def _uni9916_floor(values, k, settings):
 #: line) and on the floors (their vertical floor criterion); BS 7385-2 at the base of the
 #: building; the human-response standards (ISO 2631-2, UNI 9614, BS 6472-1, FTA) on the
 #: floors, at mid-span where people feel the floor move.
-LOCATION_STANDARDS = {
+LOCATION_STANDARDS: dict[str, dict[str, Rule]] = {
     "foundation": {name: STANDARDS[name] for name in ("din4150_3", "uni9916", "bs7385_2")},
     "floor": {
         "din4150_3": _din4150_3_floor,
@@ -349,7 +360,13 @@ ON_GRADE_NOTE = (
 )
 
 
-def assess_location(values: dict, j: int, kind: str, assessment: dict, skip=()) -> list:
+def assess_location(
+    values: Values,
+    j: int,
+    kind: str,
+    assessment: Mapping[str, Any],
+    skip: Collection[str] = (),
+) -> list[standards.Assessment]:
     """Assessments of location ``j`` of a building (``kind`` "foundation", "floor" or
     "floor_on_grade") by the scenario's standards that apply there
     (:data:`LOCATION_STANDARDS`), less ``skip``; each explanation states the settings it
@@ -366,7 +383,7 @@ def assess_location(values: dict, j: int, kind: str, assessment: dict, skip=()) 
     return out
 
 
-def _noted(result, values, k):
+def _noted(result: standards.Assessment, values: Values, k: int) -> standards.Assessment:
     """The structural tables start at 1 Hz: a slower dominant frequency is judged there,
     and the explanation says so."""
     freq = float(values["dominant_frequency_hz"][k])
@@ -376,11 +393,13 @@ def _noted(result, values, k):
             f"; dominant frequency {freq:.2g} Hz is below the table, judged at "
             f"{LOWEST_TABLE_FREQUENCY:g} Hz"
         )
-        return replace(result, explanation=result.explanation + note)
+        return replace(result, explanation=f"{result.explanation}{note}")
     return result
 
 
-def assess(values: dict, k: int, assessment: dict, skip=()) -> list:
+def assess(
+    values: Values, k: int, assessment: Mapping[str, Any], skip: Collection[str] = ()
+) -> list[standards.Assessment]:
     """Assessments of receiver ``k`` in the free field (a receiver with no building) by the
     standards the scenario names (:data:`STANDARDS`), each once, with its scenario name in
     ``key``, labelled as free-field values (:func:`at_free_field`) and with the settings

@@ -25,9 +25,12 @@ BS 6472-1 is judged on the period's VDV, not on one pass. The ``traffic`` block 
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.reception import standards
 from roadvib.reception.assessment import FTA_LAND_USE, settings_note
@@ -67,7 +70,7 @@ class Period:
 DEFAULT_PERIODS = (Period("day", 7.0, 23.0), Period("night", 23.0, 7.0))
 
 
-def periods_of(traffic: dict) -> list[Period]:
+def periods_of(traffic: Mapping[str, Any]) -> list[Period]:
     """The periods of a resolved ``[traffic]`` section (default :data:`DEFAULT_PERIODS`)."""
     given = traffic.get("periods") or []
     if not given:
@@ -75,7 +78,12 @@ def periods_of(traffic: dict) -> list[Period]:
     return [Period(p["name"], p["start_hour"], p["end_hour"]) for p in given]
 
 
-def period_vdv(vdv, counts, weighted_energy=None, period_s=None) -> np.ndarray:
+def period_vdv(
+    vdv: npt.ArrayLike,
+    counts: npt.ArrayLike,
+    weighted_energy: npt.ArrayLike | None = None,
+    period_s: float | None = None,
+) -> npt.NDArray[np.float64]:
     """VDV of a period from its classes' passages [m/s^1.75].
 
     Without ``weighted_energy``: (Σ_c n_c VDV_c⁴)^(1/4), passages that never overlap
@@ -117,10 +125,13 @@ def period_vdv(vdv, counts, weighted_energy=None, period_s=None) -> np.ndarray:
             raise ValueError(f"period_s must be > 0 s with weighted_energy, got {period_s!r}")
         energy = np.sum(weights * np.asarray(weighted_energy, dtype=float), axis=0)
         fourth = fourth + 3.0 * energy**2 / period_s
-    return fourth**0.25
+    returned: npt.NDArray[np.float64] = fourth**0.25
+    return returned
 
 
-def overlap_of(vdv, counts, weighted_energy, period_s: float) -> np.ndarray:
+def overlap_of(
+    vdv: npt.ArrayLike, counts: npt.ArrayLike, weighted_energy: npt.ArrayLike, period_s: float
+) -> npt.NDArray[np.float64]:
     """How much the passages of a period overlap [-]: (Σ_c n_c E_c)² / (T Σ_c n_c VDV_c⁴),
     for one class the rate times the pass's effective duration E²/VDV⁴ (a rectangular
     pulse: its length). The overlap term of :func:`period_vdv` is 3 times this times the
@@ -131,10 +142,13 @@ def overlap_of(vdv, counts, weighted_energy, period_s: float) -> np.ndarray:
     weights = counts.reshape(counts.shape + (1,) * (vdv.ndim - 1))
     fourth = np.sum(weights * vdv**4, axis=0) * period_s
     energy = np.sum(weights * np.asarray(weighted_energy, dtype=float), axis=0)
-    return np.divide(energy**2, fourth, out=np.zeros_like(fourth), where=fourth > 0)
+    returned: npt.NDArray[np.float64] = np.divide(
+        energy**2, fourth, out=np.zeros_like(fourth), where=fourth > 0
+    )
+    return returned
 
 
-def occupancy_of(durations, per_hour) -> float:
+def occupancy_of(durations: npt.ArrayLike, per_hour: npt.ArrayLike) -> float:
     """The passages in progress at a random instant [-]: Σ_c λ_c t_c, the rates λ_c
     [1/s] times the event durations t_c [s] (the eVDV's, ``event_duration_s``), which is
     also, while small, the chance that a passage starts while another is in progress
@@ -158,7 +172,7 @@ def occupancy_of(durations, per_hour) -> float:
 OVERLAP_WARNING = 0.1
 
 
-def law_of(values: dict, draws_key: str, key: str, j: int) -> np.ndarray:
+def law_of(values: Mapping[str, Any], draws_key: str, key: str, j: int) -> npt.NDArray[np.float64]:
     """One passage's law of a number at location ``j``: its sorted draws over a rough
     road (a spectral case), or the one value of a deterministic passage."""
     draws = values.get(draws_key)
@@ -167,7 +181,9 @@ def law_of(values: dict, draws_key: str, key: str, j: int) -> np.ndarray:
     return np.array([float(values[key][j])])
 
 
-def period_events(laws, counts, n_events: int) -> np.ndarray:
+def period_events(
+    laws: Sequence[npt.NDArray[np.float64]], counts: npt.ArrayLike, n_events: int
+) -> npt.NDArray[np.float64]:
     """The period's ``n_events`` event values as a stratified sample of the mixture of
     the classes' laws, class c weighted by its passages n_c: its quantiles are the
     period's (the i-th of n at probability (i + 1/2)/n). A deterministic class (one value)
@@ -191,17 +207,20 @@ def period_events(laws, counts, n_events: int) -> np.ndarray:
     cumulative = np.cumsum(weights[order])
     probability = (np.arange(n_events) + 0.5) / n_events * cumulative[-1]
     index = np.minimum(np.searchsorted(cumulative, probability), values.size - 1)
-    return values[order][index]
+    returned: npt.NDArray[np.float64] = values[order][index]
+    return returned
 
 
-def expected_events_above(laws, counts, limit: float) -> float:
+def expected_events_above(
+    laws: Sequence[npt.NDArray[np.float64]], counts: npt.ArrayLike, limit: float
+) -> float:
     """Expected passages whose number exceeds ``limit``: Σ_c n_c P(X_c > limit), P the
     fraction of class c's draws above it (1 or 0 for a deterministic class)."""
     counts = np.asarray(counts, dtype=float)
     return float(sum(c * np.mean(law > limit) for law, c in zip(laws, counts, strict=True)))
 
 
-def fta_event_class(events_per_day: float, table=None) -> str:
+def fta_event_class(events_per_day: float, table: standards.TableSource | None = None) -> str:
     """FTA's class of a source by its events per day: "frequent" above the table's
     ``frequent_more_than_per_day`` (70), "occasional" from ``occasional_at_least_per_day``
     (30), else "infrequent"; a table without occasional criteria has frequent and
@@ -217,7 +236,9 @@ def fta_event_class(events_per_day: float, table=None) -> str:
     return "infrequent"
 
 
-def _no_verdict(standard: str, quantity: str, value: float, unit: str, why: str):
+def _no_verdict(
+    standard: str, quantity: str, value: float, unit: str, why: str
+) -> standards.Assessment:
     return standards.Assessment(
         standard=standard,
         quantity=quantity,
@@ -230,7 +251,14 @@ def _no_verdict(standard: str, quantity: str, value: float, unit: str, why: str)
     )
 
 
-def _uni9614_period(values, j, counts, period: Period, settings, expected: bool):
+def _uni9614_period(
+    values: Sequence[Mapping[str, Any]],
+    j: int,
+    counts: npt.NDArray[np.float64],
+    period: Period,
+    settings: Mapping[str, Any],
+    expected: bool,
+) -> standards.Assessment | None:
     """UNI 9614 over a period: V_imm = mean + 1.8 σ of the period's event maxima (each
     class's law weighted by its passages, :func:`period_events`); None without passages."""
     n_events = int(np.rint(counts.sum()))
@@ -248,13 +276,20 @@ def _uni9614_period(values, j, counts, period: Period, settings, expected: bool)
             "UNI 9614", "V_sor", float(events.mean() + factor * spread), "m/s²", str(exc)
         )
     hours = f"; the {period.name} taken as {period.start_hour:g}-{period.end_hour:g} h"
-    spread = "; each class's event maxima drawn over the road" if expected else ""
-    return replace(a, explanation=a.explanation + hours + spread)
+    drawn = "; each class's event maxima drawn over the road" if expected else ""
+    return replace(a, explanation=f"{a.explanation}{hours}{drawn}")
 
 
 def period_assessments(
-    values: list, j: int, counts, period: Period, daily: float, settings, *, expected=False
-):
+    values: Sequence[Mapping[str, Any]],
+    j: int,
+    counts: npt.ArrayLike,
+    period: Period,
+    daily: float,
+    settings: Mapping[str, Any],
+    *,
+    expected: bool = False,
+) -> list[standards.Assessment]:
     """The verdicts of location ``j`` over one period.
 
     Parameters
@@ -303,9 +338,10 @@ def period_assessments(
                     "period 'day' or 'night' to judge it",
                 )
         elif name == "uni9614":
-            a = _uni9614_period(values, j, counts, period, settings, expected)
-            if a is None:
+            judged = _uni9614_period(values, j, counts, period, settings, expected)
+            if judged is None:
                 continue
+            a = judged
         else:
             present = counts > 0
             if not present.any():
@@ -318,7 +354,7 @@ def period_assessments(
                 event_frequency=kind,
             )
             laws = [law_of(v, "fta_level_draws_vdb", "fta_level_vdb", j) for v in values]
-            above = expected_events_above(laws, counts, a.limit)
+            above = expected_events_above(laws, counts, float(a.limit))
             a = replace(
                 a,
                 explanation=f"{a.explanation}; {daily:.4g} events/day: {kind}; "

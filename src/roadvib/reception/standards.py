@@ -31,15 +31,20 @@ BS 6472-1:2008 (VDV), FTA (ground-borne vibration impact).
 from __future__ import annotations
 
 import logging
+import os
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
+from roadvib.motion import GroundMotion
 from roadvib.reception import metrics
+from roadvib.reception.signals import Signal
 from roadvib.reception.verdicts import (
     NO_LIMIT,
     Assessment,
@@ -67,6 +72,9 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
+#: A guideline table: a shipped name, a TOML file or a parsed mapping.
+TableSource = str | os.PathLike[str] | Mapping[str, Any]
+
 _SHIPPED = {
     "din4150_3": "din4150_3.toml",
     "uni9916": "uni9916.toml",
@@ -78,7 +86,7 @@ _SHIPPED = {
 }
 
 
-def _first_below(name: str, value: np.ndarray, low: float) -> str:
+def _first_below(name: str, value: npt.NDArray[np.float64], low: float) -> str:
     """' , got 0.5 Hz' (scalar) or '; element 3 is 0.5 Hz' (array) for a value below low."""
     if value.ndim == 0:
         return f", got {float(value):.3g} Hz"
@@ -91,7 +99,7 @@ def _first_below(name: str, value: np.ndarray, low: float) -> str:
 # --------------------------------------------------------------------------------------------
 
 
-def load_table(source) -> dict:
+def load_table(source: TableSource) -> dict[str, Any]:
     """Load a guideline table.
 
     Parameters
@@ -128,8 +136,8 @@ def load_table(source) -> dict:
     return table
 
 
-def _key(table: Mapping, *path: str):
-    node = table
+def _key(table: Mapping[str, Any], *path: str) -> Any:
+    node: Any = table
     for depth, key in enumerate(path):
         if not isinstance(node, Mapping) or key not in node:
             where = ".".join(path[: depth + 1])
@@ -142,7 +150,7 @@ def _key(table: Mapping, *path: str):
     return node
 
 
-def _choice(name: str, value, options: Mapping, what: str) -> str:
+def _choice(name: str, value: object, options: Mapping[str, Any], what: str) -> str:
     key = str(value)
     if key not in options:
         raise ValueError(f"{name} must be one of {sorted(options)} ({what}), got {value!r}")
@@ -153,17 +161,18 @@ def _choice(name: str, value, options: Mapping, what: str) -> str:
 CHECKED = "checked against secondary sources"
 
 
-def _confirmed(table: Mapping, path: str) -> bool:
+def _confirmed(table: Mapping[str, Any], path: str) -> bool:
     """Whether a ``[[checks]]`` entry of the table confirms the value at ``path`` (dotted
     key path; an entry naming an array or a table covers what lies inside it)."""
     for check in table.get("checks", []):
         for covered in check.get("values", []):
             if path == covered or path.startswith(covered + "."):
-                return check.get("status") == CHECKED
+                returned: bool = check.get("status") == CHECKED
+                return returned
     return False
 
 
-def _caveat(table: Mapping, *paths: str) -> str:
+def _caveat(table: Mapping[str, Any], *paths: str) -> str:
     """What the explanation says of the limit's source. A table whose ``status`` does not
     ask to verify stands by it as a whole (the shipped DIN 4150-3: "checked against
     secondary sources"; a user's corrected table: its own words). Otherwise the values at
@@ -180,7 +189,13 @@ def _caveat(table: Mapping, *paths: str) -> str:
     return "; unverified value"
 
 
-def _corner_value(frequency, corners_hz, values, table: Mapping, where: str):
+def _corner_value(
+    frequency: npt.ArrayLike,
+    corners_hz: npt.ArrayLike,
+    values: npt.ArrayLike,
+    table: Mapping[str, Any],
+    where: str,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.object_]]:
     """Linear interpolation between corner points; hold above the last (the caller refuses
     what lies below the first). ``frequency`` [Hz] is a scalar or an array; returns the
     values and the texts saying how each was found, arrays of its shape."""
@@ -216,13 +231,21 @@ def _corner_value(frequency, corners_hz, values, table: Mapping, where: str):
 _DIN_LOCATIONS = ("foundation", "top_floor_horizontal", "floor_vertical")
 
 
-def _structural(table, default, ppv, frequency, line, location) -> Assessment:
-    table = load_table(default if table is None else table)
+def _structural(
+    source: TableSource | None,
+    default: str,
+    ppv: npt.ArrayLike,
+    frequency: npt.ArrayLike | None,
+    line: str | int,
+    location: str,
+) -> Assessment:
+    table = load_table(default if source is None else source)
     value = checked_values("ppv", ppv, "m/s")
     lines = _key(table, "lines")
     line_key = _choice("line", line, lines, f"building line of {table['standard']}")
     if location not in _DIN_LOCATIONS:
         raise ValueError(f"location must be one of {_DIN_LOCATIONS}, got {location!r}")
+    quantity: str | npt.NDArray[np.object_]
     if location == "foundation":
         if frequency is None:
             raise ValueError("frequency [Hz] is required for location='foundation'")
@@ -268,7 +291,7 @@ def _structural(table, default, ppv, frequency, line, location) -> Assessment:
     )
 
 
-def _texts(template: str, numbers: np.ndarray) -> np.ndarray:
+def _texts(template: str, numbers: npt.ArrayLike) -> npt.NDArray[np.object_]:
     """``template.format(x)`` for each element of ``numbers``, an array of their shape."""
     out = [template.format(float(x)) for x in np.ravel(numbers)]
     return np.reshape(np.asarray(out, dtype=object), np.shape(numbers))
@@ -277,10 +300,10 @@ def _texts(template: str, numbers: np.ndarray) -> np.ndarray:
 def din4150_3(
     ppv: float,
     *,
-    line,
+    line: str | int,
     location: str = "foundation",
     frequency: float | None = None,
-    table=None,
+    table: TableSource | None = None,
 ) -> Assessment:
     """Assess a PPV against DIN 4150-3 short-term guideline values (structural damage).
 
@@ -324,10 +347,10 @@ def din4150_3(
 def uni9916(
     ppv: float,
     *,
-    line,
+    line: str | int,
     location: str = "foundation",
     frequency: float | None = None,
-    table=None,
+    table: TableSource | None = None,
 ) -> Assessment:
     """Assess a PPV against UNI 9916 guideline values (same procedure as :func:`din4150_3`).
 
@@ -341,7 +364,9 @@ def uni9916(
 # --------------------------------------------------------------------------------------------
 
 
-def bs7385_2(ppv: float, *, frequency: float, building: str, table=None) -> Assessment:
+def bs7385_2(
+    ppv: float, *, frequency: float, building: str, table: TableSource | None = None
+) -> Assessment:
     """Assess a transient PPV against BS 7385-2 cosmetic-damage guide values.
 
     Parameters
@@ -415,7 +440,9 @@ def bs7385_2(ppv: float, *, frequency: float, building: str, table=None) -> Asse
 # --------------------------------------------------------------------------------------------
 
 
-def uni9614_event_maximum(data, sampling_rate: float | None = None) -> np.ndarray:
+def uni9614_event_maximum(
+    data: Signal, sampling_rate: float | None = None
+) -> npt.NDArray[np.float64]:
     """Per-event measurand of ISO 2631-2 / UNI 9614: max of the Wm-weighted 1 s running RMS.
 
     Parameters
@@ -431,18 +458,19 @@ def uni9614_event_maximum(data, sampling_rate: float | None = None) -> np.ndarra
         a_w,max per channel [m/s²].
     """
     weighted = metrics.apply_weighting(data, sampling_rate, weighting="Wm")
-    rate = data.sampling_rate if sampling_rate is None else sampling_rate
+    # a GroundMotion's own rate (apply_weighting refused a rate given with it)
+    rate = data.sampling_rate if isinstance(data, GroundMotion) else sampling_rate
     return metrics.mtvv(weighted, rate, time_constant=1.0)
 
 
 def uni9614(
-    event_maxima,
+    event_maxima: npt.ArrayLike,
     *,
     building_use: str,
     period: str = "day",
     residual: float = 0.0,
     statistic: str = "normal",
-    table=None,
+    table: TableSource | None = None,
 ) -> Assessment:
     """Assess vibration in a building against UNI 9614:2017 (method of ISO 2631-2:2003).
 
@@ -544,7 +572,7 @@ def uni9614(
     )
 
 
-def iso2631_2(event_maximum: float, *, table=None) -> Assessment:
+def iso2631_2(event_maximum: float, *, table: TableSource | None = None) -> Assessment:
     """The ISO 2631-2:2003 measurand of one event, without a verdict.
 
     ISO 2631-2:2003 defines the measurand (Wm-weighted acceleration, 1 s running RMS,
@@ -583,7 +611,7 @@ def iso2631_2(event_maximum: float, *, table=None) -> Assessment:
 # --------------------------------------------------------------------------------------------
 
 
-def bs6472_1(vdv: float, *, period: str, table=None) -> Assessment:
+def bs6472_1(vdv: float, *, period: str, table: TableSource | None = None) -> Assessment:
     """Place a VDV in the BS 6472-1:2008 bands of probability of adverse comment.
 
     Parameters
@@ -639,7 +667,7 @@ def bs6472_1(vdv: float, *, period: str, table=None) -> Assessment:
 # --------------------------------------------------------------------------------------------
 
 
-def fta_velocity_level(data, sampling_rate: float | None = None) -> np.ndarray:
+def fta_velocity_level(data: Signal, sampling_rate: float | None = None) -> npt.NDArray[np.float64]:
     """Vibration velocity level for FTA: max of the 1 s running RMS velocity [VdB re 1 µin/s].
 
     Parameters
@@ -653,7 +681,9 @@ def fta_velocity_level(data, sampling_rate: float | None = None) -> np.ndarray:
     return metrics.velocity_level(peak_rms, reference=metrics.VELOCITY_REFERENCE_VDB)
 
 
-def fta(level_vdb: float, *, land_use: str, event_frequency: str, table=None) -> Assessment:
+def fta(
+    level_vdb: float, *, land_use: str, event_frequency: str, table: TableSource | None = None
+) -> Assessment:
     """Assess a ground-borne vibration level against the FTA impact criteria.
 
     Parameters

@@ -8,10 +8,12 @@ one :class:`Assessment` whose numbers and texts are read-only arrays of one shap
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 
@@ -69,13 +71,13 @@ class Assessment:
     """
 
     standard: str
-    quantity: str | np.ndarray
-    value: float | np.ndarray
-    limit: float | np.ndarray
+    quantity: str | npt.NDArray[np.str_]
+    value: float | npt.NDArray[np.float64]
+    limit: float | npt.NDArray[np.float64]
     unit: str
-    ratio: float | np.ndarray
-    verdict: str | np.ndarray
-    explanation: str | np.ndarray
+    ratio: float | npt.NDArray[np.float64]
+    verdict: str | npt.NDArray[np.str_]
+    explanation: str | npt.NDArray[np.str_]
     edition: str = ""
     key: str = ""
 
@@ -84,7 +86,7 @@ class Assessment:
         """Shape of the assessed values: () for one value."""
         return np.shape(self.value)
 
-    def __getitem__(self, index) -> Assessment:
+    def __getitem__(self, index: int | slice | tuple[int, ...]) -> Assessment:
         """The assessment of the element(s) ``index`` of an array assessment."""
         if not self.shape:
             raise TypeError("a scalar Assessment cannot be indexed")
@@ -98,7 +100,7 @@ class Assessment:
             key=self.key,
         )
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Assessment]:
         if not self.shape:
             raise TypeError("a scalar Assessment is not iterable")
         return (self[i] for i in range(self.shape[0]))
@@ -109,16 +111,16 @@ class Assessment:
             return [self]
         return [self[index] for index in np.ndindex(self.shape)]
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         """The assessment as ``results.json`` writes it (NaN as None; arrays as lists)."""
 
-        def finite(value):
+        def finite(value: float | npt.NDArray[np.float64]) -> Any:
             if np.ndim(value):
                 return [finite(v) for v in np.asarray(value).tolist()]
             value = float(value)
             return value if np.isfinite(value) else None
 
-        def text(value):
+        def text(value: str | npt.NDArray[np.str_]) -> Any:
             return np.asarray(value).tolist() if np.ndim(value) else value
 
         return {
@@ -143,14 +145,14 @@ class Assessment:
                 "[a.as_row() for a in assessment.split()], or format_table([assessment])"
             )
         limited = np.isfinite(self.limit)
-        return (
+        return (  # scalars here: the texts are str
             self.standard,
-            self.quantity,
+            str(self.quantity),
             f"{self.value:.4g} {self.unit}",
             f"{self.limit:.4g} {self.unit}" if limited else NO_LIMIT,
             f"{self.ratio:.3f}" if limited else "-",
-            self.verdict,
-            self.explanation,
+            str(self.verdict),
+            str(self.explanation),
         )
 
     def __str__(self) -> str:
@@ -162,7 +164,7 @@ class Assessment:
 ARRAY_FIELDS = ("quantity", "value", "limit", "ratio", "verdict", "explanation")
 
 
-def assessment_of(shape: tuple[int, ...], **fields) -> Assessment:
+def assessment_of(shape: tuple[int, ...], **fields: Any) -> Assessment:
     """An :class:`Assessment` of scalars (``shape`` ()) or of read-only arrays of ``shape``;
     each of :data:`ARRAY_FIELDS` is broadcast to it (a text the same for every element may
     be one str)."""
@@ -178,7 +180,9 @@ def assessment_of(shape: tuple[int, ...], **fields) -> Assessment:
     return Assessment(**fields)
 
 
-def checked_values(name: str, value, unit: str, *, positive: bool = False) -> np.ndarray:
+def checked_values(
+    name: str, value: npt.ArrayLike, unit: str, *, positive: bool = False
+) -> npt.NDArray[np.float64]:
     """A finite float array (0-d for a scalar) >= 0 (> 0 with ``positive``); the error
     names the value, or the first bad element of an array, and the unit."""
     if np.ndim(value) == 0:
@@ -205,6 +209,6 @@ def format_table(assessments: Sequence[Assessment]) -> str:
     return "\n".join(line.rstrip() for line in lines)
 
 
-def verdict_of(value, limit) -> np.ndarray:
+def verdict_of(value: npt.ArrayLike, limit: npt.ArrayLike) -> npt.NDArray[np.str_]:
     """The verdict "pass" where ``value`` <= ``limit``, else "exceeds" (arrays broadcast)."""
     return np.where(np.asarray(value) <= limit, "pass", "exceeds")

@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 
@@ -40,7 +41,9 @@ __all__ = [
 SIMPLY_SUPPORTED_PARTICIPATION = 4.0 / math.pi
 
 
-def floor_transfer(frequency, natural_frequency: float, damping: float, participation: float):
+def floor_transfer(
+    frequency: npt.ArrayLike, natural_frequency: float, damping: float, participation: float
+) -> npt.NDArray[np.complex128]:
     """Vertical motion at mid-span per unit motion of the supports (module docstring).
 
     Parameters
@@ -60,10 +63,13 @@ def floor_transfer(frequency, natural_frequency: float, damping: float, particip
         H(f) [-], the convention e^{+i2πft}.
     """
     r = np.asarray(frequency, dtype=float) / natural_frequency
-    return 1.0 + participation * r**2 / (1.0 - r**2 + 2j * damping * r)
+    returned: npt.NDArray[np.complex128] = 1.0 + participation * r**2 / (
+        1.0 - r**2 + 2j * damping * r
+    )
+    return returned
 
 
-def natural_frequency_of_span(span: float, bending_stiffness: float, mass_per_area: float):
+def natural_frequency_of_span(span: float, bending_stiffness: float, mass_per_area: float) -> float:
     """First natural frequency of a uniform simply supported one-way span [Hz]:
     f_1 = (π / (2 L²)) sqrt(EI / m).
 
@@ -103,7 +109,7 @@ class Floor:
     participation: float = SIMPLY_SUPPORTED_PARTICIPATION
     span: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.in_range(
             "natural_frequency", self.natural_frequency, 0.0, 200.0, "Hz", low_inclusive=False
         )
@@ -112,7 +118,7 @@ class Floor:
         if self.span is not None:
             _checks.positive("span", self.span, "m")
 
-    def transfer(self, frequency) -> np.ndarray:
+    def transfer(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """H(f) at mid-span per unit support motion [-] (:func:`floor_transfer`)."""
         return floor_transfer(frequency, self.natural_frequency, self.damping, self.participation)
 
@@ -129,4 +135,5 @@ def floor_to_floor_factor(level: int, first_five_db: float, beyond_db: float) ->
     if level < 0:
         raise ValueError(f"level must be >= 0, got {level!r}")
     loss_db = first_five_db * min(level, 5) + beyond_db * max(level - 5, 0)
-    return 10.0 ** (loss_db / 20.0)
+    returned: float = 10.0 ** (loss_db / 20.0)
+    return returned

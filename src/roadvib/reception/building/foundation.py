@@ -43,8 +43,10 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import special
 
 from roadvib import _checks
@@ -70,7 +72,7 @@ FOUNDATION_KINDS = ("strip", "raft", "piles")
 NULL_WARNING_BAND_HZ = (5.0, 30.0)
 
 
-def building_response_table() -> dict:
+def building_response_table() -> dict[str, Any]:
     """The shipped ground-to-building adjustments (coupling loss, floor-to-floor loss)."""
     resource = resources.files("roadvib") / "data" / "buildings" / "fta_building_response.toml"
     return tomllib.loads(resource.read_text(encoding="utf-8"))
@@ -81,7 +83,9 @@ def building_response_table() -> dict:
 LARGEST_MEASURED_LOSS_DB = float(min(building_response_table()["coupling_loss_db"].values()))
 
 
-def rigid_strip_average(frequency, width: float, rayleigh_speed: float) -> np.ndarray:
+def rigid_strip_average(
+    frequency: npt.ArrayLike, width: float, rayleigh_speed: float
+) -> npt.NDArray[np.complex128]:
     """Vertical translation of a rigid strip per unit free-field Rayleigh wave at its
     front edge, at normal incidence (module docstring) [-], complex, the convention
     e^{+i2πft}. Its zeros are why :class:`Foundation` does not apply it.
@@ -98,10 +102,13 @@ def rigid_strip_average(frequency, width: float, rayleigh_speed: float) -> np.nd
     width = _checks.non_negative("width", width, "m")
     speed = _checks.positive("rayleigh_speed", rayleigh_speed, "m/s")
     half = np.pi * np.asarray(frequency, dtype=float) * width / speed  # kB/2
-    return np.exp(-1j * half) * np.sinc(half / np.pi)
+    returned: npt.NDArray[np.complex128] = np.exp(-1j * half) * np.sinc(half / np.pi)
+    return returned
 
 
-def random_incidence_average(frequency, width: float, rayleigh_speed: float) -> np.ndarray:
+def random_incidence_average(
+    frequency: npt.ArrayLike, width: float, rayleigh_speed: float
+) -> npt.NDArray[np.float64]:
     """RMS over incidence azimuths of a rigid strip's average, |A_ri| (module docstring) [-],
     real, in (0, 1], 1 at f = 0; no zeros.
 
@@ -121,7 +128,8 @@ def random_incidence_average(frequency, width: float, rayleigh_speed: float) -> 
     integral_j0, _ = special.itj0y0(safe)
     power = 2.0 / safe * (integral_j0 - special.j1(safe))
     # below x = 1e-4 the series 1 - x²/24 is exact to round-off and avoids 0/0
-    return np.sqrt(np.where(x < 1e-4, 1.0 - x**2 / 24.0, power))
+    returned: npt.NDArray[np.float64] = np.sqrt(np.where(x < 1e-4, 1.0 - x**2 / 24.0, power))
+    return returned
 
 
 def averaging_null_warning(width: float, rayleigh_speed: float, kind: str = "strip") -> None:
@@ -198,7 +206,7 @@ class Foundation:
     coupling_loss_db: float
     coupling_source: str = "user"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in FOUNDATION_KINDS:
             raise ValueError(f"kind must be one of {FOUNDATION_KINDS}, got {self.kind!r}")
         _checks.in_range("width", self.width, 0.0, 500.0, "m")
@@ -212,17 +220,19 @@ class Foundation:
         loss, or the building's own coupling loss where that is larger."""
         return min(LARGEST_MEASURED_LOSS_DB, self.coupling_loss_db)
 
-    def level(self, frequency) -> np.ndarray:
+    def level(self, frequency: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """|transfer| [-]: the coupling gain or, where smaller, the random-incidence
         average, no smaller than the gain of :attr:`largest_loss_db`."""
         gain = 10.0 ** (self.coupling_loss_db / 20.0)
         floor = 10.0 ** (self.largest_loss_db / 20.0)
         averaging = random_incidence_average(frequency, self.width, self.rayleigh_speed)
-        return np.maximum(floor, np.minimum(gain, averaging))
+        returned: npt.NDArray[np.float64] = np.maximum(floor, np.minimum(gain, averaging))
+        return returned
 
-    def transfer(self, frequency) -> np.ndarray:
+    def transfer(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Foundation motion per unit free-field motion at the façade [-], complex: its
         :meth:`level` delayed to the foundation's centre, e^{-ikB/2}."""
         f = np.asarray(frequency, dtype=float)
         half = np.pi * f * self.width / self.rayleigh_speed  # kB/2
-        return self.level(f) * np.exp(-1j * half)
+        returned: npt.NDArray[np.complex128] = self.level(f) * np.exp(-1j * half)
+        return returned

@@ -11,11 +11,14 @@ For a rough road by spectra the numbers are expectations over the road
 
 from __future__ import annotations
 
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from roadvib.motion import GroundMotion
 from roadvib.reception.assessment import assess_location, receiver_metrics
-from roadvib.reception.building.model import Building
+from roadvib.reception.building.model import Building, Location
+from roadvib.reception.standards import Assessment
 
 __all__ = ["BuildingResult", "building_results", "derived_motions", "rules_of"]
 
@@ -43,12 +46,12 @@ class BuildingResult:
     receiver: int
     building: Building
     motion: GroundMotion
-    metrics: dict
-    assessments: list
-    statistics: object = None
+    metrics: dict[str, Any]
+    assessments: list[list[Assessment]]
+    statistics: Any = None  # a PassageStatistics (stochastic, a layer above: not imported)
 
 
-def rules_of(building: Building, location) -> str:
+def rules_of(building: Building, location: Location) -> str:
     """The :data:`~roadvib.reception.assessment.LOCATION_STANDARDS` entry a location is
     judged by: its kind, or ``"floor_on_grade"`` for a ground floor on grade (it moves with
     the foundation: no floor criterion)."""
@@ -56,20 +59,22 @@ def rules_of(building: Building, location) -> str:
     return "floor_on_grade" if location.kind == "floor" and on_grade else location.kind
 
 
-def derived_motions(buildings: dict, free_field: GroundMotion) -> list:
+def derived_motions(
+    buildings: Mapping[int, Building], free_field: GroundMotion
+) -> list[tuple[int, Building, GroundMotion]]:
     """``(receiver, building, motion at its locations)`` for each building, in receiver
     order (the ``derived`` of :func:`roadvib.stochastic.expected_passage`)."""
     return [(k, b, b.motion(free_field, k)) for k, b in sorted(buildings.items())]
 
 
 def building_results(
-    buildings: dict,
+    buildings: Mapping[int, Building],
     free_field: GroundMotion,
-    assessment: dict,
+    assessment: Mapping[str, Any],
     frequency_max: float,
     *,
-    statistics=None,
-    skip=(),
+    statistics: Any = None,
+    skip: Collection[str] = (),
 ) -> list[BuildingResult]:
     """Every building's locations for one pass.
 

@@ -17,10 +17,13 @@ Presets (``data/buildings/presets.toml``) state their assumptions; a scenario's
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import resources
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 
 from roadvib import _checks
@@ -51,7 +54,7 @@ GROUND_FLOORS = ("on_grade", "suspended")
 MAX_STOREYS = 10
 
 
-def _presets() -> dict:
+def _presets() -> dict[str, Any]:
     resource = resources.files("roadvib") / "data" / "buildings" / "presets.toml"
     return tomllib.loads(resource.read_text(encoding="utf-8"))
 
@@ -96,12 +99,12 @@ class Building:
     floor: Floor
     storeys: int
     ground_floor: str = "on_grade"
-    floor_to_floor_db: tuple = (-2.0, -1.0)
+    floor_to_floor_db: tuple[float, float] = (-2.0, -1.0)
     preset: str = ""
     description: str = ""
-    assumptions: tuple = ()
+    assumptions: tuple[str, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if isinstance(self.storeys, bool) or not isinstance(self.storeys, int):
             raise ValueError(f"storeys must be an integer, got {self.storeys!r}")
         if not 1 <= self.storeys <= MAX_STOREYS:
@@ -124,7 +127,7 @@ class Building:
         """Motion of the supports of ``level`` per unit foundation motion [-]."""
         return floor_to_floor_factor(level, *self.floor_to_floor_db)
 
-    def transfers(self, frequency) -> np.ndarray:
+    def transfers(self, frequency: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Motion at each of :attr:`locations` per unit free field at the façade [-],
         complex, shape (n_locations, n_frequency)."""
         f = np.asarray(frequency, dtype=float)
@@ -164,7 +167,12 @@ class Building:
         )
 
 
-def apply_transfer(record, sampling_rate: float, transfer, settling_time: float = 0.0):
+def apply_transfer(
+    record: npt.ArrayLike,
+    sampling_rate: float,
+    transfer: Callable[[npt.NDArray[Any]], npt.ArrayLike],
+    settling_time: float = 0.0,
+) -> npt.NDArray[Any]:
     """A record filtered by a transfer function, on the record's own time grid.
 
     Parameters
@@ -194,16 +202,18 @@ def apply_transfer(record, sampling_rate: float, transfer, settling_time: float 
         spectrum = sp_fft.fft(record, n_fft, axis=-1)
         if h.ndim == 2:
             spectrum = spectrum[..., None, :]
-        return sp_fft.ifft(spectrum * h, axis=-1)[..., :n]
+        filtered: npt.NDArray[Any] = sp_fft.ifft(spectrum * h, axis=-1)[..., :n]
+        return filtered
     f = np.fft.rfftfreq(n_fft, 1.0 / rate)
     h = np.asarray(transfer(f))
     spectrum = sp_fft.rfft(record, n_fft, axis=-1)
     if h.ndim == 2:
         spectrum = spectrum[..., None, :]
-    return sp_fft.irfft(spectrum * h, n_fft, axis=-1)[..., :n]
+    returned: npt.NDArray[Any] = sp_fft.irfft(spectrum * h, n_fft, axis=-1)[..., :n]
+    return returned
 
 
-def _floor_of(spec: dict, preset_floor: dict) -> Floor:
+def _floor_of(spec: Mapping[str, Any], preset_floor: Mapping[str, Any]) -> Floor:
     given = spec.get("floor") or {}
     by_properties = "bending_stiffness" in given or "mass_per_area" in given
     if by_properties:
@@ -224,7 +234,7 @@ def _floor_of(spec: dict, preset_floor: dict) -> Floor:
         )
     else:
         frequency = given.get("natural_frequency", preset_floor["natural_frequency"])
-    kwargs = {}
+    kwargs: dict[str, Any] = {}
     if "participation" in given or "participation" in preset_floor:
         kwargs["participation"] = given.get("participation", preset_floor.get("participation"))
     return Floor(
@@ -235,7 +245,7 @@ def _floor_of(spec: dict, preset_floor: dict) -> Floor:
     )
 
 
-def building_from_spec(spec: dict, soil_rayleigh_speed: float) -> Building:
+def building_from_spec(spec: Mapping[str, Any], soil_rayleigh_speed: float) -> Building:
     """The building a scenario's ``receivers[].building`` describes: its ``preset``
     (default ``masonry_timber_floors``) with every key the user gives in its place.
 
@@ -252,7 +262,10 @@ def building_from_spec(spec: dict, soil_rayleigh_speed: float) -> Building:
     if name not in PRESETS:
         raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {name!r}")
     preset = PRESETS[name]
-    value = lambda key: spec[key] if spec.get(key) is not None else preset.get(key)  # noqa: E731
+
+    def value(key: str) -> Any:
+        return spec[key] if spec.get(key) is not None else preset.get(key)
+
     construction, kind, storeys = value("construction"), value("foundation"), value("storeys")
     table = building_response_table()
     if spec.get("coupling_loss_db") is not None:

@@ -13,8 +13,16 @@ import copy
 import logging
 import math
 import warnings
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 from roadvib.cost.model import Estimate, estimate
+
+if TYPE_CHECKING:
+    from roadvib.scenario.loader import Scenario
+
+#: A predicate on a plan: whether it fits the machine.
+Fits = Callable[[Estimate], bool]
 
 __all__ = [
     "TIME_LIMIT",
@@ -117,7 +125,7 @@ def describe(e: Estimate, source: str = "") -> str:
 
 
 @contextlib.contextmanager
-def _quiet():
+def _quiet() -> Iterator[None]:
     """The library's warnings silenced while a changed scenario is planned (the check
     reports those of the scenario itself)."""
     library = logging.getLogger("roadvib")
@@ -131,14 +139,14 @@ def _quiet():
         library.setLevel(level)
 
 
-def _set(data: dict, path: str, value) -> None:
+def _set(data: dict[str, Any], path: str, value: object) -> None:
     *parents, last = path.split(".")
     for key in parents:
         data = data.setdefault(key, {})
     data[last] = value
 
 
-def replan(data: dict, source, changes: dict) -> Estimate | None:
+def replan(data: dict[str, Any], source: Any, changes: dict[str, Any]) -> Estimate | None:
     """The planned cost of the scenario ``data`` (its resolved mapping, read from
     ``source``) with ``changes`` ({key path: value}) made; None when the changed scenario
     has a problem or its model is refused."""
@@ -157,10 +165,10 @@ def replan(data: dict, source, changes: dict) -> Estimate | None:
             return None
 
 
-def _candidates(data: dict) -> list[tuple[str, list]]:
+def _candidates(data: dict[str, Any]) -> list[tuple[str, list[Any]]]:
     """Settings to try, each with its values in the order tried (cheapest last)."""
     analysis, method = data["analysis"], data["ground"]["method"]
-    out = []
+    out: list[tuple[str, list[Any]]] = []
     lower = [f for f in FREQUENCY_LADDER if f < analysis["frequency_max"]]
     if lower:
         out.append(("analysis.frequency_max", lower))
@@ -175,37 +183,40 @@ def _candidates(data: dict) -> list[tuple[str, list]]:
     return out
 
 
-def _first_fit(data, source, path: str, values: list, fits) -> tuple[object, Estimate] | None:
+def _first_fit(
+    data: dict[str, Any], source: Any, path: str, values: Sequence[Any], fits: Fits
+) -> tuple[object, Estimate] | None:
     """The first of ``values`` (a ladder from the least change) whose plan fits, by
     bisection (the cost falls along the ladder); else the last one's plan."""
-    plans: dict = {}
+    plans: dict[int, Estimate | None] = {}
 
-    def plan(i):
+    def plan(i: int) -> Estimate | None:
         if i not in plans:
             plans[i] = replan(data, source, {path: values[i]})
         return plans[i]
 
     lo, hi = 0, len(values) - 1
-    if plan(hi) is None or not fits(plan(hi)):
-        return None if plan(hi) is None else (values[hi], plan(hi))
+    found = plan(hi)
+    if found is None or not fits(found):
+        return None if found is None else (values[hi], found)
     while lo < hi:
         mid = (lo + hi) // 2
         e = plan(mid)
         if e is not None and fits(e):
-            hi = mid
+            hi, found = mid, e
         else:
             lo = mid + 1
-    return values[hi], plan(hi)
+    return values[hi], found
 
 
-def _value(path: str, value) -> str:
+def _value(path: str, value: object) -> str:
     units = {"analysis.frequency_max": " Hz", "analysis.approach_length": " m"}
     if isinstance(value, str):
         return f'"{value}"'
     return f"{value:g}{units.get(path, ' m' if path.endswith('spacing') else '')}"
 
 
-def remedies(data: dict, source, fits, *, limit: int = 3) -> list[str]:
+def remedies(data: dict[str, Any], source: Any, fits: Fits, *, limit: int = 3) -> list[str]:
     """What to change, each with its re-planned cost: "analysis.frequency_max = 30 Hz:
     about 3 GB and 40 min". For each setting the least change whose plan ``fits`` (a
     predicate on an :class:`~roadvib.cost.model.Estimate`), else its largest change; those
@@ -222,7 +233,7 @@ def remedies(data: dict, source, fits, *, limit: int = 3) -> list[str]:
     return [text for *_, text in found[:limit]]
 
 
-def cost_warnings(sc, e: Estimate) -> list[str]:
+def cost_warnings(sc: Scenario, e: Estimate) -> list[str]:
     """The check's warnings about the cost of ``sc``: its plan ``e`` needs more memory than
     the machine has available (:func:`roadvib.machine.available_memory`) or more than
     :data:`TIME_LIMIT`; each with the remedies and their re-planned effect. Worded "the run
@@ -239,7 +250,7 @@ def cost_warnings(sc, e: Estimate) -> list[str]:
     if not over:
         return []
 
-    def fits(plan):
+    def fits(plan: Estimate) -> bool:
         return plan.memory <= available and plan.seconds <= TIME_LIMIT
 
     found = remedies(sc.data, sc.source, fits)

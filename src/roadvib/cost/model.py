@@ -12,11 +12,18 @@ machine other jobs share.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import runner
+
+if TYPE_CHECKING:
+    from roadvib.ground.site import SiteGeometry
+    from roadvib.scenario.loader import Scenario
 
 __all__ = [
     "Estimate",
@@ -133,11 +140,11 @@ class Estimate:
     cases: int
     memory: float
     seconds: float
-    pieces: list = field(default_factory=list)
+    pieces: list[Piece] = field(default_factory=list)
     memory_text: str = ""
 
 
-def _entries_work(propagator, distances: np.ndarray, frequencies: np.ndarray) -> float:
+def _entries_work(propagator: Any, distances: npt.ArrayLike, frequencies: npt.ArrayLike) -> float:
     """The half-space's quadrature work: sum over (r, f) of max(k_s r, 10), or over the
     x-grid of step 0.3 when one damping factor serves every frequency and it is the
     smaller (:meth:`roadvib.ground.halfspace.HalfSpace._integral`) [-]."""
@@ -157,7 +164,9 @@ def _entries_work(propagator, distances: np.ndarray, frequencies: np.ndarray) ->
     return direct
 
 
-def green_seconds(propagator, distances, frequencies) -> float:
+def green_seconds(
+    propagator: object, distances: npt.ArrayLike, frequencies: npt.ArrayLike
+) -> float:
     """Expected time of ``propagator.green_zz`` on ``distances`` [m] × ``frequencies`` [Hz]
     (one call, every pair) [s]."""
     from roadvib.fem import AxisymmetricFEM
@@ -182,7 +191,7 @@ def green_seconds(propagator, distances, frequencies) -> float:
     return OTHER_PER_ENTRY * entries
 
 
-def site_seconds(geometry) -> tuple[float, float]:
+def site_seconds(geometry: SiteGeometry) -> tuple[float, float]:
     """(building the site, each case through it) [s] for a
     :class:`~roadvib.ground.site.SiteGeometry`: its Green's functions on the distance grid,
     the spline to every distance, the kernel's layout; the forces' transforms, the matrix
@@ -212,7 +221,7 @@ def site_seconds(geometry) -> tuple[float, float]:
     return build, per_case
 
 
-def _passes_seconds(sc) -> float:
+def _passes_seconds(sc: Scenario) -> float:
     """The vehicle passes: each case's computed three times (check, plan, run) [s]."""
     analysis = sc.data["analysis"]
     total = 0.0
@@ -229,7 +238,7 @@ def _passes_seconds(sc) -> float:
     return total
 
 
-def spectral_seconds(sc) -> float:
+def spectral_seconds(sc: Scenario) -> float:
     """The expected passages of the spectral path, one per case [s]."""
     n_line = len(sc.data["analysis"]["distance_line"])
     each = SPECTRAL_FIXED + SPECTRAL_PER_RECEIVER * sc.receivers.shape[0]
@@ -240,7 +249,7 @@ def spectral_seconds(sc) -> float:
     return total
 
 
-def map_cost(sc) -> tuple[float, float, int]:
+def map_cost(sc: Scenario) -> tuple[float, float, int]:
     """The vibration maps of a run (``outputs.map``): (seconds, peak memory beside the
     sites [B], number of map tables); zeros when no map is asked or for the 3-D FEM."""
     from roadvib.fem import FEM3D
@@ -269,7 +278,7 @@ def map_cost(sc) -> tuple[float, float, int]:
     return seconds, memory, len(tables)
 
 
-def _method(sc) -> str:
+def _method(sc: Scenario) -> str:
     names = {
         "far_field": "far-field ground",
         "half_space": "half-space ground",
@@ -286,13 +295,13 @@ def _method(sc) -> str:
     return text
 
 
-def _receiver_samples(sc, sites) -> float:
+def _receiver_samples(sc: Scenario, sites: Sequence[tuple[SiteGeometry, Sequence[Any]]]) -> float:
     """Receiver samples written per run (time histories, the report's arrays) [-]."""
     n_rec = sc.receivers.shape[0] + len(sc.data["analysis"]["distance_line"])
     return float(sum(len(cases) * g.n_time_max * n_rec for g, cases in sites))
 
 
-def estimate(sc, fe_plan=None) -> Estimate:
+def estimate(sc: Scenario, fe_plan: Sequence[tuple[Any, Any]] | None = None) -> Estimate:
     """The planned peak memory and wall time of ``roadvib run`` on the scenario ``sc``.
 
     Parameters

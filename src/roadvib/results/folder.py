@@ -9,8 +9,10 @@ schema version, truncated or empty JSON, a document that is not roadvib's, a dam
 from __future__ import annotations
 
 import json
+import os
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +25,7 @@ class ResultsFolderError(ValueError):
     """A result folder that cannot be read (exit 2 on the command line)."""
 
 
-def read_document(folder) -> dict:
+def read_document(folder: str | os.PathLike[str]) -> dict[str, Any]:
     """The results document of ``folder`` (``results.json``), its schema checked.
 
     Raises
@@ -64,7 +66,7 @@ def read_document(folder) -> dict:
     return doc
 
 
-def read_arrays(folder) -> dict[str, np.ndarray]:
+def read_arrays(folder: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     """The saved arrays of ``folder`` (``data.npz``), loaded into memory.
 
     Raises

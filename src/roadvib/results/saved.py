@@ -19,10 +19,14 @@ a symmetric vehicle's axles run) and the metadata and history are empty.
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.loads import MovingLoads
 from roadvib.motion import GroundMotion
@@ -102,15 +106,15 @@ class SavedCase:
     profile: Profile
     loads: MovingLoads
     motion: GroundMotion
-    metrics: dict
-    receivers: list
-    document: dict
-    buildings: dict = field(default_factory=dict)
-    statistics: dict | None = None
-    map: dict | None = None
+    metrics: dict[str, Any]
+    receivers: list[dict[str, Any]]
+    document: dict[str, Any]
+    buildings: dict[int, GroundMotion] = field(default_factory=dict)
+    statistics: dict[str, npt.NDArray[Any]] | None = None
+    map: dict[str, npt.NDArray[Any]] | None = None
 
     @property
-    def warnings(self) -> list:
+    def warnings(self) -> list[dict[str, Any]]:
         """The case's warnings (``results.json``: kind, message, ...)."""
         return list(self.document.get("warnings", []))
 
@@ -124,8 +128,8 @@ class SavedResults:
     heavy vehicle · 8 m/s (28.8 km/h)"]``)."""
 
     folder: Path
-    document: dict
-    cases: tuple
+    document: dict[str, Any]
+    cases: tuple[SavedCase, ...]
 
     @property
     def labels(self) -> list[str]:
@@ -135,10 +139,10 @@ class SavedResults:
     def __len__(self) -> int:
         return len(self.cases)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[SavedCase]:
         return iter(self.cases)
 
-    def __getitem__(self, key) -> SavedCase:
+    def __getitem__(self, key: int | str) -> SavedCase:
         if isinstance(key, str):
             for case in self.cases:
                 if case.label == key:
@@ -152,8 +156,8 @@ class SavedResults:
         return "\n".join(lines)
 
 
-def _metrics(receivers: list) -> dict:
-    out = {}
+def _metrics(receivers: list[dict[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
     for key, name in _METRIC_KEYS.items():
         values = [r[name] for r in receivers]
         out[key] = values if key == "dominant_frequency_method" else np.array(values, dtype=float)
@@ -163,14 +167,16 @@ def _metrics(receivers: list) -> dict:
     return out
 
 
-def _provenance(arrays: dict, key: str) -> tuple[dict, tuple]:
+def _provenance(
+    arrays: dict[str, npt.NDArray[Any]], key: str
+) -> tuple[dict[str, Any], tuple[dict[str, Any], ...]]:
     if f"{key}_provenance" not in arrays:
         return {}, ()
     saved = json.loads(str(arrays[f"{key}_provenance"]))
     return saved["metadata"], tuple(saved["processing"])
 
 
-def _loads(arrays: dict, key: str, case: dict) -> MovingLoads:
+def _loads(arrays: dict[str, npt.NDArray[Any]], key: str, case: dict[str, Any]) -> MovingLoads:
     n_rows = arrays[f"{key}_load_force"].shape[0]
     static = arrays.get(
         f"{key}_load_static_force", np.asarray(case["static_axle_load_n"], dtype=float)
@@ -188,8 +194,13 @@ def _loads(arrays: dict, key: str, case: dict) -> MovingLoads:
     )
 
 
-def _buildings(arrays: dict, key: str, receivers: list, motion: GroundMotion) -> dict:
-    out = {}
+def _buildings(
+    arrays: dict[str, npt.NDArray[Any]],
+    key: str,
+    receivers: list[dict[str, Any]],
+    motion: GroundMotion,
+) -> dict[int, GroundMotion]:
+    out: dict[int, GroundMotion] = {}
     for k, rec in enumerate(receivers):
         if "building" not in rec:
             continue
@@ -197,18 +208,17 @@ def _buildings(arrays: dict, key: str, receivers: list, motion: GroundMotion) ->
         out[k] = GroundMotion(
             motion.time,
             np.repeat(motion.receivers[k : k + 1], len(locations), axis=0),
-            *(
-                arrays[f"{key}_building{k}_{q}"]
-                for q in ("displacement", "velocity", "acceleration")
-            ),
-            dict(motion.metadata),
-            tuple(f"{rec['name']} · {loc}" for loc in locations),
-            (*motion.processing, {"step": "building", "receiver": rec["name"]}),
+            displacement=arrays[f"{key}_building{k}_displacement"],
+            velocity=arrays[f"{key}_building{k}_velocity"],
+            acceleration=arrays[f"{key}_building{k}_acceleration"],
+            metadata=dict(motion.metadata),
+            names=tuple(f"{rec['name']} · {loc}" for loc in locations),
+            processing=(*motion.processing, {"step": "building", "receiver": rec["name"]}),
         )
     return out
 
 
-def _case(arrays: dict, key: str, s: int, case: dict) -> SavedCase:
+def _case(arrays: dict[str, npt.NDArray[Any]], key: str, s: int, case: dict[str, Any]) -> SavedCase:
     receivers = case["receivers"]
     metadata, processing = _provenance(arrays, key)
     motion = GroundMotion(
@@ -250,7 +260,7 @@ def _case(arrays: dict, key: str, s: int, case: dict) -> SavedCase:
     )
 
 
-def load(folder) -> SavedResults:
+def load(folder: str | os.PathLike[str]) -> SavedResults:
     """Read a result folder written by ``roadvib run`` or ``roadvib compare`` into objects.
 
     Parameters

@@ -1,6 +1,7 @@
 # roadvib: two commands do everything on a fresh machine with Python >= 3.11 and make.
 #   make demo   set up .venv and run the main job (results in out/)
-#   make test   set up .venv with test extras, run ruff and the default test suite
+#   make test   set up .venv with test extras, run ruff, mypy and the default test suite
+#   make typecheck  mypy --strict on the checked modules ([tool.mypy] in pyproject.toml)
 # Both install the tested versions of requirements/constraints.txt.
 #   make test-newest  the default suite against the newest releases (a library's nightly CI)
 #   make lock         rewrite requirements/constraints.txt from the newest-versions venv
@@ -10,7 +11,7 @@ PY           = $(VENV)/bin/python
 CONSTRAINTS ?= requirements/constraints.txt
 NEWEST      ?= .venv-newest
 
-.PHONY: demo test test-slow test-newest lock lint format bench clean
+.PHONY: demo test test-slow test-newest lock lint typecheck format bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -29,7 +30,7 @@ demo: $(VENV)/.installed
 # pytest exits 5 when it collected no test: a failure here, and said so.
 NO_TESTS = rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests (exit 5): failing" >&2; fi; exit $$rc
 
-test: $(VENV)/.installed lint
+test: $(VENV)/.installed lint typecheck
 	$(PY) -m pytest; $(NO_TESTS)
 
 # A fresh venv with the newest releases that pyproject.toml's ranges allow (no constraints).
@@ -52,6 +53,11 @@ lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check src tests benchmarks examples
 	$(VENV)/bin/ruff format --check src tests benchmarks examples
 
+# mypy --strict on the modules listed in pyproject.toml's [tool.mypy] files (docs/python.md,
+# "Typing"); its cache is .mypy_cache (a warm run takes a few seconds).
+typecheck: $(VENV)/.installed
+	$(PY) -m mypy
+
 format: $(VENV)/.installed
 	$(VENV)/bin/ruff format src tests benchmarks examples
 	$(VENV)/bin/ruff check --fix src tests benchmarks examples
@@ -60,4 +66,4 @@ bench: $(VENV)/.installed
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(NEWEST) out build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(NEWEST) out build src/*.egg-info .pytest_cache .ruff_cache .mypy_cache

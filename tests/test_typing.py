@@ -1,0 +1,185 @@
+"""Typing (issue 28, section 4): the checked modules' public API is annotated, mypy --strict
+runs in ``make test``, and the bugs the type checker found stay fixed.
+
+``make typecheck`` runs mypy on the modules listed in pyproject.toml's ``[tool.mypy]``
+``files`` (docs/python.md, "Typing"); these tests check what mypy alone would not: that the
+list, the Makefile and the annotations say what the docs promise.
+"""
+
+import importlib
+import inspect
+import json
+import re
+import tomllib
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
+
+#: Modules other work rewrites: out of the checked list until they are annotated
+#: (docs/python.md, "Typing").
+UNCHECKED = (
+    "roadvib.ground.site",
+    "roadvib.ground.vibration_map",
+    "roadvib.stochastic",
+    "roadvib.design",
+    "roadvib.fem",
+    "roadvib.scenario",
+    "roadvib.runner",
+    "roadvib.report",
+    "roadvib.sweep",
+    "roadvib.interop.plotting",
+    "roadvib.cli",
+)
+
+
+def _checked_modules() -> list[str]:
+    """The import names of the modules mypy checks ([tool.mypy] files)."""
+    names = []
+    for entry in CONFIG["files"]:
+        path = ROOT / entry
+        paths = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        for p in paths:
+            parts = p.relative_to(SRC).with_suffix("").parts
+            names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+CHECKED = _checked_modules()
+
+
+def _public_callables(module: types.ModuleType):
+    """(qualified name, function) of the module's own public functions, and of the public
+    methods and properties of its own public classes."""
+    for name, obj in vars(module).items():
+        if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
+            continue
+        if inspect.isfunction(obj):
+            yield name, obj
+        elif inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if attr.startswith("_") and attr != "__init__":
+                    continue
+                if isinstance(member, property):
+                    member = member.fget
+                elif isinstance(member, classmethod | staticmethod):
+                    member = member.__func__
+                if inspect.isfunction(member) and member.__module__ == module.__name__:
+                    yield f"{name}.{attr}", member
+
+
+def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
+    assert CONFIG["strict"] is True
+    for entry in CONFIG["files"]:
+        assert (ROOT / entry).exists(), entry
+    assert len(CHECKED) >= 40
+    for name in CHECKED:
+        assert not name.startswith(UNCHECKED), name
+    # the core of the public API is in it
+    for name in ("roadvib.loads", "roadvib.motion", "roadvib.ground.layered", "roadvib.cost"):
+        assert name in CHECKED
+
+
+def test_make_test_runs_the_type_checker():
+    makefile = (ROOT / "Makefile").read_text()
+    test_rule = re.search(r"^test:(.*)$", makefile, flags=re.M)
+    assert test_rule is not None and "typecheck" in test_rule.group(1).split()
+    recipe = re.search(r"^typecheck:.*\n\t(.*)$", makefile, flags=re.M)
+    assert recipe is not None and recipe.group(1).endswith("-m mypy")
+    # the tested version of mypy is locked with the rest
+    constraints = (ROOT / "requirements" / "constraints.txt").read_text()
+    assert re.search(r"^mypy==\d", constraints, flags=re.M)
+
+
+@pytest.mark.parametrize("module_name", CHECKED)
+def test_every_public_function_of_a_checked_module_is_annotated(module_name):
+    module = importlib.import_module(module_name)
+    missing = []
+    for name, func in _public_callables(module):
+        sig = inspect.signature(func)
+        for p in sig.parameters.values():
+            if p.name not in ("self", "cls") and p.annotation is inspect.Parameter.empty:
+                missing.append(f"{name}({p.name})")
+        if name.split(".")[-1] != "__init__" and sig.return_annotation is inspect.Signature.empty:
+            missing.append(f"{name} -> ?")
+    assert not missing, f"{module_name}: not annotated: {missing}"
+
+
+def test_the_annotation_check_sees_a_missing_annotation():
+    # the check above can fail: a module with an unannotated function is caught
+    fake = types.ModuleType("fake")
+
+    def unannotated(x, y: int = 0):
+        return x
+
+    unannotated.__module__ = "fake"
+    fake.unannotated = unannotated
+    (name, func), *_ = _public_callables(fake)
+    sig = inspect.signature(func)
+    assert name == "unannotated"
+    assert sig.parameters["x"].annotation is inspect.Parameter.empty
+    assert sig.return_annotation is inspect.Signature.empty
+
+
+# -- the bugs mypy found -------------------------------------------------------------------
+
+
+def test_a_weighting_with_half_an_upward_step_is_refused_by_name():
+    from roadvib.reception.weighting import WeightingParameters, weighting_response
+
+    half = WeightingParameters("half", 0.4, 100.0, 16.0, 16.0, 0.55, f5=2.5, q5=0.9)
+    with pytest.raises(ValueError, match=r"f5 \[Hz\], q5 \[-\], f6 \[Hz\] and q6 \[-\]"):
+        weighting_response(half, [1.0, 10.0])
+    # the whole step still works: Wb's parameters given by hand give Wb (whose magnitudes
+    # tests/validation/test_weightings.py checks against the tables), bit for bit
+    whole = WeightingParameters(
+        "Wb-like", 0.4, 100.0, 16.0, 16.0, 0.55, f5=2.5, q5=0.9, f6=4.0, q6=0.95, gain=1.024
+    )
+    f = np.array([0.5, 4.0, 16.0, 80.0])
+    np.testing.assert_array_equal(weighting_response(whole, f), weighting_response("Wb", f))
+
+
+def test_trl_coefficients_from_any_mapping():
+    from roadvib.reception.empirical import load_trl_coefficients
+
+    table = {
+        "hump": {
+            "type_factor": 1.0,
+            "soil_factor": 0.5,
+            "distance_exponent": -1.2,
+            "source": "a test",
+        }
+    }
+    # a read-only mapping (not a dict) was taken for a path: "file not found"
+    sets = load_trl_coefficients(types.MappingProxyType(table))
+    assert sets["hump"].distance_exponent == -1.2
+    assert load_trl_coefficients(table) == sets
+
+
+def test_a_saved_file_whose_object_is_not_the_type_it_names_is_refused(tmp_path):
+    from roadvib.motion import GroundMotion
+    from roadvib.profiles import Profile
+
+    path = Profile(np.array([0.0, 1.0, 2.0]), np.zeros(3)).save(tmp_path / "p.npz")
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    header = json.loads(str(arrays.pop("header")))
+    header["type"] = "roadvib.motion:GroundMotion"  # a damaged file: says one, holds another
+    damaged = tmp_path / "damaged.npz"
+    np.savez(damaged, header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ValueError, match="does not hold a GroundMotion"):
+        GroundMotion.load(damaged)
+    assert isinstance(Profile.load(path), Profile)
+
+
+@pytest.mark.slow
+def test_mypy_strict_passes_on_the_checked_modules():
+    from mypy import api
+
+    stdout, stderr, status = api.run(["--config-file", str(ROOT / "pyproject.toml")])
+    assert status == 0, stdout + stderr

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 from roadvib.profiles import Profile
@@ -136,7 +137,7 @@ class RoadSurface:
         """Grid step of the road [m]."""
         return self.base.dx
 
-    def samples(self) -> tuple[np.ndarray, ...]:
+    def samples(self) -> tuple[npt.NDArray[np.float64], ...]:
         """Every number that defines the surface, as arrays (for content hashes): the base
         grid and elevation, each patch's elevation on it and its lateral extent [m]."""
         out = [self.base.x, self.base.z, np.array([self.contact_length])]

@@ -14,6 +14,7 @@ import logging
 import math
 import warnings
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from roadvib.cost.model import Estimate, estimate
@@ -146,7 +147,7 @@ def _set(data: dict[str, Any], path: str, value: object) -> None:
     data[last] = value
 
 
-def replan(data: dict[str, Any], source: Any, changes: dict[str, Any]) -> Estimate | None:
+def replan(data: dict[str, Any], source: Path | None, changes: dict[str, Any]) -> Estimate | None:
     """The planned cost of the scenario ``data`` (its resolved mapping, read from
     ``source``) with ``changes`` ({key path: value}) made; None when the changed scenario
     has a problem or its model is refused."""
@@ -184,7 +185,7 @@ def _candidates(data: dict[str, Any]) -> list[tuple[str, list[Any]]]:
 
 
 def _first_fit(
-    data: dict[str, Any], source: Any, path: str, values: Sequence[Any], fits: Fits
+    data: dict[str, Any], source: Path | None, path: str, values: Sequence[Any], fits: Fits
 ) -> tuple[object, Estimate] | None:
     """The first of ``values`` (a ladder from the least change) whose plan fits, by
     bisection (the cost falls along the ladder); else the last one's plan."""
@@ -216,7 +217,7 @@ def _value(path: str, value: object) -> str:
     return f"{value:g}{units.get(path, ' m' if path.endswith('spacing') else '')}"
 
 
-def remedies(data: dict[str, Any], source: Any, fits: Fits, *, limit: int = 3) -> list[str]:
+def remedies(data: dict[str, Any], source: Path | None, fits: Fits, *, limit: int = 3) -> list[str]:
     """What to change, each with its re-planned cost: "analysis.frequency_max = 30 Hz:
     about 3 GB and 40 min". For each setting the least change whose plan ``fits`` (a
     predicate on an :class:`~roadvib.cost.model.Estimate`), else its largest change; those

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import atomic
 
@@ -44,7 +45,7 @@ def _type_name(cls: type) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
 
 
-def _encode(value: object, arrays: dict[str, np.ndarray], where: str) -> Any:
+def _encode(value: object, arrays: dict[str, npt.NDArray[Any]], where: str) -> Any:
     """The JSON tree of ``value``; its arrays go into ``arrays`` (named ``a0``, ``a1``...)."""
     if isinstance(value, np.ndarray | np.generic):
         array = np.asarray(value)
@@ -99,7 +100,7 @@ def _roadvib_class(name: str, path: atomic.StrPath) -> type:
     return cls
 
 
-def _decode(tree: Any, arrays: dict[str, np.ndarray], path: atomic.StrPath) -> Any:
+def _decode(tree: Any, arrays: dict[str, npt.NDArray[Any]], path: atomic.StrPath) -> Any:
     if isinstance(tree, list):
         return [_decode(v, arrays, path) for v in tree]
     if not isinstance(tree, dict):
@@ -149,7 +150,7 @@ def save_object(path: atomic.StrPath, obj: object) -> Path:
     """
     from roadvib import __version__
 
-    arrays: dict[str, np.ndarray] = {}
+    arrays: dict[str, npt.NDArray[Any]] = {}
     tree = _encode(obj, arrays, type(obj).__name__)
     header = {
         "format": FORMAT,

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.results.document import RESULTS_SCHEMA
 
@@ -66,7 +67,7 @@ def read_document(folder: str | os.PathLike[str]) -> dict[str, Any]:
     return doc
 
 
-def read_arrays(folder: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+def read_arrays(folder: str | os.PathLike[str]) -> dict[str, npt.NDArray[Any]]:
     """The saved arrays of ``folder`` (``data.npz``), loaded into memory.
 
     Raises

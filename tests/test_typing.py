@@ -6,6 +6,8 @@ runs in ``make test``, and the bugs the type checker found stay fixed.
 list, the Makefile and the annotations say what the docs promise.
 """
 
+import ast
+import dataclasses
 import importlib
 import inspect
 import json
@@ -183,3 +185,24 @@ def test_mypy_strict_passes_on_the_checked_modules():
 
     stdout, stderr, status = api.run(["--config-file", str(ROOT / "pyproject.toml")])
     assert status == 0, stdout + stderr
+
+
+def test_the_checkers_init_of_moving_loads_matches_its_fields():
+    # MovingLoads declares its stored types as fields and gives the type checker its
+    # inputs in an __init__ under TYPE_CHECKING: that signature must stay the dataclass's
+    from roadvib.loads import MovingLoads
+
+    tree = ast.parse((SRC / "roadvib" / "loads.py").read_text())
+    (cls,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "MovingLoads"]
+    (guard,) = [n for n in cls.body if isinstance(n, ast.If)]
+    assert ast.unparse(guard.test) == "TYPE_CHECKING"
+    (init,) = guard.body
+    params = [a.arg for a in init.args.args[1:]]
+    fields = [f.name for f in dataclasses.fields(MovingLoads) if f.init]
+    assert params == fields
+    runtime = inspect.signature(MovingLoads)
+    defaults = init.args.defaults
+    for name, default in zip(params[len(params) - len(defaults) :], defaults, strict=True):
+        given = runtime.parameters[name].default
+        if isinstance(default, ast.Constant) and default.value is not Ellipsis:
+            assert given == default.value, name

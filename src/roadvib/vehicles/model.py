@@ -43,9 +43,10 @@ from roadvib import _checks
 from roadvib.loads import MovingLoads, on_wheel_lines
 from roadvib.profiles import Profile
 
-# private shorthands of the array types below
+# private shorthands of the types below (_Matrices: M, C, K, k_t, c_t, the axles' dofs)
 _Floats = npt.NDArray[np.floating[Any]]
-_Complexes = npt.NDArray[np.complex128]
+_F64 = npt.NDArray[np.float64]
+_Matrices = tuple[_F64, _F64, _F64, _F64, _F64, npt.NDArray[np.intp]]
 
 __all__ = [
     "CONTACT_TOLERANCE",
@@ -290,11 +291,7 @@ class VehicleModel:
     contact_lateral: tuple[float, ...] | None = None
 
     # -- body definition (subclasses) -----------------------------------------------------
-    def _body(
-        self,
-    ) -> tuple[
-        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[str, ...]
-    ]:
+    def _body(self) -> tuple[_F64, _F64, _F64, tuple[str, ...]]:
         """Body inertia (n_body,), attachment matrix E (n_contacts, n_body), gravity load
         (n_body,) [N] and DOF names. Body point above axle j moves by ``E[j] @ q_body``."""
         raise NotImplementedError
@@ -337,16 +334,7 @@ class VehicleModel:
         None for none."""
         return None
 
-    def _matrices(
-        self, tyre_damping: bool = True
-    ) -> tuple[
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.intp],
-    ]:
+    def _matrices(self, tyre_damping: bool = True) -> _Matrices:
         """Mass, damping, stiffness (tyres real) and tyre vectors."""
         inertia, attach, _, _ = self._body()
         n_body, n_ax = inertia.size, self.n_contacts
@@ -393,9 +381,8 @@ class VehicleModel:
     def static_axle_loads(self) -> npt.NDArray[np.float64]:
         """Static load of each axle, its wheels together [N] (:attr:`static_loads` is per
         contact point: per wheel for a full car)."""
-        # float64 already (weights); numpy's stubs type every bincount as integers
-        loads = np.bincount(self.contact_axle, weights=self.static_loads)
-        return loads.astype(np.float64, copy=False)
+        # float64 already (weights): numpy's stubs say integers
+        return np.bincount(self.contact_axle, weights=self.static_loads).astype(np.float64)
 
     @property
     def axle_stations(self) -> npt.NDArray[np.float64]:
@@ -454,8 +441,7 @@ class VehicleModel:
 
     def _eigen(self) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
         A, _ = self._state_space()
-        lam, vec = np.linalg.eig(A)
-        return lam, vec
+        return np.linalg.eig(A)
 
     def settling_time(self, tolerance: float = SETTLING_TOLERANCE) -> float:
         """Time for the slowest free vibration to decay by ``tolerance`` [s].
@@ -516,7 +502,7 @@ class VehicleModel:
         rhs = np.zeros((f.size, M.shape[0]), dtype=complex)
         rhs[:, axle_dofs] = kt_c * delay
         q = np.linalg.solve(D, rhs[..., None])[..., 0]
-        force: _Complexes = kt_c * (delay - q[:, axle_dofs])
+        force: npt.NDArray[np.complex128] = kt_c * (delay - q[:, axle_dofs])
         return force.T
 
     # -- axle-load histories ----------------------------------------------------------------
@@ -772,10 +758,9 @@ class VehicleModel:
             ui = inputs(t)
             linear = Cout @ x + Dout @ ui
             lost = np.minimum(static + linear, 0.0)  # the tyre cannot pull the wheel down
-            dx = A @ x + B @ ui
+            dx: _Floats = A @ x + B @ ui
             dx[n + axle_dofs] -= lost * inv_mass
-            rate: _Floats = dx
-            return rate
+            return dx
 
         out = dynamic.copy()
         chunk = max(10, round(UNILATERAL_CHUNK / dt))

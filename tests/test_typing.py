@@ -35,7 +35,6 @@ UNCHECKED = (
     "roadvib.runner",
     "roadvib.report",
     "roadvib.sweep",
-    "roadvib.interop.plotting",
     "roadvib.cli",
 )
 

@@ -65,7 +65,9 @@ def bench(name, ground):
     for _ in range(3):
         t0 = time.perf_counter()
         mean = site.response(loads)
-        expected = expected_passage(site, loads, taper, bus, psd, mean, band_high=F_MAX)
+        expected = expected_passage(
+            site, loads, taper=taper, vehicle=bus, psd=psd, mean_motion=mean, band_high=F_MAX
+        )
         t_spectral = min(t_spectral, time.perf_counter() - t0)
 
     t0 = time.perf_counter()

@@ -230,9 +230,17 @@ def test_expected_passage_with_the_returned_taper_equals_the_hand_built_path():
     site = quiet(FarField(SOIL).site, loads, [[20.0, 4.0]], frequency_max=10.0)
     mean = site.response(loads)
     psd = RoughnessPSD.iso8608("C", 40.0, 0.02, contact_length=0.2)
-    new = expected_passage(site, loads, taper, vehicle, psd, mean, band_high=10.0)
+    new = expected_passage(
+        site, loads, taper=taper, vehicle=vehicle, psd=psd, mean_motion=mean, band_high=10.0
+    )
     old = expected_passage(
-        site, loads, hand_built_taper(full, *stretch), vehicle, psd, mean, band_high=10.0
+        site,
+        loads,
+        taper=hand_built_taper(full, *stretch),
+        vehicle=vehicle,
+        psd=psd,
+        mean_motion=mean,
+        band_high=10.0,
     )
     assert np.abs(new.velocity_esd).max() > 0
     for a, b in ((new.velocity_esd, old.velocity_esd), (new.velocity_std, old.velocity_std)):

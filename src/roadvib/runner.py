@@ -24,6 +24,7 @@ import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -47,6 +48,10 @@ from roadvib.scenario.passes import (
     whole_pass,
 )
 
+if TYPE_CHECKING:
+    from roadvib.scenario import Scenario, VehicleRun
+    from roadvib.stochastic import PassageStatistics
+
 __all__ = [
     "MAP_TABLES",
     "SITES",
@@ -54,6 +59,7 @@ __all__ = [
     "CaseResult",
     "case_map",
     "expected_case",
+    "expected_passage_for",
     "judge_case",
     "lift_off_warning",
     "loads_for_propagation",
@@ -249,14 +255,74 @@ def expected_case(sc, run, loads, propagated, points, motion, derived=()):
     return expected_passage(
         site_of(sc, propagated, points),
         propagated,
-        propagated_taper(sc, loads),
-        run.vehicle,
-        sc.roughness,
-        motion,
+        taper=propagated_taper(sc, loads),
+        vehicle=run.vehicle,
+        psd=sc.roughness,
+        mean_motion=motion,
         band_high=min(100.0, sc.data["analysis"]["frequency_max"]),
         n_full=sc.receivers.shape[0],
         derived=derived,
     )
+
+
+def expected_passage_for(
+    sc: Scenario, *, road: str | None = None, run: int | str = 0
+) -> PassageStatistics:
+    """The expected passage of a spectral scenario's case in one call, by the runner's own
+    path (:func:`pass_loads`, :func:`propagate` on :data:`SITES`, :func:`expected_case`):
+    the :class:`~roadvib.stochastic.PassageStatistics` that ``run_scenario`` stores in
+    ``case.statistics``.
+
+    Parameters
+    ----------
+    sc : roadvib.scenario.Scenario
+        With ``analysis.roughness_method = "spectral"`` (``roadvib.load_scenario``).
+    road : str, optional
+        The road variant's name; default the first (``sc.roads``).
+    run : int or str
+        The vehicle run: its index in ``sc.runs`` or its label (vehicle · speed).
+
+    Raises
+    ------
+    ValueError
+        A scenario that is not spectral, or an unknown road or run (naming those there are).
+    """
+    if sc.roughness is None:
+        raise ValueError(
+            'expected_passage_for needs analysis.roughness_method = "spectral", the scenario '
+            f"{sc.title!r} draws realisations: run it (run_scenario) instead"
+        )
+    road_name = next(iter(sc.roads)) if road is None else road
+    if road_name not in sc.roads:
+        raise ValueError(f"road {road_name!r} is not in the scenario: {', '.join(sc.roads)}")
+    labels = [r.label for r in sc.runs]
+    if isinstance(run, str):
+        if run not in labels:
+            raise ValueError(f"run {run!r} is not in the scenario: {', '.join(labels)}")
+        run = labels.index(run)
+    if not -len(sc.runs) <= run < len(sc.runs):
+        raise ValueError(f"run {run} is not in the scenario's {len(sc.runs)} run(s): {labels}")
+    vehicle_run = sc.runs[run]
+    points = propagation_points(sc)
+    loads, propagated, motion = _case_motion(sc, sc.roads[road_name], vehicle_run, points)
+    receivers = motion.select(slice(0, sc.receivers.shape[0]))
+    derived = derived_motions(sc.buildings, receivers)
+    return expected_case(sc, vehicle_run, loads, propagated, points, motion, derived)
+
+
+def _case_motion(
+    sc: Scenario,
+    road: RoadSurface,
+    run: VehicleRun,
+    points: np.ndarray,
+    names: list[str] | None = None,
+) -> tuple[MovingLoads, MovingLoads, GroundMotion]:
+    """The whole pass, its propagated stretch and their motion at ``points`` (named
+    ``names``): the deterministic part of a case."""
+    loads, propagated = pass_loads(sc, road, run)
+    # receivers and the distance line in one call: they share the Green's functions
+    motion = propagate(sc, propagated, points)
+    return loads, propagated, motion if names is None else motion.with_names(names)
 
 
 #: The map tables of this process (distance grid × frequencies), by content, as SITES:
@@ -500,9 +566,7 @@ def _run_case(sc, road_name: str, run, points, names) -> CaseResult:
     analysis = sc.data["analysis"]
     n_rec = sc.receivers.shape[0]
     road = sc.roads[road_name]
-    loads, propagated = pass_loads(sc, road, run)
-    # receivers and the distance line in one call: they share the Green's functions
-    motion = propagate(sc, propagated, points).with_names(names)
+    loads, propagated, motion = _case_motion(sc, road, run, points, names)
     case = CaseResult(
         scenario=sc.title,
         road=road_name,

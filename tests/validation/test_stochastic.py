@@ -89,7 +89,9 @@ def _bus() -> Passage:
     taper = _taper(full, *STRETCH)
     mean = site.response(loads)
     psd = RoughnessPSD.iso8608("C", ROAD, DX, contact_length=CONTACT)
-    stats_ = expected_passage(site, loads, taper, vehicle, psd, mean, band_high=F_MAX)
+    stats_ = expected_passage(
+        site, loads, taper=taper, vehicle=vehicle, psd=psd, mean_motion=mean, band_high=F_MAX
+    )
     return Passage(vehicle, site, loads, taper, mean, psd, stats_)
 
 
@@ -432,7 +434,13 @@ def smooth(bus):
     2.56e-4): a random velocity of ~2e-17 m/s against a deterministic 6-8e-5 m/s."""
     psd = RoughnessPSD.iso8608(None, ROAD, DX, gd_n0=1e-30, contact_length=CONTACT)
     return expected_passage(
-        bus.site, bus.loads, bus.taper, bus.vehicle, psd, bus.mean, band_high=F_MAX
+        bus.site,
+        bus.loads,
+        taper=bus.taper,
+        vehicle=bus.vehicle,
+        psd=psd,
+        mean_motion=bus.mean,
+        band_high=F_MAX,
     )
 
 
@@ -476,7 +484,13 @@ def test_a_smooth_road_gives_the_ppv_of_the_static_pass(bus, smooth):
         None, ROAD, DX, gd_n0=ISO8608_CLASSES["C"] / 4096, contact_length=CONTACT
     )
     rough = expected_passage(
-        bus.site, bus.loads, bus.taper, bus.vehicle, psd, bus.mean, band_high=F_MAX
+        bus.site,
+        bus.loads,
+        taper=bus.taper,
+        vehicle=bus.vehicle,
+        psd=psd,
+        mean_motion=bus.mean,
+        band_high=F_MAX,
     )
     assert np.all(rough.receiver_metrics()["ppv_m_s"] >= ppv)
 
@@ -524,7 +538,9 @@ def test_identical_decoupled_axles_notch_the_spectrum_at_odd_multiples_of_v_over
             axle=loads.axle[rows],
         )
         mean = site.response(part)
-        return expected_passage(site, part, taper, twin, psd, mean, band_high=F_MAX).velocity_esd
+        return expected_passage(
+            site, part, taper=taper, vehicle=twin, psd=psd, mean_motion=mean, band_high=F_MAX
+        ).velocity_esd
 
     both, front, rear = expected_esd([0, 1]), expected_esd([0]), expected_esd([1])
     frequency = site.geometry.frequencies

@@ -9,9 +9,14 @@ where the meaning is the same (:meth:`PassageStatistics.receiver_metrics`).
 
 from __future__ import annotations
 
+import functools
+import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.interop import Exportable
 from roadvib.reception import metrics
@@ -19,6 +24,14 @@ from roadvib.reception.building.model import apply_transfer
 from roadvib.reception.weighting import apply_weighting, event_estimated_vdv
 from roadvib.stochastic import statistics as st
 from roadvib.stochastic.passage import harmonic_bases
+
+if TYPE_CHECKING:
+    from roadvib.ground.site import Site
+    from roadvib.loads import MovingLoads
+    from roadvib.motion import GroundMotion
+    from roadvib.reception.building import Building
+    from roadvib.stochastic.psd import RoughnessPSD
+    from roadvib.vehicles.model import VehicleModel
 
 __all__ = ["PassageStatistics", "contact_force_std", "expected_passage"]
 
@@ -132,19 +145,62 @@ class PassageStatistics(Exportable):
         }
 
 
+#: The parameters of :func:`expected_passage` that were positional up to roadvib 0.1.0's
+#: unreleased state and are keyword-only now, in their old order (a positional call still
+#: works, with a FutureWarning that shows the keyword call).
+_FORMERLY_POSITIONAL = ("taper", "vehicle", "psd", "mean_motion")
+
+
+def _keywords_from_positional(
+    func: Callable[..., PassageStatistics],
+) -> Callable[..., PassageStatistics]:
+    """Accept :func:`expected_passage`'s old positional call (six arguments) with a
+    FutureWarning that shows the keyword call; the signature shown is the new one."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> PassageStatistics:
+        extra = args[2:]
+        if extra:
+            if len(extra) > len(_FORMERLY_POSITIONAL):
+                raise TypeError(
+                    f"expected_passage takes 2 positional arguments (site, loads), got "
+                    f"{len(args)}"
+                )
+            names = _FORMERLY_POSITIONAL[: len(extra)]
+            clash = [n for n in names if n in kwargs]
+            if clash:
+                raise TypeError(f"expected_passage got multiple values for {', '.join(clash)}")
+            warnings.warn(
+                "expected_passage(site, loads, taper, vehicle, psd, mean_motion) is deprecated: "
+                "pass them by keyword, expected_passage(site, loads, "
+                + ", ".join(f"{n}={n}" for n in names)
+                + ")",
+                FutureWarning,
+                stacklevel=2,
+            )
+            kwargs.update(zip(names, extra, strict=True))
+        return func(*args[:2], **kwargs)
+
+    return wrapper
+
+
+@_keywords_from_positional
 def expected_passage(
-    site,
-    loads,
-    taper,
-    vehicle,
-    psd,
-    mean_motion,
+    site: Site,
+    loads: MovingLoads,
     *,
+    taper: npt.ArrayLike,
+    vehicle: VehicleModel,
+    psd: RoughnessPSD,
+    mean_motion: GroundMotion | None = None,
     band_high: float = 100.0,
-    n_full=None,
-    derived=(),
+    n_full: int | None = None,
+    derived: Sequence[tuple[int, Building, GroundMotion]] = (),
 ) -> PassageStatistics:
     """The statistics of one passage over a rough road at the site's receivers.
+
+    From a scenario (``analysis.roughness_method = "spectral"``) in one call:
+    :func:`roadvib.runner.expected_passage_for`, the runner's own path.
 
     Parameters
     ----------
@@ -152,14 +208,16 @@ def expected_passage(
         The site of the passage.
     loads : MovingLoads
         Propagated loads of the deterministic pass (smooth road and its features).
-    taper : ndarray, shape (n_time,)
-        The window of the propagated record [-].
+    taper : array_like, shape (n_time,)
+        Keyword-only. The window of the propagated record [-]
+        (``loads.window(..., return_taper=True)`` returns it).
     vehicle : VehicleModel
-        Linear (bilateral) vehicle.
+        Keyword-only. Linear (bilateral) vehicle.
     psd : RoughnessPSD
-        The roughness.
-    mean_motion : GroundMotion
-        ``site.response(loads)``: the deterministic pass at the receivers.
+        Keyword-only. The roughness.
+    mean_motion : GroundMotion, optional
+        Keyword-only. The deterministic pass at the receivers [m, m/s, m/s²]; default
+        ``site.response(loads)`` (pass it when it is already computed).
     band_high : float
         Highest 1/3-octave band [Hz], lowered to the highest band the site's
         ``frequency_max`` holds in full
@@ -174,7 +232,14 @@ def expected_passage(
         (``building.motion(mean_motion, r)``). Each gets every statistic, in
         :attr:`PassageStatistics.derived` (in order): a linear filter of a Gaussian passage
         is the same filter of its mean and of each harmonic response.
+
+    The positional call of roadvib up to this release,
+    ``expected_passage(site, loads, taper, vehicle, psd, mean_motion)``, still works and
+    issues a FutureWarning.
     """
+    if mean_motion is None:
+        mean_motion = site.response(loads)
+    taper = np.asarray(taper, dtype=float)
     n_points = site.geometry.receivers.shape[0]
     n_full = n_points if n_full is None else int(n_full)
     band_high = min(band_high, metrics.highest_complete_band(site.geometry.frequency_max))

@@ -224,7 +224,8 @@ def test_dask_workers_give_the_serial_design(designed, tmp_path):
     from roadvib.design.run import run_design
 
     _, _, doc = designed
-    parallel = run_design(spec.load(_design(tmp_path)), tmp_path / "parallel", workers=2)
+    design = spec.load(_design(tmp_path))
+    parallel = run_design(design, tmp_path / "parallel", workers=2).document
     assert [c["parameters"] for c in parallel["candidates"]] == [
         c["parameters"] for c in doc["candidates"]
     ]
@@ -255,7 +256,7 @@ def test_an_interrupted_design_resumes_with_the_candidates_it_had(designed, tmp_
     assert not (tmp_path / "resumed").exists()  # nothing half-written
     assert len(list((tmp_path / ".resumed.candidates").glob("*.pkl"))) == 20
     calls.update(n=0, stop=10**9)
-    resumed = run_design(design, tmp_path / "resumed")
+    resumed = run_design(design, tmp_path / "resumed").document
     assert calls["n"] == len(doc["candidates"]) - 20  # the stored 20 were not judged again
     assert [c["parameters"] for c in resumed["candidates"]] == [
         c["parameters"] for c in doc["candidates"]

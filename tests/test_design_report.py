@@ -232,7 +232,7 @@ def test_the_construction_table_runs_from_start_to_end_in_whole_millimetres():
     linear interpolation on 0.01 m is within 0.01 mm of it here)."""
     height, length = 0.092, 8.08
     profile = shapes.FAMILIES["sinusoidal"].profile([height, length], dx=0.01)
-    table = summary.construction_table(profile.x, profile.z, 17.76, 0.25)
+    table = summary.construction_table(profile.x, profile.z, datum=17.76, step=0.25)
     stations = np.asarray(table["stations_m"])
     np.testing.assert_allclose(stations, np.r_[0.25 * np.arange(33), 8.08], atol=1e-9)
     np.testing.assert_allclose(table["road_x_m"], 17.76 + stations, atol=1e-9)
@@ -242,7 +242,10 @@ def test_the_construction_table_runs_from_start_to_end_in_whole_millimetres():
     assert all(isinstance(h, int) for h in table["heights_mm"])
     # a length on the step's grid is not repeated
     grid = shapes.FAMILIES["sinusoidal"].profile([0.05, 4.0], dx=0.01)
-    assert summary.construction_table(grid.x, grid.z, 0.0, 0.25)["stations_m"][-2:] == [3.75, 4.0]
+    assert summary.construction_table(grid.x, grid.z, datum=0.0, step=0.25)["stations_m"][-2:] == [
+        3.75,
+        4.0,
+    ]
 
 
 def test_the_csv_and_report_state_datum_width_and_tolerance(small):

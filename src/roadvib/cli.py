@@ -444,7 +444,7 @@ def _cmd_design(args) -> int:
             quiet=args.quiet,
             workers=args.workers,
             scheduler=args.scheduler,
-        )
+        ).document
     except KeyboardInterrupt as exc:
         store = args.output.parent / f".{args.output.name}.candidates"
         print(

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -251,7 +252,13 @@ def combined(results) -> calming.CalmingResult:
 
 
 def search_family(
-    evaluator: Evaluator, family, budget: int, seed: int, judge_many=None
+    evaluator: Evaluator,
+    family: shapes.ShapeFamily,
+    *,
+    budget: int,
+    seed: int,
+    judge_many: Callable[[shapes.ShapeFamily, list[np.ndarray]], list[Candidate | None]]
+    | None = None,
 ) -> list[Candidate]:
     """Search one family with differential evolution in about ``budget`` evaluations.
 

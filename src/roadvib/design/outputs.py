@@ -19,13 +19,20 @@ The folder is written atomically: a failed design leaves nothing half-written.
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from roadvib import __version__, atomic
 from roadvib.design import shapes, summary
 from roadvib.profiles import Profile
+
+if TYPE_CHECKING:
+    from roadvib.design.optimise import Candidate
+    from roadvib.design.spec import Design
 
 __all__ = [
     "DESIGN_SCHEMA_NAME",
@@ -216,7 +223,7 @@ def _construction(design, best, calming_band=None) -> dict | None:
     step = (design.data.get("construction") or {}).get("station_step", 0.25)
     datum = float(design.site.start_of(best.profile))
     hump = best.profile
-    table = summary.construction_table(hump.x - hump.start, hump.z, datum, step)
+    table = summary.construction_table(hump.x - hump.start, hump.z, datum=datum, step=step)
     width, width_source = _width(design)
     return {
         "datum_road_x_m": datum,
@@ -232,8 +239,15 @@ def _construction(design, best, calming_band=None) -> dict | None:
 
 
 def design_document(
-    design, candidates, baselines, front, best, timing=None, calming_band=None
-) -> dict:
+    design: Design,
+    *,
+    candidates: Sequence[Candidate],
+    baselines: Sequence[Candidate],
+    front: Sequence[Candidate],
+    best: Candidate | None,
+    timing: dict[str, float] | None = None,
+    calming_band: tuple[float, float] | None = None,
+) -> dict[str, Any]:
     """The ``design.json`` document (``timing``: set-up and candidates [s];
     ``calming_band``: the chosen hump's built heights that still calm [m]).
 
@@ -321,17 +335,17 @@ def _road_csv(profile: Profile) -> str:
 
 
 def write_design(
-    folder,
-    design,
-    candidates,
-    baselines,
-    front,
-    best,
+    folder: str | os.PathLike[str] | atomic.Claim,
+    design: Design,
     *,
-    report=None,
-    timing=None,
-    calming_band=None,
-) -> dict:
+    candidates: Sequence[Candidate],
+    baselines: Sequence[Candidate],
+    front: Sequence[Candidate],
+    best: Candidate | None,
+    report: Callable[[Path, dict[str, Any]], object] | None = None,
+    timing: dict[str, float] | None = None,
+    calming_band: tuple[float, float] | None = None,
+) -> dict[str, Any]:
     """Write the design's files into ``folder`` (atomically); return the document.
 
     ``folder``: a path, or the :class:`roadvib.atomic.Claim` that :func:`run_design` took
@@ -341,7 +355,15 @@ def write_design(
     """
     import tomli_w
 
-    doc = design_document(design, candidates, baselines, front, best, timing, calming_band)
+    doc = design_document(
+        design,
+        candidates=candidates,
+        baselines=baselines,
+        front=front,
+        best=best,
+        timing=timing,
+        calming_band=calming_band,
+    )
     claimed = folder if isinstance(folder, atomic.Claim) else None
     staged = claimed.staging() if claimed else atomic.staged_directory(Path(folder))
     with staged as staging:

@@ -15,15 +15,23 @@ sites (:data:`roadvib.runner.SITES`), so each pays the set-up (the Green's table
 from __future__ import annotations
 
 import hashlib
+import json
 import logging
 import os
 import pickle
 import shutil
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from roadvib import __version__, atomic
+
+if TYPE_CHECKING:
+    from roadvib.design.optimise import Candidate
+    from roadvib.design.shapes import ShapeFamily
+    from roadvib.design.spec import Design
 
 __all__ = ["CandidateStore", "dask_judge", "design_key", "judge_remote"]
 
@@ -33,11 +41,16 @@ logger = logging.getLogger(__name__)
 _WORKER_EVALUATORS: dict = {}
 
 
-def design_key(design) -> str:
-    """Content address of a design: its file, its site scenario and the roadvib version."""
+def design_key(design: Design) -> str:
+    """Content address of a design: its file, its site scenario and the roadvib version;
+    for a design or a site built from objects (no file), their resolved data instead."""
     digest = hashlib.sha256(__version__.encode())
-    for path in (design.source, design.site.scenario.source):
+    for path, data in (
+        (design.source, design.data),
+        (design.site.scenario.source, design.site.scenario.data),
+    ):
         digest.update(Path(path).read_bytes() if path is not None else b"")
+        digest.update(json.dumps(data, sort_keys=True, default=str).encode())
     return digest.hexdigest()[:16]
 
 
@@ -91,29 +104,48 @@ class CandidateStore:
         return judge_many
 
 
-def judge_remote(design_path: str, family_name: str, x):
-    """On a worker: judge ``x`` of ``family_name`` for the design at ``design_path``
-    (loaded once per process)."""
+def judge_remote(
+    design: str | Design, family_name: str, x: Sequence[float], key: str | None = None
+) -> Candidate | None:
+    """On a worker: judge ``x`` of ``family_name`` for the design at the path ``design``
+    (loaded once per process), or for the design object itself (scattered to the workers,
+    built from objects: its :func:`design_key` ``key``)."""
     from roadvib.design import shapes, spec
     from roadvib.design.optimise import Evaluator
 
-    key = (design_path, os.path.getmtime(design_path))
-    if key not in _WORKER_EVALUATORS:
+    if isinstance(design, str):
+        cache_key: tuple = (design, os.path.getmtime(design))
+    else:
+        cache_key = ("object", key)
+    if cache_key not in _WORKER_EVALUATORS:
         _WORKER_EVALUATORS.clear()
-        _WORKER_EVALUATORS[key] = Evaluator(spec.load(design_path))
-    return _WORKER_EVALUATORS[key].judge_vector(shapes.FAMILIES[family_name], np.asarray(x))
+        loaded = spec.load(design) if isinstance(design, str) else design
+        _WORKER_EVALUATORS[cache_key] = Evaluator(loaded)
+    evaluator = _WORKER_EVALUATORS[cache_key]
+    return evaluator.judge_vector(shapes.FAMILIES[family_name], np.asarray(x))
 
 
-def dask_judge(client, design_path):
-    """A ``judge_many`` that judges a population on the Dask ``client``'s workers."""
-    path = str(Path(design_path).resolve())
+def dask_judge(
+    client: Any, design: Design | str | os.PathLike[str]
+) -> Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]]:
+    """A ``judge_many`` that judges a population on the Dask ``client``'s workers: each
+    loads the design's file once, or, for a design built from objects (no file), gets the
+    design once (scattered to every worker)."""
+    source = design if isinstance(design, str | os.PathLike) else design.source
+    if source is not None:
+        target: Any = str(Path(source).resolve())
+        key = None
+    else:
+        key = design_key(design)  # type: ignore[arg-type]
+        target = client.scatter(design, broadcast=True)
 
-    def judge_many(family, xs):
+    def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
         futures = client.map(
             judge_remote,
-            [path] * len(xs),
+            [target] * len(xs),
             [family.name] * len(xs),
             [np.asarray(x).tolist() for x in xs],
+            [key] * len(xs),
             pure=False,
         )
         return client.gather(futures)

@@ -3,11 +3,21 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import functools
+import os
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from roadvib import _checks, atomic, progress
 from roadvib.design import outputs, report
 from roadvib.design.optimise import (
+    Candidate,
     Evaluator,
     baselines,
     calming_height_band,
@@ -18,7 +28,11 @@ from roadvib.design.optimise import (
 from roadvib.design.parallel import CandidateStore, dask_judge, design_key
 from roadvib.profiles import RAMP_SHAPES
 
-__all__ = ["N_BASELINES", "planned", "run_design"]
+if TYPE_CHECKING:
+    from roadvib.design.shapes import ShapeFamily
+    from roadvib.design.spec import Design
+
+__all__ = ["N_BASELINES", "DesignResult", "planned", "run_design"]
 
 #: The baselines judged before the search (:func:`roadvib.design.optimise.baselines`).
 N_BASELINES = 5
@@ -32,40 +46,166 @@ def planned(design) -> int:
     return sum(planned_evaluations(design.frame, f, share) for f in design.families)
 
 
+@dataclass(frozen=True, eq=False)
+class DesignResult:
+    """What a design found, as objects (:func:`run_design`).
+
+    Attributes
+    ----------
+    design : Design
+        The design that was run.
+    candidates : list of Candidate
+        Every candidate of the search, in evaluation order (``index`` 0, 1, ...).
+    baselines : list of Candidate
+        The baselines (:func:`roadvib.design.optimise.baselines`), judged alike.
+    front : list of Candidate
+        The Pareto front between calming margin and objective, by increasing margin.
+    best : Candidate or None
+        The legal, calming candidate of least objective; None when none is.
+    timing : dict
+        ``set_up_s``, ``candidates_s``, ``per_candidate_s`` [s] and ``unbuildable`` (the
+        parameter vectors that made no hump).
+    calming_band : tuple of float or None
+        The built heights [m] between which the best hump still calms every car
+        (:func:`~roadvib.design.optimise.calming_height_band`).
+    output : Path or None
+        The folder the files were written to, None when nothing was written.
+    """
+
+    design: Design
+    candidates: list[Candidate]
+    baselines: list[Candidate]
+    front: list[Candidate]
+    best: Candidate | None
+    timing: dict[str, float]
+    calming_band: tuple[float, float] | None = None
+    output: Path | None = None
+
+    @functools.cached_property
+    def document(self) -> dict[str, Any]:
+        """The ``design.json`` document (:func:`roadvib.design.outputs.design_document`),
+        made on first use."""
+        return outputs.design_document(
+            self.design,
+            candidates=self.candidates,
+            baselines=self.baselines,
+            front=self.front,
+            best=self.best,
+            timing=self.timing,
+            calming_band=self.calming_band,
+        )
+
+    @property
+    def answer(self) -> str:
+        """The answer in one sentence (:func:`roadvib.design.summary.build_sentence`)."""
+        return str(self.document["answer"])
+
+    def ranking(self) -> list[Candidate]:
+        """The candidates in the search's order of merit: feasible ones (legal and calming)
+        by their objective, then the others by their violation (Deb's rules,
+        :func:`~roadvib.design.optimise.deb_score`); ties by evaluation order."""
+        return sorted(self.candidates, key=lambda c: (c.score, c.index))
+
+    def write(
+        self, output: str | os.PathLike[str], *, force: bool = False, report: bool = True
+    ) -> DesignResult:
+        """Write the design's files (``design.json``, the scenarios of the chosen and
+        baseline humps, the construction table and, with ``report``, ``report.html`` and
+        its figures) into ``output``, as ``roadvib design -o`` does; the result with
+        :attr:`output` set. An existing folder is replaced only with ``force`` (and only
+        one roadvib wrote)."""
+        output = Path(output)
+        with atomic.claim(output, force=force) as claimed:
+            self._write_into(claimed, report)
+        return self._written_to(output)
+
+    def _written_to(self, output: Path) -> DesignResult:
+        """This result with :attr:`output` set, its document kept."""
+        out = dataclasses.replace(self, output=output)
+        if "document" in self.__dict__:
+            out.__dict__["document"] = self.__dict__["document"]
+        return out
+
+    def _write_into(self, claimed: atomic.Claim, report_too: bool) -> None:
+        doc = outputs.write_design(
+            claimed,
+            self.design,
+            candidates=self.candidates,
+            baselines=self.baselines,
+            front=self.front,
+            best=self.best,
+            report=report.write if report_too else None,
+            timing=self.timing,
+            calming_band=self.calming_band,
+        )
+        self.__dict__["document"] = doc  # the cached_property's slot: written once
+
+
 def run_design(
-    design,
-    output,
+    design: Design,
+    output: str | os.PathLike[str] | None = None,
     *,
     force: bool = False,
     quiet: bool = True,
     workers: int | None = None,
     scheduler: str | None = None,
-    client=None,
-) -> dict:
-    """Search the design's families, choose, and write everything into ``output``.
+    client: Any = None,
+    report: bool = True,
+) -> DesignResult:
+    """Search the design's families and choose; with ``output``, write everything there.
 
     The budget (``search.candidates``) is shared equally between the families; each is
     searched with the seed ``search.seed`` + its position in the list. The chosen design is
     the legal, calming candidate of least objective. Candidates are judged on Dask
     (``client``, or a ``scheduler`` address, or a local cluster of ``workers`` processes
-    when ``workers`` > 1) or here (``workers`` 1 or None without a scheduler), and stored
-    as they finish (:mod:`roadvib.design.parallel`): a rerun after an interruption resumes.
-    Returns the ``design.json`` document (with ``timing`` [s]: set-up, candidates).
-    """
-    from pathlib import Path
+    when ``workers`` > 1) or here (``workers`` 1 or None without a scheduler).
 
+    Parameters
+    ----------
+    design : Design
+        From a file (:func:`roadvib.design.spec.load`) or from objects
+        (:func:`roadvib.design.spec.from_dict` with ``site=`` a scenario object).
+    output : path, optional
+        The folder to write (``roadvib design -o``): ``design.json``, the scenarios, the
+        construction table and, with ``report``, the report. Candidates are then stored as
+        they finish (:mod:`roadvib.design.parallel`): a rerun after an interruption resumes.
+        Default None: nothing is written (:meth:`DesignResult.write` can later).
+    force, quiet, workers, scheduler, client
+        Keyword-only: replace an existing output folder; no progress bar; where the
+        candidates are judged.
+    report : bool
+        Keyword-only: draw ``report.html`` and its figures into ``output`` (seconds).
+
+    Returns
+    -------
+    DesignResult
+        The candidates, baselines, front, best and timing [s] as objects; its
+        ``document`` is ``design.json``'s.
+    """
+    if output is None:
+        return _search(design, None, quiet, workers, scheduler, client)
     output = Path(output)
     # claimed before the search (docs/results.md, "Output folders"): a folder that may not
     # be replaced, or that another roadvib is writing, is refused before minutes of work
     with atomic.claim(output, force=force) as claimed:
-        return _search_and_write(design, claimed, quiet, workers, scheduler, client)
+        store = CandidateStore(output.parent / f".{output.name}.candidates", design_key(design))
+        result = _search(design, store, quiet, workers, scheduler, client)
+        result._write_into(claimed, report)
+        store.remove()
+    return result._written_to(output)
 
 
-def _search_and_write(design, claimed, quiet, workers, scheduler, client) -> dict:
-    """:func:`run_design` in its claimed folder."""
-    output = claimed.output
+def _search(
+    design: Design,
+    store: CandidateStore | None,
+    quiet: bool,
+    workers: int | None,
+    scheduler: str | None,
+    client: Any,
+) -> DesignResult:
+    """:func:`run_design`'s search and choice, in memory (``store``: where judged
+    candidates are kept as they finish, or None)."""
     spec = design.data["search"]
-    store = CandidateStore(output.parent / f".{output.name}.candidates", design_key(design))
     started = time.perf_counter()
     share = max(1, spec["candidates"] // len(design.families))
     bar = progress.bar(
@@ -79,10 +219,14 @@ def _search_and_write(design, claimed, quiet, workers, scheduler, client) -> dic
         try:
             base = baselines(evaluator)  # also builds the sites here (the set-up's cost)
             set_up = time.perf_counter() - started
-            judge_many = store.judging(remote if remote is not None else _here(evaluator))
+            judge_many = remote if remote is not None else _here(evaluator)
+            if store is not None:
+                judge_many = store.judging(judge_many)
             found = []
             for k, family in enumerate(design.families):
-                found += search_family(evaluator, family, share, spec["seed"] + k, judge_many)
+                found += search_family(
+                    evaluator, family, budget=share, seed=spec["seed"] + k, judge_many=judge_many
+                )
         finally:
             bar.close()
     searched = time.perf_counter() - started - set_up
@@ -105,23 +249,11 @@ def _search_and_write(design, claimed, quiet, workers, scheduler, client) -> dic
         "unbuildable": evaluator.unbuildable,
     }
     band = None if best is None else calming_height_band(evaluator, best.profile)
-    doc = outputs.write_design(
-        claimed,
-        design,
-        found,
-        base,
-        front,
-        best,
-        report=report.write,
-        timing=timing,
-        calming_band=band,
-    )
-    store.remove()
-    return doc
+    return DesignResult(design, found, base, front, best, timing, band)
 
 
-def _here(evaluator):
-    def judge_many(family, xs):
+def _here(evaluator: Evaluator) -> Callable[[ShapeFamily, list[np.ndarray]], list]:
+    def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list:
         return [evaluator.judge_vector(family, x) for x in xs]
 
     return judge_many
@@ -145,7 +277,7 @@ def _executor(design, workers, scheduler, client):
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
             client = own = Client(cluster)
-        yield dask_judge(client, design.source)
+        yield dask_judge(client, design)
     finally:
         if own is not None:
             own.close()

@@ -10,22 +10,28 @@ for the other.
 
 from __future__ import annotations
 
+import copy
+import os
 import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from roadvib import _checks, scenario
 from roadvib.design import calming, frames, shapes
 from roadvib.design.vibration import OBJECTIVES, DesignSite
-from roadvib.scenario import ScenarioError
+from roadvib.scenario import Scenario, ScenarioError
 from roadvib.scenario.validator import ArrayOf, Field, Section, read_text_file, validate
 
 __all__ = [
     "DESIGN_SCHEMA",
     "DESIGN_SCHEMA_VERSION",
+    "SITE_OBJECT",
     "Design",
     "DesignError",
+    "from_dict",
     "is_design_file",
     "load",
 ]
@@ -240,35 +246,74 @@ def _centre(sc, given) -> float:
     )
 
 
-def from_dict(data: dict, source: Path | None = None) -> Design:
+#: What a design built from objects records as its ``site`` (design.json's ``search`` keeps
+#: the data; the site's own file, if any, is in ``site.file``).
+SITE_OBJECT = "<scenario object>"
+
+
+def from_dict(
+    data: Mapping[str, Any],
+    source: Path | None = None,
+    *,
+    site: Scenario | Mapping[str, Any] | str | os.PathLike[str] | None = None,
+) -> Design:
     """Validate a design given as a mapping and build its objects.
+
+    Parameters
+    ----------
+    data : mapping
+        The design's keys as a design file holds them (``docs/design.md``); ``site`` may be
+        left out when the ``site`` argument gives it.
+    source : Path, optional
+        The file ``data`` came from: a relative ``site`` path resolves against its folder
+        (else the working directory).
+    site : Scenario, mapping or path, optional
+        Keyword-only. The base scenario without a file: a
+        :class:`roadvib.scenario.Scenario` (``roadvib.load_scenario``,
+        ``roadvib.scenario.from_dict``), a scenario's data (checked as a file is), or a
+        path; instead of the design's ``site`` key.
 
     Raises
     ------
     DesignError
         Listing every problem with its key path (the base scenario's problems prefixed by
-        ``site``).
+        ``site``), also when ``site`` is given both ways or neither.
     """
     label = str(source) if source else ""
     if data.get("schema_version") != DESIGN_SCHEMA_VERSION:
         version = data.get("schema_version")
         raise DesignError([f"schema_version: must be {DESIGN_SCHEMA_VERSION}, got {version!r}"])
-    resolved, problems = validate(data, DESIGN_SCHEMA)
+    if site is not None:
+        if "site" in data:
+            raise DesignError(
+                [f"site: given twice, in the design ({data['site']!r}) and as site=: keep one"],
+                label,
+            )
+        data = {**data, "site": site if isinstance(site, str | os.PathLike) else SITE_OBJECT}
+        if isinstance(site, os.PathLike):
+            data["site"] = os.fspath(site)
+    resolved, problems = validate(dict(data), DESIGN_SCHEMA)
     if problems:
         raise DesignError(problems, label)
     base_dir = source.parent if source else Path.cwd()
-    base_path = Path(resolved["site"])
-    base_path = base_path if base_path.is_absolute() else base_dir / base_path
+    base: Scenario | Mapping[str, Any] | Path
+    if site is not None and resolved["site"] == SITE_OBJECT:
+        base = site  # type: ignore[assignment]
+        where = f"{label} (site = {getattr(site, 'title', None) or 'the given scenario'})"
+    else:
+        base = Path(resolved["site"])
+        base = base if base.is_absolute() else base_dir / base
+        where = f"{label} (site = {base})"
     try:
-        sc = _site_scenario(base_path, resolved)
+        sc = _site_scenario(base, resolved)
     except ScenarioError as exc:
         raise DesignError(
             [site_problem(p) for p in exc.problems],
-            f"{label} (site = {base_path})",
+            where,
             [site_problem(w) for w in exc.warnings],
         ) from exc
     except OSError as exc:
-        raise DesignError([f"site: cannot read {base_path}: {exc}"], label) from exc
+        raise DesignError([f"site: cannot read {base}: {exc}"], label) from exc
     spec = resolved["search"]
     try:
         site = DesignSite(sc, _centre(sc, spec.get("centre")))
@@ -352,13 +397,22 @@ def is_design_file(path) -> bool:
     return isinstance(data.get("site"), str) and "road" not in data
 
 
-def _site_scenario(path: Path, resolved: dict):
-    """The site scenario, with the heavy vehicles' speeds set from V_d where
-    ``search.crossings`` says so."""
+def _site_scenario(base: Scenario | Mapping[str, Any] | Path, resolved: dict) -> Scenario:
+    """The site scenario (from a file, a scenario's data or a Scenario object), with the
+    heavy vehicles' speeds set from V_d where ``search.crossings`` says so."""
     crossings = resolved["search"].get("crossings") or []
-    if not crossings:
-        return scenario.load(path)
-    data = scenario.read(path)
+    if isinstance(base, scenario.Scenario):
+        if not crossings:
+            return base
+        data, path = copy.deepcopy(base.data), base.source
+    elif isinstance(base, Mapping):
+        data, path = copy.deepcopy(dict(base)), None
+        if not crossings:
+            return scenario.from_dict(data)
+    else:
+        if not crossings:
+            return scenario.load(base)
+        data, path = scenario.read(base), base
     vehicles = data.get("vehicles") or []
     v_d = resolved["calming"]["design_speed"]
     problems = []
@@ -415,7 +469,7 @@ def _frame(spec: dict, problems: list):
         return None
 
 
-def load(path) -> Design:
+def load(path: str | os.PathLike[str]) -> Design:
     """Read and validate a design file (TOML)."""
     path = Path(path)
     try:

@@ -11,8 +11,10 @@ margins in per cent; decibels compare worst PPVs, 20 log10(chosen / other).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.design import shapes
 
@@ -298,7 +300,9 @@ def top_designs(doc: dict, n: int = 10) -> list[dict]:
     return out
 
 
-def construction_table(profile_x, profile_z, datum: float, step: float) -> dict:
+def construction_table(
+    profile_x: npt.ArrayLike, profile_z: npt.ArrayLike, *, datum: float, step: float
+) -> dict[str, Any]:
     """Stations of a hump from its start to its end inclusive, every ``step`` [m] and the
     end, with the height there in whole mm.
 

@@ -163,8 +163,7 @@ def _keywords_from_positional(
         if extra:
             if len(extra) > len(_FORMERLY_POSITIONAL):
                 raise TypeError(
-                    f"expected_passage takes 2 positional arguments (site, loads), got "
-                    f"{len(args)}"
+                    f"expected_passage takes 2 positional arguments (site, loads), got {len(args)}"
                 )
             names = _FORMERLY_POSITIONAL[: len(extra)]
             clash = [n for n in names if n in kwargs]

@@ -8,6 +8,7 @@ from __future__ import annotations
 import inspect
 import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +19,7 @@ from roadvib import scenario
 from roadvib.design import DesignError, DesignResult, from_dict, load, optimise, outputs, run_design
 from roadvib.design import summary as design_summary
 
-from tests.test_design import EXAMPLES
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 SEARCH = {"frame": "uk", "families": ["sinusoidal"], "candidates": 10, "seed": 2}
 CALMING = {
@@ -150,7 +151,5 @@ def test_dask_workers_judge_a_design_from_objects(both):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", roadvib.RoadvibWarning)
         parallel = run_design(objects.design, workers=2)
-    assert [c.parameters for c in parallel.candidates] == [
-        c.parameters for c in objects.candidates
-    ]
+    assert [c.parameters for c in parallel.candidates] == [c.parameters for c in objects.candidates]
     assert parallel.best.index == objects.best.index

@@ -284,7 +284,7 @@ def test_design_refuses_a_users_folder_before_its_search(tmp_path, capsys, monke
     user.mkdir()
     (user / "thesis.docx").write_bytes(b"years of work")
     searched = []
-    monkeypatch.setattr("roadvib.design.run._search_and_write", lambda *a: searched.append(1))
+    monkeypatch.setattr("roadvib.design.run._search", lambda *a: searched.append(1))
     assert main(["design", str(DESIGN), "-o", str(user), "--force", "-q"]) == 2
     assert "not a roadvib result folder" in capsys.readouterr().err
     assert not searched and (user / "thesis.docx").read_bytes() == b"years of work"
@@ -295,7 +295,7 @@ def test_design_interrupted_says_its_candidates_are_kept(tmp_path, capsys, monke
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("roadvib.design.run._search_and_write", interrupted)
+    monkeypatch.setattr("roadvib.design.run._search", interrupted)
     out = tmp_path / "design"
     assert main(["design", str(DESIGN), "-o", str(out), "-q"]) == 1
     err = capsys.readouterr().err

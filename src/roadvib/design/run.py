@@ -183,28 +183,31 @@ def run_design(
         ``document`` is ``design.json``'s.
     """
     if output is None:
-        return _search(design, None, quiet, workers, scheduler, client)
+        return _search(design, None, quiet, workers, scheduler, client)[0]
     output = Path(output)
     # claimed before the search (docs/results.md, "Output folders"): a folder that may not
     # be replaced, or that another roadvib is writing, is refused before minutes of work
     with atomic.claim(output, force=force) as claimed:
-        store = CandidateStore(output.parent / f".{output.name}.candidates", design_key(design))
-        result = _search(design, store, quiet, workers, scheduler, client)
+        result, store = _search(design, output, quiet, workers, scheduler, client)
         result._write_into(claimed, report)
-        store.remove()
+        if store is not None:
+            store.remove()
     return result._written_to(output)
 
 
 def _search(
     design: Design,
-    store: CandidateStore | None,
+    output: Path | None,
     quiet: bool,
     workers: int | None,
     scheduler: str | None,
     client: Any,
-) -> DesignResult:
-    """:func:`run_design`'s search and choice, in memory (``store``: where judged
-    candidates are kept as they finish, or None)."""
+) -> tuple[DesignResult, CandidateStore | None]:
+    """:func:`run_design`'s search and choice, in memory, and the store beside ``output``
+    where the judged candidates were kept as they finished (None without ``output``)."""
+    store = None
+    if output is not None:
+        store = CandidateStore(output.parent / f".{output.name}.candidates", design_key(design))
     spec = design.data["search"]
     started = time.perf_counter()
     share = max(1, spec["candidates"] // len(design.families))
@@ -249,7 +252,7 @@ def _search(
         "unbuildable": evaluator.unbuildable,
     }
     band = None if best is None else calming_height_band(evaluator, best.profile)
-    return DesignResult(design, found, base, front, best, timing, band)
+    return DesignResult(design, found, base, front, best, timing, band), store
 
 
 def _here(evaluator: Evaluator) -> Callable[[ShapeFamily, list[np.ndarray]], list]:
@@ -342,7 +345,8 @@ def describe(design) -> str:
     lines = [f"design: {design.title}" + (f" ({design.source})" if design.source else "")]
     runs = ", ".join(r.label for r in sc.runs)
     lines.append(
-        f"site: {sc.source}: {len(sc.runs)} heavy-vehicle run(s) ({runs}); receivers "
+        f"site: {sc.source or sc.title + ' (an object)'}: {len(sc.runs)} heavy-vehicle run(s) "
+        f"({runs}); receivers "
         f"{', '.join(sc.receiver_names)}; the hump centred at x = {design.site.centre:g} m"
     )
     limits = [f"height {1e3 * frame.height_min:.0f}-{1e3 * frame.height_max:.0f} mm"]

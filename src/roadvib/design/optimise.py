@@ -87,7 +87,7 @@ class Candidate:
 
     family: str
     parameters: dict
-    profile: object
+    profile: profiles.Profile
     geometry: dict
     violations: list
     curve: object

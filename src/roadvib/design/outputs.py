@@ -364,8 +364,10 @@ def write_design(
         timing=timing,
         calming_band=calming_band,
     )
-    claimed = folder if isinstance(folder, atomic.Claim) else None
-    staged = claimed.staging() if claimed else atomic.staged_directory(Path(folder))
+    if isinstance(folder, atomic.Claim):
+        staged = folder.staging()
+    else:
+        staged = atomic.staged_directory(Path(folder))
     with staged as staging:
         (staging / "design.json").write_text(json.dumps(doc, indent=1))
         chosen = [("best", best)] if best is not None else []

@@ -316,10 +316,10 @@ def from_dict(
         raise DesignError([f"site: cannot read {base}: {exc}"], label) from exc
     spec = resolved["search"]
     try:
-        site = DesignSite(sc, _centre(sc, spec.get("centre")))
+        design_site = DesignSite(sc, _centre(sc, spec.get("centre")))
     except ValueError as exc:
         raise DesignError([f"site: {exc}"], label) from exc
-    resolved["search"]["centre"] = site.centre
+    resolved["search"]["centre"] = design_site.centre
     calm = resolved["calming"]
     problems = []
     cars = [dict(c) for c in calm["cars"]]
@@ -329,7 +329,7 @@ def from_dict(
         if c.get("seat_position") is None and c.get("model") in calming.CARS:
             c["seat_position"] = calming.CARS[c["model"]][1]
     calm["cars"] = cars
-    criterion = _criterion(calm, problems, site.base_profile.dx)
+    criterion = _criterion(calm, problems, design_site.base_profile.dx)
     frame = _frame(spec, problems)
     families = []
     if frame is not None:
@@ -352,7 +352,7 @@ def from_dict(
     warned = tuple(_speed_warnings(calm, frame))
     for message in warned:
         _checks.warn_user(message, _checks.InputWarning)
-    return Design(resolved, source, site, frame, families, criterion, warned)
+    return Design(resolved, source, design_site, frame, families, criterion, warned)
 
 
 def site_problem(problem: str) -> str:

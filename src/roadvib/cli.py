@@ -203,7 +203,12 @@ def _cmd_run(args) -> int:
 
     sc = _load(args.file)
     _print_plan([sc], args.quiet)
-    doc = runner.run_to_directory([sc], args.output, force=args.force, quiet=args.quiet)
+    hook = None
+    if sc.data["analysis"].get("uncertainty") is not None:
+        from roadvib.sweep.uncertainty import propagate_uncertainty as hook
+    doc = runner.run_to_directory(
+        [sc], args.output, force=args.force, quiet=args.quiet, uncertainty=hook
+    )
     if not args.quiet:
         _print_results(doc, args.output)
     _print_case_warnings(doc)

@@ -564,7 +564,9 @@ def judge_case(sc, case) -> None:
 
 
 # -- saving ----------------------------------------------------------------------------------
-def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: bool = True):
+def run_to_directory(
+    scenarios, output: Path, *, force: bool = False, quiet: bool = True, uncertainty=None
+):
     """Run scenarios and write every result file into ``output``, atomically.
 
     The folder is claimed before anything is computed (:func:`roadvib.atomic.claim`): a
@@ -577,14 +579,23 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
     roadvib.atomic.OutputFolderError
         A ``FileExistsError``: ``output`` exists and ``force`` is false, or it may not be
         written (the message says why).
+
+    ``uncertainty(sc, cases, quiet=...)``, when given, returns a scenario's ``uncertainty``
+    block (or None), stored in its entry of results.json
+    (:func:`roadvib.sweep.uncertainty.propagate_uncertainty`: it sits above the runner,
+    so the command passes it in).
     """
     output = Path(output)
     with atomic.claim(output, force=force) as claimed:
         all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
-        return _write_results(claimed, scenarios, all_cases, quiet)
+        blocks = [None] * len(scenarios)
+        if uncertainty is not None:
+            pairs = zip(scenarios, all_cases, strict=True)
+            blocks = [uncertainty(sc, cases, quiet=quiet) for sc, cases in pairs]
+        return _write_results(claimed, scenarios, all_cases, quiet, blocks)
 
 
-def _write_results(claimed, scenarios, all_cases, quiet: bool) -> dict:
+def _write_results(claimed, scenarios, all_cases, quiet: bool, blocks=()) -> dict:
     """Every result file of a run, staged and swapped into the claimed folder."""
     with claimed.staging() as staging:
         for i, sc in enumerate(scenarios):
@@ -592,6 +603,9 @@ def _write_results(claimed, scenarios, all_cases, quiet: bool) -> dict:
         caught: list[dict] = []
         with _checks.collecting(caught):
             doc = results.results_document(scenarios, all_cases)
+        for entry, block in zip(doc["scenarios"], blocks, strict=False):
+            if block is not None:
+                entry["uncertainty"] = block
         # the traffic's warnings are stored in the document; any other is issued again
         stored = {
             w["message"]

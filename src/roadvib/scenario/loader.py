@@ -25,7 +25,7 @@ import numpy as np
 from roadvib import __version__
 from roadvib._checks import InputWarning
 from roadvib.reception.building import building_from_spec
-from roadvib.scenario import checks
+from roadvib.scenario import checks, uncertainty
 from roadvib.scenario.roads import build, build_roads, items
 from roadvib.scenario.schema import (
     DISTANCE_LINE,
@@ -620,6 +620,7 @@ def draft(data: Mapping, source: Path | None = None) -> Draft:
     _build_runs(d)
     _build_receivers(d)
     _build_ground(d)
+    d.problems += uncertainty.problems(d.data)
     _build_buildings(d)
     checks.check_site(d)
     d.defaults = frozenset(defaulted_paths(data, resolved))  # a preset's track width too

@@ -22,9 +22,11 @@ __all__ = [
     "CONTACTS",
     "DISTANCE_LINE",
     "ELASTIC_KEYS",
+    "ENSEMBLE_MEMBER",
     "FEATURES",
     "GROUND",
     "GROUND_METHODS",
+    "GROUND_UNCERTAINTY",
     "LAYER",
     "MATERIAL",
     "MAX_COORDINATE",
@@ -34,12 +36,15 @@ __all__ = [
     "MAX_SAMPLES",
     "MAX_SPEED",
     "MAX_TRACK_WIDTH",
+    "MOBILITY",
     "OUTPUTS",
     "RECEIVER",
     "ROAD",
     "SCHEMA",
     "SCHEMA_VERSION",
     "STANDARD_NAMES",
+    "UNCERTAINTY",
+    "UNCERTAIN_PARAMETER",
     "VEHICLE",
 ]
 
@@ -391,13 +396,104 @@ MATERIAL = Section(
 
 LAYER = Section({"thickness": _pos("m", maximum=1e3), **MATERIAL.fields})
 
-GROUND_METHODS = ("far_field", "half_space", "layered", "fem_axisymmetric", "fem_3d")
+GROUND_METHODS = (
+    "far_field",
+    "half_space",
+    "layered",
+    "fem_axisymmetric",
+    "fem_3d",
+    "measured_mobility",
+)
+
+#: The distributions of ``ground.uncertainty.parameters`` (:mod:`roadvib.scenario.uncertainty`).
+_TARGET = Field(
+    "str",
+    help='the parameter: "layers[i].<key>", "halfspace.<key>" or "layers[*].<key>" (every '
+    "layer and the half-space, one draw); <key> a number of the material (its two elastic "
+    "constants, density, loss_factor, retardation_time) or a layer's thickness",
+)
+_RELATIVE_STD = _pos("", "standard deviation / the scenario's value [-]", maximum=1.0)
+UNCERTAIN_PARAMETER = Variant(
+    "distribution",
+    {
+        "normal": Section(
+            {"target": _TARGET, "relative_std": _RELATIVE_STD},
+            help="normal about the scenario's value, truncated at ±3 standard deviations",
+        ),
+        "lognormal": Section(
+            {"target": _TARGET, "relative_std": _RELATIVE_STD},
+            help="lognormal with median the scenario's value, σ of ln = relative_std",
+        ),
+        "uniform": Section(
+            {
+                "target": _TARGET,
+                "low": _nonneg("(the parameter's)", "lower end", maximum=1e12),
+                "high": _nonneg("(the parameter's)", "upper end", maximum=1e12),
+            },
+            help="uniform on [low, high] in the parameter's own unit",
+        ),
+    },
+    help="one ground parameter's distribution (independent of the others)",
+)
+#: One acceptable ground of a calibration's ensemble (``roadvib calibrate``'s ground.toml).
+ENSEMBLE_MEMBER = Section(
+    {
+        "chi2": _nonneg("", "the member's misfit χ² (informative)", None, maximum=1e300),
+        "layers": ArrayOf(Section({"thickness": _pos("m", maximum=1e3), **MATERIAL.fields})),
+        "halfspace": Section(MATERIAL.fields, required=True),
+    }
+)
+GROUND_UNCERTAINTY = Section(
+    {
+        "source": Field("str", default=None, help='"calibration" for a calibration\'s ensemble'),
+        "confidence": _pos("", "the ensemble's acceptance level (informative)", None, maximum=1.0),
+        "delta_chi2": _nonneg("", "the ensemble's Δχ² (informative)", None, maximum=1e300),
+        "chi2_best": _nonneg("", "χ² of the best model (informative)", None, maximum=1e300),
+        "n_members": Field(
+            "int", default=None, minimum=1, maximum=100000, help="len(ensemble) (informative)"
+        ),
+        "ensemble": ArrayOf(
+            ENSEMBLE_MEMBER,
+            help="equally likely grounds, each like [ground] (layers and halfspace): a "
+            "calibration's ensemble",
+        ),
+        "parameters": ArrayOf(
+            UNCERTAIN_PARAMETER, help="per-parameter distributions about the scenario's ground"
+        ),
+    },
+    help="the ground's uncertainty: an ensemble or per-parameter distributions "
+    "(propagated by analysis.uncertainty)",
+    absent_is_none=True,
+)
+#: A measured transfer mobility (``ground.method = "measured_mobility"``).
+MOBILITY = Section(
+    {
+        "file": Field(
+            "str",
+            max_length=MAX_PATH_LENGTH,
+            help="CSV of point-source transfer mobility: distance [m], frequency [Hz] (or a "
+            "1/3-octave band centre), magnitude [m/s/N], optional phase [rad]; relative to "
+            "the scenario file",
+        ),
+        "phase_velocity": _pos(
+            "m/s",
+            "phase velocity of the surface waves, for a file without a phase column "
+            "(phase -2πf r / c)",
+            None,
+            maximum=2e4,
+        ),
+    },
+    help="the measured transfer mobility of the FTA detailed method",
+    absent_is_none=True,
+)
 
 GROUND = Section(
     {
         "method": Field("str", default="layered", choices=GROUND_METHODS),
         "layers": ArrayOf(LAYER),
         "halfspace": Section(MATERIAL.fields, required=True),
+        "mobility": MOBILITY,
+        "uncertainty": GROUND_UNCERTAINTY,
     },
     required=True,
 )
@@ -491,6 +587,34 @@ RECEIVER = Section(
     }
 )
 
+#: ``analysis.uncertainty``: the ground's uncertainty propagated to every number and verdict.
+UNCERTAINTY = Section(
+    {
+        "samples": Field(
+            "int", default=32, minimum=2, maximum=4096, help="grounds drawn (one site each)"
+        ),
+        "seed": Field(
+            "int", default=1, minimum=0, maximum=2**32 - 1, help="seed of the draw (reproducible)"
+        ),
+        "sampling": Field(
+            "str",
+            default="latin_hypercube",
+            choices=("latin_hypercube", "random"),
+            help="Latin hypercube (scipy.stats.qmc) or plain random draws",
+        ),
+        "workers": Field(
+            "int",
+            default=0,
+            minimum=0,
+            maximum=256,
+            help="local Dask workers (0: in this process, one sample after another)",
+        ),
+    },
+    help="propagate [ground.uncertainty]: p05/p50/p95 of every PPV, band level and verdict, "
+    "and the probability of exceeding each limit",
+    absent_is_none=True,
+)
+
 ANALYSIS = Section(
     {
         "vehicle_method": Field("str", default="frequency", choices=("frequency", "time")),
@@ -529,6 +653,7 @@ ANALYSIS = Section(
             maximum=MAX_COORDINATE,
             help="y of the points of the PPV-against-distance line, at the first receiver's x",
         ),
+        "uncertainty": UNCERTAINTY,
     }
 )
 

@@ -1,0 +1,199 @@
+"""The ground's uncertainty propagated through a scenario: one site per sampled ground.
+
+``analysis.uncertainty = { samples = 32, seed = 1 }`` with a ``[ground.uncertainty]``
+(:mod:`roadvib.scenario.uncertainty`) draws ``samples`` grounds; each is built like the
+scenario's own ground and run over every road variant × vehicle × speed of the scenario at
+its receivers only (no distance line, no map: the Green's table of a sample is its cost),
+through the runner's own path (:func:`roadvib.runner.pass_loads`,
+:func:`roadvib.runner.propagate`, :func:`roadvib.runner.judge_case`). The vehicle's loads do
+not depend on the ground (the road is rigid under the tyre), so every sample sees the same
+loads; on the spectral path each sample's numbers are the road's expectations.
+
+The samples run in this process one after another, or on a local Dask cluster
+(``analysis.uncertainty.workers``; the pattern of :mod:`roadvib.sweep.execute`: one task per
+sample, one thread per worker), and gather into the ``uncertainty`` block of each scenario
+in ``results.json`` (:func:`roadvib.results.uncertainty.uncertainty_block`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roadvib import _checks, progress, runner, scenario
+from roadvib._checks import CostWarning, RoadvibWarning, warn_user
+from roadvib.reception.assessment import receiver_metrics
+from roadvib.reception.building import derived_motions
+from roadvib.results.uncertainty import uncertainty_block
+from roadvib.scenario.uncertainty import ground_samples, sample_data
+
+__all__ = ["propagate_uncertainty", "run_sample", "sample_records"]
+
+logger = logging.getLogger("roadvib.sweep")
+
+#: The per-receiver numbers a sample keeps (keys of the receiver metrics) [SI].
+SAMPLE_SCALARS = ("ppv_m_s", "fta_level_vdb", "vdv_wb_m_s175", "wm_event_maximum_m_s2")
+
+
+def _case_numbers(sc, road_name: str, run) -> dict[str, Any]:
+    """One road × vehicle × speed of a sample at the scenario's receivers."""
+    road = sc.roads[road_name]
+    loads, propagated = runner.pass_loads(sc, road, run)
+    points = sc.receivers
+    motion = runner.propagate(sc, propagated, points).with_names(sc.receiver_names)
+    case = runner.CaseResult(
+        scenario=sc.title,
+        road=road_name,
+        vehicle=run.vehicle.name,
+        speed=run.speed,
+        profile=loads.metadata["profile"],
+        loads=loads.per_axle(),
+        propagated_loads=propagated,
+        motion=motion,
+        distance_line=motion.select(slice(0, 0)),
+        vehicle_index=run.vehicle_index,
+    )
+    analysis = sc.data["analysis"]
+    if sc.roughness is None:
+        case.metrics = receiver_metrics(motion, analysis["frequency_max"])
+    else:
+        derived = derived_motions(sc.buildings, motion)
+        case.statistics = runner.expected_case(sc, run, loads, propagated, points, motion, derived)
+        case.metrics = case.statistics.receiver_metrics()
+    runner.judge_case(sc, case)
+    m = case.metrics
+    out: dict[str, Any] = {k: np.asarray(m[k], float).tolist() for k in SAMPLE_SCALARS}
+    out["band_nominal_hz"] = np.asarray(m["band_nominal_hz"], float).tolist()
+    out["band_level_db"] = np.asarray(m["band_level_db"], float).tolist()
+    out["verdicts"] = [
+        [
+            {
+                "key": a.key,
+                "standard": a.standard,
+                "quantity": str(a.quantity),
+                "unit": a.unit,
+                "value": float(a.value),
+                "limit": float(a.limit),
+                "ratio": float(a.ratio),
+                "verdict": str(a.verdict),
+            }
+            for a in receiver
+        ]
+        for receiver in case.assessments
+    ]
+    return out
+
+
+def run_sample(data: dict, source: str | None, index: int) -> dict[str, Any]:
+    """One sampled ground (resolved scenario ``data``) over every case; its record. An
+    error is recorded, not raised, so the other samples go on."""
+    start = time.perf_counter()
+    record: dict[str, Any] = {"index": index, "ground": data["ground"]}
+    caught: list[dict] = []
+    try:
+        with _checks.collecting(caught):
+            sc = scenario.from_dict(data, Path(source) if source else None)
+            record["cases"] = [_case_numbers(sc, road, run) for road in sc.roads for run in sc.runs]
+        record["status"] = "ok"
+    except Exception as exc:
+        record["status"] = "failed"
+        record["error"] = f"{type(exc).__name__}: {exc}"
+    record["warnings"] = sorted({w["message"] for w in caught})
+    record["elapsed_s"] = time.perf_counter() - start
+    record["worker_pid"] = os.getpid()
+    return record
+
+
+def _dask_records(tasks, source, workers: int, bar) -> list[dict]:
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
+    levels = [lg.level for lg in quiet]
+    for lg in quiet:
+        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+    )
+    client = Client(cluster)
+    records: list[dict] = []
+    try:
+        futures = [
+            client.submit(run_sample, data, source, i, key=f"roadvib-sample-{i}", pure=False)
+            for i, data in enumerate(tasks)
+        ]
+        for future in as_completed(futures):
+            records.append(future.result())
+            future.release()
+            if bar is not None:
+                bar.update()
+    finally:
+        client.close()
+        cluster.close()
+        for lg, level in zip(quiet, levels, strict=True):
+            lg.setLevel(level)
+    return records
+
+
+def sample_records(sc, *, workers: int | None = None, quiet: bool = True) -> list[dict]:
+    """Every sample's record (:func:`run_sample`), in sample order.
+
+    ``workers``: local Dask workers (``analysis.uncertainty.workers`` when None; 0 runs the
+    samples here, one after another; without ``dask.distributed`` they run here too, with
+    a :class:`~roadvib.CostWarning`).
+    """
+    asked = sc.data["analysis"]["uncertainty"]
+    workers = asked["workers"] if workers is None else workers
+    grounds = ground_samples(sc.data)
+    tasks = [sample_data(sc.data, g) for g in grounds]
+    source = str(sc.source) if sc.source else None
+    if workers > 0:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            warn_user(
+                "dask.distributed is not installed: the uncertainty samples run in this "
+                "process, one after another (pip install 'roadvib[sweep]')",
+                CostWarning,
+            )
+            workers = 0
+    bar = progress.bar(
+        total=len(tasks),
+        description=f"{sc.title}: ground samples",
+        unit="sample",
+        enabled=False if quiet else None,
+    )
+    try:
+        if workers > 0:
+            records = _dask_records(tasks, source, workers, bar)
+        else:
+            records = []
+            for i, data in enumerate(tasks):
+                records.append(run_sample(data, source, i))
+                if bar is not None:
+                    bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+    records.sort(key=lambda r: r["index"])
+    for r in records:
+        if r["status"] != "ok":
+            warn_user(f"uncertainty sample {r['index']} failed: {r['error']}", RoadvibWarning)
+    return records
+
+
+def propagate_uncertainty(sc, cases, *, workers: int | None = None, quiet: bool = True):
+    """The ``uncertainty`` block of a scenario's results (None without
+    ``analysis.uncertainty``): its samples run (:func:`sample_records`) and summarised
+    against the computed ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""
+    if sc.data["analysis"].get("uncertainty") is None:
+        return None
+    start = time.perf_counter()
+    records = sample_records(sc, workers=workers, quiet=quiet)
+    block = uncertainty_block(sc, cases, records)
+    block["elapsed_s"] = time.perf_counter() - start
+    return block

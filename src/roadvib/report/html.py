@@ -25,6 +25,7 @@ from roadvib.report.figures import FIGURES, OWN_LAYOUT, figures_for, make_figure
 from roadvib.report.inputs import inputs_section
 from roadvib.report.maps import map_section
 from roadvib.report.rough_road import rough_road_section, spectral
+from roadvib.report.uncertainty import uncertainty_section
 from roadvib.results import (
     case_labels,
     case_rows,
@@ -572,6 +573,7 @@ def render_html(doc, inline_png: dict) -> str:
         f"{escape(doc['schema'])}. SI units unless a unit says otherwise.</p>",
         *_conclusion_section(doc),
         *_verdict_section(doc),
+        *uncertainty_section(doc, inline_png),
         *_warnings_section(doc),
         *rough_road_section(doc),
         *map_section(doc, inline_png),

@@ -1,0 +1,292 @@
+"""The ground's uncertainty: the scenario tables, the seeded draw, the propagation, the
+quantiles and exceedance probabilities, and their validation against a brute-force Monte
+Carlo written here (a propagator per draw, the draws from numpy, not from roadvib)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from roadvib import cli, ground, metrics, runner, scenario
+from roadvib.ground.material import Material
+from roadvib.reception import standards
+from roadvib.scenario.uncertainty import NORMAL_TRUNCATION, ground_samples, unit_draw
+from roadvib.sweep.uncertainty import propagate_uncertainty
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "uncertainty.toml"
+C_S, LOSS = 118.0, 0.04
+
+
+def small(samples: int = 4, **uncertainty) -> dict:
+    """The example, reduced (200 Hz sampling, 50 Hz, a 30 m road): a half-space sample
+    costs about 0.1 s."""
+    data = scenario.read(EXAMPLE)
+    data["analysis"].update(sampling_rate=200.0, frequency_max=50.0, approach_length=15.0)
+    data["analysis"]["uncertainty"] = {"samples": samples, "seed": 1, **uncertainty}
+    data["road"]["length"] = 30.0
+    data["road"]["features"][0]["position"] = 10.0
+    for r in data["receivers"]:
+        r["x"] = 11.8
+    data["outputs"]["figures"] = []
+    return data
+
+
+def problems(data: dict) -> list[str]:
+    return scenario.draft(data).problems
+
+
+# -- the scenario tables --------------------------------------------------------------------
+def test_example_checks_clean():
+    d = scenario.draft(scenario.read(EXAMPLE), EXAMPLE)
+    assert not d.problems, d.problems
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        (
+            lambda d: d["ground"]["uncertainty"]["parameters"][0].update(
+                target="layers[2].shear_wave_velocity"
+            ),
+            "ground.uncertainty.parameters[0].target: layer 2 does not exist",
+        ),
+        (
+            lambda d: d["ground"]["uncertainty"]["parameters"][0].update(
+                target="halfspace.youngs_modulus"
+            ),
+            "ground.halfspace gives shear_wave_velocity, poisson_ratio, not youngs_modulus",
+        ),
+        (
+            lambda d: d["ground"]["uncertainty"]["parameters"][1].update(low=0.07),
+            "ground.uncertainty.parameters[1].high: must be > low = 0.07",
+        ),
+        (
+            lambda d: d["ground"]["uncertainty"]["parameters"][0].update(relative_std=1.5),
+            "ground.uncertainty.parameters[0].relative_std: must be <= 1, got 1.5",
+        ),
+        (
+            lambda d: d["analysis"]["uncertainty"].update(samples=1),
+            "analysis.uncertainty.samples: must be >= 2, got 1",
+        ),
+        (
+            lambda d: d["ground"].pop("uncertainty"),
+            "analysis.uncertainty: there is no [ground.uncertainty] to propagate",
+        ),
+        (
+            lambda d: d["ground"]["uncertainty"].update(
+                ensemble=[{"halfspace": d["ground"]["halfspace"]}]
+            ),
+            "ground.uncertainty: give either an ensemble (a calibration's) or parameters",
+        ),
+        (
+            lambda d: d["ground"].update(method="fem_axisymmetric"),
+            "ground.uncertainty: ground.method 'fem_axisymmetric' cannot be sampled",
+        ),
+    ],
+)
+def test_errors_name_the_key_path_value_and_limit(change, expected):
+    data = small()
+    change(data)
+    found = problems(data)
+    assert any(expected in p for p in found), found
+
+
+def test_check_command_refuses_a_bad_target(tmp_path, capsys):
+    import tomli_w
+
+    data = small()
+    data["ground"]["uncertainty"]["parameters"][0]["target"] = "halfspace.thickness"
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert cli.main(["check", str(path)]) != 0
+    assert "ground.uncertainty.parameters[0].target: the half-space has no thickness" in (
+        capsys.readouterr().err
+    )
+
+
+# -- the draw --------------------------------------------------------------------------------
+def test_latin_hypercube_hits_every_stratum_once_and_repeats_with_its_seed():
+    u = unit_draw(16, 3, seed=7, sampling="latin_hypercube")
+    for j in range(3):
+        assert sorted(np.floor(u[:, j] * 16).astype(int)) == list(range(16))
+    assert np.array_equal(u, unit_draw(16, 3, seed=7, sampling="latin_hypercube"))
+    assert not np.allclose(u, unit_draw(16, 3, seed=8, sampling="latin_hypercube"))
+
+
+def test_grounds_follow_their_distributions():
+    data = scenario.draft(small(samples=400)).data
+    grounds = ground_samples(data)
+    c_s = np.array([g["halfspace"]["shear_wave_velocity"] for g in grounds])
+    loss = np.array([g["halfspace"]["loss_factor"] for g in grounds])
+    # mapped back through the distributions' CDFs, a Latin hypercube of 400 puts exactly one
+    # sample in each of the 400 equal-probability strata of each parameter
+    z = stats.truncnorm(-NORMAL_TRUNCATION, NORMAL_TRUNCATION)
+    u_c = z.cdf((c_s / C_S - 1.0) / 0.2)
+    u_loss = (loss - 0.02) / 0.04
+    for u in (u_c, u_loss):
+        assert sorted(np.floor(u * 400 + 1e-9).astype(int)) == list(range(400))
+    assert c_s.min() >= C_S * (1 - 0.2 * NORMAL_TRUNCATION)
+    assert all(g["halfspace"]["poisson_ratio"] == 0.4 for g in grounds)  # untouched
+    assert ground_samples(data) == grounds
+
+
+def test_ensemble_members_are_the_samples_and_are_subsampled_with_the_seed():
+    data = small(samples=3)
+    hs = data["ground"]["halfspace"]
+    members = [
+        {"chi2": 40.0 + i, "halfspace": {**hs, "shear_wave_velocity": 100.0 + 10 * i}}
+        for i in range(5)
+    ]
+    data["ground"]["uncertainty"] = {"source": "calibration", "ensemble": members}
+    d = scenario.draft(data)
+    assert not d.problems, d.problems
+    picked = [g["halfspace"]["shear_wave_velocity"] for g in ground_samples(d.data)]
+    assert len(picked) == 3 and len(set(picked)) == 3
+    assert set(picked) <= {100.0 + 10 * i for i in range(5)}
+    d.data["analysis"]["uncertainty"]["samples"] = 8
+    every = [g["halfspace"]["shear_wave_velocity"] for g in ground_samples(d.data)]
+    assert every == [100.0 + 10 * i for i in range(5)]
+    assert ground_samples(d.data)[0]["halfspace"]["name"] == "alluvium"
+
+
+# -- the propagation -------------------------------------------------------------------------
+def test_a_degenerate_ensemble_reproduces_the_nominal_case():
+    # two copies of the scenario's own ground: every quantile is the nominal value (the
+    # samples run the runner's path on the same ground, at the receivers only). 1e-3: the
+    # Green's table is splined on a distance grid, and the nominal case's grid also spans
+    # the distance line (1e-4 in PPV here, 0.03 dB in the 31.5 Hz band near the roll-off)
+    data = small(samples=2)
+    data["ground"]["uncertainty"] = {"ensemble": [{"halfspace": data["ground"]["halfspace"]}] * 2}
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    block = propagate_uncertainty(sc, cases, workers=0)
+    assert block["samples_ok"] == 2
+    rec = block["cases"][0]["receivers"][1]
+    for q in ("p05", "p50", "p95"):
+        assert rec["ppv_m_s"][q] == pytest.approx(rec["ppv_m_s"]["nominal"], rel=1e-3)
+        assert np.allclose(rec["band_level_db"][q], rec["band_level_db"]["nominal"], atol=0.05)
+    din = rec["verdicts"][0]
+    assert din["key"] == "din4150_3" and din["exceeds"]["probability"] == 0.0
+
+
+def test_run_writes_the_block_and_the_report_says_the_probability(tmp_path):
+    import tomli_w
+
+    data = small(samples=4)
+    data["assessment"]["events_per_period"] = 20  # FTA infrequent events: 80 VdB
+    path = tmp_path / "u.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--quiet"]) == 0
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    block = doc["scenarios"][0]["uncertainty"]
+    assert block["samples"] == 4 and block["seed"] == 1 and block["sampling"] == "latin_hypercube"
+    rec = block["cases"][0]["receivers"][0]
+    assert rec["ppv_m_s"]["p05"] <= rec["ppv_m_s"]["p50"] <= rec["ppv_m_s"]["p95"]
+    assert [v["key"] for v in rec["verdicts"]] == ["din4150_3", "fta"]
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "Uncertainty of the ground" in page
+    p = rec["verdicts"][1]["exceeds"]["probability"]
+    assert f"exceeds with probability {p:.2f}" in page
+    # roadvib report rebuilds the section from results.json
+    (tmp_path / "out" / "report.html").unlink()
+    assert cli.main(["report", str(tmp_path / "out"), "--quiet"]) == 0
+    assert "Uncertainty of the ground" in (tmp_path / "out" / "report.html").read_text()
+
+
+# -- validation against a brute-force Monte Carlo -------------------------------------------
+N_MC = 256
+
+
+def brute_force_monte_carlo(samples: int = 64):
+    """The PPV and FTA level at both receivers for N_MC grounds drawn by numpy from the
+    example's distributions (c_s normal ±20 % truncated at ±3σ, η uniform 0.02-0.06), each
+    a HalfSpace's response to the same loads; and roadvib's 64-sample Latin hypercube."""
+    data = small(samples=samples)
+    data["assessment"]["events_per_period"] = 20
+    sc = scenario.from_dict(data)
+    _, propagated = runner.pass_loads(sc, sc.roads["road"], sc.runs[0])
+    rng = np.random.default_rng(12345)
+    z = stats.truncnorm.rvs(-3.0, 3.0, size=N_MC, random_state=rng)
+    c_s = C_S * (1 + 0.2 * z)
+    loss = rng.uniform(0.02, 0.06, N_MC)
+    ppv, fta = [], []
+    for c, eta in zip(c_s, loss, strict=True):
+        material = Material.from_any_two(
+            density=1800.0, shear_wave_velocity=c, poisson_ratio=0.4, loss_factor=eta
+        )
+        motion = ground.HalfSpace(material).response(
+            propagated, sc.receivers, frequency_max=sc.data["analysis"]["frequency_max"]
+        )
+        ppv.append(metrics.ppv(motion))
+        fta.append(standards.fta_velocity_level(motion))
+    cases = runner.run_scenario(sc)
+    block = propagate_uncertainty(sc, cases, workers=0)
+    return np.array(ppv), np.array(fta), block
+
+
+@pytest.fixture(scope="module")
+def monte_carlo():
+    return brute_force_monte_carlo()
+
+
+def _bootstrap_se(values: np.ndarray, q: float, n_boot: int = 2000) -> float:
+    rng = np.random.default_rng(0)
+    idx = rng.integers(0, values.size, (n_boot, values.size))
+    return float(np.std(np.quantile(values[idx], q, axis=1)))
+
+
+@pytest.mark.slow
+def test_sampled_ppv_quantiles_agree_with_a_256_sample_monte_carlo(monte_carlo):
+    # Within 5 % (measured: at most 4.2 %). The confidence: the MC's bootstrap standard
+    # error of these quantiles is 2.8-3.8 % at p05 and p50 and 8-9 % at p95 (c_s ±20 %
+    # spreads the PPV widely, and 256 draws hold 13 beyond p95), so 5 % is 1.3-1.8 of the
+    # MC's standard errors in the body and 0.6 in the tail: the 256-sample MC cannot
+    # resolve the 64-sample Latin hypercube's error more finely. Each difference must also
+    # lie within two of those standard errors.
+    ppv, _, block = monte_carlo
+    for k in range(2):
+        rec = block["cases"][0]["receivers"][k]
+        for name, q in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95)):
+            mc = float(np.quantile(ppv[:, k], q))
+            se = _bootstrap_se(ppv[:, k], q)
+            assert rec["ppv_m_s"][name] == pytest.approx(mc, rel=0.05), (k, name, se / mc)
+            assert abs(rec["ppv_m_s"][name] - mc) <= 2 * se, (k, name, se / mc)
+
+
+@pytest.mark.slow
+def test_exceedance_probability_agrees_with_the_monte_carlo_within_its_binomial_error(
+    monte_carlo,
+):
+    _, fta, block = monte_carlo
+    checked = 0
+    for k in range(2):
+        verdict = block["cases"][0]["receivers"][k]["verdicts"][1]
+        assert verdict["key"] == "fta"
+        limit = verdict["nominal_limit"]
+        p_mc = float(np.mean(fta[:, k] > limit))
+        p = verdict["exceeds"]["probability"]
+        # the two estimates' binomial standard errors combined, twice (95 %), and at least
+        # one sample's share of the 64 (the Latin hypercube's resolution)
+        se = math.sqrt(p_mc * (1 - p_mc) / N_MC + p * (1 - p) / 64)
+        assert abs(p - p_mc) <= max(2 * se, 1 / 64), (k, p, p_mc, se)
+        checked += 0.05 < p_mc < 0.95
+    assert checked >= 1  # at least one probability strictly between 0 and 1 was compared
+
+
+@pytest.mark.slow
+def test_dask_workers_give_the_serial_numbers():
+    data = small(samples=4, workers=2)
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    on_dask = propagate_uncertainty(sc, cases)
+    serial = propagate_uncertainty(sc, cases, workers=0)
+    a, b = copy.deepcopy(on_dask), copy.deepcopy(serial)
+    for block in (a, b):
+        block.pop("elapsed_s")
+    assert a["cases"] == b["cases"]

@@ -115,6 +115,9 @@ class CaseResult:
     #: the receivers that are buildings: roadvib.reception.building.BuildingResult each, in
     #: receiver order
     buildings: list = field(default_factory=list)
+    #: ground.method = "measured_mobility": the FTA detailed method's band levels and the
+    #: model's prediction beside the measured mobility's (:func:`mobility_comparison`)
+    mobility: dict | None = None
 
     @property
     def receiver_names(self) -> list[str]:
@@ -531,8 +534,40 @@ def _run_case(sc, road_name: str, run, points, names) -> CaseResult:
         derived = derived_motions(sc.buildings, case.motion)
         case.statistics = expected_case(sc, run, loads, propagated, points, motion, derived)
         case.metrics = case.statistics.receiver_metrics()
+    if sc.model is not None:
+        case.mobility = mobility_comparison(sc, propagated, case)
     judge_case(sc, case)
     return case
+
+
+def mobility_comparison(sc, propagated, case) -> dict:
+    """The FTA detailed method at the receivers (force density × line mobility,
+    :func:`roadvib.ground.measured.fta_band_energy`) and the prediction of the scenario's
+    layers and half-space (``sc.model``), beside the measured mobility's own: band levels
+    [dB re 1e-9 m/s] and PPV [m/s] of each receiver."""
+    from roadvib.ground.measured import fta_band_energy
+    from roadvib.reception import metrics
+    from roadvib.reception.assessment import band_levels
+
+    f_max = sc.data["analysis"]["frequency_max"]
+    motion = case.motion
+    bands = band_levels(motion, frequency_max=f_max)
+    duration = motion.time.size / motion.sampling_rate
+    energy = fta_band_energy(
+        sc.propagator, propagated, sc.receivers, bands.mid_frequency, metrics.band_filter_gain
+    )
+    geometry = geometry_of_loads(sc.model, propagated, sc.receivers, f_max)
+    model = SITES.get(geometry).response(propagated)
+    model_bands = band_levels(model, frequency_max=f_max)
+    return {
+        "model": propagator_key(sc.model),
+        "band_nominal_hz": bands.nominal_frequency.tolist(),
+        "measured_band_level_db": bands.level_db.tolist(),
+        "fta_band_level_db": metrics.velocity_level(np.sqrt(energy / duration)).tolist(),
+        "model_band_level_db": model_bands.level_db.tolist(),
+        "measured_ppv_m_s": metrics.ppv(motion).tolist(),
+        "model_ppv_m_s": metrics.ppv(model).tolist(),
+    }
 
 
 def judge_case(sc, case) -> None:

@@ -24,6 +24,7 @@ from roadvib import atomic
 from roadvib.report.figures import FIGURES, OWN_LAYOUT, figures_for, make_figures, pyplot
 from roadvib.report.inputs import inputs_section
 from roadvib.report.maps import map_section
+from roadvib.report.mobility import mobility_section
 from roadvib.report.rough_road import rough_road_section, spectral
 from roadvib.report.uncertainty import uncertainty_section
 from roadvib.results import (
@@ -577,6 +578,7 @@ def render_html(doc, inline_png: dict) -> str:
         *_warnings_section(doc),
         *rough_road_section(doc),
         *map_section(doc, inline_png),
+        *mobility_section(doc),
         *_comparison_section(doc),
         *inputs_section(doc),
         *_scenario_section(doc),

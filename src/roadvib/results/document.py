@@ -161,6 +161,7 @@ def _case_entry(sc, case) -> dict:
         },
         **_map_entry(case),
         **statistics_entry(sc, case),
+        **({"measured_mobility": case.mobility} if getattr(case, "mobility", None) else {}),
         "axle_loads_csv": {
             "start_time_s": float(time[rows][0]) if time.size else 0.0,
             "end_time_s": float(time[rows][-1]) if time.size else 0.0,

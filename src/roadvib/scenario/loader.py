@@ -177,6 +177,9 @@ class Scenario:
     #: the key paths the file left out, filled in by their defaults (``assessment.period``)
     defaults: frozenset = frozenset()
     pass_warnings: tuple = ()
+    #: ``ground.method = "measured_mobility"``: the model of the layers and half-space,
+    #: computed beside the measured mobility's prediction (the report shows both)
+    model: object = None
 
     @property
     def title(self) -> str:
@@ -267,6 +270,7 @@ class Draft:
     buildings: dict = field(default_factory=dict)
     defaults: frozenset = frozenset()
     pass_warnings: list = field(default_factory=list)
+    model: object = None
 
     def ok(self, *paths: str) -> bool:
         """Whether validation found no problem at, inside or above each key path."""
@@ -307,6 +311,7 @@ class Draft:
             self.buildings,
             self.defaults,
             tuple(dict.fromkeys(self.pass_warnings)),
+            self.model,
         )
 
     def error(self) -> ScenarioError:
@@ -496,6 +501,8 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
         return build("ground", errors, gr.HalfSpace, halfspace)
     if method == "layered":
         return build("ground", errors, gr.LayeredHalfSpace, layers, halfspace)
+    if method == "measured_mobility":
+        return _measured_mobility(ground, layers, halfspace, d)
     from roadvib import fem
 
     if method == "fem_3d":
@@ -511,6 +518,45 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
         halfspace,
         frequency_max=analysis["frequency_max"],
         radius=reach,
+    )
+
+
+def _measured_mobility(ground: dict, layers, halfspace, d: Draft):
+    """The FTA detailed method's measured mobility (``ground.mobility``), and the model of
+    the layers and half-space beside it (``d.model``)."""
+    from roadvib import ground as gr
+    from roadvib.ground.measured import MeasuredMobility, read_mobility_csv
+
+    errors = d.problems
+    spec = ground.get("mobility")
+    if spec is None:
+        errors.append(
+            "ground.mobility: missing; method 'measured_mobility' needs the measured transfer "
+            'mobility ([ground.mobility] file = "mobility.csv")'
+        )
+        return None
+    d.model = (
+        build("ground", errors, gr.LayeredHalfSpace, layers, halfspace)
+        if layers
+        else build("ground", errors, gr.HalfSpace, halfspace)
+    )
+    base_dir = d.source.parent if d.source else Path.cwd()
+    path = Path(spec["file"])
+    path = path if path.is_absolute() else base_dir / path
+    table = build("ground.mobility.file", errors, read_mobility_csv, path)
+    if table is None or d.model is None:
+        return None
+    c = spec.get("phase_velocity") or d.model.slowest_wave_velocity
+    return build(
+        "ground.mobility",
+        errors,
+        MeasuredMobility,
+        table["distance"],
+        table["frequency"],
+        table["magnitude"],
+        table.get("phase"),
+        phase_velocity=c,
+        name=spec["file"],
     )
 
 

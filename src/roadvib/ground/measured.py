@@ -1,0 +1,336 @@
+"""A measured transfer mobility as the ground: the FTA detailed vibration assessment.
+
+An impact test on site (a falling weight or an instrumented hammer, geophones at several
+distances) measures the **point-source transfer mobility** Y(r, f) = v/F [m/s/N]: the
+vertical surface velocity at distance r per unit vertical force at the impact point. The
+FTA manual (Federal Transit Administration, *Transit Noise and Vibration Impact Assessment
+Manual*, FTA Report No. 0123, September 2018, section "Detailed Vibration Assessment") builds
+its prediction on it: the free-field velocity level of each 1/3-octave band is the
+**force density** level of the source plus the **line-source transfer mobility** level,
+
+    L_v = L_F + TM_line   [dB],
+
+where the line-source mobility is the point-source mobility integrated (energy sum) along
+the source line, TM_line(d) = 10 log10 ∫ |Y(√(d² + x²))|² dx, and L_F is the force per
+square root of unit length of the source. The FTA measures L_F of a train; roadvib computes
+it from the vehicle's own contact forces over the road: each 1/3-octave band of each
+contact force F_b(t), acting where the wheel is at that instant, so the band's energy at a
+receiver is
+
+    E_b = Σ_wheels ∫ F_b(t)² |Y|²_b(r(t)) dt          [m²/s]
+
+(|Y|²_b the band mean of |Y|², weighted by the band's filter). With dx = v dt this is
+∫ (F_b²/v) |Y|²_b dx: the force density F_b²/v [N² s/m] times the line integral of |Y|²,
+the FTA's L_F + TM_line, with the force density where the vehicle puts it (at a hump)
+instead of spread uniformly along the line. It is an energy sum: the contributions of
+different road positions and wheels add incoherently, as in the FTA's line integral.
+
+:class:`MeasuredMobility` also serves as a propagator (``ground.method =
+"measured_mobility"``): ``green_zz = Y / (iω)`` from the measured magnitude and phase
+(interpolated in log r and log f; the phase relative to a travelling wave of the stated
+phase velocity, which is also the phase where none was measured), so the moving-load
+superposition, the reception, building and traffic layers run on it unchanged, and
+:func:`fta_band_energy` gives the FTA detailed method's band energies beside them.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from roadvib._checks import AccuracyWarning, warn_user
+from roadvib.ground.base import Propagator
+
+__all__ = ["MeasuredMobility", "fta_band_energy", "read_mobility_csv"]
+
+log = logging.getLogger(__name__)
+
+#: The largest mobility table read [rows] (8 distances × 64 frequencies is a site test).
+MAX_ROWS = 200_000
+
+
+def _column(names: list[str], *words: str) -> int | None:
+    for i, name in enumerate(names):
+        if any(w in name.lower() for w in words):
+            return i
+    return None
+
+
+def read_mobility_csv(path) -> dict[str, np.ndarray]:
+    """The columns of a mobility CSV: ``distance`` [m], ``frequency`` [Hz] (a frequency or a
+    1/3-octave band centre), ``magnitude`` [m/s/N] and, if present, ``phase`` [rad].
+
+    The header names the columns (case-insensitive, by a word in the name: "distance",
+    "freq" or "band", "magnitude" or "mobility", "phase"); without a header the order is
+    distance, frequency, magnitude[, phase].
+
+    Raises
+    ------
+    ValueError
+        Naming the file and the line: not a number, a distance or frequency <= 0, a
+        magnitude <= 0, a missing column, more than :data:`MAX_ROWS` rows.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise ValueError(f"cannot read the mobility file {path}: {exc.strerror}") from None
+    rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].lstrip().startswith("#")]
+    if not rows:
+        raise ValueError(f"mobility file {path}: no rows")
+    header = [c.strip() for c in rows[0]]
+    try:
+        float(header[0])
+        names, body, first = ["distance", "frequency", "magnitude", "phase"], rows, 1
+    except ValueError:
+        names, body, first = header, rows[1:], 2
+    cols = {
+        "distance": _column(names, "distance"),
+        "frequency": _column(names, "freq", "band"),
+        "magnitude": _column(names, "magnitude", "mobility"),
+        "phase": _column(names, "phase"),
+    }
+    for key in ("distance", "frequency", "magnitude"):
+        if cols[key] is None:
+            raise ValueError(f"mobility file {path}: no {key} column in the header {header}")
+    if len(body) > MAX_ROWS:
+        raise ValueError(f"mobility file {path}: {len(body)} rows, more than {MAX_ROWS}")
+    out: dict[str, list[float]] = {k: [] for k, c in cols.items() if c is not None}
+    for n, row in enumerate(body, start=first):
+        for key, c in cols.items():
+            if c is None or (key == "phase" and c >= len(row)):
+                continue
+            try:
+                value = float(row[c])
+            except (ValueError, IndexError):
+                raise ValueError(
+                    f"mobility file {path}, line {n}: {key} must be a number, got "
+                    f"{row[c] if c < len(row) else 'nothing'!r}"
+                ) from None
+            if not math.isfinite(value) or (key != "phase" and value <= 0):
+                unit = {"distance": "m", "frequency": "Hz", "magnitude": "m/s/N"}[key]
+                raise ValueError(
+                    f"mobility file {path}, line {n}: {key} must be > 0 {unit}, got {value:g}"
+                )
+            out[key].append(value)
+    if "phase" in out and len(out["phase"]) != len(out["distance"]):
+        raise ValueError(f"mobility file {path}: the phase column is incomplete")
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def _grid(distance, frequency, values, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r = np.unique(distance)
+    f = np.unique(frequency)
+    table = np.full((r.size, f.size), np.nan)
+    table[np.searchsorted(r, distance), np.searchsorted(f, frequency)] = values
+    if np.isnan(table).any():
+        i, j = np.argwhere(np.isnan(table))[0]
+        raise ValueError(
+            f"{what}: the table must hold every frequency at every distance; distance "
+            f"{r[i]:g} m lacks {f[j]:g} Hz"
+        )
+    return r, f, table
+
+
+def _interp_log(x: np.ndarray, grid: np.ndarray, axis_values: np.ndarray) -> np.ndarray:
+    """Linear interpolation of ``axis_values`` (first axis on ``grid``) at ``x``, in log x,
+    extrapolated with the end segments' slopes."""
+    lg = np.log(grid)
+    lx = np.log(x)
+    if grid.size == 1:
+        return np.repeat(axis_values[:1], lx.size, axis=0)
+    i = np.clip(np.searchsorted(lg, lx) - 1, 0, grid.size - 2)
+    t = (lx - lg[i]) / (lg[i + 1] - lg[i])
+    return axis_values[i] * (1 - t)[:, None] + axis_values[i + 1] * t[:, None]
+
+
+class MeasuredMobility(Propagator):
+    """The ground as a measured point-source transfer mobility table.
+
+    Parameters
+    ----------
+    distance, frequency, magnitude : array_like, shape (n,)
+        The table's rows: distance from the impact [m], frequency [Hz], |Y| [m/s/N]; every
+        frequency at every distance.
+    phase : array_like, optional
+        Phase of Y [rad] (e^{+iωt}); without it the phase is that of an outgoing wave,
+        arg Y = π/2 - 2πf r / c (displacement lagging by 2πf r / c).
+    phase_velocity : float
+        Surface-wave phase velocity c [m/s]: the reference the measured phase is
+        interpolated against between distances, the wave without a measured phase, and the
+        site's spacing rule (:attr:`slowest_wave_velocity`).
+    name : str
+        A label (the file), shown in the repr and so in the site's content key.
+
+    Between the measured distances and frequencies log |Y| is linear in (log r, log f);
+    beyond them it follows the end segments' slopes, except below the lowest frequency,
+    where the displacement |Y| / (2πf) is held (quasi-static); the extrapolation is
+    stated (:class:`~roadvib.AccuracyWarning`) for distances below the nearest measured
+    one, where it matters most.
+    """
+
+    def __init__(self, distance, frequency, magnitude, phase=None, *, phase_velocity, name=""):
+        c = float(phase_velocity)
+        if not (math.isfinite(c) and c > 0):
+            raise ValueError(f"phase_velocity must be > 0 m/s, got {phase_velocity!r}")
+        self.phase_velocity = c
+        self.name = str(name)
+        r, f, mag = _grid(
+            np.asarray(distance, float),
+            np.asarray(frequency, float),
+            np.asarray(magnitude, float),
+            "mobility",
+        )
+        self.distances, self.frequencies = r, f
+        self._log_magnitude = np.log(mag)
+        if phase is None:
+            residual = np.zeros_like(mag)
+            self.measured_phase = False
+        else:
+            _, _, ph = _grid(
+                np.asarray(distance, float),
+                np.asarray(frequency, float),
+                np.asarray(phase, float),
+                "mobility phase",
+            )
+            # displacement phase plus the reference wave's lag, unwrapped along distance
+            lag = 2 * np.pi * f[None, :] * r[:, None] / c
+            residual = np.unwrap(ph - np.pi / 2 + lag, axis=0)
+            self.measured_phase = True
+        self._residual_phase = residual
+        self._digest = f"{r.size}x{f.size}:{float(np.sum(mag)):.12g}:{float(np.sum(residual)):.12g}"
+
+    def __repr__(self) -> str:
+        return (
+            f"MeasuredMobility(name={self.name!r}, phase_velocity={self.phase_velocity!r}, "
+            f"table={self._digest})"
+        )
+
+    @property
+    def slowest_wave_velocity(self) -> float:
+        """The stated phase velocity [m/s] (the spacing and padding rules use it)."""
+        return self.phase_velocity
+
+    def mobility(self, distance, frequency) -> np.ndarray:
+        """|Y(r, f)| [m/s/N] at ``distance`` [m] > 0 and ``frequency`` [Hz] > 0 (broadcast)."""
+        r, f = np.broadcast_arrays(np.asarray(distance, float), np.abs(np.asarray(frequency)))
+        return np.exp(self._log_table(r, f, self._log_magnitude, hold_low=True))
+
+    def _log_table(self, r, f, table, hold_low: bool) -> np.ndarray:
+        shape = r.shape
+        r, f = r.ravel(), f.ravel()
+        f_lo = self.frequencies[0]
+        f_eval = np.maximum(f, f_lo) if hold_low else np.maximum(f, 1e-300)
+        ur, ir = np.unique(r, return_inverse=True)
+        uf, jf = np.unique(f_eval, return_inverse=True)
+        along_r = _interp_log(ur, self.distances, table)  # (n_r, n_table_f)
+        both = _interp_log(uf, self.frequencies, along_r.T).T  # (n_r, n_f)
+        out = both[ir, jf]
+        if hold_low:
+            # below the lowest frequency the displacement |Y|/(2πf) is held: |Y| ∝ f
+            low = f < f_lo
+            out[low] += np.log(np.maximum(f[low], 1e-300) / f_lo)
+        return out.reshape(shape)
+
+    def green_zz(self, distance, frequency) -> np.ndarray:
+        """Vertical displacement per unit vertical point force [m/N]: Y / (iω).
+
+        Parameters
+        ----------
+        distance : array_like
+            Distance from the load [m], > 0.
+        frequency : array_like
+            Frequency [Hz], broadcast against ``distance``; 0 Hz gives the lowest measured
+            frequency's displacement (real, positive).
+        """
+        r, f = self.check_green_inputs(distance, frequency)
+        near = r < self.distances[0] * (1 - 1e-9)
+        if np.any(near):
+            warn_user(
+                f"measured mobility: distances down to {float(r[near].min()):.3g} m are "
+                f"below the nearest measured one ({self.distances[0]:g} m): |Y| is "
+                "extrapolated with the nearest segment's slope; measure closer to the road",
+                AccuracyWarning,
+            )
+        fa = np.abs(f)
+        f_lo = self.frequencies[0]
+        f_eval = np.maximum(fa, f_lo)
+        u = np.exp(self._log_table(r, f_eval, self._log_magnitude, hold_low=False))
+        u = u / (2 * np.pi * f_eval)
+        psi = self._log_table(r, f_eval, self._residual_phase, hold_low=False)
+        phase = np.where(fa >= f_lo, psi - 2 * np.pi * fa * r / self.phase_velocity, 0.0)
+        g = u * np.exp(1j * phase)
+        return np.where(f < 0, np.conj(g), g)
+
+    def band_mobility_squared(
+        self, distance, mid_frequency: float, power_gain: Callable
+    ) -> np.ndarray:
+        """The band mean of |Y|² at ``distance`` [m], weighted by the band filter's power
+        gain ``power_gain(f, mid_frequency)`` [(m/s/N)²] (256 frequencies from a quarter to
+        four times the mid-band frequency)."""
+        f = np.geomspace(mid_frequency / 4.0, mid_frequency * 4.0, 256)
+        w = np.asarray(power_gain(f, mid_frequency), float) * f  # d(log f) weights
+        y2 = self.mobility(np.asarray(distance, float)[:, None], f[None, :]) ** 2
+        return (y2 * w).sum(axis=1) / w.sum()
+
+
+def fta_band_energy(
+    mobility: MeasuredMobility,
+    loads,
+    receivers,
+    mid_frequencies,
+    power_gain: Callable,
+) -> np.ndarray:
+    """The FTA detailed method's band energy at each receiver [m²/s] (module docstring).
+
+    Parameters
+    ----------
+    mobility : MeasuredMobility
+    loads : roadvib.loads.MovingLoads
+        The propagated contact loads (each on its wheel line).
+    receivers : array_like, shape (n_rec, 2)
+        Receiver positions (x, y) [m].
+    mid_frequencies : array_like
+        Exact mid-band frequencies of the 1/3-octave bands [Hz].
+    power_gain : callable
+        ``power_gain(f, mid)``: the band filter's power gain |H_b(f)|² (roadvib's
+        :func:`roadvib.reception.metrics.band_filter_gain`, passed in by the runner).
+
+    Returns
+    -------
+    ndarray, shape (n_rec, n_bands)
+        E_b = Σ_wheels ∫ F_b(t)² |Y|²_b(r(t)) dt [m²/s]: comparable with a record's band
+        mean square times its duration.
+    """
+    rec = np.atleast_2d(np.asarray(receivers, float))
+    force = np.asarray(loads.force, float)  # (n_loads, n_time)
+    position = np.asarray(loads.position, float)
+    lines = np.asarray(loads.track_offset, float)
+    dt = float(loads.dt)
+    n = force.shape[1]
+    n_fft = 1 << math.ceil(math.log2(n + int(20.0 / dt)))
+    spectrum = np.fft.rfft(force, n_fft, axis=1)
+    freq = np.fft.rfftfreq(n_fft, dt)
+    mids = np.asarray(mid_frequencies, float)
+    out = np.zeros((rec.shape[0], mids.size))
+    # |Y|²_b on a distance grid covering every load-receiver distance, interpolated in log r
+    # after the record the wheels are held where they stopped (the band-filtered force
+    # rings on into the padding, and its energy belongs to the receivers too)
+    held = np.pad(position, ((0, 0), (0, n_fft - n)), mode="edge")
+    dist = np.hypot(
+        held[None, :, :] - rec[:, 0, None, None], lines[None, :, None] - rec[:, 1, None, None]
+    )  # (n_rec, n_loads, n_fft)
+    grid = np.geomspace(max(float(dist.min()), 1e-3), float(dist.max()) * 1.001, 160)
+    for b, mid in enumerate(mids):
+        g = np.sqrt(np.asarray(power_gain(freq, mid), float))
+        fb = np.fft.irfft(spectrum * g[None, :], n_fft, axis=1)  # (n_loads, n_fft)
+        y2 = mobility.band_mobility_squared(grid, mid, power_gain)
+        y2_t = np.exp(np.interp(np.log(dist), np.log(grid), np.log(y2)))
+        out[:, b] = np.sum(fb[None, :, :] ** 2 * y2_t, axis=(1, 2)) * dt
+    log.debug("FTA detailed method: %d bands at %d receivers", mids.size, rec.shape[0])
+    return out

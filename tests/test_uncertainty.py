@@ -156,21 +156,26 @@ def test_ensemble_members_are_the_samples_and_are_subsampled_with_the_seed():
 
 
 # -- the propagation -------------------------------------------------------------------------
-def test_a_degenerate_ensemble_reproduces_the_nominal_case():
+@pytest.mark.parametrize("step", [1, 8])
+def test_a_degenerate_ensemble_reproduces_the_nominal_case(step):
     # two copies of the scenario's own ground: every quantile is the nominal value (the
-    # samples run the runner's path on the same ground, at the receivers only). 1e-3: the
-    # Green's table is splined on a distance grid, and the nominal case's grid also spans
-    # the distance line (1e-4 in PPV here, 0.03 dB in the 31.5 Hz band near the roll-off)
-    data = small(samples=2)
+    # samples run the runner's path on the same ground, at the receivers only). 1e-3 in
+    # PPV, 0.1 dB in the bands: the Green's table is splined on a distance grid, and the
+    # nominal case's grid also spans the distance line (measured 2e-4 in PPV, 0.05 dB in
+    # the 31.5 Hz band near the roll-off); frequency_step 8 (the default) adds the spline
+    # along frequency, which changes neither figure in its first two digits
+    ppv_tol, db_tol = 1e-3, 0.1
+    data = small(samples=2, frequency_step=step)
     data["ground"]["uncertainty"] = {"ensemble": [{"halfspace": data["ground"]["halfspace"]}] * 2}
     sc = scenario.from_dict(data)
     cases = runner.run_scenario(sc)
     block = propagate_uncertainty(sc, cases, workers=0)
-    assert block["samples_ok"] == 2
-    rec = block["cases"][0]["receivers"][1]
-    for q in ("p05", "p50", "p95"):
-        assert rec["ppv_m_s"][q] == pytest.approx(rec["ppv_m_s"]["nominal"], rel=1e-3)
-        assert np.allclose(rec["band_level_db"][q], rec["band_level_db"]["nominal"], atol=0.05)
+    assert block["samples_ok"] == 2 and block["frequency_step"] == step
+    for rec in block["cases"][0]["receivers"]:
+        for q in ("p05", "p50", "p95"):
+            assert rec["ppv_m_s"][q] == pytest.approx(rec["ppv_m_s"]["nominal"], rel=ppv_tol)
+            levels = np.array(rec["band_level_db"][q])
+            assert np.allclose(levels, rec["band_level_db"]["nominal"], atol=db_tol)
     din = rec["verdicts"][0]
     assert din["key"] == "din4150_3" and din["exceeds"]["probability"] == 0.0
 
@@ -290,3 +295,29 @@ def test_dask_workers_give_the_serial_numbers():
     for block in (a, b):
         block.pop("elapsed_s")
     assert a["cases"] == b["cases"]
+
+
+def test_frequency_decimation_splines_the_model_and_passes_other_grids_through():
+    from roadvib.ground.decimated import FrequencyDecimated
+
+    model = ground.HalfSpace(
+        Material.from_any_two(
+            density=1800.0, shear_wave_velocity=C_S, poisson_ratio=0.4, loss_factor=LOSS
+        )
+    )
+    d = np.linspace(3.0, 30.0, 12)[:, None]
+    f = (np.arange(512) * 0.1)[None, :]
+    full = model.green_zz(d, f)
+    got = FrequencyDecimated(model, 8).green_zz(d, f)
+    # the Rayleigh phase taken out, G is smooth over 0.8 Hz: 3e-4 of the largest value at
+    # each distance (measured 1.1e-4; without the lowest 24 bins evaluated each, 2.5e-2)
+    scale = np.abs(full).max(axis=1, keepdims=True)
+    assert np.max(np.abs(got - full) / scale) < 3e-4
+    # the evaluated ones are the model's (to the half-space's own interpolation over its
+    # grid of r f, which depends on the pairs asked: 1.6e-5 of the scale)
+    for cols in (slice(None, None, 8), slice(0, 24)):
+        assert np.max(np.abs(got[:, cols] - full[:, cols]) / scale) < 1e-4
+    odd = np.array([[1.0, 2.5, 7.0]])
+    assert np.array_equal(FrequencyDecimated(model, 8).green_zz(d, odd), model.green_zz(d, odd))
+    with pytest.raises(ValueError, match="step must be an integer >= 1, got 0"):
+        FrequencyDecimated(model, 0)

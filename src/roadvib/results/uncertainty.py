@@ -124,6 +124,7 @@ def uncertainty_block(sc, cases, records: list[dict]) -> dict[str, Any]:
         "seed": asked["seed"],
         "sampling": asked["sampling"],
         "workers": asked["workers"],
+        "frequency_step": asked["frequency_step"],
         "source": "ensemble" if sc.data["ground"]["uncertainty"].get("ensemble") else "parameters",
         "parameters": _parameters(sc),
         "failed": [{"index": r["index"], "error": r["error"]} for r in records if r not in ok],

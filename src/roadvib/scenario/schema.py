@@ -609,6 +609,15 @@ UNCERTAINTY = Section(
             maximum=256,
             help="local Dask workers (0: in this process, one sample after another)",
         ),
+        "frequency_step": Field(
+            "int",
+            default=8,
+            minimum=1,
+            maximum=64,
+            help="a sample's Green's functions on every n-th frequency of the pass, splined "
+            "between with the Rayleigh phase taken out (1: every frequency; 8 changes the "
+            "paper case study's PPV by 4e-8)",
+        ),
     },
     help="propagate [ground.uncertainty]: p05/p50/p95 of every PPV, band level and verdict, "
     "and the probability of exceeding each limit",

@@ -17,6 +17,7 @@ in ``results.json`` (:func:`roadvib.results.uncertainty.uncertainty_block`).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 import time
@@ -27,6 +28,7 @@ import numpy as np
 
 from roadvib import _checks, progress, runner, scenario
 from roadvib._checks import CostWarning, RoadvibWarning, warn_user
+from roadvib.ground.decimated import FrequencyDecimated
 from roadvib.reception.assessment import receiver_metrics
 from roadvib.reception.building import derived_motions
 from roadvib.results.uncertainty import uncertainty_block
@@ -89,15 +91,19 @@ def _case_numbers(sc, road_name: str, run) -> dict[str, Any]:
     return out
 
 
-def run_sample(data: dict, source: str | None, index: int) -> dict[str, Any]:
+def run_sample(data: dict, source: str | None, index: int, step: int = 1) -> dict[str, Any]:
     """One sampled ground (resolved scenario ``data``) over every case; its record. An
-    error is recorded, not raised, so the other samples go on."""
+    error is recorded, not raised, so the other samples go on. ``step`` > 1: the Green's
+    functions on every ``step``-th frequency, splined between
+    (:class:`~roadvib.ground.decimated.FrequencyDecimated`)."""
     start = time.perf_counter()
     record: dict[str, Any] = {"index": index, "ground": data["ground"]}
     caught: list[dict] = []
     try:
         with _checks.collecting(caught):
             sc = scenario.from_dict(data, Path(source) if source else None)
+            if step > 1:
+                sc = dataclasses.replace(sc, propagator=FrequencyDecimated(sc.propagator, step))
             record["cases"] = [_case_numbers(sc, road, run) for road in sc.roads for run in sc.runs]
         record["status"] = "ok"
     except Exception as exc:
@@ -109,7 +115,7 @@ def run_sample(data: dict, source: str | None, index: int) -> dict[str, Any]:
     return record
 
 
-def _dask_records(tasks, source, workers: int, bar) -> list[dict]:
+def _dask_records(tasks, source, workers: int, step: int, bar) -> list[dict]:
     from dask.distributed import Client, LocalCluster, as_completed
 
     quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
@@ -123,7 +129,7 @@ def _dask_records(tasks, source, workers: int, bar) -> list[dict]:
     records: list[dict] = []
     try:
         futures = [
-            client.submit(run_sample, data, source, i, key=f"roadvib-sample-{i}", pure=False)
+            client.submit(run_sample, data, source, i, step, key=f"roadvib-sample-{i}", pure=False)
             for i, data in enumerate(tasks)
         ]
         for future in as_completed(futures):
@@ -148,6 +154,7 @@ def sample_records(sc, *, workers: int | None = None, quiet: bool = True) -> lis
     """
     asked = sc.data["analysis"]["uncertainty"]
     workers = asked["workers"] if workers is None else workers
+    step = asked["frequency_step"]
     grounds = ground_samples(sc.data)
     tasks = [sample_data(sc.data, g) for g in grounds]
     source = str(sc.source) if sc.source else None
@@ -169,11 +176,11 @@ def sample_records(sc, *, workers: int | None = None, quiet: bool = True) -> lis
     )
     try:
         if workers > 0:
-            records = _dask_records(tasks, source, workers, bar)
+            records = _dask_records(tasks, source, workers, step, bar)
         else:
             records = []
             for i, data in enumerate(tasks):
-                records.append(run_sample(data, source, i))
+                records.append(run_sample(data, source, i, step))
                 if bar is not None:
                     bar.update()
     finally:

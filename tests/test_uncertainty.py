@@ -321,3 +321,27 @@ def test_frequency_decimation_splines_the_model_and_passes_other_grids_through()
     assert np.array_equal(FrequencyDecimated(model, 8).green_zz(d, odd), model.green_zz(d, odd))
     with pytest.raises(ValueError, match="step must be an integer >= 1, got 0"):
         FrequencyDecimated(model, 0)
+
+
+@pytest.mark.slow
+def test_rough_road_by_spectra_keeps_the_road_and_the_ground_spreads_apart(tmp_path):
+    import tomli_w
+
+    data = small(samples=4)
+    data["road"]["base"] = {"type": "iso8608", "road_class": "C"}
+    data["road"]["contact_length"] = 0.2
+    data["analysis"]["roughness_method"] = "spectral"
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    block = propagate_uncertainty(sc, cases, workers=0)
+    rec = block["cases"][0]["receivers"][0]
+    road = rec["road_spread_ppv_m_s"]
+    # the road's band: one passage's quantiles on the nominal ground (its mean is the
+    # nominal case's PPV); the ground's: the expectations over the sampled grounds
+    assert road["p05"] < road["mean"] < road["p95"]
+    assert road["mean"] == pytest.approx(rec["ppv_m_s"]["nominal"], rel=1e-12)
+    assert rec["ppv_m_s"]["p05"] < rec["ppv_m_s"]["p95"]
+    path = tmp_path / "s.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--quiet"]) == 0
+    assert "Two sources of spread" in (tmp_path / "out" / "report.html").read_text()

@@ -1,0 +1,99 @@
+"""Benchmark: a 32-sample uncertainty run of the paper's case study (layered) against one run.
+
+The case study of ``examples/paper_case_study.toml`` (a heavy vehicle over two hump shapes,
+flexible pavement on alluvium, the layered model, receivers at 3 m and 6 m) is run to a
+result folder twice, each in a fresh process so neither reuses the other's Green's tables:
+
+1. one run: ``roadvib run`` as it stands (results.json, data, report with figures);
+2. the same with ``analysis.uncertainty = { samples = 32, seed = 1, workers = W }`` and
+   the alluvium's Young's modulus lognormal (σ of ln 0.4, so c_s about ±20 %) and loss
+   factor uniform on [0.03, 0.07]: the same run plus 32 sampled sites on a local Dask
+   cluster of W workers (``frequency_step`` its default, 8).
+
+It prints both wall times (the commands' own, process start and import included) and
+their ratio; the issue's target is a ratio of at most 3 on 2 workers. BLAS/OpenMP are held
+to one thread so the comparison is core for core.
+
+Run: ``.venv/bin/python benchmarks/bench_uncertainty.py [--samples 32] [--workers 2]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+import tomli_w
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE_STUDY = ROOT / "examples" / "paper_case_study.toml"
+
+
+def uncertain(data: dict, samples: int, workers: int) -> dict:
+    """The case study with its alluvium uncertain."""
+    data = {**data, "ground": dict(data["ground"]), "analysis": dict(data["analysis"])}
+    data["ground"]["uncertainty"] = {
+        "parameters": [
+            {
+                "target": "halfspace.youngs_modulus",
+                "distribution": "lognormal",
+                "relative_std": 0.4,
+            },
+            {
+                "target": "halfspace.loss_factor",
+                "distribution": "uniform",
+                "low": 0.03,
+                "high": 0.07,
+            },
+        ]
+    }
+    data["analysis"]["uncertainty"] = {"samples": samples, "seed": 1, "workers": workers}
+    return data
+
+
+def timed_run(scenario_file: Path, output: Path) -> float:
+    """Wall time [s] of ``roadvib run`` in a fresh process."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    cmd = [sys.executable, "-m", "roadvib.cli", "run", str(scenario_file), "-o", str(output)]
+    start = time.perf_counter()
+    subprocess.run([*cmd, "--quiet", "--force"], check=True, env=env, capture_output=True)
+    return time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=32)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args(argv)
+    data = tomllib.loads(CASE_STUDY.read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        base = tmp / "base.toml"
+        base.write_text(tomli_w.dumps(data))
+        unc = tmp / "uncertain.toml"
+        unc.write_text(tomli_w.dumps(uncertain(data, args.samples, args.workers)))
+        one = timed_run(base, tmp / "one")
+        many = timed_run(unc, tmp / "many")
+        import json
+
+        block = json.loads((tmp / "many" / "results.json").read_text())["scenarios"][0][
+            "uncertainty"
+        ]
+    print(f"one run of the paper's case study (layered): {one:.1f} s")
+    print(
+        f"with {args.samples} ground samples on {args.workers} Dask workers: {many:.1f} s "
+        f"(the samples {block['elapsed_s']:.1f} s, {block['samples_ok']} ok)"
+    )
+    ratio = many / one
+    print(f"ratio: {ratio:.2f} (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -205,7 +205,7 @@ def _cmd_run(args) -> int:
     _print_plan([sc], args.quiet)
     hook = None
     if sc.data["analysis"].get("uncertainty") is not None:
-        from roadvib.sweep.uncertainty import propagate_uncertainty as hook
+        from roadvib.sweep.uncertainty import start_uncertainty as hook
     doc = runner.run_to_directory(
         [sc], args.output, force=args.force, quiet=args.quiet, uncertainty=hook
     )

@@ -615,18 +615,23 @@ def run_to_directory(
         A ``FileExistsError``: ``output`` exists and ``force`` is false, or it may not be
         written (the message says why).
 
-    ``uncertainty(sc, cases, quiet=...)``, when given, returns a scenario's ``uncertainty``
-    block (or None), stored in its entry of results.json
-    (:func:`roadvib.sweep.uncertainty.propagate_uncertainty`: it sits above the runner,
-    so the command passes it in).
+    ``uncertainty(sc, quiet=...)``, when given, starts a scenario's uncertainty samples
+    before its cases are computed and returns an object whose ``finish(cases)`` gives its
+    ``uncertainty`` block for results.json and ``close()`` stops it, or None
+    (:func:`roadvib.sweep.uncertainty.start_uncertainty`: it sits above the runner, so the
+    command passes it in).
     """
     output = Path(output)
     with atomic.claim(output, force=force) as claimed:
-        all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
-        blocks = [None] * len(scenarios)
-        if uncertainty is not None:
-            pairs = zip(scenarios, all_cases, strict=True)
-            blocks = [uncertainty(sc, cases, quiet=quiet) for sc, cases in pairs]
+        pending = [uncertainty(sc, quiet=quiet) if uncertainty else None for sc in scenarios]
+        try:
+            all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
+            pairs = zip(pending, all_cases, strict=True)
+            blocks = [None if p is None else p.finish(cases) for p, cases in pairs]
+        finally:
+            for p in pending:
+                if p is not None:
+                    p.close()
         return _write_results(claimed, scenarios, all_cases, quiet, blocks)
 
 

@@ -11,8 +11,10 @@ loads; on the spectral path each sample's numbers are the road's expectations.
 
 The samples run in this process one after another, or on a local Dask cluster
 (``analysis.uncertainty.workers``; the pattern of :mod:`roadvib.sweep.execute`: one task per
-sample, one thread per worker), and gather into the ``uncertainty`` block of each scenario
-in ``results.json`` (:func:`roadvib.results.uncertainty.uncertainty_block`).
+sample, one thread per worker) started before the nominal cases, so that they run while
+this process computes those (:func:`start_uncertainty`), and gather into the
+``uncertainty`` block of each scenario in ``results.json``
+(:func:`roadvib.results.uncertainty.uncertainty_block`).
 """
 
 from __future__ import annotations
@@ -34,7 +36,13 @@ from roadvib.reception.building import derived_motions
 from roadvib.results.uncertainty import uncertainty_block
 from roadvib.scenario.uncertainty import ground_samples, sample_data
 
-__all__ = ["propagate_uncertainty", "run_sample", "sample_records"]
+__all__ = [
+    "PendingUncertainty",
+    "propagate_uncertainty",
+    "run_sample",
+    "sample_records",
+    "start_uncertainty",
+]
 
 logger = logging.getLogger("roadvib.sweep")
 
@@ -115,92 +123,144 @@ def run_sample(data: dict, source: str | None, index: int, step: int = 1) -> dic
     return record
 
 
-def _dask_records(tasks, source, workers: int, step: int, bar) -> list[dict]:
-    from dask.distributed import Client, LocalCluster, as_completed
+class _Cluster:
+    """A local Dask cluster with the samples submitted to it (the pattern of
+    :mod:`roadvib.sweep.execute`: one task per sample, one thread per worker, the
+    scheduler's INFO logs held to warnings)."""
 
-    quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
-    levels = [lg.level for lg in quiet]
-    for lg in quiet:
-        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
-    cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-    )
-    client = Client(cluster)
-    records: list[dict] = []
-    try:
-        futures = [
-            client.submit(run_sample, data, source, i, step, key=f"roadvib-sample-{i}", pure=False)
+    def __init__(self, tasks: list[dict], source: str | None, workers: int, step: int):
+        from dask.distributed import Client, LocalCluster
+
+        self._quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
+        self._levels = [lg.level for lg in self._quiet]
+        for lg in self._quiet:
+            lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+        self.cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        )
+        self.client = Client(self.cluster)
+        self.futures = [
+            self.client.submit(
+                run_sample, data, source, i, step, key=f"roadvib-sample-{i}", pure=False
+            )
             for i, data in enumerate(tasks)
         ]
-        for future in as_completed(futures):
+
+    def gather(self, bar) -> list[dict]:
+        from dask.distributed import as_completed
+
+        records: list[dict] = []
+        for future in as_completed(self.futures):
             records.append(future.result())
             future.release()
             if bar is not None:
                 bar.update()
-    finally:
-        client.close()
-        cluster.close()
-        for lg, level in zip(quiet, levels, strict=True):
+        return records
+
+    def close(self) -> None:
+        self.client.cancel(self.futures)
+        self.client.close()
+        self.cluster.close()
+        for lg, level in zip(self._quiet, self._levels, strict=True):
             lg.setLevel(level)
-    return records
+
+
+class PendingUncertainty:
+    """The samples of a scenario, started: on a local Dask cluster they run while the
+    nominal cases are computed in this process (:func:`start_uncertainty`);
+    :meth:`finish` gathers them into the block, :meth:`close` stops the cluster.
+
+    Parameters
+    ----------
+    sc : roadvib.scenario.Scenario
+        With ``analysis.uncertainty``.
+    workers : int, optional
+        Local Dask workers (``analysis.uncertainty.workers`` when None; 0 runs the samples
+        in :meth:`finish`, one after another; without ``dask.distributed`` too, with a
+        :class:`~roadvib.CostWarning`).
+    quiet : bool
+        No progress bar.
+    """
+
+    def __init__(self, sc, *, workers: int | None = None, quiet: bool = True):
+        self.sc = sc
+        self.quiet = quiet
+        self.started = time.perf_counter()
+        asked = sc.data["analysis"]["uncertainty"]
+        workers = asked["workers"] if workers is None else workers
+        self.step = asked["frequency_step"]
+        self.tasks = [sample_data(sc.data, g) for g in ground_samples(sc.data)]
+        self.source = str(sc.source) if sc.source else None
+        if workers > 0:
+            try:
+                import dask.distributed  # noqa: F401
+            except ImportError:
+                warn_user(
+                    "dask.distributed is not installed: the uncertainty samples run in this "
+                    "process, one after another (pip install 'roadvib[sweep]')",
+                    CostWarning,
+                )
+                workers = 0
+        self.workers = workers
+        self._cluster = _Cluster(self.tasks, self.source, workers, self.step) if workers else None
+
+    def records(self) -> list[dict]:
+        """Every sample's record (:func:`run_sample`), in sample order."""
+        bar = progress.bar(
+            total=len(self.tasks),
+            description=f"{self.sc.title}: ground samples",
+            unit="sample",
+            enabled=False if self.quiet else None,
+        )
+        try:
+            if self._cluster is not None:
+                records = self._cluster.gather(bar)
+            else:
+                records = []
+                for i, data in enumerate(self.tasks):
+                    records.append(run_sample(data, self.source, i, self.step))
+                    if bar is not None:
+                        bar.update()
+        finally:
+            if bar is not None:
+                bar.close()
+            self.close()
+        records.sort(key=lambda r: r["index"])
+        for r in records:
+            if r["status"] != "ok":
+                warn_user(f"uncertainty sample {r['index']} failed: {r['error']}", RoadvibWarning)
+        return records
+
+    def finish(self, cases) -> dict[str, Any]:
+        """The ``uncertainty`` block: the samples gathered and summarised against the
+        computed nominal ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""
+        block = uncertainty_block(self.sc, cases, self.records())
+        block["elapsed_s"] = time.perf_counter() - self.started
+        return block
+
+    def close(self) -> None:
+        """Stop the cluster (idempotent)."""
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+
+def start_uncertainty(sc, *, workers: int | None = None, quiet: bool = True):
+    """The samples of ``sc`` started (:class:`PendingUncertainty`), or None without
+    ``analysis.uncertainty``: :func:`roadvib.runner.run_to_directory`'s hook."""
+    if sc.data["analysis"].get("uncertainty") is None:
+        return None
+    return PendingUncertainty(sc, workers=workers, quiet=quiet)
 
 
 def sample_records(sc, *, workers: int | None = None, quiet: bool = True) -> list[dict]:
-    """Every sample's record (:func:`run_sample`), in sample order.
-
-    ``workers``: local Dask workers (``analysis.uncertainty.workers`` when None; 0 runs the
-    samples here, one after another; without ``dask.distributed`` they run here too, with
-    a :class:`~roadvib.CostWarning`).
-    """
-    asked = sc.data["analysis"]["uncertainty"]
-    workers = asked["workers"] if workers is None else workers
-    step = asked["frequency_step"]
-    grounds = ground_samples(sc.data)
-    tasks = [sample_data(sc.data, g) for g in grounds]
-    source = str(sc.source) if sc.source else None
-    if workers > 0:
-        try:
-            import dask.distributed  # noqa: F401
-        except ImportError:
-            warn_user(
-                "dask.distributed is not installed: the uncertainty samples run in this "
-                "process, one after another (pip install 'roadvib[sweep]')",
-                CostWarning,
-            )
-            workers = 0
-    bar = progress.bar(
-        total=len(tasks),
-        description=f"{sc.title}: ground samples",
-        unit="sample",
-        enabled=False if quiet else None,
-    )
-    try:
-        if workers > 0:
-            records = _dask_records(tasks, source, workers, step, bar)
-        else:
-            records = []
-            for i, data in enumerate(tasks):
-                records.append(run_sample(data, source, i, step))
-                if bar is not None:
-                    bar.update()
-    finally:
-        if bar is not None:
-            bar.close()
-    records.sort(key=lambda r: r["index"])
-    for r in records:
-        if r["status"] != "ok":
-            warn_user(f"uncertainty sample {r['index']} failed: {r['error']}", RoadvibWarning)
-    return records
+    """Every sample's record (:func:`run_sample`), in sample order."""
+    return PendingUncertainty(sc, workers=workers, quiet=quiet).records()
 
 
 def propagate_uncertainty(sc, cases, *, workers: int | None = None, quiet: bool = True):
     """The ``uncertainty`` block of a scenario's results (None without
-    ``analysis.uncertainty``): its samples run (:func:`sample_records`) and summarised
-    against the computed ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""
-    if sc.data["analysis"].get("uncertainty") is None:
-        return None
-    start = time.perf_counter()
-    records = sample_records(sc, workers=workers, quiet=quiet)
-    block = uncertainty_block(sc, cases, records)
-    block["elapsed_s"] = time.perf_counter() - start
-    return block
+    ``analysis.uncertainty``): its samples run and summarised against the computed
+    ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""
+    pending = start_uncertainty(sc, workers=workers, quiet=quiet)
+    return None if pending is None else pending.finish(cases)

@@ -345,3 +345,29 @@ def test_rough_road_by_spectra_keeps_the_road_and_the_ground_spreads_apart(tmp_p
     path.write_text(tomli_w.dumps(data))
     assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--quiet"]) == 0
     assert "Two sources of spread" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_a_buildings_verdicts_get_their_probabilities_at_each_location():
+    data = small(samples=3)
+    data["receivers"][0]["building"] = {"preset": "masonry_timber_floors"}
+    data["assessment"]["standards"] = ["din4150_3", "iso2631_2"]
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    block = propagate_uncertainty(sc, cases, workers=0)
+    rec = block["cases"][0]["receivers"][0]
+    assert rec["verdicts"] == []  # a building's free field is not judged
+    locations = rec["building_locations"]
+    nominal = cases[0].buildings[0]
+    assert [loc["name"] for loc in locations] == [x.name for x in nominal.building.locations]
+    for loc, judged in zip(locations, nominal.assessments, strict=True):
+        assert [v["key"] for v in loc["verdicts"]] == [a.key for a in judged]
+        for v in loc["verdicts"]:
+            assert v["value"]["p05"] <= v["value"]["p50"] <= v["value"]["p95"]
+            assert 0.0 <= v["exceeds"]["probability"] <= 1.0
+    from roadvib import results
+    from roadvib.report.uncertainty import uncertainty_section
+
+    doc = results.results_document([sc], [cases])
+    doc["scenarios"][0]["uncertainty"] = block
+    page = "\n".join(uncertainty_section(doc))
+    assert f"{rec['name']}, {locations[-1]['name']}" in page

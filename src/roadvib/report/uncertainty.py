@@ -74,18 +74,25 @@ def _rows(block: dict, labels: list[str]) -> tuple[list[str], list[str]]:
                 + "".join(f'<td class="num">{_mm(ppv[q])}</td>' for q in ("p05", "p50", "p95"))
                 + f'<td class="num">{road_cell}</td></tr>'
             )
-            for v in rec["verdicts"]:
-                value = v["value"]
-                limit = v["nominal_limit"]
-                verdict_rows.append(
-                    f"<tr><td>{_e(label)}</td><td>{_e(rec['name'])}</td>"
-                    f"<td>{_e(v['standard'])}</td><td>{_e(v['nominal_verdict'])}</td>"
-                    f"<td>{_e(exceeds_text(v))}</td>"
-                    f'<td class="num">{value["p05"]:.3g} – {value["p50"]:.3g} – '
-                    f"{value['p95']:.3g} {_e(v['unit'])}</td>"
-                    f'<td class="num">{limit:.3g} {_e(v["unit"])}</td></tr>'
-                )
+            places = [(rec["name"], rec["verdicts"])] + [
+                (f"{rec['name']}, {loc['name']}", loc["verdicts"])
+                for loc in rec.get("building_locations", [])
+            ]
+            for place, verdicts in places:
+                verdict_rows += [_verdict_row(label, place, v) for v in verdicts]
     return ppv_rows, verdict_rows
+
+
+def _verdict_row(label: str, place: str, v: dict) -> str:
+    value = v["value"]
+    unit = _e(v["unit"])
+    return (
+        f"<tr><td>{_e(label)}</td><td>{_e(place)}</td>"
+        f"<td>{_e(v['standard'])}</td><td>{_e(v['nominal_verdict'])}</td>"
+        f"<td>{_e(exceeds_text(v))}</td>"
+        f'<td class="num">{value["p05"]:.3g} – {value["p50"]:.3g} – {value["p95"]:.3g} '
+        f'{unit}</td><td class="num">{v["nominal_limit"]:.3g} {unit}</td></tr>'
+    )
 
 
 def band_figure(block: dict, labels: list[str]) -> bytes:

@@ -71,25 +71,43 @@ def _receiver_entry(name: str, k: int, base, ok: list[dict], c: int) -> dict:
         **quantiles([row["band_level_db"][k] for row in rows]),
         "nominal": np.asarray(base.metrics["band_level_db"], float)[k].tolist(),
     }
-    verdicts = []
-    for j, a in enumerate(base.assessments[k] if k < len(base.assessments) else []):
-        judged = [row["verdicts"][k][j] for row in rows]
-        verdicts.append(
+    judged = base.assessments[k] if k < len(base.assessments) else []
+    entry["verdicts"] = [
+        _verdict_entry(a, [row["verdicts"][k][j] for row in rows]) for j, a in enumerate(judged)
+    ]
+    # a building at this receiver: its verdicts at the foundation and floors instead
+    for b, building in enumerate(base.buildings):
+        if building.receiver != k:
+            continue
+        entry["building_locations"] = [
             {
-                "key": a.key,
-                "standard": a.standard,
-                "quantity": str(a.quantity),
-                "unit": a.unit,
-                "nominal_value": float(a.value),
-                "nominal_limit": float(a.limit),
-                "nominal_verdict": str(a.verdict),
-                "value": quantiles([v["value"] for v in judged]),
-                "limit": quantiles([v["limit"] for v in judged]),
-                "exceeds": exceedance([_exceeds(v) for v in judged]),
+                "name": loc.name,
+                "verdicts": [
+                    _verdict_entry(
+                        a, [row["buildings"][b]["locations"][n]["verdicts"][j] for row in rows]
+                    )
+                    for j, a in enumerate(building.assessments[n])
+                ],
             }
-        )
-    entry["verdicts"] = verdicts
+            for n, loc in enumerate(building.building.locations)
+        ]
     return entry
+
+
+def _verdict_entry(a, judged: list[dict]) -> dict[str, Any]:
+    """One verdict over the samples: the nominal Assessment ``a`` and the samples' numbers."""
+    return {
+        "key": a.key,
+        "standard": a.standard,
+        "quantity": str(a.quantity),
+        "unit": a.unit,
+        "nominal_value": float(a.value),
+        "nominal_limit": float(a.limit),
+        "nominal_verdict": str(a.verdict),
+        "value": quantiles([v["value"] for v in judged]),
+        "limit": quantiles([v["limit"] for v in judged]),
+        "exceeds": exceedance([_exceeds(v) for v in judged]),
+    }
 
 
 def _road_spread(base, k: int) -> dict | None:

@@ -80,23 +80,33 @@ def _case_numbers(sc, road_name: str, run) -> dict[str, Any]:
     out: dict[str, Any] = {k: np.asarray(m[k], float).tolist() for k in SAMPLE_SCALARS}
     out["band_nominal_hz"] = np.asarray(m["band_nominal_hz"], float).tolist()
     out["band_level_db"] = np.asarray(m["band_level_db"], float).tolist()
-    out["verdicts"] = [
-        [
-            {
-                "key": a.key,
-                "standard": a.standard,
-                "quantity": str(a.quantity),
-                "unit": a.unit,
-                "value": float(a.value),
-                "limit": float(a.limit),
-                "ratio": float(a.ratio),
-                "verdict": str(a.verdict),
-            }
-            for a in receiver
-        ]
-        for receiver in case.assessments
+    out["verdicts"] = [[_verdict(a) for a in receiver] for receiver in case.assessments]
+    # a building's verdicts are at its foundation and floors, one list per location
+    out["buildings"] = [
+        {
+            "receiver": b.receiver,
+            "locations": [
+                {"name": loc.name, "verdicts": [_verdict(a) for a in judged]}
+                for loc, judged in zip(b.building.locations, b.assessments, strict=True)
+            ],
+        }
+        for b in case.buildings
     ]
     return out
+
+
+def _verdict(a) -> dict[str, Any]:
+    """One Assessment as the numbers a sample keeps."""
+    return {
+        "key": a.key,
+        "standard": a.standard,
+        "quantity": str(a.quantity),
+        "unit": a.unit,
+        "value": float(a.value),
+        "limit": float(a.limit),
+        "ratio": float(a.ratio),
+        "verdict": str(a.verdict),
+    }
 
 
 def run_sample(data: dict, source: str | None, index: int, step: int = 1) -> dict[str, Any]:

@@ -5,6 +5,7 @@ Carlo written here (a propagator per draw, the draws from numpy, not from roadvi
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -371,3 +372,27 @@ def test_a_buildings_verdicts_get_their_probabilities_at_each_location():
     doc["scenarios"][0]["uncertainty"] = block
     page = "\n".join(uncertainty_section(doc))
     assert f"{rec['name']}, {locations[-1]['name']}" in page
+
+
+def test_a_folded_site_answers_another_ground_as_its_own_site_does():
+    from roadvib.ground.reduced import ReducedSite, reference_geometry_propagator
+    from roadvib.ground.site import build_site, geometry_of_loads
+
+    sc = scenario.from_dict(small())
+    _, propagated = runner.pass_loads(sc, sc.roads["road"], sc.runs[0])
+    other = ground.HalfSpace(
+        Material.from_any_two(
+            density=1700.0, shear_wave_velocity=1.3 * C_S, poisson_ratio=0.35, loss_factor=0.03
+        )
+    )
+    # laid out for the slower ground, the geometry fits both: the folded site gives each
+    # ground's response exactly as the site built on that geometry for it (round-off)
+    slowest = reference_geometry_propagator(sc.propagator.slowest_wave_velocity)
+    geometry = geometry_of_loads(slowest, propagated, sc.receivers, 50.0)
+    folded = ReducedSite(geometry, propagated)
+    for model in (sc.propagator, other):
+        own = build_site(dataclasses.replace(geometry, propagator=model)).response(propagated)
+        got = folded.response(model)
+        scale = np.max(np.abs(own.velocity))
+        assert np.max(np.abs(got.velocity - own.velocity)) < 1e-12 * scale
+        assert got.metadata["frequency_max"] == 50.0

@@ -20,9 +20,13 @@ this process computes those (:func:`start_uncertainty`), and gather into the
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import logging
 import os
 import time
+import warnings
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +35,8 @@ import numpy as np
 from roadvib import _checks, progress, runner, scenario
 from roadvib._checks import CostWarning, RoadvibWarning, warn_user
 from roadvib.ground.decimated import FrequencyDecimated
+from roadvib.ground.reduced import ReducedSite, reference_geometry_propagator
+from roadvib.ground.site import geometry_of_loads
 from roadvib.reception.assessment import receiver_metrics
 from roadvib.reception.building import derived_motions
 from roadvib.results.uncertainty import uncertainty_block
@@ -50,12 +56,45 @@ logger = logging.getLogger("roadvib.sweep")
 SAMPLE_SCALARS = ("ppv_m_s", "fta_level_vdb", "vdv_wb_m_s175", "wm_event_maximum_m_s2")
 
 
-def _case_numbers(sc, road_name: str, run) -> dict[str, Any]:
+#: The folded sites of this process (:class:`~roadvib.ground.reduced.ReducedSite`), by the
+#: samples' common scenario, case and reference velocity: a worker folds each case's loads
+#: once and answers every further ground from them.
+REDUCED: OrderedDict[str, ReducedSite] = OrderedDict()
+#: How many folded sites a process keeps, and the largest one folded [B] (beyond, the
+#: samples build their sites as the runner does).
+REDUCED_KEPT = 8
+REDUCED_MAX_BYTES = 1e9
+
+
+def _motion(sc, propagated, reference: tuple[str, float] | None, case_key: str):
+    """A sample's motion at the receivers: through the folded site of its case (the
+    realisation path; built once per process for the slowest ground of the samples,
+    ``reference`` = (the samples' common key, that ground's slowest wave velocity [m/s])),
+    else through the runner's own site."""
+    if reference is None or sc.roughness is not None:
+        return runner.propagate(sc, propagated, sc.receivers)
+    key = f"{reference[0]}:{case_key}:{reference[1]!r}"
+    site = REDUCED.get(key)
+    if site is None:
+        f_max = sc.data["analysis"]["frequency_max"]
+        slowest = reference_geometry_propagator(reference[1])
+        geometry = geometry_of_loads(slowest, propagated, sc.receivers, f_max)
+        size = 16 * geometry.receivers.shape[0] * geometry.n_table_rows
+        if size * geometry.frequencies.size > REDUCED_MAX_BYTES:
+            return runner.propagate(sc, propagated, sc.receivers)
+        site = REDUCED[key] = ReducedSite(geometry, propagated)
+        while len(REDUCED) > REDUCED_KEPT:
+            REDUCED.popitem(last=False)
+    return site.response(sc.propagator)
+
+
+def _case_numbers(sc, road_name: str, run, reference=None) -> dict[str, Any]:
     """One road × vehicle × speed of a sample at the scenario's receivers."""
     road = sc.roads[road_name]
     loads, propagated = runner.pass_loads(sc, road, run)
     points = sc.receivers
-    motion = runner.propagate(sc, propagated, points).with_names(sc.receiver_names)
+    case_key = f"{road_name}:{run.vehicle_index}:{run.speed!r}"
+    motion = _motion(sc, propagated, reference, case_key).with_names(sc.receiver_names)
     case = runner.CaseResult(
         scenario=sc.title,
         road=road_name,
@@ -109,11 +148,19 @@ def _verdict(a) -> dict[str, Any]:
     }
 
 
-def run_sample(data: dict, source: str | None, index: int, step: int = 1) -> dict[str, Any]:
+def run_sample(
+    data: dict,
+    source: str | None,
+    index: int,
+    step: int = 1,
+    reference: tuple[str, float] | None = None,
+) -> dict[str, Any]:
     """One sampled ground (resolved scenario ``data``) over every case; its record. An
     error is recorded, not raised, so the other samples go on. ``step`` > 1: the Green's
     functions on every ``step``-th frequency, splined between
-    (:class:`~roadvib.ground.decimated.FrequencyDecimated`)."""
+    (:class:`~roadvib.ground.decimated.FrequencyDecimated`); ``reference``: the samples'
+    common key and slowest wave velocity [m/s], to answer from folded sites
+    (:data:`REDUCED`; None: each sample builds its sites as the runner does)."""
     start = time.perf_counter()
     record: dict[str, Any] = {"index": index, "ground": data["ground"]}
     caught: list[dict] = []
@@ -122,7 +169,9 @@ def run_sample(data: dict, source: str | None, index: int, step: int = 1) -> dic
             sc = scenario.from_dict(data, Path(source) if source else None)
             if step > 1:
                 sc = dataclasses.replace(sc, propagator=FrequencyDecimated(sc.propagator, step))
-            record["cases"] = [_case_numbers(sc, road, run) for road in sc.roads for run in sc.runs]
+            record["cases"] = [
+                _case_numbers(sc, road, run, reference) for road in sc.roads for run in sc.runs
+            ]
         record["status"] = "ok"
     except Exception as exc:
         record["status"] = "failed"
@@ -138,7 +187,7 @@ class _Cluster:
     :mod:`roadvib.sweep.execute`: one task per sample, one thread per worker, the
     scheduler's INFO logs held to warnings)."""
 
-    def __init__(self, tasks: list[dict], source: str | None, workers: int, step: int):
+    def __init__(self, tasks: list[dict], source: str | None, workers: int, step: int, reference):
         from dask.distributed import Client, LocalCluster
 
         self._quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
@@ -151,7 +200,7 @@ class _Cluster:
         self.client = Client(self.cluster)
         self.futures = [
             self.client.submit(
-                run_sample, data, source, i, step, key=f"roadvib-sample-{i}", pure=False
+                run_sample, data, source, i, step, reference, key=f"roadvib-sample-{i}", pure=False
             )
             for i, data in enumerate(tasks)
         ]
@@ -173,6 +222,26 @@ class _Cluster:
         self.cluster.close()
         for lg, level in zip(self._quiet, self._levels, strict=True):
             lg.setLevel(level)
+
+
+def _reference(tasks: list[dict], source: str | None) -> tuple[str, float] | None:
+    """The samples' common key (their scenario without its ground) and the slowest wave
+    velocity of their grounds [m/s]; None when a sample does not build (its record will
+    say why) or states no slowest velocity."""
+    common = [{k: v for k, v in t.items() if k != "ground"} for t in tasks[:1]]
+    key = hashlib.sha256(json.dumps(common, sort_keys=True, default=str).encode()).hexdigest()
+    velocities = []
+    for data in tasks:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sc = scenario.from_dict(data, Path(source) if source else None)
+        except Exception:
+            return None
+        velocities.append(sc.propagator.slowest_wave_velocity)
+    if any(v is None for v in velocities):
+        return None
+    return key[:16], float(min(velocities))
 
 
 class PendingUncertainty:
@@ -212,7 +281,12 @@ class PendingUncertainty:
                 )
                 workers = 0
         self.workers = workers
-        self._cluster = _Cluster(self.tasks, self.source, workers, self.step) if workers else None
+        self.reference = _reference(self.tasks, self.source)
+        self._cluster = (
+            _Cluster(self.tasks, self.source, workers, self.step, self.reference)
+            if workers
+            else None
+        )
 
     def records(self) -> list[dict]:
         """Every sample's record (:func:`run_sample`), in sample order."""
@@ -228,7 +302,7 @@ class PendingUncertainty:
             else:
                 records = []
                 for i, data in enumerate(self.tasks):
-                    records.append(run_sample(data, self.source, i, self.step))
+                    records.append(run_sample(data, self.source, i, self.step, self.reference))
                     if bar is not None:
                         bar.update()
         finally:

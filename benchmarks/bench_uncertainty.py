@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -56,14 +57,19 @@ def uncertain(data: dict, samples: int, workers: int) -> dict:
     return data
 
 
-def timed_run(scenario_file: Path, output: Path) -> float:
-    """Wall time [s] of ``roadvib run`` in a fresh process."""
+def timed_run(scenario_file: Path, output: Path) -> tuple[float, float]:
+    """Wall time and CPU time (user + system, the command and its workers) [s] of
+    ``roadvib run`` in a fresh process."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     cmd = [sys.executable, "-m", "roadvib.cli", "run", str(scenario_file), "-o", str(output)]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run([*cmd, "--quiet", "--force"], check=True, env=env, capture_output=True)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -78,20 +84,32 @@ def main(argv: list[str] | None = None) -> int:
         base.write_text(tomli_w.dumps(data))
         unc = tmp / "uncertain.toml"
         unc.write_text(tomli_w.dumps(uncertain(data, args.samples, args.workers)))
-        one = timed_run(base, tmp / "one")
-        many = timed_run(unc, tmp / "many")
+        load = os.getloadavg()[0]
+        one, one_cpu = timed_run(base, tmp / "one")
+        many, many_cpu = timed_run(unc, tmp / "many")
         import json
 
         block = json.loads((tmp / "many" / "results.json").read_text())["scenarios"][0][
             "uncertainty"
         ]
-    print(f"one run of the paper's case study (layered): {one:.1f} s")
+    cores = os.cpu_count() or 1
+    print(f"machine: {cores} cores, load average {load:.1f} at the start")
+    print(f"one run of the paper's case study (layered): {one:.1f} s wall, {one_cpu:.1f} s CPU")
     print(
         f"with {args.samples} ground samples on {args.workers} Dask workers: {many:.1f} s "
-        f"(the samples {block['elapsed_s']:.1f} s, {block['samples_ok']} ok)"
+        f"wall, {many_cpu:.1f} s CPU (the samples {block['elapsed_s']:.1f} s from their "
+        f"start, {block['samples_ok']} ok)"
     )
     ratio = many / one
-    print(f"ratio: {ratio:.2f} (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
+    print(f"ratio of wall times: {ratio:.2f} (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
+    # on a loaded machine the wall times say more about the neighbours than about roadvib:
+    # the CPU times, and the wall time W free cores would need at least for them
+    print(
+        f"ratio of CPU times: {many_cpu / one_cpu:.2f}; on {args.workers} free cores the "
+        f"uncertainty run needs at least max({one:.1f}, {many_cpu:.1f} / {args.workers}) = "
+        f"{max(one, many_cpu / args.workers):.1f} s, a ratio of at least "
+        f"{max(one, many_cpu / args.workers) / one:.2f}"
+    )
     return 0
 
 

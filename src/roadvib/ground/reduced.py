@@ -107,12 +107,15 @@ class ReducedSite:
                 rows = grid
                 spline = CubicSpline(grid, np.eye(grid.size), axis=0)(uniq)  # (n_uniq, n_grid)
         self.rows = rows
-        folded = np.zeros((g.receivers.shape[0], rows.size, q_hat.shape[1]), dtype=complex)
+        n_keep = q_hat.shape[1]
+        folded = np.zeros((g.receivers.shape[0], rows.size, n_keep), dtype=complex)
+        # the real and imaginary parts side by side: one real matrix product per receiver
+        q_real = np.ascontiguousarray(q_hat).view(float)  # (n_points, 2 n_keep)
         for r in range(g.receivers.shape[0]):
-            # the forces summed onto their unique distances, then onto the grid rows
-            on_uniq = np.zeros((uniq.size, q_hat.shape[1]), dtype=complex)
-            np.add.at(on_uniq, inverse[:, r], q_hat)
-            folded[r] = on_uniq if spline is None else spline.T @ on_uniq
+            if spline is None:  # every unique distance a row: the forces summed onto it
+                np.add.at(folded[r], inverse[:, r], q_hat)
+            else:  # each point's force onto the grid rows through the spline's weights
+                folded[r] = (spline.T[:, inverse[:, r]] @ q_real).view(complex)
         self.folded = folded
 
     @property
@@ -120,12 +123,30 @@ class ReducedSite:
         """Memory of the folded forces [B]."""
         return int(self.folded.nbytes)
 
-    def response(self, propagator) -> GroundMotion:
-        """The site's response to the loads on the ground ``propagator`` [m, m/s, m/s²], up
-        positive, as :meth:`roadvib.ground.site.Site.response` of the site built for it."""
+    def green(self, propagator) -> np.ndarray:
+        """The Green's functions of ``propagator`` on the grid rows, band-limited as the
+        site's table, shape (n_rows, n_freq) [m/N] (sites of one geometry share them)."""
         g = self.geometry
         green = propagator.green_zz(self.rows[:, None], g.frequencies[None, :])
-        green = green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+        return green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+
+    def same_grid(self, other: ReducedSite) -> bool:
+        """Whether ``other`` has this site's grid rows and frequencies (and so the same
+        :meth:`green` for every ground)."""
+        a, b = self.geometry, other.geometry
+        return (
+            self.rows.shape == other.rows.shape
+            and np.array_equal(self.rows, other.rows)
+            and np.array_equal(a.frequencies, b.frequencies)
+            and a.frequency_max == b.frequency_max
+        )
+
+    def response(self, propagator, green: np.ndarray | None = None) -> GroundMotion:
+        """The site's response to the loads on the ground ``propagator`` [m, m/s, m/s²], up
+        positive, as :meth:`roadvib.ground.site.Site.response` of the site built for it;
+        ``green``: :meth:`green` of ``propagator`` when already computed."""
+        g = self.geometry
+        green = self.green(propagator) if green is None else green
         u_hat = np.einsum("rjf,jf->rf", self.folded, green)
         disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, self.n_time)
         meta = {

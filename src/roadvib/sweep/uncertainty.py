@@ -64,6 +64,9 @@ REDUCED: OrderedDict[str, ReducedSite] = OrderedDict()
 #: samples build their sites as the runner does).
 REDUCED_KEPT = 8
 REDUCED_MAX_BYTES = 1e9
+#: The Green's functions of the sample being computed, by its propagator (cleared after
+#: each sample).
+_GREENS: dict[int, list] = {}
 
 
 def _motion(sc, propagated, reference: tuple[str, float] | None, case_key: str):
@@ -85,7 +88,13 @@ def _motion(sc, propagated, reference: tuple[str, float] | None, case_key: str):
         site = REDUCED[key] = ReducedSite(geometry, propagated)
         while len(REDUCED) > REDUCED_KEPT:
             REDUCED.popitem(last=False)
-    return site.response(sc.propagator)
+    # the road variants of a sample share its Green's functions on their common grid
+    for other, green in _GREENS.get(id(sc.propagator), []):
+        if other.same_grid(site):
+            return site.response(sc.propagator, green)
+    green = site.green(sc.propagator)
+    _GREENS.setdefault(id(sc.propagator), []).append((site, green))
+    return site.response(sc.propagator, green)
 
 
 def _case_numbers(sc, road_name: str, run, reference=None) -> dict[str, Any]:
@@ -176,6 +185,8 @@ def run_sample(
     except Exception as exc:
         record["status"] = "failed"
         record["error"] = f"{type(exc).__name__}: {exc}"
+    finally:
+        _GREENS.clear()
     record["warnings"] = sorted({w["message"] for w in caught})
     record["elapsed_s"] = time.perf_counter() - start
     record["worker_pid"] = os.getpid()

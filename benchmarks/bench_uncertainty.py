@@ -103,12 +103,13 @@ def main(argv: list[str] | None = None) -> int:
     ratio = many / one
     print(f"ratio of wall times: {ratio:.2f} (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
     # on a loaded machine the wall times say more about the neighbours than about roadvib:
-    # the CPU times, and the wall time W free cores would need at least for them
+    # the CPU times bound what W free cores would take (one run is one process, so its
+    # wall time there is about its CPU time; the samples can at best share W cores)
+    bound = max(one_cpu, many_cpu / args.workers) / one_cpu
     print(
-        f"ratio of CPU times: {many_cpu / one_cpu:.2f}; on {args.workers} free cores the "
-        f"uncertainty run needs at least max({one:.1f}, {many_cpu:.1f} / {args.workers}) = "
-        f"{max(one, many_cpu / args.workers):.1f} s, a ratio of at least "
-        f"{max(one, many_cpu / args.workers) / one:.2f}"
+        f"ratio of CPU times: {many_cpu / one_cpu:.2f}; on {args.workers} free cores at "
+        f"least max({one_cpu:.1f}, {many_cpu:.1f} / {args.workers}) / {one_cpu:.1f} = "
+        f"{bound:.2f}"
     )
     return 0
 

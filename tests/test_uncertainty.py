@@ -72,6 +72,10 @@ def test_example_checks_clean():
             "ground.uncertainty.parameters[0].relative_std: must be <= 1, got 1.5",
         ),
         (
+            lambda d: d["ground"]["uncertainty"]["parameters"][0].update(relative_std=0.4),
+            "ground.uncertainty.parameters[0].relative_std: must be < 0.3333 for a normal",
+        ),
+        (
             lambda d: d["analysis"]["uncertainty"].update(samples=1),
             "analysis.uncertainty.samples: must be >= 2, got 1",
         ),

@@ -138,6 +138,14 @@ def problems(data: dict) -> list[str]:
         _, problem = _targets(ground, par["target"])
         if problem:
             out.append(f"{path}.target: {problem}")
+        std = par.get("relative_std")
+        if par.get("distribution") == "normal" and std is not None:
+            if std * NORMAL_TRUNCATION >= 1.0:
+                out.append(
+                    f"{path}.relative_std: must be < {1 / NORMAL_TRUNCATION:.4g} for a normal "
+                    f"distribution (truncated at ±{NORMAL_TRUNCATION:g}σ, the value stays "
+                    f"> 0), got {std:g}; use a lognormal for a wider spread"
+                )
         if par.get("distribution") == "uniform" and not par["low"] < par["high"]:
             out.append(
                 f"{path}.high: must be > low = {par['low']:g} (the parameter's unit), "

@@ -121,6 +121,9 @@ class CaseResult:
     #: the receivers that are buildings: roadvib.reception.building.BuildingResult each, in
     #: receiver order
     buildings: list = field(default_factory=list)
+    #: ground.method = "measured_mobility": the FTA detailed method's band levels and the
+    #: model's prediction beside the measured mobility's (:func:`mobility_comparison`)
+    mobility: dict | None = None
 
     @property
     def receiver_names(self) -> list[str]:
@@ -595,8 +598,40 @@ def _run_case(sc, road_name: str, run, points, names) -> CaseResult:
         derived = derived_motions(sc.buildings, case.motion)
         case.statistics = expected_case(sc, run, loads, propagated, points, motion, derived)
         case.metrics = case.statistics.receiver_metrics()
+    if sc.model is not None:
+        case.mobility = mobility_comparison(sc, propagated, case)
     judge_case(sc, case)
     return case
+
+
+def mobility_comparison(sc, propagated, case) -> dict:
+    """The FTA detailed method at the receivers (force density × line mobility,
+    :func:`roadvib.ground.measured.fta_band_energy`) and the prediction of the scenario's
+    layers and half-space (``sc.model``), beside the measured mobility's own: band levels
+    [dB re 1e-9 m/s] and PPV [m/s] of each receiver."""
+    from roadvib.ground.measured import fta_band_energy
+    from roadvib.reception import metrics
+    from roadvib.reception.assessment import band_levels
+
+    f_max = sc.data["analysis"]["frequency_max"]
+    motion = case.motion
+    bands = band_levels(motion, frequency_max=f_max)
+    duration = motion.time.size / motion.sampling_rate
+    energy = fta_band_energy(
+        sc.propagator, propagated, sc.receivers, bands.mid_frequency, metrics.band_filter_gain
+    )
+    geometry = geometry_of_loads(sc.model, propagated, sc.receivers, f_max)
+    model = SITES.get(geometry).response(propagated)
+    model_bands = band_levels(model, frequency_max=f_max)
+    return {
+        "model": propagator_key(sc.model),
+        "band_nominal_hz": bands.nominal_frequency.tolist(),
+        "measured_band_level_db": bands.level_db.tolist(),
+        "fta_band_level_db": metrics.velocity_level(np.sqrt(energy / duration)).tolist(),
+        "model_band_level_db": model_bands.level_db.tolist(),
+        "measured_ppv_m_s": metrics.ppv(motion).tolist(),
+        "model_ppv_m_s": metrics.ppv(model).tolist(),
+    }
 
 
 def judge_case(sc, case) -> None:
@@ -628,7 +663,9 @@ def judge_case(sc, case) -> None:
 
 
 # -- saving ----------------------------------------------------------------------------------
-def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: bool = True):
+def run_to_directory(
+    scenarios, output: Path, *, force: bool = False, quiet: bool = True, uncertainty=None
+):
     """Run scenarios and write every result file into ``output``, atomically.
 
     The folder is claimed before anything is computed (:func:`roadvib.atomic.claim`): a
@@ -641,14 +678,28 @@ def run_to_directory(scenarios, output: Path, *, force: bool = False, quiet: boo
     roadvib.atomic.OutputFolderError
         A ``FileExistsError``: ``output`` exists and ``force`` is false, or it may not be
         written (the message says why).
+
+    ``uncertainty(sc, quiet=...)``, when given, starts a scenario's uncertainty samples
+    before its cases are computed and returns an object whose ``finish(cases)`` gives its
+    ``uncertainty`` block for results.json and ``close()`` stops it, or None
+    (:func:`roadvib.sweep.uncertainty.start_uncertainty`: it sits above the runner, so the
+    command passes it in).
     """
     output = Path(output)
     with atomic.claim(output, force=force) as claimed:
-        all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
-        return _write_results(claimed, scenarios, all_cases, quiet)
+        pending = [uncertainty(sc, quiet=quiet) if uncertainty else None for sc in scenarios]
+        try:
+            all_cases = [run_scenario(sc, quiet=quiet) for sc in scenarios]
+            pairs = zip(pending, all_cases, strict=True)
+            blocks = [None if p is None else p.finish(cases) for p, cases in pairs]
+        finally:
+            for p in pending:
+                if p is not None:
+                    p.close()
+        return _write_results(claimed, scenarios, all_cases, quiet, blocks)
 
 
-def _write_results(claimed, scenarios, all_cases, quiet: bool) -> dict:
+def _write_results(claimed, scenarios, all_cases, quiet: bool, blocks=()) -> dict:
     """Every result file of a run, staged and swapped into the claimed folder."""
     with claimed.staging() as staging:
         for i, sc in enumerate(scenarios):
@@ -656,6 +707,9 @@ def _write_results(claimed, scenarios, all_cases, quiet: bool) -> dict:
         caught: list[dict] = []
         with _checks.collecting(caught):
             doc = results.results_document(scenarios, all_cases)
+        for entry, block in zip(doc["scenarios"], blocks, strict=False):
+            if block is not None:
+                entry["uncertainty"] = block
         # the traffic's warnings are stored in the document; any other is issued again
         stored = {
             w["message"]

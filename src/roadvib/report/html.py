@@ -24,7 +24,9 @@ from roadvib import atomic
 from roadvib.report.figures import FIGURES, OWN_LAYOUT, figures_for, make_figures, pyplot
 from roadvib.report.inputs import inputs_section
 from roadvib.report.maps import map_section
+from roadvib.report.mobility import mobility_section
 from roadvib.report.rough_road import rough_road_section, spectral
+from roadvib.report.uncertainty import uncertainty_section
 from roadvib.results import (
     case_labels,
     case_rows,
@@ -572,9 +574,11 @@ def render_html(doc, inline_png: dict) -> str:
         f"{escape(doc['schema'])}. SI units unless a unit says otherwise.</p>",
         *_conclusion_section(doc),
         *_verdict_section(doc),
+        *uncertainty_section(doc, inline_png),
         *_warnings_section(doc),
         *rough_road_section(doc),
         *map_section(doc, inline_png),
+        *mobility_section(doc),
         *_comparison_section(doc),
         *inputs_section(doc),
         *_scenario_section(doc),

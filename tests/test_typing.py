@@ -34,7 +34,6 @@ UNCHECKED = (
     "roadvib.scenario",
     "roadvib.runner",
     "roadvib.report",
-    "roadvib.sweep",
     "roadvib.cli",
 )
 

@@ -15,6 +15,7 @@ import io
 import math
 import struct
 import zlib
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,7 @@ __all__ = [
 ]
 
 
-def pyplot():
+def pyplot() -> Any:
     """``matplotlib.pyplot`` on the Agg backend (files only, no display)."""
     import matplotlib
 

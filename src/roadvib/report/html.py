@@ -72,7 +72,7 @@ figcaption { font-size: 0.85rem; color: #555; }
 """
 
 
-def escape(value) -> str:
+def escape(value: object) -> str:
     """``value`` as HTML text (this report and the sweep report)."""
     return html.escape(str(value))
 

@@ -13,14 +13,14 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 __all__ = ["PlanEntry", "Varied", "design_problems", "draw", "groups", "plan"]
 
 #: One entry of a plan: (grid point, sample, varied group or '', path -> value).
-PlanEntry = tuple[int, int, str, dict]
+PlanEntry = tuple[int, int, str, dict[str, Any]]
 
 
 class Varied(Protocol):
@@ -33,13 +33,27 @@ class Varied(Protocol):
     def group(self) -> str: ...
 
     @property
-    def levels(self) -> list | None: ...
+    def levels(self) -> list[Any] | None: ...
 
     @property
-    def distribution(self) -> dict | None: ...
+    def distribution(self) -> dict[str, Any] | None: ...
 
     @property
     def sampled(self) -> bool: ...
+
+
+def _levels(p: Varied) -> list[Any]:
+    """The levels of a listed or ranged parameter."""
+    if p.levels is None:
+        raise ValueError(f"parameter {p.path!r} is sampled: it has no levels")
+    return p.levels
+
+
+def _distribution(p: Varied) -> dict[str, Any]:
+    """The distribution of a sampled parameter."""
+    if p.distribution is None:
+        raise ValueError(f"parameter {p.path!r} is listed or ranged: it has no distribution")
+    return p.distribution
 
 
 def groups(params: Sequence[Varied], errors: list[str]) -> list[list[Varied]]:
@@ -50,19 +64,19 @@ def groups(params: Sequence[Varied], errors: list[str]) -> list[list[Varied]]:
         if not p.sampled:
             by_name.setdefault(p.group, []).append(p)
     for name, members in by_name.items():
-        n = len(members[0].levels)
+        n = len(_levels(members[0]))
         for p in members[1:]:
-            if len(p.levels) != n:
+            if len(_levels(p)) != n:
                 errors.append(
                     f"parameters (path {p.path!r}): group {name!r} needs {n} values like "
-                    f"{members[0].path!r}, got {len(p.levels)}"
+                    f"{members[0].path!r}, got {len(_levels(p))}"
                 )
     return list(by_name.values())
 
 
-def design_problems(design: Mapping, has_sampled: bool) -> list[str]:
+def design_problems(design: Mapping[str, Any], has_sampled: bool) -> list[str]:
     """Problems of a resolved ``[design]`` table given whether any parameter is sampled."""
-    errors = []
+    errors: list[str] = []
     if design["type"] == "one_at_a_time":
         if design.get("samples") is not None:
             errors.append("design.samples: a one-at-a-time design draws no samples")
@@ -76,11 +90,11 @@ def design_problems(design: Mapping, has_sampled: bool) -> list[str]:
     return errors
 
 
-def _python(value):
+def _python(value: object) -> object:
     return value.item() if isinstance(value, np.generic) else value
 
 
-def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> list[dict]:
+def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> list[dict[str, Any]]:
     """Random draws of the sampled parameters.
 
     Parameters
@@ -112,9 +126,9 @@ def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> li
         u = qmc.LatinHypercube(d=d, rng=rng).random(samples)
     else:
         u = rng.random((samples, d))
-    columns = []
+    columns: list[np.ndarray[Any, Any]] = []
     for j, p in enumerate(params):
-        dist, uj = p.distribution, u[:, j]
+        dist, uj = _distribution(p), u[:, j]
         kind = dist["type"]
         if kind == "uniform":
             x = dist["low"] + uj * (dist["high"] - dist["low"])
@@ -124,11 +138,15 @@ def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> li
             ).astype(int)
         else:
             if kind == "normal":
-                loc, scale = dist["mean"], dist["std"]
-                to_z = lambda v, loc=loc, scale=scale: (v - loc) / scale  # noqa: E731
+                loc, scale = float(dist["mean"]), float(dist["std"])
             else:
-                loc, scale = math.log(dist["median"]), dist["sigma"]
-                to_z = lambda v, loc=loc, scale=scale: (math.log(v) - loc) / scale  # noqa: E731
+                loc, scale = math.log(dist["median"]), float(dist["sigma"])
+
+            def to_z(
+                v: float, loc: float = loc, scale: float = scale, log: bool = kind != "normal"
+            ) -> float:
+                return ((math.log(v) if log else v) - loc) / scale
+
             lo = stats.norm.cdf(to_z(dist["low"])) if dist.get("low") is not None else 0.0
             hi = stats.norm.cdf(to_z(dist["high"])) if dist.get("high") is not None else 1.0
             z = stats.norm.ppf(lo + uj * (hi - lo))
@@ -141,56 +159,66 @@ def draw(params: Sequence[Varied], samples: int, sampling: str, seed: int) -> li
     return [{p.path: _python(columns[j][i]) for j, p in enumerate(params)} for i in range(samples)]
 
 
-def _plan_factorial(grouped, sampled, design) -> Iterator[PlanEntry]:
-    draws = [{}]
+def _plan_factorial(
+    grouped: list[list[Varied]], sampled: Sequence[Varied], design: Mapping[str, Any]
+) -> Iterator[PlanEntry]:
+    draws: list[dict[str, Any]] = [{}]
     if sampled:
         draws = draw(sampled, design["samples"], design["sampling"], design["seed"])
-    grids = itertools.product(*[range(len(g[0].levels)) for g in grouped])
+    grids = itertools.product(*[range(len(_levels(g[0]))) for g in grouped])
     for grid_point, combo in enumerate(grids):
-        levels = {}
+        levels: dict[str, Any] = {}
         for g, k in zip(grouped, combo, strict=True):
-            levels.update({p.path: p.levels[k] for p in g})
+            levels.update({p.path: _levels(p)[k] for p in g})
         for sample, drawn in enumerate(draws):
             yield grid_point, sample, "", {**levels, **drawn}
 
 
-def _plan_one_at_a_time(params, grouped) -> Iterator[PlanEntry]:
+def _plan_one_at_a_time(
+    params: Sequence[Varied], grouped: list[list[Varied]]
+) -> Iterator[PlanEntry]:
     """The baseline, then each group's levels (a distribution: its low and high bounds) with
     every other parameter at its base value."""
     yield 0, 0, "", {}
-    units = [(g[0].group, g) for g in grouped] + [(p.group, [p]) for p in params if p.sampled]
+    units: list[tuple[str, Sequence[Varied]]] = [(g[0].group, g) for g in grouped]
+    units += [(p.group, [p]) for p in params if p.sampled]
     point = 0
     for name, members in units:
         if members[0].sampled:
-            d = members[0].distribution
+            d = _distribution(members[0])
             levels = [{members[0].path: d["low"]}, {members[0].path: d["high"]}]
         else:
-            n = len(members[0].levels)
-            levels = [{p.path: p.levels[k] for p in members} for k in range(n)]
+            n = len(_levels(members[0]))
+            levels = [{p.path: _levels(p)[k] for p in members} for k in range(n)]
         for values in levels:
             point += 1
             yield point, 0, name, values
 
 
-def _units(params, grouped) -> list[int]:
+def _units(params: Sequence[Varied], grouped: list[list[Varied]]) -> list[int]:
     """The number of levels of each unit of a one-at-a-time design (a distribution: 2)."""
-    return [len(g[0].levels) for g in grouped] + [2 for p in params if p.sampled]
+    return [len(_levels(g[0])) for g in grouped] + [2 for p in params if p.sampled]
 
 
-def case_count(design: Mapping, params: Sequence[Varied], grouped: list[list[Varied]]) -> int:
+def case_count(
+    design: Mapping[str, Any], params: Sequence[Varied], grouped: list[list[Varied]]
+) -> int:
     """The number of cases :func:`plan` will make, counted without making any."""
     if design["type"] == "one_at_a_time":
         return 1 + sum(_units(params, grouped))
-    levels = math.prod(len(g[0].levels) for g in grouped)
+    levels: int = math.prod(len(_levels(g[0])) for g in grouped)
     sampled = any(p.sampled for p in params)
-    return levels * ((design.get("samples") or 1) if sampled else 1)
+    samples: int = (design.get("samples") or 1) if sampled else 1
+    return levels * samples
 
 
-def count_text(design: Mapping, params: Sequence[Varied], grouped: list[list[Varied]]) -> str:
+def count_text(
+    design: Mapping[str, Any], params: Sequence[Varied], grouped: list[list[Varied]]
+) -> str:
     """How :func:`case_count` came about, for a message (``2000 x 2000 levels``)."""
     if design["type"] == "one_at_a_time":
         return f"one at a time: 1 + {' + '.join(map(str, _units(params, grouped)))}"
-    parts = [str(len(g[0].levels)) for g in grouped]
+    parts = [str(len(_levels(g[0]))) for g in grouped]
     text = f"{' x '.join(parts)} levels" if parts else "no levels"
     if any(p.sampled for p in params):
         text += f" x {design.get('samples') or 1} samples"
@@ -198,7 +226,7 @@ def count_text(design: Mapping, params: Sequence[Varied], grouped: list[list[Var
 
 
 def plan(
-    design: Mapping, params: Sequence[Varied], grouped: list[list[Varied]]
+    design: Mapping[str, Any], params: Sequence[Varied], grouped: list[list[Varied]]
 ) -> tuple[Iterator[PlanEntry], int]:
     """The cases of a validated design and the number of random samples per grid point.
 
@@ -221,4 +249,5 @@ def plan(
     if design["type"] == "one_at_a_time":
         return _plan_one_at_a_time(params, grouped), 1
     sampled = [p for p in params if p.sampled]
-    return _plan_factorial(grouped, sampled, design), design.get("samples") or 1
+    n_samples: int = design.get("samples") or 1
+    return _plan_factorial(grouped, sampled, design), n_samples

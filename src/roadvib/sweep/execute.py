@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from roadvib import __version__, atomic, progress, results, runner, scenario
 from roadvib._checks import CostWarning, RoadvibWarning, collecting, warn_user
@@ -28,11 +29,15 @@ __all__ = ["SweepSummary", "dask_available", "run", "run_case", "run_sweep"]
 logger = logging.getLogger("roadvib.sweep")
 
 
-def run_case(data: dict, source: str | None) -> dict:
+def run_case(data: dict[str, Any], source: str | None) -> dict[str, Any]:
     """Run one resolved scenario (on a worker); return its record. Errors are recorded,
     not raised, so the other cases go on."""
-    record = {"schema": CASE_SCHEMA, "roadvib_version": __version__, "scenario": data}
-    captured: list[dict] = []
+    record: dict[str, Any] = {
+        "schema": CASE_SCHEMA,
+        "roadvib_version": __version__,
+        "scenario": data,
+    }
+    captured: list[dict[str, Any]] = []
     start = time.perf_counter()
     hits, misses = runner.SITES.hits, runner.SITES.misses
     try:
@@ -83,9 +88,9 @@ class SweepSummary:
     failed: int
     executor: str
     elapsed_s: float
-    rows: list
+    rows: list[dict[str, Any]]
     output: Path
-    records: dict = field(default_factory=dict, repr=False)
+    records: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
 
 
 def dask_available() -> bool:
@@ -99,14 +104,14 @@ def dask_available() -> bool:
 
 def run_sweep(
     sweep: Sweep,
-    output,
+    output: str | os.PathLike[str],
     *,
     scheduler: str | None = None,
     workers: int | None = None,
-    client=None,
+    client: Any = None,
     serial: bool = False,
     quiet: bool = True,
-    on_case: Callable[[Case, dict], None] | None = None,
+    on_case: Callable[[Case, dict[str, Any]], None] | None = None,
 ) -> SweepSummary:
     """Run every case of a sweep not already finished in ``output``; write the table and
     the report.
@@ -140,16 +145,25 @@ def run_sweep(
         ``output`` is a file, the current folder, a non-empty folder that is not roadvib's,
         or another sweep is writing it (claimed for the run: :func:`roadvib.atomic.claim`).
     """
-    output = Path(output)
-    with atomic.claim(output, resume=True):
-        return _run_sweep(sweep, output, scheduler, workers, client, serial, quiet, on_case)
+    folder = Path(output)
+    with atomic.claim(folder, resume=True):
+        return _run_sweep(sweep, folder, scheduler, workers, client, serial, quiet, on_case)
 
 
-def _run_sweep(sweep, output, scheduler, workers, client, serial, quiet, on_case):
+def _run_sweep(
+    sweep: Sweep,
+    output: Path,
+    scheduler: str | None,
+    workers: int | None,
+    client: Any,
+    serial: bool,
+    quiet: bool,
+    on_case: Callable[[Case, dict[str, Any]], None] | None,
+) -> SweepSummary:
     """:func:`run_sweep` in its claimed folder."""
     start = time.perf_counter()
     store = CaseStore(output)
-    records: dict[str, dict] = store.finished({c.case_id for c in sweep.cases})
+    records: dict[str, dict[str, Any]] = store.finished({c.case_id for c in sweep.cases})
     cached = len(records)
     todo: dict[str, Case] = {}
     for c in sweep.cases:
@@ -158,7 +172,7 @@ def _run_sweep(sweep, output, scheduler, workers, client, serial, quiet, on_case
     logger.info("%d cases: %d finished before, %d to run", len(sweep.cases), cached, len(todo))
     source = str(sweep.base_source) if sweep.base_source else None
 
-    def store_record(cid: str, record: dict) -> None:
+    def store_record(cid: str, record: dict[str, Any]) -> None:
         records[cid] = record
         if record["status"] == "ok":
             store.put(cid, record)
@@ -215,10 +229,19 @@ def _run_sweep(sweep, output, scheduler, workers, client, serial, quiet, on_case
     )
 
 
-def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> str:
+def _run_dask(
+    todo: dict[str, Case],
+    source: str | None,
+    store_record: Callable[[str, dict[str, Any]], None],
+    bar: Any,
+    scheduler: str | None,
+    workers: int | None,
+    client: Any,
+) -> str:
     from dask.distributed import Client, LocalCluster, as_completed
 
-    cluster = own_client = None
+    cluster: Any = None
+    own_client: Any = None
     # the scheduler and nannies log every start and stop at INFO: keep them to warnings
     quiet_loggers = [logging.getLogger(n) for n in ("distributed", "tornado")]
     levels = [lg.level for lg in quiet_loggers]
@@ -245,7 +268,7 @@ def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> st
             for future in as_completed(futures):
                 cid = futures[future]
                 try:
-                    record = future.result()
+                    record: dict[str, Any] = future.result()
                 except Exception as exc:  # KilledWorker after repeated deaths, lost scheduler
                     record = {
                         "schema": CASE_SCHEMA,
@@ -269,7 +292,7 @@ def _run_dask(todo, source, store_record, bar, scheduler, workers, client) -> st
     return executor
 
 
-def _write_outputs(sweep: Sweep, rows: list[dict], output: Path) -> None:
+def _write_outputs(sweep: Sweep, rows: list[dict[str, Any]], output: Path) -> None:
     """The table, the resolved sweep and the report (the report module is imported here,
     as before, so that workers loading :func:`run_case` do not load it)."""
     from roadvib.sweep import report
@@ -279,6 +302,8 @@ def _write_outputs(sweep: Sweep, rows: list[dict], output: Path) -> None:
     atomic.write_text(output / "report.html", report.render(sweep, rows))
 
 
-def run(path, output, **kwargs) -> SweepSummary:
+def run(
+    path: str | os.PathLike[str], output: str | os.PathLike[str], **kwargs: Any
+) -> SweepSummary:
     """Load a sweep file and run it into ``output`` (see :func:`run_sweep`)."""
     return run_sweep(load(path), output, **kwargs)

@@ -4,10 +4,12 @@ summary. Nothing here runs a case."""
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 from roadvib.results import format_table
 from roadvib.sweep.spec import (
+    Parameter,
     Sweep,
     SweepError,
     format_value,
@@ -19,7 +21,7 @@ from roadvib.sweep.spec import (
 __all__ = ["case_table", "check"]
 
 
-def _headers(params) -> list[str]:
+def _headers(params: Iterable[Parameter]) -> list[str]:
     """Each parameter's column: its name, or its key path where names repeat."""
     names = [p.name for p in params]
     return [p.name if names.count(p.name) == 1 else p.path for p in params]
@@ -40,7 +42,7 @@ def case_table(study: Sweep) -> str:
     """
     oat = study.design["type"] == "one_at_a_time"
     header = ("case", *(["varied"] if oat else []), *_headers(study.parameters), "case id")
-    rows = [header]
+    rows: list[tuple[object, ...]] = [header]
     for c in study.cases:
         values = [format_value(c.values[p.path], digits=6) for p in study.parameters]
         rows.append((c.index, *([c.varied or "(baseline)"] if oat else []), *values, c.case_id))
@@ -49,7 +51,7 @@ def case_table(study: Sweep) -> str:
 
 def _design_line(study: Sweep) -> str:
     d = study.design
-    text = d["type"]
+    text: str = d["type"]
     if d.get("samples"):
         text += f", {d['samples']} samples by {d['sampling']} (seed {d['seed']})"
     return text
@@ -61,7 +63,7 @@ def _base_line(study: Sweep) -> str:
     return "inline [base]" if inline else str(study.base_source)
 
 
-def check(study) -> str:
+def check(study: Sweep | str | os.PathLike[str] | Mapping[str, Any]) -> str:
     """Validate a sweep and summarise it for ``roadvib check``: the number of cases and the
     resolved parameters (key path, name, group, base value, levels or distribution).
 
@@ -109,7 +111,9 @@ def check(study) -> str:
         f"parameters: {len(study.parameters)}",
         "",
     ]
-    rows = [("key path", "name", "group", "base value", "levels or distribution")]
+    rows: list[tuple[object, ...]] = [
+        ("key path", "name", "group", "base value", "levels or distribution")
+    ]
     for p in study.parameters:
         group = "" if p.group == p.path else p.group
         base = format_value(study.base_values.get(p.path))

@@ -16,13 +16,22 @@ from __future__ import annotations
 
 import base64
 import io
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from roadvib import __version__
 from roadvib.report import CSS, escape, pyplot
 from roadvib.results import format_ratio, format_speed
-from roadvib.sweep.spec import format_value
+from roadvib.sweep.spec import Parameter, Sweep, format_value
+
+#: A series of a study: (run within a case, receiver name).
+_Key = tuple[int, str]
+#: The tidy table (:func:`roadvib.sweep.table.case_rows`).
+_Rows = Sequence[Mapping[str, Any]]
+#: A row of :func:`tornado_table`.
+_Tornado = tuple[str, str, str, str, float, float, float]
 
 __all__ = [
     "MAX_VERDICT_ROWS",
@@ -40,20 +49,20 @@ PERCENTILES = (5.0, 50.0, 95.0)
 MAX_VERDICT_ROWS = 300
 
 
-def _key(row) -> tuple:
+def _key(row: Mapping[str, Any]) -> _Key:
     return (row["run"], row["receiver"])
 
 
-def _series(rows) -> list[tuple]:
+def _series(rows: _Rows) -> list[_Key]:
     """Series of a study: (run within a case, receiver), in order of appearance."""
-    keys = []
+    keys: list[_Key] = []
     for r in rows:
         if r.get("status") == "ok" and _key(r) not in keys:
             keys.append(_key(r))
     return keys
 
 
-def _series_label(key, keys, rows=None) -> str:
+def _series_label(key: _Key, keys: Sequence[_Key], rows: _Rows | None = None) -> str:
     parts = [str(key[1])]
     if len({k[0] for k in keys}) > 1 and rows:
         first = next(r for r in rows if r.get("status") == "ok" and _key(r) == key)
@@ -61,11 +70,11 @@ def _series_label(key, keys, rows=None) -> str:
     return " · ".join(parts)
 
 
-def _ok(rows, key):
+def _ok(rows: _Rows, key: _Key) -> list[Mapping[str, Any]]:
     return [r for r in rows if r.get("status") == "ok" and _key(r) == key]
 
 
-def _png(plt, fig) -> bytes:
+def _png(plt: Any, fig: Any) -> bytes:
     buffer = io.BytesIO()
     fig.tight_layout()
     fig.savefig(buffer, format="png", dpi=100)
@@ -73,11 +82,11 @@ def _png(plt, fig) -> bytes:
     return buffer.getvalue()
 
 
-def _numeric(values) -> bool:
+def _numeric(values: Iterable[object]) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
 
 
-def _figure_ppv_parameters(plt, sweep, rows, keys):
+def _figure_ppv_parameters(plt: Any, sweep: Sweep, rows: _Rows, keys: Sequence[_Key]) -> bytes:
     params = sweep.parameters[:9]
     ncol = min(3, len(params))
     nrow = -(-len(params) // ncol)
@@ -104,7 +113,7 @@ def _figure_ppv_parameters(plt, sweep, rows, keys):
     return _png(plt, fig)
 
 
-def _log_if_wide(ax, p, subset_all) -> None:
+def _log_if_wide(ax: Any, p: Parameter, subset_all: _Rows) -> None:
     """Log axes where the values span more than 1.5 decades (soils from peat to chalk)."""
     ppv = [r["ppv_mm_s"] for r in subset_all]
     if ppv and min(ppv) > 0 and max(ppv) / min(ppv) > 30:
@@ -114,9 +123,9 @@ def _log_if_wide(ax, p, subset_all) -> None:
         ax.set_xscale("log")
 
 
-def _grid_labels(sweep) -> dict:
+def _grid_labels(sweep: Sweep) -> dict[int, str]:
     """Grid point -> label from its listed/ranged levels."""
-    labels = {}
+    labels: dict[int, str] = {}
     levelled = [p for p in sweep.parameters if not p.sampled]
     for c in sweep.cases:
         if c.grid_point not in labels:
@@ -125,27 +134,31 @@ def _grid_labels(sweep) -> dict:
     return labels
 
 
-def percentile_table(sweep, rows) -> list[tuple]:
+def percentile_table(sweep: Sweep, rows: _Rows) -> list[tuple[str, str, int, float, float, float]]:
     """Rows (grid point label, series label, n, p5, p50, p95) of PPV [mm/s] over samples."""
     keys = _series(rows)
     labels = _grid_labels(sweep)
-    out = []
+    out: list[tuple[str, str, int, float, float, float]] = []
     for g, label in labels.items():
         for key in keys:
             ppv = [r["ppv_mm_s"] for r in _ok(rows, key) if r["grid_point"] == g]
             if ppv:
                 p = np.percentile(ppv, PERCENTILES)
-                out.append((label, _series_label(key, keys, rows), len(ppv), *map(float, p)))
+                lo, mid, hi = (float(v) for v in p)
+                out.append((label, _series_label(key, keys, rows), len(ppv), lo, mid, hi))
     return out
 
 
-def _figure_percentiles(plt, sweep, rows, keys):
+def _figure_percentiles(plt: Any, sweep: Sweep, rows: _Rows, keys: Sequence[_Key]) -> bytes:
     labels = _grid_labels(sweep)
     fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 7))
     width = min(0.2, 0.8 / max(len(keys), 1))
     for j, key in enumerate(keys):
         series = _ok(rows, key)
-        xs, p5, p50, p95 = [], [], [], []
+        xs: list[float] = []
+        p5: list[float] = []
+        p50: list[float] = []
+        p95: list[float] = []
         for g in labels:
             ppv = [r["ppv_mm_s"] for r in series if r["grid_point"] == g]
             if ppv:
@@ -154,11 +167,11 @@ def _figure_percentiles(plt, sweep, rows, keys):
                 p5.append(lo)
                 p50.append(mid)
                 p95.append(hi)
-        p50 = np.array(p50)
+        median = np.array(p50)
         ax0.errorbar(
             xs,
-            p50,
-            yerr=[p50 - np.array(p5), np.array(p95) - p50],
+            median,
+            yerr=[median - np.array(p5), np.array(p95) - median],
             fmt="o",
             capsize=3,
             label=_series_label(key, keys, rows),
@@ -187,20 +200,20 @@ def _band_hz(column: str) -> float:
     return float(column[len("band_") : -len("hz_db")])
 
 
-def tornado_table(sweep, rows) -> list[tuple]:
+def tornado_table(sweep: Sweep, rows: _Rows) -> list[_Tornado]:
     """One-at-a-time sensitivities: (series label, group, first level, last level, baseline
     PPV, PPV at first level, PPV at last level) [mm/s], largest swing first per series."""
     keys = _series(rows)
-    lead = {}
+    lead: dict[str, str] = {}
     for p in sweep.parameters:
         lead.setdefault(p.group, p.path)
-    out = []
+    out: list[_Tornado] = []
     for key in keys:
         series = _ok(rows, key)
         base = [r["ppv_mm_s"] for r in series if r["varied"] == ""]
         if not base:
             continue
-        entries = []
+        entries: list[_Tornado] = []
         for group in dict.fromkeys(r["varied"] for r in series if r["varied"]):
             members = [r for r in series if r["varied"] == group]
             members.sort(key=lambda r: r["case"])
@@ -221,7 +234,7 @@ def tornado_table(sweep, rows) -> list[tuple]:
     return out
 
 
-def _figure_tornado(plt, sweep, rows, keys):
+def _figure_tornado(plt: Any, sweep: Sweep, rows: _Rows, keys: Sequence[_Key]) -> bytes:
     table = tornado_table(sweep, rows)
     shown = keys[:3]
     fig, axes = plt.subplots(
@@ -230,7 +243,7 @@ def _figure_tornado(plt, sweep, rows, keys):
         figsize=(8, 0.5 + 0.45 * len(sweep.parameters) * len(shown) + 1.2),
         squeeze=False,
     )
-    names = {}
+    names: dict[str, str] = {}
     for p in sweep.parameters:
         # a lone parameter is named by its label; a group of several by the group's name
         names[p.group] = p.group if p.group in names else p.name
@@ -254,28 +267,28 @@ def _figure_tornado(plt, sweep, rows, keys):
     return _png(plt, fig)
 
 
-def standard_names(rows) -> list[str]:
+def standard_names(rows: _Rows) -> list[str]:
     """The standards of a study's table, as the scenario names them (``din4150_3``), in
     order of first appearance."""
-    names = {}
+    names: dict[str, None] = {}
     for r in rows:
         names.update(dict.fromkeys(k[: -len("_verdict")] for k in r if k.endswith("_verdict")))
     return list(names)
 
 
-def _run_label(row) -> str:
+def _run_label(row: Mapping[str, Any]) -> str:
     parts = [row["road"]] if row["road"] != "road" else []
     return " · ".join([*parts, row["vehicle"], format_speed(row["speed_m_s"])])
 
 
-def verdict_table(sweep, rows) -> tuple[list[str], list[tuple]]:
+def verdict_table(sweep: Sweep, rows: _Rows) -> tuple[list[str], list[tuple[Any, ...]]]:
     """The cases with their verdicts: header and rows (case, parameter values, run,
     receiver, PPV [mm/s], one "verdict (ratio)" per standard, warnings) of the finished
     rows of the tidy table."""
     names = standard_names(rows)
     header = ["case", *[p.name for p in sweep.parameters], "road · vehicle · speed"]
     header += ["receiver", "PPV [mm/s]", *names, "warnings"]
-    out = []
+    out: list[tuple[Any, ...]] = []
     for r in rows:
         if r.get("status") != "ok":
             continue
@@ -297,9 +310,9 @@ def verdict_table(sweep, rows) -> tuple[list[str], list[tuple]]:
     return header, out
 
 
-def _verdict_counts(rows) -> str:
+def _verdict_counts(rows: _Rows) -> str:
     """One line per standard: how many rows exceed, and the largest ratio."""
-    lines = []
+    lines: list[str] = []
     for name in standard_names(rows):
         judged = [r for r in rows if r.get("status") == "ok" and f"{name}_verdict" in r]
         exceeding = sum(1 for r in judged if r[f"{name}_verdict"] == "exceeds")
@@ -309,7 +322,7 @@ def _verdict_counts(rows) -> str:
     return "; ".join(lines)
 
 
-def _verdict_section(sweep, rows) -> list[str]:
+def _verdict_section(sweep: Sweep, rows: _Rows) -> list[str]:
     header, table = verdict_table(sweep, rows)
     if not table:
         return []
@@ -328,7 +341,7 @@ def _verdict_section(sweep, rows) -> list[str]:
     ]
 
 
-def _inputs_section(sweep) -> list[str]:
+def _inputs_section(sweep: Sweep) -> list[str]:
     """What the study was computed for: the base scenario's SHA-256
     (:func:`roadvib.results.inputs.scenario_sha256` of its resolved data) and where each
     case's full inputs are (its record's ``document``, the run report's ``inputs`` block)."""
@@ -346,10 +359,12 @@ def _inputs_section(sweep) -> list[str]:
     ]
 
 
-def _table(header, rows, numeric=()) -> str:
+def _table(
+    header: Iterable[object], rows: Iterable[Sequence[object]], numeric: Sequence[int] = ()
+) -> str:
     out = ["<table><tr>" + "".join(f"<th>{escape(h)}</th>" for h in header) + "</tr>"]
     for row in rows:
-        cells = []
+        cells: list[str] = []
         for i, v in enumerate(row):
             text = f"{v:.4g}" if isinstance(v, float) else v
             cls = ' class="num"' if i in numeric else ""
@@ -358,15 +373,15 @@ def _table(header, rows, numeric=()) -> str:
     return "\n".join(out) + "</table>"
 
 
-def render(sweep, rows) -> str:
+def render(sweep: Sweep, rows: _Rows) -> str:
     """The report as HTML text."""
     plt = pyplot()
     keys = _series(rows)
-    statuses = {}
+    statuses: dict[int, str] = {}
     for r in rows:
         statuses.setdefault(r["case"], r["status"])
     n_ok = sum(1 for s in statuses.values() if s == "ok")
-    figures = []
+    figures: list[tuple[str, bytes]] = []
     if keys:
         figures.append(
             ("PPV against each parameter", _figure_ppv_parameters(plt, sweep, rows, keys))

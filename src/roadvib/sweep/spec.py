@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import re
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -76,11 +78,11 @@ class SweepError(ScenarioError):
 class _Scalars(Field):
     """A non-empty list of numbers, strings or booleans, all of one kind (ints stay ints)."""
 
-    def check(self, value, path: str, errors: list[str]):
+    def check(self, value: object, path: str, errors: list[str]) -> list[Any] | None:
         if not isinstance(value, list) or not value:
             errors.append(f"{path}: must be a non-empty list, got {value!r}")
             return None
-        kinds = set()
+        kinds: set[str] = set()
         for i, v in enumerate(value):
             if isinstance(v, bool):
                 kinds.add("bool")
@@ -100,7 +102,7 @@ class _Scalars(Field):
         return list(value)
 
 
-def _number(help="", default=None, **kw):
+def _number(help: str = "", default: float | None = None, **kw: Any) -> Field:
     return Field("float", "", default, help=help, **kw)
 
 
@@ -189,7 +191,7 @@ SWEEP_SCHEMA = Section(
 SWEEP_KEYS = frozenset({"base", *SWEEP_SCHEMA.fields} - set(scenario.SCHEMA.fields))
 
 
-def looks_like_sweep(data: Mapping) -> bool:
+def looks_like_sweep(data: object) -> bool:
     """Whether parsed TOML is a sweep file rather than a scenario file, by its top-level keys:
     a sweep file has at least one of :data:`SWEEP_KEYS`, which a scenario file never has.
 
@@ -200,7 +202,7 @@ def looks_like_sweep(data: Mapping) -> bool:
     return isinstance(data, Mapping) and not SWEEP_KEYS.isdisjoint(data)
 
 
-def is_sweep_file(path) -> bool:
+def is_sweep_file(path: str | os.PathLike[str]) -> bool:
     """Whether the TOML file at ``path`` is a sweep file (:func:`looks_like_sweep`).
 
     A file that cannot be read or is not valid TOML is not a sweep file here: loading it as
@@ -217,7 +219,7 @@ def is_sweep_file(path) -> bool:
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
 
-def parse_path(path: str) -> list:
+def parse_path(path: str) -> list[str | int]:
     """Split ``vehicles[0].speed`` into ``['vehicles', 0, 'speed']``.
 
     Raises
@@ -225,7 +227,7 @@ def parse_path(path: str) -> list:
     ValueError
         If the path is malformed.
     """
-    tokens: list = []
+    tokens: list[str | int] = []
     for part in path.split("."):
         match = _TOKEN.match(part)
         if not match:
@@ -235,22 +237,23 @@ def parse_path(path: str) -> list:
     return tokens
 
 
-def _format_path(tokens) -> str:
+def _format_path(tokens: Iterable[str | int]) -> str:
     out = ""
     for t in tokens:
         out += f"[{t}]" if isinstance(t, int) else (f".{t}" if out else t)
     return out
 
 
-def _check_path(tokens: list, base: Mapping) -> str | None:
+def _check_path(tokens: list[str | int], base: Mapping[str, Any]) -> str | None:
     """Why ``tokens`` does not address a scalar of the scenario schema in ``base``; or None."""
-    node, data = scenario.SCHEMA, base
+    node: Any = scenario.SCHEMA
+    data: Any = base
     for depth, token in enumerate(tokens):
         here = _format_path(tokens[: depth + 1])
         if isinstance(node, ArrayOf):
             if not isinstance(token, int):
                 return f"{_format_path(tokens[:depth])} is an array: index it, e.g. [0]"
-            items = data if isinstance(data, list) else []
+            items: list[Any] = data if isinstance(data, list) else []
             if token >= len(items):
                 return f"{here} does not exist in the base scenario (it has {len(items)})"
             node, data = node.item, items[token]
@@ -259,9 +262,9 @@ def _check_path(tokens: list, base: Mapping) -> str | None:
             return f"{_format_path(tokens[:depth])} is not an array"
         if isinstance(node, Variant):
             kind = (data or {}).get(node.key, node.default)
-            if kind not in node.variants:
+            if not isinstance(kind, str) or kind not in node.variants:
                 return f"{_format_path(tokens[:depth])}.{node.key}: unknown {kind!r}"
-            fields = {node.key: Field("str"), **node.variants[kind].fields}
+            fields: Mapping[str, Any] = {node.key: Field("str"), **node.variants[kind].fields}
         elif isinstance(node, Section):
             fields = node.fields
         else:
@@ -275,7 +278,7 @@ def _check_path(tokens: list, base: Mapping) -> str | None:
     return None
 
 
-def _material_key_problem(tokens: list, base: Mapping) -> str | None:
+def _material_key_problem(tokens: list[str | int], base: Mapping[str, Any]) -> str | None:
     """Why a swept elastic constant cannot be swept on the base's material, or None.
 
     A material is given by two of :data:`roadvib.scenario.schema.ELASTIC_KEYS` (with its
@@ -298,8 +301,8 @@ def _material_key_problem(tokens: list, base: Mapping) -> str | None:
     )
 
 
-def _set_path(data: dict, tokens: list, value) -> None:
-    here = data
+def _set_path(data: dict[str, Any], tokens: list[str | int], value: object) -> None:
+    here: Any = data
     for depth, token in enumerate(tokens[:-1]):
         if isinstance(token, int):
             here = here[token]
@@ -310,7 +313,7 @@ def _set_path(data: dict, tokens: list, value) -> None:
     here[tokens[-1]] = value
 
 
-def _get_path(data, tokens: list):
+def _get_path(data: Any, tokens: list[str | int]) -> Any:
     for token in tokens:
         try:
             data = data[token]
@@ -320,7 +323,7 @@ def _get_path(data, tokens: list):
 
 
 # -- the sweep --------------------------------------------------------------------------------
-def format_value(value, digits: int = 4) -> str:
+def format_value(value: object, digits: int = 4) -> str:
     """A parameter value in tables: floats to ``digits`` significant digits, others as str."""
     return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
 
@@ -347,11 +350,11 @@ class Parameter:
     path: str
     name: str
     group: str
-    levels: list | None = None
-    distribution: dict | None = None
+    levels: list[Any] | None = None
+    distribution: dict[str, Any] | None = None
 
     @property
-    def tokens(self) -> list:
+    def tokens(self) -> list[str | int]:
         return parse_path(self.path)
 
     @property
@@ -361,9 +364,10 @@ class Parameter:
     def describe(self) -> str:
         """The levels (``3 levels: 6, 9, 12``; first and last three of more than eight) or
         the distribution (``type=normal, mean=8, std=1.5``) in one line."""
-        if self.sampled:
-            d = self.distribution
+        d = self.distribution
+        if d is not None:  # sampled
             return ", ".join(f"{k}={format_value(v)}" for k, v in d.items() if v is not None)
+        assert self.levels is not None  # listed or ranged
         levels = [format_value(v) for v in self.levels]
         if len(levels) > 8:
             levels = [*levels[:3], "…", *levels[-3:]]
@@ -393,8 +397,8 @@ class Case:
     """
 
     index: int
-    values: dict
-    data: dict
+    values: dict[str, Any]
+    data: dict[str, Any]
     case_id: str
     grid_point: int = 0
     sample: int = 0
@@ -408,12 +412,12 @@ class Sweep:
     title: str
     source: Path | None
     base_source: Path | None
-    base: dict
-    design: dict
-    parameters: list
-    cases: list
+    base: dict[str, Any]
+    design: dict[str, Any]
+    parameters: list[Parameter]
+    cases: list[Case]
     n_samples: int = 1
-    base_values: dict = field(default_factory=dict)
+    base_values: dict[str, Any] = field(default_factory=dict)
 
     def resolved_toml(self) -> str:
         """The sweep with its base scenario resolved (every default filled in)."""
@@ -446,9 +450,12 @@ class Sweep:
 
 
 # -- reading a sweep file ---------------------------------------------------------------------
-def _levels_of(spec: dict, raw: Mapping, path: str, errors: list[str]):
+def _levels_of(
+    spec: dict[str, Any], raw: Mapping[str, Any], path: str, errors: list[str]
+) -> list[Any] | None:
     if spec.get("values") is not None:
-        return spec["values"]
+        listed: list[Any] = spec["values"]
+        return listed
     r = spec["range"]
     raw_range = raw.get("range", {})
     has_num, has_step = r.get("num") is not None, r.get("step") is not None
@@ -480,7 +487,7 @@ def _levels_of(spec: dict, raw: Mapping, path: str, errors: list[str]):
     return [float(start + i * step) for i in range(n)]
 
 
-def _check_distribution(d: dict, path: str, oat: bool, errors: list[str]) -> None:
+def _check_distribution(d: dict[str, Any], path: str, oat: bool, errors: list[str]) -> None:
     low, high = d.get("low"), d.get("high")
     if d["type"] == "uniform" and (low is None or high is None):
         errors.append(f"{path}: a uniform distribution needs low and high")
@@ -500,7 +507,9 @@ def _check_distribution(d: dict, path: str, oat: bool, errors: list[str]) -> Non
         errors.append(f"{path}: a one-at-a-time design needs low and high for each distribution")
 
 
-def _parameters(resolved: dict, raw: dict, base: dict, errors: list[str]) -> list[Parameter]:
+def _parameters(
+    resolved: dict[str, Any], raw: Mapping[str, Any], base: dict[str, Any], errors: list[str]
+) -> list[Parameter]:
     params: list[Parameter] = []
     seen: dict[str, int] = {}
     oat = resolved["design"]["type"] == "one_at_a_time"
@@ -528,7 +537,8 @@ def _parameters(resolved: dict, raw: dict, base: dict, errors: list[str]) -> lis
             errors.append(f"{where}.path: {path!r} is already varied by parameters[{seen[path]}]")
             continue
         seen[path] = i
-        levels = distribution = None
+        levels: list[Any] | None = None
+        distribution: dict[str, Any] | None = None
         if given[0] == "distribution":
             distribution = spec["distribution"]
             _check_distribution(distribution, f"{where}.distribution", oat, errors)
@@ -546,7 +556,9 @@ def _parameters(resolved: dict, raw: dict, base: dict, errors: list[str]) -> lis
     return params
 
 
-def _load_base(value, source: Path | None, errors: list[str]):
+def _load_base(
+    value: object, source: Path | None, errors: list[str]
+) -> tuple[dict[str, Any], Path | None] | tuple[None, None]:
     """The base scenario's raw data and the file relative paths resolve against."""
     if isinstance(value, str):
         checked: list[str] = []
@@ -568,7 +580,9 @@ def _load_base(value, source: Path | None, errors: list[str]):
     return None, None
 
 
-def _read(data: Mapping, source: Path | None, label: str):
+def _read(
+    data: Mapping[str, Any], source: Path | None, label: str
+) -> tuple[dict[str, Any], dict[str, Any], Path | None]:
     """The resolved sweep table (without ``base``), the raw base scenario and its source."""
     version = data.get("schema_version")
     if version != SWEEP_SCHEMA_VERSION:
@@ -584,17 +598,24 @@ def _read(data: Mapping, source: Path | None, label: str):
     body = {k: v for k, v in data.items() if k != "base"}
     resolved, schema_errors = validate(body, SWEEP_SCHEMA)
     errors += schema_errors
-    if errors:
+    if errors or base is None:  # no base: an error says why
         raise SweepError(errors, label)
     return resolved, base, base_source
 
 
-def _case_problems(index: int, values: Mapping, problems: Iterable[str]) -> list[str]:
+def _case_problems(index: int, values: Mapping[str, Any], problems: Iterable[str]) -> list[str]:
     shown = ", ".join(f"{k} = {v!r}" for k, v in values.items()) or "base values"
     return [f"case {index} ({shown}): {p}" for p in problems]
 
 
-def _make_cases(plan, params, base, base_source, base_values, errors) -> list[Case]:
+def _make_cases(
+    plan: Iterable[design.PlanEntry],
+    params: list[Parameter],
+    base: dict[str, Any],
+    base_source: Path | None,
+    base_values: Mapping[str, Any],
+    errors: list[str],
+) -> list[Case]:
     """Apply each planned set of values to a copy of the raw base scenario and validate it;
     an invalid case adds its problems to ``errors``."""
     cases = []
@@ -623,7 +644,9 @@ def _make_cases(plan, params, base, base_source, base_values, errors) -> list[Ca
     return cases
 
 
-def from_dict(data: Mapping, source: Path | None = None, *, max_cases: int = MAX_CASES) -> Sweep:
+def from_dict(
+    data: Mapping[str, Any], source: Path | None = None, *, max_cases: int = MAX_CASES
+) -> Sweep:
     """Validate a sweep given as a mapping, generate its cases and validate each.
 
     Parameters
@@ -682,7 +705,7 @@ def from_dict(data: Mapping, source: Path | None = None, *, max_cases: int = MAX
     )
 
 
-def load(path, *, max_cases: int = MAX_CASES) -> Sweep:
+def load(path: str | os.PathLike[str], *, max_cases: int = MAX_CASES) -> Sweep:
     """Read and validate a sweep file, generate and validate its cases (at most
     ``max_cases``, counted before any is made).
 

@@ -12,8 +12,10 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import Any
 
 from roadvib import __version__, atomic
 
@@ -23,7 +25,7 @@ __all__ = ["CASE_SCHEMA", "CaseStore", "case_id", "read_record"]
 CASE_SCHEMA = "roadvib-sweep-case/1"
 
 
-def case_id(data: Mapping, source: Path | None = None) -> str:
+def case_id(data: Mapping[str, Any], source: Path | None = None) -> str:
     """Content address of a resolved scenario: SHA-256 of its canonical JSON and the roadvib
     version (16 hex digits). A CSV road profile is addressed by its absolute path."""
     data = copy.deepcopy(dict(data))
@@ -39,11 +41,11 @@ def case_id(data: Mapping, source: Path | None = None) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def read_record(path: Path) -> dict | None:
+def read_record(path: Path) -> dict[str, Any] | None:
     """The finished record stored at ``path``; None if it is missing, unreadable, of another
     schema or not finished."""
     try:
-        record = json.loads(path.read_text())
+        record: dict[str, Any] = json.loads(path.read_text())
     except (OSError, ValueError):
         return None
     if record.get("schema") != CASE_SCHEMA or record.get("status") != "ok":
@@ -54,7 +56,7 @@ def read_record(path: Path) -> dict | None:
 class CaseStore:
     """The folder ``output/cases`` of finished case records, keyed by case id (created)."""
 
-    def __init__(self, output):
+    def __init__(self, output: str | os.PathLike[str]) -> None:
         self.folder = Path(output) / "cases"
         self.folder.mkdir(parents=True, exist_ok=True)
 
@@ -62,15 +64,15 @@ class CaseStore:
         """Where the record of case ``cid`` is kept."""
         return self.folder / f"{cid}.json"
 
-    def finished(self, case_ids: Iterable[str]) -> dict[str, dict]:
+    def finished(self, case_ids: Iterable[str]) -> dict[str, dict[str, Any]]:
         """Case id -> record of the cases among ``case_ids`` finished before."""
-        records = {}
+        records: dict[str, dict[str, Any]] = {}
         for cid in case_ids:
             record = read_record(self.path(cid))
             if record is not None:
                 records[cid] = record
         return records
 
-    def put(self, cid: str, record: dict) -> None:
+    def put(self, cid: str, record: Mapping[str, Any]) -> None:
         """Store a finished record atomically (NaN allowed, as the results document)."""
         atomic.write_text(self.path(cid), json.dumps(record, allow_nan=True))

@@ -8,6 +8,7 @@ import logging
 import re
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from roadvib import atomic
 from roadvib.results import RECEIVER_SCALARS
@@ -26,7 +27,7 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")
 
 
-def standard_column(assessment: Mapping, asked: str = "") -> str:
+def standard_column(assessment: Mapping[str, Any], asked: str = "") -> str:
     """The column stem of an assessment of ``results.json``: the scenario's name of the
     standard (``din4150_3``). A record written before results carried it gives ``asked``
     (the scenario's name at the assessment's place in ``assessment.standards``) or, without
@@ -34,7 +35,7 @@ def standard_column(assessment: Mapping, asked: str = "") -> str:
     return assessment.get("key") or asked or _slug(assessment["standard"])
 
 
-def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
+def case_rows(sweep: Sweep, records: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The tidy table: one row per case × run × receiver (and location of a receiver that
     is a building: ``receiver`` "house · floor 1").
 
@@ -47,7 +48,7 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     ``assessment.standards`` (``din4150_3``). ``warnings``: what the library warned while
     the case ran, then the warnings of this run (a lift-off, ...).
     """
-    rows = []
+    rows: list[dict[str, Any]] = []
     for c in sweep.cases:
         record = records.get(c.case_id)
         head = {
@@ -99,7 +100,7 @@ def case_rows(sweep: Sweep, records: Mapping[str, dict]) -> list[dict]:
     return rows
 
 
-def _places(receivers: list) -> list:
+def _places(receivers: list[dict[str, Any]]) -> list[tuple[dict[str, Any], str]]:
     """(entry, name) of every receiver of a case and, after a receiver that is a building,
     each location of it (``"house · floor 1"``, at the receiver's x, y)."""
     out = []
@@ -112,14 +113,14 @@ def _places(receivers: list) -> list:
     return out
 
 
-def _columns(rows: list[dict]) -> list[str]:
+def _columns(rows: list[dict[str, Any]]) -> list[str]:
     columns: dict[str, None] = {}
     for row in rows:
         columns.update(dict.fromkeys(row))
     return list(columns)
 
 
-def _cell(value) -> str:
+def _cell(value: object) -> str:
     if value is None:
         return ""
     if isinstance(value, float):
@@ -127,7 +128,7 @@ def _cell(value) -> str:
     return str(value)
 
 
-def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
+def write_csv(rows: list[dict[str, Any]], columns: list[str], path: Path) -> None:
     """The rows as CSV (floats round-trip, None empty), replacing ``path`` atomically."""
     with atomic.replace_file(path) as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.writer(fh)
@@ -136,7 +137,7 @@ def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
             writer.writerow([_cell(row.get(k)) for k in columns])
 
 
-def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
+def write_parquet(rows: list[dict[str, Any]], columns: list[str], path: Path) -> None:
     """The rows as Parquet where pyarrow is installed (a column mixing kinds as strings)."""
     try:
         import pyarrow as pa
@@ -144,7 +145,7 @@ def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
     except ImportError:
         logger.info("pyarrow is not installed: no %s (pip install 'roadvib[parquet]')", path.name)
         return
-    data = {}
+    data: dict[str, list[Any]] = {}
     for k in columns:
         values = [row.get(k) for row in rows]
         kinds = {type(v) for v in values if v is not None}
@@ -157,7 +158,7 @@ def write_parquet(rows: list[dict], columns: list[str], path: Path) -> None:
         pq.write_table(pa.table(data), tmp)
 
 
-def write_table(rows: list[dict], output: Path) -> None:
+def write_table(rows: list[dict[str, Any]], output: Path) -> None:
     """``output/cases.csv`` and (with pyarrow) ``output/cases.parquet``, columns in order of
     first appearance."""
     columns = _columns(rows)

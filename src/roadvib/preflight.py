@@ -29,8 +29,11 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import os
 import weakref
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,10 +41,19 @@ from roadvib import _checks, cost, machine, runner, scenario
 from roadvib.scenario import passes
 from roadvib.scenario.schema import MAX_SAMPLES
 
+if TYPE_CHECKING:
+    from roadvib.cost import Estimate
+    from roadvib.fem.integrate import RunEstimate
+    from roadvib.loads import MovingLoads
+    from roadvib.road import RoadSurface
+
+    #: The finite-element plan of a scenario: (label, estimate) per FE run.
+    Plan = list[tuple[str, RunEstimate]]
+
 __all__ = ["PASS_CACHE_SIZE", "check", "check_dict", "check_passes", "plan", "planned_cost"]
 
 
-def check(path) -> scenario.Scenario:
+def check(path: str | os.PathLike[str]) -> scenario.Scenario:
     """Read a scenario file and check everything a run would meet (module docstring).
 
     Returns
@@ -59,7 +71,7 @@ def check(path) -> scenario.Scenario:
     return check_dict(scenario.read(path), path)
 
 
-def check_dict(data, source: Path | None = None) -> scenario.Scenario:
+def check_dict(data: Mapping[str, Any], source: Path | None = None) -> scenario.Scenario:
     """:func:`check` for a scenario given as a mapping (``source``: the file it came from)."""
     d = scenario.draft(data, source)
     estimates = check_passes(d)
@@ -74,7 +86,7 @@ def check_dict(data, source: Path | None = None) -> scenario.Scenario:
     return sc
 
 
-def check_passes(d: scenario.Draft) -> list | None:
+def check_passes(d: scenario.Draft) -> Plan | None:
     """Compute every vehicle pass of the draft ``d`` as the run would and add what it meets
     to ``d.problems`` / ``d.warnings``; then the finite-element plan, which is returned
     (None when it could not be made)."""
@@ -102,14 +114,16 @@ def check_passes(d: scenario.Draft) -> list | None:
 PASS_CACHE_SIZE = 256
 #: pass key -> (problems, warnings): checking files that differ elsewhere (a sweep's cases, a
 #: check after an edit of the ground) does not compute the same pass again.
-_PASSES: dict[str, tuple[list, list]] = {}
+_PASSES: dict[str, tuple[list[str], list[str]]] = {}
 #: the plan of each scenario that check() returned (``roadvib check`` prints it)
-_PLANS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_PLANS: weakref.WeakKeyDictionary[scenario.Scenario, Plan] = weakref.WeakKeyDictionary()
 #: the planned cost of each scenario that check() returned
-_COSTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_COSTS: weakref.WeakKeyDictionary[scenario.Scenario, Estimate] = weakref.WeakKeyDictionary()
 
 
-def _pass_key(d, road_name: str, profile, run, v: int) -> str:
+def _pass_key(
+    d: scenario.Draft, road_name: str, profile: RoadSurface, run: scenario.VehicleRun, v: int
+) -> str:
     """Everything a pass's findings depend on: the vehicle's table, the speed, the road's
     samples, the analysis settings and the receivers (their findings quote them)."""
     rows = [d.data["receivers"][i] for i in d.receiver_rows]
@@ -120,7 +134,14 @@ def _pass_key(d, road_name: str, profile, run, v: int) -> str:
     return digest.hexdigest()
 
 
-def _pass_findings(d, sc, road_name: str, profile, run, v: int) -> tuple[list, list]:
+def _pass_findings(
+    d: scenario.Draft,
+    sc: scenario.Scenario,
+    road_name: str,
+    profile: RoadSurface,
+    run: scenario.VehicleRun,
+    v: int,
+) -> tuple[list[str], list[str]]:
     """The problems and warnings of one pass of ``run`` over ``profile``."""
     where = _speed_path(d, v, run.speed)
     case = f"vehicles[{v}] ({run.label})" + (f" on road {road_name!r}" if len(d.roads) > 1 else "")
@@ -148,17 +169,18 @@ def _pass_findings(d, sc, road_name: str, profile, run, v: int) -> tuple[list, l
     return [], found
 
 
-def plan(sc: scenario.Scenario) -> list:
+def plan(sc: scenario.Scenario) -> Plan:
     """:func:`roadvib.runner.plan` of a scenario: the one :func:`check` made when it
     returned ``sc``, else made now with the pass warnings it meets on the way silenced
     (the 3-D plan computes a pass; :func:`check` reports its warnings)."""
     if sc in _PLANS:
         return _PLANS[sc]
     with _caught():
-        return runner.plan(sc)
+        made: Plan = runner.plan(sc)
+    return made
 
 
-def planned_cost(sc: scenario.Scenario):
+def planned_cost(sc: scenario.Scenario) -> Estimate | None:
     """The planned cost of a run of ``sc`` (:func:`roadvib.cost.estimate`): the one
     :func:`check` made when it returned ``sc``, else made now (None when the plan cannot
     be made)."""
@@ -171,7 +193,7 @@ def planned_cost(sc: scenario.Scenario):
         return None
 
 
-def _cost_check(d, estimates):
+def _cost_check(d: scenario.Draft, estimates: Plan | None) -> Estimate | None:
     """The planned cost of the checked draft ``d`` (None when its plan could not be made);
     its warnings (:func:`roadvib.cost.cost_warnings`) go to ``d.warnings``."""
     if estimates is None:
@@ -186,7 +208,7 @@ def _cost_check(d, estimates):
     return spent
 
 
-def _refusal_remedies(d) -> str:
+def _refusal_remedies(d: scenario.Draft) -> str:
     """For a run refused for its memory: the settings that bring it within the limit, each
     with its cost planned again ("; planned again: analysis.frequency_max = 30 Hz: about
     3 GB and 40 min"), or nothing."""
@@ -197,31 +219,33 @@ def _refusal_remedies(d) -> str:
 
 # -- catching the library's warnings ---------------------------------------------------------
 @contextlib.contextmanager
-def _caught():
+def _caught() -> Iterator[list[dict[str, Any]]]:
     """Inside: roadvib's warnings (and other UserWarning, RuntimeWarning) are collected
     (:func:`roadvib._checks.collecting`: dicts with ``message``) instead of shown; other
     warnings are shown after."""
-    caught: list[dict] = []
+    caught: list[dict[str, Any]] = []
     with _checks.collecting(caught):
         yield caught
 
 
 # -- translating to key paths ----------------------------------------------------------------
-def _speed_path(d, v: int, speed: float) -> str:
+def _speed_path(d: scenario.Draft, v: int, speed: float) -> str:
     given = d.data["vehicles"][v]["speed"]
     if isinstance(given, list):
         return f"vehicles[{v}].speed[{given.index(speed)}]"
     return f"vehicles[{v}].speed"
 
 
-def _road_span(d, profile) -> str:
+def _road_span(d: scenario.Draft, profile: RoadSurface) -> str:
     return (
         f"the road runs from {profile.start:g} m (road.start) to {profile.end:g} m "
         f"(road.start + road.length)"
     )
 
 
-def _samples_problem(d, where: str, run, profile) -> str | None:
+def _samples_problem(
+    d: scenario.Draft, where: str, run: scenario.VehicleRun, profile: RoadSurface
+) -> str | None:
     """A pass too long to hold (:data:`MAX_SAMPLES` samples), before computing it."""
     try:
         settle = run.vehicle.settling_time()
@@ -241,23 +265,25 @@ def _samples_problem(d, where: str, run, profile) -> str | None:
     )
 
 
-def _stretch(d) -> tuple[float, float, float]:
+def _stretch(d: scenario.Draft) -> tuple[float, float, float]:
     approach = d.data["analysis"]["approach_length"]
     x = d.receivers[:, 0]
     return float(x.min()) - approach, float(x.max()) + approach, approach
 
 
-def _off_road(d, profile) -> list[str]:
+def _off_road(d: scenario.Draft, profile: RoadSurface) -> list[str]:
     """Key paths of the receivers whose own x ± approach_length misses the road."""
     approach = d.data["analysis"]["approach_length"]
-    out = []
+    out: list[str] = []
     for i, (x, _) in zip(d.receiver_rows, d.receivers, strict=True):
         if x + approach < profile.start or x - approach > profile.end:
             out.append(f"receivers[{i}].x")
     return out
 
 
-def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
+def _pass_problem(
+    d: scenario.Draft, v: int, run: scenario.VehicleRun, profile: RoadSurface, exc: Exception
+) -> str:
     """The run's failure to cut the propagated stretch out of the pass, in scenario terms."""
     if "no part of the pass" not in str(exc):
         return f"vehicles[{v}]: {exc}"
@@ -284,7 +310,9 @@ def _pass_problem(d, v: int, run, profile, exc: Exception) -> str:
     )
 
 
-def _symmetry_problem(sc, v: int, case: str, run, propagated) -> str | None:
+def _symmetry_problem(
+    sc: scenario.Scenario, v: int, case: str, run: scenario.VehicleRun, propagated: MovingLoads
+) -> str | None:
     """The 3-D model's symmetry plane needs loads symmetric about y = 0: a rolling vehicle
     over a one-sided feature has unequal wheels even when centred."""
     from roadvib.fem import FEM3D
@@ -306,7 +334,9 @@ def _symmetry_problem(sc, v: int, case: str, run, propagated) -> str | None:
     return None
 
 
-def _case_flag(d, profile, where: str, v: int, case: str, flag: dict) -> str:
+def _case_flag(
+    d: scenario.Draft, profile: RoadSurface, where: str, v: int, case: str, flag: dict[str, Any]
+) -> str:
     """A case warning of the runner (:data:`roadvib.runner.CaseResult.warnings`) in
     scenario terms."""
     if flag["kind"] == "load_outside_stretch":
@@ -341,7 +371,7 @@ def _case_flag(d, profile, where: str, v: int, case: str, flag: dict) -> str:
     return f"{where}: {case}: {flag['message']}"
 
 
-def _memory_check(d, sc) -> tuple[str | None, str | None]:
+def _memory_check(d: scenario.Draft, sc: scenario.Scenario) -> tuple[str | None, str | None]:
     """The run's planned memory against the limit (:func:`roadvib.runner.memory_problem`),
     once the scenario has no other problem (a site that cannot be built is reported by its
     own checks); the passes it computes again warn nothing new."""
@@ -354,14 +384,14 @@ def _memory_check(d, sc) -> tuple[str | None, str | None]:
         return None, None
 
 
-def _check_plan(d, sc) -> list | None:
+def _check_plan(d: scenario.Draft, sc: scenario.Scenario) -> Plan | None:
     """The finite-element runs' plan (returned); what the library refuses to build is a
     problem."""
     if d.propagator is None:
         return None
     try:
         with _caught() as caught:
-            estimates = runner.plan(sc)
+            estimates: Plan = runner.plan(sc)
     except (ValueError, MemoryError) as exc:
         memory = isinstance(exc, MemoryError) or "memory" in str(exc)
         d.problems.append(

@@ -3,7 +3,14 @@ and, per location, the numbers and verdicts of the pass (``docs/results.md``).""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from roadvib.reception.building import Building, BuildingResult
 
 __all__ = ["TRANSFER_FREQUENCIES", "building_entry", "metric_entry"]
 
@@ -13,11 +20,11 @@ __all__ = ["TRANSFER_FREQUENCIES", "building_entry", "metric_entry"]
 TRANSFER_FREQUENCIES = np.logspace(0.0, 2.0, 401)
 
 
-def _list(values) -> list:
+def _list(values: npt.ArrayLike) -> list[float]:
     return [float(v) for v in np.ravel(values)]
 
 
-def metric_entry(m: dict, k: int) -> dict:
+def metric_entry(m: Mapping[str, Any], k: int) -> dict[str, Any]:
     """The numbers of row ``k`` of :func:`roadvib.reception.assessment.receiver_metrics` [SI]."""
     return {
         "ppv_m_s": float(m["ppv_m_s"][k]),
@@ -37,7 +44,7 @@ def metric_entry(m: dict, k: int) -> dict:
     }
 
 
-def building_parameters(b) -> dict:
+def building_parameters(b: Building) -> dict[str, Any]:
     """What a :class:`~roadvib.reception.building.Building` is: preset, description,
     assumptions, storeys, its foundation and floor parameters (SI units in the keys) and the
     loss per floor [dB]; the ``building`` block and the inputs block share it."""
@@ -65,7 +72,7 @@ def building_parameters(b) -> dict:
     }
 
 
-def building_entry(result) -> dict:
+def building_entry(result: BuildingResult) -> dict[str, Any]:
     """The ``building`` block of a receiver that is a building
     (:class:`~roadvib.reception.building.BuildingResult`)."""
     b = result.building

@@ -17,6 +17,8 @@ sentence above the report's verdict table.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 __all__ = ["DAMAGE", "DISTURBANCE", "conclusion", "verdict_counts"]
 
@@ -27,23 +29,23 @@ DISTURBANCE = frozenset({"iso2631_2", "uni9614", "bs6472_1", "fta"})
 _PLAIN = ("pass", "exceeds", "no limit")
 
 
-def _line(row) -> str:
+def _line(row: Mapping[str, Any]) -> str:
     """``"DIN 4150-3 line 2"``: the standard and the building line its quantity names."""
     found = re.search(r"line (\d)", row.get("quantity", ""))
     return f"{row['standard']} line {found.group(1)}" if found else row["standard"]
 
 
-def _where(row, several: bool) -> str:
+def _where(row: Mapping[str, Any], several: bool) -> str:
     """The place of a verdict, its road variant or scenario where the rows hold several,
     and "free field" for a receiver with no building."""
-    place = row["receiver"] + (" (free field)" if row.get("free_field") else "")
+    place: str = row["receiver"] + (" (free field)" if row.get("free_field") else "")
     if several:
         case = " · ".join(p for p in (row["scenario"], row["road"]) if p and p != "road")
         place += f" in {case}" if case else ""
     return place
 
 
-def _when(row) -> str:
+def _when(row: Mapping[str, Any]) -> str:
     period = row.get("period")
     if not period:
         return ""
@@ -54,7 +56,7 @@ def _ratio(value: float) -> str:
     return f"{value:.2g}"
 
 
-def _damage(rows, several: bool) -> str | None:
+def _damage(rows: Sequence[Mapping[str, Any]], several: bool) -> str | None:
     judged = [r for r in rows if r["key"] in DAMAGE and r["ratio"] is not None]
     if not judged:
         return None
@@ -65,7 +67,7 @@ def _damage(rows, several: bool) -> str | None:
     return f"No risk of damage (largest {_ratio(worst['ratio'])} of {_line(worst)}, {where})"
 
 
-def _disturbance(rows, several: bool) -> str | None:
+def _disturbance(rows: Sequence[Mapping[str, Any]], several: bool) -> str | None:
     named = [r for r in rows if r["key"] in DISTURBANCE]
     judged = [r for r in named if r["ratio"] is not None]
     if not judged:
@@ -89,7 +91,7 @@ def _disturbance(rows, several: bool) -> str | None:
     return f"occupants of {where} likely to be disturbed{when} ({ratio})"
 
 
-def conclusion(rows, *, expected: bool = False) -> str:
+def conclusion(rows: Sequence[Mapping[str, Any]], *, expected: bool = False) -> str:
     """One line from verdict rows (:func:`roadvib.results.verdict_rows`): the risk of
     damage by the largest ratio of the structural standards, the disturbance of occupants
     by the largest of the human-response ones; ``expected``: the rows are expectations over
@@ -108,11 +110,11 @@ def conclusion(rows, *, expected: bool = False) -> str:
     return text
 
 
-def verdict_counts(rows) -> str:
+def verdict_counts(rows: Sequence[Mapping[str, Any]]) -> str:
     """``"36 verdicts: 17 pass, 7 exceed, 8 without a limit (ISO 2631-2), 4 in BS 6472-1's
     bands (2 adverse comment not expected, 2 low probability of adverse comment)"``."""
     counts = {k: sum(1 for r in rows if r["verdict"] == k) for k in _PLAIN}
-    parts = []
+    parts: list[str] = []
     if counts["pass"]:
         parts.append(f"{counts['pass']} pass")
     if counts["exceeds"]:

@@ -13,9 +13,12 @@ import csv
 import io
 import json
 import math
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import __version__
 from roadvib.reception import metrics
@@ -24,6 +27,14 @@ from roadvib.results.conclusion import conclusion
 from roadvib.results.inputs import inputs_entry
 from roadvib.results.statistics import statistics_entry
 from roadvib.results.traffic import traffic_entry
+
+if TYPE_CHECKING:
+    from roadvib.reception.verdicts import Assessment
+    from roadvib.scenario import Scenario
+
+#: A case of the runner (:class:`roadvib.runner.CaseResult`): the runner is a layer above
+#: results, so the type checker reads it as ``Any``.
+Case = Any
 
 __all__ = [
     "AXLE_LOADS_CSV_ACTIVE",
@@ -81,14 +92,14 @@ def format_speed(speed: float) -> str:
     return f"{speed:.3g} m/s ({shown} km/h)"
 
 
-def format_ratio(verdict: str, ratio) -> str:
+def format_ratio(verdict: str, ratio: float | None) -> str:
     """A verdict with its ratio value/limit: ``"pass (0.42)"``; ``"no limit"`` alone."""
     if ratio is None or (isinstance(ratio, float) and not math.isfinite(ratio)):
         return verdict
     return f"{verdict} ({ratio:.3g})"
 
 
-def _jsonable(value):
+def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
@@ -99,16 +110,16 @@ def _jsonable(value):
 
 
 # -- the results.json document ---------------------------------------------------------------
-def _assessment_entry(a) -> dict:
+def _assessment_entry(a: Assessment) -> dict[str, Any]:
     return a.as_dict()
 
 
-def _receiver_entries(case) -> list[dict]:
+def _receiver_entries(case: Case) -> list[dict[str, Any]]:
     buildings = {b.receiver: b for b in getattr(case, "buildings", [])}
     receivers = []
     for k, name in enumerate(case.receiver_names):
         x, y = case.motion.receivers[k]
-        entry = {"name": name, "x_m": float(x), "y_m": float(y)}
+        entry: dict[str, Any] = {"name": name, "x_m": float(x), "y_m": float(y)}
         entry.update(metric_entry(case.metrics, k))
         entry["assessments"] = [_assessment_entry(a) for a in case.assessments[k]]
         if k in buildings:
@@ -117,13 +128,14 @@ def _receiver_entries(case) -> list[dict]:
     return receivers
 
 
-def _wheel_lines(case) -> list:
+def _wheel_lines(case: Case) -> list[float]:
     """The lateral positions y of the lines the loads ran on [m]."""
     loads = case.propagated_loads if case.propagated_loads is not None else case.loads
-    return _jsonable(loads.wheel_lines)
+    lines: list[float] = _jsonable(loads.wheel_lines)
+    return lines
 
 
-def _map_entry(case) -> dict:
+def _map_entry(case: Case) -> dict[str, Any]:
     """The plan-view map of a case (``outputs.map``), rounded for the document: PPV to
     1e-4 mm/s, band levels to 0.01 dB (``data.npz`` keeps the full numbers)."""
     if getattr(case, "map", None) is None:
@@ -139,8 +151,8 @@ def _map_entry(case) -> dict:
     }
 
 
-def _case_entry(sc, case) -> dict:
-    line_ppv = metrics.ppv(case.distance_line) if case.distance_line is not None else []
+def _case_entry(sc: Scenario, case: Case) -> dict[str, Any]:
+    line_ppv: Any = metrics.ppv(case.distance_line) if case.distance_line is not None else []
     if getattr(case, "statistics", None) is not None:
         line_ppv = [p["mean"] for p in case.statistics.extra_ppv]
     rows = axle_load_samples(case.loads.time, case.loads.force)
@@ -169,9 +181,10 @@ def _case_entry(sc, case) -> dict:
     }
 
 
-def _vehicle_entries(sc) -> list[dict]:
+def _vehicle_entries(sc: Scenario) -> list[dict[str, Any]]:
     """Each vehicle of a scenario once, with the speeds it runs at and its assumptions."""
-    out, seen = [], {}
+    out: list[dict[str, Any]] = []
+    seen: dict[int, dict[str, Any]] = {}
     for run in sc.runs:
         v = run.vehicle
         if id(v) in seen:
@@ -191,9 +204,15 @@ def _vehicle_entries(sc) -> list[dict]:
     return out
 
 
-def results_document(scenarios, all_cases) -> dict:
+def results_document(
+    scenarios: Sequence[Scenario], all_cases: Sequence[Sequence[Case]]
+) -> dict[str, Any]:
     """The ``results.json`` document (schema ``roadvib-results/1``, ``docs/results.md``)."""
-    doc = {"schema": RESULTS_SCHEMA, "roadvib_version": __version__, "scenarios": []}
+    doc: dict[str, Any] = {
+        "schema": RESULTS_SCHEMA,
+        "roadvib_version": __version__,
+        "scenarios": [],
+    }
     for index, (sc, cases) in enumerate(zip(scenarios, all_cases, strict=True)):
         doc["scenarios"].append(
             {
@@ -226,7 +245,9 @@ def _speed_key(speed: float) -> float:
     return round(float(speed), 9)
 
 
-def _partners(doc):
+def _partners(
+    doc: dict[str, Any],
+) -> tuple[str, str, list[tuple[int, int, tuple[int, int] | None, str]]] | None:
     """(basis, reference name, [(s, c, partner (s, c) or None, what was matched)])."""
     scenarios = doc["scenarios"]
     if len(scenarios) > 1:
@@ -246,16 +267,16 @@ def _partners(doc):
     else:
         return None
 
-    def key(case):
+    def key(case: dict[str, Any]) -> tuple[Any, ...]:
         k = (case["vehicle"], _speed_key(case["speed_m_s"]))
         return (*k, case["road"]) if with_road else k
 
-    pool: dict[tuple, list] = {}
+    pool: dict[tuple[Any, ...], list[tuple[int, int]]] = {}
     for s, c, case in ref_cases:
         pool.setdefault(key(case), []).append((s, c))
     matched = "vehicle and speed" + (" and road" if with_road else "")
-    pairs = []
-    seen: dict[tuple, int] = {}  # the n-th case of a key on one road pairs with the n-th
+    pairs: list[tuple[int, int, tuple[int, int] | None, str]] = []
+    seen: dict[tuple[Any, ...], int] = {}  # the n-th case of a key on one road pairs with the n-th
     for s, sc in enumerate(scenarios):
         for c, case in enumerate(sc["cases"]):
             k = key(case)
@@ -266,11 +287,11 @@ def _partners(doc):
     return basis, name, pairs
 
 
-def _db(a: float, b: float):
+def _db(a: float, b: float) -> float | None:
     return 20.0 * math.log10(a / b) if a > 0 and b > 0 else None
 
 
-def comparison_of(doc) -> dict | None:
+def comparison_of(doc: dict[str, Any]) -> dict[str, Any] | None:
     """Each case beside the case of the same vehicle and speed in the reference.
 
     The reference is the first scenario when the document holds several (``compare``),
@@ -283,10 +304,10 @@ def comparison_of(doc) -> dict | None:
         return None
     basis, name, pairs = found
     scenarios = doc["scenarios"]
-    rows = []
+    rows: list[dict[str, Any]] = []
     for s, c, partner, matched in pairs:
         case = scenarios[s]["cases"][c]
-        row = {
+        row: dict[str, Any] = {
             "scenario": s,
             "case": c,
             "label": case.get("label", ""),
@@ -307,7 +328,7 @@ def comparison_of(doc) -> dict | None:
         ref_receivers = {r["name"]: r for r in ref["receivers"]}
         for rec in case["receivers"]:
             other = ref_receivers.get(rec["name"])
-            entry = {"name": rec["name"], "ppv_mm_s": rec["ppv_mm_s"]}
+            entry: dict[str, Any] = {"name": rec["name"], "ppv_mm_s": rec["ppv_mm_s"]}
             if other is None:
                 entry.update(
                     reference_ppv_mm_s=None,
@@ -331,11 +352,12 @@ def comparison_of(doc) -> dict | None:
 
 
 # -- saved arrays and tables -----------------------------------------------------------------
-def save_arrays(path: Path, all_cases) -> None:
-    np.savez_compressed(path, **arrays_of(all_cases))
+def save_arrays(path: Path, all_cases: Iterable[Iterable[Case]]) -> None:
+    # the arrays are named s0_c0_..., never savez's keyword allow_pickle: bool
+    np.savez_compressed(path, **arrays_of(all_cases))  # type: ignore[arg-type]
 
 
-def axle_load_samples(time: np.ndarray, force: np.ndarray) -> slice:
+def axle_load_samples(time: npt.NDArray[np.float64], force: npt.NDArray[np.float64]) -> slice:
     """The samples of a pass that ``axle_loads.csv`` keeps (see :data:`AXLE_LOADS_CSV_ACTIVE`).
 
     Parameters
@@ -367,7 +389,7 @@ def axle_load_samples(time: np.ndarray, force: np.ndarray) -> slice:
     return slice(start, stop, 1)
 
 
-def _csv_prefix(*fields) -> str:
+def _csv_prefix(*fields: object) -> str:
     """The leading fields of a CSV row, quoted as the csv module quotes them (a name may
     hold a comma or a quote)."""
     buffer = io.StringIO()
@@ -375,7 +397,7 @@ def _csv_prefix(*fields) -> str:
     return buffer.getvalue()
 
 
-def save_axle_loads(path: Path, all_cases) -> None:
+def save_axle_loads(path: Path, all_cases: Iterable[Iterable[Case]]) -> None:
     """Axle positions [m] and contact forces [N] of every case, as a tidy table; the
     stretch and step of :func:`axle_load_samples` (``data.npz`` has every sample)."""
     with open(path, "w") as fh:
@@ -396,13 +418,14 @@ def save_axle_loads(path: Path, all_cases) -> None:
                     )
 
 
-def save_time_histories(folder: Path, fmt: str, all_cases) -> None:
+def save_time_histories(folder: Path, fmt: str, all_cases: Iterable[Iterable[Case]]) -> None:
     """``time_histories.csv`` (every sample: the PPV and the weighted values are read from
     them) or ``time_histories.npz`` (the receiver motion only), or nothing (``"none"``)."""
     if fmt == "none":
         return
     if fmt == "npz":
-        np.savez_compressed(folder / "time_histories.npz", **motion_arrays_of(all_cases))
+        # the arrays are named s0_c0_..., never savez's keyword allow_pickle: bool
+        np.savez_compressed(folder / "time_histories.npz", **motion_arrays_of(all_cases))  # type: ignore[arg-type]
         return
     with open(folder / "time_histories.csv", "w") as fh:
         fh.write(
@@ -421,15 +444,15 @@ def save_time_histories(folder: Path, fmt: str, all_cases) -> None:
                         fh.write("\n".join(lines) + "\n")
 
 
-def _motions(case) -> list:
+def _motions(case: Case) -> list[Any]:
     """The receivers' motion, then each building's (``"house · floor 1"``)."""
     return [case.motion, *(b.motion for b in getattr(case, "buildings", []))]
 
 
-def motion_arrays_of(all_cases) -> dict:
+def motion_arrays_of(all_cases: Iterable[Iterable[Case]]) -> dict[str, npt.NDArray[Any]]:
     """The receiver motion of every case, keyed ``s{scenario}_c{case}_{name}``
     (``time_histories.npz``): time, displacement, velocity, acceleration, receiver names."""
-    out = {}
+    out: dict[str, npt.NDArray[Any]] = {}
     for s, cases in enumerate(all_cases):
         for c, case in enumerate(cases):
             key = f"s{s}_c{c}"
@@ -441,9 +464,9 @@ def motion_arrays_of(all_cases) -> dict:
     return out
 
 
-def arrays_of(all_cases) -> dict:
+def arrays_of(all_cases: Iterable[Iterable[Case]]) -> dict[str, npt.NDArray[Any]]:
     """The time histories of every case, keyed ``s{scenario}_c{case}_{name}`` (data.npz)."""
-    out = {}
+    out: dict[str, npt.NDArray[Any]] = {}
     for s, cases in enumerate(all_cases):
         for c, case in enumerate(cases):
             key = f"s{s}_c{c}"
@@ -485,20 +508,20 @@ def arrays_of(all_cases) -> dict:
 
 
 # -- tables for the terminal ------------------------------------------------------------------
-def case_rows(doc):
+def case_rows(doc: dict[str, Any]) -> Iterator[tuple[dict[str, Any], dict[str, Any]]]:
     for sc in doc["scenarios"]:
         for case in sc["cases"]:
             yield sc, case
 
 
-def case_labels(doc) -> list[str]:
+def case_labels(doc: dict[str, Any]) -> list[str]:
     """Labels of the cases of a results document, in order: ``road · vehicle · speed``,
     after the scenario title when the document holds several scenarios (a road without
     variants, named ``road``, is left out)."""
     scenarios = doc["scenarios"]
     titles = [sc["title"] for sc in scenarios]
     unique = len(set(titles)) == len(titles)
-    labels = []
+    labels: list[str] = []
     for sc in scenarios:
         title = sc["title"] if unique else f"{sc['index']}: {sc['title']}"
         for case in sc["cases"]:
@@ -510,7 +533,7 @@ def case_labels(doc) -> list[str]:
     return labels
 
 
-def _places(rec) -> list:
+def _places(rec: dict[str, Any]) -> list[tuple[str, list[dict[str, Any]]]]:
     """(place name, assessments) of a receiver entry: the receiver itself, then the
     locations of its building (``"house · floor 1"``)."""
     places = [(rec["name"], rec["assessments"])]
@@ -519,7 +542,7 @@ def _places(rec) -> list:
     return places
 
 
-def verdict_rows(doc) -> list[dict]:
+def verdict_rows(doc: dict[str, Any]) -> list[dict[str, Any]]:
     """The verdict summary: one row per case × receiver (or location of its building) ×
     standard, in order, then the verdicts of the traffic's periods.
 
@@ -533,7 +556,7 @@ def verdict_rows(doc) -> list[dict]:
     ``scenario_index``. A traffic row has vehicle ``"traffic"``, speed ``None`` and the
     period in its label.
     """
-    rows = []
+    rows: list[dict[str, Any]] = []
     for label, (sc, case) in zip(case_labels(doc), case_rows(doc), strict=True):
         kinds = list(dict.fromkeys(w.get("kind", "warning") for w in case.get("warnings", [])))
         for rec in case["receivers"]:
@@ -585,8 +608,18 @@ def verdict_rows(doc) -> list[dict]:
 
 
 def _verdict_row(
-    sc, road, vehicle, speed, label, receiver, a, kinds, *, free_field=False, period=None
-) -> dict:
+    sc: dict[str, Any],
+    road: str,
+    vehicle: str,
+    speed: float | None,
+    label: str,
+    receiver: str,
+    a: dict[str, Any],
+    kinds: list[str],
+    *,
+    free_field: bool = False,
+    period: str | None = None,
+) -> dict[str, Any]:
     return {
         "scenario": sc["title"],
         "scenario_index": sc.get("index", 0),
@@ -610,9 +643,10 @@ def _verdict_row(
     }
 
 
-def place_name(place: dict) -> str:
+def place_name(place: dict[str, Any]) -> str:
     """A traffic block's place as tables name it: the receiver, and its building's location
     (``"house · floor 1"``)."""
     if place["location"] == "free field":
-        return place["receiver"]
+        receiver: str = place["receiver"]
+        return receiver
     return f"{place['receiver']} · {place['location']}"

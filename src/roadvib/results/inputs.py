@@ -18,7 +18,9 @@ from __future__ import annotations
 import hashlib
 import json
 import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,6 +36,9 @@ from roadvib.scenario.validator import Field, Section, Variant
 from roadvib.stochastic import RoughnessPSD
 from roadvib.vehicles import PRESETS
 
+if TYPE_CHECKING:
+    from roadvib.scenario import Scenario, VehicleRun
+
 __all__ = ["inputs_entry", "parameters_text", "scenario_sha256"]
 
 #: The frequency at which a Kelvin--Voigt material's loss factor ωD is stated besides the
@@ -41,7 +46,7 @@ __all__ = ["inputs_entry", "parameters_text", "scenario_sha256"]
 DAMPING_FREQUENCY = 10.0
 
 
-def scenario_sha256(data) -> str:
+def scenario_sha256(data: Mapping[str, Any]) -> str:
     """The SHA-256 of a resolved scenario (``Scenario.data``), hex: its JSON with sorted
     keys and no spaces, so the same inputs give the same hash in every run and any change
     of a value (a default filled in included) changes it."""
@@ -49,18 +54,20 @@ def scenario_sha256(data) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def _number(value) -> str:
+def _number(value: object) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def parameters_text(values: dict, spec, skip=()) -> str:
+def parameters_text(
+    values: Mapping[str, Any], spec: Section | Variant, skip: Iterable[str] = ()
+) -> str:
     """``"depth 0.03 m, width 0.8 m, position 30 m"``: the entries of a resolved table with
     the units of the scenario schema (``spec``: its :class:`Section` or :class:`Variant`),
     ``None`` values and the keys of ``skip`` left out."""
     if isinstance(spec, Variant):
         spec = spec.variants[values[spec.key]]
         skip = (*skip, "type", "model", "preset")
-    parts = []
+    parts: list[str] = []
     for key, value in values.items():
         if key in skip or value is None or isinstance(value, dict | list):
             continue
@@ -72,7 +79,7 @@ def parameters_text(values: dict, spec, skip=()) -> str:
 
 
 # -- the ground ---------------------------------------------------------------------------------
-def _damping(m: Material, frequency_max: float) -> dict:
+def _damping(m: Material, frequency_max: float) -> dict[str, Any]:
     if m.damping_kind == "hysteretic":
         given = f"hysteretic loss factor η = {m.loss_factor:g}"
         derived = (
@@ -97,7 +104,9 @@ def _damping(m: Material, frequency_max: float) -> dict:
     }
 
 
-def _material_entry(spec: dict, kind: str, top: float, frequency_max: float) -> dict:
+def _material_entry(
+    spec: dict[str, Any], kind: str, top: float, frequency_max: float
+) -> dict[str, Any]:
     given = {k: spec[k] for k in ELASTIC_KEYS if spec.get(k) is not None}
     with warnings.catch_warnings():  # the scenario's checks report an implausible soil
         warnings.simplefilter("ignore", InputWarning)
@@ -125,7 +134,7 @@ def _material_entry(spec: dict, kind: str, top: float, frequency_max: float) -> 
     }
 
 
-def _ground(sc) -> dict:
+def _ground(sc: Scenario) -> dict[str, Any]:
     ground = sc.data["ground"]
     f_max = sc.data["analysis"]["frequency_max"]
     layers, top = [], 0.0
@@ -141,7 +150,7 @@ def _ground(sc) -> dict:
 
 
 # -- the road -----------------------------------------------------------------------------------
-def _feature(spec: dict) -> dict:
+def _feature(spec: dict[str, Any]) -> dict[str, Any]:
     return {"type": spec["type"], **spec, "text": parameters_text(spec, FEATURES)}
 
 
@@ -152,13 +161,14 @@ def _file_sha256(path: Path) -> str | None:
         return None
 
 
-def _base(sc) -> dict:
+def _base(sc: Scenario) -> dict[str, Any]:
     road = sc.data["road"]
     base = dict(road["base"])
     spectral = sc.data["analysis"]["roughness_method"] == "spectral"
     entry = {**base, "text": parameters_text(base, ROAD.fields["base"]) or "flat"}
     if base["type"] == "iso8608":
-        psd = sc.roughness
+        # a RoughnessPSD or None (Scenario.roughness is typed object in roadvib.scenario)
+        psd: Any = sc.roughness
         if psd is None:  # a realisation: the PSD it is drawn from
             psd = RoughnessPSD.iso8608(
                 base.get("road_class"),
@@ -186,7 +196,7 @@ def _base(sc) -> dict:
     return entry
 
 
-def _road(sc) -> dict:
+def _road(sc: Scenario) -> dict[str, Any]:
     road = sc.data["road"]
     return {
         "length_m": road["length"],
@@ -203,13 +213,13 @@ def _road(sc) -> dict:
 
 
 # -- vehicles, receivers, buildings ---------------------------------------------------------
-def _vehicle(sc, index: int, runs: list) -> dict:
+def _vehicle(sc: Scenario, index: int, runs: list[VehicleRun]) -> dict[str, Any]:
     spec = sc.data["vehicles"][index]
     v = runs[0].vehicle
     preset = spec["model"] in PRESETS
     unsprung = sum(a.mass for a in v.axles)
     try:
-        frequencies = [float(f) for f in v.modes().frequency]
+        frequencies: list[float] = [float(f) for f in v.modes().frequency]
     except (ValueError, np.linalg.LinAlgError):  # pragma: no cover - a built vehicle has modes
         frequencies = []
     return {
@@ -252,12 +262,12 @@ def _vehicle(sc, index: int, runs: list) -> dict:
     }
 
 
-def _optional(value):
+def _optional(value: float | None) -> float | None:
     return None if value is None else float(value)
 
 
-def _receivers(sc, vehicles: list) -> list[dict]:
-    out = []
+def _receivers(sc: Scenario, vehicles: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
     for k, (name, (x, y)) in enumerate(zip(sc.receiver_names, sc.receivers, strict=True)):
         out.append(
             {
@@ -279,8 +289,8 @@ def _receivers(sc, vehicles: list) -> list[dict]:
     return out
 
 
-def _buildings(sc) -> list[dict]:
-    out = []
+def _buildings(sc: Scenario) -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
     for k, b in sorted(sc.buildings.items()):
         spec = sc.data["receivers"][k].get("building") or {}
         out.append(
@@ -294,12 +304,12 @@ def _buildings(sc) -> list[dict]:
 
 
 # -- traffic and settings -------------------------------------------------------------------
-def _traffic(sc) -> dict | None:
+def _traffic(sc: Scenario) -> dict[str, Any] | None:
     spec = sc.data.get("traffic") or {}
     if not spec.get("flows"):
         return None
     periods = periods_of(spec)
-    flows = []
+    flows: list[dict[str, Any]] = []
     for f, run, problem in traffic_runs(sc.data, sc.runs):
         if problem:
             continue
@@ -327,9 +337,9 @@ def _traffic(sc) -> dict | None:
     }
 
 
-def _settings(sc, section: str, spec: Section) -> list[dict]:
+def _settings(sc: Scenario, section: str, spec: Section) -> list[dict[str, Any]]:
     defaulted = sc.defaulted(section)
-    out = []
+    out: list[dict[str, Any]] = []
     for key, value in sc.data[section].items():
         field = spec.fields.get(key)
         if isinstance(field, Section) or isinstance(value, dict):
@@ -339,7 +349,7 @@ def _settings(sc, section: str, spec: Section) -> list[dict]:
     return out
 
 
-def inputs_entry(sc) -> dict:
+def inputs_entry(sc: Scenario) -> dict[str, Any]:
     """The ``inputs`` block of a scenario (:class:`roadvib.scenario.Scenario`): every
     input its results depend on, SI, with the derived quantities of the library objects
     (module docstring; ``docs/results.md`` lists the keys)."""

@@ -14,7 +14,9 @@ case repeats), so the labels of a document stay distinct and alike in form.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import PurePath
+from typing import Any
 
 __all__ = [
     "SCENARIO_TAG_LENGTH",
@@ -58,13 +60,13 @@ def short_speed(speed: float, *, digits: int | None = 0) -> str:
     return f"{shown} km/h"
 
 
-def _scenario_tags(doc) -> list[str]:
+def _scenario_tags(doc: dict[str, Any]) -> list[str]:
     """A short name per scenario: its title when short and unique, else its file's name,
     else ``"scenario N"`` (numbered from 1, in the document's order)."""
     scenarios = doc["scenarios"]
     titles = [sc["title"] for sc in scenarios]
     stems = [PurePath(sc["source"]).stem if sc.get("source") else "" for sc in scenarios]
-    tags = []
+    tags: list[str] = []
     for i, (title, stem) in enumerate(zip(titles, stems, strict=True)):
         if len(title) <= SCENARIO_TAG_LENGTH and titles.count(title) == 1:
             tags.append(title)
@@ -75,7 +77,7 @@ def _scenario_tags(doc) -> list[str]:
     return tags
 
 
-def short_case_parts(doc) -> list[tuple[str, str]]:
+def short_case_parts(doc: dict[str, Any]) -> list[tuple[str, str]]:
     """The two parts of each case's short label (:func:`short_case_labels`), in order:
     (``[scenario ·] [road]``, ``vehicle speed``); the first is ``""`` for a document of one
     scenario and one road. Figures colour by the first and style by the second."""
@@ -83,8 +85,8 @@ def short_case_parts(doc) -> list[tuple[str, str]]:
     tags = _scenario_tags(doc) if len(scenarios) > 1 else [""] * len(scenarios)
     cases = [(tag, case) for tag, sc in zip(tags, scenarios, strict=True) for case in sc["cases"]]
 
-    def parts(vehicle_name, digits):
-        out = []
+    def parts(vehicle_name: Callable[[str], str], digits: int | None) -> list[tuple[str, str]]:
+        out: list[tuple[str, str]] = []
         for tag, case in cases:
             where = [tag] if tag else []
             if case["road"] != "road":
@@ -98,15 +100,15 @@ def short_case_parts(doc) -> list[tuple[str, str]]:
         if len(set(found)) == len(found):
             return found
     # the same road, vehicle and speed twice: the whole names, numbered where they repeat
-    seen: dict = {}
-    out = []
+    seen: dict[tuple[str, str], int] = {}
+    out: list[tuple[str, str]] = []
     for where, run in found:
         seen[where, run] = seen.get((where, run), 0) + 1
         out.append((where, run if seen[where, run] == 1 else f"{run} ({seen[where, run]})"))
     return out
 
 
-def short_case_labels(doc) -> list[str]:
+def short_case_labels(doc: dict[str, Any]) -> list[str]:
     """Short labels of the cases of a results document, in order (the order of
     :func:`roadvib.results.case_labels`): ``[scenario ·] [road ·] vehicle speed``.
 

@@ -12,8 +12,11 @@ next row. The report's figures draw the isolines and its table lists these dista
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = [
     "ISOLINES_MM_S",
@@ -29,13 +32,13 @@ ISOLINES_MM_S = (0.1, 0.3, 1.0, 3.0)
 _BAND_STEPS = (1.0, 3.0)
 
 
-def governing_ppv_limit(case) -> tuple[float, str] | None:
+def governing_ppv_limit(case: Mapping[str, Any]) -> tuple[float, str] | None:
     """The least PPV limit judged in ``case`` (a case entry of ``results.json``) [mm/s] and
     its standard's name, over its receivers and the locations of their buildings; ``None``
     when no standard judged a PPV with a limit. Drawn on the map as the level a reader
     compares with (on the map's free-field PPV it is conservative for a building: the
     foundation and floors see less)."""
-    found = []
+    found: list[tuple[float, str]] = []
     for rec in case["receivers"]:
         places = [rec, *rec.get("building", {}).get("locations", [])]
         for place in places:
@@ -46,7 +49,9 @@ def governing_ppv_limit(case) -> tuple[float, str] | None:
     return min(found) if found else None
 
 
-def map_envelope(grid) -> tuple[np.ndarray, np.ndarray]:
+def map_envelope(
+    grid: Mapping[str, Any],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """The map's distances from the road axis |y| [m], ascending and distinct, and the
     largest PPV at each over x and both sides [mm/s] (``grid``: a case's ``map`` entry)."""
     y = np.abs(np.asarray(grid["y_m"], dtype=float))
@@ -56,7 +61,7 @@ def map_envelope(grid) -> tuple[np.ndarray, np.ndarray]:
     return distances, envelope
 
 
-def isoline_distances(grid, levels) -> list[dict]:
+def isoline_distances(grid: Mapping[str, Any], levels: Iterable[float]) -> list[dict[str, Any]]:
     """The distance from the road axis at which each PPV level is reached (``grid``: a
     case's ``map`` entry; ``levels`` [mm/s]).
 
@@ -68,7 +73,7 @@ def isoline_distances(grid, levels) -> list[dict]:
     is already below it (``edge_m`` the nearest row's distance).
     """
     distances, envelope = map_envelope(grid)
-    out = []
+    out: list[dict[str, Any]] = []
     for level in levels:
         entry = {"level_mm_s": float(level), "distance_m": None, "bound": "", "edge_m": None}
         above = np.flatnonzero(envelope >= level)
@@ -90,7 +95,7 @@ def map_levels(low: float, high: float) -> list[float]:
     (0.1, 0.3, 1, 3, ...) from the step at or below ``low`` to the step at or above
     ``high``, at least two."""
     low, high = max(float(low), 1e-6), max(float(high), float(low), 1e-6)
-    edges = []
+    edges: list[float] = []
     decade = math.floor(math.log10(low)) - 1
     while True:
         for step in _BAND_STEPS:

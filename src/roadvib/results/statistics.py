@@ -3,7 +3,11 @@ block (``docs/results.md``; the ``traffic`` block is :mod:`roadvib.reception.exp
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.reception import metrics
 from roadvib.stochastic import contact_force_std
@@ -19,11 +23,11 @@ VERDICT_STATISTIC = (
 )
 
 
-def _quantiles(ppv: dict) -> dict:
+def _quantiles(ppv: Mapping[str, Any]) -> dict[str, float]:
     return {q: float(ppv[q]) for q in ("mean", "p05", "p50", "p95")}
 
 
-def _rms_dynamic_loads(sc, case) -> list:
+def _rms_dynamic_loads(sc: Any, case: Any) -> list[float | None]:
     """The standard deviation of each contact point's dynamic force on the rough road [N]
     (:func:`roadvib.stochastic.contact_force_std`): axles, or wheels of a car that rolls."""
     run = next(
@@ -39,11 +43,11 @@ def _rms_dynamic_loads(sc, case) -> list:
     return _jsonable(contact_force_std(run.vehicle, sc.roughness, run.speed))
 
 
-def _jsonable(values) -> list:
+def _jsonable(values: npt.ArrayLike) -> list[float | None]:
     return [None if not np.isfinite(v) else float(v) for v in np.ravel(values)]
 
 
-def statistics_entry(sc, case) -> dict:
+def statistics_entry(sc: Any, case: Any) -> dict[str, Any]:
     """The ``statistics`` block of a spectral case: what the expectations under the usual
     keys come from, and the quantiles of the passage (PPV, band levels) per receiver."""
     stats = getattr(case, "statistics", None)
@@ -51,16 +55,16 @@ def statistics_entry(sc, case) -> dict:
         return {}
     duration = stats.bands[0]["duration_s"]
 
-    def level(energy):
+    def level(energy: npt.ArrayLike) -> npt.NDArray[np.float64]:
         with np.errstate(divide="ignore"):
             return metrics.velocity_level(np.sqrt(np.asarray(energy) / duration))
 
     psd = sc.roughness
     buildings = {b.receiver: b for b in getattr(case, "buildings", [])}
-    receivers = []
+    receivers: list[dict[str, Any]] = []
     for k, name in enumerate(case.receiver_names):
         bands, ppv = stats.bands[k], stats.ppv[k]
-        located = {}
+        located: dict[str, Any] = {}
         if k in buildings and buildings[k].statistics is not None:
             b = buildings[k]
             located["locations"] = [
@@ -109,21 +113,25 @@ def statistics_entry(sc, case) -> dict:
     }
 
 
-def ppv_quantiles(case: dict, receiver: int, location: int | None = None) -> dict | None:
+def ppv_quantiles(
+    case: Mapping[str, Any], receiver: int, location: int | None = None
+) -> dict[str, float] | None:
     """The PPV's mean and 5/50/95 % quantiles of one passage [m/s] at a receiver (or a
     location of its building) of a spectral case (its ``statistics`` block); None
     otherwise."""
     stats = case.get("statistics")
     if not stats:
         return None
-    entry = stats["receivers"][receiver]
+    entry: dict[str, Any] = stats["receivers"][receiver]
     if location is not None:
         located = entry.get("locations")
-        return located[location]["ppv_m_s"] if located else None
-    return entry["ppv_m_s"]
+        at: dict[str, float] | None = located[location]["ppv_m_s"] if located else None
+        return at
+    quantiles: dict[str, float] = entry["ppv_m_s"]
+    return quantiles
 
 
-def format_quantiles(q: dict | None) -> str:
+def format_quantiles(q: Mapping[str, float] | None) -> str:
     """``"0.81 / 1.1 / 1.6"``: the PPV's p05 / p50 / p95 [mm/s] ('–' without)."""
     if not q:
         return "–"

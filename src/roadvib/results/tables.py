@@ -7,6 +7,8 @@ where the content allows.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -28,13 +30,13 @@ __all__ = [
 ]
 
 
-def generation_table(doc) -> str:
+def generation_table(doc: dict[str, Any]) -> str:
     """Static and peak dynamic axle loads per case [kN]; on a rough road by spectra the
     peak is the deterministic part's (smooth road and features) and the RMS dynamic load
     on the rough road comes beside it."""
     spectral = any("statistics" in case for _, case in case_rows(doc))
     peak = "peak dynamic axle loads [kN]" + (" (deterministic part)" if spectral else "")
-    rows = [("case", "static axle loads [kN]", peak)]
+    rows: list[tuple[str, ...]] = [("case", "static axle loads [kN]", peak)]
     rows[0] += ("RMS dynamic axle loads, rough road [kN]",) if spectral else ()
     for label, (_, case) in zip(short_case_labels(doc), case_rows(doc), strict=True):
         rms = case.get("statistics", {}).get("rms_dynamic_axle_load_n")
@@ -53,11 +55,11 @@ def generation_table(doc) -> str:
 TABLE_WIDTH = 120
 
 
-def band_table(doc, *, width: int = TABLE_WIDTH) -> str:
+def band_table(doc: dict[str, Any], *, width: int = TABLE_WIDTH) -> str:
     """1/3-octave velocity levels [dB re 1e-9 m/s]: a row per case and receiver, a column
     per band; in blocks of bands, each with the case and receiver, where one table would
     be wider than ``width`` [characters]."""
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for label, (_, case) in zip(short_case_labels(doc), case_rows(doc), strict=True):
         for rec in case["receivers"]:
             if not rows:
@@ -78,13 +80,15 @@ def band_table(doc, *, width: int = TABLE_WIDTH) -> str:
     return "\n\n".join(blocks)
 
 
-def summary_table(doc) -> str:
+def summary_table(doc: dict[str, Any]) -> str:
     """PPV, dominant frequency and verdicts per case and receiver, as plain text; where a
     case has warnings, a last column flags it with ``!`` and their kinds
     (:func:`warnings_table`)."""
     flagged = any(case.get("warnings") for _, case in case_rows(doc))
     spectral = any("statistics" in case for _, case in case_rows(doc))
-    rows = [("case", "receiver", "PPV [mm/s]" + (" (expected)" if spectral else ""))]
+    rows: list[tuple[str, ...]] = [
+        ("case", "receiver", "PPV [mm/s]" + (" (expected)" if spectral else ""))
+    ]
     rows[0] += ("PPV p05 / p50 / p95 [mm/s]",) if spectral else ()
     rows[0] += ("f_dom [Hz]", "assessment", *(("warnings",) if flagged else ()))
     for label, (_, case) in zip(short_case_labels(doc), case_rows(doc), strict=True):
@@ -92,7 +96,7 @@ def summary_table(doc) -> str:
         flag = ("! " + ", ".join(kinds) if kinds else "",) if flagged else ()
         for k, rec in enumerate(case["receivers"]):
             locations = rec.get("building", {}).get("locations", [])
-            places = [(rec["name"], rec, None)]
+            places: list[tuple[str, dict[str, Any], int | None]] = [(rec["name"], rec, None)]
             places += [(f"{rec['name']} · {x['name']}", x, j) for j, x in enumerate(locations)]
             for name, place, j in places:
                 verdicts = verdicts_text(place["assessments"])
@@ -105,7 +109,9 @@ def summary_table(doc) -> str:
     return format_table(rows)
 
 
-def verdicts_text(assessments, *, mark_unverified: bool = False) -> str:
+def verdicts_text(
+    assessments: Iterable[Mapping[str, Any]], *, mark_unverified: bool = False
+) -> str:
     """``"DIN 4150-3: pass (0.37); BS 6472-1: ..."`` for a list of assessment entries;
     ``mark_unverified``: " (unverified limit)" after each verdict whose limit no two
     sources confirm."""
@@ -116,10 +122,12 @@ def verdicts_text(assessments, *, mark_unverified: bool = False) -> str:
     )
 
 
-def traffic_table(doc) -> str | None:
+def traffic_table(doc: dict[str, Any]) -> str | None:
     """The traffic's periods per place: passages, the period's VDV and eVDV, and the
     verdicts of the period's standards, as plain text; None without ``[traffic]``."""
-    rows = [("road · period", "place", "passages", "VDV [m/s^1.75]", "eVDV", "verdicts")]
+    rows: list[tuple[str, ...]] = [
+        ("road · period", "place", "passages", "VDV [m/s^1.75]", "eVDV", "verdicts")
+    ]
     for sc in doc["scenarios"]:
         for road in sc.get("traffic", {}).get("roads", []):
             for period in road["periods"]:
@@ -138,10 +146,10 @@ def traffic_table(doc) -> str | None:
     return format_table(rows) if len(rows) > 1 else None
 
 
-def warnings_table(doc) -> str | None:
+def warnings_table(doc: dict[str, Any]) -> str | None:
     """The warnings of every case and of the traffic, one line each (``None`` when there
     are none)."""
-    lines = []
+    lines: list[str] = []
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
         for w in case.get("warnings", []):
             lines.append(f"! {label}: [{w.get('kind', 'warning')}] {w.get('message', '')}")
@@ -152,11 +160,11 @@ def warnings_table(doc) -> str | None:
     return "\n".join(lines) if lines else None
 
 
-def _fmt(value, spec: str, missing: str = "n/a") -> str:
+def _fmt(value: object, spec: str, missing: str = "n/a") -> str:
     return missing if value is None else format(value, spec)
 
 
-def comparison_table(doc) -> str:
+def comparison_table(doc: dict[str, Any]) -> str:
     """Each case beside its partner in the reference (:func:`comparison_of`), a row per
     case and receiver: PPV [mm/s], the partner's, their ratio and difference [dB] and the
     5–30 Hz band level difference [dB]. Cases by their short labels
@@ -166,10 +174,12 @@ def comparison_table(doc) -> str:
     comparison = doc["comparison"] if "comparison" in doc else comparison_of(doc)
     if not comparison or not comparison["rows"]:
         return "(nothing to compare: one scenario, one road)"
-    rows = [("case", "receiver", "PPV [mm/s]", "ref. [mm/s]", "ratio", "PPV [dB]", "5-30 Hz [dB]")]
+    rows: list[tuple[str, ...]] = [
+        ("case", "receiver", "PPV [mm/s]", "ref. [mm/s]", "ratio", "PPV [dB]", "5-30 Hz [dB]")
+    ]
     labels = short_case_labels(doc)
     starts = np.cumsum([0] + [len(sc["cases"]) for sc in doc["scenarios"]])
-    notes = []
+    notes: list[str] = []
     for row in comparison["rows"]:
         label = labels[starts[row["scenario"]] + row["case"]]
         ref = row["reference"]
@@ -193,7 +203,7 @@ def comparison_table(doc) -> str:
     return "\n".join([table, *notes]).strip("\n")
 
 
-def format_table(rows) -> str:
+def format_table(rows: Sequence[Sequence[object]]) -> str:
     widths = [max(len(str(r[i])) for r in rows) for i in range(len(rows[0]))]
     lines = [
         "  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows

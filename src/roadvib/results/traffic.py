@@ -4,7 +4,11 @@ per road, at each receiver's free field or each location of its building
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks
 from roadvib.reception import standards
@@ -23,6 +27,9 @@ from roadvib.reception.exposure import (
 from roadvib.scenario.checks import traffic_runs
 from roadvib.stochastic.traffic import Flow, traffic_exposure
 
+if TYPE_CHECKING:
+    from roadvib.scenario import Scenario
+
 __all__ = ["FOUNDATION_NOTE", "place_note", "traffic_entry"]
 
 #: Why a building's foundation has no verdict over a period (its ``note``).
@@ -32,7 +39,7 @@ FOUNDATION_NOTE = (
 )
 
 
-def _rates(per_hour, n_periods: int, where: str) -> np.ndarray:
+def _rates(per_hour: npt.ArrayLike, n_periods: int, where: str) -> npt.NDArray[np.float64]:
     rates = np.atleast_1d(np.asarray(per_hour, dtype=float))
     if rates.size == 1:
         return np.full(n_periods, rates[0])
@@ -41,10 +48,10 @@ def _rates(per_hour, n_periods: int, where: str) -> np.ndarray:
     return rates
 
 
-def _places(sc, flow_cases) -> list:
+def _places(sc: Scenario, flow_cases: Sequence[Any]) -> list[tuple[str, str, str, list[Any], int]]:
     """(receiver, location name, location kind, per-class metrics, row) of every place the
     traffic is judged at: the free field of a receiver, or each location of a building."""
-    out = []
+    out: list[tuple[str, str, str, list[Any], int]] = []
     for k, name in enumerate(sc.receiver_names):
         if k not in sc.buildings:
             out.append((name, "free field", "free_field", [c.metrics for c in flow_cases], k))
@@ -56,7 +63,15 @@ def _places(sc, flow_cases) -> list:
     return out
 
 
-def _place_entry(place, rates, period: Period, daily: float, settings, nominal, expected):
+def _place_entry(
+    place: tuple[str, str, str, list[Any], int],
+    rates: npt.NDArray[np.float64],
+    period: Period,
+    daily: float,
+    settings: Mapping[str, Any],
+    nominal: npt.ArrayLike,
+    expected: bool,
+) -> dict[str, Any]:
     receiver, location, kind, values, j = place
     counts = rates * period.hours
     flows = [
@@ -73,7 +88,9 @@ def _place_entry(place, rates, period: Period, daily: float, settings, nominal, 
     overlap = float(exposure.overlap[0])
     levels = np.array([v["fta_level_vdb"][j] for v in values])
     land_use = FTA_LAND_USE.get(settings["building_use"], "residential")
-    limit = standards.fta(0.0, land_use=land_use, event_frequency=fta_event_class(daily)).limit
+    limit = float(
+        standards.fta(0.0, land_use=land_use, event_frequency=fta_event_class(daily)).limit
+    )
     judged = kind != "foundation"  # the foundation's standards are per pass (structural)
     return {
         "receiver": receiver,
@@ -106,16 +123,16 @@ def _place_entry(place, rates, period: Period, daily: float, settings, nominal, 
     }
 
 
-def _free_field(a, kind: str):
+def _free_field(a: standards.Assessment, kind: str) -> standards.Assessment:
     return at_free_field(a) if kind == "free_field" else a
 
 
-def _overlap_warnings(road: str, periods: list) -> list[dict]:
+def _overlap_warnings(road: str, periods: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """A ``passages_overlap`` warning for each period and place with more passages in
     progress at once than :data:`~roadvib.reception.exposure.OVERLAP_WARNING`, also issued
     as an :class:`~roadvib.AssumptionWarning`: its VDV counts the overlap, the per-passage
     numbers do not."""
-    out = []
+    out: list[dict[str, Any]] = []
     for period in periods:
         for place in period["places"]:
             occupancy = place["passage_occupancy"]
@@ -143,7 +160,7 @@ def _overlap_warnings(road: str, periods: list) -> list[dict]:
     return out
 
 
-def traffic_entry(sc, cases) -> dict:
+def traffic_entry(sc: Scenario, cases: Sequence[Any]) -> dict[str, Any]:
     """The ``traffic`` block of a scenario with ``traffic.flows`` (``docs/results.md``):
     per road and period, at each receiver's free field or each location of its building,
     the period's VDV and eVDV, the passages, the FTA level and the events above its
@@ -164,7 +181,7 @@ def traffic_entry(sc, cases) -> dict:
     daily = float((rates * hours).sum())
     settings = {**sc.data["assessment"], "defaulted": sc.defaulted("assessment")}
     nominal = cases[0].metrics["band_nominal_hz"]
-    roads = []
+    roads: list[dict[str, Any]] = []
     for road in dict.fromkeys(case.road for case in cases):
         flow_cases = [
             next(
@@ -227,7 +244,7 @@ def traffic_entry(sc, cases) -> dict:
     }
 
 
-def place_note(place: dict) -> str:
+def place_note(place: Mapping[str, Any]) -> str:
     """What a traffic place without verdicts means (its ``note``: a foundation is judged
     per pass), short for tables."""
     if place.get("note") or place.get("location") == "foundation":

@@ -33,7 +33,6 @@ UNCHECKED = (
     "roadvib.fem",
     "roadvib.scenario",
     "roadvib.runner",
-    "roadvib.report",
     "roadvib.cli",
 )
 

@@ -15,9 +15,11 @@ import io
 import math
 import struct
 import zlib
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.interop.drawing import DRAWN_POINTS, decimate_for_drawing
 
@@ -48,7 +50,7 @@ _SUPERSCRIPT = str.maketrans(
 )
 
 
-def plain_log_formatter(*, minor: bool = False):
+def plain_log_formatter(*, minor: bool = False) -> Any:
     """A tick formatter for log axes that writes plain text: ``0.5``, ``20``, ``300`` in
     [1e-3, 1e5), ``10⁻⁷`` or ``2×10⁻⁷`` beyond. matplotlib's default writes every log
     label as mathtext, whose parser costs ~0.4 s to build in each process and a layout
@@ -57,7 +59,7 @@ def plain_log_formatter(*, minor: bool = False):
     from matplotlib.ticker import LogFormatter
 
     class PlainLogFormatter(LogFormatter):
-        def _num_to_string(self, x, vmin, vmax):
+        def _num_to_string(self, x: float, vmin: float, vmax: float) -> str:
             if 1e-3 <= abs(x) < 1e5:
                 return f"{x:.6g}"
             mantissa, exponent = f"{x:.0e}".split("e")
@@ -67,7 +69,7 @@ def plain_log_formatter(*, minor: bool = False):
     return PlainLogFormatter(10, labelOnlyBase=not minor)
 
 
-def plain_log_ticks(ax) -> None:
+def plain_log_ticks(ax: Any) -> None:
     """Plain-text tick labels on the log axes of ``ax`` (:func:`plain_log_formatter`)."""
     for axis in (ax.xaxis, ax.yaxis):
         if axis.get_scale() == "log":
@@ -75,7 +77,7 @@ def plain_log_ticks(ax) -> None:
             axis.set_minor_formatter(plain_log_formatter(minor=True))
 
 
-def render_png(fig):
+def render_png(fig: Any) -> tuple[bytes, Any]:
     """The figure as PNG bytes, cropped as ``savefig(bbox_inches="tight")`` crops it, from
     one Agg draw; and the crop's box [inch] (from the figure's lower left), to save SVG with.
 
@@ -118,7 +120,7 @@ def render_png(fig):
     return png_bytes(image, fig.dpi), bbox
 
 
-def legend_below(ax, handles, *, fontsize: float = 8):
+def legend_below(ax: Any, handles: Sequence[Any], *, fontsize: float = 8) -> Any:
     """A legend of ``handles`` centred below ``ax``, under its x tick labels and label
     (0.08 in clear of them), in as many columns as the figure's width holds; ``tight_layout``
     then leaves room for it. Returns the legend."""
@@ -145,7 +147,7 @@ def legend_below(ax, handles, *, fontsize: float = 8):
     )
 
 
-def png_bytes(image, dpi: float) -> bytes:
+def png_bytes(image: npt.NDArray[np.uint8], dpi: float) -> bytes:
     """``image`` (rows × columns × RGB or RGBA, uint8) as PNG bytes, at ``dpi`` [1/inch].
 
     Rows unfiltered (filter type 0) and zlib's default level: on the report's figures (flat

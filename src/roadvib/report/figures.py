@@ -23,9 +23,12 @@ peaks kept; the saved arrays are not touched).
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import progress
 from roadvib.interop import drawing
@@ -44,6 +47,16 @@ from roadvib.report.maps import LIMIT_COLOUR, MAP_FIGURES, MAP_ROWS, draw_map
 from roadvib.results import short_case_labels, short_case_parts
 from roadvib.results.labels import short_vehicle_name
 from roadvib.results.maps import governing_ppv_limit
+
+#: A results document (``results.json``).
+Doc = dict[str, Any]
+#: The saved arrays of a results folder (``data.npz``), by key.
+Arrays = Mapping[str, npt.NDArray[Any]]
+#: A drawn figure, its panels and its legend's handles (or each panel's own: panel ->
+#: handles); matplotlib objects, ``Any`` to the type checker.
+Drawn = tuple[Any, list[Any], list[Any] | dict[Any, list[Any]]]
+#: A case of :func:`_cases`: (array key, short label, case entry, road, vehicle and speed).
+CaseItem = tuple[str, str, dict[str, Any], str, str]
 
 __all__ = [
     "DETERMINISTIC",
@@ -99,7 +112,7 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 DPI = 110
 
 
-def _cases(doc):
+def _cases(doc: Doc) -> Iterator[CaseItem]:
     """(array key, short label, case, road, vehicle and speed) for every case of the
     document (:func:`roadvib.results.short_case_parts`; the road ``"road"`` where the
     document has one scenario and one road)."""
@@ -111,7 +124,13 @@ def _cases(doc):
             yield f"s{s}_c{c}", next(labels), case, road or "road", run
 
 
-def _styles(plt, roads, others, markers=False, dashed=False):
+def _styles(
+    plt: Any,
+    roads: Iterable[str],
+    others: Iterable[str],
+    markers: bool = False,
+    dashed: bool = False,
+) -> tuple[dict[tuple[str, str], dict[str, Any]], list[Any]]:
     """Line properties per (road, other) and legend handles listing each once.
 
     ``roads`` and ``others`` (vehicles, or vehicle and speed) in order of appearance;
@@ -128,13 +147,17 @@ def _styles(plt, roads, others, markers=False, dashed=False):
     by_road = len(roads) > 1
     both = by_road and len(others) > 1
 
-    def look(k, colour, patterned):
-        out = {"color": colour, "linestyle": LINESTYLES[k % len(LINESTYLES)] if patterned else "-"}
+    def look(k: int, colour: str, patterned: bool) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "color": colour,
+            "linestyle": LINESTYLES[k % len(LINESTYLES)] if patterned else "-",
+        }
         if markers:
             out["marker"] = MARKERS[k % len(MARKERS)]
         return out
 
-    styles, handles = {}, []
+    styles: dict[tuple[str, str], dict[str, Any]] = {}
+    handles: list[Any] = []
     for i, road in enumerate(roads):
         for j, other in enumerate(others):
             colour = colours[(i if by_road else j) % len(colours)]
@@ -151,17 +174,17 @@ def _styles(plt, roads, others, markers=False, dashed=False):
     return styles, handles
 
 
-def _case_styles(plt, doc):
+def _case_styles(plt: Any, doc: Doc) -> tuple[dict[tuple[str, str], dict[str, Any]], list[Any]]:
     cases = list(_cases(doc))
     return _styles(plt, [c[3] for c in cases], [c[4] for c in cases])
 
 
-def _figure_road(plt, doc, arrays):
+def _figure_road(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     from matplotlib.lines import Line2D
 
     fig, ax = plt.subplots(figsize=(7, 3), dpi=DPI)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    handles = []
+    handles: list[Any] = []
     for key, _, _, road, _ in _cases(doc):
         if road in (h.get_label() for h in handles):
             continue  # one profile per road: every vehicle drives the same one
@@ -172,7 +195,7 @@ def _figure_road(plt, doc, arrays):
     return fig, [ax], handles
 
 
-def _case_loads(arrays, key: str, case: dict) -> MovingLoads:
+def _case_loads(arrays: Arrays, key: str, case: Mapping[str, Any]) -> MovingLoads:
     """A case's axle loads from the saved arrays (as :func:`roadvib.results.load` reads
     them; a folder without the static loads takes each row's first force)."""
     force = arrays[f"{key}_load_force"]
@@ -188,7 +211,7 @@ def _case_loads(arrays, key: str, case: dict) -> MovingLoads:
     )
 
 
-def _figure_loads(plt, doc, arrays):
+def _figure_loads(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     """One panel per load row (named as the loads name them: ``axle 1``, ...; a row that
     two cases share by name, one panel), every case's dynamic force on it."""
     styles, handles = _case_styles(plt, doc)
@@ -200,8 +223,8 @@ def _figure_loads(plt, doc, arrays):
     axes = list(axes[:, 0])
     # show the stretch where anything happens, not the whole settling lead-in and lead-out
     spans = [drawing.active_span(loads.position, loads.dynamic_force) for loads, *_ in drawn]
-    spans = [span for span in spans if span is not None]
-    shown = (min(s[0] for s in spans), max(s[1] for s in spans)) if spans else None
+    active = [span for span in spans if span is not None]
+    shown = (min(s[0] for s in active), max(s[1] for s in active)) if active else None
     for loads, road, run in drawn:
         dynamic = loads.dynamic_force
         for j, label in enumerate(loads.row_labels):
@@ -220,11 +243,11 @@ def _figure_loads(plt, doc, arrays):
     return fig, axes, handles
 
 
-def _receiver_names(doc):
+def _receiver_names(doc: Doc) -> list[str]:
     return [r["name"] for r in doc["scenarios"][0]["cases"][0]["receivers"]]
 
 
-def _receiver_axes(plt, doc):
+def _receiver_axes(plt: Any, doc: Doc) -> tuple[list[str], Any, Any]:
     """One stacked panel per receiver, sharing the x axis."""
     names = _receiver_names(doc)
     fig, axes = plt.subplots(
@@ -233,7 +256,7 @@ def _receiver_axes(plt, doc):
     return names, fig, axes[:, 0]
 
 
-def _time_histories(plt, doc, arrays, quantity):
+def _time_histories(plt: Any, doc: Doc, arrays: Arrays, quantity: str) -> Drawn:
     """One panel per receiver: ``quantity`` (``velocity``, ``displacement``) of every case
     against time."""
     names, fig, axes = _receiver_axes(plt, doc)
@@ -249,18 +272,18 @@ def _time_histories(plt, doc, arrays, quantity):
     return fig, list(axes), handles
 
 
-def _figure_velocity(plt, doc, arrays):
+def _figure_velocity(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     return _time_histories(plt, doc, arrays, "velocity")
 
 
-def _figure_displacement(plt, doc, arrays):
+def _figure_displacement(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     # the quasi-static bowl of the passing axles with the dynamic part on top; with
     # Hann-ramped loads (3-D FEM) it starts and ends smoothly, without the start pulse of
     # loads appearing suddenly (paper Fig. 3)
     return _time_histories(plt, doc, arrays, "displacement")
 
 
-def _figure_spectra(plt, doc, arrays):
+def _figure_spectra(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for key, _, _, road, run in _cases(doc):
@@ -272,7 +295,7 @@ def _figure_spectra(plt, doc, arrays):
     return fig, list(axes), handles
 
 
-def _figure_bands(plt, doc, arrays):
+def _figure_bands(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for _, _, case, road, run in _cases(doc):
@@ -289,21 +312,21 @@ def _figure_bands(plt, doc, arrays):
     return fig, list(axes), handles
 
 
-def _speed_series(doc) -> dict:
+def _speed_series(doc: Doc) -> dict[tuple[str, str], list[tuple[float, dict[str, Any]]]]:
     """(road, vehicle) -> [(speed [m/s], case)] sorted by speed."""
-    series: dict[tuple, list] = {}
+    series: dict[tuple[str, str], list[tuple[float, dict[str, Any]]]] = {}
     for _, _, case, road, _ in _cases(doc):
         vehicle = short_vehicle_name(case["vehicle"])
         series.setdefault((road, vehicle), []).append((case["speed_m_s"], case))
     return {k: sorted(v, key=lambda item: item[0]) for k, v in series.items()}
 
 
-def several_speeds(doc) -> bool:
+def several_speeds(doc: Doc) -> bool:
     """Whether a vehicle runs at several speeds on one road (the PPV-speed figure)."""
     return any(len({s for s, _ in v}) > 1 for v in _speed_series(doc).values())
 
 
-def _figure_speed(plt, doc, arrays):
+def _figure_speed(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     names, fig, axes = _receiver_axes(plt, doc)
     series = _speed_series(doc)
     styles, handles = _styles(plt, [k[0] for k in series], [k[1] for k in series], True)
@@ -323,7 +346,7 @@ def _figure_speed(plt, doc, arrays):
     return fig, list(axes), handles
 
 
-def _figure_distance(plt, doc, arrays):
+def _figure_distance(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     """PPV against distance, a colour, dash pattern and marker per road or vehicle (so that
     cases that coincide stay apart: each later one with a smaller marker), with the least
     PPV limit judged in the document as a line."""
@@ -332,7 +355,7 @@ def _figure_distance(plt, doc, arrays):
     fig, ax = plt.subplots(figsize=(7, 3.8), dpi=DPI)
     cases = list(_cases(doc))
     styles, handles = _styles(plt, [c[3] for c in cases], [c[4] for c in cases], True, True)
-    limits = []
+    limits: list[tuple[float, str]] = []
     for i, (_, _, case, road, run) in enumerate(cases):
         line = case["ppv_against_distance"]
         size = max(3.5, 8.0 - 1.5 * i)
@@ -364,7 +387,9 @@ def _figure_distance(plt, doc, arrays):
     return fig, [ax], handles
 
 
-def _map_panels(doc, arrays):
+def _map_panels(
+    doc: Doc, arrays: Arrays
+) -> list[tuple[str, dict[str, Any], tuple[npt.NDArray[Any], npt.NDArray[Any]]]]:
     return [
         (label, case, (arrays[f"{key}_profile_x"], arrays[f"{key}_profile_z"]))
         for key, label, case, _, _ in _cases(doc)
@@ -372,19 +397,19 @@ def _map_panels(doc, arrays):
     ][:MAP_ROWS]
 
 
-def _figure_map(plt, doc, arrays):
+def _figure_map(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     return draw_map(plt, _map_panels(doc, arrays), "ppv", DPI)
 
 
-def _figure_map_band(plt, doc, arrays):
+def _figure_map_band(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     return draw_map(plt, _map_panels(doc, arrays), "band", DPI)
 
 
-def _spectral_cases(doc, arrays):
+def _spectral_cases(doc: Doc, arrays: Arrays) -> list[CaseItem]:
     return [item for item in _cases(doc) if f"{item[0]}_esd" in arrays]
 
 
-def _figure_expected_spectra(plt, doc, arrays):
+def _figure_expected_spectra(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for key, _, _, road, run in _spectral_cases(doc, arrays):
@@ -398,7 +423,7 @@ def _figure_expected_spectra(plt, doc, arrays):
     return fig, list(axes), handles
 
 
-def _figure_ppv_distribution(plt, doc, arrays):
+def _figure_ppv_distribution(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     names, fig, axes = _receiver_axes(plt, doc)
     styles, handles = _case_styles(plt, doc)
     for key, _, case, road, run in _spectral_cases(doc, arrays):
@@ -423,11 +448,11 @@ def _figure_ppv_distribution(plt, doc, arrays):
     return fig, list(axes), handles
 
 
-def _buildings(doc):
+def _buildings(doc: Doc) -> list[tuple[int, int, dict[str, Any], str, str]]:
     """(scenario index, receiver index, receiver entry of the case with the largest
     free-field PPV, that case's array key, its label) for every receiver that is a
     building."""
-    out = []
+    out: list[tuple[int, int, dict[str, Any], str, str]] = []
     labels = dict((key, label) for key, label, *_ in _cases(doc))
     for s, sc in enumerate(doc["scenarios"]):
         for k, rec in enumerate(sc["cases"][0]["receivers"]):
@@ -441,7 +466,9 @@ def _buildings(doc):
     return out
 
 
-def _building_axes(plt, doc, height=2.8):
+def _building_axes(
+    plt: Any, doc: Doc, height: float = 2.8
+) -> tuple[list[tuple[int, int, dict[str, Any], str, str]], Any, list[Any]]:
     found = _buildings(doc)
     fig, axes = plt.subplots(
         len(found), 1, figsize=(7, height * len(found)), squeeze=False, dpi=DPI
@@ -449,12 +476,12 @@ def _building_axes(plt, doc, height=2.8):
     return found, fig, list(axes[:, 0])
 
 
-def _own_legends(axes) -> dict:
+def _own_legends(axes: Iterable[Any]) -> dict[Any, list[Any]]:
     """A legend below each of ``axes`` of its own labelled lines (a building's places)."""
     return {ax: ax.get_legend_handles_labels()[0] for ax in axes}
 
 
-def _figure_building_transfer(plt, doc, arrays):
+def _figure_building_transfer(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     found, fig, axes = _building_axes(plt, doc)
     for ax, (_, _, rec, _, _) in zip(axes, found, strict=True):
         b = rec["building"]
@@ -481,7 +508,7 @@ def _figure_building_transfer(plt, doc, arrays):
     return fig, axes, _own_legends(axes)
 
 
-def _figure_building_velocity(plt, doc, arrays):
+def _figure_building_velocity(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     found, fig, axes = _building_axes(plt, doc, height=3.0)
     for ax, (_, k, rec, key, label) in zip(axes, found, strict=True):
         t = arrays[f"{key}_time"]
@@ -496,15 +523,21 @@ def _figure_building_velocity(plt, doc, arrays):
     return fig, axes, _own_legends(axes)
 
 
-def _figure_building_bands(plt, doc, arrays):
+def _figure_building_bands(plt: Any, doc: Doc, arrays: Arrays) -> Drawn:
     found, fig, axes = _building_axes(plt, doc)
     for ax, (_, _, rec, _, label) in zip(axes, found, strict=True):
         f = rec["band_nominal_hz"]
-        free = {"color": "k", "ls": "--", "marker": "None", "lw": 1.0, "label": "free field"}
+        free: dict[str, Any] = {
+            "color": "k",
+            "ls": "--",
+            "marker": "None",
+            "lw": 1.0,
+            "label": "free field",
+        }
         drawing.band_level_line(ax, f, rec["band_level_db_re_1e-9_m_s"], name=rec["name"], **free)
         for loc in rec["building"]["locations"]:
             levels = loc["band_level_db_re_1e-9_m_s"]
-            place = {"lw": 1.0, "marker": ".", "ms": 6, "label": loc["name"]}
+            place: dict[str, Any] = {"lw": 1.0, "marker": ".", "ms": 6, "label": loc["name"]}
             drawing.band_level_line(ax, f, levels, name=rec["name"], **place)
         drawing.floor_band(ax)
         ax.set_title(label, fontsize=9)
@@ -531,7 +564,7 @@ _DRAW = {
 }
 
 
-def figures_for(doc) -> list[tuple[str, str]]:
+def figures_for(doc: Doc) -> list[tuple[str, str]]:
     """The (stem, title) of the figures a document's report holds, in order."""
     cases = [case for sc in doc["scenarios"] for case in sc["cases"]]
     has = {
@@ -550,11 +583,17 @@ def figures_for(doc) -> list[tuple[str, str]]:
 
 #: The figures that draw the deterministic part of a rough road by spectra (the smooth road
 #: and its features): their titles say so.
-DETERMINISTIC = ("road_profiles", "axle_loads", "displacement", "velocity", "spectra")
+DETERMINISTIC: tuple[str, ...] = (
+    "road_profiles",
+    "axle_loads",
+    "displacement",
+    "velocity",
+    "spectra",
+)
 DETERMINISTIC += ("building_velocity",)
 
 
-def spectral_order(figures: list) -> list:
+def spectral_order(figures: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
     """A spectral report's figures: the expected spectra and the PPV's law first (the
     answer), then the rest, the deterministic part's titled as such."""
     first = [f for f in figures if f[0] in ("expected_spectra", "ppv_distribution")]
@@ -568,7 +607,9 @@ def spectral_order(figures: list) -> list:
     return first + rest
 
 
-def make_figures(doc, arrays, folder: Path, formats=("png",), *, quiet: bool = True) -> dict:
+def make_figures(
+    doc: Doc, arrays: Arrays, folder: Path, formats: Sequence[str] = ("png",), *, quiet: bool = True
+) -> dict[str, bytes]:
     """Draw every figure; save it in ``folder`` in ``formats``; return inline PNG bytes.
 
     Each figure is laid out and rendered once (Agg at :data:`DPI`); its PNG file and the
@@ -580,7 +621,7 @@ def make_figures(doc, arrays, folder: Path, formats=("png",), *, quiet: bool = T
         return {}
     plt = pyplot()
     folder.mkdir(parents=True, exist_ok=True)
-    inline = {}
+    inline: dict[str, bytes] = {}
     drawn = figures_for(doc)
     for stem, title in progress.bar(
         drawn, description="figures", unit="figure", enabled=False if quiet else None

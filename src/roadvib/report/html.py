@@ -16,9 +16,13 @@ from __future__ import annotations
 
 import base64
 import html
+import os
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import atomic
 from roadvib.report.figures import FIGURES, OWN_LAYOUT, figures_for, make_figures, pyplot
@@ -80,7 +84,7 @@ def escape(value: object) -> str:
 _DISPLAY_UNITS = {"m/s": ("mm/s", 1e3), "m/s²": ("mm/s²", 1e3)}
 
 
-def _display(value, unit: str) -> str:
+def _display(value: float | None, unit: str) -> str:
     """A value in the unit engineers read (mm/s rather than m/s); "–" for none."""
     if value is None:
         return "–"
@@ -92,15 +96,15 @@ def _verdict_class(verdict: str) -> str:
     return {"pass": "pass", "exceeds": "exceeds", "no limit": "nolimit"}.get(verdict, "")
 
 
-def _limit(limit, unit: str) -> str:
+def _limit(limit: float | None, unit: str) -> str:
     return "no limit" if limit is None else _display(limit, unit)
 
 
-def _ratio(ratio) -> str:
+def _ratio(ratio: float | None) -> str:
     return "–" if ratio is None else f"{ratio:.3g}"
 
 
-def _table(table_id: str, header, rows) -> list[str]:
+def _table(table_id: str, header: Iterable[str], rows: Iterable[Iterable[str]]) -> list[str]:
     """A table: ``rows`` of ready HTML cells (``<td>…</td>`` strings)."""
     out = [f'<table id="{table_id}"><tr>' + "".join(f"<th>{h}</th>" for h in header) + "</tr>"]
     out += ["<tr>" + "".join(cells) + "</tr>" for cells in rows]
@@ -108,18 +112,18 @@ def _table(table_id: str, header, rows) -> list[str]:
     return out
 
 
-def _td(text, cls: str = "") -> str:
+def _td(text: object, cls: str = "") -> str:
     return f'<td class="{cls}">{text}</td>' if cls else f"<td>{text}</td>"
 
 
-def _flag(kinds) -> str:
+def _flag(kinds: Sequence[str]) -> str:
     if not kinds:
         return ""
     names = escape(", ".join(k.replace("_", " ") for k in kinds))
     return f'<a class="flag" href="#warnings">⚠ {names}</a>'
 
 
-def _verdict_summary(rows) -> str:
+def _verdict_summary(rows: Sequence[Mapping[str, Any]]) -> str:
     """One sentence: how many verdicts pass, exceed, have no limit, fall in a standard's
     own bands (BS 6472-1); the largest ratio."""
     text = verdict_counts(rows)
@@ -136,7 +140,7 @@ def _verdict_summary(rows) -> str:
     return escape(text) + "."
 
 
-def _spans(keys) -> list[int]:
+def _spans(keys: Sequence[object]) -> list[int]:
     """Row spans of runs of equal keys: the length at a run's first row, 0 after it."""
     spans = [0] * len(keys)
     first = 0
@@ -147,14 +151,14 @@ def _spans(keys) -> list[int]:
     return spans
 
 
-def _unverified(row) -> str:
+def _unverified(row: Mapping[str, Any]) -> str:
     """A mark beside a verdict whose limit no two sources confirmed."""
     if not row.get("unverified"):
         return ""
     return ' <span class="note" title="limit not confirmed by two sources">(unverified)</span>'
 
 
-def _conclusion_section(doc) -> list[str]:
+def _conclusion_section(doc: dict[str, Any]) -> list[str]:
     """The one-line conclusion (``results.json`` ``conclusion``; made from the verdicts for
     a folder written before it was stored)."""
     text = doc.get("conclusion")
@@ -164,7 +168,7 @@ def _conclusion_section(doc) -> list[str]:
     return [f'<p class="conclusion" id="conclusion"><b>Conclusion:</b> {escape(text)}</p>']
 
 
-def _verdict_section(doc) -> list[str]:
+def _verdict_section(doc: dict[str, Any]) -> list[str]:
     rows = verdict_rows(doc)
     flagged = any(r["warnings"] for r in rows)
     cases = [(r["scenario"], r["road"], r["vehicle"], r["speed_m_s"], r["label"]) for r in rows]
@@ -211,8 +215,8 @@ def _verdict_section(doc) -> list[str]:
     ]
 
 
-def _warning_details(w: dict) -> str:
-    parts = []
+def _warning_details(w: Mapping[str, Any]) -> str:
+    parts: list[str] = []
     if w.get("axle") is not None:
         parts.append(f"axle {w['axle']}")
     if w.get("time") is not None:
@@ -228,10 +232,10 @@ def _warning_details(w: dict) -> str:
     return escape("; ".join(parts))
 
 
-def _warnings_section(doc) -> list[str]:
+def _warnings_section(doc: dict[str, Any]) -> list[str]:
     """Every warning the run stored (results.json: each case's, the traffic's), one row per
     warning with the cases it holds for (a scenario's check warning holds for all)."""
-    rows: dict[tuple, tuple[dict, list[str]]] = {}
+    rows: dict[tuple[Any, Any], tuple[dict[str, Any], list[str]]] = {}
     labels = case_labels(doc)
     for label, (_, case) in zip(labels, case_rows(doc), strict=True):
         for w in case.get("warnings", []):
@@ -262,7 +266,7 @@ def _warnings_section(doc) -> list[str]:
     ]
 
 
-def _comparison_section(doc) -> list[str]:
+def _comparison_section(doc: dict[str, Any]) -> list[str]:
     # a folder written before results.json carried the comparison: pair its cases now
     comparison = doc["comparison"] if "comparison" in doc else comparison_of(doc)
     if not comparison:
@@ -307,13 +311,13 @@ def _comparison_section(doc) -> list[str]:
     ]
 
 
-def _assumptions(items) -> str:
+def _assumptions(items: Sequence[object]) -> str:
     if not items:
         return '<span class="note">none stated</span>'
     return "<ul>" + "".join(f"<li>{escape(a)}</li>" for a in items) + "</ul>"
 
 
-def _scenario_section(doc) -> list[str]:
+def _scenario_section(doc: dict[str, Any]) -> list[str]:
     cells = []
     rough = spectral(doc)
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
@@ -341,7 +345,7 @@ def _scenario_section(doc) -> list[str]:
     return ["<h2>Axle loads</h2>", note, *_table("scenario-summary", header, cells)]
 
 
-def _ppv_section(doc) -> list[str]:
+def _ppv_section(doc: dict[str, Any]) -> list[str]:
     cells = []
     rough = spectral(doc)
     for label, (_, case) in zip(case_labels(doc), case_rows(doc), strict=True):
@@ -366,7 +370,7 @@ def _ppv_section(doc) -> list[str]:
     return ["<h2>Peak particle velocity</h2>", *_table("ppv-table", header, cells)]
 
 
-def _judged_places(doc):
+def _judged_places(doc: dict[str, Any]) -> Iterator[tuple[str, str, list[dict[str, Any]]]]:
     """(case label, place name, its assessments) of every verdict: each pass at each
     receiver in the free field or at its building's locations, then each period of the
     traffic (the rows of the verdict summary, with their explanations)."""
@@ -384,7 +388,7 @@ def _judged_places(doc):
                     yield label, place_name(place), place["assessments"]
 
 
-def _assessment_section(doc) -> list[str]:
+def _assessment_section(doc: dict[str, Any]) -> list[str]:
     cells = []
     for label, where, assessments in _judged_places(doc):
         for a in assessments:
@@ -420,7 +424,7 @@ def _assessment_section(doc) -> list[str]:
     ]
 
 
-def _on_grade(building: dict) -> str:
+def _on_grade(building: Mapping[str, Any]) -> str:
     """The sentence on a ground floor on grade (no structural floor verdict there)."""
     if building.get("ground_floor") != "on_grade":
         return ""
@@ -431,7 +435,7 @@ def _on_grade(building: dict) -> str:
     )
 
 
-def _building_section(doc) -> list[str]:
+def _building_section(doc: dict[str, Any]) -> list[str]:
     """Free field, foundation and floors side by side, per case and building, with what
     each building assumes."""
     parts, described = [], set()
@@ -460,7 +464,7 @@ def _building_section(doc) -> list[str]:
                     f"ζ = {b['floor']['damping_ratio']:g}.{_on_grade(b)}</p>"
                     + _assumptions(b["assumptions"])
                 )
-            places = [("free field", rec, None)]
+            places: list[tuple[str, dict[str, Any], int | None]] = [("free field", rec, None)]
             places += [(loc["name"], loc, j) for j, loc in enumerate(b["locations"])]
             for name, place, j in places:
                 verdicts = verdicts_text(place["assessments"], mark_unverified=True)
@@ -492,7 +496,7 @@ def _building_section(doc) -> list[str]:
     ]
 
 
-def _traffic_section(doc) -> list[str]:
+def _traffic_section(doc: dict[str, Any]) -> list[str]:
     """The traffic's periods: passages, the period's VDV and eVDV, the events above the
     FTA criterion and the verdicts, per place."""
     cells = []
@@ -542,7 +546,7 @@ def _traffic_section(doc) -> list[str]:
     ]
 
 
-def _figure_section(doc, inline_png: dict) -> list[str]:
+def _figure_section(doc: dict[str, Any], inline_png: Mapping[str, bytes]) -> list[str]:
     parts = ["<h2>Figures</h2>"]
     if not inline_png:
         parts.append('<p class="note">No figures: the scenario asked for none.</p>')
@@ -558,7 +562,7 @@ def _figure_section(doc, inline_png: dict) -> list[str]:
     return parts
 
 
-def render_html(doc, inline_png: dict) -> str:
+def render_html(doc: dict[str, Any], inline_png: Mapping[str, bytes]) -> str:
     """The report page as a string."""
     titles = ", ".join(sc["title"] for sc in doc["scenarios"])
     parts = [
@@ -588,7 +592,14 @@ def render_html(doc, inline_png: dict) -> str:
     return "\n".join(parts)
 
 
-def write(folder: Path, doc: dict, arrays: dict, formats=("png",), *, quiet: bool = True) -> Path:
+def write(
+    folder: str | os.PathLike[str],
+    doc: dict[str, Any],
+    arrays: Mapping[str, npt.NDArray[Any]],
+    formats: Sequence[str] = ("png",),
+    *,
+    quiet: bool = True,
+) -> Path:
     """Draw the figures into ``folder/figures`` and write ``folder/report.html``.
 
     ``formats``: the figure files (``"png"``, ``"svg"``; the page holds PNG either way, and
@@ -609,7 +620,7 @@ def _figure_formats(folder: Path) -> list[str]:
     resolved = sorted(folder.glob("scenario-*.resolved.toml"))
     if not resolved:
         return ["png"]
-    formats = set()
+    formats: set[str] = set()
     for path in resolved:
         try:
             formats.update(tomllib.loads(path.read_text(encoding="utf-8"))["outputs"]["figures"])
@@ -618,7 +629,7 @@ def _figure_formats(folder: Path) -> list[str]:
     return sorted(formats)
 
 
-def rebuild(folder, *, quiet: bool = True) -> Path:
+def rebuild(folder: str | os.PathLike[str], *, quiet: bool = True) -> Path:
     """Rebuild ``report.html`` (and the figures) from ``results.json`` and ``data.npz``.
 
     The figures are written in the formats the run asked for (a folder written before PNG

@@ -10,15 +10,17 @@ scenario's SHA-256. A folder written before the block existed gets a note instea
 from __future__ import annotations
 
 import html
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 __all__ = ["inputs_section"]
 
 
-def _e(value) -> str:
+def _e(value: object) -> str:
     return html.escape(str(value))
 
 
-def _g(value, digits: int = 4) -> str:
+def _g(value: object, digits: int = 4) -> str:
     if value is None:
         return "–"
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -26,18 +28,18 @@ def _g(value, digits: int = 4) -> str:
     return f"{value:.{digits}g}"
 
 
-def _td(text, cls: str = "") -> str:
+def _td(text: object, cls: str = "") -> str:
     return f'<td class="{cls}">{text}</td>' if cls else f"<td>{text}</td>"
 
 
-def _table(table_id: str, header, rows) -> list[str]:
+def _table(table_id: str, header: Iterable[str], rows: Iterable[Iterable[str]]) -> list[str]:
     out = [f'<table id="{table_id}"><tr>' + "".join(f"<th>{h}</th>" for h in header) + "</tr>"]
     out += ["<tr>" + "".join(cells) + "</tr>" for cells in rows]
     out.append("</table>")
     return out
 
 
-def _list(items) -> str:
+def _list(items: Sequence[object]) -> str:
     if not items:
         return '<span class="note">none stated</span>'
     return "<ul>" + "".join(f"<li>{_e(a)}</li>" for a in items) + "</ul>"
@@ -59,7 +61,7 @@ _MATERIAL_COLUMNS = (
 )
 
 
-def _ground(inputs: dict, suffix: str) -> list[str]:
+def _ground(inputs: dict[str, Any], suffix: str) -> list[str]:
     ground = inputs["ground"]
     cells = []
     for layer in ground["layers"]:
@@ -87,7 +89,7 @@ def _ground(inputs: dict, suffix: str) -> list[str]:
 
 
 # -- the road ---------------------------------------------------------------------------------
-def _base_text(base: dict) -> str:
+def _base_text(base: dict[str, Any]) -> str:
     if base["type"] == "flat":
         return "flat (no roughness)"
     if base["type"] == "csv":
@@ -106,7 +108,7 @@ def _base_text(base: dict) -> str:
     )
 
 
-def _road(inputs: dict, suffix: str) -> list[str]:
+def _road(inputs: dict[str, Any], suffix: str) -> list[str]:
     road = inputs["road"]
     cells = []
     roads = [("base road", road["features"])]
@@ -130,7 +132,7 @@ def _road(inputs: dict, suffix: str) -> list[str]:
 
 
 # -- vehicles, receivers, buildings -------------------------------------------------------------
-def _vehicles(inputs: dict, suffix: str) -> list[str]:
+def _vehicles(inputs: dict[str, Any], suffix: str) -> list[str]:
     cells, notes = [], []
     for v in inputs["vehicles"]:
         for j, a in enumerate(v["axles"]):
@@ -171,7 +173,7 @@ def _vehicles(inputs: dict, suffix: str) -> list[str]:
     return ["<h3>Vehicles</h3>", *_table(f"inputs-vehicles{suffix}", header, cells), *notes]
 
 
-def _receivers(inputs: dict, suffix: str) -> list[str]:
+def _receivers(inputs: dict[str, Any], suffix: str) -> list[str]:
     cells = []
     for r in inputs["receivers"]:
         by_vehicle: dict[str, list[str]] = {}
@@ -195,7 +197,7 @@ def _receivers(inputs: dict, suffix: str) -> list[str]:
     return ["<h3>Receivers</h3>", *_table(f"inputs-receivers{suffix}", header, cells)]
 
 
-def _buildings(inputs: dict, suffix: str) -> list[str]:
+def _buildings(inputs: dict[str, Any], suffix: str) -> list[str]:
     if not inputs["buildings"]:
         return []
     cells, notes = [], []
@@ -231,7 +233,7 @@ def _buildings(inputs: dict, suffix: str) -> list[str]:
 
 
 # -- traffic and settings ---------------------------------------------------------------------
-def _traffic(inputs: dict, suffix: str) -> list[str]:
+def _traffic(inputs: dict[str, Any], suffix: str) -> list[str]:
     traffic = inputs.get("traffic")
     if not traffic:
         return []
@@ -264,7 +266,7 @@ def _traffic(inputs: dict, suffix: str) -> list[str]:
     ]
 
 
-def _settings(inputs: dict, suffix: str) -> list[str]:
+def _settings(inputs: dict[str, Any], suffix: str) -> list[str]:
     cells = []
     for section in ("analysis", "assessment"):
         for s in inputs[section]:
@@ -281,7 +283,7 @@ def _settings(inputs: dict, suffix: str) -> list[str]:
     return ["<h3>Settings</h3>", *_table(f"inputs-settings{suffix}", header, cells)]
 
 
-def inputs_section(doc) -> list[str]:
+def inputs_section(doc: dict[str, Any]) -> list[str]:
     """The Inputs section of the report: each scenario's ``inputs`` block as tables."""
     scenarios = doc["scenarios"]
     parts = [

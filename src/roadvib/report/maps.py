@@ -19,8 +19,11 @@ from __future__ import annotations
 import base64
 import html
 import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib.results.labels import short_case_labels
 from roadvib.results.maps import (
@@ -60,7 +63,7 @@ _LEFT, _RIGHT, _TOP, _ROW_TITLE, _GAP, _BELOW, _BOTTOM = 0.75, 1.25, 0.45, 0.3, 
 LIMIT_COLOUR = "#c00000"
 
 
-def _panel_size(grid, columns: int) -> tuple[float, float]:
+def _panel_size(grid: Mapping[str, Any], columns: int) -> tuple[float, float]:
     """(width, height) of one map [inch], at the map's aspect."""
     x, y = np.asarray(grid["x_m"]), np.asarray(grid["y_m"])
     along, across = float(x.max() - x.min()), float(y.max() - y.min())
@@ -74,14 +77,16 @@ def _panel_size(grid, columns: int) -> tuple[float, float]:
     return width, height
 
 
-def _sides(grid, values):
+def _sides(
+    grid: Mapping[str, Any], values: npt.ArrayLike
+) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
     """(y rows, values) of each side of the road that the map has (y < 0, y > 0)."""
     y = np.asarray(grid["y_m"], dtype=float)
     values = np.asarray(values, dtype=float)
     return [(y[side], values[side]) for side in (y < 0, y > 0) if side.sum() >= 2]
 
 
-def _road_strip(grid) -> tuple[float, float]:
+def _road_strip(grid: Mapping[str, Any]) -> tuple[float, float]:
     """The strip along the road axis the map leaves out [m] (its nearest rows)."""
     y = np.asarray(grid["y_m"], dtype=float)
     below, above = y[y < 0], y[y > 0]
@@ -90,7 +95,7 @@ def _road_strip(grid) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def feature_span(x, z) -> tuple[float, float] | None:
+def feature_span(x: npt.ArrayLike, z: npt.ArrayLike) -> tuple[float, float] | None:
     """Where the road's features (humps, steps, potholes) lie along it [m], from its profile
     (``x``, ``z`` [m]): the stretch where it leaves the flat base by more than 1 mm. ``None``
     on a flat road, and on a rough one (most of the profile off zero), where the profile
@@ -102,7 +107,12 @@ def feature_span(x, z) -> tuple[float, float] | None:
     return (float(x[raised].min()), float(x[raised].max())) if raised.any() else None
 
 
-def _draw_context(ax, case, grid, profile):
+def _draw_context(
+    ax: Any,
+    case: Mapping[str, Any],
+    grid: Mapping[str, Any],
+    profile: tuple[npt.ArrayLike, npt.ArrayLike],
+) -> None:
     """The road (the strip the map leaves out), its wheel lines and features, and the
     receivers (triangles; squares where a building stands), named."""
     from matplotlib.patches import Rectangle
@@ -128,7 +138,7 @@ def _draw_context(ax, case, grid, profile):
         )
 
 
-def _legend_handles(limits, features: bool):
+def _legend_handles(limits: Iterable[str], features: bool) -> list[Any]:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -144,11 +154,11 @@ def _legend_handles(limits, features: bool):
     return handles
 
 
-def _limit_texts(limits) -> list[str]:
+def _limit_texts(limits: Sequence[tuple[float, str, float]]) -> list[str]:
     """The legend's line per standard of the panels' governing limits ((limit [mm/s],
     standard, the panel's largest PPV [mm/s]) each): its value, or their range where the
     cases' dominant frequencies differ, and whether any map reaches it."""
-    out = []
+    out: list[str] = []
     for standard in dict.fromkeys(s for _, s, _ in limits):
         values = sorted(v for v, s, _ in limits if s == standard)
         reached = any(peak >= v for v, s, peak in limits if s == standard)
@@ -163,7 +173,12 @@ def _limit_texts(limits) -> list[str]:
     return out
 
 
-def draw_map(plt, panels, field: str, dpi: float):
+def draw_map(
+    plt: Any,
+    panels: Sequence[tuple[str, Mapping[str, Any], tuple[npt.ArrayLike, npt.ArrayLike]]],
+    field: str,
+    dpi: float,
+) -> tuple[Any, list[Any], list[Any]]:
     """The map figure of ``panels``: PPV (``field="ppv"``) or the 5-30 Hz band level
     (``"band"``) of each case, two maps a row where there are several.
 
@@ -193,7 +208,8 @@ def draw_map(plt, panels, field: str, dpi: float):
         cmap, unit = plt.get_cmap("magma"), "5-30 Hz band level [dB re 1e-9 m/s]"
         label = "{:g} dB".format
     norm = BoundaryNorm(edges, cmap.N)
-    axes, limits = [], []
+    axes: list[Any] = []
+    limits: list[tuple[float, str, float]] = []
     for i, ((title, case, profile), grid, field_values) in enumerate(
         zip(panels, grids, values, strict=True)
     ):
@@ -250,7 +266,7 @@ def draw_map(plt, panels, field: str, dpi: float):
     return fig, axes, handles
 
 
-def _distance_text(entry) -> str:
+def _distance_text(entry: Mapping[str, Any]) -> str:
     if entry["bound"] == ">":
         return f"> {entry['edge_m']:g} m"
     if entry["bound"] == "<":
@@ -258,12 +274,14 @@ def _distance_text(entry) -> str:
     return f"{entry['distance_m']:.1f} m"
 
 
-def distance_rows(labels_and_cases):
+def distance_rows(
+    labels_and_cases: Iterable[tuple[str, Mapping[str, Any]]],
+) -> tuple[list[str], list[list[str]]]:
     """The distance table of the maps: per case (label, case entry) with a map, the
     distance from the road axis at which each of :data:`ISOLINES_MM_S` and the case's
     governing limit is reached. Returns (header, rows of text cells)."""
     header = ["case", *(f"{v:g} mm/s" for v in ISOLINES_MM_S), "governing limit"]
-    rows = []
+    rows: list[list[str]] = []
     for label, case in labels_and_cases:
         grid = case["map"]
         limit = governing_ppv_limit(case)
@@ -278,7 +296,7 @@ def distance_rows(labels_and_cases):
     return header, rows
 
 
-def map_section(doc, inline_png: dict) -> list[str]:
+def map_section(doc: dict[str, Any], inline_png: Mapping[str, bytes]) -> list[str]:
     """The report's "Vibration map" section (HTML lines) of a results document: the PPV
     map, the distances at which its isolines are reached, the band-level map (those of
     ``inline_png`` drawn); nothing without a map."""

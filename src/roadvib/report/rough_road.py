@@ -12,22 +12,23 @@ case, :mod:`roadvib.results.statistics`).
 from __future__ import annotations
 
 import html
+from typing import Any
 
 from roadvib.results import case_labels, case_rows
 
 __all__ = ["rough_road_section", "spectral"]
 
 
-def _e(value) -> str:
+def _e(value: object) -> str:
     return html.escape(str(value))
 
 
-def spectral(doc) -> bool:
+def spectral(doc: dict[str, Any]) -> bool:
     """Whether any case of the document is a rough road by spectra."""
     return any("statistics" in case for _, case in case_rows(doc))
 
 
-def _psd_text(sc, stats) -> str:
+def _psd_text(sc: dict[str, Any], stats: dict[str, Any]) -> str:
     roughness = stats["roughness"]
     base = (sc.get("inputs") or {}).get("road", {}).get("base", {})
     name = f"ISO 8608 class {base['road_class']}" if base.get("road_class") else "the PSD"
@@ -43,7 +44,7 @@ def _psd_text(sc, stats) -> str:
     )
 
 
-def rough_road_section(doc) -> list[str]:
+def rough_road_section(doc: dict[str, Any]) -> list[str]:
     """The Rough road section ([] when no case is spectral)."""
     if not spectral(doc):
         return []

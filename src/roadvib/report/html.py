@@ -562,7 +562,7 @@ def _figure_section(doc: dict[str, Any], inline_png: Mapping[str, bytes]) -> lis
     return parts
 
 
-def render_html(doc: dict[str, Any], inline_png: Mapping[str, bytes]) -> str:
+def render_html(doc: dict[str, Any], inline_png: dict[str, bytes]) -> str:
     """The report page as a string."""
     titles = ", ".join(sc["title"] for sc in doc["scenarios"])
     parts = [

@@ -33,8 +33,6 @@ UNCHECKED = (
     "roadvib.fem",
     "roadvib.scenario",
     "roadvib.runner",
-    "roadvib.report",
-    "roadvib.sweep",
     "roadvib.cli",
 )
 

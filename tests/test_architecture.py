@@ -172,7 +172,7 @@ LAYERS = (
     ("scenario", {"scenario"}),
     ("output", {"results", "report"}),
     ("orchestration", {"runner"}),
-    ("on the runner", {"preflight", "cost", "sweep", "design"}),
+    ("on the runner", {"preflight", "cost", "sweep", "design", "calibration"}),
     ("command", {"cli"}),
 )
 MAX_TOP_LEVEL_MODULES = 12

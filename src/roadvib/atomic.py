@@ -48,6 +48,7 @@ __all__ = [
 MARKERS = {
     "results.json": "roadvib-results/",
     "design.json": "roadvib-design/",
+    "calibration.json": "roadvib-calibration/",
 }
 #: A sweep folder: its resolved file and its store of case records.
 SWEEP_MARKERS = ("sweep.resolved.toml", "cases")

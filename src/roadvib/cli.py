@@ -100,6 +100,11 @@ def _parser() -> argparse.ArgumentParser:
 
     _add_sweep_parser(add)
 
+    p = add("calibrate", help="fit the ground to a site test; ground.toml and report in DIR")
+    p.add_argument("file", type=Path, help="calibration file (TOML; examples/calibrate_site.toml)")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
+    p.add_argument("--force", action="store_true", help="replace an existing DIR")
+
     p = add("design", help="optimise a hump's shape: calming cars, sparing the neighbours")
     p.add_argument("file", type=Path, help="design file (TOML; see examples/hump_design.toml)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR")
@@ -134,6 +139,8 @@ def _cmd_check(args) -> int:
 
     if design_spec.is_design_file(args.file):
         return _check_design(args)
+    if _is_calibration(args.file):
+        return _check_calibration(args)
     if sweep.is_sweep_file(args.file):
         try:
             print(sweep.check(sweep.load(args.file, max_cases=args.max_cases)))
@@ -466,6 +473,66 @@ def _cmd_design(args) -> int:
     return EXIT_OK
 
 
+def _is_calibration(path: Path) -> bool:
+    from roadvib import calibration
+
+    return calibration.is_calibration_file(path)
+
+
+def _check_calibration(args) -> int:
+    """``roadvib check CAL.toml``: the data read and the parameters to fit, or the
+    problems with their key paths (exit 2)."""
+    import numpy as np
+
+    from roadvib import calibration
+
+    try:
+        cal = calibration.load(args.file)
+    except calibration.CalibrationError as exc:
+        print(f"roadvib: invalid calibration: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if cal.dispersion is not None:
+        d = cal.dispersion
+        print(
+            f"dispersion: {d.frequency.size} points, {d.frequency.min():g}-"
+            f"{d.frequency.max():g} Hz ({d.source})"
+        )
+    if cal.mobility is not None:
+        m = cal.mobility
+        print(
+            f"mobility: {np.unique(m.distance).size} distances {m.distance.min():g}-"
+            f"{m.distance.max():g} m x {np.unique(m.frequency).size} frequencies ({m.source})"
+        )
+    for p in cal.profile.free():
+        print(f"fit {p.label}: {p.lower:g} to {p.upper:g} {p.unit}")
+    print(f"valid: {len(cal.profile.free())} free parameters", file=sys.stderr)
+    return EXIT_OK
+
+
+def _cmd_calibrate(args) -> int:
+    from roadvib import calibration
+
+    try:
+        doc = calibration.run_calibration(
+            args.file, args.output, force=args.force, quiet=args.quiet
+        )
+    except calibration.CalibrationError as exc:
+        print(f"roadvib: invalid calibration: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if not args.quiet:
+        mis = doc["misfit"]
+        print(
+            f"chi2 = {mis['chi2']:.4g} ({mis['n_data']} data, {mis['n_free']} free "
+            f"parameters), {mis['evaluations']} models in {doc['timing']['total_s']:.1f} s"
+        )
+        for p in doc["parameters"]:
+            lo, hi = p["band"]
+            print(f"{p['label']}: {p['best']:.4g} {p['unit']} ({lo:.4g} to {hi:.4g})")
+        print(f"ground: {args.output / 'ground.toml'}")
+        print(f"report: {args.output / 'report.html'}")
+    return EXIT_OK
+
+
 COMMANDS = {
     "init": _cmd_init,
     "check": _cmd_check,
@@ -474,6 +541,7 @@ COMMANDS = {
     "report": _cmd_report,
     "sweep": _cmd_sweep,
     "design": _cmd_design,
+    "calibrate": _cmd_calibrate,
 }
 
 

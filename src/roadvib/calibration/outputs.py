@@ -1,0 +1,212 @@
+"""The calibration's outputs: ``calibration.json`` (the document), ``ground.toml`` (a
+``[ground]`` section to paste into a scenario, with the ensemble as
+``[ground.uncertainty]``) and ``report.html``, written atomically into the output folder
+(:mod:`roadvib.atomic`).
+
+``ground.toml`` (the format the scenario's uncertainty propagation reads; docs/calibration.md)::
+
+    [ground]
+    method = "layered"
+    [[ground.layers]]            # top first: thickness, shear_wave_velocity,
+    ...                          # poisson_ratio, density, loss_factor
+    [ground.halfspace]
+    ...
+    [ground.uncertainty]
+    source = "calibration"
+    confidence = 0.9
+    delta_chi2 = ...
+    chi2_best = ...
+    n_members = N
+    ensemble = [ { chi2 = ..., layers = [ {...}, ... ], halfspace = {...} }, ... ]
+
+The members are equally weighted acceptable models (χ² ≤ χ²_best + Δχ²), the best first.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from roadvib.calibration.fit import FitResult, Problem
+from roadvib.calibration.model import PARAMETERS, Profile
+
+__all__ = ["SCHEMA", "document", "ground_section", "ground_toml"]
+
+#: The schema of ``calibration.json``.
+SCHEMA = "roadvib-calibration/1"
+#: The keys of a material in ``ground.toml``, in order (``thickness`` for layers only).
+GROUND_KEYS = ("thickness", "shear_wave_velocity", "poisson_ratio", "density", "loss_factor")
+
+
+def _rounded(value: float) -> float:
+    return float(f"{value:.6g}")
+
+
+def _material(values: dict[str, float], layer: bool) -> dict[str, float]:
+    keys = GROUND_KEYS if layer else GROUND_KEYS[1:]
+    return {k: _rounded(values[k]) for k in keys}
+
+
+def _ground(values: list[dict[str, float]]) -> dict[str, Any]:
+    return {
+        "layers": [_material(v, True) for v in values[:-1]],
+        "halfspace": _material(values[-1], False),
+    }
+
+
+def ground_section(profile: Profile, result: FitResult, confidence: float) -> dict[str, Any]:
+    """``{"ground": {...}}``: the best model keyed as a scenario's ``[ground]`` and the
+    ensemble's members under ``uncertainty`` (module docstring)."""
+    best = _ground(profile.values(result.x_best))
+    ground: dict[str, Any] = {"method": "layered" if profile.n_layers else "half_space"}
+    ground["layers"] = [{"name": profile.names[i], **m} for i, m in enumerate(best["layers"])]
+    ground["halfspace"] = {"name": profile.names[-1], **best["halfspace"]}
+    members = []
+    for i in result.members:
+        m = _ground(profile.values(result.ensemble_x[i]))
+        members.append({"chi2": _rounded(result.ensemble_chi2[i]), **m})
+    ground["uncertainty"] = {
+        "source": "calibration",
+        "confidence": confidence,
+        "delta_chi2": _rounded(result.delta_chi2),
+        "chi2_best": _rounded(result.chi2_best),
+        "n_members": len(members),
+        "ensemble": members,
+    }
+    return {"ground": ground}
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        text = repr(value)
+        return text if any(c in text for c in ".en") else f"{text}.0"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")  # pragma: no cover
+
+
+def _table(name: str, body: dict[str, Any]) -> list[str]:
+    return [name, *(f"{k} = {_toml_value(v)}" for k, v in body.items()), ""]
+
+
+def ground_toml(section: dict[str, Any], header: str) -> str:
+    """The text of ``ground.toml`` for ``section`` (:func:`ground_section`), after the
+    comment lines ``header``."""
+    g = section["ground"]
+    lines = [f"# {line}" for line in header.splitlines()] + [""]
+    lines += _table("[ground]", {"method": g["method"]})
+    for layer in g["layers"]:
+        lines += _table("[[ground.layers]]", layer)
+    lines += _table("[ground.halfspace]", g["halfspace"])
+    unc = {k: v for k, v in g["uncertainty"].items() if k != "ensemble"}
+    lines += _table("[ground.uncertainty]", unc)[:-1]
+    lines.append("ensemble = [")
+    lines += [f"  {_toml_value(m)}," for m in g["uncertainty"]["ensemble"]]
+    lines += ["]", ""]
+    return "\n".join(lines)
+
+
+def _list(a: np.ndarray | None) -> list[float] | None:
+    if a is None:
+        return None
+    return [None if not math.isfinite(float(v)) else float(v) for v in np.ravel(a)]
+
+
+def _parameters(profile: Profile, result: FitResult) -> list[dict[str, Any]]:
+    ens = np.exp(result.ensemble_x)
+    best = np.exp(result.x_best)
+    sd = np.sqrt(np.clip(np.diag(result.covariance), 0, None))
+    rows = []
+    for j, p in enumerate(profile.free()):
+        rows.append(
+            {
+                "label": p.label,
+                "material": profile.names[p.index],
+                "index": p.index,
+                "key": p.key,
+                "unit": p.unit,
+                "lower": p.lower,
+                "upper": p.upper,
+                "best": float(best[j]),
+                "band": [float(ens[:, j].min()), float(ens[:, j].max())],
+                "relative_std": float(math.expm1(sd[j])) if sd[j] < 50 else None,
+                "at_bound": bool(min(best[j] / p.lower, p.upper / best[j]) < 1.01),
+            }
+        )
+    return rows
+
+
+def document(
+    cal: Any, problem: Problem, result: FitResult, section: dict[str, Any], version: str
+) -> dict[str, Any]:
+    """The ``calibration.json`` document of a finished fit (``cal`` the
+    :class:`~roadvib.calibration.spec.Calibration`)."""
+    profile = problem.profile
+    c_fit, y_fit = problem.forward(result.x_best)
+    data: dict[str, Any] = {}
+    if problem.dispersion is not None:
+        d = problem.dispersion
+        data["dispersion"] = {
+            "source": d.source,
+            "frequency": _list(d.frequency),
+            "phase_velocity": _list(d.phase_velocity),
+            "std": _list(d.std),
+            "fitted": _list(c_fit),
+        }
+    if problem.mobility is not None:
+        m = problem.mobility
+        data["mobility"] = {
+            "source": m.source,
+            "distance": _list(m.distance),
+            "frequency": _list(m.frequency),
+            "magnitude": _list(m.magnitude),
+            "log_std": _list(m.log_std),
+            "coherence": _list(m.coherence),
+            "notes": list(m.notes),
+            "fitted": _list(y_fit),
+        }
+    k = result.x_best.size
+    dof = max(result.n_data - k, 1)
+    return {
+        "schema": SCHEMA,
+        "roadvib_version": version,
+        "title": cal.title,
+        "source": str(cal.source),
+        "names": list(profile.names),
+        "free_keys": [p.key for p in profile.free()],
+        "units": PARAMETERS,
+        "best": profile.values(result.x_best),
+        "parameters": _parameters(profile, result),
+        "misfit": {
+            "chi2": result.chi2_best,
+            "n_data": result.n_data,
+            "n_free": k,
+            "degrees_of_freedom": dof,
+            "reduced_chi2": result.chi2_best / dof,
+            "confidence": cal.settings.confidence,
+            "delta_chi2": result.delta_chi2,
+            "evaluations": result.evaluations,
+        },
+        "correlation": [[float(v) for v in row] for row in result.correlation],
+        "ensemble": {
+            "chi2": _list(result.ensemble_chi2),
+            "models": [profile.values(x) for x in result.ensemble_x],
+            "members": [int(i) for i in result.members],
+        },
+        "ground": section["ground"],
+        "data": data,
+        "settings": dict(vars(cal.settings)),
+        "timing": result.timing,
+        "messages": result.messages,
+    }

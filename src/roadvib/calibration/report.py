@@ -1,0 +1,208 @@
+"""The calibration's ``report.html`` (figures inline, also saved in ``figures/``), drawn
+from the ``calibration.json`` document alone: measured against fitted dispersion and
+mobilities, the c_s profile with the ensemble's band, the misfit, and the parameters'
+bands and correlations (the trade-offs).
+"""
+
+from __future__ import annotations
+
+import base64
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roadvib.report.drawing import pyplot, render_png
+from roadvib.report.html import CSS, escape
+
+__all__ = ["write"]
+
+
+def _png(plt: Any, fig: Any) -> bytes:
+    try:
+        return render_png(fig)[0]
+    finally:
+        plt.close(fig)
+
+
+def _dispersion(plt: Any, doc: dict) -> Any:
+    d = doc["data"]["dispersion"]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    f = np.array(d["frequency"])
+    ax.errorbar(f, d["phase_velocity"], yerr=d["std"], fmt="o", ms=3, label="measured ± 1σ")
+    band = doc.get("dispersion_band")
+    if band is not None:
+        ax.fill_between(f, band[0], band[1], color="0.8", label="ensemble")
+    fitted = np.array([np.nan if v is None else v for v in d["fitted"]])
+    ax.plot(f, fitted, "k-", label="best fit")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("Rayleigh phase velocity [m/s]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _mobility(plt: Any, doc: dict) -> Any:
+    m = doc["data"]["mobility"]
+    r, f = np.array(m["distance"]), np.array(m["frequency"])
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for i, d in enumerate(np.unique(r)):
+        sel = r == d
+        order = np.argsort(f[sel])
+        color = f"C{i % 10}"
+        ax.semilogy(f[sel][order], np.array(m["magnitude"])[sel][order], ".", color=color, ms=3)
+        ax.semilogy(
+            f[sel][order], np.array(m["fitted"])[sel][order], "-", color=color, label=f"{d:g} m"
+        )
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|mobility| [m/s/N]")
+    ax.set_title("dots measured, lines fitted", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+def _steps(model: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+    depth, cs = [0.0], []
+    for layer in model[:-1]:
+        depth.append(depth[-1] + layer["thickness"])
+        cs.append(layer["shear_wave_velocity"])
+    bottom = max(depth[-1] * 1.3, depth[-1] + 2.0)
+    z = np.repeat([*depth, bottom], 2)[1:-1]
+    v = np.repeat([*cs, model[-1]["shear_wave_velocity"]], 2)
+    return z, v
+
+
+def _profile(plt: Any, doc: dict) -> Any:
+    fig, ax = plt.subplots(figsize=(4.2, 4.6))
+    models = doc["ensemble"]["models"]
+    step = max(1, len(models) // 300)
+    for model in models[::step]:
+        z, v = _steps(model)
+        ax.plot(v, z, color="0.75", lw=0.6)
+    z, v = _steps(doc["best"])
+    ax.plot(v, z, "k-", lw=2, label="best")
+    ax.plot([], [], color="0.75", label=f"ensemble ({len(models)} models)")
+    ax.invert_yaxis()
+    ax.set_xlabel("shear-wave velocity c_s [m/s]")
+    ax.set_ylabel("depth [m]")
+    ax.legend(fontsize=8, loc="lower left")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _correlation(plt: Any, doc: dict) -> Any:
+    labels = [p["label"] for p in doc["parameters"]]
+    c = np.array(doc["correlation"])
+    size = 1.0 + 0.45 * len(labels)
+    fig, ax = plt.subplots(figsize=(size + 1.2, size))
+    image = ax.imshow(c, vmin=-1, vmax=1, cmap="RdBu_r")
+    ax.set_xticks(range(len(labels)), labels, rotation=60, ha="right", fontsize=7)
+    ax.set_yticks(range(len(labels)), labels, fontsize=7)
+    fig.colorbar(image, ax=ax, label="correlation [-]")
+    return fig
+
+
+def _number(v: float | None) -> str:
+    return "-" if v is None else f"{v:.4g}"
+
+
+def _table(head: list[str], rows: list[list[str]]) -> str:
+    out = ["<table>", "<tr>" + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>"]
+    for row in rows:
+        out.append("<tr>" + "".join(f"<td class='num'>{c}</td>" for c in row) + "</tr>")
+    return "\n".join([*out, "</table>"])
+
+
+def _parameter_rows(doc: dict) -> str:
+    rows = []
+    for p in doc["parameters"]:
+        flag = " (at a bound)" if p["at_bound"] else ""
+        std = p["relative_std"]
+        rows.append(
+            [
+                escape(p["label"]),
+                escape(p["unit"] or "-"),
+                _number(p["best"]) + flag,
+                f"{_number(p['band'][0])} – {_number(p['band'][1])}",
+                "-" if std is None else f"{100 * std:.3g} %",
+                f"{_number(p['lower'])} – {_number(p['upper'])}",
+            ]
+        )
+    conf = doc["misfit"]["confidence"]
+    head = ["parameter", "unit", "best", f"{100 * conf:g} % band (ensemble)"]
+    return _table([*head, "σ (curvature)", "search bounds"], rows)
+
+
+def _correlation_rows(doc: dict) -> str:
+    labels = [p["label"] for p in doc["parameters"]]
+    c = doc["correlation"]
+    rows = [[escape(labels[i]), *(f"{v:+.2f}" for v in c[i])] for i in range(len(labels))]
+    return _table(["", *labels], rows)
+
+
+def _strong_pairs(doc: dict) -> list[str]:
+    labels = [p["label"] for p in doc["parameters"]]
+    c = np.array(doc["correlation"])
+    out = []
+    for i in range(len(labels)):
+        for j in range(i + 1, len(labels)):
+            if abs(c[i, j]) >= 0.7:
+                kind = "trade off" if c[i, j] > 0 else "compensate"
+                out.append(f"{labels[i]} and {labels[j]} {kind} (correlation {c[i, j]:+.2f})")
+    return out
+
+
+def write(folder: Path, doc: dict) -> None:
+    """Draw the figures into ``folder/figures`` and write ``folder/report.html`` from the
+    calibration document ``doc``."""
+    folder = Path(folder)
+    plt = pyplot()
+    (folder / "figures").mkdir(exist_ok=True)
+    makers = []
+    if "dispersion" in doc["data"]:
+        makers.append(("dispersion", _dispersion, "measured against fitted dispersion"))
+    if "mobility" in doc["data"]:
+        makers.append(("mobility", _mobility, "measured against fitted transfer mobilities"))
+    makers += [
+        ("profile", _profile, "shear-wave velocity profile with the ensemble"),
+        ("correlation", _correlation, "correlation of the fitted parameters"),
+    ]
+    images = {}
+    for stem, make, alt in makers:
+        png = _png(plt, make(plt, doc))
+        (folder / "figures" / f"{stem}.png").write_bytes(png)
+        data = base64.b64encode(png).decode()
+        images[stem] = f"<figure><img alt='{escape(alt)}' src='data:image/png;base64,{data}'>"
+        images[stem] += f"<figcaption>{escape(alt)}</figcaption></figure>"
+    mis = doc["misfit"]
+    title = escape(doc["title"])
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>{title}</title><style>{CSS}</style></head><body>",
+        f"<h1>{title}</h1>",
+        f"<p class='conclusion'>Best fit χ² = {mis['chi2']:.4g} for {mis['n_data']} data and "
+        f"{mis['n_free']} free parameters (χ²/dof = {mis['reduced_chi2']:.3g}); the ensemble "
+        f"holds the {len(doc['ensemble']['models'])} models evaluated within Δχ² = "
+        f"{mis['delta_chi2']:.3g} of the best ({100 * mis['confidence']:g} %), out of "
+        f"{mis['evaluations']} evaluated.</p>",
+        f"<p class='note'>From {escape(doc['source'])}; roadvib "
+        f"{escape(doc['roadvib_version'])}; {doc['timing'].get('total_s', 0):.1f} s.</p>",
+    ]
+    for message in doc["messages"]:
+        parts.append(f"<p class='flag'>{escape(message)}</p>")
+    parts += ["<h2>Fitted parameters</h2>", _parameter_rows(doc)]
+    if "dispersion" in images:
+        parts += ["<h2>Dispersion</h2>", images["dispersion"]]
+    if "mobility" in images:
+        parts += ["<h2>Transfer mobilities</h2>", images["mobility"]]
+        for note in doc["data"]["mobility"].get("notes", []):
+            parts.append(f"<p class='note'>{escape(note)}</p>")
+    parts += ["<h2>Profile</h2>", images["profile"]]
+    parts += ["<h2>Trade-offs</h2>", images["correlation"], _correlation_rows(doc)]
+    pairs = _strong_pairs(doc)
+    if pairs:
+        items = "".join(f"<li>{escape(p)}</li>" for p in pairs)
+        parts.append(f"<p>Strongly correlated (|r| ≥ 0.7) in the curvature:</p><ul>{items}</ul>")
+    parts.append("</body></html>")
+    (folder / "report.html").write_text("\n".join(parts), encoding="utf-8")

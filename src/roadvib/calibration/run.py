@@ -1,0 +1,83 @@
+"""``roadvib calibrate CAL.toml -o DIR``: claim the folder, fit, write the outputs."""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from roadvib import atomic
+from roadvib.calibration import report
+from roadvib.calibration.fit import FitResult, Problem, fit
+from roadvib.calibration.model import build_ground, fast_dispersion
+from roadvib.calibration.outputs import document, ground_section, ground_toml
+from roadvib.calibration.spec import Calibration, load
+
+__all__ = ["calibrate", "problem_of", "run_calibration"]
+
+#: Most ensemble members whose dispersion curves draw the report's band.
+BAND_MODELS = 64
+
+
+def problem_of(cal: Calibration) -> Problem:
+    """The misfit of the calibration ``cal``."""
+    return Problem(
+        cal.profile, cal.dispersion, cal.mobility, dispersion_grid=cal.settings.dispersion_grid
+    )
+
+
+def calibrate(cal: Calibration, *, quiet: bool = True) -> tuple[Problem, FitResult]:
+    """Fit the calibration ``cal``; returns the problem (with every evaluation) and the
+    result."""
+    problem = problem_of(cal)
+    return problem, fit(problem, cal.settings, quiet=quiet)
+
+
+def _dispersion_band(cal: Calibration, result: FitResult) -> list[list[float]] | None:
+    if cal.dispersion is None:
+        return None
+    curves = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for i in result.members[:BAND_MODELS]:
+            ground = build_ground(cal.profile.values(result.ensemble_x[i]), cal.profile.names)
+            curves.append(fast_dispersion(ground, cal.dispersion.frequency))
+    c = np.array(curves)
+    return [np.nanmin(c, axis=0).tolist(), np.nanmax(c, axis=0).tolist()]
+
+
+def run_calibration(
+    path: Path | str, output: Path | str, *, force: bool = False, quiet: bool = False
+) -> dict[str, Any]:
+    """Calibrate from the file ``path`` into the folder ``output`` (``calibration.json``,
+    ``ground.toml``, ``report.html`` and ``figures/``); returns the document. The folder
+    is claimed first (:func:`roadvib.atomic.claim`), so a refusal costs nothing."""
+    from roadvib import __version__
+
+    cal = load(path)
+    with atomic.claim(Path(output), force=force) as claim:
+        problem, result = calibrate(cal, quiet=quiet)
+        section = ground_section(cal.profile, result, cal.settings.confidence)
+        doc = document(cal, problem, result, section, __version__)
+        doc["dispersion_band"] = _dispersion_band(cal, result)
+        stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+        header = (
+            f"roadvib calibrate: the ground fitted to {cal.source.name} ({stamp}).\n"
+            "Paste [ground] into a scenario; [ground.uncertainty] holds the ensemble of\n"
+            f"acceptable models (chi2 <= chi2_best + {result.delta_chi2:.3g}), equally weighted."
+        )
+        with claim.staging() as staging:
+            (staging / "calibration.json").write_text(
+                json.dumps(doc, indent=1, ensure_ascii=False), encoding="utf-8"
+            )
+            (staging / "ground.toml").write_text(ground_toml(section, header), encoding="utf-8")
+            report.write(staging, doc)
+    if not quiet:
+        for message in result.messages:
+            print(f"roadvib: {message}", file=sys.stderr)
+    return doc

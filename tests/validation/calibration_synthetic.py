@@ -1,0 +1,102 @@
+"""A known 3-layer profile and the synthetic site test made from it (the calibration's
+round trip, its example data).
+
+The dispersion curve comes from disba (Luu 2021: Dunkin's delta matrices, its own root
+search; it shares no code with roadvib), the mobilities from roadvib's layered model
+(``iω green_zz``) at 8 distances 2-32 m and 64 frequencies 2-50 Hz; both with 5 % Gaussian
+noise (seeded). ``python -m tests.validation.calibration_synthetic DIR`` writes the CSVs of
+``examples/data/`` (``calibrate_site_dispersion.csv``, ``calibrate_site_mobility.csv``).
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+#: The true profile: three soil layers over a half-space (soft over stiff).
+TRUTH = [
+    {"thickness": 2.0, "shear_wave_velocity": 150.0, "poisson_ratio": 0.33, "density": 1800.0,
+     "loss_factor": 0.06},
+    {"thickness": 4.0, "shear_wave_velocity": 220.0, "poisson_ratio": 0.33, "density": 1850.0,
+     "loss_factor": 0.05},
+    {"thickness": 6.0, "shear_wave_velocity": 320.0, "poisson_ratio": 0.33, "density": 1900.0,
+     "loss_factor": 0.04},
+    {"shear_wave_velocity": 450.0, "poisson_ratio": 0.30, "density": 2000.0, "loss_factor": 0.03},
+]  # fmt: skip
+NAMES = ("topsoil", "clay", "gravel", "bedrock")
+DISPERSION_FREQUENCIES = np.geomspace(3.0, 60.0, 30)  # [Hz]
+MOBILITY_DISTANCES = np.geomspace(2.0, 32.0, 8)  # [m]
+MOBILITY_FREQUENCIES = np.linspace(2.0, 50.0, 64)  # [Hz]
+NOISE = 0.05  # relative, one standard deviation
+SEED = 30
+
+
+def disba_dispersion(profile: list[dict], frequency: np.ndarray) -> np.ndarray:
+    """Fundamental Rayleigh phase velocity [m/s] by disba (km, km/s, g/cm³; the last row
+    the half-space; periods ascending; dc = 0.01 m/s, see test_layered_disba.py)."""
+    from disba import PhaseDispersion
+
+    rows = []
+    for m in profile:
+        nu = m["poisson_ratio"]
+        cp = m["shear_wave_velocity"] * np.sqrt((2 - 2 * nu) / (1 - 2 * nu))
+        rows.append([m.get("thickness", 1.0), cp, m["shear_wave_velocity"], m["density"]])
+    v = np.array(rows) / 1e3
+    periods = np.sort(1.0 / np.asarray(frequency))
+    curve = PhaseDispersion(*v.T, dc=1e-5)(periods, mode=0, wave="rayleigh")
+    c = dict(zip(np.round(curve.period, 12), curve.velocity * 1e3, strict=True))
+    return np.array([c.get(round(1.0 / f, 12), np.nan) for f in frequency])
+
+
+def layered_mobility(profile: list[dict], distance: np.ndarray, frequency: np.ndarray):
+    """|iω green_zz| [m/s/N] of roadvib's layered model at (distance, frequency) pairs."""
+    from roadvib.calibration import build_ground, mobility
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ground = build_ground(profile, NAMES[: len(profile)])
+        return np.abs(mobility(ground, distance, frequency))
+
+
+def noisy(values: np.ndarray, seed: int, relative: float = NOISE) -> np.ndarray:
+    """``values`` × (1 + relative × N(0, 1)) (seeded)."""
+    rng = np.random.default_rng(seed)
+    return values * (1.0 + relative * rng.standard_normal(np.shape(values)))
+
+
+def mobility_grid() -> tuple[np.ndarray, np.ndarray]:
+    """The (distance, frequency) pairs of the synthetic impact test, distance-major."""
+    r, f = np.meshgrid(MOBILITY_DISTANCES, MOBILITY_FREQUENCIES, indexing="ij")
+    return r.ravel(), f.ravel()
+
+
+def write(folder: Path) -> None:
+    """Write the synthetic site test's two CSVs into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    c = noisy(disba_dispersion(TRUTH, DISPERSION_FREQUENCIES), SEED)
+    lines = [
+        "# SYNTHETIC data (not a measurement): roadvib tests/validation/calibration_synthetic.py",
+        "# fundamental Rayleigh dispersion of its TRUTH profile by disba, 5 % Gaussian noise",
+        "frequency,phase_velocity,std",
+        *(
+            f"{f:.6g},{v:.6g},{NOISE * v:.4g}"
+            for f, v in zip(DISPERSION_FREQUENCIES, c, strict=True)
+        ),
+    ]
+    (folder / "calibrate_site_dispersion.csv").write_text("\n".join(lines) + "\n")
+    r, f = mobility_grid()
+    y = noisy(layered_mobility(TRUTH, r, f), SEED + 1)
+    lines = [
+        "# SYNTHETIC data (not a measurement): roadvib tests/validation/calibration_synthetic.py",
+        "# |i omega green_zz| of its TRUTH profile by roadvib's layered model, 5 % Gaussian noise",
+        "distance,frequency,magnitude",
+        *(f"{a:.6g},{b:.6g},{m:.6e}" for a, b, m in zip(r, f, y, strict=True)),
+    ]
+    (folder / "calibrate_site_mobility.csv").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    write(Path(sys.argv[1]))

@@ -13,13 +13,14 @@ search variables are the logarithms of the free parameters (:mod:`.model`):
 2. ``scipy.optimize.least_squares`` (trust-region reflective, inside the bounds) from its
    best, which also gives the Jacobian J of the normalised residuals at the optimum: the
    curvature covariance C = (JᵀJ)⁻¹ of the log-parameters and its correlation matrix;
-3. the ensemble: every model evaluated (search, refinement, and ``draws`` models drawn from
-   N(x_best, C) inside the bounds) with χ² ≤ χ²_best + Δχ², Δχ² = chi2.ppf(confidence, k)
-   for k free parameters (the joint confidence region of the linearised problem; Press et
-   al. 2007, *Numerical Recipes*, 3rd ed., §15.6.5). Where χ²_best exceeds its number of
-   degrees of freedom n - k (the stated uncertainties too small), Δχ² is scaled by
-   χ²_best / (n - k) unless ``scale_to_misfit = false``. Each parameter's band is the range
-   the ensemble spans (the projection of the region).
+3. the ensemble: every model evaluated (search, refinement, the 6 k points where each
+   parameter is extreme on the linearised region's ellipsoid, and ``draws`` models drawn
+   from N(x_best, C) widened to it, inside the bounds) with χ² ≤ χ²_best + Δχ²,
+   Δχ² = chi2.ppf(confidence, k) for k free parameters (the joint confidence region of
+   the linearised problem; Press et al. 2007, *Numerical Recipes*, 3rd ed., §15.6.5).
+   Where χ²_best exceeds its n - k degrees of freedom (the stated uncertainties too
+   small), Δχ² is scaled by χ²_best / (n - k) unless ``scale_to_misfit = false``. Each
+   parameter's band is the range the ensemble spans (the projection of the region).
 """
 
 from __future__ import annotations
@@ -231,23 +232,49 @@ def _covariance(jac: np.ndarray) -> np.ndarray:
     return np.linalg.pinv(jac.T @ jac, rcond=1e-12)
 
 
-def _draw(problem: Problem, x_best: np.ndarray, cov: np.ndarray, bounds, s: FitSettings) -> None:
-    """Evaluate ``s.draws`` models drawn from N(x_best, cov), clipped to the bounds."""
-    if s.draws <= 0:
-        return
-    rng = np.random.default_rng(s.seed)
+def _draw(
+    problem: Problem, x_best: np.ndarray, cov: np.ndarray, bounds, s: FitSettings, delta: float
+) -> None:
+    """Evaluate the models that map the region χ² ≤ χ²_best + Δχ² around the best: for
+    each parameter j the two points of the linearised region's ellipsoid where x_j is
+    extreme, x_best ± t C e_j / sqrt(C_jj) (t = 0.8, 1, 1.25 × sqrt(Δχ²): the truth of a
+    non-linear region lies near them), then ``s.draws`` models drawn from N(x_best, C)
+    widened to the region (half by sqrt(Δχ²/k), half by sqrt(Δχ²)); all clipped to the
+    bounds."""
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
-    # the region of Δχ² spans ~sqrt(Δχ²) standard deviations along each direction: draw
-    # from a covariance widened to it, so the accepted draws reach the region's edge
     k = x_best.size
-    widen = math.sqrt(max(1.0, _delta(s.confidence, k) / k))
-    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
     cov = np.where(np.isfinite(cov), cov, 0.0)
-    wide = np.diag(np.minimum(sd, hi - lo)) @ _corr(cov) @ np.diag(np.minimum(sd, hi - lo))
-    xs = rng.multivariate_normal(x_best, widen**2 * wide, size=s.draws, method="svd")
-    for x in np.clip(xs, lo, hi):
+    # an unresolved parameter (huge variance) is limited to its bounds' width
+    sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
+    scale = np.minimum(sd, hi - lo) / sd
+    cov = cov * np.outer(scale, scale)
+    sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
+    xs = []
+    for j in range(k):
+        direction = cov[:, j] / sd[j]
+        for t in (0.8, 1.0, 1.25):
+            xs += [
+                x_best + t * math.sqrt(delta) * direction,
+                x_best - t * math.sqrt(delta) * direction,
+            ]
+    if s.draws > 0:
+        rng = np.random.default_rng(s.seed)
+        half = s.draws // 2
+        for widen, n in ((delta / k, half), (delta, s.draws - half)):
+            xs += list(rng.multivariate_normal(x_best, max(widen, 1.0) * cov, n, method="svd"))
+    for x in np.clip(np.array(xs), lo, hi):
         problem.chi2(x)
+
+
+def _region(problem: Problem, found, settings: FitSettings, k: int) -> float:
+    """Δχ² of the acceptance region (scaled as :func:`fit` scales it)."""
+    delta = _delta(settings.confidence, k)
+    chi2_best = 2.0 * float(found.cost)  # least_squares' cost is half the sum of squares
+    dof = max(problem.n_data - k, 1)
+    if settings.scale_to_misfit and chi2_best > dof:
+        delta *= chi2_best / dof
+    return delta
 
 
 def _delta(confidence: float, k: int) -> float:
@@ -303,7 +330,7 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
         timing["local_s"] = t2 - t1
         x_best = np.asarray(found.x)
         cov = _covariance(np.asarray(found.jac))
-        _draw(problem, x_best, cov, bounds, settings)
+        _draw(problem, x_best, cov, bounds, settings, _region(problem, found, settings, k))
         timing["ensemble_s"] = time.perf_counter() - t2
     finally:
         bar.close()

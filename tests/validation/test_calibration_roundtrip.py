@@ -5,8 +5,10 @@ peer's published example.
     (independent code) and its mobilities from roadvib's layered model at 8 distances
     2-32 m x 64 frequencies 2-50 Hz, both with 5 % noise (examples/data/). The calibration
     recovers each layer's c_s within 5 % (10 % for the deepest layer, gravel, seen only by
-    the lowest frequencies), each loss factor within 20 %, and the ensemble's 90 % band
-    holds the truth. The time is printed (target: 5 min on 2 cores).
+    the lowest frequencies), each layer's loss factor within 20 %, and the ensemble's 90 %
+    band holds the truth of every parameter. The half-space's loss factor is not resolved
+    by geophones within 32 m (the surface waves there travel in the layers): only its band
+    is checked. The time is printed (target: 5 min on 2 cores).
 (b) The paper's case study (examples/paper_case_study.toml: road, hump, vehicle,
     receivers) on the fitted ground and on the true one: PPV within 10 %.
 (c) The dispersion curve alone, 3 layers + half-space (7 parameters): the time (target
@@ -84,9 +86,10 @@ def test_round_trip_recovers_the_profile(example_fit):
         got = best[p.index][p.key]
         if p.key == "shear_wave_velocity":
             tol = 0.10 if p.index == 2 else 0.05
-        elif p.key == "loss_factor":
-            tol = 0.20
+        elif p.key == "loss_factor" and p.index < 3:
+            tol = 0.20  # the half-space's damping is not resolved by 32 m: its band only
         else:
+            assert band[:, j].min() <= truth <= band[:, j].max(), p.label
             continue
         assert got == pytest.approx(truth, rel=tol), p.label
         assert band[:, j].min() <= truth <= band[:, j].max(), p.label

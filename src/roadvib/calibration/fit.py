@@ -145,7 +145,7 @@ class FitResult:
     ensemble_x: np.ndarray  # (n, k) every accepted model
     ensemble_chi2: np.ndarray
     members: np.ndarray  # indices into ensemble_x written to ground.toml, best first
-    evaluations: int
+    evaluations: int  # every model evaluated, the global search's included
     timing: dict[str, float]
     messages: list[str]
 
@@ -352,6 +352,7 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     ens_x, ens_chi2 = xs[accepted], chi2[accepted]
     members = _members(ens_x, ens_chi2, settings.members, settings.seed)
     timing["total_s"] = sum(timing.values())
+    searched = len(search.history_chi2) if search is not problem else 0
     return FitResult(
         x_best=x_best,
         chi2_best=chi2_best,
@@ -362,7 +363,7 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
         ensemble_x=ens_x,
         ensemble_chi2=ens_chi2,
         members=members,
-        evaluations=len(chi2),
+        evaluations=len(chi2) + searched,
         timing=timing,
         messages=messages,
     )

@@ -193,3 +193,37 @@ def test_the_example_runs_on_a_small_budget(tmp_path, capsys):
         assert f"<h2>{heading}</h2>" in html
     assert main(["--quiet", "calibrate", str(path), "-o", str(out)]) == 2  # exists
     assert "--force" in capsys.readouterr().err
+
+
+def _records(tmp_path: Path) -> tuple[np.ndarray, float]:
+    rng = np.random.default_rng(5)
+    fs, n = 400.0, 16_000
+    t = np.arange(n) / fs
+    force = rng.standard_normal(n) * 1e3
+    lines = ["time,force", *(f"{a:.6f},{b:.6g}" for a, b in zip(t, force, strict=True))]
+    (tmp_path / "force.csv").write_text("\n".join(lines))
+    cols = [1e-8 * np.roll(force, 2), 4e-9 * np.roll(force, 5)]  # two geophones
+    lines = ["time,v1,v2", *(f"{t[i]:.6f},{cols[0][i]:.6g},{cols[1][i]:.6g}" for i in range(n))]
+    (tmp_path / "velocity.csv").write_text("\n".join(lines))
+    return force, fs
+
+
+def test_impact_records_become_mobilities(tmp_path):
+    # pure delays: |H1| is the gain (1e-8 and 4e-9 m/s/N) at every frequency, coherence ~1;
+    # 1 %: a delay of d samples in a Welch segment of N biases H1 by ~d/N (5/400)
+    _records(tmp_path)
+    body = (
+        '[measurements.impact]\nforce = "force.csv"\nvelocity = ["velocity.csv"]\n'
+        "distances = [2.0, 8.0]\nsegment = 1.0\nf_min = 2.0\nf_max = 50.0\n" + GROUND_TEXT
+    )
+    path = tmp_path / "cal.toml"
+    path.write_text(body)
+    cal = calibration.load(path)
+    m = cal.mobility
+    assert set(np.unique(m.distance)) == {2.0, 8.0}
+    near = m.distance == 2.0
+    np.testing.assert_allclose(m.magnitude[near], 1e-8, rtol=0.01)
+    np.testing.assert_allclose(m.magnitude[~near], 4e-9, rtol=0.015)
+    assert m.coherence.min() > 0.97
+    assert m.frequency.min() >= 2.0 and m.frequency.max() <= 50.0
+    assert np.all(m.log_std == pytest.approx(np.log1p(0.02)))  # the floor

@@ -52,7 +52,7 @@ def _mobility(plt: Any, doc: dict) -> Any:
         color = f"C{i % 10}"
         ax.semilogy(f[sel][order], np.array(m["magnitude"])[sel][order], ".", color=color, ms=3)
         ax.semilogy(
-            f[sel][order], np.array(m["fitted"])[sel][order], "-", color=color, label=f"{d:g} m"
+            f[sel][order], np.array(m["fitted"])[sel][order], "-", color=color, label=f"{d:.3g} m"
         )
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("|mobility| [m/s/N]")

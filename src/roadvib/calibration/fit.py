@@ -179,7 +179,13 @@ def _global(problem: Problem, bounds: list[tuple[float, float]], s: FitSettings)
     from scipy.optimize import differential_evolution
 
     mapper = _RecordingMap(problem, s.workers) if s.workers > 1 else None
-    chi2 = _Chi2(problem) if mapper is not None else problem.chi2
+    if mapper is not None:  # the workers get a bare copy: no history, no progress bar
+        bare = Problem(
+            problem.profile, problem.dispersion, problem.mobility, problem.dispersion_grid
+        )
+        chi2 = _Chi2(bare)
+    else:
+        chi2 = problem.chi2
     try:
         found = differential_evolution(
             chi2,
@@ -207,6 +213,8 @@ class _Chi2:
 
     def __call__(self, x: np.ndarray) -> float:
         r = self.problem.residuals(x)
+        self.problem.history_x.clear()  # a worker keeps nothing: the parent records
+        self.problem.history_chi2.clear()
         return float(r @ r)
 
 

@@ -479,7 +479,7 @@ def _is_calibration(path: Path) -> bool:
     return calibration.is_calibration_file(path)
 
 
-def _check_calibration(args) -> int:
+def _check_calibration(args: argparse.Namespace) -> int:
     """``roadvib check CAL.toml``: the data read and the parameters to fit, or the
     problems with their key paths (exit 2)."""
     import numpy as np
@@ -509,7 +509,7 @@ def _check_calibration(args) -> int:
     return EXIT_OK
 
 
-def _cmd_calibrate(args) -> int:
+def _cmd_calibrate(args: argparse.Namespace) -> int:
     from roadvib import calibration
 
     try:

@@ -174,7 +174,7 @@ def test_the_example_runs_on_a_small_budget(tmp_path, capsys):
     text = EXAMPLE.read_text().replace('"data/', f'"{(EXAMPLE.parent / "data").as_posix()}/')
     head = text.split("[fit]")[0]
     small = "[fit]\npopsize = 2\nmaxiter = 1\nsearch_stride = 16\nlocal_evaluations = 12\n"
-    small += "draws = 4\nmembers = 4\n"
+    small += "draws = 4\nmembers = 4\nedges = false\n"
     path = tmp_path / "cal.toml"
     path.write_text(head + small)
     out = tmp_path / "out"

@@ -60,6 +60,7 @@ class FitSettings:
     workers: int = 1
     dispersion_grid: int = 100  # trial velocities of the dispersion scan
     search_stride: int = 4  # the global search fits every n-th mobility frequency
+    edges: bool = True  # evaluate each parameter's extremes of the linearised region
 
 
 @dataclass
@@ -259,7 +260,7 @@ def _draw(
     cov = cov * np.outer(scale, scale)
     sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     xs = []
-    for j in range(k):
+    for j in range(k if s.edges else 0):
         direction = cov[:, j] / sd[j]
         for t in (0.8, 1.0, 1.25):
             xs += [
@@ -319,7 +320,7 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     if k == 0:
         raise ValueError("the ground to fit has no free parameter: give a [lower, upper] pair")
     planned = (settings.maxiter + 1) * settings.popsize * k
-    planned += settings.local_evaluations + settings.draws
+    planned += settings.local_evaluations + settings.draws + (6 * k if settings.edges else 0)
     bar = progress.bar(
         total=planned, description="calibrate", unit="model", enabled=None if not quiet else False
     )

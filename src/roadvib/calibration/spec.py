@@ -159,6 +159,7 @@ CALIBRATION = Section(
                 "workers": Field("int", "", 1, minimum=1, maximum=256),
                 "dispersion_grid": Field("int", "", 100, minimum=20, maximum=2000),
                 "search_stride": Field("int", "", 4, minimum=1, maximum=64),
+                "edges": Field("bool", default=True),
             }
         ),
     }

@@ -227,3 +227,20 @@ def test_impact_records_become_mobilities(tmp_path):
     assert m.coherence.min() > 0.97
     assert m.frequency.min() >= 2.0 and m.frequency.max() <= 50.0
     assert np.all(m.log_std == pytest.approx(np.log1p(0.02)))  # the floor
+
+
+def test_impact_records_from_miniseed(tmp_path):
+    # the same records as miniSEED traces (what seismographs write), read through ObsPy
+    obspy = pytest.importorskip("obspy")
+    force, fs = _records(tmp_path)
+    header = {"sampling_rate": fs}
+    obspy.Trace(force.astype(np.float32), header).write(str(tmp_path / "f.mseed"), "MSEED")
+    v = (1e-8 * np.roll(force, 2)).astype(np.float32)
+    obspy.Trace(v, header).write(str(tmp_path / "v.mseed"), "MSEED")
+    body = (
+        '[measurements.impact]\nforce = "f.mseed"\nvelocity = ["v.mseed"]\n'
+        "distances = [2.0]\n" + GROUND_TEXT
+    )
+    (tmp_path / "cal.toml").write_text(body)
+    m = calibration.load(tmp_path / "cal.toml").mobility
+    np.testing.assert_allclose(m.magnitude, 1e-8, rtol=0.01)  # as the CSV test

@@ -193,7 +193,7 @@ def _read_traces(path: Path, kind: str) -> tuple[np.ndarray, float]:
         import obspy
     except ImportError:
         raise CalibrationDataError(
-            f"{path}: reading {kind} needs ObsPy (pip install roadvib[interop]); or give "
+            f"{path}: reading {kind} needs ObsPy (pip install 'roadvib[obspy]'); or give "
             "the records as CSV"
         ) from None
     stream = obspy.read(str(path))

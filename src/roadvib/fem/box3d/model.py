@@ -15,8 +15,9 @@ the same Newmark predictor-corrector step (β = 1/4, γ = 1/2):
 K and C are the full operators, applied at the predictors by the stencil kernel over all
 elements; K_I and C_I are the implicit elements' parts. A node that touches no implicit
 element has a diagonal row (lumped mass plus mass-proportional damping): no solve. The
-nodes of implicit elements form one sparse SPD system, factorised once per step size
-(SuperLU) and solved once per step.
+nodes of implicit elements form one sparse SPD system, numbered in nested-dissection order,
+factorised once per step size (SuperLU, kept as L D Lᵀ) and solved once per step by a numba
+kernel on two threads (:mod:`roadvib.fem.box3d.slab`).
 
 Stability. Implicit elements (the trapezoidal rule) are unconditionally stable; the explicit
 elements, evaluated at the predictors, follow exactly the central-difference recurrence and
@@ -35,7 +36,7 @@ Partition. A cell is implicit where its explicit element bound (Irons) is below
 ``implicit_below`` times the volume-weighted median bound of the physical domain's cells
 (the bulk soil's): the thin or stiff pavement courses and the thin soil cells beside them;
 ``implicit_below = 0`` is the plain explicit scheme. The implicit cells form a thin slab
-under the road; its factorisation is a 2-D sparse problem (~7 kB of factors per dof,
+under the road; its factorisation is a 2-D sparse problem (~3.3 kB of factors per dof,
 growing with log2 of the number of columns).
 """
 
@@ -69,6 +70,7 @@ from roadvib.fem.box3d.assembly import (
     stencil_classes,
 )
 from roadvib.fem.box3d.mesh import BoxMesh, surface_weights
+from roadvib.fem.box3d.slab import SlabFactor, nested_dissection, slab_kernels
 
 __all__ = ["BoxModel", "NewmarkState"]
 
@@ -81,9 +83,10 @@ GAMMA = 0.5  # Newmark γ: no numerical damping
 class NewmarkState:
     """Displacement d [m], velocity v [m/s], acceleration a [m/s²] of every node, padded
     structure-of-arrays fields of shape (3, nz+2, ny+2, nx+2) (component, z, y, x; ghost
-    nodes stay zero), plus the kernel's scratch fields and the implicit right-hand side."""
+    nodes stay zero), plus the kernel's scratch fields, the implicit right-hand side and the
+    sparse terms gathered at the predictors (``g``)."""
 
-    def __init__(self, shape, n_implicit_dofs: int, two_tables: bool):
+    def __init__(self, shape, n_implicit_dofs: int, two_tables: bool, n_gather: int = 0):
         nz, ny, nx = shape
         padded = (3, nz + 2, ny + 2, nx + 2)
         self.d = np.zeros(padded)
@@ -92,6 +95,7 @@ class NewmarkState:
         self.w = np.zeros(padded)
         self.vb = np.zeros(padded) if two_tables else np.zeros((3, 1, 1, 1))
         self.rhs = np.zeros(max(n_implicit_dofs, 1))
+        self.g = np.zeros(n_gather)
 
 
 class BoxModel:
@@ -163,7 +167,6 @@ class BoxModel:
         self._setup_implicit_part()
         self._setup_deviating_part()
         self._lu = None
-        self._pool = None
         self.stable_time_step = self._stable_step(partition)
         self.time_step = None
         self.set_time_step(min(courant * self.stable_time_step, self.max_time_step))
@@ -247,9 +250,19 @@ class BoxModel:
         mesh = self.mesh
         implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
         n_imp_nodes = self.n_implicit_nodes
-        self.imp_index, self._imp_flat, self._imp_inner = node_numbering(implicit_node)
+        imp_index, imp_flat, imp_inner = node_numbering(implicit_node)
         kk, jj, ii = np.nonzero(implicit_node)
+        # renumbered in nested-dissection order of their columns: the factor's own order
+        order, split = nested_dissection(ii, jj)
+        new = np.empty_like(order)
+        new[order] = np.arange(order.size)
+        self.imp_index = np.where(imp_index >= 0, new[np.maximum(imp_index, 0)], -1)
+        self._imp_flat = imp_flat.reshape(-1, 3)[order].ravel()
+        self._imp_inner = imp_inner.reshape(-1, 3)[order].ravel()
+        self._imp_split = (3 * split[0], 3 * split[1])
+        kk, jj, ii = kk[order], jj[order], ii[order]
         self._imp_free = self.free[:, kk, jj, ii].T.ravel()
+        self._imp_free_f = self._imp_free.astype(float)
         self._imp_mass = np.repeat(self.mass[kk, jj, ii], 3)
         self._imp_damp = np.repeat(self.damping[kk, jj, ii], 3)
         ones = np.ones(mesh.element_material.shape)
@@ -278,6 +291,39 @@ class BoxModel:
         dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
         self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
         self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
+        self._setup_gather()
+
+    def _setup_gather(self) -> None:
+        """The sparse terms taken at the predictors, as CSR rows over padded flat field
+        indices for the ``gather`` kernel: rows of the implicit dofs (dK_I d~ + dKb_I v~ +
+        dC v~) then of the deviating explicit dofs (dC v~)."""
+        n_i = 3 * self.n_implicit_nodes
+        ex = ~self._dev_on_imp
+        n_ex = int(ex.sum())
+        row_of_dev = np.where(self._dev_on_imp, self._dev_imp, 0)
+        row_of_dev[ex] = n_i + np.arange(n_ex)
+        nz, ny, nx = self.mesh.shape
+        n_pad = 3 * (nz + 2) * (ny + 2) * (nx + 2)
+        shape = (n_i + n_ex, n_pad)
+
+        def mapped(M, rows, cols):
+            M = M.tocoo()
+            return sp.csr_matrix((M.data, (rows[M.row], cols[M.col])), shape=shape)
+
+        ident = np.arange(n_i)
+        g_d = mapped(self.dK_I, ident, self._imp_flat)
+        g_v = mapped(self.dKb_I, ident, self._imp_flat) + mapped(
+            self.dC, row_of_dev, self._dev_flat
+        )
+        for g in (g_d, g_v):
+            g.sum_duplicates()
+            g.sort_indices()
+        self._g = [
+            (g.indptr.astype(np.int64), g.indices.astype(np.int64), g.data) for g in (g_d, g_v)
+        ]
+        self._g_ex = n_i
+        self._dev_ex_flat = self._dev_flat[ex]
+        self._dev_ex_inner = self._dev_inner[ex]
 
     def _stable_step(self, partition: CellPartition) -> float:
         """Stable step of the explicit part [s]: Lanczos ω_E, each explicit cell's bound
@@ -376,13 +422,8 @@ class BoxModel:
             keep = sp.diags(self._imp_free.astype(float))
             A = keep @ A @ keep + sp.diags((~self._imp_free).astype(float))
             self._lu = None
-            self._lu = spla.splu(
-                A.tocsc(),
-                permc_spec="MMD_AT_PLUS_A",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
-            )
-            self.factor_bytes = 12.0 * self._lu.nnz  # L + U, values and row indices
+            self._lu = SlabFactor(A, self._imp_split)
+            self.factor_bytes = self._lu.superlu_bytes  # the set-up's peak: SuperLU's L + U
             total = self.memory_estimate - self._planned_factor_bytes + self.factor_bytes
             if total > self.memory_limit:
                 self._lu = None
@@ -403,10 +444,19 @@ class BoxModel:
 
     def state(self) -> NewmarkState:
         """A state at rest."""
-        return NewmarkState(self.mesh.shape, 3 * self.n_implicit_nodes, not self.uniform_beta)
+        n_gather = self._g[0][0].size - 1
+        return NewmarkState(
+            self.mesh.shape, 3 * self.n_implicit_nodes, not self.uniform_beta, n_gather
+        )
 
-    def step(self, s: NewmarkState, load_index=None, load_force=None) -> None:
+    def step(self, s: NewmarkState, load_index=None, load_force=None, profile=None) -> None:
         """Advance ``s`` by one step, with vertical nodal forces at the end of the step.
+
+        Four compiled calls and no allocation in the big fields: the predictor; ``gather``
+        (the sparse terms at the predictors: incompatible modes' excess, deviating β); the
+        corrector over every plane (explicit nodes advanced, the implicit ones' residual into
+        ``s.rhs``); the slab's solve and corrector. Loads and the deviating explicit dofs'
+        correction are a few numpy operations on small index sets.
 
         Parameters
         ----------
@@ -416,16 +466,34 @@ class BoxModel:
             (k, j, i) of the loaded nodes (unpadded; repeats allowed).
         load_force : ndarray, optional
             Their vertical forces [N], z up.
+        profile : dict, optional
+            Per-phase wall time [s] accumulated into it (keys ``predict``, ``gather``,
+            ``update``, ``load``, ``solve``, ``damping``; ``benchmarks/bench_fem3d_step.py``).
         """
+        clock = time.perf_counter
+        t = clock() if profile is not None else 0.0
+
+        def lap(name):
+            nonlocal t
+            if profile is not None:
+                now = clock()
+                profile[name] = profile.get(name, 0.0) + now - t
+                t = now
+
         dt = self.time_step
+        h, g_dt = BETA * dt * dt, GAMMA * dt
         two = not self.uniform_beta
         hexcore.newmark_predict_kernel()(
             s.d, s.v, s.a, s.w, s.vb, dt, 0.0 if two else self.beta, two
         )
-        if self.dC.nnz:  # the β the kernel does not apply, at v~ (before the corrector)
-            excess = self.dC @ s.v.reshape(-1)[self._dev_flat]
-        update = hexcore.newmark_update_kernel()
-        args = (
+        lap("predict")
+        gather, solve = slab_kernels()
+        d_flat, v_flat, a_flat = s.d.reshape(-1), s.v.reshape(-1), s.a.reshape(-1)
+        (ip_d, ix_d, x_d), (ip_v, ix_v, x_v) = self._g
+        if s.g.size:  # the sparse terms at d~, v~, before the corrector changes v
+            gather(s.g, ip_d, ix_d, x_d, ip_v, ix_v, x_v, d_flat, v_flat)
+            lap("gather")
+        hexcore.newmark_update_kernel()(
             s.d,
             s.v,
             s.a,
@@ -442,15 +510,10 @@ class BoxModel:
             dt,
             s.rhs,
             self.imp_index,
+            0,
+            self.mesh.shape[0],
         )
-        nz = self.mesh.shape[0]
-        k_lo, k_hi = self._implicit_planes
-        # the planes that hold implicit nodes first: their right-hand side is then complete
-        # and its solve (one thread, SuperLU releases the GIL) overlaps the other planes
-        update(*args, k_lo, k_hi)
-        if self.dC.nnz:
-            on_imp = self._dev_on_imp
-            s.rhs[self._dev_imp[on_imp]] -= excess[on_imp]
+        lap("update")
         explicit_load = None
         if load_index is not None:
             k, j, i = load_index
@@ -461,44 +524,41 @@ class BoxModel:
             if not np.all(on_imp):
                 ex = ~on_imp
                 explicit_load = (k[ex], j[ex], i[ex], load_force[ex])
-        solving = None
+            lap("load")
         if self.n_implicit_nodes:
-            rhs = s.rhs
-            if self.dK_I.nnz:  # incompatible modes: the part the kernel's tables lack
-                rhs -= self.dK_I @ s.d.reshape(-1)[self._imp_flat]
-                rhs -= self.dKb_I @ s.v.reshape(-1)[self._imp_flat]
-            rhs *= self._imp_free
-            solving = self._solver().submit(self._lu.solve, rhs)
-        update(*args, 0, k_lo)
-        update(*args, k_hi, nz)
-        if self.dC.nnz:
-            ex = ~self._dev_on_imp
-            da = -excess[ex] * self.inv_meff.reshape(-1)[self._dev_inner[ex]]
-            flat = self._dev_flat[ex]
-            s.a.reshape(-1)[flat] += da
-            s.d.reshape(-1)[flat] += BETA * dt * dt * da
-            s.v.reshape(-1)[flat] += GAMMA * dt * da
+            lu = self._lu
+            solve(
+                s.rhs,
+                s.g,
+                self._imp_free_f,
+                lu.indptr,
+                lu.indices,
+                lu.data,
+                lu.inv_diag,
+                lu.bounds,
+                self._imp_flat,
+                a_flat,
+                d_flat,
+                v_flat,
+                h,
+                g_dt,
+            )
+            lap("solve")
+        if self._dev_ex_flat.size:  # the deviating β of explicit dofs, taken at v~
+            da = -s.g[self._g_ex :] * self.inv_meff.reshape(-1)[self._dev_ex_inner]
+            flat = self._dev_ex_flat
+            a_flat[flat] += da
+            d_flat[flat] += h * da
+            v_flat[flat] += g_dt * da
+            lap("damping")
         if explicit_load is not None:
             k, j, i, f = explicit_load
             da = f * self.inv_meff[2, k, j, i]
             where = (k + 1, j + 1, i + 1)
             np.add.at(s.a[2], where, da)
-            np.add.at(s.d[2], where, BETA * dt * dt * da)
-            np.add.at(s.v[2], where, GAMMA * dt * da)
-        if solving is not None:
-            acc = solving.result()
-            flat = self._imp_flat
-            s.a.reshape(-1)[flat] = acc
-            s.d.reshape(-1)[flat] += BETA * dt * dt * acc
-            s.v.reshape(-1)[flat] += GAMMA * dt * acc
-
-    def _solver(self):
-        """One worker thread for the implicit solve."""
-        if self._pool is None:
-            from concurrent.futures import ThreadPoolExecutor
-
-            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="roadvib-solve")
-        return self._pool
+            np.add.at(s.d[2], where, h * da)
+            np.add.at(s.v[2], where, g_dt * da)
+            lap("load")
 
     def set_initial_load(self, s: NewmarkState, load_index, load_force) -> None:
         """Initial acceleration a_0 = M⁻¹ F_0 of a state at rest under forces at t_0."""

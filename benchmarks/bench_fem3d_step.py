@@ -13,7 +13,11 @@ one process and repeated ``--repeat`` times (median reported; the machine is sha
 - the explicit kernel alone (predict + update over every z-plane, as
   ``bench_hexcore_kernel.py`` times it) -> the ratio step / kernel.
 
-Run: ``python benchmarks/bench_fem3d_step.py [--fmax 8 30] [--steps 40] [--repeat 3]``.
+``--float32`` also times the kernel alone on float32 copies of its arrays (the question of a
+float32 explicit path, ``docs/performance.md``).
+
+Run: ``python benchmarks/bench_fem3d_step.py [--fmax 8 30] [--steps 40] [--repeat 3]
+[--float32]``.
 """
 
 from __future__ import annotations
@@ -36,7 +40,21 @@ from roadvib.runner import pass_loads
 from roadvib.scenario import DISTANCE_LINE
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
-PHASES = ("predict", "update", "damping", "load", "coupling", "solve", "recording", "python")
+# explicit kernel: predict, update; implicit part: solve (since the slab kernel: right-hand
+# side, solve and its nodes' corrector); coupling: the sparse terms at the predictors (gather;
+# before it: the incompatible modes' excess and the slab's scatter); damping: the deviating
+# beta; load application; receiver recording; python: what the phases leave of the step
+PHASES = (
+    "predict",
+    "update",
+    "solve",
+    "gather",
+    "coupling",
+    "damping",
+    "load",
+    "recording",
+    "python",
+)
 
 
 def build(frequency_max: float, approach: float | None):
@@ -64,26 +82,29 @@ def build(frequency_max: float, approach: float | None):
     return model, index, force, r_index, r_weight, m, setup, n_steps
 
 
-def kernel_alone(model, state, steps: int) -> float:
+def kernel_alone(model, state, steps: int, dtype=np.float64) -> float:
     """Seconds per explicit predict + update over every plane (one table, as
-    ``bench_hexcore_kernel.py``), on a copy of the march's state."""
+    ``bench_hexcore_kernel.py``), on a copy of the march's state; ``dtype`` float32: the
+    same kernels on float32 fields, tables and coefficients (numba compiles them for it)."""
     nz = model.mesh.shape[0]
-    d, v, a = (f.copy() for f in (state.d, state.v, state.a))
-    w, vb = np.zeros_like(d), state.vb
-    rhs = np.zeros_like(state.rhs)
+    f = np.dtype(dtype).type
+    d, v, a = (x.astype(dtype) for x in (state.d, state.v, state.a))
+    w, vb = np.zeros_like(d), state.vb.astype(dtype)
+    rhs = np.zeros_like(state.rhs, dtype=dtype)
     predict, update = hexcore.newmark_predict_kernel(), hexcore.newmark_update_kernel()
     two = not model.uniform_beta
-    beta = 0.0 if two else model.beta
+    beta = f(0.0 if two else model.beta)
+    dt = f(model.time_step)
     args = (
-        d, v, a, w, vb, model.table.ravel(), model.table_b.ravel(), model.n_yz_classes,
-        model.run_start, model.run_class, model.yz_class, model.inv_meff, model.damping,
-        model.time_step, rhs, model.imp_index, 0, nz,
+        d, v, a, w, vb, model.table.ravel().astype(dtype), model.table_b.ravel().astype(dtype),
+        model.n_yz_classes, model.run_start, model.run_class, model.yz_class,
+        model.inv_meff.astype(dtype), model.damping.astype(dtype), dt, rhs, model.imp_index, 0, nz,
     )  # fmt: skip
-    predict(d, v, a, w, vb, model.time_step, beta, two)
+    predict(d, v, a, w, vb, dt, beta, two)
     update(*args)
     t = time.perf_counter()
     for _ in range(steps):
-        predict(d, v, a, w, vb, model.time_step, beta, two)
+        predict(d, v, a, w, vb, dt, beta, two)
         update(*args)
     return (time.perf_counter() - t) / steps
 
@@ -106,7 +127,9 @@ def profiled(model, index, force, r_index, r_weight, start: int, steps: int, sta
     return {p: prof.get(p, 0.0) / steps for p in PHASES}, total / steps
 
 
-def run_case(frequency_max: float, steps: int, repeat: int, approach: float | None) -> None:
+def run_case(
+    frequency_max: float, steps: int, repeat: int, approach: float | None, float32: bool
+) -> None:
     model, index, force, r_index, r_weight, m, setup, n_steps = build(frequency_max, approach)
     mesh = model.mesh
     nz, ny, nx = mesh.shape
@@ -118,7 +141,7 @@ def run_case(frequency_max: float, steps: int, repeat: int, approach: float | No
         f" MB), step {model.time_step * 1e3:.3g} ms, {n_steps} steps a pass; set-up {setup:.1f} s"
     )
     steps = min(steps, n_steps - 2)
-    totals, kernels, phase_runs, prof_totals = [], [], [], []
+    totals, kernels, kernels32, phase_runs, prof_totals = [], [], [], [], []
     for _ in range(repeat):
         # the production march over the first steps of the pass
         t = time.perf_counter()
@@ -132,6 +155,8 @@ def run_case(frequency_max: float, steps: int, repeat: int, approach: float | No
         phase_runs.append(phases)
         prof_totals.append(prof_total)
         kernels.append(kernel_alone(model, state, steps))
+        if float32:
+            kernels32.append(kernel_alone(model, state, steps, np.float32))
     total = statistics.median(totals)
     kernel = statistics.median(kernels)
     print(f"{'phase':28s} {'ms/step':>9s} {'/ kernel':>9s}")
@@ -145,6 +170,12 @@ def run_case(frequency_max: float, steps: int, repeat: int, approach: float | No
         f"{'explicit kernel alone':28s} {kernel * 1e3:9.2f} {1:9.2f}  "
         f"({3 * mesh.n_nodes / kernel / 1e6:.1f} M dof-updates/s)"
     )
+    if float32:
+        k32 = statistics.median(kernels32)
+        print(
+            f"{'kernel alone in float32':28s} {k32 * 1e3:9.2f} {k32 / kernel:9.2f}  "
+            f"(gain {kernel / k32:.2f} x)"
+        )
     print(
         f"ratio step / kernel {total / kernel:.2f} (median of {repeat}: "
         f"{', '.join(f'{a / b:.2f}' for a, b in zip(totals, kernels, strict=True))}); "
@@ -158,12 +189,13 @@ def main(argv=None) -> int:
     parser.add_argument("--steps", type=int, default=40, help="steps per timing block")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--approach", type=float, default=None, help="approach length [m]")
+    parser.add_argument("--float32", action="store_true", help="also the kernel in float32")
     args = parser.parse_args(argv)
     import numba
 
     print(f"load average {os.getloadavg()}, {numba.get_num_threads()} numba threads")
     for frequency_max in args.fmax:
-        run_case(frequency_max, args.steps, args.repeat, args.approach)
+        run_case(frequency_max, args.steps, args.repeat, args.approach, args.float32)
     print(f"load average {os.getloadavg()}")
     print(
         f"peak memory (max RSS) {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6:.2f} GB"

@@ -41,6 +41,7 @@ __all__ = [
     "cell_partition",
     "estimate_memory",
     "factor_bytes",
+    "factor_peak_bytes",
     "free_dofs",
     "incompatible_excess",
     "kernel_beta",
@@ -56,9 +57,12 @@ __all__ = [
 # damping, mass, implicit index 24 B
 _BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
 # SuperLU factors of the implicit slab (a 2-D sparse problem: columns of b dofs on an
-# (x, y) grid): nnz(L + U) ~ 7.5 b n log2(n_columns), fitted to 43 M (2 planes, 13.7 k
-# columns) and 49 M (4 planes, 4 k columns) measured; 12 B per entry
-_FACTOR_FILL = 7.5
+# (x, y) grid) in its nested-dissection order (roadvib.fem.box3d.slab): nnz(L + U) ~
+# 3.9 b n log2(n_columns), measured 23.3 M at 42.6 k dofs (4 planes, 3552 columns; the
+# minimum-degree order of SuperLU filled 43.7 M there); 12 B per entry. The set-up's peak
+# holds SuperLU's L + U and one copy of U or L (_FACTOR_PEAK); the step keeps L alone.
+_FACTOR_FILL = 3.9
+_FACTOR_PEAK = 1.5
 # each sparse matrix on the implicit or deviating dofs (K_I, C_I, dK_I, dKb_I, dC): 81
 # entries per row at 12 B; while they are assembled, the COO lists (576 entries of int64 row,
 # column and one value per matrix, per element, ~1/3 element per dof) and the CSR copies
@@ -435,15 +439,22 @@ def estimate_memory(
     setup = mesh.n_elements * 8 * 6
     sparse = (4 * implicit_dofs + deviating_dofs) * _SPARSE_BYTES_PER_DOF
     sparse += max(implicit_dofs, deviating_dofs) * _SPARSE_SETUP_BYTES_PER_DOF  # one at a time
-    return float(nodes + table + setup + sparse + factor_bytes(implicit_dofs, implicit_columns))
+    factors = _FACTOR_PEAK * factor_bytes(implicit_dofs, implicit_columns)
+    return float(nodes + table + setup + sparse + factors)
 
 
 def factor_bytes(dofs: int, columns: int) -> float:
-    """Planning estimate of the implicit slab's SuperLU factors [B]."""
+    """Planning estimate of the implicit slab's SuperLU factors L + U [B] (also the bytes
+    one solve streams: L twice)."""
     if dofs == 0:
         return 0.0
     per_column = dofs / max(columns, 1)
     return 12.0 * _FACTOR_FILL * dofs * per_column * math.log2(max(columns, 2))
+
+
+def factor_peak_bytes(superlu_bytes: float) -> float:
+    """Peak memory of the slab's factorisation [B] for SuperLU factors of ``superlu_bytes``."""
+    return _FACTOR_PEAK * superlu_bytes
 
 
 # -- 6. mass, damping, constraints ----------------------------------------------------------

@@ -62,6 +62,7 @@ from roadvib.fem.box3d.assembly import (
     cell_partition,
     estimate_memory,
     factor_bytes,
+    factor_peak_bytes,
     free_dofs,
     incompatible_excess,
     kernel_beta,
@@ -256,7 +257,9 @@ class BoxModel:
         order, split = nested_dissection(ii, jj)
         new = np.empty_like(order)
         new[order] = np.arange(order.size)
-        self.imp_index = np.where(imp_index >= 0, new[np.maximum(imp_index, 0)], -1)
+        self.imp_index = imp_index
+        if order.size:
+            self.imp_index = np.where(imp_index >= 0, new[np.maximum(imp_index, 0)], -1)
         self._imp_flat = imp_flat.reshape(-1, 3)[order].ravel()
         self._imp_inner = imp_inner.reshape(-1, 3)[order].ravel()
         self._imp_split = (3 * split[0], 3 * split[1])
@@ -291,12 +294,19 @@ class BoxModel:
         dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
         self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
         self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
-        self._setup_gather()
+        self._gathered = None
 
     def _setup_gather(self) -> None:
         """The sparse terms taken at the predictors, as CSR rows over padded flat field
         indices for the ``gather`` kernel: rows of the implicit dofs (dK_I d~ + dKb_I v~ +
-        dC v~) then of the deviating explicit dofs (dC v~)."""
+        dC v~) then of the deviating explicit dofs (dC v~). Built by :meth:`set_time_step`
+        for the matrices it finds (rebuilt if one was replaced)."""
+        matrices = (self.dK_I, self.dKb_I, self.dC)
+        if self._gathered is not None and all(
+            a is b for a, b in zip(self._gathered, matrices, strict=True)
+        ):
+            return
+        self._gathered = matrices
         n_i = 3 * self.n_implicit_nodes
         ex = ~self._dev_on_imp
         n_ex = int(ex.sum())
@@ -319,7 +329,7 @@ class BoxModel:
             g.sum_duplicates()
             g.sort_indices()
         self._g = [
-            (g.indptr.astype(np.int64), g.indices.astype(np.int64), g.data) for g in (g_d, g_v)
+            (g.indptr.astype(np.int64), g.indices.astype(np.int32), g.data) for g in (g_d, g_v)
         ]
         self._g_ex = n_i
         self._dev_ex_flat = self._dev_flat[ex]
@@ -404,6 +414,7 @@ class BoxModel:
         """Use the step ``dt`` [s]; refused above the explicit part's stable step. Factorises
         the implicit system for this step."""
         dt = _checks.positive("time_step", dt, "s")
+        self._setup_gather()
         if dt > self.stable_time_step * (1 + 1e-12):
             raise ValueError(
                 f"time_step must be <= the stable step {self.stable_time_step:.6g} s, got {dt!r} s"
@@ -424,7 +435,9 @@ class BoxModel:
             self._lu = None
             self._lu = SlabFactor(A, self._imp_split)
             self.factor_bytes = self._lu.superlu_bytes  # the set-up's peak: SuperLU's L + U
-            total = self.memory_estimate - self._planned_factor_bytes + self.factor_bytes
+            total = self.memory_estimate + factor_peak_bytes(
+                self.factor_bytes - self._planned_factor_bytes
+            )
             if total > self.memory_limit:
                 self._lu = None
                 raise MemoryError(

@@ -31,7 +31,7 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import damping, integrate, pulse
-from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
+from roadvib.fem.box3d.assembly import cell_partition, estimate_memory, factor_bytes
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.box3d.model import BoxModel
 from roadvib.fem.box3d.moving import (
@@ -50,17 +50,29 @@ __all__ = ["FEM3D"]
 
 logger = logging.getLogger(__name__)
 
-# Run-time planning of the implicit-explicit step on the 2-core CI machine class: a step
-# costs STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND + implicit dofs /
-# IMPLICIT_DOFS_PER_SECOND. Fitted to benchmarks/bench_fem3d.py (0.9 M nodes, 2.57 M dofs,
-# 82 k implicit: kernel 26-47 ms, implicit solve 58-65 ms, 109-140 ms a step) and to the
-# small models of the test suite (overhead).
+# Run-time planning of the implicit-explicit step on the 2-core machine class: a step costs
+# STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND (the explicit kernel over every node) + the
+# slab's solve, which streams its factor (L twice, the bytes of SuperLU's L + U:
+# assembly.factor_bytes) at SLAB_BYTES_PER_SECOND. Fitted to benchmarks/bench_fem3d_step.py
+# (case study, 8 and 30 Hz; docs/performance.md) and to the small models of the test suite
+# (overhead).
 STEP_OVERHEAD = 3e-4
 DOF_UPDATES_PER_SECOND = 4.0e7
-IMPLICIT_DOFS_PER_SECOND = 1.4e6
-#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
-#: 61 s for the 0.22 M-node case study at 8 Hz (busy machine).
+SLAB_BYTES_PER_SECOND = 8.0e9
+#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s].
 SETUP_SECONDS_PER_NODE = 2.5e-4
+
+
+def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns: int) -> float:
+    """Planned wall time of a moving-load run [s]: set-up per node, and per step the
+    overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's solve (its factor's
+    bytes, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, streamed)."""
+    step = (
+        STEP_OVERHEAD
+        + 3 * nodes / DOF_UPDATES_PER_SECOND
+        + factor_bytes(implicit_dofs, implicit_columns) / SLAB_BYTES_PER_SECOND
+    )
+    return SETUP_SECONDS_PER_NODE * nodes + steps * step
 
 
 class FEM3D(GaussianPulseSource, Propagator):
@@ -522,12 +534,7 @@ class FEM3D(GaussianPulseSource, Propagator):
             implicit_columns,
         )
         dofs = 3 * mesh.n_nodes
-        step = (
-            STEP_OVERHEAD
-            + dofs / DOF_UPDATES_PER_SECOND
-            + 3 * implicit_nodes / IMPLICIT_DOFS_PER_SECOND
-        )
-        seconds = SETUP_SECONDS_PER_NODE * mesh.n_nodes + n_steps * step
+        seconds = planned_seconds(mesh.n_nodes, n_steps, 3 * implicit_nodes, implicit_columns)
         return integrate.RunEstimate(
             "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
         )

@@ -1,0 +1,70 @@
+"""The 3-D model's implicit slab (roadvib.fem.box3d.slab): nested-dissection order and the
+L D Lᵀ solve, against scipy's direct solve and the order's defining property."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from roadvib.fem.box3d.slab import SlabFactor, nested_dissection
+
+
+def _grid(nx=13, ny=9, per_column=2):
+    """Nodes in columns on an nx x ny grid (per_column nodes each, old order k, j, i)."""
+    k, j, i = np.meshgrid(np.arange(per_column), np.arange(ny), np.arange(nx), indexing="ij")
+    return i.ravel(), j.ravel(), k.ravel()
+
+
+def _spd(i, j, k, rng):
+    """Mass plus a random positive-weight Laplacian over the 9-point column neighbourhood
+    (and within columns): symmetric positive definite, the slab's sparsity."""
+    n = i.size
+    near = (np.abs(i[:, None] - i[None]) <= 1) & (np.abs(j[:, None] - j[None]) <= 1)
+    rows, cols = np.nonzero(np.triu(near, 1))
+    w = rng.uniform(0.5, 2.0, rows.size) * 1e3
+    L = sp.coo_matrix((w, (rows, cols)), shape=(n, n))
+    L = L + L.T
+    return (sp.diags(np.asarray(L.sum(axis=1)).ravel() + rng.uniform(1, 2, n)) - L).tocsc()
+
+
+def test_nested_dissection_order_separates_halves():
+    """The order is a permutation, keeps each column's nodes together, and its two leading
+    halves have no pair of nodes in neighbouring columns (the solve's independence)."""
+    i, j, _ = _grid()
+    order, (n_l, n_r) = nested_dissection(i, j)
+    assert np.array_equal(np.sort(order), np.arange(i.size))
+    col = (i * 100 + j)[order]
+    starts = np.flatnonzero(np.diff(col)) + 1
+    assert np.unique(col).size == starts.size + 1  # every column one run
+    assert n_l > 0 and n_r > 0 and n_l + n_r < i.size
+    left, right = order[:n_l], order[n_l : n_l + n_r]
+    di = np.abs(i[left][:, None] - i[right][None])
+    dj = np.abs(j[left][:, None] - j[right][None])
+    assert not np.any((di <= 1) & (dj <= 1))
+
+
+def test_slab_factor_solves_like_scipy():
+    """L D Lᵀ in the nested-dissection order solves A x = b as scipy's spsolve does (to
+    1e-12 relative: round-off of two direct solves), on two threads; a matrix whose halves
+    couple falls back to one thread and stays exact."""
+    rng = np.random.default_rng(1)
+    i, j, k = _grid()
+    order, split = nested_dissection(i, j)
+    A = _spd(i[order], j[order], k[order], rng)
+    b = rng.standard_normal(A.shape[0])
+    want = spla.spsolve(A, b)
+    factor = SlabFactor(A, split)
+    assert factor.bounds[1] == split[0] and factor.bounds[2] == sum(split)
+    got = factor.solve(b)
+    assert np.max(np.abs(got - want)) < 1e-12 * np.max(np.abs(want))
+    coupled = A.tolil()
+    a, c = 0, split[0]  # a node of each half
+    coupled[a, c] = coupled[c, a] = -1.0
+    coupled[a, a] += 2.0
+    coupled[c, c] += 2.0
+    coupled = coupled.tocsc()
+    factor = SlabFactor(coupled, split)
+    assert not np.any(factor.bounds)
+    want = spla.spsolve(coupled, b)
+    assert np.max(np.abs(factor.solve(b) - want)) < 1e-12 * np.max(np.abs(want))

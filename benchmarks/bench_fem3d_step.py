@@ -102,11 +102,15 @@ def kernel_alone(model, state, steps: int, dtype=np.float64) -> float:
     )  # fmt: skip
     predict(d, v, a, w, vb, dt, beta, two)
     update(*args)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for _ in range(steps):
         predict(d, v, a, w, vb, dt, beta, two)
         update(*args)
+    cpu_seconds.append((time.process_time() - c) / steps)
     return (time.perf_counter() - t) / steps
+
+
+cpu_seconds: list[float] = []  # CPU time [s/step] of the last kernel_alone or march block
 
 
 def profiled(model, index, force, r_index, r_weight, start: int, steps: int, state):
@@ -142,11 +146,13 @@ def run_case(
     )
     steps = min(steps, n_steps - 2)
     totals, kernels, kernels32, phase_runs, prof_totals = [], [], [], [], []
+    cpu_total, cpu_kernel = [], []
     for _ in range(repeat):
         # the production march over the first steps of the pass
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         march_moving_loads(model, index[: steps + 1], force[: steps + 1], r_index, r_weight, m)
         totals.append((time.perf_counter() - t) / steps)
+        cpu_total.append((time.process_time() - c) / steps)
         # the same steps, profiled
         state = model.state()
         k, j, i = index[0, :, 0], index[0, :, 1], index[0, :, 2]
@@ -155,6 +161,7 @@ def run_case(
         phase_runs.append(phases)
         prof_totals.append(prof_total)
         kernels.append(kernel_alone(model, state, steps))
+        cpu_kernel.append(cpu_seconds[-1])
         if float32:
             kernels32.append(kernel_alone(model, state, steps, np.float32))
     total = statistics.median(totals)
@@ -169,6 +176,11 @@ def run_case(
     print(
         f"{'explicit kernel alone':28s} {kernel * 1e3:9.2f} {1:9.2f}  "
         f"({3 * mesh.n_nodes / kernel / 1e6:.1f} M dof-updates/s)"
+    )
+    ct, ck = statistics.median(cpu_total), statistics.median(cpu_kernel)
+    print(
+        f"CPU time (all threads): step {ct * 1e3:.2f} ms, kernel {ck * 1e3:.2f} ms, "
+        f"ratio {ct / ck:.2f} (the work, less sensitive to other jobs than the wall time)"
     )
     if float32:
         k32 = statistics.median(kernels32)

@@ -4,6 +4,7 @@ L D Lᵀ solve, against scipy's direct solve and the order's defining property."
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -68,3 +69,50 @@ def test_slab_factor_solves_like_scipy():
     assert not np.any(factor.bounds)
     want = spla.spsolve(coupled, b)
     assert np.max(np.abs(factor.solve(b) - want)) < 1e-12 * np.max(np.abs(want))
+
+
+def test_planned_factor_and_run_time_follow_the_cost_formula():
+    """The memory plan's factor size (3.9 b n log2(columns) entries of 12 B, fitted at the
+    case study's 42.6 k dofs: 282 MB planned, 274 MB measured) holds for a small paved box
+    within ±30 % (measured: 0.80 x the plan at 2340 implicit nodes); and the planned run time
+    is the cost formula of ``docs/performance.md``: set-up per node plus steps times
+    (overhead + the kernel's dofs + the factor's and the gather's bytes), linear in the
+    steps."""
+    from roadvib.fem import FEM3D
+    from roadvib.fem.box3d import propagator
+    from roadvib.fem.box3d.assembly import cell_nodes, cell_partition, factor_bytes
+    from roadvib.ground.material import Layer, Material
+
+    soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4, name="soil")
+    asphalt = Material(5.0e9, 0.35, 2400.0, retardation_time=2e-4, name="asphalt")
+    base = Material(3.0e8, 0.35, 2100.0, retardation_time=3e-4, name="base")
+    fem = FEM3D(
+        [Layer(0.10, asphalt), Layer(0.25, base)],
+        soil,
+        frequency_max=4.0,
+        frequency_min=2.0,
+        progress=False,
+    )
+    mesh = fem.build_mesh((-4.0, 4.0), 4.0)
+    model = fem.box_model(mesh)
+    columns = int(cell_nodes(model.implicit_cell, mesh.shape).any(axis=0).sum())
+    planned = factor_bytes(3 * model.n_implicit_nodes, columns)
+    assert 0.7 <= model.factor_bytes / planned <= 1.3, (model.factor_bytes, planned)
+    assert np.all(np.diff(model._lu.bounds) > 0)  # the two halves solve on two threads
+
+    rec = np.array([[0.0, 3.0]])
+    x_lo, x_hi, y_max = fem.physical_domain((-3.0, 3.0), rec)
+    run_mesh = fem.build_mesh((x_lo, x_hi), y_max)
+    n_imp, n_col = cell_partition(run_mesh, fem.implicit_below).implicit_size(run_mesh.shape)
+    est = fem.estimate_response((-3.0, 3.0), rec, duration=1.0, sampling_rate=100.0)
+    assert est.nodes == run_mesh.n_nodes and n_imp > 0
+    per_step = (
+        propagator.STEP_OVERHEAD
+        + 3 * est.nodes / propagator.DOF_UPDATES_PER_SECOND
+        + (factor_bytes(3 * n_imp, n_col) + 2 * 81 * 12 * 3 * n_imp)
+        / propagator.SLAB_BYTES_PER_SECOND
+    )
+    want = propagator.SETUP_SECONDS_PER_NODE * est.nodes + est.steps * per_step
+    assert est.seconds == pytest.approx(want, rel=1e-12)
+    twice = propagator.planned_seconds(est.nodes, 2 * est.steps, 3 * n_imp, n_col)
+    assert twice - est.seconds == pytest.approx(est.steps * per_step, rel=1e-12)

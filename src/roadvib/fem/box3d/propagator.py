@@ -50,27 +50,36 @@ __all__ = ["FEM3D"]
 
 logger = logging.getLogger(__name__)
 
-# Run-time planning of the implicit-explicit step on the 2-core machine class: a step costs
+# Run-time planning of the implicit-explicit step on an idle 2-core machine: a step costs
 # STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND (the explicit kernel over every node) + the
-# slab's solve, which streams its factor (L twice, the bytes of SuperLU's L + U:
-# assembly.factor_bytes) at SLAB_BYTES_PER_SECOND. Fitted to benchmarks/bench_fem3d_step.py
-# (case study, 8 and 30 Hz; docs/performance.md) and to the small models of the test suite
-# (overhead).
+# bytes the slab streams at SLAB_BYTES_PER_SECOND: its factor (L twice, the bytes of
+# SuperLU's L + U, assembly.factor_bytes) and the two sparse matrices of the gather
+# (GATHER_BYTES_PER_IMPLICIT_DOF). Fitted to benchmarks/bench_fem3d_step.py on the case
+# study (8 Hz: 135 k nodes, 42.6 k implicit dofs; 30 Hz: 894 k nodes, 82.5 k): measured on
+# the shared machine at load average 9-15, kernel 4.5 and 9.2 M dof-updates/s, slab 2.05
+# and 1.75 GB/s, and scaled to the idle machine by the kernel's own idle rate there
+# (bench_hexcore_kernel, issue 29: 30.6 and 83.5 M dof-updates/s), docs/performance.md.
 STEP_OVERHEAD = 3e-4
-DOF_UPDATES_PER_SECOND = 4.0e7
-SLAB_BYTES_PER_SECOND = 8.0e9
-#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s].
-SETUP_SECONDS_PER_NODE = 2.5e-4
+DOF_UPDATES_PER_SECOND = 5.0e7
+SLAB_BYTES_PER_SECOND = 1.4e10
+GATHER_BYTES_PER_IMPLICIT_DOF = 2 * 81 * 12  # two CSR rows of 81 entries, 12 B each
+#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
+#: 43 s for 135 k nodes at 8 Hz, 118 s for 894 k at 30 Hz (load average 10-15).
+SETUP_SECONDS_PER_NODE = 1.5e-4
 
 
 def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns: int) -> float:
     """Planned wall time of a moving-load run [s]: set-up per node, and per step the
-    overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's solve (its factor's
-    bytes, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, streamed)."""
+    overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's bytes streamed (its
+    factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, and the gather's matrices)."""
     step = (
         STEP_OVERHEAD
         + 3 * nodes / DOF_UPDATES_PER_SECOND
-        + factor_bytes(implicit_dofs, implicit_columns) / SLAB_BYTES_PER_SECOND
+        + (
+            factor_bytes(implicit_dofs, implicit_columns)
+            + GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
+        )
+        / SLAB_BYTES_PER_SECOND
     )
     return SETUP_SECONDS_PER_NODE * nodes + steps * step
 
@@ -513,8 +522,8 @@ class FEM3D(GaussianPulseSource, Propagator):
         -------
         RunEstimate
             The time step is the element bound's (at most the model's, so the step count
-            errs high); the run time uses the throughput measured in
-            ``benchmarks/bench_fem3d.py`` (rough: ±50 %).
+            errs high); the run time is :func:`planned_seconds`, with the throughputs
+            measured by ``benchmarks/bench_fem3d_step.py`` (rough: ±50 %).
         """
         x_lo, x_hi, y_max = self.physical_domain(path_extent, receivers, track_offset)
         mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)

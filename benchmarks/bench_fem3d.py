@@ -139,7 +139,7 @@ def main(argv=None) -> int:
     print(
         f"{args.steps} steps: {per_step * 1e3:.1f} ms/step, {dofs / per_step / 1e6:.1f} M "
         f"dof-updates/s; alone: kernel (predict + update) {t_kernel * 1e3:.1f} ms, implicit "
-        f"solve {t_solve * 1e3:.1f} ms (overlapped with the kernel in the step)"
+        f"solve {t_solve * 1e3:.1f} ms (after the kernel in the step)"
     )
     nnz, nbytes = csr_bytes(model)
     bw = bandwidth()

@@ -50,21 +50,14 @@ __all__ = ["FEM3D"]
 
 logger = logging.getLogger(__name__)
 
-# Run-time planning of the implicit-explicit step on an idle 2-core machine: a step costs
-# STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND (the explicit kernel over every node) + the
-# bytes the slab streams at SLAB_BYTES_PER_SECOND: its factor (L twice, the bytes of
-# SuperLU's L + U, assembly.factor_bytes) and the two sparse matrices of the gather
-# (GATHER_BYTES_PER_IMPLICIT_DOF). Fitted to benchmarks/bench_fem3d_step.py on the case
-# study (8 Hz: 135 k nodes, 42.6 k implicit dofs; 30 Hz: 894 k nodes, 82.5 k): measured on
-# the shared machine at load average 9-15, kernel 4.5 and 9.2 M dof-updates/s, slab 2.05
-# and 1.75 GB/s, and scaled to the idle machine by the kernel's own idle rate there
-# (bench_hexcore_kernel, issue 29: 30.6 and 83.5 M dof-updates/s), docs/performance.md.
+# Run-time planning on an idle 2-core machine (planned_seconds): per step an overhead, the
+# explicit kernel's dofs and the slab's streamed bytes (factor and gather); fitted to
+# benchmarks/bench_fem3d_step.py on the case study at 8 and 30 Hz (docs/performance.md).
 STEP_OVERHEAD = 3e-4
 DOF_UPDATES_PER_SECOND = 5.0e7
 SLAB_BYTES_PER_SECOND = 1.4e10
 GATHER_BYTES_PER_IMPLICIT_DOF = 2 * 81 * 12  # two CSR rows of 81 entries, 12 B each
-#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
-#: 43 s for 135 k nodes at 8 Hz, 118 s for 894 k at 30 Hz (load average 10-15).
+#: Set-up (mesh, tables, sparse matrices, factorisation, Lanczos) per node [s].
 SETUP_SECONDS_PER_NODE = 1.5e-4
 
 
@@ -72,15 +65,9 @@ def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns
     """Planned wall time of a moving-load run [s]: set-up per node, and per step the
     overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's bytes streamed (its
     factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, and the gather's matrices)."""
-    step = (
-        STEP_OVERHEAD
-        + 3 * nodes / DOF_UPDATES_PER_SECOND
-        + (
-            factor_bytes(implicit_dofs, implicit_columns)
-            + GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
-        )
-        / SLAB_BYTES_PER_SECOND
-    )
+    slab = factor_bytes(implicit_dofs, implicit_columns)
+    slab += GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
+    step = STEP_OVERHEAD + 3 * nodes / DOF_UPDATES_PER_SECOND + slab / SLAB_BYTES_PER_SECOND
     return SETUP_SECONDS_PER_NODE * nodes + steps * step
 
 

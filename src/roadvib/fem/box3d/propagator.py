@@ -31,7 +31,7 @@ from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.fem import damping, integrate, pulse
-from roadvib.fem.box3d.assembly import cell_partition, estimate_memory
+from roadvib.fem.box3d.assembly import cell_partition, estimate_memory, factor_bytes
 from roadvib.fem.box3d.mesh import BoxMesh, Trench, build_box_mesh
 from roadvib.fem.box3d.model import BoxModel
 from roadvib.fem.box3d.moving import (
@@ -50,17 +50,25 @@ __all__ = ["FEM3D"]
 
 logger = logging.getLogger(__name__)
 
-# Run-time planning of the implicit-explicit step on the 2-core CI machine class: a step
-# costs STEP_OVERHEAD + dofs / DOF_UPDATES_PER_SECOND + implicit dofs /
-# IMPLICIT_DOFS_PER_SECOND. Fitted to benchmarks/bench_fem3d.py (0.9 M nodes, 2.57 M dofs,
-# 82 k implicit: kernel 26-47 ms, implicit solve 58-65 ms, 109-140 ms a step) and to the
-# small models of the test suite (overhead).
+# Run-time planning on an idle 2-core machine (planned_seconds): per step an overhead, the
+# explicit kernel's dofs and the slab's streamed bytes (factor and gather); fitted to
+# benchmarks/bench_fem3d_step.py on the case study at 8 and 30 Hz (docs/performance.md).
 STEP_OVERHEAD = 3e-4
-DOF_UPDATES_PER_SECOND = 4.0e7
-IMPLICIT_DOFS_PER_SECOND = 1.4e6
-#: Set-up (mesh, stencil tables, sparse matrices, factorisation, Lanczos) per node [s]:
-#: 61 s for the 0.22 M-node case study at 8 Hz (busy machine).
-SETUP_SECONDS_PER_NODE = 2.5e-4
+DOF_UPDATES_PER_SECOND = 5.0e7
+SLAB_BYTES_PER_SECOND = 1.4e10
+GATHER_BYTES_PER_IMPLICIT_DOF = 2 * 81 * 12  # two CSR rows of 81 entries, 12 B each
+#: Set-up (mesh, tables, sparse matrices, factorisation, Lanczos) per node [s].
+SETUP_SECONDS_PER_NODE = 1.5e-4
+
+
+def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns: int) -> float:
+    """Planned wall time of a moving-load run [s]: set-up per node, and per step the
+    overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's bytes streamed (its
+    factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, and the gather's matrices)."""
+    slab = factor_bytes(implicit_dofs, implicit_columns)
+    slab += GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
+    step = STEP_OVERHEAD + 3 * nodes / DOF_UPDATES_PER_SECOND + slab / SLAB_BYTES_PER_SECOND
+    return SETUP_SECONDS_PER_NODE * nodes + steps * step
 
 
 class FEM3D(GaussianPulseSource, Propagator):
@@ -501,8 +509,8 @@ class FEM3D(GaussianPulseSource, Propagator):
         -------
         RunEstimate
             The time step is the element bound's (at most the model's, so the step count
-            errs high); the run time uses the throughput measured in
-            ``benchmarks/bench_fem3d.py`` (rough: ±50 %).
+            errs high); the run time is :func:`planned_seconds`, with the throughputs
+            measured by ``benchmarks/bench_fem3d_step.py`` (rough: ±50 %).
         """
         x_lo, x_hi, y_max = self.physical_domain(path_extent, receivers, track_offset)
         mesh = self.build_mesh((x_lo, x_hi), y_max, symmetric_y=self.symmetric)
@@ -522,12 +530,7 @@ class FEM3D(GaussianPulseSource, Propagator):
             implicit_columns,
         )
         dofs = 3 * mesh.n_nodes
-        step = (
-            STEP_OVERHEAD
-            + dofs / DOF_UPDATES_PER_SECOND
-            + 3 * implicit_nodes / IMPLICIT_DOFS_PER_SECOND
-        )
-        seconds = SETUP_SECONDS_PER_NODE * mesh.n_nodes + n_steps * step
+        seconds = planned_seconds(mesh.n_nodes, n_steps, 3 * implicit_nodes, implicit_columns)
         return integrate.RunEstimate(
             "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
         )

@@ -28,7 +28,7 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 UNCHECKED = (
     "roadvib.ground.site",
     "roadvib.ground.vibration_map",
-    "roadvib.stochastic",
+    "roadvib.stochastic.passage",
     "roadvib.design",
     "roadvib.fem",
     "roadvib.scenario",
@@ -174,6 +174,41 @@ def test_a_saved_file_whose_object_is_not_the_type_it_names_is_refused(tmp_path)
     with pytest.raises(ValueError, match="does not hold a GroundMotion"):
         GroundMotion.load(damaged)
     assert isinstance(Profile.load(path), Profile)
+
+
+def test_passage_statistics_without_draws_give_no_draws_to_the_receiver_metrics():
+    from roadvib.stochastic import PassageStatistics
+
+    # the draws are optional (None: no laws, as a deterministic passage, which
+    # reception.exposure.law_of reads as the one value); receiver_metrics took the log of
+    # None (a TypeError) instead of passing it on
+    n_rec, nominal = 2, np.array([4.0, 8.0, 16.0])
+    band = {"duration_s": 2.0, "band_nominal_hz": nominal, "mean": np.full(3, 2e-8)}
+    frequency = np.array([0.5, 1.0, 2.0, 4.0])
+    stats = PassageStatistics(
+        mean=None,
+        velocity_std=np.zeros((n_rec, 5)),
+        frequency=frequency,
+        velocity_esd=np.array([[9.0, 1.0, 3.0, 2.0], [9.0, 1.0, 2.0, 5.0]]),
+        esd_p05=np.zeros((n_rec, 4)),
+        esd_p95=np.zeros((n_rec, 4)),
+        bands=[band, band],
+        ppv=[{"mean": 1e-4}, {"mean": 2e-4}],
+        peak_displacement=np.zeros(n_rec),
+        wm_event_maximum=np.full(n_rec, 1e-3),
+        vdv_wb=np.zeros(n_rec),
+        fta_peak_rms=np.full(n_rec, 25.4e-6),
+    )
+    m = stats.receiver_metrics()
+    assert m["fta_level_draws_vdb"] is None and m["wm_event_maximum_draws_m_s2"] is None
+    # the peak from 1 Hz (the 0.5 Hz bin is larger), by hand: 2 Hz and 4 Hz
+    np.testing.assert_array_equal(m["dominant_frequency_hz"], [2.0, 4.0])
+    # band mean square 2e-8 m²/s over 2 s: 1e-8 m²/s², 1e-4 m/s; 1 in/s = 0.0254 m/s ref 1e-6
+    np.testing.assert_allclose(m["band_velocity_m_s"], 1e-4, rtol=1e-12)
+    np.testing.assert_allclose(m["fta_level_vdb"], 20 * np.log10(25.4e-6 / 25.4e-9), rtol=1e-9)
+    # with draws, the levels of the draws as before
+    drawn = dataclasses.replace(stats, fta_peak_rms_draws=np.full((n_rec, 3), 25.4e-6))
+    np.testing.assert_allclose(drawn.receiver_metrics()["fta_level_draws_vdb"], 60.0, rtol=1e-9)
 
 
 @pytest.mark.slow

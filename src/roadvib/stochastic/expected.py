@@ -23,10 +23,10 @@ from roadvib.reception import metrics
 from roadvib.reception.building.model import apply_transfer
 from roadvib.reception.weighting import apply_weighting, event_estimated_vdv
 from roadvib.stochastic import statistics as st
-from roadvib.stochastic.passage import harmonic_bases
+from roadvib.stochastic.passage import HarmonicBasis, harmonic_bases
 
 if TYPE_CHECKING:
-    from roadvib.ground.site import Site
+    from roadvib.ground.site import Site, SiteGeometry
     from roadvib.loads import MovingLoads
     from roadvib.motion import GroundMotion
     from roadvib.reception.building import Building
@@ -86,25 +86,25 @@ class PassageStatistics(Exportable):
     velocity_esd: np.ndarray
     esd_p05: np.ndarray
     esd_p95: np.ndarray
-    bands: list
-    ppv: list
+    bands: list[dict[str, Any]]
+    ppv: list[dict[str, Any]]
     peak_displacement: np.ndarray
     wm_event_maximum: np.ndarray
     vdv_wb: np.ndarray
     fta_peak_rms: np.ndarray
-    evdv_wb: np.ndarray = None
-    wb_energy: np.ndarray = None
-    event_duration: np.ndarray = None
+    evdv_wb: np.ndarray | None = None
+    wb_energy: np.ndarray | None = None
+    event_duration: np.ndarray | None = None
     #: per receiver, sorted Gaussian draws of the passage's Wm event maximum [m/s²] and peak
     #: 1 s running RMS velocity [m/s] (statistics.sampled_running_maxima)
-    wm_event_maximum_draws: np.ndarray = None
-    fta_peak_rms_draws: np.ndarray = None
-    extra_ppv: list = field(default_factory=list)
+    wm_event_maximum_draws: np.ndarray | None = None
+    fta_peak_rms_draws: np.ndarray | None = None
+    extra_ppv: list[dict[str, float]] = field(default_factory=list)
     #: the statistics of the motions derived from the receivers by a linear filter (the
     #: locations of a building, :func:`expected_passage`'s ``derived``), in order
-    derived: list = field(default_factory=list)
+    derived: list[PassageStatistics] = field(default_factory=list)
 
-    def receiver_metrics(self) -> dict:
+    def receiver_metrics(self) -> dict[str, Any]:
         """The keys of :func:`roadvib.reception.assessment.receiver_metrics`, as expectations: PPV
         and peaks their expected values, band velocities the roots of the expected band
         mean squares (levels of the expected energy), the dominant frequency the peak of
@@ -138,7 +138,10 @@ class PassageStatistics(Exportable):
             # the laws of one passage's event maxima, as sorted draws (a day of traffic
             # takes its percentiles and counts from them: roadvib.reception.exposure)
             "wm_event_maximum_draws_m_s2": self.wm_event_maximum_draws,
-            "fta_level_draws_vdb": metrics.velocity_level(
+            # (None without draws, as a deterministic passage: exposure.law_of)
+            "fta_level_draws_vdb": None
+            if self.fta_peak_rms_draws is None
+            else metrics.velocity_level(
                 np.maximum(self.fta_peak_rms_draws, 1e-300),
                 reference=metrics.VELOCITY_REFERENCE_VDB,
             ),
@@ -252,17 +255,20 @@ def expected_passage(
     return stats
 
 
-def _filtered_bases(basis, building, frequencies) -> list:
+def _filtered_bases(
+    basis: HarmonicBasis, building: Building, frequencies: npt.NDArray[np.float64]
+) -> list[HarmonicBasis]:
     """The harmonic basis of each of ``building.locations``: ``basis`` through the
     building's transfer functions (an exact analogue filter on each h_i(t))."""
     rate = basis.sampling_rate
     gains = np.abs(building.transfers(frequencies)) ** 2
-    out = []
+    out: list[HarmonicBasis] = []
     for j in range(gains.shape[0]):
 
-        def through(h, j=j):
-            def row(f):
-                return building.transfers(f)[j]
+        def through(h: npt.NDArray[np.float64], j: int = j) -> npt.NDArray[np.float64]:
+            def row(f: npt.NDArray[Any]) -> npt.NDArray[np.complex128]:
+                gain: npt.NDArray[np.complex128] = building.transfers(f)[j]
+                return gain
 
             return apply_transfer(h, rate, row, building.settling_time)
 
@@ -279,10 +285,12 @@ def _filtered_bases(basis, building, frequencies) -> list:
     return out
 
 
-def _peak_statistics(mean_motion, bases) -> list:
+def _peak_statistics(
+    mean_motion: GroundMotion, bases: Sequence[HarmonicBasis]
+) -> list[dict[str, float]]:
     """PPV mean and quantiles of each basis (the points that get only their PPV), counted
     over Gaussian draws as at the receivers (:func:`_statistics`)."""
-    out = []
+    out: list[dict[str, float]] = []
     for r, basis in enumerate(bases):
         m_v = mean_motion.velocity[r]
         levels = st.peak_levels(m_v, basis.velocity_variance)
@@ -291,7 +299,12 @@ def _peak_statistics(mean_motion, bases) -> list:
     return out
 
 
-def _statistics(geometry, mean_motion, bases, band_high: float) -> PassageStatistics:
+def _statistics(
+    geometry: SiteGeometry,
+    mean_motion: GroundMotion,
+    bases: Sequence[HarmonicBasis],
+    band_high: float,
+) -> PassageStatistics:
     """Every statistic of the motion ``mean_motion`` + the random part of ``bases``, row
     by row (the module docstring's expectations). The peaks' laws are counted over
     Gaussian draws of the passage
@@ -306,9 +319,21 @@ def _statistics(geometry, mean_motion, bases, band_high: float) -> PassageStatis
     n_freq = geometry.frequencies.size
     # deterministic spectrum on the site's grid (continuous transform) [m]
     mean_spec = np.fft.rfft(mean_motion.velocity, n=geometry.n_fft, axis=1)[:, :n_freq] * dt
-    keys = ("std", "esd", "p05", "p95", "bands", "ppv", "disp", "wm", "vdv", "evdv", "fta")
+    keys: tuple[str, ...] = (
+        "std",
+        "esd",
+        "p05",
+        "p95",
+        "bands",
+        "ppv",
+        "disp",
+        "wm",
+        "vdv",
+        "evdv",
+        "fta",
+    )
     keys += ("wm_draws", "fta_draws", "wb_energy", "event_duration")
-    out = {k: [] for k in keys}
+    out: dict[str, list[Any]] = {k: [] for k in keys}
     for r, basis in enumerate(bases):
         m_v = mean_motion.velocity[r]
         m_a = mean_motion.acceleration[r]
@@ -369,7 +394,9 @@ def _statistics(geometry, mean_motion, bases, band_high: float) -> PassageStatis
     )
 
 
-def _noncentral_quantiles(det, noise):
+def _noncentral_quantiles(
+    det: npt.NDArray[np.float64], noise: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """5 and 95 % quantiles of |M + Y|² with |M|² = ``det`` and E|Y|² = ``noise``: a
     noncentral chi-square with 2 degrees of freedom scaled by noise / 2."""
     from scipy import stats
@@ -382,7 +409,9 @@ def _noncentral_quantiles(det, noise):
     )
 
 
-def contact_force_std(vehicle, psd, speed: float, n_points: int = 4000) -> np.ndarray:
+def contact_force_std(
+    vehicle: VehicleModel, psd: RoughnessPSD, speed: float, n_points: int = 4000
+) -> np.ndarray:
     """Standard deviation of each contact point's dynamic force on the rough road [N].
 
     σ_F² = ∫ G_d(n) |H(n v)|² dn over the PSD's band (``load_transfer``, n [cycles/m];
@@ -392,4 +421,5 @@ def contact_force_std(vehicle, psd, speed: float, n_points: int = 4000) -> np.nd
     low, high = psd.band
     n = np.geomspace(low, min(high, 1e3), n_points)
     transfer = vehicle.load_transfer(n * speed, speed)  # (n_contacts, n)
-    return np.sqrt(np.trapezoid(psd(n) * np.abs(transfer) ** 2, n, axis=-1))
+    std: npt.NDArray[np.float64] = np.sqrt(np.trapezoid(psd(n) * np.abs(transfer) ** 2, n, axis=-1))
+    return std

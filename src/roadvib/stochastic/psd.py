@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from roadvib import _checks
 from roadvib.profiles import ISO8608_CLASSES, ISO8608_N0, Profile
@@ -56,9 +57,9 @@ class RoughnessPSD:
     band: tuple[float, float] = (0.011, np.inf)
     dx: float | None = None
     envelope_points: int = 1
-    table: tuple | None = None
+    table: tuple[ArrayLike, ArrayLike] | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.table is None:
             _checks.positive("gd_n0", self.gd_n0, "m3")
         _checks.in_range("waviness", self.waviness, 0.0, 5.0, "-")
@@ -81,7 +82,7 @@ class RoughnessPSD:
         gd_n0: float | None = None,
         waviness: float = 2.0,
         contact_length: float = 0.0,
-        spatial_frequency_range=None,
+        spatial_frequency_range: tuple[float, float] | None = None,
     ) -> RoughnessPSD:
         """The PSD of :func:`roadvib.profiles.iso8608` with the same arguments: the class
         (or ``gd_n0`` [m³]), the band it fills (default max(0.011, 1/length) to 1/(4 dx)
@@ -94,11 +95,14 @@ class RoughnessPSD:
         length = _checks.positive("length", length, "m")
         dx = _checks.positive("dx", dx, "m")
         band = spatial_frequency_range or (max(0.011, 1.0 / length), 1.0 / (4.0 * dx))
-        return cls(gd_n0, waviness, tuple(band), dx, _envelope_width(contact_length, dx))
+        low, high = band
+        return cls(
+            gd_n0, waviness, (float(low), float(high)), dx, _envelope_width(contact_length, dx)
+        )
 
     @classmethod
     def from_profile(
-        cls, profile: Profile, segment_length: float | None = None, *, contact_length=0.0
+        cls, profile: Profile, segment_length: float | None = None, *, contact_length: float = 0.0
     ) -> RoughnessPSD:
         """The PSD of a measured profile (:meth:`Profile.spatial_psd`, Welch) as a table,
         over the spatial frequencies it resolves (segment length to 1/(4 dx))."""
@@ -109,11 +113,16 @@ class RoughnessPSD:
         n, gd = n[keep], gd[keep]
         width = _envelope_width(contact_length, profile.dx)
         return cls(
-            float(np.interp(ISO8608_N0, n, gd)), 2.0, (n[0], n[-1]), profile.dx, width, (n, gd)
+            float(np.interp(ISO8608_N0, n, gd)),
+            2.0,
+            (float(n[0]), float(n[-1])),
+            profile.dx,
+            width,
+            (n, gd),
         )
 
     # -- evaluation ------------------------------------------------------------------------
-    def raw(self, n) -> np.ndarray:
+    def raw(self, n: ArrayLike) -> NDArray[np.float64]:
         """G_d(n) [m³] on the band, without the tyre's filters; 0 outside."""
         n = np.abs(np.asarray(n, dtype=float))
         low, high = self.band
@@ -126,7 +135,7 @@ class RoughnessPSD:
             out[inside] = np.exp(np.interp(np.log(n[inside]), np.log(tn), np.log(tg)))
         return out
 
-    def felt(self, n) -> np.ndarray:
+    def felt(self, n: ArrayLike) -> NDArray[np.float64]:
         """Power transfer from the profile to the tyre at n [cycles/m] [-]: the envelope
         and the grid's linear interpolation (module docstring)."""
         n = np.abs(np.asarray(n, dtype=float))
@@ -136,9 +145,10 @@ class RoughnessPSD:
         width = int(self.envelope_points)
         with np.errstate(invalid="ignore", divide="ignore"):
             envelope = np.where(half > 0, np.sin(width * half) / (width * np.sin(half)), 1.0)
-        return envelope**2 * np.sinc(n * self.dx) ** 4
+        felt: NDArray[np.float64] = envelope**2 * np.sinc(n * self.dx) ** 4
+        return felt
 
-    def __call__(self, n) -> np.ndarray:
+    def __call__(self, n: ArrayLike) -> NDArray[np.float64]:
         """G_d(n) as the tyre feels it [m³] (one-sided, n [cycles/m], either sign)."""
         return self.raw(n) * self.felt(n)
 

@@ -33,9 +33,13 @@ HarmonicBasis`: X = Σ_l sqrt(w_l) ξ_l s_l(t), ξ_l independent standard normal
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from typing import Any
+
 import numpy as np
 import scipy.fft
 import scipy.signal
+from numpy.typing import ArrayLike, NDArray
 from scipy import special, stats
 
 from roadvib.reception import metrics
@@ -60,16 +64,20 @@ VARIANCE_GAIN = 1e-2
 VARIANCE_ROWS_TAIL = 1e-4
 
 
-def _std_normal_pdf(x):
-    return np.exp(-0.5 * x * x) / np.sqrt(2 * np.pi)
+def _std_normal_pdf(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    pdf: NDArray[np.float64] = np.exp(-0.5 * x * x) / np.sqrt(2 * np.pi)
+    return pdf
 
 
-def _psi(x):
+def _psi(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """E[max(Z + x, 0)] for Z standard normal: φ(x) + x Φ(x)."""
-    return _std_normal_pdf(x) + x * special.ndtr(x)
+    psi: NDArray[np.float64] = _std_normal_pdf(x) + x * special.ndtr(x)
+    return psi
 
 
-def peak_levels(mean, variance, n_levels: int = 100) -> np.ndarray:
+def peak_levels(
+    mean: NDArray[np.float64], variance: NDArray[np.float64], n_levels: int = 100
+) -> np.ndarray:
     """A level grid [unit of y] for :func:`peak_distribution`: from a tenth of the largest
     standard deviation to the largest |mean| plus eight of them, log-spaced, and finely
     about the largest |mean| (± 6 standard deviations there, and just either side of it),
@@ -85,7 +93,14 @@ def peak_levels(mean, variance, n_levels: int = 100) -> np.ndarray:
     return np.unique(levels[levels > 0])
 
 
-def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, levels):
+def peak_distribution(
+    mean: ArrayLike,
+    mean_rate: ArrayLike,
+    variance: ArrayLike,
+    rate_variance: ArrayLike,
+    dt: float,
+    levels: ArrayLike,
+) -> NDArray[np.float64]:
     """P(max_t |y(t)| <= b) at each level b [-] (Rice, module docstring).
 
     Parameters
@@ -113,7 +128,7 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
     m0, m1 = m[None, :-1], m[None, 1:]
     b = np.asarray(levels, dtype=float)[:, None]
 
-    def time_at_level(level):
+    def time_at_level(level: NDArray[np.float64]) -> NDArray[np.float64]:
         # ∫ φ((level - m(t))/σ)/σ dt over each interval, m linear from m0 to m1
         jump = np.broadcast_to(m1 - m0, (level.shape[0], m0.shape[1]))
         u0, u1 = (level - m0) / sv, (level - m1) / sv
@@ -121,7 +136,8 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
         flat = dt * _std_normal_pdf(0.5 * (u0 + u1)) / sv
         with np.errstate(divide="ignore", invalid="ignore"):
             exact = dt * (special.ndtr(u0) - special.ndtr(u1)) / jump
-        return np.where(steep, exact, flat)
+        time: NDArray[np.float64] = np.where(steep, exact, flat)
+        return time
 
     up = sa * _psi(slope / sa) * time_at_level(b)
     down = sa * _psi(-slope / sa) * time_at_level(-b)
@@ -130,7 +146,10 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
     # random part, where the Poisson count of the mean's one sure crossing would not be)
     sd = np.sqrt(var)[None, :]
     marginal = special.ndtr((b - m[None, :]) / sd) - special.ndtr((-b - m[None, :]) / sd)
-    return np.clip(np.minimum(np.exp(-crossings), marginal.min(axis=1)), 0.0, 1.0)
+    cdf: NDArray[np.float64] = np.clip(
+        np.minimum(np.exp(-crossings), marginal.min(axis=1)), 0.0, 1.0
+    )
+    return cdf
 
 
 #: Gaussian draws of :func:`sampled_peak_distribution`: the expected peak to ~0.5 % (one
@@ -141,7 +160,9 @@ PEAK_DRAWS = 1000
 DRAW_SAMPLES_PER_PRODUCT = 16_000_000
 
 
-def _drawn_passages(rng, mean, scaled, n_draws: int):
+def _drawn_passages(
+    rng: np.random.Generator, mean: NDArray[np.float64], scaled: NDArray[np.float64], n_draws: int
+) -> Iterator[NDArray[np.floating[Any]]]:
     """Gaussian draws m + ξ @ scaled of a passage, a block of them at a time [unit].
 
     The product in single precision (its round-off, ~1e-6 of the random part, is far
@@ -155,7 +176,14 @@ def _drawn_passages(rng, mean, scaled, n_draws: int):
         yield mean[None, :] + xi.astype(np.float32) @ basis
 
 
-def sampled_peak_distribution(mean, weights, basis, levels, n_draws=PEAK_DRAWS, seed=0):
+def sampled_peak_distribution(
+    mean: ArrayLike,
+    weights: ArrayLike,
+    basis: ArrayLike,
+    levels: ArrayLike,
+    n_draws: int = PEAK_DRAWS,
+    seed: int = 0,
+) -> NDArray[np.float64]:
     """P(max_t |y(t)| <= b) at each level b, counted over Gaussian draws of y itself.
 
     y = m + Σ_l sqrt(w_l) ξ_l s_l is drawn ``n_draws`` times (ξ_l independent standard
@@ -178,8 +206,8 @@ def sampled_peak_distribution(mean, weights, basis, levels, n_draws=PEAK_DRAWS, 
     rng = np.random.default_rng(seed)
     scaled = np.sqrt(np.asarray(weights, dtype=float))[:, None] * np.asarray(basis, dtype=float)
     mean = np.asarray(mean, dtype=float)
-    peaks = [np.max(np.abs(y), axis=1) for y in _drawn_passages(rng, mean, scaled, n_draws)]
-    peaks = np.sort(np.concatenate(peaks))
+    blocks = [np.max(np.abs(y), axis=1) for y in _drawn_passages(rng, mean, scaled, n_draws)]
+    peaks = np.sort(np.concatenate(blocks))
     return np.searchsorted(peaks, np.asarray(levels, dtype=float), side="right") / peaks.size
 
 
@@ -189,8 +217,14 @@ EVENT_DRAWS = 200
 
 
 def sampled_running_maxima(
-    mean, weights, basis, sampling_rate: float, n_draws=EVENT_DRAWS, seed=1, time_constant=1.0
-):
+    mean: ArrayLike,
+    weights: ArrayLike,
+    basis: ArrayLike,
+    sampling_rate: float,
+    n_draws: int = EVENT_DRAWS,
+    seed: int = 1,
+    time_constant: float = 1.0,
+) -> NDArray[np.float64]:
     """Max over time of the 1 s running RMS of y = m + Σ_l sqrt(w_l) ξ_l s_l, per draw.
 
     The law of one passage's event maximum (UNI 9614's a_w,max for a Wm-weighted
@@ -218,7 +252,7 @@ def sampled_running_maxima(
     rng = np.random.default_rng(seed)
     scaled = np.sqrt(np.asarray(weights, dtype=float))[:, None] * np.asarray(basis, dtype=float)
     alpha = np.exp(-1.0 / (sampling_rate * time_constant))
-    out = []
+    out: list[NDArray[np.float64]] = []
     for y in _drawn_passages(rng, np.asarray(mean, dtype=float), scaled, n_draws):
         y = y.astype(float)  # the running mean in double precision, as running_rms
         running = scipy.signal.lfilter([1.0 - alpha], [1.0, -alpha], y**2, axis=-1)
@@ -226,7 +260,7 @@ def sampled_running_maxima(
     return np.sort(np.concatenate(out))
 
 
-def peak_summary(levels, cdf) -> dict:
+def peak_summary(levels: ArrayLike, cdf: ArrayLike) -> dict[str, float]:
     """Expected peak and its :data:`QUANTILES` from a CDF on ``levels`` [unit]."""
     levels = np.asarray(levels)
     cdf = np.maximum.accumulate(np.asarray(cdf))
@@ -237,7 +271,9 @@ def peak_summary(levels, cdf) -> dict:
     return out
 
 
-def expected_running_maximum(mean_square, sampling_rate: float, time_constant=1.0) -> float:
+def expected_running_maximum(
+    mean_square: ArrayLike, sampling_rate: float, time_constant: float = 1.0
+) -> float:
     """sqrt of the largest expected running mean square (the 1 s exponential average of
     ``mean_square`` = E y(t)², as :func:`roadvib.reception.metrics.running_rms` averages y²)."""
     alpha = np.exp(-1.0 / (sampling_rate * time_constant))
@@ -245,13 +281,15 @@ def expected_running_maximum(mean_square, sampling_rate: float, time_constant=1.
     return float(np.sqrt(max(float(np.max(running)), 0.0)))
 
 
-def expected_vdv(mean, variance, sampling_rate: float) -> float:
+def expected_vdv(
+    mean: NDArray[np.float64], variance: NDArray[np.float64], sampling_rate: float
+) -> float:
     """(E ∫ y⁴ dt)^(1/4) for y = m + X, X Gaussian of ``variance`` [unit · s^0.25]."""
     fourth = mean**4 + 6 * mean**2 * variance + 3 * variance**2
     return float((np.sum(fourth) / sampling_rate) ** 0.25)
 
 
-def _carrying(energy, tail: float = 1e-6) -> np.ndarray:
+def _carrying(energy: NDArray[np.float64], tail: float = 1e-6) -> NDArray[np.intp]:
     """Indices of the largest entries of ``energy`` that hold all but ``tail`` of it."""
     order = np.argsort(energy)[::-1]
     total = np.cumsum(energy[order])
@@ -260,7 +298,13 @@ def _carrying(energy, tail: float = 1e-6) -> np.ndarray:
     return order[: int(np.searchsorted(total, (1.0 - tail) * total[-1])) + 1]
 
 
-def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: float) -> dict:
+def band_energy_statistics(
+    mean: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    basis: NDArray[np.float64],
+    sampling_rate: float,
+    high: float,
+) -> dict[str, Any]:
     """Per-passage 1/3-octave band energies of y = m + Σ sqrt(w_l) ξ_l s_l [m²/s].
 
     The estimator of :func:`roadvib.reception.metrics.third_octave_bands` (record zero-padded
@@ -287,12 +331,13 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
     for b, (bins, gain) in enumerate(slices):
         gains[bins, b] = gain * bin_weight[bins]
     band_power = power_all @ gains  # (1 + n_rows, n_bands)
-    expected, variances = [], []
+    expected_list: list[float] = []
+    variance_list: list[float] = []
     for b, (bins, _) in enumerate(slices):
         lo, hi = bins.start, bins.stop
         gain = gains[lo:hi, b]
         row_energy = weights * band_power[1:, b]
-        expected.append(band_power[0, b] + row_energy.sum())
+        expected_list.append(band_power[0, b] + row_energy.sum())
         # variance of the quadratic form ||μ + R z||² (R rows: Re and Im of the bins),
         # on the rows that carry the band's random energy and the bins near the band
         rows = _carrying(row_energy, VARIANCE_ROWS_TAIL)
@@ -307,8 +352,8 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
         mu = spectrum[0, lo + near] * g
         mu_r = np.concatenate([mu.real, mu.imag])
         small = r @ r.T if r.shape[0] < r.shape[1] else r.T @ r  # ||R R^T|| = ||R^T R||
-        variances.append(2.0 * np.sum(small**2) + 4.0 * np.sum((r @ mu_r) ** 2))
-    expected, variances = np.array(expected), np.array(variances)
+        variance_list.append(2.0 * np.sum(small**2) + 4.0 * np.sum((r @ mu_r) ** 2))
+    expected, variances = np.array(expected_list), np.array(variance_list)
     low, high_q = expected.copy(), expected.copy()
     spread = (variances > 0) & (expected > 0)
     shape = expected[spread] ** 2 / variances[spread]

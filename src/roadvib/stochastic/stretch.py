@@ -25,8 +25,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from roadvib.stochastic.psd import RoughnessPSD
+    from roadvib.vehicles import VehicleModel
 
 __all__ = ["ROUGH_STRETCH_ERROR", "StretchStatistics", "load_bandwidth", "stretch_statistics"]
 
@@ -36,7 +41,9 @@ __all__ = ["ROUGH_STRETCH_ERROR", "StretchStatistics", "load_bandwidth", "stretc
 ROUGH_STRETCH_ERROR = 0.15
 
 
-def load_bandwidth(vehicle, psd, speed: float, n_points: int = 4000) -> np.ndarray:
+def load_bandwidth(
+    vehicle: VehicleModel, psd: RoughnessPSD, speed: float, n_points: int = 4000
+) -> np.ndarray:
     """Statistical bandwidth n_s = (∫ P dn)² / ∫ P² dn of each contact point's dynamic force
     over the rough road ``psd`` at ``speed`` [m/s], in cycles/m (module docstring).
 
@@ -86,7 +93,9 @@ class StretchStatistics:
         return 1.0 / (4.0 * error**2 * float(self.bandwidth[self.worst]))
 
 
-def stretch_statistics(vehicle, psd, speed: float, length: float) -> StretchStatistics:
+def stretch_statistics(
+    vehicle: VehicleModel, psd: RoughnessPSD, speed: float, length: float
+) -> StretchStatistics:
     """:class:`StretchStatistics` of ``vehicle`` at ``speed`` [m/s] over ``length`` [m] of
     the rough road ``psd`` (a :class:`~roadvib.stochastic.RoughnessPSD`)."""
     bandwidth = load_bandwidth(vehicle, psd, speed)

@@ -23,9 +23,11 @@ are independent draws, as they are taken everywhere here.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from roadvib import _checks
 from roadvib.interop import Exportable
@@ -60,7 +62,7 @@ class Flow:
     vdv_fourth: np.ndarray
     weighted_energy: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.non_negative("per_hour", self.per_hour, "1/h")
 
     @property
@@ -108,7 +110,9 @@ class TrafficExposure(Exportable):
     overlap: np.ndarray
 
 
-def traffic_exposure(flows, band_nominal_hz, period_s: float) -> TrafficExposure:
+def traffic_exposure(
+    flows: Iterable[Flow], band_nominal_hz: ArrayLike, period_s: float
+) -> TrafficExposure:
     """The long-term band levels, RMS and period VDV of the ``flows`` (module docstring).
 
     Parameters
@@ -124,7 +128,9 @@ def traffic_exposure(flows, band_nominal_hz, period_s: float) -> TrafficExposure
     if not flows:
         raise ValueError("give at least one traffic flow")
     period_s = _checks.positive("period_s", period_s, "s")
-    mean_square = sum(f.rate * np.asarray(f.band_energy, dtype=float) for f in flows)
+    mean_square = sum(
+        (f.rate * np.asarray(f.band_energy, dtype=float) for f in flows), np.zeros(())
+    )
     counts = np.array([f.rate * period_s for f in flows])
     vdv = np.array([np.asarray(f.vdv_fourth, dtype=float) ** 0.25 for f in flows])
     energy = np.array([np.asarray(f.weighted_energy, dtype=float) for f in flows])
@@ -145,7 +151,13 @@ def traffic_exposure(flows, band_nominal_hz, period_s: float) -> TrafficExposure
     )
 
 
-def poisson_train(pulses, rate: float, duration: float, sampling_rate: float, seed) -> np.ndarray:
+def poisson_train(
+    pulses: ArrayLike,
+    rate: float,
+    duration: float,
+    sampling_rate: float,
+    seed: int | np.random.Generator | None,
+) -> np.ndarray:
     """A record of passages at Poisson times: each a pulse drawn from ``pulses``.
 
     The synthesis that Campbell's theorem predicts (tested against it): arrival times

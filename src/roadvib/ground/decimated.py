@@ -16,6 +16,7 @@ array is passed to the wrapped model unchanged.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from roadvib.ground.base import Propagator
@@ -72,7 +73,9 @@ class FrequencyDecimated(Propagator):
     def frequency_remedy(self, frequency: float) -> str:
         return self.propagator.frequency_remedy(frequency)
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """``green_zz`` of the wrapped model [m/N]; on a (distances, 1) × (1, frequencies)
         grid of uniform frequencies from 0 Hz, decimated and splined."""
         d = np.asarray(distance, float)
@@ -87,7 +90,7 @@ class FrequencyDecimated(Propagator):
             and row[0] == 0.0
             and np.allclose(np.diff(row), row[1], rtol=1e-9, atol=0)
         )
-        if not uniform:
+        if not uniform or row is None:  # (row is None: not uniform)
             return self.propagator.green_zz(distance, frequency)
         # the lowest 3 step frequencies are evaluated each: near 0 Hz the quasi-static part
         # has a kink in |f| that no spline through 0 follows (2.5 % errors in the first bins
@@ -99,4 +102,5 @@ class FrequencyDecimated(Propagator):
         lag = 2j * np.pi * d / c  # (n_d, 1)
         smooth = coarse * np.exp(lag * row[None, keep])
         spline = CubicSpline(row[keep], smooth, axis=1)
-        return spline(row) * np.exp(-lag * row[None, :])
+        green: npt.NDArray[np.complex128] = spline(row) * np.exp(-lag * row[None, :])
+        return green

@@ -40,11 +40,16 @@ import logging
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib._checks import AccuracyWarning, warn_user
 from roadvib.ground.base import Propagator
+
+if TYPE_CHECKING:
+    from roadvib.loads import MovingLoads
 
 __all__ = ["MeasuredMobility", "fta_band_energy", "read_mobility_csv"]
 
@@ -61,7 +66,7 @@ def _column(names: list[str], *words: str) -> int | None:
     return None
 
 
-def read_mobility_csv(path) -> dict[str, np.ndarray]:
+def read_mobility_csv(path: str | Path) -> dict[str, np.ndarray]:
     """The columns of a mobility CSV: ``distance`` [m], ``frequency`` [Hz] (a frequency or a
     1/3-octave band centre), ``magnitude`` [m/s/N] and, if present, ``phase`` [rad].
 
@@ -123,7 +128,12 @@ def read_mobility_csv(path) -> dict[str, np.ndarray]:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
-def _grid(distance, frequency, values, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _grid(
+    distance: npt.NDArray[np.float64],
+    frequency: npt.NDArray[np.float64],
+    values: npt.NDArray[np.float64],
+    what: str,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     r = np.unique(distance)
     f = np.unique(frequency)
     table = np.full((r.size, f.size), np.nan)
@@ -137,7 +147,9 @@ def _grid(distance, frequency, values, what: str) -> tuple[np.ndarray, np.ndarra
     return r, f, table
 
 
-def _interp_log(x: np.ndarray, grid: np.ndarray, axis_values: np.ndarray) -> np.ndarray:
+def _interp_log(
+    x: npt.NDArray[np.float64], grid: npt.NDArray[np.float64], axis_values: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
     """Linear interpolation of ``axis_values`` (first axis on ``grid``) at ``x``, in log x,
     extrapolated with the end segments' slopes."""
     lg = np.log(grid)
@@ -146,7 +158,10 @@ def _interp_log(x: np.ndarray, grid: np.ndarray, axis_values: np.ndarray) -> np.
         return np.repeat(axis_values[:1], lx.size, axis=0)
     i = np.clip(np.searchsorted(lg, lx) - 1, 0, grid.size - 2)
     t = (lx - lg[i]) / (lg[i + 1] - lg[i])
-    return axis_values[i] * (1 - t)[:, None] + axis_values[i + 1] * t[:, None]
+    values: npt.NDArray[np.float64] = (
+        axis_values[i] * (1 - t)[:, None] + axis_values[i + 1] * t[:, None]
+    )
+    return values
 
 
 class MeasuredMobility(Propagator):
@@ -174,7 +189,16 @@ class MeasuredMobility(Propagator):
     one, where it matters most.
     """
 
-    def __init__(self, distance, frequency, magnitude, phase=None, *, phase_velocity, name=""):
+    def __init__(
+        self,
+        distance: npt.ArrayLike,
+        frequency: npt.ArrayLike,
+        magnitude: npt.ArrayLike,
+        phase: npt.ArrayLike | None = None,
+        *,
+        phase_velocity: float,
+        name: str = "",
+    ) -> None:
         c = float(phase_velocity)
         if not (math.isfinite(c) and c > 0):
             raise ValueError(f"phase_velocity must be > 0 m/s, got {phase_velocity!r}")
@@ -216,12 +240,23 @@ class MeasuredMobility(Propagator):
         """The stated phase velocity [m/s] (the spacing and padding rules use it)."""
         return self.phase_velocity
 
-    def mobility(self, distance, frequency) -> np.ndarray:
+    def mobility(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.float64]:
         """|Y(r, f)| [m/s/N] at ``distance`` [m] > 0 and ``frequency`` [Hz] > 0 (broadcast)."""
         r, f = np.broadcast_arrays(np.asarray(distance, float), np.abs(np.asarray(frequency)))
-        return np.exp(self._log_table(r, f, self._log_magnitude, hold_low=True))
+        magnitude: npt.NDArray[np.float64] = np.exp(
+            self._log_table(r, f, self._log_magnitude, hold_low=True)
+        )
+        return magnitude
 
-    def _log_table(self, r, f, table, hold_low: bool) -> np.ndarray:
+    def _log_table(
+        self,
+        r: npt.NDArray[np.float64],
+        f: npt.NDArray[np.float64],
+        table: npt.NDArray[np.float64],
+        hold_low: bool,
+    ) -> npt.NDArray[np.float64]:
         shape = r.shape
         r, f = r.ravel(), f.ravel()
         f_lo = self.frequencies[0]
@@ -237,7 +272,9 @@ class MeasuredMobility(Propagator):
             out[low] += np.log(np.maximum(f[low], 1e-300) / f_lo)
         return out.reshape(shape)
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Vertical displacement per unit vertical point force [m/N]: Y / (iω).
 
         Parameters
@@ -265,27 +302,32 @@ class MeasuredMobility(Propagator):
         psi = self._log_table(r, f_eval, self._residual_phase, hold_low=False)
         phase = np.where(fa >= f_lo, psi - 2 * np.pi * fa * r / self.phase_velocity, 0.0)
         g = u * np.exp(1j * phase)
-        return np.where(f < 0, np.conj(g), g)
+        green: npt.NDArray[np.complex128] = np.where(f < 0, np.conj(g), g)
+        return green
 
     def band_mobility_squared(
-        self, distance, mid_frequency: float, power_gain: Callable
-    ) -> np.ndarray:
+        self,
+        distance: npt.ArrayLike,
+        mid_frequency: float,
+        power_gain: Callable[[npt.NDArray[Any], float], npt.ArrayLike],
+    ) -> npt.NDArray[np.float64]:
         """The band mean of |Y|² at ``distance`` [m], weighted by the band filter's power
         gain ``power_gain(f, mid_frequency)`` [(m/s/N)²] (256 frequencies from a quarter to
         four times the mid-band frequency)."""
         f = np.geomspace(mid_frequency / 4.0, mid_frequency * 4.0, 256)
         w = np.asarray(power_gain(f, mid_frequency), float) * f  # d(log f) weights
         y2 = self.mobility(np.asarray(distance, float)[:, None], f[None, :]) ** 2
-        return (y2 * w).sum(axis=1) / w.sum()
+        mean: npt.NDArray[np.float64] = (y2 * w).sum(axis=1) / w.sum()
+        return mean
 
 
 def fta_band_energy(
     mobility: MeasuredMobility,
-    loads,
-    receivers,
-    mid_frequencies,
-    power_gain: Callable,
-) -> np.ndarray:
+    loads: MovingLoads,
+    receivers: npt.ArrayLike,
+    mid_frequencies: npt.ArrayLike,
+    power_gain: Callable[[npt.NDArray[Any], float], npt.ArrayLike],
+) -> npt.NDArray[np.float64]:
     """The FTA detailed method's band energy at each receiver [m²/s] (module docstring).
 
     Parameters

@@ -21,7 +21,11 @@ needs): build it for the slowest ground of the set.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, NoReturn
+
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
@@ -35,6 +39,11 @@ from roadvib.ground.moving import (
 from roadvib.ground.site import propagator_key, require_fit
 from roadvib.motion import GroundMotion
 
+if TYPE_CHECKING:
+    from roadvib.ground.base import Propagator
+    from roadvib.ground.site import SiteGeometry
+    from roadvib.loads import MovingLoads
+
 __all__ = ["ReducedSite", "reference_geometry_propagator"]
 
 
@@ -42,13 +51,15 @@ class _Reference:
     """Stands for the slowest ground of a set when a geometry is laid out (only its
     slowest wave velocity is read)."""
 
-    def __init__(self, slowest_wave_velocity: float):
+    def __init__(self, slowest_wave_velocity: float) -> None:
         self.slowest_wave_velocity = float(slowest_wave_velocity)
 
     def __repr__(self) -> str:
         return f"slowest ground (c = {self.slowest_wave_velocity:.6g} m/s)"
 
-    def green_zz(self, distance, frequency):  # pragma: no cover (never evaluated)
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> NoReturn:  # pragma: no cover (never evaluated)
         raise TypeError("the reference of a reduced site has no Green's functions")
 
 
@@ -60,9 +71,15 @@ def reference_geometry_propagator(slowest_wave_velocity: float) -> _Reference:
     return _Reference(slowest_wave_velocity)
 
 
-def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForces:
+def _line_forces(
+    loads: MovingLoads,
+    lines: Sequence[float] | npt.NDArray[np.float64],
+    x0: float,
+    dx: float,
+    n_points: int,
+) -> PointForces:
     """The loads on the path points of each wheel line, line after line (as the site's)."""
-    parts = []
+    parts: list[PointForces] = []
     for line, y in enumerate(lines):
         on_line = np.abs(loads.track_offset - y) < 1e-9
         if not np.any(on_line):
@@ -89,7 +106,7 @@ class ReducedSite:
         Loads that fit it.
     """
 
-    def __init__(self, geometry, loads):
+    def __init__(self, geometry: SiteGeometry, loads: MovingLoads) -> None:
         require_fit(geometry, loads, "site")
         g = geometry
         self.geometry = g
@@ -123,12 +140,15 @@ class ReducedSite:
         """Memory of the folded forces [B]."""
         return int(self.folded.nbytes)
 
-    def green(self, propagator) -> np.ndarray:
+    def green(self, propagator: Propagator) -> npt.NDArray[np.complex128]:
         """The Green's functions of ``propagator`` on the grid rows, band-limited as the
         site's table, shape (n_rows, n_freq) [m/N] (sites of one geometry share them)."""
         g = self.geometry
         green = propagator.green_zz(self.rows[:, None], g.frequencies[None, :])
-        return green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+        limited: npt.NDArray[np.complex128] = (
+            green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+        )
+        return limited
 
     def same_grid(self, other: ReducedSite) -> bool:
         """Whether ``other`` has this site's grid rows and frequencies (and so the same
@@ -141,7 +161,9 @@ class ReducedSite:
             and a.frequency_max == b.frequency_max
         )
 
-    def response(self, propagator, green: np.ndarray | None = None) -> GroundMotion:
+    def response(
+        self, propagator: Propagator, green: npt.NDArray[np.complex128] | None = None
+    ) -> GroundMotion:
         """The site's response to the loads on the ground ``propagator`` [m, m/s, m/s²], up
         positive, as :meth:`roadvib.ground.site.Site.response` of the site built for it;
         ``green``: :meth:`green` of ``propagator`` when already computed."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import html
 import math
+from typing import Any
 
 from roadvib.results import case_labels, case_rows
 
@@ -23,11 +24,11 @@ def _e(value: object) -> str:
     return html.escape(str(value))
 
 
-def _db(value: float) -> str:
+def _db(value: float | None) -> str:
     return "–" if value is None or not math.isfinite(value) else f"{value:.1f}"
 
 
-def mobility_section(doc: dict) -> list[str]:
+def mobility_section(doc: dict[str, Any]) -> list[str]:
     """The Measured mobility section (HTML lines); nothing without a measured mobility."""
     chosen = [
         (label, case)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+from collections.abc import Mapping
 from typing import Any
 
 from roadvib.results import case_labels
@@ -30,7 +31,7 @@ def _mm(value: float) -> str:
     return f"{1e3 * value:.3g}"
 
 
-def _describe(block: dict) -> str:
+def _describe(block: dict[str, Any]) -> str:
     how = "Latin hypercube" if block["sampling"] == "latin_hypercube" else "random draws"
     if block["source"] == "ensemble":
         what = (
@@ -54,14 +55,14 @@ def _describe(block: dict) -> str:
     )
 
 
-def exceeds_text(verdict: dict) -> str:
+def exceeds_text(verdict: dict[str, Any]) -> str:
     """'exceeds with probability 0.12 (± 0.06)' for one verdict of the block."""
     p = verdict["exceeds"]["probability"]
     se = verdict["exceeds"]["standard_error"]
     return f"exceeds with probability {p:.2f} (± {se:.2f})"
 
 
-def _rows(block: dict, labels: list[str]) -> tuple[list[str], list[str]]:
+def _rows(block: dict[str, Any], labels: list[str]) -> tuple[list[str], list[str]]:
     ppv_rows, verdict_rows = [], []
     for label, case in zip(labels, block["cases"], strict=True):
         for rec in case["receivers"]:
@@ -83,7 +84,7 @@ def _rows(block: dict, labels: list[str]) -> tuple[list[str], list[str]]:
     return ppv_rows, verdict_rows
 
 
-def _verdict_row(label: str, place: str, v: dict) -> str:
+def _verdict_row(label: str, place: str, v: dict[str, Any]) -> str:
     value = v["value"]
     unit = _e(v["unit"])
     return (
@@ -95,7 +96,7 @@ def _verdict_row(label: str, place: str, v: dict) -> str:
     )
 
 
-def band_figure(block: dict, labels: list[str]) -> bytes:
+def band_figure(block: dict[str, Any], labels: list[str]) -> bytes:
     """PNG: each case's first receiver's band levels, nominal and 5-95 % over the grounds."""
     import matplotlib
 
@@ -121,7 +122,9 @@ def band_figure(block: dict, labels: list[str]) -> bytes:
     return buffer.getvalue()
 
 
-def uncertainty_section(doc: dict, inline_png: dict | None = None) -> list[str]:
+def uncertainty_section(
+    doc: dict[str, Any], inline_png: Mapping[str, bytes] | None = None
+) -> list[str]:
     """The Uncertainty section (HTML lines); nothing when no scenario propagated one. The
     band figure is drawn when ``inline_png`` holds the report's figures (the scenario
     asked for figures)."""

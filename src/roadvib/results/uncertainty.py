@@ -17,9 +17,16 @@ quantiles of one passage, from :mod:`roadvib.stochastic`) is stored next to it a
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from roadvib.reception.verdicts import Assessment
+    from roadvib.results.document import Case
+    from roadvib.scenario import Scenario
 
 __all__ = ["QUANTILES", "exceedance", "quantiles", "uncertainty_block"]
 
@@ -27,7 +34,7 @@ __all__ = ["QUANTILES", "exceedance", "quantiles", "uncertainty_block"]
 QUANTILES = {"p05": 0.05, "p50": 0.50, "p95": 0.95}
 
 
-def quantiles(values) -> dict[str, Any]:
+def quantiles(values: npt.ArrayLike) -> dict[str, Any]:
     """p05, p50 and p95 of ``values`` along the first axis (a float or a list each)."""
     a = np.asarray(values, float)
     out: dict[str, Any] = {}
@@ -37,7 +44,7 @@ def quantiles(values) -> dict[str, Any]:
     return out
 
 
-def exceedance(exceeds) -> dict[str, float]:
+def exceedance(exceeds: npt.ArrayLike) -> dict[str, float]:
     """The probability of exceeding [-] (share of samples) and its binomial standard error."""
     flags = np.asarray(exceeds, bool)
     n = flags.size
@@ -45,20 +52,22 @@ def exceedance(exceeds) -> dict[str, float]:
     return {"probability": p, "standard_error": math.sqrt(p * (1.0 - p) / n) if n else math.nan}
 
 
-def _exceeds(v: dict) -> bool:
+def _exceeds(v: dict[str, Any]) -> bool:
     if v["verdict"] in ("pass", "exceeds"):
-        return v["verdict"] == "exceeds"
+        return bool(v["verdict"] == "exceeds")
     return bool(np.isfinite(v["ratio"]) and v["ratio"] > 1.0)
 
 
-def _parameters(sc) -> list[dict]:
+def _parameters(sc: Scenario) -> list[dict[str, Any]]:
     spec = sc.data["ground"]["uncertainty"]
     if spec.get("ensemble"):
         return [{"source": spec.get("source") or "ensemble", "members": len(spec["ensemble"])}]
     return [dict(p) for p in spec["parameters"]]
 
 
-def _receiver_entry(name: str, k: int, base, ok: list[dict], c: int) -> dict:
+def _receiver_entry(
+    name: str, k: int, base: Case, ok: list[dict[str, Any]], c: int
+) -> dict[str, Any]:
     rows = [r["cases"][c] for r in ok]
     entry: dict[str, Any] = {"name": name}
     for key in ("ppv_m_s", "fta_level_vdb", "vdv_wb_m_s175", "wm_event_maximum_m_s2"):
@@ -94,7 +103,7 @@ def _receiver_entry(name: str, k: int, base, ok: list[dict], c: int) -> dict:
     return entry
 
 
-def _verdict_entry(a, judged: list[dict]) -> dict[str, Any]:
+def _verdict_entry(a: Assessment, judged: list[dict[str, Any]]) -> dict[str, Any]:
     """One verdict over the samples: the nominal Assessment ``a`` and the samples' numbers."""
     return {
         "key": a.key,
@@ -110,7 +119,7 @@ def _verdict_entry(a, judged: list[dict]) -> dict[str, Any]:
     }
 
 
-def _road_spread(base, k: int) -> dict | None:
+def _road_spread(base: Case, k: int) -> dict[str, float] | None:
     """The road's 5-95 % band of the PPV at receiver ``k`` on the nominal ground (spectral
     path), or None."""
     stats = getattr(base, "statistics", None)
@@ -122,7 +131,9 @@ def _road_spread(base, k: int) -> dict | None:
     return out
 
 
-def uncertainty_block(sc, cases, records: list[dict]) -> dict[str, Any]:
+def uncertainty_block(
+    sc: Scenario, cases: Sequence[Case], records: list[dict[str, Any]]
+) -> dict[str, Any]:
     """The ``uncertainty`` entry of a scenario in results.json.
 
     Parameters

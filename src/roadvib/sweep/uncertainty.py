@@ -27,10 +27,12 @@ import os
 import time
 import warnings
 from collections import OrderedDict
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks, progress, runner, scenario
 from roadvib._checks import CostWarning, RoadvibWarning, warn_user
@@ -41,6 +43,15 @@ from roadvib.reception.assessment import receiver_metrics
 from roadvib.reception.building import derived_motions
 from roadvib.results.uncertainty import uncertainty_block
 from roadvib.scenario.uncertainty import ground_samples, sample_data
+
+if TYPE_CHECKING:
+    from roadvib.ground.base import Propagator
+    from roadvib.loads import MovingLoads
+    from roadvib.motion import GroundMotion
+    from roadvib.reception.verdicts import Assessment
+    from roadvib.results.document import Case
+    from roadvib.scenario import Scenario
+    from roadvib.scenario.loader import VehicleRun
 
 __all__ = [
     "PendingUncertainty",
@@ -66,10 +77,15 @@ REDUCED_KEPT = 8
 REDUCED_MAX_BYTES = 1e9
 #: The Green's functions of the sample being computed, by its propagator (cleared after
 #: each sample).
-_GREENS: dict[int, list] = {}
+_GREENS: dict[int, list[tuple[ReducedSite, npt.NDArray[np.complex128]]]] = {}
 
 
-def _motion(sc, propagated, reference: tuple[str, float] | None, case_key: str):
+def _motion(
+    sc: Scenario,
+    propagated: MovingLoads,
+    reference: tuple[str, float] | None,
+    case_key: str,
+) -> GroundMotion:
     """A sample's motion at the receivers: through the folded site of its case (the
     realisation path; built once per process for the slowest ground of the samples,
     ``reference`` = (the samples' common key, that ground's slowest wave velocity [m/s])),
@@ -89,15 +105,22 @@ def _motion(sc, propagated, reference: tuple[str, float] | None, case_key: str):
         while len(REDUCED) > REDUCED_KEPT:
             REDUCED.popitem(last=False)
     # the road variants of a sample share its Green's functions on their common grid
-    for other, green in _GREENS.get(id(sc.propagator), []):
+    # (Scenario.propagator is typed object: scenario is not checked; it is the ground)
+    ground: Propagator = sc.propagator  # type: ignore[assignment]
+    for other, green in _GREENS.get(id(ground), []):
         if other.same_grid(site):
-            return site.response(sc.propagator, green)
-    green = site.green(sc.propagator)
-    _GREENS.setdefault(id(sc.propagator), []).append((site, green))
-    return site.response(sc.propagator, green)
+            return site.response(ground, green)
+    green = site.green(ground)
+    _GREENS.setdefault(id(ground), []).append((site, green))
+    return site.response(ground, green)
 
 
-def _case_numbers(sc, road_name: str, run, reference=None) -> dict[str, Any]:
+def _case_numbers(
+    sc: Scenario,
+    road_name: str,
+    run: VehicleRun,
+    reference: tuple[str, float] | None = None,
+) -> dict[str, Any]:
     """One road × vehicle × speed of a sample at the scenario's receivers."""
     road = sc.roads[road_name]
     loads, propagated = runner.pass_loads(sc, road, run)
@@ -121,8 +144,9 @@ def _case_numbers(sc, road_name: str, run, reference=None) -> dict[str, Any]:
         case.metrics = receiver_metrics(motion, analysis["frequency_max"])
     else:
         derived = derived_motions(sc.buildings, motion)
-        case.statistics = runner.expected_case(sc, run, loads, propagated, points, motion, derived)
-        case.metrics = case.statistics.receiver_metrics()
+        statistics = runner.expected_case(sc, run, loads, propagated, points, motion, derived)
+        case.statistics = statistics
+        case.metrics = statistics.receiver_metrics()
     runner.judge_case(sc, case)
     m = case.metrics
     out: dict[str, Any] = {k: np.asarray(m[k], float).tolist() for k in SAMPLE_SCALARS}
@@ -143,7 +167,7 @@ def _case_numbers(sc, road_name: str, run, reference=None) -> dict[str, Any]:
     return out
 
 
-def _verdict(a) -> dict[str, Any]:
+def _verdict(a: Assessment) -> dict[str, Any]:
     """One Assessment as the numbers a sample keeps."""
     return {
         "key": a.key,
@@ -158,7 +182,7 @@ def _verdict(a) -> dict[str, Any]:
 
 
 def run_sample(
-    data: dict,
+    data: dict[str, Any],
     source: str | None,
     index: int,
     step: int = 1,
@@ -172,12 +196,16 @@ def run_sample(
     (:data:`REDUCED`; None: each sample builds its sites as the runner does)."""
     start = time.perf_counter()
     record: dict[str, Any] = {"index": index, "ground": data["ground"]}
-    caught: list[dict] = []
+    caught: list[dict[str, Any]] = []
     try:
         with _checks.collecting(caught):
             sc = scenario.from_dict(data, Path(source) if source else None)
             if step > 1:
-                sc = dataclasses.replace(sc, propagator=FrequencyDecimated(sc.propagator, step))
+                # Scenario.propagator is typed object (scenario is not checked): the ground
+                sc = dataclasses.replace(
+                    sc,
+                    propagator=FrequencyDecimated(sc.propagator, step),  # type: ignore[arg-type]
+                )
             record["cases"] = [
                 _case_numbers(sc, road, run, reference) for road in sc.roads for run in sc.runs
             ]
@@ -198,7 +226,14 @@ class _Cluster:
     :mod:`roadvib.sweep.execute`: one task per sample, one thread per worker, the
     scheduler's INFO logs held to warnings)."""
 
-    def __init__(self, tasks: list[dict], source: str | None, workers: int, step: int, reference):
+    def __init__(
+        self,
+        tasks: list[dict[str, Any]],
+        source: str | None,
+        workers: int,
+        step: int,
+        reference: tuple[str, float] | None,
+    ) -> None:
         from dask.distributed import Client, LocalCluster
 
         self._quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
@@ -216,10 +251,10 @@ class _Cluster:
             for i, data in enumerate(tasks)
         ]
 
-    def gather(self, bar) -> list[dict]:
+    def gather(self, bar: Any) -> list[dict[str, Any]]:
         from dask.distributed import as_completed
 
-        records: list[dict] = []
+        records: list[dict[str, Any]] = []
         for future in as_completed(self.futures):
             records.append(future.result())
             future.release()
@@ -235,13 +270,13 @@ class _Cluster:
             lg.setLevel(level)
 
 
-def _reference(tasks: list[dict], source: str | None) -> tuple[str, float] | None:
+def _reference(tasks: list[dict[str, Any]], source: str | None) -> tuple[str, float] | None:
     """The samples' common key (their scenario without its ground) and the slowest wave
     velocity of their grounds [m/s]; None when a sample does not build (its record will
     say why) or states no slowest velocity."""
     common = [{k: v for k, v in t.items() if k != "ground"} for t in tasks[:1]]
     key = hashlib.sha256(json.dumps(common, sort_keys=True, default=str).encode()).hexdigest()
-    velocities = []
+    velocities: list[float | None] = []
     for data in tasks:
         try:
             with warnings.catch_warnings():
@@ -249,10 +284,13 @@ def _reference(tasks: list[dict], source: str | None) -> tuple[str, float] | Non
                 sc = scenario.from_dict(data, Path(source) if source else None)
         except Exception:
             return None
-        velocities.append(sc.propagator.slowest_wave_velocity)
-    if any(v is None for v in velocities):
+        # Scenario.propagator is typed object (scenario is not checked): the ground model
+        ground: Propagator = sc.propagator  # type: ignore[assignment]
+        velocities.append(ground.slowest_wave_velocity)
+    stated = [v for v in velocities if v is not None]
+    if len(stated) < len(velocities):
         return None
-    return key[:16], float(min(velocities))
+    return key[:16], float(min(stated))
 
 
 class PendingUncertainty:
@@ -272,7 +310,7 @@ class PendingUncertainty:
         No progress bar.
     """
 
-    def __init__(self, sc, *, workers: int | None = None, quiet: bool = True):
+    def __init__(self, sc: Scenario, *, workers: int | None = None, quiet: bool = True) -> None:
         self.sc = sc
         self.quiet = quiet
         self.started = time.perf_counter()
@@ -299,7 +337,7 @@ class PendingUncertainty:
             else None
         )
 
-    def records(self) -> list[dict]:
+    def records(self) -> list[dict[str, Any]]:
         """Every sample's record (:func:`run_sample`), in sample order."""
         bar = progress.bar(
             total=len(self.tasks),
@@ -326,7 +364,7 @@ class PendingUncertainty:
                 warn_user(f"uncertainty sample {r['index']} failed: {r['error']}", RoadvibWarning)
         return records
 
-    def finish(self, cases) -> dict[str, Any]:
+    def finish(self, cases: Sequence[Case]) -> dict[str, Any]:
         """The ``uncertainty`` block: the samples gathered and summarised against the
         computed nominal ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""
         block = uncertainty_block(self.sc, cases, self.records())
@@ -340,7 +378,9 @@ class PendingUncertainty:
             self._cluster = None
 
 
-def start_uncertainty(sc, *, workers: int | None = None, quiet: bool = True):
+def start_uncertainty(
+    sc: Scenario, *, workers: int | None = None, quiet: bool = True
+) -> PendingUncertainty | None:
     """The samples of ``sc`` started (:class:`PendingUncertainty`), or None without
     ``analysis.uncertainty``: :func:`roadvib.runner.run_to_directory`'s hook."""
     if sc.data["analysis"].get("uncertainty") is None:
@@ -348,12 +388,16 @@ def start_uncertainty(sc, *, workers: int | None = None, quiet: bool = True):
     return PendingUncertainty(sc, workers=workers, quiet=quiet)
 
 
-def sample_records(sc, *, workers: int | None = None, quiet: bool = True) -> list[dict]:
+def sample_records(
+    sc: Scenario, *, workers: int | None = None, quiet: bool = True
+) -> list[dict[str, Any]]:
     """Every sample's record (:func:`run_sample`), in sample order."""
     return PendingUncertainty(sc, workers=workers, quiet=quiet).records()
 
 
-def propagate_uncertainty(sc, cases, *, workers: int | None = None, quiet: bool = True):
+def propagate_uncertainty(
+    sc: Scenario, cases: Sequence[Case], *, workers: int | None = None, quiet: bool = True
+) -> dict[str, Any] | None:
     """The ``uncertainty`` block of a scenario's results (None without
     ``analysis.uncertainty``): its samples run and summarised against the computed
     ``cases`` (:func:`roadvib.results.uncertainty.uncertainty_block`)."""

@@ -29,7 +29,13 @@ UNCHECKED = (
     "roadvib.ground.site",
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
-    "roadvib.design",
+    "roadvib.design.calming",
+    "roadvib.design.figures",
+    "roadvib.design.optimise",
+    "roadvib.design.outputs",
+    "roadvib.design.parallel",
+    "roadvib.design.run",
+    "roadvib.design.shapes",
     "roadvib.fem",
     "roadvib.scenario",
     "roadvib.runner",
@@ -209,6 +215,22 @@ def test_passage_statistics_without_draws_give_no_draws_to_the_receiver_metrics(
     # with draws, the levels of the draws as before
     drawn = dataclasses.replace(stats, fta_peak_rms_draws=np.full((n_rec, 3), 25.4e-6))
     np.testing.assert_allclose(drawn.receiver_metrics()["fta_level_draws_vdb"], 60.0, rtol=1e-9)
+
+
+def test_the_worst_ppv_of_a_hump_known_legal_is_refused_for_an_illegal_one():
+    from roadvib.design import summary
+
+    # the report and the build sentence read the worst PPV of the chosen design and of
+    # legal baselines: worst_ppv is None for an illegal hump, legal_worst_ppv says so
+    legal = {"family": "sinusoidal", "vibration": {"ppv_m_s": [[1e-3, 4e-3], [2e-3, 3e-3]]}}
+    legal["vibration"]["runs"] = ["bus", "truck"]
+    worst = summary.legal_worst_ppv(legal)
+    assert worst == summary.worst_ppv(legal)
+    assert (worst["ppv_m_s"], worst["run"], worst["receiver"]) == (4e-3, "bus", 1)
+    illegal = {"family": "sinusoidal", "vibration": None}
+    assert summary.worst_ppv(illegal) is None
+    with pytest.raises(ValueError, match="illegal hump has no worst PPV"):
+        summary.legal_worst_ppv(illegal)
 
 
 @pytest.mark.slow

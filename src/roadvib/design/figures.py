@@ -214,7 +214,7 @@ def vibration(plt, doc: dict):
     ax.set_yticklabels([label for label, _ in shown], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlim(
-        0, 1.15 * max((1e3 * summary.worst_ppv(e)["ppv_m_s"] for _, e in shown), default=1.0)
+        0, 1.15 * max((1e3 * summary.legal_worst_ppv(e)["ppv_m_s"] for _, e in shown), default=1.0)
     )
     ax.set_xlabel("PPV, worst of the heavy vehicles' runs [mm/s]")
     ax.grid(True, axis="x", alpha=0.3)

@@ -24,6 +24,7 @@ Some bounds are the designer's, not a rule's; each frame's ``notes`` says which.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from roadvib import _checks
@@ -50,7 +51,9 @@ KINDS = ("sinusoid", "plateau", "round_top")
 _MPH = 0.44704  # 1 mile per hour [m/s]
 
 
-def _ramp_table(label: str, pairs) -> tuple[tuple[float, float], ...]:
+def _ramp_table(
+    label: str, pairs: Iterable[tuple[float, float]]
+) -> tuple[tuple[float, float], ...]:
     """((height [m], ramp length [m]), ...) checked: positive, heights increasing."""
     out = tuple((float(h), float(a)) for h, a in pairs)
     for i, (h, a) in enumerate(out):
@@ -104,7 +107,7 @@ class ShapeRule:
     curved_ramps: tuple[tuple[float, float], ...] = ()
     clause: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
         label = f"{self.kind} rule:"
@@ -187,11 +190,11 @@ class LegalFrame:
     notes: str = ""
     slope_by_height: tuple[tuple[float, float], ...] = ()
     search_length_max: float = SEARCH_LENGTH_MAX
-    shapes: tuple = ()
+    shapes: tuple[ShapeRule, ...] = ()
     width: str = ""
     tolerance: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         label = f"frame {self.name!r}:"
         height_max = _checks.in_range(
             f"{label} height_max",
@@ -502,7 +505,7 @@ def custom_frame(
     design_speed_limit: float | None = None,
     slope_by_height: tuple[tuple[float, float], ...] = (),
     search_length_max: float = SEARCH_LENGTH_MAX,
-    shapes: tuple = (),
+    shapes: tuple[ShapeRule, ...] = (),
     name: str = "custom",
     source: str = "user-defined limits",
     notes: str = "",

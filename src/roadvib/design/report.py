@@ -15,7 +15,10 @@ import base64
 import html
 import io
 import json
+import os
+from collections.abc import Collection
 from pathlib import Path
+from typing import Any
 
 from roadvib import atomic
 from roadvib.design import figures, summary
@@ -36,21 +39,21 @@ _STYLE = (
 )
 
 
-def _png(fig) -> bytes:
+def _png(fig: Any) -> bytes:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight")
     return buffer.getvalue()
 
 
-def _e(text) -> str:
+def _e(text: object) -> str:
     return html.escape(str(text))
 
 
-def _mm_s(value) -> str:
+def _mm_s(value: float | None) -> str:
     return "-" if value is None else f"{1e3 * value:.3g}"
 
 
-def _table(head: list[str], rows: list[list[str]], numeric=()) -> str:
+def _table(head: list[str], rows: list[list[str]], numeric: Collection[int] = ()) -> str:
     """An HTML table; cells are given escaped; columns in ``numeric`` right-aligned."""
     out = ["<table>", "<tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
     for row in rows:
@@ -62,9 +65,8 @@ def _table(head: list[str], rows: list[list[str]], numeric=()) -> str:
     return "\n".join([*out, "</table>"])
 
 
-def _construction(doc: dict) -> list[str]:
+def _construction(doc: dict[str, Any], best: dict[str, Any]) -> list[str]:
     table = doc["construction"]
-    best = summary.chosen(doc)
     legal = table["legal_height_band_m"]
     calm = table["calming_height_band_m"]
     height = best["geometry"]["height"]
@@ -100,7 +102,7 @@ def _construction(doc: dict) -> list[str]:
     return [*lines, "<div class='columns'>", *blocks, "</div>"]
 
 
-def _baselines(doc: dict) -> list[str]:
+def _baselines(doc: dict[str, Any]) -> list[str]:
     rows = []
     for r in summary.baseline_rows(doc):
         db = "-" if r["db"] is None else f"{r['db']:+.1f} dB"
@@ -119,7 +121,7 @@ def _baselines(doc: dict) -> list[str]:
     note = (
         ""
         if best is None
-        else f" The chosen design's worst PPV is {_mm_s(summary.worst_ppv(best)['ppv_m_s'])} "
+        else f" The chosen design's worst PPV is {_mm_s(summary.legal_worst_ppv(best)['ppv_m_s'])} "
         "mm/s; a negative dB is a quieter chosen design."
     )
     return [
@@ -141,7 +143,7 @@ def _baselines(doc: dict) -> list[str]:
     ]
 
 
-def _top(doc: dict) -> list[str]:
+def _top(doc: dict[str, Any]) -> list[str]:
     top = summary.top_designs(doc, TOP_DESIGNS)
     if not top:
         return []
@@ -189,7 +191,7 @@ def _top(doc: dict) -> list[str]:
     ]
 
 
-def _calming_rows(doc: dict) -> list[str]:
+def _calming_rows(doc: dict[str, Any]) -> list[str]:
     """Each car's margins and lift-off speed for the chosen design and the baselines."""
     best = summary.chosen(doc)
     shown = ([best] if best is not None else []) + list(doc["baselines"])
@@ -232,7 +234,7 @@ def _figure(data: str, alt: str) -> str:
     return f"<img alt='{_e(alt)}' src='data:image/png;base64,{data}'>"
 
 
-def write(folder, doc: dict) -> None:
+def write(folder: str | os.PathLike[str], doc: dict[str, Any]) -> None:
     """Draw the figures into ``folder/figures`` and write ``folder/report.html`` from the
     design document ``doc`` (``design.json``)."""
     folder = Path(folder)
@@ -274,7 +276,7 @@ def write(folder, doc: dict) -> None:
         parts += [
             "<h2>The hump to build</h2>",
             _figure(drawn["drawing"], "dimensioned drawing of the chosen hump"),
-            *_construction(doc),
+            *_construction(doc, best),
         ]
     parts += [
         *_baselines(doc),
@@ -300,7 +302,7 @@ def write(folder, doc: dict) -> None:
     (folder / "report.html").write_text("\n".join(parts), encoding="utf-8")
 
 
-def read_design(folder) -> dict:
+def read_design(folder: str | os.PathLike[str]) -> dict[str, Any]:
     """The design document of ``folder`` (``design.json``), its schema checked.
 
     Raises
@@ -312,7 +314,7 @@ def read_design(folder) -> dict:
 
     path = Path(folder) / "design.json"
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ResultsFolderError(f"{path} not found: is {folder} a design folder?") from None
     except (OSError, ValueError) as exc:
@@ -326,7 +328,7 @@ def read_design(folder) -> dict:
     return doc
 
 
-def rebuild(folder) -> Path:
+def rebuild(folder: str | os.PathLike[str]) -> Path:
     """Rebuild ``report.html`` and its figures from ``folder/design.json``; the new report is
     written beside the old one and renamed over it, so a failure leaves the old in place."""
     from roadvib.results.folder import ResultsFolderError

@@ -214,20 +214,20 @@ class Design:
     each also issued as an :class:`~roadvib.InputWarning`), ``<key path>: <message>``.
     """
 
-    data: dict
+    data: dict[str, Any]
     source: Path | None
     site: DesignSite
-    frame: object
-    families: list
-    criterion: object
-    warnings: tuple = ()
+    frame: frames.LegalFrame
+    families: list[shapes.ShapeFamily]
+    criterion: calming.CalmingCriterion
+    warnings: tuple[str, ...] = ()
 
     @property
     def title(self) -> str:
-        return self.data.get("title") or (self.source.stem if self.source else "design")
+        return str(self.data.get("title") or (self.source.stem if self.source else "design"))
 
 
-def _centre(sc, given) -> float:
+def _centre(sc: Scenario, given: float | None) -> float:
     if given is not None:
         return float(given)
     road = sc.data["road"]
@@ -331,7 +331,7 @@ def from_dict(
     calm["cars"] = cars
     criterion = _criterion(calm, problems, design_site.base_profile.dx)
     frame = _frame(spec, problems)
-    families = []
+    families: list[shapes.ShapeFamily] = []
     if frame is not None:
         explicit = "families" in (data.get("search") or {})
         for name in dict.fromkeys(spec["families"]):
@@ -347,7 +347,7 @@ def from_dict(
         spec["families"] = [f.name for f in families]
         if not families and not problems:
             problems.append(f"search.families: none is legal in frame {frame.name!r}")
-    if problems:
+    if problems or frame is None or criterion is None:  # (None: a problem said why)
         raise DesignError(problems, label)
     warned = tuple(_speed_warnings(calm, frame))
     for message in warned:
@@ -364,7 +364,7 @@ def site_problem(problem: str) -> str:
     return f"site: {problem}"
 
 
-def _speed_warnings(calm: dict, frame) -> list[str]:
+def _speed_warnings(calm: dict[str, Any], frame: frames.LegalFrame) -> list[str]:
     """Design speeds that read like km/h, or lie above the roads the frame's humps are for."""
     found = []
     limit = getattr(frame, "design_speed_limit", None)
@@ -387,7 +387,7 @@ def _speed_warnings(calm: dict, frame) -> list[str]:
     return found
 
 
-def is_design_file(path) -> bool:
+def is_design_file(path: str | os.PathLike[str]) -> bool:
     """Whether ``path`` reads as a design file (a ``site`` key, no ``road``), not a
     scenario or a sweep; False for a file that is not TOML (its loader reports it)."""
     try:
@@ -397,7 +397,7 @@ def is_design_file(path) -> bool:
     return isinstance(data.get("site"), str) and "road" not in data
 
 
-def _site_scenario(base: Scenario | Mapping[str, Any] | Path, resolved: dict) -> Scenario:
+def _site_scenario(base: Scenario | Mapping[str, Any] | Path, resolved: dict[str, Any]) -> Scenario:
     """The site scenario (from a file, a scenario's data or a Scenario object), with the
     heavy vehicles' speeds set from V_d where ``search.crossings`` says so."""
     crossings = resolved["search"].get("crossings") or []
@@ -433,7 +433,9 @@ def _site_scenario(base: Scenario | Mapping[str, Any] | Path, resolved: dict) ->
     return scenario.from_dict(data, path)
 
 
-def _criterion(calm: dict, problems: list, dx: float):
+def _criterion(
+    calm: dict[str, Any], problems: list[str], dx: float
+) -> calming.CalmingCriterion | None:
     """The calming criterion; its reference hump on the candidates' grid (step ``dx`` [m]),
     so that the reference judged as a candidate is the very profile it was measured on."""
     ref = calm["reference"]
@@ -455,7 +457,7 @@ def _criterion(calm: dict, problems: list, dx: float):
         return None
 
 
-def _frame(spec: dict, problems: list):
+def _frame(spec: dict[str, Any], problems: list[str]) -> frames.LegalFrame | None:
     if spec["frame"] != "custom":
         return frames.FRAMES[spec["frame"]]
     limits = {k: v for k, v in spec["custom_frame"].items() if v is not None}

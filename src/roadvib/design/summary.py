@@ -70,20 +70,20 @@ PPV_STANDARD = "DIN 4150-3"
 KMH = 3.6  # [km/h per m/s]
 
 
-def family_words(entry: dict) -> str:
+def family_words(entry: dict[str, Any]) -> str:
     """A candidate's or baseline's kind of hump in words."""
-    family = entry["family"]
+    family: str = entry["family"]
     if family.startswith("baseline:"):
         return family.removeprefix("baseline:")
     return FAMILY_WORDS.get(family, family)
 
 
-def _slope(entry: dict) -> str:
+def _slope(entry: dict[str, Any]) -> str:
     slope = entry["geometry"]["max_slope"]
     return f"steepest slope 1:{1 / slope:.3g}" if slope > 0 else "flat"
 
 
-def shape_details(entry: dict) -> str:
+def shape_details(entry: dict[str, Any]) -> str:
     """What sets the shape apart, in words and units: ramps and top of a table, radius of an
     arc, exponent, steepest slope ("2.86 m half-cosine ramps, 2.36 m top")."""
     family, p = entry["family"], entry["parameters"]
@@ -114,7 +114,7 @@ def shape_details(entry: dict) -> str:
     return _slope(entry)
 
 
-def car_words(doc: dict) -> list[str]:
+def car_words(doc: dict[str, Any]) -> list[str]:
     """The cars of ``calming.cars`` in words ("the passenger car", ...)."""
     return [CAR_WORDS.get(c["model"], c["model"]) for c in doc["calming"]["cars"]]
 
@@ -131,7 +131,7 @@ def _db(chosen: float, other: float) -> float:
     return 20 * math.log10(chosen / other)
 
 
-def worst_ppv(entry: dict) -> dict | None:
+def worst_ppv(entry: dict[str, Any]) -> dict[str, Any] | None:
     """Where a legal hump's PPV is worst: ``ppv_m_s`` [m/s], ``run`` (its label),
     ``receiver`` (index) and ``ratios`` there (standard -> ratio to its limit [-]); None
     for an illegal hump (not crossed by the heavy vehicles)."""
@@ -150,7 +150,16 @@ def worst_ppv(entry: dict) -> dict | None:
     }
 
 
-def _where(doc: dict, entry: dict, worst: dict) -> str:
+def legal_worst_ppv(entry: dict[str, Any]) -> dict[str, Any]:
+    """:func:`worst_ppv` of a hump known to be legal (a feasible candidate, a legal
+    baseline); a ValueError for an illegal one, which has no vibration."""
+    worst = worst_ppv(entry)
+    if worst is None:
+        raise ValueError(f"{family_words(entry)}: an illegal hump has no worst PPV")
+    return worst
+
+
+def _where(doc: dict[str, Any], entry: dict[str, Any], worst: dict[str, Any]) -> str:
     """The worst receiver in words: "3 m from the wheel line" (and the run when there
     are several)."""
     receiver = doc["site"]["receivers"][worst["receiver"]]
@@ -164,30 +173,31 @@ def _where(doc: dict, entry: dict, worst: dict) -> str:
     return text
 
 
-def _ratio_words(ratios: dict) -> str:
+def _ratio_words(ratios: dict[str, float]) -> str:
     if not ratios:
         return ""
-    name = PPV_STANDARD if PPV_STANDARD in ratios else max(ratios, key=ratios.get)
+    name = PPV_STANDARD if PPV_STANDARD in ratios else max(ratios, key=lambda k: ratios[k])
     value = ratios[name]
     return f" ({name} ratio {value:.2f})" if value < 10 else f" ({name} ratio {value:.3g})"
 
 
-def chosen(doc: dict) -> dict | None:
+def chosen(doc: dict[str, Any]) -> dict[str, Any] | None:
     """The chosen design's entry, or None."""
-    return None if doc["best"] is None else doc["candidates"][doc["best"]]
+    entry: dict[str, Any] | None = None if doc["best"] is None else doc["candidates"][doc["best"]]
+    return entry
 
 
-def comparison_baseline(doc: dict) -> dict | None:
+def comparison_baseline(doc: dict[str, Any]) -> dict[str, Any] | None:
     """The baseline the build sentence compares with: the quietest (least worst PPV) that
     is legal and calms, else the quietest legal one; None without a legal baseline."""
-    legal = [b for b in doc["baselines"] if b.get("vibration") is not None]
+    legal: list[dict[str, Any]] = [b for b in doc["baselines"] if b.get("vibration") is not None]
     if not legal:
         return None
     calming = [b for b in legal if b["feasible"]]
-    return min(calming or legal, key=lambda b: worst_ppv(b)["ppv_m_s"])
+    return min(calming or legal, key=lambda b: legal_worst_ppv(b)["ppv_m_s"])
 
 
-def build_sentence(doc: dict) -> str:
+def build_sentence(doc: dict[str, Any]) -> str:
     """The design's answer in one paragraph, as the terminal and the report give it.
 
     "Build: <family>, <H> mm high, <L> m long (<shape>), centred at x = <x> m. Worst PPV
@@ -210,14 +220,14 @@ def build_sentence(doc: dict) -> str:
         f"Build: {family_words(best)}, {1e3 * g['height']:.0f} mm high, {g['length']:.2f} m "
         f"long ({shape_details(best)}), centred at x = {doc['site']['centre_m']:g} m."
     )
-    worst = worst_ppv(best)
+    worst = legal_worst_ppv(best)
     text += (
         f" Worst PPV {_mm_s(worst['ppv_m_s'])} mm/s at {_where(doc, best, worst)}"
         f"{_ratio_words(worst['ratios'])}"
     )
     base = comparison_baseline(doc)
     if base is not None:
-        other = worst_ppv(base)["ppv_m_s"]
+        other = legal_worst_ppv(base)["ppv_m_s"]
         calms = "" if base["feasible"] else "; it does not calm"
         text += (
             f" against {_mm_s(other)} mm/s for the {family_words(base)} "
@@ -238,12 +248,12 @@ def _article(number: str) -> str:
     return "an" if spoken else "a"
 
 
-def baseline_rows(doc: dict) -> list[dict]:
+def baseline_rows(doc: dict[str, Any]) -> list[dict[str, Any]]:
     """Every baseline: ``name``, ``legal``, ``why`` (what breaks the frame), worst
     ``ppv_m_s`` (None when illegal), ``db`` of the chosen design against it (None without
     either PPV), calming ``margin`` [-] and ``calms``."""
     best = chosen(doc)
-    best_ppv = None if best is None else worst_ppv(best)["ppv_m_s"]
+    best_ppv = None if best is None else legal_worst_ppv(best)["ppv_m_s"]
     rows = []
     for b in doc["baselines"]:
         worst = worst_ppv(b)
@@ -263,7 +273,7 @@ def baseline_rows(doc: dict) -> list[dict]:
     return rows
 
 
-def top_designs(doc: dict, n: int = 10) -> list[dict]:
+def top_designs(doc: dict[str, Any], n: int = 10) -> list[dict[str, Any]]:
     """Up to ``n`` feasible designs by increasing objective, one of each near-duplicate
     (same family within :data:`SAME_HEIGHT` and :data:`SAME_LENGTH`): ``index``,
     ``family``, ``height_m``, ``length_m``, ``details``, ``margin`` [-], ``ppv_m_s`` and
@@ -272,7 +282,7 @@ def top_designs(doc: dict, n: int = 10) -> list[dict]:
         (c for c in doc["candidates"] if c["feasible"] and c["objective"] is not None),
         key=lambda c: c["objective"],
     )
-    out = []
+    out: list[dict[str, Any]] = []
     for c in feasible:
         g = c["geometry"]
         if any(
@@ -291,7 +301,7 @@ def top_designs(doc: dict, n: int = 10) -> list[dict]:
                 "length_m": g["length"],
                 "details": shape_details(c),
                 "margin": c["calming"]["margin"],
-                "ppv_m_s": worst_ppv(c)["ppv_m_s"],
+                "ppv_m_s": legal_worst_ppv(c)["ppv_m_s"],
                 "objective": c["objective"],
             }
         )
@@ -339,7 +349,7 @@ def _speed(v: float) -> str:
     return f"{KMH * v:.3g} km/h"
 
 
-def reference_words(doc: dict) -> str:
+def reference_words(doc: dict[str, Any]) -> str:
     """The calming reference hump in words."""
     ref = doc["calming"]["reference"]
     if ref.get("parameters") is None:
@@ -352,7 +362,7 @@ def reference_words(doc: dict) -> str:
     )
 
 
-def criterion_text(doc: dict) -> str:
+def criterion_text(doc: dict[str, Any]) -> str:
     """A paragraph on the calming criterion and the choice: the reference hump, the design
     speed, the three conditions and the contact one, the relative margins, each car's
     levels, and what was minimised."""

@@ -14,7 +14,9 @@ candidate and reused by all others (the road does not enter them).
 from __future__ import annotations
 
 import copy
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +24,10 @@ from roadvib import _checks, profiles, runner
 from roadvib.profiles import Profile
 from roadvib.reception import assessment
 from roadvib.road import RoadSurface
+
+if TYPE_CHECKING:
+    from roadvib.reception.verdicts import Assessment
+    from roadvib.scenario import Scenario
 
 __all__ = ["OBJECTIVES", "DesignSite", "Vibration"]
 
@@ -49,11 +55,11 @@ class Vibration:
         (e.g. ``{"DIN 4150-3": 0.10}``) [-]; standards without a limit left out.
     """
 
-    runs: tuple
+    runs: tuple[str, ...]
     ppv: np.ndarray
     building_band: np.ndarray
     limit_ratio: np.ndarray
-    ratios: tuple = ()
+    ratios: tuple[tuple[dict[str, float], ...], ...] = ()
 
     def worst(self, objective: str) -> float:
         """The worst value of ``objective`` over runs and receivers [m/s or -]."""
@@ -77,7 +83,7 @@ class DesignSite:
         Where the hump's middle lies on the road [m].
     """
 
-    def __init__(self, sc, centre: float):
+    def __init__(self, sc: Scenario, centre: float) -> None:
         if sc.roughness is not None:
             raise ValueError(
                 "the design's base scenario must be deterministic: set its "
@@ -90,7 +96,7 @@ class DesignSite:
         self.points = runner.propagation_points(sc)
 
     @staticmethod
-    def _base_profile(sc) -> Profile:
+    def _base_profile(sc: Scenario) -> Profile:
         data = sc.data["road"]
         if data["base"]["type"] != "flat":
             raise ValueError(
@@ -122,7 +128,8 @@ class DesignSite:
         surface = RoadSurface.uniform(self.road_with(hump))
         analysis = sc.data["analysis"]
         n_rec = sc.receivers.shape[0]
-        ppv, band, ratio, labels, ratios = [], [], [], [], []
+        ppv, band, ratio, labels = [], [], [], []
+        ratios: list[tuple[dict[str, float], ...]] = []
         for run in sc.runs:
             _, propagated = runner.pass_loads(sc, surface, run)
             motion = runner.propagate(sc, propagated, self.points).select(slice(0, n_rec))
@@ -137,11 +144,11 @@ class DesignSite:
             tuple(labels), np.array(ppv), np.array(band), np.array(ratio), tuple(ratios)
         )
 
-    def scenario_data(self, road_csv: str, title: str) -> dict:
+    def scenario_data(self, road_csv: str, title: str) -> dict[str, Any]:
         """The base scenario's data with the road read from ``road_csv`` (the whole road
         with the hump, x and z columns) and no features: what ``roadvib run`` needs to
         reproduce a candidate's numbers."""
-        data = copy.deepcopy(self.scenario.data)
+        data: dict[str, Any] = copy.deepcopy(self.scenario.data)
         road = data["road"]
         road["base"] = {"type": "csv", "path": road_csv}
         road.pop("features", None)
@@ -150,15 +157,15 @@ class DesignSite:
         return data
 
 
-def _ratios(assessments) -> dict:
+def _ratios(assessments: Iterable[Assessment]) -> dict[str, float]:
     """Each standard's largest ratio to its limit [-], by the standard's name."""
-    out = {}
+    out: dict[str, float] = {}
     for a in assessments:
         if a.ratio is not None and np.isfinite(a.ratio):
             out[a.standard] = max(float(a.ratio), out.get(a.standard, 0.0))
     return out
 
 
-def _worst_ratio(assessments) -> float:
-    ratios = [a.ratio for a in assessments if a.ratio is not None and np.isfinite(a.ratio)]
+def _worst_ratio(assessments: Iterable[Assessment]) -> float:
+    ratios = [float(a.ratio) for a in assessments if a.ratio is not None and np.isfinite(a.ratio)]
     return max(ratios) if ratios else float("nan")

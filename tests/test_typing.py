@@ -29,13 +29,6 @@ UNCHECKED = (
     "roadvib.ground.site",
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
-    "roadvib.design.calming",
-    "roadvib.design.figures",
-    "roadvib.design.optimise",
-    "roadvib.design.outputs",
-    "roadvib.design.parallel",
-    "roadvib.design.run",
-    "roadvib.design.shapes",
     "roadvib.fem",
     "roadvib.scenario",
     "roadvib.runner",
@@ -88,6 +81,15 @@ def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
     # the core of the public API is in it
     for name in ("roadvib.loads", "roadvib.motion", "roadvib.ground.layered", "roadvib.cost"):
         assert name in CHECKED
+    # every module of the hump designer and of the stochastic road but the passage's basis
+    for package in ("design", "stochastic"):
+        for path in sorted((SRC / "roadvib" / package).glob("*.py")):
+            name = (
+                f"roadvib.{package}"
+                if path.stem == "__init__"
+                else f"roadvib.{package}.{path.stem}"
+            )
+            assert name in CHECKED or name == "roadvib.stochastic.passage", name
 
 
 def test_make_test_runs_the_type_checker():
@@ -231,6 +233,14 @@ def test_the_worst_ppv_of_a_hump_known_legal_is_refused_for_an_illegal_one():
     assert summary.worst_ppv(illegal) is None
     with pytest.raises(ValueError, match="illegal hump has no worst PPV"):
         summary.legal_worst_ppv(illegal)
+
+
+def test_the_drawing_of_a_design_without_a_chosen_hump_says_so():
+    from roadvib.design import figures
+
+    # summary.chosen is None without a feasible candidate: the drawing indexed None
+    with pytest.raises(ValueError, match="no chosen design to draw"):
+        figures.drawing(None, {"best": None, "candidates": []})
 
 
 @pytest.mark.slow

@@ -30,8 +30,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft, linalg
 
 from roadvib import _checks
@@ -103,7 +105,13 @@ def belgian_hump(position: float = 0.0, *, dx: float = 0.01) -> Profile:
     return sinusoidal_hump(0.12, 4.80, position, dx=dx)
 
 
-def _inputs(vehicle, profile, speed, seat_position, sampling_rate):
+def _inputs(
+    vehicle: object,
+    profile: object,
+    speed: npt.ArrayLike,
+    seat_position: float | None,
+    sampling_rate: float,
+) -> tuple[VehicleModel, Profile, np.ndarray, np.ndarray, float]:
     """The checked arguments of :func:`_crossings`: vehicle, profile, speeds [m/s], seat
     row, sampling rate [Hz]."""
     if not isinstance(vehicle, VehicleModel):
@@ -124,7 +132,7 @@ def _contact(contact: str) -> str:
     return contact
 
 
-def _seat_row(vehicle: VehicleModel, seat_position) -> np.ndarray:
+def _seat_row(vehicle: VehicleModel, seat_position: float | None) -> np.ndarray:
     """Weights of the DOFs in the seat's vertical displacement [m/m, m/rad]."""
     names = vehicle.dof_names
     row = np.zeros(len(names))
@@ -134,11 +142,15 @@ def _seat_row(vehicle: VehicleModel, seat_position) -> np.ndarray:
     front, rear = -MAX_SEAT_OVERHANG, float(vehicle.axle_positions.max()) + MAX_SEAT_OVERHANG
     seat = _checks.in_range("seat_position", seat_position, front, rear, "m")
     if "body pitch" in names:  # a quarter car only heaves
-        row[names.index("body pitch")] = float(vehicle.centre_of_gravity) - seat
+        # a vehicle that pitches (RigidBodyVehicle, FullCar) has a centre of gravity
+        cg = vehicle.centre_of_gravity  # type: ignore[attr-defined]
+        row[names.index("body pitch")] = float(cg) - seat
     return row
 
 
-def _transfers(vehicle: VehicleModel, row: np.ndarray, frequency: np.ndarray):
+def _transfers(
+    vehicle: VehicleModel, row: np.ndarray, frequency: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per unit road elevation under each contact point i, without the wheelbase delay:
     seat displacement (n_f, n_c) [m/m], hop displacements (n_f, n_c(j), n_c(i)) [m/m] and
     the complex tyre stiffnesses (n_f, n_c) [N/m]."""
@@ -157,7 +169,14 @@ def _transfers(vehicle: VehicleModel, row: np.ndarray, frequency: np.ndarray):
     return np.einsum("d,fdc->fc", row, q), q[:, hop, :], tyre
 
 
-def _crossings(vehicle, profile, speeds, row, sampling_rate, contact="unilateral"):
+def _crossings(
+    vehicle: VehicleModel,
+    profile: Profile,
+    speeds: np.ndarray,
+    row: np.ndarray,
+    sampling_rate: float,
+    contact: str = "unilateral",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Time [s], seat acceleration (n_speeds, n_time) [m/s²] on a common time grid, the
     least contact force / static load of each crossing by the linear model [-] and the time
     a tyre is off the road [s] (0 for ``contact='bilateral'``, which warns instead)."""
@@ -221,7 +240,7 @@ def _crossings(vehicle, profile, speeds, row, sampling_rate, contact="unilateral
     return time, a, least, airborne
 
 
-def _discrete(A: np.ndarray, B: np.ndarray, dt: float):
+def _discrete(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First-order-hold discretisation of x' = A x + B u (u linear over each step, as
     ``scipy.signal.lsim(interp=True)``): x[k+1] = Φ x[k] + Γ0 u[k] + Γ1 u[k+1]."""
     n, m = A.shape[0], B.shape[1]
@@ -241,7 +260,7 @@ class _Unilateral:
     each step [t_k, t_k+1] takes the set whose total force is <= 0 at t_k (first-order hold
     of the road, exact within a set; the switch is resolved to one step)."""
 
-    def __init__(self, vehicle: VehicleModel, dt: float):
+    def __init__(self, vehicle: VehicleModel, dt: float) -> None:
         M, K, C = vehicle.mass_matrix, vehicle.stiffness_matrix, vehicle.damping_matrix
         n, nc = M.shape[0], vehicle.n_contacts
         self.hop = n - nc + np.arange(nc)
@@ -253,9 +272,9 @@ class _Unilateral:
         self.suspension_k[self.hop, self.hop] -= self.kt  # springs without the tyres
         self.suspension_c = C
         self.n, self.nc, self.dt = n, nc, dt
-        self._modes: dict = {}
+        self._modes: dict[tuple[bool, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def mode(self, on: tuple):
+    def mode(self, on: tuple[bool, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Φ, Γ0, Γ1) with the tyres ``on`` (bools) on the road; inputs [r, r', 1]."""
         if on not in self._modes:
             n, nc = self.n, self.nc
@@ -273,11 +292,12 @@ class _Unilateral:
             self._modes[on] = _discrete(A, Bs, self.dt)
         return self._modes[on]
 
-    def _step(self, x, u, k, on):
+    def _step(self, x: np.ndarray, u: np.ndarray, k: int, on: np.ndarray) -> np.ndarray:
         """State at step k + 1 from step k with the tyres ``on`` (n_s, n_c) on the road."""
         if on.all():
             phi, g0, g1 = self.mode((True,) * self.nc)
-            return x @ phi.T + u[:, :, k] @ g0.T + u[:, :, k + 1] @ g1.T
+            state: np.ndarray = x @ phi.T + u[:, :, k] @ g0.T + u[:, :, k + 1] @ g1.T
+            return state
         out = np.empty_like(x)
         codes = on @ (1 << np.arange(self.nc))
         for code in np.unique(codes):
@@ -286,7 +306,7 @@ class _Unilateral:
             out[hit] = x[hit] @ phi.T + u[hit, :, k] @ g0.T + u[hit, :, k + 1] @ g1.T
         return out
 
-    def _free(self, x: np.ndarray, n_t: int, row: np.ndarray):
+    def _free(self, x: np.ndarray, n_t: int, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Seat acceleration (n_s, n_t) [m/s²] and least tyre force (n_s,) [N] of the free
         vibration from states ``x`` on a flat road at 0, every tyre on it (modal, exact)."""
         n, hop = self.n, self.hop
@@ -307,7 +327,9 @@ class _Unilateral:
         force = self.static[:, None, None] + out[1:]
         return out[0], force.min(axis=(0, 2))
 
-    def run(self, road: np.ndarray, rate: np.ndarray, row: np.ndarray):
+    def run(
+        self, road: np.ndarray, rate: np.ndarray, row: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Seat acceleration (n_s, n_t) [m/s²] and time off the road of any tyre (n_s,) [s]
         for roads ``road`` and their rates ``rate`` under each tyre (n_s, n_c, n_t) [m,
         m/s], from static equilibrium (every road 0 on a flat start).
@@ -354,7 +376,7 @@ class _Unilateral:
 def seat_acceleration(
     vehicle: VehicleModel,
     profile: Profile,
-    speed,
+    speed: npt.ArrayLike,
     *,
     seat_position: float | None,
     sampling_rate: float = DEFAULT_SAMPLING_RATE,
@@ -438,7 +460,7 @@ class CalmingCurve:
     contact: np.ndarray
     airborne: np.ndarray | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.airborne is None:
             object.__setattr__(self, "airborne", np.zeros_like(np.asarray(self.speeds, float)))
 
@@ -451,13 +473,14 @@ class CalmingCurve:
         """The curve of one measure: 'peak', 'wk_peak' [m/s²] or 'vdv' [m/s^1.75]."""
         if name not in MEASURES:
             raise ValueError(f"measure must be one of {MEASURES}, got {name!r}")
-        return getattr(self, name)
+        values: np.ndarray = getattr(self, name)
+        return values
 
 
 def calming_curve(
     vehicle: VehicleModel,
     profile: Profile,
-    speeds,
+    speeds: npt.ArrayLike,
     *,
     seat_position: float | None,
     sampling_rate: float = DEFAULT_SAMPLING_RATE,
@@ -547,7 +570,7 @@ def _span(design_speed: float) -> tuple[float, float]:
     return max(design_speed + RISING_RANGE[0], MIN_SPEED), design_speed + RISING_RANGE[1]
 
 
-def _at(curve: CalmingCurve, values: np.ndarray, speeds, what: str) -> list[float]:
+def _at(curve: CalmingCurve, values: np.ndarray, speeds: Any, what: str) -> list[float]:
     """The curve's values at ``speeds`` [m/s]: its grid point there, else linear between."""
     v, out = curve.speeds, []
     for speed in speeds:
@@ -597,7 +620,7 @@ class CalmingCriterion:
     uncomfortable_min: float | None = None
     min_margin: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.in_range("min_margin", self.min_margin, 0.0, 0.5, "-")
         for name in ("design_speed", "reference_speed"):
             if not _checks.positive(name, getattr(self, name), "m/s") >= MIN_DESIGN_SPEED:
@@ -635,7 +658,8 @@ class CalmingCriterion:
         grid = centre + step * k
         grid = np.concatenate([grid[(grid > low) & (grid < high)], [low, high]])
         grid = np.sort(np.concatenate([grid, [centre + UNCOMFORTABLE_OFFSET]]))
-        return grid[np.concatenate([[True], np.diff(grid) > 1e-6 * step])]
+        kept: np.ndarray = grid[np.concatenate([[True], np.diff(grid) > 1e-6 * step])]
+        return kept
 
     def reference_curve(
         self,
@@ -648,9 +672,10 @@ class CalmingCriterion:
         ``vehicle`` (default :func:`roadvib.vehicles.passenger_car`) and seat [m]."""
         if self.comfortable_max is not None:
             raise ValueError("this criterion has explicit thresholds: it uses no reference")
+        # without thresholds the reference is a Profile (__post_init__)
         return calming_curve(
             passenger_car() if vehicle is None else vehicle,
-            self.reference,
+            self.reference,  # type: ignore[arg-type]
             self.speeds(for_reference=True),
             seat_position=seat_position,
             sampling_rate=sampling_rate,
@@ -659,7 +684,8 @@ class CalmingCriterion:
     def thresholds(self, reference_curve: CalmingCurve | None = None) -> tuple[float, float]:
         """(comfortable_max, uncomfortable_min) in the measure's unit (:data:`UNITS`)."""
         if self.comfortable_max is not None:
-            return float(self.comfortable_max), float(self.uncomfortable_min)
+            # (__post_init__: the two are given together)
+            return float(self.comfortable_max), float(self.uncomfortable_min)  # type: ignore[arg-type]
         if not isinstance(reference_curve, CalmingCurve):
             raise TypeError(
                 "reference_curve must be the reference hump's CalmingCurve "

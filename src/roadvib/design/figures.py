@@ -15,6 +15,8 @@ pyplot`), closed by the caller.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from roadvib.design import summary
@@ -25,18 +27,18 @@ __all__ = ["calming", "drawing", "pareto", "profiles", "vibration"]
 G = 9.81  # [m/s²] per g
 
 
-def _shown(doc: dict) -> list[tuple[str, dict]]:
+def _shown(doc: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
     """(label, entry) of the chosen design (first) and the baselines."""
     best = summary.chosen(doc)
     shown = [("chosen: " + summary.family_words(best), best)] if best is not None else []
     return shown + [(summary.family_words(b), b) for b in doc["baselines"]]
 
 
-def _style(k: int, is_best: bool) -> dict:
+def _style(k: int, is_best: bool) -> dict[str, Any]:
     return {"lw": 2.2, "color": "k"} if is_best else {"lw": 1.1, "color": f"C{k}"}
 
 
-def _figure(plt, width: float, height: float, ncols: int = 1):
+def _figure(plt: Any, width: float, height: float, ncols: int = 1) -> tuple[Any, Any]:
     """A figure with constrained layout (so a legend "outside" takes its own room)."""
     fig, axes = plt.subplots(
         1, ncols, figsize=(width, height), dpi=DPI, squeeze=False, layout="constrained"
@@ -44,7 +46,7 @@ def _figure(plt, width: float, height: float, ncols: int = 1):
     return fig, axes[0]
 
 
-def _legend_below(fig, ax) -> None:
+def _legend_below(fig: Any, ax: Any) -> None:
     """The legend of ``ax`` below the axes, in the figure's own room: two columns where
     the longest label fits half the figure's width (at 7 pt, about 0.055 inch a letter),
     else one."""
@@ -54,13 +56,13 @@ def _legend_below(fig, ax) -> None:
     fig.legend(handles, labels, loc="outside lower center", ncol=ncol, fontsize=7, frameon=False)
 
 
-def _dimension(ax, x0: float, x1: float, y: float, text: str, *, size: int = 8) -> None:
+def _dimension(ax: Any, x0: float, x1: float, y: float, text: str, *, size: int = 8) -> None:
     """A horizontal dimension line from x0 to x1 at height y with its text above."""
     ax.annotate("", xy=(x0, y), xytext=(x1, y), arrowprops={"arrowstyle": "<->", "lw": 0.8})
     ax.text(0.5 * (x0 + x1), y, text, ha="center", va="bottom", fontsize=size)
 
 
-def _segments(entry: dict, length: float) -> list[tuple[float, float, str]]:
+def _segments(entry: dict[str, Any], length: float) -> list[tuple[float, float, str]]:
     """The chain of lengths a builder sets out: ramps and top of a table or an asymmetric
     hump ((start, end [m], label)); none for a round hump."""
     p = entry["parameters"]
@@ -77,11 +79,13 @@ def _segments(entry: dict, length: float) -> list[tuple[float, float, str]]:
     return []
 
 
-def drawing(plt, doc: dict):
+def drawing(plt: Any, doc: dict[str, Any]) -> Any:
     """The chosen hump, dimensioned: its profile (height in mm against distance in m, the
     vertical scale exaggerated), the total length, the ramps and top, the height, and where
     station 0 lies on the road."""
     best = summary.chosen(doc)
+    if best is None:
+        raise ValueError("the design document has no chosen design to draw (best is None)")
     x = np.asarray(best["profile"]["x_m"])
     z = 1e3 * np.asarray(best["profile"]["z_m"])
     length, height = float(x[-1]), float(z.max())
@@ -142,7 +146,7 @@ def drawing(plt, doc: dict):
     return fig
 
 
-def calming(plt, doc: dict):
+def calming(plt: Any, doc: dict[str, Any]) -> Any:
     """Each car's seat acceleration [g] against speed [km/h] over the chosen hump and the
     baselines, with that car's comfortable level (up to V_d) and uncomfortable level (from
     V_d + 10 km/h)."""
@@ -192,7 +196,7 @@ def calming(plt, doc: dict):
     return fig
 
 
-def vibration(plt, doc: dict):
+def vibration(plt: Any, doc: dict[str, Any]) -> Any:
     """The worst PPV [mm/s] of each legal hump at each receiver (over the heavy vehicles'
     runs), the chosen design first, each bar labelled with its value."""
     shown = [(label, e) for label, e in _shown(doc) if e.get("vibration") is not None]
@@ -222,7 +226,7 @@ def vibration(plt, doc: dict):
     return fig
 
 
-def pareto(plt, doc: dict):
+def pareto(plt: Any, doc: dict[str, Any]) -> Any:
     """The calming margin [%] against the objective of every legal candidate, the Pareto
     front, the legal baselines and the chosen design."""
     objective = doc["search"]["objective"]
@@ -281,7 +285,7 @@ def pareto(plt, doc: dict):
     return fig
 
 
-def profiles(plt, doc: dict):
+def profiles(plt: Any, doc: dict[str, Any]) -> Any:
     """The chosen profile and the baselines, height [mm] against distance from each hump's
     start [m]."""
     fig, (ax,) = _figure(plt, 7.0, 3.8)

@@ -21,14 +21,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import differential_evolution
 
 from roadvib import profiles
 from roadvib.design import calming, shapes
+
+if TYPE_CHECKING:
+    from roadvib.design.calming import CalmingCurve, CalmingResult
+    from roadvib.design.frames import LegalFrame
+    from roadvib.design.spec import Design
+    from roadvib.design.vibration import Vibration
 
 __all__ = [
     "Candidate",
@@ -86,18 +94,18 @@ class Candidate:
     """
 
     family: str
-    parameters: dict
+    parameters: dict[str, Any]
     profile: profiles.Profile
-    geometry: dict
-    violations: list
-    curve: object
-    calming: object
-    vibration: object = None
+    geometry: dict[str, float]
+    violations: list[str]
+    curve: CalmingCurve
+    calming: CalmingResult
+    vibration: Vibration | None = None
     objective: float = math.nan
     score: float = math.inf
     index: int = -1
-    curves: list = None
-    calmings: list = None
+    curves: list[CalmingCurve] = dataclasses.field(default_factory=list)
+    calmings: list[CalmingResult] = dataclasses.field(default_factory=list)
     excess: float = 0.0
 
     @property
@@ -118,7 +126,9 @@ class Candidate:
 class Evaluator:
     """Evaluates candidates of a :class:`~roadvib.design.spec.Design`, keeping them all."""
 
-    def __init__(self, design, *, progress=None):
+    def __init__(
+        self, design: Design, *, progress: Callable[[Candidate | None], object] | None = None
+    ) -> None:
         self.design = design
         #: (vehicle, seat [m]) of each car of ``calming.cars``
         self.cars = [
@@ -127,7 +137,7 @@ class Evaluator:
         ]
         self.criterion = design.criterion
         self.speeds = self.criterion.speeds()
-        self.reference_curves = [None] * len(self.cars)
+        self.reference_curves: list[calming.CalmingCurve | None] = [None] * len(self.cars)
         if self.criterion.comfortable_max is None:  # thresholds from the reference hump
             self.reference_curves = [
                 self.criterion.reference_curve(car, seat_position=seat) for car, seat in self.cars
@@ -135,11 +145,13 @@ class Evaluator:
         self.objective = design.data["search"]["objective"]
         self.dx = design.site.base_profile.dx
         self.candidates: list[Candidate] = []
-        self.scale = None  # the first legal candidate's objective: the score's unit
+        self.scale: float | None = None  # the first legal candidate's objective: the score's unit
         self.progress = progress
         self.unbuildable = 0  # parameter vectors that made no hump
 
-    def judge(self, family: str, parameters: dict, profile) -> Candidate:
+    def judge(
+        self, family: str, parameters: dict[str, Any], profile: profiles.Profile
+    ) -> Candidate:
         """Judge one hump (legality, calming, vibration): a new Candidate, not yet kept
         (no index, no score: :meth:`keep` gives them, in evaluation order)."""
         # a crossing where a wheel leaves the road is solved with unilateral contact; the
@@ -170,7 +182,7 @@ class Evaluator:
             candidate.objective = candidate.vibration.worst(self.objective)
         return candidate
 
-    def judge_vector(self, family, x) -> Candidate | None:
+    def judge_vector(self, family: shapes.ShapeFamily, x: np.ndarray) -> Candidate | None:
         """:meth:`judge` a family's parameter vector ``x``; None for parameters that make
         no hump (a circular arc higher than half its chord, a fillet larger than its ramp
         allows)."""
@@ -197,16 +209,25 @@ class Evaluator:
             self.progress(candidate)
         return candidate.score
 
-    def evaluate(self, family: str, parameters: dict, profile) -> Candidate:
+    def evaluate(
+        self, family: str, parameters: dict[str, Any], profile: profiles.Profile
+    ) -> Candidate:
         """Judge and keep one hump."""
         candidate = self.judge(family, parameters, profile)
         self.keep(candidate)
         return candidate
 
     def _score(self, c: Candidate) -> float:
-        return deb_score(c, self.scale)
+        # keep sets the scale at the first legal candidate, before it scores any feasible one
+        return deb_score(c, math.nan if self.scale is None else self.scale)
 
-    def population(self, family, xs, judge_many=None) -> list[float]:
+    def population(
+        self,
+        family: shapes.ShapeFamily,
+        xs: Iterable[npt.ArrayLike],
+        judge_many: Callable[[shapes.ShapeFamily, list[np.ndarray]], list[Candidate | None]]
+        | None = None,
+    ) -> list[float]:
         """Judge and keep a population of parameter vectors, in order; their scores.
 
         ``judge_many(family, xs)`` judges them elsewhere (on Dask workers, or from a store
@@ -233,7 +254,7 @@ def deb_score(c: Candidate, scale: float) -> float:
     return c.objective / scale
 
 
-def combined(results) -> calming.CalmingResult:
+def combined(results: Sequence[calming.CalmingResult]) -> calming.CalmingResult:
     """The calming of a hump over several cars: each margin the least of the cars', the
     deficits summed, feasible when every car's is; the first car's thresholds."""
     first = results[0]
@@ -271,12 +292,14 @@ def search_family(
     low, high, popsize, generations, free = _plan(evaluator.design.frame, family, budget)
     start = len(evaluator.candidates)
 
-    def full(x):
+    def full(x: np.ndarray) -> np.ndarray:
         out = low.copy()
         out[free] = x
         return out
 
-    def generation(_, xs):  # differential_evolution's map: one population at a time
+    def generation(
+        _: object, xs: Iterable[np.ndarray]
+    ) -> list[float]:  # differential_evolution's map: one population at a time
         return evaluator.population(family, [full(x) for x in xs], judge_many)
 
     if free.any():
@@ -298,7 +321,9 @@ def search_family(
     return evaluator.candidates[start:]
 
 
-def _plan(frame, family, budget: int):
+def _plan(
+    frame: LegalFrame, family: shapes.ShapeFamily, budget: int
+) -> tuple[np.ndarray, np.ndarray, int, int, np.ndarray]:
     """(low, high, popsize, generations, free) of :func:`search_family`: the box, scipy's
     population per free parameter, the generations after the first and the parameters the
     frame leaves free (one it pins is kept out of the search)."""
@@ -310,7 +335,7 @@ def _plan(frame, family, budget: int):
     return low, high, popsize, generations, ~np.isclose(low, high)
 
 
-def planned_evaluations(frame, family, budget: int) -> int:
+def planned_evaluations(frame: LegalFrame, family: shapes.ShapeFamily, budget: int) -> int:
     """How many parameter vectors :func:`search_family` judges for ``budget``: scipy's
     population (popsize x free parameters) at the start and in each generation; one where
     the frame pins every parameter."""
@@ -319,7 +344,7 @@ def planned_evaluations(frame, family, budget: int) -> int:
     return popsize * n_free * (generations + 1) if n_free else 1
 
 
-def baseline_humps(dx: float) -> dict:
+def baseline_humps(dx: float) -> dict[str, profiles.Profile]:
     """The humps a designer compares with, by name, on a grid of step ``dx`` [m]: the
     paper's trapezoidal and sinusoidal humps (70 mm × 3.6 m, 1 m ramps), the TRL round-top
     (Watts: 3.7 m × 75 mm circular arc), the calming reference (the Belgian 4.80 m × 0.12 m
@@ -348,7 +373,12 @@ def baselines(evaluator: Evaluator) -> list[Candidate]:
 
 
 def calming_height_band(
-    evaluator: Evaluator, profile, *, low: float = 0.7, high: float = 1.3, steps: int = 7
+    evaluator: Evaluator,
+    profile: profiles.Profile,
+    *,
+    low: float = 0.7,
+    high: float = 1.3,
+    steps: int = 7,
 ) -> tuple[float, float] | None:
     """The built heights [m] between which ``profile``, its shape scaled in height only,
     still calms every car with margins >= 0 (the construction tolerance of calming), each
@@ -382,7 +412,7 @@ def calming_height_band(
     return edge(1.0, low) * height, edge(1.0, high) * height
 
 
-def pareto_front(candidates) -> list[Candidate]:
+def pareto_front(candidates: Iterable[Candidate]) -> list[Candidate]:
     """The legal candidates that no other beats on both the calming margin (larger is
     better) and the objective (smaller is better), by increasing margin."""
     legal = [c for c in candidates if c.legal and np.isfinite(c.objective)]

@@ -25,12 +25,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import __version__, atomic
 from roadvib.design import shapes, summary
 from roadvib.profiles import Profile
 
 if TYPE_CHECKING:
+    from roadvib.design.calming import CalmingCurve, CalmingResult
+    from roadvib.design.frames import LegalFrame
     from roadvib.design.optimise import Candidate
     from roadvib.design.spec import Design
 
@@ -51,11 +54,11 @@ PROFILE_STEP = 0.01
 _BAND_RTOL = 1e-4
 
 
-def _floats(values) -> list:
+def _floats(values: npt.ArrayLike) -> list[float]:
     return [float(v) for v in np.ravel(values)]
 
 
-def _calming(result, curve) -> dict:
+def _calming(result: CalmingResult, curve: CalmingCurve) -> dict[str, Any]:
     """One calming result (and its curve) as design.json holds it [SI]."""
     lift = result.lift_off_speed
     return {
@@ -75,12 +78,13 @@ def _calming(result, curve) -> dict:
         "speeds_m_s": _floats(curve.speeds),
         "values": _floats(curve.measure(result.measure)),
         "least_contact": _floats(curve.contact),
-        "airborne_s": _floats(curve.airborne),
+        # CalmingCurve.__post_init__ replaces an airborne of None by zeros
+        "airborne_s": _floats(curve.airborne),  # type: ignore[arg-type]
         "lift_off_speed_m_s": None if lift is None else float(lift),
     }
 
 
-def candidate_entry(c) -> dict:
+def candidate_entry(c: Candidate) -> dict[str, Any]:
     """One candidate as ``design.json`` holds it (SI units)."""
     entry = {
         "index": c.index,
@@ -111,7 +115,7 @@ def candidate_entry(c) -> dict:
     return entry
 
 
-def _drawn_entry(c, design) -> dict:
+def _drawn_entry(c: Candidate, design: Design) -> dict[str, Any]:
     """A candidate's entry with its profile (x from its start, z [m]) and where it starts on
     the road [m]: the chosen design and the baselines, which the report draws."""
     entry = candidate_entry(c)
@@ -123,7 +127,7 @@ def _drawn_entry(c, design) -> dict:
     return entry
 
 
-def _site(design) -> dict:
+def _site(design: Design) -> dict[str, Any]:
     """The site as the report names it: the centre, the receivers with their distance to
     the nearest wheel line of the heavy vehicles [m], the wheel lines, the standards."""
     sc = design.site.scenario
@@ -147,7 +151,7 @@ def _site(design) -> dict:
     }
 
 
-def _frame(frame) -> dict:
+def _frame(frame: LegalFrame) -> dict[str, Any]:
     keys = (
         "name",
         "source",
@@ -165,7 +169,7 @@ def _frame(frame) -> dict:
     return {k: getattr(frame, k) for k in keys}
 
 
-def _legal_height_band(profile: Profile, frame) -> tuple[float, float]:
+def _legal_height_band(profile: Profile, frame: LegalFrame) -> tuple[float, float]:
     """The heights [m] between which the hump, scaled in height only, stays legal in
     ``frame`` (:func:`~roadvib.design.shapes.frame_check`: height, slopes, faces and the
     kind's rules all move with the height), by bisection on each side of its own."""
@@ -186,7 +190,7 @@ def _legal_height_band(profile: Profile, frame) -> tuple[float, float]:
     return low * height, high * height
 
 
-def _width(design) -> tuple[float | None, str]:
+def _width(design: Design) -> tuple[float | None, str]:
     """The hump's width across the road [m] (None: not stated) and where it comes from."""
     given = (design.data.get("construction") or {}).get("width")
     if given is not None:
@@ -206,7 +210,7 @@ def _width(design) -> tuple[float | None, str]:
     )
 
 
-def _tolerance(frame) -> str:
+def _tolerance(frame: LegalFrame) -> str:
     if frame.tolerance:
         return f"the {frame.name!r} frame's text: {frame.tolerance}"
     return (
@@ -215,7 +219,9 @@ def _tolerance(frame) -> str:
     )
 
 
-def _construction(design, best, calming_band=None) -> dict | None:
+def _construction(
+    design: Design, best: Candidate | None, calming_band: tuple[float, float] | None = None
+) -> dict[str, Any] | None:
     """The construction table of the chosen hump and what it states beside the heights
     (``calming_band``: :func:`roadvib.design.optimise.calming_height_band` [m])."""
     if best is None:
@@ -289,7 +295,7 @@ def design_document(
     return doc
 
 
-def construction_csv(doc: dict) -> str:
+def construction_csv(doc: dict[str, Any]) -> str:
     """``construction_table.csv``: a ``#`` header (the hump, station 0's road position,
     the width, the tolerance), then station [m], road x [m], height [mm] (whole mm)."""
     table = doc["construction"]
@@ -309,8 +315,8 @@ def construction_csv(doc: dict) -> str:
     return "\n".join(header + rows) + "\n"
 
 
-def _best_per_family(candidates) -> dict:
-    out = {}
+def _best_per_family(candidates: Sequence[Candidate]) -> dict[str, int]:
+    out: dict[str, Candidate] = {}
     for c in candidates:
         if c.feasible and (c.family not in out or c.objective < out[c.family].objective):
             out[c.family] = c

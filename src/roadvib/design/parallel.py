@@ -25,11 +25,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import __version__, atomic
 
 if TYPE_CHECKING:
-    from roadvib.design.optimise import Candidate
+    from roadvib.design.optimise import Candidate, Evaluator
     from roadvib.design.shapes import ShapeFamily
     from roadvib.design.spec import Design
 
@@ -38,7 +39,7 @@ __all__ = ["CandidateStore", "dask_judge", "design_key", "judge_remote"]
 logger = logging.getLogger(__name__)
 
 #: The designs a worker process has loaded: (path, modification time) -> Evaluator.
-_WORKER_EVALUATORS: dict = {}
+_WORKER_EVALUATORS: dict[tuple[object, ...], Evaluator] = {}
 
 
 def design_key(design: Design) -> str:
@@ -61,36 +62,39 @@ class CandidateStore:
     nothing from elsewhere, and a version change changes every key.
     """
 
-    def __init__(self, folder, key: str):
+    def __init__(self, folder: str | os.PathLike[str], key: str) -> None:
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         self.key = key
 
-    def _path(self, family, x) -> Path:
+    def _path(self, family: ShapeFamily, x: npt.ArrayLike) -> Path:
         digest = hashlib.sha256(f"{self.key} {family.name}".encode())
         digest.update(np.ascontiguousarray(x, dtype=float).tobytes())
         return self.folder / f"{digest.hexdigest()[:24]}.pkl"
 
-    def get(self, family, x):
+    def get(self, family: ShapeFamily, x: npt.ArrayLike) -> tuple[Candidate | None, bool]:
         """The stored judgement of ``x`` (a Candidate, or None for an unbuildable vector),
         and whether there was one."""
         path = self._path(family, x)
         try:
-            return pickle.loads(path.read_bytes()), True
+            candidate: Candidate | None = pickle.loads(path.read_bytes())
+            return candidate, True
         except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
             return None, False
 
-    def put(self, family, x, candidate) -> None:
+    def put(self, family: ShapeFamily, x: npt.ArrayLike, candidate: Candidate | None) -> None:
         atomic.write_bytes(self._path(family, x), pickle.dumps(candidate))
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
 
-    def judging(self, inner):
+    def judging(
+        self, inner: Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]]
+    ) -> Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]]:
         """A ``judge_many`` that reads what the store holds and judges the rest with
         ``inner(family, xs)``, storing each."""
 
-        def judge_many(family, xs):
+        def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
             found = [self.get(family, x) for x in xs]
             missing = [k for k, (_, hit) in enumerate(found) if not hit]
             out = [c for c, _ in found]
@@ -114,7 +118,7 @@ def judge_remote(
     from roadvib.design.optimise import Evaluator
 
     if isinstance(design, str):
-        cache_key: tuple = (design, os.path.getmtime(design))
+        cache_key: tuple[object, ...] = (design, os.path.getmtime(design))
     else:
         cache_key = ("object", key)
     if cache_key not in _WORKER_EVALUATORS:
@@ -148,6 +152,7 @@ def dask_judge(
             [key] * len(xs),
             pure=False,
         )
-        return client.gather(futures)
+        judged: list[Candidate | None] = client.gather(futures)
+        return judged
 
     return judge_many

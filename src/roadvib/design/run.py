@@ -7,7 +7,7 @@ import dataclasses
 import functools
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,7 +38,7 @@ __all__ = ["N_BASELINES", "DesignResult", "planned", "run_design"]
 N_BASELINES = 5
 
 
-def planned(design) -> int:
+def planned(design: Design) -> int:
     """How many humps the search judges: each family's share of ``search.candidates`` as
     differential evolution spends it (:func:`~roadvib.design.optimise.planned_evaluations`),
     the baselines not counted."""
@@ -255,15 +255,19 @@ def _search(
     return DesignResult(design, found, base, front, best, timing, band), store
 
 
-def _here(evaluator: Evaluator) -> Callable[[ShapeFamily, list[np.ndarray]], list]:
-    def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list:
+def _here(
+    evaluator: Evaluator,
+) -> Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]]:
+    def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
         return [evaluator.judge_vector(family, x) for x in xs]
 
     return judge_many
 
 
 @contextlib.contextmanager
-def _executor(design, workers, scheduler, client):
+def _executor(
+    design: Design, workers: int | None, scheduler: str | None, client: Any
+) -> Iterator[Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]] | None]:
     """A Dask ``judge_many`` (:func:`~roadvib.design.parallel.dask_judge`), or None to
     judge here; the local cluster it starts is stopped on leaving."""
     if client is None and scheduler is None and (workers is None or workers <= 1):
@@ -288,7 +292,7 @@ def _executor(design, workers, scheduler, client):
             cluster.close()
 
 
-def measure_cost(design) -> dict:
+def measure_cost(design: Design) -> dict[str, float]:
     """The cost of a design measured here: ``set_up_s`` (the reference curves and the
     heavy vehicles' sites, paid once) and ``per_candidate_s`` (one legal hump: every car's
     calming curve and every heavy vehicle's crossing) [s], from judging the paper's
@@ -303,7 +307,7 @@ def measure_cost(design) -> dict:
     evaluator = Evaluator(design)
     hump = next(iter(baseline_humps(evaluator.dx).values()))
 
-    def judge():
+    def judge() -> None:
         for car, seat in evaluator.cars:
             calming.calming_curve(car, hump, evaluator.speeds, seat_position=seat)
         design.site.vibration(hump)
@@ -334,7 +338,7 @@ def duration_words(seconds: float) -> str:
     return f"{hours:.0f} h ({hours / 24:.0f} days)"
 
 
-def describe(design) -> str:
+def describe(design: Design) -> str:
     """What ``roadvib check DESIGN.toml`` prints of a valid design: the site, the frame and
     its limits, each family's search box, the budget as the search spends it, the calming
     test and the objective (SI values given with the units a road engineer reads)."""
@@ -366,12 +370,12 @@ def describe(design) -> str:
     share = max(1, spec["candidates"] // len(design.families))
     lines.append("families:")
     for family in design.families:
-        low, high = family.bounds(frame)
+        lows, highs = family.bounds(frame)
         box = ", ".join(
             f"{name} {' | '.join(RAMP_SHAPES)}"
             if name == "ramp_shape"
             else f"{name} {lo:.3g}-{hi:.3g} {unit}"
-            for name, unit, lo, hi in zip(family.parameters, family.units, low, high, strict=True)
+            for name, unit, lo, hi in zip(family.parameters, family.units, lows, highs, strict=True)
             if family.name != "bspline" or not name.startswith("control_")
         )
         count = planned_evaluations(frame, family, share)

@@ -37,15 +37,22 @@ Families (:data:`FAMILIES`), s = x measured from the hump's start:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.interpolate import BSpline, PPoly
 
 from roadvib import _checks
-from roadvib.design.frames import FACE_WINDOW, LegalFrame
+from roadvib.design.frames import FACE_WINDOW, LegalFrame, ShapeRule
 from roadvib.profiles import DEFAULT_DX, MAX_FEATURE_HEIGHT, RAMP_SHAPES, Profile
+
+#: A family's parameters: a vector in the order of its ``parameters``, or a mapping by name
+#: (a table's ``ramp_shape`` a name or the search's coordinate for it).
+Params = Mapping[str, Any] | Sequence[Any] | np.ndarray
+FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
     "FAMILIES",
@@ -106,7 +113,7 @@ class ShapeFamily:
     domain: tuple[tuple[float, float, bool], ...]
     kind: str = "round_top"
 
-    def as_vector(self, params) -> np.ndarray:
+    def as_vector(self, params: Params) -> np.ndarray:
         """The parameters as a float vector in the order of ``parameters``, validated.
 
         ``params`` is a sequence in that order, or a mapping by name. A table's
@@ -138,7 +145,7 @@ class ShapeFamily:
         self._check(p)
         return p
 
-    def named(self, params) -> dict:
+    def named(self, params: Params) -> dict[str, Any]:
         """The parameters by name, in their units (:meth:`as_vector`, validated); a table's
         ``ramp_shape`` as its name (:data:`RAMP_SHAPES`), not the search's coordinate."""
         p = self.as_vector(params)
@@ -147,15 +154,15 @@ class ShapeFamily:
             for k, v in zip(self.parameters, p, strict=True)
         }
 
-    def length(self, params) -> float:
+    def length(self, params: Params) -> float:
         """Length of the hump along the road [m]."""
         return self._length(self.as_vector(params))
 
-    def height(self, params) -> float:
+    def height(self, params: Params) -> float:
         """Peak height of the hump [m] (its first parameter)."""
         return float(self.as_vector(params)[0])
 
-    def profile(self, params, dx: float = DEFAULT_DX) -> Profile:
+    def profile(self, params: Params, dx: float = DEFAULT_DX) -> Profile:
         """The hump from x = 0 to its length [m], z [m] >= 0, exactly 0 at both ends.
 
         Parameters
@@ -194,7 +201,7 @@ class ShapeFamily:
         return low, high
 
     # -- what each family defines ---------------------------------------------------------
-    def _elevation(self, p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
         raise NotImplementedError
 
     def _length(self, p: np.ndarray) -> float:
@@ -203,13 +210,13 @@ class ShapeFamily:
     def _check(self, p: np.ndarray) -> None:
         """Constraints that couple parameters (raise ValueError)."""
 
-    def _box(self, frame: LegalFrame):
+    def _box(self, frame: LegalFrame) -> tuple[list[float], list[float]]:
         h_low, h_high, l_low, l_high, _ = _search(frame, self.kind)
         extra = self.domain[2:]
         return [h_low, l_low, *(d[0] for d in extra)], [h_high, l_high, *(d[1] for d in extra)]
 
 
-def _code(name: str, value):
+def _code(name: str, value: object) -> object:
     """A ramp shape given by name, as the search's coordinate; any other value unchanged."""
     if name == "ramp_shape" and isinstance(value, str):
         return RAMP_SHAPES.index(ramp_shape_name(value))
@@ -235,36 +242,40 @@ def _search(frame: LegalFrame, kind: str) -> tuple[float, float, float, float, f
 
 
 class _Sinusoidal(ShapeFamily):
-    def _elevation(self, p, s):
-        return p[0] * np.sin(np.pi * s / p[1]) ** 2
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
+        z: FloatArray = p[0] * np.sin(np.pi * s / p[1]) ** 2
+        return z
 
 
 class _Circular(ShapeFamily):
-    def _check(self, p):
+    def _check(self, p: np.ndarray) -> None:
         if p[0] >= p[1] / 2:
             raise ValueError(
                 f"circular height must be < length/2 = {p[1] / 2:g} m (a circular segment), "
                 f"got {p[0]:g} m"
             )
 
-    def _elevation(self, p, s):
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
         height, length = p[0], p[1]
         radius = (length**2 / 4 + height**2) / (2 * height)
         u = s - length / 2
-        return np.sqrt(np.maximum(radius**2 - u**2, 0.0)) - (radius - height)
+        z: FloatArray = np.sqrt(np.maximum(radius**2 - u**2, 0.0)) - (radius - height)
+        return z
 
 
 class _Parabolic(ShapeFamily):
-    def _elevation(self, p, s):
-        return 4 * p[0] * s * (p[1] - s) / p[1] ** 2
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
+        z: FloatArray = 4 * p[0] * s * (p[1] - s) / p[1] ** 2
+        return z
 
 
 class _SinPower(ShapeFamily):
-    def _elevation(self, p, s):
-        return p[0] * np.clip(np.sin(np.pi * s / p[1]), 0.0, None) ** p[2]
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
+        z: FloatArray = p[0] * np.clip(np.sin(np.pi * s / p[1]), 0.0, None) ** p[2]
+        return z
 
 
-def ramp_shape_name(value) -> str:
+def ramp_shape_name(value: str | float) -> str:
     """The name of a table's ramp shape (one of :data:`RAMP_SHAPES`).
 
     ``value`` is a name (checked) or the search's coordinate for it, a float in
@@ -283,12 +294,13 @@ def _max_fillet(ramp: float, height: float) -> float:
     return (ramp**2 + height**2) / (4 * height)
 
 
-def _ramp(s: np.ndarray, ramp: float, height: float, shape: str, fillet: float) -> np.ndarray:
+def _ramp(s: FloatArray, ramp: float, height: float, shape: str, fillet: float) -> FloatArray:
     """Elevation [m] of a ramp of ``shape`` (:data:`RAMP_SHAPES`) rising from 0 at s = 0 to
     ``height`` at s = ``ramp`` [m]."""
     u = np.clip(s / ramp, 0.0, 1.0)
     if shape == "cosine":
-        return height * np.sin(0.5 * np.pi * u) ** 2
+        rise: FloatArray = height * np.sin(0.5 * np.pi * u) ** 2
+        return rise
     if shape == "smoothstep":
         return height * u**2 * (3 - 2 * u)
     if fillet == 0:
@@ -308,10 +320,10 @@ def _ramp(s: np.ndarray, ramp: float, height: float, shape: str, fillet: float) 
 
 class _Table(ShapeFamily):
     # p = (height, plateau_length, ramp_length, ramp_shape, fillet_radius)
-    def _length(self, p):
+    def _length(self, p: np.ndarray) -> float:
         return float(p[1] + 2 * p[2])
 
-    def _check(self, p):
+    def _check(self, p: np.ndarray) -> None:
         height, ramp, fillet = p[0], p[2], p[4]
         if ramp_shape_name(p[3]) == "linear" and fillet > _max_fillet(ramp, height):
             raise ValueError(
@@ -320,15 +332,16 @@ class _Table(ShapeFamily):
                 f"got {fillet:g} m"
             )
 
-    def _elevation(self, p, s):
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
         height, _, ramp, code, fillet = p
         shape = ramp_shape_name(code)
         up = _ramp(s, ramp, height, shape, fillet)
         return np.minimum(up, _ramp(self._length(p) - s, ramp, height, shape, fillet))
 
-    def _box(self, frame):
+    def _box(self, frame: LegalFrame) -> tuple[list[float], list[float]]:
         h_low, h_high, _, l_high, a_low = _search(frame, self.kind)
-        top = frame.rule(self.kind).top_length_min or 0.0
+        # (_search refused a kind the frame does not allow: it has a rule)
+        top = frame.rule(self.kind).top_length_min or 0.0  # type: ignore[union-attr]
         return (
             [h_low, top, a_low, -0.5, 0.0],
             [h_high, l_high - 2 * a_low, (l_high - top) / 2, 2.5, FILLET_RADIUS_MAX],
@@ -336,29 +349,29 @@ class _Table(ShapeFamily):
 
 
 class _Asymmetric(ShapeFamily):
-    def _length(self, p):
+    def _length(self, p: np.ndarray) -> float:
         return float(p[1] + p[2])
 
-    def _elevation(self, p, s):
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
         up = _ramp(s, p[1], p[0], "cosine", 0.0)
         return np.minimum(up, _ramp(self._length(p) - s, p[2], p[0], "cosine", 0.0))
 
-    def _box(self, frame):
+    def _box(self, frame: LegalFrame) -> tuple[list[float], list[float]]:
         h_low, h_high, _, l_high, a_low = _search(frame, self.kind)
         return [h_low, a_low, a_low], [h_high, l_high - a_low, l_high - a_low]
 
 
 class _BSplineFamily(ShapeFamily):
-    def _unit_spline(self, p) -> BSpline:
+    def _unit_spline(self, p: np.ndarray) -> BSpline:
         n, length = len(p) - 2, p[1]
         knots = np.r_[[0.0] * 3, np.linspace(0.0, length, n + 2), [length] * 3]
         return BSpline(knots, np.r_[0.0, 0.0, p[2:], 0.0, 0.0], 3)
 
-    def _check(self, p):
+    def _check(self, p: np.ndarray) -> None:
         if not np.any(p[2:] > 0):
             raise ValueError("bspline control heights must not all be 0 [-] (no hump)")
 
-    def curve(self, params) -> BSpline:
+    def curve(self, params: Params) -> BSpline:
         """The hump z(x) [m] on [0, length] as a cubic :class:`scipy.interpolate.BSpline`.
 
         ``curve.derivative()`` is the slope dz/dx [-], ``curve.derivative(2)`` z'' [1/m];
@@ -370,7 +383,7 @@ class _BSplineFamily(ShapeFamily):
         peak = float(np.max(unit(extrema[np.isfinite(extrema)]), initial=0.0))
         return BSpline(unit.t, unit.c * (p[0] / peak), 3)
 
-    def derivative_maxima(self, params) -> tuple[float, float]:
+    def derivative_maxima(self, params: Params) -> tuple[float, float]:
         """Exact (max |dz/dx| [-], max |d²z/dx²| [1/m]) of the hump, for slope bounds.
 
         z'' is piecewise linear, so its extremes lie on the knots; z' peaks where z'' = 0.
@@ -383,8 +396,9 @@ class _BSplineFamily(ShapeFamily):
         slope = float(np.max(np.abs(curve.derivative()(points))))
         return slope, float(np.max(np.abs(curve.derivative(2)(knots))))
 
-    def _elevation(self, p, s):
-        return self.curve(p)(s)
+    def _elevation(self, p: FloatArray, s: FloatArray) -> FloatArray:
+        z: FloatArray = self.curve(p)(s)
+        return z
 
 
 def bspline_family(n_controls: int = 10) -> ShapeFamily:
@@ -482,7 +496,7 @@ def geometry(profile: Profile, *, threshold: float = 0.0) -> dict[str, float]:
     }
 
 
-def hump_form(profile: Profile) -> dict:
+def hump_form(profile: Profile) -> dict[str, Any]:
     """The kind of a hump profile and its ramps, read from its shape (z [m] above z = 0).
 
     Returns
@@ -527,7 +541,9 @@ def _excess(value: float, limit: float | None, sign: int) -> float:
     return abs(value - limit) / abs(limit)
 
 
-def _ramp_checks(form: dict, height: float, rule, cite: str) -> list[tuple[str, float]]:
+def _ramp_checks(
+    form: dict[str, Any], height: float, rule: ShapeRule, cite: str
+) -> list[tuple[str, float]]:
     """Each ramp against the rule's tables: straight ramps by their steepest slope, curved
     ones by their mean slope, against the text's (height, length) pair for the lowest
     listed height at or above the hump's."""
@@ -564,7 +580,9 @@ def _ramp_checks(form: dict, height: float, rule, cite: str) -> list[tuple[str, 
     return found
 
 
-def _rule_checks(g: dict, form: dict, frame: LegalFrame, cite: str) -> list[tuple[str, float]]:
+def _rule_checks(
+    g: dict[str, Any], form: dict[str, Any], frame: LegalFrame, cite: str
+) -> list[tuple[str, float]]:
     """The frame's rule for the hump's kind (:class:`~roadvib.design.frames.ShapeRule`)."""
     kind = form["kind"]
     rule = frame.rule(kind)
@@ -630,7 +648,7 @@ def frame_check(profile: Profile, frame: LegalFrame) -> list[tuple[str, float]]:
             )
     slope, limit = g["max_slope"], frame.slope_limit(height)
     excess = _excess(slope, limit, 1)
-    if excess:
+    if excess and limit is not None:  # (an excess has a limit)
         found.append(
             (
                 f"max slope {slope:.4g} m/m (1:{1 / slope:.3g}) above the frame's maximum "

@@ -146,11 +146,12 @@ def problems(data: dict) -> list[str]:
                     f"distribution (truncated at ±{NORMAL_TRUNCATION:g}σ, the value stays "
                     f"> 0), got {std:g}; use a lognormal for a wider spread"
                 )
-        if par.get("distribution") == "uniform" and not par["low"] < par["high"]:
-            out.append(
-                f"{path}.high: must be > low = {par['low']:g} (the parameter's unit), "
-                f"got {par['high']:g}"
-            )
+        low, high = par.get("low"), par.get("high")
+        bounds_are_numbers = all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in (low, high)
+        )  # a wrong type is the schema's problem, reported there
+        if par.get("distribution") == "uniform" and bounds_are_numbers and not low < high:
+            out.append(f"{path}.high: must be > low = {low:g} (the parameter's unit), got {high:g}")
     return out
 
 

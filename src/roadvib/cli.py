@@ -151,7 +151,8 @@ def _cmd_check(args) -> int:
         print(
             f"# site {geometry.key()[:12]}: Green's table of {geometry.path_x.size} path "
             f"points x {geometry.wheel_lines.size} line(s) x {len(geometry.receivers)} points, "
-            f"{geometry.frequencies.size} frequencies, {geometry.table_bytes / 1e6:.0f} MB; "
+            f"{geometry.frequencies.size} frequencies, {geometry.site_bytes / 1e6:.0f} MB "
+            f"kept (the whole table {geometry.table_bytes / 1e6:.0f} MB); "
             f"computed once for {len(cases)} case(s): {', '.join(cases)}"
         )
     _print_valid(sc, spent)

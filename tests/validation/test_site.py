@@ -15,7 +15,7 @@ import pytest
 from roadvib import loads as rl
 from roadvib import profiles, runner, scenario, sweep
 from roadvib.ground import HalfSpace, Material, SiteCache
-from roadvib.ground.site import Site, geometry_of_loads
+from roadvib.ground.site import Site, build_site, geometry_of_loads
 from roadvib.vehicles import heavy_vehicle
 
 SOIL = Material.from_velocities(150.0, 300.0, 1800.0, loss_factor=0.06)
@@ -81,7 +81,8 @@ def test_a_saved_site_answers_bit_for_bit(site_and_loads, tmp_path):
     loaded = Site.load(path)
     assert loaded.geometry.key() == site.geometry.key()
     np.testing.assert_array_equal(loaded.response(low).velocity, site.response(low).velocity)
-    assert path.stat().st_size < 1.1 * site.nbytes + 1e5  # the table, not a copy of it
+    # the whole table, not a copy of it
+    assert path.stat().st_size < 1.1 * site.geometry.table_bytes + 1e5
     bad = tmp_path / "other.npz"
     np.savez(bad, header=np.array('{"format": "something else"}'))
     with pytest.raises(ValueError, match="not a roadvib site"):
@@ -91,7 +92,10 @@ def test_a_saved_site_answers_bit_for_bit(site_and_loads, tmp_path):
 def test_the_memory_of_a_site_is_known_before_it_is_built(site_and_loads):
     ground, site, low, _ = site_and_loads
     geometry = geometry_of_loads(ground, low, RECEIVERS, 40.0)
-    assert geometry.table_bytes == site.nbytes
+    fresh = build_site(geometry)  # before any response has laid out its kernel
+    assert geometry.site_bytes == fresh.nbytes  # its spline on the distance grid
+    assert geometry.site_bytes < 0.5 * geometry.table_bytes
+    assert geometry.table_bytes == 16 * site.green.size + site.inverse.nbytes
 
 
 def test_cache_reuses_by_content_and_stays_bounded(site_and_loads):
@@ -162,4 +166,4 @@ def test_check_states_each_site_and_its_memory_before_the_run(capsys):
     assert main(["check", str(example)]) == 0
     (line,) = [s for s in capsys.readouterr().out.splitlines() if s.startswith("# site ")]
     # both hump variants of the paper case study on one site: one table, its size stated
-    assert "computed once for 2 case(s)" in line and " MB;" in line
+    assert "computed once for 2 case(s)" in line and " MB kept (the whole table " in line

@@ -66,6 +66,7 @@ __all__ = [
     "distance_grid",
     "distribute_forces",
     "frf_versus_distance",
+    "green_in_blocks",
     "green_table",
     "path_grid",
     "path_spacing_rule",
@@ -100,8 +101,9 @@ def distance_grid(d_min, d_max, shortest_wavelength):
 GREEN_BLOCKS = 20
 
 
-def _green_in_blocks(propagator, distances, frequencies, progress):
-    """green_zz on distances × frequencies, in frequency blocks so progress can be shown."""
+def green_in_blocks(propagator, distances, frequencies, progress):
+    """green_zz on ``distances`` [m] × ``frequencies`` [Hz], shape (n_d, n_f) [m/N]: in
+    frequency blocks when ``progress(done, total)`` is given, so that it can be shown."""
     if progress is None:
         return propagator.green_zz(distances[:, None], frequencies[None, :])
     edges = np.linspace(0, frequencies.size, min(GREEN_BLOCKS, frequencies.size) + 1).astype(int)
@@ -208,9 +210,9 @@ def green_table(propagator, distances, frequencies, *, shortest_wavelength=None,
     if shortest_wavelength is not None:
         grid = distance_grid(float(uniq[0]), float(uniq[-1]), shortest_wavelength)
         if grid.size < uniq.size:
-            g_grid = _green_in_blocks(propagator, grid, frequencies, progress)
+            g_grid = green_in_blocks(propagator, grid, frequencies, progress)
             return CubicSpline(grid, g_grid, axis=0)(uniq), inverse
-    return _green_in_blocks(propagator, uniq, frequencies, progress), inverse
+    return green_in_blocks(propagator, uniq, frequencies, progress), inverse
 
 
 def band_rolloff(frequency, frequency_max: float) -> np.ndarray:

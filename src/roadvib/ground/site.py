@@ -34,7 +34,7 @@ import logging
 import math
 import warnings
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -44,14 +44,25 @@ from roadvib import _checks
 from roadvib._checks import AccuracyWarning, InputWarning, warn_user
 from roadvib.ground.moving import (
     PointForces,
-    band_rolloff,
     distance_grid,
     distribute_forces,
-    green_table,
     path_grid,
     path_spacing_rule,
-    superpose,
     to_time_domain,
+)
+from roadvib.ground.site_table import (
+    ArrayTable,
+    blocked_superposition,
+    fit_problems,
+    lay_out_kernel,
+    load_table,
+    point_spectra,
+    require_fit,
+    save_table,
+    site_table,
+    spline_bytes,
+    superpose_with_kernel,
+    warn_force_above_band,
 )
 from roadvib.motion import GroundMotion
 
@@ -77,10 +88,9 @@ log = logging.getLogger(__name__)
 
 #: Version of the saved site format (:meth:`Site.save`).
 SITE_FORMAT = "roadvib-site/1"
-#: Largest superposition kernel a site lays out for speed [B] (:meth:`Site.kernel`).
-KERNEL_MAX_BYTES = 1.5e9
-#: Relative tolerance on speed and time step for loads to fit a site [-].
-FIT_RTOL = 1e-9
+#: Largest superposition kernel a site lays out for speed [B] (:meth:`Site.kernel`): a site
+#: reused by a second response keeps its kernel up to this size.
+KERNEL_MAX_BYTES = 0.5e9
 
 
 def _slowest_velocity(propagator):
@@ -162,9 +172,27 @@ class SiteGeometry:
 
     @property
     def table_bytes(self) -> int:
-        """Memory of the site's Green's table and index [B] (complex128, int64)."""
+        """Memory of the site's whole Green's table and index [B] (complex128, int64): what
+        :attr:`Site.green` evaluates and :meth:`Site.save` writes."""
         n_unique = np.unique(np.round(self.distances, 9)).size
         return int(16 * n_unique * self.frequencies.size + 8 * self.distances.size)
+
+    @property
+    def site_bytes(self) -> int:
+        """Memory a built site holds before any kernel is laid out [B]: the table's cubic
+        spline on the distance grid, the distinct distances and the index, or, without a
+        grid, the table and the index (:attr:`Site.nbytes`)."""
+        n_unique = np.unique(np.round(self.distances, 9)).size
+        rows = self.n_table_rows
+        if rows < n_unique:
+            spline = spline_bytes(rows, self.frequencies.size) + 8 * n_unique
+            return int(spline + 8 * self.distances.size)
+        return self.table_bytes
+
+    @property
+    def kernel_bytes(self) -> int:
+        """Memory of the superposition kernel G[f, r, p] [B] (complex128)."""
+        return int(16 * self.distances.size * self.frequencies.size)
 
     def key(self) -> str:
         """Content hash of the site: the ground, receivers, lines, kinematics, grids."""
@@ -344,27 +372,55 @@ def site_geometry(
     )
 
 
-@dataclass(eq=False)
 class Site:
     """A site's Green's table: the linear map from loads that fit it to receiver motion.
 
-    Attributes
-    ----------
+    Parameters and attributes
+    -------------------------
     geometry : SiteGeometry
         Path grid, frequencies, receivers, wheel lines, kinematics.
-    green : ndarray, complex, shape (n_unique, n_keep)
-        ``green_zz`` [m/N] at each distinct point--receiver distance, band roll-off applied.
+    green : ndarray, complex, shape (n_unique, n_keep), or a table of
+        :mod:`roadvib.ground.site_table`
+        ``green_zz`` [m/N] at each distinct point--receiver distance, band roll-off applied:
+        the array itself, or a :class:`~roadvib.ground.site_table.SplineTable` that holds
+        it as its cubic spline on the distance grid (what :func:`build_site` keeps: a tenth
+        of the memory). :attr:`green` gives the array either way.
     inverse : ndarray of int, shape (n_lines * n_points, n_rec)
         Row of ``green`` for each point--receiver pair.
     meta : dict
         How it was made (propagator, spacing, padding) for provenance.
+
+    Memory: :attr:`nbytes`. The superposition kernel G[f, r, p] (16 B per path point,
+    receiver and frequency) is laid out when a second response reuses the site and it
+    fits :data:`KERNEL_MAX_BYTES`; otherwise each response makes the kernel's rows block by
+    block (:func:`~roadvib.ground.site_table.blocked_superposition`, 32 MB at a time).
     """
 
-    geometry: SiteGeometry
-    green: np.ndarray
-    inverse: np.ndarray
-    meta: dict = field(default_factory=dict)
-    _kernel: np.ndarray | None = field(default=None, init=False, repr=False)
+    def __init__(self, geometry: SiteGeometry, green, inverse: np.ndarray, meta=None):
+        self.geometry = geometry
+        self.table = green if hasattr(green, "block") else ArrayTable(np.asarray(green))
+        self.inverse = inverse
+        self.meta = {} if meta is None else meta
+        self._kernel: np.ndarray | None = None
+        self._responses = 0
+
+    def __repr__(self) -> str:
+        n_points, n_rec = self.inverse.shape
+        return (
+            f"Site({n_points} path points x {n_rec} receivers x "
+            f"{self.geometry.frequencies.size} frequencies, {self.nbytes / 1e6:.1f} MB)"
+        )
+
+    @property
+    def green(self) -> np.ndarray:
+        """The table (n_unique, n_keep) [m/N]: the array held, or evaluated from the spline
+        now (not kept: 16 B per distance and frequency each time)."""
+        return self.table.full()
+
+    @property
+    def table_shape(self) -> tuple[int, int]:
+        """(distinct distances, frequencies) of the table [-]."""
+        return tuple(self.table.shape)
 
     @property
     def receivers(self) -> np.ndarray:
@@ -373,21 +429,35 @@ class Site:
 
     @property
     def nbytes(self) -> int:
-        """Memory of the table and its index [B] (the kernel, once made, as much again at
-        most: :meth:`kernel`)."""
-        return int(self.green.nbytes + self.inverse.nbytes)
+        """Memory the site holds [B]: its table (the array, or its spline), the index and
+        the superposition kernel once laid out (:meth:`kernel`)."""
+        kernel = 0 if self._kernel is None else self._kernel.nbytes
+        return int(self.table.nbytes + self.inverse.nbytes + kernel)
+
+    @property
+    def kernel_bytes(self) -> int:
+        """Memory of the superposition kernel G[f, r, p], laid out or not [B]."""
+        n_points, n_rec = self.inverse.shape
+        return int(16 * n_points * n_rec * self.table.shape[1])
 
     def kernel(self) -> np.ndarray | None:
         """The table laid out for the superposition, G[f, r, p] (frequency, receiver, path
         point) [m/N], made on first use and kept; None when it would pass
-        :data:`KERNEL_MAX_BYTES` (the response then gathers from the table group by group)."""
+        :data:`KERNEL_MAX_BYTES` (the response then makes its rows block by block)."""
         if self._kernel is None:
-            n_points, n_rec = self.inverse.shape
-            size = 16 * n_points * n_rec * self.green.shape[1]
-            if size > KERNEL_MAX_BYTES:
+            if self.kernel_bytes > KERNEL_MAX_BYTES:
                 return None
-            self._kernel = np.ascontiguousarray(self.green[self.inverse].transpose(2, 1, 0))
+            self._kernel = lay_out_kernel(self.table, self.inverse)
         return self._kernel
+
+    def kernel_rows(self, receiver: int, points) -> np.ndarray:
+        """G[f, receiver, points]: the kernel's entries for one receiver and some path
+        points (a slice or indices), shape (n_keep, n_selected) [m/N], from the kernel when
+        laid out, else from the table (the same numbers)."""
+        if self._kernel is not None:
+            return self._kernel[:, receiver, points]
+        rows = self.inverse[points, receiver]
+        return np.ascontiguousarray(self.table.block(0, self.table.shape[1], rows).T)
 
     def fit_problems(self, loads) -> list[str]:
         """What keeps ``loads`` from this site (empty when they fit), each with both values."""
@@ -396,8 +466,8 @@ class Site:
     def response(self, loads, *, points_per_group: int = 256) -> GroundMotion:
         """Vertical ground motion at the site's receivers [m, m/s, m/s²], up positive.
 
-        ``points_per_group`` path points are transformed at once (memory:
-        points_per_group × n_fft floats).
+        ``points_per_group`` is kept for compatibility: the point forces are transformed in
+        groups of at most 32 MB (:func:`~roadvib.ground.site_table.point_spectra`).
 
         Raises
         ------
@@ -407,15 +477,16 @@ class Site:
         require_fit(self.geometry, loads, "site")
         g = self.geometry
         forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
-        kernel = self.kernel()
-        if kernel is None:  # too large to hold: transform the points group by group
-            u_hat = superpose(forces, self.green, self.inverse, g.n_fft, points_per_group)
+        # U(r, f) = sum_p G(p, r, f) Q(p, f): every point's spectrum, then one batched
+        # matrix product per frequency, through the kernel once the site is reused
+        q_hat = point_spectra(forces, g.n_fft, g.frequencies.size)
+        self._responses += 1
+        kernel = self._kernel if self._responses < 2 else self.kernel()
+        if kernel is None:
+            u_hat = blocked_superposition(self.table, self.inverse, q_hat)
         else:
-            # every point's spectrum at once, then one batched matrix product per frequency:
-            # U(r, f) = sum_p G(p, r, f) Q(p, f)
-            q_hat = sp_fft.rfft(forces.dense(), n=g.n_fft, axis=1, workers=-1)
-            q_hat = q_hat[:, : g.frequencies.size]
-            u_hat = np.matmul(kernel, q_hat.T[:, :, None])[..., 0].T
+            u_hat = superpose_with_kernel(kernel, q_hat)
+        del q_hat
         disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
         step = {"step": "moving_load_response", **self.meta}
         meta = dict(self.meta)
@@ -424,8 +495,9 @@ class Site:
     # -- persistence -------------------------------------------------------------------
     def save(self, path) -> Path:
         """Write the site to ``path`` (``.npz``, numpy's archive) [B on disk: about
-        :attr:`nbytes`]. The propagator is stored by its description only: a loaded
-        site answers :meth:`response` without it."""
+        ``geometry.table_bytes``: the whole table, evaluated from its spline]. The
+        propagator is stored by its description only: a loaded site answers
+        :meth:`response` without it."""
         g = self.geometry
         header = {
             "format": SITE_FORMAT,
@@ -475,97 +547,23 @@ class Site:
         return cls(geometry, data["green"], data["inverse"], header["meta"])
 
 
-def save_table(path, header: dict, arrays: dict) -> Path:
-    """Write a precomputed table (a site's, a map's): its JSON ``header`` (with its
-    ``format``) and ``arrays`` in one uncompressed ``.npz`` [B on disk: about the arrays']:
-    Green's functions are noise to a compressor (18 s for 1 % on the case study's 160 MB
-    table)."""
-    path = Path(path)
-    np.savez(path, header=np.array(json.dumps(header)), **arrays)
-    return path
-
-
-def load_table(path, format_name: str, what: str) -> tuple[dict, dict]:
-    """The header and arrays of a table written by :func:`save_table`; refuses a file of
-    another format, naming ``what`` it should have been."""
-    with np.load(Path(path), allow_pickle=False) as data:
-        header = json.loads(str(data["header"]))
-        if header.get("format") != format_name:
-            raise ValueError(
-                f"{path} is not a roadvib {what} ({format_name}), got {header.get('format')!r}"
-            )
-        return header, {k: data[k] for k in data.files if k != "header"}
-
-
-def fit_problems(geometry, loads, what: str = "site") -> list[str]:
-    """What keeps ``loads`` from a precomputed table (a site's or a map's): speed, sampling
-    rate, duration, extent along the road, wheel lines, each with both values and the unit
-    (empty when they fit). ``geometry`` has ``speed``, ``dt``, ``n_time_max``, ``path_x``
-    and ``wheel_lines``; ``what`` names the table in the messages."""
-    g = geometry
-    out = []
-    if abs(loads.speed - g.speed) > FIT_RTOL * g.speed:
-        out.append(f"speed {loads.speed:g} m/s differs from the {what}'s {g.speed:g} m/s")
-    if abs(loads.dt - g.dt) > FIT_RTOL * g.dt:
-        out.append(
-            f"sampling rate {loads.sampling_rate:g} Hz differs from the {what}'s {1 / g.dt:g} Hz"
-        )
-    if loads.n_time > g.n_time_max:
-        out.append(
-            f"duration {(loads.n_time - 1) * loads.dt:g} s exceeds the {what}'s "
-            f"{(g.n_time_max - 1) * g.dt:g} s (its padding against wrap-around)"
-        )
-    x_lo, x_hi = float(loads.position.min()), float(loads.position.max())
-    if x_lo < g.path_x[0] or x_hi >= g.path_x[-1]:
-        out.append(
-            f"loads span x = [{x_lo:g}, {x_hi:g}] m, beyond the {what}'s path points "
-            f"[{g.path_x[0]:g}, {g.path_x[-1]:g}) m"
-        )
-    missing = [y for y in loads.wheel_lines if not np.any(np.abs(g.wheel_lines - y) < 1e-9)]
-    if missing:
-        out.append(
-            f"wheel line(s) y = {', '.join(f'{y:g}' for y in missing)} m are not the "
-            f"{what}'s ({', '.join(f'{y:g}' for y in g.wheel_lines)} m)"
-        )
-    return out
-
-
-def require_fit(geometry, loads, what: str = "site") -> None:
-    """Refuse what is not a MovingLoads or does not fit the table (:func:`fit_problems`,
-    all problems in one ValueError); warn when the forces reach past the propagated band."""
-    from roadvib.loads import MovingLoads
-
-    if not isinstance(loads, MovingLoads):
-        raise TypeError(f"loads must be a MovingLoads, got {type(loads).__name__}")
-    problems = fit_problems(geometry, loads, what)
-    if problems:
-        raise ValueError(f"the loads do not fit this {what}: " + "; ".join(problems))
-    g = geometry
-    warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
-
-
 def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
     """Evaluate the Green's table of ``geometry`` (the expensive part of a response).
 
-    ``progress(done, total)`` is called while the Green's functions are evaluated.
+    The site keeps the table as its cubic spline on the distance grid where one is used
+    (:func:`~roadvib.ground.site_table.site_table`). ``progress(done, total)`` is called
+    while the Green's functions are evaluated.
     """
     g = geometry
-    green, inverse = green_table(
-        g.propagator,
-        g.distances,
-        g.frequencies,
-        shortest_wavelength=g.shortest_wavelength,
-        progress=progress,
-    )
-    green = green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
+    table, inverse = site_table(g, progress=progress)
     log.debug(
         "site: %d path points (dx = %.3g m) on %d line(s), %d distances, %d frequencies, %.1f MB",
         g.path_x.size,
         g.path_spacing,
         g.wheel_lines.size,
-        green.shape[0],
+        table.shape[0],
         g.frequencies.size,
-        (green.nbytes + inverse.nbytes) / 1e6,
+        (table.nbytes + inverse.nbytes) / 1e6,
     )
     meta = {
         "propagator": propagator_key(g.propagator),
@@ -575,7 +573,7 @@ def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
         "n_path_points": int(g.path_x.size),
         "wheel_lines": g.wheel_lines.tolist(),
     }
-    return Site(g, green, inverse, meta)
+    return Site(g, table, inverse, meta)
 
 
 def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForces:
@@ -597,21 +595,6 @@ def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForc
     )
 
 
-def warn_force_above_band(force, n_fft, n_keep, f_max):
-    """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
-    spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
-    total = spec.sum()
-    if total > 0:
-        above = spec[:, n_keep:].sum() / total
-        if above > 1e-3:
-            warn_user(
-                f"{100 * above:.2g} % of the contact-force energy lies above frequency_max "
-                f"= {f_max:g} Hz and is not propagated; raise frequency_max, or use "
-                "taper_time if the loads start or stop abruptly",
-                AccuracyWarning,
-            )
-
-
 class SiteCache:
     """The last ``maxsize`` sites by content key (:meth:`SiteGeometry.key`), at most
     ``max_bytes`` of tables together (the newest is always kept).
@@ -623,7 +606,7 @@ class SiteCache:
     reuses it: each case computed on the site is told what holds for it.
     """
 
-    def __init__(self, maxsize: int = 4, max_bytes: float = 2e9):
+    def __init__(self, maxsize: int = 4, max_bytes: float = 0.75e9):
         self.maxsize = int(maxsize)
         self.max_bytes = float(max_bytes)
         self._sites: OrderedDict[str, Site] = OrderedDict()

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft as sp_fft
 
-from roadvib.ground.site import KERNEL_MAX_BYTES, require_fit
+from roadvib.ground.site import require_fit
 from roadvib.reception.weighting import weighting_response
 from roadvib.stochastic.psd import RoughnessPSD
 
@@ -175,14 +175,6 @@ def harmonic_bases(
     # the taper where each contact point passes each path point (0 off the record)
     passing = (g.path_x[None, :] + lag[:, None] - front) / v + t0
     w_rows = np.stack([np.interp(t, loads.time, taper, left=0.0, right=0.0) for t in passing])
-    kernel = site.kernel()
-    if kernel is None:
-        size = 16 * site.inverse.size * site.green.shape[1]
-        raise ValueError(
-            f"the site's superposition kernel would take {size / 1e9:.2f} GB, above the "
-            f"{KERNEL_MAX_BYTES / 1e9:.2f} GB a site lays out: the spectral path needs it; "
-            "use fewer receivers or a lower analysis.frequency_max"
-        )
     receivers = range(g.receivers.shape[0]) if receivers is None else receivers
     out = []
     for r in receivers:
@@ -190,7 +182,9 @@ def harmonic_bases(
         for rho in range(lines.size):
             cols = slice(lines[rho] * n_p, (lines[rho] + 1) * n_p)
             spectra.append(
-                sp_fft.fft(kernel[:, r, cols] * w_rows[rho], n=lat.n_fft_path, axis=1, workers=-1)
+                sp_fft.fft(
+                    site.kernel_rows(r, cols) * w_rows[rho], n=lat.n_fft_path, axis=1, workers=-1
+                )
             )
         out.append(
             _basis(spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings)

@@ -18,7 +18,7 @@ from roadvib.reception import metrics
 from roadvib.reception.building.model import apply_transfer
 from roadvib.reception.weighting import apply_weighting, event_estimated_vdv
 from roadvib.stochastic import statistics as st
-from roadvib.stochastic.passage import harmonic_bases
+from roadvib.stochastic.passage import harmonic_bases, iter_harmonic_bases
 
 __all__ = ["PassageStatistics", "contact_force_std", "expected_passage"]
 
@@ -179,8 +179,10 @@ def expected_passage(
     n_full = n_points if n_full is None else int(n_full)
     band_high = min(band_high, metrics.highest_complete_band(site.geometry.frequency_max))
     bases = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full))
-    extra = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
     stats = _statistics(site.geometry, mean_motion.select(slice(0, n_full)), bases, band_high)
+    # the other points' bases one at a time (each reduced to its PPV at once), and the
+    # building's locations one at a time: a basis is 0.1-0.4 GB
+    extra = iter_harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
     stats.extra_ppv = _peak_statistics(mean_motion.select(slice(n_full, None)), extra)
     for r, building, motion in derived:
         filtered = _filtered_bases(bases[r], building, site.geometry.frequencies)
@@ -188,42 +190,66 @@ def expected_passage(
     return stats
 
 
-def _filtered_bases(basis, building, frequencies) -> list:
+#: Largest padded transform of a block of harmonic responses filtered at once by a
+#: building's transfer function [B].
+FILTER_BLOCK_BYTES = 32e6
+
+
+def _filtered_bases(basis, building, frequencies):
     """The harmonic basis of each of ``building.locations``: ``basis`` through the
-    building's transfer functions (an exact analogue filter on each h_i(t))."""
+    building's transfer functions (an exact analogue filter on each h_i(t)); made when the
+    next is asked for (an iterator), each array its own (not a view of the padded
+    transform)."""
     rate = basis.sampling_rate
     gains = np.abs(building.transfers(frequencies)) ** 2
-    out = []
     for j in range(gains.shape[0]):
 
         def through(h, j=j):
             def row(f):
                 return building.transfers(f)[j]
 
-            return apply_transfer(h, rate, row, building.settling_time)
+            # the filter acts on each row alone: a block of rows at a time bounds the
+            # padded transforms' memory (FILTER_BLOCK_BYTES), the same numbers
+            out = np.empty_like(h)
+            n_fft = h.shape[-1] + int(np.ceil(building.settling_time * rate))
+            step = max(1, int(FILTER_BLOCK_BYTES // (16 * n_fft)))
+            for a in range(0, h.shape[0], step):
+                out[a : a + step] = apply_transfer(
+                    h[a : a + step], rate, row, building.settling_time
+                )
+            return out
 
-        out.append(
-            replace(
-                basis,
-                displacement=through(basis.displacement),
-                velocity=through(basis.velocity),
-                acceleration=through(basis.acceleration),
-                velocity_spectrum=basis.velocity_spectrum * gains[j],
-                weighted={name: through(h) for name, h in basis.weighted.items()},
-            )
+        yield replace(
+            basis,
+            displacement=through(basis.displacement),
+            velocity=through(basis.velocity),
+            acceleration=through(basis.acceleration),
+            velocity_spectrum=basis.velocity_spectrum * gains[j],
+            weighted={name: through(h) for name, h in basis.weighted.items()},
         )
-    return out
+
+
+def _numbered(items):
+    """(0, item), (1, item), ... as ``enumerate``, but holding no item once the loop has
+    taken it: ``enumerate`` keeps its last pair until the next item is made, so a loop over
+    an iterator of harmonic bases would hold two at a time."""
+    r = 0
+    for item in items:
+        yield r, item
+        del item
+        r += 1  # noqa: SIM113 (enumerate would keep the last item: the docstring)
 
 
 def _peak_statistics(mean_motion, bases) -> list:
     """PPV mean and quantiles of each basis (the points that get only their PPV), counted
     over Gaussian draws as at the receivers (:func:`_statistics`)."""
     out = []
-    for r, basis in enumerate(bases):
+    for r, basis in _numbered(bases):
         m_v = mean_motion.velocity[r]
         levels = st.peak_levels(m_v, basis.velocity_variance)
         cdf = st.sampled_peak_distribution(m_v, *basis.real_basis("velocity"), levels)
         out.append(st.peak_summary(levels, cdf))
+        del basis  # before the next is made (``bases`` may make them one at a time)
     return out
 
 
@@ -245,7 +271,7 @@ def _statistics(geometry, mean_motion, bases, band_high: float) -> PassageStatis
     keys = ("std", "esd", "p05", "p95", "bands", "ppv", "disp", "wm", "vdv", "evdv", "fta")
     keys += ("wm_draws", "fta_draws", "wb_energy", "event_duration")
     out = {k: [] for k in keys}
-    for r, basis in enumerate(bases):
+    for r, basis in _numbered(bases):
         m_v = mean_motion.velocity[r]
         m_a = mean_motion.acceleration[r]
         m_d = mean_motion.displacement[r]
@@ -284,6 +310,7 @@ def _statistics(geometry, mean_motion, bases, band_high: float) -> PassageStatis
         out["event_duration"].append(float(event_duration[0]))
         out["wb_energy"].append(float(np.sum(m_b**2 + var_b)) / rate)
         out["fta"].append(st.expected_running_maximum(m_v**2 + var_v, rate))
+        del basis, real, wm, wm_real  # before the next basis is made (an iterator's)
     return PassageStatistics(
         mean=mean_motion,
         velocity_std=np.array(out["std"]),

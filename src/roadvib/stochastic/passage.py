@@ -42,7 +42,7 @@ from roadvib.ground.site import require_fit
 from roadvib.reception.weighting import weighting_response
 from roadvib.stochastic.psd import RoughnessPSD
 
-__all__ = ["HarmonicBasis", "harmonic_bases", "path_lattice"]
+__all__ = ["HarmonicBasis", "harmonic_bases", "iter_harmonic_bases", "path_lattice"]
 
 #: Fraction of the path transform's energy the kept wavenumbers k must hold [-]: beyond
 #: them the Green's functions along the path carry nothing the receivers feel.
@@ -144,7 +144,9 @@ def _contact_rows(site, loads, vehicle):
 def harmonic_bases(
     site, loads, taper, vehicle, psd: RoughnessPSD, receivers=None, weightings=("Wm", "Wb")
 ) -> list:
-    """The :class:`HarmonicBasis` of each receiver of ``site`` (or those indexed).
+    """The :class:`HarmonicBasis` of each receiver of ``site`` (or those indexed), as a
+    list (:func:`iter_harmonic_bases` makes them one at a time: a basis holds
+    16 B × harmonics × samples per quantity, 0.1-0.4 GB on a house's site).
 
     Parameters
     ----------
@@ -166,6 +168,15 @@ def harmonic_bases(
     weightings : sequence of str
         Frequency weightings of the acceleration to lay out (:attr:`HarmonicBasis.weighted`).
     """
+    return list(iter_harmonic_bases(site, loads, taper, vehicle, psd, receivers, weightings))
+
+
+def iter_harmonic_bases(
+    site, loads, taper, vehicle, psd: RoughnessPSD, receivers=None, weightings=("Wm", "Wb")
+):
+    """The :class:`HarmonicBasis` of each receiver, made when the next is asked for (the
+    same numbers as :func:`harmonic_bases`, which takes the same arguments): who reduces
+    each basis at once holds one at a time."""
     g = site.geometry
     require_fit(g, loads, "site")
     lat = path_lattice(g)
@@ -176,7 +187,6 @@ def harmonic_bases(
     passing = (g.path_x[None, :] + lag[:, None] - front) / v + t0
     w_rows = np.stack([np.interp(t, loads.time, taper, left=0.0, right=0.0) for t in passing])
     receivers = range(g.receivers.shape[0]) if receivers is None else receivers
-    out = []
     for r in receivers:
         spectra = []
         for rho in range(lines.size):
@@ -186,10 +196,7 @@ def harmonic_bases(
                     site.kernel_rows(r, cols) * w_rows[rho], n=lat.n_fft_path, axis=1, workers=-1
                 )
             )
-        out.append(
-            _basis(spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings)
-        )
-    return out
+        yield _basis(spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings)
 
 
 def _fejer(k_dx, m: int) -> np.ndarray:
@@ -270,15 +277,21 @@ def _basis(
     pos_rows = pos_rows[keep]
 
     # h(t; κ) = a(t; κ) + conj a(t; -κ), a = 2 ifft(ε_j X_j), ε_0 = 1/2, on the record:
-    # every quantity in one transform (displacement, velocity, acceleration, weighted)
+    # each quantity in one transform (displacement, velocity, acceleration, weighted), one
+    # quantity at a time (its padded transform is 16 B × rows × n_fft), each its own array
     factors = [np.ones(n_f), 1j * omega, -(omega**2)]
     factors += [-(omega**2) * weighting_response(w, f) for w in weightings]
     rows = np.concatenate([pos_rows, neg_rows])
-    stacked = rows[None, :, :] * np.array(factors)[:, None, :]
-    stacked[..., 0] *= 0.5
-    a = 2.0 * sp_fft.ifft(stacked, n=g.n_fft, axis=-1, workers=-1)[..., : loads.n_time]
-    h = a[:, : keep.size]
-    h[:, mirrored] += np.conj(a[:, keep.size :])
+    h = []
+    for factor in factors:
+        stacked = rows * factor[None, :]
+        stacked[:, 0] *= 0.5
+        a = sp_fft.ifft(stacked, n=g.n_fft, axis=-1, workers=-1)[:, : loads.n_time]
+        del stacked
+        own = a[: keep.size]
+        own[mirrored] += np.conj(a[keep.size :])
+        h.append(2.0 * own)  # (2 a + conj 2 a' = 2 (a + conj a'): the same numbers)
+        del a, own
 
     return HarmonicBasis(
         weight=weight[keep],

@@ -133,6 +133,9 @@ def peak_distribution(mean, mean_rate, variance, rate_variance, dt: float, level
     return np.clip(np.minimum(np.exp(-crossings), marginal.min(axis=1)), 0.0, 1.0)
 
 
+#: Largest padded transform of a block of basis rows in :func:`band_energy_statistics` [B].
+BAND_BLOCK_BYTES = 32e6
+
 #: Gaussian draws of :func:`sampled_peak_distribution`: the expected peak to ~0.5 % (one
 #: standard error, for a peak whose spread is 15 % of it), its 5 and 95 % quantiles to ~1 %.
 PEAK_DRAWS = 1000
@@ -274,13 +277,22 @@ def band_energy_statistics(mean, weights, basis, sampling_rate: float, high: flo
     # metrics.third_octave_bands' own padding, bin weights and class-1 gains (the one band
     # definition), times the duration: energy [m²/s]
     n_pad = metrics.band_padded_length(n, sampling_rate, 1.0)
-    signals = np.vstack([mean[None, :], basis])
-    spectrum = scipy.fft.rfft(signals, n=n_pad, axis=-1, workers=-1)
     frequency = scipy.fft.rfftfreq(n_pad, 1.0 / sampling_rate)
     bin_weight = metrics.band_bin_weights(n_pad, n) * duration
     bands = metrics.third_octave_bands(np.zeros(n_pad), sampling_rate, low=1.0, high=high)
     slices = metrics.band_gain_slices(frequency, bands.mid_frequency)
     stride = max(1, round(n_pad / n))  # padded bins per bin of the record
+    # the bins the bands reach, the signals a block of rows at a time (the padded
+    # transform of every row at once is 16 B × rows × n_pad / 2)
+    n_bins = max(bins.stop for bins, _ in slices)
+    spectrum = np.empty((1 + basis.shape[0], n_bins), dtype=complex)
+    spectrum[0] = scipy.fft.rfft(mean, n=n_pad)[:n_bins]
+    step = max(1, int(BAND_BLOCK_BYTES // (16 * n_pad)))
+    for a in range(0, basis.shape[0], step):
+        block = scipy.fft.rfft(basis[a : a + step], n=n_pad, axis=-1, workers=-1)
+        spectrum[1 + a : 1 + a + step] = block[:, :n_bins]
+        del block
+    frequency = frequency[:n_bins]
     power_all = spectrum.real**2 + spectrum.imag**2
     # every band's bin weights at once: one matrix product for all rows and bands
     gains = np.zeros((frequency.size, bands.mid_frequency.size))

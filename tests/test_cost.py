@@ -286,3 +286,14 @@ def test_predicted_time_of_a_cheap_example_is_within_a_factor_2(tmp_path, exampl
     load = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
     measured = _run_seconds(path, tmp_path / "out")
     assert 0.5 / load <= e.seconds / measured <= 2.0, (e.seconds, measured, load)
+
+
+def test_spectral_memory_follows_its_formula():
+    # the formula, not the bytes: the longest record's samples squared, × 3 with a building
+    from roadvib import preflight, runner
+    from roadvib.cost import model
+
+    sc = preflight.check(EXAMPLES / "rough_road_spectral.toml")
+    n = max(loads.n_time for _, _, loads in runner.planned_passes(sc))
+    assert not sc.buildings
+    assert model.spectral_memory(sc) == pytest.approx(model.SPECTRAL_BYTES_PER_SAMPLE2 * n**2)

@@ -84,11 +84,17 @@ def test_planned_memory_follows_its_formula(tmp_path):
     from roadvib import scenario
 
     sc = scenario.load(small(tmp_path))
-    (geometry, _), *rest = runner.site_plan(sc)
-    assert not rest
+    from roadvib.ground.site_table import BLOCK_BYTES
+
+    (g, cases), *rest = runner.site_plan(sc)
+    assert not rest and len(cases) == 1  # one case: no kernel laid out
     peak, text = runner.planned_memory(sc)
-    expected = runner.BASE_MEMORY + runner.SITE_WORK_PER_TABLE_BYTE * geometry.table_bytes
+    # the interpreter, the site's spline, the force spectra and a block of each kind
+    forces = 16 * g.frequencies.size * g.path_x.size * g.wheel_lines.size
+    blocks = min(BLOCK_BYTES, g.kernel_bytes) + min(BLOCK_BYTES, g.table_bytes)
+    expected = runner.SITE_BASE_MEMORY + g.site_bytes + forces + blocks
     assert peak == pytest.approx(expected, rel=1e-12)
+    assert g.site_bytes < g.table_bytes  # the spline, not the whole table
     assert "1 site(s)" in text
 
 

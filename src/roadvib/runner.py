@@ -379,13 +379,12 @@ def site_plan(sc) -> list:
     return list(sites.values())
 
 
-#: Memory of the interpreter with numpy, scipy and matplotlib loaded [B].
+#: Memory of the interpreter with numpy, scipy and matplotlib loaded [B] (the FE models add
+#: numba's).
 BASE_MEMORY = 0.25e9
-#: Peak working memory of building one site's Green's table and answering its cases, per
-#: byte of the table [-]: measured 3.0 (the paper's case study, one 164 MB table: 0.70 GB
-#: peak) to 6.0 (``examples/consultant_hump.toml``, a 633 MB table built beside 1.13 GB of
-#: cached ones: 4.91 GB peak, GNU time); the larger is taken, so the estimate errs high.
-SITE_WORK_PER_TABLE_BYTE = 6.0
+#: The same for a run by superposition [B]: 0.19 GB peak for
+#: ``examples/sweep_bus_class_c_base.toml``, whose site holds 3 MB (GNU time).
+SITE_BASE_MEMORY = 0.16e9
 
 
 def planned_memory(sc) -> tuple[float, str]:
@@ -393,32 +392,36 @@ def planned_memory(sc) -> tuple[float, str]:
     about; (0, "") for the 3-D FEM (its propagator plans and refuses its own memory).
 
     The sites are built in the run's order into a cache like :data:`SITES` (its
-    ``maxsize`` and ``max_bytes``, which count the tables): the peak is the interpreter, the
-    sites kept so far (each its table and the superposition kernel it laid out, 16 B per
-    path point, receiver and frequency; ``examples/site_assessment.toml``'s four sites held
-    2.17 GB where their tables alone planned 1.92 GB) and the work of the site being built
-    (:data:`SITE_WORK_PER_TABLE_BYTE` × its table).
+    ``maxsize`` and ``max_bytes``): the peak is the interpreter, the sites kept so far
+    (each its spline, ``site_bytes``, and, when two cases share it, the superposition
+    kernel it lays out on the second, up to ``KERNEL_MAX_BYTES``) and the work of a case
+    on the site being built: the path points' force spectra (16 B per point and frequency)
+    and one block of kernel rows and one of table rows
+    (:data:`roadvib.ground.site_table.BLOCK_BYTES` each, or less for a small site).
+    Measured (GNU time) within 0.8-1.1 of this on the shipped examples (``docs/performance.md``).
     """
     from roadvib.ground.site import KERNEL_MAX_BYTES
+    from roadvib.ground.site_table import BLOCK_BYTES
 
-    geometries = [g for g, _ in site_plan(sc)]
-    if not geometries:
+    sites = site_plan(sc)
+    if not sites:
         return 0.0, ""
-    kept: list[tuple[float, float]] = []  # (table, table and kernel) of each kept site
+    kept: list[float] = []  # what each kept site holds
     peak, worst = 0.0, 0.0
-    for g in geometries:
-        table = float(g.table_bytes)  # computed from the distances each time it is read
-        kernel = 16.0 * g.distances.size * g.frequencies.size
-        need = BASE_MEMORY + sum(held for _, held in kept) + SITE_WORK_PER_TABLE_BYTE * table
+    for g, cases in sites:
+        held = float(g.site_bytes)
+        if len(cases) > 1 and g.kernel_bytes <= KERNEL_MAX_BYTES:
+            held += g.kernel_bytes
+        work = 16.0 * g.frequencies.size * g.path_x.size * g.wheel_lines.size
+        work += min(BLOCK_BYTES, g.kernel_bytes) + min(BLOCK_BYTES, g.table_bytes)
+        need = SITE_BASE_MEMORY + sum(kept) + held + work
         if need > peak:
-            peak, worst = need, table
-        kept.append((table, table + (kernel if kernel <= KERNEL_MAX_BYTES else 0.0)))
-        while len(kept) > 1 and (
-            len(kept) > SITES.maxsize or sum(t for t, _ in kept) > SITES.max_bytes
-        ):
+            peak, worst = need, held
+        kept.append(held)
+        while len(kept) > 1 and (len(kept) > SITES.maxsize or sum(kept) > SITES.max_bytes):
             kept.pop(0)
     text = (
-        f"{len(geometries)} site(s), the largest Green's table {worst / 1e9:.2g} GB; about "
+        f"{len(sites)} site(s), the largest holding {worst / 1e9:.2g} GB; about "
         f"{peak / 1e9:.2g} GB at the peak"
     )
     return peak, text

@@ -25,6 +25,7 @@ __all__ = [
     "green_seconds",
     "map_cost",
     "site_seconds",
+    "spectral_memory",
     "spectral_seconds",
 ]
 
@@ -93,8 +94,17 @@ MAP_PER_NODE_SAMPLE = 73e-9
 REPORT_SECONDS = 3.0
 REPORT_PER_CASE = 0.2
 WRITE_PER_SAMPLE = 2e-6
-#: Peak working memory of a map beside its table, per byte of the planned blocks [-].
-MAP_WORK_FACTOR = 2.0
+#: Peak working memory of a map beside its table, per byte of the planned blocks [-]
+#: (``examples/site_assessment.toml``: 0.39 GB peak with its map, 0.50 GB planned).
+MAP_WORK_FACTOR = 1.0
+#: The spectral path's harmonic bases, per squared sample of the longest propagated record
+#: [B]: ~0.22 harmonics per sample, 16 B per harmonic, sample and quantity, five
+#: quantities, the receiver's basis and its statistics' transforms held at once; × 3 with
+#: a building (its locations' filtered bases are made beside the receiver's). Measured
+#: (GNU time) 1.35 GB on ``examples/site_assessment.toml`` with roughness_method =
+#: "spectral" (4464 samples, a building), 0.23 GB on ``rough_road_spectral`` (819).
+SPECTRAL_BYTES_PER_SAMPLE2 = 13.2
+SPECTRAL_BUILDING_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
@@ -198,17 +208,18 @@ def site_seconds(geometry) -> tuple[float, float]:
         rows = grid if grid.size < uniq.size else uniq
     n_f = g.frequencies.size
     build = green_seconds(g.propagator, rows, g.frequencies)
-    if rows.size < uniq.size:
-        build += SPLINE_PER_ENTRY * uniq.size * n_f
+    # the site keeps the spline: its values at every distance are evaluated when the
+    # kernel's rows are made (a case's blocks, or the kernel laid out for a shared site)
+    spline = SPLINE_PER_ENTRY * uniq.size * n_f if rows.size < uniq.size else 0.0
     n_points, n_rec = g.distances.shape
     kernel = float(n_points * n_rec * n_f)
     per_case = RESPONSE_PER_POINT_SAMPLE * n_points * g.n_fft
     per_case += RESPONSE_PER_RECEIVER_SAMPLE * n_rec * g.n_fft
     if 16 * kernel <= KERNEL_MAX_BYTES:
-        build += KERNEL_PER_ENTRY * kernel
+        build += spline + KERNEL_PER_ENTRY * kernel
         per_case += RESPONSE_PER_ENTRY * kernel
-    else:  # gathered group by group for every case: the layout's cost each time
-        per_case += (RESPONSE_PER_ENTRY + KERNEL_PER_ENTRY) * kernel
+    else:  # made block by block for every case: the spline and the layout each time
+        per_case += spline + (RESPONSE_PER_ENTRY + KERNEL_PER_ENTRY) * kernel
     return build, per_case
 
 
@@ -238,6 +249,15 @@ def spectral_seconds(sc) -> float:
     for _, _, loads in runner.planned_passes(sc):
         total += each * (loads.n_time / SPECTRAL_REFERENCE_SAMPLES) ** SPECTRAL_EXPONENT
     return total
+
+
+def spectral_memory(sc) -> float:
+    """The spectral path's working memory beside the sites [B]: the harmonic bases of the
+    longest record (:data:`SPECTRAL_BYTES_PER_SAMPLE2`), × :data:`SPECTRAL_BUILDING_FACTOR`
+    when a receiver stands for a building."""
+    n_time = max((loads.n_time for _, _, loads in runner.planned_passes(sc)), default=0)
+    factor = SPECTRAL_BUILDING_FACTOR if sc.buildings else 1.0
+    return SPECTRAL_BYTES_PER_SAMPLE2 * float(n_time) ** 2 * factor
 
 
 def map_cost(sc) -> tuple[float, float, int]:
@@ -338,6 +358,9 @@ def estimate(sc, fe_plan=None) -> Estimate:
         pieces.append(Piece("superposition through the sites", per_case, n_cases))
     if sc.roughness is not None and sites:
         pieces.append(Piece("rough-road statistics (spectral)", spectral_seconds(sc), n_cases))
+        spectral = spectral_memory(sc)
+        memory += spectral
+        memory_text += f"; the rough-road statistics {spectral / 1e9:.2g} GB more"
     n_rec = sc.receivers.shape[0]
     pieces.append(
         Piece("metrics and verdicts", n_cases * (METRICS_PER_CASE + METRICS_PER_RECEIVER * n_rec))

@@ -56,8 +56,9 @@ format: $(VENV)/.installed
 	$(VENV)/bin/ruff format src tests benchmarks examples
 	$(VENV)/bin/ruff check --fix src tests benchmarks examples
 
+# Every benchmark (benchmarks/README.md); BENCH=--quick gives the long ones a small size.
 bench: $(VENV)/.installed
-	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
+	$(PY) benchmarks/run_all.py $(BENCH)
 
 clean:
 	rm -rf $(VENV) $(NEWEST) out build src/*.egg-info .pytest_cache .ruff_cache

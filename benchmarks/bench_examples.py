@@ -152,7 +152,7 @@ def numbers(node, path="") -> dict[str, list[float]]:
             groups.setdefault(key, []).append(float(value))
         elif isinstance(value, dict):
             for k, v in value.items():
-                if k in ("elapsed", "seconds", "wall_s", "cpu_s", "timestamp", "created"):
+                if k in ("elapsed", "seconds", "wall_s", "cpu_s", "timestamp", "created", "timing"):
                     continue
                 walk(v, f"{key}.{k}")
         elif isinstance(value, list):

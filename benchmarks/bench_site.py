@@ -42,8 +42,8 @@ def main():
     first, second = timings.values()
     print(f"second variant / first variant: {second / first:.4f} (target <= 0.05)")
     print(
-        f"site: {site.nbytes / 1e6:.1f} MB ({site.green.shape[0]} distances x "
-        f"{site.green.shape[1]} frequencies; {geometry.table_bytes / 1e6:.1f} MB planned)"
+        f"site: {site.nbytes / 1e6:.1f} MB ({site.table_shape[0]} distances x "
+        f"{site.table_shape[1]} frequencies; {geometry.table_bytes / 1e6:.1f} MB planned)"
     )
 
     # one more hump shape on the prepared site: loads + window + response

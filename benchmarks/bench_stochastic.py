@@ -90,7 +90,7 @@ def bench(name, ground):
     diff = DB * np.log(spectral_ms / mc_mean)[:, sel]
     ppv_diff = 100 * (ppv.mean(axis=0) / expected.receiver_metrics()["ppv_m_s"] - 1)
 
-    print(f"{name}  ({site.green.shape[0]} distances x {site.green.shape[1]} frequencies)")
+    print(f"{name}  ({site.table_shape[0]} distances x {site.table_shape[1]} frequencies)")
     print(f"  (i)   site build                              {t_site:8.3f} s")
     print(f"  (ii)  expected passage on the prepared site   {t_spectral:8.3f} s")
     print(

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import functools
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +23,7 @@ from roadvib.reception import metrics
 from roadvib.reception.building.model import apply_transfer
 from roadvib.reception.weighting import apply_weighting, event_estimated_vdv
 from roadvib.stochastic import statistics as st
-from roadvib.stochastic.passage import HarmonicBasis, harmonic_bases
+from roadvib.stochastic.passage import HarmonicBasis, harmonic_bases, iter_harmonic_bases
 
 if TYPE_CHECKING:
     from roadvib.ground.site import Site, SiteGeometry
@@ -32,6 +32,8 @@ if TYPE_CHECKING:
     from roadvib.reception.building import Building
     from roadvib.stochastic.psd import RoughnessPSD
     from roadvib.vehicles.model import VehicleModel
+
+_T = TypeVar("_T")
 
 __all__ = ["PassageStatistics", "contact_force_std", "expected_passage"]
 
@@ -246,8 +248,10 @@ def expected_passage(
     n_full = n_points if n_full is None else int(n_full)
     band_high = min(band_high, metrics.highest_complete_band(site.geometry.frequency_max))
     bases = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full))
-    extra = harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
     stats = _statistics(site.geometry, mean_motion.select(slice(0, n_full)), bases, band_high)
+    # the other points' bases one at a time (each reduced to its PPV at once), and the
+    # building's locations one at a time: a basis is 0.1-0.4 GB
+    extra = iter_harmonic_bases(site, loads, taper, vehicle, psd, range(n_full, n_points), ())
     stats.extra_ppv = _peak_statistics(mean_motion.select(slice(n_full, None)), extra)
     for r, building, motion in derived:
         filtered = _filtered_bases(bases[r], building, site.geometry.frequencies)
@@ -255,14 +259,20 @@ def expected_passage(
     return stats
 
 
+#: Largest padded transform of a block of harmonic responses filtered at once by a
+#: building's transfer function [B].
+FILTER_BLOCK_BYTES = 32e6
+
+
 def _filtered_bases(
     basis: HarmonicBasis, building: Building, frequencies: npt.NDArray[np.float64]
-) -> list[HarmonicBasis]:
+) -> Iterator[HarmonicBasis]:
     """The harmonic basis of each of ``building.locations``: ``basis`` through the
-    building's transfer functions (an exact analogue filter on each h_i(t))."""
+    building's transfer functions (an exact analogue filter on each h_i(t)); made when the
+    next is asked for (an iterator), each array its own (not a view of the padded
+    transform)."""
     rate = basis.sampling_rate
     gains = np.abs(building.transfers(frequencies)) ** 2
-    out: list[HarmonicBasis] = []
     for j in range(gains.shape[0]):
 
         def through(h: npt.NDArray[np.float64], j: int = j) -> npt.NDArray[np.float64]:
@@ -270,39 +280,57 @@ def _filtered_bases(
                 gain: npt.NDArray[np.complex128] = building.transfers(f)[j]
                 return gain
 
-            return apply_transfer(h, rate, row, building.settling_time)
+            # the filter acts on each row alone: a block of rows at a time bounds the
+            # padded transforms' memory (FILTER_BLOCK_BYTES), the same numbers
+            out = np.empty_like(h)
+            n_fft = h.shape[-1] + int(np.ceil(building.settling_time * rate))
+            step = max(1, int(FILTER_BLOCK_BYTES // (16 * n_fft)))
+            for a in range(0, h.shape[0], step):
+                out[a : a + step] = apply_transfer(
+                    h[a : a + step], rate, row, building.settling_time
+                )
+            return out
 
-        out.append(
-            replace(
-                basis,
-                displacement=through(basis.displacement),
-                velocity=through(basis.velocity),
-                acceleration=through(basis.acceleration),
-                velocity_spectrum=basis.velocity_spectrum * gains[j],
-                weighted={name: through(h) for name, h in basis.weighted.items()},
-            )
+        yield replace(
+            basis,
+            displacement=through(basis.displacement),
+            velocity=through(basis.velocity),
+            acceleration=through(basis.acceleration),
+            velocity_spectrum=basis.velocity_spectrum * gains[j],
+            weighted={name: through(h) for name, h in basis.weighted.items()},
         )
-    return out
+
+
+def _numbered(items: Iterable[_T]) -> Iterator[tuple[int, _T]]:
+    """(0, item), (1, item), ... as ``enumerate``, but holding no item once the loop has
+    taken it: ``enumerate`` keeps its last pair until the next item is made, so a loop over
+    an iterator of harmonic bases would hold two at a time."""
+    r = 0
+    for item in items:
+        yield r, item
+        del item
+        r += 1  # noqa: SIM113 (enumerate would keep the last item: the docstring)
 
 
 def _peak_statistics(
-    mean_motion: GroundMotion, bases: Sequence[HarmonicBasis]
+    mean_motion: GroundMotion, bases: Iterable[HarmonicBasis]
 ) -> list[dict[str, float]]:
     """PPV mean and quantiles of each basis (the points that get only their PPV), counted
     over Gaussian draws as at the receivers (:func:`_statistics`)."""
     out: list[dict[str, float]] = []
-    for r, basis in enumerate(bases):
+    for r, basis in _numbered(bases):
         m_v = mean_motion.velocity[r]
         levels = st.peak_levels(m_v, basis.velocity_variance)
         cdf = st.sampled_peak_distribution(m_v, *basis.real_basis("velocity"), levels)
         out.append(st.peak_summary(levels, cdf))
+        del basis  # before the next is made (``bases`` may make them one at a time)
     return out
 
 
 def _statistics(
     geometry: SiteGeometry,
     mean_motion: GroundMotion,
-    bases: Sequence[HarmonicBasis],
+    bases: Iterable[HarmonicBasis],
     band_high: float,
 ) -> PassageStatistics:
     """Every statistic of the motion ``mean_motion`` + the random part of ``bases``, row
@@ -334,7 +362,7 @@ def _statistics(
     )
     keys += ("wm_draws", "fta_draws", "wb_energy", "event_duration")
     out: dict[str, list[Any]] = {k: [] for k in keys}
-    for r, basis in enumerate(bases):
+    for r, basis in _numbered(bases):
         m_v = mean_motion.velocity[r]
         m_a = mean_motion.acceleration[r]
         m_d = mean_motion.displacement[r]
@@ -373,6 +401,7 @@ def _statistics(
         out["event_duration"].append(float(event_duration[0]))
         out["wb_energy"].append(float(np.sum(m_b**2 + var_b)) / rate)
         out["fta"].append(st.expected_running_maximum(m_v**2 + var_v, rate))
+        del basis, real, wm, wm_real  # before the next basis is made (an iterator's)
     return PassageStatistics(
         mean=mean_motion,
         velocity_std=np.array(out["std"]),

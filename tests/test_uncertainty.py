@@ -76,6 +76,28 @@ def test_example_checks_clean():
             "ground.uncertainty.parameters[0].relative_std: must be < 0.3333 for a normal",
         ),
         (
+            lambda d: d["ground"]["uncertainty"]["parameters"].append(
+                {
+                    "target": "halfspace.retardation_time",
+                    "distribution": "lognormal",
+                    "relative_std": 0.3,
+                }
+            ),
+            "ground.uncertainty.parameters[2].target: ground.halfspace.retardation_time is "
+            "0, the nominal is 0: a relative spread",
+        ),
+        (
+            lambda d: (
+                d["ground"]["halfspace"].update(loss_factor=0.0),
+                d["ground"]["uncertainty"]["parameters"][1].update(
+                    distribution="normal", relative_std=0.2
+                ),
+            ),
+            "ground.halfspace.loss_factor is 0, the nominal is 0: a relative spread "
+            "(relative_std = 0.2) of 0 is 0 and every sample would get 0; give "
+            "ground.halfspace.loss_factor or use a uniform distribution",
+        ),
+        (
             lambda d: d["analysis"]["uncertainty"].update(samples=1),
             "analysis.uncertainty.samples: must be >= 2, got 1",
         ),
@@ -202,7 +224,9 @@ def test_run_writes_the_block_and_the_report_says_the_probability(tmp_path):
     page = (tmp_path / "out" / "report.html").read_text()
     assert "Uncertainty of the ground" in page
     p = rec["verdicts"][1]["exceeds"]["probability"]
-    assert f"exceeds with probability {p:.2f}" in page
+    assert f"exceeds with probability {p:.2f}" in page or "exceeds with probability <" in page
+    assert "(95 %" in page and "fewer than 32" in page  # the interval; 4 samples are few
+    assert block["samples_failed"] == 0 and any("fewer than 32" in w for w in block["warnings"])
     # roadvib report rebuilds the section from results.json
     (tmp_path / "out" / "report.html").unlink()
     assert cli.main(["report", str(tmp_path / "out"), "--quiet"]) == 0
@@ -400,3 +424,108 @@ def test_a_folded_site_answers_another_ground_as_its_own_site_does():
         scale = np.max(np.abs(own.velocity))
         assert np.max(np.abs(got.velocity - own.velocity)) < 1e-12 * scale
         assert got.metadata["frequency_max"] == 50.0
+
+
+# -- the estimators: quantile rule, exceedance interval, failed samples ---------------------
+def test_quantiles_of_a_latin_hypercube_are_unbiased_at_32_samples():
+    # A known distribution: v = exp(0.3 Φ⁻¹(u₀) + 0.4 (u₁ - 1/2)) of the two LHS uniforms,
+    # its exact quantiles from its CDF by quadrature. Over 400 seeded 32-sample Latin
+    # hypercubes the mean relative error of roadvib's p05/p50/p95 must be within 1.5 %
+    # (measured with hazen: +0.3, +0.2, +0.8 %, each ±0.36 % (1 SE of the mean of 400));
+    # numpy's default (linear) rule gives +3.9 % at p05 and -3.1 % at p95 and fails.
+    from scipy import integrate, optimize
+    from scipy.stats import qmc
+
+    from roadvib.results.uncertainty import quantiles
+
+    sigma, a = 0.3, 0.4
+
+    def cdf(x: float) -> float:
+        return integrate.quad(
+            lambda u: stats.norm.cdf((math.log(x) - a * (u - 0.5)) / sigma), 0.0, 1.0
+        )[0]
+
+    truth = {
+        name: optimize.brentq(lambda x, q=q: cdf(x) - q, 0.1, 10.0, xtol=1e-12)
+        for name, q in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95))
+    }
+    errors: dict[str, list[float]] = {name: [] for name in truth}
+    for seed in range(400):
+        u = qmc.LatinHypercube(d=2, seed=np.random.default_rng(seed)).random(32)
+        got = quantiles(np.exp(sigma * stats.norm.ppf(u[:, 0]) + a * (u[:, 1] - 0.5)))
+        for name in truth:
+            errors[name].append(got[name] / truth[name] - 1.0)
+    bias = {name: float(np.mean(e)) for name, e in errors.items()}
+    assert all(abs(b) < 0.015 for b in bias.values()), bias
+
+
+def test_exceedance_interval_is_wilsons_and_not_zero_wide_at_zero():
+    from roadvib.results.uncertainty import exceedance, wilson_interval
+
+    z2 = stats.norm.ppf(0.975) ** 2
+    # at 0 of 64: [0, z²/(n + z²)] = [0, 0.0566] (the standard error says 0 ± 0)
+    assert wilson_interval(0, 64) == (0.0, pytest.approx(z2 / (64 + z2), rel=1e-12))
+    # 50 of 100: the textbook 0.4038-0.5962
+    lo, hi = wilson_interval(50, 100)
+    assert (lo, hi) == (pytest.approx(0.4038, abs=1e-4), pytest.approx(0.5962, abs=1e-4))
+    # its exact coverage at n = 64 for p = 0.1: within a point of 95 % (binomial sum)
+    k = np.arange(65)
+    inside = [wilson_interval(int(i), 64)[0] <= 0.1 <= wilson_interval(int(i), 64)[1] for i in k]
+    coverage = float(np.sum(stats.binom.pmf(k, 64, 0.1)[inside]))
+    assert 0.93 < coverage < 0.98
+    ex = exceedance([False] * 60)
+    assert ex["probability"] == 0.0 and ex["interval_95"][1] > 0.05 and ex["failed"] == 0
+    # four failed samples counted as unknown: the upper end as if all four exceeded
+    wide = exceedance([False] * 60, failed=4)
+    assert wide["samples"] == 60 and wide["failed"] == 4
+    assert wide["interval_95"] == [0.0, pytest.approx(wilson_interval(4, 64)[1], rel=1e-12)]
+
+
+def test_report_text_gives_the_interval_and_a_bound_at_zero_and_one():
+    from roadvib.report.uncertainty import exceeds_text
+    from roadvib.results.uncertainty import exceedance
+
+    text = exceeds_text({"exceeds": exceedance([True] * 3 + [False] * 22)})
+    assert text == "exceeds with probability 0.12 (95 % 0.04–0.30)"
+    assert exceeds_text({"exceeds": exceedance([False] * 64)}) == (
+        "exceeds with probability < 0.06 (95 %)"
+    )
+    assert exceeds_text({"exceeds": exceedance([True] * 64)}) == (
+        "exceeds with probability > 0.94 (95 %)"
+    )
+    assert "2 failed sample(s) unknown" in exceeds_text(
+        {"exceeds": exceedance([True] * 3 + [False] * 22, failed=2)}
+    )
+
+
+def test_failed_samples_are_counted_and_widen_the_interval():
+    from roadvib.report.uncertainty import uncertainty_section
+    from roadvib.results.uncertainty import uncertainty_block
+    from roadvib.sweep.uncertainty import sample_records
+
+    data = small(samples=2)
+    data["ground"]["uncertainty"] = {"ensemble": [{"halfspace": data["ground"]["halfspace"]}] * 2}
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    records = sample_records(sc, workers=0)
+    records.append({"index": 2, "status": "failed", "error": "a ground that cannot be built"})
+    with pytest.warns(Warning, match="fewer than 32"):
+        block = uncertainty_block(sc, cases, records)
+    assert block["samples"] == 3 and block["samples_ok"] == 2 and block["samples_failed"] == 1
+    assert any("fewer than 32" in w for w in block["warnings"])
+    din = block["cases"][0]["receivers"][0]["verdicts"][0]
+    assert din["exceeds"]["probability"] == 0.0 and din["exceeds"]["failed"] == 1
+    # 0 of 2 with one unknown: up to Wilson's upper end of 1 of 3
+    from roadvib.results.uncertainty import wilson_interval
+
+    assert din["exceeds"]["interval_95"][1] == pytest.approx(wilson_interval(1, 3)[1])
+    page = "\n".join(uncertainty_section(runner_doc(sc, cases, block)))
+    assert "1 of 3 sample(s) failed" in page and "1 failed sample(s) unknown" in page
+
+
+def runner_doc(sc, cases, block):
+    from roadvib import results
+
+    doc = results.results_document([sc], [cases])
+    doc["scenarios"][0]["uncertainty"] = block
+    return doc

@@ -46,20 +46,38 @@ def _describe(block: dict[str, Any]) -> str:
             else:
                 parts.append(f"{p['target']} {p['distribution']} ±{100 * p['relative_std']:g} %")
         what = "; ".join(parts)
-    failed = f"; {len(block['failed'])} sample(s) failed" if block["failed"] else ""
+    n_failed = block.get("samples_failed", len(block["failed"]))
+    failed = (
+        f"; {n_failed} of {block['samples']} sample(s) failed: the quantiles and "
+        "probabilities are over the successful samples, and each probability's 95 % "
+        "interval counts the failed ones as unknown (as if none, then all, exceeded)"
+        if n_failed
+        else ""
+    )
     return (
-        f"{block['samples_ok']} grounds drawn ({how}, seed {block['seed']}) from {what}"
+        f"{block['samples_ok']} grounds computed ({how}, seed {block['seed']}) from {what}"
         f"{failed}. Each is a site of its own; the quantiles are over the samples, the "
-        "probability of exceeding is the share of samples that exceed (± its binomial "
-        "standard error)."
+        "probability of exceeding is the share of samples that exceed, with its Wilson 95 % "
+        "interval."
     )
 
 
 def exceeds_text(verdict: dict[str, Any]) -> str:
-    """'exceeds with probability 0.12 (± 0.06)' for one verdict of the block."""
-    p = verdict["exceeds"]["probability"]
-    se = verdict["exceeds"]["standard_error"]
-    return f"exceeds with probability {p:.2f} (± {se:.2f})"
+    """'exceeds with probability 0.12 (95 % 0.05–0.26)' for one verdict of the block; at
+    probability 0 'exceeds with probability < 0.06 (95 %)', at 1 '> 0.94'. Without an
+    interval (a results.json of an earlier version) the standard error: '(± 0.06)'."""
+    ex = verdict["exceeds"]
+    p = ex["probability"]
+    interval = ex.get("interval_95")
+    if interval is None:
+        return f"exceeds with probability {p:.2f} (± {ex['standard_error']:.2f})"
+    lo, hi = interval
+    among = f", {ex['failed']} failed sample(s) unknown" if ex.get("failed") else ""
+    if p == 0.0:
+        return f"exceeds with probability < {hi:.2f} (95 %{among})"
+    if p == 1.0:
+        return f"exceeds with probability > {lo:.2f} (95 %{among})"
+    return f"exceeds with probability {p:.2f} (95 % {lo:.2f}–{hi:.2f}{among})"
 
 
 def _rows(block: dict[str, Any], labels: list[str]) -> tuple[list[str], list[str]]:
@@ -140,6 +158,7 @@ def uncertainty_section(
         if not out:
             out.append('<h2 id="uncertainty">Uncertainty of the ground</h2>')
         out.append(f'<p class="note">{_e(sc["title"])}: {_e(_describe(block))}</p>')
+        out += [f'<p class="note">⚠ {_e(w)}</p>' for w in block.get("warnings", [])]
         if not block["cases"]:
             out.append('<p class="note">No sample could be computed.</p>')
             continue

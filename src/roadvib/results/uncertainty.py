@@ -1,12 +1,20 @@
 """The ``uncertainty`` block of results.json: quantiles and exceedance probabilities.
 
 From the records of the sampled grounds (:mod:`roadvib.sweep.uncertainty`), per case and
-receiver: the 5 %, 50 % and 95 % quantiles (``p05``, ``p50``, ``p95``; :func:`numpy.quantile`,
-linear interpolation) of the PPV, the FTA level, the VDV, the UNI 9614 Wm event maximum and
-every 1/3-octave band level, and for every verdict the quantiles of the judged value and
-the probability of exceeding its limit (the share of samples that exceed, with its binomial
-standard error sqrt(p (1 - p) / n)). The scenario's own computation (its nominal ground)
-stands beside them as ``nominal``.
+receiver: the 5 %, 50 % and 95 % quantiles (``p05``, ``p50``, ``p95``; :func:`numpy.quantile`
+with ``method="hazen"``, the sample i of n sorted standing at the probability (i - 1/2) / n:
+with a Latin hypercube each sample stands for one stratum of width 1/n, and this is its
+centre; numpy's default rule puts p95 of 64 samples at the probability 0.943 and is biased
+low by 3-6 % at 32-64 samples, hazen by under 1 %) of the PPV, the FTA level, the VDV, the
+UNI 9614 Wm event maximum and every 1/3-octave band level, and for every verdict the
+quantiles of the judged value and the probability of exceeding its limit: the share of the
+successful samples that exceed, its binomial standard error sqrt(p (1 - p) / n) and its
+Wilson 95 % interval (Wilson 1927; not 0 wide at p = 0 or 1, where the standard error is).
+Failed samples are counted in the block (``samples_failed``); the interval counts them as
+unknown (each might exceed or not), so it widens with them. The scenario's own computation
+(its nominal ground) stands beside them as ``nominal``. Fewer than :data:`MIN_SAMPLES`
+successful samples leave p05 and p95 uncertain (each stands on one or two samples): an
+:class:`~roadvib.AccuracyWarning` says so, stored in the block's ``warnings``.
 
 On the rough road's spectral path the samples' numbers are the road's expectations, so the
 block's spread is the ground's; the road's own spread (the nominal ground's 5-95 %
@@ -22,34 +30,83 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
+from scipy import stats
+
+from roadvib._checks import AccuracyWarning, warn_user
 
 if TYPE_CHECKING:
     from roadvib.reception.verdicts import Assessment
     from roadvib.results.document import Case
     from roadvib.scenario import Scenario
 
-__all__ = ["QUANTILES", "exceedance", "quantiles", "uncertainty_block"]
+__all__ = [
+    "MIN_SAMPLES",
+    "QUANTILES",
+    "QUANTILE_METHOD",
+    "exceedance",
+    "quantiles",
+    "uncertainty_block",
+    "wilson_interval",
+]
 
 #: The quantiles stored [-].
 QUANTILES = {"p05": 0.05, "p50": 0.50, "p95": 0.95}
+#: numpy's quantile rule: sample i of n (sorted) at the probability (i - 1/2) / n.
+QUANTILE_METHOD = "hazen"
+#: Fewer successful samples than this leave p05 and p95 uncertain (an AccuracyWarning).
+MIN_SAMPLES = 32
+#: The confidence of the exceedance probability's interval [-].
+CONFIDENCE = 0.95
 
 
 def quantiles(values: npt.ArrayLike) -> dict[str, Any]:
-    """p05, p50 and p95 of ``values`` along the first axis (a float or a list each)."""
+    """p05, p50 and p95 of ``values`` along the first axis (a float or a list each; the
+    :data:`QUANTILE_METHOD` rule)."""
     a = np.asarray(values, float)
     out: dict[str, Any] = {}
     for name, q in QUANTILES.items():
-        v = np.quantile(a, q, axis=0)
+        v = np.quantile(a, q, axis=0, method=QUANTILE_METHOD)
         out[name] = float(v) if np.ndim(v) == 0 else np.asarray(v).tolist()
     return out
 
 
-def exceedance(exceeds: npt.ArrayLike) -> dict[str, float]:
-    """The probability of exceeding [-] (share of samples) and its binomial standard error."""
+def wilson_interval(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Wilson's score interval [-] of a binomial probability from ``k`` successes in ``n``
+    trials (Wilson 1927): (nan, nan) for n = 0. At k = 0 the lower end is 0 and the upper
+    z² / (n + z²) (0.057 for n = 64 at 95 %), not the 0 of the standard error."""
+    if n <= 0:
+        return math.nan, math.nan
+    z = float(stats.norm.ppf(0.5 + confidence / 2.0))
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    lo = 0.0 if k == 0 else max(0.0, centre - half)
+    hi = 1.0 if k == n else min(1.0, centre + half)
+    return lo, hi
+
+
+def exceedance(exceeds: npt.ArrayLike, failed: int = 0) -> dict[str, Any]:
+    """The probability of exceeding [-] among the successful samples ``exceeds`` (one flag
+    each), its binomial standard error, and its Wilson 95 % interval, widened for the
+    ``failed`` samples counted as unknown: the lower end as if none of them exceeded, the
+    upper as if all did (each over all the samples)."""
     flags = np.asarray(exceeds, bool)
-    n = flags.size
-    p = float(flags.mean()) if n else math.nan
-    return {"probability": p, "standard_error": math.sqrt(p * (1.0 - p) / n) if n else math.nan}
+    n = int(flags.size)
+    k = int(flags.sum())
+    p = k / n if n else math.nan
+    if failed:
+        lo = wilson_interval(k, n + failed)[0]
+        hi = wilson_interval(k + failed, n + failed)[1]
+    else:
+        lo, hi = wilson_interval(k, n)
+    return {
+        "probability": p,
+        "standard_error": math.sqrt(p * (1.0 - p) / n) if n else math.nan,
+        "interval_95": [lo, hi],
+        "samples": n,
+        "exceeding": k,
+        "failed": int(failed),
+    }
 
 
 def _exceeds(v: dict[str, Any]) -> bool:
@@ -66,7 +123,7 @@ def _parameters(sc: Scenario) -> list[dict[str, Any]]:
 
 
 def _receiver_entry(
-    name: str, k: int, base: Case, ok: list[dict[str, Any]], c: int
+    name: str, k: int, base: Case, ok: list[dict[str, Any]], c: int, failed: int = 0
 ) -> dict[str, Any]:
     rows = [r["cases"][c] for r in ok]
     entry: dict[str, Any] = {"name": name}
@@ -82,7 +139,8 @@ def _receiver_entry(
     }
     judged = base.assessments[k] if k < len(base.assessments) else []
     entry["verdicts"] = [
-        _verdict_entry(a, [row["verdicts"][k][j] for row in rows]) for j, a in enumerate(judged)
+        _verdict_entry(a, [row["verdicts"][k][j] for row in rows], failed)
+        for j, a in enumerate(judged)
     ]
     # a building at this receiver: its verdicts at the foundation and floors instead
     for b, building in enumerate(base.buildings):
@@ -93,7 +151,9 @@ def _receiver_entry(
                 "name": loc.name,
                 "verdicts": [
                     _verdict_entry(
-                        a, [row["buildings"][b]["locations"][n]["verdicts"][j] for row in rows]
+                        a,
+                        [row["buildings"][b]["locations"][n]["verdicts"][j] for row in rows],
+                        failed,
                     )
                     for j, a in enumerate(building.assessments[n])
                 ],
@@ -103,8 +163,11 @@ def _receiver_entry(
     return entry
 
 
-def _verdict_entry(a: Assessment, judged: list[dict[str, Any]]) -> dict[str, Any]:
-    """One verdict over the samples: the nominal Assessment ``a`` and the samples' numbers."""
+def _verdict_entry(
+    a: Assessment, judged: list[dict[str, Any]], failed: int = 0
+) -> dict[str, Any]:
+    """One verdict over the samples: the nominal Assessment ``a``, the successful samples'
+    numbers and the number of ``failed`` samples (they widen the interval)."""
     return {
         "key": a.key,
         "standard": a.standard,
@@ -115,7 +178,7 @@ def _verdict_entry(a: Assessment, judged: list[dict[str, Any]]) -> dict[str, Any
         "nominal_verdict": str(a.verdict),
         "value": quantiles([v["value"] for v in judged]),
         "limit": quantiles([v["limit"] for v in judged]),
-        "exceeds": exceedance([_exceeds(v) for v in judged]),
+        "exceeds": exceedance([_exceeds(v) for v in judged], failed),
     }
 
 
@@ -150,6 +213,8 @@ def uncertainty_block(
     block: dict[str, Any] = {
         "samples": len(records),
         "samples_ok": len(ok),
+        "samples_failed": len(records) - len(ok),
+        "quantile_method": QUANTILE_METHOD,
         "seed": asked["seed"],
         "sampling": asked["sampling"],
         "workers": asked["workers"],
@@ -160,12 +225,21 @@ def uncertainty_block(
         "warnings": sorted({w for r in records for w in r.get("warnings", [])}),
         "cases": [],
     }
+    if 0 < len(ok) < MIN_SAMPLES:
+        message = (
+            f"uncertainty: {len(ok)} successful ground sample(s), fewer than {MIN_SAMPLES}: "
+            "p05 and p95 stand on one or two samples each and are uncertain (their bias and "
+            "scatter grow as the samples shrink); ask for analysis.uncertainty.samples >= "
+            f"{MIN_SAMPLES}"
+        )
+        warn_user(message, AccuracyWarning)
+        block["warnings"] = sorted({*block["warnings"], message})
     if not ok:
         return block
     for c, base in enumerate(cases):
         receivers = []
         for k, name in enumerate(base.receiver_names):
-            entry = _receiver_entry(name, k, base, ok, c)
+            entry = _receiver_entry(name, k, base, ok, c, len(records) - len(ok))
             spread = _road_spread(base, k)
             if spread is not None:
                 entry["road_spread_ppv_m_s"] = spread

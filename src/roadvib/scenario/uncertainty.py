@@ -94,7 +94,8 @@ def problems(data: dict) -> list[str]:
     """Every problem of a scenario's uncertainty tables (resolved data), with its key path.
 
     The schema (:mod:`roadvib.scenario.schema`) has checked the types and bounds; this
-    checks what needs the ground: that each target exists, that ``low < high``, that the
+    checks what needs the ground: that each target exists, that a normal or lognormal
+    target's nominal value is not 0 (a relative spread of 0 is 0), that ``low < high``, that the
     method is one whose samples are sites, and that ``analysis.uncertainty`` and
     ``[ground.uncertainty]`` come together.
     """
@@ -135,9 +136,21 @@ def problems(data: dict) -> list[str]:
         if not isinstance(par, dict) or "target" not in par:
             continue
         path = f"{_WHERE}.parameters[{i}]"
-        _, problem = _targets(ground, par["target"])
+        tables, problem = _targets(ground, par["target"])
         if problem:
             out.append(f"{path}.target: {problem}")
+        elif par.get("distribution") in ("normal", "lognormal"):
+            key = par["target"].rsplit(".", 1)[1]
+            for where, table in tables:
+                nominal = _nominal(table, key)
+                if nominal == 0.0:
+                    given = "unset (0)" if key not in table else f"{nominal:g}"
+                    out.append(
+                        f"{path}.target: {where}.{key} is {given}, the nominal is 0: a "
+                        f"relative spread (relative_std = {par.get('relative_std')}) of 0 is "
+                        f"0 and every sample would get 0; give {where}.{key} or use a "
+                        "uniform distribution (low, high)"
+                    )
         std = par.get("relative_std")
         if par.get("distribution") == "normal" and std is not None:
             if std * NORMAL_TRUNCATION >= 1.0:

@@ -163,9 +163,7 @@ def _receiver_entry(
     return entry
 
 
-def _verdict_entry(
-    a: Assessment, judged: list[dict[str, Any]], failed: int = 0
-) -> dict[str, Any]:
+def _verdict_entry(a: Assessment, judged: list[dict[str, Any]], failed: int = 0) -> dict[str, Any]:
     """One verdict over the samples: the nominal Assessment ``a``, the successful samples'
     numbers and the number of ``failed`` samples (they widen the interval)."""
     return {

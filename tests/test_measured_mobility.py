@@ -208,3 +208,28 @@ def test_layered_mobility_gives_the_layered_models_band_levels_back():
     a, b = band_levels(truth, frequency_max=f_max), band_levels(got, frequency_max=f_max)
     assert np.max(np.abs(a.level_db - b.level_db)) < 1.0
     assert np.allclose(metrics.ppv(got), metrics.ppv(truth), rtol=0.03)
+
+
+def test_a_repeated_distance_and_frequency_is_refused_naming_the_row(tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text("distance_m,frequency_hz,magnitude_m_s_n\n2,10,1e-8\n2,20,1e-8\n2,10,2e-8\n")
+    with pytest.raises(ValueError, match=r"line 4: distance 2 m, frequency 10 Hz repeats line 2"):
+        read_mobility_csv(path)
+    with pytest.raises(ValueError, match=r"row 2 \(distance 2 m, frequency 10 Hz\) repeats row 0"):
+        MeasuredMobility([2, 2, 2], [10, 20, 10], [1e-8, 1e-8, 2e-8], phase_velocity=100.0)
+
+
+def test_extrapolation_beyond_the_table_is_stated_on_every_side():
+    mm = MeasuredMobility(
+        [2, 2, 8, 8], [5, 20, 5, 20], [1e-8, 2e-8, 1e-9, 2e-9], phase_velocity=100.0
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AccuracyWarning)
+        mm.green_zz(np.array([2.0, 5.0, 8.0]), 10.0)  # inside: silent
+        mm.green_zz(4.0, 1.0)  # below the lowest frequency: held, silent
+    with pytest.warns(AccuracyWarning, match="beyond the farthest measured one"):
+        mm.green_zz(12.0, 10.0)
+    with pytest.warns(AccuracyWarning, match="above the highest measured one"):
+        mm.green_zz(4.0, 30.0)
+    with pytest.warns(AccuracyWarning, match="below the nearest measured one"):
+        mm.green_zz(1.0, 10.0)

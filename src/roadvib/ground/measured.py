@@ -78,7 +78,8 @@ def read_mobility_csv(path: str | Path) -> dict[str, np.ndarray]:
     ------
     ValueError
         Naming the file and the line: not a number, a distance or frequency <= 0, a
-        magnitude <= 0, a missing column, more than :data:`MAX_ROWS` rows.
+        magnitude <= 0, a (distance, frequency) given twice, a missing column, more than
+        :data:`MAX_ROWS` rows.
     """
     path = Path(path)
     try:
@@ -106,6 +107,7 @@ def read_mobility_csv(path: str | Path) -> dict[str, np.ndarray]:
     if len(body) > MAX_ROWS:
         raise ValueError(f"mobility file {path}: {len(body)} rows, more than {MAX_ROWS}")
     out: dict[str, list[float]] = {k: [] for k, c in cols.items() if c is not None}
+    seen: dict[tuple[float, float], int] = {}
     for n, row in enumerate(body, start=first):
         for key, c in cols.items():
             if c is None or (key == "phase" and c >= len(row)):
@@ -123,6 +125,14 @@ def read_mobility_csv(path: str | Path) -> dict[str, np.ndarray]:
                     f"mobility file {path}, line {n}: {key} must be > 0 {unit}, got {value:g}"
                 )
             out[key].append(value)
+        point = (out["distance"][-1], out["frequency"][-1])
+        if point in seen:
+            raise ValueError(
+                f"mobility file {path}, line {n}: distance {point[0]:g} m, frequency "
+                f"{point[1]:g} Hz repeats line {seen[point]}: give each (distance, frequency) "
+                "once (average repeated measurements before)"
+            )
+        seen[point] = n
     if "phase" in out and len(out["phase"]) != len(out["distance"]):
         raise ValueError(f"mobility file {path}: the phase column is incomplete")
     return {k: np.asarray(v) for k, v in out.items()}
@@ -136,8 +146,17 @@ def _grid(
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     r = np.unique(distance)
     f = np.unique(frequency)
+    i, j = np.searchsorted(r, distance), np.searchsorted(f, frequency)
+    flat = i * f.size + j
+    _, first, counts = np.unique(flat, return_index=True, return_counts=True)
+    if np.any(counts > 1):
+        row = int(np.flatnonzero(flat == flat[first[counts > 1][0]])[1])
+        raise ValueError(
+            f"{what}: row {row} (distance {distance[row]:g} m, frequency {frequency[row]:g} "
+            f"Hz) repeats row {int(first[counts > 1][0])}: give each (distance, frequency) once"
+        )
     table = np.full((r.size, f.size), np.nan)
-    table[np.searchsorted(r, distance), np.searchsorted(f, frequency)] = values
+    table[i, j] = values
     if np.isnan(table).any():
         i, j = np.argwhere(np.isnan(table))[0]
         raise ValueError(
@@ -185,8 +204,9 @@ class MeasuredMobility(Propagator):
     Between the measured distances and frequencies log |Y| is linear in (log r, log f);
     beyond them it follows the end segments' slopes, except below the lowest frequency,
     where the displacement |Y| / (2πf) is held (quasi-static); the extrapolation is
-    stated (:class:`~roadvib.AccuracyWarning`) for distances below the nearest measured
-    one, where it matters most.
+    stated (:class:`~roadvib.AccuracyWarning`, :meth:`warn_outside`) for distances below
+    the nearest or beyond the farthest measured one and frequencies above the highest.
+    A (distance, frequency) given twice is refused.
     """
 
     def __init__(
@@ -286,14 +306,7 @@ class MeasuredMobility(Propagator):
             frequency's displacement (real, positive).
         """
         r, f = self.check_green_inputs(distance, frequency)
-        near = r < self.distances[0] * (1 - 1e-9)
-        if np.any(near):
-            warn_user(
-                f"measured mobility: distances down to {float(r[near].min()):.3g} m are "
-                f"below the nearest measured one ({self.distances[0]:g} m): |Y| is "
-                "extrapolated with the nearest segment's slope; measure closer to the road",
-                AccuracyWarning,
-            )
+        self.warn_outside(r, f)
         fa = np.abs(f)
         f_lo = self.frequencies[0]
         f_eval = np.maximum(fa, f_lo)
@@ -304,6 +317,39 @@ class MeasuredMobility(Propagator):
         g = u * np.exp(1j * phase)
         green: npt.NDArray[np.complex128] = np.where(f < 0, np.conj(g), g)
         return green
+
+    def warn_outside(self, distance: npt.ArrayLike, frequency: npt.ArrayLike) -> None:
+        """An :class:`~roadvib.AccuracyWarning` for each side of the table the distances
+        [m] or frequencies [Hz] leave: below the nearest or beyond the farthest measured
+        distance, above the highest measured frequency (|Y| follows the end segment's
+        slope there). Below the lowest frequency the displacement is held (quasi-static):
+        no warning."""
+        r = np.asarray(distance, float)
+        f = np.abs(np.asarray(frequency, float))
+        near = r < self.distances[0] * (1 - 1e-9)
+        if np.any(near):
+            warn_user(
+                f"measured mobility: distances down to {float(r[near].min()):.3g} m are "
+                f"below the nearest measured one ({self.distances[0]:g} m): |Y| is "
+                "extrapolated with the nearest segment's slope; measure closer to the road",
+                AccuracyWarning,
+            )
+        far = r > self.distances[-1] * (1 + 1e-9)
+        if np.any(far):
+            warn_user(
+                f"measured mobility: distances up to {float(r[far].max()):.3g} m are beyond "
+                f"the farthest measured one ({self.distances[-1]:g} m): |Y| is extrapolated "
+                "with the farthest segment's slope; measure farther out",
+                AccuracyWarning,
+            )
+        high = f > self.frequencies[-1] * (1 + 1e-9)
+        if np.any(high):
+            warn_user(
+                f"measured mobility: frequencies up to {float(f[high].max()):.3g} Hz are above "
+                f"the highest measured one ({self.frequencies[-1]:g} Hz): |Y| is extrapolated "
+                "with the highest segment's slope; measure higher or lower frequency_max",
+                AccuracyWarning,
+            )
 
     def band_mobility_squared(
         self,
@@ -368,6 +414,7 @@ def fta_band_energy(
         held[None, :, :] - rec[:, 0, None, None], lines[None, :, None] - rec[:, 1, None, None]
     )  # (n_rec, n_loads, n_fft)
     grid = np.geomspace(max(float(dist.min()), 1e-3), float(dist.max()) * 1.001, 160)
+    mobility.warn_outside(np.array([dist.min(), dist.max()]), mids)
     for b, mid in enumerate(mids):
         g = np.sqrt(np.asarray(power_gain(freq, mid), float))
         fb = np.fft.irfft(spectrum * g[None, :], n_fft, axis=1)  # (n_loads, n_fft)

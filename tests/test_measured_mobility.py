@@ -6,12 +6,14 @@ frequencies; the FTA's energy sum against the coherent superposition)."""
 
 from __future__ import annotations
 
+import copy
 import json
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomli_w
 
 from roadvib import AccuracyWarning, cli, metrics, runner, scenario
 from roadvib.ground import HalfSpace, Layer, LayeredHalfSpace, Material
@@ -233,3 +235,75 @@ def test_extrapolation_beyond_the_table_is_stated_on_every_side():
         mm.green_zz(4.0, 30.0)
     with pytest.warns(AccuracyWarning, match="below the nearest measured one"):
         mm.green_zz(1.0, 10.0)
+
+
+# -- an independent table: Lamb's far-field Rayleigh wave -----------------------------------
+def lamb_rayleigh_mobility(material: Material, r, f):
+    """|Y| [m/s/N] of a vertical point force on a hysteretic half-space, the Rayleigh pole
+    alone (Lamb 1904; Miller & Pursey 1954), written here from the closed form, no roadvib:
+
+        |u_z| = F k_s² α_R k_R / (2 μ |R'(k_R)|) · √(2 / (π k_R r)) · e^(-η k_R r / 2),
+
+    R(k) = (2k² - k_s²)² - 4k² α β, α = √(k² - k_p²), β = √(k² - k_s²), |Y| = ω |u_z| / F;
+    the damping a complex wavenumber k_R (1 - iη/2) to first order in η."""
+    from scipy.optimize import brentq
+
+    mu = material.density * material.shear_wave_velocity**2
+    cs, cp = material.shear_wave_velocity, material.compression_wave_velocity
+
+    def rayleigh(k, ks, kp):
+        return (2 * k * k - ks * ks) ** 2 - 4 * k * k * np.sqrt(k * k - kp * kp) * np.sqrt(
+            k * k - ks * ks
+        )
+
+    k_r1 = brentq(lambda k: rayleigh(k, 1 / cs, 1 / cp), 1.0001 / cs, 1.5 / cs, xtol=1e-15)
+    w = 2 * np.pi * np.asarray(f, float)
+    ks, kp, kr = w / cs, w / cp, w * k_r1
+    a, b = np.sqrt(kr**2 - kp**2), np.sqrt(kr**2 - ks**2)
+    d_rayleigh = 8 * kr * (2 * kr**2 - ks**2) - 8 * kr * a * b - 4 * kr**3 * (b / a + a / b)
+    amplitude = ks**2 * a * kr / (2 * mu * np.abs(d_rayleigh))
+    r = np.asarray(r, float)
+    spreading = np.sqrt(2 / (np.pi * kr * r)) * np.exp(-material.loss_factor * kr * r / 2)
+    return w * amplitude * spreading, 1 / k_r1
+
+
+def test_a_lamb_far_field_table_gives_the_half_spaces_far_field_bands(tmp_path):
+    """A table that no roadvib model made: Lamb's far-field Rayleigh-wave mobility of the
+    alluvium, written as the CSV an impact test would give, run as the scenario's ground.
+    At 12 and 24 m in the bands 10-50 Hz (k_R r ≥ 7, where the Rayleigh wave carries the
+    surface motion) its band levels must be within 2 dB of the half_space run of the same
+    scenario (measured 1.85 dB at 12 m, 12.5 Hz: the body waves and the far-field
+    asymptote's error at k_R r ≈ 7 are what the closed form leaves out). A wrong mobility
+    model, unit (ω, 2π) or distance law would put them apart by more."""
+    distances = np.geomspace(4.0, 64.0, 13)
+    frequencies = np.geomspace(0.5, 125.0, 49)
+    r, f = np.meshgrid(distances, frequencies, indexing="ij")
+    y, c_r = lamb_rayleigh_mobility(ALLUVIUM, r, f)
+    table = tmp_path / "lamb.csv"
+    rows = np.column_stack([r.ravel(), f.ravel(), y.ravel()])
+    table.write_text(
+        "distance_m,frequency_hz,magnitude_m_s_n\n"
+        + "".join(f"{a:.9g},{b:.9g},{c:.9e}\n" for a, b, c in rows)
+    )
+    data = scenario.read(EXAMPLE)
+    halfspace = data["ground"]["halfspace"]
+    assert halfspace["shear_wave_velocity"] == 118.0 and halfspace["loss_factor"] == 0.04
+    data["analysis"].update(sampling_rate=250.0, frequency_max=80.0, approach_length=25.0)
+    data["receivers"] = [{"name": f"{d:g} m", "x": 21.8, "y": d} for d in (12.0, 24.0)]
+    data["outputs"].update(figures=[], time_histories="none")
+    levels = {}
+    for method in ("half_space", "measured_mobility"):
+        d = copy.deepcopy(data)
+        d["ground"] = {"method": method, "halfspace": halfspace}
+        if method == "measured_mobility":
+            d["ground"]["mobility"] = {"file": str(table), "phase_velocity": c_r}
+        path = tmp_path / f"{method}.toml"
+        path.write_text(tomli_w.dumps(d))
+        out = tmp_path / method
+        assert cli.main(["run", str(path), "-o", str(out), "--quiet"]) == 0
+        case = json.loads((out / "results.json").read_text())["scenarios"][0]["cases"][0]
+        bands = np.array(case["receivers"][0]["band_nominal_hz"])
+        levels[method] = np.array([rec["band_level_db_re_1e-9_m_s"] for rec in case["receivers"]])
+    far = (bands >= 10.0) & (bands <= 50.0)
+    difference = levels["measured_mobility"][:, far] - levels["half_space"][:, far]
+    assert np.max(np.abs(difference)) < 2.0, np.round(difference, 2)

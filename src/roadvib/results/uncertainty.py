@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -52,7 +52,7 @@ __all__ = [
 #: The quantiles stored [-].
 QUANTILES = {"p05": 0.05, "p50": 0.50, "p95": 0.95}
 #: numpy's quantile rule: sample i of n (sorted) at the probability (i - 1/2) / n.
-QUANTILE_METHOD = "hazen"
+QUANTILE_METHOD: Final = "hazen"
 #: Fewer successful samples than this leave p05 and p95 uncertain (an AccuracyWarning).
 MIN_SAMPLES = 32
 #: The confidence of the exceedance probability's interval [-].

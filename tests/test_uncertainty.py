@@ -237,10 +237,26 @@ def test_run_writes_the_block_and_the_report_says_the_probability(tmp_path):
 N_MC = 256
 
 
+def _half_space_ppv(sc, propagated, c: float, eta: float) -> np.ndarray:
+    """The PPV at the receivers [m/s] of one HalfSpace (c_s ``c`` [m/s], loss factor
+    ``eta``) under the scenario's propagated loads, and its FTA level [VdB]."""
+    material = Material.from_any_two(
+        density=1800.0, shear_wave_velocity=c, poisson_ratio=0.4, loss_factor=eta
+    )
+    motion = ground.HalfSpace(material).response(
+        propagated, sc.receivers, frequency_max=sc.data["analysis"]["frequency_max"]
+    )
+    return np.array([metrics.ppv(motion), standards.fta_velocity_level(motion)])
+
+
 def brute_force_monte_carlo(samples: int = 64):
     """The PPV and FTA level at both receivers for N_MC grounds drawn by numpy from the
     example's distributions (c_s normal ±20 % truncated at ±3σ, η uniform 0.02-0.06), each
-    a HalfSpace's response to the same loads; and roadvib's 64-sample Latin hypercube."""
+    a HalfSpace's response to the same loads; roadvib's 64-sample Latin hypercube; and the
+    quadrature truth: the same HalfSpace on a grid of 17 c_s (z = -3...3σ) × 5 η, log PPV
+    splined (bicubic) over the grid and sampled 2e6 times from the distributions."""
+    from scipy.interpolate import RectBivariateSpline
+
     data = small(samples=samples)
     data["assessment"]["events_per_period"] = 20
     sc = scenario.from_dict(data)
@@ -249,19 +265,31 @@ def brute_force_monte_carlo(samples: int = 64):
     z = stats.truncnorm.rvs(-3.0, 3.0, size=N_MC, random_state=rng)
     c_s = C_S * (1 + 0.2 * z)
     loss = rng.uniform(0.02, 0.06, N_MC)
-    ppv, fta = [], []
-    for c, eta in zip(c_s, loss, strict=True):
-        material = Material.from_any_two(
-            density=1800.0, shear_wave_velocity=c, poisson_ratio=0.4, loss_factor=eta
-        )
-        motion = ground.HalfSpace(material).response(
-            propagated, sc.receivers, frequency_max=sc.data["analysis"]["frequency_max"]
-        )
-        ppv.append(metrics.ppv(motion))
-        fta.append(standards.fta_velocity_level(motion))
+    runs = np.array(
+        [_half_space_ppv(sc, propagated, c, eta) for c, eta in zip(c_s, loss, strict=True)]
+    )
+    ppv, fta = runs[:, 0], runs[:, 1]
+    z_grid, eta_grid = np.linspace(-3.0, 3.0, 17), np.linspace(0.02, 0.06, 5)
+    grid = np.array(
+        [
+            [_half_space_ppv(sc, propagated, C_S * (1 + 0.2 * zz), e)[0] for e in eta_grid]
+            for zz in z_grid
+        ]
+    )  # (17, 5, n_receivers)
+    splines = [
+        RectBivariateSpline(z_grid, eta_grid, np.log(grid[:, :, k])) for k in range(grid.shape[2])
+    ]
+    big = np.random.default_rng(1)
+    zs = stats.truncnorm.rvs(-3.0, 3.0, size=2_000_000, random_state=big)
+    es = big.uniform(0.02, 0.06, zs.size)
+    truth = np.array(
+        [np.quantile(np.exp(sp.ev(zs, es)), [0.05, 0.5, 0.95]) for sp in splines]
+    )  # (n_receivers, 3)
+    # the interpolant against the 256 direct runs (its error bounds the truth's)
+    interpolated = np.array([np.exp(sp.ev(z, loss)) for sp in splines]).T
     cases = runner.run_scenario(sc)
     block = propagate_uncertainty(sc, cases, workers=0)
-    return np.array(ppv), np.array(fta), block
+    return {"ppv": ppv, "fta": fta, "block": block, "truth": truth, "spline": interpolated}
 
 
 @pytest.fixture(scope="module")
@@ -272,32 +300,46 @@ def monte_carlo():
 def _bootstrap_se(values: np.ndarray, q: float, n_boot: int = 2000) -> float:
     rng = np.random.default_rng(0)
     idx = rng.integers(0, values.size, (n_boot, values.size))
-    return float(np.std(np.quantile(values[idx], q, axis=1)))
+    return float(np.std(np.quantile(values[idx], q, axis=1, method="hazen")))
+
+
+@pytest.mark.slow
+def test_sampled_ppv_quantiles_agree_with_the_quadrature_truth(monte_carlo):
+    # The truth: a 17 × 5 grid of deterministic runs over (c_s, η), splined and sampled
+    # 2e6 times (its sampling error 0.1 % at p95; the spline's against the 256 direct runs
+    # must stay under 1 %, so the truth is good to about 0.5 %). roadvib's 64-sample Latin
+    # hypercube (hazen quantiles) must give p05, p50 and p95 within 3 % of it at both
+    # receivers (numpy's default quantile rule was 6.5-6.7 % off at p95 here).
+    ppv, block, truth = monte_carlo["ppv"], monte_carlo["block"], monte_carlo["truth"]
+    assert np.max(np.abs(monte_carlo["spline"] / ppv - 1)) < 0.01
+    errors = {}
+    for k in range(2):
+        rec = block["cases"][0]["receivers"][k]
+        for j, name in enumerate(("p05", "p50", "p95")):
+            errors[k, name] = rec["ppv_m_s"][name] / truth[k, j] - 1
+    assert all(abs(e) < 0.03 for e in errors.values()), errors
 
 
 @pytest.mark.slow
 def test_sampled_ppv_quantiles_agree_with_a_256_sample_monte_carlo(monte_carlo):
-    # Within 5 % (measured: at most 4.2 %). The confidence: the MC's bootstrap standard
-    # error of these quantiles is 2.8-3.8 % at p05 and p50 and 8-9 % at p95 (c_s ±20 %
-    # spreads the PPV widely, and 256 draws hold 13 beyond p95), so 5 % is 1.3-1.8 of the
-    # MC's standard errors in the body and 0.6 in the tail: the 256-sample MC cannot
-    # resolve the 64-sample Latin hypercube's error more finely. Each difference must also
-    # lie within two of those standard errors.
-    ppv, _, block = monte_carlo
+    # Against the brute-force MC (numpy's draws, 256 direct runs): within 2.5 of the MC's
+    # own bootstrap standard errors of each quantile (2.8-3.8 % of the value at p05 and
+    # p50, 8-9 % at p95: 256 draws hold 13 beyond p95), the MC's resolution; the 64-sample
+    # Latin hypercube's own error is held to 3 % by the quadrature truth above.
+    ppv, block = monte_carlo["ppv"], monte_carlo["block"]
     for k in range(2):
         rec = block["cases"][0]["receivers"][k]
         for name, q in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95)):
-            mc = float(np.quantile(ppv[:, k], q))
+            mc = float(np.quantile(ppv[:, k], q, method="hazen"))
             se = _bootstrap_se(ppv[:, k], q)
-            assert rec["ppv_m_s"][name] == pytest.approx(mc, rel=0.05), (k, name, se / mc)
-            assert abs(rec["ppv_m_s"][name] - mc) <= 2 * se, (k, name, se / mc)
+            assert abs(rec["ppv_m_s"][name] - mc) <= 2.5 * se, (k, name, se / mc)
 
 
 @pytest.mark.slow
 def test_exceedance_probability_agrees_with_the_monte_carlo_within_its_binomial_error(
     monte_carlo,
 ):
-    _, fta, block = monte_carlo
+    fta, block = monte_carlo["fta"], monte_carlo["block"]
     checked = 0
     for k in range(2):
         verdict = block["cases"][0]["receivers"][k]["verdicts"][1]

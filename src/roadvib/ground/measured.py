@@ -4,11 +4,16 @@ An impact test on site (a falling weight or an instrumented hammer, geophones at
 distances) measures the **point-source transfer mobility** Y(r, f) = v/F [m/s/N]: the
 vertical surface velocity at distance r per unit vertical force at the impact point. The
 FTA manual (Federal Transit Administration, *Transit Noise and Vibration Impact Assessment
-Manual*, FTA Report No. 0123, September 2018, section "Detailed Vibration Assessment") builds
-its prediction on it: the free-field velocity level of each 1/3-octave band is the
-**force density** level of the source plus the **line-source transfer mobility** level,
+Manual*, FTA Report No. 0123, September 2018, section 6.5, "Evaluate Impact: Detailed
+Vibration Analysis") builds its prediction on it: the free-field velocity level of each
+1/3-octave band is the **force density** level of the source plus the **line-source
+transfer mobility** level,
 
     L_v = L_F + TM_line   [dB],
+
+to which the manual adds the building's adjustments (C_build: the coupling loss and the
+floors' amplification; roadvib's building layer takes their place). The equations are named
+here by their content; the manual's equation numbers are not cited.
 
 where the line-source mobility is the point-source mobility integrated (energy sum) along
 the source line, TM_line(d) = 10 log10 ∫ |Y(√(d² + x²))|² dx, and L_F is the force per

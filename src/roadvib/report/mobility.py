@@ -4,9 +4,10 @@ With ``ground.method = "measured_mobility"`` each case carries (``measured_mobil
 results.json, :func:`roadvib.runner.mobility_comparison`) three predictions of every
 receiver's 1/3-octave band levels: the moving loads superposed through the measured
 mobility (the prediction the verdicts use), the FTA detailed method's energy sum (force
-density × line-source transfer mobility, FTA Report No. 0123, 2018, "Detailed Vibration
-Assessment") and the scenario's layers and half-space as a model. Where the model fits the
-site the three agree; where they part, the measurement says which soil model is wrong.
+density × line-source transfer mobility, FTA Report No. 0123, 2018, section 6.5 "Evaluate
+Impact: Detailed Vibration Analysis") and the scenario's layers and half-space as a model.
+Where the model fits the site the three agree; where they part, the measurement says which
+soil model is wrong.
 """
 
 from __future__ import annotations
@@ -43,7 +44,8 @@ def mobility_section(doc: dict[str, Any]) -> list[str]:
         "moving loads superposed through the measured point-source transfer mobility (the "
         "verdicts use it); <b>FTA</b>, the FTA detailed method L<sub>v</sub> = L<sub>F</sub> "
         "+ TM<sub>line</sub> (FTA Transit Noise and Vibration Impact Assessment Manual, "
-        'FTA Report No. 0123, 2018, "Detailed Vibration Assessment"), the force density of '
+        'FTA Report No. 0123, September 2018, section 6.5 "Evaluate Impact: Detailed '
+        'Vibration Analysis"), the force density of '
         "the vehicle's own contact forces times the line integral of the measured mobility, "
         "an energy sum; <b>model</b>, the scenario's layers and half-space. Levels in dB re "
         "1e-9 m/s. Below about 5 Hz the FTA energy sum leaves out the coherence between "

@@ -76,6 +76,28 @@ def test_example_checks_clean():
             "ground.uncertainty.parameters[0].relative_std: must be < 0.3333 for a normal",
         ),
         (
+            lambda d: d["ground"]["uncertainty"]["parameters"].append(
+                {
+                    "target": "halfspace.retardation_time",
+                    "distribution": "lognormal",
+                    "relative_std": 0.3,
+                }
+            ),
+            "ground.uncertainty.parameters[2].target: ground.halfspace.retardation_time is "
+            "0, the nominal is 0: a relative spread",
+        ),
+        (
+            lambda d: (
+                d["ground"]["halfspace"].update(loss_factor=0.0),
+                d["ground"]["uncertainty"]["parameters"][1].update(
+                    distribution="normal", relative_std=0.2
+                ),
+            ),
+            "ground.halfspace.loss_factor is 0, the nominal is 0: a relative spread "
+            "(relative_std = 0.2) of 0 is 0 and every sample would get 0; give "
+            "ground.halfspace.loss_factor or use a uniform distribution",
+        ),
+        (
             lambda d: d["analysis"]["uncertainty"].update(samples=1),
             "analysis.uncertainty.samples: must be >= 2, got 1",
         ),
@@ -202,7 +224,9 @@ def test_run_writes_the_block_and_the_report_says_the_probability(tmp_path):
     page = (tmp_path / "out" / "report.html").read_text()
     assert "Uncertainty of the ground" in page
     p = rec["verdicts"][1]["exceeds"]["probability"]
-    assert f"exceeds with probability {p:.2f}" in page
+    assert f"exceeds with probability {p:.2f}" in page or "exceeds with probability <" in page
+    assert "(95 %" in page and "fewer than 32" in page  # the interval; 4 samples are few
+    assert block["samples_failed"] == 0 and any("fewer than 32" in w for w in block["warnings"])
     # roadvib report rebuilds the section from results.json
     (tmp_path / "out" / "report.html").unlink()
     assert cli.main(["report", str(tmp_path / "out"), "--quiet"]) == 0
@@ -213,10 +237,26 @@ def test_run_writes_the_block_and_the_report_says_the_probability(tmp_path):
 N_MC = 256
 
 
+def _half_space_ppv(sc, propagated, c: float, eta: float) -> np.ndarray:
+    """The PPV at the receivers [m/s] of one HalfSpace (c_s ``c`` [m/s], loss factor
+    ``eta``) under the scenario's propagated loads, and its FTA level [VdB]."""
+    material = Material.from_any_two(
+        density=1800.0, shear_wave_velocity=c, poisson_ratio=0.4, loss_factor=eta
+    )
+    motion = ground.HalfSpace(material).response(
+        propagated, sc.receivers, frequency_max=sc.data["analysis"]["frequency_max"]
+    )
+    return np.array([metrics.ppv(motion), standards.fta_velocity_level(motion)])
+
+
 def brute_force_monte_carlo(samples: int = 64):
     """The PPV and FTA level at both receivers for N_MC grounds drawn by numpy from the
     example's distributions (c_s normal ±20 % truncated at ±3σ, η uniform 0.02-0.06), each
-    a HalfSpace's response to the same loads; and roadvib's 64-sample Latin hypercube."""
+    a HalfSpace's response to the same loads; roadvib's 64-sample Latin hypercube; and the
+    quadrature truth: the same HalfSpace on a grid of 17 c_s (z = -3...3σ) × 5 η, log PPV
+    splined (bicubic) over the grid and sampled 2e6 times from the distributions."""
+    from scipy.interpolate import RectBivariateSpline
+
     data = small(samples=samples)
     data["assessment"]["events_per_period"] = 20
     sc = scenario.from_dict(data)
@@ -225,19 +265,31 @@ def brute_force_monte_carlo(samples: int = 64):
     z = stats.truncnorm.rvs(-3.0, 3.0, size=N_MC, random_state=rng)
     c_s = C_S * (1 + 0.2 * z)
     loss = rng.uniform(0.02, 0.06, N_MC)
-    ppv, fta = [], []
-    for c, eta in zip(c_s, loss, strict=True):
-        material = Material.from_any_two(
-            density=1800.0, shear_wave_velocity=c, poisson_ratio=0.4, loss_factor=eta
-        )
-        motion = ground.HalfSpace(material).response(
-            propagated, sc.receivers, frequency_max=sc.data["analysis"]["frequency_max"]
-        )
-        ppv.append(metrics.ppv(motion))
-        fta.append(standards.fta_velocity_level(motion))
+    runs = np.array(
+        [_half_space_ppv(sc, propagated, c, eta) for c, eta in zip(c_s, loss, strict=True)]
+    )
+    ppv, fta = runs[:, 0], runs[:, 1]
+    z_grid, eta_grid = np.linspace(-3.0, 3.0, 17), np.linspace(0.02, 0.06, 5)
+    grid = np.array(
+        [
+            [_half_space_ppv(sc, propagated, C_S * (1 + 0.2 * zz), e)[0] for e in eta_grid]
+            for zz in z_grid
+        ]
+    )  # (17, 5, n_receivers)
+    splines = [
+        RectBivariateSpline(z_grid, eta_grid, np.log(grid[:, :, k])) for k in range(grid.shape[2])
+    ]
+    big = np.random.default_rng(1)
+    zs = stats.truncnorm.rvs(-3.0, 3.0, size=2_000_000, random_state=big)
+    es = big.uniform(0.02, 0.06, zs.size)
+    truth = np.array(
+        [np.quantile(np.exp(sp.ev(zs, es)), [0.05, 0.5, 0.95]) for sp in splines]
+    )  # (n_receivers, 3)
+    # the interpolant against the 256 direct runs (its error bounds the truth's)
+    interpolated = np.array([np.exp(sp.ev(z, loss)) for sp in splines]).T
     cases = runner.run_scenario(sc)
     block = propagate_uncertainty(sc, cases, workers=0)
-    return np.array(ppv), np.array(fta), block
+    return {"ppv": ppv, "fta": fta, "block": block, "truth": truth, "spline": interpolated}
 
 
 @pytest.fixture(scope="module")
@@ -248,32 +300,50 @@ def monte_carlo():
 def _bootstrap_se(values: np.ndarray, q: float, n_boot: int = 2000) -> float:
     rng = np.random.default_rng(0)
     idx = rng.integers(0, values.size, (n_boot, values.size))
-    return float(np.std(np.quantile(values[idx], q, axis=1)))
+    return float(np.std(np.quantile(values[idx], q, axis=1, method="hazen")))
+
+
+@pytest.mark.slow
+def test_sampled_ppv_quantiles_agree_with_the_quadrature_truth(monte_carlo):
+    # The truth: a 17 × 5 grid of deterministic runs over (c_s, η), splined and sampled
+    # 2e6 times (its sampling error 0.1 % at p95). The spline against the 256 direct runs:
+    # within 1.5 % (measured 1.0 % at worst, at the grid's edge, z near ±3; the quantiles
+    # sit where it is finer), so the truth is good to about 0.5 %. roadvib's 64-sample Latin
+    # hypercube (hazen quantiles, seed 1) must give p05, p50 and p95 within 3 % of it at
+    # both receivers (measured +0.5/+0.3/-2.5 % at 3 m, +0.4/-0.1/-1.8 % at 6 m; one
+    # draw's p95 scatters by 1.9 % over seeds; numpy's default quantile rule was 6.5-6.7 %
+    # off at p95 here).
+    ppv, block, truth = monte_carlo["ppv"], monte_carlo["block"], monte_carlo["truth"]
+    assert np.max(np.abs(monte_carlo["spline"] / ppv - 1)) < 0.015
+    errors = {}
+    for k in range(2):
+        rec = block["cases"][0]["receivers"][k]
+        for j, name in enumerate(("p05", "p50", "p95")):
+            errors[k, name] = rec["ppv_m_s"][name] / truth[k, j] - 1
+    assert all(abs(e) < 0.03 for e in errors.values()), errors
 
 
 @pytest.mark.slow
 def test_sampled_ppv_quantiles_agree_with_a_256_sample_monte_carlo(monte_carlo):
-    # Within 5 % (measured: at most 4.2 %). The confidence: the MC's bootstrap standard
-    # error of these quantiles is 2.8-3.8 % at p05 and p50 and 8-9 % at p95 (c_s ±20 %
-    # spreads the PPV widely, and 256 draws hold 13 beyond p95), so 5 % is 1.3-1.8 of the
-    # MC's standard errors in the body and 0.6 in the tail: the 256-sample MC cannot
-    # resolve the 64-sample Latin hypercube's error more finely. Each difference must also
-    # lie within two of those standard errors.
-    ppv, _, block = monte_carlo
+    # Against the brute-force MC (numpy's draws, 256 direct runs): within 2.5 of the MC's
+    # own bootstrap standard errors of each quantile (2.8-3.8 % of the value at p05 and
+    # p50, 8-9 % at p95: 256 draws hold 13 beyond p95), the MC's resolution (measured at
+    # most 1.5 SE, at p50, where the MC itself is 4.3-4.6 % above the quadrature truth);
+    # the 64-sample Latin hypercube's own error is held to 3 % by the quadrature truth.
+    ppv, block = monte_carlo["ppv"], monte_carlo["block"]
     for k in range(2):
         rec = block["cases"][0]["receivers"][k]
         for name, q in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95)):
-            mc = float(np.quantile(ppv[:, k], q))
+            mc = float(np.quantile(ppv[:, k], q, method="hazen"))
             se = _bootstrap_se(ppv[:, k], q)
-            assert rec["ppv_m_s"][name] == pytest.approx(mc, rel=0.05), (k, name, se / mc)
-            assert abs(rec["ppv_m_s"][name] - mc) <= 2 * se, (k, name, se / mc)
+            assert abs(rec["ppv_m_s"][name] - mc) <= 2.5 * se, (k, name, se / mc)
 
 
 @pytest.mark.slow
 def test_exceedance_probability_agrees_with_the_monte_carlo_within_its_binomial_error(
     monte_carlo,
 ):
-    _, fta, block = monte_carlo
+    fta, block = monte_carlo["fta"], monte_carlo["block"]
     checked = 0
     for k in range(2):
         verdict = block["cases"][0]["receivers"][k]["verdicts"][1]
@@ -400,3 +470,108 @@ def test_a_folded_site_answers_another_ground_as_its_own_site_does():
         scale = np.max(np.abs(own.velocity))
         assert np.max(np.abs(got.velocity - own.velocity)) < 1e-12 * scale
         assert got.metadata["frequency_max"] == 50.0
+
+
+# -- the estimators: quantile rule, exceedance interval, failed samples ---------------------
+def test_quantiles_of_a_latin_hypercube_are_unbiased_at_32_samples():
+    # A known distribution: v = exp(0.3 Φ⁻¹(u₀) + 0.4 (u₁ - 1/2)) of the two LHS uniforms,
+    # its exact quantiles from its CDF by quadrature. Over 400 seeded 32-sample Latin
+    # hypercubes the mean relative error of roadvib's p05/p50/p95 must be within 1.5 %
+    # (measured with hazen: +0.3, +0.2, +0.8 %, each ±0.36 % (1 SE of the mean of 400));
+    # numpy's default (linear) rule gives +3.9 % at p05 and -3.1 % at p95 and fails.
+    from scipy import integrate, optimize
+    from scipy.stats import qmc
+
+    from roadvib.results.uncertainty import quantiles
+
+    sigma, a = 0.3, 0.4
+
+    def cdf(x: float) -> float:
+        return integrate.quad(
+            lambda u: stats.norm.cdf((math.log(x) - a * (u - 0.5)) / sigma), 0.0, 1.0
+        )[0]
+
+    truth = {
+        name: optimize.brentq(lambda x, q=q: cdf(x) - q, 0.1, 10.0, xtol=1e-12)
+        for name, q in (("p05", 0.05), ("p50", 0.5), ("p95", 0.95))
+    }
+    errors: dict[str, list[float]] = {name: [] for name in truth}
+    for seed in range(400):
+        u = qmc.LatinHypercube(d=2, seed=np.random.default_rng(seed)).random(32)
+        got = quantiles(np.exp(sigma * stats.norm.ppf(u[:, 0]) + a * (u[:, 1] - 0.5)))
+        for name in truth:
+            errors[name].append(got[name] / truth[name] - 1.0)
+    bias = {name: float(np.mean(e)) for name, e in errors.items()}
+    assert all(abs(b) < 0.015 for b in bias.values()), bias
+
+
+def test_exceedance_interval_is_wilsons_and_not_zero_wide_at_zero():
+    from roadvib.results.uncertainty import exceedance, wilson_interval
+
+    z2 = stats.norm.ppf(0.975) ** 2
+    # at 0 of 64: [0, z²/(n + z²)] = [0, 0.0566] (the standard error says 0 ± 0)
+    assert wilson_interval(0, 64) == (0.0, pytest.approx(z2 / (64 + z2), rel=1e-12))
+    # 50 of 100: the textbook 0.4038-0.5962
+    lo, hi = wilson_interval(50, 100)
+    assert (lo, hi) == (pytest.approx(0.4038, abs=1e-4), pytest.approx(0.5962, abs=1e-4))
+    # its exact coverage at n = 64 for p = 0.1: within a point of 95 % (binomial sum)
+    k = np.arange(65)
+    inside = [wilson_interval(int(i), 64)[0] <= 0.1 <= wilson_interval(int(i), 64)[1] for i in k]
+    coverage = float(np.sum(stats.binom.pmf(k, 64, 0.1)[inside]))
+    assert 0.93 < coverage < 0.98
+    ex = exceedance([False] * 60)
+    assert ex["probability"] == 0.0 and ex["interval_95"][1] > 0.05 and ex["failed"] == 0
+    # four failed samples counted as unknown: the upper end as if all four exceeded
+    wide = exceedance([False] * 60, failed=4)
+    assert wide["samples"] == 60 and wide["failed"] == 4
+    assert wide["interval_95"] == [0.0, pytest.approx(wilson_interval(4, 64)[1], rel=1e-12)]
+
+
+def test_report_text_gives_the_interval_and_a_bound_at_zero_and_one():
+    from roadvib.report.uncertainty import exceeds_text
+    from roadvib.results.uncertainty import exceedance
+
+    text = exceeds_text({"exceeds": exceedance([True] * 3 + [False] * 22)})
+    assert text == "exceeds with probability 0.12 (95 % 0.04–0.30)"
+    assert exceeds_text({"exceeds": exceedance([False] * 64)}) == (
+        "exceeds with probability < 0.06 (95 %)"
+    )
+    assert exceeds_text({"exceeds": exceedance([True] * 64)}) == (
+        "exceeds with probability > 0.94 (95 %)"
+    )
+    assert "2 failed sample(s) unknown" in exceeds_text(
+        {"exceeds": exceedance([True] * 3 + [False] * 22, failed=2)}
+    )
+
+
+def test_failed_samples_are_counted_and_widen_the_interval():
+    from roadvib.report.uncertainty import uncertainty_section
+    from roadvib.results.uncertainty import uncertainty_block
+    from roadvib.sweep.uncertainty import sample_records
+
+    data = small(samples=2)
+    data["ground"]["uncertainty"] = {"ensemble": [{"halfspace": data["ground"]["halfspace"]}] * 2}
+    sc = scenario.from_dict(data)
+    cases = runner.run_scenario(sc)
+    records = sample_records(sc, workers=0)
+    records.append({"index": 2, "status": "failed", "error": "a ground that cannot be built"})
+    with pytest.warns(Warning, match="fewer than 32"):
+        block = uncertainty_block(sc, cases, records)
+    assert block["samples"] == 3 and block["samples_ok"] == 2 and block["samples_failed"] == 1
+    assert any("fewer than 32" in w for w in block["warnings"])
+    din = block["cases"][0]["receivers"][0]["verdicts"][0]
+    assert din["exceeds"]["probability"] == 0.0 and din["exceeds"]["failed"] == 1
+    # 0 of 2 with one unknown: up to Wilson's upper end of 1 of 3
+    from roadvib.results.uncertainty import wilson_interval
+
+    assert din["exceeds"]["interval_95"][1] == pytest.approx(wilson_interval(1, 3)[1])
+    page = "\n".join(uncertainty_section(runner_doc(sc, cases, block)))
+    assert "1 of 3 sample(s) failed" in page and "1 failed sample(s) unknown" in page
+
+
+def runner_doc(sc, cases, block):
+    from roadvib import results
+
+    doc = results.results_document([sc], [cases])
+    doc["scenarios"][0]["uncertainty"] = block
+    return doc

@@ -25,6 +25,7 @@ from roadvib.calibration import (
 )
 from roadvib.cli import main
 from roadvib.scenario.schema import GROUND
+from roadvib.scenario.uncertainty import problems as uncertainty_problems
 from roadvib.scenario.validator import validate
 
 from .validation import calibration_synthetic as synthetic
@@ -123,8 +124,9 @@ def _dispersion_problem(noise_seed: int) -> tuple[Problem, list[dict]]:
     borehole), the four c_s free: the fast round trip."""
     pytest.importorskip("disba")
     f = synthetic.DISPERSION_FREQUENCIES
-    c = synthetic.noisy(synthetic.disba_dispersion(synthetic.TRUTH, f), noise_seed)
-    data = DispersionData(f, c, synthetic.NOISE * c)
+    true = synthetic.disba_dispersion(synthetic.TRUTH, f)
+    c = synthetic.noisy(true, noise_seed)
+    data = DispersionData(f, c, synthetic.NOISE * true)  # σ: 5 % of the true value
     materials = []
     for m in synthetic.TRUTH:
         m = dict(m)
@@ -157,13 +159,18 @@ def test_ground_toml_is_a_scenario_ground(tmp_path):
     section = calibration.ground_section(problem.profile, result, 0.9)
     text = calibration.ground_toml(section, "test")
     data = tomllib.loads(text)["ground"]
-    unc = data.pop("uncertainty")
-    _, errors = validate(data, GROUND, "ground")
+    # validated whole, [ground.uncertainty] as the scenario's schema and its uncertainty
+    # checks read it (nothing removed first)
+    resolved, errors = validate(data, GROUND, "ground")
     assert not errors, errors
+    scenario = {"ground": resolved, "analysis": {"uncertainty": {"samples": 4, "seed": 1}}}
+    assert uncertainty_problems(scenario) == []
+    unc = data["uncertainty"]
     assert data["method"] == "layered" and len(data["layers"]) == 3
     assert unc["n_members"] == len(unc["ensemble"]) >= 1
     first = unc["ensemble"][0]
-    assert first["chi2"] == pytest.approx(result.chi2_best, rel=1e-5)
+    assert first["chi2"] == pytest.approx(result.sample_chi2[0], rel=1e-5)
+    assert min(m["chi2"] for m in unc["ensemble"]) >= result.chi2_best * (1 - 1e-5)
     assert set(first["halfspace"]) == {"shear_wave_velocity", "poisson_ratio", "density",
                                        "loss_factor"}  # fmt: skip
     assert all(set(layer) >= {"thickness", "shear_wave_velocity"} for layer in first["layers"])
@@ -244,3 +251,145 @@ def test_impact_records_from_miniseed(tmp_path):
     (tmp_path / "cal.toml").write_text(body)
     m = calibration.load(tmp_path / "cal.toml").mobility
     np.testing.assert_allclose(m.magnitude, 1e-8, rtol=0.01)  # as the CSV test
+
+
+def test_the_posterior_sample_has_the_known_posteriors_mean_and_std():
+    # linear-Gaussian toy: χ²(x) = (x - μ)ᵀ Σ⁻¹ (x - μ), so exp(-χ²/2) is N(μ, Σ) exactly;
+    # the curvature C handed to the sampler is deliberately 0.7 Σ (too narrow, rotated
+    # correlation) so the accept/reject must correct it. 4000 proposals, acceptance ~0.7:
+    # Monte Carlo errors ~0.03 σ on the mean, ~2 % on the std; tolerances 0.12 σ and 8 %.
+    from roadvib.calibration.fit import posterior_sample
+
+    mu = np.array([1.0, -2.0])
+    sigma = np.array([[0.04, 0.018], [0.018, 0.09]])
+    inv = np.linalg.inv(sigma)
+
+    def chi2(x):
+        d = x - mu
+        return float(d @ inv @ d)
+
+    cov = 0.7 * np.array([[0.04, 0.0], [0.0, 0.09]])
+    s = posterior_sample(chi2, mu, 0.0, cov, mu - 10, mu + 10, 4000, seed=3, widening=1.3)
+    sd = np.sqrt(np.diag(sigma))
+    assert np.all(np.abs(s.x.mean(axis=0) - mu) < 0.12 * sd)
+    np.testing.assert_allclose(s.x.std(axis=0), sd, rtol=0.08)
+    assert np.corrcoef(s.x.T)[0, 1] == pytest.approx(0.3, abs=0.08)
+    assert 0.3 < s.acceptance < 0.95
+    # an unscaled proposal draw set (what the old ensemble was) has std 0.7**0.5 sd · 1.3
+
+
+def test_the_posterior_sample_is_scaled_and_stays_in_the_bounds():
+    # scale s: the target is exp(-χ²/(2 s)), std sqrt(s) times; a bound cuts the
+    # posterior and no member lies beyond it (a uniform prior inside the bounds)
+    from roadvib.calibration.fit import posterior_sample
+
+    def chi2(x):
+        return float((x[0] / 0.1) ** 2)
+
+    s = posterior_sample(chi2, np.zeros(1), 0.0, np.array([[0.04]]), np.array([-1.0]),
+                         np.array([1.0]), 3000, seed=1, scale=4.0, widening=1.2)  # fmt: skip
+    assert s.x.std() == pytest.approx(0.2, rel=0.08)
+    cut = posterior_sample(chi2, np.zeros(1), 0.0, np.array([[0.01]]), np.array([0.0]),
+                           np.array([1.0]), 2000, seed=1)  # fmt: skip
+    assert cut.x.min() >= 0.0
+    # a half-normal: mean σ sqrt(2/π) = 0.0798
+    assert cut.x.mean() == pytest.approx(0.1 * np.sqrt(2 / np.pi), rel=0.1)
+
+
+def test_the_misfit_scale_is_a_p_value_test():
+    from roadvib.calibration.fit import misfit_scale
+
+    s, p = misfit_scale(36.25, 25, True)  # χ²/dof = 1.45: p = 0.068, an acceptable fit
+    assert s == 1.0 and p == pytest.approx(0.068, abs=0.002)
+    s, p = misfit_scale(60.0, 25, True)  # p = 1e-4: scaled by χ²/dof
+    assert s == pytest.approx(2.4) and p < 1e-3
+    assert misfit_scale(60.0, 25, False)[0] == 1.0
+
+
+def test_a_poor_fit_scales_the_curvature_covariance_and_says_its_p_value():
+    # σ a third of the noise: χ²/dof ~ 9; the same seed and path with and without the
+    # scaling: the covariance differs by exactly s = χ²_best/dof, Δχ² too
+    problem, _ = _dispersion_problem(1)
+    d = problem.dispersion
+    problem.dispersion = DispersionData(d.frequency, d.phase_velocity, d.std / 3)
+    settings = dict(popsize=3, maxiter=3, local_evaluations=15, draws=6, edges=False)
+    on = fit(problem, FitSettings(**settings))
+    problem.history_x.clear(), problem.history_chi2.clear()
+    off = fit(problem, FitSettings(**settings, scale_to_misfit=False))
+    s = on.chi2_best / (problem.n_data - 4)
+    assert on.misfit_scale == pytest.approx(s) and s > 3
+    np.testing.assert_allclose(on.covariance, s * off.covariance, rtol=1e-6)
+    assert on.delta_chi2 == pytest.approx(s * off.delta_chi2)
+    assert "p-value" in on.messages[0] and "scaled by" in on.messages[0]
+    assert "nothing is scaled" in off.messages[0]
+
+
+def _result(profile, x_best, cov, region, confidence=0.9):
+    from roadvib.calibration.fit import FitResult, _delta
+
+    k = x_best.size
+    return FitResult(x_best, 10.0, 30, cov, cov, _delta(confidence, k), region,
+                     np.full(len(region), 10.0), region, np.full(len(region), 10.0), 1.0, 0.5,
+                     0.5, 1, {}, [])  # fmt: skip
+
+
+def test_parameters_carry_one_parameter_intervals_and_the_unresolved_flag():
+    # 4 free c_s in [80, 900] m/s. The first three: σ_ln = 0.02 and a region ±0.05 wide;
+    # the fourth: a region spanning the bounds (the data do not see it)
+    problem, truth = _dispersion_problem(1)
+    x = np.log([t["shear_wave_velocity"] for t in truth])
+    cov = np.diag([0.02**2] * 3 + [0.05**2])
+    lo, hi = np.log(80.0), np.log(900.0)
+    region = np.array([x - 0.05, x + 0.05, [*(x[:3]), lo], [*(x[:3]), hi]])
+    rows = calibration.outputs._parameters(problem.profile, _result(problem.profile, x, cov,
+                                                                    region), 0.9)  # fmt: skip
+    assert [r["resolved"] for r in rows] == [True, True, True, False]
+    assert "both search bounds" in rows[3]["unresolved_because"][0]
+    # the one-parameter 90 % interval: exp(x ± 1.645 σ) (hand computation)
+    lo0, hi0 = rows[0]["interval"]
+    assert lo0 == pytest.approx(150.0 * np.exp(-1.6449 * 0.02), rel=1e-4)
+    assert hi0 == pytest.approx(150.0 * np.exp(1.6449 * 0.02), rel=1e-4)
+    assert "joint region, k = 4" in rows[0]["band_kind"]
+    # a band 0.1 wide in ln against a curvature interval 2·1.645·0.002: much wider
+    cov2 = np.diag([0.002**2] + [0.02**2] * 2 + [0.05**2])
+    rows = calibration.outputs._parameters(problem.profile, _result(problem.profile, x, cov2,
+                                                                    region), 0.9)  # fmt: skip
+    assert not rows[0]["resolved"] and "much wider" in rows[0]["unresolved_because"][0]
+
+
+def test_a_measured_phase_warns_that_it_is_not_fitted(tmp_path):
+    from roadvib import InputWarning
+    from roadvib.calibration.measurements import read_mobility
+
+    path = tmp_path / "m.csv"
+    path.write_text("distance,frequency,magnitude,phase\n4,10,1e-8,-1.2\n8,10,5e-9,-2.5\n")
+    with pytest.warns(InputWarning, match="phase column is read but not fitted"):
+        read_mobility(path, 0.05)
+
+
+def test_the_secant_falls_back_to_each_rows_own_bracket():
+    # row 1's determinant is infinite (a NaN secant): its root is the midpoint of its own
+    # bracket [300, 340] = 320, not of row 0's [100, 120] (clipped to 300 before the fix)
+    from roadvib.calibration.model import _secant
+
+    a, b = np.array([100.0, 300.0]), np.array([120.0, 340.0])
+    root = _secant(a, b, np.array([-1.0, np.inf]), np.array([1.0, -np.inf]))
+    np.testing.assert_allclose(root, [110.0, 320.0])
+
+
+def test_one_velocity_csv_as_a_string_and_the_coherence_shown(tmp_path):
+    _records(tmp_path)
+    body = (
+        '[measurements.impact]\nforce = "force.csv"\nvelocity = "velocity.csv"\n'
+        "distances = [2.0, 8.0]\nsegment = 1.0\nf_min = 2.0\nf_max = 50.0\n" + GROUND_TEXT
+    )
+    body = body.replace("density = 1800.0", "density = 1800.0\nloss_factor = 0.05")
+    path = tmp_path / "cal.toml"
+    path.write_text(body + "[fit]\npopsize = 2\nmaxiter = 1\nlocal_evaluations = 6\ndraws = 4\n")
+    m = calibration.load(path).mobility
+    assert set(np.unique(m.distance)) == {2.0, 8.0}
+    out = tmp_path / "out"
+    assert main(["--quiet", "calibrate", str(path), "-o", str(out)]) == 0
+    html = (out / "report.html").read_text()
+    assert "coherence γ² of the impact records" in html
+    assert (out / "figures" / "coherence.png").is_file()

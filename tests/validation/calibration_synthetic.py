@@ -76,14 +76,15 @@ def mobility_grid() -> tuple[np.ndarray, np.ndarray]:
 def write(folder: Path) -> None:
     """Write the synthetic site test's two CSVs into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
-    c = noisy(disba_dispersion(TRUTH, DISPERSION_FREQUENCIES), SEED)
+    true = disba_dispersion(TRUTH, DISPERSION_FREQUENCIES)
+    c = noisy(true, SEED)
     lines = [
         "# SYNTHETIC data (not a measurement): roadvib tests/validation/calibration_synthetic.py",
         "# fundamental Rayleigh dispersion of its TRUTH profile by disba, 5 % Gaussian noise",
         "frequency,phase_velocity,std",
         *(
-            f"{f:.6g},{v:.6g},{NOISE * v:.4g}"
-            for f, v in zip(DISPERSION_FREQUENCIES, c, strict=True)
+            f"{f:.6g},{v:.6g},{NOISE * t:.4g}"  # σ: 5 % of the true value, not the noisy
+            for f, v, t in zip(DISPERSION_FREQUENCIES, c, true, strict=True)
         ),
     ]
     (folder / "calibrate_site_dispersion.csv").write_text("\n".join(lines) + "\n")

@@ -13,14 +13,26 @@ search variables are the logarithms of the free parameters (:mod:`.model`):
 2. ``scipy.optimize.least_squares`` (trust-region reflective, inside the bounds) from its
    best, which also gives the Jacobian J of the normalised residuals at the optimum: the
    curvature covariance C = (JᵀJ)⁻¹ of the log-parameters and its correlation matrix;
-3. the ensemble: every model evaluated (search, refinement, the 6 k points where each
-   parameter is extreme on the linearised region's ellipsoid, and ``draws`` models drawn
-   from N(x_best, C) widened to it, inside the bounds) with χ² ≤ χ²_best + Δχ²,
-   Δχ² = chi2.ppf(confidence, k) for k free parameters (the joint confidence region of
-   the linearised problem; Press et al. 2007, *Numerical Recipes*, 3rd ed., §15.6.5).
-   Where χ²_best exceeds its n - k degrees of freedom (the stated uncertainties too
-   small), Δχ² is scaled by χ²_best / (n - k) unless ``scale_to_misfit = false``. Each
-   parameter's band is the range the ensemble spans (the projection of the region).
+3. the region's models (the bands): every model evaluated (search, refinement, the 6 k
+   points where each parameter is extreme on the linearised region's ellipsoid, and the
+   posterior draws below) with χ² ≤ χ²_best + Δχ², Δχ² = chi2.ppf(confidence, k) for k
+   free parameters (the joint confidence region of the linearised problem; Press et al.
+   2007, *Numerical Recipes*, 3rd ed., §15.6.5). Each parameter's band is the range they
+   span: the *projection of the joint k-parameter region*, much wider than a
+   one-parameter interval (the curvature's ±z σ, z = Φ⁻¹((1 + confidence)/2), is that);
+4. the posterior sample (the members written to ground.toml, equally weighted): an
+   independence Metropolis chain (Robert & Casella 2004, *Monte Carlo Statistical
+   Methods*, §7.4) whose ``draws`` proposals come from q = N(x_best, w² s C) (w =
+   ``proposal_widening``, truncated to the bounds) and whose target is the posterior
+   p(x) ∝ exp(-(χ²(x) - χ²_best) / (2 s)) with a uniform prior on the log-parameters
+   inside the bounds: a proposal x' replaces the state x with probability
+   min(1, p(x') q(x) / (p(x) q(x'))). The chain's states, thinned evenly to ``members``,
+   are an approximately posterior-distributed sample (exact as draws → ∞; repeated
+   states are a rejected proposal and count as such).
+
+s is the misfit scale: 1, or χ²_best / (n - k) where the fit is poor (the χ² test's
+p-value chi2.sf(χ²_best, n - k) < 0.01: the stated uncertainties too small) unless
+``scale_to_misfit = false``; C, Δχ² and the posterior's temperature are all scaled by it.
 """
 
 from __future__ import annotations
@@ -37,7 +49,15 @@ from roadvib import progress
 from roadvib.calibration.measurements import DispersionData, MobilityData
 from roadvib.calibration.model import Profile, build_ground, fast_dispersion, mobility
 
-__all__ = ["FitResult", "FitSettings", "Problem", "fit"]
+__all__ = [
+    "FitResult",
+    "FitSettings",
+    "Problem",
+    "Sample",
+    "fit",
+    "misfit_scale",
+    "posterior_sample",
+]
 
 #: Residual given to a frequency where a trial profile has no fundamental mode below its
 #: half-space's c_s (a stiff layer over softer ground can make it leaky): 30 σ.
@@ -54,8 +74,9 @@ class FitSettings:
     tol: float = 0.01  # DE relative tolerance of the population's spread of χ²
     local_evaluations: int = 400  # most χ² evaluations of the refinement
     confidence: float = 0.9
-    draws: int = 200  # models drawn from the curvature for the ensemble
-    members: int = 64  # most members written to ground.toml
+    draws: int = 200  # proposals of the posterior sample (independence Metropolis)
+    members: int = 64  # most members written to ground.toml (thinned chain)
+    proposal_widening: float = 1.2  # proposal std / curvature std
     scale_to_misfit: bool = True
     workers: int = 1
     dispersion_grid: int = 100  # trial velocities of the dispersion scan
@@ -143,9 +164,13 @@ class FitResult:
     covariance: np.ndarray
     correlation: np.ndarray
     delta_chi2: float
-    ensemble_x: np.ndarray  # (n, k) every accepted model
+    ensemble_x: np.ndarray  # (n, k) every model in the region (the bands)
     ensemble_chi2: np.ndarray
-    members: np.ndarray  # indices into ensemble_x written to ground.toml, best first
+    sample_x: np.ndarray  # (m, k) the posterior sample written to ground.toml
+    sample_chi2: np.ndarray
+    misfit_scale: float  # s: C, Δχ² and the posterior scaled by it (module docstring)
+    p_value: float  # chi2.sf(χ²_best, n - k)
+    acceptance: float  # the chain's acceptance rate [-]
     evaluations: int  # every model evaluated, the global search's included
     timing: dict[str, float]
     messages: list[str]
@@ -241,49 +266,105 @@ def _covariance(jac: np.ndarray) -> np.ndarray:
     return np.linalg.pinv(jac.T @ jac, rcond=1e-12)
 
 
-def _draw(
-    problem: Problem, x_best: np.ndarray, cov: np.ndarray, bounds, s: FitSettings, delta: float
-) -> None:
-    """Evaluate the models that map the region χ² ≤ χ²_best + Δχ² around the best: for
-    each parameter j the two points of the linearised region's ellipsoid where x_j is
-    extreme, x_best ± t C e_j / sqrt(C_jj) (t = 0.8, 1, 1.25 × sqrt(Δχ²): the truth of a
-    non-linear region lies near them), then ``s.draws`` models drawn from N(x_best, C)
-    widened to the region (half by sqrt(Δχ²/k), half by sqrt(Δχ²)); all clipped to the
-    bounds."""
-    lo = np.array([b[0] for b in bounds])
-    hi = np.array([b[1] for b in bounds])
-    k = x_best.size
+def _bounded(cov: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``cov`` with each standard deviation limited to its bounds' width (an unresolved
+    parameter's pseudo-inverse variance is huge)."""
     cov = np.where(np.isfinite(cov), cov, 0.0)
-    # an unresolved parameter (huge variance) is limited to its bounds' width
     sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     scale = np.minimum(sd, hi - lo) / sd
-    cov = cov * np.outer(scale, scale)
+    return cov * np.outer(scale, scale)
+
+
+def _edges(problem: Problem, x_best: np.ndarray, cov: np.ndarray, bounds, delta: float) -> None:
+    """Evaluate, for each parameter j, the two points of the linearised region's
+    ellipsoid where x_j is extreme, x_best ± t C e_j / sqrt(C_jj) (t = 0.8, 1, 1.25 ×
+    sqrt(Δχ²): the truth of a non-linear region lies near them), clipped to the bounds:
+    they map the region's projection (the bands), not the posterior sample."""
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    cov = _bounded(cov, lo, hi)
     sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     xs = []
-    for j in range(k if s.edges else 0):
+    for j in range(x_best.size):
         direction = cov[:, j] / sd[j]
         for t in (0.8, 1.0, 1.25):
             xs += [
                 x_best + t * math.sqrt(delta) * direction,
                 x_best - t * math.sqrt(delta) * direction,
             ]
-    if s.draws > 0:
-        rng = np.random.default_rng(s.seed)
-        half = s.draws // 2
-        for widen, n in ((delta / k, half), (delta, s.draws - half)):
-            xs += list(rng.multivariate_normal(x_best, max(widen, 1.0) * cov, n, method="svd"))
     for x in np.clip(np.array(xs), lo, hi):
         problem.chi2(x)
 
 
-def _region(problem: Problem, found, settings: FitSettings, k: int) -> float:
-    """Δχ² of the acceptance region (scaled as :func:`fit` scales it)."""
-    delta = _delta(settings.confidence, k)
-    chi2_best = 2.0 * float(found.cost)  # least_squares' cost is half the sum of squares
-    dof = max(problem.n_data - k, 1)
-    if settings.scale_to_misfit and chi2_best > dof:
-        delta *= chi2_best / dof
-    return delta
+@dataclass
+class Sample:
+    """An independence Metropolis chain (module docstring, step 4)."""
+
+    x: np.ndarray  # (n, k) the chain's states, repeats included
+    chi2: np.ndarray  # (n,)
+    acceptance: float  # accepted proposals / proposals [-]
+
+
+def posterior_sample(
+    chi2: Callable[[np.ndarray], float],
+    x_best: np.ndarray,
+    chi2_best: float,
+    cov: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n: int,
+    *,
+    seed: int,
+    scale: float = 1.0,
+    widening: float = 1.2,
+) -> Sample:
+    """``n`` states of an independence Metropolis chain targeting
+    p(x) ∝ exp(-(chi2(x) - chi2_best) / (2 scale)) on the box [lower, upper] (a uniform
+    prior there), proposals from N(x_best, widening² cov) truncated to the box (its
+    normalisation cancels in the ratio); the chain starts at ``x_best``. ``chi2`` is
+    called once per proposal inside the box (at most ``n`` times)."""
+    rng = np.random.default_rng(seed)
+    k = x_best.size
+    cov_q = widening**2 * _bounded(np.asarray(cov, dtype=float), lower, upper)
+    # the proposal's log density up to a constant: via the pseudo-inverse (a singular C
+    # has no density off its support; draws lie on it)
+    prec = np.linalg.pinv(cov_q, rcond=1e-12)
+
+    def log_q(x: np.ndarray) -> float:
+        d = x - x_best
+        return -0.5 * float(d @ prec @ d)
+
+    def log_p(c: float) -> float:
+        return -0.5 * (c - chi2_best) / scale
+
+    state, state_c = np.array(x_best, dtype=float), float(chi2_best)
+    state_w = log_p(state_c) - log_q(state)
+    xs, cs, accepted, tries = [], [], 0, 0
+    while len(xs) < n and tries < 50 * max(n, 1):
+        tries += 1
+        x = rng.multivariate_normal(x_best, cov_q, method="svd") if k else x_best
+        if np.any(x < lower) or np.any(x > upper):
+            continue  # outside the prior: not a proposal of the truncated q
+        c = float(chi2(x))
+        w = log_p(c) - log_q(x) if math.isfinite(c) else -math.inf
+        if math.log(max(rng.random(), 1e-300)) < w - state_w:
+            state, state_c, state_w = x, c, w
+            accepted += 1
+        xs.append(state.copy())
+        cs.append(state_c)
+    if not xs:  # every proposal outside the bounds: the best alone
+        xs, cs = [np.array(x_best, dtype=float)], [float(chi2_best)]
+    return Sample(np.array(xs), np.array(cs), accepted / max(len(xs), 1))
+
+
+def misfit_scale(chi2_best: float, dof: int, scale_to_misfit: bool) -> tuple[float, float]:
+    """(s, p): the misfit scale s (module docstring) and the χ² test's p-value
+    chi2.sf(χ²_best, dof)."""
+    from scipy.stats import chi2
+
+    p = float(chi2.sf(chi2_best, dof))
+    s = chi2_best / dof if scale_to_misfit and p < 0.01 and chi2_best > dof else 1.0
+    return s, p
 
 
 def _delta(confidence: float, k: int) -> float:
@@ -298,18 +379,11 @@ def _corr(cov: np.ndarray) -> np.ndarray:
     return np.clip(out, -1.0, 1.0)
 
 
-def _members(xs: np.ndarray, chi2: np.ndarray, n: int, seed: int) -> np.ndarray:
-    """At most ``n`` members: the best, each parameter's extremes, then random ones."""
-    order = np.argsort(chi2)
-    chosen = [int(order[0])]
-    for j in range(xs.shape[1]):
-        for i in (int(np.argmin(xs[:, j])), int(np.argmax(xs[:, j]))):
-            if i not in chosen:
-                chosen.append(i)
-    rest = [int(i) for i in order if int(i) not in chosen]
-    rng = np.random.default_rng(seed)
-    rng.shuffle(rest)
-    return np.array((chosen + rest)[: max(n, 1)])
+def _thin(n_chain: int, n: int) -> np.ndarray:
+    """At most ``n`` evenly spaced indices of a chain of ``n_chain`` states."""
+    if n_chain <= n:
+        return np.arange(n_chain)
+    return np.unique(np.linspace(0, n_chain - 1, max(n, 1)).round().astype(int))
 
 
 def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitResult:
@@ -319,6 +393,8 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     k = len(bounds)
     if k == 0:
         raise ValueError("the ground to fit has no free parameter: give a [lower, upper] pair")
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
     planned = (settings.maxiter + 1) * settings.popsize * k
     planned += settings.local_evaluations + settings.draws + (6 * k if settings.edges else 0)
     bar = progress.bar(
@@ -327,6 +403,7 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     problem.on_evaluation = lambda: bar.update(1)
     timing: dict[str, float] = {}
     messages: list[str] = []
+    dof = max(problem.n_data - k, 1)
     try:
         t0 = time.perf_counter()
         search = problem.coarse(settings.search_stride)
@@ -337,9 +414,26 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
         found = _local(problem, x_global, bounds, settings)
         t2 = time.perf_counter()
         timing["local_s"] = t2 - t1
-        x_best = np.asarray(found.x)
-        cov = _covariance(np.asarray(found.jac))
-        _draw(problem, x_best, cov, bounds, settings, _region(problem, found, settings, k))
+        chi2_local = [float(c) for c in problem.history_chi2]
+        i_local = int(np.argmin(chi2_local))
+        x_best, chi2_best = np.array(problem.history_x[i_local]), chi2_local[i_local]
+        s, _ = misfit_scale(chi2_best, dof, settings.scale_to_misfit)
+        cov = s * _covariance(np.asarray(found.jac))
+        delta = s * _delta(settings.confidence, k)
+        if settings.edges:
+            _edges(problem, x_best, cov, bounds, delta)
+        sample = posterior_sample(
+            problem.chi2,
+            x_best,
+            chi2_best,
+            cov,
+            lo,
+            hi,
+            settings.draws,
+            seed=settings.seed,
+            scale=s,
+            widening=settings.proposal_widening,
+        )
         timing["ensemble_s"] = time.perf_counter() - t2
     finally:
         bar.close()
@@ -349,17 +443,20 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     i_best = int(np.argmin(chi2))
     chi2_best = float(chi2[i_best])
     x_best = xs[i_best]
-    dof = max(problem.n_data - k, 1)
-    delta = _delta(settings.confidence, k)
-    if settings.scale_to_misfit and chi2_best > dof:
-        messages.append(
-            f"χ²_best = {chi2_best:.4g} exceeds its {dof} degrees of freedom: the stated "
-            f"uncertainties look too small, Δχ² is scaled by {chi2_best / dof:.3g}"
+    s, p_value = misfit_scale(chi2_best, dof, settings.scale_to_misfit)
+    if p_value < 0.01:
+        text = (
+            f"χ²_best = {chi2_best:.4g} for {dof} degrees of freedom (p-value {p_value:.2g} "
+            "< 0.01): the stated uncertainties look too small or the model misses the data; "
         )
-        delta *= chi2_best / dof
+        if s > 1.0:
+            text += f"the curvature covariance, Δχ² and the posterior are scaled by {s:.3g}"
+        else:
+            text += "nothing is scaled (scale_to_misfit = false)"
+        messages.append(text)
+    delta = s * _delta(settings.confidence, k)
     accepted = np.flatnonzero(chi2 <= chi2_best + delta)
-    ens_x, ens_chi2 = xs[accepted], chi2[accepted]
-    members = _members(ens_x, ens_chi2, settings.members, settings.seed)
+    keep = _thin(sample.x.shape[0], settings.members)
     timing["total_s"] = sum(timing.values())
     searched = len(search.history_chi2) if search is not problem else 0
     return FitResult(
@@ -369,9 +466,13 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
         covariance=cov,
         correlation=_corr(cov),
         delta_chi2=delta,
-        ensemble_x=ens_x,
-        ensemble_chi2=ens_chi2,
-        members=members,
+        ensemble_x=xs[accepted],
+        ensemble_chi2=chi2[accepted],
+        sample_x=sample.x[keep],
+        sample_chi2=sample.chi2[keep],
+        misfit_scale=s,
+        p_value=p_value,
+        acceptance=sample.acceptance,
         evaluations=len(chi2) + searched,
         timing=timing,
         messages=messages,

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from roadvib._checks import InputWarning, warn_user
+
 __all__ = [
     "CalibrationDataError",
     "DispersionData",
@@ -135,6 +137,12 @@ def read_mobility(path: Path, log_std: float) -> MobilityData:
         _positive(path, name, cols[name], unit)
     std = cols.get("log_std", np.full(cols["distance"].size, log_std))
     _positive(path, "log_std", std, "")
+    if cols.get("phase") is not None:
+        warn_user(
+            f"{path}: the phase column is read but not fitted: the calibration fits the "
+            "mobility magnitudes only (docs/calibration.md)",
+            InputWarning,
+        )
     return MobilityData(
         cols["distance"],
         cols["frequency"],

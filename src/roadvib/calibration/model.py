@@ -192,8 +192,7 @@ def fast_dispersion(
             a, b = cc[rows, j], cc[rows, j + 1]
             da, db = dd[rows, j], dd[rows, j + 1]
         with np.errstate(divide="ignore", invalid="ignore"):
-            root = np.where(da != db, a - da * (b - a) / (db - da), 0.5 * (a + b))
-            root = np.clip(np.nan_to_num(root, nan=0.5 * (a[0] + b[0])), a, b)
+            root = _secant(a, b, da, db)
             end = np.minimum(np.abs(det[todo, first]), np.abs(det[todo, first + 1]))
             ok = np.abs(_det(ground, w, w / root)) < end
         out[todo[ok]] = root[ok]
@@ -201,6 +200,16 @@ def fast_dispersion(
         left = todo[~ok]
         todo = left[nth[left] < change[left].sum(axis=1)]
     return out.reshape(np.shape(frequency))
+
+
+def _secant(a: np.ndarray, b: np.ndarray, da: np.ndarray, db: np.ndarray) -> np.ndarray:
+    """The secant root of each row's bracket [a, b] of determinants (da, db), inside it;
+    a row whose secant is not finite (an infinite or NaN determinant) gets the midpoint
+    of its own bracket."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = np.where(da != db, a - da * (b - a) / (db - da), 0.5 * (a + b))
+    root = np.where(np.isfinite(root), root, 0.5 * (a + b))
+    return np.clip(root, a, b)
 
 
 def mobility(ground: LayeredHalfSpace, distance: np.ndarray, frequency: np.ndarray) -> np.ndarray:

@@ -19,7 +19,10 @@
     n_members = N
     ensemble = [ { chi2 = ..., layers = [ {...}, ... ], halfspace = {...} }, ... ]
 
-The members are equally weighted acceptable models (χ² ≤ χ²_best + Δχ²), the best first.
+The members are the fit's posterior sample (:mod:`.fit`, step 4: an independence
+Metropolis chain on the log-parameters, thinned): equally weighted, a repeated member a
+rejected proposal. The region's models that draw each parameter's band (the projection of
+the joint Δχ² region, not a sample) are in ``calibration.json`` under ``region`` only.
 """
 
 from __future__ import annotations
@@ -65,9 +68,8 @@ def ground_section(profile: Profile, result: FitResult, confidence: float) -> di
     ground["layers"] = [{"name": profile.names[i], **m} for i, m in enumerate(best["layers"])]
     ground["halfspace"] = {"name": profile.names[-1], **best["halfspace"]}
     members = []
-    for i in result.members:
-        m = _ground(profile.values(result.ensemble_x[i]))
-        members.append({"chi2": _rounded(result.ensemble_chi2[i]), **m})
+    for x, c in zip(result.sample_x, result.sample_chi2, strict=True):
+        members.append({"chi2": _rounded(c), **_ground(profile.values(x))})
     ground["uncertainty"] = {
         "source": "calibration",
         "confidence": confidence,
@@ -123,12 +125,33 @@ def _list(a: np.ndarray | None) -> list[float] | None:
     return [None if not math.isfinite(float(v)) else float(v) for v in np.ravel(a)]
 
 
-def _parameters(profile: Profile, result: FitResult) -> list[dict[str, Any]]:
-    ens = np.exp(result.ensemble_x)
+def _parameters(profile: Profile, result: FitResult, confidence: float) -> list[dict[str, Any]]:
+    from scipy.stats import norm
+
+    region = np.exp(result.ensemble_x)
+    sample = np.exp(result.sample_x)
     best = np.exp(result.x_best)
     sd = np.sqrt(np.clip(np.diag(result.covariance), 0, None))
+    z = float(norm.ppf(0.5 + confidence / 2))
+    q = (50 * (1 - confidence), 50 * (1 + confidence))
+    k = result.x_best.size
+    # the joint region's projection is wider than a one-parameter interval by
+    # sqrt(Δχ²_k / Δχ²_1) in a linear problem: "much wider" is twice that
+    wide = 2.0 * math.sqrt(result.delta_chi2 / (result.misfit_scale * _delta1(confidence)))
     rows = []
     for j, p in enumerate(profile.free()):
+        band = [float(region[:, j].min()), float(region[:, j].max())]
+        lo, hi = math.log(p.lower), math.log(p.upper)
+        curv = [result.x_best[j] - z * sd[j], result.x_best[j] + z * sd[j]]
+        interval = [float(math.exp(max(curv[0], lo))), float(math.exp(min(curv[1], hi)))]
+        near = 0.01 * (hi - lo)
+        reasons = []
+        if math.log(band[0]) - lo < near and hi - math.log(band[1]) < near:
+            reasons.append("its band reaches both search bounds")
+        if curv[0] <= lo + near and curv[1] >= hi - near:
+            reasons.append("its curvature interval spans the search bounds")
+        if k > 1 and math.log(band[1] / band[0]) > wide * max(curv[1] - curv[0], 1e-12):
+            reasons.append("its band is much wider than its curvature interval")
         rows.append(
             {
                 "label": p.label,
@@ -139,12 +162,27 @@ def _parameters(profile: Profile, result: FitResult) -> list[dict[str, Any]]:
                 "lower": p.lower,
                 "upper": p.upper,
                 "best": float(best[j]),
-                "band": [float(ens[:, j].min()), float(ens[:, j].max())],
+                "band": band,
+                "band_kind": f"projection of the {100 * confidence:g} % joint region, k = {k}",
+                "interval": interval,
+                "interval_kind": f"{100 * confidence:g} % one-parameter, ±{z:.3g} σ (curvature)",
+                "sample_interval": [
+                    float(np.percentile(sample[:, j], q[0])),
+                    float(np.percentile(sample[:, j], q[1])),
+                ],
                 "relative_std": float(math.expm1(sd[j])) if sd[j] < 50 else None,
                 "at_bound": bool(min(best[j] / p.lower, p.upper / best[j]) < 1.01),
+                "resolved": not reasons,
+                "unresolved_because": reasons,
             }
         )
     return rows
+
+
+def _delta1(confidence: float) -> float:
+    from scipy.stats import chi2
+
+    return float(chi2.ppf(confidence, 1))
 
 
 def document(
@@ -187,7 +225,7 @@ def document(
         "free_keys": [p.key for p in profile.free()],
         "units": PARAMETERS,
         "best": profile.values(result.x_best),
-        "parameters": _parameters(profile, result),
+        "parameters": _parameters(profile, result, cal.settings.confidence),
         "misfit": {
             "chi2": result.chi2_best,
             "n_data": result.n_data,
@@ -196,13 +234,22 @@ def document(
             "reduced_chi2": result.chi2_best / dof,
             "confidence": cal.settings.confidence,
             "delta_chi2": result.delta_chi2,
+            "p_value": result.p_value,
+            "misfit_scale": result.misfit_scale,
             "evaluations": result.evaluations,
         },
         "correlation": [[float(v) for v in row] for row in result.correlation],
-        "ensemble": {
+        "region": {
+            "about": "every model evaluated with χ² ≤ χ²_best + Δχ² (the bands); not a sample",
             "chi2": _list(result.ensemble_chi2),
             "models": [profile.values(x) for x in result.ensemble_x],
-            "members": [int(i) for i in result.members],
+        },
+        "sample": {
+            "about": "posterior sample (independence Metropolis, thinned), equally weighted: "
+            "the members of ground.toml",
+            "acceptance": result.acceptance,
+            "chi2": _list(result.sample_chi2),
+            "models": [profile.values(x) for x in result.sample_x],
         },
         "ground": section["ground"],
         "data": data,

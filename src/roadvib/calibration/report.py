@@ -32,7 +32,8 @@ def _dispersion(plt: Any, doc: dict) -> Any:
     ax.errorbar(f, d["phase_velocity"], yerr=d["std"], fmt="o", ms=3, label="measured ± 1σ")
     band = doc.get("dispersion_band")
     if band is not None:
-        ax.fill_between(f, band[0], band[1], color="0.8", label="ensemble")
+        conf = 100 * doc["misfit"]["confidence"]
+        ax.fill_between(f, band[0], band[1], color="0.8", label=f"posterior {conf:g} %")
     fitted = np.array([np.nan if v is None else v for v in d["fitted"]])
     ax.plot(f, fitted, "k-", label="best fit")
     ax.set_xlabel("frequency [Hz]")
@@ -75,18 +76,42 @@ def _steps(model: list[dict]) -> tuple[np.ndarray, np.ndarray]:
 
 def _profile(plt: Any, doc: dict) -> Any:
     fig, ax = plt.subplots(figsize=(4.2, 4.6))
-    models = doc["ensemble"]["models"]
+    models = doc["region"]["models"]
     step = max(1, len(models) // 300)
     for model in models[::step]:
         z, v = _steps(model)
-        ax.plot(v, z, color="0.75", lw=0.6)
+        ax.plot(v, z, color="0.82", lw=0.6)
+    sample = doc["sample"]["models"]
+    for model in sample:
+        z, v = _steps(model)
+        ax.plot(v, z, color="C0", lw=0.6, alpha=0.5)
     z, v = _steps(doc["best"])
     ax.plot(v, z, "k-", lw=2, label="best")
-    ax.plot([], [], color="0.75", label=f"ensemble ({len(models)} models)")
+    ax.plot([], [], color="0.82", label=f"Δχ² region ({len(models)} models)")
+    ax.plot([], [], color="C0", label=f"posterior sample ({len(sample)})")
     ax.invert_yaxis()
     ax.set_xlabel("shear-wave velocity c_s [m/s]")
     ax.set_ylabel("depth [m]")
     ax.legend(fontsize=8, loc="lower left")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _coherence(plt: Any, doc: dict) -> Any:
+    m = doc["data"]["mobility"]
+    r, f = np.array(m["distance"]), np.array(m["frequency"])
+    coh = np.array([np.nan if v is None else v for v in m["coherence"]])
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    for i, d in enumerate(np.unique(r)):
+        sel = r == d
+        order = np.argsort(f[sel])
+        ax.plot(f[sel][order], coh[sel][order], ".-", color=f"C{i % 10}", ms=3, lw=0.8,
+                label=f"{d:.3g} m")  # fmt: skip
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("coherence γ² [-]")
+    ax.set_title("frequencies kept (γ² ≥ min_coherence)", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
     return fig
 
@@ -118,19 +143,26 @@ def _parameter_rows(doc: dict) -> str:
     rows = []
     for p in doc["parameters"]:
         flag = " (at a bound)" if p["at_bound"] else ""
+        if not p["resolved"]:
+            flag += " <b>not resolved by the data</b>"
         std = p["relative_std"]
         rows.append(
             [
                 escape(p["label"]),
                 escape(p["unit"] or "-"),
                 _number(p["best"]) + flag,
+                f"{_number(p['interval'][0])} – {_number(p['interval'][1])}",
+                f"{_number(p['sample_interval'][0])} – {_number(p['sample_interval'][1])}",
                 f"{_number(p['band'][0])} – {_number(p['band'][1])}",
                 "-" if std is None else f"{100 * std:.3g} %",
                 f"{_number(p['lower'])} – {_number(p['upper'])}",
             ]
         )
-    conf = doc["misfit"]["confidence"]
-    head = ["parameter", "unit", "best", f"{100 * conf:g} % band (ensemble)"]
+    conf = 100 * doc["misfit"]["confidence"]
+    k = doc["misfit"]["n_free"]
+    head = ["parameter", "unit", "best", f"{conf:g} % interval (one parameter, curvature)",
+            f"{conf:g} % interval (posterior sample)",
+            f"projection of the {conf:g} % joint region, k = {k}"]  # fmt: skip
     return _table([*head, "σ (curvature)", "search bounds"], rows)
 
 
@@ -164,6 +196,8 @@ def write(folder: Path, doc: dict) -> None:
         makers.append(("dispersion", _dispersion, "measured against fitted dispersion"))
     if "mobility" in doc["data"]:
         makers.append(("mobility", _mobility, "measured against fitted transfer mobilities"))
+        if any(v is not None for v in doc["data"]["mobility"].get("coherence") or []):
+            makers.append(("coherence", _coherence, "coherence γ² of the impact records"))
     makers += [
         ("profile", _profile, "shear-wave velocity profile with the ensemble"),
         ("correlation", _correlation, "correlation of the fitted parameters"),
@@ -182,20 +216,31 @@ def write(folder: Path, doc: dict) -> None:
         f"<title>{title}</title><style>{CSS}</style></head><body>",
         f"<h1>{title}</h1>",
         f"<p class='conclusion'>Best fit χ² = {mis['chi2']:.4g} for {mis['n_data']} data and "
-        f"{mis['n_free']} free parameters (χ²/dof = {mis['reduced_chi2']:.3g}); the ensemble "
-        f"holds the {len(doc['ensemble']['models'])} models evaluated within Δχ² = "
-        f"{mis['delta_chi2']:.3g} of the best ({100 * mis['confidence']:g} %), out of "
-        f"{mis['evaluations']} evaluated.</p>",
+        f"{mis['n_free']} free parameters (χ²/dof = {mis['reduced_chi2']:.3g}, p-value "
+        f"{mis['p_value']:.2g}); {len(doc['region']['models'])} of the {mis['evaluations']} "
+        f"models evaluated lie within Δχ² = {mis['delta_chi2']:.3g} of the best (the "
+        f"{100 * mis['confidence']:g} % joint region, k = {mis['n_free']}); ground.toml holds "
+        f"a posterior sample of {len(doc['sample']['models'])} models (acceptance "
+        f"{doc['sample']['acceptance']:.2f}).</p>",
         f"<p class='note'>From {escape(doc['source'])}; roadvib "
         f"{escape(doc['roadvib_version'])}; {doc['timing'].get('total_s', 0):.1f} s.</p>",
     ]
     for message in doc["messages"]:
         parts.append(f"<p class='flag'>{escape(message)}</p>")
     parts += ["<h2>Fitted parameters</h2>", _parameter_rows(doc)]
+    loose = [p["label"] for p in doc["parameters"] if not p["resolved"]]
+    if loose:
+        parts.append(
+            f"<p class='flag'>Not resolved by the data: {escape(', '.join(loose))} (its band "
+            "reaches both bounds, or is much wider than its curvature interval); its value "
+            "is the search's, not the site's.</p>"
+        )
     if "dispersion" in images:
         parts += ["<h2>Dispersion</h2>", images["dispersion"]]
     if "mobility" in images:
         parts += ["<h2>Transfer mobilities</h2>", images["mobility"]]
+        if "coherence" in images:
+            parts.append(images["coherence"])
         for note in doc["data"]["mobility"].get("notes", []):
             parts.append(f"<p class='note'>{escape(note)}</p>")
     parts += ["<h2>Profile</h2>", images["profile"]]

@@ -20,7 +20,7 @@ from roadvib.calibration.spec import Calibration, load
 
 __all__ = ["calibrate", "problem_of", "run_calibration"]
 
-#: Most ensemble members whose dispersion curves draw the report's band.
+#: Most posterior-sample members whose dispersion curves draw the report's band.
 BAND_MODELS = 64
 
 
@@ -39,16 +39,18 @@ def calibrate(cal: Calibration, *, quiet: bool = True) -> tuple[Problem, FitResu
 
 
 def _dispersion_band(cal: Calibration, result: FitResult) -> list[list[float]] | None:
+    """The posterior sample's central ``confidence`` band of the dispersion [m/s]."""
     if cal.dispersion is None:
         return None
     curves = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for i in result.members[:BAND_MODELS]:
-            ground = build_ground(cal.profile.values(result.ensemble_x[i]), cal.profile.names)
+        for x in result.sample_x[:BAND_MODELS]:
+            ground = build_ground(cal.profile.values(x), cal.profile.names)
             curves.append(fast_dispersion(ground, cal.dispersion.frequency))
     c = np.array(curves)
-    return [np.nanmin(c, axis=0).tolist(), np.nanmax(c, axis=0).tolist()]
+    q = 50 * (1 - cal.settings.confidence), 50 * (1 + cal.settings.confidence)
+    return [np.nanpercentile(c, q[0], axis=0).tolist(), np.nanpercentile(c, q[1], axis=0).tolist()]
 
 
 def run_calibration(
@@ -68,8 +70,8 @@ def run_calibration(
         stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
         header = (
             f"roadvib calibrate: the ground fitted to {cal.source.name} ({stamp}).\n"
-            "Paste [ground] into a scenario; [ground.uncertainty] holds the ensemble of\n"
-            f"acceptable models (chi2 <= chi2_best + {result.delta_chi2:.3g}), equally weighted."
+            "Paste [ground] into a scenario; [ground.uncertainty] holds a posterior sample\n"
+            "of the ground (independence Metropolis on the log-parameters), equally weighted."
         )
         with claim.staging() as staging:
             (staging / "calibration.json").write_text(

@@ -116,7 +116,7 @@ CALIBRATION = Section(
                         "velocity": Field(
                             "strs",
                             help="velocity records, one per distance (or one CSV "
-                            "with a column per distance)",
+                            "with a column per distance, as a string or a one-element list)",
                             max_length=4096,
                         ),
                         "distances": Field("floats", "m", minimum=0.1, maximum=500.0),
@@ -155,6 +155,7 @@ CALIBRATION = Section(
                 "confidence": Field("float", "", 0.9, minimum=0.5, maximum=0.999),
                 "draws": Field("int", "", 200, minimum=0, maximum=100000),
                 "members": Field("int", "", 64, minimum=1, maximum=1024),
+                "proposal_widening": Field("float", "", 1.2, minimum=1.0, maximum=3.0),
                 "scale_to_misfit": Field("bool", default=True),
                 "workers": Field("int", "", 1, minimum=1, maximum=256),
                 "dispersion_grid": Field("int", "", 100, minimum=20, maximum=2000),
@@ -271,6 +272,9 @@ def load(path: Path | str) -> Calibration:
         raise CalibrationError([f"not valid TOML: {exc}"], str(path)) from None
     except (OSError, ValueError) as exc:
         raise CalibrationError([str(exc)], str(path)) from None
+    impact = data.get("measurements", {}).get("impact") if isinstance(data, dict) else None
+    if isinstance(impact, dict) and isinstance(impact.get("velocity"), str):
+        impact["velocity"] = [impact["velocity"]]  # one CSV with a column per distance
     resolved, problems = validate(data, CALIBRATION)
     if problems:
         raise CalibrationError(problems, str(path))

@@ -39,7 +39,8 @@ def _timed(problem: Problem, settings: FitSettings) -> tuple[float, float, int]:
 def dispersion_case(workers: int) -> tuple[float, float, int]:
     """Case 1: the synthetic truth's disba curve with 5 % noise."""
     f = synthetic.DISPERSION_FREQUENCIES
-    c = synthetic.noisy(synthetic.disba_dispersion(synthetic.TRUTH, f), synthetic.SEED)
+    true = synthetic.disba_dispersion(synthetic.TRUTH, f)
+    c = synthetic.noisy(true, synthetic.SEED)
     materials = []
     for i, m in enumerate(synthetic.TRUTH):
         m = dict(m)
@@ -48,7 +49,9 @@ def dispersion_case(workers: int) -> tuple[float, float, int]:
             m["thickness"] = (0.5, 15.0)
         materials.append(m)
     problem = Problem(
-        Profile(tuple(materials), synthetic.NAMES), DispersionData(f, c, 0.05 * c), None
+        Profile(tuple(materials), synthetic.NAMES),
+        DispersionData(f, c, synthetic.NOISE * true),
+        None,
     )
     settings = FitSettings(popsize=6, maxiter=30, local_evaluations=200, draws=100, workers=workers)
     return _timed(problem, settings)

@@ -177,7 +177,15 @@ def test_ground_toml_is_a_scenario_ground(tmp_path):
 
 
 def test_the_example_runs_on_a_small_budget(tmp_path, capsys):
-    # the example's file with its [fit] cut to a few dozen models: every output written
+    # the example's file with its [fit] cut to a few dozen models: every output written.
+    # Its data description states the synthetic truth the data came from; the slow
+    # tests/validation/test_calibration_roundtrip.py runs it on its own budget and checks
+    # the best c_s against that truth (5 %, 10 % the gravel): this budget is too small
+    described = "2 m of 150 m/s, 4 m of 220 m/s, 6 m of 320 m/s over 450 m/s"
+    assert described.replace(" ", "") in EXAMPLE.read_text().replace("\n# ", " ").replace(" ", "")
+    stated = [float(v) for v in described.replace(" over ", ", ").split(", ") for v in
+              [v.split(" of ")[-1].split()[0]]]  # fmt: skip
+    assert stated == [m["shear_wave_velocity"] for m in synthetic.TRUTH]
     text = EXAMPLE.read_text().replace('"data/', f'"{(EXAMPLE.parent / "data").as_posix()}/')
     head = text.split("[fit]")[0]
     small = "[fit]\npopsize = 2\nmaxiter = 1\nsearch_stride = 16\nlocal_evaluations = 12\n"
@@ -393,3 +401,54 @@ def test_one_velocity_csv_as_a_string_and_the_coherence_shown(tmp_path):
     html = (out / "report.html").read_text()
     assert "coherence γ² of the impact records" in html
     assert (out / "figures" / "coherence.png").is_file()
+
+
+def _far_field_mobility(r, f, cs, nu, rho, eta):
+    """|v/F| [m/s/N] of the Rayleigh pole of a vertical point load on a half-space, the
+    far field (Lamb 1904; Miller & Pursey 1954): u_z = P/(2 μ) kT² α_R k_R / |F'(k_R)|
+    sqrt(2/(π k_R r)), F(k) = (2k² - kT²)² - 4k²αβ, α = sqrt(k² - kL²), β = sqrt(k² - kT²),
+    damped by exp(-η ω r / (2 c_R)) (a hysteretic η on both moduli: Im k_R = η k_R / 2).
+    Written here from the residue, independent of roadvib's wavenumber integral."""
+    from scipy.optimize import brentq
+
+    cp = cs * np.sqrt((2 - 2 * nu) / (1 - 2 * nu))
+
+    def rayleigh(c):
+        return (2 - (c / cs) ** 2) ** 2 - 4 * np.sqrt(1 - (c / cp) ** 2) * np.sqrt(
+            1 - (c / cs) ** 2
+        )
+
+    cr = brentq(rayleigh, 0.5 * cs, 0.99999 * cs)
+    w = 2 * np.pi * f
+    kt, kl, k = w / cs, w / cp, w / cr
+    a, b = np.sqrt(k**2 - kl**2), np.sqrt(k**2 - kt**2)
+    d_f = 8 * k * (2 * k**2 - kt**2) - 8 * k * a * b - 4 * k**3 * (b / a + a / b)
+    uz = kt**2 * a * k / np.abs(d_f) / (2 * rho * cs**2) * np.sqrt(2 / (np.pi * k * r))
+    return w * uz * np.exp(-eta * w * r / (2 * cr)), cr
+
+
+def test_a_half_space_calibration_against_the_far_field_rayleigh_pole():
+    # the calibration's forward mobility of a half-space (c_s 200 m/s, ν 0.25, η 0.04)
+    # against the closed-form far field beyond 4 Rayleigh wavelengths, where the body
+    # waves (1/r²) and the near field have faded: within 10 % (the reviewer's 0.97-1.02;
+    # at 2-3 λ the ratio is still 0.92-0.96). Then a fit to the closed form's values
+    # recovers c_s within 3 % and η within 20 %.
+    from roadvib.calibration.measurements import MobilityData
+
+    cs, nu, rho, eta = 200.0, 0.25, 1800.0, 0.04
+    r, f = np.meshgrid([20.0, 30.0, 40.0, 60.0], [20.0, 30.0, 40.0, 50.0], indexing="ij")
+    r, f = r.ravel(), f.ravel()
+    ff, cr = _far_field_mobility(r, f, cs, nu, rho, eta)
+    far = r > 4 * cr / f
+    assert far.sum() >= 10
+    r, f, ff = r[far], f[far], ff[far]
+    material = {"shear_wave_velocity": (100.0, 400.0), "poisson_ratio": nu, "density": rho,
+                "loss_factor": (0.005, 0.15)}  # fmt: skip
+    data = MobilityData(r, f, ff, np.full(r.size, np.log1p(0.05)))
+    problem = Problem(Profile((material,), ("hs",)), None, data)
+    _, y = problem.forward(np.log([cs, eta]))
+    np.testing.assert_allclose(y / ff, 1.0, atol=0.10)
+    result = fit(problem, FitSettings(popsize=4, maxiter=6, local_evaluations=40, draws=10))
+    best = problem.profile.values(result.x_best)[0]
+    assert best["shear_wave_velocity"] == pytest.approx(cs, rel=0.03)
+    assert best["loss_factor"] == pytest.approx(eta, rel=0.20)

@@ -11,8 +11,9 @@ peer's published example.
     is checked. The time is printed (target: 5 min on 2 cores).
 (b) The paper's case study (examples/paper_case_study.toml: road, hump, vehicle,
     receivers) on the fitted ground and on the true one: PPV within 10 %.
-(c) The dispersion curve alone, 3 layers + half-space (7 parameters): the time (target
-    60 s) and the recovery.
+(c) The dispersion curve alone, 3 layers + half-space (7 parameters): the recovery of the
+    top layer and the half-space, the middle layers' bands holding the truth (the time,
+    target 60 s, is benchmarks/bench_calibration.py's).
 (d) Peer: evodcinv's published example (keurfonluu/evodcinv, .github/sample.py; taken by
     its author from the Geopsy wiki's "Dispersion curve inversion" tutorial): the
     fundamental Rayleigh curve of a 7.5 m layer of 200 m/s over 25 m of 210 m/s over a
@@ -123,9 +124,11 @@ def test_case_study_ppv_on_the_fitted_ground(example_fit):
     np.testing.assert_allclose(ppv_fit, ppv_true, rtol=0.10)
 
 
-def test_dispersion_only_calibration_time_and_recovery():
+def test_dispersion_only_calibration_recovery():
+    # (its time is benchmarks/bench_calibration.py's, case 1)
     f = synthetic.DISPERSION_FREQUENCIES
-    c = synthetic.noisy(synthetic.disba_dispersion(synthetic.TRUTH, f), synthetic.SEED)
+    true = synthetic.disba_dispersion(synthetic.TRUTH, f)
+    c = synthetic.noisy(true, synthetic.SEED)
     materials = []
     for i, m in enumerate(synthetic.TRUTH):
         m = dict(m)
@@ -134,20 +137,30 @@ def test_dispersion_only_calibration_time_and_recovery():
             m["thickness"] = (0.5, 15.0)
         materials.append(m)
     problem = Problem(
-        Profile(tuple(materials), synthetic.NAMES), DispersionData(f, c, synthetic.NOISE * c), None
+        Profile(tuple(materials), synthetic.NAMES),
+        DispersionData(f, c, synthetic.NOISE * true),
+        None,
     )
-    t0 = time.perf_counter()
     result = fit(problem, FitSettings(popsize=6, maxiter=30, local_evaluations=200, draws=100))
-    elapsed = time.perf_counter() - t0
     best = problem.profile.values(result.x_best)
     cs = [m["shear_wave_velocity"] for m in best]
-    print(
-        f"\ndispersion only, 7 parameters: {elapsed:.0f} s, {result.evaluations} models; "
-        f"c_s {np.round(cs, 1)} (true 150, 220, 320, 450)"
-    )
+    band = np.exp(result.ensemble_x)
+    params = problem.profile.free()
+    rows = [
+        f"{p.label}: true {synthetic.TRUTH[p.index][p.key]:.4g}, fitted "
+        f"{best[p.index][p.key]:.4g}, band {band[:, j].min():.4g}-{band[:, j].max():.4g}"
+        for j, p in enumerate(params)
+    ]
+    print(f"\ndispersion only, 7 parameters, {result.evaluations} models:\n" + "\n".join(rows))
     # with the curve alone, 5 % noise: the top layer and the half-space are resolved
     assert cs[0] == pytest.approx(150.0, rel=0.05)
     assert cs[3] == pytest.approx(450.0, rel=0.05)
+    # the middle layers (clay, gravel) trade c_s against thickness: their bands (the
+    # projection of the joint 90 % region) hold the truth of c_s and thickness
+    for j, p in enumerate(params):
+        if p.index in (1, 2):
+            truth = synthetic.TRUTH[p.index][p.key]
+            assert band[:, j].min() <= truth <= band[:, j].max(), p.label
 
 
 def test_peer_evodcinv_geopsy_example():

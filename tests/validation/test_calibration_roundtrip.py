@@ -62,7 +62,9 @@ def example_fit():
     elapsed = time.perf_counter() - t0
     print(
         f"\ncalibration from dispersion + 8 x 64 mobilities: {elapsed:.0f} s, "
-        f"{result.evaluations} models, timing {result.timing}"
+        f"{result.evaluations} models, timing {result.timing}; posterior sample "
+        f"{result.sample_x.shape[0]} members, acceptance {result.acceptance:.2f}, misfit "
+        f"scale {result.misfit_scale:.3g}, p-value {result.p_value:.3g}"
     )
     return cal, problem, result
 

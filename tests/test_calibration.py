@@ -264,7 +264,7 @@ def test_impact_records_from_miniseed(tmp_path):
 def test_the_posterior_sample_has_the_known_posteriors_mean_and_std():
     # linear-Gaussian toy: χ²(x) = (x - μ)ᵀ Σ⁻¹ (x - μ), so exp(-χ²/2) is N(μ, Σ) exactly;
     # the curvature C handed to the sampler is deliberately 0.7 Σ (too narrow, rotated
-    # correlation) so the accept/reject must correct it. 4000 proposals, acceptance ~0.7:
+    # correlation) so the accept/reject must correct it. 4000 proposals, acceptance ~0.83:
     # Monte Carlo errors ~0.03 σ on the mean, ~2 % on the std; tolerances 0.12 σ and 8 %.
     from roadvib.calibration.fit import posterior_sample
 
@@ -283,7 +283,6 @@ def test_the_posterior_sample_has_the_known_posteriors_mean_and_std():
     np.testing.assert_allclose(s.x.std(axis=0), sd, rtol=0.08)
     assert np.corrcoef(s.x.T)[0, 1] == pytest.approx(0.3, abs=0.08)
     assert 0.3 < s.acceptance < 0.95
-    # an unscaled proposal draw set (what the old ensemble was) has std 0.7**0.5 sd · 1.3
 
 
 def test_the_posterior_sample_is_scaled_and_stays_in_the_bounds():
@@ -324,8 +323,8 @@ def test_a_poor_fit_scales_the_curvature_covariance_and_says_its_p_value():
     on = fit(problem, FitSettings(**settings))
     problem.history_x.clear(), problem.history_chi2.clear()
     off = fit(problem, FitSettings(**settings, scale_to_misfit=False))
-    s = on.chi2_best / (problem.n_data - 4)
-    assert on.misfit_scale == pytest.approx(s) and s > 3
+    s = on.misfit_scale  # χ²/dof of the refinement's best (the final best may be lower)
+    assert s == pytest.approx(on.chi2_best / (problem.n_data - 4), rel=0.01) and s > 3
     np.testing.assert_allclose(on.covariance, s * off.covariance, rtol=1e-6)
     assert on.delta_chi2 == pytest.approx(s * off.delta_chi2)
     assert "p-value" in on.messages[0] and "scaled by" in on.messages[0]
@@ -452,3 +451,21 @@ def test_a_half_space_calibration_against_the_far_field_rayleigh_pole():
     best = problem.profile.values(result.x_best)[0]
     assert best["shear_wave_velocity"] == pytest.approx(cs, rel=0.03)
     assert best["loss_factor"] == pytest.approx(eta, rel=0.20)
+
+
+def test_the_posterior_sample_in_eleven_dimensions():
+    # k = 11 (the example's count), C exact, proposals 1.2 times wider: the weights p/q
+    # vary by exp(-0.22 χ²_11) and the chain (started at its first proposal, not at the
+    # mode, where p/q is largest) keeps an acceptance ~0.55. 3000 proposals: the pooled std
+    # within 6 %, each mean within 0.15 σ (Monte Carlo ~0.05 σ)
+    from roadvib.calibration.fit import posterior_sample
+
+    k = 11
+    sd = np.geomspace(0.01, 0.3, k)
+    s = posterior_sample(lambda x: float(np.sum((x / sd) ** 2)), np.zeros(k), 0.0,
+                         np.diag(sd**2), np.full(k, -5.0), np.full(k, 5.0), 3000,
+                         seed=2)  # fmt: skip
+    z = s.x / sd
+    assert np.all(np.abs(z.mean(axis=0)) < 0.15)
+    assert z.std() == pytest.approx(1.0, rel=0.06)
+    assert 0.3 < s.acceptance < 0.8  # 0.54-0.57 over three seeds

@@ -302,7 +302,7 @@ class Sample:
 
     x: np.ndarray  # (n, k) the chain's states, repeats included
     chi2: np.ndarray  # (n,)
-    acceptance: float  # accepted proposals / proposals [-]
+    acceptance: float  # accepted proposals / proposals after the first [-]
 
 
 def posterior_sample(
@@ -321,7 +321,7 @@ def posterior_sample(
     """``n`` states of an independence Metropolis chain targeting
     p(x) ∝ exp(-(chi2(x) - chi2_best) / (2 scale)) on the box [lower, upper] (a uniform
     prior there), proposals from N(x_best, widening² cov) truncated to the box (its
-    normalisation cancels in the ratio); the chain starts at ``x_best``. ``chi2`` is
+    normalisation cancels in the ratio); the chain starts at its first proposal. ``chi2`` is
     called once per proposal inside the box (at most ``n`` times)."""
     rng = np.random.default_rng(seed)
     k = x_best.size
@@ -337,8 +337,9 @@ def posterior_sample(
     def log_p(c: float) -> float:
         return -0.5 * (c - chi2_best) / scale
 
-    state, state_c = np.array(x_best, dtype=float), float(chi2_best)
-    state_w = log_p(state_c) - log_q(state)
+    # the chain starts at its first proposal, not at x_best: the mode has the largest
+    # weight p/q of all (q is wider than p), a chain started there would stay on it
+    state, state_c, state_w = None, math.nan, -math.inf
     xs, cs, accepted, tries = [], [], 0, 0
     while len(xs) < n and tries < 50 * max(n, 1):
         tries += 1
@@ -347,14 +348,16 @@ def posterior_sample(
             continue  # outside the prior: not a proposal of the truncated q
         c = float(chi2(x))
         w = log_p(c) - log_q(x) if math.isfinite(c) else -math.inf
-        if math.log(max(rng.random(), 1e-300)) < w - state_w:
+        if state is None:
+            state, state_c, state_w = x, c, w
+        elif math.log(max(rng.random(), 1e-300)) < w - state_w:
             state, state_c, state_w = x, c, w
             accepted += 1
         xs.append(state.copy())
         cs.append(state_c)
     if not xs:  # every proposal outside the bounds: the best alone
         xs, cs = [np.array(x_best, dtype=float)], [float(chi2_best)]
-    return Sample(np.array(xs), np.array(cs), accepted / max(len(xs), 1))
+    return Sample(np.array(xs), np.array(cs), accepted / max(len(xs) - 1, 1))
 
 
 def misfit_scale(chi2_best: float, dof: int, scale_to_misfit: bool) -> tuple[float, float]:
@@ -443,8 +446,9 @@ def fit(problem: Problem, settings: FitSettings, *, quiet: bool = True) -> FitRe
     i_best = int(np.argmin(chi2))
     chi2_best = float(chi2[i_best])
     x_best = xs[i_best]
-    s, p_value = misfit_scale(chi2_best, dof, settings.scale_to_misfit)
-    if p_value < 0.01:
+    # s stays the refinement's (C and the chain used it); the p-value is the final best's
+    p_value = misfit_scale(chi2_best, dof, settings.scale_to_misfit)[1]
+    if p_value < 0.01 or s > 1.0:
         text = (
             f"χ²_best = {chi2_best:.4g} for {dof} degrees of freedom (p-value {p_value:.2g} "
             "< 0.01): the stated uncertainties look too small or the model misses the data; "

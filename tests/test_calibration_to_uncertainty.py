@@ -40,7 +40,7 @@ def test_a_calibrated_ground_toml_runs_as_a_scenarios_uncertain_ground(tmp_path)
     ppv = rec["ppv_m_s"]
     assert 0 < ppv["p05"] <= ppv["p50"] <= ppv["p95"]
     # the nominal case is the calibration's best model (the [ground] section), and the
-    # samples are drawn from its ensemble: their spread is finite and the nominal PPV,
+    # samples are drawn from its posterior sample: their spread is finite and the nominal PPV,
     # the best model's, lies within a factor 2 of the median (members are acceptable fits)
     nominal = doc["scenarios"][0]["cases"][0]["receivers"][0]["ppv_m_s"]
     assert np.isfinite(ppv["p95"]) and 0.5 < ppv["p50"] / nominal < 2.0

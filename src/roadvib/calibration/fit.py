@@ -40,8 +40,9 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -126,10 +127,12 @@ class Problem:
             parts = []
             if c is not None:
                 d = self.dispersion
+                assert d is not None  # c is computed only when it is given
                 rd = (c - d.phase_velocity) / d.std
                 parts.append(np.where(np.isfinite(rd), rd, NO_MODE_RESIDUAL))
             if y is not None:
                 m = self.mobility
+                assert m is not None  # y is computed only when it is given
                 parts.append((np.log(y) - np.log(m.magnitude)) / m.log_std)
             r = np.concatenate(parts)
         self.history_x.append(np.array(x, dtype=float))
@@ -186,7 +189,9 @@ class _RecordingMap:
         self.problem = problem
         self.pool = multiprocessing.get_context("spawn").Pool(workers)
 
-    def __call__(self, func: Callable, iterable: Iterable) -> list[float]:
+    def __call__(
+        self, func: Callable[[np.ndarray], float], iterable: Iterable[np.ndarray]
+    ) -> list[float]:
         xs = [np.asarray(x) for x in iterable]
         out = self.pool.map(func, xs)
         for x, c in zip(xs, out, strict=True):
@@ -205,6 +210,7 @@ def _global(problem: Problem, bounds: list[tuple[float, float]], s: FitSettings)
     from scipy.optimize import differential_evolution
 
     mapper = _RecordingMap(problem, s.workers) if s.workers > 1 else None
+    chi2: Callable[[np.ndarray], float]
     if mapper is not None:  # the workers get a bare copy: no history, no progress bar
         bare = Problem(
             problem.profile, problem.dispersion, problem.mobility, problem.dispersion_grid
@@ -244,7 +250,10 @@ class _Chi2:
         return float(r @ r)
 
 
-def _local(problem: Problem, x0: np.ndarray, bounds, s: FitSettings):
+def _local(
+    problem: Problem, x0: np.ndarray, bounds: Sequence[tuple[float, float]], s: FitSettings
+) -> Any:
+    """scipy's least-squares refinement from ``x0`` inside ``bounds`` (its OptimizeResult)."""
     from scipy.optimize import least_squares
 
     lo = np.array([b[0] for b in bounds])
@@ -272,10 +281,17 @@ def _bounded(cov: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     cov = np.where(np.isfinite(cov), cov, 0.0)
     sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     scale = np.minimum(sd, hi - lo) / sd
-    return cov * np.outer(scale, scale)
+    bounded: np.ndarray = cov * np.outer(scale, scale)
+    return bounded
 
 
-def _edges(problem: Problem, x_best: np.ndarray, cov: np.ndarray, bounds, delta: float) -> None:
+def _edges(
+    problem: Problem,
+    x_best: np.ndarray,
+    cov: np.ndarray,
+    bounds: Sequence[tuple[float, float]],
+    delta: float,
+) -> None:
     """Evaluate, for each parameter j, the two points of the linearised region's
     ellipsoid where x_j is extreme, x_best ± t C e_j / sqrt(C_jj) (t = 0.8, 1, 1.25 ×
     sqrt(Δχ²): the truth of a non-linear region lies near them), clipped to the bounds:
@@ -340,7 +356,9 @@ def posterior_sample(
     # the chain starts at its first proposal, not at x_best: the mode has the largest
     # weight p/q of all (q is wider than p), a chain started there would stay on it
     state, state_c, state_w = None, math.nan, -math.inf
-    xs, cs, accepted, tries = [], [], 0, 0
+    xs: list[np.ndarray] = []
+    cs: list[float] = []
+    accepted, tries = 0, 0
     while len(xs) < n and tries < 50 * max(n, 1):
         tries += 1
         x = rng.multivariate_normal(x_best, cov_q, method="svd") if k else x_best
@@ -379,7 +397,8 @@ def _delta(confidence: float, k: int) -> float:
 def _corr(cov: np.ndarray) -> np.ndarray:
     sd = np.sqrt(np.clip(np.diag(cov), 1e-300, None))
     out = cov / np.outer(sd, sd)
-    return np.clip(out, -1.0, 1.0)
+    corr: np.ndarray = np.clip(out, -1.0, 1.0)
+    return corr
 
 
 def _thin(n_chain: int, n: int) -> np.ndarray:

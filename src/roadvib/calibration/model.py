@@ -97,7 +97,7 @@ class Profile:
         """The bounds of the search variables: the logarithms of the free parameters."""
         return [(math.log(p.lower), math.log(p.upper)) for p in self.free()]
 
-    def values(self, x: Sequence[float]) -> list[dict[str, float]]:
+    def values(self, x: Sequence[float] | np.ndarray) -> list[dict[str, float]]:
         """Every material's parameters for the search vector ``x`` (logarithms of the free
         parameters), with ν always given (converted from c_p when that is the one set)."""
         out = [{k: v for k, v in m.items() if not isinstance(v, tuple)} for m in self.materials]
@@ -209,7 +209,8 @@ def _secant(a: np.ndarray, b: np.ndarray, da: np.ndarray, db: np.ndarray) -> np.
     with np.errstate(divide="ignore", invalid="ignore"):
         root = np.where(da != db, a - da * (b - a) / (db - da), 0.5 * (a + b))
     root = np.where(np.isfinite(root), root, 0.5 * (a + b))
-    return np.clip(root, a, b)
+    clipped: np.ndarray = np.clip(root, a, b)
+    return clipped
 
 
 def mobility(ground: LayeredHalfSpace, distance: np.ndarray, frequency: np.ndarray) -> np.ndarray:
@@ -217,4 +218,5 @@ def mobility(ground: LayeredHalfSpace, distance: np.ndarray, frequency: np.ndarr
     each (distance [m], frequency [Hz]) pair (arrays of one shape): the layered model
     computes each distinct distance and frequency once (its own table)."""
     g = ground.green_zz(distance, frequency)
-    return 2j * np.pi * np.asarray(frequency) * g
+    y: np.ndarray = 2j * np.pi * np.asarray(frequency) * g
+    return y

@@ -119,7 +119,7 @@ def ground_toml(section: dict[str, Any], header: str) -> str:
     return "\n".join(lines)
 
 
-def _list(a: np.ndarray | None) -> list[float] | None:
+def _list(a: np.ndarray | None) -> list[float | None] | None:
     if a is None:
         return None
     return [None if not math.isfinite(float(v)) else float(v) for v in np.ravel(a)]

@@ -25,7 +25,7 @@ def _png(plt: Any, fig: Any) -> bytes:
         plt.close(fig)
 
 
-def _dispersion(plt: Any, doc: dict) -> Any:
+def _dispersion(plt: Any, doc: dict[str, Any]) -> Any:
     d = doc["data"]["dispersion"]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     f = np.array(d["frequency"])
@@ -43,7 +43,7 @@ def _dispersion(plt: Any, doc: dict) -> Any:
     return fig
 
 
-def _mobility(plt: Any, doc: dict) -> Any:
+def _mobility(plt: Any, doc: dict[str, Any]) -> Any:
     m = doc["data"]["mobility"]
     r, f = np.array(m["distance"]), np.array(m["frequency"])
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -63,7 +63,7 @@ def _mobility(plt: Any, doc: dict) -> Any:
     return fig
 
 
-def _steps(model: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+def _steps(model: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
     depth, cs = [0.0], []
     for layer in model[:-1]:
         depth.append(depth[-1] + layer["thickness"])
@@ -74,7 +74,7 @@ def _steps(model: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     return z, v
 
 
-def _profile(plt: Any, doc: dict) -> Any:
+def _profile(plt: Any, doc: dict[str, Any]) -> Any:
     fig, ax = plt.subplots(figsize=(4.2, 4.6))
     models = doc["region"]["models"]
     step = max(1, len(models) // 300)
@@ -97,7 +97,7 @@ def _profile(plt: Any, doc: dict) -> Any:
     return fig
 
 
-def _coherence(plt: Any, doc: dict) -> Any:
+def _coherence(plt: Any, doc: dict[str, Any]) -> Any:
     m = doc["data"]["mobility"]
     r, f = np.array(m["distance"]), np.array(m["frequency"])
     coh = np.array([np.nan if v is None else v for v in m["coherence"]])
@@ -116,7 +116,7 @@ def _coherence(plt: Any, doc: dict) -> Any:
     return fig
 
 
-def _correlation(plt: Any, doc: dict) -> Any:
+def _correlation(plt: Any, doc: dict[str, Any]) -> Any:
     labels = [p["label"] for p in doc["parameters"]]
     c = np.array(doc["correlation"])
     size = 1.0 + 0.45 * len(labels)
@@ -139,7 +139,7 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join([*out, "</table>"])
 
 
-def _parameter_rows(doc: dict) -> str:
+def _parameter_rows(doc: dict[str, Any]) -> str:
     rows = []
     for p in doc["parameters"]:
         flag = " (at a bound)" if p["at_bound"] else ""
@@ -166,14 +166,14 @@ def _parameter_rows(doc: dict) -> str:
     return _table([*head, "σ (curvature)", "search bounds"], rows)
 
 
-def _correlation_rows(doc: dict) -> str:
+def _correlation_rows(doc: dict[str, Any]) -> str:
     labels = [p["label"] for p in doc["parameters"]]
     c = doc["correlation"]
     rows = [[escape(labels[i]), *(f"{v:+.2f}" for v in c[i])] for i in range(len(labels))]
     return _table(["", *labels], rows)
 
 
-def _strong_pairs(doc: dict) -> list[str]:
+def _strong_pairs(doc: dict[str, Any]) -> list[str]:
     labels = [p["label"] for p in doc["parameters"]]
     c = np.array(doc["correlation"])
     out = []
@@ -185,7 +185,7 @@ def _strong_pairs(doc: dict) -> list[str]:
     return out
 
 
-def write(folder: Path, doc: dict) -> None:
+def write(folder: Path, doc: dict[str, Any]) -> None:
     """Draw the figures into ``folder/figures`` and write ``folder/report.html`` from the
     calibration document ``doc``."""
     folder = Path(folder)

@@ -177,7 +177,7 @@ class Calibration:
     dispersion: DispersionData | None
     mobility: MobilityData | None
     settings: FitSettings
-    resolved: dict = field(default_factory=dict)
+    resolved: dict[str, Any] = field(default_factory=dict)
 
 
 def is_calibration_file(path: Path) -> bool:
@@ -189,7 +189,7 @@ def is_calibration_file(path: Path) -> bool:
     return isinstance(data.get("measurements"), dict)
 
 
-def _material_problems(m: dict, path: str, layer: bool, damping_seen: bool) -> list[str]:
+def _material_problems(m: dict[str, Any], path: str, layer: bool, damping_seen: bool) -> list[str]:
     out = []
     for key, value in m.items():
         if isinstance(value, list):
@@ -219,7 +219,7 @@ def _material_problems(m: dict, path: str, layer: bool, damping_seen: bool) -> l
     return out
 
 
-def _as_material(m: dict) -> dict[str, float | tuple[float, float]]:
+def _as_material(m: dict[str, Any]) -> dict[str, float | tuple[float, float]]:
     return {
         k: (float(v[0]), float(v[1])) if isinstance(v, list) else float(v)
         for k, v in m.items()
@@ -227,8 +227,11 @@ def _as_material(m: dict) -> dict[str, float | tuple[float, float]]:
     }
 
 
-def _measurements(data: dict, base: Path, problems: list[str]):
-    dispersion = mobility = None
+def _measurements(
+    data: dict[str, Any], base: Path, problems: list[str]
+) -> tuple[DispersionData | None, MobilityData | None]:
+    dispersion: DispersionData | None = None
+    mobility: MobilityData | None = None
     meas = data["measurements"]
     try:
         if meas.get("dispersion") is not None:

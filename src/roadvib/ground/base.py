@@ -333,7 +333,14 @@ class Propagator(abc.ABC):
             ("x_range", x_range),
         )
         missing = [n for n, v in needed if v is None]
-        if missing or speed is None or sampling_rate is None or duration is None:
+        if (
+            missing
+            or receivers is None
+            or speed is None
+            or sampling_rate is None
+            or duration is None
+            or x_range is None
+        ):
             raise TypeError(
                 "site() takes loads and receivers, site(loads, receivers), or receivers and "
                 "the geometry, site(receivers, speed=[m/s], sampling_rate=[Hz], "

@@ -34,15 +34,19 @@ import logging
 import math
 import warnings
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 
 from roadvib import _checks
 from roadvib._checks import AccuracyWarning, InputWarning, warn_user
 from roadvib.ground.moving import (
+    GreenFunction,
     PointForces,
     distance_grid,
     distribute_forces,
@@ -52,6 +56,7 @@ from roadvib.ground.moving import (
 )
 from roadvib.ground.site_table import (
     ArrayTable,
+    SplineTable,
     blocked_superposition,
     fit_problems,
     lay_out_kernel,
@@ -65,6 +70,9 @@ from roadvib.ground.site_table import (
     warn_force_above_band,
 )
 from roadvib.motion import GroundMotion
+
+if TYPE_CHECKING:
+    from roadvib.loads import MovingLoads
 
 __all__ = [
     "KERNEL_MAX_BYTES",
@@ -85,6 +93,11 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+_Real = npt.NDArray[np.float64]
+_Index = npt.NDArray[np.intp]
+_Progress = Callable[[int, int], object] | None  #: ``progress(done, total)``
+_Table = npt.ArrayLike | ArrayTable | SplineTable
+_Meta = dict[str, Any] | None
 
 #: Version of the saved site format (:meth:`Site.save`).
 SITE_FORMAT = "roadvib-site/1"
@@ -93,11 +106,12 @@ SITE_FORMAT = "roadvib-site/1"
 KERNEL_MAX_BYTES = 0.5e9
 
 
-def _slowest_velocity(propagator):
-    return getattr(propagator, "slowest_wave_velocity", None)
+def _slowest_velocity(propagator: object) -> float | None:
+    velocity: float | None = getattr(propagator, "slowest_wave_velocity", None)
+    return velocity
 
 
-def propagator_key(propagator) -> str:
+def propagator_key(propagator: object) -> str:
     """A text that identifies the propagator's content: its repr when that shows its
     parameters, else its identity (an object without a parameter repr is reused only
     within a run)."""
@@ -146,18 +160,18 @@ class SiteGeometry:
     """
 
     propagator: object
-    receivers: np.ndarray
-    wheel_lines: np.ndarray
+    receivers: _Real
+    wheel_lines: _Real
     speed: float
     dt: float
     n_time_max: int
-    path_x: np.ndarray
+    path_x: _Real
     path_spacing: float
     n_fft: int
-    frequencies: np.ndarray
+    frequencies: _Real
     frequency_max: float
     pad_time: float
-    distances: np.ndarray
+    distances: _Real
     shortest_wavelength: float | None
 
     @property
@@ -213,14 +227,14 @@ class SiteGeometry:
         return digest.hexdigest()
 
 
-def _check_receivers(receivers) -> np.ndarray:
+def _check_receivers(receivers: npt.ArrayLike) -> _Real:
     rec = np.atleast_2d(np.asarray(_checks.finite("receivers", receivers, "m"), dtype=float))
     if rec.ndim != 2 or rec.shape[1] != 2:
         raise ValueError(f"receivers must have shape (n, 2) [m], got {np.shape(receivers)}")
     return rec
 
 
-def _path_offsets(wheel_lines, x_lo, x_hi, rec):
+def _path_offsets(wheel_lines: _Real, x_lo: float, x_hi: float, rec: _Real) -> tuple[_Real, float]:
     """Receivers' lateral offsets from each wheel line, shape (n_lines, n_rec), and the
     smallest receiver--path distance [m]."""
     lateral = np.abs(rec[None, :, 1] - wheel_lines[:, None])
@@ -236,7 +250,10 @@ def _path_offsets(wheel_lines, x_lo, x_hi, rec):
     return lateral, float(d_near.min())
 
 
-def _spacing(speed, dt, c_slow, f_max, d_min, path_spacing, points_per_wavelength) -> float:
+def _spacing(
+    speed: float, dt: float, c_slow: float | None, f_max: float, d_min: float,
+    path_spacing: float | None, points_per_wavelength: float,
+) -> float:  # fmt: skip
     """Path spacing Δx [m]: the rule by default, else the given one; warns when too coarse."""
     if c_slow is not None and speed > 0.5 * c_slow:
         warn_user(
@@ -276,7 +293,7 @@ def _spacing(speed, dt, c_slow, f_max, d_min, path_spacing, points_per_wavelengt
     return dx
 
 
-def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
+def _default_pad_time(path_x: _Real, rec: _Real, lateral: _Real, c_slow: float | None) -> float:
     """Twice the slowest wave's travel time over the largest distance, >= 0.5 s [s]."""
     if c_slow is None:
         return 1.0
@@ -286,14 +303,14 @@ def _default_pad_time(path_x, rec, lateral, c_slow) -> float:
 
 
 def site_geometry(
-    propagator,
-    receivers,
+    propagator: object,
+    receivers: npt.ArrayLike,
     *,
     speed: float,
     sampling_rate: float,
     duration: float,
-    x_range,
-    wheel_lines=(0.0,),
+    x_range: tuple[float, float],
+    wheel_lines: npt.ArrayLike = (0.0,),
     front_start: float | None = None,
     frequency_max: float = 100.0,
     path_spacing: float | None = None,
@@ -349,7 +366,7 @@ def site_geometry(
     n_time = round(_checks.positive("duration", duration, "s") / dt) + 1
     n_pad = math.ceil(pad_time / dt)
     n_fft = sp_fft.next_fast_len(n_time + n_pad, real=True)
-    freq = np.fft.rfftfreq(n_fft, dt)
+    freq = np.fft.rfftfreq(n_fft, dt).astype(np.float64)
     n_keep = int(np.searchsorted(freq, f_max, side="right"))
     # (n_lines * n_points, n_rec): every point of every wheel line to every receiver
     dist = np.hypot(path_x[None, :, None] - rec[None, None, :, 0], lateral[:, None, :])
@@ -396,9 +413,12 @@ class Site:
     block (:func:`~roadvib.ground.site_table.blocked_superposition`, 32 MB at a time).
     """
 
-    def __init__(self, geometry: SiteGeometry, green, inverse: np.ndarray, meta=None):
+    def __init__(
+        self, geometry: SiteGeometry, green: _Table, inverse: _Index, meta: _Meta = None
+    ) -> None:
         self.geometry = geometry
-        self.table = green if hasattr(green, "block") else ArrayTable(np.asarray(green))
+        tables = (ArrayTable, SplineTable)
+        self.table = green if isinstance(green, tables) else ArrayTable(np.asarray(green))
         self.inverse = inverse
         self.meta = {} if meta is None else meta
         self._kernel: np.ndarray | None = None
@@ -420,7 +440,7 @@ class Site:
     @property
     def table_shape(self) -> tuple[int, int]:
         """(distinct distances, frequencies) of the table [-]."""
-        return tuple(self.table.shape)
+        return self.table.shape
 
     @property
     def receivers(self) -> np.ndarray:
@@ -450,7 +470,7 @@ class Site:
             self._kernel = lay_out_kernel(self.table, self.inverse)
         return self._kernel
 
-    def kernel_rows(self, receiver: int, points) -> np.ndarray:
+    def kernel_rows(self, receiver: int, points: slice | _Index) -> npt.NDArray[np.complex128]:
         """G[f, receiver, points]: the kernel's entries for one receiver and some path
         points (a slice or indices), shape (n_keep, n_selected) [m/N], from the kernel when
         laid out, else from the table (the same numbers)."""
@@ -459,11 +479,11 @@ class Site:
         rows = self.inverse[points, receiver]
         return np.ascontiguousarray(self.table.block(0, self.table.shape[1], rows).T)
 
-    def fit_problems(self, loads) -> list[str]:
+    def fit_problems(self, loads: MovingLoads) -> list[str]:
         """What keeps ``loads`` from this site (empty when they fit), each with both values."""
         return fit_problems(self.geometry, loads, "site")
 
-    def response(self, loads, *, points_per_group: int = 256) -> GroundMotion:
+    def response(self, loads: MovingLoads, *, points_per_group: int = 256) -> GroundMotion:
         """Vertical ground motion at the site's receivers [m, m/s, m/s²], up positive.
 
         ``points_per_group`` is kept for compatibility: the point forces are transformed in
@@ -493,7 +513,7 @@ class Site:
         return GroundMotion(loads.time, g.receivers, disp, vel, acc, meta, processing=(step,))
 
     # -- persistence -------------------------------------------------------------------
-    def save(self, path) -> Path:
+    def save(self, path: str | Path) -> Path:
         """Write the site to ``path`` (``.npz``, numpy's archive) [B on disk: about
         ``geometry.table_bytes``: the whole table, evaluated from its spline]. The
         propagator is stored by its description only: a loaded site answers
@@ -525,7 +545,7 @@ class Site:
         return save_table(path, header, arrays)
 
     @classmethod
-    def load(cls, path) -> Site:
+    def load(cls, path: str | Path) -> Site:
         """A site written by :meth:`save`."""
         header, data = load_table(path, SITE_FORMAT, "site")
         geometry = SiteGeometry(
@@ -547,7 +567,7 @@ class Site:
         return cls(geometry, data["green"], data["inverse"], header["meta"])
 
 
-def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
+def build_site(geometry: SiteGeometry, *, progress: _Progress = None) -> Site:
     """Evaluate the Green's table of ``geometry`` (the expensive part of a response).
 
     The site keeps the table as its cubic spline on the distance grid where one is used
@@ -576,7 +596,9 @@ def build_site(geometry: SiteGeometry, *, progress=None) -> Site:
     return Site(g, table, inverse, meta)
 
 
-def _line_forces(loads, lines, x0: float, dx: float, n_points: int) -> PointForces:
+def _line_forces(
+    loads: MovingLoads, lines: _Real, x0: float, dx: float, n_points: int
+) -> PointForces:
     """The loads distributed on the path points of the site's wheel lines, line after line:
     point p of line l is row l * n_points + p (:func:`distribute_forces` per line)."""
     parts = []
@@ -610,7 +632,7 @@ class SiteCache:
         self.maxsize = int(maxsize)
         self.max_bytes = float(max_bytes)
         self._sites: OrderedDict[str, Site] = OrderedDict()
-        self._warnings: dict[str, list] = {}
+        self._warnings: dict[str, list[tuple[str, type[Warning]]]] = {}
         self.hits = 0
         self.misses = 0
 
@@ -622,7 +644,7 @@ class SiteCache:
         """Memory of the kept tables [B]."""
         return sum(site.nbytes for site in self._sites.values())
 
-    def get(self, geometry: SiteGeometry, *, progress=None) -> Site:
+    def get(self, geometry: SiteGeometry, *, progress: _Progress = None) -> Site:
         """The site of ``geometry``: from the cache, or built (and kept)."""
         key = geometry.key()
         if key in self._sites:
@@ -658,16 +680,16 @@ class SiteCache:
 
 
 def geometry_of_loads(
-    propagator,
-    loads,
-    receivers,
-    frequency_max,
+    propagator: object,
+    loads: MovingLoads,
+    receivers: npt.ArrayLike,
+    frequency_max: float,
     *,
     duration: float | None = None,
-    x_range=None,
-    wheel_lines=None,
+    x_range: tuple[float, float] | None = None,
+    wheel_lines: npt.ArrayLike | None = None,
     front_start: float | None = None,
-    **options,
+    **options: Any,
 ) -> SiteGeometry:
     """The geometry of the site that ``loads`` need: their speed [m/s], sampling rate [Hz],
     duration [s], x range [m], wheel lines [m] and front-axle start [m]
@@ -693,9 +715,9 @@ def geometry_of_loads(
 
 
 def moving_load_response(
-    propagator,
-    loads,
-    receivers,
+    propagator: GreenFunction,
+    loads: MovingLoads,
+    receivers: npt.ArrayLike,
     *,
     frequency_max: float = 100.0,
     path_spacing: float | None = None,
@@ -704,7 +726,7 @@ def moving_load_response(
     taper_time: float | None = None,
     exact_distances: bool = False,
     points_per_group: int = 256,
-    progress=None,
+    progress: _Progress = None,
 ) -> GroundMotion:
     """Vertical ground motion at receivers caused by moving axle loads.
 

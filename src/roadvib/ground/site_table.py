@@ -35,19 +35,33 @@ from __future__ import annotations
 
 import itertools
 import json
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline, PPoly
 
 from roadvib._checks import AccuracyWarning, warn_user
-from roadvib.ground.moving import band_rolloff, distance_grid, green_in_blocks
+from roadvib.ground.moving import (
+    GreenFunction,
+    PointForces,
+    band_rolloff,
+    distance_grid,
+    green_in_blocks,
+)
+
+if TYPE_CHECKING:
+    from roadvib.loads import MovingLoads
 
 __all__ = [
     "BLOCK_BYTES",
     "ArrayTable",
+    "FitGeometry",
     "SplineTable",
+    "TableGeometry",
     "blocked_superposition",
     "fit_problems",
     "lay_out_kernel",
@@ -69,6 +83,48 @@ FORCE_BLOCK_BYTES = 32e6
 #: Relative tolerance on speed and time step for loads to fit a site [-].
 FIT_RTOL = 1e-9
 
+# private shorthands of the array types
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
+_Index = npt.NDArray[np.intp]
+#: ``progress(done, total)``.
+_Progress = Callable[[int, int], object] | None
+
+
+class FitGeometry(Protocol):
+    """What loads must fit in a precomputed table (a site's or a map's geometry:
+    :class:`~roadvib.ground.site.SiteGeometry`,
+    :class:`~roadvib.ground.vibration_map.MapGeometry`)."""
+
+    @property
+    def speed(self) -> float: ...  # [m/s]
+    @property
+    def dt(self) -> float: ...  # [s]
+    @property
+    def n_time_max(self) -> int: ...
+    @property
+    def path_x(self) -> _Real: ...  # [m]
+    @property
+    def wheel_lines(self) -> _Real: ...  # [m]
+    @property
+    def n_fft(self) -> int: ...
+    @property
+    def frequencies(self) -> _Real: ...  # [Hz]
+    @property
+    def frequency_max(self) -> float: ...  # [Hz]
+
+
+class TableGeometry(FitGeometry, Protocol):
+    """What :func:`site_table` reads of a site's geometry
+    (:class:`~roadvib.ground.site.SiteGeometry`)."""
+
+    @property
+    def propagator(self) -> object: ...
+    @property
+    def distances(self) -> _Real: ...  # [m]
+    @property
+    def shortest_wavelength(self) -> float | None: ...  # [m]
+
 
 def spline_bytes(n_grid: int, n_freq: int) -> int:
     """Memory of the spline of a :class:`SplineTable` on ``n_grid`` distances × ``n_freq``
@@ -80,23 +136,24 @@ def spline_bytes(n_grid: int, n_freq: int) -> int:
 class ArrayTable:
     """The table itself: ``green`` (n_unique, n_freq) [m/N], roll-off applied."""
 
-    def __init__(self, green: np.ndarray):
+    def __init__(self, green: _Complex) -> None:
         self.green = green
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.green.shape
+        n_unique, n_freq = self.green.shape
+        return (n_unique, n_freq)
 
     @property
     def nbytes(self) -> int:
         return int(self.green.nbytes)
 
-    def block(self, f0: int, f1: int, rows=None) -> np.ndarray:
+    def block(self, f0: int, f1: int, rows: _Index | None = None) -> _Complex:
         """Rows ``rows`` (default all) at frequencies ``f0:f1``, shape (n_rows, f1 - f0)
         [m/N]."""
         return self.green[:, f0:f1] if rows is None else self.green[rows, f0:f1]
 
-    def full(self) -> np.ndarray:
+    def full(self) -> _Complex:
         """The whole table (n_unique, n_freq) [m/N]: the array held."""
         return self.green
 
@@ -106,7 +163,7 @@ class SplineTable:
     distinct distances ``distances`` [m] (n_unique) and the band roll-off ``roll`` [-]
     (n_freq). Row i at frequency j is ``spline(distances[i])[j] * roll[j]`` [m/N]."""
 
-    def __init__(self, spline: PPoly, distances: np.ndarray, roll: np.ndarray):
+    def __init__(self, spline: PPoly, distances: _Real, roll: _Real) -> None:
         self.spline = spline
         self.distances = distances
         self.roll = roll
@@ -121,22 +178,24 @@ class SplineTable:
         s = self.spline
         return int(s.c.nbytes + s.x.nbytes + self.roll.nbytes + self.distances.nbytes)
 
-    def block(self, f0: int, f1: int, rows=None) -> np.ndarray:
+    def block(self, f0: int, f1: int, rows: _Index | None = None) -> _Complex:
         """Rows ``rows`` (default all) at frequencies ``f0:f1``, shape (n_rows, f1 - f0)
         [m/N]: the spline's values times the roll-off."""
         s = self.spline
         part = PPoly.construct_fast(s.c[:, :, f0:f1], s.x, s.extrapolate)
         d = self.distances if rows is None else self.distances[rows]
-        values = part(d)
+        values: _Complex = part(d)
         values *= self.roll[f0:f1]
         return values
 
-    def full(self) -> np.ndarray:
+    def full(self) -> _Complex:
         """The whole table (n_unique, n_freq) [m/N], evaluated now (not kept)."""
         return self.block(0, self.roll.size)
 
 
-def site_table(geometry, *, progress=None):
+def site_table(
+    geometry: TableGeometry, *, progress: _Progress = None
+) -> tuple[ArrayTable | SplineTable, _Index]:
     """The Green's table of a site geometry and, for each point--receiver pair, its row.
 
     Returns ``(table, inverse)``: a :class:`SplineTable` when the distance grid is smaller
@@ -145,28 +204,33 @@ def site_table(geometry, *, progress=None):
     shape (n_lines * n_points, n_rec).
     """
     g = geometry
+    # a geometry's propagator is a ground model but for a loaded site's (its description,
+    # never built again: a loaded site holds its table)
+    ground: GreenFunction = g.propagator  # type: ignore[assignment]
     uniq, inverse = np.unique(np.round(g.distances, 9), return_inverse=True)
     inverse = inverse.reshape(g.distances.shape)
     roll = band_rolloff(g.frequencies, g.frequency_max)
     if g.shortest_wavelength is not None:
         grid = distance_grid(float(uniq[0]), float(uniq[-1]), g.shortest_wavelength)
         if grid.size < uniq.size:
-            g_grid = green_in_blocks(g.propagator, grid, g.frequencies, progress)
+            g_grid = green_in_blocks(ground, grid, g.frequencies, progress)
             spline = CubicSpline(grid, g_grid, axis=0)
             del g_grid
             return SplineTable(spline, uniq, roll), inverse
-    green = green_in_blocks(g.propagator, uniq, g.frequencies, progress)
+    green = green_in_blocks(ground, uniq, g.frequencies, progress)
     green *= roll[None, :]
     return ArrayTable(green), inverse
 
 
-def _frequency_blocks(n_freq: int, per_frequency_bytes: float, budget: float):
+def _frequency_blocks(
+    n_freq: int, per_frequency_bytes: float, budget: float
+) -> Iterator[tuple[int, int]]:
     step = max(1, int(budget // max(per_frequency_bytes, 1.0)))
     edges = [*range(0, n_freq, step), n_freq]
     return itertools.pairwise(edges)
 
 
-def lay_out_kernel(table, inverse: np.ndarray) -> np.ndarray:
+def lay_out_kernel(table: ArrayTable | SplineTable, inverse: _Index) -> _Complex:
     """The superposition kernel G[f, r, p] (n_freq, n_rec, n_points) [m/N], complex128,
     filled block by block: its own 16 B per entry and one block of table rows beside it."""
     n_points, n_rec = inverse.shape
@@ -180,7 +244,7 @@ def lay_out_kernel(table, inverse: np.ndarray) -> np.ndarray:
     return kernel
 
 
-def point_spectra(forces, n_fft: int, n_keep: int) -> np.ndarray:
+def point_spectra(forces: PointForces, n_fft: int, n_keep: int) -> _Complex:
     """The rfft of every path point's force history, bins ``:n_keep`` only, frequency
     first: shape (n_keep, n_points) [N s], so that each frequency's vector is contiguous for
     the matrix products; transformed in groups of points (:data:`FORCE_BLOCK_BYTES`)."""
@@ -193,15 +257,18 @@ def point_spectra(forces, n_fft: int, n_keep: int) -> np.ndarray:
     return q_hat
 
 
-def superpose_with_kernel(kernel: np.ndarray, q_hat: np.ndarray) -> np.ndarray:
+def superpose_with_kernel(kernel: _Complex, q_hat: _Complex) -> _Complex:
     """U(r, f) = Σ_p G[f, r, p] Q(f, p), shape (n_rec, n_freq) [m s] (``q_hat`` frequency
     first, as :func:`point_spectra` gives it): an ``einsum`` over contiguous rows, 10-40 ×
     faster than numpy's batched ``matmul`` of matrix-vector products (measured at 3678
     points × 9 receivers × 100 frequencies: 0.04 s against 0.9-1.7 s, 2 shared cores)."""
-    return np.einsum("frp,fp->rf", kernel, q_hat)
+    u_hat: _Complex = np.einsum("frp,fp->rf", kernel, q_hat)
+    return u_hat
 
 
-def blocked_superposition(table, inverse: np.ndarray, q_hat: np.ndarray) -> np.ndarray:
+def blocked_superposition(
+    table: ArrayTable | SplineTable, inverse: _Index, q_hat: _Complex
+) -> _Complex:
     """U(r, f) = Σ_p G(p, r, f) Q(f, p), shape (n_rec, n_freq) [m s], with the kernel's rows
     made for one block of frequencies at a time (:data:`BLOCK_BYTES`) and used at once: the
     sums of :func:`superpose_with_kernel` on the same numbers (``q_hat`` frequency first)."""
@@ -219,21 +286,26 @@ def blocked_superposition(table, inverse: np.ndarray, q_hat: np.ndarray) -> np.n
 
 
 # -- persistence and the fit of loads (for sites and maps alike) ----------------------------
-def save_table(path, header: dict, arrays: dict) -> Path:
+def save_table(
+    path: str | Path, header: dict[str, Any], arrays: dict[str, npt.NDArray[Any]]
+) -> Path:
     """Write a precomputed table (a site's, a map's): its JSON ``header`` (with its
     ``format``) and ``arrays`` in one uncompressed ``.npz`` [B on disk: about the arrays']:
     Green's functions are noise to a compressor (18 s for 1 % on the case study's 160 MB
     table)."""
     path = Path(path)
-    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    # numpy's stub types the arrays by keyword together with allow_pickle (a bool)
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]
     return path
 
 
-def load_table(path, format_name: str, what: str) -> tuple[dict, dict]:
+def load_table(
+    path: str | Path, format_name: str, what: str
+) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]:
     """The header and arrays of a table written by :func:`save_table`; refuses a file of
     another format, naming ``what`` it should have been."""
     with np.load(Path(path), allow_pickle=False) as data:
-        header = json.loads(str(data["header"]))
+        header: dict[str, Any] = json.loads(str(data["header"]))
         if header.get("format") != format_name:
             raise ValueError(
                 f"{path} is not a roadvib {what} ({format_name}), got {header.get('format')!r}"
@@ -241,7 +313,7 @@ def load_table(path, format_name: str, what: str) -> tuple[dict, dict]:
         return header, {k: data[k] for k in data.files if k != "header"}
 
 
-def fit_problems(geometry, loads, what: str = "site") -> list[str]:
+def fit_problems(geometry: FitGeometry, loads: MovingLoads, what: str = "site") -> list[str]:
     """What keeps ``loads`` from a precomputed table (a site's or a map's): speed, sampling
     rate, duration, extent along the road, wheel lines, each with both values and the unit
     (empty when they fit). ``geometry`` has ``speed``, ``dt``, ``n_time_max``, ``path_x``
@@ -274,7 +346,7 @@ def fit_problems(geometry, loads, what: str = "site") -> list[str]:
     return out
 
 
-def require_fit(geometry, loads, what: str = "site") -> None:
+def require_fit(geometry: FitGeometry, loads: object, what: str = "site") -> None:
     """Refuse what is not a MovingLoads or does not fit the table (:func:`fit_problems`,
     all problems in one ValueError); warn when the forces reach past the propagated band."""
     from roadvib.loads import MovingLoads
@@ -288,7 +360,7 @@ def require_fit(geometry, loads, what: str = "site") -> None:
     warn_force_above_band(loads.force, g.n_fft, g.frequencies.size, g.frequency_max)
 
 
-def warn_force_above_band(force, n_fft, n_keep, f_max):
+def warn_force_above_band(force: _Real, n_fft: int, n_keep: int, f_max: float) -> None:
     """Warn when > 0.1 % of the padded contact-force energy lies above bin n_keep."""
     spec = np.abs(np.fft.rfft(force, n=n_fft, axis=1)) ** 2
     total = spec.sum()

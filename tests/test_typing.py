@@ -26,7 +26,6 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 #: Modules other work rewrites: out of the checked list until they are annotated
 #: (docs/python.md, "Typing").
 UNCHECKED = (
-    "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
     "roadvib.fem",
     "roadvib.scenario",

@@ -56,16 +56,19 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
 from roadvib.ground.moving import (
+    GreenFunction,
     band_rolloff,
     distance_grid,
     distribute_forces,
@@ -82,6 +85,9 @@ from roadvib.ground.site import (
 )
 from roadvib.motion import GroundMotion
 
+if TYPE_CHECKING:
+    from roadvib.loads import MovingLoads
+
 __all__ = [
     "MAP_BLOCK_BYTES",
     "MAP_FORMAT",
@@ -95,6 +101,12 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
+_Index = npt.NDArray[np.intp]
+_Progress = Callable[[int, int], object] | None  #: ``progress(done, total)``
+#: What ``reception`` gives per receiver of a block: name -> numbers (n_receivers,).
+_Reception = Callable[[GroundMotion], Mapping[str, npt.ArrayLike]]
 
 #: Memory bound of one frequency block and of one time-domain block [B].
 MAP_BLOCK_BYTES = 64e6
@@ -106,7 +118,7 @@ POINTS_PER_GROUP = 256
 BAND_RECORD = 20.0
 
 
-def default_map_y(near: float = 2.0, far: float = 30.0, spacing: float = 1.0) -> np.ndarray:
+def default_map_y(near: float = 2.0, far: float = 30.0, spacing: float = 1.0) -> _Real:
     """Rows of the default map: y = ±near ... ±far every ``spacing`` [m], ascending.
 
     Measured from the road axis (y = 0); 58 rows by default (2 to 30 m on both sides).
@@ -117,7 +129,8 @@ def default_map_y(near: float = 2.0, far: float = 30.0, spacing: float = 1.0) ->
     if far < near:
         raise ValueError(f"far must be >= near ({near:g} m), got {far:g} m")
     side = near + spacing * np.arange(math.floor((far - near) / spacing + 1e-9) + 1)
-    return np.concatenate([-side[::-1], side])
+    rows: _Real = np.concatenate([-side[::-1], side])
+    return rows
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,24 +176,24 @@ class MapGeometry:
     """
 
     propagator: object
-    x: np.ndarray
-    y: np.ndarray
-    wheel_lines: np.ndarray
+    x: _Real
+    y: _Real
+    wheel_lines: _Real
     speed: float
     dt: float
     n_time_max: int
-    path_x: np.ndarray
+    path_x: _Real
     path_spacing: float
     stride: int
     first_index: int
     n_fft: int
-    frequencies: np.ndarray
+    frequencies: _Real
     frequency_max: float
     pad_time: float
-    offsets: np.ndarray
-    row_offsets: np.ndarray
-    nodes: np.ndarray
-    node_index: np.ndarray | None
+    offsets: _Real
+    row_offsets: _Index
+    nodes: _Real
+    node_index: _Index | None
 
     @property
     def spacing(self) -> float:
@@ -202,10 +215,10 @@ class MapGeometry:
     def fft_length(self) -> int:
         """x-period N = s M of the convolution, >= (n_x - 1) s + n_points [-]."""
         lo, hi = self.offset_range
-        return self.stride * sp_fft.next_fast_len(math.ceil((hi - lo + 1) / self.stride))
+        return self.stride * int(sp_fft.next_fast_len(math.ceil((hi - lo + 1) / self.stride)))
 
     @property
-    def signatures(self) -> tuple[np.ndarray, np.ndarray]:
+    def signatures(self) -> tuple[_Index, _Index]:
         """Distinct rows (their offset indices, (n_sig, n_lines)) and each row's one."""
         sig, row_sig = np.unique(self.row_offsets, axis=0, return_inverse=True)
         return sig, row_sig.reshape(-1)
@@ -258,7 +271,9 @@ class MapGeometry:
         return int(self.table_bytes + 16 * per_freq * self.frequencies.size)
 
 
-def _check_map_inputs(x_range, y, spacing):
+def _check_map_inputs(
+    x_range: Sequence[float], y: npt.ArrayLike | None, spacing: float
+) -> tuple[float, float, _Real, float]:
     x0, x1 = (float(v) for v in _checks.finite("x_range", x_range, "m"))
     if not x1 >= x0:
         raise ValueError(f"x_range must be (low, high) [m], got ({x0:g}, {x1:g})")
@@ -269,7 +284,9 @@ def _check_map_inputs(x_range, y, spacing):
     return x0, x1, y, _checks.positive("spacing", spacing, "m")
 
 
-def _representatives(x0, x1, y, lines, loads_x):
+def _representatives(
+    x0: float, x1: float, y: _Real, lines: _Real, loads_x: tuple[float, float]
+) -> _Real:
     """Receivers with the grid's smallest and largest path distances [m]: every corner
     and, at the x nearest the loads, the row nearest each wheel line."""
     rows = {y[0], y[-1]}
@@ -279,16 +296,24 @@ def _representatives(x0, x1, y, lines, loads_x):
 
 
 #: What a map takes from the site geometry of its extreme receivers.
-_FROM_SITE = ("wheel_lines", "speed", "dt", "n_time_max", "path_x", "n_fft", "frequencies")
+_FROM_SITE: tuple[str, ...] = (
+    "wheel_lines",
+    "speed",
+    "dt",
+    "n_time_max",
+    "path_x",
+    "n_fft",
+    "frequencies",
+)
 _FROM_SITE += ("frequency_max", "pad_time")
 
 
 def map_geometry(
-    propagator,
-    loads,
+    propagator: object,
+    loads: MovingLoads,
     *,
-    x_range,
-    y=None,
+    x_range: Sequence[float],
+    y: npt.ArrayLike | None = None,
     spacing: float = 1.0,
     frequency_max: float = 100.0,
     path_spacing: float | None = None,
@@ -325,12 +350,14 @@ def map_geometry(
             f"{dx:.4g} m): widen it"
         )
     x = p0 + dx * (first + stride * np.arange(n_x))
-    lateral = np.round(np.abs(y[:, None] - site.wheel_lines[None, :]), 9)
+    # numpy's stub takes np.round of an abs (a dtype it does not know) for float16
+    lateral: _Real = np.round(np.abs(y[:, None] - site.wheel_lines[None, :]), 9)  # type: ignore[assignment]
     offsets, row_offsets = np.unique(lateral, return_inverse=True)
     row_offsets = row_offsets.reshape(lateral.shape)
     lo, hi = first - (site.path_x.size - 1), first + (n_x - 1) * stride
     distances = np.hypot(dx * np.arange(max(abs(lo), abs(hi)) + 1)[None, :], offsets[:, None])
     uniq, inverse = np.unique(np.round(distances, 9), return_inverse=True)
+    node_index: _Index | None
     nodes, node_index = uniq, inverse.reshape(distances.shape)
     if site.shortest_wavelength is not None:  # the grid, where it is the smaller
         grid = distance_grid(float(uniq[0]), float(uniq[-1]), site.shortest_wavelength)
@@ -371,21 +398,22 @@ class MapMotion:
         Spacings, padding, frequency blocks, memory [B] (table and peak block).
     """
 
-    x: np.ndarray
-    y: np.ndarray
-    values: dict
+    x: _Real
+    y: _Real
+    values: dict[str, _Real]
     histories: GroundMotion | None
-    metadata: dict = field(default_factory=dict)
+    metadata: dict[str, Any] = field(default_factory=dict)
 
-    def __getitem__(self, name: str) -> np.ndarray:
+    def __getitem__(self, name: str) -> _Real:
         """``values[name]``, shape (n_y, n_x)."""
         return self.values[name]
 
     @property
-    def receivers(self) -> np.ndarray:
+    def receivers(self) -> _Real:
         """Grid nodes (x, y), shape (n_y, n_x, 2) [m]."""
         xx, yy = np.meshgrid(self.x, self.y)
-        return np.stack([xx, yy], axis=-1)
+        nodes: _Real = np.stack([xx, yy], axis=-1)
+        return nodes
 
 
 @dataclass(eq=False)
@@ -403,8 +431,8 @@ class MapTable:
     """
 
     geometry: MapGeometry
-    green: np.ndarray
-    meta: dict = field(default_factory=dict)
+    green: _Complex
+    meta: dict[str, Any] = field(default_factory=dict)
 
     @property
     def nbytes(self) -> int:
@@ -412,11 +440,11 @@ class MapTable:
         index = self.geometry.node_index
         return int(self.green.nbytes + (0 if index is None else index.nbytes))
 
-    def fit_problems(self, loads) -> list[str]:
+    def fit_problems(self, loads: MovingLoads) -> list[str]:
         """What keeps ``loads`` from this table (empty when they fit), with both values."""
         return fit_problems(self.geometry, loads, "map")
 
-    def spectra(self, loads, *, max_block_bytes: float = MAP_BLOCK_BYTES) -> np.ndarray:
+    def spectra(self, loads: MovingLoads, *, max_block_bytes: float = MAP_BLOCK_BYTES) -> _Complex:
         """Displacement spectra of the distinct rows, along the force (down positive),
         shape (n_sig, n_x, n_freq) [m·s] (:attr:`MapGeometry.signatures` maps rows to them).
         """
@@ -440,7 +468,8 @@ class MapTable:
                     term = kernels[offsets[line]] * q
                     total = term if total is None else np.add(total, term, out=total)
                 # outputs at multiples of the stride: fold the spectrum onto M bins
-                folded[row] = total.reshape(g.stride, m, f1 - f0).sum(axis=0)
+                # every distinct row has a loaded line, so a total
+                folded[row] = total.reshape(g.stride, m, f1 - f0).sum(axis=0)  # type: ignore[union-attr]
             del kernels
             u_x = sp_fft.ifft(folded, axis=1, overwrite_x=True, workers=-1)
             out[:, :, f0:f1] = u_x[:, : g.x.size, :] / g.stride
@@ -448,10 +477,10 @@ class MapTable:
 
     def response(
         self,
-        loads,
+        loads: MovingLoads,
         *,
-        reception: Callable[[GroundMotion], Mapping[str, np.ndarray]],
-        history_points=(),
+        reception: _Reception,
+        history_points: npt.ArrayLike = (),
         max_block_bytes: float = MAP_BLOCK_BYTES,
     ) -> MapMotion:
         """The map of ``loads``: ``reception``'s numbers at every node, and histories.
@@ -485,7 +514,7 @@ class MapTable:
         return MapMotion(g.x, g.y, values, histories, meta)
 
     # -- persistence -------------------------------------------------------------------
-    def save(self, path) -> Path:
+    def save(self, path: str | Path) -> Path:
         """Write the table to ``path`` (``.npz``; about :attr:`nbytes` on disk). The
         propagator is kept as its description: a loaded table answers without it."""
         g = self.geometry
@@ -501,32 +530,44 @@ class MapTable:
         return save_table(path, header, {"green": self.green, **arrays})
 
     @classmethod
-    def load(cls, path) -> MapTable:
+    def load(cls, path: str | Path) -> MapTable:
         """A table written by :meth:`save`."""
         header, data = load_table(path, MAP_FORMAT, "map table")
         geometry = MapGeometry(
             propagator=header["propagator"],
             node_index=data.get("node_index"),
             **{k: header[k] for k in _SCALARS},
-            **{k: data[k] for k in _ARRAYS},
+            # the arrays go to the array fields (_ARRAYS) only; mypy matches them to every field
+            **{k: data[k] for k in _ARRAYS},  # type: ignore[arg-type]
         )
         return cls(geometry, data["green"], header["meta"])
 
 
 #: The geometry's numbers and arrays in a saved table.
-_SCALARS = ("speed", "dt", "n_time_max", "path_spacing", "stride", "first_index", "n_fft")
+_SCALARS: tuple[str, ...] = (
+    "speed",
+    "dt",
+    "n_time_max",
+    "path_spacing",
+    "stride",
+    "first_index",
+    "n_fft",
+)
 _SCALARS += ("frequency_max", "pad_time")
 _ARRAYS = ("x", "y", "wheel_lines", "path_x", "frequencies", "offsets", "row_offsets", "nodes")
 
 
-def build_map_table(geometry: MapGeometry, *, progress=None) -> MapTable:
+def build_map_table(geometry: MapGeometry, *, progress: _Progress = None) -> MapTable:
     """Evaluate ``green_zz`` on the geometry's distance nodes (the expensive part).
 
     ``progress(done, total)`` is called while the Green's functions are evaluated.
     Memory: :attr:`MapGeometry.table_bytes`.
     """
     g = geometry
-    green, _ = green_table(g.propagator, g.nodes, g.frequencies, progress=progress)
+    # a geometry's propagator is a ground model but for a loaded table's (its description,
+    # never built again: a loaded table holds its Green's functions)
+    ground: GreenFunction = g.propagator  # type: ignore[assignment]
+    green, _ = green_table(ground, g.nodes, g.frequencies, progress=progress)
     green = green * band_rolloff(g.frequencies, g.frequency_max)[None, :]
     log.info(
         "map table: %d distances (%.3g to %.3g m) x %d frequencies, %.1f MB",
@@ -549,7 +590,7 @@ def build_map_table(geometry: MapGeometry, *, progress=None) -> MapTable:
     return MapTable(g, green, meta)
 
 
-def _line_spectra(loads, g: MapGeometry) -> list[tuple[int, np.ndarray]]:
+def _line_spectra(loads: MovingLoads, g: MapGeometry) -> list[tuple[int, _Complex]]:
     """Per loaded wheel line: its index and the path points' force spectra
     (n_points, n_freq) [N·s] (:func:`distribute_forces` on the line, rfft over time)."""
     offset = np.broadcast_to(np.asarray(loads.track_offset, dtype=float), (loads.n_rows,))
@@ -574,7 +615,7 @@ def _line_spectra(loads, g: MapGeometry) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def _kernel_transforms(table: MapTable, f0: int, f1: int, buffer) -> np.ndarray:
+def _kernel_transforms(table: MapTable, f0: int, f1: int, buffer: _Complex) -> _Complex:
     """x-transforms of the kernels G(|j| Δx, offset, f) of frequencies f0:f1, each path
     offset j at position (j - first_index) mod N, shape (n_dy, N, f1 - f0), made in
     ``buffer`` (complex, at least that size)."""
@@ -593,10 +634,11 @@ def _kernel_transforms(table: MapTable, f0: int, f1: int, buffer) -> np.ndarray:
     _place(kernel, 0, values, g.first_index, hi)
     kernel[:, hi - g.first_index + 1 : n - (g.first_index - lo)] = 0.0
     _place(kernel, n - (g.first_index - lo), values, lo, g.first_index - 1)
-    return sp_fft.fft(kernel, axis=1, overwrite_x=True, workers=-1)
+    transforms: _Complex = sp_fft.fft(kernel, axis=1, overwrite_x=True, workers=-1)
+    return transforms
 
 
-def _place(kernel, start: int, values, j_lo: int, j_hi: int) -> None:
+def _place(kernel: _Complex, start: int, values: _Complex, j_lo: int, j_hi: int) -> None:
     """kernel[:, start + (j - j_lo)] = values[:, |j|] for j = j_lo ... j_hi, by slices."""
     if j_hi < j_lo:
         return
@@ -609,7 +651,7 @@ def _place(kernel, start: int, values, j_lo: int, j_hi: int) -> None:
         kernel[:, start : start + j_hi - j_lo + 1] = values[:, j_lo : j_hi + 1]
 
 
-def _history_nodes(g: MapGeometry, points) -> np.ndarray:
+def _history_nodes(g: MapGeometry, points: npt.ArrayLike) -> _Index:
     """Row and column of the node nearest each (x, y) point, shape (n, 2) [-]."""
     pts = np.asarray(_checks.finite("history_points", points, "m"), dtype=float).reshape(-1, 2)
     iy = np.abs(pts[:, 1][:, None] - g.y[None, :]).argmin(axis=1)
@@ -617,7 +659,14 @@ def _history_nodes(g: MapGeometry, points) -> np.ndarray:
     return np.column_stack([iy, ix])
 
 
-def _reduce(g: MapGeometry, spectra, loads, reception, history_nodes, max_block_bytes):
+def _reduce(
+    g: MapGeometry,
+    spectra: _Complex,
+    loads: MovingLoads,
+    reception: _Reception,
+    history_nodes: _Index,
+    max_block_bytes: float,
+) -> tuple[dict[str, _Real], GroundMotion | None]:
     """Time histories of the distinct receivers block by block, reduced by ``reception``:
     the (n_y, n_x) arrays of its numbers, and the motion at the history nodes."""
     sig, row_sig = g.signatures
@@ -661,22 +710,22 @@ def _reduce(g: MapGeometry, spectra, loads, reception, history_nodes, max_block_
 
 
 def map_response(
-    propagator,
-    loads,
+    propagator: object,
+    loads: MovingLoads,
     *,
-    x_range,
-    reception: Callable[[GroundMotion], Mapping[str, np.ndarray]],
-    y=None,
+    x_range: Sequence[float],
+    reception: _Reception,
+    y: npt.ArrayLike | None = None,
     spacing: float = 1.0,
     frequency_max: float = 100.0,
-    history_points=(),
+    history_points: npt.ArrayLike = (),
     path_spacing: float | None = None,
     points_per_wavelength: float = 10.0,
     pad_time: float | None = None,
     taper_time: float | None = None,
     exact_distances: bool = False,
     max_block_bytes: float = MAP_BLOCK_BYTES,
-    progress=None,
+    progress: _Progress = None,
 ) -> MapMotion:
     """The vibration map of a pass: ``reception``'s numbers on a plan grid of receivers.
 

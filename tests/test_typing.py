@@ -26,7 +26,6 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 #: Modules other work rewrites: out of the checked list until they are annotated
 #: (docs/python.md, "Typing").
 UNCHECKED = (
-    "roadvib.stochastic.passage",
     "roadvib.fem",
     "roadvib.scenario",
     "roadvib.runner",
@@ -79,7 +78,7 @@ def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
     # the core of the public API is in it
     for name in ("roadvib.loads", "roadvib.motion", "roadvib.ground.layered", "roadvib.cost"):
         assert name in CHECKED
-    # every module of the hump designer and of the stochastic road but the passage's basis
+    # every module of the hump designer and of the stochastic road
     for package in ("design", "stochastic"):
         for path in sorted((SRC / "roadvib" / package).glob("*.py")):
             name = (
@@ -87,7 +86,7 @@ def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
                 if path.stem == "__init__"
                 else f"roadvib.{package}.{path.stem}"
             )
-            assert name in CHECKED or name == "roadvib.stochastic.passage", name
+            assert name in CHECKED, name
 
 
 def test_make_test_runs_the_type_checker():

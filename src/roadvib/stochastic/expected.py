@@ -275,7 +275,7 @@ def _filtered_bases(
     gains = np.abs(building.transfers(frequencies)) ** 2
     for j in range(gains.shape[0]):
 
-        def through(h: npt.NDArray[np.float64], j: int = j) -> npt.NDArray[np.float64]:
+        def through(h: npt.NDArray[np.complex128], j: int = j) -> npt.NDArray[np.complex128]:
             def row(f: npt.NDArray[Any]) -> npt.NDArray[np.complex128]:
                 gain: npt.NDArray[np.complex128] = building.transfers(f)[j]
                 return gain

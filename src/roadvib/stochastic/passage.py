@@ -33,16 +33,28 @@ them into band energies, peak distributions and weighted measures.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 from scipy import fft as sp_fft
 
 from roadvib.ground.site import require_fit
 from roadvib.reception.weighting import weighting_response
 from roadvib.stochastic.psd import RoughnessPSD
 
+if TYPE_CHECKING:
+    from roadvib.ground.site import Site, SiteGeometry
+    from roadvib.loads import MovingLoads
+    from roadvib.vehicles.model import VehicleModel
+
 __all__ = ["HarmonicBasis", "harmonic_bases", "iter_harmonic_bases", "path_lattice"]
+
+_Real = npt.NDArray[np.float64]
+_Complex = npt.NDArray[np.complex128]
+_Index = npt.NDArray[np.intp]
 
 #: Fraction of the path transform's energy the kept wavenumbers k must hold [-]: beyond
 #: them the Green's functions along the path carry nothing the receivers feel.
@@ -74,29 +86,31 @@ class HarmonicBasis:
         padded frequency grid).
     """
 
-    weight: np.ndarray
-    wavenumber: np.ndarray
-    displacement: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    velocity_spectrum: np.ndarray
+    weight: _Real
+    wavenumber: _Real
+    displacement: _Complex
+    velocity: _Complex
+    acceleration: _Complex
+    velocity_spectrum: _Real
     sampling_rate: float
-    weighted: dict
+    weighted: dict[str, _Complex]
 
     @property
-    def velocity_variance(self) -> np.ndarray:
+    def velocity_variance(self) -> _Real:
         """E v(t)² of the random part [m²/s²], shape (n_time,)."""
-        return self.weight @ (np.abs(self.velocity) ** 2)
+        variance: _Real = self.weight @ (np.abs(self.velocity) ** 2)
+        return variance
 
     @property
-    def acceleration_variance(self) -> np.ndarray:
+    def acceleration_variance(self) -> _Real:
         """E a(t)² of the random part [m²/s⁴], shape (n_time,)."""
-        return self.weight @ (np.abs(self.acceleration) ** 2)
+        variance: _Real = self.weight @ (np.abs(self.acceleration) ** 2)
+        return variance
 
-    def real_basis(self, quantity: str = "velocity") -> tuple[np.ndarray, np.ndarray]:
+    def real_basis(self, quantity: str = "velocity") -> tuple[_Real, _Real]:
         """(weights (2n,), real signals (2n, n_time)): Re h_i and Im h_i, each with c_i, so
         y = Σ_l sqrt(w_l) ξ_l s_l(t) with ξ_l independent standard normal."""
-        h = getattr(self, quantity)
+        h: _Complex = getattr(self, quantity)
         return np.concatenate([self.weight, self.weight]), np.concatenate([h.real, h.imag])
 
 
@@ -110,7 +124,7 @@ class PathLattice:
     multiple: int  # m: path spacing / (v Δt)
 
 
-def path_lattice(geometry) -> PathLattice:
+def path_lattice(geometry: SiteGeometry) -> PathLattice:
     """The lattice of a site geometry (module docstring): the smallest q >= 1 with
     q n_fft / m a whole number of path FFT points, at least the site's path points."""
     g = geometry
@@ -128,7 +142,9 @@ def path_lattice(geometry) -> PathLattice:
     return PathLattice(q, n_path, 2 * np.pi / (n_path * g.path_spacing), m)
 
 
-def _contact_rows(site, loads, vehicle):
+def _contact_rows(
+    site: Site, loads: MovingLoads, vehicle: VehicleModel
+) -> tuple[_Index, _Real, _Index, _Real, float]:
     """Per row of ``loads``: its wheel line's index, lag a_ρ behind the front [m], the
     vehicle contact point whose transfer it carries and its share of that force [-]."""
     g = site.geometry
@@ -142,8 +158,14 @@ def _contact_rows(site, loads, vehicle):
 
 
 def harmonic_bases(
-    site, loads, taper, vehicle, psd: RoughnessPSD, receivers=None, weightings=("Wm", "Wb")
-) -> list:
+    site: Site,
+    loads: MovingLoads,
+    taper: npt.ArrayLike,
+    vehicle: VehicleModel,
+    psd: RoughnessPSD,
+    receivers: Iterable[int] | None = None,
+    weightings: Sequence[str] = ("Wm", "Wb"),
+) -> list[HarmonicBasis]:
     """The :class:`HarmonicBasis` of each receiver of ``site`` (or those indexed), as a
     list (:func:`iter_harmonic_bases` makes them one at a time: a basis holds
     16 B × harmonics × samples per quantity, 0.1-0.4 GB on a house's site).
@@ -172,8 +194,14 @@ def harmonic_bases(
 
 
 def iter_harmonic_bases(
-    site, loads, taper, vehicle, psd: RoughnessPSD, receivers=None, weightings=("Wm", "Wb")
-):
+    site: Site,
+    loads: MovingLoads,
+    taper: npt.ArrayLike,
+    vehicle: VehicleModel,
+    psd: RoughnessPSD,
+    receivers: Iterable[int] | None = None,
+    weightings: Sequence[str] = ("Wm", "Wb"),
+) -> Iterator[HarmonicBasis]:
     """The :class:`HarmonicBasis` of each receiver, made when the next is asked for (the
     same numbers as :func:`harmonic_bases`, which takes the same arguments): who reduces
     each basis at once holds one at a time."""
@@ -185,7 +213,12 @@ def iter_harmonic_bases(
     t0 = loads.time[0]
     # the taper where each contact point passes each path point (0 off the record)
     passing = (g.path_x[None, :] + lag[:, None] - front) / v + t0
-    w_rows = np.stack([np.interp(t, loads.time, taper, left=0.0, right=0.0) for t in passing])
+    w_rows = np.stack(
+        [
+            np.interp(t, loads.time, np.asarray(taper, dtype=float), left=0.0, right=0.0)
+            for t in passing
+        ]
+    )
     receivers = range(g.receivers.shape[0]) if receivers is None else receivers
     for r in receivers:
         spectra = []
@@ -199,7 +232,7 @@ def iter_harmonic_bases(
         yield _basis(spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings)
 
 
-def _fejer(k_dx, m: int) -> np.ndarray:
+def _fejer(k_dx: npt.ArrayLike, m: int) -> _Real:
     """(sin(kΔx/2) / (m sin(kΔx/(2m))))²: the linear shape functions of a path spacing Δx
     sampled m times per spacing, seen at path wavenumber k [-] (1 at k = 0)."""
     half = 0.5 * np.asarray(k_dx, dtype=float)
@@ -208,10 +241,11 @@ def _fejer(k_dx, m: int) -> np.ndarray:
     return np.where(np.abs(half) > 1e-12, ratio, 1.0) ** 2
 
 
-def _kept_wavenumbers(spectra, n_path: int) -> np.ndarray:
+def _kept_wavenumbers(spectra: Sequence[_Complex], n_path: int) -> _Index:
     """Signed path-wavenumber indices m, |m| <= M, holding all but :data:`K_ENERGY_TAIL`
     of the path transforms' energy."""
-    energy = sum(np.sum(np.abs(s) ** 2, axis=0) for s in spectra)
+    # a sum of arrays (spectra holds one per load row, never none)
+    energy: _Real = sum(np.sum(np.abs(s) ** 2, axis=0) for s in spectra)  # type: ignore[assignment]
     m_signed = np.fft.fftfreq(n_path, 1.0 / n_path).astype(int)
     by_radius = np.bincount(np.abs(m_signed), weights=energy)
     tail = energy.sum() - np.cumsum(by_radius)
@@ -220,7 +254,17 @@ def _kept_wavenumbers(spectra, n_path: int) -> np.ndarray:
 
 
 def _basis(
-    spectra, lat, g, loads, lag, contact, share, front, vehicle, psd, weightings
+    spectra: Sequence[_Complex],
+    lat: PathLattice,
+    g: SiteGeometry,
+    loads: MovingLoads,
+    lag: _Real,
+    contact: _Index,
+    share: _Real,
+    front: float,
+    vehicle: VehicleModel,
+    psd: RoughnessPSD,
+    weightings: Sequence[str],
 ) -> HarmonicBasis:
     v, dx = g.speed, g.path_spacing
     f = g.frequencies
@@ -295,7 +339,8 @@ def _basis(
 
     return HarmonicBasis(
         weight=weight[keep],
-        wavenumber=(i_pos * lat.dkappa)[keep],
+        # integers times a float: float64 (numpy's stub says floating)
+        wavenumber=(i_pos * lat.dkappa)[keep],  # type: ignore[arg-type]
         displacement=h[0],
         velocity=h[1],
         acceleration=h[2],

@@ -22,15 +22,17 @@ import json
 import logging
 import warnings
 from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from roadvib import _checks, atomic, progress, report, results
 from roadvib.ground import vibration_map
-from roadvib.ground.site import SiteCache, geometry_of_loads, propagator_key
+from roadvib.ground.site import Site, SiteCache, SiteGeometry, geometry_of_loads, propagator_key
 from roadvib.loads import MovingLoads, window
 from roadvib.motion import GroundMotion
 from roadvib.reception.assessment import PERIOD_STANDARDS, assess, map_metrics, receiver_metrics
@@ -49,6 +51,11 @@ from roadvib.scenario.passes import (
 )
 
 if TYPE_CHECKING:
+    from roadvib.atomic import Claim
+    from roadvib.fem.integrate import RunEstimate
+    from roadvib.profiles import Profile
+    from roadvib.reception.building import BuildingResult
+    from roadvib.reception.verdicts import Assessment
     from roadvib.scenario import Scenario, VehicleRun
     from roadvib.stochastic import PassageStatistics
 
@@ -83,6 +90,17 @@ __all__ = [
 ]
 
 logger = logging.getLogger(__name__)
+_Real = npt.NDArray[np.float64]
+#: A case warning (or a stored one): ``kind``, ``message``, ``category`` and more.
+_Warning = dict[str, Any]
+
+
+class PendingUncertainty(Protocol):
+    """What ``run_to_directory``'s ``uncertainty`` starts for a scenario
+    (:class:`roadvib.sweep.uncertainty.PendingUncertainty`)."""
+
+    def finish(self, cases: Sequence[CaseResult]) -> dict[str, Any]: ...
+    def close(self) -> None: ...
 
 
 @dataclass(eq=False)
@@ -99,8 +117,10 @@ class CaseResult:
     distance_line: GroundMotion | None = None
     #: what was propagated: cropped and ramped (loads_for_propagation), each wheel on its line
     propagated_loads: MovingLoads | None = None
-    metrics: dict = field(default_factory=dict)
-    assessments: list = field(default_factory=list)  # per receiver: list of Assessment
+    metrics: dict[str, Any] = field(default_factory=dict)
+    assessments: list[list[Assessment]] = field(
+        default_factory=list
+    )  # per receiver: list of Assessment
     #: what the user must know about this case, each a dict with at least ``kind`` (e.g.
     #: 'lift_off', 'load_outside_stretch', or a warning category's: 'accuracy', ...),
     #: ``message`` and ``category`` (the warning class's name, e.g. 'AccuracyWarning'):
@@ -108,22 +128,22 @@ class CaseResult:
     #: and the scenario's check warnings (kind 'check'); lift-off adds ``vehicle``,
     #: ``speed`` [m/s], ``axle``, ``time`` [s] and ``force`` [N] (the most negative contact
     #: force)
-    warnings: list = field(default_factory=list)
+    warnings: list[_Warning] = field(default_factory=list)
     #: the plan-view map (outputs.map): x_m, y_m [m], ppv_m_s and building_band_level_db
     #: arrays (n_y, n_x), or None
-    map: dict | None = None
+    map: dict[str, Any] | None = None
     #: the expected passage over a rough road (roadvib.stochastic.PassageStatistics) when
     #: analysis.roughness_method = "spectral": ``motion`` is then its deterministic part
     #: and ``metrics`` hold the expected values
-    statistics: object = None
+    statistics: PassageStatistics | None = None
     #: index of the vehicle in the scenario's ``vehicles`` (traffic flows name it)
     vehicle_index: int = 0
     #: the receivers that are buildings: roadvib.reception.building.BuildingResult each, in
     #: receiver order
-    buildings: list = field(default_factory=list)
+    buildings: list[BuildingResult] = field(default_factory=list)
     #: ground.method = "measured_mobility": the FTA detailed method's band levels and the
     #: model's prediction beside the measured mobility's (:func:`mobility_comparison`)
-    mobility: dict | None = None
+    mobility: dict[str, Any] | None = None
 
     @property
     def receiver_names(self) -> list[str]:
@@ -139,7 +159,9 @@ class CaseResult:
         return " · ".join([*parts, results.format_speed(self.speed)])
 
 
-def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: dict):
+def loads_for_propagation(
+    loads: MovingLoads, receivers: _Real, analysis: dict[str, Any]
+) -> MovingLoads:
     """The stretch of the pass that is propagated (:func:`roadvib.loads.window`).
 
     The loaded path runs ``approach_length`` beyond the receivers on each side (scenario
@@ -154,15 +176,18 @@ def loads_for_propagation(loads: MovingLoads, receivers: np.ndarray, analysis: d
     return window(loads, x_lo, x_hi, ramp)
 
 
-def propagation_points(sc) -> np.ndarray:
+def propagation_points(sc: Scenario) -> _Real:
     """The receivers and, after them, the PPV-against-distance line at the first receiver's
     x (one propagation call: they share the Green's functions) [m]."""
     line = sc.data["analysis"]["distance_line"]
     x_line = float(sc.receivers[0, 0])
-    return np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
+    points: _Real = np.vstack([sc.receivers, np.column_stack([np.full(len(line), x_line), line])])
+    return points
 
 
-def pass_loads(sc, road, run):
+def pass_loads(
+    sc: Scenario, road: RoadSurface | Profile, run: VehicleRun
+) -> tuple[MovingLoads, MovingLoads]:
     """The whole pass of ``run`` over ``road`` and the stretch of it that is propagated.
 
     ``road`` is a :class:`~roadvib.road.RoadSurface` (or one Profile under every wheel).
@@ -181,7 +206,7 @@ def pass_loads(sc, road, run):
         return loads, loads_for_propagation(loads, sc.receivers, sc.data["analysis"])
 
 
-def plan(sc) -> list:
+def plan(sc: Scenario) -> list[tuple[str, RunEstimate]]:
     """What the finite-element runs of a scenario will cost, before anything runs.
 
     Returns
@@ -222,14 +247,14 @@ def plan(sc) -> list:
 SITES = SiteCache(maxsize=4)
 
 
-def site_of(sc, loads, points):
+def site_of(sc: Scenario, loads: MovingLoads, points: _Real) -> Site:
     """The site operator of ``loads`` at ``points`` (:data:`SITES`: computed once per
     site, then reused); superposing ground models only."""
     geometry = geometry_of_loads(sc.propagator, loads, points, sc.data["analysis"]["frequency_max"])
     return SITES.get(geometry)
 
 
-def propagate(sc, loads, points) -> GroundMotion:
+def propagate(sc: Scenario, loads: MovingLoads, points: _Real) -> GroundMotion:
     """The ground motion of ``loads`` at ``points`` [m]: through the site operator of the
     superposing models (:func:`site_of`), through the 3-D model's own time march
     otherwise."""
@@ -241,15 +266,24 @@ def propagate(sc, loads, points) -> GroundMotion:
     return site_of(sc, loads, points).response(loads)
 
 
-def propagated_taper(sc, loads) -> np.ndarray:
+def propagated_taper(sc: Scenario, loads: MovingLoads) -> _Real:
     """The window that :func:`loads_for_propagation` puts on the forces of the pass
     ``loads``, sample by sample [-] (from a copy whose forces are the static loads)."""
     constant = loads.with_force(np.broadcast_to(loads.static_force[:, None], loads.force.shape))
     windowed = loads_for_propagation(constant, sc.receivers, sc.data["analysis"])
-    return windowed.force[0] / windowed.static_force[0]
+    taper: _Real = windowed.force[0] / windowed.static_force[0]
+    return taper
 
 
-def expected_case(sc, run, loads, propagated, points, motion, derived=()):
+def expected_case(
+    sc: Scenario,
+    run: VehicleRun,
+    loads: MovingLoads,
+    propagated: MovingLoads,
+    points: _Real,
+    motion: GroundMotion,
+    derived: Sequence[tuple[int, Any, GroundMotion]] = (),
+) -> PassageStatistics:
     """The statistics of a passage over the scenario's rough road (``roughness_method =
     "spectral"``): ``motion`` is the deterministic part (the smooth road with its
     features) at ``points``, the receivers first (:func:`roadvib.stochastic.expected_passage`)."""
@@ -317,7 +351,7 @@ def _case_motion(
     sc: Scenario,
     road: RoadSurface,
     run: VehicleRun,
-    points: np.ndarray,
+    points: _Real,
     names: list[str] | None = None,
 ) -> tuple[MovingLoads, MovingLoads, GroundMotion]:
     """The whole pass, its propagated stretch and their motion at ``points`` (named
@@ -330,12 +364,14 @@ def _case_motion(
 
 #: The map tables of this process (distance grid × frequencies), by content, as SITES:
 #: each with the warnings of building it, issued again with every case that reuses it.
-MAP_TABLES: OrderedDict = OrderedDict()
+MAP_TABLES: OrderedDict[str, tuple[vibration_map.MapTable, list[tuple[str, type[Warning]]]]] = (
+    OrderedDict()
+)
 #: How many map tables a process keeps.
 MAP_TABLES_KEPT = 2
 
 
-def _map_key(geometry) -> str:
+def _map_key(geometry: vibration_map.MapGeometry) -> str:
     digest = hashlib.sha256(propagator_key(geometry.propagator).encode())
     digest.update(f"{geometry.speed!r} {geometry.dt!r} {geometry.n_fft} {geometry.stride}".encode())
     for arr in (geometry.x, geometry.y, geometry.wheel_lines, geometry.path_x, geometry.nodes):
@@ -344,7 +380,7 @@ def _map_key(geometry) -> str:
     return digest.hexdigest()
 
 
-def case_map(sc, loads) -> dict | None:
+def case_map(sc: Scenario, loads: MovingLoads) -> dict[str, Any] | None:
     """The plan-view map of a pass (``outputs.map``): PPV [m/s] and the 5-30 Hz band level
     [dB re 1e-9 m/s] on the grid, with the grid's x, y [m]; None when not asked or for the
     3-D FEM (no superposition). The map's table is kept for the next case on the site."""
@@ -386,12 +422,12 @@ def case_map(sc, loads) -> dict | None:
 #: The propagated loads :func:`site_plan` computed, by content (the vehicle's table, its
 #: run, the road's samples, the analysis, the receivers): checking files that differ
 #: elsewhere (a sweep's cases, an edit of the ground) does not compute a pass again.
-_PLANNED_PASSES: OrderedDict = OrderedDict()
+_PLANNED_PASSES: OrderedDict[str, MovingLoads] = OrderedDict()
 #: How many of them are kept (the loads of one pass, ~0.1-1 MB).
 PLANNED_PASSES_KEPT = 64
 
 
-def _planned_pass(sc, road, run):
+def _planned_pass(sc: Scenario, road: RoadSurface | Profile, run: VehicleRun) -> MovingLoads:
     """The propagated loads of ``run`` over ``road`` (:func:`pass_loads`), remembered."""
     vehicle = sc.data["vehicles"][run.vehicle_index]
     spec = [vehicle, run.speed, run.lane_offset, run.contact, sc.data["analysis"]]
@@ -407,7 +443,7 @@ def _planned_pass(sc, road, run):
     return _PLANNED_PASSES[key]
 
 
-def planned_passes(sc) -> list:
+def planned_passes(sc: Scenario) -> list[tuple[str, VehicleRun, MovingLoads]]:
     """(road name, run, propagated loads) of every case, in the run's order, as the plan
     computes them (remembered: :func:`site_plan` and the cost of the map reuse them)."""
     return [
@@ -417,13 +453,13 @@ def planned_passes(sc) -> list:
     ]
 
 
-def map_key(geometry) -> str:
+def map_key(geometry: vibration_map.MapGeometry) -> str:
     """The content key under which :data:`MAP_TABLES` keeps the map table of ``geometry``
     (a :class:`~roadvib.ground.vibration_map.MapGeometry`)."""
     return _map_key(geometry)
 
 
-def site_plan(sc) -> list:
+def site_plan(sc: Scenario) -> list[tuple[SiteGeometry, list[str]]]:
     """The sites a run of ``sc`` will compute, before anything is propagated.
 
     Returns
@@ -439,7 +475,7 @@ def site_plan(sc) -> list:
         return []
     f_max = sc.data["analysis"]["frequency_max"]
     points = propagation_points(sc)
-    sites: dict = {}
+    sites: dict[str, tuple[SiteGeometry, list[str]]] = {}
     for road_name, road in sc.roads.items():
         for run in sc.runs:
             geometry = geometry_of_loads(sc.propagator, _planned_pass(sc, road, run), points, f_max)
@@ -456,7 +492,7 @@ BASE_MEMORY = 0.25e9
 SITE_BASE_MEMORY = 0.16e9
 
 
-def planned_memory(sc) -> tuple[float, str]:
+def planned_memory(sc: Scenario) -> tuple[float, str]:
     """The planned peak memory of a run of ``sc`` by superposition [B], and how it comes
     about; (0, "") for the 3-D FEM (its propagator plans and refuses its own memory).
 
@@ -496,7 +532,7 @@ def planned_memory(sc) -> tuple[float, str]:
     return peak, text
 
 
-def memory_problem(sc) -> tuple[str | None, str | None]:
+def memory_problem(sc: Scenario) -> tuple[str | None, str | None]:
     """(problem, warning) of a run's planned memory against :func:`roadvib.machine.memory_limit`:
     a problem above the limit, a warning above half of it, in scenario terms."""
     from roadvib import machine
@@ -528,7 +564,7 @@ def memory_problem(sc) -> tuple[str | None, str | None]:
     return None, None
 
 
-def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
+def run_scenario(sc: Scenario, *, quiet: bool = True) -> list[CaseResult]:
     """Run every road variant × vehicle × speed of a scenario.
 
     Each case is computed inside :func:`roadvib._checks.collecting`: every warning the
@@ -557,7 +593,7 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     for road_name, run in progress.bar(
         cases, description=sc.title, unit="case", enabled=False if quiet else None
     ):
-        caught: list[dict] = []
+        caught: list[_Warning] = []
         # every warning the library issues while the case is computed is stored with it
         with _checks.collecting(caught):
             case = _run_case(sc, road_name, run, points, names)
@@ -567,7 +603,9 @@ def run_scenario(sc, *, quiet: bool = True) -> list[CaseResult]:
     return out
 
 
-def _run_case(sc, road_name: str, run, points, names) -> CaseResult:
+def _run_case(
+    sc: Scenario, road_name: str, run: VehicleRun, points: _Real, names: list[str]
+) -> CaseResult:
     """One road × vehicle × speed of :func:`run_scenario`, with the runner's own flags."""
     analysis = sc.data["analysis"]
     n_rec = sc.receivers.shape[0]
@@ -607,7 +645,7 @@ def _run_case(sc, road_name: str, run, points, names) -> CaseResult:
     return case
 
 
-def mobility_comparison(sc, propagated, case) -> dict:
+def mobility_comparison(sc: Scenario, propagated: MovingLoads, case: CaseResult) -> dict[str, Any]:
     """The FTA detailed method at the receivers (force density × line mobility,
     :func:`roadvib.ground.measured.fta_band_energy`) and the prediction of the scenario's
     layers and half-space (``sc.model``), beside the measured mobility's own: band levels
@@ -620,8 +658,13 @@ def mobility_comparison(sc, propagated, case) -> dict:
     motion = case.motion
     bands = band_levels(motion, frequency_max=f_max)
     duration = motion.time.size / motion.sampling_rate
+    # sc.model is set for a measured-mobility ground only: sc.propagator is its mobility
     energy = fta_band_energy(
-        sc.propagator, propagated, sc.receivers, bands.mid_frequency, metrics.band_filter_gain
+        sc.propagator,  # type: ignore[arg-type]
+        propagated,
+        sc.receivers,
+        bands.mid_frequency,
+        metrics.band_filter_gain,
     )
     geometry = geometry_of_loads(sc.model, propagated, sc.receivers, f_max)
     model = SITES.get(geometry).response(propagated)
@@ -637,7 +680,7 @@ def mobility_comparison(sc, propagated, case) -> dict:
     }
 
 
-def judge_case(sc, case) -> None:
+def judge_case(sc: Scenario, case: CaseResult) -> None:
     """The verdicts of a computed case: at each receiver in the free field, or, for a
     receiver that is a building, at its foundation and floors (``case.buildings``); for a
     case that a ``[traffic]`` flow counts, the standards of a period are judged over the
@@ -667,8 +710,13 @@ def judge_case(sc, case) -> None:
 
 # -- saving ----------------------------------------------------------------------------------
 def run_to_directory(
-    scenarios, output: Path, *, force: bool = False, quiet: bool = True, uncertainty=None
-):
+    scenarios: Sequence[Scenario],
+    output: str | Path,
+    *,
+    force: bool = False,
+    quiet: bool = True,
+    uncertainty: Callable[..., PendingUncertainty | None] | None = None,
+) -> dict[str, Any]:
     """Run scenarios and write every result file into ``output``, atomically.
 
     The folder is claimed before anything is computed (:func:`roadvib.atomic.claim`): a
@@ -702,12 +750,18 @@ def run_to_directory(
         return _write_results(claimed, scenarios, all_cases, quiet, blocks)
 
 
-def _write_results(claimed, scenarios, all_cases, quiet: bool, blocks=()) -> dict:
+def _write_results(
+    claimed: Claim,
+    scenarios: Sequence[Scenario],
+    all_cases: Sequence[list[CaseResult]],
+    quiet: bool,
+    blocks: Sequence[dict[str, Any] | None] = (),
+) -> dict[str, Any]:
     """Every result file of a run, staged and swapped into the claimed folder."""
     with claimed.staging() as staging:
         for i, sc in enumerate(scenarios):
             (staging / f"scenario-{i}.resolved.toml").write_text(sc.resolved_toml())
-        caught: list[dict] = []
+        caught: list[_Warning] = []
         with _checks.collecting(caught):
             doc = results.results_document(scenarios, all_cases)
         for entry, block in zip(doc["scenarios"], blocks, strict=False):

@@ -28,7 +28,6 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 UNCHECKED = (
     "roadvib.fem",
     "roadvib.scenario",
-    "roadvib.cli",
 )
 
 

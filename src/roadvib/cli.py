@@ -15,10 +15,19 @@ import signal
 import sys
 import textwrap
 import warnings
+from collections.abc import Callable, Sequence
 from importlib import resources
 from pathlib import Path
+from types import FrameType
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO, TypeVar
 
 from roadvib import __version__
+
+if TYPE_CHECKING:
+    from roadvib.cost import Estimate
+    from roadvib.scenario import Scenario
+
+_T = TypeVar("_T")
 
 __all__ = ["main"]
 
@@ -32,7 +41,7 @@ TERMINAL_WIDTH = 120
 class _Parser(argparse.ArgumentParser):
     """argparse that raises instead of exiting, so ``main`` returns the exit code."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         raise _UsageError(f"{self.prog}: {message}")
 
 
@@ -40,7 +49,7 @@ class _UsageError(Exception):
     pass
 
 
-def _global_options(parser, default) -> None:
+def _global_options(parser: argparse.ArgumentParser, default: str | None) -> None:
     """--quiet and --log-level, on the main parser (with defaults) and again on every
     subcommand (``default=SUPPRESS``, so they do not reset a value given before it)."""
     parser.add_argument(
@@ -75,7 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     _global_options(common, argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    add = functools.partial(sub.add_parser, parents=[common])
+    # typeshed asks the parents to be of the subcommands' class; any ArgumentParser works
+    add = functools.partial(sub.add_parser, parents=[common])  # type: ignore[list-item]
 
     p = add("init", help="write a commented scenario template")
     p.add_argument("file", nargs="?", default="scenario.toml", type=Path)
@@ -122,7 +132,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _cmd_init(args) -> int:
+def _cmd_init(args: argparse.Namespace) -> int:
     if args.file.exists() and not args.force:
         print(f"roadvib: {args.file} exists; use --force to overwrite", file=sys.stderr)
         return EXIT_USAGE
@@ -133,7 +143,7 @@ def _cmd_init(args) -> int:
     return EXIT_OK
 
 
-def _cmd_check(args) -> int:
+def _cmd_check(args: argparse.Namespace) -> int:
     from roadvib import preflight, runner, scenario, sweep
     from roadvib.design import spec as design_spec
 
@@ -166,7 +176,7 @@ def _cmd_check(args) -> int:
     return EXIT_OK
 
 
-def _print_cost(sc, path: Path, quiet: bool):
+def _print_cost(sc: Scenario, path: Path, quiet: bool) -> Estimate | None:
     """The planned cost of a run of ``sc`` on stderr, before the resolved scenario (each
     piece's time and the peak memory); returns the plan (None when it cannot be made)."""
     from roadvib import cost, preflight
@@ -177,7 +187,7 @@ def _print_cost(sc, path: Path, quiet: bool):
     return spent
 
 
-def _print_valid(sc, spent) -> None:
+def _print_valid(sc: Scenario, spent: Estimate | None) -> None:
     """The last line of a valid check, on stderr: "valid: 4 cases, about 2 min and 0.7 GB"."""
     from roadvib import cost
 
@@ -188,14 +198,14 @@ def _print_valid(sc, spent) -> None:
         print(cost.summary(spent), file=sys.stderr)
 
 
-def _quietly(fn, *args):
+def _quietly(fn: Callable[..., _T], *args: Any) -> _T:
     """``fn(*args)`` with the library's warnings silenced (check has reported them)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return fn(*args)
 
 
-def _print_plan(scenarios, quiet: bool) -> None:
+def _print_plan(scenarios: Sequence[Scenario], quiet: bool) -> None:
     """Size, memory and expected time of the finite-element runs, before they start."""
     from roadvib import runner
 
@@ -206,12 +216,12 @@ def _print_plan(scenarios, quiet: bool) -> None:
             print(f"roadvib: {sc.title}, {label}: {estimate.summary()}", file=sys.stderr)
 
 
-def _cmd_run(args) -> int:
+def _cmd_run(args: argparse.Namespace) -> int:
     from roadvib import runner
 
     sc = _load(args.file)
     _print_plan([sc], args.quiet)
-    hook = None
+    hook: Callable[..., runner.PendingUncertainty | None] | None = None
     if sc.data["analysis"].get("uncertainty") is not None:
         from roadvib.sweep.uncertainty import start_uncertainty as hook
     doc = runner.run_to_directory(
@@ -223,7 +233,7 @@ def _cmd_run(args) -> int:
     return EXIT_OK
 
 
-def _print_case_warnings(doc) -> None:
+def _print_case_warnings(doc: dict[str, Any]) -> None:
     """Each warning the run stored with a case, once, on stderr: ``warning: <case>:
     <message>`` (the traffic's with its period); the scenario's check warnings (kind
     'check') were printed before the run."""
@@ -240,7 +250,7 @@ def _print_case_warnings(doc) -> None:
                 print(f"warning: traffic {where}: {w['message']}", file=sys.stderr)
 
 
-def _print_results(doc, output: Path) -> None:
+def _print_results(doc: dict[str, Any], output: Path) -> None:
     """The tables of a finished run: loads, verdicts (``!`` flags a case with warnings,
     printed on stderr after them), the comparison (several scenarios or road variants), the
     band levels, then the one-line conclusion (the report's)."""
@@ -266,17 +276,18 @@ def _print_results(doc, output: Path) -> None:
     print(f"report: {output / 'report.html'}")
 
 
-def _conclusion_of(doc) -> str:
+def _conclusion_of(doc: dict[str, Any]) -> str:
     """The document's one-line conclusion (results/conclusion.py), the same as the report's."""
     from roadvib import results
 
     if "conclusion" in doc:
-        return doc["conclusion"]
+        stored: str = doc["conclusion"]
+        return stored
     expected = any("statistics" in case for _, case in results.case_rows(doc))
     return results.conclusion.conclusion(results.verdict_rows(doc), expected=expected)
 
 
-def _cmd_compare(args) -> int:
+def _cmd_compare(args: argparse.Namespace) -> int:
     from roadvib import runner
 
     scenarios = [_load(f) for f in args.files]
@@ -288,7 +299,7 @@ def _cmd_compare(args) -> int:
     return EXIT_OK
 
 
-def _cmd_report(args) -> int:
+def _cmd_report(args: argparse.Namespace) -> int:
     """``roadvib report DIR``: report.html rebuilt from a run's results.json and data.npz,
     or from a design folder's design.json."""
     if (args.directory / "design.json").is_file():
@@ -309,7 +320,7 @@ def _cmd_report(args) -> int:
     return EXIT_OK
 
 
-def _add_sweep_parser(add) -> None:
+def _add_sweep_parser(add: Callable[..., argparse.ArgumentParser]) -> None:
     p = add("sweep", help="run a parameter study on Dask; cases.csv and report.html in DIR")
     p.add_argument("file", type=Path, metavar="SWEEP.toml")
     p.add_argument("-o", "--output", type=Path, metavar="DIR", help="required unless --dry-run")
@@ -327,7 +338,7 @@ def _add_sweep_parser(add) -> None:
     _max_cases(p)
 
 
-def _max_cases(p) -> None:
+def _max_cases(p: argparse.ArgumentParser) -> None:
     from roadvib.sweep.spec import MAX_CASES
 
     p.add_argument(
@@ -339,7 +350,7 @@ def _max_cases(p) -> None:
     )
 
 
-def _cmd_sweep(args) -> int:
+def _cmd_sweep(args: argparse.Namespace) -> int:
     from roadvib import sweep
 
     if args.workers is not None and args.workers < 1:
@@ -384,7 +395,7 @@ def _cmd_sweep(args) -> int:
     return EXIT_OK
 
 
-def _load(path: Path, *, every: bool = False):
+def _load(path: Path, *, every: bool = False) -> Scenario:
     """The scenario of ``path``, checked for everything a run would meet
     (:func:`roadvib.preflight.check`): its problems raise ``ScenarioError`` (exit 2); its
     warnings are printed here, once, on stderr, before anything is computed -- for a run
@@ -399,13 +410,13 @@ def _load(path: Path, *, every: bool = False):
     return sc
 
 
-def _invalid_design(exc) -> int:
+def _invalid_design(exc: Exception) -> int:
     """A design file's problems, headed "invalid design" (exit 2)."""
     print(f"roadvib: invalid design: {exc}", file=sys.stderr)
     return EXIT_USAGE
 
 
-def _check_design(args) -> int:
+def _check_design(args: argparse.Namespace) -> int:
     """``roadvib check DESIGN.toml``: the design as it will run (site, frame, families,
     budget, calming test) and its estimated time from a candidate's cost measured here;
     the design's and the site scenario's warnings on stderr, the site's prefixed
@@ -419,7 +430,8 @@ def _check_design(args) -> int:
         warnings.simplefilter("always")
         try:
             design = spec.load(args.file)
-            site = preflight.check(design.site.scenario.source)
+            # a design read from a file names its site's scenario file: a source
+            site = preflight.check(design.site.scenario.source)  # type: ignore[arg-type]
         except spec.DesignError as exc:
             return _invalid_design(exc)
         except scenario.ScenarioError as exc:
@@ -441,7 +453,7 @@ def _check_design(args) -> int:
     return EXIT_OK
 
 
-def _cmd_design(args) -> int:
+def _cmd_design(args: argparse.Namespace) -> int:
     from roadvib.design import spec
     from roadvib.design.run import run_design
 
@@ -555,7 +567,7 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM (``timeout``, schedulers, ``docker stop``, ``kill``), handled like Ctrl-C."""
 
 
-def _on_sigterm(signum, frame):
+def _on_sigterm(signum: int, frame: FrameType | None) -> NoReturn:
     raise Terminated()
 
 
@@ -572,7 +584,7 @@ def _quiet_dask(level: str) -> None:
         logging.getLogger("distributed").setLevel(logging.CRITICAL)
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run ``roadvib`` with ``argv`` (default ``sys.argv[1:]``); return the exit code.
 
     SIGTERM is handled like SIGINT: the command stops, removes what it was staging and
@@ -593,7 +605,14 @@ def main(argv=None) -> int:
             sys.modules["roadvib.machine"].set_memory_limit(None)
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     """A warning that no case stored (the runner keeps those of its cases), on stderr:
     roadvib's as ``warning: <message>``, others as Python formats them."""
     from roadvib._checks import RoadvibWarning
@@ -605,7 +624,7 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
         (sys.stderr if file is None else file).write(text)
 
 
-def _main(argv) -> int:
+def _main(argv: Sequence[str] | None) -> int:
     from roadvib.atomic import OutputFolderError
     from roadvib.results.folder import ResultsFolderError
     from roadvib.scenario import ScenarioError

@@ -15,9 +15,12 @@ density, the zone, the band and the Courant factor (:class:`ZoneParameters`).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from roadvib import _checks
 from roadvib.ground.material import Material
@@ -50,7 +53,9 @@ def rayleigh_coefficients(loss_factor: float, f1: float, f2: float) -> tuple[flo
     return loss_factor * w1 * w2 / (w1 + w2), loss_factor / (w1 + w2)
 
 
-def material_rayleigh(materials, band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+def material_rayleigh(
+    materials: Sequence[Material], band: tuple[float, float]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Rayleigh α [1/s] and β [s] of each material (no zone): Kelvin--Voigt β = D,
     hysteretic η fitted at the two frequencies of ``band`` [Hz], undamped 0."""
     alpha = np.zeros(len(materials))
@@ -63,13 +68,23 @@ def material_rayleigh(materials, band: tuple[float, float]) -> tuple[np.ndarray,
     return alpha, beta
 
 
-def zone_alpha_max(shear_velocity, attenuation: float, thickness: float):
+@overload
+def zone_alpha_max(shear_velocity: float, attenuation: float, thickness: float) -> float: ...
+@overload
+def zone_alpha_max(
+    shear_velocity: NDArray[np.float64], attenuation: float, thickness: float
+) -> NDArray[np.float64]: ...
+def zone_alpha_max(
+    shear_velocity: float | NDArray[np.float64], attenuation: float, thickness: float
+) -> float | NDArray[np.float64]:
     """α_max = 3 c_s ln(1/A) / L [1/s] of the damping zone, for shear velocities c_s [m/s]
     (a number or an array), round-trip amplitude ratio A [-] and zone thickness L [m]."""
     return 3.0 * shear_velocity * math.log(1.0 / attenuation) / thickness
 
 
-def design_band(frequency_max: float, frequency_min, elements_per_wavelength: float) -> float:
+def design_band(
+    frequency_max: float, frequency_min: float | None, elements_per_wavelength: float
+) -> float:
     """The FE models' lowest design frequency [Hz]: ``frequency_min`` (default frequency_max/4), in
     (0, frequency_max]; an :class:`~roadvib.AccuracyWarning` when ``elements_per_wavelength``
     < 6 (Q1 dispersion at f_max)."""
@@ -83,13 +98,15 @@ def design_band(frequency_max: float, frequency_min, elements_per_wavelength: fl
     return _checks.in_range("frequency_min", fmin, 0.0, frequency_max, "Hz", low_inclusive=False)
 
 
-def check_frequency_band(frequency, frequency_max: float, frequency_min: float) -> np.ndarray:
+def check_frequency_band(
+    frequency: ArrayLike, frequency_max: float, frequency_min: float
+) -> NDArray[np.float64]:
     """|frequency| [Hz] checked against a FE model's band; shared by the FE ``green_zz``.
 
     Raises above ``frequency_max`` (the mesh and pulse limit); warns below ``frequency_min``, where
     the damping zone is thinner than the wavelength.
     """
-    fa = np.abs(frequency)
+    fa: NDArray[np.float64] = np.abs(frequency)
     if np.any(fa > frequency_max * (1 + 1e-12)):
         raise ValueError(
             f"frequency must be <= frequency_max = {frequency_max:g} Hz (mesh and pulse limit), "

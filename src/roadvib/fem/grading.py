@@ -10,10 +10,15 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Iterable, Sequence
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from roadvib.ground.material import Layer
+
+_T = TypeVar("_T")
 
 __all__ = [
     "distinct_materials",
@@ -27,7 +32,7 @@ __all__ = [
 ]
 
 
-def uniform_coordinates(start: float, stop: float, max_size: float) -> np.ndarray:
+def uniform_coordinates(start: float, stop: float, max_size: float) -> NDArray[np.float64]:
     """Nodes from ``start`` to ``stop`` [m] at equal spacing no larger than ``max_size`` [m]."""
     n = max(1, math.ceil((stop - start) / max_size - 1e-9))
     return np.linspace(start, stop, n + 1)
@@ -40,7 +45,7 @@ def graded_coordinates(
     growth: float,
     max_size: float,
     group: int = 1,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     """Nodes from ``start`` over ``thickness`` [m], sizes growing geometrically.
 
     The first element is ``first_size`` [m] times ``growth``; sizes grow by ``growth`` per
@@ -49,7 +54,7 @@ def graded_coordinates(
     3-D kernel treat them as one run). The last node lands exactly on ``start + thickness``
     (sizes are scaled by the small factor needed).
     """
-    sizes = []
+    sizes: list[float] = []
     total = 0.0
     k = 0
     while total < thickness * (1 - 1e-9):
@@ -57,11 +62,21 @@ def graded_coordinates(
         sizes.append(size)
         total += size
         k += 1
-    sizes = np.asarray(sizes) * (thickness / total)
-    return start + np.concatenate([[0.0], np.cumsum(sizes)])
+    scaled = np.asarray(sizes) * (thickness / total)
+    out: NDArray[np.float64] = start + np.concatenate([[0.0], np.cumsum(scaled)])
+    return out
 
 
-def graded_axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth, group=1) -> np.ndarray:
+def graded_axis(
+    breaks: Sequence[float],
+    h: float,
+    zone_lo: bool,
+    zone_hi: bool,
+    zone: float,
+    h_cap: float,
+    growth: float,
+    group: int = 1,
+) -> NDArray[np.float64]:
     """Nodes through the sorted break points [m], uniform pieces <= ``h`` [m], and graded
     zones of thickness ``zone`` [m] beyond the last (``zone_hi``) and before the first
     (``zone_lo``) break, sizes capped at max(h_cap, h) [m] (see :func:`graded_coordinates`)."""
@@ -79,7 +94,7 @@ def graded_axis(breaks, h, zone_lo, zone_hi, zone, h_cap, growth, group=1) -> np
     return x
 
 
-def layer_tops(layers) -> list[float]:
+def layer_tops(layers: Iterable[Layer]) -> list[float]:
     """z of the top of every layer and of the bottom of the last one [m] (z up, surface 0):
     ``[0, -t_1, -t_1 - t_2, ...]``; raises TypeError unless ``layers`` holds Layer objects."""
     tops = [0.0]
@@ -90,22 +105,25 @@ def layer_tops(layers) -> list[float]:
     return tops
 
 
-def distinct_materials(materials) -> list:
+def distinct_materials(materials: Iterable[_T]) -> list[_T]:
     """The distinct materials (by equality), in order of first appearance."""
-    distinct = []
+    distinct: list[_T] = []
     for m in materials:
         if m not in distinct:
             distinct.append(m)
     return distinct
 
 
-def layer_index(bottoms, z) -> np.ndarray:
+def layer_index(bottoms: ArrayLike, z: ArrayLike) -> NDArray[np.intp]:
     """Index of the layer holding each height ``z`` [m], given the layers' bottoms [m]
     (decreasing, the interfaces between layers): 0 above the first bottom, and so on."""
-    return np.searchsorted(-np.asarray(bottoms), -np.asarray(z), side="right")
+    index: NDArray[np.intp] = np.searchsorted(-np.asarray(bottoms), -np.asarray(z), side="right")
+    return index
 
 
-def layered_coordinates(bounds, sizes, min_elements: int) -> np.ndarray:
+def layered_coordinates(
+    bounds: Sequence[float], sizes: Sequence[float], min_elements: int
+) -> NDArray[np.float64]:
     """Nodes of a stack of layers: layer k from ``bounds[k+1]`` up to ``bounds[k]`` [m]
     (decreasing bounds) divided evenly into elements no larger than ``sizes[k]`` [m], at least
     ``min_elements``; increasing, nodes on every bound."""
@@ -117,7 +135,9 @@ def layered_coordinates(bounds, sizes, min_elements: int) -> np.ndarray:
     return np.unique(np.concatenate(parts))
 
 
-def zone_below(z, zone: float, growth: float, max_size: float) -> np.ndarray:
+def zone_below(
+    z: NDArray[np.float64], zone: float, growth: float, max_size: float
+) -> NDArray[np.float64]:
     """``z`` [m] (increasing) extended downwards by a graded zone of thickness ``zone`` [m]
     that starts from the first element's size and grows up to ``max_size`` [m]."""
     zz = graded_coordinates(0.0, zone, z[1] - z[0], growth, max_size)

@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
 
 from roadvib import _checks
 
@@ -93,7 +95,7 @@ def _duration(seconds: float) -> str:
 
 
 def highest_angular_frequency(
-    stiffness: sp.spmatrix, mass: np.ndarray, *, tol: float = 1e-3
+    stiffness: sp.spmatrix, mass: NDArray[np.float64], *, tol: float = 1e-3
 ) -> float:
     """Largest circular eigenfrequency ω_max [rad/s] of K φ = ω² M φ, M diagonal.
 
@@ -123,20 +125,20 @@ def stable_time_step(omega_max: float, beta_max: float = 0.0) -> float:
 
 
 def central_difference(
-    stiffness,
-    mass,
-    damping_mass,
-    damping_stiffness,
-    load_vector,
-    load_history,
-    time_step,
-    n_steps,
-    record,
-    record_every=1,
+    stiffness: sp.spmatrix,
+    mass: NDArray[np.float64],
+    damping_mass: NDArray[np.float64],
+    damping_stiffness: sp.spmatrix | None,
+    load_vector: NDArray[np.float64],
+    load_history: NDArray[np.float64],
+    time_step: float,
+    n_steps: int,
+    record: NDArray[np.intp],
+    record_every: int = 1,
     *,
-    beta_uniform=None,
-    progress=None,
-):
+    beta_uniform: float | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> NDArray[np.float64]:
     """Explicit central differences from rest; returns recorded dofs every few steps.
 
     Parameters
@@ -215,19 +217,19 @@ def central_difference(
 
 
 def newmark(
-    stiffness,
-    mass,
-    damping_mass,
-    damping_stiffness,
-    load_vector,
-    load_history,
-    time_step,
-    n_steps,
-    record,
-    record_every=1,
+    stiffness: sp.spmatrix,
+    mass: NDArray[np.float64] | sp.spmatrix,
+    damping_mass: NDArray[np.float64],
+    damping_stiffness: sp.spmatrix | None,
+    load_vector: NDArray[np.float64],
+    load_history: NDArray[np.float64],
+    time_step: float,
+    n_steps: int,
+    record: NDArray[np.intp],
+    record_every: int = 1,
     *,
-    progress=None,
-):
+    progress: Callable[[int], object] | None = None,
+) -> NDArray[np.float64]:
     """Newmark average acceleration from rest; same arguments and return as
     :func:`central_difference`, except that ``mass`` may be a sparse matrix (β K is taken
     implicitly here)."""

@@ -10,9 +10,11 @@ analytic transform (``docs/fem.md``).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "PULSE_LEVEL_AT_FMAX",
@@ -44,10 +46,10 @@ class ImpulseResponse:
         Vertical displacement, positive down (along the force) [m].
     """
 
-    time: np.ndarray
-    force: np.ndarray
-    distance: np.ndarray
-    displacement: np.ndarray
+    time: NDArray[np.float64]
+    force: NDArray[np.float64]
+    distance: NDArray[np.float64]
+    displacement: NDArray[np.float64]
 
 
 class GaussianPulseSource:
@@ -64,11 +66,11 @@ class GaussianPulseSource:
         """Standard deviation σ [s] of the Gaussian force pulse of ``green_zz``."""
         return pulse_width(self.frequency_max)
 
-    def pulse(self, t) -> np.ndarray:
+    def pulse(self, t: ArrayLike) -> NDArray[np.float64]:
         """Force pulse [N] at times ``t`` [s]: unit-peak Gaussian centred at 5σ."""
         return gaussian_pulse(t, self.pulse_width)
 
-    def pulse_spectrum(self, frequency) -> np.ndarray:
+    def pulse_spectrum(self, frequency: ArrayLike) -> NDArray[np.complex128]:
         """Fourier transform of :meth:`pulse` [N s] at ``frequency`` [Hz] (e^{+iωt})."""
         return gaussian_pulse_spectrum(frequency, self.pulse_width)
 
@@ -79,18 +81,28 @@ def pulse_width(frequency_max: float) -> float:
     return math.sqrt(2.0 * math.log(1.0 / PULSE_LEVEL_AT_FMAX)) / (2.0 * math.pi * frequency_max)
 
 
-def gaussian_pulse(t, sigma: float) -> np.ndarray:
+def gaussian_pulse(t: ArrayLike, sigma: float) -> NDArray[np.float64]:
     """Force pulse [N] at times ``t`` [s]: unit-peak Gaussian of width σ centred at 5σ."""
-    return np.exp(-0.5 * ((np.asarray(t) - 5.0 * sigma) / sigma) ** 2)
+    p: NDArray[np.float64] = np.exp(-0.5 * ((np.asarray(t) - 5.0 * sigma) / sigma) ** 2)
+    return p
 
 
-def gaussian_pulse_spectrum(frequency, sigma: float) -> np.ndarray:
+def gaussian_pulse_spectrum(frequency: ArrayLike, sigma: float) -> NDArray[np.complex128]:
     """Fourier transform of :func:`gaussian_pulse` [N s] (e^{+iωt} convention)."""
     w = 2 * np.pi * np.asarray(frequency, dtype=float)
-    return sigma * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * sigma) ** 2 - 1j * w * 5.0 * sigma)
+    s: NDArray[np.complex128] = (
+        sigma * math.sqrt(2 * math.pi) * np.exp(-0.5 * (w * sigma) ** 2 - 1j * w * 5.0 * sigma)
+    )
+    return s
 
 
-def deconvolved_spectra(cache: dict, frequencies, time, records, pulse_spectrum) -> np.ndarray:
+def deconvolved_spectra(
+    cache: dict[float, NDArray[np.complex128]],
+    frequencies: NDArray[np.float64] | Sequence[float],
+    time: NDArray[np.float64],
+    records: NDArray[np.float64],
+    pulse_spectrum: Callable[[NDArray[np.float64]], NDArray[np.complex128]],
+) -> NDArray[np.complex128]:
     """Transfer functions from recorded pulse responses, cached per frequency.
 
     ``G(f) = [Σ_n u(t_n) e^{-i2πf t_n} Δt] / P(f)``: the Fourier transform of each recorded

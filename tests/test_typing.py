@@ -29,7 +29,6 @@ UNCHECKED = (
     "roadvib.ground.site",
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
-    "roadvib.fem.axisymmetric",
     "roadvib.fem.box3d",
     "roadvib.scenario",
     "roadvib.runner",

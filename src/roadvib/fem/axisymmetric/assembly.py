@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import ArrayLike, NDArray
 
 from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh
 
@@ -54,19 +56,21 @@ class AxisymmetricSystem:
 
     stiffness: sp.csr_matrix
     damping_stiffness: sp.csr_matrix | None
-    mass: np.ndarray
-    damping_mass: np.ndarray
+    mass: NDArray[np.float64]
+    damping_mass: NDArray[np.float64]
     consistent_mass: sp.csr_matrix
-    free: np.ndarray
-    surface_uz: np.ndarray
-    surface_r: np.ndarray
+    free: NDArray[np.intp]
+    surface_uz: NDArray[np.intp]
+    surface_r: NDArray[np.float64]
     n_dofs: int
 
 
-def _forms():
+def _forms() -> tuple[Any, Any]:
+    # scikit-fem ships no type information: its forms (BilinearForm, an untyped decorator)
+    # and the fields they see are Any to the checker
     from skfem import BilinearForm
 
-    def strains(u, r):
+    def strains(u: Any, r: Any) -> tuple[Any, Any, Any, Any]:
         grad = u.grad  # grad[i, j] = ∂u_i/∂x_j
         err = grad[0, 0]
         ezz = grad[1, 1]
@@ -74,8 +78,8 @@ def _forms():
         erz = 0.5 * (grad[0, 1] + grad[1, 0])
         return err, ezz, ett, erz
 
-    @BilinearForm
-    def stiffness(u, v, w):
+    @BilinearForm  # type: ignore[untyped-decorator]  # scikit-fem is untyped
+    def stiffness(u: Any, v: Any, w: Any) -> Any:
         r = w.x[0]
         eu = strains(u, r)
         ev = strains(v, r)
@@ -84,8 +88,8 @@ def _forms():
         inner = eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2] + 2.0 * eu[3] * ev[3]
         return 2.0 * math.pi * (w.lam * tr_u * tr_v + 2.0 * w.mu * inner) * r
 
-    @BilinearForm
-    def mass(u, v, w):
+    @BilinearForm  # type: ignore[untyped-decorator]  # scikit-fem is untyped
+    def mass(u: Any, v: Any, w: Any) -> Any:
         return 2.0 * math.pi * w.rho * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
 
     return stiffness, mass
@@ -93,8 +97,8 @@ def _forms():
 
 def assemble(
     mesh: AxisymmetricMesh,
-    element_alpha: np.ndarray,
-    element_beta: np.ndarray,
+    element_alpha: NDArray[np.float64],
+    element_beta: NDArray[np.float64],
     *,
     fixed_outer: bool = True,
 ) -> AxisymmetricSystem:
@@ -121,7 +125,7 @@ def assemble(
     mu = np.array([mat.shear_modulus for mat in mesh.materials])[mesh.element_material]
     rho = np.array([mat.density for mat in mesh.materials])[mesh.element_material]
 
-    def field(values):
+    def field(values: ArrayLike) -> NDArray[np.float64]:
         return np.repeat(np.asarray(values, dtype=float)[:, None], nqp, axis=1)
 
     stiffness_form, mass_form = _forms()

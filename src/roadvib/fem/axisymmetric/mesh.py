@@ -12,13 +12,16 @@ shortest (Rayleigh) wavelength, taken per layer in z and from the slowest materi
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from roadvib import _checks
 from roadvib.fem import grading
-from roadvib.ground.material import Material
+from roadvib.ground.material import Layer, Material
 
 __all__ = ["AxisymmetricMesh", "build_mesh", "mesh_coordinates"]
 
@@ -47,17 +50,18 @@ class AxisymmetricMesh:
         Normalised distance of each element centre into the damping zone, in [0, 1] [-].
     """
 
-    r_nodes: np.ndarray
-    z_nodes: np.ndarray
+    r_nodes: NDArray[np.float64]
+    z_nodes: NDArray[np.float64]
     radius: float
     depth: float
     zone_thickness: float
-    materials: tuple
-    element_material: np.ndarray
-    element_zone_depth: np.ndarray
+    materials: tuple[Material, ...]
+    element_material: NDArray[np.intp]
+    element_zone_depth: NDArray[np.float64]
 
-    def skfem_mesh(self):
-        """The scikit-fem ``MeshQuad`` (x = r, y = z)."""
+    def skfem_mesh(self) -> Any:
+        """The scikit-fem ``MeshQuad`` (x = r, y = z; ``Any`` to the type checker: scikit-fem
+        ships no type information)."""
         from skfem import MeshQuad
 
         return MeshQuad.init_tensor(self.r_nodes, self.z_nodes)
@@ -73,7 +77,9 @@ class AxisymmetricMesh:
         return (self.r_nodes.size - 1) * (self.z_nodes.size - 1)
 
 
-def _layer_stack(layers, halfspace, depth):
+def _layer_stack(
+    layers: Sequence[Layer], halfspace: Material, depth: float
+) -> tuple[list[float], list[Material]]:
     """Interfaces (z, top down) and materials of the stack cut at -depth."""
     tops = grading.layer_tops(layers)
     mats = [layer.material for layer in layers]
@@ -88,7 +94,7 @@ def _layer_stack(layers, halfspace, depth):
 
 
 def mesh_coordinates(
-    layers,
+    layers: Sequence[Layer],
     halfspace: Material,
     *,
     frequency_max: float,
@@ -99,7 +105,7 @@ def mesh_coordinates(
     zone_growth: float = 1.08,
     zone_min_elements_per_wavelength: float = 4.0,
     min_elements_per_layer: int = 2,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Node coordinates (r, z) [m] of the mesh :func:`build_mesh` builds (same arguments).
 
     Cheap (two 1-D arrays): used to size the problem (nodes, dofs, memory) before anything
@@ -137,7 +143,7 @@ def mesh_coordinates(
 
 
 def build_mesh(
-    layers,
+    layers: Sequence[Layer],
     halfspace: Material,
     *,
     frequency_max: float,
@@ -212,7 +218,7 @@ def build_mesh(
     )
 
 
-def _skfem(r, z):
+def _skfem(r: NDArray[np.float64], z: NDArray[np.float64]) -> Any:
     from skfem import MeshQuad
 
     return MeshQuad.init_tensor(r, z)

@@ -16,9 +16,11 @@ import logging
 import math
 import os
 import time
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import scipy.sparse.linalg as spla
+from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
@@ -27,7 +29,7 @@ from roadvib.fem.axisymmetric.assembly import AxisymmetricSystem, assemble
 from roadvib.fem.axisymmetric.mesh import AxisymmetricMesh, build_mesh, mesh_coordinates
 from roadvib.fem.pulse import GaussianPulseSource, ImpulseResponse
 from roadvib.ground.base import Propagator
-from roadvib.ground.material import Material
+from roadvib.ground.material import Layer, Material
 from roadvib.progress import bar as progress_bar
 
 __all__ = [
@@ -176,7 +178,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
 
     def __init__(
         self,
-        layers,
+        layers: Sequence[Layer],
         halfspace: Material,
         frequency_max: float,
         *,
@@ -194,7 +196,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         duration: float | None = None,
         memory_limit: float | None = None,
         progress: bool | None = None,
-    ):
+    ) -> None:
         if not isinstance(halfspace, Material):
             raise TypeError(f"halfspace must be a Material, got {type(halfspace).__name__}")
         self.layers = tuple(layers)
@@ -240,19 +242,20 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
                 "fixed boundary without damping zone: green_zz includes boundary reflections",
                 _checks.AccuracyWarning,
             )
-        mesh_kw = dict(
+        self.memory_limit = (
+            MEMORY_FRACTION * available_memory()
+            if memory_limit is None
+            else _checks.positive("memory_limit", memory_limit, "B")
+        )
+        self._coordinates = mesh_coordinates(
+            self.layers,
+            halfspace,
             frequency_max=self.frequency_max,
             radius=self.radius,
             depth=self.depth,
             elements_per_wavelength=self.elements_per_wavelength,
             zone_thickness=self.zone_thickness,
         )
-        self.memory_limit = (
-            MEMORY_FRACTION * available_memory()
-            if memory_limit is None
-            else _checks.positive("memory_limit", memory_limit, "B")
-        )
-        self._coordinates = mesh_coordinates(self.layers, halfspace, **mesh_kw)
         self.memory_estimate = self._check_memory(newmark=integrator == "newmark")
         self.mesh: AxisymmetricMesh = build_mesh(
             self.layers,
@@ -265,8 +268,10 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         )
         self.timings: dict[str, float] = {}
         self._system: AxisymmetricSystem | None = None
-        self._run: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-        self._spectra: dict[float, np.ndarray] = {}
+        self._run: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = (
+            None
+        )
+        self._spectra: dict[float, NDArray[np.complex128]] = {}
         self._omega_max: float | None = None
 
     def _check_memory(self, *, newmark: bool) -> dict[str, float]:
@@ -362,7 +367,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         return self._auto_choice
 
     # -- damping ------------------------------------------------------------------------
-    def element_damping(self) -> tuple[np.ndarray, np.ndarray]:
+    def element_damping(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Rayleigh coefficients per element: α [1/s] and β [s].
 
         Material damping everywhere (Kelvin--Voigt: β = D; hysteretic η: Rayleigh fit over
@@ -434,7 +439,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         return 10.0 * self.pulse_width + 2.0 * (self.radius + self.zone_thickness) / slowest
 
     # -- time integration (cached) ------------------------------------------------------
-    def _load_vector(self) -> np.ndarray:
+    def _load_vector(self) -> NDArray[np.float64]:
         system = self.system
         f = np.zeros(system.free.size)
         axis_node = system.surface_uz[0]
@@ -443,17 +448,19 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         f[axis_node] = -1.0  # force P down (z up) at the axis node: total force, 2π included
         return f
 
-    def _integrate(self):
+    def _integrate(
+        self,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         if self._run is None:
             system = self.system
             dt = self.time_step
             n_steps = math.ceil(self.duration / dt) + 1
-            t = np.arange(n_steps) * dt
+            t = np.arange(n_steps, dtype=np.float64) * dt
             force = self.pulse(t)
             if self.integrator == "newmark":
                 # "auto" may only now have chosen Newmark: check its LU factors fit
                 self.memory_estimate = self._check_memory(newmark=True)
-            step = (
+            step: Callable[..., NDArray[np.float64]] = (
                 integrate.central_difference
                 if self.integrator == "central_difference"
                 else integrate.newmark
@@ -464,7 +471,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
             # lumped mass for both schemes: measured more accurate than the consistent or
             # the averaged mass for Rayleigh waves on Q1 (docs/fem.md)
             mass = system.mass
-            extra = {}
+            extra: dict[str, float] = {}
             if self.integrator == "central_difference" and self._beta_uniform is not None:
                 extra["beta_uniform"] = self._beta_uniform
             t0 = time.perf_counter()
@@ -499,7 +506,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
             self._run = (t, force, -uz)  # positive down, along the force
         return self._run
 
-    def impulse_response(self, distances) -> ImpulseResponse:
+    def impulse_response(self, distances: ArrayLike) -> ImpulseResponse:
         """Time histories of the surface vertical displacement caused by the pulse.
 
         Parameters
@@ -520,7 +527,9 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         spline = CubicSpline(r[inside], uz[:, inside], axis=1)
         return ImpulseResponse(time=t, force=force, distance=d, displacement=spline(d))
 
-    def _spline_nodes(self, d):
+    def _spline_nodes(
+        self, d: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Surface node radii and the mask of those used for interpolation in r.
 
         The axis node carries the point load (its value is mesh-dependent, the exact field
@@ -554,7 +563,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
     def frequency_remedy(self, frequency: float) -> str:
         return f"build the model with frequency_max >= {frequency:.4g} Hz"
 
-    def _check_distance(self, d):
+    def _check_distance(self, d: NDArray[np.float64]) -> None:
         limit = self.radius * (1 + 1e-12)
         if np.any(d < 0) or np.any(d > limit):
             bad = float(d[(d < 0) | (d > limit)].ravel()[0])
@@ -565,12 +574,12 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
             )
 
     # -- frequency domain ---------------------------------------------------------------
-    def _spectrum(self, frequencies: np.ndarray) -> np.ndarray:
+    def _spectrum(self, frequencies: NDArray[np.float64]) -> NDArray[np.complex128]:
         """Surface Green's function at the surface nodes, shape (n_surface, nf) [m/N]."""
         t, _, uz = self._integrate()  # cached after the first call
         return pulse.deconvolved_spectra(self._spectra, frequencies, t, uz, self.pulse_spectrum)
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(self, distance: ArrayLike, frequency: ArrayLike) -> NDArray[np.complex128]:
         """Vertical surface displacement per unit vertical point force [m/N].
 
         Parameters
@@ -609,7 +618,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         out[...] = flat.reshape(d.shape)
         return out
 
-    def static_green_zz(self, distance) -> np.ndarray:
+    def static_green_zz(self, distance: ArrayLike) -> NDArray[np.float64]:
         """Static vertical surface displacement per unit force [m/N] (sparse direct solve
         of K u = f on the whole mesh, clamped at its outer edge)."""
         d = np.asarray(_checks.finite("distance", distance, "m"), dtype=float)
@@ -618,4 +627,5 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         u = spla.spsolve(system.stiffness.tocsc(), self._load_vector())
         r, inside = self._spline_nodes(d)
         spline = CubicSpline(r[inside], -u[system.surface_uz][inside])
-        return spline(d)
+        static: NDArray[np.float64] = spline(d)
+        return static

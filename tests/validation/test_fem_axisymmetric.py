@@ -232,6 +232,21 @@ def test_layer_of_the_same_material_changes_nothing():
     assert np.all(np.abs(b / a - 1) < 0.02)
 
 
+def test_layers_given_once_as_an_iterator_build_the_same_model():
+    # the constructor read ``layers`` twice (stored as a tuple, then the slowest material
+    # from the argument again): an iterator was empty the second time, and the default depth
+    # took the element size of the halfspace instead of the slower layer's
+    soil = Material.from_velocities(200.0, 400.0, 1800.0)
+    soft = Material.from_velocities(60.0, 120.0, 1700.0)
+    listed = AxisymmetricFEM([Layer(3.0, soft)], soil, 10.0, radius=2.0)
+    once = AxisymmetricFEM(iter([Layer(3.0, soft)]), soil, 10.0, radius=2.0)
+    # default depth max(total + h, radius / 2) with h = c_R(soft) / (12 x 10 Hz), by hand
+    h = soft.rayleigh_velocity / (12.0 * 10.0)
+    assert listed.depth == pytest.approx(3.0 + h, rel=1e-12)
+    assert once.depth == listed.depth
+    assert once.mesh.n_nodes == listed.mesh.n_nodes
+
+
 def test_stiff_pavement_reduces_near_field_response():
     # Physics sanity: a 0.3 m asphalt-like layer over the soil spreads the load, so the
     # response at 2 m is smaller than on bare soil (not a closed form; a sign check).

@@ -222,7 +222,7 @@ class AxisymmetricFEM(GaussianPulseSource, Propagator):
         self.damping_band = zone.damping_band
         self.courant = zone.courant
         total = sum(layer.thickness for layer in self.layers)
-        slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in layers)])
+        slowest = min(m.rayleigh_velocity for m in [halfspace, *(x.material for x in self.layers)])
         h = slowest / (self.elements_per_wavelength * self.frequency_max)
         self.depth = max(total + h, 0.5 * self.radius) if depth is None else depth
         self.depth = _checks.positive("depth", self.depth, "m")

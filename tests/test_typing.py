@@ -26,7 +26,7 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 #: Modules other work rewrites: out of the checked list until they are annotated
 #: (docs/python.md, "Typing").
 UNCHECKED = (
-    "roadvib.fem",
+    "roadvib.fem.box3d",
     "roadvib.scenario",
 )
 

@@ -539,22 +539,17 @@ class BoxModel:
                 explicit_load = (k[ex], j[ex], i[ex], load_force[ex])
             lap("load")
         if self.n_implicit_nodes:
-            lu = self._lu
             solve(
                 s.rhs,
                 s.g,
                 self._imp_free_f,
-                lu.indptr,
-                lu.indices,
-                lu.data,
-                lu.inv_diag,
-                lu.bounds,
                 self._imp_flat,
                 a_flat,
                 d_flat,
                 v_flat,
                 h,
                 g_dt,
+                *self._lu.args,
             )
             lap("solve")
         if self._dev_ex_flat.size:  # the deviating β of explicit dofs, taken at v~

@@ -30,6 +30,9 @@ import scipy.sparse.linalg as spla
 
 __all__ = ["SlabFactor", "nested_dissection", "slab_kernels"]
 
+#: Explicit zeros a relaxed supernode may hold, a fraction of its entries [-].
+ZERO_BUDGET = 0.05
+
 
 def nested_dissection(i, j, leaf: int = 8):
     """Nested-dissection order of nodes grouped in columns (i, j).
@@ -84,7 +87,14 @@ def nested_dissection(i, j, leaf: int = 8):
 
 
 class SlabFactor:
-    """A = L D Lᵀ of the slab's SPD matrix, factorised by SuperLU in the given order.
+    """A = L D Lᵀ of the slab's SPD matrix, factorised by SuperLU in the given order, kept
+    as column supernodes.
+
+    A supernode is a run of consecutive columns of L whose rows below the run are the same
+    (the nodes of a grid column, a separator's columns): it is kept as a dense block, its
+    unit lower triangle (w x w) and its rectangle (m x w, row-major) below, with the m row
+    indices once for the block instead of one index per entry (a solve streams L twice: 8 B
+    an entry instead of CSR's 12 B, and dense inner loops).
 
     Parameters
     ----------
@@ -100,6 +110,10 @@ class SlabFactor:
         Memory of the kept factor [B].
     superlu_bytes : float
         Memory of SuperLU's factors while they existed [B] (12 B an entry).
+    nnz : int
+        Entries of the strictly lower L.
+    args : tuple
+        The arrays the ``solve`` kernel takes after its own (see :func:`slab_kernels`).
     """
 
     def __init__(self, A, split=(0, 0)):
@@ -119,32 +133,100 @@ class SlabFactor:
         del U
         L = lu.L
         del lu
-        L = sp.tril(L, k=-1, format="csr")
+        L = sp.tril(L, k=-1, format="csc")
         L.sort_indices()
-        self.indptr = L.indptr.astype(np.int64)
-        self.indices = L.indices.astype(np.int32)
-        self.data = L.data
-        del L
+        self.nnz = int(L.nnz)
         self.inv_diag = 1.0 / diag
         n_l, n_r = split
         bounds = np.array([0, n_l, n_l + n_r], dtype=np.int64)
-        if n_l and n_r and not self._independent(bounds):
+        if n_l and n_r and not _independent(L, bounds):
             bounds[:] = 0  # the halves couple: one thread
         self.bounds = bounds
         self.n = n
-        self.nbytes = self.indptr.nbytes + self.indices.nbytes + self.data.nbytes + 8 * n
+        self._supernodes(L)
+        self.nbytes = sum(a.nbytes for a in self.args[:5]) + 8 * n
 
-    def _independent(self, bounds) -> bool:
-        """Whether L's rows of the second half have no column in the first (the halves
-        then solve independently)."""
-        lo, hi = int(self.indptr[bounds[1]]), int(self.indptr[bounds[2]])
-        return bool(self.indices[lo:hi].min(initial=bounds[1]) >= bounds[1])
+    def _supernodes(self, L) -> None:
+        """Split L (CSC, strictly lower, sorted) into supernodes, breaking at the bounds."""
+        n = self.n
+        ptr, ind, dat = L.indptr.astype(np.int64), L.indices, L.data
+        nnz = np.diff(ptr)
+        start = _relaxed_supernodes(ptr, ind, self.bounds, ZERO_BUDGET)
+        width = np.diff(start)
+        rows_of = []
+        for s in range(width.size):  # rows under each block: those of its last column(s)
+            c0, c1 = int(start[s]), int(start[s + 1])
+            r = ind[ptr[c0] : ptr[c1]]
+            rows_of.append(np.unique(r[r >= c1]))
+        below = np.array([r.size for r in rows_of], dtype=np.int64)
+        rptr = np.concatenate([[0], np.cumsum(below)]).astype(np.int64)
+        vptr = np.concatenate([[0], np.cumsum(width * (width + below))]).astype(np.int64)
+        rows = np.concatenate([np.zeros(0, np.int32), *rows_of]).astype(np.int32)
+        vals = np.zeros(int(vptr[-1]))
+        for s in range(width.size):
+            c0, w, m = int(start[s]), int(width[s]), int(below[s])
+            tri = vals[vptr[s] : vptr[s] + w * w].reshape(w, w)
+            rect = vals[vptr[s] + w * w : vptr[s + 1]].reshape(m, w)
+            r_s = rows_of[s]
+            for j in range(w):
+                p0, p1 = ptr[c0 + j], ptr[c0 + j + 1]
+                if p0 == p1:
+                    continue
+                r, x = ind[p0:p1], dat[p0:p1]
+                t = r < c0 + w
+                tri[r[t] - c0, j] = x[t]
+                pos = np.searchsorted(r_s, r[~t])
+                rect[pos, j] = x[~t]
+        self.stored = int(vals.size - (width * (width + 1) // 2).sum())
+        self.n_supernodes = int(width.size)
+        sn_bounds = np.searchsorted(start, self.bounds).astype(np.int64)
+        tail = np.zeros((2, n - int(self.bounds[2])))
+        work = np.zeros((2, int(width.max(initial=1))))
+        self.args = (start, rptr, vptr, rows, vals, self.inv_diag, sn_bounds, tail, work)
 
     def solve(self, b) -> np.ndarray:
         """A⁻¹ b (for checks; the step uses the fused kernel)."""
         x = np.array(b, dtype=float)
-        _kernels()[2](x, self.indptr, self.indices, self.data, self.inv_diag, self.bounds)
+        _kernels()[2](x, *self.args)
         return x
+
+
+def _relaxed_supernodes(ptr, ind, bounds, budget: float) -> np.ndarray:
+    """Starts of L's supernodes (CSC, strictly lower, sorted), plus n at the end.
+
+    A block of columns [c0, c1) is a supernode when every column but the last has its
+    parent (first row below the diagonal) inside the block, empty columns (constrained dofs)
+    aside: its rows then lie in the block or in the last non-empty column's (the elimination
+    tree's property). A block grows while its explicit zeros stay within ``budget``
+    of its entries, and never across ``bounds``.
+    """
+    n = ptr.size - 1
+    nnz = np.diff(ptr)
+    parent = np.where(nnz > 0, ind[np.minimum(ptr[:-1], max(ind.size - 1, 0))], -1)
+    cut = np.zeros(n + 1, dtype=bool)
+    cut[bounds] = True
+    starts = [0]
+    c0, real, maxpar, m = 0, 0, -1, 0  # the block's entries, parents, last column's rows
+    for c in range(n):
+        k = int(nnz[c])
+        w = c + 1 - c0
+        entries = w * (w - 1) // 2 + (k if k else m) * w
+        if c > 0 and (cut[c] or maxpar > c or entries - real - k > budget * entries):
+            starts.append(c)
+            c0, real, maxpar, m = c, 0, -1, 0
+        real += k
+        if k:
+            maxpar, m = max(maxpar, int(parent[c])), k
+    starts.append(n)
+    return np.asarray(starts, dtype=np.int64)
+
+
+def _independent(L, bounds) -> bool:
+    """Whether L's columns of the first half have no row in the second (the halves then
+    solve independently)."""
+    lo, hi = int(L.indptr[0]), int(L.indptr[bounds[1]])
+    r = L.indices[lo:hi]
+    return not bool(np.any((r >= bounds[1]) & (r < bounds[2])))
 
 
 def _make_kernels():
@@ -161,41 +243,87 @@ def _make_kernels():
                 s += dat_v[p] * v_flat[ix_v[p]]
             g[r] = s
 
+    @numba.njit(cache=True, inline="always")
+    def forward(x, s0, s1, start, rptr, vptr, rows, vals, tail, part, b2):
+        """x <- L⁻¹ x over supernodes [s0, s1); rows >= b2 into tail[part] if part >= 0."""
+        for s in range(s0, s1):
+            c0 = start[s]
+            w = start[s + 1] - c0
+            v0 = vptr[s]
+            for i in range(1, w):
+                t = x[c0 + i]
+                o = v0 + i * w
+                for j in range(i):
+                    t -= vals[o + j] * x[c0 + j]
+                x[c0 + i] = t
+            o = v0 + w * w
+            for k in range(rptr[s], rptr[s + 1]):
+                t = 0.0
+                for j in range(w):
+                    t += vals[o + j] * x[c0 + j]
+                o += w
+                r = rows[k]
+                if part >= 0 and r >= b2:
+                    tail[part, r - b2] += t
+                else:
+                    x[r] -= t
+
+    @numba.njit(cache=True, inline="always")
+    def backward(x, s0, s1, start, rptr, vptr, rows, vals, acc):
+        """x <- L⁻ᵀ x over supernodes [s0, s1), from the last."""
+        for s in range(s1 - 1, s0 - 1, -1):
+            c0 = start[s]
+            w = start[s + 1] - c0
+            v0 = vptr[s]
+            for j in range(w):
+                acc[j] = x[c0 + j]
+            o = v0 + w * w
+            for k in range(rptr[s], rptr[s + 1]):
+                xr = x[rows[k]]
+                for j in range(w):
+                    acc[j] -= vals[o + j] * xr
+                o += w
+            for i in range(w - 1, -1, -1):
+                xi = acc[i]
+                x[c0 + i] = xi
+                o = v0 + i * w
+                for j in range(i):
+                    acc[j] -= vals[o + j] * xi
+
     @numba.njit(parallel=True, cache=True)
-    def ldl_solve(x, indptr, indices, data, inv_diag, bounds):
-        """x <- (L D Lᵀ)⁻¹ x; the halves [b0, b1), [b1, b2) in parallel, the rest after."""
+    def ldl_solve(x, start, rptr, vptr, rows, vals, inv_diag, sn_bounds, tail, work):
+        """x <- (L D Lᵀ)⁻¹ x; the halves' supernodes [sb0, sb1), [sb1, sb2) in parallel
+        (their updates of the separator's rows summed in ``tail``), the rest after."""
         n = x.size
+        b2 = start[sn_bounds[2]]
+        tail[:, :] = 0.0
         for part in numba.prange(2):
-            for r in range(bounds[part], bounds[part + 1]):
-                s = x[r]
-                for p in range(indptr[r], indptr[r + 1]):
-                    s -= data[p] * x[indices[p]]
-                x[r] = s
-        for r in range(bounds[2], n):
-            s = x[r]
-            for p in range(indptr[r], indptr[r + 1]):
-                s -= data[p] * x[indices[p]]
-            x[r] = s
+            forward(
+                x, sn_bounds[part], sn_bounds[part + 1], start, rptr, vptr, rows, vals,
+                tail, part, b2,
+            )  # fmt: skip
+        for q in range(n - b2):
+            x[b2 + q] -= tail[0, q] + tail[1, q]
+        forward(x, sn_bounds[2], start.size - 1, start, rptr, vptr, rows, vals, tail, -1, b2)
         for r in range(n):
             x[r] *= inv_diag[r]
-        for r in range(n - 1, bounds[2] - 1, -1):
-            xr = x[r]
-            for p in range(indptr[r], indptr[r + 1]):
-                x[indices[p]] -= data[p] * xr
+        backward(x, sn_bounds[2], start.size - 1, start, rptr, vptr, rows, vals, work[0])
         for part in numba.prange(2):
-            for r in range(bounds[part + 1] - 1, bounds[part] - 1, -1):
-                xr = x[r]
-                for p in range(indptr[r], indptr[r + 1]):
-                    x[indices[p]] -= data[p] * xr
+            backward(
+                x, sn_bounds[part], sn_bounds[part + 1], start, rptr, vptr, rows, vals,
+                work[part],
+            )  # fmt: skip
 
     @numba.njit(cache=True)
-    def solve(rhs, g, free, indptr, indices, data, inv_diag, bounds, flat, a, d, v, h, gdt):
+    def solve(rhs, g, free, flat, a, d, v, h, gdt, start, rptr, vptr, rows, vals, inv_diag,
+              sn_bounds, tail, work):  # fmt: skip
         """The slab's step: rhs <- (rhs - g) free, rhs <- A⁻¹ rhs (the acceleration), then
-        a = rhs, d += h a, v += gdt a at the flat indices ``flat`` of the padded fields."""
+        a = rhs, d += h a, v += gdt a at the flat indices ``flat`` of the padded fields; the
+        factor's arrays last (``SlabFactor.args``)."""
         n = rhs.size
         for r in range(n):
             rhs[r] = (rhs[r] - g[r]) * free[r]
-        ldl_solve(rhs, indptr, indices, data, inv_diag, bounds)
+        ldl_solve(rhs, start, rptr, vptr, rows, vals, inv_diag, sn_bounds, tail, work)
         for r in range(n):
             q = flat[r]
             x = rhs[r]

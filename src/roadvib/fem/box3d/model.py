@@ -69,7 +69,6 @@ from roadvib.fem.box3d.assembly import (
     lumped_mass,
     node_numbering,
     stencil_classes,
-    unique_ids,
 )
 from roadvib.fem.box3d.mesh import BoxMesh, surface_weights
 from roadvib.fem.box3d.slab import SlabFactor, nested_dissection, slab_kernels
@@ -296,15 +295,12 @@ class BoxModel:
         self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
         self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
         self._gathered = None
-        self._setup_matrices = (self.dK_I, self.dKb_I, self.dC)
 
     def _setup_gather(self) -> None:
-        """The terms taken at the predictors, rows of the implicit dofs (dK_I d~ + dKb_I v~
-        + dC v~) then of the deviating explicit dofs (dC v~): element by element from the
-        set-up's tables (:meth:`_cell_tables`, the ``gather_cells`` kernel) while the three
-        matrices are the set-up's, else as CSR rows of them over padded flat field indices
-        (the ``gather`` kernel). Built by :meth:`set_time_step` for the matrices it finds
-        (rebuilt if one was replaced)."""
+        """The sparse terms taken at the predictors, as CSR rows over padded flat field
+        indices for the ``gather`` kernel: rows of the implicit dofs (dK_I d~ + dKb_I v~ +
+        dC v~) then of the deviating explicit dofs (dC v~). Built by :meth:`set_time_step`
+        for the matrices it finds (rebuilt if one was replaced)."""
         matrices = (self.dK_I, self.dKb_I, self.dC)
         if self._gathered is not None and all(
             a is b for a, b in zip(self._gathered, matrices, strict=True)
@@ -314,14 +310,6 @@ class BoxModel:
         n_i = 3 * self.n_implicit_nodes
         ex = ~self._dev_on_imp
         n_ex = int(ex.sum())
-        self._n_gather = n_i + n_ex
-        self._g_ex = n_i
-        self._dev_ex_flat = self._dev_flat[ex]
-        self._dev_ex_inner = self._dev_inner[ex]
-        self._g = self._cells = None
-        if all(a is b for a, b in zip(self._setup_matrices, matrices, strict=True)):
-            self._cells = self._cell_tables()
-            return
         row_of_dev = np.where(self._dev_on_imp, self._dev_imp, 0)
         row_of_dev[ex] = n_i + np.arange(n_ex)
         nz, ny, nx = self.mesh.shape
@@ -343,58 +331,9 @@ class BoxModel:
         self._g = [
             (g.indptr.astype(np.int64), g.indices.astype(np.int32), g.data) for g in (g_d, g_v)
         ]
-
-    def _cell_tables(self):
-        """The ``gather`` terms element by element (``slab.gather_cells``): for every cross-
-        section cell with an incompatible-mode excess or a deviating β and every h_x class,
-        the 24 x 24 matrices T_d (at d~) and T_v (at v~) of g = Σ_e T_d d~_e + T_v v~_e
-        (kept as one 48 x 24 table, transposed); the cells in four colours (parities of j,
-        k: a colour's cells share no node); the row of g of every node. Replaces the two sparse matrices' 12 B an entry by the
-        tables (small, cached) and the fields at the cells' nodes."""
-        mesh = self.mesh
-        f = cell_fields(mesh)
-        imp_c = self.implicit_cell if self.implicit_element == "incompatible" else None
-        dev_c = self._kernel.deviating_cell
-        union = dev_c | imp_c if imp_c is not None else dev_c.copy()
-        cj, ck = np.nonzero(union)
-        color = 2 * (cj % 2) + ck % 2
-        by_color = np.argsort(color, kind="stable")
-        cj, ck = cj[by_color], ck[by_color]
-        color_start = np.searchsorted(color[by_color], np.arange(5)).astype(np.int64)
-        hx_ids = unique_ids(f.hx)
-        hx_u = np.array([f.hx[hx_ids == u][0] for u in range(hx_ids.max() + 1)])
-        n_u, n_e = hx_u.size, cj.size
-        m = f.emat[cj, ck]
-        args = (
-            np.repeat(hx_u, n_e),
-            np.tile(f.hy[cj], n_u),
-            np.tile(f.hz[ck], n_u),
-            np.tile(f.lam[m], n_u),
-            np.tile(f.mu[m], n_u),
-        )
-        shape = (n_u, n_e, 24, 24)
-        on_dev = np.where(dev_c[cj, ck], self._kernel.delta[cj, ck], 0.0)[None, :, None, None]
-        t_v = on_dev * hexcore.element_stiffness(*args).reshape(shape)
-        t_d = np.zeros(shape)
-        if imp_c is not None:
-            on_imp = imp_c[cj, ck].astype(float)[None, :, None, None]
-            excess = incompatible_excess(*args).reshape(shape) * on_imp
-            t_d += excess
-            t_v += self.beta_cell[cj, ck][None, :, None, None] * excess
-        nz, ny, nx = mesh.shape
-        row = np.full(mesh.shape, -1, dtype=np.int64)
-        row[self.imp_index >= 0] = 3 * self.imp_index[self.imp_index >= 0]
-        dev_ex = cell_nodes(dev_c, mesh.shape) & (self.imp_index < 0)
-        row[dev_ex] = self._g_ex + 3 * np.arange(int(dev_ex.sum()))
-        tables = np.concatenate([t_d, t_v], axis=3).transpose(0, 1, 3, 2)  # (u, e, 48, 24)
-        return (
-            np.ascontiguousarray(tables),
-            cj.astype(np.int64),
-            ck.astype(np.int64),
-            hx_ids.astype(np.int64),
-            row,
-            color_start,
-        )
+        self._g_ex = n_i
+        self._dev_ex_flat = self._dev_flat[ex]
+        self._dev_ex_inner = self._dev_inner[ex]
 
     def _stable_step(self, partition: CellPartition) -> float:
         """Stable step of the explicit part [s]: Lanczos ω_E, each explicit cell's bound
@@ -518,7 +457,7 @@ class BoxModel:
 
     def state(self) -> NewmarkState:
         """A state at rest."""
-        n_gather = self._n_gather
+        n_gather = self._g[0][0].size - 1
         return NewmarkState(
             self.mesh.shape, 3 * self.n_implicit_nodes, not self.uniform_beta, n_gather
         )
@@ -561,13 +500,10 @@ class BoxModel:
             s.d, s.v, s.a, s.w, s.vb, dt, 0.0 if two else self.beta, two
         )
         lap("predict")
-        gather, gather_cells, solve = slab_kernels()
+        gather, solve = slab_kernels()
         d_flat, v_flat, a_flat = s.d.reshape(-1), s.v.reshape(-1), s.a.reshape(-1)
-        if s.g.size and self._cells is not None:  # the terms at d~, v~, before the corrector
-            gather_cells(s.g, d_flat, v_flat, *self._cells)
-            lap("gather")
-        elif s.g.size:  # a matrix replaced since the set-up: its sparse rows
-            (ip_d, ix_d, x_d), (ip_v, ix_v, x_v) = self._g
+        (ip_d, ix_d, x_d), (ip_v, ix_v, x_v) = self._g
+        if s.g.size:  # the sparse terms at d~, v~, before the corrector changes v
             gather(s.g, ip_d, ix_d, x_d, ip_v, ix_v, x_v, d_flat, v_flat)
             lap("gather")
         hexcore.newmark_update_kernel()(

@@ -187,7 +187,7 @@ class SlabFactor:
     def solve(self, b) -> np.ndarray:
         """A⁻¹ b (for checks; the step uses the fused kernel)."""
         x = np.array(b, dtype=float)
-        _kernels()[3](x, *self.args)
+        _kernels()[2](x, *self.args)
         return x
 
 
@@ -242,41 +242,6 @@ def _make_kernels():
             for p in range(ip_v[r], ip_v[r + 1]):
                 s += dat_v[p] * v_flat[ix_v[p]]
             g[r] = s
-
-    @numba.njit(parallel=True, cache=True)
-    def gather_cells(g, d_flat, v_flat, tables, cj, ck, hx_ids, row, color_start):
-        """g = Σ over cells (j, k) of ``cj, ck`` and all i of T [d~_e; v~_e], added at
-        ``row`` of each node (tables (h_x class, cell, 48, 24): column c of T is row c of
-        the table; local dof 3 (a + 2b + 4c) + p, d~ then v~); the cells in four colours
-        (the parities of j and k: a colour's cells share no node), each on two threads."""
-        nz, ny, nx = row.shape
-        sz = (nz + 2) * (ny + 2) * (nx + 2)
-        g[:] = 0.0
-        for color in range(4):
-            for q in numba.prange(color_start[color], color_start[color + 1]):
-                x = np.empty(48)
-                out = np.empty(24)
-                rows = np.empty(8, dtype=np.int64)
-                j0, k0 = cj[q], ck[q]
-                for i in range(nx - 1):
-                    for loc in range(8):
-                        a, b, c = loc & 1, (loc >> 1) & 1, loc >> 2
-                        base = ((k0 + c + 1) * (ny + 2) + j0 + b + 1) * (nx + 2) + i + a + 1
-                        for p in range(3):
-                            x[3 * loc + p] = d_flat[p * sz + base]
-                            x[24 + 3 * loc + p] = v_flat[p * sz + base]
-                        rows[loc] = row[k0 + c, j0 + b, i + a]
-                    t = tables[hx_ids[i], q]
-                    for r in range(24):
-                        out[r] = 0.0
-                    for col in range(48):
-                        xc = x[col]
-                        for r in range(24):
-                            out[r] += t[col, r] * xc
-                    for loc in range(8):
-                        rr = rows[loc]
-                        for p in range(3):
-                            g[rr + p] += out[3 * loc + p]
 
     @numba.njit(cache=True, inline="always")
     def forward(x, s0, s1, start, rptr, vptr, rows, vals, tail, part, b2):
@@ -366,7 +331,7 @@ def _make_kernels():
             d[q] += h * x
             v[q] += gdt * x
 
-    return gather, gather_cells, solve, ldl_solve
+    return gather, solve, ldl_solve
 
 
 _KERNELS = None
@@ -380,7 +345,6 @@ def _kernels():
 
 
 def slab_kernels():
-    """The compiled ``gather``, ``gather_cells`` and ``solve`` kernels (numba; see the
-    module docstring)."""
-    gather, gather_cells, solve, _ = _kernels()
-    return gather, gather_cells, solve
+    """The compiled ``gather`` and ``solve`` kernels (numba; see the module docstring)."""
+    gather, solve, _ = _kernels()
+    return gather, solve

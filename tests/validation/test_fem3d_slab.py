@@ -71,6 +71,33 @@ def test_slab_factor_solves_like_scipy():
     assert np.max(np.abs(factor.solve(b) - want)) < 1e-12 * np.max(np.abs(want))
 
 
+def test_supernodes_hold_the_factor_exactly():
+    """The supernodal blocks rebuild SuperLU's L entry for entry (the blocks only regroup
+    it), hold at most ZERO_BUDGET explicit zeros, and carry far fewer row indices than L
+    has entries (one per block row instead of one per entry)."""
+    from roadvib.fem.box3d.slab import ZERO_BUDGET
+
+    rng = np.random.default_rng(2)
+    i, j, k = _grid(per_column=6)
+    order, split = nested_dissection(i, j)
+    A = _spd(i[order], j[order], k[order], rng)
+    factor = SlabFactor(A, split)
+    lu = spla.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    want = sp.tril(lu.L, k=-1).toarray()
+    start, rptr, vptr, rows, vals = factor.args[:5]
+    got = np.zeros_like(want)
+    for s in range(start.size - 1):
+        c0, c1 = start[s], start[s + 1]
+        w, r = c1 - c0, rows[rptr[s] : rptr[s + 1]]
+        block = vals[vptr[s] : vptr[s + 1]].reshape(w + r.size, w)
+        got[c0:c1, c0:c1] = np.tril(block[:w], k=-1)
+        got[r, c0:c1] = block[w:]
+    assert np.array_equal(got, want)
+    assert factor.nnz == np.count_nonzero(want)
+    assert factor.nnz <= factor.stored <= factor.nnz / (1 - ZERO_BUDGET)
+    assert rows.size < factor.nnz / 3
+
+
 def test_planned_factor_and_run_time_follow_the_cost_formula():
     """The memory plan's factor size (3.9 b n log2(columns) entries of 12 B, fitted at the
     case study's 42.6 k dofs: 282 MB planned, 274 MB measured) holds for a small paved box
@@ -109,7 +136,10 @@ def test_planned_factor_and_run_time_follow_the_cost_formula():
     per_step = (
         propagator.STEP_OVERHEAD
         + 3 * est.nodes / propagator.DOF_UPDATES_PER_SECOND
-        + (factor_bytes(3 * n_imp, n_col) + 2 * 81 * 12 * 3 * n_imp)
+        + (
+            propagator.FACTOR_STREAM_RATIO * factor_bytes(3 * n_imp, n_col)
+            + 2 * 81 * 12 * 3 * n_imp
+        )
         / propagator.SLAB_BYTES_PER_SECOND
     )
     want = propagator.SETUP_SECONDS_PER_NODE * est.nodes + est.steps * per_step

@@ -56,6 +56,9 @@ logger = logging.getLogger(__name__)
 STEP_OVERHEAD = 3e-4
 DOF_UPDATES_PER_SECOND = 5.0e7
 SLAB_BYTES_PER_SECOND = 1.4e10
+#: Bytes a solve streams per byte of ``factor_bytes`` (CSR L twice, 12 B an entry): L in
+#: relaxed supernodes streams 8.2 B an entry (8 Hz case study), ``fem/box3d/slab.py``.
+FACTOR_STREAM_RATIO = 8.2 / 12.0
 GATHER_BYTES_PER_IMPLICIT_DOF = 2 * 81 * 12  # two CSR rows of 81 entries, 12 B each
 #: Set-up (mesh, tables, sparse matrices, factorisation, Lanczos) per node [s].
 SETUP_SECONDS_PER_NODE = 1.5e-4
@@ -64,8 +67,9 @@ SETUP_SECONDS_PER_NODE = 1.5e-4
 def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns: int) -> float:
     """Planned wall time of a moving-load run [s]: set-up per node, and per step the
     overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's bytes streamed (its
-    factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes`, and the gather's matrices)."""
-    slab = factor_bytes(implicit_dofs, implicit_columns)
+    factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes` times
+    ``FACTOR_STREAM_RATIO``, and the gather's matrices)."""
+    slab = FACTOR_STREAM_RATIO * factor_bytes(implicit_dofs, implicit_columns)
     slab += GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
     step = STEP_OVERHEAD + 3 * nodes / DOF_UPDATES_PER_SECOND + slab / SLAB_BYTES_PER_SECOND
     return SETUP_SECONDS_PER_NODE * nodes + steps * step

@@ -150,7 +150,6 @@ class SlabFactor:
         """Split L (CSC, strictly lower, sorted) into supernodes, breaking at the bounds."""
         n = self.n
         ptr, ind, dat = L.indptr.astype(np.int64), L.indices, L.data
-        nnz = np.diff(ptr)
         start = _relaxed_supernodes(ptr, ind, self.bounds, ZERO_BUDGET)
         width = np.diff(start)
         rows_of = []

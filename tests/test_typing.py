@@ -30,7 +30,11 @@ UNCHECKED = (
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
     "roadvib.fem",
-    "roadvib.scenario",
+    "roadvib.scenario.roads",
+    "roadvib.scenario.checks",
+    "roadvib.scenario.passes",
+    "roadvib.scenario.uncertainty",
+    "roadvib.scenario.loader",
     "roadvib.runner",
     "roadvib.cli",
 )

@@ -58,17 +58,17 @@ DISTANCE_LINE = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0)
 # Every number has bounds: a sign from the physics and an upper limit far beyond any real
 # road, vehicle or soil, so that a mistyped exponent (1e30) is an error with its key path
 # instead of an overflow deep inside the library.
-def _pos(unit, help="", default=REQUIRED, *, maximum):
+def _pos(unit: str, help: str = "", default: object = REQUIRED, /, *, maximum: float) -> Field:
     return Field(
         "float", unit, default, minimum=0.0, exclusive_minimum=True, maximum=maximum, help=help
     )
 
 
-def _nonneg(unit, help="", default=REQUIRED, *, maximum):
+def _nonneg(unit: str, help: str = "", default: object = REQUIRED, /, *, maximum: float) -> Field:
     return Field("float", unit, default, minimum=0.0, maximum=maximum, help=help)
 
 
-def _signed(unit, help="", default=REQUIRED, *, limit):
+def _signed(unit: str, help: str = "", default: object = REQUIRED, /, *, limit: float) -> Field:
     return Field("float", unit, default, minimum=-limit, maximum=limit, help=help)
 
 

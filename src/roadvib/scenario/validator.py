@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import unicodedata
-from collections.abc import Callable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -84,12 +85,12 @@ class Field:
     minimum: float | None = None
     maximum: float | None = None
     exclusive_minimum: bool = False
-    choices: tuple | None = None
+    choices: tuple[Any, ...] | None = None
     allow_empty: bool = False
     max_length: int = MAX_NAME_LENGTH
     help: str = ""
 
-    def check(self, value, path: str, errors: list[str]):
+    def check(self, value: Any, path: str, errors: list[str]) -> Any:
         unit = f" {self.unit}" if self.unit else ""
         raw = value
         if self.kind in ("floats", "strs", "float_or_floats"):
@@ -157,7 +158,7 @@ class Field:
             return None
         return value
 
-    def _bounds(self) -> dict:
+    def _bounds(self) -> dict[str, Any]:
         return {
             "max_length": self.max_length,
             "unit": self.unit,
@@ -200,7 +201,7 @@ class Variant:
     help: str = ""
 
 
-def suggest(name: str, known) -> str:
+def suggest(name: str, known: Iterable[Any]) -> str:
     """``" (did you mean 'x'?)"`` for the entry of ``known`` closest to ``name``, or ''.
 
     The comparison ignores case first (``"UK"`` suggests ``"uk"``), then looks for the
@@ -215,7 +216,9 @@ def suggest(name: str, known) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def validate(data: Mapping, spec: Section, path: str = "") -> tuple[dict, list[str]]:
+def validate(
+    data: Mapping[str, Any], spec: Section, path: str = ""
+) -> tuple[dict[str, Any], list[str]]:
     """Validate ``data`` against ``spec``; return (data with defaults, list of errors)."""
     errors: list[str] = []
     resolved = _validate_section(data, spec, path, errors)
@@ -226,7 +229,7 @@ def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else key
 
 
-def _validate_value(value, spec, path, errors):
+def _validate_value(value: Any, spec: Any, path: str, errors: list[str]) -> Any:
     if isinstance(spec, Field):
         return spec.check(value, path, errors)
     if isinstance(spec, Section):
@@ -268,8 +271,10 @@ def _validate_value(value, spec, path, errors):
     raise TypeError(f"bad schema node at {path}: {spec!r}")  # pragma: no cover
 
 
-def _validate_section(data: Mapping, spec: Section, path: str, errors: list[str]) -> dict:
-    out: dict = {}
+def _validate_section(
+    data: Mapping[str, Any], spec: Section, path: str, errors: list[str]
+) -> dict[str, Any]:
+    out: dict[str, Any] = {}
     for key in data:
         if key not in spec.fields:
             errors.append(f"{_join(path, key)}: unknown key{suggest(key, spec.fields)}")
@@ -282,11 +287,11 @@ def _validate_section(data: Mapping, spec: Section, path: str, errors: list[str]
         if default is REQUIRED:
             errors.append(f"{sub_path}: missing (required)")
         elif default is not None:
-            out[key] = default() if isinstance(default, Callable) else default
+            out[key] = default() if callable(default) else default
     return out
 
 
-def _default_of(spec):
+def _default_of(spec: Any) -> Any:
     if isinstance(spec, Field):
         return spec.default
     if isinstance(spec, Section):
@@ -305,7 +310,7 @@ def _default_of(spec):
     return REQUIRED  # pragma: no cover
 
 
-def _short(value, limit: int = 60) -> str:
+def _short(value: Any, limit: int = 60) -> str:
     """``repr(value)`` cut to ``limit`` characters (a message quotes what it refuses, not a
     20 000-character name or a 400-digit number)."""
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**limit:
@@ -318,7 +323,9 @@ def _short(value, limit: int = 60) -> str:
 MAX_FILE_BYTES = 16 * 2**20
 
 
-def read_text_file(path, what: str = "file", limit: int = MAX_FILE_BYTES) -> str:
+def read_text_file(
+    path: str | os.PathLike[str], what: str = "file", limit: int = MAX_FILE_BYTES
+) -> str:
     """The UTF-8 text of the regular file ``path`` (a scenario, sweep or design file).
 
     Raises

@@ -7,7 +7,9 @@ out what did not build, as the rest of :mod:`roadvib.scenario` does.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -15,15 +17,23 @@ from roadvib import profiles
 from roadvib.road import Lateral, RoadSurface
 from roadvib.scenario import checks
 
+if TYPE_CHECKING:  # the loader imports this module
+    from roadvib.scenario.loader import Draft
+    from roadvib.stochastic import RoughnessPSD
+
 __all__ = ["build", "build_roads", "iso8608_law", "iso8608_realisation", "items"]
 
+_T = TypeVar("_T")
 
-def items(value) -> list:
+
+def items(value: Any) -> list[Any]:
     """The entries of a resolved array (empty when it was invalid or absent)."""
     return value if isinstance(value, list) else []
 
 
-def build(path: str, errors: list[str], fn, *args, **kwargs):
+def build(
+    path: str, errors: list[str], fn: Callable[..., _T], *args: Any, **kwargs: Any
+) -> _T | None:
     """Call a library constructor; attach its ValueError to the key path."""
     try:
         return fn(*args, **kwargs)
@@ -32,7 +42,7 @@ def build(path: str, errors: list[str], fn, *args, **kwargs):
         return None
 
 
-def build_roads(d, base_dir: Path) -> dict:
+def build_roads(d: Draft, base_dir: Path) -> dict[str, RoadSurface]:
     """Named road profiles: the base road with its features, once per variant. A road whose
     base or one of whose features is invalid is left out (its problems are reported), so
     that no later check looks at a road the file does not describe."""
@@ -61,10 +71,13 @@ def build_roads(d, base_dir: Path) -> dict:
             return {}
     base_features = [(f"road.features[{i}]", f) for i, f in enumerate(items(road.get("features")))]
     entries = items(road.get("variants"))
-    variants = [(f"road.variants[{k}]", v) for k, v in enumerate(entries)]
+    variants: list[tuple[str | None, Any]] = [
+        (f"road.variants[{k}]", v) for k, v in enumerate(entries)
+    ]
     if not variants and d.ok("road.variants"):
         variants = [(None, {"name": "road", "features": []})]
-    roads, seen = {}, set()
+    roads: dict[str, RoadSurface] = {}
+    seen: set[Any] = set()
     for where, variant in variants:
         if not isinstance(variant, dict):
             continue
@@ -89,11 +102,11 @@ def build_roads(d, base_dir: Path) -> dict:
             build("road.contact_length", d.problems, surface.profile_at, 0.0)
         whole = d.ok("road.features") and (where is None or d.ok(where)) and name is not None
         if surface is not None and complete and whole:
-            roads[name] = surface
+            roads[name] = surface  # type: ignore[index]  # `whole` holds name is not None
     return roads
 
 
-def _spectral(d) -> bool:
+def _spectral(d: Draft) -> bool:
     """Whether the scenario asks for the spectral roughness path."""
     analysis = d.data.get("analysis")
     return (
@@ -103,7 +116,9 @@ def _spectral(d) -> bool:
     )
 
 
-def _spectral_base(d, road: dict, realised):
+def _spectral_base(
+    d: Draft, road: dict[str, Any], realised: profiles.Profile
+) -> profiles.Profile | None:
     """The smooth base of a spectral scenario (its features are the deterministic part),
     with the roughness kept as a PSD in ``d.roughness``: the ISO 8608 law of the base (the
     band and tyre envelope a realisation would have), or the PSD of a measured profile."""
@@ -133,7 +148,7 @@ def _spectral_base(d, road: dict, realised):
     return build("road", d.problems, profiles.flat, realised.length, realised.dx, start)
 
 
-def iso8608_law(road: dict):
+def iso8608_law(road: dict[str, Any]) -> RoughnessPSD:
     """The ISO 8608 law (:class:`~roadvib.stochastic.RoughnessPSD`) of a scenario's ``road``
     table (its base of type ``iso8608``): the band a realisation of ``length`` [m] on the
     grid ``dx`` [m] holds and the tyre envelope over ``contact_length`` [m]."""
@@ -150,7 +165,7 @@ def iso8608_law(road: dict):
     )
 
 
-def iso8608_realisation(road: dict):
+def iso8608_realisation(road: dict[str, Any]) -> profiles.Profile:
     """The ISO 8608 realisation of a scenario's ``road`` table (its base of type
     ``iso8608``): ``length`` [m] from ``start`` [m] on the grid ``dx`` [m], seed 0 where the
     spectral path needs none (it uses the law, not the phases)."""
@@ -167,7 +182,7 @@ def iso8608_realisation(road: dict):
     )
 
 
-def _build_base(road: dict, base_dir: Path, errors: list[str]):
+def _build_base(road: dict[str, Any], base_dir: Path, errors: list[str]) -> profiles.Profile | None:
     base = road["base"]
     kind = base["type"]
     if kind == "flat":
@@ -187,7 +202,7 @@ def _build_base(road: dict, base_dir: Path, errors: list[str]):
     return profile
 
 
-def _modelled_stretch(measured, road: dict):
+def _modelled_stretch(measured: profiles.Profile, road: dict[str, Any]) -> profiles.Profile:
     """The measured profile on the modelled road: ``length`` [m] from ``start`` [m] on the
     grid ``dx`` [m], as a flat or ISO 8608 road is (a long survey keeps only that stretch).
 
@@ -205,7 +220,9 @@ def _modelled_stretch(measured, road: dict):
     return profiles.Profile(grid, measured.elevation(grid))
 
 
-def _add_features(profile, features, dx: float, d):
+def _add_features(
+    profile: profiles.Profile, features: list[tuple[str, Any]], dx: float, d: Draft
+) -> tuple[profiles.Profile, list[tuple[profiles.Profile, Lateral]], bool]:
     """The profile with the valid features added, and whether every feature was added."""
     makers = {
         "trapezoidal_hump": lambda f: profiles.trapezoidal_hump(
@@ -257,7 +274,9 @@ def _add_features(profile, features, dx: float, d):
     return profile, patches, complete
 
 
-def _cushion(feature: dict, base, dx: float):
+def _cushion(
+    feature: dict[str, Any], base: profiles.Profile, dx: float
+) -> tuple[profiles.Profile, Lateral]:
     """A speed cushion: a plateau along the road over a lateral extent (profile, Lateral)."""
     shape = profiles.plateau(
         feature["height"],

@@ -167,8 +167,7 @@ def _base(sc: Scenario) -> dict[str, Any]:
     spectral = sc.data["analysis"]["roughness_method"] == "spectral"
     entry = {**base, "text": parameters_text(base, ROAD.fields["base"]) or "flat"}
     if base["type"] == "iso8608":
-        # a RoughnessPSD or None (Scenario.roughness is typed object in roadvib.scenario)
-        psd: Any = sc.roughness
+        psd = sc.roughness
         if psd is None:  # a realisation: the PSD it is drawn from
             psd = RoughnessPSD.iso8608(
                 base.get("road_class"),

@@ -19,8 +19,10 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from roadvib import __version__
 from roadvib._checks import InputWarning
@@ -45,6 +47,13 @@ from roadvib.vehicles import (
     VehicleModel,
     with_roll,
 )
+
+if TYPE_CHECKING:  # the types of the fields (imported where they are built)
+    from roadvib.ground.base import Propagator
+    from roadvib.ground.material import Material
+    from roadvib.reception.building import Building
+    from roadvib.road import RoadSurface
+    from roadvib.stochastic import RoughnessPSD
 
 __all__ = [
     "DISTANCE_LINE",
@@ -160,26 +169,26 @@ class Scenario:
         the run states them again with its cases, and ``run`` prints them with the case.
     """
 
-    data: dict
+    data: dict[str, Any]
     source: Path | None
-    roads: dict
-    runs: list
-    propagator: object
-    receivers: np.ndarray
-    receiver_names: list
-    warnings: tuple = ()
+    roads: dict[str, RoadSurface]
+    runs: list[VehicleRun]
+    propagator: Propagator
+    receivers: NDArray[np.float64]
+    receiver_names: list[str]
+    warnings: tuple[str, ...] = ()
     #: the road's roughness as a PSD (roadvib.stochastic.RoughnessPSD) when
     #: analysis.roughness_method = "spectral": ``roads`` then hold the smooth road and its
     #: features, the deterministic part
-    roughness: object = None
+    roughness: RoughnessPSD | None = None
     #: the receivers that are buildings: receiver index -> roadvib.reception.building.Building
-    buildings: dict = field(default_factory=dict)
+    buildings: dict[int, Building] = field(default_factory=dict)
     #: the key paths the file left out, filled in by their defaults (``assessment.period``)
-    defaults: frozenset = frozenset()
-    pass_warnings: tuple = ()
+    defaults: frozenset[str] = frozenset()
+    pass_warnings: tuple[str, ...] = ()
     #: ``ground.method = "measured_mobility"``: the model of the layers and half-space,
     #: computed beside the measured mobility's prediction (the report shows both)
-    model: object = None
+    model: Propagator | None = None
 
     @property
     def title(self) -> str:
@@ -253,24 +262,24 @@ class Draft:
         (:func:`defaulted_paths`; set at the end of :func:`draft`).
     """
 
-    data: dict
+    data: dict[str, Any]
     source: Path | None
-    problems: list = field(default_factory=list)
-    warnings: list = field(default_factory=list)
-    bad_paths: frozenset = frozenset()
-    roads: dict = field(default_factory=dict)
-    runs: list = field(default_factory=list)
-    run_vehicles: list = field(default_factory=list)
-    receivers: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    receiver_names: list = field(default_factory=list)
-    receiver_rows: list = field(default_factory=list)
-    propagator: object = None
-    materials: dict = field(default_factory=dict)
-    roughness: object = None
-    buildings: dict = field(default_factory=dict)
-    defaults: frozenset = frozenset()
-    pass_warnings: list = field(default_factory=list)
-    model: object = None
+    problems: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    bad_paths: frozenset[str] = frozenset()
+    roads: dict[str, RoadSurface] = field(default_factory=dict)
+    runs: list[VehicleRun] = field(default_factory=list)
+    run_vehicles: list[int] = field(default_factory=list)
+    receivers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    receiver_names: list[str] = field(default_factory=list)
+    receiver_rows: list[int] = field(default_factory=list)
+    propagator: Propagator | None = None
+    materials: dict[str, Material] = field(default_factory=dict)
+    roughness: RoughnessPSD | None = None
+    buildings: dict[int, Building] = field(default_factory=dict)
+    defaults: frozenset[str] = frozenset()
+    pass_warnings: list[str] = field(default_factory=list)
+    model: Propagator | None = None
 
     def ok(self, *paths: str) -> bool:
         """Whether validation found no problem at, inside or above each key path."""

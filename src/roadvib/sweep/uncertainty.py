@@ -105,8 +105,7 @@ def _motion(
         while len(REDUCED) > REDUCED_KEPT:
             REDUCED.popitem(last=False)
     # the road variants of a sample share its Green's functions on their common grid
-    # (Scenario.propagator is typed object: scenario is not checked; it is the ground)
-    ground: Propagator = sc.propagator  # type: ignore[assignment]
+    ground: Propagator = sc.propagator
     for other, green in _GREENS.get(id(ground), []):
         if other.same_grid(site):
             return site.response(ground, green)
@@ -201,10 +200,9 @@ def run_sample(
         with _checks.collecting(caught):
             sc = scenario.from_dict(data, Path(source) if source else None)
             if step > 1:
-                # Scenario.propagator is typed object (scenario is not checked): the ground
                 sc = dataclasses.replace(
                     sc,
-                    propagator=FrequencyDecimated(sc.propagator, step),  # type: ignore[arg-type]
+                    propagator=FrequencyDecimated(sc.propagator, step),
                 )
             record["cases"] = [
                 _case_numbers(sc, road, run, reference) for road in sc.roads for run in sc.runs
@@ -284,8 +282,7 @@ def _reference(tasks: list[dict[str, Any]], source: str | None) -> tuple[str, fl
                 sc = scenario.from_dict(data, Path(source) if source else None)
         except Exception:
             return None
-        # Scenario.propagator is typed object (scenario is not checked): the ground model
-        ground: Propagator = sc.propagator  # type: ignore[assignment]
+        ground: Propagator = sc.propagator
         velocities.append(ground.slowest_wave_velocity)
     stated = [v for v in velocities if v is not None]
     if len(stated) < len(velocities):

@@ -43,11 +43,27 @@ def _modules():
 MODULES = {name: (path, tree) for name, path, tree in _modules()}
 
 
-def _imported(name: str, tree) -> set[str]:
-    """The roadvib modules that module ``name`` imports (anywhere in its body)."""
+def _type_only(tree) -> set[int]:
+    """The ids of the import nodes under ``if TYPE_CHECKING:`` (read by the type checker
+    only, never run)."""
+    return {
+        id(sub)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and ast.unparse(node.test).endswith("TYPE_CHECKING")
+        for stmt in node.body
+        for sub in ast.walk(stmt)
+    }
+
+
+def _imported(name: str, tree, runtime_only: bool = False) -> set[str]:
+    """The roadvib modules that module ``name`` imports (anywhere in its body; with
+    ``runtime_only``, leaving out the imports for the type checker)."""
     package = name if MODULES[name][0].name == "__init__.py" else name.rpartition(".")[0]
     out = set()
+    skipped = _type_only(tree) if runtime_only else set()
     for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
         if isinstance(node, ast.Import):
             out.update(a.name for a in node.names if a.name.startswith("roadvib"))
         elif isinstance(node, ast.ImportFrom):
@@ -70,8 +86,10 @@ def _parents(name: str) -> set[str]:
 
 def test_no_import_cycles():
     # A package importing its own submodules (``__init__`` re-exports) is not a cycle; an
-    # edge back from a submodule to its package's __init__ would be.
-    graph = {name: _imported(name, tree) for name, (_, tree) in MODULES.items()}
+    # edge back from a submodule to its package's __init__ would be. An import for the type
+    # checker only (``if TYPE_CHECKING:``, the loader's Draft in scenario.roads and
+    # scenario.checks) never runs: it makes no cycle.
+    graph = {name: _imported(name, tree, runtime_only=True) for name, (_, tree) in MODULES.items()}
     for name, targets in graph.items():
         graph[name] = {t for t in targets if t not in _parents(name)}
     cycles = []

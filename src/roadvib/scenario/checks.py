@@ -34,11 +34,18 @@ import functools
 import json
 import math
 import sys
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from roadvib.ground.material import implausible
 from roadvib.scenario.schema import ELASTIC_KEYS, MAX_SAMPLES
+
+if TYPE_CHECKING:  # the loader imports this module
+    from roadvib.fem import FEM3D
+    from roadvib.scenario.loader import Draft, VehicleRun
 
 __all__ = [
     "HUMP_FEATURES",
@@ -73,14 +80,14 @@ HUMP_FEATURES = ("trapezoidal_hump", "sinusoidal_hump", "circular_hump", "platea
 CRITICAL_SPEED_SHARE = 0.5
 
 
-def lateral_distance(y: float, lines) -> tuple[float, float]:
+def lateral_distance(y: float, lines: ArrayLike) -> tuple[float, float]:
     """Distance [m] from a point at ``y`` [m] to the nearest wheel line, and that line's y."""
     lines = np.asarray(lines, dtype=float)
     k = int(np.argmin(np.abs(lines - y)))
     return float(abs(lines[k] - y)), float(lines[k])
 
 
-def road_samples_problem(road: dict) -> str | None:
+def road_samples_problem(road: dict[str, Any]) -> str | None:
     """The problem of a road grid too fine for memory (``road.length / road.dx`` samples
     beyond :data:`MAX_SAMPLES`), or None."""
     n = road["length"] / road["dx"] + 1
@@ -93,7 +100,7 @@ def road_samples_problem(road: dict) -> str | None:
     )
 
 
-def check_site(d) -> None:
+def check_site(d: Draft) -> None:
     """Add the problems and warnings of the built site to the draft ``d``
     (:class:`roadvib.scenario.Draft`), each under its key path."""
     _check_frequencies(d)
@@ -110,7 +117,7 @@ def check_site(d) -> None:
 
 
 # -- problems ------------------------------------------------------------------------------
-def _check_frequencies(d) -> None:
+def _check_frequencies(d: Draft) -> None:
     if not d.ok("analysis.frequency_max", "analysis.sampling_rate"):
         return
     analysis = d.data["analysis"]
@@ -132,15 +139,15 @@ def _check_frequencies(d) -> None:
         )
 
 
-def _vehicle_lines(d) -> dict:
+def _vehicle_lines(d: Draft) -> dict[int, tuple[float, ...]]:
     """vehicle index -> its wheel lines' y [m], for the vehicles that built."""
-    lines = {}
+    lines: dict[int, tuple[float, ...]] = {}
     for run, i in zip(d.runs, d.run_vehicles, strict=True):
         lines.setdefault(i, run.wheel_lines)
     return lines
 
 
-def _points(d) -> list[tuple[str, float, float]]:
+def _points(d: Draft) -> list[tuple[str, float, float]]:
     """(key path of y, x, y) [m] of the receivers and the distance line's points."""
     points = [
         (f"receivers[{i}].y", float(x), float(y))
@@ -153,7 +160,7 @@ def _points(d) -> list[tuple[str, float, float]]:
     return points
 
 
-def _check_wheel_lines(d) -> None:
+def _check_wheel_lines(d: Draft) -> None:
     lines = _vehicle_lines(d)
     for where, _, y in _points(d):
         for i, vehicle_lines in lines.items():
@@ -175,7 +182,7 @@ def _check_wheel_lines(d) -> None:
                 )
 
 
-def _check_beside_road(d) -> None:
+def _check_beside_road(d: Draft) -> None:
     """A receiver beyond the road's ends by more than the approach length: the dynamic
     loads act on the road, so none of them comes near it (the run warns "widen it" at
     best); almost always a coordinate from another origin than the road's."""
@@ -195,7 +202,7 @@ def _check_beside_road(d) -> None:
             )
 
 
-def _check_distance_range(d) -> None:
+def _check_distance_range(d: Draft) -> None:
     """The farthest receiver--load distance against the model's range (superposition
     models only: the 3-D model sizes its box to the loads and receivers of each run)."""
     needed = ("analysis.approach_length", "analysis.distance_line")
@@ -225,14 +232,14 @@ def _check_distance_range(d) -> None:
         )
 
 
-def _is_fem3d(propagator) -> bool:
+def _is_fem3d(propagator: object) -> TypeGuard[FEM3D]:
     """Whether ``propagator`` is the 3-D model (without importing the FE package, ~1 s,
     for a scenario that does not use it)."""
     fem = sys.modules.get("roadvib.fem")
     return fem is not None and isinstance(propagator, fem.FEM3D)
 
 
-def _check_3d_symmetry(d) -> None:
+def _check_3d_symmetry(d: Draft) -> None:
     if not _is_fem3d(d.propagator) or not d.propagator.symmetric:
         return
     for run, i in zip(d.runs, d.run_vehicles, strict=True):
@@ -245,7 +252,7 @@ def _check_3d_symmetry(d) -> None:
             )
 
 
-def _check_spectral(d) -> None:
+def _check_spectral(d: Draft) -> None:
     """The spectral roughness path is linear and superposes point loads: no unilateral
     contact, no 3-D finite elements."""
     if getattr(d, "roughness", None) is None:
@@ -265,16 +272,16 @@ def _check_spectral(d) -> None:
             )
 
 
-def traffic_flows(data: dict) -> list:
+def traffic_flows(data: dict[str, Any]) -> list[Any]:
     """The ``traffic.flows`` of a resolved scenario ([] without any)."""
     return (data.get("traffic") or {}).get("flows") or []
 
 
-def traffic_runs(data: dict, runs) -> list:
+def traffic_runs(data: dict[str, Any], runs: list[VehicleRun]) -> list[tuple[int, Any, str | None]]:
     """(flow index, the run it names or None, what is wrong or None) for each
     ``traffic.flows`` entry: a flow names a vehicle by index and, for a vehicle with
     several speeds, one of them."""
-    out = []
+    out: list[tuple[int, Any, str | None]] = []
     for f, flow in enumerate(traffic_flows(data)):
         mine = [run for run in runs if run.vehicle_index == flow.get("vehicle")]
         if not mine:
@@ -308,7 +315,7 @@ def traffic_runs(data: dict, runs) -> list:
     return out
 
 
-def _check_period_cover(d, periods) -> None:
+def _check_period_cover(d: Draft, periods: list[dict[str, Any]]) -> None:
     """Warn where the periods do not cover the day once: FTA's class counts the events
     per day over the periods given."""
     minutes = np.zeros(24 * 60, dtype=int)
@@ -325,7 +332,7 @@ def _check_period_cover(d, periods) -> None:
         )
 
 
-def _check_traffic(d) -> None:
+def _check_traffic(d: Draft) -> None:
     if not d.ok("traffic"):
         return
     periods = d.data["traffic"]["periods"]
@@ -353,7 +360,7 @@ def _check_traffic(d) -> None:
             d.problems.append(f"traffic.flows[{f}]{joint}{problem}")
 
 
-def _check_reception(d) -> None:
+def _check_reception(d: Draft) -> None:
     """The metrics and standards of a run, tried on a synthetic record with the scenario's
     sampling rate: what they refuse (bands past the Nyquist frequency, a frequency_max
     below the first band, a standard's setting), the run would refuse after computing."""
@@ -382,7 +389,7 @@ def _reception_problem(rate: float, f_max: float, settings: str) -> str | None:
     v = 1e-4 * envelope * np.sin(2 * np.pi * f0 * t)  # [m/s]
     u = np.cumsum(v) / rate
     a = np.gradient(v, t)
-    motion = GroundMotion(t, [[0.0, 1.0]], u[None], v[None], a[None])
+    motion = GroundMotion(t, np.array([[0.0, 1.0]]), u[None], v[None], a[None])
     try:
         values = receiver_metrics(motion, f_max)
     except ValueError as exc:
@@ -402,7 +409,7 @@ def _reception_problem(rate: float, f_max: float, settings: str) -> str | None:
 
 
 # -- warnings ------------------------------------------------------------------------------
-def _speed_paths(d):
+def _speed_paths(d: Draft) -> Iterator[tuple[str, Any, int]]:
     """(key path, speed [m/s], vehicle index) of every speed of the vehicles that built."""
     for i in dict.fromkeys(d.run_vehicles):
         speed = d.data["vehicles"][i]["speed"]
@@ -412,7 +419,7 @@ def _speed_paths(d):
             yield f"vehicles[{i}].speed", speed, i
 
 
-def _humps(d) -> list[str]:
+def _humps(d: Draft) -> list[str]:
     """Key paths of the hump features of the road and its variants."""
     road = d.data.get("road")
     if not isinstance(road, dict):
@@ -429,7 +436,7 @@ def _humps(d) -> list[str]:
     return found
 
 
-def _check_speeds(d) -> None:
+def _check_speeds(d: Draft) -> None:
     humps = _humps(d)
     c_slow = getattr(d.propagator, "slowest_wave_velocity", None)
     for where, speed, _ in _speed_paths(d):
@@ -450,7 +457,7 @@ def _check_speeds(d) -> None:
             )
 
 
-def _check_materials(d) -> None:
+def _check_materials(d: Draft) -> None:
     """The library's plausibility bounds (:func:`roadvib.ground.material.implausible`),
     each finding under the material's key path."""
     for where, m in d.materials.items():
@@ -460,7 +467,7 @@ def _check_materials(d) -> None:
             d.warnings.append(f"{where}{'.' + key if key else ''}: {message}")
 
 
-def _check_indoor_at_free_field(d) -> None:
+def _check_indoor_at_free_field(d: Draft) -> None:
     """An indoor standard (people in a building: ISO 2631-2, UNI 9614, BS 6472-1, FTA)
     judged at a receiver with no building sees the ground's motion, without the building's
     coupling loss and its floors' resonance (which can amplify it several times): the
@@ -490,7 +497,7 @@ def _check_indoor_at_free_field(d) -> None:
     )
 
 
-def _material_spec(d, where: str) -> dict:
+def _material_spec(d: Draft, where: str) -> Any:
     ground = d.data["ground"]
     if where == "ground.halfspace":
         return ground["halfspace"]

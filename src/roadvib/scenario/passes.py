@@ -20,6 +20,7 @@ Each is a dict with ``kind``, ``category`` (a warning class's name) and ``messag
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +29,10 @@ from roadvib._checks import AccuracyWarning
 from roadvib.loads import WINDOW_LOSS_WARNING, MovingLoads, window_loss
 from roadvib.road import RoadSurface, wheel_line_profiles
 from roadvib.scenario.roads import iso8608_law, iso8608_realisation
+
+if TYPE_CHECKING:
+    from roadvib.scenario.loader import Scenario, VehicleRun
+    from roadvib.stochastic import RoughnessPSD
 
 __all__ = [
     "SPECTRAL_LIFT_OFF_RATIO",
@@ -43,7 +48,7 @@ __all__ = [
 ]
 
 
-def whole_pass(sc, road, run) -> MovingLoads:
+def whole_pass(sc: Scenario, road: RoadSurface | profiles.Profile, run: VehicleRun) -> MovingLoads:
     """The whole pass of ``run`` (a :class:`~roadvib.scenario.VehicleRun`) over ``road`` (a
     :class:`~roadvib.road.RoadSurface`, or one Profile under every wheel), as
     :func:`roadvib.runner.pass_loads` computes it before cutting out the propagated stretch;
@@ -68,14 +73,14 @@ def whole_pass(sc, road, run) -> MovingLoads:
     return loads
 
 
-def propagated_stretch(sc) -> tuple[float, float, float]:
+def propagated_stretch(sc: Scenario) -> tuple[float, float, float]:
     """The propagated stretch (x_lo, x_hi) [m] and ``analysis.approach_length`` [m]."""
     approach = sc.data["analysis"]["approach_length"]
     x = sc.receivers[:, 0]
     return float(x.min()) - approach, float(x.max()) + approach, approach
 
 
-def stationary_roughness(sc):
+def stationary_roughness(sc: Scenario) -> RoughnessPSD | None:
     """The PSD of the scenario's road when it is one realisation of ISO 8608 roughness (a
     stationary rough road), else None (a smooth or measured base; the spectral path)."""
     road = sc.data["road"]
@@ -84,7 +89,7 @@ def stationary_roughness(sc):
     return iso8608_law(road)
 
 
-def _features_only(sc, surface: RoadSurface) -> RoadSurface | None:
+def _features_only(sc: Scenario, surface: RoadSurface) -> RoadSurface | None:
     """``surface`` without the ISO 8608 realisation of its base: the road features alone
     on a smooth road (None without features)."""
     realised = iso8608_realisation(sc.data["road"])
@@ -97,7 +102,9 @@ def _features_only(sc, surface: RoadSurface) -> RoadSurface | None:
     return RoadSurface(smooth, surface.patches, surface.contact_length)
 
 
-def stretch_warning(sc, road, run, loads) -> dict | None:
+def stretch_warning(
+    sc: Scenario, road: RoadSurface, run: VehicleRun, loads: MovingLoads
+) -> dict[str, Any] | None:
     """The case warning for a pass more than :data:`~roadvib.loads.WINDOW_LOSS_WARNING` of
     whose peak dynamic axle load lies outside the propagated stretch, with the
     ``analysis.approach_length`` that takes it in; or None.
@@ -141,7 +148,7 @@ def stretch_warning(sc, road, run, loads) -> dict | None:
     }
 
 
-def rough_road_warning(sc, road, run) -> dict | None:
+def rough_road_warning(sc: Scenario, road: RoadSurface, run: VehicleRun) -> dict[str, Any] | None:
     """The case warning for a realisation of a stationary rough road whose propagated
     stretch is too short for the statistics of the dynamic load, or None.
 
@@ -190,7 +197,7 @@ def rough_road_warning(sc, road, run) -> dict | None:
     }
 
 
-def roll_warning(run, loads) -> dict | None:
+def roll_warning(run: VehicleRun, loads: MovingLoads) -> dict[str, Any] | None:
     """The case warning for a pitch-plane vehicle whose wheel lines meet different roads
     (a speed cushion under one wheel), or None."""
     if not loads.metadata.get("roll_ignored"):
@@ -216,14 +223,15 @@ def roll_warning(run, loads) -> dict | None:
 SPECTRAL_LIFT_OFF_RATIO = 3.0
 
 
-def spectral_lift_off_warning(sc, run) -> dict | None:
+def spectral_lift_off_warning(sc: Scenario, run: VehicleRun) -> dict[str, Any] | None:
     """The case warning for a rough road (spectral path) on which a wheel's linear contact
     force would go negative too often for the linear model to hold, or None."""
     from scipy import stats
 
     from roadvib.stochastic import contact_force_std
 
-    sigma = contact_force_std(run.vehicle, sc.roughness, run.speed)
+    # called on the spectral path only, where sc.roughness is the road's PSD (runner)
+    sigma = contact_force_std(run.vehicle, sc.roughness, run.speed)  # type: ignore[arg-type]
     static = np.asarray(run.vehicle.static_loads, dtype=float)
     ratio = static / np.maximum(sigma, 1e-300)
     worst = int(np.argmin(ratio))
@@ -249,7 +257,7 @@ def spectral_lift_off_warning(sc, run) -> dict | None:
     }
 
 
-def lift_off_warning(run, loads) -> dict | None:
+def lift_off_warning(run: VehicleRun, loads: MovingLoads) -> dict[str, Any] | None:
     """The case warning for a wheel that loses contact during the pass, or None.
 
     The linear (bilateral) model's result is kept and flagged, since the linear contact
@@ -284,7 +292,7 @@ def lift_off_warning(run, loads) -> dict | None:
     }
 
 
-def check_warnings(sc) -> list[dict]:
+def check_warnings(sc: Scenario) -> list[dict[str, Any]]:
     """The scenario's check warnings that no case computes again (``sc.warnings`` less
     ``sc.pass_warnings``), as case warnings of kind 'check': the plausibility of the
     inputs (an :class:`~roadvib.InputWarning`'s), the planned memory (a

@@ -30,7 +30,6 @@ UNCHECKED = (
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
     "roadvib.fem",
-    "roadvib.scenario.uncertainty",
     "roadvib.scenario.loader",
     "roadvib.runner",
     "roadvib.cli",

@@ -21,6 +21,7 @@ import re
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy import stats
 from scipy.stats import qmc
 
@@ -54,7 +55,7 @@ _TARGET = re.compile(r"^(?:layers\[(\d+|\*)\]|(halfspace))\.([a-z_]+)$")
 _WHERE = "ground.uncertainty"
 
 
-def _targets(ground: dict, target: str) -> tuple[list[tuple[str, Any]], str | None]:
+def _targets(ground: dict[str, Any], target: str) -> tuple[list[tuple[str, Any]], str | None]:
     """The (key path, material table) pairs that ``target`` names, or a problem."""
     match = _TARGET.match(target)
     if match is None:
@@ -90,7 +91,7 @@ def _targets(ground: dict, target: str) -> tuple[list[tuple[str, Any]], str | No
     return tables, None
 
 
-def problems(data: dict) -> list[str]:
+def problems(data: dict[str, Any]) -> list[str]:
     """Every problem of a scenario's uncertainty tables (resolved data), with its key path.
 
     The schema (:mod:`roadvib.scenario.schema`) has checked the types and bounds; this
@@ -99,8 +100,8 @@ def problems(data: dict) -> list[str]:
     method is one whose samples are sites, and that ``analysis.uncertainty`` and
     ``[ground.uncertainty]`` come together.
     """
-    ground = data.get("ground") if isinstance(data.get("ground"), dict) else {}
-    analysis = data.get("analysis") if isinstance(data.get("analysis"), dict) else {}
+    ground: dict[str, Any] = data["ground"] if isinstance(data.get("ground"), dict) else {}
+    analysis: dict[str, Any] = data["analysis"] if isinstance(data.get("analysis"), dict) else {}
     spec = ground.get("uncertainty")
     asked = analysis.get("uncertainty")
     out: list[str] = []
@@ -163,40 +164,47 @@ def problems(data: dict) -> list[str]:
         bounds_are_numbers = all(
             isinstance(v, int | float) and not isinstance(v, bool) for v in (low, high)
         )  # a wrong type is the schema's problem, reported there
-        if par.get("distribution") == "uniform" and bounds_are_numbers and not low < high:
+        uniform = par.get("distribution") == "uniform"
+        if uniform and bounds_are_numbers and not low < high:  # type: ignore[operator]  # numbers
             out.append(f"{path}.high: must be > low = {low:g} (the parameter's unit), got {high:g}")
     return out
 
 
-def unit_draw(samples: int, dimensions: int, seed: int, sampling: str) -> np.ndarray:
+def unit_draw(samples: int, dimensions: int, seed: int, sampling: str) -> NDArray[np.float64]:
     """``samples`` × ``dimensions`` numbers in (0, 1): a Latin hypercube (each dimension's
     ``samples`` strata hit once, :class:`scipy.stats.qmc.LatinHypercube`) or independent
     uniform draws (``sampling = "random"``), both from ``seed``."""
     if sampling == "latin_hypercube":
-        return qmc.LatinHypercube(d=dimensions, seed=np.random.default_rng(seed)).random(samples)
+        sampler = qmc.LatinHypercube(d=dimensions, seed=np.random.default_rng(seed))
+        draw: NDArray[np.float64] = sampler.random(samples)  # scipy's return is Any
+        return draw
     if sampling == "random":
         return np.random.default_rng(seed).random((samples, dimensions))
     raise ValueError(f"sampling must be 'latin_hypercube' or 'random', got {sampling!r}")
 
 
-def _quantile(par: dict, u: np.ndarray, value: float) -> np.ndarray:
+def _quantile(par: dict[str, Any], u: NDArray[np.float64], value: float) -> NDArray[np.float64]:
     """The parameter's values at the probabilities ``u`` (its inverse CDF)."""
     kind = par["distribution"]
+    # par's numbers and scipy's returns are Any to the checker: the values are named
     if kind == "uniform":
-        return par["low"] + (par["high"] - par["low"]) * u
+        uniform: NDArray[np.float64] = par["low"] + (par["high"] - par["low"]) * u
+        return uniform
     if kind == "normal":
         z = stats.truncnorm.ppf(u, -NORMAL_TRUNCATION, NORMAL_TRUNCATION)
-        return value * (1.0 + par["relative_std"] * z)
+        normal: NDArray[np.float64] = value * (1.0 + par["relative_std"] * z)
+        return normal
     if kind == "lognormal":
-        return value * np.exp(par["relative_std"] * stats.norm.ppf(u))
+        lognormal: NDArray[np.float64] = value * np.exp(par["relative_std"] * stats.norm.ppf(u))
+        return lognormal
     raise ValueError(f"unknown distribution {kind!r}")  # pragma: no cover (schema)
 
 
-def _nominal(table: dict, key: str) -> float:
+def _nominal(table: dict[str, Any], key: str) -> float:
     return float(table.get(key, 0.0))
 
 
-def ground_samples(data: dict) -> list[dict]:
+def ground_samples(data: dict[str, Any]) -> list[dict[str, Any]]:
     """The ``[ground]`` section of every sample (resolved data with both uncertainty tables).
 
     An ensemble gives its members, all of them when ``samples`` is at least their number,
@@ -229,13 +237,13 @@ def ground_samples(data: dict) -> list[dict]:
     return grounds
 
 
-def _table_at(ground: dict, path: str) -> dict:
+def _table_at(ground: dict[str, Any], path: str) -> Any:
     if path == "ground.halfspace":
         return ground["halfspace"]
     return ground["layers"][int(path[len("ground.layers[") : -1])]
 
 
-def _member_ground(base: dict, member: dict) -> dict:
+def _member_ground(base: dict[str, Any], member: dict[str, Any]) -> dict[str, Any]:
     """One ensemble member as a ``[ground]`` section, with the scenario's method and the
     scenario's material names where the member's layer count matches."""
     out = {k: v for k, v in base.items() if k not in ("layers", "halfspace")}
@@ -252,7 +260,7 @@ def _member_ground(base: dict, member: dict) -> dict:
     return out
 
 
-def sample_data(data: dict, ground: dict) -> dict:
+def sample_data(data: dict[str, Any], ground: dict[str, Any]) -> dict[str, Any]:
     """The scenario data of one sample: ``data`` with ``ground`` and no uncertainty, no map
     (a sample answers at the receivers only)."""
     out = copy.deepcopy({k: v for k, v in data.items() if k != "ground"})

@@ -30,7 +30,6 @@ UNCHECKED = (
     "roadvib.ground.vibration_map",
     "roadvib.stochastic.passage",
     "roadvib.fem",
-    "roadvib.scenario.loader",
     "roadvib.runner",
     "roadvib.cli",
 )
@@ -81,8 +80,9 @@ def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
     # the core of the public API is in it
     for name in ("roadvib.loads", "roadvib.motion", "roadvib.ground.layered", "roadvib.cost"):
         assert name in CHECKED
-    # every module of the hump designer and of the stochastic road but the passage's basis
-    for package in ("design", "stochastic"):
+    # every module of the hump designer, of the scenario file and of the stochastic road but
+    # the passage's basis
+    for package in ("design", "scenario", "stochastic"):
         for path in sorted((SRC / "roadvib" / package).glob("*.py")):
             name = (
                 f"roadvib.{package}"

@@ -14,9 +14,10 @@ holds no physics: it builds library objects and calls them.
 
 from __future__ import annotations
 
+import os
 import tomllib
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -50,7 +51,7 @@ from roadvib.vehicles import (
 
 if TYPE_CHECKING:  # the types of the fields (imported where they are built)
     from roadvib.ground.base import Propagator
-    from roadvib.ground.material import Material
+    from roadvib.ground.material import Layer, Material
     from roadvib.reception.building import Building
     from roadvib.road import RoadSurface
     from roadvib.stochastic import RoughnessPSD
@@ -84,7 +85,7 @@ class ScenarioError(ValueError):
     """Invalid scenario: ``problems`` lists every error with its key path; ``warnings`` the
     plausibility warnings found in the same pass (shown after the problems)."""
 
-    def __init__(self, problems: list[str], source: str = "", warnings=()):
+    def __init__(self, problems: list[str], source: str = "", warnings: Iterable[str] = ()):
         self.problems = list(problems)
         self.warnings = list(warnings)
         self.source = source
@@ -96,7 +97,7 @@ class ScenarioError(ValueError):
         super().__init__(text)
 
 
-def format_warnings(warnings, source: str = "") -> str:
+def format_warnings(warnings: Sequence[str], source: str = "") -> str:
     """The plausibility warnings as printed: a count, then ``  ! <key path>: <message>``
     (a ``!`` bullet, so that they never read as problems)."""
     where = f" in {source}" if source else ""
@@ -194,7 +195,7 @@ class Scenario:
     def title(self) -> str:
         return self.data.get("title") or (self.source.stem if self.source else "scenario")
 
-    def defaulted(self, section: str) -> frozenset:
+    def defaulted(self, section: str) -> frozenset[str]:
         """The keys of ``section`` (a key path, e.g. ``"assessment"``) that the file left out
         and its default filled in."""
         prefix = section + "."
@@ -312,7 +313,7 @@ class Draft:
             self.source,
             self.roads,
             self.runs,
-            self.propagator,
+            self.propagator,  # type: ignore[arg-type]  # None: check_passes' partial scenario
             self.receivers,
             self.receiver_names,
             tuple(dict.fromkeys(self.warnings)),
@@ -330,7 +331,7 @@ class Draft:
         )
 
 
-def _axle(spec: dict, position: float = 0.0) -> Axle:
+def _axle(spec: dict[str, Any], position: float = 0.0) -> Axle:
     return Axle(
         position,
         spec["mass"],
@@ -341,7 +342,7 @@ def _axle(spec: dict, position: float = 0.0) -> Axle:
     )
 
 
-def _build_vehicle(spec: dict) -> VehicleModel:
+def _build_vehicle(spec: dict[str, Any]) -> VehicleModel:
     model = spec["model"]
     width = spec.get("track_width")
     if model in PRESETS:
@@ -387,7 +388,7 @@ def _build_vehicle(spec: dict) -> VehicleModel:
     return vehicle
 
 
-def _axle_order_problem(spec: dict, where: str) -> str | None:
+def _axle_order_problem(spec: dict[str, Any], where: str) -> str | None:
     """The first axle of a rigid body out of order, under its key path (the library's
     message names the list only)."""
     if spec.get("model") != "rigid_body":
@@ -429,7 +430,7 @@ def _build_runs(d: Draft) -> None:
             d.run_vehicles.append(i)
 
 
-def _build_material(spec: dict, path: str, errors: list[str]):
+def _build_material(spec: dict[str, Any], path: str, errors: list[str]) -> Material | None:
     """A material from its density and any two elastic constants (``ELASTIC_KEYS``).
 
     The library's plausibility warnings are not issued here: the scenario's checks report
@@ -462,10 +463,10 @@ def _build_ground(d: Draft) -> None:
         halfspace = _build_material(ground["halfspace"], "ground.halfspace", d.problems)
         if halfspace is not None:
             d.materials["ground.halfspace"] = halfspace
-    layers = []
+    layers: list[Layer | None] = []
     for i, spec in enumerate(items(ground.get("layers"))):
         where = f"ground.layers[{i}]"
-        material = None
+        material: Any = None  # its Material, then the Layer of it (None where invalid)
         if isinstance(spec, dict) and d.ok(where):
             material = _build_material(spec, where, d.problems)
         if material is not None:
@@ -482,16 +483,23 @@ def _build_ground(d: Draft) -> None:
     if not d.ok(*needs):
         return
     reach = _reach(d.data) if ground["method"] == "fem_axisymmetric" else None
-    d.propagator = _build_propagator(ground, d.data["analysis"], reach, layers, halfspace, d)
+    d.propagator = _build_propagator(ground, d.data["analysis"], reach, layers, halfspace, d)  # type: ignore[arg-type]  # no layer is None (returned above)
 
 
-def _layer(thickness, material):
+def _layer(thickness: float, material: Material) -> Layer:
     from roadvib.ground.material import Layer
 
     return Layer(thickness, material)
 
 
-def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d: Draft):
+def _build_propagator(
+    ground: dict[str, Any],
+    analysis: dict[str, Any],
+    reach: float | None,
+    layers: list[Layer],
+    halfspace: Material,
+    d: Draft,
+) -> Propagator | None:
     """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer
     (the radius of the axisymmetric model)."""
     from roadvib import ground as gr
@@ -530,7 +538,9 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
     )
 
 
-def _measured_mobility(ground: dict, layers, halfspace, d: Draft):
+def _measured_mobility(
+    ground: dict[str, Any], layers: list[Layer], halfspace: Material, d: Draft
+) -> Propagator | None:
     """The FTA detailed method's measured mobility (``ground.mobility``), and the model of
     the layers and half-space beside it (``d.model``)."""
     from roadvib import ground as gr
@@ -569,15 +579,15 @@ def _measured_mobility(ground: dict, layers, halfspace, d: Draft):
     )
 
 
-def _lines_of(data: dict) -> list[float]:
+def _lines_of(data: dict[str, Any]) -> list[float]:
     """Every wheel line's y [m] of the scenario's vehicles (resolved data)."""
-    lines = []
+    lines: list[float] = []
     for v in items(data.get("vehicles")):
         lines += wheel_lines(v.get("lane_offset", 0.0), v.get("track_width") or 0.0)
     return lines or [0.0]
 
 
-def _reach(data: dict) -> float:
+def _reach(data: dict[str, Any]) -> float:
     """Largest distance [m] between a receiver (or a point of the PPV-against-distance line)
     and a point of the loaded stretch that the runner propagates (receivers ±
     ``approach_length`` along the road, on every wheel line), with a margin for the path
@@ -630,10 +640,10 @@ def _build_buildings(d: Draft) -> None:
             d.problems.append(f"{where}: {exc}")
 
 
-def defaulted_paths(given, resolved, path: str = "") -> list[str]:
+def defaulted_paths(given: Any, resolved: Any, path: str = "") -> list[str]:
     """The key paths of ``resolved`` that ``given`` (the file's data) leaves out: the
     values the defaults filled in (a table filled in whole is one path)."""
-    out = []
+    out: list[str] = []
     if isinstance(resolved, Mapping) and isinstance(given, Mapping):
         for key, value in resolved.items():
             where = f"{path}.{key}" if path else key
@@ -651,7 +661,7 @@ def _problem_path(problem: str) -> str:
     return problem.split(": ", 1)[0]
 
 
-def draft(data: Mapping, source: Path | None = None) -> Draft:
+def draft(data: Mapping[str, Any], source: Path | None = None) -> Draft:
     """Validate a scenario given as a mapping and build what its valid parts allow.
 
     Every schema problem, every problem of a library constructor and every problem of the
@@ -682,7 +692,7 @@ def draft(data: Mapping, source: Path | None = None) -> Draft:
     return d
 
 
-def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
+def from_dict(data: Mapping[str, Any], source: Path | None = None) -> Scenario:
     """Validate a scenario given as a mapping and build its objects (:func:`draft`).
 
     Raises
@@ -754,7 +764,7 @@ def building_summary(sc: Scenario) -> list[str]:
     return lines
 
 
-def parse(text: str, source: Path | None = None) -> dict:
+def parse(text: str, source: Path | None = None) -> dict[str, Any]:
     """Scenario TOML text as a mapping; ``ScenarioError`` when it is not TOML."""
     try:
         return tomllib.loads(text)
@@ -762,7 +772,7 @@ def parse(text: str, source: Path | None = None) -> dict:
         raise ScenarioError([f"not valid TOML: {exc}"], str(source or "")) from None
 
 
-def read(path) -> dict:
+def read(path: str | os.PathLike[str]) -> dict[str, Any]:
     """A scenario file's TOML as a mapping; ``ScenarioError`` when unreadable or not TOML."""
     path = Path(path)
     try:
@@ -777,7 +787,7 @@ def loads_text(text: str, source: Path | None = None) -> Scenario:
     return from_dict(parse(text, source), source)
 
 
-def load(path) -> Scenario:
+def load(path: str | os.PathLike[str]) -> Scenario:
     """Read, validate and build a scenario file.
 
     Raises

@@ -373,7 +373,7 @@ class FullCar(VehicleModel):
 
 
 def with_roll(
-    vehicle: RigidBodyVehicle,
+    vehicle: VehicleModel,
     roll_inertia: float,
     anti_roll_stiffness: npt.ArrayLike | None = None,
 ) -> FullCar:

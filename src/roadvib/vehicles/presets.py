@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from roadvib.vehicles.bodies import HalfCar, RigidBodyVehicle
-from roadvib.vehicles.model import GRAVITY, Axle
+from roadvib.vehicles.model import GRAVITY, Axle, VehicleModel
 
 __all__ = [
     "PRESETS",
@@ -295,7 +296,7 @@ def three_axle_truck(track_width: float = HEAVY_TRACK_WIDTH) -> RigidBodyVehicle
 
 
 #: The presets by scenario name (``vehicles[].model``).
-PRESETS = {
+PRESETS: dict[str, Callable[..., VehicleModel]] = {
     "heavy_vehicle": heavy_vehicle,
     "city_bus": city_bus,
     "passenger_car": passenger_car,

@@ -17,6 +17,7 @@ through each distribution's inverse CDF.
 from __future__ import annotations
 
 import copy
+import math
 import re
 from typing import Any
 
@@ -134,7 +135,7 @@ def problems(data: dict[str, Any]) -> list[str]:
                 "method = 'layered' for a layered ensemble"
             )
     for i, par in enumerate(parameters):
-        if not isinstance(par, dict) or "target" not in par:
+        if not isinstance(par, dict) or not isinstance(par.get("target"), str):
             continue
         path = f"{_WHERE}.parameters[{i}]"
         tables, problem = _targets(ground, par["target"])
@@ -201,7 +202,9 @@ def _quantile(par: dict[str, Any], u: NDArray[np.float64], value: float) -> NDAr
 
 
 def _nominal(table: dict[str, Any], key: str) -> float:
-    return float(table.get(key, 0.0))
+    """The table's ``key`` (0 when unset; NaN when invalid: the schema reported it)."""
+    value = table.get(key, 0.0)
+    return float(value) if isinstance(value, int | float) else math.nan
 
 
 def ground_samples(data: dict[str, Any]) -> list[dict[str, Any]]:

@@ -158,7 +158,7 @@ class Scenario:
     roads : dict of str -> roadvib.road.RoadSurface
         The road profiles by variant name (one, named 'road', without variants).
     runs : list of VehicleRun
-    propagator : object with ``green_zz`` and ``response``
+    propagator : roadvib.ground.base.Propagator (``green_zz``, ``response``)
     receivers : ndarray, shape (n, 2) [m]
     receiver_names : list of str
     warnings : tuple of str

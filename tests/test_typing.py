@@ -25,10 +25,7 @@ CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
 
 #: Modules other work rewrites: out of the checked list until they are annotated
 #: (docs/python.md, "Typing").
-UNCHECKED = (
-    "roadvib.fem.box3d",
-    "roadvib.scenario",
-)
+UNCHECKED = ("roadvib.fem.box3d",)
 
 
 def _checked_modules() -> list[str]:
@@ -76,8 +73,9 @@ def test_the_checked_list_names_existing_modules_and_leaves_out_the_unchecked():
     # the core of the public API is in it
     for name in ("roadvib.loads", "roadvib.motion", "roadvib.ground.layered", "roadvib.cost"):
         assert name in CHECKED
-    # every module of the hump designer and of the stochastic road
-    for package in ("design", "stochastic"):
+    # every module of the hump designer, the scenario file, the stochastic road and the
+    # calibration
+    for package in ("design", "scenario", "stochastic", "calibration"):
         for path in sorted((SRC / "roadvib" / package).glob("*.py")):
             name = (
                 f"roadvib.{package}"

@@ -14,13 +14,16 @@ holds no physics: it builds library objects and calls them.
 
 from __future__ import annotations
 
+import os
 import tomllib
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from roadvib import __version__
 from roadvib._checks import InputWarning
@@ -45,6 +48,13 @@ from roadvib.vehicles import (
     VehicleModel,
     with_roll,
 )
+
+if TYPE_CHECKING:  # the types of the fields (imported where they are built)
+    from roadvib.ground.base import Propagator
+    from roadvib.ground.material import Layer, Material
+    from roadvib.reception.building import Building
+    from roadvib.road import RoadSurface
+    from roadvib.stochastic import RoughnessPSD
 
 __all__ = [
     "DISTANCE_LINE",
@@ -75,7 +85,7 @@ class ScenarioError(ValueError):
     """Invalid scenario: ``problems`` lists every error with its key path; ``warnings`` the
     plausibility warnings found in the same pass (shown after the problems)."""
 
-    def __init__(self, problems: list[str], source: str = "", warnings=()):
+    def __init__(self, problems: list[str], source: str = "", warnings: Iterable[str] = ()):
         self.problems = list(problems)
         self.warnings = list(warnings)
         self.source = source
@@ -87,7 +97,7 @@ class ScenarioError(ValueError):
         super().__init__(text)
 
 
-def format_warnings(warnings, source: str = "") -> str:
+def format_warnings(warnings: Sequence[str], source: str = "") -> str:
     """The plausibility warnings as printed: a count, then ``  ! <key path>: <message>``
     (a ``!`` bullet, so that they never read as problems)."""
     where = f" in {source}" if source else ""
@@ -148,7 +158,7 @@ class Scenario:
     roads : dict of str -> roadvib.road.RoadSurface
         The road profiles by variant name (one, named 'road', without variants).
     runs : list of VehicleRun
-    propagator : object with ``green_zz`` and ``response``
+    propagator : roadvib.ground.base.Propagator (``green_zz``, ``response``)
     receivers : ndarray, shape (n, 2) [m]
     receiver_names : list of str
     warnings : tuple of str
@@ -160,32 +170,32 @@ class Scenario:
         the run states them again with its cases, and ``run`` prints them with the case.
     """
 
-    data: dict
+    data: dict[str, Any]
     source: Path | None
-    roads: dict
-    runs: list
-    propagator: object
-    receivers: np.ndarray
-    receiver_names: list
-    warnings: tuple = ()
+    roads: dict[str, RoadSurface]
+    runs: list[VehicleRun]
+    propagator: Propagator
+    receivers: NDArray[np.float64]
+    receiver_names: list[str]
+    warnings: tuple[str, ...] = ()
     #: the road's roughness as a PSD (roadvib.stochastic.RoughnessPSD) when
     #: analysis.roughness_method = "spectral": ``roads`` then hold the smooth road and its
     #: features, the deterministic part
-    roughness: object = None
+    roughness: RoughnessPSD | None = None
     #: the receivers that are buildings: receiver index -> roadvib.reception.building.Building
-    buildings: dict = field(default_factory=dict)
+    buildings: dict[int, Building] = field(default_factory=dict)
     #: the key paths the file left out, filled in by their defaults (``assessment.period``)
-    defaults: frozenset = frozenset()
-    pass_warnings: tuple = ()
+    defaults: frozenset[str] = frozenset()
+    pass_warnings: tuple[str, ...] = ()
     #: ``ground.method = "measured_mobility"``: the model of the layers and half-space,
     #: computed beside the measured mobility's prediction (the report shows both)
-    model: object = None
+    model: Propagator | None = None
 
     @property
     def title(self) -> str:
         return self.data.get("title") or (self.source.stem if self.source else "scenario")
 
-    def defaulted(self, section: str) -> frozenset:
+    def defaulted(self, section: str) -> frozenset[str]:
         """The keys of ``section`` (a key path, e.g. ``"assessment"``) that the file left out
         and its default filled in."""
         prefix = section + "."
@@ -253,24 +263,24 @@ class Draft:
         (:func:`defaulted_paths`; set at the end of :func:`draft`).
     """
 
-    data: dict
+    data: dict[str, Any]
     source: Path | None
-    problems: list = field(default_factory=list)
-    warnings: list = field(default_factory=list)
-    bad_paths: frozenset = frozenset()
-    roads: dict = field(default_factory=dict)
-    runs: list = field(default_factory=list)
-    run_vehicles: list = field(default_factory=list)
-    receivers: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    receiver_names: list = field(default_factory=list)
-    receiver_rows: list = field(default_factory=list)
-    propagator: object = None
-    materials: dict = field(default_factory=dict)
-    roughness: object = None
-    buildings: dict = field(default_factory=dict)
-    defaults: frozenset = frozenset()
-    pass_warnings: list = field(default_factory=list)
-    model: object = None
+    problems: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    bad_paths: frozenset[str] = frozenset()
+    roads: dict[str, RoadSurface] = field(default_factory=dict)
+    runs: list[VehicleRun] = field(default_factory=list)
+    run_vehicles: list[int] = field(default_factory=list)
+    receivers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    receiver_names: list[str] = field(default_factory=list)
+    receiver_rows: list[int] = field(default_factory=list)
+    propagator: Propagator | None = None
+    materials: dict[str, Material] = field(default_factory=dict)
+    roughness: RoughnessPSD | None = None
+    buildings: dict[int, Building] = field(default_factory=dict)
+    defaults: frozenset[str] = frozenset()
+    pass_warnings: list[str] = field(default_factory=list)
+    model: Propagator | None = None
 
     def ok(self, *paths: str) -> bool:
         """Whether validation found no problem at, inside or above each key path."""
@@ -303,7 +313,7 @@ class Draft:
             self.source,
             self.roads,
             self.runs,
-            self.propagator,
+            self.propagator,  # type: ignore[arg-type]  # None: check_passes' partial scenario
             self.receivers,
             self.receiver_names,
             tuple(dict.fromkeys(self.warnings)),
@@ -321,7 +331,7 @@ class Draft:
         )
 
 
-def _axle(spec: dict, position: float = 0.0) -> Axle:
+def _axle(spec: dict[str, Any], position: float = 0.0) -> Axle:
     return Axle(
         position,
         spec["mass"],
@@ -332,7 +342,7 @@ def _axle(spec: dict, position: float = 0.0) -> Axle:
     )
 
 
-def _build_vehicle(spec: dict) -> VehicleModel:
+def _build_vehicle(spec: dict[str, Any]) -> VehicleModel:
     model = spec["model"]
     width = spec.get("track_width")
     if model in PRESETS:
@@ -378,7 +388,7 @@ def _build_vehicle(spec: dict) -> VehicleModel:
     return vehicle
 
 
-def _axle_order_problem(spec: dict, where: str) -> str | None:
+def _axle_order_problem(spec: dict[str, Any], where: str) -> str | None:
     """The first axle of a rigid body out of order, under its key path (the library's
     message names the list only)."""
     if spec.get("model") != "rigid_body":
@@ -420,7 +430,7 @@ def _build_runs(d: Draft) -> None:
             d.run_vehicles.append(i)
 
 
-def _build_material(spec: dict, path: str, errors: list[str]):
+def _build_material(spec: dict[str, Any], path: str, errors: list[str]) -> Material | None:
     """A material from its density and any two elastic constants (``ELASTIC_KEYS``).
 
     The library's plausibility warnings are not issued here: the scenario's checks report
@@ -453,10 +463,10 @@ def _build_ground(d: Draft) -> None:
         halfspace = _build_material(ground["halfspace"], "ground.halfspace", d.problems)
         if halfspace is not None:
             d.materials["ground.halfspace"] = halfspace
-    layers = []
+    layers: list[Layer | None] = []
     for i, spec in enumerate(items(ground.get("layers"))):
         where = f"ground.layers[{i}]"
-        material = None
+        material: Any = None  # its Material, then the Layer of it (None where invalid)
         if isinstance(spec, dict) and d.ok(where):
             material = _build_material(spec, where, d.problems)
         if material is not None:
@@ -473,16 +483,23 @@ def _build_ground(d: Draft) -> None:
     if not d.ok(*needs):
         return
     reach = _reach(d.data) if ground["method"] == "fem_axisymmetric" else None
-    d.propagator = _build_propagator(ground, d.data["analysis"], reach, layers, halfspace, d)
+    d.propagator = _build_propagator(ground, d.data["analysis"], reach, layers, halfspace, d)  # type: ignore[arg-type]  # no layer is None (returned above)
 
 
-def _layer(thickness, material):
+def _layer(thickness: float, material: Material) -> Layer:
     from roadvib.ground.material import Layer
 
     return Layer(thickness, material)
 
 
-def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d: Draft):
+def _build_propagator(
+    ground: dict[str, Any],
+    analysis: dict[str, Any],
+    reach: float | None,
+    layers: list[Layer],
+    halfspace: Material,
+    d: Draft,
+) -> Propagator | None:
     """The ground model; ``reach`` [m] is the largest receiver--load distance it must answer
     (the radius of the axisymmetric model)."""
     from roadvib import ground as gr
@@ -521,7 +538,9 @@ def _build_propagator(ground: dict, analysis: dict, reach, layers, halfspace, d:
     )
 
 
-def _measured_mobility(ground: dict, layers, halfspace, d: Draft):
+def _measured_mobility(
+    ground: dict[str, Any], layers: list[Layer], halfspace: Material, d: Draft
+) -> Propagator | None:
     """The FTA detailed method's measured mobility (``ground.mobility``), and the model of
     the layers and half-space beside it (``d.model``)."""
     from roadvib import ground as gr
@@ -560,15 +579,15 @@ def _measured_mobility(ground: dict, layers, halfspace, d: Draft):
     )
 
 
-def _lines_of(data: dict) -> list[float]:
+def _lines_of(data: dict[str, Any]) -> list[float]:
     """Every wheel line's y [m] of the scenario's vehicles (resolved data)."""
-    lines = []
+    lines: list[float] = []
     for v in items(data.get("vehicles")):
         lines += wheel_lines(v.get("lane_offset", 0.0), v.get("track_width") or 0.0)
     return lines or [0.0]
 
 
-def _reach(data: dict) -> float:
+def _reach(data: dict[str, Any]) -> float:
     """Largest distance [m] between a receiver (or a point of the PPV-against-distance line)
     and a point of the loaded stretch that the runner propagates (receivers ±
     ``approach_length`` along the road, on every wheel line), with a margin for the path
@@ -621,10 +640,10 @@ def _build_buildings(d: Draft) -> None:
             d.problems.append(f"{where}: {exc}")
 
 
-def defaulted_paths(given, resolved, path: str = "") -> list[str]:
+def defaulted_paths(given: Any, resolved: Any, path: str = "") -> list[str]:
     """The key paths of ``resolved`` that ``given`` (the file's data) leaves out: the
     values the defaults filled in (a table filled in whole is one path)."""
-    out = []
+    out: list[str] = []
     if isinstance(resolved, Mapping) and isinstance(given, Mapping):
         for key, value in resolved.items():
             where = f"{path}.{key}" if path else key
@@ -642,7 +661,7 @@ def _problem_path(problem: str) -> str:
     return problem.split(": ", 1)[0]
 
 
-def draft(data: Mapping, source: Path | None = None) -> Draft:
+def draft(data: Mapping[str, Any], source: Path | None = None) -> Draft:
     """Validate a scenario given as a mapping and build what its valid parts allow.
 
     Every schema problem, every problem of a library constructor and every problem of the
@@ -673,7 +692,7 @@ def draft(data: Mapping, source: Path | None = None) -> Draft:
     return d
 
 
-def from_dict(data: Mapping, source: Path | None = None) -> Scenario:
+def from_dict(data: Mapping[str, Any], source: Path | None = None) -> Scenario:
     """Validate a scenario given as a mapping and build its objects (:func:`draft`).
 
     Raises
@@ -745,7 +764,7 @@ def building_summary(sc: Scenario) -> list[str]:
     return lines
 
 
-def parse(text: str, source: Path | None = None) -> dict:
+def parse(text: str, source: Path | None = None) -> dict[str, Any]:
     """Scenario TOML text as a mapping; ``ScenarioError`` when it is not TOML."""
     try:
         return tomllib.loads(text)
@@ -753,7 +772,7 @@ def parse(text: str, source: Path | None = None) -> dict:
         raise ScenarioError([f"not valid TOML: {exc}"], str(source or "")) from None
 
 
-def read(path) -> dict:
+def read(path: str | os.PathLike[str]) -> dict[str, Any]:
     """A scenario file's TOML as a mapping; ``ScenarioError`` when unreadable or not TOML."""
     path = Path(path)
     try:
@@ -768,7 +787,7 @@ def loads_text(text: str, source: Path | None = None) -> Scenario:
     return from_dict(parse(text, source), source)
 
 
-def load(path) -> Scenario:
+def load(path: str | os.PathLike[str]) -> Scenario:
     """Read, validate and build a scenario file.
 
     Raises

@@ -81,12 +81,16 @@ def _examples() -> list[Path]:
 
 
 def _absolutise(doc: dict, folder: Path) -> dict:
-    """Relative file references (a CSV road profile) made absolute, as the fuzzed copy is
+    """Relative file references (a CSV road profile, a measured mobility) made absolute, as the fuzzed copy is
     written elsewhere."""
     base = doc.get("road", {}).get("base", {})
     if isinstance(base, dict) and isinstance(base.get("path"), str):
         if not Path(base["path"]).is_absolute():
             base["path"] = str(folder / base["path"])
+    mobility = doc.get("ground", {}).get("mobility", {})  # a measured mobility's CSV
+    if isinstance(mobility, dict) and isinstance(mobility.get("file"), str):
+        if not Path(mobility["file"]).is_absolute():
+            mobility["file"] = str(folder / mobility["file"])
     return doc
 
 

@@ -81,8 +81,8 @@ def _examples() -> list[Path]:
 
 
 def _absolutise(doc: dict, folder: Path) -> dict:
-    """Relative file references (a CSV road profile, a measured mobility) made absolute, as the fuzzed copy is
-    written elsewhere."""
+    """Relative file references (a CSV road profile, a measured mobility's table) made
+    absolute, as the fuzzed copy is written elsewhere."""
     base = doc.get("road", {}).get("base", {})
     if isinstance(base, dict) and isinstance(base.get("path"), str):
         if not Path(base["path"]).is_absolute():

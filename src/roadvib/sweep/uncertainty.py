@@ -34,8 +34,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from roadvib import _checks, progress, runner, scenario
-from roadvib._checks import CostWarning, RoadvibWarning, warn_user
+from roadvib import progress, runner, scenario
+from roadvib._checks import CostWarning, RoadvibWarning, collecting, warn_user
 from roadvib.ground.decimated import FrequencyDecimated
 from roadvib.ground.reduced import ReducedSite, reference_geometry_propagator
 from roadvib.ground.site import geometry_of_loads
@@ -197,7 +197,7 @@ def run_sample(
     record: dict[str, Any] = {"index": index, "ground": data["ground"]}
     caught: list[dict[str, Any]] = []
     try:
-        with _checks.collecting(caught):
+        with collecting(caught):
             sc = scenario.from_dict(data, Path(source) if source else None)
             if step > 1:
                 sc = dataclasses.replace(

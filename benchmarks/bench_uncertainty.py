@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASE_STUDY = ROOT / "examples" / "paper_case_study.toml"
 
 
-def uncertain(data: dict, samples: int, workers: int) -> dict:
+def uncertain(data: dict, samples: int, workers: int, step: int = 8) -> dict:
     """The case study with its alluvium uncertain."""
     data = {**data, "ground": dict(data["ground"]), "analysis": dict(data["analysis"])}
     data["ground"]["uncertainty"] = {
@@ -53,7 +53,12 @@ def uncertain(data: dict, samples: int, workers: int) -> dict:
             },
         ]
     }
-    data["analysis"]["uncertainty"] = {"samples": samples, "seed": 1, "workers": workers}
+    data["analysis"]["uncertainty"] = {
+        "samples": samples,
+        "seed": 1,
+        "workers": workers,
+        "frequency_step": step,
+    }
     return data
 
 
@@ -76,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=32)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--frequency-step", type=int, default=8)
     args = parser.parse_args(argv)
     data = tomllib.loads(CASE_STUDY.read_text())
     with tempfile.TemporaryDirectory() as tmp:
@@ -83,7 +89,9 @@ def main(argv: list[str] | None = None) -> int:
         base = tmp / "base.toml"
         base.write_text(tomli_w.dumps(data))
         unc = tmp / "uncertain.toml"
-        unc.write_text(tomli_w.dumps(uncertain(data, args.samples, args.workers)))
+        unc.write_text(
+            tomli_w.dumps(uncertain(data, args.samples, args.workers, args.frequency_step))
+        )
         load = os.getloadavg()[0]
         one, one_cpu = timed_run(base, tmp / "one")
         many, many_cpu = timed_run(unc, tmp / "many")
@@ -101,6 +109,11 @@ def main(argv: list[str] | None = None) -> int:
         f"start, {block['samples_ok']} ok)"
     )
     ratio = many / one
+    rec = block["cases"][0]["receivers"][0]["ppv_m_s"]
+    print(
+        f"frequency_step {args.frequency_step}: PPV at the first receiver, first case: "
+        f"p05 {rec['p05']:.6e}, p50 {rec['p50']:.6e}, p95 {rec['p95']:.6e} m/s"
+    )
     print(f"ratio of wall times: {ratio:.2f} (target <= 3): {'met' if ratio <= 3 else 'NOT met'}")
     # on a loaded machine the wall times say more about the neighbours than about roadvib:
     # the CPU times bound what W free cores would take (one run is one process, so its

@@ -27,6 +27,9 @@ QUICK = {
     "bench_plan": ["paper_case_study"],
     "bench_examples": ["--quick"],
     "bench_pygrt": ["--every", "64"],
+    "bench_calibration": ["--only", "dispersion"],
+    "bench_fem3d_step": ["--fmax", "4", "--steps", "5", "--repeat", "1"],
+    "bench_uncertainty": ["--samples", "8"],
 }
 #: Modules a benchmark needs that the project does not install.
 NEEDS = {"bench_pygrt": "pygrt"}

@@ -21,7 +21,6 @@ needs): build it for the slowest ground of the set.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
@@ -30,13 +29,11 @@ from scipy import fft as sp_fft
 from scipy.interpolate import CubicSpline
 
 from roadvib.ground.moving import (
-    PointForces,
     band_rolloff,
     distance_grid,
-    distribute_forces,
     to_time_domain,
 )
-from roadvib.ground.site import propagator_key, require_fit
+from roadvib.ground.site import line_forces, propagator_key, require_fit
 from roadvib.motion import GroundMotion
 
 if TYPE_CHECKING:
@@ -71,30 +68,6 @@ def reference_geometry_propagator(slowest_wave_velocity: float) -> _Reference:
     return _Reference(slowest_wave_velocity)
 
 
-def _line_forces(
-    loads: MovingLoads,
-    lines: Sequence[float] | npt.NDArray[np.float64],
-    x0: float,
-    dx: float,
-    n_points: int,
-) -> PointForces:
-    """The loads on the path points of each wheel line, line after line (as the site's)."""
-    parts: list[PointForces] = []
-    for line, y in enumerate(lines):
-        on_line = np.abs(loads.track_offset - y) < 1e-9
-        if not np.any(on_line):
-            continue
-        part = distribute_forces(loads.position[on_line], loads.force[on_line], x0, dx, n_points)
-        parts.append(part._replace(rows=part.rows + line * n_points))
-    return PointForces(
-        np.concatenate([p.rows for p in parts]),
-        np.concatenate([p.cols for p in parts]),
-        np.concatenate([p.vals for p in parts]),
-        len(lines) * n_points,
-        loads.n_time,
-    )
-
-
 class ReducedSite:
     """The site of ``geometry`` folded onto ``loads`` (module docstring).
 
@@ -112,7 +85,7 @@ class ReducedSite:
         self.geometry = g
         self.time = loads.time
         self.n_time = loads.n_time
-        forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
+        forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
         q_hat = sp_fft.rfft(forces.dense(), n=g.n_fft, axis=1)[:, : g.frequencies.size]
         uniq, inverse = np.unique(np.round(g.distances, 9), return_inverse=True)
         inverse = inverse.reshape(g.distances.shape)

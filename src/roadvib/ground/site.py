@@ -496,7 +496,7 @@ class Site:
         """
         require_fit(self.geometry, loads, "site")
         g = self.geometry
-        forces = _line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
+        forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
         # U(r, f) = sum_p G(p, r, f) Q(p, f): every point's spectrum, then one batched
         # matrix product per frequency, through the kernel once the site is reused
         q_hat = point_spectra(forces, g.n_fft, g.frequencies.size)
@@ -596,7 +596,7 @@ def build_site(geometry: SiteGeometry, *, progress: _Progress = None) -> Site:
     return Site(g, table, inverse, meta)
 
 
-def _line_forces(
+def line_forces(
     loads: MovingLoads, lines: _Real, x0: float, dx: float, n_points: int
 ) -> PointForces:
     """The loads distributed on the path points of the site's wheel lines, line after line:

@@ -25,8 +25,11 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
+import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from roadvib import _checks
@@ -42,9 +45,12 @@ from roadvib.fem.box3d.moving import (
 )
 from roadvib.fem.pulse import GaussianPulseSource, ImpulseResponse
 from roadvib.ground.base import SUPERPOSITION_OPTIONS, Propagator, check_response_options
-from roadvib.ground.material import Material
+from roadvib.ground.material import Layer, Material
 from roadvib.motion import GroundMotion
 from roadvib.progress import bar as progress_bar
+
+if TYPE_CHECKING:
+    from roadvib.loads import MovingLoads
 
 __all__ = ["FEM3D"]
 
@@ -146,7 +152,7 @@ class FEM3D(GaussianPulseSource, Propagator):
 
     def __init__(
         self,
-        layers,
+        layers: Sequence[Layer],
         halfspace: Material,
         frequency_max: float,
         *,
@@ -249,7 +255,14 @@ class FEM3D(GaussianPulseSource, Propagator):
             deep = max(deep, self.trench.depth + 2 * self.element_size)
         return deep
 
-    def build_mesh(self, x_range, y_max, *, symmetric_x=False, symmetric_y=True) -> BoxMesh:
+    def build_mesh(
+        self,
+        x_range: tuple[float, float],
+        y_max: float,
+        *,
+        symmetric_x: bool = False,
+        symmetric_y: bool = True,
+    ) -> BoxMesh:
         """The box mesh of this model for a physical domain [m]."""
         return build_box_mesh(
             self.layers,
@@ -303,7 +316,7 @@ class FEM3D(GaussianPulseSource, Propagator):
             self._impulse_model = self.box_model(mesh)
         return self._impulse_model
 
-    def impulse_response(self, distances) -> ImpulseResponse:
+    def impulse_response(self, distances: npt.ArrayLike) -> ImpulseResponse:
         """Surface vertical displacement across the road caused by the force pulse on the
         road axis (the type the axisymmetric model returns too).
 
@@ -400,7 +413,9 @@ class FEM3D(GaussianPulseSource, Propagator):
     def frequency_remedy(self, frequency: float) -> str:
         return f"build the model with frequency_max >= {frequency:.4g} Hz"
 
-    def green_zz(self, distance, frequency) -> np.ndarray:
+    def green_zz(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Vertical surface displacement across the road per unit vertical point force on
         the road axis [m/N].
 
@@ -439,7 +454,9 @@ class FEM3D(GaussianPulseSource, Propagator):
             )
         return self.frf_across_road(distance, frequency)
 
-    def frf_across_road(self, distance, frequency) -> np.ndarray:
+    def frf_across_road(
+        self, distance: npt.ArrayLike, frequency: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Vertical surface displacement at ``distance`` across the road (along y) per unit
         vertical point force on the road axis [m/N], for any cross-section (pavement width,
         trench): the quarter model's impulse response along y, deconvolved.
@@ -491,7 +508,12 @@ class FEM3D(GaussianPulseSource, Propagator):
         return float(x_lo), float(x_hi), float(y_max)
 
     def estimate_response(
-        self, path_extent, receivers, duration: float, sampling_rate: float, track_offset=0.0
+        self,
+        path_extent: tuple[float, float],
+        receivers: npt.ArrayLike,
+        duration: float,
+        sampling_rate: float,
+        track_offset: float | npt.ArrayLike = 0.0,
     ) -> integrate.RunEstimate:
         """Size, memory and run time of :meth:`response`, planned before anything large is
         allocated (the mesh and its element bounds only).
@@ -539,7 +561,7 @@ class FEM3D(GaussianPulseSource, Propagator):
             "3-D moving loads", mesh.n_nodes, dofs, n_steps, dt_load / m, memory, seconds
         )
 
-    def site(self, *args, **kwargs):
+    def site(self, *args: Any, **kwargs: Any) -> NoReturn:
         """Not available: the 3-D model moves the loads through its mesh in time, so no
         Green's table of fixed path points exists to share between loads; each pass is its
         own time march (:meth:`response`). :meth:`frf_across_road` and :meth:`green_zz`
@@ -552,7 +574,14 @@ class FEM3D(GaussianPulseSource, Propagator):
         )
 
     def response(
-        self, loads, receivers, *, frequency_max=None, taper_time=None, progress=None, **options
+        self,
+        loads: MovingLoads,
+        receivers: npt.ArrayLike,
+        *,
+        frequency_max: float | None = None,
+        taper_time: float | None = None,
+        progress: Callable[[int, int], object] | None = None,
+        **options: Any,
     ) -> GroundMotion:
         """Vertical ground motion at receivers: the axle loads moved across the 3-D model.
 

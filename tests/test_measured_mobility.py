@@ -95,7 +95,9 @@ def test_green_zz_is_the_model_at_the_measured_points_and_close_between():
     # 0 Hz: the lowest measured frequency's displacement, real and positive (a static load
     # presses the ground down)
     g0 = mm.green_zz(3.0, 0.0)
-    assert g0.imag == 0 and g0.real == pytest.approx(abs(mm.green_zz(3.0, 0.5)), rel=1e-12)
+    # real (to round-off relative to its size) and the lowest frequency's displacement
+    assert abs(g0.imag) <= 1e-12 * abs(g0.real)
+    assert g0.real == pytest.approx(abs(mm.green_zz(3.0, 0.5)), rel=1e-12)
 
 
 # -- the prediction against the model that made the mobilities --------------------------

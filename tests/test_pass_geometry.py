@@ -188,7 +188,8 @@ def test_response_on_an_unwindowed_pass_warns_the_cost_and_the_window():
 def test_a_short_pass_is_not_warned_about():
     loads = toy_loads()
     ratio, stretch = unwindowed_cost(loads, RECEIVERS)
-    assert ratio == 1.0  # the stretch, clipped to the loads, covers them all
+    # the stretch, clipped to the loads, covers them all (1 to round-off of the lengths)
+    assert ratio == pytest.approx(1.0, rel=1e-12)
     assert stretch == (loads.position.min(), loads.position.max())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -212,7 +213,9 @@ def test_window_returns_its_taper():
     np.testing.assert_array_equal(windowed.force, plain.force)
     np.testing.assert_array_equal(windowed.time, plain.time)
     assert taper.shape == (windowed.n_time,) and not taper.flags.writeable
-    assert taper[0] == 0.0 and taper[-1] == 0.0 and taper.max() == 1.0
+    # the ramp's ends are 0 and its top 1, to round-off of the cosine (scale 1)
+    assert abs(taper[0]) <= 1e-15 and abs(taper[-1]) <= 1e-15
+    assert taper.max() == pytest.approx(1.0, abs=1e-15)
     np.testing.assert_allclose(taper, hand_built_taper(full, *stretch), rtol=0, atol=1e-15)
     np.testing.assert_array_equal(windowed.force, window(full, *stretch).force)
     method, method_taper = full.window(*stretch, return_taper=True)

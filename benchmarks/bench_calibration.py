@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from tests.validation import calibration_synthetic as synthetic  # noqa: E402
 
-from roadvib.calibration import DispersionData, FitSettings, Problem, Profile, fit, load  # noqa: E402
+from roadvib.calibration import FitSettings, Problem, fit, load  # noqa: E402
 from roadvib.calibration.run import problem_of  # noqa: E402
 
 
@@ -38,21 +38,7 @@ def _timed(problem: Problem, settings: FitSettings) -> tuple[float, float, int]:
 
 def dispersion_case(workers: int) -> tuple[float, float, int]:
     """Case 1: the synthetic truth's disba curve with 5 % noise."""
-    f = synthetic.DISPERSION_FREQUENCIES
-    true = synthetic.disba_dispersion(synthetic.TRUTH, f)
-    c = synthetic.noisy(true, synthetic.SEED)
-    materials = []
-    for i, m in enumerate(synthetic.TRUTH):
-        m = dict(m)
-        m["shear_wave_velocity"] = (80.0, 1000.0)
-        if i < 3:
-            m["thickness"] = (0.5, 15.0)
-        materials.append(m)
-    problem = Problem(
-        Profile(tuple(materials), synthetic.NAMES),
-        DispersionData(f, c, synthetic.NOISE * true),
-        None,
-    )
+    problem = synthetic.dispersion_only_problem()
     settings = FitSettings(popsize=6, maxiter=30, local_evaluations=200, draws=100, workers=workers)
     return _timed(problem, settings)
 

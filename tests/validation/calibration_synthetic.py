@@ -67,6 +67,26 @@ def noisy(values: np.ndarray, seed: int, relative: float = NOISE) -> np.ndarray:
     return values * (1.0 + relative * rng.standard_normal(np.shape(values)))
 
 
+def dispersion_only_problem():
+    """The truth's disba curve with 5 % noise (σ 5 % of the true value), every c_s in
+    80-1000 m/s and the three thicknesses in 0.5-15 m free: the dispersion-only round trip
+    (tests/validation/test_calibration_roundtrip.py) and the benchmark's case 1
+    (benchmarks/bench_calibration.py), one problem."""
+    from roadvib.calibration import DispersionData, Problem, Profile
+
+    f = DISPERSION_FREQUENCIES
+    true = disba_dispersion(TRUTH, f)
+    c = noisy(true, SEED)
+    materials = []
+    for i, m in enumerate(TRUTH):
+        m = dict(m)
+        m["shear_wave_velocity"] = (80.0, 1000.0)
+        if i < len(TRUTH) - 1:
+            m["thickness"] = (0.5, 15.0)
+        materials.append(m)
+    return Problem(Profile(tuple(materials), NAMES), DispersionData(f, c, NOISE * true), None)
+
+
 def mobility_grid() -> tuple[np.ndarray, np.ndarray]:
     """The (distance, frequency) pairs of the synthetic impact test, distance-major."""
     r, f = np.meshgrid(MOBILITY_DISTANCES, MOBILITY_FREQUENCIES, indexing="ij")

@@ -128,21 +128,7 @@ def test_case_study_ppv_on_the_fitted_ground(example_fit):
 
 def test_dispersion_only_calibration_recovery():
     # (its time is benchmarks/bench_calibration.py's, case 1)
-    f = synthetic.DISPERSION_FREQUENCIES
-    true = synthetic.disba_dispersion(synthetic.TRUTH, f)
-    c = synthetic.noisy(true, synthetic.SEED)
-    materials = []
-    for i, m in enumerate(synthetic.TRUTH):
-        m = dict(m)
-        m["shear_wave_velocity"] = (80.0, 1000.0)
-        if i < 3:
-            m["thickness"] = (0.5, 15.0)
-        materials.append(m)
-    problem = Problem(
-        Profile(tuple(materials), synthetic.NAMES),
-        DispersionData(f, c, synthetic.NOISE * true),
-        None,
-    )
+    problem = synthetic.dispersion_only_problem()
     result = fit(problem, FitSettings(popsize=6, maxiter=30, local_evaluations=200, draws=100))
     best = problem.profile.values(result.x_best)
     cs = [m["shear_wave_velocity"] for m in best]

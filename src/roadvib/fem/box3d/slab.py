@@ -242,14 +242,19 @@ def _make_kernels():
                 s += dat_v[p] * v_flat[ix_v[p]]
             g[r] = s
 
-    @numba.njit(cache=True, inline="always")
+    # The substitutions index with unsigned integers and sum with ``fastmath``: numba's
+    # negative-index wrap-around select on a signed index read from memory blocks LLVM's
+    # vectorisation, and a strict-order dot product is bound by its adds' latency (one
+    # accumulator); together 1.6-2.4 x faster on one thread (``docs/performance.md``).
+    @numba.njit(fastmath=True, cache=True, inline="always")
     def forward(x, s0, s1, start, rptr, vptr, rows, vals, tail, part, b2):
         """x <- L⁻¹ x over supernodes [s0, s1); rows >= b2 into tail[part] if part >= 0."""
+        one = np.uint64(1)
         for s in range(s0, s1):
-            c0 = start[s]
-            w = start[s + 1] - c0
-            v0 = vptr[s]
-            for i in range(1, w):
+            c0 = np.uint64(start[s])
+            w = np.uint64(start[s + 1]) - c0
+            v0 = np.uint64(vptr[s])
+            for i in range(one, w):
                 t = x[c0 + i]
                 o = v0 + i * w
                 for j in range(i):
@@ -267,13 +272,14 @@ def _make_kernels():
                 else:
                     x[r] -= t
 
-    @numba.njit(cache=True, inline="always")
+    @numba.njit(fastmath=True, cache=True, inline="always")
     def backward(x, s0, s1, start, rptr, vptr, rows, vals, acc):
         """x <- L⁻ᵀ x over supernodes [s0, s1), from the last."""
+        one = np.uint64(1)
         for s in range(s1 - 1, s0 - 1, -1):
-            c0 = start[s]
-            w = start[s + 1] - c0
-            v0 = vptr[s]
+            c0 = np.uint64(start[s])
+            w = np.uint64(start[s + 1]) - c0
+            v0 = np.uint64(vptr[s])
             for j in range(w):
                 acc[j] = x[c0 + j]
             o = v0 + w * w
@@ -282,7 +288,8 @@ def _make_kernels():
                 for j in range(w):
                     acc[j] -= vals[o + j] * xr
                 o += w
-            for i in range(w - 1, -1, -1):
+            for q in range(w):
+                i = w - one - q
                 xi = acc[i]
                 x[c0 + i] = xi
                 o = v0 + i * w

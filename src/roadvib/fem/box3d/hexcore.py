@@ -188,9 +188,18 @@ def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
         four (j, k)-elements around each yz-class node: [.., sb, sc] with sb = 0 the element
         at j-1 (node local b = 1), sc likewise in z.
     """
+    S = _yz_parts(yz_elements)
+    table = np.einsum("xsw,yswopq->xyopq", x_weights, S, optimize=True)
+    if "incompatible" in yz_elements:
+        _add_incompatible_excess(table, x_weights, yz_elements)
+    return table
+
+
+def _yz_parts(yz_elements: dict) -> np.ndarray:
+    """S[yc, s, term, o, p, q]: the yz-stencil of the A, B, C terms (weights 1/h_x, 1, h_x)
+    of the element on x-side s, for :func:`stencil_tables` and :func:`zone_table`."""
     present = yz_elements["present"]
     n_yc = present.shape[0]
-    # S[yc, s, term, o, p, q]
     S = np.zeros((n_yc, 2, 3, 27, 3, 3))
     for sb in range(2):
         for sc in range(2):
@@ -213,10 +222,7 @@ def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
                             o = (na - la + 1) + 3 * (nb - lb + 1) + 9 * (nc - lc + 1)
                             block = abc[:, :, i_loc, :, j_loc, :]  # (3, n_sel, 3, 3)
                             S[sel, sa, :, o] += np.moveaxis(block, 0, 1)
-    table = np.einsum("xsw,yswopq->xyopq", x_weights, S, optimize=True)
-    if "incompatible" in yz_elements:
-        _add_incompatible_excess(table, x_weights, yz_elements)
-    return table
+    return S
 
 
 def _add_incompatible_excess(table, x_weights, yz_elements) -> None:
@@ -308,6 +314,154 @@ def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
     return run_start, run_class
 
 
+# -- the graded zones: per-node x-weights on a yz-stencil (the Kronecker structure) ---------
+#: Runs shorter than this (nodes) with elements on both sides are grouped into zone
+#: stretches, applied by the per-node-weight loop; longer runs keep their own 27 coefficients.
+ZONE_MIN_RUN = 16
+_ZONE_BASE = 256  # marker run class -1 - (P * _ZONE_BASE + m): pseudo-class P, m runs
+# per dd, 12 factors: a (diagonal p = q), c at (0,0) (1,1) (1,2) (2,1) (2,2), b at (0,1)
+# (0,2) (1,0) (2,0); slot 108 of a yz-class's 243 holds its flag (1: separable)
+_C_PQ = ((0, 0), (1, 1), (1, 2), (2, 1), (2, 2))
+_B_PQ = ((0, 1), (0, 2), (1, 0), (2, 0))
+_FLAG = 108
+
+
+def zone_runs(x_class, x_weights, min_run: int = ZONE_MIN_RUN) -> tuple[np.ndarray, np.ndarray]:
+    """x-runs (:func:`x_runs`) with the graded zones' stretches of short runs marked.
+
+    A stretch is a maximal sequence of consecutive runs, each shorter than ``min_run`` nodes
+    and of an x-class with an element on both sides (so never the mesh's end nodes), of at
+    least 2 nodes. Before each stretch an empty run (``run_start[r] == run_start[r + 1]``)
+    is inserted with class -1 - (n_xc * 256 + m), m the number of runs of the stretch: with a
+    table extended by :func:`zone_table` the kernels apply the stretch in one vectorised pass
+    (per-node x-weights, one yz-stencil per row); with a plain table, or for a yz-class whose
+    stencil is not separable in h_x, they ignore the marker and apply its runs one by one.
+
+    Parameters
+    ----------
+    x_class : array_like of int, shape (nx,)
+    x_weights : ndarray, shape (n_xc, 2, 3)
+        As for :func:`stencil_tables` (a class's side is present where its weight 1 is 1).
+    min_run : int
+        Runs of at least this many nodes stay on their own (their 27-coefficient loop is
+        cheaper per node than the stretch's 36 operations).
+
+    Returns
+    -------
+    run_start, run_class : ndarray of int32, shapes (n_runs + 1,), (n_runs,)
+        As :func:`x_runs`, the markers included.
+    """
+    run_start, run_class = x_runs(x_class)
+    n_xc = np.asarray(x_weights).shape[0]
+    both = np.all(np.asarray(x_weights)[:, :, 1] == 1.0, axis=1)
+    short = (np.diff(run_start) < min_run) & both[run_class]
+    starts, classes = [], []
+    r, n_runs = 0, run_class.size
+    while r < n_runs:
+        e = r
+        while e < n_runs and short[e] and e - r < _ZONE_BASE - 1:
+            e += 1
+        if e > r and run_start[e] - run_start[r] >= 2:
+            starts.append(run_start[r])
+            classes.append(-1 - (n_xc * _ZONE_BASE + (e - r)))
+        else:
+            e = max(e, r + 1)
+        starts.extend(run_start[r:e])
+        classes.extend(run_class[r:e])
+        r = e
+    starts.append(run_start[-1])
+    return np.asarray(starts, dtype=np.int32), np.asarray(classes, dtype=np.int32)
+
+
+def zone_table(table, x_weights, yz_elements, x_class, rtol: float = 1e-12) -> np.ndarray:
+    """The flat stencil table extended for :func:`zone_runs`' stretches [N/m].
+
+    Within a stretch, the stencil of node i in a row of yz-class yc is, per neighbour row dd,
+
+        f += diag(a) (w_a0 u_0 + w_al u_- + w_ar u_+) + c (w_c0 u_0 + w_cl u_- + w_cr u_+)
+             + b (u_- - u_+),
+
+    with u_-, u_0, u_+ the neighbour row's displacements at i-1, i, i+1, the node's
+    x-weights w_a0 = 1/h_l + 1/h_r, w_al = -1/h_l, w_ar = -1/h_r, w_c0 = h_l + h_r,
+    w_cl = h_l / 2, w_cr = h_r / 2 (h_l, h_r its left and right element sizes), and the
+    yz-class's 3x3 factors a (the ∂x∂x term, diagonal), c (the h_x term: 5 entries) and b
+    (the mixed terms: 4 entries): the element stiffness A/h_x + B + h_x C
+    (:func:`element_abc`) with the 1-D x-matrices k, m, g written out. 12 factors and 6
+    weights in place of 27 coefficients of the node's own x-class: the same numbers, summed
+    in another order.
+
+    Layout: ``table.ravel()`` (n_xc * n_yc * 243), then pseudo-class n_xc (the factors: per
+    yc 243 slots, 12 per dd, slot 108 the flag), then the weights (6, nx) padded to whole
+    pseudo-classes. A yz-class's flag is 1 only where its factors rebuild the table's
+    stencil of every x-class with elements on both sides to ``rtol`` of its largest entry
+    (not so for the rows of elements with incompatible modes, whose excess is not separable
+    in h_x: those rows keep the per-run loop).
+
+    Parameters
+    ----------
+    table : ndarray, shape (n_xc, n_yc, 243)
+        The stencil table of these x_weights and yz_elements (:func:`stencil_tables`).
+    x_weights, yz_elements : as for :func:`stencil_tables`
+    x_class : array_like of int, shape (nx,)
+    rtol : float
+        Tolerance of the check [-].
+    """
+    n_xc, n_yc = table.shape[:2]
+    x_weights = np.asarray(x_weights, dtype=float)
+    x_class = np.asarray(x_class)
+    nx = x_class.size
+    block = n_yc * 243
+    S = _yz_parts(yz_elements)  # (n_yc, 2, 3, 27, 3, 3)
+    dd = np.arange(9)
+    mid, left = 1 + 3 * dd, 3 * dd  # o of di = 0 and di = -1 in each neighbour row
+    a = np.diagonal(S[:, 1, 0, mid], axis1=-2, axis2=-1)  # (n_yc, 9, 3)
+    c_full = S[:, 1, 2, mid]  # (n_yc, 9, 3, 3)
+    b_full = S[:, 0, 1, left]
+    c = np.stack([c_full[..., p, q] for p, q in _C_PQ], axis=-1)
+    b = np.stack([b_full[..., p, q] for p, q in _B_PQ], axis=-1)
+    factors = np.zeros((n_yc, 243))
+    factors[:, :108] = np.concatenate([a, c, b], axis=-1).reshape(n_yc, 108)
+    # the check: rebuild the stencils of the two-sided x-classes from the factors
+    hl, hr = x_weights[:, 0, 2], x_weights[:, 1, 2]
+    both = np.all(x_weights[:, :, 1] == 1.0, axis=1)
+    ok = np.ones(n_yc, dtype=bool)
+    if np.any(both):
+        with np.errstate(divide="ignore"):
+            w = _zone_weights(hl[both], hr[both])  # (6, n_both)
+        a_m = np.zeros((n_yc, 9, 3, 3))
+        a_m[..., [0, 1, 2], [0, 1, 2]] = a
+        c_m = np.zeros_like(a_m)
+        for e, (p, q) in enumerate(_C_PQ):
+            c_m[..., p, q] = c[..., e]
+        b_m = np.zeros_like(a_m)
+        for e, (p, q) in enumerate(_B_PQ):
+            b_m[..., p, q] = b[..., e]
+        rebuilt = np.empty((w.shape[1], n_yc, 9, 3, 3, 3))  # [xc, yc, dd, di, p, q]
+        for di, (wa, wc, sb) in enumerate(((w[1], w[4], 1), (w[0], w[3], 0), (w[2], w[5], -1))):
+            rebuilt[:, :, :, di] = (
+                wa[:, None, None, None, None] * a_m + wc[:, None, None, None, None] * c_m + sb * b_m
+            )
+        actual = table[both].reshape(-1, n_yc, 9, 3, 3, 3)
+        scale = np.max(np.abs(table.reshape(n_xc, n_yc, 243)), axis=(0, 2))
+        err = np.max(np.abs(rebuilt - actual), axis=(0, 2, 3, 4, 5))
+        ok = err <= rtol * np.maximum(scale, np.finfo(float).tiny)
+    factors[:, _FLAG] = ok
+    with np.errstate(divide="ignore"):
+        weights = _zone_weights(hl[x_class], hr[x_class])  # (6, nx)
+    weights[~np.isfinite(weights)] = 0.0  # end nodes: never in a stretch
+    n_w = -(-6 * nx // block) * block
+    out = np.zeros((n_xc + 1) * block + n_w)
+    out[: n_xc * block] = table.ravel()
+    out[n_xc * block : (n_xc + 1) * block] = factors.ravel()
+    out[(n_xc + 1) * block : (n_xc + 1) * block + 6 * nx] = weights.ravel()
+    return out
+
+
+def _zone_weights(hl, hr) -> np.ndarray:
+    """(w_a0, w_al, w_ar, w_c0, w_cl, w_cr) of nodes with left/right element sizes hl, hr."""
+    return np.stack([1 / hl + 1 / hr, -1 / hl, -1 / hr, hl + hr, hl / 2, hr / 2])
+
+
 # The one function of roadvib.fem over 120 lines, on purpose: the four kernels are numba
 # closures compiled together (``stencil_row`` is shared by ``apply`` and ``update`` through
 # the module global set at the end), and their bodies are unrolled 3x3 stencil arithmetic
@@ -328,7 +482,7 @@ def _make_soa_kernels():
     """
     import numba
 
-    global _stencil_row
+    global _stencil_row, _zone_pass
 
     # ``stencil_row`` is published as a module global, not captured in the kernels' closures:
     # numba's cache key hashes closure variables, and a dispatcher pickles differently in
@@ -344,6 +498,8 @@ def _make_soa_kernels():
         the loop over the run's nodes is unit-stride in f and src (vectorised).
         """
         n_runs = run_class.shape[0]
+        nx = f0.shape[0]
+        block = n_yc * 243
         one = np.uint64(1)  # uint64 + int64 would promote to float64 in numba
         two = np.uint64(2)
         for dd in range(9):  # dd = (dj+1) + 3 (dk+1): table block 27 dd + 9 (di+1) + 3 p + q
@@ -352,12 +508,28 @@ def _make_soa_kernels():
             s0 = src[0, kk, jj]
             s1 = src[1, kk, jj]
             s2 = src[2, kk, jj]
-            for r in range(n_runs):
+            r = 0
+            while r < n_runs:
+                cls = run_class[r]
+                if cls < 0:  # a zone stretch's marker (zone_runs): an empty run
+                    code = -1 - cls
+                    m = code % 256
+                    fb = (code // 256) * block  # the factors' pseudo-class
+                    wb = fb + block  # the per-node weights
+                    if table.shape[0] >= wb + 6 * nx and table[fb + yc * 243 + 108] == 1.0:
+                        _zone_pass(
+                            f0, f1, f2, s0, s1, s2, table, fb + yc * 243 + 12 * dd, wb, nx,
+                            run_start[r], run_start[r + m + 1],
+                        )  # fmt: skip
+                        r += m + 1
+                    else:
+                        r += 1  # apply the stretch's runs one by one
+                    continue
                 # unsigned indices: numba then emits no negative-index wrap-around select, which
                 # LLVM cannot fold for a start read from memory and which blocks vectorisation
                 start = np.uint64(run_start[r])
                 stop = np.uint64(run_start[r + 1])
-                b = (run_class[r] * n_yc + yc) * 243 + 27 * dd
+                b = (cls * n_yc + yc) * 243 + 27 * dd
                 # a: di = -1 (padded i), m: di = 0 (i+1), p: di = +1 (i+2); [row p][column q]
                 a00, a01, a02 = table[b], table[b + 1], table[b + 2]
                 a10, a11, a12 = table[b + 3], table[b + 4], table[b + 5]
@@ -387,6 +559,39 @@ def _make_soa_kernels():
                         + m20 * xm + m21 * ym + m22 * zm
                         + p20 * xp + p21 * yp + p22 * zp
                     )  # fmt: skip
+                r += 1
+
+    @numba.njit(fastmath=True, cache=True)
+    def zone_pass(f0, f1, f2, s0, s1, s2, table, e, wb, nx, start, stop):
+        """One neighbour row's contribution to a zone stretch's nodes start <= i < stop
+        (:func:`zone_table`): the 12 factors of this (yz-class, dd) at table[e:e+12], the
+        nodes' 6 x-weights at table[wb + w nx + i]; s0, s1, s2 the neighbour row (padded)."""
+        a0, a1, a2 = table[e], table[e + 1], table[e + 2]
+        c00, c11, c12, c21, c22 = table[e + 3], table[e + 4], table[e + 5], table[e + 6], table[e + 7]
+        b01, b02, b10, b20 = table[e + 8], table[e + 9], table[e + 10], table[e + 11]
+        wa0 = table[wb : wb + nx]
+        wal = table[wb + nx : wb + 2 * nx]
+        war = table[wb + 2 * nx : wb + 3 * nx]
+        wc0 = table[wb + 3 * nx : wb + 4 * nx]
+        wcl = table[wb + 4 * nx : wb + 5 * nx]
+        wcr = table[wb + 5 * nx : wb + 6 * nx]
+        one = np.uint64(1)
+        two = np.uint64(2)
+        for i in range(np.uint64(start), np.uint64(stop)):
+            xl, yl, zl = s0[i], s1[i], s2[i]
+            x0, y0, z0 = s0[i + one], s1[i + one], s2[i + one]
+            xr, yr, zr = s0[i + two], s1[i + two], s2[i + two]
+            ua, ul, ur = wa0[i], wal[i], war[i]
+            uc, vl, vr = wc0[i], wcl[i], wcr[i]
+            qax = ua * x0 + ul * xl + ur * xr
+            qay = ua * y0 + ul * yl + ur * yr
+            qaz = ua * z0 + ul * zl + ur * zr
+            qcx = uc * x0 + vl * xl + vr * xr
+            qcy = uc * y0 + vl * yl + vr * yr
+            qcz = uc * z0 + vl * zl + vr * zr
+            f0[i] += a0 * qax + c00 * qcx + b01 * (yl - yr) + b02 * (zl - zr)
+            f1[i] += a1 * qay + c11 * qcy + c12 * qcz + b10 * (xl - xr)
+            f2[i] += a2 * qaz + c21 * qcy + c22 * qcz + b20 * (xl - xr)
 
     @numba.njit(parallel=True, fastmath=True, cache=True)
     def apply(out, src, table, n_yc, run_start, run_class, yz_class):
@@ -526,11 +731,13 @@ def _make_soa_kernels():
                             rhs[3 * n_i + 1] = f1[i]
                             rhs[3 * n_i + 2] = f2[i]
 
+    _zone_pass = zone_pass
     _stencil_row = stencil_row  # before the first call of apply/update compiles them
     return predict, update, apply
 
 
 _stencil_row = None  # set by _make_soa_kernels
+_zone_pass = None
 _SOA_KERNELS = None
 
 

@@ -231,21 +231,28 @@ class BoxModel:
         """The stencil tables of K (and of β K in two-table mode) and the x-runs."""
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
         weights, elems = classes.x_weights, classes.yz_elements
-        table = hexcore.stencil_tables(weights, elems)
-        self.table = np.ascontiguousarray(table.reshape(n_x, n_yz, 243))
+        x_class, size = classes.x_class, n_x * n_yz * 243
+        # the kernels' flat tables, extended for the graded zones (hexcore.zone_table);
+        # table and table_b are views of them
+        table = hexcore.stencil_tables(weights, elems).reshape(n_x, n_yz, 243)
+        self.kernel_table = hexcore.zone_table(table, weights, elems, x_class)
+        self.table = self.kernel_table[:size].reshape(n_x, n_yz, 243)
         if self.uniform_beta:
             self.table_b = np.zeros((0, 1, 243))
+            self.kernel_table_b = np.zeros(0)
         else:
             scaled = dict(elems)
             scaled["lam"] = elems["lam"] * elems["b"]
             scaled["mu"] = elems["mu"] * elems["b"]
-            tb = hexcore.stencil_tables(weights, scaled)
-            self.table_b = np.ascontiguousarray(tb.reshape(n_x, n_yz, 243))
-        self.x_class = classes.x_class
+            tb = hexcore.stencil_tables(weights, scaled).reshape(n_x, n_yz, 243)
+            self.kernel_table_b = hexcore.zone_table(tb, weights, scaled, x_class)
+            self.table_b = self.kernel_table_b[:size].reshape(n_x, n_yz, 243)
+        self.x_class = x_class
         self.yz_class = classes.yz_class
         self.n_x_classes = n_x
         self.n_yz_classes = n_yz
-        self.run_start, self.run_class = hexcore.x_runs(classes.x_class)
+        # x-runs with the zones' stretches marked (hexcore.zone_runs)
+        self.run_start, self.run_class = hexcore.zone_runs(x_class, weights)
 
     def _setup_implicit_part(self) -> None:
         """Implicit node numbering, element stiffness K_I and damping C_I of the implicit
@@ -378,7 +385,7 @@ class BoxModel:
         hexcore.stiffness_apply_kernel()(
             out,
             x_full,
-            self.table.ravel(),
+            self.kernel_table,
             self.n_yz_classes,
             self.run_start,
             self.run_class,
@@ -522,8 +529,8 @@ class BoxModel:
             s.a,
             s.w,
             s.vb,
-            self.table.ravel(),
-            self.table_b.ravel(),
+            self.kernel_table,
+            self.kernel_table_b,
             self.n_yz_classes,
             self.run_start,
             self.run_class,

@@ -315,9 +315,6 @@ def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
 
 
 # -- the graded zones: per-node x-weights on a yz-stencil (the Kronecker structure) ---------
-#: Runs shorter than this (nodes) with elements on both sides are grouped into zone
-#: stretches, applied by the per-node-weight loop; longer runs keep their own 27 coefficients.
-ZONE_MIN_RUN = 16
 _ZONE_BASE = 256  # marker run class -1 - (P * _ZONE_BASE + m): pseudo-class P, m runs
 # per dd, 12 factors: a (diagonal p = q), c at (0,0) (1,1) (1,2) (2,1) (2,2), b at (0,1)
 # (0,2) (1,0) (2,0); slot 108 of a yz-class's 243 holds its flag (1: separable)
@@ -326,12 +323,13 @@ _B_PQ = ((0, 1), (0, 2), (1, 0), (2, 0))
 _FLAG = 108
 
 
-def zone_runs(x_class, x_weights, min_run: int = ZONE_MIN_RUN) -> tuple[np.ndarray, np.ndarray]:
-    """x-runs (:func:`x_runs`) with the graded zones' stretches of short runs marked.
+def zone_runs(x_class, x_weights, min_run: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """x-runs (:func:`x_runs`) with stretches for the per-node-weight pass marked.
 
-    A stretch is a maximal sequence of consecutive runs, each shorter than ``min_run`` nodes
-    and of an x-class with an element on both sides (so never the mesh's end nodes), of at
-    least 2 nodes. Before each stretch an empty run (``run_start[r] == run_start[r + 1]``)
+    A stretch is a maximal sequence of consecutive runs (at most 255), each shorter than
+    ``min_run`` nodes and of an x-class with an element on both sides (so never the mesh's
+    end nodes), of at least 2 nodes: by default every run but the two end nodes', i.e. one
+    stretch over the row's interior. Before each stretch an empty run (``run_start[r] == run_start[r + 1]``)
     is inserted with class -1 - (n_xc * 256 + m), m the number of runs of the stretch: with a
     table extended by :func:`zone_table` the kernels apply the stretch in one vectorised pass
     (per-node x-weights, one yz-stencil per row); with a plain table, or for a yz-class whose
@@ -342,9 +340,12 @@ def zone_runs(x_class, x_weights, min_run: int = ZONE_MIN_RUN) -> tuple[np.ndarr
     x_class : array_like of int, shape (nx,)
     x_weights : ndarray, shape (n_xc, 2, 3)
         As for :func:`stencil_tables` (a class's side is present where its weight 1 is 1).
-    min_run : int
-        Runs of at least this many nodes stay on their own (their 27-coefficient loop is
-        cheaper per node than the stretch's 36 operations).
+    min_run : int or None
+        Runs of at least this many nodes stay on their own (None: no limit). The
+        27-coefficient loop of a long run costs fewer operations per node than the pass's
+        33, but measured on the case study (8 Hz, one core) one pass over the whole row
+        (10.3 ms a step) beats long runs on their own (min_run 16: 12.4 ms; 50: 13.1 ms): a
+        pass's set-up per neighbour row is paid once.
 
     Returns
     -------
@@ -354,7 +355,9 @@ def zone_runs(x_class, x_weights, min_run: int = ZONE_MIN_RUN) -> tuple[np.ndarr
     run_start, run_class = x_runs(x_class)
     n_xc = np.asarray(x_weights).shape[0]
     both = np.all(np.asarray(x_weights)[:, :, 1] == 1.0, axis=1)
-    short = (np.diff(run_start) < min_run) & both[run_class]
+    short = both[run_class]
+    if min_run is not None:
+        short &= np.diff(run_start) < min_run
     starts, classes = [], []
     r, n_runs = 0, run_class.size
     while r < n_runs:

@@ -237,3 +237,144 @@ def test_predict_formulas(model):
             assert np.array_equal(vb, v)
         for field in (d, v, w):
             assert _ghosts_zero(field)
+
+
+# -- the graded zones' pass (hexcore.zone_runs, hexcore.zone_table) --------------------------
+def _classes(model):
+    """The model's stencil classes, rebuilt as BoxModel builds them."""
+    from roadvib.fem.box3d.assembly import cell_fields, stencil_classes
+
+    inc = model.implicit_cell if model.implicit_element == "incompatible" else None
+    return stencil_classes(cell_fields(model.mesh), model._kernel.kernel, inc)
+
+
+def test_zone_runs():
+    """Markers: an empty run before each stretch, class -1 - (n_xc 256 + m), m its runs; the
+    end classes (one side missing) and runs >= min_run split stretches; the runs expand back
+    to x_class exactly (integer bookkeeping, no tolerance)."""
+    xw = np.ones((6, 2, 3))
+    xw[0, 0] = 0.0  # class 0: no element on the left (first node), class 5: none right
+    xw[5, 1] = 0.0
+    x_class = np.array([0, 1, 2, 2, 2, 1, 3, 3, 3, 3, 3, 4, 5], dtype=np.int32)
+    start, cls = hexcore.zone_runs(x_class, xw)
+    assert start.tolist() == [0, 1, 1, 2, 5, 6, 11, 12, 13]
+    assert cls.tolist() == [0, -1 - (6 * 256 + 5), 1, 2, 1, 3, 4, 5]
+    assert np.array_equal(np.repeat(cls, np.diff(start)), x_class)
+    # min_run 4: the run of 5 stays alone, and so does the one node of class 4 after it
+    start, cls = hexcore.zone_runs(x_class, xw, min_run=4)
+    assert start.tolist() == [0, 1, 1, 2, 5, 6, 11, 12, 13]
+    assert cls.tolist() == [0, -1 - (6 * 256 + 3), 1, 2, 1, 3, 4, 5]
+    start, cls = hexcore.zone_runs(np.array([0, 5]), xw)  # no two-sided node: plain runs
+    assert start.tolist() == [0, 1, 2] and cls.tolist() == [0, 5]
+
+
+def test_zone_table_factors(model):
+    """zone_table of the model's classes is the model's kernel table; its flags: separable
+    exactly for the yz-classes without incompatible-mode elements (their excess over the
+    trilinear box is not of the form A/h_x + B + h_x C), whose stencils the 12 factors and 6
+    weights rebuild to round-off (checked inside zone_table at 1e-12; here: that the flags
+    are those expected, which fails if the factors' extraction is wrong)."""
+    classes = _classes(model)
+    ext = hexcore.zone_table(model.table, classes.x_weights, classes.yz_elements, model.x_class)
+    assert np.array_equal(ext, model.kernel_table)
+    n_xc, n_yc = model.n_x_classes, model.n_yz_classes
+    flags = ext[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243]
+    inc = classes.yz_elements["incompatible"].any(axis=(1, 2))
+    assert np.array_equal(flags == 1.0, ~inc) and np.any(inc) and not np.all(inc)
+    # a wrong factor (a sign error in b) makes every yz-class with mixed terms fail
+    yz = dict(classes.yz_elements)
+    yz["incompatible"] = np.zeros_like(yz["incompatible"])
+    trilinear = hexcore.stencil_tables(classes.x_weights, yz).reshape(n_xc, n_yc, 243)
+    flags = hexcore.zone_table(trilinear, classes.x_weights, yz, model.x_class)
+    assert np.all(flags[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243] == 1.0)
+    tampered = trilinear.copy()
+    tampered[..., 27 * 4 + 9] *= 1.0 + 1e-9  # every stencil's diagonal (0, 0), 1e-9 off
+    ext = hexcore.zone_table(tampered, classes.x_weights, yz, model.x_class)
+    assert not np.any(ext[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243] == 1.0)
+
+
+def _zone_cases(model):
+    """(tables, run_start, run_class, x_class, yz_class, shape), tables the plain and the
+    zone-extended tables of K and of β K (a random β per element around each yz-class, as
+    BoxModel builds its two-table mode from a per-element β: invariant along x), on the model's mesh (its own kernel table and runs)
+    and on the synthetic long-run class sequence (several stretches, split by the end
+    classes that occur inside it)."""
+    classes = _classes(model)
+    scaled = dict(classes.yz_elements)
+    b = np.random.default_rng(19).uniform(1e-4, 5e-4, size=scaled["lam"].shape)  # β [s]
+    scaled["lam"] = scaled["lam"] * b
+    scaled["mu"] = scaled["mu"] * b
+    shape3 = (model.n_x_classes, model.n_yz_classes, 243)
+    table_b = hexcore.stencil_tables(classes.x_weights, scaled).reshape(shape3)
+    assert not np.allclose(table_b / np.max(table_b), model.table / np.max(model.table))
+    for x_class, yz_class, shape in _cases(model):
+        ext = hexcore.zone_table(model.table, classes.x_weights, classes.yz_elements, x_class)
+        ext_b = hexcore.zone_table(table_b, classes.x_weights, scaled, x_class)
+        start, cls = hexcore.zone_runs(x_class, classes.x_weights)
+        if x_class is model.x_class:
+            assert np.array_equal(ext, model.kernel_table)
+            assert np.array_equal(start, model.run_start)
+            assert np.array_equal(cls, model.run_class)
+        else:
+            assert np.sum(cls < 0) >= 2
+        tables = ((model.table, ext), (table_b, ext_b))
+        yield tables, start, cls, x_class, yz_class, shape
+
+
+def test_zone_pass_matches_csr(model):
+    """apply with the zone-extended tables and marked runs = the CSR product of the plain
+    table (K and β K), to round-off (RTOL); and the pass is really taken: with the factors
+    zeroed the product changes."""
+    apply = hexcore.stiffness_apply_kernel()
+    rng = np.random.default_rng(13)
+    n_xc, n_yc = model.n_x_classes, model.n_yz_classes
+    for tables, start, cls, x_class, yz_class, shape in _zone_cases(model):
+        src = _padded(rng, shape)
+        for plain, table in tables:
+            expect = _from_dof(_csr(plain, x_class, yz_class, shape, n_yc) @ _to_dof(src), shape)
+            out = np.full((3, *shape), np.nan)
+            apply(out, src, table, n_yc, start, cls, yz_class)
+            assert np.max(np.abs(out - expect)) < RTOL * np.max(np.abs(expect))
+            blank = table.copy()
+            base = n_xc * n_yc * 243
+            for dd in range(9):
+                for e in range(12):
+                    blank[base + 12 * dd + e : base + n_yc * 243 : 243] = 0.0
+            apply(out, src, blank, n_yc, start, cls, yz_class)
+            assert np.max(np.abs(out - expect)) > 0.1 * np.max(np.abs(expect))
+        # a plain table with marked runs: the markers are ignored (no read past the table)
+        out = np.full((3, *shape), np.nan)
+        apply(out, src, model.table.ravel(), n_yc, start, cls, yz_class)
+        expect = _from_dof(_csr(model.table, x_class, yz_class, shape, n_yc) @ _to_dof(src), shape)
+        assert np.max(np.abs(out - expect)) < RTOL * np.max(np.abs(expect))
+
+
+def test_zone_newmark_step_matches_reference(model):
+    """predict + update (two tables: the model's K and β K) with the zone-extended tables
+    equal the numpy/CSR Newmark step of the plain tables, to round-off (RTOL)."""
+    predict = hexcore.newmark_predict_kernel()
+    update = hexcore.newmark_update_kernel()
+    rng = np.random.default_rng(17)
+    dt = 0.7 * model.time_step
+    n_yc = model.n_yz_classes
+    for ((plain, ext), (plain_b, ext_b)), start, cls, x_class, yz_class, shape in _zone_cases(
+        model
+    ):
+        nz = shape[0]
+        K = _csr(plain, x_class, yz_class, shape, n_yc)
+        Kb = _csr(plain_b, x_class, yz_class, shape, n_yc)
+        d, v, a = (_padded(rng, shape) for _ in range(3))
+        damp = rng.uniform(0.0, 5e6, size=shape)
+        inv_meff = rng.uniform(0.5e-9, 2e-9, size=(3, *shape))
+        imp_index = np.full(shape, -1, dtype=np.int64)
+        expect = _reference_step(
+            K, Kb, _to_dof(d), _to_dof(v), _to_dof(a), damp, inv_meff, imp_index, dt, 0.0
+        )
+        w, vb = np.empty_like(d), np.empty_like(d)
+        predict(d, v, a, w, vb, dt, 0.0, True)
+        update(
+            d, v, a, w, vb, ext, ext_b, n_yc, start, cls, yz_class, inv_meff, damp, dt,
+            np.zeros(0), imp_index, 0, nz,
+        )  # fmt: skip
+        for got, ref in zip((_to_dof(d), _to_dof(v), _to_dof(a)), expect[:3], strict=True):
+            assert np.max(np.abs(got - ref)) < RTOL * np.max(np.abs(ref))

@@ -296,9 +296,9 @@ def test_zone_table_factors(model):
 def _zone_cases(model):
     """(tables, run_start, run_class, x_class, yz_class, shape), tables the plain and the
     zone-extended tables of K and of β K (a random β per element around each yz-class, as
-    BoxModel builds its two-table mode from a per-element β: invariant along x), on the model's mesh (its own kernel table and runs)
-    and on the synthetic long-run class sequence (several stretches, split by the end
-    classes that occur inside it)."""
+    BoxModel builds its two-table mode from a per-element β: invariant along x), on the
+    model's mesh (its own kernel table and runs) and on the synthetic long-run class sequence
+    (several stretches, split by the end classes that occur inside it)."""
     classes = _classes(model)
     scaled = dict(classes.yz_elements)
     b = np.random.default_rng(19).uniform(1e-4, 5e-4, size=scaled["lam"].shape)  # β [s]

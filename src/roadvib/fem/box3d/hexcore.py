@@ -329,11 +329,12 @@ def zone_runs(x_class, x_weights, min_run: int | None = None) -> tuple[np.ndarra
     A stretch is a maximal sequence of consecutive runs (at most 255), each shorter than
     ``min_run`` nodes and of an x-class with an element on both sides (so never the mesh's
     end nodes), of at least 2 nodes: by default every run but the two end nodes', i.e. one
-    stretch over the row's interior. Before each stretch an empty run (``run_start[r] == run_start[r + 1]``)
-    is inserted with class -1 - (n_xc * 256 + m), m the number of runs of the stretch: with a
-    table extended by :func:`zone_table` the kernels apply the stretch in one vectorised pass
-    (per-node x-weights, one yz-stencil per row); with a plain table, or for a yz-class whose
-    stencil is not separable in h_x, they ignore the marker and apply its runs one by one.
+    stretch over the row's interior. Before each stretch an empty run (``run_start[r] ==
+    run_start[r + 1]``) is inserted with class -1 - (n_xc * 256 + m), m the number of runs of
+    the stretch: with a table extended by :func:`zone_table` the kernels apply the stretch in
+    one vectorised pass (per-node x-weights, one yz-stencil per row); with a plain table, or
+    for a yz-class whose stencil is not separable in h_x, they ignore the marker and apply
+    its runs one by one.
 
     Parameters
     ----------
@@ -570,7 +571,8 @@ def _make_soa_kernels():
         (:func:`zone_table`): the 12 factors of this (yz-class, dd) at table[e:e+12], the
         nodes' 6 x-weights at table[wb + w nx + i]; s0, s1, s2 the neighbour row (padded)."""
         a0, a1, a2 = table[e], table[e + 1], table[e + 2]
-        c00, c11, c12, c21, c22 = table[e + 3], table[e + 4], table[e + 5], table[e + 6], table[e + 7]
+        c00, c11, c12 = table[e + 3], table[e + 4], table[e + 5]
+        c21, c22 = table[e + 6], table[e + 7]
         b01, b02, b10, b20 = table[e + 8], table[e + 9], table[e + 10], table[e + 11]
         wa0 = table[wb : wb + nx]
         wal = table[wb + nx : wb + 2 * nx]

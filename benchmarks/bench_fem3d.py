@@ -118,7 +118,7 @@ def main(argv=None) -> int:
     predict, update = hexcore.newmark_predict_kernel(), hexcore.newmark_update_kernel()
     two = not model.uniform_beta
     kernel_args = (
-        state.d, state.v, state.a, state.w, state.vb, model.table.ravel(), model.table_b.ravel(),
+        state.d, state.v, state.a, state.w, state.vb, model.kernel_table, model.kernel_table_b,
         model.n_yz_classes, model.run_start, model.run_class, model.yz_class, model.inv_meff,
         model.damping, model.time_step, state.rhs, model.imp_index, 0, nz,
     )  # fmt: skip

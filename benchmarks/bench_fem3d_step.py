@@ -106,7 +106,7 @@ def kernel_alone(model, state, steps: int, dtype=np.float64) -> float:
     beta = f(0.0 if two else model.beta)
     dt = f(model.time_step)
     args = (
-        d, v, a, w, vb, model.table.ravel().astype(dtype), model.table_b.ravel().astype(dtype),
+        d, v, a, w, vb, model.kernel_table.astype(dtype), model.kernel_table_b.astype(dtype),
         model.n_yz_classes, model.run_start, model.run_class, model.yz_class,
         model.inv_meff.astype(dtype), model.damping.astype(dtype), dt, rhs, model.imp_index, 0, nz,
     )  # fmt: skip

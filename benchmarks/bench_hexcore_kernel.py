@@ -84,7 +84,9 @@ def run_case(frequency_max: float, steps: int, bw: float) -> None:
         f"{100 * long_share:.0f} % of nodes in runs >= 16"
     )
 
-    table = ex.table.ravel()
+    # the model's own kernel tables and runs (the graded zones' pass: hexcore.zone_table)
+    table = ex.kernel_table
+    run_start, run_class = ex.run_start, ex.run_class
     shape = (3, nz + 2, ny + 2, nx + 2)
     rng = np.random.default_rng(0)
     d, v, a = (np.zeros(shape) for _ in range(3))

@@ -19,11 +19,26 @@ per (x-class, yz-class) pair, so memory grows with the number of distinct classe
 no global sparse matrix, no Python loop over elements.
 
 The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_update_kernel`,
-:func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2) and on
-runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
-and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
-the physical region, so most nodes lie in a few long runs). They are the Newmark
-predictor-corrector step of :class:`roadvib.fem.box3d.model.BoxModel`.
+:func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2), row by
+row (k, j) along x. They are the Newmark predictor-corrector step of
+:class:`roadvib.fem.box3d.model.BoxModel`. Two loops apply a row's stencils:
+
+- runs of constant x-class (:func:`x_runs`): a run's 243 coefficients are loaded once and
+  applied in unit-stride, vectorised loops over its nodes;
+- the zone pass (:func:`zone_runs`, :func:`zone_table`): the Kronecker structure per node,
+  12 yz-factors per neighbour row for the whole row and 6 x-weights per node, one vectorised
+  loop over all the row's nodes but the two end ones, whatever their x-classes.
+
+Cost (the paper case study, 40 m approach; the kernel alone, predict + update, one thread,
+CPU time on a shared machine): the graded damping zones at both ends of x (groups of 4 equal elements: runs of 1, 3, 1, 3, ...
+nodes) made a zone node ~6x as dear as one of the long uniform run, 2/3 of the kernel at
+8 Hz. The zone pass costs 33 operations per node and neighbour row against a long run's 27,
+but no per-run set-up, no scalar remainders and no 27 coefficient loads per run of 1-3
+nodes: 21.9 -> 10.3 ms at 8 Hz (224 k nodes; 7.7 ms if every node were in one
+run) and 126 -> 84 ms at 30 Hz (894 k; 74 ms). One pass over the whole row measured faster
+than long runs on their own beside zone stretches (12.4 ms at 8 Hz). The rows of elements
+with incompatible modes (the pavement: 10 % of the rows at 8 Hz) are not separable in h_x
+and keep the per-run loop: most of what is left between 10.3 and 7.7 ms.
 """
 
 from __future__ import annotations
@@ -479,10 +494,8 @@ def _make_soa_kernels():
     unit-stride loops that LLVM vectorises (an earlier node-by-node AoS kernel, selecting a
     table row per node with interleaved components, stayed scalar: 2.6-3.6x slower).
 
-    Cost (one core, case-study mesh): ~18 ns per node in a long run; in the graded damping
-    zones (runs of one node) ~5x more, bound by reading each node's 243 coefficients
-    (1.9 kB) from L2/L3 -- there the table's Kronecker structure (1-D x-operators times
-    yz-stencils) would be the next step.
+    Cost: see the module docstring (the zone pass, the per-run loop and their measured
+    times).
     """
     import numba
 
@@ -496,10 +509,13 @@ def _make_soa_kernels():
         """f_p[i] += sum_{o, q} T[o, p, q] src[q, k+dk, j+dj, i+1+di] for one (k, j) row.
 
         ``f0, f1, f2`` (nx,) accumulate components 0, 1, 2; ``src`` is padded (3, nz+2,
-        ny+2, nx+2) and ``k, j`` are *padded* row indices; ``table`` is flat (n_xc*n_yc*243).
-        Loop order: the 9 (dj, dk) neighbour rows outer, the x-runs inside, and for each run
-        its 27 coefficients (the three di of that neighbour row, 3x3 each) are loaded once and
-        the loop over the run's nodes is unit-stride in f and src (vectorised).
+        ny+2, nx+2) and ``k, j`` are *padded* row indices; ``table`` is flat (n_xc*n_yc*243),
+        or extended by :func:`zone_table`. Loop order: the 9 (dj, dk) neighbour rows outer,
+        the x-runs inside, and for each run its 27 coefficients (the three di of that
+        neighbour row, 3x3 each) are loaded once and the loop over the run's nodes is
+        unit-stride in f and src (vectorised). A zone marker (:func:`zone_runs`) with an
+        extended table and a separable yz-class hands its stretch to ``zone_pass``, else
+        it is an empty run and the stretch's runs follow one by one.
         """
         n_runs = run_class.shape[0]
         nx = f0.shape[0]
@@ -793,13 +809,14 @@ def newmark_update_kernel():
         As for :func:`newmark_predict_kernel`; w and vb are read only (neighbours), d, v, a
         written at the node itself only, so the sweep is race-free.
     table : ndarray, shape (n_xc*n_yc*243,)
-        Flat stencil table of K [N/m].
+        Flat stencil table of K [N/m], or extended by :func:`zone_table`.
     table_b : ndarray, same shape, or size 0
-        Flat table applied to vb [N s/m] (per-element β K); empty: one-table mode.
+        Flat table applied to vb [N s/m] (per-element β K), extended as ``table``; empty:
+        one-table mode.
     n_yc : int
         Number of yz-classes.
     run_start, run_class : ndarray of int32, shapes (n_runs+1,), (n_runs,)
-        x-runs, see :func:`x_runs`.
+        x-runs, see :func:`x_runs`, or with zone markers, :func:`zone_runs`.
     yz_class : ndarray of int32, shape (ny, nz)
     inv_meff : ndarray, shape (3, nz, ny, nx)
         Inverse effective mass of the explicit dofs [1/kg] (0 on fixed dofs).
@@ -813,7 +830,9 @@ def newmark_update_kernel():
         -1 for explicit nodes, else the node's position in the implicit vector.
 
     Parallel over z-planes; for each (k, j) row and x-run the run's coefficients are loaded
-    once and the loops over i are unit-stride (vectorised) into thread-local row buffers.
+    once and the loops over i are unit-stride (vectorised) into thread-local row buffers;
+    with tables extended by :func:`zone_table` and runs by :func:`zone_runs`, a row's
+    interior is one vectorised pass (the module docstring).
     k_lo, k_hi : int
         The z-planes swept, k_lo <= k < k_hi (0, nz: all).
     """

@@ -249,22 +249,28 @@ def _classes(model):
 
 
 def test_zone_runs():
-    """Markers: an empty run before each stretch, class -1 - (n_xc 256 + m), m its runs; the
-    end classes (one side missing) and runs >= min_run split stretches; the runs expand back
-    to x_class exactly (integer bookkeeping, no tolerance)."""
+    """Markers: an empty run before each stretch, class -1 - (n_xc 256 + m), m its runs; a
+    one-sided class (an end node's) joins a stretch only at the row's end, runs >= min_run
+    split stretches, a stretch needs 2 nodes; the runs expand back to x_class exactly
+    (integer bookkeeping, no tolerance)."""
     xw = np.ones((6, 2, 3))
     xw[0, 0] = 0.0  # class 0: no element on the left (first node), class 5: none right
     xw[5, 1] = 0.0
     x_class = np.array([0, 1, 2, 2, 2, 1, 3, 3, 3, 3, 3, 4, 5], dtype=np.int32)
-    start, cls = hexcore.zone_runs(x_class, xw)
-    assert start.tolist() == [0, 1, 1, 2, 5, 6, 11, 12, 13]
-    assert cls.tolist() == [0, -1 - (6 * 256 + 5), 1, 2, 1, 3, 4, 5]
+
+    def marker(m):
+        return -1 - (6 * 256 + m)
+
+    start, cls = hexcore.zone_runs(x_class, xw)  # the whole row
+    assert start.tolist() == [0, 0, 1, 2, 5, 6, 11, 12, 13]
+    assert cls.tolist() == [marker(7), 0, 1, 2, 1, 3, 4, 5]
     assert np.array_equal(np.repeat(cls, np.diff(start)), x_class)
-    # min_run 4: the run of 5 stays alone, and so does the one node of class 4 after it
-    start, cls = hexcore.zone_runs(x_class, xw, min_run=4)
-    assert start.tolist() == [0, 1, 1, 2, 5, 6, 11, 12, 13]
-    assert cls.tolist() == [0, -1 - (6 * 256 + 3), 1, 2, 1, 3, 4, 5]
-    start, cls = hexcore.zone_runs(np.array([0, 5]), xw)  # no two-sided node: plain runs
+    start, cls = hexcore.zone_runs(x_class, xw, min_run=4)  # the run of 5 stays alone
+    assert start.tolist() == [0, 0, 1, 2, 5, 6, 11, 11, 12, 13]
+    assert cls.tolist() == [marker(4), 0, 1, 2, 1, 3, marker(2), 4, 5]
+    start, cls = hexcore.zone_runs(np.array([1, 0, 1, 1]), xw)  # class 0 inside: a split
+    assert start.tolist() == [0, 1, 2, 2, 4] and cls.tolist() == [1, 0, marker(1), 1]
+    start, cls = hexcore.zone_runs(np.array([0, 5]), xw, min_run=1)  # nothing short
     assert start.tolist() == [0, 1, 2] and cls.tolist() == [0, 5]
 
 
@@ -278,7 +284,7 @@ def test_zone_table_factors(model):
     ext = hexcore.zone_table(model.table, classes.x_weights, classes.yz_elements, model.x_class)
     assert np.array_equal(ext, model.kernel_table)
     n_xc, n_yc = model.n_x_classes, model.n_yz_classes
-    flags = ext[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243]
+    flags = ext[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243]
     inc = classes.yz_elements["incompatible"].any(axis=(1, 2))
     assert np.array_equal(flags == 1.0, ~inc) and np.any(inc) and not np.all(inc)
     # a wrong factor (a sign error in b) makes every yz-class with mixed terms fail
@@ -286,11 +292,11 @@ def test_zone_table_factors(model):
     yz["incompatible"] = np.zeros_like(yz["incompatible"])
     trilinear = hexcore.stencil_tables(classes.x_weights, yz).reshape(n_xc, n_yc, 243)
     flags = hexcore.zone_table(trilinear, classes.x_weights, yz, model.x_class)
-    assert np.all(flags[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243] == 1.0)
+    assert np.all(flags[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243] == 1.0)
     tampered = trilinear.copy()
     tampered[..., 27 * 4 + 9] *= 1.0 + 1e-9  # every stencil's diagonal (0, 0), 1e-9 off
     ext = hexcore.zone_table(tampered, classes.x_weights, yz, model.x_class)
-    assert not np.any(ext[n_xc * n_yc * 243 :][108 : n_yc * 243 : 243] == 1.0)
+    assert not np.any(ext[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243] == 1.0)
 
 
 def _zone_cases(model):
@@ -338,8 +344,8 @@ def test_zone_pass_matches_csr(model):
             blank = table.copy()
             base = n_xc * n_yc * 243
             for dd in range(9):
-                for e in range(12):
-                    blank[base + 12 * dd + e : base + n_yc * 243 : 243] = 0.0
+                for e in range(16):
+                    blank[base + 16 * dd + e : base + n_yc * 243 : 243] = 0.0
             apply(out, src, blank, n_yc, start, cls, yz_class)
             assert np.max(np.abs(out - expect)) > 0.1 * np.max(np.abs(expect))
         # a plain table with marked runs: the markers are ignored (no read past the table)

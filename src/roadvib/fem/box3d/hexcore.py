@@ -30,15 +30,16 @@ row (k, j) along x. They are the Newmark predictor-corrector step of
   loop over all the row's nodes but the two end ones, whatever their x-classes.
 
 Cost (the paper case study, 40 m approach; the kernel alone, predict + update, one thread,
-CPU time on a shared machine): the graded damping zones at both ends of x (groups of 4 equal elements: runs of 1, 3, 1, 3, ...
-nodes) made a zone node ~6x as dear as one of the long uniform run, 2/3 of the kernel at
-8 Hz. The zone pass costs 33 operations per node and neighbour row against a long run's 27,
-but no per-run set-up, no scalar remainders and no 27 coefficient loads per run of 1-3
-nodes: 21.9 -> 10.3 ms at 8 Hz (224 k nodes; 7.7 ms if every node were in one
-run) and 126 -> 84 ms at 30 Hz (894 k; 74 ms). One pass over the whole row measured faster
-than long runs on their own beside zone stretches (12.4 ms at 8 Hz). The rows of elements
-with incompatible modes (the pavement: 10 % of the rows at 8 Hz) are not separable in h_x
-and keep the per-run loop: most of what is left between 10.3 and 7.7 ms.
+CPU time on a shared machine): the graded damping zones at both ends of x (groups of 4 equal
+elements: runs of 1, 3, 1, 3, ... nodes) made a zone node ~6x as dear as one of the long
+uniform run, 2/3 of the kernel at 8 Hz. The zone pass costs 33 operations per node and
+neighbour row against a long run's 27, but no per-run set-up, no scalar remainders and no 27
+coefficient loads per run of 1-3 nodes: 21.9 -> 10.3 ms at 8 Hz (224 k nodes; 7.7 ms if
+every node were in one run) and 126 -> 84 ms at 30 Hz (894 k; 74 ms). One pass over the
+whole row measured faster than long runs on their own beside zone stretches (12.4 ms at
+8 Hz). The rows of elements with incompatible modes (the pavement: 10 % of the rows at 8 Hz)
+are not separable in h_x and keep the per-run loop: most of what is left between 10.3 and
+7.7 ms.
 """
 
 from __future__ import annotations
@@ -331,20 +332,22 @@ def x_runs(x_class) -> tuple[np.ndarray, np.ndarray]:
 
 # -- the graded zones: per-node x-weights on a yz-stencil (the Kronecker structure) ---------
 _ZONE_BASE = 256  # marker run class -1 - (P * _ZONE_BASE + m): pseudo-class P, m runs
-# per dd, 12 factors: a (diagonal p = q), c at (0,0) (1,1) (1,2) (2,1) (2,2), b at (0,1)
-# (0,2) (1,0) (2,0); slot 108 of a yz-class's 243 holds its flag (1: separable)
+# per dd, 16 factors: a (diagonal p = q), c at (0,0) (1,1) (1,2) (2,1) (2,2), b and b0 at
+# (0,1) (0,2) (1,0) (2,0); slot 144 of a yz-class's 243 holds its flag (1: separable)
 _C_PQ = ((0, 0), (1, 1), (1, 2), (2, 1), (2, 2))
 _B_PQ = ((0, 1), (0, 2), (1, 0), (2, 0))
-_FLAG = 108
+_N_F = 16
+_FLAG = 9 * _N_F
+_N_W = 7  # per-node weights
 
 
 def zone_runs(x_class, x_weights, min_run: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """x-runs (:func:`x_runs`) with stretches for the per-node-weight pass marked.
 
     A stretch is a maximal sequence of consecutive runs (at most 255), each shorter than
-    ``min_run`` nodes and of an x-class with an element on both sides (so never the mesh's
-    end nodes), of at least 2 nodes: by default every run but the two end nodes', i.e. one
-    stretch over the row's interior. Before each stretch an empty run (``run_start[r] ==
+    ``min_run`` nodes and of an x-class with an element on both sides, or the row's first
+    (last) node with an element on its right (left), of at least 2 nodes: by default the
+    whole row, one stretch. Before each stretch an empty run (``run_start[r] ==
     run_start[r + 1]``) is inserted with class -1 - (n_xc * 256 + m), m the number of runs of
     the stretch: with a table extended by :func:`zone_table` the kernels apply the stretch in
     one vectorised pass (per-node x-weights, one yz-stencil per row); with a plain table, or
@@ -369,9 +372,13 @@ def zone_runs(x_class, x_weights, min_run: int | None = None) -> tuple[np.ndarra
         As :func:`x_runs`, the markers included.
     """
     run_start, run_class = x_runs(x_class)
-    n_xc = np.asarray(x_weights).shape[0]
-    both = np.all(np.asarray(x_weights)[:, :, 1] == 1.0, axis=1)
-    short = both[run_class]
+    present = np.asarray(x_weights)[:, :, 1] == 1.0
+    n_xc = present.shape[0]
+    short = np.all(present, axis=1)[run_class]
+    # the row's end nodes: their one missing side faces a ghost (zero), and the pass
+    # corrects their one-sided mixed terms (zone_table's b0)
+    short[0] |= run_start[1] == 1 and bool(present[run_class[0], 1])
+    short[-1] |= run_start[-1] - run_start[-2] == 1 and bool(present[run_class[-1], 0])
     if min_run is not None:
         short &= np.diff(run_start) < min_run
     starts, classes = [], []
@@ -398,23 +405,26 @@ def zone_table(table, x_weights, yz_elements, x_class, rtol: float = 1e-12) -> n
     Within a stretch, the stencil of node i in a row of yz-class yc is, per neighbour row dd,
 
         f += diag(a) (w_a0 u_0 + w_al u_- + w_ar u_+) + c (w_c0 u_0 + w_cl u_- + w_cr u_+)
-             + b (u_- - u_+),
+             + b (u_- - u_+) [+ w_b0 b0 u_0 at a row's two end nodes],
 
     with u_-, u_0, u_+ the neighbour row's displacements at i-1, i, i+1, the node's
     x-weights w_a0 = 1/h_l + 1/h_r, w_al = -1/h_l, w_ar = -1/h_r, w_c0 = h_l + h_r,
-    w_cl = h_l / 2, w_cr = h_r / 2 (h_l, h_r its left and right element sizes), and the
-    yz-class's 3x3 factors a (the ∂x∂x term, diagonal), c (the h_x term: 5 entries) and b
-    (the mixed terms: 4 entries): the element stiffness A/h_x + B + h_x C
-    (:func:`element_abc`) with the 1-D x-matrices k, m, g written out. 12 factors and 6
-    weights in place of 27 coefficients of the node's own x-class: the same numbers, summed
-    in another order.
+    w_cl = h_l / 2, w_cr = h_r / 2 (h_l, h_r its left and right element sizes; 1/h and h
+    are 0 on a side without an element) and w_b0 = 1 (no element on the left), -1 (none on
+    the right), else 0; and the yz-class's 3x3 factors a (the ∂x∂x term, diagonal), c (the
+    h_x term: 5 entries), b (the mixed terms: 4 entries) and b0 (the mixed terms' one-sided
+    part at the node itself, which cancels between two sides): the element stiffness
+    A/h_x + B + h_x C (:func:`element_abc`) with the 1-D x-matrices k, m, g written out.
+    12 factors and 6 weights in place of 27 coefficients of the node's own x-class: the same
+    numbers, summed in another order.
 
     Layout: ``table.ravel()`` (n_xc * n_yc * 243), then pseudo-class n_xc (the factors: per
-    yc 243 slots, 12 per dd, slot 108 the flag), then the weights (6, nx) padded to whole
+    yc 243 slots, 16 per dd, slot 144 the flag), then the weights (7, nx) padded to whole
     pseudo-classes. A yz-class's flag is 1 only where its factors rebuild the table's
-    stencil of every x-class with elements on both sides to ``rtol`` of its largest entry
-    (not so for the rows of elements with incompatible modes, whose excess is not separable
-    in h_x: those rows keep the per-run loop).
+    stencil of every x-class to ``rtol`` of its largest entry (coefficients that face a
+    missing element, i.e. a ghost, excepted): not so for the rows of elements with
+    incompatible modes, whose excess is not separable in h_x; those rows keep the per-run
+    loop.
 
     Parameters
     ----------
@@ -436,49 +446,50 @@ def zone_table(table, x_weights, yz_elements, x_class, rtol: float = 1e-12) -> n
     a = np.diagonal(S[:, 1, 0, mid], axis1=-2, axis2=-1)  # (n_yc, 9, 3)
     c_full = S[:, 1, 2, mid]  # (n_yc, 9, 3, 3)
     b_full = S[:, 0, 1, left]
+    b0_full = S[:, 1, 1, mid]
     c = np.stack([c_full[..., p, q] for p, q in _C_PQ], axis=-1)
     b = np.stack([b_full[..., p, q] for p, q in _B_PQ], axis=-1)
+    b0 = np.stack([b0_full[..., p, q] for p, q in _B_PQ], axis=-1)
     factors = np.zeros((n_yc, 243))
-    factors[:, :108] = np.concatenate([a, c, b], axis=-1).reshape(n_yc, 108)
-    # the check: rebuild the stencils of the two-sided x-classes from the factors
-    hl, hr = x_weights[:, 0, 2], x_weights[:, 1, 2]
-    both = np.all(x_weights[:, :, 1] == 1.0, axis=1)
-    ok = np.ones(n_yc, dtype=bool)
-    if np.any(both):
-        with np.errstate(divide="ignore"):
-            w = _zone_weights(hl[both], hr[both])  # (6, n_both)
-        a_m = np.zeros((n_yc, 9, 3, 3))
-        a_m[..., [0, 1, 2], [0, 1, 2]] = a
-        c_m = np.zeros_like(a_m)
-        for e, (p, q) in enumerate(_C_PQ):
-            c_m[..., p, q] = c[..., e]
-        b_m = np.zeros_like(a_m)
-        for e, (p, q) in enumerate(_B_PQ):
-            b_m[..., p, q] = b[..., e]
-        rebuilt = np.empty((w.shape[1], n_yc, 9, 3, 3, 3))  # [xc, yc, dd, di, p, q]
-        for di, (wa, wc, sb) in enumerate(((w[1], w[4], 1), (w[0], w[3], 0), (w[2], w[5], -1))):
-            rebuilt[:, :, :, di] = (
-                wa[:, None, None, None, None] * a_m + wc[:, None, None, None, None] * c_m + sb * b_m
-            )
-        actual = table[both].reshape(-1, n_yc, 9, 3, 3, 3)
-        scale = np.max(np.abs(table.reshape(n_xc, n_yc, 243)), axis=(0, 2))
-        err = np.max(np.abs(rebuilt - actual), axis=(0, 2, 3, 4, 5))
-        ok = err <= rtol * np.maximum(scale, np.finfo(float).tiny)
-    factors[:, _FLAG] = ok
-    with np.errstate(divide="ignore"):
-        weights = _zone_weights(hl[x_class], hr[x_class])  # (6, nx)
-    weights[~np.isfinite(weights)] = 0.0  # end nodes: never in a stretch
-    n_w = -(-6 * nx // block) * block
+    factors[:, :_FLAG] = np.concatenate([a, c, b, b0], axis=-1).reshape(n_yc, _FLAG)
+    # the check: rebuild every x-class's stencil from the factors
+    weights_c = _zone_weights(x_weights)  # (7, n_xc)
+    a_m = np.zeros((n_yc, 9, 3, 3))
+    a_m[..., [0, 1, 2], [0, 1, 2]] = a
+    c_m, b_m, b0_m = np.zeros_like(a_m), np.zeros_like(a_m), np.zeros_like(a_m)
+    for e, (p, q) in enumerate(_C_PQ):
+        c_m[..., p, q] = c[..., e]
+    for e, (p, q) in enumerate(_B_PQ):
+        b_m[..., p, q] = b[..., e]
+        b0_m[..., p, q] = b0[..., e]
+    w = weights_c[:, :, None, None, None, None]
+    rebuilt = np.empty((n_xc, n_yc, 9, 3, 3, 3))  # [xc, yc, dd, di, p, q]
+    rebuilt[:, :, :, 0] = w[1] * a_m + w[4] * c_m + b_m
+    rebuilt[:, :, :, 1] = w[0] * a_m + w[3] * c_m + w[6] * b0_m
+    rebuilt[:, :, :, 2] = w[2] * a_m + w[5] * c_m - b_m
+    present = x_weights[:, :, 1] == 1.0
+    rebuilt[~present[:, 0], :, :, 0] = 0.0  # these face a ghost in the kernels
+    rebuilt[~present[:, 1], :, :, 2] = 0.0
+    actual = table.reshape(n_xc, n_yc, 9, 3, 3, 3)
+    scale = np.max(np.abs(table.reshape(n_xc, n_yc, 243)), axis=(0, 2))
+    err = np.max(np.abs(rebuilt - actual), axis=(0, 2, 3, 4, 5))
+    factors[:, _FLAG] = err <= rtol * np.maximum(scale, np.finfo(float).tiny)
+    n_w = -(-_N_W * nx // block) * block
     out = np.zeros((n_xc + 1) * block + n_w)
     out[: n_xc * block] = table.ravel()
     out[n_xc * block : (n_xc + 1) * block] = factors.ravel()
-    out[(n_xc + 1) * block : (n_xc + 1) * block + 6 * nx] = weights.ravel()
+    out[(n_xc + 1) * block : (n_xc + 1) * block + _N_W * nx] = weights_c[:, x_class].ravel()
     return out
 
 
-def _zone_weights(hl, hr) -> np.ndarray:
-    """(w_a0, w_al, w_ar, w_c0, w_cl, w_cr) of nodes with left/right element sizes hl, hr."""
-    return np.stack([1 / hl + 1 / hr, -1 / hl, -1 / hr, hl + hr, hl / 2, hr / 2])
+def _zone_weights(x_weights) -> np.ndarray:
+    """(w_a0, w_al, w_ar, w_c0, w_cl, w_cr, w_b0) of each x-class, shape (7, n_xc)."""
+    inv_l, inv_r = x_weights[:, 0, 0], x_weights[:, 1, 0]
+    hl, hr = x_weights[:, 0, 2], x_weights[:, 1, 2]
+    pl, pr = x_weights[:, 0, 1], x_weights[:, 1, 1]
+    return np.stack(
+        [inv_l + inv_r, -inv_l, -inv_r, hl + hr, hl / 2, hr / 2, pr * (1 - pl) - pl * (1 - pr)]
+    )
 
 
 # The one function of roadvib.fem over 120 lines, on purpose: the four kernels are numba
@@ -536,9 +547,9 @@ def _make_soa_kernels():
                     m = code % 256
                     fb = (code // 256) * block  # the factors' pseudo-class
                     wb = fb + block  # the per-node weights
-                    if table.shape[0] >= wb + 6 * nx and table[fb + yc * 243 + 108] == 1.0:
+                    if table.shape[0] >= wb + 7 * nx and table[fb + yc * 243 + 144] == 1.0:
                         _zone_pass(
-                            f0, f1, f2, s0, s1, s2, table, fb + yc * 243 + 12 * dd, wb, nx,
+                            f0, f1, f2, s0, s1, s2, table, fb + yc * 243 + 16 * dd, wb, nx,
                             run_start[r], run_start[r + m + 1],
                         )  # fmt: skip
                         r += m + 1
@@ -584,8 +595,10 @@ def _make_soa_kernels():
     @numba.njit(fastmath=True, cache=True)
     def zone_pass(f0, f1, f2, s0, s1, s2, table, e, wb, nx, start, stop):
         """One neighbour row's contribution to a zone stretch's nodes start <= i < stop
-        (:func:`zone_table`): the 12 factors of this (yz-class, dd) at table[e:e+12], the
-        nodes' 6 x-weights at table[wb + w nx + i]; s0, s1, s2 the neighbour row (padded)."""
+        (:func:`zone_table`): the 16 factors of this (yz-class, dd) at table[e:e+16], the
+        nodes' 7 x-weights at table[wb + w nx + i]; s0, s1, s2 the neighbour row (padded).
+        The one-sided term w_b0 b0 u_0 is non-zero at a row's end nodes only, which can
+        only be a stretch's first or last node: added there alone, after the loop."""
         a0, a1, a2 = table[e], table[e + 1], table[e + 2]
         c00, c11, c12 = table[e + 3], table[e + 4], table[e + 5]
         c21, c22 = table[e + 6], table[e + 7]
@@ -613,6 +626,14 @@ def _make_soa_kernels():
             f0[i] += a0 * qax + c00 * qcx + b01 * (yl - yr) + b02 * (zl - zr)
             f1[i] += a1 * qay + c11 * qcy + c12 * qcz + b10 * (xl - xr)
             f2[i] += a2 * qaz + c21 * qcy + c22 * qcz + b20 * (xl - xr)
+        e0 = e + 12
+        for i in (np.uint64(start), np.uint64(stop) - one):
+            sign = table[wb + 6 * nx + i]
+            if sign != 0.0:
+                x0, y0, z0 = s0[i + one], s1[i + one], s2[i + one]
+                f0[i] += sign * (table[e0] * y0 + table[e0 + 1] * z0)
+                f1[i] += sign * table[e0 + 2] * x0
+                f2[i] += sign * table[e0 + 3] * x0
 
     @numba.njit(parallel=True, fastmath=True, cache=True)
     def apply(out, src, table, n_yc, run_start, run_class, yz_class):

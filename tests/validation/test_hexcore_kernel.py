@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from roadvib.fem import FEM3D
-from roadvib.fem.box3d import hexcore
+from roadvib.fem.box3d import hexcore, zones
 from roadvib.ground import Layer, Material
 
 # round-off: the kernel sums 243 products per component in another order (and with fused
@@ -239,7 +239,7 @@ def test_predict_formulas(model):
             assert _ghosts_zero(field)
 
 
-# -- the graded zones' pass (hexcore.zone_runs, hexcore.zone_table) --------------------------
+# -- the graded zones' pass (zones.zone_runs, zones.zone_table) --------------------------
 def _classes(model):
     """The model's stencil classes, rebuilt as BoxModel builds them."""
     from roadvib.fem.box3d.assembly import cell_fields, stencil_classes
@@ -261,16 +261,16 @@ def test_zone_runs():
     def marker(m):
         return -1 - (6 * 256 + m)
 
-    start, cls = hexcore.zone_runs(x_class, xw)  # the whole row
+    start, cls = zones.zone_runs(x_class, xw)  # the whole row
     assert start.tolist() == [0, 0, 1, 2, 5, 6, 11, 12, 13]
     assert cls.tolist() == [marker(7), 0, 1, 2, 1, 3, 4, 5]
     assert np.array_equal(np.repeat(cls, np.diff(start)), x_class)
-    start, cls = hexcore.zone_runs(x_class, xw, min_run=4)  # the run of 5 stays alone
+    start, cls = zones.zone_runs(x_class, xw, min_run=4)  # the run of 5 stays alone
     assert start.tolist() == [0, 0, 1, 2, 5, 6, 11, 11, 12, 13]
     assert cls.tolist() == [marker(4), 0, 1, 2, 1, 3, marker(2), 4, 5]
-    start, cls = hexcore.zone_runs(np.array([1, 0, 1, 1]), xw)  # class 0 inside: a split
+    start, cls = zones.zone_runs(np.array([1, 0, 1, 1]), xw)  # class 0 inside: a split
     assert start.tolist() == [0, 1, 2, 2, 4] and cls.tolist() == [1, 0, marker(1), 1]
-    start, cls = hexcore.zone_runs(np.array([0, 5]), xw, min_run=1)  # nothing short
+    start, cls = zones.zone_runs(np.array([0, 5]), xw, min_run=1)  # nothing short
     assert start.tolist() == [0, 1, 2] and cls.tolist() == [0, 5]
 
 
@@ -281,7 +281,7 @@ def test_zone_table_factors(model):
     weights rebuild to round-off (checked inside zone_table at 1e-12; here: that the flags
     are those expected, which fails if the factors' extraction is wrong)."""
     classes = _classes(model)
-    ext = hexcore.zone_table(model.table, classes.x_weights, classes.yz_elements, model.x_class)
+    ext = zones.zone_table(model.table, classes.x_weights, classes.yz_elements, model.x_class)
     assert np.array_equal(ext, model.kernel_table)
     n_xc, n_yc = model.n_x_classes, model.n_yz_classes
     flags = ext[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243]
@@ -291,11 +291,11 @@ def test_zone_table_factors(model):
     yz = dict(classes.yz_elements)
     yz["incompatible"] = np.zeros_like(yz["incompatible"])
     trilinear = hexcore.stencil_tables(classes.x_weights, yz).reshape(n_xc, n_yc, 243)
-    flags = hexcore.zone_table(trilinear, classes.x_weights, yz, model.x_class)
+    flags = zones.zone_table(trilinear, classes.x_weights, yz, model.x_class)
     assert np.all(flags[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243] == 1.0)
     tampered = trilinear.copy()
     tampered[..., 27 * 4 + 9] *= 1.0 + 1e-9  # every stencil's diagonal (0, 0), 1e-9 off
-    ext = hexcore.zone_table(tampered, classes.x_weights, yz, model.x_class)
+    ext = zones.zone_table(tampered, classes.x_weights, yz, model.x_class)
     assert not np.any(ext[n_xc * n_yc * 243 :][144 : n_yc * 243 : 243] == 1.0)
 
 
@@ -314,9 +314,9 @@ def _zone_cases(model):
     table_b = hexcore.stencil_tables(classes.x_weights, scaled).reshape(shape3)
     assert not np.allclose(table_b / np.max(table_b), model.table / np.max(model.table))
     for x_class, yz_class, shape in _cases(model):
-        ext = hexcore.zone_table(model.table, classes.x_weights, classes.yz_elements, x_class)
-        ext_b = hexcore.zone_table(table_b, classes.x_weights, scaled, x_class)
-        start, cls = hexcore.zone_runs(x_class, classes.x_weights)
+        ext = zones.zone_table(model.table, classes.x_weights, classes.yz_elements, x_class)
+        ext_b = zones.zone_table(table_b, classes.x_weights, scaled, x_class)
+        start, cls = zones.zone_runs(x_class, classes.x_weights)
         if x_class is model.x_class:
             assert np.array_equal(ext, model.kernel_table)
             assert np.array_equal(start, model.run_start)

@@ -51,7 +51,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from roadvib import _checks
-from roadvib.fem.box3d import hexcore
+from roadvib.fem.box3d import hexcore, zones
 from roadvib.fem.box3d.assembly import (
     CellPartition,
     StencilClasses,
@@ -232,10 +232,10 @@ class BoxModel:
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
         weights, elems = classes.x_weights, classes.yz_elements
         x_class, size = classes.x_class, n_x * n_yz * 243
-        # the kernels' flat tables, extended for the graded zones (hexcore.zone_table);
+        # the kernels' flat tables, extended for the graded zones (zones.zone_table);
         # table and table_b are views of them
         table = hexcore.stencil_tables(weights, elems).reshape(n_x, n_yz, 243)
-        self.kernel_table = hexcore.zone_table(table, weights, elems, x_class)
+        self.kernel_table = zones.zone_table(table, weights, elems, x_class)
         self.table = self.kernel_table[:size].reshape(n_x, n_yz, 243)
         if self.uniform_beta:
             self.table_b = np.zeros((0, 1, 243))
@@ -245,14 +245,14 @@ class BoxModel:
             scaled["lam"] = elems["lam"] * elems["b"]
             scaled["mu"] = elems["mu"] * elems["b"]
             tb = hexcore.stencil_tables(weights, scaled).reshape(n_x, n_yz, 243)
-            self.kernel_table_b = hexcore.zone_table(tb, weights, scaled, x_class)
+            self.kernel_table_b = zones.zone_table(tb, weights, scaled, x_class)
             self.table_b = self.kernel_table_b[:size].reshape(n_x, n_yz, 243)
         self.x_class = x_class
         self.yz_class = classes.yz_class
         self.n_x_classes = n_x
         self.n_yz_classes = n_yz
-        # x-runs with the zones' stretches marked (hexcore.zone_runs)
-        self.run_start, self.run_class = hexcore.zone_runs(x_class, weights)
+        # x-runs with the zones' stretches marked (zones.zone_runs)
+        self.run_start, self.run_class = zones.zone_runs(x_class, weights)
 
     def _setup_implicit_part(self) -> None:
         """Implicit node numbering, element stiffness K_I and damping C_I of the implicit

@@ -57,6 +57,7 @@ __all__ = [
     "stencil_to_csr",
     "stiffness_apply_kernel",
     "x_runs",
+    "yz_stencil_parts",
 ]  # the graded zones' pass: its tables in roadvib.fem.box3d.zones
 
 _K1 = np.array([[1.0, -1.0], [-1.0, 1.0]])
@@ -205,14 +206,14 @@ def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
         four (j, k)-elements around each yz-class node: [.., sb, sc] with sb = 0 the element
         at j-1 (node local b = 1), sc likewise in z.
     """
-    S = _yz_parts(yz_elements)
+    S = yz_stencil_parts(yz_elements)
     table = np.einsum("xsw,yswopq->xyopq", x_weights, S, optimize=True)
     if "incompatible" in yz_elements:
         _add_incompatible_excess(table, x_weights, yz_elements)
     return table
 
 
-def _yz_parts(yz_elements: dict) -> np.ndarray:
+def yz_stencil_parts(yz_elements: dict) -> np.ndarray:
     """S[yc, s, term, o, p, q]: the yz-stencil of the A, B, C terms (weights 1/h_x, 1, h_x)
     of the element on x-side s, for :func:`stencil_tables` and :func:`zones.zone_table`."""
     present = yz_elements["present"]

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roadvib.fem.box3d.hexcore import _yz_parts, x_runs
+from roadvib.fem.box3d.hexcore import x_runs, yz_stencil_parts
 
 __all__ = ["zone_runs", "zone_table"]
 
@@ -131,7 +131,7 @@ def zone_table(table, x_weights, yz_elements, x_class, rtol: float = 1e-12) -> n
     x_class = np.asarray(x_class)
     nx = x_class.size
     block = n_yc * 243
-    S = _yz_parts(yz_elements)  # (n_yc, 2, 3, 27, 3, 3)
+    S = yz_stencil_parts(yz_elements)  # (n_yc, 2, 3, 27, 3, 3)
     dd = np.arange(9)
     mid, left = 1 + 3 * dd, 3 * dd  # o of di = 0 and di = -1 in each neighbour row
     a = np.diagonal(S[:, 1, 0, mid], axis1=-2, axis2=-1)  # (n_yc, 9, 3)

@@ -30,17 +30,18 @@ row (k, j) along x. They are the Newmark predictor-corrector step of
   loop over all the row's nodes whatever their x-classes (the two end nodes' one-sided
   mixed term added after it).
 
-Cost (the paper case study, 40 m approach; the kernel alone, predict + update, one thread,
-CPU time on a shared machine): the graded damping zones at both ends of x (groups of 4 equal
-elements: runs of 1, 3, 1, 3, ... nodes) made a zone node ~6x as dear as one of the long
-uniform run, 2/3 of the kernel at 8 Hz. The zone pass costs 33 operations per node and
-neighbour row against a long run's 27, but no per-run set-up, no scalar remainders and no 27
-coefficient loads per run of 1-3 nodes: 21.9 -> 10.3 ms at 8 Hz (224 k nodes; 7.7 ms if
-every node were in one run) and 126 -> 84 ms at 30 Hz (894 k; 74 ms). One pass over the
-whole row measured faster than long runs on their own beside zone stretches (12.4 ms at
-8 Hz). The rows of elements with incompatible modes (the pavement: 10 % of the rows at 8 Hz)
-are not separable in h_x and keep the per-run loop: most of what is left between 10.3 and
-7.7 ms.
+Cost (the paper case study, 40 m approach; the kernel alone, predict + update): the graded
+damping zones at both ends of x (groups of 4 equal elements: runs of 1, 3, 1, 3, ... nodes)
+made a zone node ~6x as dear as one of the long uniform run, 2/3 of the kernel at 8 Hz. The
+zone pass costs 33 operations per node and neighbour row against a long run's 27, but no
+per-run set-up, no scalar remainders and no 27 coefficient loads per run of 1-3 nodes.
+``benchmarks/bench_fem3d_step.py``, 2 threads, shared machine (load 1-3): 11.8 -> 6.5 ms at
+8 Hz (224 k nodes), 69 -> 45 ms at 30 Hz (2.14 M). One thread, CPU time, in one process:
+22.0 -> 9.8 ms at 8 Hz, against 8.3 ms for the same rows forced to one run (wrong
+coefficients, the same flops). One pass over the whole row measured faster than long runs
+on their own beside zone stretches. The rows of elements with incompatible modes (the
+pavement: 10 % of the rows at 8 Hz) are not separable in h_x and keep the per-run loop:
+most of what is left between 9.8 and 8.3 ms.
 """
 
 from __future__ import annotations

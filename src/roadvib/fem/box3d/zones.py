@@ -53,9 +53,9 @@ def zone_runs(x_class, x_weights, min_run: int | None = None) -> tuple[np.ndarra
     min_run : int or None
         Runs of at least this many nodes stay on their own (None: no limit). The
         27-coefficient loop of a long run costs fewer operations per node than the pass's
-        33, but measured on the case study (8 Hz, one core) one pass over the whole row
-        (10.3 ms a step) beats long runs on their own (min_run 16: 12.4 ms; 50: 13.1 ms): a
-        pass's set-up per neighbour row is paid once.
+        33, but measured on the case study (8 Hz, one thread, the row's end nodes still
+        apart) one pass over the row (10.3 ms a step) beat long runs on their own
+        (min_run 16: 12.4 ms; 50: 13.1 ms): a pass's set-up per neighbour row is paid once.
 
     Returns
     -------

@@ -19,11 +19,29 @@ per (x-class, yz-class) pair, so memory grows with the number of distinct classe
 no global sparse matrix, no Python loop over elements.
 
 The structure-of-arrays kernels (:func:`newmark_predict_kernel`, :func:`newmark_update_kernel`,
-:func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2) and on
-runs of constant x-class along x (:func:`x_runs`): a run's 243 coefficients are loaded once
-and applied in unit-stride, vectorised loops over its nodes (the mesh is uniform along x in
-the physical region, so most nodes lie in a few long runs). They are the Newmark
-predictor-corrector step of :class:`roadvib.fem.box3d.model.BoxModel`.
+:func:`stiffness_apply_kernel`) work on padded fields of shape (3, nz+2, ny+2, nx+2), row by
+row (k, j) along x. They are the Newmark predictor-corrector step of
+:class:`roadvib.fem.box3d.model.BoxModel`. Two loops apply a row's stencils:
+
+- runs of constant x-class (:func:`x_runs`): a run's 243 coefficients are loaded once and
+  applied in unit-stride, vectorised loops over its nodes;
+- the zone pass (:mod:`roadvib.fem.box3d.zones`): the Kronecker structure per node, 12
+  yz-factors per neighbour row for the whole row and 6 x-weights per node, one vectorised
+  loop over all the row's nodes whatever their x-classes (the two end nodes' one-sided
+  mixed term added after it).
+
+Cost (the paper case study, 40 m approach; the kernel alone, predict + update): the graded
+damping zones at both ends of x (groups of 4 equal elements: runs of 1, 3, 1, 3, ... nodes)
+made a zone node ~6x as dear as one of the long uniform run, 2/3 of the kernel at 8 Hz. The
+zone pass costs 33 operations per node and neighbour row against a long run's 27, but no
+per-run set-up, no scalar remainders and no 27 coefficient loads per run of 1-3 nodes.
+``benchmarks/bench_fem3d_step.py``, 2 threads, shared machine (load 1-3): 11.8 -> 6.5 ms at
+8 Hz (224 k nodes), 69 -> 45 ms at 30 Hz (2.14 M). One thread, CPU time, in one process:
+22.0 -> 9.8 ms at 8 Hz, against 8.3 ms for the same rows forced to one run (wrong
+coefficients, the same flops). One pass over the whole row measured faster than long runs
+on their own beside zone stretches. The rows of elements with incompatible modes (the
+pavement: 10 % of the rows at 8 Hz) are not separable in h_x and keep the per-run loop:
+most of what is left between 9.8 and 8.3 ms.
 """
 
 from __future__ import annotations
@@ -40,7 +58,8 @@ __all__ = [
     "stencil_to_csr",
     "stiffness_apply_kernel",
     "x_runs",
-]
+    "yz_stencil_parts",
+]  # the graded zones' pass: its tables in roadvib.fem.box3d.zones
 
 _K1 = np.array([[1.0, -1.0], [-1.0, 1.0]])
 _M1 = np.array([[1.0 / 3.0, 1.0 / 6.0], [1.0 / 6.0, 1.0 / 3.0]])
@@ -188,9 +207,18 @@ def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
         four (j, k)-elements around each yz-class node: [.., sb, sc] with sb = 0 the element
         at j-1 (node local b = 1), sc likewise in z.
     """
+    S = yz_stencil_parts(yz_elements)
+    table = np.einsum("xsw,yswopq->xyopq", x_weights, S, optimize=True)
+    if "incompatible" in yz_elements:
+        _add_incompatible_excess(table, x_weights, yz_elements)
+    return table
+
+
+def yz_stencil_parts(yz_elements: dict) -> np.ndarray:
+    """S[yc, s, term, o, p, q]: the yz-stencil of the A, B, C terms (weights 1/h_x, 1, h_x)
+    of the element on x-side s, for :func:`stencil_tables` and :func:`zones.zone_table`."""
     present = yz_elements["present"]
     n_yc = present.shape[0]
-    # S[yc, s, term, o, p, q]
     S = np.zeros((n_yc, 2, 3, 27, 3, 3))
     for sb in range(2):
         for sc in range(2):
@@ -213,10 +241,7 @@ def stencil_tables(x_weights: np.ndarray, yz_elements: dict) -> np.ndarray:
                             o = (na - la + 1) + 3 * (nb - lb + 1) + 9 * (nc - lc + 1)
                             block = abc[:, :, i_loc, :, j_loc, :]  # (3, n_sel, 3, 3)
                             S[sel, sa, :, o] += np.moveaxis(block, 0, 1)
-    table = np.einsum("xsw,yswopq->xyopq", x_weights, S, optimize=True)
-    if "incompatible" in yz_elements:
-        _add_incompatible_excess(table, x_weights, yz_elements)
-    return table
+    return S
 
 
 def _add_incompatible_excess(table, x_weights, yz_elements) -> None:
@@ -321,14 +346,12 @@ def _make_soa_kernels():
     unit-stride loops that LLVM vectorises (an earlier node-by-node AoS kernel, selecting a
     table row per node with interleaved components, stayed scalar: 2.6-3.6x slower).
 
-    Cost (one core, case-study mesh): ~18 ns per node in a long run; in the graded damping
-    zones (runs of one node) ~5x more, bound by reading each node's 243 coefficients
-    (1.9 kB) from L2/L3 -- there the table's Kronecker structure (1-D x-operators times
-    yz-stencils) would be the next step.
+    Cost: see the module docstring (the zone pass, the per-run loop and their measured
+    times).
     """
     import numba
 
-    global _stencil_row
+    global _stencil_row, _zone_pass
 
     # ``stencil_row`` is published as a module global, not captured in the kernels' closures:
     # numba's cache key hashes closure variables, and a dispatcher pickles differently in
@@ -338,12 +361,17 @@ def _make_soa_kernels():
         """f_p[i] += sum_{o, q} T[o, p, q] src[q, k+dk, j+dj, i+1+di] for one (k, j) row.
 
         ``f0, f1, f2`` (nx,) accumulate components 0, 1, 2; ``src`` is padded (3, nz+2,
-        ny+2, nx+2) and ``k, j`` are *padded* row indices; ``table`` is flat (n_xc*n_yc*243).
-        Loop order: the 9 (dj, dk) neighbour rows outer, the x-runs inside, and for each run
-        its 27 coefficients (the three di of that neighbour row, 3x3 each) are loaded once and
-        the loop over the run's nodes is unit-stride in f and src (vectorised).
+        ny+2, nx+2) and ``k, j`` are *padded* row indices; ``table`` is flat (n_xc*n_yc*243),
+        or extended by :func:`zones.zone_table`. Loop order: the 9 (dj, dk) neighbour rows outer,
+        the x-runs inside, and for each run its 27 coefficients (the three di of that
+        neighbour row, 3x3 each) are loaded once and the loop over the run's nodes is
+        unit-stride in f and src (vectorised). A zone marker (:func:`zones.zone_runs`) with an
+        extended table and a separable yz-class hands its stretch to ``zone_pass``, else
+        it is an empty run and the stretch's runs follow one by one.
         """
         n_runs = run_class.shape[0]
+        nx = f0.shape[0]
+        block = n_yc * 243
         one = np.uint64(1)  # uint64 + int64 would promote to float64 in numba
         two = np.uint64(2)
         for dd in range(9):  # dd = (dj+1) + 3 (dk+1): table block 27 dd + 9 (di+1) + 3 p + q
@@ -352,12 +380,28 @@ def _make_soa_kernels():
             s0 = src[0, kk, jj]
             s1 = src[1, kk, jj]
             s2 = src[2, kk, jj]
-            for r in range(n_runs):
+            r = 0
+            while r < n_runs:
+                cls = run_class[r]
+                if cls < 0:  # a zone stretch's marker (zone_runs): an empty run
+                    code = -1 - cls
+                    m = code % 256
+                    fb = (code // 256) * block  # the factors' pseudo-class
+                    wb = fb + block  # the per-node weights
+                    if table.shape[0] >= wb + 7 * nx and table[fb + yc * 243 + 144] == 1.0:
+                        _zone_pass(
+                            f0, f1, f2, s0, s1, s2, table, fb + yc * 243 + 16 * dd, wb, nx,
+                            run_start[r], run_start[r + m + 1],
+                        )  # fmt: skip
+                        r += m + 1
+                    else:
+                        r += 1  # apply the stretch's runs one by one
+                    continue
                 # unsigned indices: numba then emits no negative-index wrap-around select, which
                 # LLVM cannot fold for a start read from memory and which blocks vectorisation
                 start = np.uint64(run_start[r])
                 stop = np.uint64(run_start[r + 1])
-                b = (run_class[r] * n_yc + yc) * 243 + 27 * dd
+                b = (cls * n_yc + yc) * 243 + 27 * dd
                 # a: di = -1 (padded i), m: di = 0 (i+1), p: di = +1 (i+2); [row p][column q]
                 a00, a01, a02 = table[b], table[b + 1], table[b + 2]
                 a10, a11, a12 = table[b + 3], table[b + 4], table[b + 5]
@@ -387,6 +431,50 @@ def _make_soa_kernels():
                         + m20 * xm + m21 * ym + m22 * zm
                         + p20 * xp + p21 * yp + p22 * zp
                     )  # fmt: skip
+                r += 1
+
+    @numba.njit(fastmath=True, cache=True)
+    def zone_pass(f0, f1, f2, s0, s1, s2, table, e, wb, nx, start, stop):
+        """One neighbour row's contribution to a zone stretch's nodes start <= i < stop
+        (:func:`zones.zone_table`): the 16 factors of this (yz-class, dd) at table[e:e+16], the
+        nodes' 7 x-weights at table[wb + w nx + i]; s0, s1, s2 the neighbour row (padded).
+        The one-sided term w_b0 b0 u_0 is non-zero at a row's end nodes only, which can
+        only be a stretch's first or last node: added there alone, after the loop."""
+        a0, a1, a2 = table[e], table[e + 1], table[e + 2]
+        c00, c11, c12 = table[e + 3], table[e + 4], table[e + 5]
+        c21, c22 = table[e + 6], table[e + 7]
+        b01, b02, b10, b20 = table[e + 8], table[e + 9], table[e + 10], table[e + 11]
+        wa0 = table[wb : wb + nx]
+        wal = table[wb + nx : wb + 2 * nx]
+        war = table[wb + 2 * nx : wb + 3 * nx]
+        wc0 = table[wb + 3 * nx : wb + 4 * nx]
+        wcl = table[wb + 4 * nx : wb + 5 * nx]
+        wcr = table[wb + 5 * nx : wb + 6 * nx]
+        one = np.uint64(1)
+        two = np.uint64(2)
+        for i in range(np.uint64(start), np.uint64(stop)):
+            xl, yl, zl = s0[i], s1[i], s2[i]
+            x0, y0, z0 = s0[i + one], s1[i + one], s2[i + one]
+            xr, yr, zr = s0[i + two], s1[i + two], s2[i + two]
+            ua, ul, ur = wa0[i], wal[i], war[i]
+            uc, vl, vr = wc0[i], wcl[i], wcr[i]
+            qax = ua * x0 + ul * xl + ur * xr
+            qay = ua * y0 + ul * yl + ur * yr
+            qaz = ua * z0 + ul * zl + ur * zr
+            qcx = uc * x0 + vl * xl + vr * xr
+            qcy = uc * y0 + vl * yl + vr * yr
+            qcz = uc * z0 + vl * zl + vr * zr
+            f0[i] += a0 * qax + c00 * qcx + b01 * (yl - yr) + b02 * (zl - zr)
+            f1[i] += a1 * qay + c11 * qcy + c12 * qcz + b10 * (xl - xr)
+            f2[i] += a2 * qaz + c21 * qcy + c22 * qcz + b20 * (xl - xr)
+        e0 = e + 12
+        for i in (np.uint64(start), np.uint64(stop) - one):
+            sign = table[wb + 6 * nx + i]
+            if sign != 0.0:
+                x0, y0, z0 = s0[i + one], s1[i + one], s2[i + one]
+                f0[i] += sign * (table[e0] * y0 + table[e0 + 1] * z0)
+                f1[i] += sign * table[e0 + 2] * x0
+                f2[i] += sign * table[e0 + 3] * x0
 
     @numba.njit(parallel=True, fastmath=True, cache=True)
     def apply(out, src, table, n_yc, run_start, run_class, yz_class):
@@ -526,11 +614,13 @@ def _make_soa_kernels():
                             rhs[3 * n_i + 1] = f1[i]
                             rhs[3 * n_i + 2] = f2[i]
 
+    _zone_pass = zone_pass
     _stencil_row = stencil_row  # before the first call of apply/update compiles them
     return predict, update, apply
 
 
 _stencil_row = None  # set by _make_soa_kernels
+_zone_pass = None
 _SOA_KERNELS = None
 
 
@@ -581,13 +671,14 @@ def newmark_update_kernel():
         As for :func:`newmark_predict_kernel`; w and vb are read only (neighbours), d, v, a
         written at the node itself only, so the sweep is race-free.
     table : ndarray, shape (n_xc*n_yc*243,)
-        Flat stencil table of K [N/m].
+        Flat stencil table of K [N/m], or extended by :func:`zones.zone_table`.
     table_b : ndarray, same shape, or size 0
-        Flat table applied to vb [N s/m] (per-element β K); empty: one-table mode.
+        Flat table applied to vb [N s/m] (per-element β K), extended as ``table``; empty:
+        one-table mode.
     n_yc : int
         Number of yz-classes.
     run_start, run_class : ndarray of int32, shapes (n_runs+1,), (n_runs,)
-        x-runs, see :func:`x_runs`.
+        x-runs, see :func:`x_runs`, or with zone markers, :func:`zones.zone_runs`.
     yz_class : ndarray of int32, shape (ny, nz)
     inv_meff : ndarray, shape (3, nz, ny, nx)
         Inverse effective mass of the explicit dofs [1/kg] (0 on fixed dofs).
@@ -601,7 +692,9 @@ def newmark_update_kernel():
         -1 for explicit nodes, else the node's position in the implicit vector.
 
     Parallel over z-planes; for each (k, j) row and x-run the run's coefficients are loaded
-    once and the loops over i are unit-stride (vectorised) into thread-local row buffers.
+    once and the loops over i are unit-stride (vectorised) into thread-local row buffers;
+    with tables extended by :func:`zones.zone_table` and runs by :func:`zones.zone_runs`, a row's
+    interior is one vectorised pass (the module docstring).
     k_lo, k_hi : int
         The z-planes swept, k_lo <= k < k_hi (0, nz: all).
     """

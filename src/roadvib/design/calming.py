@@ -39,7 +39,7 @@ import numpy.typing as npt
 from scipy import fft
 
 from roadvib import _checks
-from roadvib.design.unilateral import Unilateral
+from roadvib.design.unilateral import unilateral_model
 from roadvib.profiles import Profile, sinusoidal_hump
 from roadvib.reception.weighting import apply_weighting, vdv
 from roadvib.vehicles import VehicleModel, passenger_car
@@ -175,18 +175,22 @@ def _transfers(
 #: The crossings' frequency-domain factors that do not depend on the road (the vehicle's
 #: transfer functions and the wheelbase delays on one FFT grid), by content: a design's
 #: candidates share a few FFT lengths, so each is solved once (:func:`_road_free_factors`).
-_FACTORS: OrderedDict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
-#: How many sets of factors are kept (each 16 B × speeds × contacts × frequencies and less).
+_FACTORS: OrderedDict[str, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+#: How many sets of factors are kept (each 16 B × speeds × (1 + contacts) × frequencies).
 FACTORS_KEPT = 16
 
 
 def _road_free_factors(
     vehicle: VehicleModel, row: np.ndarray, speeds: np.ndarray, n_total: int, dt: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_transfers` on the rfft grid of ``n_total`` samples of ``dt`` [s] and the
-    delay of the road under each contact point, exp(-iω a_c / v) (n_speeds, n_contacts,
-    n_f) [-]: computed once per vehicle (its matrices and tyres), seat, speeds and grid, then
-    kept (:data:`_FACTORS`; the same numbers each time)."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """What multiplies the front axle's road spectrum Z(ω) [m s] in a crossing, on the rfft
+    grid of ``n_total`` samples of ``dt`` [s]: the seat acceleration's factor
+    -ω² Σ_c S_c(ω) e^{-iω a_c / v} (n_speeds, n_f) [1/s²] and each tyre's dynamic force's
+    k_j(ω) (e^{-iω a_j / v} - Σ_i H_ji(ω) e^{-iω a_i / v}) (n_speeds, n_contacts, n_f)
+    [N/m], S and H the seat and hop transfers (:func:`_transfers`), a_c the contact points
+    behind the front axle [m], v the speed [m/s]. Computed once per vehicle (its matrices
+    and tyres), seat, speeds and grid, then kept (:data:`_FACTORS`; the same numbers each
+    time): a crossing is then one product per output."""
     positions = vehicle.axle_positions
     digest = hashlib.sha256(f"{n_total} {dt!r}".encode())
     tyres = [(a.tyre_stiffness, a.tyre_loss_factor) for a in vehicle.axles]
@@ -207,8 +211,11 @@ def _road_free_factors(
     frequency = fft.rfftfreq(n_total, dt)
     omega = 2 * np.pi * frequency
     seat, hop, tyre = _transfers(vehicle, row, frequency)
+    # the road under contact point c, per unit front-axle road: its delay (n_s, n_c, n_f)
     delay = np.exp(-1j * omega * positions[None, :, None] / speeds[:, None, None])
-    _FACTORS[key] = (seat, hop, tyre, delay)
+    accel = -(omega**2) * np.einsum("fc,scf->sf", seat, delay)
+    force = tyre.T * (delay - np.einsum("fji,sif->sjf", hop, delay))
+    _FACTORS[key] = (accel, force)
     while len(_FACTORS) > FACTORS_KEPT:
         _FACTORS.popitem(last=False)
     return _FACTORS[key]
@@ -243,12 +250,11 @@ def _crossings(
     z = profile.elevation(profile.start + speeds[:, None] * (t[None, :] - settle))
     s = np.clip((t - dt * (n_out - 1)) / (n_ramp * dt), 0.0, 1.0)
     z = np.where(s > 0, z1 + (z0 - z1) * np.sin(0.5 * np.pi * s) ** 2, z)
-    omega = 2 * np.pi * fft.rfftfreq(n_total, dt)
-    seat, hop, tyre, delay = _road_free_factors(vehicle, row, speeds, n_total, dt)
-    # road under each contact point (n_speeds, n_contacts, n_f): the front's, delayed
-    road = fft.rfft(z - z0, axis=-1)[:, None, :] * delay
-    accel = -(omega**2) * np.einsum("fc,scf->sf", seat, road)
-    force = tyre.T * (road - np.einsum("fji,sif->sjf", hop, road))
+    accel_factor, force_factor = _road_free_factors(vehicle, row, speeds, n_total, dt)
+    # the front axle's road spectrum (n_speeds, n_f); the others' are its delays (factors)
+    road = fft.rfft(z - z0, axis=-1)
+    accel = accel_factor * road
+    force = force_factor * road[:, None, :]
     if n_total % 2 == 0:  # the Nyquist bin of a real signal is real
         accel[..., -1], force[..., -1] = accel[..., -1].real, force[..., -1].real
     window = slice(n_lead, n_lead + n_out)
@@ -267,7 +273,7 @@ def _crossings(
         under = under - positions[None, :, None]
         inside = (under >= profile.start) & (under <= profile.end)
         slope = np.where(inside, np.interp(under, profile.x, profile.slope()), 0.0)
-        a[pulling], airborne[pulling] = Unilateral(vehicle, dt).run(
+        a[pulling], airborne[pulling] = unilateral_model(vehicle, dt).run(
             profile.elevation(under) - z0, v[:, None, None] * slope, row
         )
     elif np.any(pulling):

@@ -10,6 +10,8 @@ Units: SI (m, s, N, kg).
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from typing import Any
 
 import numpy as np
@@ -17,7 +19,14 @@ from scipy import linalg
 
 from roadvib.vehicles import VehicleModel
 
-__all__ = ["COMPILED_STEPS", "Unilateral", "discrete_hold", "unilateral_kernel", "unilateral_steps"]
+__all__ = [
+    "COMPILED_STEPS",
+    "Unilateral",
+    "discrete_hold",
+    "unilateral_kernel",
+    "unilateral_model",
+    "unilateral_steps",
+]
 
 
 def discrete_hold(
@@ -55,6 +64,7 @@ class Unilateral:
         self.suspension_c = C
         self.n, self.nc, self.dt = n, nc, dt
         self._modes: dict[tuple[bool, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def mode(self, on: tuple[bool, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Φ, Γ0, Γ1) with the tyres ``on`` (bools) on the road; inputs [r, r', 1]."""
@@ -113,9 +123,13 @@ class Unilateral:
         """(Φ, Γ0, Γ1) of every set of tyres on the road, stacked by the set's code
         (bit j: tyre j on), shapes (2^n_c, 2n, 2n) and (2^n_c, 2n, 2 n_c + 1)
         (:meth:`mode`)."""
-        sets = [tuple(bool(code >> j & 1) for j in range(self.nc)) for code in range(2**self.nc)]
-        phi, g0, g1 = zip(*(self.mode(on) for on in sets), strict=True)
-        return np.stack(phi), np.stack(g0), np.stack(g1)
+        if self._stacked is None:
+            sets = [
+                tuple(bool(code >> j & 1) for j in range(self.nc)) for code in range(2**self.nc)
+            ]
+            phi, g0, g1 = zip(*(self.mode(on) for on in sets), strict=True)
+            self._stacked = (np.stack(phi), np.stack(g0), np.stack(g1))
+        return self._stacked
 
     def _stepped(
         self,
@@ -192,6 +206,42 @@ class Unilateral:
             last = n_t  # it leaves the road again: step to the end
             x = self._step(x, u, k, np.ones((n_s, self.nc), dtype=bool))
             k += 1
+
+
+#: The :class:`Unilateral` models made by :func:`unilateral_model`, by content (a design's
+#: candidates cross with a few cars at one time step: each set's matrix exponentials,
+#: 2^n_c of them, are then computed once instead of at every crossing).
+_MODELS: OrderedDict[str, Unilateral] = OrderedDict()
+#: How many models are kept (each a few kB).
+MODELS_KEPT = 16
+
+
+def unilateral_model(vehicle: VehicleModel, dt: float) -> Unilateral:
+    """The :class:`Unilateral` model of ``vehicle`` at the time step ``dt`` [s], made once
+    per content (the vehicle's matrices, tyres and static loads, and ``dt``) and then kept
+    (:data:`_MODELS`): the same numbers as a new one, its modes already computed."""
+    digest = hashlib.sha256(repr(float(dt)).encode())
+    tyres = [
+        (a.tyre_stiffness, a.tyre_loss_factor, a.equivalent_tyre_damping) for a in vehicle.axles
+    ]
+    for arr in (
+        vehicle.mass_matrix,
+        vehicle.damping_matrix,
+        vehicle.stiffness_matrix,
+        np.asarray(tyres, dtype=float),
+        vehicle.static_loads,
+    ):
+        arr = np.ascontiguousarray(arr, dtype=float)
+        digest.update(f"{arr.shape}".encode())
+        digest.update(arr.tobytes())
+    key = digest.hexdigest()
+    if key in _MODELS:
+        _MODELS.move_to_end(key)
+        return _MODELS[key]
+    model = _MODELS[key] = Unilateral(vehicle, dt)
+    while len(_MODELS) > MODELS_KEPT:
+        _MODELS.popitem(last=False)
+    return model
 
 
 #: Whether :class:`Unilateral` steps through the compiled loop (numba); False: the

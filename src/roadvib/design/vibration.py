@@ -21,11 +21,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from roadvib import _checks, profiles, runner
+from roadvib.ground.moving import to_time_domain
+from roadvib.ground.site_table import (
+    lay_out_kernel,
+    line_forces,
+    point_spectra,
+    require_fit,
+    superpose_with_kernel,
+)
+from roadvib.motion import GroundMotion
 from roadvib.profiles import Profile
 from roadvib.reception import assessment
 from roadvib.road import RoadSurface
 
 if TYPE_CHECKING:
+    from roadvib.ground.site import Site
+    from roadvib.loads import MovingLoads
     from roadvib.reception.verdicts import Assessment
     from roadvib.scenario import Scenario
 
@@ -94,6 +105,7 @@ class DesignSite:
         self.centre = float(_checks.finite("centre", centre, "m"))
         self.base_profile = self._base_profile(sc)
         self.points = runner.propagation_points(sc)
+        self._kernels: dict[int, tuple[Site, np.ndarray]] = {}
 
     @staticmethod
     def _base_profile(sc: Scenario) -> Profile:
@@ -132,9 +144,7 @@ class DesignSite:
         ratios: list[tuple[dict[str, float], ...]] = []
         for run in sc.runs:
             _, propagated = runner.pass_loads(sc, surface, run)
-            # every candidate crosses the same sites: the first lays out their kernels
-            motion = runner.propagate(sc, propagated, self.points, reuse=True)
-            motion = motion.select(slice(0, n_rec))
+            motion = self.receiver_motion(propagated)
             metrics = assessment.receiver_metrics(motion, analysis["frequency_max"])
             verdicts = [assessment.assess(metrics, k, sc.data["assessment"]) for k in range(n_rec)]
             ppv.append(metrics["ppv_m_s"])
@@ -145,6 +155,48 @@ class DesignSite:
         return Vibration(
             tuple(labels), np.array(ppv), np.array(band), np.array(ratio), tuple(ratios)
         )
+
+    def receiver_motion(self, loads: MovingLoads) -> GroundMotion:
+        """The ground motion of ``loads`` (a propagated pass) at the scenario's receivers
+        only [m, m/s, m/s²]: what :func:`roadvib.runner.propagate` gives at
+        :attr:`points`, less the PPV-against-distance line, which a design does not use.
+
+        On the superposing ground models the site's own steps
+        (:meth:`roadvib.ground.site.Site.response`) with the superposition kernel laid out
+        for the receivers' rows only (:meth:`receiver_kernel`: 16 B × frequencies ×
+        receivers × path points, kept): the same sums, the line's rows (8 of the case
+        study's 10) neither laid out nor multiplied. On the 3-D model, its own response.
+        """
+        from roadvib.fem import FEM3D
+
+        sc = self.scenario
+        n_rec = sc.receivers.shape[0]
+        if isinstance(sc.propagator, FEM3D):
+            return runner.propagate(sc, loads, self.points).select(slice(0, n_rec))
+        site = runner.site_of(sc, loads, self.points, reuse=False)
+        require_fit(site.geometry, loads, "site")
+        g = site.geometry
+        forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
+        q_hat = point_spectra(forces, g.n_fft, g.frequencies.size)
+        u_hat = superpose_with_kernel(self.receiver_kernel(site), q_hat)
+        del q_hat
+        disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
+        step = {"step": "moving_load_response", **site.meta}
+        return GroundMotion(
+            loads.time, g.receivers[:n_rec], disp, vel, acc, dict(site.meta), processing=(step,)
+        )
+
+    def receiver_kernel(self, site: Site) -> np.ndarray:
+        """The superposition kernel of ``site`` for the scenario's receivers,
+        G[f, r, p] (frequency, receiver, path point) [m/N]
+        (:func:`roadvib.ground.site_table.lay_out_kernel` of their columns), made on first
+        use and kept for the site."""
+        kept = self._kernels.get(id(site))
+        if kept is None or kept[0] is not site:
+            n_rec = self.scenario.receivers.shape[0]
+            kept = (site, lay_out_kernel(site.table, site.inverse[:, :n_rec]))
+            self._kernels = {id(site): kept}  # the runs of the case study share one site
+        return kept[1]
 
     def scenario_data(self, road_csv: str, title: str) -> dict[str, Any]:
         """The base scenario's data with the road read from ``road_csv`` (the whole road

@@ -132,15 +132,32 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace an existing DIR")
     p.add_argument(
         "--workers",
-        type=int,
-        default=1,
+        type=_workers,
+        default="auto",
         metavar="N",
-        help="judge candidates on a local Dask cluster of N processes (default 1: here)",
+        help="judge candidates on a local Dask cluster of N processes; 1: here, one after "
+        "the other; default auto: on this machine's cores (up to 4), forked after the "
+        "set-up, for a search of 40 humps or more",
     )
     p.add_argument(
         "--scheduler", metavar="ADDRESS", help="judge candidates on an existing Dask cluster"
     )
     return parser
+
+
+def _workers(text: str) -> int | str:
+    """``--workers``: a number of processes (>= 1) or ``auto``."""
+    if text == "auto":
+        return text
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a number >= 1 or 'auto', got {text!r}"
+        ) from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1 or 'auto', got {text!r}")
+    return value
 
 
 def _cmd_init(args: argparse.Namespace) -> int:
@@ -482,6 +499,14 @@ def _check_design(args: argparse.Namespace) -> int:
         f"candidate, measured on one, x {cost['candidates']}; an illegal candidate costs less;"
         " --workers N divides the candidates' part)"
     )
+    forks = run.auto_workers(design)
+    if forks > 1:
+        share = cost["set_up_s"] + (cost["estimate_s"] - cost["set_up_s"]) / forks
+        print(
+            f"roadvib design judges them on {forks} processes forked here (--workers auto, "
+            f"the default): about {run.duration_words(share)}; --workers 1 for one after "
+            "the other"
+        )
     return EXIT_OK
 
 

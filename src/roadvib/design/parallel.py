@@ -10,17 +10,23 @@ they were computed, so a seeded design is the same serial, parallel or resumed.
 
 On Dask (:func:`dask_judge`), each worker process loads the design once and keeps its
 sites (:data:`roadvib.runner.SITES`), so each pays the set-up (the Green's tables) once.
+On this machine's cores (:func:`forked_judge`, POSIX ``fork``), the worker processes are
+forked from the evaluator after its set-up (the reference curves, the sites, the
+baselines' caches): they start in milliseconds and share its memory until they write it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
+import multiprocessing
 import os
 import pickle
 import shutil
-from collections.abc import Callable, Sequence
+import sys
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -34,7 +40,15 @@ if TYPE_CHECKING:
     from roadvib.design.shapes import ShapeFamily
     from roadvib.design.spec import Design
 
-__all__ = ["CandidateStore", "dask_judge", "design_key", "judge_remote"]
+__all__ = [
+    "CandidateStore",
+    "can_fork",
+    "dask_judge",
+    "design_key",
+    "forked_judge",
+    "judge_remote",
+    "usable_cores",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -156,3 +170,60 @@ def dask_judge(
         return judged
 
     return judge_many
+
+
+#: The evaluator that forked workers judge with: set by :func:`forked_judge` in the parent
+#: just before the fork, so each child holds it (and its sites) without a copy.
+_FORKED_EVALUATOR: Evaluator | None = None
+
+
+def can_fork() -> bool:
+    """Whether this platform forks worker processes safely: POSIX ``fork`` and not macOS
+    (whose system libraries may not be used in a forked child)."""
+    return "fork" in multiprocessing.get_all_start_methods() and sys.platform != "darwin"
+
+
+def usable_cores() -> int:
+    """The CPU cores this process may run on (its affinity where the system says it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def _judge_forked(task: tuple[str, list[float]]) -> Candidate | None:
+    from roadvib.design import shapes
+
+    family_name, x = task
+    if _FORKED_EVALUATOR is None:  # pragma: no cover - set before every fork
+        raise RuntimeError("no evaluator in this worker: it was not forked by forked_judge")
+    return _FORKED_EVALUATOR.judge_vector(shapes.FAMILIES[family_name], np.asarray(x))
+
+
+@contextlib.contextmanager
+def forked_judge(
+    evaluator: Evaluator, workers: int
+) -> Iterator[Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]]]:
+    """A ``judge_many`` on ``workers`` processes forked from this one (:func:`can_fork`),
+    each judging with ``evaluator`` as it is now (its sites and caches already made); the
+    processes are stopped on leaving. The candidates come back in the order asked, each
+    the numbers :meth:`~roadvib.design.optimise.Evaluator.judge_vector` gives here (the
+    same code on the same data: a design is the same serial or forked)."""
+    global _FORKED_EVALUATOR
+    if not can_fork():
+        raise RuntimeError("forked workers need POSIX fork (Linux); use a Dask cluster here")
+    _FORKED_EVALUATOR = evaluator
+    pool = multiprocessing.get_context("fork").Pool(int(workers))
+    try:
+
+        def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
+            tasks = [(family.name, np.asarray(x, dtype=float).tolist()) for x in xs]
+            judged: list[Candidate | None] = pool.map(_judge_forked, tasks, chunksize=1)
+            return judged
+
+        yield judge_many
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+        _FORKED_EVALUATOR = None

@@ -25,7 +25,14 @@ from roadvib.design.optimise import (
     planned_evaluations,
     search_family,
 )
-from roadvib.design.parallel import CandidateStore, dask_judge, design_key
+from roadvib.design.parallel import (
+    CandidateStore,
+    can_fork,
+    dask_judge,
+    design_key,
+    forked_judge,
+    usable_cores,
+)
 from roadvib.machine import local_cluster
 from roadvib.profiles import RAMP_SHAPES
 
@@ -33,10 +40,35 @@ if TYPE_CHECKING:
     from roadvib.design.shapes import ShapeFamily
     from roadvib.design.spec import Design
 
-__all__ = ["N_BASELINES", "DesignResult", "planned", "run_design"]
+__all__ = [
+    "AUTO_MIN_CANDIDATES",
+    "N_BASELINES",
+    "DesignResult",
+    "auto_workers",
+    "planned",
+    "run_design",
+]
 
 #: The baselines judged before the search (:func:`roadvib.design.optimise.baselines`).
 N_BASELINES = 5
+#: ``workers="auto"`` forks workers for a search of at least this many humps (about 0.1 s
+#: each: a few seconds on one core; forking costs milliseconds, each worker some 0.1 GB of
+#: its own while it judges) ...
+AUTO_MIN_CANDIDATES = 40
+#: ... and at most this many workers (each holds a candidate's temporaries).
+AUTO_MAX_WORKERS = 4
+
+
+def auto_workers(design: Design) -> int:
+    """How many processes ``workers="auto"`` judges the candidates on: this machine's
+    usable cores (at most :data:`AUTO_MAX_WORKERS`), forked from the evaluator once it is
+    set up (:func:`~roadvib.design.parallel.forked_judge`), where the platform forks
+    (:func:`~roadvib.design.parallel.can_fork`) and the search judges at least
+    :data:`AUTO_MIN_CANDIDATES` humps (:func:`planned`); else 1 (here, one after the
+    other)."""
+    if not can_fork() or planned(design) < AUTO_MIN_CANDIDATES:
+        return 1
+    return max(1, min(usable_cores(), AUTO_MAX_WORKERS))
 
 
 def planned(design: Design) -> int:
@@ -148,7 +180,7 @@ def run_design(
     *,
     force: bool = False,
     quiet: bool = True,
-    workers: int | None = None,
+    workers: int | str | None = None,
     scheduler: str | None = None,
     client: Any = None,
     report: bool = True,
@@ -159,7 +191,9 @@ def run_design(
     searched with the seed ``search.seed`` + its position in the list. The chosen design is
     the legal, calming candidate of least objective. Candidates are judged on Dask
     (``client``, or a ``scheduler`` address, or a local cluster of ``workers`` processes
-    when ``workers`` > 1) or here (``workers`` 1 or None without a scheduler).
+    when ``workers`` > 1), on processes forked from this one (``workers="auto"``, what
+    ``roadvib design`` does: :func:`auto_workers` of them, none for a short search) or
+    here (``workers`` 1 or None without a scheduler); the design is the same each way.
 
     Parameters
     ----------
@@ -200,7 +234,7 @@ def _search(
     design: Design,
     output: Path | None,
     quiet: bool,
-    workers: int | None,
+    workers: int | str | None,
     scheduler: str | None,
     client: Any,
 ) -> tuple[DesignResult, CandidateStore | None]:
@@ -219,18 +253,29 @@ def _search(
         enabled=False if quiet else None,
     )
     evaluator = Evaluator(design, progress=lambda _: bar.update())
+    forks = 1
+    if workers == "auto":
+        forks = 1 if client is not None or scheduler else auto_workers(design)
+        workers = None
+    elif isinstance(workers, str):
+        raise ValueError(f"workers must be a number of processes or 'auto', got {workers!r}")
     with _executor(design, workers, scheduler, client) as remote:
         try:
             base = baselines(evaluator)  # also builds the sites here (the set-up's cost)
             set_up = time.perf_counter() - started
-            judge_many = remote if remote is not None else _here(evaluator)
-            if store is not None:
-                judge_many = store.judging(judge_many)
-            found = []
-            for k, family in enumerate(design.families):
-                found += search_family(
-                    evaluator, family, budget=share, seed=spec["seed"] + k, judge_many=judge_many
-                )
+            with _forked(evaluator, forks) as forked:
+                judge_many = remote or forked or _here(evaluator)
+                if store is not None:
+                    judge_many = store.judging(judge_many)
+                found = []
+                for k, family in enumerate(design.families):
+                    found += search_family(
+                        evaluator,
+                        family,
+                        budget=share,
+                        seed=spec["seed"] + k,
+                        judge_many=judge_many,
+                    )
         finally:
             bar.close()
     searched = time.perf_counter() - started - set_up
@@ -263,6 +308,19 @@ def _here(
         return [evaluator.judge_vector(family, x) for x in xs]
 
     return judge_many
+
+
+@contextlib.contextmanager
+def _forked(
+    evaluator: Evaluator, forks: int
+) -> Iterator[Callable[[ShapeFamily, list[np.ndarray]], list[Candidate | None]] | None]:
+    """A ``judge_many`` on ``forks`` processes forked from the set-up ``evaluator``
+    (:func:`~roadvib.design.parallel.forked_judge`), or None for 1 (judged here)."""
+    if forks <= 1:
+        yield None
+        return
+    with forked_judge(evaluator, forks) as judge_many:
+        yield judge_many
 
 
 @contextlib.contextmanager

@@ -14,14 +14,16 @@ candidate and reused by all others (the road does not enter them).
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from scipy import sparse
 
 from roadvib import _checks, profiles, runner
-from roadvib.ground.moving import to_time_domain
+from roadvib.ground.moving import PointForces, to_time_domain
 from roadvib.ground.site_table import (
     lay_out_kernel,
     line_forces,
@@ -41,6 +43,10 @@ if TYPE_CHECKING:
     from roadvib.scenario import Scenario
 
 __all__ = ["OBJECTIVES", "DesignSite", "Vibration"]
+
+#: The largest table of phases e^{-2πi f t / n_fft} a design site keeps for its point
+#: forces' spectra (:meth:`DesignSite.point_spectra`) [B]: the case study's is 76 MB.
+DFT_TABLE_MAX_BYTES = 256e6
 
 #: What the designer minimises (``design.objective``): the worst PPV [m/s], the worst
 #: 5-30 Hz band velocity [m/s], or the worst ratio to a standard's limit [-].
@@ -106,6 +112,7 @@ class DesignSite:
         self.base_profile = self._base_profile(sc)
         self.points = runner.propagation_points(sc)
         self._kernels: dict[int, tuple[Site, np.ndarray]] = {}
+        self._dft_table: tuple[tuple[int, int, int], np.ndarray] | None = None
 
     @staticmethod
     def _base_profile(sc: Scenario) -> Profile:
@@ -177,7 +184,7 @@ class DesignSite:
         require_fit(site.geometry, loads, "site")
         g = site.geometry
         forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
-        q_hat = point_spectra(forces, g.n_fft, g.frequencies.size)
+        q_hat = self.point_spectra(forces, g.n_fft, g.frequencies.size)
         u_hat = superpose_with_kernel(self.receiver_kernel(site), q_hat)
         del q_hat
         disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
@@ -185,6 +192,35 @@ class DesignSite:
         return GroundMotion(
             loads.time, g.receivers[:n_rec], disp, vel, acc, dict(site.meta), processing=(step,)
         )
+
+    def point_spectra(self, forces: PointForces, n_fft: int, n_keep: int) -> np.ndarray:
+        """The rfft bins ``:n_keep`` of every path point's force history, frequency first,
+        shape (n_keep, n_points) [N s]: :func:`roadvib.ground.site_table.point_spectra`'s
+        numbers (to round-off, 1e-13 of the largest), as the sparse product
+        Q[f, p] = Σ_t q[p, t] e^{-2πi f t / n_fft} over the few samples t at which an axle
+        loads point p (its two neighbours share each axle force), with the table
+        e^{-2πi f t / n_fft} (16 B × n_time × n_keep) made once and kept: a pass loads each
+        point on ~2 × (axles) × (samples per path step) samples, so this is ~20 ms where
+        the FFT of every point's padded history was ~50 ms (the case study's 1254 points,
+        4625 samples, 1024 of 2561 bins). Where the table would pass
+        :data:`DFT_TABLE_MAX_BYTES`, or the product cost more than the FFTs, the FFTs."""
+        n_time = forces.n_time
+        table_bytes = 16.0 * n_time * n_keep
+        fft_cost = forces.n_points * n_fft * max(1.0, math.log2(n_fft))
+        if table_bytes > DFT_TABLE_MAX_BYTES or forces.vals.size * n_keep > fft_cost:
+            return point_spectra(forces, n_fft, n_keep)
+        key = (n_time, n_fft, n_keep)
+        if self._dft_table is None or self._dft_table[0] != key:
+            # the phase from the exact integer t f mod n_fft (no round-off in t f)
+            t = np.arange(n_time, dtype=np.int64)[:, None]
+            f = np.arange(n_keep, dtype=np.int64)[None, :]
+            phase = (t * f) % n_fft
+            self._dft_table = (key, np.exp(phase * (-2j * np.pi / n_fft)))
+        matrix = sparse.csr_matrix(
+            (forces.vals, (forces.rows, forces.cols)), shape=(forces.n_points, n_time)
+        )
+        q_hat: np.ndarray = np.ascontiguousarray((matrix @ self._dft_table[1]).T)
+        return q_hat
 
     def receiver_kernel(self, site: Site) -> np.ndarray:
         """The superposition kernel of ``site`` for the scenario's receivers,

@@ -184,8 +184,11 @@ class DesignSite:
         require_fit(site.geometry, loads, "site")
         g = site.geometry
         forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
-        q_hat = self.point_spectra(forces, g.n_fft, g.frequencies.size)
-        u_hat = superpose_with_kernel(self.receiver_kernel(site), q_hat)
+        q_hat, frequency_first = self.point_spectra(forces, g.n_fft, g.frequencies.size)
+        if frequency_first:  # the FFTs' layout
+            u_hat = superpose_with_kernel(self.receiver_kernel(site).transpose(2, 0, 1), q_hat)
+        else:  # U(r, f) = sum_p G[r, p, f] Q[p, f], both contiguous in frequency
+            u_hat = np.einsum("rpf,pf->rf", self.receiver_kernel(site), q_hat)
         del q_hat
         disp, vel, acc = to_time_domain(u_hat, g.frequencies, g.n_fft, loads.n_time)
         step = {"step": "moving_load_response", **site.meta}
@@ -193,44 +196,52 @@ class DesignSite:
             loads.time, g.receivers[:n_rec], disp, vel, acc, dict(site.meta), processing=(step,)
         )
 
-    def point_spectra(self, forces: PointForces, n_fft: int, n_keep: int) -> np.ndarray:
-        """The rfft bins ``:n_keep`` of every path point's force history, frequency first,
-        shape (n_keep, n_points) [N s]: :func:`roadvib.ground.site_table.point_spectra`'s
-        numbers (to round-off, 1e-13 of the largest), as the sparse product
+    def point_spectra(
+        self, forces: PointForces, n_fft: int, n_keep: int
+    ) -> tuple[np.ndarray, bool]:
+        """The rfft bins ``:n_keep`` of every path point's force history [N s]:
+        :func:`roadvib.ground.site_table.point_spectra`'s numbers (to round-off, 1e-13 of
+        the largest), point first, shape (n_points, n_keep), as the sparse product
         Q[f, p] = Σ_t q[p, t] e^{-2πi f t / n_fft} over the few samples t at which an axle
         loads point p (its two neighbours share each axle force), with the table
         e^{-2πi f t / n_fft} (16 B × n_time × n_keep) made once and kept: a pass loads each
         point on ~2 × (axles) × (samples per path step) samples, so this is ~20 ms where
         the FFT of every point's padded history was ~50 ms (the case study's 1254 points,
         4625 samples, 1024 of 2561 bins). Where the table would pass
-        :data:`DFT_TABLE_MAX_BYTES`, or the product cost more than the FFTs, the FFTs."""
+        :data:`DFT_TABLE_MAX_BYTES`, or the product cost more than the FFTs, the FFTs,
+        frequency first, shape (n_keep, n_points). Returns the spectra and whether they
+        are frequency first."""
         n_time = forces.n_time
         table_bytes = 16.0 * n_time * n_keep
         fft_cost = forces.n_points * n_fft * max(1.0, math.log2(n_fft))
         if table_bytes > DFT_TABLE_MAX_BYTES or forces.vals.size * n_keep > fft_cost:
-            return point_spectra(forces, n_fft, n_keep)
+            return point_spectra(forces, n_fft, n_keep), True
         key = (n_time, n_fft, n_keep)
         if self._dft_table is None or self._dft_table[0] != key:
             # the phase from the exact integer t f mod n_fft (no round-off in t f)
             t = np.arange(n_time, dtype=np.int64)[:, None]
             f = np.arange(n_keep, dtype=np.int64)[None, :]
             phase = (t * f) % n_fft
-            self._dft_table = (key, np.exp(phase * (-2j * np.pi / n_fft)))
+            # real and imaginary parts side by side (n_time, 2 n_keep): a real product
+            table = np.exp(phase * (-2j * np.pi / n_fft))
+            self._dft_table = (key, table.view(np.float64))
         matrix = sparse.csr_matrix(
             (forces.vals, (forces.rows, forces.cols)), shape=(forces.n_points, n_time)
         )
-        q_hat: np.ndarray = np.ascontiguousarray((matrix @ self._dft_table[1]).T)
-        return q_hat
+        q_hat: np.ndarray = np.ascontiguousarray(matrix @ self._dft_table[1]).view(np.complex128)
+        return q_hat, False
 
     def receiver_kernel(self, site: Site) -> np.ndarray:
         """The superposition kernel of ``site`` for the scenario's receivers,
-        G[f, r, p] (frequency, receiver, path point) [m/N]
-        (:func:`roadvib.ground.site_table.lay_out_kernel` of their columns), made on first
-        use and kept for the site."""
+        G[r, p, f] (receiver, path point, frequency) [m/N]
+        (:func:`roadvib.ground.site_table.lay_out_kernel` of their columns, frequency
+        last), made on first use and kept for the site."""
         kept = self._kernels.get(id(site))
         if kept is None or kept[0] is not site:
             n_rec = self.scenario.receivers.shape[0]
-            kept = (site, lay_out_kernel(site.table, site.inverse[:, :n_rec]))
+            kernel = lay_out_kernel(site.table, site.inverse[:, :n_rec])
+            kept = (site, np.ascontiguousarray(kernel.transpose(1, 2, 0)))
+            del kernel
             self._kernels = {id(site): kept}  # the runs of the case study share one site
         return kept[1]
 

@@ -30,6 +30,8 @@ BS 6472-1:2008 (VDV), FTA (ground-borne vibration impact).
 
 from __future__ import annotations
 
+import copy
+import functools
 import logging
 import os
 import tomllib
@@ -99,6 +101,14 @@ def _first_below(name: str, value: npt.NDArray[np.float64], low: float) -> str:
 # --------------------------------------------------------------------------------------------
 
 
+@functools.cache
+def _shipped_table(name: str) -> dict[str, Any]:
+    """A shipped table, parsed once per process (a verdict was 5 ms of TOML parsing)."""
+    resource = resources.files("roadvib") / "data" / "standards" / _SHIPPED[name]
+    table: dict[str, Any] = tomllib.loads(resource.read_text(encoding="utf-8"))
+    return table
+
+
 def load_table(source: TableSource) -> dict[str, Any]:
     """Load a guideline table.
 
@@ -117,8 +127,7 @@ def load_table(source: TableSource) -> dict[str, Any]:
     if isinstance(source, Mapping):
         table = dict(source)
     elif isinstance(source, str) and source in _SHIPPED:
-        resource = resources.files("roadvib") / "data" / "standards" / _SHIPPED[source]
-        table = tomllib.loads(resource.read_text(encoding="utf-8"))
+        table = copy.deepcopy(_shipped_table(source))  # the caller's own copy
     else:
         path = Path(source)
         if not path.is_file():

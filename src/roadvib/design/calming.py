@@ -41,7 +41,7 @@ from scipy import fft
 from roadvib import _checks
 from roadvib.design.unilateral import unilateral_model
 from roadvib.profiles import Profile, sinusoidal_hump
-from roadvib.reception.weighting import apply_weighting, vdv
+from roadvib.reception.weighting import apply_weighting
 from roadvib.vehicles import VehicleModel, passenger_car
 from roadvib.vehicles.model import CONTACT_TOLERANCE
 from roadvib.vehicles.presets import literature_half_car
@@ -427,12 +427,21 @@ def calming_curve(
         speeds=v,
         peak=np.max(np.abs(a), axis=-1),
         wk_peak=np.max(np.abs(weighted), axis=-1),
-        vdv=vdv(weighted, rate),
+        vdv=_vdv(weighted, rate),
         seat_position=None if seat_position is None else float(seat_position),
         vehicle=vehicle.name,
         contact=least,
         airborne=airborne,
     )
+
+
+def _vdv(weighted: np.ndarray, rate: float) -> np.ndarray:
+    """:func:`roadvib.reception.weighting.vdv` of weighted records (..., n_time) sampled at
+    ``rate`` [Hz]: (Σ a⁴ / rate)^(1/4) [m/s^1.75], a⁴ as (a²)² (a float power is 2 × the
+    time; the same to 1 ulp a term)."""
+    square = weighted * weighted
+    dose: np.ndarray = (np.sum(square * square, axis=-1) / rate) ** 0.25
+    return dose
 
 
 @dataclass(frozen=True)

@@ -27,13 +27,15 @@ import pickle
 import shutil
 import sys
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
-from roadvib import __version__, atomic
+from roadvib import __version__, _checks, atomic
 
 if TYPE_CHECKING:
     from roadvib.design.optimise import Candidate, Evaluator
@@ -208,22 +210,36 @@ def forked_judge(
     each judging with ``evaluator`` as it is now (its sites and caches already made); the
     processes are stopped on leaving. The candidates come back in the order asked, each
     the numbers :meth:`~roadvib.design.optimise.Evaluator.judge_vector` gives here (the
-    same code on the same data: a design is the same serial or forked)."""
+    same code on the same data: a design is the same serial or forked). Should a worker
+    die (killed, out of memory), the population is judged here and so is the rest of the
+    search, with a warning: nothing is lost but time."""
     global _FORKED_EVALUATOR
     if not can_fork():
         raise RuntimeError("forked workers need POSIX fork (Linux); use a Dask cluster here")
     _FORKED_EVALUATOR = evaluator
-    pool = multiprocessing.get_context("fork").Pool(int(workers))
-    try:
+    pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
+        int(workers), mp_context=multiprocessing.get_context("fork")
+    )
 
-        def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
+    def judge_many(family: ShapeFamily, xs: list[np.ndarray]) -> list[Candidate | None]:
+        nonlocal pool
+        if pool is not None:
             tasks = [(family.name, np.asarray(x, dtype=float).tolist()) for x in xs]
-            judged: list[Candidate | None] = pool.map(_judge_forked, tasks, chunksize=1)
-            return judged
+            try:
+                return list(pool.map(_judge_forked, tasks))
+            except BrokenProcessPool as exc:
+                pool.shutdown(wait=False, cancel_futures=True)
+                pool = None
+                _checks.warn_user(
+                    f"a worker process of the design died ({exc}): the rest of the search "
+                    "is judged here, one candidate after the other (the same design, later)",
+                    _checks.CostWarning,
+                )
+        return [evaluator.judge_vector(family, np.asarray(x, dtype=float)) for x in xs]
 
+    try:
         yield judge_many
-        pool.close()
     finally:
-        pool.terminate()
-        pool.join()
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
         _FORKED_EVALUATOR = None

@@ -112,6 +112,7 @@ class DesignSite:
         self.base_profile = self._base_profile(sc)
         self.points = runner.propagation_points(sc)
         self._kernels: dict[int, tuple[Site, np.ndarray]] = {}
+        self._sites: dict[tuple[object, ...], Site] = {}
         self._dft_table: tuple[tuple[int, int, int], np.ndarray] | None = None
 
     @staticmethod
@@ -180,7 +181,7 @@ class DesignSite:
         n_rec = sc.receivers.shape[0]
         if isinstance(sc.propagator, FEM3D):
             return runner.propagate(sc, loads, self.points).select(slice(0, n_rec))
-        site = runner.site_of(sc, loads, self.points, reuse=False)
+        site = self.site_of(loads)
         require_fit(site.geometry, loads, "site")
         g = site.geometry
         forces = line_forces(loads, g.wheel_lines, g.path_x[0], g.path_spacing, g.path_x.size)
@@ -195,6 +196,32 @@ class DesignSite:
         return GroundMotion(
             loads.time, g.receivers[:n_rec], disp, vel, acc, dict(site.meta), processing=(step,)
         )
+
+    def site_of(self, loads: MovingLoads) -> Site:
+        """The site of ``loads`` at :attr:`points` (:func:`roadvib.runner.site_of`, its
+        Green's table built once), kept by the loads' kinematics -- speed, sampling rate,
+        samples, x range, wheel lines and front start, what its geometry is made of
+        (:func:`roadvib.ground.site.geometry_of_loads`) -- so that a candidate, whose pass
+        differs from the others' in its forces only, skips the geometry's content key;
+        the site's warnings are given when it is first used."""
+        position = loads.position
+        key = (
+            float(loads.speed),
+            float(loads.sampling_rate),
+            int(loads.n_time),
+            float(loads.dt),
+            float(position.min()),
+            float(position.max()),
+            float(position[0, 0]),
+            tuple(float(y) for y in np.atleast_1d(loads.wheel_lines)),
+        )
+        site = self._sites.get(key)
+        if site is None:
+            site = runner.site_of(self.scenario, loads, self.points, reuse=False)
+            self._sites[key] = site
+            while len(self._sites) > len(self.scenario.runs):  # one per run at most
+                self._sites.pop(next(iter(self._sites)))
+        return site
 
     def point_spectra(
         self, forces: PointForces, n_fft: int, n_keep: int

@@ -228,3 +228,19 @@ def test_the_baselines_curves_and_vibration_are_unchanged_by_the_shortcuts(small
         a = fft.irfft(accel, n=n_total)[n_lead : n_lead + n_out]
         peaks.append(np.max(np.abs(a)))
     assert _relative(curve.peak, np.array(peaks)) < 1e-12
+
+
+def test_the_kept_load_transfer_is_the_vehicles_own_and_each_callers_copy():
+    """The heavy vehicle's load transfer kept by content equals the vehicle's own solve
+    exactly, for each call a copy (the frequency method writes its Nyquist bin)."""
+    from roadvib.vehicles import heavy_vehicle, transfer_cache
+
+    truck = heavy_vehicle()
+    f = fft.rfftfreq(4000, 1.0 / 200.0)
+    first = transfer_cache.load_transfer(truck, f, 8.0)
+    np.testing.assert_array_equal(first, truck.load_transfer(f, 8.0))
+    first[:, -1] = 0.0
+    np.testing.assert_array_equal(
+        transfer_cache.load_transfer(truck, f, 8.0), truck.load_transfer(f, 8.0)
+    )
+    assert not np.array_equal(transfer_cache.load_transfer(truck, f, 9.0), first)

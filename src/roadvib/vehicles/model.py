@@ -42,6 +42,7 @@ from scipy import signal as sps
 from roadvib import _checks
 from roadvib.loads import MovingLoads, on_wheel_lines
 from roadvib.profiles import Profile
+from roadvib.vehicles import transfer_cache
 
 # private shorthands of the types below (_Matrices: M, C, K, k_t, c_t, the axles' dofs)
 _Floats = npt.NDArray[np.floating[Any]]
@@ -679,7 +680,7 @@ class VehicleModel:
         z = np.where(X > core_end, z1 + (z0 - z1) * np.sin(0.5 * np.pi * s) ** 2, z)
         spectrum = fft.rfft(z - z0)  # constant offsets carry no force (H(0) = 0)
         frequency = fft.rfftfreq(n_total, dt)
-        transfer = self.load_transfer(frequency, speed, driven)
+        transfer = transfer_cache.load_transfer(self, frequency, speed, driven)
         if n_total % 2 == 0:
             # the Nyquist bin of a real signal must be real: keep the real part of H there
             transfer[:, -1] = transfer[:, -1].real

@@ -119,14 +119,16 @@ def main(argv=None) -> int:
     two = not model.uniform_beta
     kernel_args = (
         state.d, state.v, state.a, state.w, state.vb, model.table.ravel(), model.table_b.ravel(),
-        model.n_yz_classes, model.run_start, model.run_class, model.yz_class, model.inv_meff,
+        model.table_d.ravel(), model.n_yz_classes, model.n_delta_classes, model.run_start,
+        model.run_class, model.yz_class, model.delta_class, model.inv_meff,
         model.damping, model.time_step, state.rhs, model.imp_index, 0, nz,
     )  # fmt: skip
     t = time.perf_counter()
     for _ in range(args.steps):
         predict(
-            state.d, state.v, state.a, state.w, state.vb, model.time_step, model.beta or 0.0, two
-        )
+            state.d, state.v, state.a, state.w, state.vb, model._copy_rows, model.time_step,
+            model.beta or 0.0, two,
+        )  # fmt: skip
         update(*kernel_args)
     t_kernel = (time.perf_counter() - t) / args.steps
     t_solve = 0.0

@@ -45,17 +45,14 @@ from roadvib.runner import pass_loads
 from roadvib.scenario import DISTANCE_LINE
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "paper_case_study_fem3d.toml"
-# explicit kernel: predict, update; implicit part: solve (since the slab kernel: right-hand
-# side, solve and its nodes' corrector); coupling: the sparse terms at the predictors (gather;
-# before it: the incompatible modes' excess and the slab's scatter); damping: the deviating
-# beta; load application; receiver recording; python: what the phases leave of the step
+# explicit kernel: predict, update (since round 4 with the deviating beta's delta K v~ on
+# its rows: the gather and the damping phase of rounds 1-3 are gone); implicit part: solve
+# (since the slab kernel: right-hand side, solve and its nodes' corrector); load
+# application; receiver recording; python: what the phases leave of the step
 PHASES = (
     "predict",
     "update",
     "solve",
-    "gather",
-    "coupling",
-    "damping",
     "load",
     "recording",
     "python",
@@ -93,8 +90,8 @@ def build(frequency_max: float, approach: float | None):
 
 
 def kernel_alone(model, state, steps: int, dtype=np.float64) -> float:
-    """Seconds per explicit predict + update over every plane (one table, as
-    ``bench_hexcore_kernel.py``), on a copy of the march's state; ``dtype`` float32: the
+    """Seconds per explicit predict + update over every plane (one table and no δ table,
+    as ``bench_hexcore_kernel.py``), on a copy of the march's state; ``dtype`` float32: the
     same kernels on float32 fields, tables and coefficients (numba compiles them for it)."""
     nz = model.mesh.shape[0]
     f = np.dtype(dtype).type
@@ -105,16 +102,19 @@ def kernel_alone(model, state, steps: int, dtype=np.float64) -> float:
     two = not model.uniform_beta
     beta = f(0.0 if two else model.beta)
     dt = f(model.time_step)
+    no_rows = np.zeros((0, 0), dtype=bool)
+    no_class = np.full(model.yz_class.shape, -1, dtype=np.int32)
     args = (
         d, v, a, w, vb, model.table.ravel().astype(dtype), model.table_b.ravel().astype(dtype),
-        model.n_yz_classes, model.run_start, model.run_class, model.yz_class,
-        model.inv_meff.astype(dtype), model.damping.astype(dtype), dt, rhs, model.imp_index, 0, nz,
+        np.zeros(0, dtype), model.n_yz_classes, 1, model.run_start, model.run_class,
+        model.yz_class, no_class, model.inv_meff.astype(dtype), model.damping.astype(dtype), dt,
+        rhs, model.imp_index, 0, nz,
     )  # fmt: skip
-    predict(d, v, a, w, vb, dt, beta, two)
+    predict(d, v, a, w, vb, no_rows, dt, beta, two)
     update(*args)
     t, c = time.perf_counter(), time.process_time()
     for _ in range(steps):
-        predict(d, v, a, w, vb, dt, beta, two)
+        predict(d, v, a, w, vb, no_rows, dt, beta, two)
         update(*args)
     cpu_seconds.append((time.process_time() - c) / steps)
     return (time.perf_counter() - t) / steps

@@ -113,12 +113,15 @@ def run_case(frequency_max: float, steps: int, bw: float) -> None:
     update = hexcore.newmark_update_kernel()
     apply = hexcore.stiffness_apply_kernel()
 
+    no_rows, no_table = np.zeros((0, 0), dtype=bool), np.zeros(0)  # no δ table
+    no_class = np.full(ex.yz_class.shape, -1, dtype=np.int32)
+
     def step(two):
         tb = table if two else np.zeros(0)
         vbx = vb if two else dummy
 
         def go():
-            predict(d, v, a, w, vbx, dt, beta_u, two)
+            predict(d, v, a, w, vbx, no_rows, dt, beta_u, two)
             update(
                 d,
                 v,
@@ -127,10 +130,13 @@ def run_case(frequency_max: float, steps: int, bw: float) -> None:
                 vbx,
                 table,
                 tb,
+                no_table,
                 ex.n_yz_classes,
+                1,
                 run_start,
                 run_class,
                 ex.yz_class,
+                no_class,
                 inv_meff,
                 damp,
                 dt,
@@ -149,7 +155,7 @@ def run_case(frequency_max: float, steps: int, bw: float) -> None:
     reset()
     t_one = timed(step(False), steps, reset)
     t_two = timed(step(True), steps, reset)
-    t_pred = timed(lambda: predict(d, v, a, w, dummy, dt, beta_u, False), steps, reset)
+    t_pred = timed(lambda: predict(d, v, a, w, dummy, no_rows, dt, beta_u, False), steps, reset)
     reset()
     w[:, 1:-1, 1:-1, 1:-1] = initial[0][:, 1:-1, 1:-1, 1:-1]
     out = np.empty((3, nz, ny, nx))

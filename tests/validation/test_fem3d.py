@@ -243,7 +243,7 @@ def test_implicit_partition_and_step(pavement_model):
     mesh = model.mesh
     names = np.array([m.name for m in mesh.materials])
     assert set(names[mesh.element_material[model.implicit_cell]]) == {"asphalt"}
-    assert model.uniform_beta and model.dC.nnz  # one table; the asphalt's own β in full
+    assert model.uniform_beta and model.table_d.size  # one table; the asphalt's own β in full
     K, Cb, K_I, Cb_I = _global_matrices(model)
     rng = np.random.default_rng(3)
     s = model.state()
@@ -272,6 +272,56 @@ def test_implicit_partition_and_step(pavement_model):
         assert np.max(np.abs(got - want)) < 1e-9 * np.max(np.abs(want))
 
 
+def _surface_histories(model, dt, n_steps):
+    """d, v, a (n_steps, 3, 3 components, 6 receivers) at surface nodes under a Hann-ramped
+    load on three surface nodes near the origin, from rest, at the step ``dt`` [s]."""
+    model.set_time_step(dt)
+    nz = model.mesh.shape[0]
+    load = (np.full(3, nz - 1), np.array([0, 1, 0]), np.array([0, 0, 1]))
+    rk, rj, ri = np.full(6, nz - 1), np.array([0, 3, 6, 0, 4, 8]), np.array([2, 0, 5, 9, 3, 1])
+    s = model.state()
+    out = np.zeros((n_steps, 3, 3, 6))
+    for n in range(n_steps):
+        ramp = np.sin(np.pi * min((n + 1) / 60, 1.0)) ** 2
+        model.step(s, load, -1e4 * ramp * np.array([1.0, 0.5, 0.5]))
+        for c, field in enumerate((s.d, s.v, s.a)):
+            out[n, c] = field[:, rk + 1, rj + 1, ri + 1]
+    return out
+
+
+def test_deviating_beta_in_the_kernel_equals_the_second_table(monkeypatch):
+    """The three courses' and the implicit cells' own β (δ = β - β_bulk, the kernel's δ
+    table on their rows) give the same surface histories as the two-table mode (β K of every
+    element in a second full table applied on every row): an independent path to the same
+    equations. 150 steps of a loaded paved quarter model at one fixed step. Tolerance:
+    displacement and velocity 1e-10 of their peaks, acceleration 1e-9: round-off, which
+    the accelerations of the stiff courses amplify -- the same runs with the deviating β as
+    main's sparse gather, or with the δ table, or with two tables differ pairwise by up to
+    1.5e-11 (d, v) and 3.4e-10 (a) of the peaks over 400 steps; one δ-class left out makes
+    the march diverge."""
+    import roadvib.fem.box3d.model as box_model
+    from roadvib.fem.box3d.assembly import KernelBeta
+
+    fem = FEM3D(KV_PAVEMENT, SOIL, frequency_max=4.0, radius=5.0, frequency_min=2.0, progress=False)
+    mesh = fem.build_mesh((0.0, fem.radius), fem.radius, symmetric_x=True, symmetric_y=True)
+    one = fem.box_model(mesh)
+
+    def two_tables(beta_cell, explicit_cell, solid):
+        zero = np.zeros(beta_cell.shape)
+        return KernelBeta(False, 0.0, beta_cell, zero, zero > 0)
+
+    monkeypatch.setattr(box_model, "kernel_beta", two_tables)
+    two = fem.box_model(mesh)
+    assert one.uniform_beta and one.n_delta_classes > 0 and one.table_b.size == 0
+    assert not two.uniform_beta and two.n_delta_classes == 0
+    dt = 0.98 * min(one.time_step, two.time_step)
+    got, want = (_surface_histories(m, dt, 150) for m in (one, two))
+    for c, tol in enumerate((1e-10, 1e-10, 1e-9)):
+        peak = np.max(np.abs(want[:, c]))
+        error = np.max(np.abs(got[:, c] - want[:, c])) / peak
+        assert error < tol, (c, error)
+
+
 def test_implicit_explicit_stable_step_is_sharp(pavement_model):
     """The explicit part is stable up to Δt = 2/ω_E, ω_E² = λ_max(K_E, M) (Hughes-Liu):
     ω_E from Lanczos through the kernel equals scipy's eigsh on the element-assembled K - K_I
@@ -297,14 +347,13 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
         model.damping.copy(),
         model.beta,
         model.C_I,
-        model.dC,
-        model.dKb_I,
+        model.table_d,
     )
     try:
         # undamped (the limit is then exactly 2 / ω_E): no α, no β, explicit or implicit
         model.damping[...] = 0.0
         model.beta = 0.0
-        model.C_I, model.dC, model.dKb_I = (0 * m for m in saved[4:])
+        model.C_I, model.table_d = (0 * m for m in saved[4:])
         model.stable_time_step = np.inf
         for factor in (0.97, 1.05):
             model.time_step = None
@@ -318,7 +367,7 @@ def test_implicit_explicit_stable_step_is_sharp(pavement_model):
             growth[factor] = np.max(np.abs(s.d)) / start
     finally:
         model.stable_time_step, model.damping[...] = saved[0], saved[2]
-        model.beta, model.C_I, model.dC, model.dKb_I = saved[3:]
+        model.beta, model.C_I, model.table_d = saved[3:]
         model.time_step = None
         model.set_time_step(saved[1])
     assert growth[0.97] < 2.0, growth

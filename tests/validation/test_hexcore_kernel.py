@@ -129,11 +129,14 @@ def test_apply_matches_csr(model, which):
         assert np.max(np.abs(out - expect)) < RTOL * np.max(np.abs(expect))
 
 
-def _reference_step(K, Kb, d, v, a, damp, inv_meff, imp_index, dt, beta_u):
-    """Newmark (β = 1/4, γ = 1/2) predictor-corrector on dof vectors, written with numpy."""
+def _reference_step(K, Kb, d, v, a, damp, inv_meff, imp_index, dt, beta_u, Kd=None):
+    """Newmark (β = 1/4, γ = 1/2) predictor-corrector on dof vectors, written with numpy;
+    ``Kd``: the δ table's operator on v~ (zero rows outside the δ-rows)."""
     d_p = d + dt * v + 0.25 * dt * dt * a
     v_p = v + 0.5 * dt * a
     f = K @ (d_p + beta_u * v_p) if Kb is None else K @ d_p + Kb @ v_p
+    if Kd is not None:
+        f = f + Kd @ v_p
     r = -f - np.repeat(damp.ravel(), 3) * v_p
     node_imp = imp_index.ravel()
     explicit = np.repeat(node_imp < 0, 3)
@@ -149,17 +152,42 @@ def _reference_step(K, Kb, d, v, a, damp, inv_meff, imp_index, dt, beta_u):
     return d_new, v_new, a_new, rhs
 
 
-@pytest.mark.parametrize("two", [False, True], ids=["one table", "two tables"])
-def test_newmark_step_matches_reference(model, two):
+def _delta_table(model, rng, shape):
+    """A synthetic δ table (3 classes: the model's K of 3 yz-classes, randomly scaled per
+    (x-class, δ-class)), a random δ-class per node row (about half -1: none), the padded
+    rows its stencils read (``copy_rows``), and the table with a zero class appended for
+    the rows -1 (the reference's CSR)."""
+    nz, ny, _ = shape
+    n_dc = 3
+    scale = rng.uniform(0.5, 2.0, size=(model.n_x_classes, n_dc, 1))
+    table_d = np.ascontiguousarray(model.table[:, [0, -1, model.n_yz_classes // 2]] * scale)
+    delta_class = rng.integers(-3, n_dc, size=(ny, nz)).clip(-1).astype(np.int32)
+    copy_rows = np.zeros((nz + 2, ny + 2), dtype=bool)
+    jj, kk = np.nonzero(delta_class >= 0)
+    for dk in range(3):
+        for dj in range(3):
+            copy_rows[kk + dk, jj + dj] = True
+    zero = np.zeros((model.n_x_classes, 1, 243))
+    full = np.concatenate([table_d, zero], axis=1)
+    return table_d, delta_class, copy_rows, full, np.where(delta_class < 0, n_dc, delta_class)
+
+
+@pytest.mark.parametrize(
+    "mode", ["one", "two", "delta"], ids=["one table", "two tables", "delta table"]
+)
+def test_newmark_step_matches_reference(model, mode):
     """predict + update from a random state (random damping, inverse masses and a random
     ~20 % of implicit nodes in shuffled order) equal the numpy/CSR reference of the same
-    Newmark step, for the one-table (w = d + β v) and two-table (K d + K_β v) modes, on the
-    model's mesh and on the long-run class sequence. Tolerance: round-off, RTOL relative to
-    the largest entry of each array; the implicit nodes' accelerations must be bit-for-bit
-    untouched. Ghost nodes of every field stay exactly zero."""
+    Newmark step, for the one-table (w = d + β v), two-table (K d + K_β v) and one-table
+    with a δ table on random rows (K (d + β v) + K_δ v) modes, on the model's mesh and on
+    the long-run class sequence. Tolerance: round-off, RTOL relative to the largest entry of
+    each array; the implicit nodes' accelerations must be bit-for-bit untouched. Ghost
+    nodes of every field stay exactly zero. In the δ mode the copy of v~ starts as NaN:
+    a stencil reading a row the predictor did not copy would poison the result."""
     predict = hexcore.newmark_predict_kernel()
     update = hexcore.newmark_update_kernel()
-    rng = np.random.default_rng(11 + two)
+    two = mode == "two"
+    rng = np.random.default_rng(11 + two + 2 * (mode == "delta"))
     dt = 0.7 * model.time_step
     beta_u = 0.0 if two else 3e-4
     table_b = _second_table(model) if two else np.zeros(0)
@@ -168,6 +196,12 @@ def test_newmark_step_matches_reference(model, two):
         n = nz * ny * nx
         K = _csr(model.table, x_class, yz_class, shape, model.n_yz_classes)
         Kb = _csr(table_b, x_class, yz_class, shape, model.n_yz_classes) if two else None
+        table_d, delta_class = np.zeros(0), np.full((ny, nz), -1, dtype=np.int32)
+        copy_rows, Kd = np.zeros((0, 0), dtype=bool), None
+        if mode == "delta":
+            table_d, delta_class, copy_rows, full, classes = _delta_table(model, rng, shape)
+            Kd = _csr(full, x_class, classes, shape, full.shape[1])
+        n_dc = max(table_d.size // (243 * model.n_x_classes), 1)
         start, cls = hexcore.x_runs(x_class)
         # scales: K ~ 1e8 N/m and random unit fields, so r ~ 1e9 N; inverse masses ~ 1e-9
         # make the corrections O(1) like the state (neither term swamps the other)
@@ -180,13 +214,13 @@ def test_newmark_step_matches_reference(model, two):
         imp_index[imp_nodes] = rng.permutation(imp_nodes.size)
         imp_index = imp_index.reshape(shape)
         expect = _reference_step(
-            K, Kb, _to_dof(d), _to_dof(v), _to_dof(a), damp, inv_meff, imp_index, dt, beta_u
+            K, Kb, _to_dof(d), _to_dof(v), _to_dof(a), damp, inv_meff, imp_index, dt, beta_u, Kd
         )
         a_in = a.copy()
         w = np.full(d.shape, np.nan)  # fully overwritten by predict, ghosts included
-        vb = np.full(d.shape, np.nan) if two else np.zeros((3, 1, 1, 1))
+        vb = np.full(d.shape, np.nan) if mode != "one" else np.zeros((3, 1, 1, 1))
         rhs = np.full(3 * imp_nodes.size, np.nan)
-        predict(d, v, a, w, vb, dt, beta_u, two)
+        predict(d, v, a, w, vb, copy_rows, dt, beta_u, two)
         update(
             d,
             v,
@@ -195,10 +229,13 @@ def test_newmark_step_matches_reference(model, two):
             vb,
             model.table.ravel(),
             table_b.ravel(),
+            table_d.ravel(),
             model.n_yz_classes,
+            n_dc,
             start,
             cls,
             yz_class,
+            delta_class,
             inv_meff,
             damp,
             dt,
@@ -228,7 +265,7 @@ def test_predict_formulas(model):
         v_p = v + 0.5 * dt * a
         w = np.empty_like(d)
         vb = np.empty_like(d) if two else np.zeros((3, 1, 1, 1))
-        predict(d, v, a, w, vb, dt, beta_u, two)
+        predict(d, v, a, w, vb, np.zeros((0, 0), dtype=bool), dt, beta_u, two)
         assert np.max(np.abs(d - d_p)) < RTOL * np.max(np.abs(d_p))
         assert np.max(np.abs(v - v_p)) < RTOL * np.max(np.abs(v_p))
         w_ref = d_p if two else d_p + beta_u * v_p
@@ -237,3 +274,24 @@ def test_predict_formulas(model):
             assert np.array_equal(vb, v)
         for field in (d, v, w):
             assert _ghosts_zero(field)
+
+
+def test_predict_copies_v_on_the_rows_asked():
+    """One table with ``copy_rows``: vb = the predicted v exactly on the padded (k, j) rows
+    asked (all three components, ghosts included), every other entry of vb untouched (NaN
+    stays NaN); d, v, w as without the copy (bit for bit)."""
+    predict = hexcore.newmark_predict_kernel()
+    rng = np.random.default_rng(8)
+    nz, ny, _ = model_shape = (5, 7, 30)
+    dt, beta_u = 1e-3, 2e-4
+    d, v, a = (_padded(rng, model_shape) for _ in range(3))
+    ref = [f.copy() for f in (d, v, a)]
+    w_ref = np.empty_like(d)
+    predict(*ref, w_ref, np.zeros((3, 1, 1, 1)), np.zeros((0, 0), dtype=bool), dt, beta_u, False)
+    copy_rows = rng.random((nz + 2, ny + 2)) < 0.3
+    w, vb = np.empty_like(d), np.full(d.shape, np.nan)
+    predict(d, v, a, w, vb, copy_rows, dt, beta_u, False)
+    for got, want in zip((d, v, a, w), (*ref, w_ref), strict=True):
+        assert np.array_equal(got, want)
+    assert np.array_equal(vb[:, copy_rows], v[:, copy_rows])
+    assert np.all(np.isnan(vb[:, ~copy_rows]))

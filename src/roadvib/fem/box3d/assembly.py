@@ -8,10 +8,11 @@ Each stage is a function of the mesh and of the previous stages' results, in the
 2. :func:`cell_damping` -- Rayleigh α, β per cell, β capped in explicit cells;
 3. :func:`kernel_beta` -- the one β the stencil kernel applies, and the cells that deviate;
 4. :func:`x_classes`, :func:`yz_classes` -- node-stencil classes (the stencil tables'
-   indices, :func:`roadvib.fem.box3d.hexcore.stencil_tables`);
+   indices, :func:`roadvib.fem.box3d.hexcore.stencil_tables`), and :func:`delta_classes`
+   -- the classes whose cells deviate from the kernel's β, and their δ-scaled cells;
 5. :func:`cell_nodes`, :func:`estimate_memory` -- implicit nodes and the memory check;
 6. :func:`lumped_mass`, :func:`free_dofs` -- lumped mass, diagonal damping, constraints;
-7. :func:`cell_matrices` -- sparse matrices of the implicit and deviating cells.
+7. :func:`cell_matrices` -- sparse matrices of the implicit cells.
 
 Arrays over cross-section cells have shape (ny-1, nz-1) (the mesh is invariant along x);
 nodal fields (nz, ny, nx), dof fields (3, nz, ny, nx).
@@ -39,6 +40,7 @@ __all__ = [
     "cell_matrices",
     "cell_nodes",
     "cell_partition",
+    "delta_classes",
     "estimate_memory",
     "factor_bytes",
     "factor_peak_bytes",
@@ -53,8 +55,8 @@ __all__ = [
     "yz_classes",
 ]
 
-# padded SoA fields d, v, a, w (+ vb in two-table mode): 3 x 8 B each; inv_meff 24 B;
-# damping, mass, implicit index 24 B
+# padded SoA fields d, v, a, w (+ vb: v~ read by the second or the δ table): 3 x 8 B each;
+# inv_meff 24 B; damping, mass, implicit index 24 B
 _BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
 # SuperLU factors of the implicit slab (a 2-D sparse problem: columns of b dofs on an
 # (x, y) grid) in its nested-dissection order (roadvib.fem.box3d.slab): nnz(L + U) ~
@@ -63,9 +65,10 @@ _BYTES_PER_NODE = 5 * 3 * 8 + 3 * 8 + 3 * 8
 # holds SuperLU's L + U and one copy of U or L (_FACTOR_PEAK); the step keeps L alone.
 _FACTOR_FILL = 3.9
 _FACTOR_PEAK = 1.5
-# each sparse matrix on the implicit or deviating dofs (K_I, C_I, dK_I, dKb_I, dC): 81
-# entries per row at 12 B; while they are assembled, the COO lists (576 entries of int64 row,
-# column and one value per matrix, per element, ~1/3 element per dof) and the CSR copies
+# each sparse matrix on the implicit dofs (K_I, C_I, and while the factor is made, the
+# system matrix and its constrained copy): 81 entries per row at 12 B; while they are
+# assembled, the COO lists (576 entries of int64 row, column and one value per matrix, per
+# element, ~1/3 element per dof) and the CSR copies
 _SPARSE_BYTES_PER_DOF = 81 * 12
 _SPARSE_SETUP_BYTES_PER_DOF = 200 * 40
 
@@ -281,7 +284,8 @@ class KernelBeta:
     delta : ndarray, shape (ny-1, nz-1)
         β the kernel does not apply (cell β - kernel β) [s].
     deviating_cell : ndarray of bool, shape (ny-1, nz-1)
-        Cells with a non-zero ``delta`` (a sparse term on their nodes).
+        Cells with a non-zero ``delta`` (the kernel adds δ K v~ on their nodes' rows from a
+        third table, :func:`delta_classes`).
     """
 
     uniform: bool
@@ -292,14 +296,15 @@ class KernelBeta:
 
 
 def kernel_beta(beta_cell: np.ndarray, explicit_cell: np.ndarray, solid: np.ndarray) -> KernelBeta:
-    """Split the cells' β between the kernel and a sparse correction.
+    """Split the cells' β between the kernel's bulk value and a per-cell correction.
 
     The kernel applies one β to every element (w = d~ + β v~, one stencil table): the β of
     most explicit cells (the bulk soil). Cells whose β differs -- pavement courses, the
-    implicit cells' uncapped β -- get the difference as a sparse term on their nodes, taken
-    at v~ like the kernel's. Where such cells are more than a quarter of the explicit ones a
-    second table (β K, applied to v~ by the kernel) is used instead (the break-even between
-    the two was not measured).
+    implicit cells' uncapped β -- get the difference δ = β_cell - β_bulk: the kernel adds
+    δ K v~ on their nodes' rows only, from a small third table (:func:`delta_classes`),
+    taken at v~ like the bulk's. Where such cells are more than a quarter of the explicit
+    ones a second full table (β K, applied to v~ on every row) is used instead (the
+    break-even between the two was not measured).
     """
     if np.any(explicit_cell):
         values, counts = np.unique(beta_cell[explicit_cell], return_counts=True)
@@ -328,8 +333,9 @@ class StencilClasses:
     yz_class : ndarray of int32, shape (ny, nz)
         yz-class of each node (j, k): the four cells around it by kind and size.
     yz_elements : dict
-        The four cells around each yz-class: ``present``, ``hy``, ``hz``, ``lam``, ``mu``
-        and the kernel's β ``b``, each (n_yz_classes, 2, 2).
+        The four cells around each yz-class: ``present``, ``incompatible``, ``hy``, ``hz``,
+        ``lam``, ``mu``, the cell's β ``b`` and the β the kernel does not apply ``delta``,
+        each (n_yz_classes, 2, 2).
     """
 
     x_class: np.ndarray
@@ -366,16 +372,21 @@ def x_classes(hx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def yz_classes(
-    f: CellFields, kernel: np.ndarray, incompatible: np.ndarray | None = None
+    f: CellFields,
+    beta: np.ndarray,
+    incompatible: np.ndarray | None = None,
+    delta: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict]:
     """yz-class of each node (j, k): the four (je, ke) cells around it, by kind (material,
-    kernel β ``kernel`` and element: Wilson's incompatible modes in the cells
-    ``incompatible``, the trilinear box elsewhere) and size; and those cells' data per class
-    (see :class:`StencilClasses`)."""
+    the cell's β ``beta`` [s], so that the part ``delta`` [s] of it that the kernel does not
+    apply is one value per class and cell, and element: Wilson's incompatible modes in the
+    cells ``incompatible``, the trilinear box elsewhere) and size; and those cells' data per
+    class (see :class:`StencilClasses`; ``delta`` None: zero)."""
     ny, nz = f.hy.size + 1, f.hz.size + 1
     emat = f.emat
     inc = np.zeros(emat.shape, dtype=bool) if incompatible is None else incompatible
-    kind_key = np.column_stack([f.safe.ravel(), np.round(kernel.ravel(), 15), inc.ravel()])
+    delta = np.zeros(emat.shape) if delta is None else delta
+    kind_key = np.column_stack([f.safe.ravel(), np.round(beta.ravel(), 15), inc.ravel()])
     _, kind = np.unique(kind_key, axis=0, return_inverse=True)
     kind = np.where(f.solid, kind.reshape(emat.shape), -1)
     hy_id = np.concatenate([[-1], unique_ids(f.hy), [-1]])
@@ -401,8 +412,11 @@ def yz_classes(
     mat_pad = np.full((ny + 1, nz + 1), -1, dtype=int)
     mat_pad[1:-1, 1:-1] = emat
     kb_pad = np.zeros((ny + 1, nz + 1))
-    kb_pad[1:-1, 1:-1] = kernel
-    elems = {name: np.zeros((first_yz.size, 2, 2)) for name in ("hy", "hz", "lam", "mu", "b")}
+    kb_pad[1:-1, 1:-1] = beta
+    dl_pad = np.zeros((ny + 1, nz + 1))
+    dl_pad[1:-1, 1:-1] = delta
+    names = ("hy", "hz", "lam", "mu", "b", "delta")
+    elems = {name: np.zeros((first_yz.size, 2, 2)) for name in names}
     elems["present"] = np.zeros((first_yz.size, 2, 2), dtype=bool)
     elems["incompatible"] = np.zeros((first_yz.size, 2, 2), dtype=bool)
     inc_pad = np.zeros((ny + 1, nz + 1), dtype=bool)
@@ -419,16 +433,50 @@ def yz_classes(
             elems["lam"][:, sb, sc] = np.where(ok, f.lam[safe], 0.0)
             elems["mu"][:, sb, sc] = np.where(ok, f.mu[safe], 0.0)
             elems["b"][:, sb, sc] = np.where(ok, kb_pad[jr + sb, kr + sc], 0.0)
+            elems["delta"][:, sb, sc] = np.where(ok, dl_pad[jr + sb, kr + sc], 0.0)
     return yz_class, elems
 
 
 def stencil_classes(
-    f: CellFields, kernel: np.ndarray, incompatible: np.ndarray | None = None
+    f: CellFields,
+    beta: np.ndarray,
+    incompatible: np.ndarray | None = None,
+    delta: np.ndarray | None = None,
 ) -> StencilClasses:
     """:func:`x_classes` and :func:`yz_classes` together."""
     x_class, weights = x_classes(f.hx)
-    yz_class, elems = yz_classes(f, kernel, incompatible)
+    yz_class, elems = yz_classes(f, beta, incompatible, delta)
     return StencilClasses(x_class, weights, yz_class, elems)
+
+
+def delta_classes(yz_elements: dict) -> tuple[np.ndarray, dict]:
+    """The yz-classes with a cell whose β the kernel does not fully apply, and their cells
+    with λ, μ scaled by that cell's δ = ``delta`` (cells with δ = 0 left out).
+
+    Both elements are homogeneous of degree 1 in (λ, μ) -- the trilinear box is linear in
+    them, and the incompatible-mode element's condensation K_uu - K_ua K_aa⁻¹ K_au scales
+    by δ δ / δ -- so :func:`~roadvib.fem.box3d.hexcore.stencil_tables` of these cells is the
+    δ K of each class exactly, the incompatible modes' excess folded in as in the main
+    table (a cell with δ = 0 must be left out: its K_aa would be 0).
+
+    Returns
+    -------
+    classes : ndarray of int, shape (n_delta,)
+        The yz-classes with a non-zero δ (their rows of the δ table, in this order).
+    elements : dict
+        Their cells (``present``, ``incompatible``, ``hy``, ``hz``, ``lam``, ``mu``), as
+        :func:`yz_classes` gives them, λ [Pa] and μ [Pa] times δ [s].
+    """
+    deviates = yz_elements["present"] & (yz_elements["delta"] != 0)
+    classes = np.flatnonzero(deviates.any(axis=(1, 2)))
+    sub = {name: yz_elements[name][classes] for name in ("hy", "hz")}
+    delta = yz_elements["delta"][classes]
+    keep = deviates[classes]
+    sub["present"] = keep
+    sub["incompatible"] = yz_elements["incompatible"][classes] & keep
+    for name in ("lam", "mu"):
+        sub[name] = np.where(keep, yz_elements[name][classes] * delta, 0.0)
+    return classes, sub
 
 
 # -- 5. memory ------------------------------------------------------------------------------
@@ -436,19 +484,19 @@ def estimate_memory(
     mesh: BoxMesh,
     n_x_classes: int,
     n_yz_classes: int,
-    tables: int,
+    tables: float,
     implicit_dofs: int = 0,
     implicit_columns: int = 1,
-    deviating_dofs: int = 0,
 ) -> float:
-    """Bytes the model of ``mesh`` needs [B]: state and coefficient arrays, stencil tables,
-    element temporaries of the set-up, the sparse matrices of the implicit and deviating
-    cells and the implicit factorisation (planning estimate, see ``_FACTOR_FILL``)."""
+    """Bytes the model of ``mesh`` needs [B]: state and coefficient arrays, stencil tables
+    (``tables`` of n_x_classes x n_yz_classes stencils; a fraction for the δ table), element
+    temporaries of the set-up, the sparse matrices of the implicit cells and the implicit
+    factorisation (planning estimate, see ``_FACTOR_FILL``)."""
     nodes = mesh.n_nodes * _BYTES_PER_NODE
     table = tables * n_x_classes * n_yz_classes * 243 * 8
     setup = mesh.n_elements * 8 * 6
-    sparse = (4 * implicit_dofs + deviating_dofs) * _SPARSE_BYTES_PER_DOF
-    sparse += max(implicit_dofs, deviating_dofs) * _SPARSE_SETUP_BYTES_PER_DOF  # one at a time
+    sparse = 4 * implicit_dofs * _SPARSE_BYTES_PER_DOF
+    sparse += implicit_dofs * _SPARSE_SETUP_BYTES_PER_DOF
     factors = _FACTOR_PEAK * factor_bytes(implicit_dofs, implicit_columns)
     return float(nodes + table + setup + sparse + factors)
 

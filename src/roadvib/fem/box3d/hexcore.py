@@ -406,22 +406,26 @@ def _make_soa_kernels():
                 )
 
     @numba.njit(parallel=True, fastmath=True, cache=True)
-    def predict(d, v, a, w, vb, dt, beta_u, two):
+    def predict(d, v, a, w, vb, copy_rows, dt, beta_u, two):
         """Newmark predictor (β = 1/4, γ = 1/2) on padded SoA fields, ghosts included.
 
-        d += Δt v + Δt²/4 a; v += Δt/2 a; then w = d + beta_u v (one table), or w = d and
-        vb = v (two tables). Ghosts are zero in d, v, a, so they stay zero everywhere.
+        d += Δt v + Δt²/4 a; v += Δt/2 a; then w = d + beta_u v (one table) and vb = v on
+        the padded rows (k, j) where copy_rows[k, j], or w = d and vb = v (two tables).
+        Ghosts are zero in d, v, a, so they stay zero everywhere.
         """
         h = 0.25 * dt * dt
         g = 0.5 * dt
         n = d.shape[3]
-        rows = d.shape[0] * d.shape[1] * d.shape[2]
+        plane = d.shape[1] * d.shape[2]
+        rows = d.shape[0] * plane
         d2 = d.reshape((rows, n))
         v2 = v.reshape((rows, n))
         a2 = a.reshape((rows, n))
         w2 = w.reshape((rows, n))
+        vb2 = vb.reshape((vb.shape[0] * vb.shape[1] * vb.shape[2], vb.shape[3]))
+        copy = copy_rows.reshape(copy_rows.size)
+        n_copy = copy.size
         if two:
-            vb2 = vb.reshape((rows, n))
             for r in numba.prange(rows):
                 dr, vr, ar, wr, br = d2[r], v2[r], a2[r], w2[r], vb2[r]
                 for i in range(n):
@@ -440,6 +444,10 @@ def _make_soa_kernels():
                     dr[i] = di
                     vr[i] = vi
                     wr[i] = di + beta_u * vi
+                if n_copy > 0 and copy[r % plane]:  # a row a δ-row's stencil reads
+                    br = vb2[r]
+                    for i in range(n):
+                        br[i] = vr[i]
 
     @numba.njit(parallel=True, fastmath=True, cache=True)
     def update(
@@ -450,10 +458,13 @@ def _make_soa_kernels():
         vb,
         table,
         table_b,
+        table_d,
         n_yc,
+        n_dc,
         run_start,
         run_class,
         yz_class,
+        delta_class,
         inv_meff,
         damp,
         dt,
@@ -462,12 +473,14 @@ def _make_soa_kernels():
         k_lo,
         k_hi,
     ):
-        """Newmark corrector: internal force from the predicted w (and vb), then the explicit
-        nodes' acceleration and correction, the implicit nodes' residual into ``rhs``; for
-        the z-planes k_lo <= k < k_hi (so that the planes holding implicit nodes can be done
-        first and their solve overlap the rest)."""
+        """Newmark corrector: internal force from the predicted w (and vb: on every row by
+        table_b, or on the δ-rows by table_d), then the explicit nodes' acceleration and
+        correction, the implicit nodes' residual into ``rhs``; for the z-planes
+        k_lo <= k < k_hi (so that the planes holding implicit nodes can be done first and
+        their solve overlap the rest)."""
         _, ny, nx = damp.shape
         two = table_b.shape[0] > 0
+        dev = table_d.shape[0] > 0
         h = 0.25 * dt * dt
         g = 0.5 * dt
         for kk in numba.prange(k_hi - k_lo):
@@ -487,6 +500,12 @@ def _make_soa_kernels():
                 _stencil_row(f0, f1, f2, w, table, n_yc, yc, run_start, run_class, kp, jp)
                 if two:
                     _stencil_row(f0, f1, f2, vb, table_b, n_yc, yc, run_start, run_class, kp, jp)
+                if dev:
+                    dc = delta_class[j, k]
+                    if dc >= 0:  # the deviating cells' δ K v~, on their rows only
+                        _stencil_row(
+                            f0, f1, f2, vb, table_d, n_dc, dc, run_start, run_class, kp, jp
+                        )
                 d0, d1, d2 = d[0, kp, jp], d[1, kp, jp], d[2, kp, jp]
                 v0, v1, v2 = v[0, kp, jp], v[1, kp, jp], v[2, kp, jp]
                 a0, a1, a2 = a[0, kp, jp], a[1, kp, jp], a[2, kp, jp]
@@ -542,7 +561,8 @@ def _soa_kernels():
 
 
 def newmark_predict_kernel():
-    """Compiled Newmark predictor ``predict(d, v, a, w, vb, dt, beta_u, two)`` (numba).
+    """Compiled Newmark predictor ``predict(d, v, a, w, vb, copy_rows, dt, beta_u, two)``
+    (numba).
 
     Parameters of the returned function
     -----------------------------------
@@ -551,8 +571,13 @@ def newmark_predict_kernel():
         in place: d += Δt v + Δt²/4 a, v += Δt/2 a (β = 1/4, γ = 1/2).
     w : ndarray, same shape
         Output: the field K is applied to, d + beta_u v (one table) or d (two tables) [m].
-    vb : ndarray, same shape, or a dummy of shape (3, 1, 1, 1) when ``two`` is False
-        Output (two tables): a copy of the predicted v [m/s].
+    vb : ndarray, same shape, or a dummy of shape (3, 1, 1, 1) when ``two`` is False and
+        ``copy_rows`` is empty
+        Output: a copy of the predicted v [m/s], for the corrector to read while it
+        overwrites v: everywhere (two tables) or on the rows ``copy_rows`` (one table).
+    copy_rows : ndarray of bool, shape (nz+2, ny+2), or size 0
+        One table: the padded (k, j) rows of vb written (those the δ table's stencils
+        read); ignored with two tables.
     dt : float
         Time step Δt [s].
     beta_u : float
@@ -566,11 +591,13 @@ def newmark_predict_kernel():
 
 
 def newmark_update_kernel():
-    """Compiled Newmark corrector ``update(d, v, a, w, vb, table, table_b, n_yc, run_start,
-    run_class, yz_class, inv_meff, damp, dt, rhs, imp_index, k_lo, k_hi)`` (numba).
+    """Compiled Newmark corrector ``update(d, v, a, w, vb, table, table_b, table_d, n_yc,
+    n_dc, run_start, run_class, yz_class, delta_class, inv_meff, damp, dt, rhs, imp_index,
+    k_lo, k_hi)`` (numba).
 
     For every node (k, j, i) with k_lo <= k < k_hi (padded (k+1, j+1, i+1)) and component p:
-    f_p = Σ_{o,q} T[o,p,q] w[q, nbr] (+ Σ T_b[o,p,q] vb[q, nbr] in two-table mode),
+    f_p = Σ_{o,q} T[o,p,q] w[q, nbr] (+ Σ T_b[o,p,q] vb[q, nbr] in two-table mode; + Σ
+    T_d[o,p,q] vb[q, nbr] with the δ-class of the row where ``delta_class[j, k] >= 0``),
     r_p = -f_p - damp v_p; implicit node (``imp_index >= 0``): rhs[3 imp_index + p] = r_p,
     its d, v, a untouched; explicit node: a_p = r_p inv_meff_p, d_p += Δt²/4 a_p,
     v_p += Δt/2 a_p.
@@ -584,11 +611,15 @@ def newmark_update_kernel():
         Flat stencil table of K [N/m].
     table_b : ndarray, same shape, or size 0
         Flat table applied to vb [N s/m] (per-element β K); empty: one-table mode.
-    n_yc : int
-        Number of yz-classes.
+    table_d : ndarray, shape (n_xc*n_dc*243,), or size 0
+        Flat table of δ K [N s/m] (the β the kernel's w does not hold) for the δ-classes,
+        applied to vb on the rows ``delta_class >= 0``; empty: none.
+    n_yc, n_dc : int
+        Number of yz-classes and of δ-classes.
     run_start, run_class : ndarray of int32, shapes (n_runs+1,), (n_runs,)
         x-runs, see :func:`x_runs`.
-    yz_class : ndarray of int32, shape (ny, nz)
+    yz_class, delta_class : ndarray of int32, shape (ny, nz)
+        The yz-class and the δ-class (-1: none) of each node row.
     inv_meff : ndarray, shape (3, nz, ny, nx)
         Inverse effective mass of the explicit dofs [1/kg] (0 on fixed dofs).
     damp : ndarray, shape (nz, ny, nx)

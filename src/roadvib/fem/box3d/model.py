@@ -60,6 +60,7 @@ from roadvib.fem.box3d.assembly import (
     cell_matrices,
     cell_nodes,
     cell_partition,
+    delta_classes,
     estimate_memory,
     factor_bytes,
     factor_peak_bytes,
@@ -70,7 +71,7 @@ from roadvib.fem.box3d.assembly import (
     stencil_classes,
 )
 from roadvib.fem.box3d.mesh import BoxMesh, surface_weights
-from roadvib.fem.box3d.slab import SlabFactor, nested_dissection, slab_kernels
+from roadvib.fem.box3d.slab import SlabFactor, nested_dissection, solve_kernel
 
 __all__ = ["BoxModel", "NewmarkState"]
 
@@ -83,19 +84,19 @@ GAMMA = 0.5  # Newmark γ: no numerical damping
 class NewmarkState:
     """Displacement d [m], velocity v [m/s], acceleration a [m/s²] of every node, padded
     structure-of-arrays fields of shape (3, nz+2, ny+2, nx+2) (component, z, y, x; ghost
-    nodes stay zero), plus the kernel's scratch fields, the implicit right-hand side and the
-    sparse terms gathered at the predictors (``g``)."""
+    nodes stay zero), plus the kernel's scratch fields (w; vb, the copy of v~ that the
+    second or the δ table reads, a dummy where none does) and the implicit right-hand
+    side."""
 
-    def __init__(self, shape, n_implicit_dofs: int, two_tables: bool, n_gather: int = 0):
+    def __init__(self, shape, n_implicit_dofs: int, copy_v: bool):
         nz, ny, nx = shape
         padded = (3, nz + 2, ny + 2, nx + 2)
         self.d = np.zeros(padded)
         self.v = np.zeros(padded)
         self.a = np.zeros(padded)
         self.w = np.zeros(padded)
-        self.vb = np.zeros(padded) if two_tables else np.zeros((3, 1, 1, 1))
+        self.vb = np.zeros(padded) if copy_v else np.zeros((3, 1, 1, 1))
         self.rhs = np.zeros(max(n_implicit_dofs, 1))
-        self.g = np.zeros(n_gather)
 
 
 class BoxModel:
@@ -162,13 +163,13 @@ class BoxModel:
         # the kernel's tables hold each cell's own element: Wilson's incompatible modes in
         # the implicit cells (their excess over the trilinear box folded in per x-class)
         incompatible = self.implicit_cell if implicit_element == "incompatible" else None
-        classes = stencil_classes(cell_fields(mesh), self._kernel.kernel, incompatible)
+        delta = np.where(self._kernel.deviating_cell, self._kernel.delta, 0.0)
+        classes = stencil_classes(cell_fields(mesh), self.beta_cell, incompatible, delta)
         self._check_memory(classes, memory_limit)
         self._setup_tables(classes)
         self.mass, self.damping = lumped_mass(mesh, self.alpha_cell, alpha_zone_max)
         self.free = free_dofs(mesh, self.mass)
         self._setup_implicit_part()
-        self._setup_deviating_part()
         self._lu = None
         self.stable_time_step = self._stable_step(partition)
         self.time_step = None
@@ -203,18 +204,16 @@ class BoxModel:
         self.beta = self._kernel.bulk if self.uniform_beta else None
 
     def _check_memory(self, classes: StencilClasses, memory_limit: float) -> None:
-        """Implicit and deviating node counts, and the memory estimate against the limit."""
+        """Implicit node count, and the memory estimate against the limit."""
         mesh = self.mesh
         implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
         n_imp_nodes = int(implicit_node.sum())
         self.n_implicit_nodes = n_imp_nodes
-        n_tables = 1 if self.uniform_beta else 2
-        n_columns = int(implicit_node.any(axis=0).sum())
-        n_dev_nodes = int(cell_nodes(self._kernel.deviating_cell, mesh.shape).sum())
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
-        need = estimate_memory(
-            mesh, n_x, n_yz, n_tables, 3 * n_imp_nodes, n_columns, 3 * n_dev_nodes
-        )
+        n_delta = delta_classes(classes.yz_elements)[0].size
+        n_tables = (1 if self.uniform_beta else 2) + n_delta / n_yz
+        n_columns = int(implicit_node.any(axis=0).sum())
+        need = estimate_memory(mesh, n_x, n_yz, n_tables, 3 * n_imp_nodes, n_columns)
         self.memory_estimate = need
         self.memory_limit = memory_limit
         self._planned_factor_bytes = factor_bytes(3 * n_imp_nodes, n_columns)
@@ -228,7 +227,8 @@ class BoxModel:
             )
 
     def _setup_tables(self, classes: StencilClasses) -> None:
-        """The stencil tables of K (and of β K in two-table mode) and the x-runs."""
+        """The stencil tables of K (and of β K in two-table mode, or else of δ K on the
+        deviating cells' rows) and the x-runs."""
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
         weights, elems = classes.x_weights, classes.yz_elements
         table = hexcore.stencil_tables(weights, elems)
@@ -246,13 +246,38 @@ class BoxModel:
         self.n_x_classes = n_x
         self.n_yz_classes = n_yz
         self.run_start, self.run_class = hexcore.x_runs(classes.x_class)
+        self._setup_delta_table(classes)
+
+    def _setup_delta_table(self, classes: StencilClasses) -> None:
+        """The δ table: δ K of the yz-classes whose cells deviate from the kernel's β (one
+        table mode), each node row's δ-class (-1: none), and the padded rows whose v~ their
+        stencils read (the predictor copies v~ there, for the corrector to read while other
+        threads overwrite v)."""
+        nz, ny, _ = self.mesh.shape
+        rows, cells = delta_classes(classes.yz_elements)
+        self.n_delta_classes = n_d = rows.size
+        self.delta_class = np.full((ny, nz), -1, dtype=np.int32)
+        self._copy_rows = np.zeros((0, 0), dtype=np.bool_)
+        if n_d == 0:
+            self.table_d = np.zeros((0, 1, 243))
+            return
+        td = hexcore.stencil_tables(classes.x_weights, cells)
+        self.table_d = np.ascontiguousarray(td.reshape(self.n_x_classes, n_d, 243))
+        of_class = np.full(self.n_yz_classes, -1, dtype=np.int32)
+        of_class[rows] = np.arange(n_d, dtype=np.int32)
+        self.delta_class = np.ascontiguousarray(of_class[self.yz_class])
+        jj, kk = np.nonzero(self.delta_class >= 0)
+        copy = np.zeros((nz + 2, ny + 2), dtype=np.bool_)
+        for dk in range(3):  # padded rows (k+1+dk-1, j+1+dj-1) of the 9 neighbour rows
+            for dj in range(3):
+                copy[kk + dk, jj + dj] = True
+        self._copy_rows = copy
 
     def _setup_implicit_part(self) -> None:
         """Implicit node numbering, element stiffness K_I and damping C_I of the implicit
         cells, and the incompatible modes' excess over the kernel's trilinear elements."""
         mesh = self.mesh
         implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
-        n_imp_nodes = self.n_implicit_nodes
         imp_index, imp_flat, imp_inner = node_numbering(implicit_node)
         kk, jj, ii = np.nonzero(implicit_node)
         # renumbered in nested-dissection order of their columns: the factor's own order
@@ -276,73 +301,9 @@ class BoxModel:
             mesh, self.implicit_cell, self.imp_index, scales, self._implicit_element
         )
         # the kernel's tables hold the implicit cells' own element (incompatible modes
-        # folded in): no excess left to apply at the predictors (dK_I d~, dKb_I v~: kept,
-        # empty, for the gather's layout)
-        self.dK_I = self.dKb_I = sp.csr_matrix((3 * n_imp_nodes, 3 * n_imp_nodes))
+        # folded in): K_I and C_I enter only the slab's system matrix
         planes = np.flatnonzero(implicit_node.any(axis=(1, 2)))
         self._implicit_planes = (int(planes[0]), int(planes[-1]) + 1) if planes.size else (0, 0)
-
-    def _setup_deviating_part(self) -> None:
-        """The β the kernel does not apply: sparse, on the deviating cells' nodes."""
-        deviating_cell = self._kernel.deviating_cell
-        deviating_node = cell_nodes(deviating_cell, self.mesh.shape)
-        dev_index, self._dev_flat, self._dev_inner = node_numbering(deviating_node)
-        delta = (self._kernel.delta,)
-        implicit = deviating_cell & self.implicit_cell
-        parts = [  # each cell's own element, as in the kernel's tables
-            cell_matrices(self.mesh, cells, dev_index, delta, element)[0]
-            for cells, element in (
-                (deviating_cell & ~implicit, None),
-                (implicit, self._implicit_element),
-            )
-            if np.any(cells)
-        ]
-        n_dev = 3 * int(deviating_node.sum())
-        self.dC = sum(parts, sp.csr_matrix((n_dev, n_dev))).tocsr()
-        dev_imp = self.imp_index[deviating_node]  # -1: an explicit node
-        self._dev_imp = np.repeat(3 * dev_imp, 3) + np.tile(np.arange(3), dev_imp.size)
-        self._dev_on_imp = np.repeat(dev_imp >= 0, 3)
-        self._gathered = None
-
-    def _setup_gather(self) -> None:
-        """The sparse terms taken at the predictors, as CSR rows over padded flat field
-        indices for the ``gather`` kernel: rows of the implicit dofs (dK_I d~ + dKb_I v~ +
-        dC v~; dK_I and dKb_I are empty since the stencil tables hold the incompatible
-        modes) then of the deviating explicit dofs (dC v~). Built by :meth:`set_time_step`
-        for the matrices it finds (rebuilt if one was replaced)."""
-        matrices = (self.dK_I, self.dKb_I, self.dC)
-        if self._gathered is not None and all(
-            a is b for a, b in zip(self._gathered, matrices, strict=True)
-        ):
-            return
-        self._gathered = matrices
-        n_i = 3 * self.n_implicit_nodes
-        ex = ~self._dev_on_imp
-        n_ex = int(ex.sum())
-        row_of_dev = np.where(self._dev_on_imp, self._dev_imp, 0)
-        row_of_dev[ex] = n_i + np.arange(n_ex)
-        nz, ny, nx = self.mesh.shape
-        n_pad = 3 * (nz + 2) * (ny + 2) * (nx + 2)
-        shape = (n_i + n_ex, n_pad)
-
-        def mapped(M, rows, cols):
-            M = M.tocoo()
-            return sp.csr_matrix((M.data, (rows[M.row], cols[M.col])), shape=shape)
-
-        ident = np.arange(n_i)
-        g_d = mapped(self.dK_I, ident, self._imp_flat)
-        g_v = mapped(self.dKb_I, ident, self._imp_flat) + mapped(
-            self.dC, row_of_dev, self._dev_flat
-        )
-        for g in (g_d, g_v):
-            g.sum_duplicates()
-            g.sort_indices()
-        self._g = [
-            (g.indptr.astype(np.int64), g.indices.astype(np.int32), g.data) for g in (g_d, g_v)
-        ]
-        self._g_ex = n_i
-        self._dev_ex_flat = self._dev_flat[ex]
-        self._dev_ex_inner = self._dev_inner[ex]
 
     def _stable_step(self, partition: CellPartition) -> float:
         """Stable step of the explicit part [s]: Lanczos ω_E, each explicit cell's bound
@@ -423,7 +384,6 @@ class BoxModel:
         """Use the step ``dt`` [s]; refused above the explicit part's stable step. Factorises
         the implicit system for this step."""
         dt = _checks.positive("time_step", dt, "s")
-        self._setup_gather()
         if dt > self.stable_time_step * (1 + 1e-12):
             raise ValueError(
                 f"time_step must be <= the stable step {self.stable_time_step:.6g} s, got {dt!r} s"
@@ -466,20 +426,18 @@ class BoxModel:
 
     def state(self) -> NewmarkState:
         """A state at rest."""
-        n_gather = self._g[0][0].size - 1
-        return NewmarkState(
-            self.mesh.shape, 3 * self.n_implicit_nodes, not self.uniform_beta, n_gather
-        )
+        copy_v = not self.uniform_beta or self.n_delta_classes > 0
+        return NewmarkState(self.mesh.shape, 3 * self.n_implicit_nodes, copy_v)
 
     def step(self, s: NewmarkState, load_index=None, load_force=None, profile=None) -> None:
         """Advance ``s`` by one step, with vertical nodal forces at the end of the step.
 
-        Four compiled calls and no allocation in the big fields: the predictor; ``gather``
-        (the sparse terms at the predictors: the deviating β; the incompatible modes are in
-        the stencil tables); the
-        corrector over every plane (explicit nodes advanced, the implicit ones' residual into
-        ``s.rhs``); the slab's solve and corrector. Loads and the deviating explicit dofs'
-        correction are a few numpy operations on small index sets.
+        Three compiled calls and no allocation in the big fields: the predictor (and the
+        copy of v~ on the rows the δ table reads); the corrector over every plane (K at the
+        predictors from the stencil table, the deviating cells' δ K v~ from the δ table on
+        their rows only; explicit nodes advanced, the implicit ones' residual into
+        ``s.rhs``); the slab's solve and corrector. Loads are a few numpy operations on the
+        loaded nodes.
 
         Parameters
         ----------
@@ -490,8 +448,8 @@ class BoxModel:
         load_force : ndarray, optional
             Their vertical forces [N], z up.
         profile : dict, optional
-            Per-phase wall time [s] accumulated into it (keys ``predict``, ``gather``,
-            ``update``, ``load``, ``solve``, ``damping``; ``benchmarks/bench_fem3d_step.py``).
+            Per-phase wall time [s] accumulated into it (keys ``predict``, ``update``,
+            ``load``, ``solve``; ``benchmarks/bench_fem3d_step.py``).
         """
         clock = time.perf_counter
         t = clock() if profile is not None else 0.0
@@ -507,15 +465,9 @@ class BoxModel:
         h, g_dt = BETA * dt * dt, GAMMA * dt
         two = not self.uniform_beta
         hexcore.newmark_predict_kernel()(
-            s.d, s.v, s.a, s.w, s.vb, dt, 0.0 if two else self.beta, two
+            s.d, s.v, s.a, s.w, s.vb, self._copy_rows, dt, 0.0 if two else self.beta, two
         )
         lap("predict")
-        gather, solve = slab_kernels()
-        d_flat, v_flat, a_flat = s.d.reshape(-1), s.v.reshape(-1), s.a.reshape(-1)
-        (ip_d, ix_d, x_d), (ip_v, ix_v, x_v) = self._g
-        if s.g.size:  # the sparse terms at d~, v~, before the corrector changes v
-            gather(s.g, ip_d, ix_d, x_d, ip_v, ix_v, x_v, d_flat, v_flat)
-            lap("gather")
         hexcore.newmark_update_kernel()(
             s.d,
             s.v,
@@ -524,10 +476,13 @@ class BoxModel:
             s.vb,
             self.table.ravel(),
             self.table_b.ravel(),
+            self.table_d.ravel(),
             self.n_yz_classes,
+            self.n_delta_classes,
             self.run_start,
             self.run_class,
             self.yz_class,
+            self.delta_class,
             self.inv_meff,
             self.damping,
             dt,
@@ -549,26 +504,18 @@ class BoxModel:
                 explicit_load = (k[ex], j[ex], i[ex], load_force[ex])
             lap("load")
         if self.n_implicit_nodes:
-            solve(
+            solve_kernel()(
                 s.rhs,
-                s.g,
                 self._imp_free_f,
                 self._imp_flat,
-                a_flat,
-                d_flat,
-                v_flat,
+                s.a.reshape(-1),
+                s.d.reshape(-1),
+                s.v.reshape(-1),
                 h,
                 g_dt,
                 *self._lu.args,
             )
             lap("solve")
-        if self._dev_ex_flat.size:  # the deviating β of explicit dofs, taken at v~
-            da = -s.g[self._g_ex :] * self.inv_meff.reshape(-1)[self._dev_ex_inner]
-            flat = self._dev_ex_flat
-            a_flat[flat] += da
-            d_flat[flat] += h * da
-            v_flat[flat] += g_dt * da
-            lap("damping")
         if explicit_load is not None:
             k, j, i, f = explicit_load
             da = f * self.inv_meff[2, k, j, i]

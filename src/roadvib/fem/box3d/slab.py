@@ -14,12 +14,11 @@ was 1.7 x the explicit kernel's time (``docs/performance.md``). This module make
 - :class:`SlabFactor` factorises with SuperLU in that order (no column permutation, diagonal
   pivots: the matrix is symmetric positive definite) and keeps only the strictly lower unit
   factor L (CSR) and the pivots D, A = L D Lᵀ (half of L + U), dropping SuperLU's object.
-- :func:`slab_kernels` are the numba kernels of the step: ``gather`` (the deviating β's
-  excess dC v~, CSR rows over padded flat field indices, evaluated at the predictors before
-  the corrector; the incompatible modes' excess is in the stencil tables) and ``solve``
-  (right-hand side, forward and backward substitution with the two halves of the top
+- :func:`solve_kernel` is the numba kernel of the step's ``solve`` (constraints on the
+  right-hand side, forward and backward substitution with the two halves of the top
   separator's split on two threads, and the corrector of the slab's nodes), in place and
-  without allocation.
+  without allocation. The right-hand side is the stencil kernel's residual, complete: the
+  incompatible modes and the deviating β are in its tables.
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["SlabFactor", "nested_dissection", "slab_kernels"]
+__all__ = ["SlabFactor", "nested_dissection", "solve_kernel"]
 
 #: Explicit zeros a relaxed supernode may hold, a fraction of its entries [-].
 ZERO_BUDGET = 0.05
@@ -113,7 +112,7 @@ class SlabFactor:
     nnz : int
         Entries of the strictly lower L.
     args : tuple
-        The arrays the ``solve`` kernel takes after its own (see :func:`slab_kernels`).
+        The arrays the ``solve`` kernel takes after its own (see :func:`solve_kernel`).
     """
 
     def __init__(self, A, split=(0, 0)):
@@ -186,7 +185,7 @@ class SlabFactor:
     def solve(self, b) -> np.ndarray:
         """A⁻¹ b (for checks; the step uses the fused kernel)."""
         x = np.array(b, dtype=float)
-        _kernels()[2](x, *self.args)
+        _kernels()[1](x, *self.args)
         return x
 
 
@@ -230,17 +229,6 @@ def _independent(L, bounds) -> bool:
 
 def _make_kernels():
     import numba
-
-    @numba.njit(parallel=True, cache=True)
-    def gather(g, ip_d, ix_d, dat_d, ip_v, ix_v, dat_v, d_flat, v_flat):
-        """g[r] = Σ G_d[r, c] d_flat[c] + Σ G_v[r, c] v_flat[c] (CSR over flat indices)."""
-        for r in numba.prange(g.size):
-            s = 0.0
-            for p in range(ip_d[r], ip_d[r + 1]):
-                s += dat_d[p] * d_flat[ix_d[p]]
-            for p in range(ip_v[r], ip_v[r + 1]):
-                s += dat_v[p] * v_flat[ix_v[p]]
-            g[r] = s
 
     # The substitutions index with unsigned integers and sum with ``fastmath``: numba's
     # negative-index wrap-around select on a signed index read from memory blocks LLVM's
@@ -321,14 +309,14 @@ def _make_kernels():
             )  # fmt: skip
 
     @numba.njit(cache=True)
-    def solve(rhs, g, free, flat, a, d, v, h, gdt, start, rptr, vptr, rows, vals, inv_diag,
+    def solve(rhs, free, flat, a, d, v, h, gdt, start, rptr, vptr, rows, vals, inv_diag,
               sn_bounds, tail, work):  # fmt: skip
-        """The slab's step: rhs <- (rhs - g) free, rhs <- A⁻¹ rhs (the acceleration), then
+        """The slab's step: rhs <- rhs free, rhs <- A⁻¹ rhs (the acceleration), then
         a = rhs, d += h a, v += gdt a at the flat indices ``flat`` of the padded fields; the
         factor's arrays last (``SlabFactor.args``)."""
         n = rhs.size
         for r in range(n):
-            rhs[r] = (rhs[r] - g[r]) * free[r]
+            rhs[r] *= free[r]
         ldl_solve(rhs, start, rptr, vptr, rows, vals, inv_diag, sn_bounds, tail, work)
         for r in range(n):
             q = flat[r]
@@ -337,7 +325,7 @@ def _make_kernels():
             d[q] += h * x
             v[q] += gdt * x
 
-    return gather, solve, ldl_solve
+    return solve, ldl_solve
 
 
 _KERNELS = None
@@ -350,7 +338,7 @@ def _kernels():
     return _KERNELS
 
 
-def slab_kernels():
-    """The compiled ``gather`` and ``solve`` kernels (numba; see the module docstring)."""
-    gather, solve, _ = _kernels()
-    return gather, solve
+def solve_kernel():
+    """The compiled ``solve(rhs, free, flat, a, d, v, h, gdt, *SlabFactor.args)`` kernel
+    (numba; see the module docstring)."""
+    return _kernels()[0]

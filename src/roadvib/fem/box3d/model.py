@@ -274,8 +274,8 @@ class BoxModel:
         self._copy_rows = copy
 
     def _setup_implicit_part(self) -> None:
-        """Implicit node numbering, element stiffness K_I and damping C_I of the implicit
-        cells, and the incompatible modes' excess over the kernel's trilinear elements."""
+        """Implicit node numbering (nested dissection), and the element stiffness K_I and
+        damping C_I of the implicit cells (the slab's system matrix)."""
         mesh = self.mesh
         implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
         imp_index, imp_flat, imp_inner = node_numbering(implicit_node)

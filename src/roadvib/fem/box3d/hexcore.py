@@ -483,8 +483,13 @@ def _make_soa_kernels():
         dev = table_d.shape[0] > 0
         h = 0.25 * dt * dt
         g = 0.5 * dt
-        for kk in numba.prange(k_hi - k_lo):
-            k = k_lo + kk
+        n_k = k_hi - k_lo
+        half = (n_k + 1) // 2
+        for kk in numba.prange(n_k):
+            # even planes first, then odd: a static split over two threads gives each half of
+            # any block of consecutive planes (the δ-rows and the implicit rows lie in the top
+            # planes; contiguous halves put them all on one thread)
+            k = k_lo + (2 * kk if kk < half else 2 * (kk - half) + 1)
             f = np.empty((3, nx))  # thread-local row buffers, contiguous along x
             f0 = f[0]
             f1 = f[1]
@@ -631,8 +636,10 @@ def newmark_update_kernel():
     imp_index : ndarray of int64, shape (nz, ny, nx)
         -1 for explicit nodes, else the node's position in the implicit vector.
 
-    Parallel over z-planes; for each (k, j) row and x-run the run's coefficients are loaded
-    once and the loops over i are unit-stride (vectorised) into thread-local row buffers.
+    Parallel over z-planes, even planes first and then odd (so that the two threads of a
+    static split share the top planes' δ-rows and implicit rows); for each (k, j) row and
+    x-run the run's coefficients are loaded once and the loops over i are unit-stride
+    (vectorised) into thread-local row buffers.
     k_lo, k_hi : int
         The z-planes swept, k_lo <= k < k_hi (0, nz: all).
     """

@@ -102,9 +102,9 @@ def test_planned_factor_and_run_time_follow_the_cost_formula():
     """The memory plan's factor size (3.9 b n log2(columns) entries of 12 B, fitted at the
     case study's 42.6 k dofs: 282 MB planned, 274 MB measured) holds for a small paved box
     within ±30 % (measured: 0.80 x the plan at 2340 implicit nodes); and the planned run time
-    is the cost formula of ``docs/performance.md``: set-up per node plus steps times
-    (overhead + the kernel's dofs + the factor's and the gather's bytes), linear in the
-    steps."""
+    is the cost formula of ``docs/performance.md``: set-up per node and per byte of the
+    planned factor, plus steps times (overhead + the kernel's dofs + the factor's bytes),
+    linear in the steps."""
     from roadvib.fem import FEM3D
     from roadvib.fem.box3d import propagator
     from roadvib.fem.box3d.assembly import cell_nodes, cell_partition, factor_bytes
@@ -136,13 +136,16 @@ def test_planned_factor_and_run_time_follow_the_cost_formula():
     per_step = (
         propagator.STEP_OVERHEAD
         + 3 * est.nodes / propagator.DOF_UPDATES_PER_SECOND
-        + (
-            propagator.FACTOR_STREAM_RATIO * factor_bytes(3 * n_imp, n_col)
-            + 2 * 81 * 12 * 3 * n_imp
-        )
+        + propagator.FACTOR_STREAM_RATIO
+        * factor_bytes(3 * n_imp, n_col)
         / propagator.SLAB_BYTES_PER_SECOND
     )
-    want = propagator.SETUP_SECONDS_PER_NODE * est.nodes + est.steps * per_step
+    setup = (
+        propagator.SETUP_SECONDS_PER_NODE * est.nodes
+        + propagator.SETUP_SECONDS_PER_FACTOR_BYTE * factor_bytes(3 * n_imp, n_col)
+    )
+    assert est.setup_seconds == pytest.approx(setup, rel=1e-12)
+    want = setup + est.steps * per_step
     assert est.seconds == pytest.approx(want, rel=1e-12)
     twice = propagator.planned_seconds(est.nodes, 2 * est.steps, 3 * n_imp, n_col)
     assert twice - est.seconds == pytest.approx(est.steps * per_step, rel=1e-12)

@@ -496,9 +496,12 @@ def estimate_memory(
     table = tables * n_x_classes * n_yz_classes * 243 * 8
     setup = mesh.n_elements * 8 * 6
     sparse = 4 * implicit_dofs * _SPARSE_BYTES_PER_DOF
-    sparse += implicit_dofs * _SPARSE_SETUP_BYTES_PER_DOF
+    # the COO lists live while the sparse matrices are assembled, the factorisation's peak
+    # after they are gone: the larger of the two (measured after issue 29's round 4, idle:
+    # 1.40 GB at 8 Hz with a 40 m approach, 1.29 GB at 30 Hz, the runs' peaks)
+    coo = implicit_dofs * _SPARSE_SETUP_BYTES_PER_DOF
     factors = _FACTOR_PEAK * factor_bytes(implicit_dofs, implicit_columns)
-    return float(nodes + table + setup + sparse + factors)
+    return float(nodes + table + setup + sparse + max(coo, factors))
 
 
 def factor_bytes(dofs: int, columns: int) -> float:

@@ -57,28 +57,39 @@ __all__ = ["FEM3D"]
 logger = logging.getLogger(__name__)
 
 # Run-time planning on an idle 2-core machine (planned_seconds): per step an overhead, the
-# explicit kernel's dofs and the slab's streamed bytes (factor and gather); fitted to
-# benchmarks/bench_fem3d_step.py on the case study at 8 and 30 Hz (docs/performance.md).
-STEP_OVERHEAD = 3e-4
-DOF_UPDATES_PER_SECOND = 5.0e7
-SLAB_BYTES_PER_SECOND = 1.4e10
-#: Bytes a solve streams per byte of ``factor_bytes`` (CSR L twice, 12 B an entry): L in
-#: relaxed supernodes streams 8.2 B an entry (8 Hz case study), ``fem/box3d/slab.py``.
+# explicit kernel's dofs and the slab factor's streamed bytes; the set-up per node and per
+# byte of factor. Fitted on the idle machine to benchmarks/bench_fem3d_step.py on the case
+# study at 8 Hz (40 m approach) and 30 Hz after issue 29's round 4 (docs/performance.md):
+# the corrector and predictor ran at 105-125 M dof-updates/s, the solve streamed L at
+# 19-21 GB/s of planned factor bytes, the march's own work beside them 1.0-1.8 ms a step,
+# the set-up 15.0 s (224 k nodes, 488 MB of factors) and 30.9 s (894 k nodes, 353 MB).
+STEP_OVERHEAD = 1.4e-3
+DOF_UPDATES_PER_SECOND = 1.15e8
+SLAB_BYTES_PER_SECOND = 2.0e10
+#: Bytes a solve streams per byte of ``factor_bytes`` (SuperLU's L + U, 12 B an entry): L
+#: in relaxed supernodes, twice a solve, 8.2 B an entry (8 Hz case study), ``fem/box3d/slab.py``.
 FACTOR_STREAM_RATIO = 8.2 / 12.0
-GATHER_BYTES_PER_IMPLICIT_DOF = 2 * 81 * 12  # two CSR rows of 81 entries, 12 B each
-#: Set-up (mesh, tables, sparse matrices, factorisation, Lanczos) per node [s].
-SETUP_SECONDS_PER_NODE = 1.5e-4
+#: Set-up (mesh, tables, sparse matrices, Lanczos) per node [s] and the factorisation per
+#: byte of ``factor_bytes`` [s/B].
+SETUP_SECONDS_PER_NODE = 2.7e-5
+SETUP_SECONDS_PER_FACTOR_BYTE = 1.8e-8
+
+
+def planned_setup_seconds(nodes: int, implicit_dofs: int, implicit_columns: int) -> float:
+    """Planned set-up of a model [s]: per node, and per byte of the slab's planned factor
+    (:func:`~roadvib.fem.box3d.assembly.factor_bytes`)."""
+    factor = factor_bytes(implicit_dofs, implicit_columns)
+    return SETUP_SECONDS_PER_NODE * nodes + SETUP_SECONDS_PER_FACTOR_BYTE * factor
 
 
 def planned_seconds(nodes: int, steps: int, implicit_dofs: int, implicit_columns: int) -> float:
-    """Planned wall time of a moving-load run [s]: set-up per node, and per step the
-    overhead, the explicit kernel over 3 ``nodes`` dofs and the slab's bytes streamed (its
-    factor, :func:`~roadvib.fem.box3d.assembly.factor_bytes` times
-    ``FACTOR_STREAM_RATIO``, and the gather's matrices)."""
+    """Planned wall time of a moving-load run [s]: the set-up
+    (:func:`planned_setup_seconds`), and per step the overhead, the explicit kernel over 3
+    ``nodes`` dofs and the slab factor's bytes streamed
+    (:func:`~roadvib.fem.box3d.assembly.factor_bytes` times ``FACTOR_STREAM_RATIO``)."""
     slab = FACTOR_STREAM_RATIO * factor_bytes(implicit_dofs, implicit_columns)
-    slab += GATHER_BYTES_PER_IMPLICIT_DOF * implicit_dofs
     step = STEP_OVERHEAD + 3 * nodes / DOF_UPDATES_PER_SECOND + slab / SLAB_BYTES_PER_SECOND
-    return SETUP_SECONDS_PER_NODE * nodes + steps * step
+    return planned_setup_seconds(nodes, implicit_dofs, implicit_columns) + steps * step
 
 
 class FEM3D(GaussianPulseSource, Propagator):
@@ -566,7 +577,7 @@ class FEM3D(GaussianPulseSource, Propagator):
             dt_load / m,
             memory,
             seconds,
-            setup_seconds=SETUP_SECONDS_PER_NODE * mesh.n_nodes,
+            setup_seconds=planned_setup_seconds(mesh.n_nodes, 3 * implicit_nodes, implicit_columns),
         )
 
     def site(self, *args: Any, **kwargs: Any) -> NoReturn:

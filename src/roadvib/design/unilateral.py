@@ -10,7 +10,6 @@ Units: SI (m, s, N, kg).
 
 from __future__ import annotations
 
-import hashlib
 from collections import OrderedDict
 from typing import Any
 
@@ -18,6 +17,7 @@ import numpy as np
 from scipy import linalg
 
 from roadvib.vehicles import VehicleModel
+from roadvib.vehicles.transfer_cache import content_key
 
 __all__ = [
     "COMPILED_STEPS",
@@ -220,21 +220,19 @@ def unilateral_model(vehicle: VehicleModel, dt: float) -> Unilateral:
     """The :class:`Unilateral` model of ``vehicle`` at the time step ``dt`` [s], made once
     per content (the vehicle's matrices, tyres and static loads, and ``dt``) and then kept
     (:data:`_MODELS`): the same numbers as a new one, its modes already computed."""
-    digest = hashlib.sha256(repr(float(dt)).encode())
     tyres = [
         (a.tyre_stiffness, a.tyre_loss_factor, a.equivalent_tyre_damping) for a in vehicle.axles
     ]
-    for arr in (
-        vehicle.mass_matrix,
-        vehicle.damping_matrix,
-        vehicle.stiffness_matrix,
-        np.asarray(tyres, dtype=float),
-        vehicle.static_loads,
-    ):
-        arr = np.ascontiguousarray(arr, dtype=float)
-        digest.update(f"{arr.shape}".encode())
-        digest.update(arr.tobytes())
-    key = digest.hexdigest()
+    key = content_key(
+        repr(float(dt)),
+        (
+            vehicle.mass_matrix,
+            vehicle.damping_matrix,
+            vehicle.stiffness_matrix,
+            tyres,
+            vehicle.static_loads,
+        ),
+    )
     if key in _MODELS:
         _MODELS.move_to_end(key)
         return _MODELS[key]

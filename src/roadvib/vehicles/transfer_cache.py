@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -19,13 +19,24 @@ import numpy.typing as npt
 if TYPE_CHECKING:
     from roadvib.vehicles.model import VehicleModel
 
-__all__ = ["TRANSFERS_KEPT", "load_transfer"]
+__all__ = ["TRANSFERS_KEPT", "content_key", "load_transfer"]
 
 #: The transfers computed, by content key (:func:`load_transfer`).
 _TRANSFERS: OrderedDict[str, npt.NDArray[np.complex128]] = OrderedDict()
 #: How many sets are kept (each 16 B × contacts × frequencies: 0.3 MB for the case
 #: study's heavy vehicle).
 TRANSFERS_KEPT = 8
+
+
+def content_key(head: str, arrays: Iterable[npt.ArrayLike]) -> str:
+    """A key by content: the SHA-256 of ``head`` and of each array's shape and float64
+    bytes (arrays of other shapes or values give other keys)."""
+    digest = hashlib.sha256(head.encode())
+    for arr in arrays:
+        a = np.ascontiguousarray(arr, dtype=float)
+        digest.update(f"{a.shape}".encode())
+        digest.update(a.tobytes())
+    return digest.hexdigest()
 
 
 def load_transfer(
@@ -40,19 +51,17 @@ def load_transfer(
     speed [m/s] and the driven contacts -- then kept; each call gets its own copy (the
     same numbers), which it may write into."""
     tyres = [(a.tyre_stiffness, a.tyre_loss_factor) for a in vehicle.axles]
-    digest = hashlib.sha256(f"{float(speed)!r} {driven!r}".encode())
-    for arr in (
-        vehicle.mass_matrix,
-        vehicle.damping_matrix,
-        vehicle.stiffness_matrix,
-        np.asarray(tyres, dtype=float),
-        vehicle.axle_positions,
-        frequency,
-    ):
-        arr = np.ascontiguousarray(arr, dtype=float)
-        digest.update(f"{arr.shape}".encode())
-        digest.update(arr.tobytes())
-    key = digest.hexdigest()
+    key = content_key(
+        f"{float(speed)!r} {driven!r}",
+        (
+            vehicle.mass_matrix,
+            vehicle.damping_matrix,
+            vehicle.stiffness_matrix,
+            tyres,
+            vehicle.axle_positions,
+            frequency,
+        ),
+    )
     if key not in _TRANSFERS:
         _TRANSFERS[key] = vehicle.load_transfer(frequency, speed, driven)
         while len(_TRANSFERS) > TRANSFERS_KEPT:

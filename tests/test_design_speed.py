@@ -171,6 +171,20 @@ def test_auto_workers_fork_only_for_a_long_search_on_a_forking_platform(small, m
     monkeypatch.setattr(run, "AUTO_MIN_CANDIDATES", run.planned(small) + 1)
     assert run.auto_workers(small) == 1
     monkeypatch.setattr(run, "AUTO_MIN_CANDIDATES", 1)
+    # a fem_3d site runs numba's OpenMP kernels, which a forked child may not use: here
+    from types import SimpleNamespace
+
+    from roadvib.fem import FEM3D
+    from roadvib.ground.material import Material
+
+    soil = Material(7.0e7, 0.40, 1800.0, retardation_time=5e-4)
+    fem = FEM3D([], soil, frequency_max=4.0, progress=False)
+    on_fem = SimpleNamespace(site=SimpleNamespace(scenario=SimpleNamespace(propagator=fem)))
+    assert run._uses_openmp(on_fem) and not run._uses_openmp(small)
+    assert run.auto_workers(small) == run.AUTO_MAX_WORKERS
+    monkeypatch.setattr(run, "_uses_openmp", lambda design: True)
+    assert run.auto_workers(small) == 1
+    monkeypatch.setattr(run, "_uses_openmp", lambda design: False)
     monkeypatch.setattr(run, "can_fork", lambda: False)
     assert run.auto_workers(small) == 1
     with pytest.raises(ValueError, match="workers must be"):

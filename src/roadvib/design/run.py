@@ -64,11 +64,21 @@ def auto_workers(design: Design) -> int:
     usable cores (at most :data:`AUTO_MAX_WORKERS`), forked from the evaluator once it is
     set up (:func:`~roadvib.design.parallel.forked_judge`), where the platform forks
     (:func:`~roadvib.design.parallel.can_fork`) and the search judges at least
-    :data:`AUTO_MIN_CANDIDATES` humps (:func:`planned`); else 1 (here, one after the
-    other)."""
-    if not can_fork() or planned(design) < AUTO_MIN_CANDIDATES:
+    :data:`AUTO_MIN_CANDIDATES` humps (:func:`planned`) on a site whose judging forks
+    safely (not ``fem_3d``: :func:`_uses_openmp`); else 1 (here, one after the other)."""
+    if not can_fork() or planned(design) < AUTO_MIN_CANDIDATES or _uses_openmp(design):
         return 1
     return max(1, min(usable_cores(), AUTO_MAX_WORKERS))
+
+
+def _uses_openmp(design: Design) -> bool:
+    """Whether judging a candidate runs numba's parallel kernels (a ``fem_3d`` site: the 3-D
+    box model). Their threading layer here is GNU OpenMP, which terminates a child forked
+    from a process that has used it (the baselines do, before the fork), and each child
+    would hold a model of its own (1 GB and more): such a design is judged here."""
+    from roadvib.fem import FEM3D
+
+    return isinstance(design.site.scenario.propagator, FEM3D)
 
 
 def planned(design: Design) -> int:

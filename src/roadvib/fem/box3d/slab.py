@@ -284,7 +284,7 @@ def _make_kernels():
                 for j in range(i):
                     acc[j] -= vals[o + j] * xi
 
-    @numba.njit(parallel=True, cache=True)
+    @numba.njit(parallel=True, fastmath=True, cache=True)  # the inlined passes take its flags
     def ldl_solve(x, start, rptr, vptr, rows, vals, inv_diag, sn_bounds, tail, work):
         """x <- (L D Lᵀ)⁻¹ x; the halves' supernodes [sb0, sb1), [sb1, sb2) in parallel
         (their updates of the separator's rows summed in ``tail``), the rest after."""

@@ -564,8 +564,8 @@ def _make_soa_kernels():
         """Newmark corrector: internal force from the predicted w (and vb: on every row by
         table_b, or on the δ-rows by table_d), then the explicit nodes' acceleration and
         correction, the implicit nodes' residual into ``rhs``; for the z-planes
-        k_lo <= k < k_hi (so that the planes holding implicit nodes can be done first and
-        their solve overlap the rest)."""
+        k_lo <= k < k_hi (the step sweeps all of them; a part of the planes serves checks
+        and a future overlap of the slab's solve with the other planes)."""
         _, ny, nx = damp.shape
         two = table_b.shape[0] > 0
         dev = table_d.shape[0] > 0

@@ -312,8 +312,6 @@ class BoxModel:
         )
         # the kernel's tables hold the implicit cells' own element (incompatible modes
         # folded in): K_I and C_I enter only the slab's system matrix
-        planes = np.flatnonzero(implicit_node.any(axis=(1, 2)))
-        self._implicit_planes = (int(planes[0]), int(planes[-1]) + 1) if planes.size else (0, 0)
 
     def _stable_step(self, partition: CellPartition) -> float:
         """Stable step of the explicit part [s]: Lanczos ω_E, each explicit cell's bound

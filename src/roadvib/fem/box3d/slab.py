@@ -233,7 +233,8 @@ def _make_kernels():
     # The substitutions index with unsigned integers and sum with ``fastmath``: numba's
     # negative-index wrap-around select on a signed index read from memory blocks LLVM's
     # vectorisation, and a strict-order dot product is bound by its adds' latency (one
-    # accumulator); together 1.6-2.4 x faster on one thread (``docs/performance.md``).
+    # accumulator); together 1.6-2.4 x faster on one thread (``docs/performance.md``). Inlined,
+    # the passes take ``ldl_solve``'s flags: its ``fastmath`` is the one that counts.
     @numba.njit(fastmath=True, cache=True, inline="always")
     def forward(x, s0, s1, start, rptr, vptr, rows, vals, tail, part, b2):
         """x <- L⁻¹ x over supernodes [s0, s1); rows >= b2 into tail[part] if part >= 0."""

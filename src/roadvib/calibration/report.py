@@ -8,7 +8,6 @@ rebuilds it from the folder's ``calibration.json`` (:func:`rebuild`).
 from __future__ import annotations
 
 import base64
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -366,29 +365,17 @@ def write(folder: Path, doc: dict[str, Any]) -> None:
 
 
 def read_document(folder: str | os.PathLike[str]) -> dict[str, Any]:
-    """The calibration document of ``folder`` (``calibration.json``), its schema checked.
+    """The calibration document of ``folder`` (``calibration.json``), its schema checked
+    (:func:`roadvib.results.folder.read_tool_document`).
 
     Raises
     ------
     roadvib.results.folder.ResultsFolderError
         The file is missing or not JSON, or was written by a roadvib of another schema.
     """
-    from roadvib.results.folder import ResultsFolderError
+    from roadvib.results.folder import read_tool_document
 
-    path = Path(folder) / "calibration.json"
-    try:
-        doc: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ResultsFolderError(f"{path} not found: is {folder} a calibration folder?") from None
-    except (OSError, ValueError) as exc:
-        raise ResultsFolderError(f"{path} cannot be read as JSON: {exc}") from None
-    schema = doc.get("schema") if isinstance(doc, dict) else None
-    if schema != SCHEMA:
-        raise ResultsFolderError(
-            f"{path} is schema {schema!r}, this roadvib reads {SCHEMA!r}: run roadvib "
-            "calibrate again to write it"
-        )
-    return doc
+    return read_tool_document(folder, "calibration.json", SCHEMA, "calibration", "calibrate")
 
 
 def rebuild(folder: str | os.PathLike[str]) -> Path:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import os
 from collections.abc import Collection
 from pathlib import Path
@@ -306,29 +305,17 @@ def write(folder: str | os.PathLike[str], doc: dict[str, Any]) -> None:
 
 
 def read_design(folder: str | os.PathLike[str]) -> dict[str, Any]:
-    """The design document of ``folder`` (``design.json``), its schema checked.
+    """The design document of ``folder`` (``design.json``), its schema checked
+    (:func:`roadvib.results.folder.read_tool_document`).
 
     Raises
     ------
     roadvib.results.folder.ResultsFolderError
         The file is missing or not JSON, or was written by a roadvib of another schema.
     """
-    from roadvib.results.folder import ResultsFolderError
+    from roadvib.results.folder import read_tool_document
 
-    path = Path(folder) / "design.json"
-    try:
-        doc: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ResultsFolderError(f"{path} not found: is {folder} a design folder?") from None
-    except (OSError, ValueError) as exc:
-        raise ResultsFolderError(f"{path} cannot be read as JSON: {exc}") from None
-    schema = doc.get("schema") if isinstance(doc, dict) else None
-    if schema != READS:
-        raise ResultsFolderError(
-            f"{path} is schema {schema!r}, this roadvib reads {READS!r}: run roadvib design "
-            "again to write it"
-        )
-    return doc
+    return read_tool_document(folder, "design.json", READS, "design", "design")
 
 
 def rebuild(folder: str | os.PathLike[str]) -> Path:

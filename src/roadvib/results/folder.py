@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from roadvib.results.document import RESULTS_SCHEMA
 
-__all__ = ["ResultsFolderError", "read_arrays", "read_document"]
+__all__ = ["ResultsFolderError", "read_arrays", "read_document", "read_tool_document"]
 
 
 class ResultsFolderError(ValueError):
@@ -64,6 +64,34 @@ def read_document(folder: str | os.PathLike[str]) -> dict[str, Any]:
         )
     if not isinstance(doc.get("scenarios"), list):
         raise ResultsFolderError(f"{path}: 'scenarios' is missing or not a list")
+    return doc
+
+
+def read_tool_document(
+    folder: str | os.PathLike[str], name: str, schema: str, kind: str, command: str
+) -> dict[str, Any]:
+    """The JSON document ``folder/name`` that ``roadvib <command>`` writes into a ``kind``
+    folder (a design's ``design.json``, a calibration's ``calibration.json``), its schema
+    checked.
+
+    Raises
+    ------
+    ResultsFolderError
+        The file is missing or not JSON, or was written by a roadvib of another schema.
+    """
+    path = Path(folder) / name
+    try:
+        doc: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ResultsFolderError(f"{path} not found: is {folder} a {kind} folder?") from None
+    except (OSError, ValueError) as exc:
+        raise ResultsFolderError(f"{path} cannot be read as JSON: {exc}") from None
+    found = doc.get("schema") if isinstance(doc, dict) else None
+    if found != schema:
+        raise ResultsFolderError(
+            f"{path} is schema {found!r}, this roadvib reads {schema!r}: run roadvib "
+            f"{command} again to write it"
+        )
     return doc
 
 

@@ -8,7 +8,9 @@ a scenario whose planned peak exceeds it; ``--max-memory`` sets it): by default
 
 from __future__ import annotations
 
+import logging
 import os
+from collections.abc import Callable
 from typing import Any
 
 __all__ = [
@@ -16,6 +18,7 @@ __all__ = [
     "available_memory",
     "local_cluster",
     "memory_limit",
+    "quiet_dask_loggers",
     "set_memory_limit",
 ]
 
@@ -55,6 +58,22 @@ def set_memory_limit(limit: float | None) -> None:
     if limit is not None and not (limit > 0):
         raise ValueError(f"the memory limit must be > 0 B, got {limit!r}")
     _LIMIT = None if limit is None else float(limit)
+
+
+def quiet_dask_loggers() -> Callable[[], None]:
+    """Keep Dask's ``distributed`` and ``tornado`` loggers to warnings (the scheduler and
+    nannies log every start and stop at INFO) and return the function that restores their
+    levels; for whatever starts or joins a Dask cluster (:func:`local_cluster`)."""
+    quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
+    levels = [lg.level for lg in quiet]
+    for lg in quiet:
+        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+
+    def restore() -> None:
+        for lg, level in zip(quiet, levels, strict=True):
+            lg.setLevel(level)
+
+    return restore
 
 
 def local_cluster(n_workers: int | None) -> Any:

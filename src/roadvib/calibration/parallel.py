@@ -16,13 +16,12 @@ updates immediately, a different (equally valid) sequence.
 from __future__ import annotations
 
 import contextlib
-import logging
 from collections.abc import Callable, Iterable, Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from roadvib.machine import local_cluster
+from roadvib.machine import local_cluster, quiet_dask_loggers
 
 if TYPE_CHECKING:
     from roadvib.calibration.fit import Problem
@@ -104,10 +103,7 @@ def population_map(
         return
     from dask.distributed import Client
 
-    quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
-    levels = [lg.level for lg in quiet]
-    for lg in quiet:  # the scheduler and nannies log every start and stop at INFO
-        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+    restore_logs = quiet_dask_loggers()
     cluster: Any = None
     own: Any = None
     try:
@@ -126,5 +122,4 @@ def population_map(
             own.close()
         if cluster is not None:
             cluster.close()
-        for lg, level in zip(quiet, levels, strict=True):
-            lg.setLevel(level)
+        restore_logs()

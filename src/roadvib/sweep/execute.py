@@ -19,7 +19,7 @@ from typing import Any
 
 from roadvib import __version__, atomic, progress, results, runner, scenario
 from roadvib._checks import CostWarning, RoadvibWarning, collecting, warn_user
-from roadvib.machine import local_cluster
+from roadvib.machine import local_cluster, quiet_dask_loggers
 from roadvib.sweep.spec import Case, Sweep, load
 from roadvib.sweep.store import CASE_SCHEMA, CaseStore
 from roadvib.sweep.table import case_rows, write_table
@@ -243,11 +243,7 @@ def _run_dask(
 
     cluster: Any = None
     own_client: Any = None
-    # the scheduler and nannies log every start and stop at INFO: keep them to warnings
-    quiet_loggers = [logging.getLogger(n) for n in ("distributed", "tornado")]
-    levels = [lg.level for lg in quiet_loggers]
-    for lg in quiet_loggers:
-        lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+    restore_logs = quiet_dask_loggers()
     try:
         if client is not None:
             executor = f"client {client.scheduler.address}"
@@ -286,8 +282,7 @@ def _run_dask(
             own_client.close()
         if cluster is not None:
             cluster.close()
-        for lg, level in zip(quiet_loggers, levels, strict=True):
-            lg.setLevel(level)
+        restore_logs()
     return executor
 
 

@@ -39,7 +39,7 @@ from roadvib._checks import CostWarning, RoadvibWarning, collecting, warn_user
 from roadvib.ground.decimated import FrequencyDecimated
 from roadvib.ground.reduced import ReducedSite, reference_geometry_propagator
 from roadvib.ground.site import geometry_of_loads
-from roadvib.machine import local_cluster
+from roadvib.machine import local_cluster, quiet_dask_loggers
 from roadvib.reception.assessment import receiver_metrics
 from roadvib.reception.building import derived_motions
 from roadvib.results.uncertainty import uncertainty_block
@@ -236,10 +236,7 @@ class _Cluster:
     ) -> None:
         from dask.distributed import Client
 
-        self._quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
-        self._levels = [lg.level for lg in self._quiet]
-        for lg in self._quiet:
-            lg.setLevel(max(logging.WARNING, lg.getEffectiveLevel()))
+        self._restore_logs = quiet_dask_loggers()
         # glibc's adaptive malloc and no profiler in the workers (machine.local_cluster)
         self.cluster = local_cluster(workers)
         self.client = Client(self.cluster)
@@ -265,8 +262,7 @@ class _Cluster:
         self.client.cancel(self.futures)
         self.client.close()
         self.cluster.close()
-        for lg, level in zip(self._quiet, self._levels, strict=True):
-            lg.setLevel(level)
+        self._restore_logs()
 
 
 def _reference(tasks: list[dict[str, Any]], source: str | None) -> tuple[str, float] | None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -62,18 +63,23 @@ def _floats(values: list[float | None]) -> np.ndarray:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
+def _by_distance(r: np.ndarray, f: np.ndarray) -> Iterator[tuple[int, float, np.ndarray]]:
+    """For each distance of ``r`` in turn: its index, the distance and its rows in
+    frequency order (``f``), for one curve a distance."""
+    for i, d in enumerate(np.unique(r)):
+        rows = np.flatnonzero(r == d)
+        yield i, d, rows[np.argsort(f[rows])]
+
+
 def _mobility(plt: Any, doc: dict[str, Any]) -> Any:
     m = doc["data"]["mobility"]
     r, f = np.array(m["distance"]), np.array(m["frequency"])
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for i, d in enumerate(np.unique(r)):
-        sel = r == d
-        order = np.argsort(f[sel])
+    magnitude, fitted = np.array(m["magnitude"]), np.array(m["fitted"])
+    for i, d, rows in _by_distance(r, f):
         color = f"C{i % 10}"
-        ax.semilogy(f[sel][order], np.array(m["magnitude"])[sel][order], ".", color=color, ms=3)
-        ax.semilogy(
-            f[sel][order], np.array(m["fitted"])[sel][order], "-", color=color, label=f"{d:.3g} m"
-        )
+        ax.semilogy(f[rows], magnitude[rows], ".", color=color, ms=3)
+        ax.semilogy(f[rows], fitted[rows], "-", color=color, label=f"{d:.3g} m")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("|mobility| [m/s/N]")
     ax.set_title("dots measured, lines fitted", fontsize=9)
@@ -120,11 +126,8 @@ def _phase(plt: Any, doc: dict[str, Any]) -> Any:
     wrapped = np.angle(np.exp(1j * (_floats(m["fitted_phase"]) - _floats(m["phase"]))))
     std = _floats(m["phase_std"])
     fig, ax = plt.subplots(figsize=(6.4, 3.4))
-    for i, d in enumerate(np.unique(r)):
-        sel = r == d
-        order = np.argsort(f[sel])
-        ax.plot(f[sel][order], wrapped[sel][order], ".-", color=f"C{i % 10}", ms=3, lw=0.8,
-                label=f"{d:.3g} m")  # fmt: skip
+    for i, d, rows in _by_distance(r, f):
+        ax.plot(f[rows], wrapped[rows], ".-", color=f"C{i % 10}", ms=3, lw=0.8, label=f"{d:.3g} m")
     ax.fill_between(np.sort(f), -np.median(std), np.median(std), color="0.85",
                     label="± median σ_φ")  # fmt: skip
     ax.set_xlabel("frequency [Hz]")
@@ -173,13 +176,10 @@ def _profile(plt: Any, doc: dict[str, Any]) -> Any:
 def _coherence(plt: Any, doc: dict[str, Any]) -> Any:
     m = doc["data"]["mobility"]
     r, f = np.array(m["distance"]), np.array(m["frequency"])
-    coh = np.array([np.nan if v is None else v for v in m["coherence"]])
+    coh = _floats(m["coherence"])
     fig, ax = plt.subplots(figsize=(6.4, 3.4))
-    for i, d in enumerate(np.unique(r)):
-        sel = r == d
-        order = np.argsort(f[sel])
-        ax.plot(f[sel][order], coh[sel][order], ".-", color=f"C{i % 10}", ms=3, lw=0.8,
-                label=f"{d:.3g} m")  # fmt: skip
+    for i, d, rows in _by_distance(r, f):
+        ax.plot(f[rows], coh[rows], ".-", color=f"C{i % 10}", ms=3, lw=0.8, label=f"{d:.3g} m")
     ax.set_ylim(0, 1.02)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("coherence γ² [-]")

@@ -428,7 +428,9 @@ def test_zone_newmark_step_matches_reference(model):
 def test_predict_copies_v_on_the_rows_asked():
     """One table with ``copy_rows``: vb = the predicted v exactly on the padded (k, j) rows
     asked (all three components, ghosts included), every other entry of vb untouched (NaN
-    stays NaN); d, v, w as without the copy (bit for bit)."""
+    stays NaN); d, v, w as without the copy (to 4 ulp of each field's largest entry: the two
+    loops are compiled apart with fastmath, and a CPU may contract them into FMAs
+    differently)."""
     predict = hexcore.newmark_predict_kernel()
     rng = np.random.default_rng(8)
     nz, ny, _ = model_shape = (5, 7, 30)
@@ -441,6 +443,7 @@ def test_predict_copies_v_on_the_rows_asked():
     w, vb = np.empty_like(d), np.full(d.shape, np.nan)
     predict(d, v, a, w, vb, copy_rows, dt, beta_u, False)
     for got, want in zip((d, v, a, w), (*ref, w_ref), strict=True):
-        assert np.array_equal(got, want)
+        scale = np.max(np.abs(want))
+        assert np.max(np.abs(got - want)) <= 4 * np.finfo(float).eps * scale
     assert np.array_equal(vb[:, copy_rows], v[:, copy_rows])
     assert np.all(np.isnan(vb[:, ~copy_rows]))

@@ -165,8 +165,9 @@ class BoxModel:
         incompatible = self.implicit_cell if implicit_element == "incompatible" else None
         delta = np.where(self._kernel.deviating_cell, self._kernel.delta, 0.0)
         classes = stencil_classes(cell_fields(mesh), self.beta_cell, incompatible, delta)
-        self._check_memory(classes, memory_limit)
-        self._setup_tables(classes)
+        deviating = delta_classes(classes.yz_elements)  # the δ table's classes and cells
+        self._check_memory(classes, deviating[0].size, memory_limit)
+        self._setup_tables(classes, deviating)
         self.mass, self.damping = lumped_mass(mesh, self.alpha_cell, alpha_zone_max)
         self.free = free_dofs(mesh, self.mass)
         self._setup_implicit_part()
@@ -203,14 +204,13 @@ class BoxModel:
         self.uniform_beta = self._kernel.uniform
         self.beta = self._kernel.bulk if self.uniform_beta else None
 
-    def _check_memory(self, classes: StencilClasses, memory_limit: float) -> None:
+    def _check_memory(self, classes: StencilClasses, n_delta: int, memory_limit: float) -> None:
         """Implicit node count, and the memory estimate against the limit."""
         mesh = self.mesh
         implicit_node = cell_nodes(self.implicit_cell, mesh.shape)
         n_imp_nodes = int(implicit_node.sum())
         self.n_implicit_nodes = n_imp_nodes
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
-        n_delta = delta_classes(classes.yz_elements)[0].size
         n_tables = (1 if self.uniform_beta else 2) + n_delta / n_yz
         n_columns = int(implicit_node.any(axis=0).sum())
         need = estimate_memory(mesh, n_x, n_yz, n_tables, 3 * n_imp_nodes, n_columns)
@@ -226,7 +226,7 @@ class BoxModel:
                 "domain, or raise memory_limit"
             )
 
-    def _setup_tables(self, classes: StencilClasses) -> None:
+    def _setup_tables(self, classes: StencilClasses, deviating) -> None:
         """The stencil tables of K (and of β K in two-table mode, or else of δ K on the
         deviating cells' rows) and the x-runs."""
         n_x, n_yz = classes.n_x_classes, classes.n_yz_classes
@@ -253,15 +253,15 @@ class BoxModel:
         self.n_yz_classes = n_yz
         # x-runs with the zones' stretches marked (zones.zone_runs)
         self.run_start, self.run_class = zones.zone_runs(x_class, weights)
-        self._setup_delta_table(classes)
+        self._setup_delta_table(classes, deviating)
 
-    def _setup_delta_table(self, classes: StencilClasses) -> None:
+    def _setup_delta_table(self, classes: StencilClasses, deviating) -> None:
         """The δ table: δ K of the yz-classes whose cells deviate from the kernel's β (one
         table mode), each node row's δ-class (-1: none), and the padded rows whose v~ their
         stencils read (the predictor copies v~ there, for the corrector to read while other
         threads overwrite v)."""
         nz, ny, _ = self.mesh.shape
-        rows, cells = delta_classes(classes.yz_elements)
+        rows, cells = deviating  # assembly.delta_classes
         self.n_delta_classes = n_d = rows.size
         self.delta_class = np.full((ny, nz), -1, dtype=np.int32)
         self._copy_rows = np.zeros((0, 0), dtype=np.bool_)
